@@ -1,0 +1,1 @@
+# LCM types and the inter-robot bridge.

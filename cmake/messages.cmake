@@ -1,0 +1,1 @@
+# ROS message definitions (msg/). Must run before catkin_package().

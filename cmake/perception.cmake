@@ -1,0 +1,1 @@
+# Detector library and perception tools.

@@ -1,0 +1,1 @@
+# ROS nodes and their conversion library.

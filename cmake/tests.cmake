@@ -1,0 +1,11 @@
+# Unit tests (gtest, no ROS master) and integration tests (rostest). Every
+# test writes JUnit XML under build/test_results; scripts/test counts them.
+
+# Core library tests: analytic results, golden values and statistics.
+catkin_add_gtest(unik_core_tests
+  test/core/test_fov.cpp
+  test/core/test_noise.cpp
+  test/core/test_unik.cpp
+  test/test_main.cpp)
+target_link_libraries(unik_core_tests unik_core)
+unik_target_options(unik_core_tests)

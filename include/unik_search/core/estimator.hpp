@@ -1,0 +1,36 @@
+#pragma once
+// Common interface of the inference methods (UnIK, LU, NATS).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "unik_search/core/measurement.hpp"
+
+namespace unik {
+
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+  // Integrates one measurement that passed validateMeasurement().
+  virtual void integrate(const Measurement& measurement) = 0;
+  // Posterior mean beta_hat, one value per cell.
+  virtual Eigen::VectorXd mean() const = 0;
+  // Posterior variance per cell (the diagonal of P).
+  virtual Eigen::VectorXd varianceDiagonal() const = 0;
+  virtual std::string name() const = 0;
+  virtual std::unique_ptr<Estimator> clone() const = 0;
+  int measurementsIntegrated() const { return integrated_; }
+
+ protected:
+  int integrated_ = 0;
+};
+
+// Estimated support {i : beta_hat_i > max(beta_hat) / 2} (the reference
+// codes' rule), sorted. Empty when every entry is <= 0.
+std::vector<int> estimatedSupport(const Eigen::VectorXd& mean);
+// Full recovery: the estimated support equals the true support exactly.
+bool fullRecovery(const Eigen::VectorXd& mean, const std::vector<int>& true_targets);
+
+}  // namespace unik

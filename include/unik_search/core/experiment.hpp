@@ -1,0 +1,73 @@
+#pragma once
+// Batch experiments behind unik_sim: settings x trials, run on a thread pool,
+// reported as CSV rows in a canonical order (identical for any thread count
+// and for merged shards).
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "unik_search/core/team_sim.hpp"
+
+namespace unik {
+
+// One experimental condition; every trial of it uses the world of
+// (seed, targets, trial), so conditions with the same k share worlds.
+struct ExperimentSetting {
+  GridGeometry grid;
+  int targets = 5;
+  Policy policy = Policy::kRandom;
+  std::vector<InferenceMethod> methods{InferenceMethod::kUnik};
+  TeamParams team;
+  SensorModel sensor;
+  MethodParams method_params;
+  double location_noise_label = -1.0;  // >= 0: written as the location_noise column
+};
+
+struct ExperimentSpec {
+  std::vector<ExperimentSetting> settings;
+  int trials = 50;
+  int every = 10;  // a row every `every` team measurements (plus first recovery and last)
+  uint64_t seed = 7;
+  int threads = 1;
+  int shard_index = 0;  // runs trials with trial % shard_count == shard_index
+  int shard_count = 1;
+};
+
+struct CsvRow {
+  std::string inference;
+  std::string policy;
+  int agents = 0;
+  int targets = 0;
+  int trial = 0;
+  int measurements = 0;
+  int full_recovery = 0;
+  double location_noise = -1.0;  // < 0: column absent
+};
+
+// Canonical order: location_noise, policy, inference, agents, targets, trial,
+// measurements.
+bool canonicalLess(const CsvRow& a, const CsvRow& b);
+
+using ProgressCallback = std::function<void(int done, int total)>;
+
+// Runs every (setting, trial[, method]) unit of the shard. Rows come back in
+// canonical order.
+std::vector<CsvRow> runExperiment(const ExperimentSpec& spec, const ProgressCallback& progress = {});
+
+// Rows for one trace: every `every` measurements, at the first full
+// recovery, and at the last measurement.
+std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, int trial, int every,
+                              double location_noise);
+
+uint64_t worldSeed(uint64_t seed, int targets, int trial);
+
+void writeCsv(std::ostream& out, const std::vector<CsvRow>& rows);
+// Parses a CSV written by writeCsv; returns false with a message naming the
+// line on malformed input.
+bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error);
+// Joins shard outputs; fails on duplicated (method, setting, trial, measurements) rows.
+bool mergeRows(std::vector<std::vector<CsvRow>> shards, std::vector<CsvRow>* merged,
+               std::string* error);
+
+}  // namespace unik

@@ -1,0 +1,105 @@
+#pragma once
+// Action selection: TS-UnIK (paper Algorithm 2), NATS-TS (the reference
+// ActiveSearch), and uniformly random actions.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "unik_search/core/action.hpp"
+#include "unik_search/core/nats.hpp"
+#include "unik_search/core/rng.hpp"
+#include "unik_search/core/unik.hpp"
+
+namespace unik {
+
+struct Decision {
+  SensingAction action;
+  double score = 0.0;   // the winning action's score (reward, normalized when travel counts)
+  int candidates = 0;   // feasible actions evaluated
+};
+
+// Common planning options.
+struct PlanningParams {
+  // alpha: score = reward / mean|reward| - alpha * distance / mean distance,
+  // distance [cells] from the robot's cell to the action's cell (the NATS
+  // reference's normalization). 0 disables it.
+  double travel_penalty = 0.0;
+  // Only actions whose cell is within this distance [cells] of the robot's
+  // cell are feasible; <= 0 means every cell is reachable.
+  double max_travel_cells = 0.0;
+  std::string validate() const;
+};
+
+// Draws one action uniformly among the feasible ones.
+SensingAction randomAction(const ActionSet& actions, Rng& rng);
+
+// Picks the best score, breaking exact ties uniformly at random; honours
+// travel penalty and reachability. `rewards` is indexed like feasibleIds().
+Decision selectAction(const ActionSet& actions, const std::vector<double>& rewards,
+                      int current_cell, const PlanningParams& params, Rng& rng);
+
+// How Sigma_z is formed for the one-step look-ahead observation
+// z ~ N(X beta_tilde, Sigma_z).
+enum class LookaheadNoise {
+  kDetectionOnly,     // diag(sigma^2(l)) only
+  kSampleDetections,  // plus location terms where X beta_tilde >= c_thr, as UnIK
+                      // would form them if the sample were the world
+};
+const char* toString(LookaheadNoise mode);
+bool parseLookaheadNoise(const std::string& text, LookaheadNoise* out);
+
+struct TsUnikParams {
+  PlanningParams planning;
+  LookaheadNoise lookahead = LookaheadNoise::kSampleDetections;
+  std::string validate() const;
+};
+
+// The exact expectation of eq. (8)'s ratio for one action: numerator
+// -E||beta_tilde - beta_hat_t||^2, denominator E||beta_hat_t||^2, with
+// beta_hat_t = beta_hat + K (z - X beta_hat), z ~ N(X beta_tilde, Sigma_z).
+struct RewardTerms {
+  double numerator = 0.0;
+  double denominator = 0.0;
+  double reward() const { return numerator / denominator; }
+};
+
+class TsUnikPlanner {
+ public:
+  TsUnikPlanner(const ActionSet& actions, const TsUnikParams& params);
+
+  // Samples beta_tilde ~ N(beta_hat, P) and returns the best action for it.
+  Decision decide(const UnikFilter& belief, int current_cell, Rng& rng) const;
+  // Reward terms of every feasible action (feasibleIds() order) for a sample.
+  std::vector<RewardTerms> rewards(const UnikFilter& belief, const Eigen::VectorXd& sample) const;
+  // beta_tilde ~ N(beta_hat, P), from the filter's square-root factor when it
+  // keeps one, else from a pivoted LDL^T factorization of P.
+  static Eigen::VectorXd samplePosterior(const UnikFilter& belief, Rng& rng);
+
+ private:
+  const ActionSet& actions_;
+  TsUnikParams params_;
+};
+
+struct NatsTsParams {
+  PlanningParams planning;
+  double signal = 1.0;  // mu: value of a target in the binarized sample
+};
+
+// NATS-TS: the sample is the posterior draw clipped at 0 and thresholded at
+// max/2; each action's loss is the L1 distance of the noiseless look-ahead
+// posterior mean to it plus 0.01 when their supports differ.
+class NatsTsPlanner {
+ public:
+  NatsTsPlanner(const ActionSet& actions, const NatsTsParams& params);
+  Decision decide(const NatsEstimator& belief, int current_cell, Rng& rng) const;
+  Eigen::VectorXd sample(const NatsEstimator& belief, Rng& rng) const;
+  // Loss of every feasible action for a binarized sample.
+  std::vector<double> losses(const NatsEstimator& belief, const Eigen::VectorXd& sample) const;
+
+ private:
+  const ActionSet& actions_;
+  NatsTsParams params_;
+};
+
+}  // namespace unik

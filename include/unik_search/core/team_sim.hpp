@@ -1,0 +1,71 @@
+#pragma once
+// Decentralized, asynchronous team simulation (paper Section II
+// Communication, Section V-B): J agents, each with its own measurement set,
+// posterior and planner; no coordinator, no barrier. Agents finish actions at
+// random times and plan from whatever they have received.
+#include <string>
+#include <vector>
+
+#include "unik_search/core/nats.hpp"
+#include "unik_search/core/planner.hpp"
+#include "unik_search/core/sensor.hpp"
+#include "unik_search/core/unik.hpp"
+
+namespace unik {
+
+enum class Policy { kRandom, kThompson };
+enum class InferenceMethod { kUnik, kNats, kLu };
+const char* toString(Policy policy);
+const char* toString(InferenceMethod method);
+bool parsePolicy(const std::string& text, Policy* out);
+bool parseInferenceMethod(const std::string& text, InferenceMethod* out);
+
+// Everything an agent's inference and planning need.
+struct MethodParams {
+  UnikParams unik;
+  NatsParams nats;
+  TsUnikParams ts_unik;
+  NatsTsParams nats_ts;
+  std::string validate() const;
+};
+
+std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeometry& grid,
+                                         const MethodParams& params);
+
+struct TeamParams {
+  int agents = 1;
+  double comm_loss = 0.0;     // probability that one send to one teammate is lost
+  double comm_delay = 0.0;    // [mean action durations] delivery delay of a send
+  double duration_min = 0.5;  // [mean action durations] action duration ~ U[min, max]
+  double duration_max = 1.5;
+  int max_measurements = 500;  // T, the team's total
+  bool stop_at_recovery = false;
+  std::string validate() const;
+};
+
+// Full-recovery status of the team after each measurement. "The team" is an
+// evaluator that receives every measurement the team takes, in the order
+// taken (with comm_loss 0 and no delay, every agent's own belief equals it up
+// to the order of updates).
+struct TrialTrace {
+  InferenceMethod method = InferenceMethod::kUnik;
+  Policy policy = Policy::kRandom;
+  std::vector<unsigned char> recovered;  // [t-1]: full recovery after t measurements
+  std::vector<int> measurements_per_agent;
+  int firstRecovery() const;  // measurements at first full recovery, -1 if never
+};
+
+// Random policy: one stream of actions and observations; every method in
+// `methods` integrates exactly the same measurements (the paper's paired
+// comparison). Agent identities only label measurements.
+std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorModel& sensor,
+                                             const std::vector<InferenceMethod>& methods,
+                                             const MethodParams& params, const TeamParams& team,
+                                             uint64_t seed);
+
+// Thompson sampling: TS-UnIK for kUnik / kLu, NATS-TS for kNats; each agent
+// owns an estimator and a planner.
+TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor, InferenceMethod method,
+                            const MethodParams& params, const TeamParams& team, uint64_t seed);
+
+}  // namespace unik

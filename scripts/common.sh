@@ -1,0 +1,27 @@
+# Shared by the scripts/ commands: paths and environment. Source, don't run.
+UNIK_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+UNIK_BUILD="${UNIK_BUILD:-$UNIK_ROOT/build}"
+UNIK_DEPS="$UNIK_ROOT/.deps"
+# catkin needs Debian's interpreter (the first python3 on PATH may lack catkin_pkg).
+UNIK_PYTHON=/usr/bin/python3
+
+unik_log() { printf '[unik] %s\n' "$*" >&2; }
+unik_die() { printf '[unik] error: %s\n' "$*" >&2; exit 1; }
+
+# Sets up the environment of the built package (devel space, ROS paths, the
+# project-local LCM). Safe to call more than once.
+unik_env() {
+  [ -f "$UNIK_BUILD/devel/setup.bash" ] || unik_die "no build in $UNIK_BUILD: run scripts/build"
+  # setup.bash reads unset variables.
+  set +u
+  # shellcheck disable=SC1091
+  source "$UNIK_BUILD/devel/setup.bash"
+  set -u
+  export ROS_PACKAGE_PATH="$UNIK_ROOT${ROS_PACKAGE_PATH:+:$ROS_PACKAGE_PATH}"
+  if [ -d "$UNIK_DEPS/lcm/bin" ]; then
+    export PATH="$UNIK_DEPS/lcm/bin:$PATH"
+    export LD_LIBRARY_PATH="$UNIK_DEPS/lcm/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+  fi
+  export UNIK_MODELS="${UNIK_MODELS:-$UNIK_DEPS/models}"
+  export PYTHONUNBUFFERED=1
+}

@@ -1,0 +1,209 @@
+#include "unik_search/core/experiment.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <istream>
+#include <mutex>
+#include <ostream>
+#include <sstream>
+#include <thread>
+#include <tuple>
+
+namespace unik {
+
+namespace {
+auto rowKey(const CsvRow& r) {
+  return std::tie(r.location_noise, r.policy, r.inference, r.agents, r.targets, r.trial,
+                  r.measurements);
+}
+}  // namespace
+
+bool canonicalLess(const CsvRow& a, const CsvRow& b) { return rowKey(a) < rowKey(b); }
+
+uint64_t worldSeed(uint64_t seed, int targets, int trial) {
+  return deriveSeed(seed, 0x776f726c64ULL, static_cast<uint64_t>(targets), static_cast<uint64_t>(trial));
+}
+
+std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, int trial, int every,
+                              double location_noise) {
+  std::vector<CsvRow> rows;
+  const int length = static_cast<int>(trace.recovered.size());
+  const int first = trace.firstRecovery();
+  for (int t = 1; t <= length; ++t) {
+    if (t % every != 0 && t != first && t != length) continue;
+    CsvRow row;
+    row.inference = toString(trace.method);
+    row.policy = toString(trace.policy);
+    row.agents = agents;
+    row.targets = targets;
+    row.trial = trial;
+    row.measurements = t;
+    row.full_recovery = trace.recovered[t - 1] ? 1 : 0;
+    row.location_noise = location_noise;
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::vector<CsvRow> runExperiment(const ExperimentSpec& spec, const ProgressCallback& progress) {
+  struct Unit {
+    int setting;
+    int trial;
+    int method;  // -1: all methods of a random-policy setting together
+  };
+  std::vector<Unit> units;
+  for (int s = 0; s < static_cast<int>(spec.settings.size()); ++s) {
+    const ExperimentSetting& setting = spec.settings[s];
+    for (int trial = 0; trial < spec.trials; ++trial) {
+      if (trial % spec.shard_count != spec.shard_index) continue;
+      if (setting.policy == Policy::kRandom) {
+        units.push_back({s, trial, -1});
+      } else {
+        for (int m = 0; m < static_cast<int>(setting.methods.size()); ++m) units.push_back({s, trial, m});
+      }
+    }
+  }
+  std::vector<std::vector<CsvRow>> results(units.size());
+  std::atomic<size_t> next{0};
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  auto worker = [&]() {
+    for (size_t i = next++; i < units.size(); i = next++) {
+      const Unit& unit = units[i];
+      const ExperimentSetting& setting = spec.settings[unit.setting];
+      Rng world_rng(worldSeed(spec.seed, setting.targets, unit.trial));
+      const World world = World::random(setting.grid, setting.targets, world_rng);
+      // The same stream for every setting sharing a trial: paired comparisons.
+      const uint64_t trial_seed = deriveSeed(spec.seed, 0x747269616cULL, static_cast<uint64_t>(unit.trial));
+      std::vector<TrialTrace> traces;
+      if (unit.method < 0) {
+        traces = runRandomPolicyTrial(world, setting.sensor, setting.methods, setting.method_params,
+                                      setting.team, trial_seed);
+      } else {
+        traces.push_back(runThompsonTrial(world, setting.sensor, setting.methods[unit.method],
+                                          setting.method_params, setting.team, trial_seed));
+      }
+      for (const TrialTrace& trace : traces) {
+        std::vector<CsvRow> rows = traceRows(trace, setting.team.agents, setting.targets, unit.trial,
+                                             spec.every, setting.location_noise_label);
+        results[i].insert(results[i].end(), rows.begin(), rows.end());
+      }
+      const int finished = ++done;
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(finished, static_cast<int>(units.size()));
+      }
+    }
+  };
+  const int threads = std::max(1, std::min<int>(spec.threads, static_cast<int>(units.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+
+  std::vector<CsvRow> rows;
+  for (auto& r : results) rows.insert(rows.end(), r.begin(), r.end());
+  std::sort(rows.begin(), rows.end(), canonicalLess);
+  return rows;
+}
+
+void writeCsv(std::ostream& out, const std::vector<CsvRow>& rows) {
+  const bool with_noise = !rows.empty() && rows.front().location_noise >= 0.0;
+  out << "inference,policy,agents,targets,trial,measurements,full_recovery";
+  if (with_noise) out << ",location_noise";
+  out << "\n";
+  char noise[32];
+  for (const CsvRow& r : rows) {
+    out << r.inference << ',' << r.policy << ',' << r.agents << ',' << r.targets << ',' << r.trial
+        << ',' << r.measurements << ',' << r.full_recovery;
+    if (with_noise) {
+      std::snprintf(noise, sizeof(noise), "%g", r.location_noise);
+      out << ',' << noise;
+    }
+    out << '\n';
+  }
+}
+
+namespace {
+bool parseInt(const std::string& text, int* out) {
+  if (text.empty() || text.size() > 10) return false;
+  size_t pos = 0;
+  try {
+    *out = std::stoi(text, &pos);
+  } catch (...) {
+    return false;
+  }
+  return pos == text.size();
+}
+}  // namespace
+
+bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error) {
+  std::string line;
+  if (!std::getline(in, line)) {
+    *error = "empty file (no header)";
+    return false;
+  }
+  const std::string base = "inference,policy,agents,targets,trial,measurements,full_recovery";
+  bool with_noise = false;
+  if (line == base + ",location_noise") {
+    with_noise = true;
+  } else if (line != base) {
+    *error = "line 1: unexpected header '" + line + "'";
+    return false;
+  }
+  int number = 1;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.empty()) continue;
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    std::string field;
+    while (std::getline(ss, field, ',')) fields.push_back(field);
+    const size_t expected = with_noise ? 8 : 7;
+    CsvRow row;
+    bool ok = fields.size() == expected;
+    if (ok) {
+      row.inference = fields[0];
+      row.policy = fields[1];
+      ok = parseInt(fields[2], &row.agents) && parseInt(fields[3], &row.targets) &&
+           parseInt(fields[4], &row.trial) && parseInt(fields[5], &row.measurements) &&
+           parseInt(fields[6], &row.full_recovery) && (row.full_recovery == 0 || row.full_recovery == 1);
+      InferenceMethod method;
+      Policy policy;
+      ok = ok && parseInferenceMethod(row.inference, &method) && parsePolicy(row.policy, &policy);
+      if (ok && with_noise) {
+        char* end = nullptr;
+        row.location_noise = std::strtod(fields[7].c_str(), &end);
+        ok = end && *end == '\0' && std::isfinite(row.location_noise) && row.location_noise >= 0.0;
+      }
+    }
+    if (!ok) {
+      *error = "line " + std::to_string(number) + ": malformed row '" + line + "'";
+      return false;
+    }
+    rows->push_back(std::move(row));
+  }
+  return true;
+}
+
+bool mergeRows(std::vector<std::vector<CsvRow>> shards, std::vector<CsvRow>* merged,
+               std::string* error) {
+  merged->clear();
+  for (auto& shard : shards) merged->insert(merged->end(), shard.begin(), shard.end());
+  std::sort(merged->begin(), merged->end(), canonicalLess);
+  for (size_t i = 1; i < merged->size(); ++i) {
+    if (!canonicalLess((*merged)[i - 1], (*merged)[i])) {
+      const CsvRow& r = (*merged)[i];
+      *error = "duplicate row for " + r.inference + "/" + r.policy + " agents=" +
+               std::to_string(r.agents) + " targets=" + std::to_string(r.targets) + " trial=" +
+               std::to_string(r.trial) + " measurements=" + std::to_string(r.measurements) +
+               " (are two inputs the same shard?)";
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace unik

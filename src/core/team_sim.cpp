@@ -1,0 +1,216 @@
+#include "unik_search/core/team_sim.hpp"
+
+#include <cmath>
+#include <queue>
+#include <stdexcept>
+
+namespace unik {
+
+const char* toString(Policy policy) { return policy == Policy::kRandom ? "random" : "ts"; }
+
+const char* toString(InferenceMethod method) {
+  switch (method) {
+    case InferenceMethod::kUnik: return "unik";
+    case InferenceMethod::kNats: return "nats";
+    case InferenceMethod::kLu: return "lu";
+  }
+  return "invalid";
+}
+
+bool parsePolicy(const std::string& text, Policy* out) {
+  if (text == "random") {
+    *out = Policy::kRandom;
+  } else if (text == "ts") {
+    *out = Policy::kThompson;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool parseInferenceMethod(const std::string& text, InferenceMethod* out) {
+  if (text == "unik") {
+    *out = InferenceMethod::kUnik;
+  } else if (text == "nats") {
+    *out = InferenceMethod::kNats;
+  } else if (text == "lu") {
+    *out = InferenceMethod::kLu;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string MethodParams::validate() const {
+  for (const std::string& e : {unik.validate(), nats.validate(), ts_unik.validate(),
+                               nats_ts.planning.validate()}) {
+    if (!e.empty()) return e;
+  }
+  return {};
+}
+
+std::string TeamParams::validate() const {
+  if (agents < 1 || agents > 1024) return "agents must be in [1, 1024]";
+  if (!(comm_loss >= 0.0 && comm_loss <= 1.0)) return "comm loss must be in [0, 1]";
+  if (!(comm_delay >= 0.0) || !std::isfinite(comm_delay)) return "comm delay must be >= 0";
+  if (!(duration_min > 0.0) || !(duration_max >= duration_min) || !std::isfinite(duration_max)) {
+    return "action durations need 0 < min <= max";
+  }
+  if (max_measurements < 1) return "max measurements must be >= 1";
+  return {};
+}
+
+int TrialTrace::firstRecovery() const {
+  for (size_t t = 0; t < recovered.size(); ++t) {
+    if (recovered[t]) return static_cast<int>(t + 1);
+  }
+  return -1;
+}
+
+std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeometry& grid,
+                                         const MethodParams& params) {
+  switch (method) {
+    case InferenceMethod::kUnik: return std::make_unique<UnikFilter>(grid, params.unik, "unik");
+    case InferenceMethod::kLu: return std::make_unique<UnikFilter>(grid, luParams(params.unik), "lu");
+    case InferenceMethod::kNats: return std::make_unique<NatsEstimator>(grid, params.nats);
+  }
+  throw std::invalid_argument("unknown inference method");
+}
+
+std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorModel& sensor_model,
+                                             const std::vector<InferenceMethod>& methods,
+                                             const MethodParams& params, const TeamParams& team,
+                                             uint64_t seed) {
+  const ActionSet actions(world.grid, sensor_model.fov);
+  const SimulatedSensor sensor(world, sensor_model);
+  Rng rng(seed);
+  std::vector<std::unique_ptr<Estimator>> estimators;
+  std::vector<TrialTrace> traces(methods.size());
+  for (size_t i = 0; i < methods.size(); ++i) {
+    estimators.push_back(makeEstimator(methods[i], world.grid, params));
+    traces[i].method = methods[i];
+    traces[i].policy = Policy::kRandom;
+    traces[i].measurements_per_agent.assign(team.agents, 0);
+  }
+  std::vector<uint64_t> sequence(team.agents, 0);
+  for (int t = 0; t < team.max_measurements; ++t) {
+    const int agent = t % team.agents;
+    const Measurement m = sensor.sense(randomAction(actions, rng), agent, sequence[agent]++, rng);
+    bool all_recovered = true;
+    for (size_t i = 0; i < methods.size(); ++i) {
+      estimators[i]->integrate(m);
+      const bool ok = fullRecovery(estimators[i]->mean(), world.targets);
+      traces[i].recovered.push_back(ok);
+      traces[i].measurements_per_agent[agent]++;
+      all_recovered = all_recovered && ok;
+    }
+    if (team.stop_at_recovery && all_recovered) break;
+  }
+  return traces;
+}
+
+namespace {
+
+struct Event {
+  double time = 0.0;
+  int kind = 0;     // 0: delivery (before decisions at the same time), 1: action done
+  uint64_t order = 0;  // insertion counter, makes the queue order total
+  int agent = 0;
+  int message = -1;  // index into the sent measurements, for deliveries
+  bool operator>(const Event& o) const {
+    if (time != o.time) return time > o.time;
+    if (kind != o.kind) return kind > o.kind;
+    return order > o.order;
+  }
+};
+
+struct Agent {
+  std::unique_ptr<Estimator> estimator;
+  Rng rng{0};
+  int cell = 0;
+  SensingAction pending;
+  uint64_t sequence = 0;
+};
+
+}  // namespace
+
+TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
+                            InferenceMethod method, const MethodParams& params,
+                            const TeamParams& team, uint64_t seed) {
+  const std::string error = team.validate();
+  if (!error.empty()) throw std::invalid_argument(error);
+  const ActionSet actions(world.grid, sensor_model.fov);
+  const SimulatedSensor sensor(world, sensor_model);
+  const TsUnikPlanner ts_unik(actions, params.ts_unik);
+  const NatsTsPlanner nats_ts(actions, params.nats_ts);
+  Rng sensor_rng(deriveSeed(seed, 1));
+  Rng comm_rng(deriveSeed(seed, 2));
+
+  TrialTrace trace;
+  trace.method = method;
+  trace.policy = Policy::kThompson;
+  trace.measurements_per_agent.assign(team.agents, 0);
+  std::unique_ptr<Estimator> evaluator = makeEstimator(method, world.grid, params);
+
+  std::vector<Agent> agents(team.agents);
+  auto decide = [&](Agent& agent) {
+    if (method == InferenceMethod::kNats) {
+      agent.pending = nats_ts.decide(static_cast<const NatsEstimator&>(*agent.estimator), agent.cell,
+                                     agent.rng).action;
+    } else {
+      agent.pending = ts_unik.decide(static_cast<const UnikFilter&>(*agent.estimator), agent.cell,
+                                     agent.rng).action;
+    }
+  };
+  auto duration = [&](Agent& agent) {
+    return team.duration_min + (team.duration_max - team.duration_min) * agent.rng.uniform();
+  };
+
+  std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue;
+  uint64_t order = 0;
+  for (int j = 0; j < team.agents; ++j) {
+    Agent& agent = agents[j];
+    agent.estimator = makeEstimator(method, world.grid, params);
+    agent.rng = Rng(deriveSeed(seed, 3, static_cast<uint64_t>(j)));
+    agent.cell = static_cast<int>(agent.rng.uniformInt(world.grid.cellCount()));
+    decide(agent);
+    queue.push({duration(agent), 1, order++, j, -1});
+  }
+
+  std::vector<Measurement> sent;
+  int taken = 0;
+  while (taken < team.max_measurements && !queue.empty()) {
+    const Event event = queue.top();
+    queue.pop();
+    if (event.kind == 0) {
+      agents[event.agent].estimator->integrate(sent[event.message]);
+      continue;
+    }
+    Agent& agent = agents[event.agent];
+    Measurement m = sensor.sense(agent.pending, event.agent, agent.sequence++, sensor_rng);
+    ++taken;
+    trace.measurements_per_agent[event.agent]++;
+    agent.estimator->integrate(m);
+    evaluator->integrate(m);
+    const bool recovered = fullRecovery(evaluator->mean(), world.targets);
+    trace.recovered.push_back(recovered);
+    if (team.stop_at_recovery && recovered) break;
+    const int message = static_cast<int>(sent.size());
+    sent.push_back(std::move(m));
+    for (int k = 0; k < team.agents; ++k) {
+      if (k == event.agent) continue;
+      if (team.comm_loss > 0.0 && comm_rng.uniform() < team.comm_loss) continue;
+      if (team.comm_delay <= 0.0) {
+        agents[k].estimator->integrate(sent[message]);
+      } else {
+        queue.push({event.time + team.comm_delay, 0, order++, k, message});
+      }
+    }
+    agent.cell = agent.pending.cell;
+    decide(agent);
+    queue.push({event.time + duration(agent), 1, order++, event.agent, -1});
+  }
+  return trace;
+}
+
+}  // namespace unik

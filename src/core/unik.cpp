@@ -1,0 +1,230 @@
+#include "unik_search/core/unik.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+namespace unik {
+
+const char* toString(SwapWeighting weighting) {
+  return weighting == SwapWeighting::kUniform ? "uniform" : "radial_gaussian";
+}
+
+bool parseSwapWeighting(const std::string& text, SwapWeighting* out) {
+  if (text == "uniform") {
+    *out = SwapWeighting::kUniform;
+  } else if (text == "radial_gaussian") {
+    *out = SwapWeighting::kRadialGaussian;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string UnikParams::validate() const {
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  auto nonneg = [](double v) { return v >= 0.0 && std::isfinite(v); };
+  if (!positive(prior_variance)) return "prior_variance must be > 0";
+  if (!nonneg(regularization)) return "regularization must be >= 0";
+  if (!(detection_threshold > 0.0 && detection_threshold <= 1.0)) {
+    return "detection_threshold must be in (0, 1]";
+  }
+  if (!nonneg(field_radial_cells)) return "field_radial_cells must be >= 0";
+  if (!(field_angular_deg >= 0.0 && field_angular_deg <= 180.0)) {
+    return "field_angular_deg must be in [0, 180]";
+  }
+  if (!nonneg(swap_radial_sigma_cells)) return "swap_radial_sigma_cells must be >= 0";
+  if (!positive(constant_variance)) return "constant_variance must be > 0";
+  return detection.validate();
+}
+
+UnikParams luParams(UnikParams unik_params) {
+  unik_params.binarize_observations = true;
+  unik_params.range_dependent_variance = false;
+  unik_params.model_location = true;
+  return unik_params;
+}
+
+std::vector<FovCell> rowGeometry(const GridGeometry& grid, const Measurement& m) {
+  std::vector<FovCell> rows(m.cells.size());
+  const CellCoord origin = grid.coord(m.action.cell);
+  const Eigen::Vector2d dir = headingDirection(m.action.heading);
+  for (size_t q = 0; q < m.cells.size(); ++q) {
+    const CellCoord c = grid.coord(m.cells[q]);
+    const double dx = c.x - origin.x;
+    const double dy = c.y - origin.y;
+    rows[q].cell = m.cells[q];
+    rows[q].range_cells = m.ranges[q];
+    rows[q].bearing_rad = std::atan2(dir.x() * dy - dir.y() * dx, dir.x() * dx + dir.y() * dy);
+  }
+  return rows;
+}
+
+namespace {
+double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+}  // namespace
+
+std::vector<LocationField> locationFields(const std::vector<FovCell>& rows,
+                                          const std::vector<double>& y, const UnikParams& params) {
+  constexpr double kEps = 1e-9;
+  const double angular = params.field_angular_deg * M_PI / 180.0;
+  std::vector<LocationField> fields;
+  for (size_t o = 0; o < rows.size(); ++o) {
+    if (!(y[o] >= params.detection_threshold)) continue;
+    LocationField field;
+    field.observed_row = static_cast<int>(o);
+    for (size_t q = 0; q < rows.size(); ++q) {
+      const double radial = rows[q].range_cells - rows[o].range_cells;
+      if (std::abs(radial) > params.field_radial_cells + kEps) continue;
+      if (std::abs(wrapAngle(rows[q].bearing_rad - rows[o].bearing_rad)) > angular + kEps) continue;
+      field.rows.push_back(static_cast<int>(q));
+      double weight = 1.0;
+      if (params.swap_weighting == SwapWeighting::kRadialGaussian) {
+        const double s = params.swap_radial_sigma_cells;
+        weight = s > 0.0 ? std::exp(-0.5 * radial * radial / (s * s)) : (q == o ? 1.0 : 0.0);
+      }
+      field.probability.push_back(weight);
+    }
+    double total = 0.0;
+    for (double w : field.probability) total += w;
+    for (double& w : field.probability) w /= total;
+    fields.push_back(std::move(field));
+  }
+  return fields;
+}
+
+Eigen::MatrixXd noiseCovariance(const std::vector<FovCell>& rows, const std::vector<double>& y,
+                                const UnikParams& params) {
+  const int q_count = static_cast<int>(rows.size());
+  Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(q_count, q_count);
+  for (int q = 0; q < q_count; ++q) {
+    sigma(q, q) = params.range_dependent_variance ? params.detection.variance(rows[q].range_cells)
+                                                  : params.constant_variance;
+  }
+  if (!params.model_location) return sigma;
+  // Table I: if the target seen at o is truly at q != o, the location noise
+  // vector is +1 at o and -1 at q. Accumulate E[n n^T] over q.
+  for (const LocationField& field : locationFields(rows, y, params)) {
+    const int o = field.observed_row;
+    for (size_t i = 0; i < field.rows.size(); ++i) {
+      const int q = field.rows[i];
+      if (q == o) continue;
+      const double p = field.probability[i];
+      sigma(o, o) += p;
+      sigma(q, q) += p;
+      sigma(o, q) -= p;
+      sigma(q, o) -= p;
+    }
+  }
+  return sigma;
+}
+
+UnikFilter::UnikFilter(const GridGeometry& grid, const UnikParams& params, std::string name)
+    : grid_(grid), params_(params), name_(std::move(name)) {
+  const std::string error = params.validate();
+  if (!error.empty()) throw std::invalid_argument("UnIK parameters: " + error);
+  const int m = grid.cellCount();
+  mean_ = Eigen::VectorXd::Constant(m, 1.0 / m);
+  covariance_ = Eigen::MatrixXd::Identity(m, m) * params.prior_variance;
+  if (params.keep_square_root) {
+    square_root_ = Eigen::MatrixXd::Identity(m, m) * std::sqrt(params.prior_variance);
+  }
+}
+
+std::unique_ptr<Estimator> UnikFilter::clone() const { return std::make_unique<UnikFilter>(*this); }
+
+const Eigen::MatrixXd& UnikFilter::covariance() const {
+  if (upper_stale_) {
+    covariance_.triangularView<Eigen::StrictlyUpper>() = covariance_.transpose();
+    upper_stale_ = false;
+  }
+  return covariance_;
+}
+
+void UnikFilter::integrate(const Measurement& measurement) {
+  const std::vector<FovCell> rows = rowGeometry(grid_, measurement);
+  std::vector<double> y = measurement.y;
+  if (params_.binarize_observations) {
+    for (double& v : y) v = v >= params_.detection_threshold ? 1.0 : 0.0;
+  }
+  const Eigen::MatrixXd sigma_z = noiseCovariance(rows, y, params_);
+  update(measurement.cells, Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<int>(y.size())),
+         sigma_z);
+  ++integrated_;
+}
+
+void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,
+                        const Eigen::MatrixXd& sigma_z) {
+  const int m = grid_.cellCount();
+  const int q_count = static_cast<int>(cells.size());
+  Eigen::MatrixXd& p = covariance_;
+  // P X^T: the FOV columns of P, read from the lower triangle (column c is
+  // row c left of the diagonal, then column c from the diagonal down).
+  Eigen::MatrixXd p_x(m, q_count);
+  for (int q = 0; q < q_count; ++q) {
+    const int c = cells[q];
+    p_x.col(q).head(c) = p.row(c).head(c).transpose();
+    p_x.col(q).tail(m - c) = p.col(c).tail(m - c);
+  }
+  Eigen::MatrixXd p_ff(q_count, q_count);
+  for (int q = 0; q < q_count; ++q) p_ff.row(q) = p_x.row(cells[q]);
+  // S = X P X^T + Sigma_z + lambda I (eq. 4); K = P X^T S^-1.
+  Eigen::MatrixXd innovation_cov = p_ff + sigma_z;
+  innovation_cov.diagonal().array() += params_.regularization;
+  const Eigen::LLT<Eigen::MatrixXd> llt(innovation_cov);
+  if (llt.info() != Eigen::Success) {
+    throw std::runtime_error("UnIK: innovation covariance is not positive definite");
+  }
+  const Eigen::MatrixXd gain = llt.solve(p_x.transpose()).transpose();  // K, M x Q
+  Eigen::VectorXd residual(q_count);
+  for (int q = 0; q < q_count; ++q) residual[q] = y[q] - mean_[cells[q]];
+  mean_.noalias() += gain * residual;  // eq. (5)
+
+  if (params_.keep_square_root) {
+    // A_new = A (I - V D V^T), V = (X A)^T, chosen so that A_new A_new^T equals
+    // the Joseph-form P below: with G = V^T V and C = S^-1 (S - lambda I +
+    // lambda I ... ) the update is P_new = A (I - V C V^T) A^T where
+    // C = S^-1 (S + lambda I) S^-1, and D solves 2D - D G D = C.
+    Eigen::MatrixXd v(m, q_count);
+    for (int q = 0; q < q_count; ++q) v.col(q) = square_root_.row(cells[q]).transpose();
+    const Eigen::MatrixXd g = v.transpose() * v;
+    Eigen::MatrixXd s_plus = innovation_cov;
+    s_plus.diagonal().array() += params_.regularization;
+    const Eigen::MatrixXd s_inv = llt.solve(Eigen::MatrixXd::Identity(q_count, q_count));
+    const Eigen::MatrixXd c = s_inv * s_plus * s_inv;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> g_eig(g);
+    const Eigen::VectorXd g_vals = g_eig.eigenvalues().cwiseMax(0.0);
+    const Eigen::MatrixXd g_half = g_eig.eigenvectors() * g_vals.cwiseSqrt().asDiagonal() *
+                                   g_eig.eigenvectors().transpose();
+    Eigen::VectorXd g_inv_half_vals(q_count);
+    for (int i = 0; i < q_count; ++i) {
+      g_inv_half_vals[i] = g_vals[i] > 1e-300 ? 1.0 / std::sqrt(g_vals[i]) : 0.0;
+    }
+    const Eigen::MatrixXd g_inv_half = g_eig.eigenvectors() * g_inv_half_vals.asDiagonal() *
+                                       g_eig.eigenvectors().transpose();
+    Eigen::MatrixXd h = g_half * c * g_half;
+    h = 0.5 * (h + h.transpose());
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> h_eig(
+        Eigen::MatrixXd::Identity(q_count, q_count) - h);
+    const Eigen::VectorXd root = h_eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    const Eigen::MatrixXd e = Eigen::MatrixXd::Identity(q_count, q_count) -
+                              h_eig.eigenvectors() * root.asDiagonal() * h_eig.eigenvectors().transpose();
+    const Eigen::MatrixXd d = g_inv_half * e * g_inv_half;
+    const Eigen::MatrixXd a_v = square_root_ * v;
+    square_root_.noalias() -= a_v * (d * v.transpose());
+  }
+
+  // Joseph form (eq. 6): P_new = (I - K X) P (I - K X)^T + K Sigma_z K^T
+  //   = P - K (P X^T)^T - (P X^T) K^T + K (X P X^T + Sigma_z) K^T
+  //   = P + B K^T + K B^T with B = K (X P X^T + Sigma_z) / 2 - P X^T.
+  // Valid for any gain (it does not use optimality of K); only the lower
+  // triangle is written.
+  const Eigen::MatrixXd b = gain * ((p_ff + sigma_z) * 0.5) - p_x;
+  p.triangularView<Eigen::Lower>() += b * gain.transpose();
+  p.triangularView<Eigen::Lower>() += gain * b.transpose();
+  upper_stale_ = true;
+}
+
+}  // namespace unik
