@@ -4,6 +4,7 @@
 set(UNIK_CORE_SOURCES
   src/core/action.cpp
   src/core/estimator.cpp
+  src/core/experiment.cpp
 
   src/core/grid.cpp
   src/core/measurement.cpp

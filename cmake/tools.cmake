@@ -1,1 +1,10 @@
 # Command-line tools built on unik_core.
+add_executable(unik_sim src/tools/unik_sim.cpp)
+target_link_libraries(unik_sim unik_core)
+target_compile_definitions(unik_sim PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+unik_target_options(unik_sim)
+
+find_package(benchmark REQUIRED)
+add_executable(unik_bench src/tools/unik_bench.cpp)
+target_link_libraries(unik_bench unik_core benchmark::benchmark)
+unik_target_options(unik_bench)

@@ -36,7 +36,14 @@ void NatsEstimator::integrate(const Measurement& measurement) {
 }
 
 const NatsPosterior& NatsEstimator::posterior() const {
-  if (!stale_) return posterior_;
+  if (stale_) {
+    posterior_ = computePosterior();
+    stale_ = false;
+  }
+  return posterior_;
+}
+
+NatsPosterior NatsEstimator::computePosterior() const {
   const int m = grid_.cellCount();
   // EM of the reference getPosterior(): Sig = (X^T D^-1 X + Gamma^-1)^-1,
   // beta = Sig X^T D^-1 y, gamma_i = (2b + beta_i^2 + Sig_ii) / (1 + 2a); all
@@ -60,11 +67,7 @@ const NatsPosterior& NatsEstimator::posterior() const {
       }
     }
   }
-  posterior_.mean = mean;
-  posterior_.variance = variance;
-  posterior_.gamma = used_gamma;
-  stale_ = false;
-  return posterior_;
+  return {mean, variance, used_gamma};
 }
 
 }  // namespace unik

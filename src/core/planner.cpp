@@ -168,10 +168,10 @@ std::vector<RewardTerms> TsUnikPlanner::rewards(const UnikFilter& belief,
     const double u_g_u = u.dot(g * u);
     // tr(S^-1 G S^-1 Sigma) = <L^-1 G L^-T, L^-1 Sigma L^-T> (Frobenius).
     const auto l = llt.matrixL();
-    Eigen::MatrixXd g_white = l.solve(g);
-    g_white = l.solve(g_white.transpose());
-    Eigen::MatrixXd sigma_white = l.solve(sigma_z);
-    sigma_white = l.solve(sigma_white.transpose());
+    const Eigen::MatrixXd g_half = l.solve(g);
+    const Eigen::MatrixXd g_white = l.solve(g_half.transpose());
+    const Eigen::MatrixXd sigma_half = l.solve(sigma_z);
+    const Eigen::MatrixXd sigma_white = l.solve(sigma_half.transpose());
     const double trace = g_white.cwiseProduct(sigma_white).sum();
     out[a].numerator = -(d_norm2 - 2.0 * pd_f.dot(u) + u_g_u + trace);
     out[a].denominator = mean_norm2 + 2.0 * pm_f.dot(u) + u_g_u + trace;

@@ -210,6 +210,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
     decide(agent);
     queue.push({event.time + duration(agent), 1, order++, event.agent, -1});
   }
+  for (const Agent& agent : agents) trace.integrated_per_agent.push_back(agent.estimator->measurementsIntegrated());
   return trace;
 }
 

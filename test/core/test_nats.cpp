@@ -59,7 +59,9 @@ TEST(Nats, RepeatedRowsAddPrecision) {
 
 // Golden values from the reference implementation (raminaghods/NATS,
 // Synthetic_Code/NATS.py getPosterior, EMitr = 30) run with numpy on the same
-// rows; see test/data/nats_reference_case.md for the script's inputs.
+// rows (numpy 1.24; the rows below, sigma^2 = 0.005 l^2). The reference's
+// dense Sig_beta had no off-diagonal entry (max |offdiag| = 0), as the
+// per-cell factorization predicts.
 TEST(Nats, MatchesReferenceImplementationOnAFixedCase) {
   const GridGeometry grid{3, 3, 1.0};
   NatsEstimator nats(grid, NatsParams{});
@@ -68,8 +70,11 @@ TEST(Nats, MatchesReferenceImplementationOnAFixedCase) {
                             {2, 0.30, 3.0}, {4, 0.02, 1.0}, {7, 0.66, 3.0}};
   for (const auto& r : rows) nats.integrate(rowMeasurement(static_cast<int>(r[0]), r[1], r[2]));
   const NatsPosterior& post = nats.posterior();
-  const double expected_mean[9] = {REF_MEAN};
-  const double expected_var[9] = {REF_VAR};
+  const double expected_mean[9] = {0.04985100350797953, 0.8804793305303116, 0.2925806869577524, 0.0,
+                                  0.03990449580137373, 0.0, 0.0, 0.6458297578705035, 0.0};
+  const double expected_var[9] = {0.004985100350797953, 0.003993103539820007, 0.04388710304366287,
+                                 505536.3774178488, 0.003990449580137373, 505536.3774178488,
+                                 505536.3774178488, 0.044033847127534324, 505536.3774178488};
   for (int i = 0; i < 9; ++i) {
     EXPECT_NEAR(post.mean[i], expected_mean[i], 1e-9 * std::max(1.0, std::abs(expected_mean[i]))) << i;
     EXPECT_NEAR(post.variance[i], expected_var[i], 1e-9 * std::max(1.0, expected_var[i])) << i;

@@ -40,6 +40,8 @@ class NatsEstimator : public Estimator {
 
   // Cached; recomputed after each integrate().
   const NatsPosterior& posterior() const;
+  // Runs the EM from scratch (what posterior() caches).
+  NatsPosterior computePosterior() const;
   // Sum over rows hitting each cell of 1/sigma^2 and of y/sigma^2.
   const Eigen::VectorXd& precisionSum() const { return precision_sum_; }
   const Eigen::VectorXd& weightedSum() const { return weighted_sum_; }

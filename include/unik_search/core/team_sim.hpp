@@ -52,6 +52,9 @@ struct TrialTrace {
   Policy policy = Policy::kRandom;
   std::vector<unsigned char> recovered;  // [t-1]: full recovery after t measurements
   std::vector<int> measurements_per_agent;
+  // Measurements each agent's own estimator had integrated at the end, own
+  // and received (Thompson trials only).
+  std::vector<int> integrated_per_agent;
   int firstRecovery() const;  // measurements at first full recovery, -1 if never
 };
 

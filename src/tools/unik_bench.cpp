@@ -1,0 +1,108 @@
+// unik_bench: Google Benchmark suite for the performance targets in the
+// README (UnIK update, TS-UnIK and NATS-TS decisions, NATS posterior).
+#include <benchmark/benchmark.h>
+
+#include "unik_search/core/planner.hpp"
+#include "unik_search/core/sensor.hpp"
+
+namespace {
+
+using namespace unik;
+
+struct Scenario {
+  GridGeometry grid;
+  World world;
+  ActionSet actions;
+  SimulatedSensor sensor;
+  Scenario(int size, int targets, uint64_t seed)
+      : grid{size, size, 15.0},
+        world(makeWorld(grid, targets, seed)),
+        actions(grid, FovParams{}),
+        sensor(world, SensorModel{}) {}
+  static World makeWorld(const GridGeometry& g, int k, uint64_t seed) {
+    Rng rng(seed);
+    return World::random(g, k, rng);
+  }
+  // A full-FOV measurement (23 rows) in the middle of the grid that sees a target.
+  Measurement fullMeasurement(Rng& rng) const {
+    const int c = grid.index(grid.width / 2, grid.height / 2);
+    Measurement m = sensor.sense({c, Heading::kEast}, 0, 0, rng);
+    m.y[5] = 0.95;  // a detection: Sigma_z gets location terms
+    return m;
+  }
+  void warm(Estimator& e, int measurements, Rng& rng) const {
+    for (int t = 0; t < measurements; ++t) e.integrate(sensor.sense(randomAction(actions, rng), 0, t, rng));
+  }
+};
+
+void BM_UnikUpdate(benchmark::State& state) {
+  const Scenario s(static_cast<int>(state.range(0)), 5, 1);
+  Rng rng(2);
+  UnikParams params;
+  params.keep_square_root = state.range(1) != 0;
+  UnikFilter filter(s.grid, params);
+  s.warm(filter, 30, rng);
+  const Measurement m = s.fullMeasurement(rng);
+  for (auto _ : state) {
+    filter.integrate(m);
+    benchmark::DoNotOptimize(filter.meanRef().data());
+  }
+  state.counters["rows"] = static_cast<double>(m.cells.size());
+  state.counters["cells"] = s.grid.cellCount();
+}
+BENCHMARK(BM_UnikUpdate)->Args({16, 0})->Args({32, 0})->Args({64, 0})->Args({64, 1})->Unit(benchmark::kMicrosecond);
+
+void BM_TsUnikDecision(benchmark::State& state) {
+  const Scenario s(static_cast<int>(state.range(0)), 5, 3);
+  Rng rng(4);
+  UnikParams params;
+  params.keep_square_root = state.range(1) != 0;
+  UnikFilter filter(s.grid, params);
+  s.warm(filter, 30, rng);
+  const TsUnikPlanner planner(s.actions, TsUnikParams{});
+  filter.covariance();  // mirror once, as after the update that precedes a decision
+  for (auto _ : state) {
+    const Decision d = planner.decide(filter, s.grid.index(1, 1), rng);
+    benchmark::DoNotOptimize(d.score);
+  }
+  state.counters["actions"] = static_cast<double>(s.actions.feasibleIds().size());
+  const double m = s.grid.cellCount();
+  state.counters["agent_MiB"] = (m * m * 8.0 * (params.keep_square_root ? 2 : 1)) / (1 << 20);
+}
+BENCHMARK(BM_TsUnikDecision)->Args({16, 0})->Args({32, 0})->Args({64, 0})->Args({64, 1})->Unit(benchmark::kMillisecond);
+
+void BM_NatsPosterior500Rows(benchmark::State& state) {
+  const Scenario s(16, 5, 5);
+  Rng rng(6);
+  NatsEstimator nats(s.grid, NatsParams{});
+  int rows = 0;
+  for (int t = 0; rows < 500; ++t) {
+    const Measurement m = s.sensor.sense(randomAction(s.actions, rng), 0, t, rng);
+    rows += static_cast<int>(m.cells.size());
+    nats.integrate(m);
+  }
+  for (auto _ : state) {
+    const NatsPosterior post = nats.computePosterior();
+    benchmark::DoNotOptimize(post.mean.data());
+  }
+  state.counters["rows"] = rows;
+}
+BENCHMARK(BM_NatsPosterior500Rows)->Unit(benchmark::kMicrosecond);
+
+void BM_NatsTsDecision(benchmark::State& state) {
+  const Scenario s(16, 5, 7);
+  Rng rng(8);
+  NatsEstimator nats(s.grid, NatsParams{});
+  s.warm(nats, 22, rng);
+  nats.posterior();
+  const NatsTsPlanner planner(s.actions, NatsTsParams{});
+  for (auto _ : state) {
+    const Decision d = planner.decide(nats, s.grid.index(1, 1), rng);
+    benchmark::DoNotOptimize(d.score);
+  }
+}
+BENCHMARK(BM_NatsTsDecision)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,476 @@
+// unik_sim: the paper's simulation experiments (Figs. 2-4) and custom runs.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "unik_search/core/experiment.hpp"
+
+namespace fs = std::filesystem;
+using namespace unik;
+
+namespace {
+
+const char* kUsage = R"(usage:
+  unik_sim [OPTIONS] --out FILE.csv        run an experiment
+  unik_sim --figure NAME [OPTIONS] --out DIR
+                                           a paper figure: DIR/NAME.csv, DIR/NAME.png
+  unik_sim merge [--figure NAME] --out FILE|DIR SHARD.csv...
+                                           join shard CSVs (identical to a single run)
+
+figures: fig2a fig2b fig3a fig3b fig4a fig4b all
+
+options (defaults in brackets):
+  --grid WxH               grid size in cells [16x16]
+  --cell-size M            cell side in metres [15]
+  --targets K              number of targets (unknown to the agents) [5]
+  --agents J               team size [1]
+  --policy random|ts       action selection [random]
+  --inference LIST         comma-separated: unik,nats,lu [unik]
+  --trials N               trials [50]
+  --max-measurements T     team measurement budget per trial [500]
+  --every E                a CSV row every E team measurements [10]
+  --seed S                 base seed (non-negative integer) [7]
+  --threads N              worker threads; output is identical for any N [1]
+  --comm-loss P            probability that a send to one teammate is lost [0]
+  --comm-delay D           delivery delay, in mean action durations [0]
+  --travel-penalty A       travel cost weight alpha [0]
+  --location-noise R       ground-truth radial location noise r_u [cells] [1]
+  --sweep-location-noise L comma-separated r_u values; adds a location_noise column
+  --stop-at-recovery       end a trial at the team's first full recovery
+  --shard I/N              run trials with trial % N == I (0 <= I < N)
+  --no-plot                figures: write the CSV only
+  --help                   this text
+
+CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery
+)";
+
+struct UsageError {
+  std::string message;
+};
+
+[[noreturn]] void usageError(const std::string& message) { throw UsageError{message}; }
+
+long long parseInteger(const std::string& flag, const std::string& text, long long lo, long long hi) {
+  if (text.empty() || text.size() > 18) usageError(flag + ": '" + text + "' is not an integer");
+  size_t pos = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(text, &pos);
+  } catch (...) {
+    usageError(flag + ": '" + text + "' is not an integer");
+  }
+  if (pos != text.size()) usageError(flag + ": '" + text + "' is not an integer");
+  if (v < lo || v > hi) {
+    usageError(flag + ": " + text + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return v;
+}
+
+double parseReal(const std::string& flag, const std::string& text, double lo, double hi) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end == nullptr || *end != '\0' || !std::isfinite(v)) {
+    usageError(flag + ": '" + text + "' is not a number");
+  }
+  if (v < lo || v > hi) {
+    usageError(flag + ": " + text + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return v;
+}
+
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream ss(text);
+  std::string part;
+  while (std::getline(ss, part, ',')) parts.push_back(part);
+  if (parts.empty() || text.back() == ',') parts.push_back("");
+  return parts;
+}
+
+struct Options {
+  GridGeometry grid;
+  int targets = 5;
+  int agents = 1;
+  Policy policy = Policy::kRandom;
+  std::vector<InferenceMethod> methods{InferenceMethod::kUnik};
+  int trials = 50;
+  int max_measurements = 500;
+  int every = 10;
+  uint64_t seed = 7;
+  int threads = 1;
+  double comm_loss = 0.0;
+  double comm_delay = 0.0;
+  double travel_penalty = 0.0;
+  double location_noise = 1.0;
+  std::vector<double> sweep;
+  bool stop_at_recovery = false;
+  int shard_index = 0;
+  int shard_count = 1;
+  bool plot = true;
+  std::string figure;
+  std::string out;
+  bool merge = false;
+  std::vector<std::string> inputs;
+  std::map<std::string, bool> given;  // flags set on the command line
+};
+
+const std::vector<std::string> kFigures = {"fig2a", "fig2b", "fig3a", "fig3b", "fig4a", "fig4b"};
+
+Options parseArgs(int argc, char** argv) {
+  Options o;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  size_t i = 0;
+  if (!args.empty() && args[0] == "merge") {
+    o.merge = true;
+    i = 1;
+  }
+  auto value = [&](const std::string& flag) -> std::string {
+    if (i + 1 >= args.size()) usageError(flag + " needs a value");
+    return args[++i];
+  };
+  for (; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (!o.merge || a.rfind("--", 0) == 0) o.given[a] = true;
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (a == "--grid") {
+      const std::string v = value(a);
+      if (!parseGridSize(v, &o.grid.width, &o.grid.height)) usageError("--grid: '" + v + "' is not WxH with W, H >= 1");
+      if (!o.grid.validate().empty()) usageError("--grid: " + o.grid.validate());
+    } else if (a == "--cell-size") {
+      o.grid.cell_size_m = parseReal(a, value(a), 1e-3, 1e6);
+    } else if (a == "--targets") {
+      o.targets = static_cast<int>(parseInteger(a, value(a), 0, 1 << 20));
+    } else if (a == "--agents") {
+      o.agents = static_cast<int>(parseInteger(a, value(a), 1, 1024));
+    } else if (a == "--policy") {
+      const std::string v = value(a);
+      if (!parsePolicy(v, &o.policy)) usageError("--policy: '" + v + "' is not random or ts");
+    } else if (a == "--inference") {
+      o.methods.clear();
+      for (const std::string& name : splitList(value(a))) {
+        InferenceMethod m;
+        if (!parseInferenceMethod(name, &m)) usageError("--inference: '" + name + "' is not unik, nats or lu");
+        if (std::find(o.methods.begin(), o.methods.end(), m) != o.methods.end()) {
+          usageError("--inference: '" + name + "' listed twice");
+        }
+        o.methods.push_back(m);
+      }
+    } else if (a == "--trials") {
+      o.trials = static_cast<int>(parseInteger(a, value(a), 1, 1000000));
+    } else if (a == "--max-measurements") {
+      o.max_measurements = static_cast<int>(parseInteger(a, value(a), 1, 100000000));
+    } else if (a == "--every") {
+      o.every = static_cast<int>(parseInteger(a, value(a), 1, 100000000));
+    } else if (a == "--seed") {
+      o.seed = static_cast<uint64_t>(parseInteger(a, value(a), 0, (1LL << 62)));
+    } else if (a == "--threads") {
+      o.threads = static_cast<int>(parseInteger(a, value(a), 1, 256));
+    } else if (a == "--comm-loss") {
+      o.comm_loss = parseReal(a, value(a), 0.0, 1.0);
+    } else if (a == "--comm-delay") {
+      o.comm_delay = parseReal(a, value(a), 0.0, 1e6);
+    } else if (a == "--travel-penalty") {
+      o.travel_penalty = parseReal(a, value(a), 0.0, 1e6);
+    } else if (a == "--location-noise") {
+      o.location_noise = parseReal(a, value(a), 0.0, 100.0);
+    } else if (a == "--sweep-location-noise") {
+      o.sweep.clear();
+      for (const std::string& v : splitList(value(a))) o.sweep.push_back(parseReal(a, v, 0.0, 100.0));
+    } else if (a == "--stop-at-recovery") {
+      o.stop_at_recovery = true;
+    } else if (a == "--shard") {
+      const std::string v = value(a);
+      const auto slash = v.find('/');
+      if (slash == std::string::npos) usageError("--shard: '" + v + "' is not I/N");
+      o.shard_index = static_cast<int>(parseInteger(a, v.substr(0, slash), 0, 1 << 20));
+      o.shard_count = static_cast<int>(parseInteger(a, v.substr(slash + 1), 1, 1 << 20));
+      if (o.shard_index >= o.shard_count) usageError("--shard: index " + v + " must be < N (0-based)");
+    } else if (a == "--no-plot") {
+      o.plot = false;
+    } else if (a == "--figure") {
+      o.figure = value(a);
+      if (o.figure != "all" && std::find(kFigures.begin(), kFigures.end(), o.figure) == kFigures.end()) {
+        usageError("--figure: '" + o.figure + "' is not one of fig2a fig2b fig3a fig3b fig4a fig4b all");
+      }
+    } else if (a == "--out") {
+      o.out = value(a);
+    } else if (o.merge && a.rfind("--", 0) != 0) {
+      o.inputs.push_back(a);
+    } else {
+      usageError("unknown argument '" + a + "'");
+    }
+  }
+  if (o.out.empty()) usageError("--out is required");
+  if (o.merge && o.inputs.empty()) usageError("merge needs at least one shard CSV");
+  if (o.merge && o.figure == "all") usageError("merge takes one --figure at a time");
+  if (!o.merge && o.figure.empty() && o.targets > o.grid.cellCount()) {
+    usageError("--targets: " + std::to_string(o.targets) + " targets do not fit on " +
+               std::to_string(o.grid.cellCount()) + " cells");
+  }
+  if (!o.figure.empty() && !o.merge) {
+    for (const char* conflicting : {"--grid", "--targets", "--agents", "--policy", "--inference",
+                                    "--max-measurements", "--sweep-location-noise", "--stop-at-recovery"}) {
+      if (o.given.count(conflicting)) {
+        usageError(std::string(conflicting) + " cannot be combined with --figure (figures fix it)");
+      }
+    }
+  }
+  if (!o.sweep.empty() && o.figure.empty() && o.given.count("--location-noise")) {
+    usageError("--location-noise and --sweep-location-noise exclude each other");
+  }
+  return o;
+}
+
+ExperimentSetting baseSetting(const Options& o) {
+  ExperimentSetting s;
+  s.grid = o.grid;
+  s.targets = o.targets;
+  s.policy = o.policy;
+  s.methods = o.methods;
+  s.team.agents = o.agents;
+  s.team.comm_loss = o.comm_loss;
+  s.team.comm_delay = o.comm_delay;
+  s.team.max_measurements = o.max_measurements;
+  s.team.stop_at_recovery = o.stop_at_recovery;
+  s.sensor.location.radial_sigma_cells = o.location_noise;
+  s.method_params.ts_unik.planning.travel_penalty = o.travel_penalty;
+  s.method_params.nats_ts.planning.travel_penalty = o.travel_penalty;
+  return s;
+}
+
+// The agents model their own sensor: UnIK's field and swap weights use the
+// ground-truth r_u.
+void setLocationNoise(ExperimentSetting* s, double r_u) {
+  s->sensor.location.radial_sigma_cells = r_u;
+  s->method_params.unik.field_radial_cells = r_u;
+  s->method_params.unik.swap_radial_sigma_cells = r_u;
+}
+
+// The paper's settings (Results.tex); where the paper is silent the choice is
+// named in the README.
+ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
+  ExperimentSpec spec;
+  spec.trials = o.given.count("--trials") ? o.trials : 50;
+  spec.seed = o.seed;
+  spec.threads = o.threads;
+  spec.shard_index = o.shard_index;
+  spec.shard_count = o.shard_count;
+  Options base = o;
+  base.grid = GridGeometry{16, 16, o.grid.cell_size_m};
+  ExperimentSetting s = baseSetting(base);
+  setLocationNoise(&s, o.location_noise);
+  const std::vector<InferenceMethod> all3 = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu};
+  if (figure == "fig2a" || figure == "fig2b") {
+    spec.every = 10;
+    s.policy = Policy::kRandom;
+    s.methods = all3;
+    s.team.agents = 1;
+    s.team.max_measurements = 500;
+    const std::vector<int> ks = figure == "fig2a" ? std::vector<int>{5} : std::vector<int>{1, 5, 10, 15, 20, 25};
+    s.team.stop_at_recovery = figure == "fig2b";
+    for (int k : ks) {
+      s.targets = k;
+      spec.settings.push_back(s);
+    }
+  } else if (figure == "fig3a" || figure == "fig3b") {
+    spec.every = 10;
+    s.methods = {InferenceMethod::kUnik};
+    s.team.stop_at_recovery = true;
+    const std::vector<int> js = figure == "fig3a" ? std::vector<int>{1, 2, 4, 8, 16} : std::vector<int>{2, 8};
+    const std::vector<int> ks = figure == "fig3a" ? std::vector<int>{5} : std::vector<int>{1, 5, 10, 15};
+    for (int k : ks) {
+      for (int j : js) {
+        for (Policy p : {Policy::kThompson, Policy::kRandom}) {
+          s.targets = k;
+          s.team.agents = j;
+          s.policy = p;
+          s.team.max_measurements = 1500;
+          spec.settings.push_back(s);
+        }
+      }
+    }
+  } else if (figure == "fig4a") {
+    spec.every = 5;
+    s.policy = Policy::kThompson;
+    s.methods = {InferenceMethod::kUnik, InferenceMethod::kNats};
+    s.targets = 1;
+    s.team.agents = 1;
+    s.team.max_measurements = 150;
+    spec.settings.push_back(s);
+  } else if (figure == "fig4b") {
+    spec.every = 10;
+    s.policy = Policy::kThompson;
+    s.methods = {InferenceMethod::kUnik, InferenceMethod::kNats};
+    s.targets = 15;
+    s.team.max_measurements = 500;
+    for (int j : {4, 8, 16}) {
+      s.team.agents = j;
+      spec.settings.push_back(s);
+    }
+  }
+  return spec;
+}
+
+ExperimentSpec customSpec(const Options& o) {
+  ExperimentSpec spec;
+  spec.trials = o.trials;
+  spec.every = o.every;
+  spec.seed = o.seed;
+  spec.threads = o.threads;
+  spec.shard_index = o.shard_index;
+  spec.shard_count = o.shard_count;
+  ExperimentSetting s = baseSetting(o);
+  setLocationNoise(&s, o.location_noise);
+  if (o.sweep.empty()) {
+    spec.settings.push_back(s);
+  } else {
+    for (double r_u : o.sweep) {
+      setLocationNoise(&s, r_u);
+      s.location_noise_label = r_u;
+      spec.settings.push_back(s);
+    }
+  }
+  return spec;
+}
+
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO)) {
+    start_ = std::chrono::steady_clock::now();
+  }
+  void operator()(int done, int total) {
+    const int percent = total > 0 ? 100 * done / total : 100;
+    if (!tty_ && percent < last_percent_ + 10 && done != total) return;
+    last_percent_ = percent;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const int width = 30;
+    const int filled = total > 0 ? width * done / total : width;
+    std::fprintf(stderr, "%s%s [%s%s] %d/%d units %3d%% %.0fs%s", tty_ ? "\r" : "", label_.c_str(),
+                 std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), done, total,
+                 percent, elapsed, tty_ && done != total ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  std::string label_;
+  bool tty_;
+  int last_percent_ = -100;
+  std::chrono::steady_clock::time_point start_;
+};
+
+// Writes via a temporary file so a failed run leaves nothing half-written.
+void writeCsvFile(const fs::path& path, const std::vector<CsvRow>& rows) {
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    writeCsv(out, rows);
+    if (!out) throw std::runtime_error("error writing " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+int plot(const std::string& figure, const fs::path& csv, const fs::path& png) {
+  const char* override_script = std::getenv("UNIK_PLOT_SCRIPT");
+  const std::string script = override_script ? override_script : UNIK_SOURCE_DIR "/scripts/plot_figures.py";
+  const std::string command = "/usr/bin/python3 '" + script + "' " + figure + " '" + csv.string() + "' '" + png.string() + "'";
+  const int status = std::system(command.c_str());
+  if (status != 0) {
+    std::cerr << "unik_sim: plotting " << figure << " failed (" << command << "); the CSV is in " << csv << "\n";
+    return 1;
+  }
+  std::cerr << "unik_sim: wrote " << png.string() << "\n";
+  return 0;
+}
+
+int runFigure(const std::string& figure, const Options& o) {
+  const ExperimentSpec spec = figureSpec(figure, o);
+  ProgressBar bar(figure);
+  const std::vector<CsvRow> rows = runExperiment(spec, std::ref(bar));
+  const fs::path dir(o.out);
+  const bool sharded = o.shard_count > 1;
+  const fs::path csv = sharded ? dir / (figure + ".shard" + std::to_string(o.shard_index) + "of" +
+                                         std::to_string(o.shard_count) + ".csv")
+                               : dir / (figure + ".csv");
+  writeCsvFile(csv, rows);
+  std::cerr << "unik_sim: wrote " << csv.string() << " (" << rows.size() << " rows)\n";
+  if (sharded || !o.plot) return 0;
+  return plot(figure, csv, dir / (figure + ".png"));
+}
+
+int runMerge(const Options& o) {
+  std::vector<std::vector<CsvRow>> shards;
+  for (const std::string& input : o.inputs) {
+    std::ifstream in(input);
+    if (!in) {
+      std::cerr << "unik_sim merge: cannot read " << input << "\n";
+      return 1;
+    }
+    std::vector<CsvRow> rows;
+    std::string error;
+    if (!readCsv(in, &rows, &error)) {
+      std::cerr << "unik_sim merge: " << input << ": " << error << "\n";
+      return 1;
+    }
+    shards.push_back(std::move(rows));
+  }
+  std::vector<CsvRow> merged;
+  std::string error;
+  if (!mergeRows(std::move(shards), &merged, &error)) {
+    std::cerr << "unik_sim merge: " << error << "\n";
+    return 1;
+  }
+  if (o.figure.empty()) {
+    writeCsvFile(o.out, merged);
+    std::cerr << "unik_sim: wrote " << o.out << " (" << merged.size() << " rows)\n";
+    return 0;
+  }
+  const fs::path csv = fs::path(o.out) / (o.figure + ".csv");
+  writeCsvFile(csv, merged);
+  std::cerr << "unik_sim: wrote " << csv.string() << " (" << merged.size() << " rows)\n";
+  return o.plot ? plot(o.figure, csv, fs::path(o.out) / (o.figure + ".png")) : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  try {
+    options = parseArgs(argc, argv);
+  } catch (const UsageError& e) {
+    std::cerr << "unik_sim: " << e.message << "\n\n" << kUsage;
+    return 2;
+  }
+  try {
+    if (options.merge) return runMerge(options);
+    if (options.figure == "all") {
+      int status = 0;
+      for (const std::string& f : kFigures) status |= runFigure(f, options);
+      return status;
+    }
+    if (!options.figure.empty()) return runFigure(options.figure, options);
+    const ExperimentSpec spec = customSpec(options);
+    ProgressBar bar("unik_sim");
+    const std::vector<CsvRow> rows = runExperiment(spec, std::ref(bar));
+    writeCsvFile(options.out, rows);
+    std::cerr << "unik_sim: wrote " << options.out << " (" << rows.size() << " rows)\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "unik_sim: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,161 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "unik_search/core/experiment.hpp"
+
+namespace unik {
+namespace {
+
+ExperimentSpec smallSpec() {
+  ExperimentSpec spec;
+  spec.trials = 6;
+  spec.every = 5;
+  spec.seed = 3;
+  ExperimentSetting random;
+  random.grid = {6, 6, 15.0};
+  random.targets = 2;
+  random.methods = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu};
+  random.team.max_measurements = 30;
+  spec.settings.push_back(random);
+  ExperimentSetting ts = random;
+  ts.policy = Policy::kThompson;
+  ts.methods = {InferenceMethod::kUnik, InferenceMethod::kNats};
+  ts.team.agents = 2;
+  ts.team.max_measurements = 20;
+  spec.settings.push_back(ts);
+  return spec;
+}
+
+std::string csvText(const std::vector<CsvRow>& rows) {
+  std::ostringstream out;
+  writeCsv(out, rows);
+  return out.str();
+}
+
+TEST(Experiment, IdenticalOutputWhateverTheThreadCount) {
+  ExperimentSpec one = smallSpec();
+  one.threads = 1;
+  ExperimentSpec two = smallSpec();
+  two.threads = 2;
+  ExperimentSpec three = smallSpec();
+  three.threads = 3;
+  const std::string reference = csvText(runExperiment(one));
+  EXPECT_EQ(csvText(runExperiment(two)), reference);
+  EXPECT_EQ(csvText(runExperiment(three)), reference);
+  EXPECT_GT(reference.size(), 100u);
+}
+
+TEST(Experiment, MergedShardsEqualASingleRun) {
+  const std::vector<CsvRow> whole = runExperiment(smallSpec());
+  std::vector<std::vector<CsvRow>> shards;
+  for (int i = 0; i < 3; ++i) {
+    ExperimentSpec spec = smallSpec();
+    spec.shard_index = i;
+    spec.shard_count = 3;
+    // Through the CSV text, as the merge tool sees it.
+    std::istringstream in(csvText(runExperiment(spec)));
+    std::vector<CsvRow> rows;
+    std::string error;
+    ASSERT_TRUE(readCsv(in, &rows, &error)) << error;
+    shards.push_back(rows);
+  }
+  std::vector<CsvRow> merged;
+  std::string error;
+  ASSERT_TRUE(mergeRows(shards, &merged, &error)) << error;
+  EXPECT_EQ(csvText(merged), csvText(whole));
+  // The same shard twice is refused.
+  shards.push_back(shards[0]);
+  EXPECT_FALSE(mergeRows(shards, &merged, &error));
+  EXPECT_NE(error.find("duplicate"), std::string::npos);
+}
+
+TEST(Experiment, RowsMarkFirstRecoveryAndLastMeasurement) {
+  TrialTrace trace;
+  trace.method = InferenceMethod::kUnik;
+  trace.recovered = {0, 0, 0, 1, 1, 0, 1};
+  const auto rows = traceRows(trace, 1, 5, 0, 5, -1.0);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].measurements, 4);
+  EXPECT_EQ(rows[0].full_recovery, 1);
+  EXPECT_EQ(rows[1].measurements, 5);
+  EXPECT_EQ(rows[1].full_recovery, 1);
+  EXPECT_EQ(rows[2].measurements, 7);
+}
+
+TEST(Experiment, CsvReaderNamesTheBadLine) {
+  std::vector<CsvRow> rows;
+  std::string error;
+  std::istringstream bad_header("a,b\n");
+  EXPECT_FALSE(readCsv(bad_header, &rows, &error));
+  EXPECT_NE(error.find("line 1"), std::string::npos);
+  std::istringstream bad_row(
+      "inference,policy,agents,targets,trial,measurements,full_recovery\nunik,ts,1,5,0,10,1\nunik,ts,1,x,0,10,1\n");
+  EXPECT_FALSE(readCsv(bad_row, &rows, &error));
+  EXPECT_NE(error.find("line 3"), std::string::npos);
+  std::istringstream bad_method(
+      "inference,policy,agents,targets,trial,measurements,full_recovery\nfoo,ts,1,5,0,10,1\n");
+  EXPECT_FALSE(readCsv(bad_method, &rows, &error));
+}
+
+// unik_sim: a bad argument prints usage, exits 2 and writes nothing.
+class UnikSimCli : public ::testing::Test {
+ protected:
+  int run(const std::string& args) {
+    const std::string command = std::string(UNIK_SIM_EXECUTABLE) + " " + args + " >" + log_ + " 2>&1";
+    const int status = std::system(command.c_str());
+    std::ifstream in(log_);
+    output_.assign(std::istreambuf_iterator<char>(in), {});
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::filesystem::path dir_ = std::filesystem::temp_directory_path() / "unik_sim_cli_test";
+  std::string log_ = (std::filesystem::temp_directory_path() / "unik_sim_cli_test.log").string();
+  std::string output_;
+  void SetUp() override {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+};
+
+TEST_F(UnikSimCli, RejectsBadArgumentsWithoutWritingAnything) {
+  const std::string out = (dir_ / "out.csv").string();
+  const std::vector<std::string> bad = {
+      "--grid 16 --out " + out,          "--grid 0x4 --out " + out,
+      "--targets -1 --out " + out,       "--targets 300 --grid 16x16 --out " + out,
+      "--inference unik,foo --out " + out, "--policy greedy --out " + out,
+      "--trials 0 --out " + out,         "--comm-loss 1.5 --out " + out,
+      "--threads 0 --out " + out,        "--shard 3/3 --out " + out,
+      "--shard x --out " + out,          "--bogus --out " + out,
+      "--trials",                        "--figure fig9 --out " + dir_.string(),
+      "--every 0 --out " + out,          "--seed -3 --out " + out,
+      "--sweep-location-noise 0,-1 --out " + out, "--max-measurements 10abc --out " + out,
+      ""};
+  for (const std::string& args : bad) {
+    EXPECT_EQ(run(args), 2) << args << "\n" << output_;
+    EXPECT_NE(output_.find("usage"), std::string::npos) << args << "\n" << output_;
+    EXPECT_TRUE(std::filesystem::is_empty(dir_)) << args;
+  }
+}
+
+TEST_F(UnikSimCli, RunsASmallExperimentAndWritesTheCsv) {
+  const std::string out = (dir_ / "out.csv").string();
+  ASSERT_EQ(run("--grid 6x6 --targets 1 --trials 2 --max-measurements 20 --every 10 "
+                "--inference unik,nats --seed 1 --out " + out),
+            0)
+      << output_;
+  std::ifstream in(out);
+  std::vector<CsvRow> rows;
+  std::string error;
+  ASSERT_TRUE(readCsv(in, &rows, &error)) << error;
+  EXPECT_GE(rows.size(), 8u);
+  EXPECT_EQ(run("--help"), 0);
+  EXPECT_NE(output_.find("--inference"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace unik
