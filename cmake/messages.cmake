@@ -1,1 +1,16 @@
-# ROS message definitions (msg/). Must run before catkin_package().
+# ROS message definitions (msg/, srv/). Must run before catkin_package().
+add_message_files(
+  DIRECTORY msg
+  FILES
+    Belief.msg
+    GridGeometry.msg
+    GroundTruth.msg
+    IntegratedMeasurement.msg
+    Measurement.msg
+    RobotState.msg
+    SensingAction.msg)
+add_service_files(
+  DIRECTORY srv
+  FILES
+    GetIntegrated.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)

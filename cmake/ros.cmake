@@ -1,1 +1,28 @@
-# ROS nodes and their conversion library.
+# ROS nodes and their library (conversions, parameters, node classes).
+# unik_ros sees catkin's headers; unik_core never does.
+add_library(unik_ros
+  src/ros/belief_tracker.cpp
+  src/ros/conversions.cpp
+  src/ros/demo_monitor.cpp
+  src/ros/estimator_node.cpp
+  src/ros/lockstep_sim.cpp
+  src/ros/measurement_ledger.cpp
+  src/ros/node_util.cpp
+  src/ros/params.cpp
+  src/ros/planner_node.cpp
+  src/ros/robot_planner.cpp
+  src/ros/sim_world.cpp
+  src/ros/team_relay.cpp
+  src/ros/world_node.cpp)
+target_include_directories(unik_ros PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(unik_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${CATKIN_DEVEL_PREFIX}/include)
+target_link_libraries(unik_ros PUBLIC unik_core ${catkin_LIBRARIES})
+add_dependencies(unik_ros ${PROJECT_NAME}_generate_messages_cpp)
+unik_target_options(unik_ros)
+
+set(UNIK_ROS_NODES world_node estimator_node planner_node team_relay_node demo_monitor_node)
+foreach(node ${UNIK_ROS_NODES})
+  add_executable(${node} src/nodes/${node}.cpp)
+  target_link_libraries(${node} unik_ros)
+  unik_target_options(${node})
+endforeach()

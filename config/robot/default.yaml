@@ -1,0 +1,63 @@
+# One robot's estimator_node and planner_node: UnIK inference, TS-UnIK
+# planning with a travel penalty. robot.launch loads the sensor file, then
+# this file, into both nodes' private namespaces (each reads the groups it
+# uses); robot_id, team_size and seed come from the launch arguments.
+# Write real numbers with a dot and a signed exponent (1.0e-6, 1.0e+8): YAML 1.1
+# reads 1e-6 or 1.0e8 as text.
+
+grid:
+  width: 16          # [cells] along x (east)
+  height: 16         # [cells] along y (north)
+  cell_size: 15.0    # [m] side of one cell (cell (0,0) spans [0, 15) m in x and y)
+
+inference:
+  method: unik                       # unik | lu | nats
+  unik:
+    prior_variance: 1.0              # sigma_0^2: P_0 = sigma_0^2 I
+    regularization: 1.0e-6           # lambda_t added to the innovation covariance
+    detection_threshold: 0.5         # c_thr: y >= c_thr marks a possible target
+    field_radial_cells: 1.0          # [cells] location field along the line of sight, +-r_u
+    field_angular_deg: 15.0          # [deg] location field across it, +-theta_u
+    swap_weighting: radial_gaussian  # radial_gaussian | uniform (Table I swap probabilities)
+    keep_square_root: false          # keep P = A A^T (cheaper samples on large grids)
+  lu:
+    constant_variance: 0.005         # LU's detection variance on every row
+  nats:
+    a: 0.1                           # inverse-gamma shape
+    b: 1.0                           # inverse-gamma scale
+    em_iterations: 30
+    initial_gamma: 1.0e+8
+
+estimator:
+  frame_id: map                # frame of the published belief and heat map
+  warn_period: 5.0             # [s] at most one warning per rejection reason per period
+  no_publisher_warning: 5.0    # [s] after start, warn about inputs without a publisher
+  publish_heatmap: true
+  subscribers:
+    measurements:      {topic: measurements, queue_size: 100}
+    team_measurements: {topic: team_measurements, queue_size: 1000}
+  publishers:
+    belief:                  {topic: belief, queue_size: 10, latch: true}
+    belief_heatmap:          {topic: belief_heatmap, queue_size: 2, latch: true}
+    integrated_measurements: {topic: integrated_measurements, queue_size: 1000, latch: false}
+  services:
+    integrated_log: integrated_log
+
+planner:
+  algorithm: ts                # ts (TS-UnIK for unik/lu, NATS-TS for nats) | random
+  travel_penalty: 0.03         # alpha: score = reward / mean|reward| - alpha * distance / mean distance
+  max_travel_cells: 0.0        # [cells] reachable radius; 0: the whole grid
+  lookahead: sample_detections # sample_detections | detection_only (TS-UnIK's look-ahead noise)
+  nats_signal: 1.0             # NATS-TS: value of a target in the binarized sample
+  belief_wait_timeout: 10.0    # [s] decide anyway when required measurements do not arrive
+  service_timeout: 5.0         # [s] wait for the estimator's integrated_log service
+  frame_id: map                # frame of the published goal pose
+  no_publisher_warning: 5.0    # [s]
+  subscribers:
+    robot_state:             {topic: robot_state, queue_size: 10}
+    integrated_measurements: {topic: integrated_measurements, queue_size: 1000}
+  publishers:
+    action: {topic: action, queue_size: 10, latch: false}
+    goal:   {topic: goal, queue_size: 10, latch: false}
+  services:
+    integrated_log: integrated_log

@@ -1,0 +1,62 @@
+#pragma once
+// Small pieces every node uses: typed advertise/subscribe from TopicParams,
+// the "no publisher" start-up warning, and the main() wrapper that turns a
+// ParamError into ROS_FATAL and a non-zero exit.
+#include <exception>
+#include <string>
+#include <vector>
+
+#include <ros/ros.h>
+
+#include "unik_search/ros/params.hpp"
+
+namespace unik_ros {
+
+// Exit status of a node stopped by a bad parameter.
+constexpr int kExitBadParameter = 2;
+
+template <class Message>
+ros::Publisher advertise(ros::NodeHandle& nh, const TopicParams& topic) {
+  return nh.advertise<Message>(topic.topic, static_cast<uint32_t>(topic.queue_size), topic.latch);
+}
+
+// Warns once, `delay_s` after start, for each watched subscriber that still
+// has no publisher (a miswired remap is the usual cause).
+class PublisherWatch {
+ public:
+  PublisherWatch(ros::NodeHandle& nh, double delay_s);
+  void watch(const ros::Subscriber& subscriber, const std::string& expected_source);
+
+ private:
+  void check();
+  struct Watched {
+    ros::Subscriber subscriber;
+    std::string expected_source;
+  };
+  std::vector<Watched> watched_;
+  ros::WallTimer timer_;
+};
+
+// Logs parameters set in the node's own groups that it never read (typos).
+void warnUnreadParameters(const ParamReader& reader, const std::vector<std::string>& groups);
+
+// Constructs Node from the private handle and spins; a ParamError stops the
+// node with ROS_FATAL naming the parameter and kExitBadParameter.
+template <class Node>
+int runNode(ros::NodeHandle& private_nh) {
+  try {
+    Node node(private_nh);
+    ros::spin();
+  } catch (const ParamError& e) {
+    ROS_FATAL("%s: %s", ros::this_node::getName().c_str(), e.what());
+    ros::shutdown();
+    return kExitBadParameter;
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s stopped: %s", ros::this_node::getName().c_str(), e.what());
+    ros::shutdown();
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace unik_ros

@@ -1,0 +1,36 @@
+#pragma once
+// Default names of every topic and service of the ROS stack. All are relative,
+// so a robot's launch file can put its nodes under <group ns="robot_1">; each
+// is a parameter of the node that uses it (see config/), these are defaults.
+namespace unik_ros {
+namespace topics {
+
+// unik_search/Measurement: this robot's own measurements (world_node in
+// simulation, a detector on a robot).
+constexpr const char* kMeasurements = "measurements";
+// unik_search/Measurement: teammates' measurements (lcm_bridge_node between
+// robots; a topic_tools relay in a single-master simulation).
+constexpr const char* kTeamMeasurements = "team_measurements";
+// unik_search/Belief: the estimator's posterior after each integration.
+constexpr const char* kBelief = "belief";
+// nav_msgs/OccupancyGrid: the posterior mean as a heat map (0..100).
+constexpr const char* kBeliefHeatmap = "belief_heatmap";
+// unik_search/IntegratedMeasurement: each measurement the estimator integrated, in order.
+constexpr const char* kIntegratedMeasurements = "integrated_measurements";
+// unik_search/GetIntegrated (service): the estimator's integration history.
+constexpr const char* kIntegratedLog = "integrated_log";
+// unik_search/SensingAction: the planner's next action for this robot.
+constexpr const char* kAction = "action";
+// geometry_msgs/PoseStamped: the pose that action implies, for a navigation stack.
+constexpr const char* kGoal = "goal";
+// unik_search/RobotState: the robot's progress (world_node in simulation).
+constexpr const char* kRobotState = "robot_state";
+// unik_search/GroundTruth (world_node, latched): targets and start cells.
+constexpr const char* kGroundTruth = "ground_truth";
+// visualization_msgs/MarkerArray (world_node): true targets and grid outline.
+constexpr const char* kGroundTruthMarkers = "ground_truth_markers";
+// visualization_msgs/MarkerArray (world_node): robots, their paths and FOVs.
+constexpr const char* kRobotMarkers = "robot_markers";
+
+}  // namespace topics
+}  // namespace unik_ros

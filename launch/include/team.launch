@@ -1,0 +1,40 @@
+<launch>
+  <!-- Robots index .. agents-1 of sim_team.launch: roslaunch has no loops, so
+       this file launches robot <index> and includes itself for the next one. -->
+  <arg name="index"/>
+  <arg name="agents"/>
+  <arg name="robot_config"/>
+  <arg name="sensor_file"/>
+  <arg name="seed"/>
+  <arg name="grid_width"/>
+  <arg name="grid_height"/>
+  <arg name="cell_size"/>
+  <arg name="team_topic"/>
+  <arg name="output"/>
+
+  <include file="$(find unik_search)/launch/robot.launch">
+    <arg name="id" value="$(arg index)"/>
+    <arg name="team_size" value="$(arg agents)"/>
+    <arg name="config" value="$(arg robot_config)"/>
+    <arg name="sensor" value="$(arg sensor_file)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="grid_width" value="$(arg grid_width)"/>
+    <arg name="grid_height" value="$(arg grid_height)"/>
+    <arg name="cell_size" value="$(arg cell_size)"/>
+    <arg name="team_topic" value="$(arg team_topic)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+
+  <include if="$(eval index + 1 &lt; agents)" file="$(dirname)/team.launch">
+    <arg name="index" value="$(eval index + 1)"/>
+    <arg name="agents" value="$(arg agents)"/>
+    <arg name="robot_config" value="$(arg robot_config)"/>
+    <arg name="sensor_file" value="$(arg sensor_file)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="grid_width" value="$(arg grid_width)"/>
+    <arg name="grid_height" value="$(arg grid_height)"/>
+    <arg name="cell_size" value="$(arg cell_size)"/>
+    <arg name="team_topic" value="$(arg team_topic)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+</launch>

@@ -1,0 +1,52 @@
+<launch>
+  <!-- One robot's estimator_node and planner_node, under the namespace robot_<id>.
+       On a robot: roslaunch unik_search robot.launch id:=1 team_size:=4
+       (teammates' measurements then come from lcm_bridge_node on team_measurements). -->
+  <arg name="id" doc="0-based robot id (= the team's agent id)"/>
+  <arg name="team_size" doc="number of robots in the team"/>
+  <arg name="config" default="$(find unik_search)/config/robot/default.yaml"
+       doc="estimator and planner parameters (see config/robot/)"/>
+  <arg name="sensor" default="$(find unik_search)/config/sensor/paper.yaml"
+       doc="sensor model the filters assume (see config/sensor/)"/>
+  <arg name="seed" default="0" doc="team seed; the planner draws from its own stream of it"/>
+  <arg name="grid_width" default="" doc="[cells] overrides grid/width of the config"/>
+  <arg name="grid_height" default="" doc="[cells] overrides grid/height of the config"/>
+  <arg name="cell_size" default="" doc="[m] overrides grid/cell_size of the config"/>
+  <arg name="team_topic" default=""
+       doc="single-master simulation only: a topic shared by the team; a relay copies this robot's
+            measurements there and the estimator takes team_measurements from it (it drops echoes
+            of its own)"/>
+  <arg name="required" default="true" doc="stop the whole launch when one of these nodes dies"/>
+  <arg name="output" default="log" doc="log or screen"/>
+
+  <group ns="robot_$(arg id)">
+    <node pkg="unik_search" type="estimator_node" name="estimator" output="$(arg output)"
+          required="$(arg required)">
+      <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam command="load" file="$(arg config)"/>
+      <param name="robot_id" value="$(arg id)"/>
+      <param name="team_size" value="$(arg team_size)"/>
+      <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
+      <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
+      <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
+      <remap if="$(eval arg('team_topic') != '')" from="team_measurements" to="$(arg team_topic)"/>
+    </node>
+
+    <node pkg="unik_search" type="planner_node" name="planner" output="$(arg output)"
+          required="$(arg required)">
+      <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam command="load" file="$(arg config)"/>
+      <param name="robot_id" value="$(arg id)"/>
+      <param name="team_size" value="$(arg team_size)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
+      <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
+      <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
+    </node>
+
+    <node if="$(eval arg('team_topic') != '')" pkg="unik_search" type="team_relay_node" name="team_relay"
+          output="$(arg output)" required="$(arg required)">
+      <param name="publishers/team/topic" value="$(arg team_topic)"/>
+    </node>
+  </group>
+</launch>

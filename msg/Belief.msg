@@ -1,0 +1,12 @@
+# A posterior over the grid (UnIK, LU or NATS), published after each
+# integrated measurement.
+std_msgs/Header header               # stamp: publication time; frame_id: the map frame of the grid
+int32 robot_id                       # whose belief; -1 for an observer that hears the whole team
+string method                        # inference method: unik, lu or nats
+GridGeometry grid
+float64[] mean                       # posterior mean per cell, row-major
+float64[] variance                   # posterior variance per cell (the diagonal of P)
+int32[] support                      # estimated support {i : mean_i > max(mean) / 2}, sorted
+uint32 measurements_integrated       # total, = sum of measurements_per_robot
+uint32 robots_heard                  # robots with at least one integrated measurement
+uint32[] measurements_per_robot      # integrated measurements per robot id (length: team size)

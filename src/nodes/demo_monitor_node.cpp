@@ -1,0 +1,19 @@
+// demo_monitor_node: see include/unik_search/ros/demo_monitor.hpp.
+#include <ros/ros.h>
+
+#include "unik_search/ros/demo_monitor.hpp"
+#include "unik_search/ros/node_util.hpp"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "demo_monitor");
+  ros::NodeHandle private_nh("~");
+  try {
+    unik_ros::DemoMonitor monitor(private_nh);
+    ros::spin();
+    monitor.finalize();
+    return monitor.exitCode();
+  } catch (const unik_ros::ParamError& e) {
+    ROS_FATAL("%s: %s", ros::this_node::getName().c_str(), e.what());
+    return unik_ros::kExitBadParameter;
+  }
+}

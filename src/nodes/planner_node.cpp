@@ -1,0 +1,11 @@
+// planner_node: see include/unik_search/ros/planner_node.hpp.
+#include <ros/ros.h>
+
+#include "unik_search/ros/node_util.hpp"
+#include "unik_search/ros/planner_node.hpp"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "planner");
+  ros::NodeHandle private_nh("~");
+  return unik_ros::runNode<unik_ros::PlannerNode>(private_nh);
+}

@@ -1,0 +1,52 @@
+#include "unik_search/ros/belief_tracker.hpp"
+
+namespace unik_ros {
+
+namespace {
+int largestFov(const unik::GridGeometry& grid, const unik::FovParams& fov) {
+  return unik::ActionSet(grid, fov).maxFovSize();
+}
+}  // namespace
+
+BeliefTracker::BeliefTracker(int robot_id, int team_size, const unik::GridGeometry& grid,
+                             const unik::FovParams& fov, const InferenceParams& inference)
+    : robot_id_(robot_id),
+      grid_(grid),
+      method_(inference.method),
+      estimator_(unik::makeEstimator(inference.method, grid, inference.params)),
+      ledger_(grid, team_size, largestFov(grid, fov)),
+      per_robot_(static_cast<size_t>(team_size), 0) {}
+
+Admission BeliefTracker::offer(const unik::Measurement& m, uint64_t boot_epoch) {
+  Admission admission = ledger_.admit(m, boot_epoch);
+  if (admission.verdict != Verdict::kAccepted) return admission;
+  estimator_->integrate(m);
+  ++per_robot_[static_cast<size_t>(m.agent_id)];
+  return admission;
+}
+
+BeliefState BeliefTracker::state() const {
+  BeliefState s;
+  s.robot_id = robot_id_;
+  s.method = unik::toString(method_);
+  s.grid = grid_;
+  s.mean = estimator_->mean();
+  s.variance = estimator_->varianceDiagonal();
+  s.support = unik::estimatedSupport(s.mean);
+  s.measurements_per_robot = per_robot_;
+  return s;
+}
+
+bool BeliefTracker::holds(const std::vector<uint32_t>& required) const {
+  return firstMissing(required) < 0;
+}
+
+int BeliefTracker::firstMissing(const std::vector<uint32_t>& required) const {
+  for (size_t r = 0; r < required.size(); ++r) {
+    const uint32_t have = r < per_robot_.size() ? per_robot_[r] : 0;
+    if (have < required[r]) return static_cast<int>(r);
+  }
+  return -1;
+}
+
+}  // namespace unik_ros

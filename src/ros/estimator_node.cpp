@@ -1,0 +1,149 @@
+#include "unik_search/ros/estimator_node.hpp"
+
+#include <nav_msgs/OccupancyGrid.h>
+#include <unik_search/Belief.h>
+#include <unik_search/IntegratedMeasurement.h>
+
+namespace unik_ros {
+
+namespace {
+
+EstimatorParams load(const ros::NodeHandle& private_nh) {
+  ParamReader reader(private_nh);
+  EstimatorParams params = loadEstimatorParams(reader);
+  warnUnreadParameters(reader, estimatorGroups());
+  return params;
+}
+
+constexpr int kConflictKey = 1000;  // rate-limiter key for conflicting duplicates
+
+}  // namespace
+
+EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh)
+    : private_nh_(private_nh),
+      params_(load(private_nh)),
+      tracker_(params_.robot_id, params_.team_size, params_.grid, params_.sensor.fov,
+               params_.inference),
+      epoch_(static_cast<uint64_t>(ros::WallTime::now().toNSec())),
+      limiter_(params_.warn_period_s),
+      diagnostics_(nh_, private_nh_),
+      watch_(nh_, params_.no_publisher_warning_s) {
+  belief_pub_ = advertise<unik_search::Belief>(nh_, params_.belief);
+  if (params_.publish_heatmap) heatmap_pub_ = advertise<nav_msgs::OccupancyGrid>(nh_, params_.heatmap);
+  integrated_pub_ = advertise<unik_search::IntegratedMeasurement>(nh_, params_.integrated);
+  log_service_ = nh_.advertiseService(params_.integrated_log_service, &EstimatorNode::onIntegratedLog, this);
+  own_sub_ = nh_.subscribe<unik_search::Measurement>(
+      params_.measurements.topic, static_cast<uint32_t>(params_.measurements.queue_size),
+      [this](const unik_search::Measurement::ConstPtr& msg) { onMeasurement(msg, "own"); },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  team_sub_ = nh_.subscribe<unik_search::Measurement>(
+      params_.team_measurements.topic, static_cast<uint32_t>(params_.team_measurements.queue_size),
+      [this](const unik_search::Measurement::ConstPtr& msg) { onMeasurement(msg, "team"); },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  if (params_.robot_id >= 0) watch_.watch(own_sub_, "this robot's sensing (world_node or a detector)");
+  if (params_.team_size > 1 || params_.robot_id < 0) {
+    watch_.watch(team_sub_, "teammates' measurements (lcm_bridge_node or a relay)");
+  }
+  diagnostics_.setHardwareID(params_.robot_id >= 0 ? "robot_" + std::to_string(params_.robot_id)
+                                                   : "observer");
+  diagnostics_.add("measurement intake", this, &EstimatorNode::diagnose);
+  diagnostics_timer_ = nh_.createWallTimer(ros::WallDuration(1.0),
+                                           [this](const ros::WallTimerEvent&) { diagnostics_.update(); });
+  publishBelief();
+  ROS_INFO("estimator for %s: %s on %dx%d cells, team of %d",
+           params_.robot_id >= 0 ? ("robot " + std::to_string(params_.robot_id)).c_str() : "the observer",
+           unik::toString(params_.inference.method), params_.grid.width, params_.grid.height,
+           params_.team_size);
+}
+
+void EstimatorNode::onMeasurement(const unik_search::Measurement::ConstPtr& msg, const char* source) {
+  unik::Measurement m;
+  fromMessage(*msg, &m);
+  const Admission admission = tracker_.offer(m, msg->boot_epoch);
+  const double now = ros::WallTime::now().toSec();
+  uint64_t suppressed = 0;
+  switch (admission.verdict) {
+    case Verdict::kAccepted: {
+      log_.push_back(*msg);
+      unik_search::IntegratedMeasurement out;
+      out.estimator_epoch = epoch_;
+      out.index = tracker_.integrated() - 1;
+      out.measurement = *msg;
+      integrated_pub_.publish(out);
+      publishBelief();
+      break;
+    }
+    case Verdict::kDuplicate:
+      break;  // echoes and resends are expected; counted in diagnostics
+    case Verdict::kConflict:
+      if (limiter_.allow(kConflictKey, now, &suppressed)) {
+        ROS_WARN("robot %d sequence %lu (boot epoch %lu) arrived again on %s with different "
+                 "content; kept the first (did the robot restart without a new boot epoch?) "
+                 "[%lu suppressed, %lu in total]",
+                 msg->robot_id, static_cast<unsigned long>(msg->sequence),
+                 static_cast<unsigned long>(msg->boot_epoch), source,
+                 static_cast<unsigned long>(suppressed),
+                 static_cast<unsigned long>(tracker_.ledger().conflicts()));
+      }
+      break;
+    case Verdict::kRejected: {
+      const unik::MeasurementError reason = admission.validation.error;
+      if (limiter_.allow(static_cast<int>(reason), now, &suppressed)) {
+        ROS_WARN("rejected a measurement on %s (robot %d, sequence %lu): %s: %s "
+                 "[%lu suppressed, %lu %s in total]",
+                 source, msg->robot_id, static_cast<unsigned long>(msg->sequence),
+                 unik::toString(reason), admission.validation.detail.c_str(),
+                 static_cast<unsigned long>(suppressed),
+                 static_cast<unsigned long>(tracker_.ledger().rejected(reason)), unik::toString(reason));
+      }
+      break;
+    }
+  }
+}
+
+bool EstimatorNode::onIntegratedLog(unik_search::GetIntegrated::Request& request,
+                                    unik_search::GetIntegrated::Response& response) {
+  response.estimator_epoch = epoch_;
+  response.total = static_cast<uint32_t>(log_.size());
+  response.first_index = std::min<uint32_t>(request.from_index, response.total);
+  uint32_t end = response.total;
+  if (request.max_count > 0) end = std::min<uint32_t>(end, response.first_index + request.max_count);
+  response.measurements.assign(log_.begin() + response.first_index, log_.begin() + end);
+  return true;
+}
+
+void EstimatorNode::publishBelief() {
+  const BeliefState state = tracker_.state();
+  unik_search::Belief belief;
+  toMessage(state, &belief);
+  belief.header.stamp = ros::Time::now();
+  belief.header.frame_id = params_.frame_id;
+  belief_pub_.publish(belief);
+  if (params_.publish_heatmap && heatmap_pub_.getNumSubscribers() > 0) {
+    nav_msgs::OccupancyGrid grid;
+    toOccupancyGrid(state, &grid);
+    grid.header = belief.header;
+    grid.info.map_load_time = belief.header.stamp;
+    heatmap_pub_.publish(grid);
+  }
+}
+
+void EstimatorNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const MeasurementLedger& ledger = tracker_.ledger();
+  if (ledger.rejected() > 0 || ledger.conflicts() > 0) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "some measurements were rejected");
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, "all measurements valid");
+  }
+  status.add("integrated", ledger.accepted());
+  status.add("duplicates", ledger.duplicates());
+  status.add("conflicts", ledger.conflicts());
+  status.add("rejected", ledger.rejected());
+  for (int e = 1; e < unik::kMeasurementErrorCount; ++e) {
+    const auto reason = static_cast<unik::MeasurementError>(e);
+    status.add(std::string("rejected ") + unik::toString(reason), ledger.rejected(reason));
+  }
+  status.add("method", std::string(unik::toString(params_.inference.method)));
+}
+
+}  // namespace unik_ros

@@ -1,0 +1,409 @@
+#include "unik_search/ros/params.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
+#include <ros/param.h>
+
+namespace unik_ros {
+
+namespace {
+
+const char* typeName(const XmlRpc::XmlRpcValue& value) {
+  switch (value.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean: return "a boolean";
+    case XmlRpc::XmlRpcValue::TypeInt: return "an integer";
+    case XmlRpc::XmlRpcValue::TypeDouble: return "a number";
+    case XmlRpc::XmlRpcValue::TypeString: return "a string";
+    case XmlRpc::XmlRpcValue::TypeArray: return "a list";
+    case XmlRpc::XmlRpcValue::TypeStruct: return "a group";
+    default: return "an unsupported value";
+  }
+}
+
+std::string formatNumber(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
+ParamReader::ParamReader(const ros::NodeHandle& nh) : nh_(nh) {}
+
+std::string ParamReader::resolve(const std::string& key) const { return nh_.resolveName(key); }
+
+void ParamReader::fail(const std::string& key, const std::string& why) const {
+  throw ParamError("parameter " + resolve(key) + " " + why);
+}
+
+bool ParamReader::fetch(const std::string& key, XmlRpc::XmlRpcValue* value) {
+  const std::string name = resolve(key);
+  read_.insert(name);
+  if (!nh_.hasParam(key)) return false;
+  if (!nh_.getParam(key, *value)) fail(key, "could not be read");
+  return true;
+}
+
+void ParamReader::get(const std::string& key, int* value) {
+  XmlRpc::XmlRpcValue v;
+  if (!fetch(key, &v)) return;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeInt) fail(key, std::string("is ") + typeName(v) + ", expected an integer");
+  *value = static_cast<int>(v);
+}
+
+void ParamReader::get(const std::string& key, double* value) {
+  XmlRpc::XmlRpcValue v;
+  if (!fetch(key, &v)) return;
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) {
+    *value = static_cast<int>(v);
+  } else if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
+    *value = static_cast<double>(v);
+  } else {
+    // PyYAML (YAML 1.1) reads 1e-6 and 1.0e8 as strings: say so.
+    std::string hint;
+    if (v.getType() == XmlRpc::XmlRpcValue::TypeString) {
+      const std::string text = static_cast<std::string>(v);
+      char* end = nullptr;
+      std::strtod(text.c_str(), &end);
+      if (!text.empty() && end == text.c_str() + text.size()) {
+        hint = " (YAML 1.1 reads \"" + text +
+               "\" as text: write a dot and a signed exponent, e.g. 1.0e+8 or 1.0e-6)";
+      }
+    }
+    fail(key, std::string("is ") + typeName(v) + ", expected a number" + hint);
+  }
+  if (!std::isfinite(*value)) fail(key, "must be a finite number, got " + formatNumber(*value));
+}
+
+void ParamReader::get(const std::string& key, bool* value) {
+  XmlRpc::XmlRpcValue v;
+  if (!fetch(key, &v)) return;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean) fail(key, std::string("is ") + typeName(v) + ", expected true or false");
+  *value = static_cast<bool>(v);
+}
+
+void ParamReader::get(const std::string& key, std::string* value) {
+  XmlRpc::XmlRpcValue v;
+  if (!fetch(key, &v)) return;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeString) fail(key, std::string("is ") + typeName(v) + ", expected a string");
+  *value = static_cast<std::string>(v);
+}
+
+void ParamReader::get(const std::string& key, std::vector<std::string>* value) {
+  XmlRpc::XmlRpcValue v;
+  if (!fetch(key, &v)) return;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray) fail(key, std::string("is ") + typeName(v) + ", expected a list of strings");
+  std::vector<std::string> out;
+  for (int i = 0; i < v.size(); ++i) {
+    if (v[i].getType() != XmlRpc::XmlRpcValue::TypeString) {
+      fail(key, "entry " + std::to_string(i) + " is " + typeName(v[i]) + ", expected a string");
+    }
+    out.push_back(static_cast<std::string>(v[i]));
+  }
+  *value = std::move(out);
+}
+
+void ParamReader::require(const std::string& key, int* value) {
+  if (!nh_.hasParam(key)) fail(key, "is required but not set");
+  get(key, value);
+}
+
+void ParamReader::checkRange(const std::string& key, int value, int lo, int hi) const {
+  if (value < lo || value > hi) {
+    fail(key, "= " + std::to_string(value) + " is outside [" + std::to_string(lo) + ", " +
+                  std::to_string(hi) + "]");
+  }
+}
+
+void ParamReader::checkAtLeast(const std::string& key, double value, double lo) const {
+  if (!(value >= lo)) fail(key, "= " + formatNumber(value) + " must be >= " + formatNumber(lo));
+}
+
+void ParamReader::checkPositive(const std::string& key, double value) const {
+  if (!(value > 0.0)) fail(key, "= " + formatNumber(value) + " must be > 0");
+}
+
+void ParamReader::checkRange(const std::string& key, double value, double lo, double hi) const {
+  if (!(value >= lo && value <= hi)) {
+    fail(key, "= " + formatNumber(value) + " is outside [" + formatNumber(lo) + ", " +
+                  formatNumber(hi) + "]");
+  }
+}
+
+void ParamReader::checkOneOf(const std::string& key, const std::string& value,
+                             const std::vector<std::string>& allowed) const {
+  for (const std::string& a : allowed) {
+    if (value == a) return;
+  }
+  std::string list;
+  for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  fail(key, "= \"" + value + "\" is not one of: " + list);
+}
+
+std::vector<std::string> ParamReader::unreadParameters(const std::vector<std::string>& groups) const {
+  std::vector<std::string> names;
+  if (!nh_.getParamNames(names)) return {};
+  std::vector<std::string> unread;
+  for (const std::string& name : names) {
+    for (const std::string& group : groups) {
+      const std::string prefix = resolve(group) + "/";
+      if (name.compare(0, prefix.size(), prefix) == 0 && !read_.count(name)) {
+        unread.push_back(name);
+        break;
+      }
+    }
+  }
+  std::sort(unread.begin(), unread.end());
+  return unread;
+}
+
+TopicParams readTopic(ParamReader& reader, const std::string& group, TopicParams defaults) {
+  TopicParams out = defaults;
+  reader.get(group + "/topic", &out.topic);
+  reader.get(group + "/queue_size", &out.queue_size);
+  reader.get(group + "/latch", &out.latch);
+  if (out.topic.empty()) reader.fail(group + "/topic", "must not be empty");
+  reader.checkRange(group + "/queue_size", out.queue_size, 1, 1000000);
+  return out;
+}
+
+unik::GridGeometry readGrid(ParamReader& reader) {
+  unik::GridGeometry grid;
+  reader.get("grid/width", &grid.width);
+  reader.get("grid/height", &grid.height);
+  reader.get("grid/cell_size", &grid.cell_size_m);
+  reader.checkRange("grid/width", grid.width, 1, 1024);
+  reader.checkRange("grid/height", grid.height, 1, 1024);
+  reader.checkPositive("grid/cell_size", grid.cell_size_m);
+  const std::string error = grid.validate();
+  if (!error.empty()) reader.fail("grid", "is invalid: " + error);
+  return grid;
+}
+
+unik::SensorModel readSensor(ParamReader& reader) {
+  unik::SensorModel sensor;
+  reader.get("sensor/fov_half_angle_deg", &sensor.fov.half_angle_deg);
+  reader.get("sensor/max_range_cells", &sensor.fov.max_range_cells);
+  reader.get("sensor/detection_coefficient", &sensor.detection.coefficient);
+  reader.get("sensor/detection_exponent", &sensor.detection.exponent);
+  reader.get("sensor/location_sigma_cells", &sensor.location.radial_sigma_cells);
+  reader.checkRange("sensor/fov_half_angle_deg", sensor.fov.half_angle_deg, 1e-6, 180.0);
+  reader.checkRange("sensor/max_range_cells", sensor.fov.max_range_cells, 1e-6, 1000.0);
+  reader.checkPositive("sensor/detection_coefficient", sensor.detection.coefficient);
+  reader.checkAtLeast("sensor/detection_exponent", sensor.detection.exponent, 0.0);
+  reader.checkAtLeast("sensor/location_sigma_cells", sensor.location.radial_sigma_cells, 0.0);
+  for (const std::string& error :
+       {sensor.fov.validate(), sensor.detection.validate(), sensor.location.validate()}) {
+    if (!error.empty()) reader.fail("sensor", "is invalid: " + error);
+  }
+  return sensor;
+}
+
+InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sensor) {
+  InferenceParams out;
+  std::string method = unik::toString(out.method);
+  reader.get("inference/method", &method);
+  reader.checkOneOf("inference/method", method, {"unik", "lu", "nats"});
+  unik::parseInferenceMethod(method, &out.method);
+
+  unik::UnikParams& unik = out.params.unik;
+  unik.detection = sensor.detection;
+  unik.swap_radial_sigma_cells = sensor.location.radial_sigma_cells;
+  reader.get("inference/unik/prior_variance", &unik.prior_variance);
+  reader.get("inference/unik/regularization", &unik.regularization);
+  reader.get("inference/unik/detection_threshold", &unik.detection_threshold);
+  reader.get("inference/unik/field_radial_cells", &unik.field_radial_cells);
+  reader.get("inference/unik/field_angular_deg", &unik.field_angular_deg);
+  std::string swap = unik::toString(unik.swap_weighting);
+  reader.get("inference/unik/swap_weighting", &swap);
+  reader.get("inference/unik/keep_square_root", &unik.keep_square_root);
+  reader.get("inference/lu/constant_variance", &unik.constant_variance);
+  reader.checkPositive("inference/unik/prior_variance", unik.prior_variance);
+  reader.checkAtLeast("inference/unik/regularization", unik.regularization, 0.0);
+  reader.checkRange("inference/unik/detection_threshold", unik.detection_threshold, 1e-9, 1.0);
+  reader.checkAtLeast("inference/unik/field_radial_cells", unik.field_radial_cells, 0.0);
+  reader.checkRange("inference/unik/field_angular_deg", unik.field_angular_deg, 0.0, 180.0);
+  if (!unik::parseSwapWeighting(swap, &unik.swap_weighting)) {
+    reader.checkOneOf("inference/unik/swap_weighting", swap,
+                      {unik::toString(unik::SwapWeighting::kUniform),
+                       unik::toString(unik::SwapWeighting::kRadialGaussian)});
+  }
+  reader.checkPositive("inference/lu/constant_variance", unik.constant_variance);
+
+  unik::NatsParams& nats = out.params.nats;
+  nats.detection = sensor.detection;
+  reader.get("inference/nats/a", &nats.a);
+  reader.get("inference/nats/b", &nats.b);
+  reader.get("inference/nats/em_iterations", &nats.em_iterations);
+  reader.get("inference/nats/initial_gamma", &nats.initial_gamma);
+  reader.checkAtLeast("inference/nats/a", nats.a, 0.0);
+  reader.checkPositive("inference/nats/b", nats.b);
+  reader.checkRange("inference/nats/em_iterations", nats.em_iterations, 1, 10000);
+  reader.checkPositive("inference/nats/initial_gamma", nats.initial_gamma);
+  return out;
+}
+
+namespace {
+
+void readCommonTeam(ParamReader& reader, int* robot_id, int* team_size, int min_robot_id) {
+  reader.require("team_size", team_size);
+  reader.checkRange("team_size", *team_size, 1, 1024);
+  reader.require("robot_id", robot_id);
+  reader.checkRange("robot_id", *robot_id, min_robot_id, *team_size - 1);
+}
+
+void finish(ParamReader& reader, const unik::MethodParams& params, const std::string& group) {
+  const std::string error = params.validate();
+  if (!error.empty()) reader.fail(group, "is invalid: " + error);
+}
+
+}  // namespace
+
+EstimatorParams loadEstimatorParams(ParamReader& reader) {
+  EstimatorParams p;
+  readCommonTeam(reader, &p.robot_id, &p.team_size, -1);
+  p.grid = readGrid(reader);
+  p.sensor = readSensor(reader);
+  p.inference = readInference(reader, p.sensor);
+  reader.get("estimator/frame_id", &p.frame_id);
+  reader.get("estimator/warn_period", &p.warn_period_s);
+  reader.get("estimator/no_publisher_warning", &p.no_publisher_warning_s);
+  reader.get("estimator/publish_heatmap", &p.publish_heatmap);
+  if (p.frame_id.empty()) reader.fail("estimator/frame_id", "must not be empty");
+  reader.checkAtLeast("estimator/warn_period", p.warn_period_s, 0.0);
+  reader.checkAtLeast("estimator/no_publisher_warning", p.no_publisher_warning_s, 0.0);
+  p.measurements = readTopic(reader, "estimator/subscribers/measurements", p.measurements);
+  p.team_measurements = readTopic(reader, "estimator/subscribers/team_measurements", p.team_measurements);
+  p.belief = readTopic(reader, "estimator/publishers/belief", p.belief);
+  p.heatmap = readTopic(reader, "estimator/publishers/belief_heatmap", p.heatmap);
+  p.integrated = readTopic(reader, "estimator/publishers/integrated_measurements", p.integrated);
+  reader.get("estimator/services/integrated_log", &p.integrated_log_service);
+  if (p.integrated_log_service.empty()) reader.fail("estimator/services/integrated_log", "must not be empty");
+  finish(reader, p.inference.params, "inference");
+  return p;
+}
+
+PlannerParams loadPlannerParams(ParamReader& reader) {
+  PlannerParams p;
+  readCommonTeam(reader, &p.robot_id, &p.team_size, 0);
+  reader.get("seed", &p.seed);
+  reader.checkRange("seed", p.seed, 0, std::numeric_limits<int>::max());
+  p.grid = readGrid(reader);
+  p.sensor = readSensor(reader);
+  p.inference = readInference(reader, p.sensor);
+  std::string algorithm = "ts";
+  reader.get("planner/algorithm", &algorithm);
+  reader.checkOneOf("planner/algorithm", algorithm, {"ts", "random"});
+  unik::parsePolicy(algorithm, &p.policy);
+  unik::PlanningParams planning;
+  planning.travel_penalty = 0.03;
+  reader.get("planner/travel_penalty", &planning.travel_penalty);
+  reader.get("planner/max_travel_cells", &planning.max_travel_cells);
+  reader.checkAtLeast("planner/travel_penalty", planning.travel_penalty, 0.0);
+  reader.checkAtLeast("planner/max_travel_cells", planning.max_travel_cells, 0.0);
+  p.inference.params.ts_unik.planning = planning;
+  p.inference.params.nats_ts.planning = planning;
+  std::string lookahead = unik::toString(p.inference.params.ts_unik.lookahead);
+  reader.get("planner/lookahead", &lookahead);
+  if (!unik::parseLookaheadNoise(lookahead, &p.inference.params.ts_unik.lookahead)) {
+    reader.checkOneOf("planner/lookahead", lookahead,
+                      {unik::toString(unik::LookaheadNoise::kDetectionOnly),
+                       unik::toString(unik::LookaheadNoise::kSampleDetections)});
+  }
+  reader.get("planner/nats_signal", &p.inference.params.nats_ts.signal);
+  reader.checkPositive("planner/nats_signal", p.inference.params.nats_ts.signal);
+  reader.get("planner/belief_wait_timeout", &p.belief_wait_timeout_s);
+  reader.checkAtLeast("planner/belief_wait_timeout", p.belief_wait_timeout_s, 0.0);
+  reader.get("planner/frame_id", &p.frame_id);
+  if (p.frame_id.empty()) reader.fail("planner/frame_id", "must not be empty");
+  reader.get("planner/no_publisher_warning", &p.no_publisher_warning_s);
+  reader.checkAtLeast("planner/no_publisher_warning", p.no_publisher_warning_s, 0.0);
+  reader.get("planner/service_timeout", &p.service_timeout_s);
+  reader.checkAtLeast("planner/service_timeout", p.service_timeout_s, 0.0);
+  p.robot_state = readTopic(reader, "planner/subscribers/robot_state", p.robot_state);
+  p.integrated = readTopic(reader, "planner/subscribers/integrated_measurements", p.integrated);
+  p.action = readTopic(reader, "planner/publishers/action", p.action);
+  p.goal = readTopic(reader, "planner/publishers/goal", p.goal);
+  reader.get("planner/services/integrated_log", &p.integrated_log_service);
+  if (p.integrated_log_service.empty()) reader.fail("planner/services/integrated_log", "must not be empty");
+  finish(reader, p.inference.params, "planner");
+  return p;
+}
+
+WorldParams loadWorldParams(ParamReader& reader) {
+  WorldParams p;
+  reader.require("agents", &p.agents);
+  reader.checkRange("agents", p.agents, 1, 1024);
+  reader.get("seed", &p.seed);
+  reader.checkRange("seed", p.seed, 0, std::numeric_limits<int>::max());
+  p.grid = readGrid(reader);
+  p.sensor = readSensor(reader);
+  reader.get("world/targets", &p.targets);
+  reader.checkRange("world/targets", p.targets, 0, p.grid.cellCount());
+  reader.get("world/speed", &p.speed_mps);
+  reader.checkPositive("world/speed", p.speed_mps);
+  reader.get("world/sensing_duration", &p.sensing_duration_s);
+  reader.checkAtLeast("world/sensing_duration", p.sensing_duration_s, 0.0);
+  reader.get("world/time_scale", &p.time_scale);
+  reader.checkAtLeast("world/time_scale", p.time_scale, 0.0);
+  reader.get("world/lockstep", &p.lockstep);
+  reader.get("world/wait_for_robot_beliefs", &p.wait_for_robot_beliefs);
+  reader.get("world/extra_belief_topics", &p.extra_belief_topics);
+  reader.get("world/max_measurements", &p.max_measurements);
+  reader.checkRange("world/max_measurements", p.max_measurements, 0, std::numeric_limits<int>::max());
+  reader.get("world/start_delay", &p.start_delay_s);
+  reader.checkAtLeast("world/start_delay", p.start_delay_s, 0.0);
+  reader.get("world/tf_rate", &p.tf_rate_hz);
+  reader.checkRange("world/tf_rate", p.tf_rate_hz, 0.1, 1000.0);
+  reader.get("world/marker_rate", &p.marker_rate_hz);
+  reader.checkRange("world/marker_rate", p.marker_rate_hz, 0.0, 100.0);
+  reader.get("world/stall_warning", &p.stall_warning_s);
+  reader.checkPositive("world/stall_warning", p.stall_warning_s);
+  reader.get("world/resend_period", &p.resend_period_s);
+  reader.checkPositive("world/resend_period", p.resend_period_s);
+  reader.get("world/warn_period", &p.warn_period_s);
+  reader.checkAtLeast("world/warn_period", p.warn_period_s, 0.0);
+  reader.get("world/frames/map", &p.map_frame);
+  reader.get("world/frames/robot_prefix", &p.robot_prefix);
+  reader.get("world/frames/base_link", &p.base_frame);
+  reader.get("world/frames/camera", &p.camera_frame);
+  reader.get("world/frames/camera_optical", &p.camera_optical_frame);
+  for (const auto& [key, value] :
+       {std::pair<const char*, const std::string*>{"world/frames/map", &p.map_frame},
+        {"world/frames/robot_prefix", &p.robot_prefix},
+        {"world/frames/base_link", &p.base_frame},
+        {"world/frames/camera", &p.camera_frame},
+        {"world/frames/camera_optical", &p.camera_optical_frame}}) {
+    if (value->empty()) reader.fail(key, "must not be empty");
+  }
+  reader.get("world/camera/x", &p.camera_x_m);
+  reader.get("world/camera/z", &p.camera_z_m);
+  p.action = readTopic(reader, "world/subscribers/action", p.action);
+  p.belief = readTopic(reader, "world/subscribers/belief", p.belief);
+  p.measurements = readTopic(reader, "world/publishers/measurements", p.measurements);
+  p.robot_state = readTopic(reader, "world/publishers/robot_state", p.robot_state);
+  p.ground_truth = readTopic(reader, "world/publishers/ground_truth", p.ground_truth);
+  p.ground_truth_markers = readTopic(reader, "world/publishers/ground_truth_markers", p.ground_truth_markers);
+  p.robot_markers = readTopic(reader, "world/publishers/robot_markers", p.robot_markers);
+  return p;
+}
+
+const std::vector<std::string>& estimatorGroups() {
+  static const std::vector<std::string> groups{"grid", "sensor", "inference", "estimator"};
+  return groups;
+}
+
+const std::vector<std::string>& plannerGroups() {
+  static const std::vector<std::string> groups{"grid", "sensor", "inference", "planner"};
+  return groups;
+}
+
+const std::vector<std::string>& worldGroups() {
+  static const std::vector<std::string> groups{"grid", "sensor", "world"};
+  return groups;
+}
+
+}  // namespace unik_ros

@@ -1,0 +1,438 @@
+#include "unik_search/ros/world_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <unik_search/GroundTruth.h>
+#include <unik_search/Measurement.h>
+#include <unik_search/RobotState.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "unik_search/ros/conversions.hpp"
+#include "unik_search/ros/node_util.hpp"
+
+namespace unik_ros {
+
+namespace {
+
+WorldParams load(const ros::NodeHandle& private_nh) {
+  ParamReader reader(private_nh);
+  WorldParams params = loadWorldParams(reader);
+  warnUnreadParameters(reader, worldGroups());
+  return params;
+}
+
+SimWorldParams simParams(const WorldParams& p) {
+  SimWorldParams s;
+  s.agents = p.agents;
+  s.seed = static_cast<uint64_t>(p.seed);
+  s.speed_mps = p.speed_mps;
+  s.sensing_duration_s = p.sensing_duration_s;
+  s.max_measurements = p.max_measurements;
+  return s;
+}
+
+std_msgs::ColorRGBA color(double r, double g, double b, double a) {
+  std_msgs::ColorRGBA c;
+  c.r = static_cast<float>(r);
+  c.g = static_cast<float>(g);
+  c.b = static_cast<float>(b);
+  c.a = static_cast<float>(a);
+  return c;
+}
+
+std_msgs::ColorRGBA robotColor(int robot, double alpha) {
+  static const double palette[][3] = {{0.12, 0.47, 0.71}, {1.0, 0.5, 0.05}, {0.17, 0.63, 0.17},
+                                      {0.58, 0.4, 0.74},  {0.55, 0.34, 0.29}, {0.89, 0.47, 0.76},
+                                      {0.5, 0.5, 0.5},    {0.74, 0.74, 0.13}};
+  const double* c = palette[robot % 8];
+  return color(c[0], c[1], c[2], alpha);
+}
+
+geometry_msgs::Point point(const Eigen::Vector2d& xy, double z) {
+  geometry_msgs::Point p;
+  p.x = xy.x();
+  p.y = xy.y();
+  p.z = z;
+  return p;
+}
+
+constexpr int kActionKey = 0;        // rate-limiter keys (+ robot id)
+constexpr int kStallKey = 100000;
+constexpr int kBeliefGridKey = 100001;
+
+}  // namespace
+
+WorldNode::WorldNode(ros::NodeHandle& private_nh)
+    : private_nh_(private_nh),
+      params_(load(private_nh)),
+      sim_(SimWorld::worldFromSeed(params_.grid, params_.targets, static_cast<uint64_t>(params_.seed)),
+           params_.sensor, simParams(params_)),
+      limiter_(params_.warn_period_s) {
+  if (sim_.actions().feasibleIds().empty()) {
+    throw ParamError("grid/width and grid/height leave no feasible sensing action");
+  }
+  for (int j = 0; j < params_.agents; ++j) {
+    const std::string ns = robotNamespace(j) + "/";
+    measurement_pubs_.push_back(advertise<unik_search::Measurement>(nh_, {ns + params_.measurements.topic,
+                                                                          params_.measurements.queue_size,
+                                                                          params_.measurements.latch}));
+    state_pubs_.push_back(advertise<unik_search::RobotState>(nh_, {ns + params_.robot_state.topic,
+                                                                   params_.robot_state.queue_size,
+                                                                   params_.robot_state.latch}));
+    action_subs_.push_back(nh_.subscribe<unik_search::SensingAction>(
+        ns + params_.action.topic, static_cast<uint32_t>(params_.action.queue_size),
+        [this, j](const unik_search::SensingAction::ConstPtr& msg) { onAction(j, msg); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+  }
+  if (params_.lockstep) {
+    std::vector<std::string> topics;
+    if (params_.wait_for_robot_beliefs) {
+      for (int j = 0; j < params_.agents; ++j) topics.push_back(robotNamespace(j) + "/" + params_.belief.topic);
+    }
+    topics.insert(topics.end(), params_.extra_belief_topics.begin(), params_.extra_belief_topics.end());
+    beliefs_.resize(topics.size());
+    for (size_t i = 0; i < topics.size(); ++i) {
+      beliefs_[i].topic = nh_.resolveName(topics[i]);
+      beliefs_[i].subscriber = nh_.subscribe<unik_search::Belief>(
+          topics[i], static_cast<uint32_t>(params_.belief.queue_size),
+          [this, i](const unik_search::Belief::ConstPtr& msg) { onBelief(i, msg); }, ros::VoidConstPtr(),
+          ros::TransportHints().tcpNoDelay());
+    }
+  }
+  ground_truth_pub_ = advertise<unik_search::GroundTruth>(nh_, params_.ground_truth);
+  ground_truth_markers_pub_ = advertise<visualization_msgs::MarkerArray>(nh_, params_.ground_truth_markers);
+  robot_markers_pub_ = advertise<visualization_msgs::MarkerArray>(nh_, params_.robot_markers);
+
+  publishGroundTruth();
+  publishStaticTransforms();
+  for (int j = 0; j < params_.agents; ++j) publishState(j);
+  publishTransforms();
+
+  start_at_ = ros::WallTime::now() + ros::WallDuration(params_.start_delay_s);
+  step_timer_ = nh_.createWallTimer(ros::WallDuration(params_.time_scale > 0.0 ? 0.01 : 0.05),
+                                    [this](const ros::WallTimerEvent&) { step(); });
+  tf_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / params_.tf_rate_hz),
+                                  [this](const ros::WallTimerEvent&) { publishTransforms(); });
+  if (params_.marker_rate_hz > 0.0) {
+    marker_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / params_.marker_rate_hz),
+                                        [this](const ros::WallTimerEvent&) { publishRobotMarkers(); });
+  }
+  std::string targets;
+  for (int t : sim_.world().targets) targets += (targets.empty() ? "" : " ") + std::to_string(t);
+  ROS_INFO("world: %dx%d cells of %.3g m, %d robots, seed %d, targets at cells [%s], %s, time scale %g%s",
+           params_.grid.width, params_.grid.height, params_.grid.cell_size_m, params_.agents,
+           params_.seed, targets.c_str(), params_.lockstep ? "lockstep" : "free-running",
+           params_.time_scale, params_.time_scale > 0.0 ? "" : " (as fast as possible)");
+}
+
+std::string WorldNode::robotNamespace(int robot) const {
+  return params_.robot_prefix + std::to_string(robot);
+}
+
+std::string WorldNode::robotFrame(int robot, const std::string& frame) const {
+  return robotNamespace(robot) + "/" + frame;
+}
+
+void WorldNode::onAction(int robot, const unik_search::SensingAction::ConstPtr& msg) {
+  unik::SensingAction action;
+  fromMessage(*msg, &action);
+  const std::string error = sim_.command(robot, action, sim_time_s_);
+  uint64_t suppressed = 0;
+  if (!error.empty()) {
+    if (limiter_.allow(kActionKey + robot, ros::WallTime::now().toSec(), &suppressed)) {
+      ROS_WARN("%s: ignored action (cell %d, heading %d): %s [%lu suppressed]",
+               robotNamespace(robot).c_str(), msg->cell, static_cast<int>(msg->heading), error.c_str(),
+               static_cast<unsigned long>(suppressed));
+    }
+    return;
+  }
+  publishState(robot);
+  step();
+}
+
+void WorldNode::onBelief(size_t index, const unik_search::Belief::ConstPtr& msg) {
+  if (msg->grid.width != params_.grid.width || msg->grid.height != params_.grid.height) {
+    uint64_t suppressed = 0;
+    if (limiter_.allow(kBeliefGridKey, ros::WallTime::now().toSec(), &suppressed)) {
+      ROS_ERROR("%s is a belief over %dx%d cells but the world has %dx%d: the robots' grid "
+                "parameters differ from the world's",
+                beliefs_[index].topic.c_str(), msg->grid.width, msg->grid.height, params_.grid.width,
+                params_.grid.height);
+    }
+  }
+  beliefs_[index].integrated = msg->measurements_integrated;
+  step();
+}
+
+bool WorldNode::mayProceed(std::string* waiting_for) const {
+  if (params_.lockstep || params_.time_scale <= 0.0) {
+    for (int j = 0; j < params_.agents; ++j) {
+      if (sim_.robots()[j].phase == RobotPhase::kIdle) {
+        *waiting_for = robotNamespace(j) + "'s next action on " + action_subs_[j].getTopic();
+        return false;
+      }
+    }
+  }
+  if (params_.lockstep) {
+    const int64_t taken = sim_.measurementsTaken();
+    for (const WatchedBelief& b : beliefs_) {
+      if (b.integrated < taken) {
+        *waiting_for = b.topic + " to hold " + std::to_string(taken) + " measurements (" +
+                       (b.integrated < 0 ? std::string("no belief received yet")
+                                         : "has " + std::to_string(b.integrated)) +
+                       ")";
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+void WorldNode::step() {
+  const ros::WallTime now = ros::WallTime::now();
+  if (!started_) {
+    if (now < start_at_) return;
+    started_ = true;
+    last_wall_ = now;
+  }
+  double target = sim_time_s_;
+  if (params_.time_scale > 0.0) target += (now - last_wall_).toSec() * params_.time_scale;
+  last_wall_ = now;
+  std::string waiting_for;
+  bool blocked = false;
+  while (!sim_.budgetSpent()) {
+    if (!mayProceed(&waiting_for)) {
+      blocked = true;
+      break;
+    }
+    const int next = sim_.nextRobot();
+    if (next < 0) break;
+    const double t = sim_.nextTime();
+    if (params_.time_scale > 0.0 && t > target) break;
+    sim_time_s_ = std::max(sim_time_s_, t);
+    completeNextEvent();
+  }
+  if (params_.time_scale > 0.0) {
+    // A blocked event holds the clock at its time.
+    const double hold = blocked ? std::min(target, sim_.nextTime()) : target;
+    sim_time_s_ = std::max(sim_time_s_, hold);
+  }
+  if (!blocked) {
+    stalled_ = false;
+    return;
+  }
+  if (!stalled_) {
+    stalled_ = true;
+    stalled_since_ = now;
+    last_resend_ = now;
+    return;
+  }
+  if (params_.lockstep && last_robot_ >= 0 && (now - last_resend_).toSec() >= params_.resend_period_s) {
+    // In lockstep only the latest measurement can be missing anywhere.
+    bool missing = false;
+    for (const WatchedBelief& b : beliefs_) missing = missing || b.integrated < sim_.measurementsTaken();
+    if (missing) {
+      measurement_pubs_[last_robot_].publish(last_measurement_);
+      last_resend_ = now;
+      ++resends_;
+      ROS_DEBUG("resent %s's measurement %lu (%lu resends so far)", robotNamespace(last_robot_).c_str(),
+                static_cast<unsigned long>(last_measurement_.sequence), static_cast<unsigned long>(resends_));
+    }
+  }
+  if ((now - stalled_since_).toSec() >= params_.stall_warning_s) {
+    uint64_t suppressed = 0;
+    if (limiter_.allow(kStallKey, now.toSec(), &suppressed)) {
+      ROS_WARN("the simulation has waited %.0f s for %s", (now - stalled_since_).toSec(), waiting_for.c_str());
+    }
+  }
+}
+
+void WorldNode::completeNextEvent() {
+  const int robot = sim_.nextRobot();
+  const unik::Measurement m = sim_.completeNext();
+  unik_search::Measurement msg;
+  toMessage(m, params_.grid, &msg);
+  msg.header.stamp = ros::Time::now();
+  msg.header.frame_id = robotFrame(robot, params_.camera_optical_frame);
+  measurement_pubs_[robot].publish(msg);
+  last_robot_ = robot;
+  last_measurement_ = msg;
+  if (sim_.budgetSpent()) {
+    for (int j = 0; j < params_.agents; ++j) publishState(j);
+    ROS_INFO("the team's budget of %d measurements is spent", params_.max_measurements);
+  } else {
+    publishState(robot);
+  }
+}
+
+void WorldNode::publishState(int robot) {
+  const SimRobot& r = sim_.robots()[robot];
+  unik_search::RobotState msg;
+  msg.header.stamp = ros::Time::now();
+  msg.header.frame_id = params_.map_frame;
+  msg.robot_id = robot;
+  switch (r.phase) {
+    case RobotPhase::kIdle: msg.state = unik_search::RobotState::IDLE; break;
+    case RobotPhase::kMoving: msg.state = unik_search::RobotState::MOVING; break;
+    case RobotPhase::kDone: msg.state = unik_search::RobotState::DONE; break;
+  }
+  msg.cell = r.cell;
+  const Pose2D pose = sim_.poseAt(robot, sim_time_s_);
+  msg.pose = planarPose(pose.x_m, pose.y_m, pose.yaw_rad);
+  msg.actions_completed = r.actions_completed;
+  if (params_.lockstep) {
+    msg.required_measurements = sim_.measurementsPerRobot();
+  } else {
+    // Free-running: the next decision must at least include this robot's own last measurement.
+    msg.required_measurements.assign(static_cast<size_t>(params_.agents), 0);
+    msg.required_measurements[robot] = sim_.measurementsPerRobot()[robot];
+  }
+  state_pubs_[robot].publish(msg);
+}
+
+void WorldNode::publishTransforms() {
+  std::vector<geometry_msgs::TransformStamped> transforms;
+  const ros::Time stamp = ros::Time::now();
+  for (int j = 0; j < params_.agents; ++j) {
+    const Pose2D pose = sim_.poseAt(j, sim_time_s_);
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = stamp;
+    t.header.frame_id = params_.map_frame;
+    t.child_frame_id = robotFrame(j, params_.base_frame);
+    const geometry_msgs::Pose p = planarPose(pose.x_m, pose.y_m, pose.yaw_rad);
+    t.transform.translation.x = p.position.x;
+    t.transform.translation.y = p.position.y;
+    t.transform.translation.z = 0.0;
+    t.transform.rotation = p.orientation;
+    transforms.push_back(t);
+  }
+  tf_.sendTransform(transforms);
+}
+
+void WorldNode::publishStaticTransforms() {
+  std::vector<geometry_msgs::TransformStamped> transforms;
+  const ros::Time stamp = ros::Time::now();
+  for (int j = 0; j < params_.agents; ++j) {
+    geometry_msgs::TransformStamped camera;
+    camera.header.stamp = stamp;
+    camera.header.frame_id = robotFrame(j, params_.base_frame);
+    camera.child_frame_id = robotFrame(j, params_.camera_frame);
+    camera.transform.translation.x = params_.camera_x_m;
+    camera.transform.translation.z = params_.camera_z_m;
+    camera.transform.rotation.w = 1.0;
+    transforms.push_back(camera);
+    // REP-103 optical frame: z forward, x right, y down.
+    geometry_msgs::TransformStamped optical;
+    optical.header.stamp = stamp;
+    optical.header.frame_id = camera.child_frame_id;
+    optical.child_frame_id = robotFrame(j, params_.camera_optical_frame);
+    optical.transform.rotation.x = -0.5;
+    optical.transform.rotation.y = 0.5;
+    optical.transform.rotation.z = -0.5;
+    optical.transform.rotation.w = 0.5;
+    transforms.push_back(optical);
+  }
+  static_tf_.sendTransform(transforms);
+}
+
+void WorldNode::publishGroundTruth() {
+  unik_search::GroundTruth truth;
+  toMessage(sim_.world(), sim_.startCellList(), &truth);
+  truth.header.stamp = ros::Time::now();
+  truth.header.frame_id = params_.map_frame;
+  ground_truth_pub_.publish(truth);
+
+  const unik::GridGeometry& grid = params_.grid;
+  const double cell = grid.cell_size_m;
+  visualization_msgs::MarkerArray markers;
+  visualization_msgs::Marker targets;
+  targets.header = truth.header;
+  targets.ns = "targets";
+  targets.type = visualization_msgs::Marker::SPHERE_LIST;
+  targets.action = visualization_msgs::Marker::ADD;
+  targets.pose.orientation.w = 1.0;
+  targets.scale.x = targets.scale.y = targets.scale.z = 0.5 * cell;
+  targets.color = color(0.85, 0.1, 0.1, 1.0);
+  for (int t : sim_.world().targets) targets.points.push_back(point(grid.cellCenterMeters(t), 0.25 * cell));
+  markers.markers.push_back(targets);
+
+  visualization_msgs::Marker lines;
+  lines.header = truth.header;
+  lines.ns = "grid";
+  lines.type = visualization_msgs::Marker::LINE_LIST;
+  lines.action = visualization_msgs::Marker::ADD;
+  lines.pose.orientation.w = 1.0;
+  lines.scale.x = 0.02 * cell;
+  lines.color = color(0.6, 0.6, 0.6, 0.6);
+  for (int x = 0; x <= grid.width; ++x) {
+    lines.points.push_back(point({x * cell, 0.0}, 0.0));
+    lines.points.push_back(point({x * cell, grid.height * cell}, 0.0));
+  }
+  for (int y = 0; y <= grid.height; ++y) {
+    lines.points.push_back(point({0.0, y * cell}, 0.0));
+    lines.points.push_back(point({grid.width * cell, y * cell}, 0.0));
+  }
+  markers.markers.push_back(lines);
+  ground_truth_markers_pub_.publish(markers);
+}
+
+void WorldNode::publishRobotMarkers() {
+  if (robot_markers_pub_.getNumSubscribers() == 0) return;
+  const unik::GridGeometry& grid = params_.grid;
+  const double cell = grid.cell_size_m;
+  visualization_msgs::MarkerArray markers;
+  std_msgs::Header header;
+  header.stamp = ros::Time::now();
+  header.frame_id = params_.map_frame;
+  for (int j = 0; j < params_.agents; ++j) {
+    const SimRobot& r = sim_.robots()[j];
+    const Pose2D pose = sim_.poseAt(j, sim_time_s_);
+    visualization_msgs::Marker robot;
+    robot.header = header;
+    robot.ns = "robots";
+    robot.id = j;
+    robot.type = visualization_msgs::Marker::ARROW;
+    robot.action = visualization_msgs::Marker::ADD;
+    robot.pose = planarPose(pose.x_m, pose.y_m, pose.yaw_rad);
+    robot.scale.x = 0.8 * cell;
+    robot.scale.y = robot.scale.z = 0.25 * cell;
+    robot.color = robotColor(j, 1.0);
+    markers.markers.push_back(robot);
+
+    visualization_msgs::Marker path;
+    path.header = header;
+    path.ns = "paths";
+    path.id = j;
+    path.type = visualization_msgs::Marker::LINE_STRIP;
+    path.action = visualization_msgs::Marker::ADD;
+    path.pose.orientation.w = 1.0;
+    path.scale.x = 0.05 * cell;
+    path.color = robotColor(j, 0.8);
+    for (int c : r.path) path.points.push_back(point(grid.cellCenterMeters(c), 0.05 * cell));
+    if (path.points.size() == 1) path.points.push_back(path.points.front());
+    markers.markers.push_back(path);
+
+    visualization_msgs::Marker fov;
+    fov.header = header;
+    fov.ns = "fov";
+    fov.id = j;
+    fov.type = visualization_msgs::Marker::CUBE_LIST;
+    fov.action = r.has_acted ? visualization_msgs::Marker::ADD : visualization_msgs::Marker::DELETE;
+    fov.pose.orientation.w = 1.0;
+    fov.scale.x = fov.scale.y = 0.95 * cell;
+    fov.scale.z = 0.02 * cell;
+    fov.color = robotColor(j, 0.3);
+    if (r.has_acted) {
+      for (const unik::FovCell& c : sim_.actions().fov(r.action.id())) {
+        fov.points.push_back(point(grid.cellCenterMeters(c.cell), 0.01 * cell));
+      }
+    }
+    markers.markers.push_back(fov);
+  }
+  robot_markers_pub_.publish(markers);
+}
+
+}  // namespace unik_ros

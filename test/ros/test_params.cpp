@@ -1,0 +1,180 @@
+// Parameters, with a ROS master (rostest params.test): every YAML in config/
+// loads and validates through the loaders the nodes use (with the real
+// rosparam loader), and each node given a bad parameter exits non-zero with
+// a message naming it.
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include "unik_search/ros/demo_monitor.hpp"
+#include "unik_search/ros/params.hpp"
+#include "unik_search/ros/team_relay.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> configFiles() {
+  std::vector<std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(fs::path(UNIK_SOURCE_DIR) / "config")) {
+    const std::string ext = entry.path().extension().string();
+    if (entry.is_regular_file() && (ext == ".yaml" || ext == ".yml")) {
+      files.push_back(fs::relative(entry.path(), UNIK_SOURCE_DIR).string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::string testName(std::string path) {
+  for (char& c : path) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return path;
+}
+
+int run(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class ConfigFile : public ::testing::TestWithParam<std::string> {};
+
+TEST(ConfigFiles, ThereAreSome) { EXPECT_GE(configFiles().size(), 4u); }
+
+TEST_P(ConfigFile, LoadsAndValidates) {
+  const std::string file = GetParam();
+  const std::string ns = "/config_test/" + testName(file);
+  const std::string path = std::string(UNIK_SOURCE_DIR) + "/" + file;
+  ASSERT_EQ(run("rosparam load '" + path + "' " + ns), 0) << "rosparam cannot load " << file;
+  ros::NodeHandle nh(ns);
+  // What launch files set next to the file.
+  nh.setParam("robot_id", 0);
+  nh.setParam("team_size", 2);
+  nh.setParam("agents", 2);
+  nh.setParam("seed", 3);
+
+  const std::string kind = fs::path(file).parent_path().filename().string();
+  auto expectAllRead = [&](const unik_ros::ParamReader& reader, const std::vector<std::string>& groups) {
+    const std::vector<std::string> unread = reader.unreadParameters(groups);
+    EXPECT_TRUE(unread.empty()) << file << " sets parameters no node reads (typos?), first: "
+                                << (unread.empty() ? "" : unread.front());
+  };
+  try {
+    if (kind == "robot" || kind == "sensor") {
+      unik_ros::ParamReader estimator(nh);
+      const unik_ros::EstimatorParams e = unik_ros::loadEstimatorParams(estimator);
+      EXPECT_EQ(e.robot_id, 0);
+      unik_ros::ParamReader planner(nh);
+      const unik_ros::PlannerParams p = unik_ros::loadPlannerParams(planner);
+      EXPECT_EQ(p.team_size, 2);
+      EXPECT_TRUE(p.inference.params.validate().empty());
+      if (kind == "robot") {
+        expectAllRead(estimator, unik_ros::estimatorGroups());
+        expectAllRead(planner, unik_ros::plannerGroups());
+        // Both nodes must run the same inference for the planner's replica.
+        EXPECT_EQ(e.inference.method, p.inference.method);
+      } else {
+        expectAllRead(estimator, {"sensor"});
+      }
+    } else if (kind == "world") {
+      unik_ros::ParamReader world(nh);
+      const unik_ros::WorldParams w = unik_ros::loadWorldParams(world);
+      EXPECT_EQ(w.agents, 2);
+      expectAllRead(world, unik_ros::worldGroups());
+    } else {
+      ADD_FAILURE() << file << ": no loader for config/" << kind
+                    << "/ (add one to this test when adding a kind of config)";
+    }
+  } catch (const unik_ros::ParamError& e) {
+    ADD_FAILURE() << file << ": " << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, ConfigFile, ::testing::ValuesIn(configFiles()),
+                         [](const auto& info) { return testName(info.param); });
+
+struct BadParameter {
+  std::string label;
+  std::string node;                                        // executable
+  std::vector<std::pair<std::string, std::string>> valid;  // key, YAML value
+  std::string key;                                         // "" : leave `valid` as is
+  std::string value;                                       // YAML
+  std::string expect;                                      // in the node's output
+};
+
+std::ostream& operator<<(std::ostream& out, const BadParameter& c) { return out << c.label; }
+
+const std::vector<std::pair<std::string, std::string>> kRobot{{"robot_id", "0"}, {"team_size", "2"}};
+
+std::vector<BadParameter> badParameters() {
+  return {
+      {"world_negative_width", "world_node", {{"agents", "2"}}, "grid/width", "-3", "grid/width"},
+      {"world_speed_zero", "world_node", {{"agents", "2"}}, "world/speed", "0.0", "world/speed"},
+      {"world_text_time_scale", "world_node", {{"agents", "2"}}, "world/time_scale", "fast", "world/time_scale"},
+      {"world_too_many_targets", "world_node", {{"agents", "1"}, {"grid/width", "3"}, {"grid/height", "3"}},
+       "world/targets", "10", "world/targets"},
+      {"world_missing_agents", "world_node", {}, "", "", "agents is required"},
+      {"estimator_unknown_method", "estimator_node", kRobot, "inference/method", "kalman", "inference/method"},
+      {"estimator_robot_outside_team", "estimator_node", kRobot, "robot_id", "2", "robot_id"},
+      {"estimator_exponent_as_text", "estimator_node", kRobot, "inference/nats/initial_gamma", "'1.0e8'",
+       "signed exponent"},
+      {"estimator_empty_topic", "estimator_node", kRobot, "estimator/publishers/belief/topic", "''",
+       "estimator/publishers/belief/topic"},
+      {"estimator_missing_team_size", "estimator_node", {{"robot_id", "0"}}, "", "", "team_size is required"},
+      {"planner_negative_travel_penalty", "planner_node", kRobot, "planner/travel_penalty", "-1.0",
+       "planner/travel_penalty"},
+      {"planner_unknown_algorithm", "planner_node", kRobot, "planner/algorithm", "greedy", "planner/algorithm"},
+      {"planner_observer_id", "planner_node", kRobot, "robot_id", "-1", "robot_id"},
+      {"planner_bad_fov", "planner_node", kRobot, "sensor/fov_half_angle_deg", "200.0", "sensor/fov_half_angle_deg"},
+      {"relay_zero_queue", "team_relay_node", {}, "publishers/team/queue_size", "0", "publishers/team/queue_size"},
+      {"monitor_missing_out_dir", "demo_monitor_node", {{"agents", "2"}, {"targets", "1"}}, "", "", "out_dir"},
+  };
+}
+
+class NodeWithBadParameter : public ::testing::TestWithParam<BadParameter> {};
+
+TEST_P(NodeWithBadParameter, ExitsNonZeroNamingIt) {
+  const BadParameter& c = GetParam();
+  const std::string name = "bad_" + c.label;
+  // rosparam set parses YAML like a launch file does.
+  for (const auto& [key, value] : c.valid) {
+    ASSERT_EQ(run("rosparam set -- /" + name + "/" + key + " \"" + value + "\""), 0);
+  }
+  if (!c.key.empty()) ASSERT_EQ(run("rosparam set -- /" + name + "/" + c.key + " \"" + c.value + "\""), 0);
+  const std::string log = (fs::temp_directory_path() / (name + ".log")).string();
+  const int rc = run("timeout 30 " + std::string(UNIK_NODE_DIR) + "/" + c.node + " __name:=" + name + " > " + log +
+                     " 2>&1");
+  const std::string output = readFile(log);
+  EXPECT_NE(rc, 0) << output;
+  EXPECT_NE(rc, 124) << c.node << " kept running with a bad parameter:\n" << output;
+  EXPECT_EQ(rc, 2) << output;
+  EXPECT_NE(output.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in:\n" << output;
+  EXPECT_NE(output.find("FATAL"), std::string::npos) << output;
+  if (!c.key.empty() && c.expect == c.key) {
+    // Named in full, as the user would look it up.
+    EXPECT_NE(output.find("/" + name + "/" + c.key), std::string::npos) << output;
+  }
+  fs::remove(log);
+}
+
+INSTANTIATE_TEST_SUITE_P(Nodes, NodeWithBadParameter, ::testing::ValuesIn(badParameters()),
+                         [](const auto& info) { return info.param.label; });
+
+}  // namespace
