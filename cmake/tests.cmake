@@ -46,3 +46,10 @@ unik_add_rostest(unik_params_rostest test/ros/params.test test/ros/test_params.c
 unik_add_rostest(unik_estimator_rostest test/ros/estimator.test test/ros/test_estimator_node.cpp)
 unik_add_rostest(unik_world_rostest test/ros/world_sensing.test test/ros/test_world_sensing.cpp)
 unik_add_rostest(unik_team_rostest test/ros/team_recovery.test test/ros/test_team_recovery.cpp)
+
+# scripts/demo end to end (its own master; no rostest).
+catkin_add_gtest(unik_demo_tests test/ros/test_demo.cpp test/test_main.cpp)
+target_compile_definitions(unik_demo_tests PRIVATE
+  UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" UNIK_BUILD_DIR="${CMAKE_BINARY_DIR}")
+unik_target_options(unik_demo_tests)
+add_dependencies(unik_demo_tests ${UNIK_ROS_NODES})

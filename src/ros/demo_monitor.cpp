@@ -100,6 +100,7 @@ void DemoMonitor::checkStall() {
 }
 
 void DemoMonitor::onBelief(const unik_search::Belief::ConstPtr& msg) {
+  if (finished_) return;  // the team runs on while the outputs are written: keep the final belief
   BeliefState state;
   std::string error;
   if (!fromMessage(*msg, &state, &error)) {
@@ -109,6 +110,7 @@ void DemoMonitor::onBelief(const unik_search::Belief::ConstPtr& msg) {
   // Beliefs arrive in order; keep the latest.
   if (belief_ && state.measurementsIntegrated() < belief_->measurementsIntegrated()) return;
   belief_ = std::move(state);
+  if (!first_measurement_ && belief_->measurementsIntegrated() > 0) first_measurement_ = ros::WallTime::now();
   evaluate();
 }
 
@@ -186,6 +188,13 @@ void DemoMonitor::finish(bool recovered, const std::string& why) {
   wall_s_ = (ros::WallTime::now() - start_).toSec();
   printProgress(true);
   std::printf("[demo] %s\n", why.c_str());
+  const uint32_t taken = belief_ ? belief_->measurementsIntegrated() : 0;
+  if (first_measurement_ && taken > 1) {
+    // Rate over the search itself, start-up excluded: one decision per measurement.
+    const double seconds = (ros::WallTime::now() - *first_measurement_).toSec();
+    std::printf("[demo] %u measurements, %.2f s from the first to the last: %.1f decisions/s per robot\n", taken,
+                seconds, (taken - 1) / std::max(seconds, 1e-9) / params_.agents);
+  }
   std::fflush(stdout);
   finish_requested_ = ros::WallTime::now();
   if (!ros::ok()) return;

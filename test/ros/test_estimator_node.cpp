@@ -110,8 +110,10 @@ TEST_F(EstimatorIntake, IntegratesEachMeasurementOnceAndSurvivesMalformedOnes) {
       spoiled(2, 92, [](unik::Measurement& m) { m.cells[0] = 64; }),
       spoiled(1, 93, [](unik::Measurement& m) { m.ranges.pop_back(); }),
       spoiled(7, 94, [](unik::Measurement&) {}),
-      spoiled(0, 95, [](unik::Measurement& m) { m.action.heading = static_cast<unik::Heading>(6); }),
   };
+  // Only a message can carry a heading the core type cannot publish.
+  unik_search::Measurement bad_heading = message(spoiled(0, 95, [](unik::Measurement&) {}));
+  bad_heading.action.heading = 6;
 
   // /rosout is not latched: probe with other reasons until a warning comes
   // through, so that the warnings below cannot be lost to a late connection.
@@ -139,6 +141,7 @@ TEST_F(EstimatorIntake, IntegratesEachMeasurementOnceAndSurvivesMalformedOnes) {
   for (const auto& m : team_first) team_.publish(message(m));
   for (int i : {3, 7, 1, 11, 5}) team_.publish(message(team_first[i]));
   for (const auto& m : malformed) team_.publish(message(m));
+  team_.publish(bad_heading);
   team_.publish(message(by_robot[2][4]));
   own_.publish(message(by_robot[0][4]));
   team_.publish(message(by_robot[1][4]));

@@ -157,7 +157,9 @@ TEST_P(NodeWithBadParameter, ExitsNonZeroNamingIt) {
   for (const auto& [key, value] : c.valid) {
     ASSERT_EQ(run("rosparam set -- /" + name + "/" + key + " \"" + value + "\""), 0);
   }
-  if (!c.key.empty()) ASSERT_EQ(run("rosparam set -- /" + name + "/" + c.key + " \"" + c.value + "\""), 0);
+  if (!c.key.empty()) {
+    ASSERT_EQ(run("rosparam set -- /" + name + "/" + c.key + " \"" + c.value + "\""), 0);
+  }
   const std::string log = (fs::temp_directory_path() / (name + ".log")).string();
   const int rc = run("timeout 30 " + std::string(UNIK_NODE_DIR) + "/" + c.node + " __name:=" + name + " > " + log +
                      " 2>&1");

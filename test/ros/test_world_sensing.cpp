@@ -127,16 +127,19 @@ TEST(WorldSensing, AgreesWithTheCoreModelForEveryHeadingAtTheEdges) {
         try {
           t = tf_buffer.lookupTransform(params.map_frame, base, ros::Time(0));
           const Eigen::Vector2d centre = grid.cellCenterMeters(cell);
+          geometry_msgs::Pose p;
+          p.orientation = t.transform.rotation;
+          // The same cell may have been sensed just before with another heading.
           return std::abs(t.transform.translation.x - centre.x()) < 1e-9 &&
-                 std::abs(t.transform.translation.y - centre.y()) < 1e-9;
+                 std::abs(t.transform.translation.y - centre.y()) < 1e-9 &&
+                 std::abs(std::remainder(unik_ros::yawOf(p) - unik::headingYaw(action.heading), 2 * M_PI)) < 1e-9;
         } catch (const tf2::TransformException&) {
           return false;
         }
-      }, 5.0)) << "tf of " << base << " not at cell " << cell;
-      geometry_msgs::Pose pose;
-      pose.orientation = t.transform.rotation;
-      EXPECT_NEAR(std::remainder(unik_ros::yawOf(pose) - unik::headingYaw(action.heading), 2 * M_PI), 0.0, 1e-9);
-      const geometry_msgs::TransformStamped cam = tf_buffer.lookupTransform(params.map_frame, optical, ros::Time(0));
+      }, 5.0)) << "tf of " << base << " not at cell " << cell << " facing " << unik::toString(action.heading);
+      // The optical frame hangs off base_link: look it up at the same time.
+      const geometry_msgs::TransformStamped cam =
+          tf_buffer.lookupTransform(params.map_frame, optical, t.header.stamp);
       const auto& q = cam.transform.rotation;
       // Third column of the rotation matrix: the optical z axis in the map frame.
       const Eigen::Vector3d z_axis(2 * (q.x * q.z + q.w * q.y), 2 * (q.y * q.z - q.w * q.x),

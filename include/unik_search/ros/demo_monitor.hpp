@@ -86,6 +86,7 @@ class DemoMonitor {
   int exit_code_ = kMonitorNotRecovered;
   double wall_s_ = 0.0;
   uint32_t last_count_ = 0;
+  std::optional<ros::WallTime> first_measurement_;  // when the team's belief first held one
   ros::WallTime last_progress_;
   ros::Subscriber belief_sub_;
   ros::Subscriber truth_sub_;

@@ -1,0 +1,193 @@
+// scripts/demo end to end (it starts its own ROS master): bad arguments exit
+// 2 with the usage; a small run writes summary.json (the documented schema),
+// belief.png and a bag, exits 0, and leaves no ROS process behind; Ctrl-C
+// stops it with status 1, writes what it has and leaves nothing behind.
+#include <dirent.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kDemo = std::string(UNIK_SOURCE_DIR) + "/scripts/demo";
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+int exitStatus(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+
+// Starts the demo in its own process group (as a shell's foreground job
+// would be) with output to `log`; returns its pid.
+pid_t startDemo(const std::vector<std::string>& args, const fs::path& log, int port) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    const std::string redirect = log.string();
+    freopen(redirect.c_str(), "w", stdout);
+    dup2(fileno(stdout), STDERR_FILENO);
+    setenv("UNIK_DEMO_PORT", std::to_string(port).c_str(), 1);
+    setenv("UNIK_BUILD", UNIK_BUILD_DIR, 1);
+    std::vector<char*> argv{const_cast<char*>("bash"), const_cast<char*>(kDemo.c_str())};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv("/bin/bash", argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// Waits for `pid` at most timeout_s; kills its group and fails on timeout.
+int waitDemo(pid_t pid, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > end) {
+      kill(-pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      ADD_FAILURE() << "scripts/demo did not finish in " << timeout_s << " s";
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return exitStatus(status);
+}
+
+// Processes whose environment points at the demo's master.
+std::vector<std::string> rosProcessesOn(int port) {
+  const std::string needle = "ROS_MASTER_URI=http://127.0.0.1:" + std::to_string(port);
+  std::vector<std::string> found;
+  DIR* proc = opendir("/proc");
+  while (dirent* entry = proc ? readdir(proc) : nullptr) {
+    const std::string name = entry->d_name;
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string environ = readFile("/proc/" + name + "/environ");
+    std::string variable;
+    std::istringstream vars(environ);
+    while (std::getline(vars, variable, '\0')) {
+      if (variable == needle) {
+        std::string cmdline = readFile("/proc/" + name + "/cmdline");
+        std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+        found.push_back(name + ": " + cmdline);
+        break;
+      }
+    }
+  }
+  if (proc) closedir(proc);
+  return found;
+}
+
+int freePort() {
+  // Distinct per test and unlikely to collide; the demo checks the master comes up.
+  return 20000 + static_cast<int>(getpid() % 20000);
+}
+
+class Demo : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    out_ = fs::temp_directory_path() / ("unik_demo_test_" + std::to_string(getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(out_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(out_);
+  }
+  fs::path out_;
+};
+
+TEST_F(Demo, BadArgumentsExitTwoWithTheUsage) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"--agents", "0"}, "--agents"},      {{"--agents", "two"}, "--agents"},
+      {{"--grid", "16"}, "--grid"},         {{"--grid", "0x4"}, "--grid"},
+      {{"--seed", "-1"}, "--seed"},         {{"--max-measurements", "0"}, "--max-measurements"},
+      {{"--targets", "17", "--grid", "4x4"}, "--targets"},
+      {{"--bogus"}, "--bogus"},             {{"--out"}, "--out"},
+  };
+  for (const auto& [args, flag] : cases) {
+    const fs::path log = out_.string() + ".log";
+    const pid_t pid = startDemo(args, log, freePort());
+    EXPECT_EQ(waitDemo(pid, 30.0), 2) << args.front();
+    const std::string output = readFile(log);
+    EXPECT_NE(output.find("usage: scripts/demo"), std::string::npos) << output;
+    EXPECT_NE(output.find(flag), std::string::npos) << output;
+    fs::remove(log);
+  }
+}
+
+TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
+  const int port = freePort() + 1;
+  const fs::path log = out_.string() + ".log";
+  const pid_t pid = startDemo({"--agents", "2", "--targets", "2", "--grid", "8x8", "--seed", "7",
+                               "--max-measurements", "400", "--out", out_.string(), "--bag"},
+                              log, port);
+  const int rc = waitDemo(pid, 150.0);
+  const std::string output = readFile(log);
+  EXPECT_EQ(rc, 0) << output;
+  EXPECT_NE(output.find("[demo]"), std::string::npos) << "no progress output:\n" << output;
+  EXPECT_NE(output.find("targets recovered 2/2"), std::string::npos) << output;
+  EXPECT_TRUE(rosProcessesOn(port).empty()) << rosProcessesOn(port).front();
+
+  // The documented schema, exactly, with consistent values.
+  const std::string check = std::string("import json, sys\n") +
+                            "s = json.load(open(sys.argv[1]))\n"
+                            "assert sorted(s) == sorted(['recovered', 'measurements', 'measurements_per_robot', "
+                            "'agents', 'targets', 'seed', 'wall_s']), sorted(s)\n"
+                            "assert s['recovered'] is True and s['agents'] == 2 and s['targets'] == 2 and s['seed'] == 7\n"
+                            "assert isinstance(s['measurements'], int) and 0 < s['measurements'] <= 400\n"
+                            "assert len(s['measurements_per_robot']) == 2\n"
+                            "assert sum(s['measurements_per_robot']) == s['measurements']\n"
+                            "assert isinstance(s['wall_s'], float) and s['wall_s'] > 0\n";
+  const fs::path script = out_.string() + "_check.py";
+  std::ofstream(script) << check;
+  EXPECT_EQ(std::system(("/usr/bin/python3 " + script.string() + " " + (out_ / "summary.json").string()).c_str()), 0)
+      << readFile(out_ / "summary.json");
+  fs::remove(script);
+
+  const std::string png = readFile(out_ / "belief.png");
+  ASSERT_GT(png.size(), 8u) << "no belief.png";
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  const std::string bag = readFile(out_ / "run.bag");
+  EXPECT_EQ(bag.substr(0, 13), "#ROSBAG V2.0\n") << "no rosbag";
+  EXPECT_GT(bag.size(), 10000u);
+  EXPECT_TRUE(fs::exists(out_ / "final_state.json"));
+  fs::remove(log);
+}
+
+TEST_F(Demo, CtrlCStopsEverythingAndExitsOne) {
+  const int port = freePort() + 2;
+  const fs::path log = out_.string() + ".log";
+  // The default team: long enough to be interrupted while it searches.
+  const pid_t pid = startDemo({"--out", out_.string()}, log, port);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (readFile(log).find("measurements ") == std::string::npos && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_NE(readFile(log).find("measurements "), std::string::npos) << "the demo never searched:\n" << readFile(log);
+  kill(-pid, SIGINT);  // what a terminal's Ctrl-C does to the foreground job
+  const int rc = waitDemo(pid, 60.0);
+  const std::string output = readFile(log);
+  EXPECT_EQ(rc, 1) << output;
+  EXPECT_NE(output.find("interrupted"), std::string::npos) << output;
+  EXPECT_TRUE(rosProcessesOn(port).empty()) << rosProcessesOn(port).front();
+  EXPECT_NE(readFile(out_ / "summary.json").find("\"recovered\": false"), std::string::npos);
+  fs::remove(log);
+}
+
+}  // namespace
