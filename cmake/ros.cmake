@@ -26,3 +26,9 @@ foreach(node ${UNIK_ROS_NODES})
   target_link_libraries(${node} unik_ros)
   unik_target_options(${node})
 endforeach()
+
+# The ROS path's overhead versus the core (Google Benchmark).
+find_package(benchmark REQUIRED)
+add_executable(unik_ros_bench src/ros/bench/unik_ros_bench.cpp)
+target_link_libraries(unik_ros_bench unik_ros benchmark::benchmark)
+unik_target_options(unik_ros_bench)

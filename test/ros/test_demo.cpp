@@ -2,8 +2,11 @@
 // 2 with the usage; a small run writes summary.json (the documented schema),
 // belief.png and a bag, exits 0, and leaves no ROS process behind; Ctrl-C
 // stops it with status 1, writes what it has and leaves nothing behind.
+#include <arpa/inet.h>
 #include <dirent.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -94,9 +97,21 @@ std::vector<std::string> rosProcessesOn(int port) {
   return found;
 }
 
+// A port nothing listens on now (the demo refuses a busy one).
 int freePort() {
-  // Distinct per test and unlikely to collide; the demo checks the master comes up.
-  return 20000 + static_cast<int>(getpid() % 20000);
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = 0;
+  socklen_t length = sizeof(address);
+  int port = -1;
+  if (fd >= 0 && bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0) {
+    port = ntohs(address.sin_port);
+  }
+  if (fd >= 0) close(fd);
+  return port;
 }
 
 class Demo : public ::testing::Test {
@@ -132,7 +147,7 @@ TEST_F(Demo, BadArgumentsExitTwoWithTheUsage) {
 }
 
 TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
-  const int port = freePort() + 1;
+  const int port = freePort();
   const fs::path log = out_.string() + ".log";
   const pid_t pid = startDemo({"--agents", "2", "--targets", "2", "--grid", "8x8", "--seed", "7",
                                "--max-measurements", "400", "--out", out_.string(), "--bag"},
@@ -171,7 +186,7 @@ TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
 }
 
 TEST_F(Demo, CtrlCStopsEverythingAndExitsOne) {
-  const int port = freePort() + 2;
+  const int port = freePort();
   const fs::path log = out_.string() + ".log";
   // The default team: long enough to be interrupted while it searches.
   const pid_t pid = startDemo({"--out", out_.string()}, log, port);

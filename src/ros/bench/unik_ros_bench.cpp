@@ -1,0 +1,93 @@
+// unik_ros_bench: what the ROS path costs next to the core. BM_LockstepTeam
+// runs the simulated team of sim_team.launch in one process (the same
+// decisions as the ROS run of that seed), so its decisions/s per robot is the
+// ceiling the ROS demo is compared against; the message benchmarks give the
+// per-message conversion and serialization cost the ROS path adds.
+#include <benchmark/benchmark.h>
+#include <ros/serialization.h>
+
+#include "unik_search/core/sensor.hpp"
+#include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/ros/conversions.hpp"
+#include "unik_search/ros/lockstep_sim.hpp"
+
+namespace {
+
+unik_ros::LockstepTeamConfig demoConfig(int agents, int side, int targets, int seed) {
+  unik_ros::LockstepTeamConfig c;
+  c.grid.width = side;
+  c.grid.height = side;
+  c.agents = agents;
+  c.targets = targets;
+  c.seed = static_cast<uint64_t>(seed);
+  c.max_measurements = 800;
+  // config/robot/default.yaml
+  c.inference.params.ts_unik.planning.travel_penalty = 0.03;
+  c.inference.params.nats_ts.planning.travel_penalty = 0.03;
+  return c;
+}
+
+// Args: agents, grid side, targets, seed. The default demo is {4, 16, 5, 7}.
+void BM_LockstepTeam(benchmark::State& state) {
+  const auto config = demoConfig(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                                 static_cast<int>(state.range(2)), static_cast<int>(state.range(3)));
+  unik_ros::LockstepTeamResult result;
+  uint64_t decisions = 0;
+  for (auto _ : state) {
+    result = unik_ros::runLockstepTeam(config);
+    decisions += result.decisions;
+  }
+  state.counters["measurements"] = result.measurements;
+  state.counters["recovered"] = result.recovered ? 1 : 0;
+  state.counters["decisions/s/robot"] =
+      benchmark::Counter(static_cast<double>(decisions) / config.agents, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_LockstepTeam)->Args({4, 16, 5, 7})->Args({2, 8, 2, 7})->Unit(benchmark::kSecond)->Iterations(1);
+
+template <class Message>
+void roundTrip(const Message& msg, Message* out) {
+  const uint32_t size = ros::serialization::serializationLength(msg);
+  std::vector<uint8_t> buffer(size);
+  ros::serialization::OStream ostream(buffer.data(), size);
+  ros::serialization::serialize(ostream, msg);
+  ros::serialization::IStream istream(buffer.data(), size);
+  ros::serialization::deserialize(istream, *out);
+}
+
+// A 16x16 belief: core -> message -> bytes -> message -> core.
+void BM_BeliefMessage(benchmark::State& state) {
+  unik::GridGeometry grid;
+  unik_ros::BeliefTracker tracker(0, 4, grid, unik::FovParams{}, unik_ros::InferenceParams{});
+  for (auto _ : state) {
+    const unik_ros::BeliefState belief = tracker.state();
+    unik_search::Belief msg;
+    unik_ros::toMessage(belief, &msg);
+    unik_search::Belief received;
+    roundTrip(msg, &received);
+    unik_ros::BeliefState back;
+    benchmark::DoNotOptimize(unik_ros::fromMessage(received, &back));
+  }
+}
+BENCHMARK(BM_BeliefMessage)->Unit(benchmark::kMicrosecond);
+
+// One measurement of the paper's sensor: the same round trip.
+void BM_MeasurementMessage(benchmark::State& state) {
+  unik::GridGeometry grid;
+  unik::Rng rng(3);
+  const unik::World world = unik::World::random(grid, 5, rng);
+  const unik::SimulatedSensor sensor(world, unik::SensorModel{});
+  const unik::Measurement m = sensor.sense({8 * 16 + 8, unik::Heading::kNorth}, 1, 7, rng);
+  for (auto _ : state) {
+    unik_search::Measurement msg;
+    unik_ros::toMessage(m, grid, &msg);
+    unik_search::Measurement received;
+    roundTrip(msg, &received);
+    unik::Measurement back;
+    benchmark::DoNotOptimize(unik_ros::fromMessage(received, &back));
+  }
+}
+BENCHMARK(BM_MeasurementMessage)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
