@@ -96,10 +96,197 @@ Decision selectAction(const ActionSet& actions, const std::vector<double>& rewar
   return decision;
 }
 
+namespace {
+
+constexpr int kBandBlockCells = 8;  // cells per band block: 8 doubles = one AVX-512 vector
+
+struct SharedTerms {
+  const std::vector<double>* band_p;
+  const std::vector<double>* band_p2;
+  const Eigen::VectorXd* sample;
+  const Eigen::VectorXd* d;       // beta_tilde - beta_hat
+  const Eigen::VectorXd* p_d;     // P d
+  const Eigen::VectorXd* p_mean;  // P beta_hat
+  double d_norm2;
+  double mean_norm2;
+  const UnikParams* unik;
+  LookaheadNoise lookahead;
+};
+
+// Inverse of a symmetric positive definite matrix by Gauss-Jordan sweeps
+// (Goodnight's sweep operator): N rank-1 updates, which vectorize far better
+// than triangular solves with matrix right-hand sides at these sizes.
+template <int N>
+Eigen::Matrix<double, N, N> sweepInverse(Eigen::Matrix<double, N, N> a) {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  for (int k = 0; k < a.rows(); ++k) {
+    const Vec col = a.col(k);
+    const double inv = 1.0 / col[k];
+    a.noalias() -= (col * inv) * col.transpose();
+    a.col(k) = col * inv;
+    a.row(k) = col.transpose() * inv;
+    a(k, k) = -inv;
+  }
+  return -a;
+}
+
+// Reward terms of one action; N is the padded matrix size (Eigen::Dynamic
+// for fields of view larger than the fixed sizes). Padding rows hold S = I,
+// G = 0, Sigma = 0 and d = 0, which leaves every term unchanged.
+template <int N>
+RewardTerms evaluateAction(const std::vector<FovCell>& rows, const uint32_t* pairs,
+                           const double* variances, const SharedTerms& t) {
+  using Mat = Eigen::Matrix<double, N, N>;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const int q = static_cast<int>(rows.size());
+  const int n = N == Eigen::Dynamic ? q : N;
+  Mat s(n, n);
+  Mat g(n, n);
+  Vec d_f = Vec::Zero(n);
+  Vec pd_f = Vec::Zero(n);
+  Vec pm_f = Vec::Zero(n);
+  if (q < n) {
+    s.bottomRows(n - q).setZero();
+    s.rightCols(n - q).setZero();
+    s.diagonal().tail(n - q).setOnes();
+    g.bottomRows(n - q).setZero();
+    g.rightCols(n - q).setZero();
+  }
+  const std::vector<double>& band_p = *t.band_p;
+  const std::vector<double>& band_p2 = *t.band_p2;
+  bool detections = false;
+  for (int b = 0; b < q; ++b) {
+    const uint32_t* column = pairs + b * q;  // pairs are symmetric
+    for (int a = 0; a < q; ++a) {
+      s(a, b) = band_p[column[a]];
+      g(a, b) = band_p2[column[a]];
+    }
+    const int c = rows[b].cell;
+    d_f[b] = (*t.d)[c];
+    pd_f[b] = (*t.p_d)[c];
+    pm_f[b] = (*t.p_mean)[c];
+    detections |= (*t.sample)[c] >= t.unik->detection_threshold;
+  }
+  for (int a = 0; a < q; ++a) s(a, a) += variances[a] + t.unik->regularization;
+  // Location terms of the look-ahead Sigma_z, if the sample crosses c_thr.
+  Mat sigma_location;
+  bool diagonal = true;
+  if (t.lookahead == LookaheadNoise::kSampleDetections && detections && t.unik->model_location) {
+    sigma_location = Mat::Zero(n, n);
+    std::vector<double> y(q);
+    for (int a = 0; a < q; ++a) y[a] = (*t.sample)[rows[a].cell];
+    diagonal = !addLocationTerms(rows, y, *t.unik, sigma_location.topLeftCorner(q, q));
+    if (!diagonal) s += sigma_location;
+  }
+  if (!(s.diagonal().minCoeff() > 0.0)) {
+    throw std::runtime_error("TS-UnIK: innovation covariance is not positive definite");
+  }
+  const Mat s_inv = sweepInverse<N>(s);
+  const Vec u = s_inv * d_f;
+  const double u_g_u = u.dot(g * u);
+  // tr(K Sigma K^T) = tr(S^-1 G S^-1 Sigma) = sum_ab (S^-1 G)_ab (S^-1 Sigma)_ba
+  // with Sigma = diag(sigma^2) + location terms.
+  const Mat sg = s_inv * g;
+  double trace = 0.0;
+  for (int a = 0; a < q; ++a) trace += variances[a] * sg.row(a).dot(s_inv.col(a));
+  if (!diagonal) {
+    const Mat ss = s_inv * sigma_location;
+    trace += sg.cwiseProduct(ss.transpose()).sum();
+  }
+  RewardTerms out;
+  out.numerator = -(t.d_norm2 - 2.0 * pd_f.dot(u) + u_g_u + trace);
+  out.denominator = t.mean_norm2 + 2.0 * pm_f.dot(u) + u_g_u + trace;
+  return out;
+}
+
+}  // namespace
+
 TsUnikPlanner::TsUnikPlanner(const ActionSet& actions, const TsUnikParams& params)
     : actions_(actions), params_(params) {
   const std::string error = params.validate();
   if (!error.empty()) throw std::invalid_argument("TS-UnIK parameters: " + error);
+  const GridGeometry& grid = actions.grid();
+  for (int id : actions.feasibleIds()) {
+    const auto& rows = actions.fov(id);
+    for (const FovCell& a : rows) {
+      for (const FovCell& b : rows) {
+        const CellCoord ca = grid.coord(a.cell);
+        const CellCoord cb = grid.coord(b.cell);
+        reach_cols_ = std::max(reach_cols_, std::abs(ca.x - cb.x));
+        reach_rows_ = std::max(reach_rows_, std::abs(ca.y - cb.y));
+      }
+    }
+  }
+  block_of_cell_.assign(grid.cellCount(), -1);
+  // On narrow grids a block is a few whole grid rows and its region the whole
+  // rows it can see: one contiguous index range, one GEMM per block with
+  // enough rows to run near peak. On wide grids a block is a run of cells of
+  // one row and its region only the reachable columns of the rows below.
+  const bool whole_rows = grid.width <= 2 * (kBandBlockCells + reach_cols_);
+  const int rows_per_block = whole_rows ? std::max(1, 64 / grid.width) : 1;
+  auto add_block = [&](int first_cell, int cells, int first_row, int last_row, int x0) {
+    BandBlock block;
+    block.first_cell = first_cell;
+    block.cells = cells;
+    for (int yy = first_row; yy <= std::min(grid.height - 1, last_row + reach_rows_); ++yy) {
+      // In the block's first row only cells from the block on pair with it (j >= i).
+      int lo = 0;
+      int hi = grid.width - 1;
+      if (yy == first_row) {
+        lo = x0;
+      } else if (!whole_rows) {
+        lo = std::max(0, x0 - reach_cols_);
+      }
+      if (!whole_rows) hi = std::min(grid.width - 1, x0 + cells - 1 + reach_cols_);
+      block.span_first.push_back(grid.index(lo, yy));
+      block.span_length.push_back(hi - lo + 1);
+      block.span_offset.push_back(block.region);
+      block.region += hi - lo + 1;
+    }
+    block.base = band_size_;
+    band_size_ += static_cast<size_t>(block.cells) * block.region;
+    for (int c = 0; c < block.cells; ++c) block_of_cell_[block.first_cell + c] = static_cast<int>(blocks_.size());
+    blocks_.push_back(std::move(block));
+  };
+  if (whole_rows) {
+    for (int y = 0; y < grid.height; y += rows_per_block) {
+      const int last = std::min(grid.height - 1, y + rows_per_block - 1);
+      add_block(grid.index(0, y), (last - y + 1) * grid.width, y, last, 0);
+    }
+  } else {
+    for (int y = 0; y < grid.height; ++y) {
+      for (int x0 = 0; x0 < grid.width; x0 += kBandBlockCells) {
+        add_block(grid.index(x0, y), std::min(kBandBlockCells, grid.width - x0), y, y, x0);
+      }
+    }
+  }
+  if (band_size_ >= UINT32_MAX) throw std::invalid_argument("grid too large for the TS-UnIK planner");
+  for (int id : actions.feasibleIds()) {
+    const auto& rows = actions.fov(id);
+    row_start_.push_back(row_range_id_.size());
+    for (const FovCell& row : rows) {
+      auto it = std::find(range_values_.begin(), range_values_.end(), row.range_cells);
+      if (it == range_values_.end()) it = range_values_.insert(range_values_.end(), row.range_cells);
+      row_range_id_.push_back(static_cast<uint16_t>(it - range_values_.begin()));
+    }
+    pair_start_.push_back(pair_index_.size());
+    for (const FovCell& a : rows) {
+      for (const FovCell& b : rows) {
+        pair_index_.push_back(static_cast<uint32_t>(bandIndex(std::min(a.cell, b.cell), std::max(a.cell, b.cell))));
+      }
+    }
+  }
+}
+
+size_t TsUnikPlanner::bandIndex(int i, int j) const {
+  const GridGeometry& grid = actions_.grid();
+  const BandBlock& block = blocks_[block_of_cell_[i]];
+  const int row = grid.coord(j).y - grid.coord(block.first_cell).y;
+  const int col = j - block.span_first.at(row);
+  if (row < 0 || col < 0 || col >= block.span_length[row]) {
+    throw std::logic_error("TS-UnIK band layout misses a field-of-view pair");
+  }
+  return block.base + static_cast<size_t>(i - block.first_cell) * block.region + block.span_offset[row] + col;
 }
 
 Eigen::VectorXd TsUnikPlanner::samplePosterior(const UnikFilter& belief, Rng& rng) {
@@ -107,6 +294,8 @@ Eigen::VectorXd TsUnikPlanner::samplePosterior(const UnikFilter& belief, Rng& rn
   Eigen::VectorXd noise(m);
   for (int i = 0; i < m; ++i) noise[i] = rng.normal();
   if (belief.params().keep_square_root) return belief.meanRef() + belief.squareRoot() * noise;
+  const Eigen::LLT<Eigen::MatrixXd> llt(belief.covariance());
+  if (llt.info() == Eigen::Success) return belief.meanRef() + llt.matrixL() * noise;
   // P = T^T L D L^T T (pivoted, tolerates a semi-definite P); sample
   // beta_hat + T^T L D^1/2 noise.
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(belief.covariance());
@@ -121,60 +310,70 @@ std::vector<RewardTerms> TsUnikPlanner::rewards(const UnikFilter& belief,
   const Eigen::MatrixXd& p = belief.covariance();
   const Eigen::VectorXd& mean = belief.meanRef();
   const UnikParams& unik = belief.params();
-  // Shared by every action of this decision: P d, P beta_hat and P^2, with
-  // d = beta_tilde - beta_hat. Then per action (F its FOV cells, u = S^-1 d_F,
-  // G = (P^2)_FF = (P X^T)^T (P X^T)):
+  if (belief.grid().cellCount() != actions_.grid().cellCount()) {
+    throw std::invalid_argument("TS-UnIK: belief and action set have different grids");
+  }
+  // Shared by every action of this decision: P d, P beta_hat and the band of
+  // P and P^2, with d = beta_tilde - beta_hat. Then per action (F its FOV
+  // cells, u = S^-1 d_F, G = (P^2)_FF = (P X^T)^T (P X^T)):
   //   E||beta_tilde - beta_hat_t||^2 = ||(I - K X) d||^2 + tr(K Sigma_z K^T)
   //     = ||d||^2 - 2 (P d)_F^T u + u^T G u + tr(S^-1 G S^-1 Sigma_z)
   //   E||beta_hat_t||^2 = ||beta_hat + K X d||^2 + tr(K Sigma_z K^T)
   //     = ||beta_hat||^2 + 2 (P beta_hat)_F^T u + u^T G u + tr(...)
+  std::vector<double> band_p(band_size_);
+  std::vector<double> band_p2(band_size_);
+  using RowMajorMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
+                                 Eigen::OuterStride<>>;
+  for (const BandBlock& block : blocks_) {
+    const auto block_cols = p.middleCols(block.first_cell, block.cells);
+    const int contiguous = block.span_first.back() + block.span_length.back() - block.span_first.front();
+    if (contiguous == block.region) {
+      RowMajorMap p2(band_p2.data() + block.base, block.cells, block.region, Eigen::OuterStride<>(block.region));
+      p2.noalias() = block_cols.transpose() * p.middleCols(block.span_first.front(), block.region);
+      RowMajorMap p1(band_p.data() + block.base, block.cells, block.region, Eigen::OuterStride<>(block.region));
+      p1 = p.block(block.span_first.front(), block.first_cell, block.region, block.cells).transpose();
+      continue;
+    }
+    for (size_t r = 0; r < block.span_first.size(); ++r) {
+      const size_t at = block.base + block.span_offset[r];
+      RowMajorMap p2(band_p2.data() + at, block.cells, block.span_length[r], Eigen::OuterStride<>(block.region));
+      p2.noalias() = block_cols.transpose() * p.middleCols(block.span_first[r], block.span_length[r]);
+      RowMajorMap p1(band_p.data() + at, block.cells, block.span_length[r], Eigen::OuterStride<>(block.region));
+      p1 = p.block(block.span_first[r], block.first_cell, block.span_length[r], block.cells).transpose();
+    }
+  }
   const Eigen::VectorXd d = sample - mean;
   const Eigen::VectorXd p_d = p * d;
   const Eigen::VectorXd p_mean = p * mean;
-  const Eigen::MatrixXd p_squared = p * p;
-  const double d_norm2 = d.squaredNorm();
-  const double mean_norm2 = mean.squaredNorm();
+  const SharedTerms shared{&band_p, &band_p2, &sample, &d, &p_d, &p_mean, d.squaredNorm(), mean.squaredNorm(),
+                           &unik, params_.lookahead};
 
+  // sigma^2(l) per row: rows only take a few distinct ranges.
+  std::vector<double> variance_of_range(range_values_.size());
+  for (size_t r = 0; r < range_values_.size(); ++r) {
+    variance_of_range[r] = detectionVariance(FovCell{0, range_values_[r], 0.0}, unik);
+  }
   const std::vector<int>& ids = actions_.feasibleIds();
+  const int max_q = actions_.maxFovSize();
   std::vector<RewardTerms> out(ids.size());
-  std::vector<double> lookahead_y;
+  std::vector<double> variances;
   for (size_t a = 0; a < ids.size(); ++a) {
     const std::vector<FovCell>& rows = actions_.fov(ids[a]);
-    const int q_count = static_cast<int>(rows.size());
-    lookahead_y.assign(q_count, 0.0);
-    if (params_.lookahead == LookaheadNoise::kSampleDetections) {
-      for (int q = 0; q < q_count; ++q) lookahead_y[q] = sample[rows[q].cell];
+    variances.resize(rows.size());
+    const uint16_t* range_ids = row_range_id_.data() + row_start_[a];
+    for (size_t q = 0; q < rows.size(); ++q) variances[q] = variance_of_range[range_ids[q]];
+    const uint32_t* pairs = pair_index_.data() + pair_start_[a];
+    if (max_q <= 8) {
+      out[a] = evaluateAction<8>(rows, pairs, variances.data(), shared);
+    } else if (max_q <= 16) {
+      out[a] = evaluateAction<16>(rows, pairs, variances.data(), shared);
+    } else if (max_q <= 24) {
+      out[a] = evaluateAction<24>(rows, pairs, variances.data(), shared);
+    } else if (max_q <= 32) {
+      out[a] = evaluateAction<32>(rows, pairs, variances.data(), shared);
+    } else {
+      out[a] = evaluateAction<Eigen::Dynamic>(rows, pairs, variances.data(), shared);
     }
-    const Eigen::MatrixXd sigma_z = noiseCovariance(rows, lookahead_y, unik);
-    Eigen::MatrixXd s(q_count, q_count);
-    Eigen::MatrixXd g(q_count, q_count);
-    Eigen::VectorXd d_f(q_count);
-    Eigen::VectorXd pd_f(q_count);
-    Eigen::VectorXd pm_f(q_count);
-    for (int i = 0; i < q_count; ++i) {
-      const int ci = rows[i].cell;
-      for (int j = 0; j < q_count; ++j) {
-        s(i, j) = p(ci, rows[j].cell);
-        g(i, j) = p_squared(ci, rows[j].cell);
-      }
-      d_f[i] = d[ci];
-      pd_f[i] = p_d[ci];
-      pm_f[i] = p_mean[ci];
-    }
-    s += sigma_z;
-    s.diagonal().array() += unik.regularization;
-    const Eigen::LLT<Eigen::MatrixXd> llt(s);
-    const Eigen::VectorXd u = llt.solve(d_f);
-    const double u_g_u = u.dot(g * u);
-    // tr(S^-1 G S^-1 Sigma) = <L^-1 G L^-T, L^-1 Sigma L^-T> (Frobenius).
-    const auto l = llt.matrixL();
-    const Eigen::MatrixXd g_half = l.solve(g);
-    const Eigen::MatrixXd g_white = l.solve(g_half.transpose());
-    const Eigen::MatrixXd sigma_half = l.solve(sigma_z);
-    const Eigen::MatrixXd sigma_white = l.solve(sigma_half.transpose());
-    const double trace = g_white.cwiseProduct(sigma_white).sum();
-    out[a].numerator = -(d_norm2 - 2.0 * pd_f.dot(u) + u_g_u + trace);
-    out[a].denominator = mean_norm2 + 2.0 * pm_f.dot(u) + u_g_u + trace;
   }
   return out;
 }

@@ -63,7 +63,12 @@ std::vector<FovCell> rowGeometry(const GridGeometry& grid, const Measurement& m)
 }
 
 namespace {
-double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+// Wraps an angle difference of two bearings in [-pi, pi] back into [-pi, pi].
+double wrapAngle(double a) {
+  if (a > M_PI) return a - 2.0 * M_PI;
+  if (a < -M_PI) return a + 2.0 * M_PI;
+  return a;
+}
 }  // namespace
 
 std::vector<LocationField> locationFields(const std::vector<FovCell>& rows,
@@ -95,15 +100,15 @@ std::vector<LocationField> locationFields(const std::vector<FovCell>& rows,
   return fields;
 }
 
-Eigen::MatrixXd noiseCovariance(const std::vector<FovCell>& rows, const std::vector<double>& y,
-                                const UnikParams& params) {
-  const int q_count = static_cast<int>(rows.size());
-  Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(q_count, q_count);
-  for (int q = 0; q < q_count; ++q) {
-    sigma(q, q) = params.range_dependent_variance ? params.detection.variance(rows[q].range_cells)
-                                                  : params.constant_variance;
-  }
-  if (!params.model_location) return sigma;
+double detectionVariance(const FovCell& row, const UnikParams& params) {
+  return params.range_dependent_variance ? params.detection.variance(row.range_cells)
+                                         : params.constant_variance;
+}
+
+bool addLocationTerms(const std::vector<FovCell>& rows, const std::vector<double>& y,
+                      const UnikParams& params, Eigen::Ref<Eigen::MatrixXd> sigma) {
+  if (!params.model_location) return false;
+  bool added = false;
   // Table I: if the target seen at o is truly at q != o, the location noise
   // vector is +1 at o and -1 at q. Accumulate E[n n^T] over q.
   for (const LocationField& field : locationFields(rows, y, params)) {
@@ -116,8 +121,18 @@ Eigen::MatrixXd noiseCovariance(const std::vector<FovCell>& rows, const std::vec
       sigma(q, q) += p;
       sigma(o, q) -= p;
       sigma(q, o) -= p;
+      added = true;
     }
   }
+  return added;
+}
+
+Eigen::MatrixXd noiseCovariance(const std::vector<FovCell>& rows, const std::vector<double>& y,
+                                const UnikParams& params) {
+  const int q_count = static_cast<int>(rows.size());
+  Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(q_count, q_count);
+  for (int q = 0; q < q_count; ++q) sigma(q, q) = detectionVariance(rows[q], params);
+  addLocationTerms(rows, y, params, sigma);
   return sigma;
 }
 
@@ -170,61 +185,70 @@ void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,
   }
   Eigen::MatrixXd p_ff(q_count, q_count);
   for (int q = 0; q < q_count; ++q) p_ff.row(q) = p_x.row(cells[q]);
-  // S = X P X^T + Sigma_z + lambda I (eq. 4); K = P X^T S^-1.
-  Eigen::MatrixXd innovation_cov = p_ff + sigma_z;
+  // A = X P X^T + Sigma_z; S = A + lambda I (eq. 4); K = P X^T S^-1 (Q x Q
+  // core S^-1 kept separate: every product with P X^T is one M x Q x Q GEMM).
+  const Eigen::MatrixXd a = p_ff + sigma_z;
+  Eigen::MatrixXd innovation_cov = a;
   innovation_cov.diagonal().array() += params_.regularization;
   const Eigen::LLT<Eigen::MatrixXd> llt(innovation_cov);
   if (llt.info() != Eigen::Success) {
     throw std::runtime_error("UnIK: innovation covariance is not positive definite");
   }
-  const Eigen::MatrixXd gain = llt.solve(p_x.transpose()).transpose();  // K, M x Q
+  const Eigen::MatrixXd gain_core = llt.solve(Eigen::MatrixXd::Identity(q_count, q_count));  // S^-1
   Eigen::VectorXd residual(q_count);
   for (int q = 0; q < q_count; ++q) residual[q] = y[q] - mean_[cells[q]];
-  mean_.noalias() += gain * residual;  // eq. (5)
+  mean_.noalias() += p_x * (gain_core * residual);  // eq. (5): K (y - X beta_hat)
+
+  // Joseph form (eq. 6), P_new = (I - K X) P (I - K X)^T + K Sigma_z K^T. With
+  // K = P X^T Kq it expands, for any core Kq, to
+  //   P_new = P + P X^T H (P X^T)^T,  H = Kq A Kq^T - Kq - Kq^T,
+  // a symmetric rank-Q update (H = -S^-1 (S + lambda I) S^-1 when Kq = S^-1).
+  Eigen::MatrixXd h = gain_core * a * gain_core.transpose() - gain_core - gain_core.transpose();
+  h = 0.5 * (h + h.transpose());
+  // -H is positive definite; P -= W W^T with W = P X^T chol(-H) writes only
+  // the lower triangle.
+  const Eigen::LLT<Eigen::MatrixXd> neg_h(-h);
+  if (neg_h.info() == Eigen::Success) {
+    const Eigen::MatrixXd w = p_x * neg_h.matrixL().toDenseMatrix();
+    p.selfadjointView<Eigen::Lower>().rankUpdate(w, -1.0);
+  } else {
+    // Rounding made H indefinite: split it into its positive and negative parts.
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(h);
+    const Eigen::VectorXd values = eig.eigenvalues();
+    const Eigen::MatrixXd basis = p_x * eig.eigenvectors();
+    const Eigen::MatrixXd pos = basis * values.cwiseMax(0.0).cwiseSqrt().asDiagonal();
+    const Eigen::MatrixXd neg = basis * (-values).cwiseMax(0.0).cwiseSqrt().asDiagonal();
+    p.selfadjointView<Eigen::Lower>().rankUpdate(pos, 1.0);
+    p.selfadjointView<Eigen::Lower>().rankUpdate(neg, -1.0);
+  }
+  upper_stale_ = true;
 
   if (params_.keep_square_root) {
-    // A_new = A (I - V D V^T), V = (X A)^T, chosen so that A_new A_new^T equals
-    // the Joseph-form P below: with G = V^T V and C = S^-1 (S - lambda I +
-    // lambda I ... ) the update is P_new = A (I - V C V^T) A^T where
-    // C = S^-1 (S + lambda I) S^-1, and D solves 2D - D G D = C.
+    // P_new = A (I - V C V^T) A^T with V = (X A)^T and C = -H. Pick B = I -
+    // V D V^T with B B^T = I - V C V^T: with G = V^T V, D = G^-1/2 E G^-1/2
+    // and E = I - (I - G^1/2 C G^1/2)^1/2. Then A_new = A B.
     Eigen::MatrixXd v(m, q_count);
     for (int q = 0; q < q_count; ++q) v.col(q) = square_root_.row(cells[q]).transpose();
     const Eigen::MatrixXd g = v.transpose() * v;
-    Eigen::MatrixXd s_plus = innovation_cov;
-    s_plus.diagonal().array() += params_.regularization;
-    const Eigen::MatrixXd s_inv = llt.solve(Eigen::MatrixXd::Identity(q_count, q_count));
-    const Eigen::MatrixXd c = s_inv * s_plus * s_inv;
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> g_eig(g);
     const Eigen::VectorXd g_vals = g_eig.eigenvalues().cwiseMax(0.0);
-    const Eigen::MatrixXd g_half = g_eig.eigenvectors() * g_vals.cwiseSqrt().asDiagonal() *
-                                   g_eig.eigenvectors().transpose();
     Eigen::VectorXd g_inv_half_vals(q_count);
     for (int i = 0; i < q_count; ++i) {
       g_inv_half_vals[i] = g_vals[i] > 1e-300 ? 1.0 / std::sqrt(g_vals[i]) : 0.0;
     }
-    const Eigen::MatrixXd g_inv_half = g_eig.eigenvectors() * g_inv_half_vals.asDiagonal() *
-                                       g_eig.eigenvectors().transpose();
-    Eigen::MatrixXd h = g_half * c * g_half;
-    h = 0.5 * (h + h.transpose());
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> h_eig(
-        Eigen::MatrixXd::Identity(q_count, q_count) - h);
-    const Eigen::VectorXd root = h_eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    const Eigen::MatrixXd& g_vecs = g_eig.eigenvectors();
+    const Eigen::MatrixXd g_half = g_vecs * g_vals.cwiseSqrt().asDiagonal() * g_vecs.transpose();
+    const Eigen::MatrixXd g_inv_half = g_vecs * g_inv_half_vals.asDiagonal() * g_vecs.transpose();
+    Eigen::MatrixXd inner = g_half * (-h) * g_half;
+    inner = Eigen::MatrixXd::Identity(q_count, q_count) - 0.5 * (inner + inner.transpose());
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> inner_eig(inner);
+    const Eigen::VectorXd root = inner_eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
     const Eigen::MatrixXd e = Eigen::MatrixXd::Identity(q_count, q_count) -
-                              h_eig.eigenvectors() * root.asDiagonal() * h_eig.eigenvectors().transpose();
+                              inner_eig.eigenvectors() * root.asDiagonal() * inner_eig.eigenvectors().transpose();
     const Eigen::MatrixXd d = g_inv_half * e * g_inv_half;
     const Eigen::MatrixXd a_v = square_root_ * v;
     square_root_.noalias() -= a_v * (d * v.transpose());
   }
-
-  // Joseph form (eq. 6): P_new = (I - K X) P (I - K X)^T + K Sigma_z K^T
-  //   = P - K (P X^T)^T - (P X^T) K^T + K (X P X^T + Sigma_z) K^T
-  //   = P + B K^T + K B^T with B = K (X P X^T + Sigma_z) / 2 - P X^T.
-  // Valid for any gain (it does not use optimality of K); only the lower
-  // triangle is written.
-  const Eigen::MatrixXd b = gain * ((p_ff + sigma_z) * 0.5) - p_x;
-  p.triangularView<Eigen::Lower>() += b * gain.transpose();
-  p.triangularView<Eigen::Lower>() += gain * b.transpose();
-  upper_stale_ = true;
 }
 
 }  // namespace unik

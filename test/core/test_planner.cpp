@@ -80,6 +80,45 @@ TEST(TsUnikReward, ClosedFormMatchesMonteCarlo) {
   EXPECT_GE(checked, 8);
 }
 
+// Every action's terms against the same expectations written with dense
+// M x M algebra: K = P X^T S^-1, E||(I - KX) d||^2 + tr(K Sigma K^T), ...
+TEST(TsUnikReward, ClosedFormMatchesDenseAlgebraForEveryAction) {
+  for (LookaheadNoise lookahead : {LookaheadNoise::kSampleDetections, LookaheadNoise::kDetectionOnly}) {
+    const GridGeometry grid{7, 6, 15.0};
+    const ActionSet actions(grid, FovParams{});
+    const UnikFilter filter = filterWithHistory(grid, 15, 11);
+    TsUnikParams params;
+    params.lookahead = lookahead;
+    const TsUnikPlanner planner(actions, params);
+    Rng rng(5);
+    const Eigen::VectorXd sample = TsUnikPlanner::samplePosterior(filter, rng);
+    const std::vector<RewardTerms> closed = planner.rewards(filter, sample);
+    const Eigen::MatrixXd& p = filter.covariance();
+    const Eigen::VectorXd& mean = filter.meanRef();
+    const Eigen::VectorXd d = sample - mean;
+    const int m = grid.cellCount();
+    for (size_t a = 0; a < actions.feasibleIds().size(); ++a) {
+      const auto& rows = actions.fov(actions.feasibleIds()[a]);
+      const int q = static_cast<int>(rows.size());
+      Eigen::MatrixXd x = Eigen::MatrixXd::Zero(q, m);
+      std::vector<double> y(q, 0.0);
+      for (int i = 0; i < q; ++i) {
+        x(i, rows[i].cell) = 1.0;
+        if (lookahead == LookaheadNoise::kSampleDetections) y[i] = sample[rows[i].cell];
+      }
+      const Eigen::MatrixXd sigma = noiseCovariance(rows, y, filter.params());
+      const Eigen::MatrixXd s = x * p * x.transpose() + sigma +
+                                filter.params().regularization * Eigen::MatrixXd::Identity(q, q);
+      const Eigen::MatrixXd k = p * x.transpose() * s.inverse();
+      const double trace = (k * sigma * k.transpose()).trace();
+      const double num = ((Eigen::MatrixXd::Identity(m, m) - k * x) * d).squaredNorm() + trace;
+      const double den = (mean + k * x * d).squaredNorm() + trace;
+      ASSERT_NEAR(-closed[a].numerator, num, 1e-10 * num) << "action " << a;
+      ASSERT_NEAR(closed[a].denominator, den, 1e-10 * den) << "action " << a;
+    }
+  }
+}
+
 // A belief that is certain everywhere except a 2x2 block in one corner: the
 // planner must look at that block.
 TEST(TsUnikPlanner, PicksTheObviouslyInformativeAction) {

@@ -64,6 +64,12 @@ std::vector<LocationField> locationFields(const std::vector<FovCell>& rows,
 // -1 at the true row). Symmetric positive definite.
 Eigen::MatrixXd noiseCovariance(const std::vector<FovCell>& rows, const std::vector<double>& y,
                                 const UnikParams& params);
+// The pieces of noiseCovariance(): a row's detection variance sigma^2(l)
+// (or the constant LU variance), and the location terms added in place to a
+// Q x Q matrix (returns whether any was added).
+double detectionVariance(const FovCell& row, const UnikParams& params);
+bool addLocationTerms(const std::vector<FovCell>& rows, const std::vector<double>& y,
+                      const UnikParams& params, Eigen::Ref<Eigen::MatrixXd> sigma);
 
 class UnikFilter : public Estimator {
  public:
