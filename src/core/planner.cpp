@@ -113,90 +113,163 @@ struct SharedTerms {
   LookaheadNoise lookahead;
 };
 
-// Inverse of a symmetric positive definite matrix by Gauss-Jordan sweeps
-// (Goodnight's sweep operator): N rank-1 updates, which vectorize far better
-// than triangular solves with matrix right-hand sides at these sizes.
-template <int N>
-Eigen::Matrix<double, N, N> sweepInverse(Eigen::Matrix<double, N, N> a) {
-  using Vec = Eigen::Matrix<double, N, 1>;
-  for (int k = 0; k < a.rows(); ++k) {
-    const Vec col = a.col(k);
-    const double inv = 1.0 / col[k];
-    a.noalias() -= (col * inv) * col.transpose();
-    a.col(k) = col * inv;
-    a.row(k) = col.transpose() * inv;
-    a(k, k) = -inv;
-  }
-  return -a;
-}
+// Actions evaluated together, one per SIMD lane: every step below is the
+// same scalar algorithm on kLanes independent Q x Q problems, written on
+// lane vectors (Eigen packets), so it vectorizes without shuffles.
+constexpr int kLanes = 8;
+using Lanes = Eigen::Array<double, kLanes, 1>;
+using LaneVector = std::vector<Lanes, Eigen::aligned_allocator<Lanes>>;
 
-// Reward terms of one action; N is the padded matrix size (Eigen::Dynamic
-// for fields of view larger than the fixed sizes). Padding rows hold S = I,
-// G = 0, Sigma = 0 and d = 0, which leaves every term unchanged.
-template <int N>
-RewardTerms evaluateAction(const std::vector<FovCell>& rows, const uint32_t* pairs,
-                           const double* variances, const SharedTerms& t) {
-  using Mat = Eigen::Matrix<double, N, N>;
-  using Vec = Eigen::Matrix<double, N, 1>;
-  const int q = static_cast<int>(rows.size());
-  const int n = N == Eigen::Dynamic ? q : N;
-  Mat s(n, n);
-  Mat g(n, n);
-  Vec d_f = Vec::Zero(n);
-  Vec pd_f = Vec::Zero(n);
-  Vec pm_f = Vec::Zero(n);
-  if (q < n) {
-    s.bottomRows(n - q).setZero();
-    s.rightCols(n - q).setZero();
-    s.diagonal().tail(n - q).setOnes();
-    g.bottomRows(n - q).setZero();
-    g.rightCols(n - q).setZero();
+struct LaneWorkspace {
+  LaneVector s;  // S, then -S^-1 after the sweeps (full, row-major)
+  LaneVector g;  // G = (P^2)_FF (full)
+  LaneVector col, d_f, pd_f, pm_f, var, u;
+  void resize(int q) {
+    const size_t square = static_cast<size_t>(q) * q;
+    s.resize(square);
+    g.resize(square);
+    for (auto* v : {&col, &d_f, &pd_f, &pm_f, &var, &u}) v->resize(q);
   }
+};
+
+struct LaneInput {
+  const std::vector<FovCell>* rows;
+  const uint32_t* pairs;    // q x q band indexes
+  const double* variances;  // sigma^2 per row
+  const size_t* field_start;  // per row: its location field in `fields`
+};
+
+// Reward terms of up to kLanes actions with the same field-of-view size q.
+// For each: S = P_FF + Sigma_z + lambda I is inverted by Gauss-Jordan sweeps
+// (Goodnight's sweep operator, stable for SPD matrices; on the lower
+// triangle), then with Z = S^-1, u = Z d_F, T = Z G:
+//   u^T G u, tr(Z G Z Sigma_z) = sum_a sigma_a^2 (T Z)_aa + sum_loc sigma_ab (T Z)_ab.
+template <typename SwapEntry>
+void evaluateLanes(const LaneInput* input, int lanes, int q, const std::vector<SwapEntry>& fields,
+                   const SharedTerms& t, LaneWorkspace& w, RewardTerms* out) {
+  w.resize(q);
   const std::vector<double>& band_p = *t.band_p;
   const std::vector<double>& band_p2 = *t.band_p2;
-  bool detections = false;
-  for (int b = 0; b < q; ++b) {
-    const uint32_t* column = pairs + b * q;  // pairs are symmetric
-    for (int a = 0; a < q; ++a) {
-      s(a, b) = band_p[column[a]];
-      g(a, b) = band_p2[column[a]];
+  const size_t qq = static_cast<size_t>(q);
+  Lanes* s = w.s.data();
+  Lanes* g = w.g.data();
+  struct Entry {  // a location term: lane, (a, b), value, a >= b
+    int lane, a, b;
+    double value;
+  };
+  std::vector<Entry> location;
+  const bool lookahead_fields = t.lookahead == LookaheadNoise::kSampleDetections && t.unik->model_location;
+  for (int lane = 0; lane < kLanes; ++lane) {
+    const LaneInput& in = input[lane < lanes ? lane : lanes - 1];  // padding lanes repeat the last action
+    const std::vector<FovCell>& rows = *in.rows;
+    for (int i = 0; i < q; ++i) {
+      const uint32_t* pair = in.pairs + i * qq;
+      for (int j = 0; j <= i; ++j) {
+        s[i * qq + j][lane] = band_p[pair[j]];
+        g[i * qq + j][lane] = band_p2[pair[j]];
+      }
+      const int c = rows[i].cell;
+      s[i * qq + i][lane] += in.variances[i] + t.unik->regularization;
+      w.var[i][lane] = in.variances[i];
+      w.d_f[i][lane] = (*t.d)[c];
+      w.pd_f[i][lane] = (*t.p_d)[c];
+      w.pm_f[i][lane] = (*t.p_mean)[c];
     }
-    const int c = rows[b].cell;
-    d_f[b] = (*t.d)[c];
-    pd_f[b] = (*t.p_d)[c];
-    pm_f[b] = (*t.p_mean)[c];
-    detections |= (*t.sample)[c] >= t.unik->detection_threshold;
+    if (!lookahead_fields || lane >= lanes) continue;
+    // Table I terms of every row where the sample crosses c_thr.
+    for (int o = 0; o < q; ++o) {
+      if (!((*t.sample)[rows[o].cell] >= t.unik->detection_threshold)) continue;
+      for (size_t e = in.field_start[o]; e < in.field_start[o + 1]; ++e) {
+        const int r = fields[e].row;
+        const double p = fields[e].probability;
+        const int hi = std::max(o, r);
+        const int lo = std::min(o, r);
+        s[o * qq + o][lane] += p;
+        s[r * qq + r][lane] += p;
+        s[hi * qq + lo][lane] -= p;
+        location.push_back({lane, o, o, p});
+        location.push_back({lane, r, r, p});
+        location.push_back({lane, hi, lo, -2.0 * p});  // both (o, r) and (r, o)
+      }
+    }
   }
-  for (int a = 0; a < q; ++a) s(a, a) += variances[a] + t.unik->regularization;
-  // Location terms of the look-ahead Sigma_z, if the sample crosses c_thr.
-  Mat sigma_location;
-  bool diagonal = true;
-  if (t.lookahead == LookaheadNoise::kSampleDetections && detections && t.unik->model_location) {
-    sigma_location = Mat::Zero(n, n);
-    std::vector<double> y(q);
-    for (int a = 0; a < q; ++a) y[a] = (*t.sample)[rows[a].cell];
-    diagonal = !addLocationTerms(rows, y, *t.unik, sigma_location.topLeftCorner(q, q));
-    if (!diagonal) s += sigma_location;
+  for (int i = 0; i < q; ++i) {
+    if (!(s[i * qq + i].minCoeff() > 0.0)) {
+      throw std::runtime_error("TS-UnIK: innovation covariance is not positive definite");
+    }
   }
-  if (!(s.diagonal().minCoeff() > 0.0)) {
-    throw std::runtime_error("TS-UnIK: innovation covariance is not positive definite");
+  // Sweeps on the lower triangle: afterwards it holds -S^-1.
+  Lanes* col = w.col.data();
+  for (int k = 0; k < q; ++k) {
+    const Lanes inv = s[k * qq + k].inverse();
+    for (int i = 0; i < q; ++i) col[i] = i >= k ? s[i * qq + k] : s[k * qq + i];
+    for (int i = 0; i < q; ++i) {
+      const Lanes scaled = col[i] * inv;
+      Lanes* row = s + i * qq;
+      for (int j = 0; j <= i; ++j) row[j] -= scaled * col[j];
+    }
+    for (int i = 0; i < q; ++i) {
+      const Lanes v = col[i] * inv;
+      if (i >= k) {
+        s[i * qq + k] = v;
+      } else {
+        s[k * qq + i] = v;
+      }
+    }
+    s[k * qq + k] = -inv;
   }
-  const Mat s_inv = sweepInverse<N>(s);
-  const Vec u = s_inv * d_f;
-  const double u_g_u = u.dot(g * u);
-  // tr(K Sigma K^T) = tr(S^-1 G S^-1 Sigma) = sum_ab (S^-1 G)_ab (S^-1 Sigma)_ba
-  // with Sigma = diag(sigma^2) + location terms.
-  const Mat sg = s_inv * g;
-  double trace = 0.0;
-  for (int a = 0; a < q; ++a) trace += variances[a] * sg.row(a).dot(s_inv.col(a));
-  if (!diagonal) {
-    const Mat ss = s_inv * sigma_location;
-    trace += sg.cwiseProduct(ss.transpose()).sum();
+  // Mirror -Z and G to full matrices so every product below reads rows.
+  for (int i = 0; i < q; ++i) {
+    for (int j = 0; j < i; ++j) {
+      s[j * qq + i] = s[i * qq + j];
+      g[j * qq + i] = g[i * qq + j];
+    }
   }
-  RewardTerms out;
-  out.numerator = -(t.d_norm2 - 2.0 * pd_f.dot(u) + u_g_u + trace);
-  out.denominator = t.mean_norm2 + 2.0 * pm_f.dot(u) + u_g_u + trace;
-  return out;
+  Lanes u_g_u = Lanes::Zero();
+  Lanes pd_u = Lanes::Zero();
+  Lanes pm_u = Lanes::Zero();
+  Lanes trace = Lanes::Zero();
+  for (int i = 0; i < q; ++i) {  // u = Z d_F
+    Lanes acc = Lanes::Zero();
+    const Lanes* z_row = s + i * qq;
+    for (int j = 0; j < q; ++j) acc -= z_row[j] * w.d_f[j];
+    w.u[i] = acc;
+  }
+  std::vector<Lanes, Eigen::aligned_allocator<Lanes>> t_row(qq);
+  std::vector<int> wanted;  // columns b of row a needed by location terms
+  for (int i = 0; i < q; ++i) {
+    // Row i of T = Z G (G symmetric: T_ij = sum_c Z_ic G_jc).
+    const Lanes* z_row = s + i * qq;
+    for (int j = 0; j < q; ++j) {
+      const Lanes* g_row = g + j * qq;
+      Lanes acc = Lanes::Zero();
+      for (int c = 0; c < q; ++c) acc -= z_row[c] * g_row[c];
+      t_row[j] = acc;
+    }
+    // (T Z)_ii = sum_c T_ic Z_ci; Z symmetric so Z_ci = Z_ic.
+    Lanes diag = Lanes::Zero();
+    Lanes gu = Lanes::Zero();
+    const Lanes* g_i = g + i * qq;
+    for (int c = 0; c < q; ++c) {
+      diag -= t_row[c] * z_row[c];
+      gu += g_i[c] * w.u[c];
+    }
+    trace += w.var[i] * diag;
+    u_g_u += w.u[i] * gu;
+    pd_u += w.pd_f[i] * w.u[i];
+    pm_u += w.pm_f[i] * w.u[i];
+    for (const Entry& e : location) {
+      if (e.a != i) continue;
+      const Lanes* z_b = s + e.b * qq;
+      double v = 0.0;  // (T Z)_ab = (Z G Z)_ab
+      for (int c = 0; c < q; ++c) v -= t_row[c][e.lane] * z_b[c][e.lane];
+      trace[e.lane] += e.value * v;
+    }
+  }
+  for (int lane = 0; lane < lanes; ++lane) {
+    out[lane].numerator = -(t.d_norm2 - 2.0 * pd_u[lane] + u_g_u[lane] + trace[lane]);
+    out[lane].denominator = t.mean_norm2 + 2.0 * pm_u[lane] + u_g_u[lane] + trace[lane];
+  }
 }
 
 }  // namespace
@@ -305,6 +378,44 @@ Eigen::VectorXd TsUnikPlanner::samplePosterior(const UnikFilter& belief, Rng& rn
   return belief.meanRef() + correlated;
 }
 
+void TsUnikPlanner::prepareModel(const UnikParams& model) const {
+  const auto same = [&](const UnikParams& a) {
+    return a.detection.coefficient == model.detection.coefficient &&
+           a.detection.exponent == model.detection.exponent &&
+           a.range_dependent_variance == model.range_dependent_variance &&
+           a.constant_variance == model.constant_variance && a.model_location == model.model_location &&
+           a.detection_threshold == model.detection_threshold &&
+           a.field_radial_cells == model.field_radial_cells && a.field_angular_deg == model.field_angular_deg &&
+           a.swap_weighting == model.swap_weighting && a.swap_radial_sigma_cells == model.swap_radial_sigma_cells;
+  };
+  if (model_ready_ && same(model_)) return;
+  model_ = model;
+  row_variance_.assign(row_range_id_.size(), 0.0);
+  field_start_.assign(row_range_id_.size() + 1, 0);
+  field_entries_.clear();
+  const std::vector<int>& ids = actions_.feasibleIds();
+  std::vector<double> y;
+  for (size_t a = 0; a < ids.size(); ++a) {
+    const std::vector<FovCell>& rows = actions_.fov(ids[a]);
+    y.assign(rows.size(), 0.0);
+    for (size_t o = 0; o < rows.size(); ++o) {
+      const size_t r = row_start_[a] + o;
+      row_variance_[r] = detectionVariance(rows[o], model);
+      field_start_[r] = field_entries_.size();
+      // The field row o opens when it alone crosses c_thr.
+      y[o] = 1.0;
+      for (const LocationField& field : locationFields(rows, y, model)) {
+        for (size_t i = 0; i < field.rows.size(); ++i) {
+          if (field.rows[i] != field.observed_row) field_entries_.push_back({field.rows[i], field.probability[i]});
+        }
+      }
+      y[o] = 0.0;
+    }
+  }
+  field_start_.back() = field_entries_.size();
+  model_ready_ = true;
+}
+
 std::vector<RewardTerms> TsUnikPlanner::rewards(const UnikFilter& belief,
                                                 const Eigen::VectorXd& sample) const {
   const Eigen::MatrixXd& p = belief.covariance();
@@ -348,33 +459,32 @@ std::vector<RewardTerms> TsUnikPlanner::rewards(const UnikFilter& belief,
   const SharedTerms shared{&band_p, &band_p2, &sample, &d, &p_d, &p_mean, d.squaredNorm(), mean.squaredNorm(),
                            &unik, params_.lookahead};
 
-  // sigma^2(l) per row: rows only take a few distinct ranges.
-  std::vector<double> variance_of_range(range_values_.size());
-  for (size_t r = 0; r < range_values_.size(); ++r) {
-    variance_of_range[r] = detectionVariance(FovCell{0, range_values_[r], 0.0}, unik);
-  }
+  prepareModel(unik);
   const std::vector<int>& ids = actions_.feasibleIds();
-  const int max_q = actions_.maxFovSize();
   std::vector<RewardTerms> out(ids.size());
-  std::vector<double> variances;
-  for (size_t a = 0; a < ids.size(); ++a) {
-    const std::vector<FovCell>& rows = actions_.fov(ids[a]);
-    variances.resize(rows.size());
-    const uint16_t* range_ids = row_range_id_.data() + row_start_[a];
-    for (size_t q = 0; q < rows.size(); ++q) variances[q] = variance_of_range[range_ids[q]];
-    const uint32_t* pairs = pair_index_.data() + pair_start_[a];
-    if (max_q <= 8) {
-      out[a] = evaluateAction<8>(rows, pairs, variances.data(), shared);
-    } else if (max_q <= 16) {
-      out[a] = evaluateAction<16>(rows, pairs, variances.data(), shared);
-    } else if (max_q <= 24) {
-      out[a] = evaluateAction<24>(rows, pairs, variances.data(), shared);
-    } else if (max_q <= 32) {
-      out[a] = evaluateAction<32>(rows, pairs, variances.data(), shared);
-    } else {
-      out[a] = evaluateAction<Eigen::Dynamic>(rows, pairs, variances.data(), shared);
+  // Actions grouped by field-of-view size, kLanes at a time.
+  std::vector<std::vector<int>> pending(actions_.maxFovSize() + 1);
+  LaneWorkspace workspace;
+  LaneInput lane_input[kLanes];
+  RewardTerms lane_out[kLanes];
+  auto flush = [&](int q) {
+    std::vector<int>& group = pending[q];
+    if (group.empty()) return;
+    for (size_t lane = 0; lane < group.size(); ++lane) {
+      const size_t a = static_cast<size_t>(group[lane]);
+      lane_input[lane] = {&actions_.fov(ids[a]), pair_index_.data() + pair_start_[a],
+                          row_variance_.data() + row_start_[a], field_start_.data() + row_start_[a]};
     }
+    evaluateLanes(lane_input, static_cast<int>(group.size()), q, field_entries_, shared, workspace, lane_out);
+    for (size_t lane = 0; lane < group.size(); ++lane) out[group[lane]] = lane_out[lane];
+    group.clear();
+  };
+  for (size_t a = 0; a < ids.size(); ++a) {
+    const int q = static_cast<int>(actions_.fov(ids[a]).size());
+    pending[q].push_back(static_cast<int>(a));
+    if (static_cast<int>(pending[q].size()) == kLanes) flush(q);
   }
+  for (int q = 0; q <= actions_.maxFovSize(); ++q) flush(q);
   return out;
 }
 

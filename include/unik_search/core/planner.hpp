@@ -110,6 +110,21 @@ class TsUnikPlanner {
   std::vector<double> range_values_;
   std::vector<size_t> row_start_;
   std::vector<uint16_t> row_range_id_;
+
+  // What depends on the belief's UnikParams, built on first use and rebuilt
+  // when they change (a planner serves one thread): sigma^2 of every row and,
+  // per row, the location field it would open if the sample crossed c_thr
+  // there (other rows of the field and their swap probabilities).
+  struct SwapEntry {
+    int row;
+    double probability;
+  };
+  void prepareModel(const UnikParams& model) const;
+  mutable bool model_ready_ = false;
+  mutable UnikParams model_;
+  mutable std::vector<double> row_variance_;
+  mutable std::vector<size_t> field_start_;  // per row (row_start_ numbering), plus one
+  mutable std::vector<SwapEntry> field_entries_;
 };
 
 struct NatsTsParams {
