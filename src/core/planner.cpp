@@ -159,15 +159,27 @@ void evaluateLanes(const LaneInput* input, int lanes, int q, const std::vector<S
   };
   std::vector<Entry> location;
   const bool lookahead_fields = t.lookahead == LookaheadNoise::kSampleDetections && t.unik->model_location;
+  const LaneInput* lane_in[kLanes];
+  for (int lane = 0; lane < kLanes; ++lane) lane_in[lane] = &input[lane < lanes ? lane : lanes - 1];
+  // Gather the lower triangles of P_FF and G, one lane vector per entry.
+  for (int i = 0; i < q; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      const size_t k = i * qq + j;
+      Lanes p_values;
+      Lanes p2_values;
+      for (int lane = 0; lane < kLanes; ++lane) {
+        const uint32_t idx = lane_in[lane]->pairs[k];
+        p_values[lane] = band_p[idx];
+        p2_values[lane] = band_p2[idx];
+      }
+      s[k] = p_values;
+      g[k] = p2_values;
+    }
+  }
   for (int lane = 0; lane < kLanes; ++lane) {
-    const LaneInput& in = input[lane < lanes ? lane : lanes - 1];  // padding lanes repeat the last action
+    const LaneInput& in = *lane_in[lane];  // padding lanes repeat the last action
     const std::vector<FovCell>& rows = *in.rows;
     for (int i = 0; i < q; ++i) {
-      const uint32_t* pair = in.pairs + i * qq;
-      for (int j = 0; j <= i; ++j) {
-        s[i * qq + j][lane] = band_p[pair[j]];
-        g[i * qq + j][lane] = band_p2[pair[j]];
-      }
       const int c = rows[i].cell;
       s[i * qq + i][lane] += in.variances[i] + t.unik->regularization;
       w.var[i][lane] = in.variances[i];
@@ -229,18 +241,41 @@ void evaluateLanes(const LaneInput* input, int lanes, int q, const std::vector<S
   Lanes pd_u = Lanes::Zero();
   Lanes pm_u = Lanes::Zero();
   Lanes trace = Lanes::Zero();
-  for (int i = 0; i < q; ++i) {  // u = Z d_F
-    Lanes acc = Lanes::Zero();
-    const Lanes* z_row = s + i * qq;
-    for (int j = 0; j < q; ++j) acc -= z_row[j] * w.d_f[j];
-    w.u[i] = acc;
+  for (int i = 0; i < q; ++i) w.u[i].setZero();  // u = Z d_F, as column sweeps
+  for (int j = 0; j < q; ++j) {
+    const Lanes& dj = w.d_f[j];
+    const Lanes* z_col = s + j * qq;  // Z symmetric: column j = row j
+    for (int i = 0; i < q; ++i) w.u[i] -= z_col[i] * dj;
   }
   std::vector<Lanes, Eigen::aligned_allocator<Lanes>> t_row(qq);
   std::vector<int> wanted;  // columns b of row a needed by location terms
   for (int i = 0; i < q; ++i) {
     // Row i of T = Z G (G symmetric: T_ij = sum_c Z_ic G_jc).
+    // Four columns at a time: independent accumulators hide the FMA latency.
     const Lanes* z_row = s + i * qq;
-    for (int j = 0; j < q; ++j) {
+    int j = 0;
+    for (; j + 4 <= q; j += 4) {
+      const Lanes* g0 = g + j * qq;
+      const Lanes* g1 = g0 + qq;
+      const Lanes* g2 = g1 + qq;
+      const Lanes* g3 = g2 + qq;
+      Lanes acc0 = Lanes::Zero();
+      Lanes acc1 = Lanes::Zero();
+      Lanes acc2 = Lanes::Zero();
+      Lanes acc3 = Lanes::Zero();
+      for (int c = 0; c < q; ++c) {
+        const Lanes& z = z_row[c];
+        acc0 -= z * g0[c];
+        acc1 -= z * g1[c];
+        acc2 -= z * g2[c];
+        acc3 -= z * g3[c];
+      }
+      t_row[j] = acc0;
+      t_row[j + 1] = acc1;
+      t_row[j + 2] = acc2;
+      t_row[j + 3] = acc3;
+    }
+    for (; j < q; ++j) {
       const Lanes* g_row = g + j * qq;
       Lanes acc = Lanes::Zero();
       for (int c = 0; c < q; ++c) acc -= z_row[c] * g_row[c];
@@ -261,9 +296,15 @@ void evaluateLanes(const LaneInput* input, int lanes, int q, const std::vector<S
     for (const Entry& e : location) {
       if (e.a != i) continue;
       const Lanes* z_b = s + e.b * qq;
-      double v = 0.0;  // (T Z)_ab = (Z G Z)_ab
-      for (int c = 0; c < q; ++c) v -= t_row[c][e.lane] * z_b[c][e.lane];
-      trace[e.lane] += e.value * v;
+      double v0 = 0.0;  // (T Z)_ab = (Z G Z)_ab, two chains
+      double v1 = 0.0;
+      int c = 0;
+      for (; c + 2 <= q; c += 2) {
+        v0 -= t_row[c][e.lane] * z_b[c][e.lane];
+        v1 -= t_row[c + 1][e.lane] * z_b[c + 1][e.lane];
+      }
+      if (c < q) v0 -= t_row[c][e.lane] * z_b[c][e.lane];
+      trace[e.lane] += e.value * (v0 + v1);
     }
   }
   for (int lane = 0; lane < lanes; ++lane) {
@@ -431,26 +472,25 @@ std::vector<RewardTerms> TsUnikPlanner::rewards(const UnikFilter& belief,
   //     = ||d||^2 - 2 (P d)_F^T u + u^T G u + tr(S^-1 G S^-1 Sigma_z)
   //   E||beta_hat_t||^2 = ||beta_hat + K X d||^2 + tr(K Sigma_z K^T)
   //     = ||beta_hat||^2 + 2 (P beta_hat)_F^T u + u^T G u + tr(...)
+  // A block's values are a row-major (cells x region) matrix: span r is
+  // columns span_offset[r].. of it, (P^2)(block, span) = P(:, block)^T P(:, span)
+  // (the orientation Eigen's kernels run fastest for these thin shapes).
   std::vector<double> band_p(band_size_);
   std::vector<double> band_p2(band_size_);
-  using RowMajorMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
-                                 Eigen::OuterStride<>>;
+  using BandMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
+                             Eigen::OuterStride<>>;
   for (const BandBlock& block : blocks_) {
     const auto block_cols = p.middleCols(block.first_cell, block.cells);
     const int contiguous = block.span_first.back() + block.span_length.back() - block.span_first.front();
-    if (contiguous == block.region) {
-      RowMajorMap p2(band_p2.data() + block.base, block.cells, block.region, Eigen::OuterStride<>(block.region));
-      p2.noalias() = block_cols.transpose() * p.middleCols(block.span_first.front(), block.region);
-      RowMajorMap p1(band_p.data() + block.base, block.cells, block.region, Eigen::OuterStride<>(block.region));
-      p1 = p.block(block.span_first.front(), block.first_cell, block.region, block.cells).transpose();
-      continue;
-    }
-    for (size_t r = 0; r < block.span_first.size(); ++r) {
+    const bool single = contiguous == block.region;
+    const size_t spans = single ? 1 : block.span_first.size();
+    for (size_t r = 0; r < spans; ++r) {
+      const int length = single ? block.region : block.span_length[r];
       const size_t at = block.base + block.span_offset[r];
-      RowMajorMap p2(band_p2.data() + at, block.cells, block.span_length[r], Eigen::OuterStride<>(block.region));
-      p2.noalias() = block_cols.transpose() * p.middleCols(block.span_first[r], block.span_length[r]);
-      RowMajorMap p1(band_p.data() + at, block.cells, block.span_length[r], Eigen::OuterStride<>(block.region));
-      p1 = p.block(block.span_first[r], block.first_cell, block.span_length[r], block.cells).transpose();
+      BandMap p2(band_p2.data() + at, block.cells, length, Eigen::OuterStride<>(block.region));
+      p2.noalias() = block_cols.transpose() * p.middleCols(block.span_first[r], length);
+      BandMap p1(band_p.data() + at, block.cells, length, Eigen::OuterStride<>(block.region));
+      p1 = p.block(block.span_first[r], block.first_cell, length, block.cells).transpose();
     }
   }
   const Eigen::VectorXd d = sample - mean;

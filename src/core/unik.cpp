@@ -152,7 +152,19 @@ std::unique_ptr<Estimator> UnikFilter::clone() const { return std::make_unique<U
 
 const Eigen::MatrixXd& UnikFilter::covariance() const {
   if (upper_stale_) {
-    covariance_.triangularView<Eigen::StrictlyUpper>() = covariance_.transpose();
+    // Mirror in cache-sized tiles: a whole-matrix transposed copy strides
+    // through memory and costs several times more on large grids.
+    constexpr int kTile = 64;
+    const int m = static_cast<int>(covariance_.rows());
+    for (int j = 0; j < m; j += kTile) {
+      const int width = std::min(kTile, m - j);
+      auto diagonal = covariance_.block(j, j, width, width);
+      diagonal.triangularView<Eigen::StrictlyUpper>() = diagonal.transpose();
+      for (int i = j + kTile; i < m; i += kTile) {
+        const int height = std::min(kTile, m - i);
+        covariance_.block(j, i, width, height) = covariance_.block(i, j, height, width).transpose();
+      }
+    }
     upper_stale_ = false;
   }
   return covariance_;
