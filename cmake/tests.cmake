@@ -16,3 +16,9 @@ target_compile_definitions(unik_core_tests PRIVATE
   UNIK_SIM_EXECUTABLE="${CATKIN_DEVEL_PREFIX}/lib/unik_search/unik_sim")
 unik_target_options(unik_core_tests)
 add_dependencies(unik_core_tests unik_sim)
+
+# --- build: the unik_core include guard rejects ROS, OpenCV and LCM ---
+add_test(NAME core_include_guard
+  COMMAND ${PROJECT_SOURCE_DIR}/test/build/core_include_guard_test.sh
+    ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/core_include_guard.xml
+    ${CMAKE_CXX_COMPILER} ${UNIK_EIGEN_INCLUDE})

@@ -47,9 +47,10 @@ options (defaults in brackets):
   --travel-penalty A       travel cost weight alpha [0]
   --location-noise R       ground-truth radial location noise r_u [cells] [1]
   --sweep-location-noise L comma-separated r_u values; adds a location_noise column
+                           and plots measurements to recovery vs r_u (FILE.png)
   --stop-at-recovery       end a trial at the team's first full recovery
   --shard I/N              run trials with trial % N == I (0 <= I < N)
-  --no-plot                figures: write the CSV only
+  --no-plot                figures and sweeps: write the CSV only
   --help                   this text
 
 CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery
@@ -468,6 +469,9 @@ int main(int argc, char** argv) {
     const std::vector<CsvRow> rows = runExperiment(spec, std::ref(bar));
     writeCsvFile(options.out, rows);
     std::cerr << "unik_sim: wrote " << options.out << " (" << rows.size() << " rows)\n";
+    if (!options.sweep.empty() && options.plot && options.shard_count == 1) {
+      return plot("sweep", options.out, fs::path(options.out).replace_extension(".png"));
+    }
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "unik_sim: " << e.what() << "\n";

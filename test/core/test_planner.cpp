@@ -29,6 +29,7 @@ TEST(TsUnikReward, ClosedFormMatchesMonteCarlo) {
   const ActionSet actions(grid, FovParams{});
   const UnikFilter filter = filterWithHistory(grid, 12, 3);
   TsUnikParams params;
+  params.lookahead = LookaheadNoise::kSampleDetections;  // the path with location terms
   const TsUnikPlanner planner(actions, params);
   Rng rng(17);
   Eigen::VectorXd sample = TsUnikPlanner::samplePosterior(filter, rng);

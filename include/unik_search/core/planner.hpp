@@ -41,6 +41,14 @@ Decision selectAction(const ActionSet& actions, const std::vector<double>& rewar
 
 // How Sigma_z is formed for the one-step look-ahead observation
 // z ~ N(X beta_tilde, Sigma_z).
+//
+// Default kDetectionOnly: the location terms describe where a real detection
+// may have come from, given the observed y; before acting there is no y. Forming
+// them from the sample (kSampleDetections) makes re-observing a suspected
+// target look uninformative (its rows get large variance), and measured runs
+// get stuck: on 16x16, k = 5, J = 1 the same four worlds took 37/1443/947/never
+// (> 1500) measurements with kSampleDetections and 20/216/296/274 with
+// kDetectionOnly (README, "Look-ahead noise").
 enum class LookaheadNoise {
   kDetectionOnly,     // diag(sigma^2(l)) only
   kSampleDetections,  // plus location terms where X beta_tilde >= c_thr, as UnIK
@@ -51,7 +59,7 @@ bool parseLookaheadNoise(const std::string& text, LookaheadNoise* out);
 
 struct TsUnikParams {
   PlanningParams planning;
-  LookaheadNoise lookahead = LookaheadNoise::kSampleDetections;
+  LookaheadNoise lookahead = LookaheadNoise::kDetectionOnly;
   std::string validate() const;
 };
 
