@@ -5,6 +5,8 @@
 namespace unik {
 
 double DetectionNoiseModel::variance(double range_cells) const {
+  // l^2 (the default) is exact either way; skip pow() on hot paths.
+  if (exponent == 2.0) return coefficient * (range_cells * range_cells);
   return coefficient * std::pow(range_cells, exponent);
 }
 

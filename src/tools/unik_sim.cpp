@@ -49,6 +49,8 @@ options (defaults in brackets):
   --sweep-location-noise L comma-separated r_u values; adds a location_noise column
                            and plots measurements to recovery vs r_u (FILE.png)
   --stop-at-recovery       end a trial at the team's first full recovery
+  --lookahead MODE         TS-UnIK look-ahead Sigma_z: detection_only|sample_detections [detection_only]
+  --swap-weighting MODE    UnIK swap probabilities: radial_gaussian|uniform [radial_gaussian]
   --shard I/N              run trials with trial % N == I (0 <= I < N)
   --no-plot                figures and sweeps: write the CSV only
   --help                   this text
@@ -116,6 +118,8 @@ struct Options {
   double location_noise = 1.0;
   std::vector<double> sweep;
   bool stop_at_recovery = false;
+  LookaheadNoise lookahead = LookaheadNoise::kDetectionOnly;
+  SwapWeighting swap_weighting = SwapWeighting::kRadialGaussian;
   int shard_index = 0;
   int shard_count = 1;
   bool plot = true;
@@ -192,6 +196,12 @@ Options parseArgs(int argc, char** argv) {
       for (const std::string& v : splitList(value(a))) o.sweep.push_back(parseReal(a, v, 0.0, 100.0));
     } else if (a == "--stop-at-recovery") {
       o.stop_at_recovery = true;
+    } else if (a == "--lookahead") {
+      const std::string v = value(a);
+      if (!parseLookaheadNoise(v, &o.lookahead)) usageError("--lookahead: '" + v + "' is not detection_only or sample_detections");
+    } else if (a == "--swap-weighting") {
+      const std::string v = value(a);
+      if (!parseSwapWeighting(v, &o.swap_weighting)) usageError("--swap-weighting: '" + v + "' is not radial_gaussian or uniform");
     } else if (a == "--shard") {
       const std::string v = value(a);
       const auto slash = v.find('/');
@@ -249,6 +259,11 @@ ExperimentSetting baseSetting(const Options& o) {
   s.sensor.location.radial_sigma_cells = o.location_noise;
   s.method_params.ts_unik.planning.travel_penalty = o.travel_penalty;
   s.method_params.nats_ts.planning.travel_penalty = o.travel_penalty;
+  s.method_params.ts_unik.lookahead = o.lookahead;
+  s.method_params.unik.swap_weighting = o.swap_weighting;
+  // Large grids: keep P = A A^T so each Thompson sample costs O(M^2), not an
+  // O(M^3) factorization (it doubles the memory per agent).
+  s.method_params.unik.keep_square_root = o.grid.cellCount() >= 2048;
   return s;
 }
 
