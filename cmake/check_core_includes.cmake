@@ -7,17 +7,15 @@ set(allowed_system_dirs c++ x86_64-linux-gnu aarch64-linux-gnu arm-linux-gnueabi
     linux asm asm-generic gnu net netinet arpa)
 set(errors "")
 foreach(file ${core_files})
+  # -M lists every header the file pulls in, system ones included; -MG keeps
+  # going past headers that are missing here (they are listed by name).
   execute_process(
-    COMMAND ${COMPILER} -std=c++17 -x c++ -MM -MG -I${SOURCE_DIR}/include -isystem ${EIGEN_INCLUDE} ${file}
+    COMMAND ${COMPILER} -std=c++17 -x c++ -M -MG -I${SOURCE_DIR}/include -isystem ${EIGEN_INCLUDE} ${file}
     OUTPUT_VARIABLE deps ERROR_VARIABLE err RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)
     string(APPEND errors "\n  ${file}: preprocessing failed: ${err}")
     continue()
   endif()
-  # -MM drops system headers; list them all with -M.
-  execute_process(
-    COMMAND ${COMPILER} -std=c++17 -x c++ -M -MG -I${SOURCE_DIR}/include -isystem ${EIGEN_INCLUDE} ${file}
-    OUTPUT_VARIABLE deps)
   string(REPLACE "\\\n" " " deps "${deps}")
   string(REGEX REPLACE "^[^:]*:" "" deps "${deps}")
   string(REGEX REPLACE "[ \t\r\n]+" ";" deps "${deps}")

@@ -1,0 +1,185 @@
+#!/usr/bin/env python3
+"""Plots a unik_sim figure CSV in the style of the paper (Figs. 2-4).
+
+usage: plot_figures.py FIGURE CSV PNG
+CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery
+"""
+import csv
+import math
+import sys
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+LABELS = {("unik", "random"): "UnIK (R)", ("nats", "random"): "NATS (R)", ("lu", "random"): "LU (R)",
+          ("unik", "ts"): "TS-UnIK", ("nats", "ts"): "NATS-TS", ("lu", "ts"): "TS-LU"}
+COLORS = {"unik": "tab:red", "nats": "tab:blue", "lu": "tab:green"}
+
+
+def load(path):
+    rows = []
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            rows.append({k: (r[k] if k in ("inference", "policy") else float(r[k])) for k in r})
+    if not rows:
+        sys.exit(f"plot_figures.py: {path} has no rows")
+    return rows
+
+
+def mean_se(values):
+    n = len(values)
+    m = sum(values) / n
+    if n < 2:
+        return m, 0.0
+    var = sum((v - m) ** 2 for v in values) / (n - 1)
+    return m, math.sqrt(var / n)
+
+
+def recovery_curves(rows, key):
+    """key(row) -> series; returns {series: (x list, mean list, se list)} of the
+    full-recovery rate at each checkpoint shared by all trials."""
+    by = defaultdict(lambda: defaultdict(dict))
+    for r in rows:
+        by[key(r)][int(r["trial"])][int(r["measurements"])] = r["full_recovery"]
+    out = {}
+    for series, trials in by.items():
+        common = set.intersection(*(set(t) for t in trials.values()))
+        xs = sorted(common)
+        means, ses = [], []
+        for x in xs:
+            m, se = mean_se([trials[t][x] for t in trials])
+            means.append(m)
+            ses.append(se)
+        out[series] = (xs, means, ses)
+    return out
+
+
+def first_recovery(rows, key, budget):
+    """{series: [measurements at first full recovery per trial, budget if never]}
+    plus the count of trials that never recovered."""
+    first = defaultdict(dict)
+    last = defaultdict(dict)
+    for r in rows:
+        s, t, m = key(r), int(r["trial"]), int(r["measurements"])
+        last[s][t] = max(last[s].get(t, 0), m)
+        if r["full_recovery"] == 1 and m < first[s].get(t, math.inf):
+            first[s][t] = m
+    out = {}
+    for s in last:
+        values = [first[s].get(t, budget(s)) for t in last[s]]
+        failed = sum(1 for t in last[s] if t not in first[s])
+        out[s] = (values, failed)
+    return out
+
+
+def band(ax, xs, means, ses, label, color, style="-"):
+    ax.plot(xs, means, style, label=label, color=color)
+    ax.fill_between(xs, [m - s for m, s in zip(means, ses)], [m + s for m, s in zip(means, ses)],
+                    color=color, alpha=0.2)
+
+
+def fig_rate(rows, ax, per_agent=False):
+    curves = recovery_curves(rows, lambda r: (r["inference"], r["policy"], int(r["agents"])))
+    agents = sorted({s[2] for s in curves})
+    styles = ["-", "--", ":", "-."]
+    for (inf, pol, j), (xs, m, se) in sorted(curves.items()):
+        label = LABELS[(inf, pol)] + (f"-{j}" if len(agents) > 1 else "")
+        x = [v / j for v in xs] if per_agent else xs
+        band(ax, x, m, se, label, COLORS[inf], styles[agents.index(j) % len(styles)])
+    ax.set_xlabel("measurements per agent (T/J)" if per_agent else "number of measurements (T)")
+    ax.set_ylabel("full recovery rate")
+    ax.set_ylim(-0.02, 1.02)
+
+
+def fig_to_recovery(rows, ax, x_field, budget_of):
+    key = lambda r: (r["inference"], r["policy"], int(r["agents"]), int(r["targets"]))
+    first = first_recovery(rows, key, budget_of)
+    series = defaultdict(list)
+    for (inf, pol, j, k), (values, failed) in first.items():
+        x = j if x_field == "agents" else k
+        other = k if x_field == "agents" else j
+        m, se = mean_se([v / j for v in values])
+        series[(inf, pol, other)].append((x, m, se, failed, len(values)))
+    others = sorted({s[2] for s in series})
+    styles = ["o", "s", "^", "v"]
+    line = {"ts": "-", "random": "--"}
+    for (inf, pol, other), pts in sorted(series.items()):
+        pts.sort()
+        xs = [p[0] for p in pts]
+        label = LABELS[(inf, pol)]
+        if x_field == "targets" and len(others) > 1:
+            label += f"-{other}"
+        color = COLORS[inf]
+        ax.errorbar(xs, [p[1] for p in pts], yerr=[p[2] for p in pts],
+                    fmt=line[pol] + styles[others.index(other) % 4], color=color, label=label, capsize=3,
+                    markerfacecolor="none" if pol == "random" else color, alpha=0.9)
+        for p in pts:
+            if p[3]:  # trials that never recovered within the budget
+                ax.annotate(str(p[3]), (p[0], p[1]), fontsize=6, color=color, textcoords="offset points",
+                            xytext=(3, -9))
+    ax.set_xlabel("number of agents (J)" if x_field == "agents" else "number of targets (k)")
+    ax.set_ylabel("measurements per agent to full recovery (T/J)")
+    ax.text(0.99, 0.01, "small numbers: trials not recovered within the budget (counted at the budget)",
+            transform=ax.transAxes, fontsize=6, va="bottom", ha="right")
+    if x_field == "agents":
+        ax.set_xscale("log", base=2)
+
+
+def main():
+    if len(sys.argv) != 4:
+        sys.exit("usage: plot_figures.py FIGURE CSV PNG")
+    figure, path, png = sys.argv[1:]
+    rows = load(path)
+    fig, ax = plt.subplots(figsize=(5.2, 4.0), dpi=150)
+    grid = "16x16"
+    if figure == "fig2a":
+        fig_rate(rows, ax)
+        ax.set_title(f"J=1, {grid}, k={int(rows[0]['targets'])}, random actions")
+    elif figure == "fig2b":
+        fig_to_recovery(rows, ax, "targets", lambda s: 500)
+        ax.set_ylabel("measurements to full recovery (T)")
+        ax.set_title(f"J=1, {grid}, random actions, T <= 500")
+    elif figure == "fig3a":
+        fig_to_recovery(rows, ax, "agents", lambda s: max(r["measurements"] for r in rows))
+        ax.set_title(f"{grid}, k={int(rows[0]['targets'])}: T/J to full recovery")
+    elif figure == "fig3b":
+        fig_to_recovery(rows, ax, "targets", lambda s: max(r["measurements"] for r in rows))
+        ax.set_title(f"{grid}: T/J to full recovery vs k")
+    elif figure == "sweep":
+        # Location-noise sweep: measurements to full recovery vs r_u.
+        budget = max(r["measurements"] for r in rows)
+        first = first_recovery(rows, lambda r: (r["inference"], r["policy"], r["location_noise"]), lambda s: budget)
+        series = defaultdict(list)
+        for (inf, pol, ru), (values, failed) in first.items():
+            m, se = mean_se(values)
+            series[(inf, pol)].append((ru, m, se, failed))
+        for (inf, pol), pts in sorted(series.items()):
+            pts.sort()
+            ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], fmt="-o",
+                        color=COLORS[inf], label=LABELS[(inf, pol)], capsize=3)
+            for p in pts:
+                if p[3]:
+                    ax.annotate(str(p[3]), (p[0], p[1]), fontsize=6, color=COLORS[inf],
+                                textcoords="offset points", xytext=(3, -9))
+        ax.set_xlabel("ground-truth location noise r_u [cells]")
+        ax.set_ylabel(f"measurements to full recovery (never: {int(budget)})")
+        ax.set_title(f"k={int(rows[0]['targets'])}, J={int(rows[0]['agents'])}: recovery vs location noise")
+    elif figure == "fig4a":
+        fig_rate(rows, ax)
+        ax.set_title(f"J=1, {grid}, k=1")
+    elif figure == "fig4b":
+        fig_rate(rows, ax, per_agent=True)
+        ax.set_title(f"{grid}, k={int(rows[0]['targets'])}, T=500 in total")
+    else:
+        sys.exit(f"plot_figures.py: unknown figure {figure}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The build's unik_core include check (cmake/check_core_includes.cmake) must
+# accept the real core and reject a core file that pulls in ROS, OpenCV or
+# LCM, directly or through another header. Writes JUnit XML to $1.
+set -uo pipefail
+out="$1"
+compiler="$2"
+eigen="$3"
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+cases=()
+failures=0
+
+check() {  # name, source_dir, expect(0 ok / 1 reject)
+  local name="$1" dir="$2" expect="$3" log rc
+  log="$(cmake -DCOMPILER="$compiler" -DSOURCE_DIR="$dir" -DEIGEN_INCLUDE="$eigen" \
+    -DSTAMP="$work/stamp" -P "$root/cmake/check_core_includes.cmake" 2>&1)"
+  rc=$?
+  local verdict=0
+  [ "$rc" -eq 0 ] || verdict=1
+  if [ "$verdict" -eq "$expect" ]; then
+    cases+=("<testcase classname=\"CoreIncludeGuard\" name=\"$name\"/>")
+  else
+    failures=$((failures + 1))
+    local msg
+    msg="$(printf '%s' "$log" | head -c 2000 | sed 's/&/\&amp;/g; s/</\&lt;/g; s/>/\&gt;/g')"
+    cases+=("<testcase classname=\"CoreIncludeGuard\" name=\"$name\"><failure message=\"expected $( [ "$expect" -eq 0 ] && echo accept || echo reject ), got rc=$rc\">$msg</failure></testcase>")
+  fi
+}
+
+# A copy of the real core tree passes.
+mkdir -p "$work/real/src" "$work/real/include/unik_search"
+cp -r "$root/src/core" "$work/real/src/"
+cp -r "$root/include/unik_search/core" "$work/real/include/unik_search/"
+check RealCoreIsAccepted "$work/real" 0
+
+make_case() {  # name, include line, where (src|header)
+  local dir="$work/$1"
+  cp -r "$work/real" "$dir"
+  if [ "$3" = header ]; then
+    sed -i "0,/#include/s|#include|$2\n#include|" "$dir/include/unik_search/core/grid.hpp"
+  else
+    printf '%s\nint unused_symbol_for_check = 0;\n' "$2" > "$dir/src/core/bad.cpp"
+  fi
+  echo "$dir"
+}
+check RosIncludeInSourceIsRejected "$(make_case ros '#include <ros/ros.h>' src)" 1
+check OpenCvIncludeInHeaderIsRejected "$(make_case cv '#include <opencv2/core.hpp>' header)" 1
+check LcmIncludeIsRejected "$(make_case lcm '#include <lcm/lcm-cpp.hpp>' src)" 1
+check MessageHeaderIsRejected "$(make_case msg '#include <std_msgs/Header.h>' src)" 1
+
+mkdir -p "$(dirname "$out")"
+{
+  echo '<?xml version="1.0" encoding="UTF-8"?>'
+  echo "<testsuite name=\"CoreIncludeGuard\" tests=\"${#cases[@]}\" failures=\"$failures\">"
+  printf '%s\n' "${cases[@]}"
+  echo '</testsuite>'
+} > "$out"
+[ "$failures" -eq 0 ]
