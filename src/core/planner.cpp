@@ -96,10 +96,311 @@ Decision selectAction(const ActionSet& actions, const std::vector<double>& rewar
   return decision;
 }
 
+namespace {
+
+constexpr int kBandBlockCells = 8;  // cells per band block: 8 doubles = one AVX-512 vector
+
+struct SharedTerms {
+  const std::vector<double>* band_p;
+  const std::vector<double>* band_p2;
+  const Eigen::VectorXd* sample;
+  const Eigen::VectorXd* d;       // beta_tilde - beta_hat
+  const Eigen::VectorXd* p_d;     // P d
+  const Eigen::VectorXd* p_mean;  // P beta_hat
+  double d_norm2;
+  double mean_norm2;
+  const UnikParams* unik;
+  LookaheadNoise lookahead;
+};
+
+// Actions evaluated together, one per SIMD lane: every step below is the
+// same scalar algorithm on kLanes independent Q x Q problems, written on
+// lane vectors (Eigen packets), so it vectorizes without shuffles.
+constexpr int kLanes = 8;
+using Lanes = Eigen::Array<double, kLanes, 1>;
+using LaneVector = std::vector<Lanes, Eigen::aligned_allocator<Lanes>>;
+
+struct LaneWorkspace {
+  LaneVector s;  // S, then -S^-1 after the sweeps (full, row-major)
+  LaneVector g;  // G = (P^2)_FF (full)
+  LaneVector col, d_f, pd_f, pm_f, var, u;
+  void resize(int q) {
+    const size_t square = static_cast<size_t>(q) * q;
+    s.resize(square);
+    g.resize(square);
+    for (auto* v : {&col, &d_f, &pd_f, &pm_f, &var, &u}) v->resize(q);
+  }
+};
+
+struct LaneInput {
+  const std::vector<FovCell>* rows;
+  const uint32_t* pairs;    // q x q band indexes
+  const double* variances;  // sigma^2 per row
+  const size_t* field_start;  // per row: its location field in `fields`
+};
+
+// Reward terms of up to kLanes actions with the same field-of-view size q.
+// For each: S = P_FF + Sigma_z + lambda I is inverted by Gauss-Jordan sweeps
+// (Goodnight's sweep operator, stable for SPD matrices; on the lower
+// triangle), then with Z = S^-1, u = Z d_F, T = Z G:
+//   u^T G u, tr(Z G Z Sigma_z) = sum_a sigma_a^2 (T Z)_aa + sum_loc sigma_ab (T Z)_ab.
+template <typename SwapEntry>
+void evaluateLanes(const LaneInput* input, int lanes, int q, const std::vector<SwapEntry>& fields,
+                   const SharedTerms& t, LaneWorkspace& w, RewardTerms* out) {
+  w.resize(q);
+  const std::vector<double>& band_p = *t.band_p;
+  const std::vector<double>& band_p2 = *t.band_p2;
+  const size_t qq = static_cast<size_t>(q);
+  Lanes* s = w.s.data();
+  Lanes* g = w.g.data();
+  struct Entry {  // a location term: lane, (a, b), value, a >= b
+    int lane, a, b;
+    double value;
+  };
+  std::vector<Entry> location;
+  const bool lookahead_fields = t.lookahead == LookaheadNoise::kSampleDetections && t.unik->model_location;
+  const LaneInput* lane_in[kLanes];
+  for (int lane = 0; lane < kLanes; ++lane) lane_in[lane] = &input[lane < lanes ? lane : lanes - 1];
+  // Gather the lower triangles of P_FF and G, one lane vector per entry.
+  for (int i = 0; i < q; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      const size_t k = i * qq + j;
+      Lanes p_values;
+      Lanes p2_values;
+      for (int lane = 0; lane < kLanes; ++lane) {
+        const uint32_t idx = lane_in[lane]->pairs[k];
+        p_values[lane] = band_p[idx];
+        p2_values[lane] = band_p2[idx];
+      }
+      s[k] = p_values;
+      g[k] = p2_values;
+    }
+  }
+  for (int lane = 0; lane < kLanes; ++lane) {
+    const LaneInput& in = *lane_in[lane];  // padding lanes repeat the last action
+    const std::vector<FovCell>& rows = *in.rows;
+    for (int i = 0; i < q; ++i) {
+      const int c = rows[i].cell;
+      s[i * qq + i][lane] += in.variances[i] + t.unik->regularization;
+      w.var[i][lane] = in.variances[i];
+      w.d_f[i][lane] = (*t.d)[c];
+      w.pd_f[i][lane] = (*t.p_d)[c];
+      w.pm_f[i][lane] = (*t.p_mean)[c];
+    }
+    if (!lookahead_fields || lane >= lanes) continue;
+    // Table I terms of every row where the sample crosses c_thr.
+    for (int o = 0; o < q; ++o) {
+      if (!((*t.sample)[rows[o].cell] >= t.unik->detection_threshold)) continue;
+      for (size_t e = in.field_start[o]; e < in.field_start[o + 1]; ++e) {
+        const int r = fields[e].row;
+        const double p = fields[e].probability;
+        const int hi = std::max(o, r);
+        const int lo = std::min(o, r);
+        s[o * qq + o][lane] += p;
+        s[r * qq + r][lane] += p;
+        s[hi * qq + lo][lane] -= p;
+        location.push_back({lane, o, o, p});
+        location.push_back({lane, r, r, p});
+        location.push_back({lane, hi, lo, -2.0 * p});  // both (o, r) and (r, o)
+      }
+    }
+  }
+  for (int i = 0; i < q; ++i) {
+    if (!(s[i * qq + i].minCoeff() > 0.0)) {
+      throw std::runtime_error("TS-UnIK: innovation covariance is not positive definite");
+    }
+  }
+  // Sweeps on the lower triangle: afterwards it holds -S^-1.
+  Lanes* col = w.col.data();
+  for (int k = 0; k < q; ++k) {
+    const Lanes inv = s[k * qq + k].inverse();
+    for (int i = 0; i < q; ++i) col[i] = i >= k ? s[i * qq + k] : s[k * qq + i];
+    for (int i = 0; i < q; ++i) {
+      const Lanes scaled = col[i] * inv;
+      Lanes* row = s + i * qq;
+      for (int j = 0; j <= i; ++j) row[j] -= scaled * col[j];
+    }
+    for (int i = 0; i < q; ++i) {
+      const Lanes v = col[i] * inv;
+      if (i >= k) {
+        s[i * qq + k] = v;
+      } else {
+        s[k * qq + i] = v;
+      }
+    }
+    s[k * qq + k] = -inv;
+  }
+  // Mirror -Z and G to full matrices so every product below reads rows.
+  for (int i = 0; i < q; ++i) {
+    for (int j = 0; j < i; ++j) {
+      s[j * qq + i] = s[i * qq + j];
+      g[j * qq + i] = g[i * qq + j];
+    }
+  }
+  Lanes u_g_u = Lanes::Zero();
+  Lanes pd_u = Lanes::Zero();
+  Lanes pm_u = Lanes::Zero();
+  Lanes trace = Lanes::Zero();
+  for (int i = 0; i < q; ++i) w.u[i].setZero();  // u = Z d_F, as column sweeps
+  for (int j = 0; j < q; ++j) {
+    const Lanes& dj = w.d_f[j];
+    const Lanes* z_col = s + j * qq;  // Z symmetric: column j = row j
+    for (int i = 0; i < q; ++i) w.u[i] -= z_col[i] * dj;
+  }
+  std::vector<Lanes, Eigen::aligned_allocator<Lanes>> t_row(qq);
+  std::vector<int> wanted;  // columns b of row a needed by location terms
+  for (int i = 0; i < q; ++i) {
+    // Row i of T = Z G (G symmetric: T_ij = sum_c Z_ic G_jc).
+    // Four columns at a time: independent accumulators hide the FMA latency.
+    const Lanes* z_row = s + i * qq;
+    int j = 0;
+    for (; j + 4 <= q; j += 4) {
+      const Lanes* g0 = g + j * qq;
+      const Lanes* g1 = g0 + qq;
+      const Lanes* g2 = g1 + qq;
+      const Lanes* g3 = g2 + qq;
+      Lanes acc0 = Lanes::Zero();
+      Lanes acc1 = Lanes::Zero();
+      Lanes acc2 = Lanes::Zero();
+      Lanes acc3 = Lanes::Zero();
+      for (int c = 0; c < q; ++c) {
+        const Lanes& z = z_row[c];
+        acc0 -= z * g0[c];
+        acc1 -= z * g1[c];
+        acc2 -= z * g2[c];
+        acc3 -= z * g3[c];
+      }
+      t_row[j] = acc0;
+      t_row[j + 1] = acc1;
+      t_row[j + 2] = acc2;
+      t_row[j + 3] = acc3;
+    }
+    for (; j < q; ++j) {
+      const Lanes* g_row = g + j * qq;
+      Lanes acc = Lanes::Zero();
+      for (int c = 0; c < q; ++c) acc -= z_row[c] * g_row[c];
+      t_row[j] = acc;
+    }
+    // (T Z)_ii = sum_c T_ic Z_ci; Z symmetric so Z_ci = Z_ic.
+    Lanes diag = Lanes::Zero();
+    Lanes gu = Lanes::Zero();
+    const Lanes* g_i = g + i * qq;
+    for (int c = 0; c < q; ++c) {
+      diag -= t_row[c] * z_row[c];
+      gu += g_i[c] * w.u[c];
+    }
+    trace += w.var[i] * diag;
+    u_g_u += w.u[i] * gu;
+    pd_u += w.pd_f[i] * w.u[i];
+    pm_u += w.pm_f[i] * w.u[i];
+    for (const Entry& e : location) {
+      if (e.a != i) continue;
+      const Lanes* z_b = s + e.b * qq;
+      double v0 = 0.0;  // (T Z)_ab = (Z G Z)_ab, two chains
+      double v1 = 0.0;
+      int c = 0;
+      for (; c + 2 <= q; c += 2) {
+        v0 -= t_row[c][e.lane] * z_b[c][e.lane];
+        v1 -= t_row[c + 1][e.lane] * z_b[c + 1][e.lane];
+      }
+      if (c < q) v0 -= t_row[c][e.lane] * z_b[c][e.lane];
+      trace[e.lane] += e.value * (v0 + v1);
+    }
+  }
+  for (int lane = 0; lane < lanes; ++lane) {
+    out[lane].numerator = -(t.d_norm2 - 2.0 * pd_u[lane] + u_g_u[lane] + trace[lane]);
+    out[lane].denominator = t.mean_norm2 + 2.0 * pm_u[lane] + u_g_u[lane] + trace[lane];
+  }
+}
+
+}  // namespace
+
 TsUnikPlanner::TsUnikPlanner(const ActionSet& actions, const TsUnikParams& params)
     : actions_(actions), params_(params) {
   const std::string error = params.validate();
   if (!error.empty()) throw std::invalid_argument("TS-UnIK parameters: " + error);
+  const GridGeometry& grid = actions.grid();
+  for (int id : actions.feasibleIds()) {
+    const auto& rows = actions.fov(id);
+    for (const FovCell& a : rows) {
+      for (const FovCell& b : rows) {
+        const CellCoord ca = grid.coord(a.cell);
+        const CellCoord cb = grid.coord(b.cell);
+        reach_cols_ = std::max(reach_cols_, std::abs(ca.x - cb.x));
+        reach_rows_ = std::max(reach_rows_, std::abs(ca.y - cb.y));
+      }
+    }
+  }
+  block_of_cell_.assign(grid.cellCount(), -1);
+  // On narrow grids a block is a few whole grid rows and its region the whole
+  // rows it can see: one contiguous index range, one GEMM per block with
+  // enough rows to run near peak. On wide grids a block is a run of cells of
+  // one row and its region only the reachable columns of the rows below.
+  const bool whole_rows = grid.width <= 2 * (kBandBlockCells + reach_cols_);
+  const int rows_per_block = whole_rows ? std::max(1, 64 / grid.width) : 1;
+  auto add_block = [&](int first_cell, int cells, int first_row, int last_row, int x0) {
+    BandBlock block;
+    block.first_cell = first_cell;
+    block.cells = cells;
+    for (int yy = first_row; yy <= std::min(grid.height - 1, last_row + reach_rows_); ++yy) {
+      // In the block's first row only cells from the block on pair with it (j >= i).
+      int lo = 0;
+      int hi = grid.width - 1;
+      if (yy == first_row) {
+        lo = x0;
+      } else if (!whole_rows) {
+        lo = std::max(0, x0 - reach_cols_);
+      }
+      if (!whole_rows) hi = std::min(grid.width - 1, x0 + cells - 1 + reach_cols_);
+      block.span_first.push_back(grid.index(lo, yy));
+      block.span_length.push_back(hi - lo + 1);
+      block.span_offset.push_back(block.region);
+      block.region += hi - lo + 1;
+    }
+    block.base = band_size_;
+    band_size_ += static_cast<size_t>(block.cells) * block.region;
+    for (int c = 0; c < block.cells; ++c) block_of_cell_[block.first_cell + c] = static_cast<int>(blocks_.size());
+    blocks_.push_back(std::move(block));
+  };
+  if (whole_rows) {
+    for (int y = 0; y < grid.height; y += rows_per_block) {
+      const int last = std::min(grid.height - 1, y + rows_per_block - 1);
+      add_block(grid.index(0, y), (last - y + 1) * grid.width, y, last, 0);
+    }
+  } else {
+    for (int y = 0; y < grid.height; ++y) {
+      for (int x0 = 0; x0 < grid.width; x0 += kBandBlockCells) {
+        add_block(grid.index(x0, y), std::min(kBandBlockCells, grid.width - x0), y, y, x0);
+      }
+    }
+  }
+  if (band_size_ >= UINT32_MAX) throw std::invalid_argument("grid too large for the TS-UnIK planner");
+  for (int id : actions.feasibleIds()) {
+    const auto& rows = actions.fov(id);
+    row_start_.push_back(row_range_id_.size());
+    for (const FovCell& row : rows) {
+      auto it = std::find(range_values_.begin(), range_values_.end(), row.range_cells);
+      if (it == range_values_.end()) it = range_values_.insert(range_values_.end(), row.range_cells);
+      row_range_id_.push_back(static_cast<uint16_t>(it - range_values_.begin()));
+    }
+    pair_start_.push_back(pair_index_.size());
+    for (const FovCell& a : rows) {
+      for (const FovCell& b : rows) {
+        pair_index_.push_back(static_cast<uint32_t>(bandIndex(std::min(a.cell, b.cell), std::max(a.cell, b.cell))));
+      }
+    }
+  }
+}
+
+size_t TsUnikPlanner::bandIndex(int i, int j) const {
+  const GridGeometry& grid = actions_.grid();
+  const BandBlock& block = blocks_[block_of_cell_[i]];
+  const int row = grid.coord(j).y - grid.coord(block.first_cell).y;
+  const int col = j - block.span_first.at(row);
+  if (row < 0 || col < 0 || col >= block.span_length[row]) {
+    throw std::logic_error("TS-UnIK band layout misses a field-of-view pair");
+  }
+  return block.base + static_cast<size_t>(i - block.first_cell) * block.region + block.span_offset[row] + col;
 }
 
 Eigen::VectorXd TsUnikPlanner::samplePosterior(const UnikFilter& belief, Rng& rng) {
@@ -107,6 +408,8 @@ Eigen::VectorXd TsUnikPlanner::samplePosterior(const UnikFilter& belief, Rng& rn
   Eigen::VectorXd noise(m);
   for (int i = 0; i < m; ++i) noise[i] = rng.normal();
   if (belief.params().keep_square_root) return belief.meanRef() + belief.squareRoot() * noise;
+  const Eigen::LLT<Eigen::MatrixXd> llt(belief.covariance());
+  if (llt.info() == Eigen::Success) return belief.meanRef() + llt.matrixL() * noise;
   // P = T^T L D L^T T (pivoted, tolerates a semi-definite P); sample
   // beta_hat + T^T L D^1/2 noise.
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(belief.covariance());
@@ -116,66 +419,112 @@ Eigen::VectorXd TsUnikPlanner::samplePosterior(const UnikFilter& belief, Rng& rn
   return belief.meanRef() + correlated;
 }
 
+void TsUnikPlanner::prepareModel(const UnikParams& model) const {
+  const auto same = [&](const UnikParams& a) {
+    return a.detection.coefficient == model.detection.coefficient &&
+           a.detection.exponent == model.detection.exponent &&
+           a.range_dependent_variance == model.range_dependent_variance &&
+           a.constant_variance == model.constant_variance && a.model_location == model.model_location &&
+           a.detection_threshold == model.detection_threshold &&
+           a.field_radial_cells == model.field_radial_cells && a.field_angular_deg == model.field_angular_deg &&
+           a.swap_weighting == model.swap_weighting && a.swap_radial_sigma_cells == model.swap_radial_sigma_cells;
+  };
+  if (model_ready_ && same(model_)) return;
+  model_ = model;
+  row_variance_.assign(row_range_id_.size(), 0.0);
+  field_start_.assign(row_range_id_.size() + 1, 0);
+  field_entries_.clear();
+  const std::vector<int>& ids = actions_.feasibleIds();
+  std::vector<double> y;
+  for (size_t a = 0; a < ids.size(); ++a) {
+    const std::vector<FovCell>& rows = actions_.fov(ids[a]);
+    y.assign(rows.size(), 0.0);
+    for (size_t o = 0; o < rows.size(); ++o) {
+      const size_t r = row_start_[a] + o;
+      row_variance_[r] = detectionVariance(rows[o], model);
+      field_start_[r] = field_entries_.size();
+      // The field row o opens when it alone crosses c_thr.
+      y[o] = 1.0;
+      for (const LocationField& field : locationFields(rows, y, model)) {
+        for (size_t i = 0; i < field.rows.size(); ++i) {
+          if (field.rows[i] != field.observed_row) field_entries_.push_back({field.rows[i], field.probability[i]});
+        }
+      }
+      y[o] = 0.0;
+    }
+  }
+  field_start_.back() = field_entries_.size();
+  model_ready_ = true;
+}
+
 std::vector<RewardTerms> TsUnikPlanner::rewards(const UnikFilter& belief,
                                                 const Eigen::VectorXd& sample) const {
   const Eigen::MatrixXd& p = belief.covariance();
   const Eigen::VectorXd& mean = belief.meanRef();
   const UnikParams& unik = belief.params();
-  // Shared by every action of this decision: P d, P beta_hat and P^2, with
-  // d = beta_tilde - beta_hat. Then per action (F its FOV cells, u = S^-1 d_F,
-  // G = (P^2)_FF = (P X^T)^T (P X^T)):
+  if (belief.grid().cellCount() != actions_.grid().cellCount()) {
+    throw std::invalid_argument("TS-UnIK: belief and action set have different grids");
+  }
+  // Shared by every action of this decision: P d, P beta_hat and the band of
+  // P and P^2, with d = beta_tilde - beta_hat. Then per action (F its FOV
+  // cells, u = S^-1 d_F, G = (P^2)_FF = (P X^T)^T (P X^T)):
   //   E||beta_tilde - beta_hat_t||^2 = ||(I - K X) d||^2 + tr(K Sigma_z K^T)
   //     = ||d||^2 - 2 (P d)_F^T u + u^T G u + tr(S^-1 G S^-1 Sigma_z)
   //   E||beta_hat_t||^2 = ||beta_hat + K X d||^2 + tr(K Sigma_z K^T)
   //     = ||beta_hat||^2 + 2 (P beta_hat)_F^T u + u^T G u + tr(...)
+  // A block's values are a row-major (cells x region) matrix: span r is
+  // columns span_offset[r].. of it, (P^2)(block, span) = P(:, block)^T P(:, span)
+  // (the orientation Eigen's kernels run fastest for these thin shapes).
+  std::vector<double> band_p(band_size_);
+  std::vector<double> band_p2(band_size_);
+  using BandMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
+                             Eigen::OuterStride<>>;
+  for (const BandBlock& block : blocks_) {
+    const auto block_cols = p.middleCols(block.first_cell, block.cells);
+    const int contiguous = block.span_first.back() + block.span_length.back() - block.span_first.front();
+    const bool single = contiguous == block.region;
+    const size_t spans = single ? 1 : block.span_first.size();
+    for (size_t r = 0; r < spans; ++r) {
+      const int length = single ? block.region : block.span_length[r];
+      const size_t at = block.base + block.span_offset[r];
+      BandMap p2(band_p2.data() + at, block.cells, length, Eigen::OuterStride<>(block.region));
+      p2.noalias() = block_cols.transpose() * p.middleCols(block.span_first[r], length);
+      BandMap p1(band_p.data() + at, block.cells, length, Eigen::OuterStride<>(block.region));
+      p1 = p.block(block.span_first[r], block.first_cell, length, block.cells).transpose();
+    }
+  }
   const Eigen::VectorXd d = sample - mean;
   const Eigen::VectorXd p_d = p * d;
   const Eigen::VectorXd p_mean = p * mean;
-  const Eigen::MatrixXd p_squared = p * p;
-  const double d_norm2 = d.squaredNorm();
-  const double mean_norm2 = mean.squaredNorm();
+  const SharedTerms shared{&band_p, &band_p2, &sample, &d, &p_d, &p_mean, d.squaredNorm(), mean.squaredNorm(),
+                           &unik, params_.lookahead};
 
+  prepareModel(unik);
   const std::vector<int>& ids = actions_.feasibleIds();
   std::vector<RewardTerms> out(ids.size());
-  std::vector<double> lookahead_y;
+  // Actions grouped by field-of-view size, kLanes at a time.
+  std::vector<std::vector<int>> pending(actions_.maxFovSize() + 1);
+  LaneWorkspace workspace;
+  LaneInput lane_input[kLanes];
+  RewardTerms lane_out[kLanes];
+  auto flush = [&](int q) {
+    std::vector<int>& group = pending[q];
+    if (group.empty()) return;
+    for (size_t lane = 0; lane < group.size(); ++lane) {
+      const size_t a = static_cast<size_t>(group[lane]);
+      lane_input[lane] = {&actions_.fov(ids[a]), pair_index_.data() + pair_start_[a],
+                          row_variance_.data() + row_start_[a], field_start_.data() + row_start_[a]};
+    }
+    evaluateLanes(lane_input, static_cast<int>(group.size()), q, field_entries_, shared, workspace, lane_out);
+    for (size_t lane = 0; lane < group.size(); ++lane) out[group[lane]] = lane_out[lane];
+    group.clear();
+  };
   for (size_t a = 0; a < ids.size(); ++a) {
-    const std::vector<FovCell>& rows = actions_.fov(ids[a]);
-    const int q_count = static_cast<int>(rows.size());
-    lookahead_y.assign(q_count, 0.0);
-    if (params_.lookahead == LookaheadNoise::kSampleDetections) {
-      for (int q = 0; q < q_count; ++q) lookahead_y[q] = sample[rows[q].cell];
-    }
-    const Eigen::MatrixXd sigma_z = noiseCovariance(rows, lookahead_y, unik);
-    Eigen::MatrixXd s(q_count, q_count);
-    Eigen::MatrixXd g(q_count, q_count);
-    Eigen::VectorXd d_f(q_count);
-    Eigen::VectorXd pd_f(q_count);
-    Eigen::VectorXd pm_f(q_count);
-    for (int i = 0; i < q_count; ++i) {
-      const int ci = rows[i].cell;
-      for (int j = 0; j < q_count; ++j) {
-        s(i, j) = p(ci, rows[j].cell);
-        g(i, j) = p_squared(ci, rows[j].cell);
-      }
-      d_f[i] = d[ci];
-      pd_f[i] = p_d[ci];
-      pm_f[i] = p_mean[ci];
-    }
-    s += sigma_z;
-    s.diagonal().array() += unik.regularization;
-    const Eigen::LLT<Eigen::MatrixXd> llt(s);
-    const Eigen::VectorXd u = llt.solve(d_f);
-    const double u_g_u = u.dot(g * u);
-    // tr(S^-1 G S^-1 Sigma) = <L^-1 G L^-T, L^-1 Sigma L^-T> (Frobenius).
-    const auto l = llt.matrixL();
-    const Eigen::MatrixXd g_half = l.solve(g);
-    const Eigen::MatrixXd g_white = l.solve(g_half.transpose());
-    const Eigen::MatrixXd sigma_half = l.solve(sigma_z);
-    const Eigen::MatrixXd sigma_white = l.solve(sigma_half.transpose());
-    const double trace = g_white.cwiseProduct(sigma_white).sum();
-    out[a].numerator = -(d_norm2 - 2.0 * pd_f.dot(u) + u_g_u + trace);
-    out[a].denominator = mean_norm2 + 2.0 * pm_f.dot(u) + u_g_u + trace;
+    const int q = static_cast<int>(actions_.fov(ids[a]).size());
+    pending[q].push_back(static_cast<int>(a));
+    if (static_cast<int>(pending[q].size()) == kLanes) flush(q);
   }
+  for (int q = 0; q <= actions_.maxFovSize(); ++q) flush(q);
   return out;
 }
 

@@ -41,6 +41,14 @@ Decision selectAction(const ActionSet& actions, const std::vector<double>& rewar
 
 // How Sigma_z is formed for the one-step look-ahead observation
 // z ~ N(X beta_tilde, Sigma_z).
+//
+// Default kDetectionOnly: the location terms describe where a real detection
+// may have come from, given the observed y; before acting there is no y. Forming
+// them from the sample (kSampleDetections) makes re-observing a suspected
+// target look uninformative (its rows get large variance), and measured runs
+// get stuck: on 16x16, k = 5, J = 1 the same four worlds took 37/1443/947/never
+// (> 1500) measurements with kSampleDetections and 20/216/296/274 with
+// kDetectionOnly (README, "Look-ahead noise").
 enum class LookaheadNoise {
   kDetectionOnly,     // diag(sigma^2(l)) only
   kSampleDetections,  // plus location terms where X beta_tilde >= c_thr, as UnIK
@@ -51,7 +59,7 @@ bool parseLookaheadNoise(const std::string& text, LookaheadNoise* out);
 
 struct TsUnikParams {
   PlanningParams planning;
-  LookaheadNoise lookahead = LookaheadNoise::kSampleDetections;
+  LookaheadNoise lookahead = LookaheadNoise::kDetectionOnly;
   std::string validate() const;
 };
 
@@ -73,12 +81,58 @@ class TsUnikPlanner {
   // Reward terms of every feasible action (feasibleIds() order) for a sample.
   std::vector<RewardTerms> rewards(const UnikFilter& belief, const Eigen::VectorXd& sample) const;
   // beta_tilde ~ N(beta_hat, P), from the filter's square-root factor when it
-  // keeps one, else from a pivoted LDL^T factorization of P.
+  // keeps one, else from a Cholesky factorization of P (pivoted LDL^T when P
+  // is only semi-definite).
   static Eigen::VectorXd samplePosterior(const UnikFilter& belief, Rng& rng);
 
+  // The entries of P and P^2 that any field of view needs, (i, j) with i <= j
+  // in the same or nearby grid rows, filled once per decision. Cells are
+  // grouped in blocks of consecutive cells of one grid row; a block's region
+  // is the rows it can share a field of view with, each a contiguous span of
+  // cell indices, so every product is one small GEMM.
+  struct BandBlock {
+    int first_cell = 0;
+    int cells = 0;
+    size_t base = 0;  // offset of the block's (cells x region) row-major values
+    int region = 0;   // cells in the region
+    std::vector<int> span_first;   // first cell index of each region row
+    std::vector<int> span_length;  // cells in each region row
+    std::vector<int> span_offset;  // column of each span within the region
+  };
+
  private:
+  size_t bandIndex(int i, int j) const;
+
   const ActionSet& actions_;
   TsUnikParams params_;
+  int reach_rows_ = 0;  // max |dy| between two cells of one field of view
+  int reach_cols_ = 0;  // max |dx|
+  std::vector<BandBlock> blocks_;
+  std::vector<int> block_of_cell_;
+  size_t band_size_ = 0;
+  // For feasible action a, band indexes of its Q x Q field-of-view pairs
+  // (row-major) start at pair_start_[a].
+  std::vector<size_t> pair_start_;
+  std::vector<uint32_t> pair_index_;
+  // Distinct row ranges [cells] and, per row of each feasible action, which.
+  std::vector<double> range_values_;
+  std::vector<size_t> row_start_;
+  std::vector<uint16_t> row_range_id_;
+
+  // What depends on the belief's UnikParams, built on first use and rebuilt
+  // when they change (a planner serves one thread): sigma^2 of every row and,
+  // per row, the location field it would open if the sample crossed c_thr
+  // there (other rows of the field and their swap probabilities).
+  struct SwapEntry {
+    int row;
+    double probability;
+  };
+  void prepareModel(const UnikParams& model) const;
+  mutable bool model_ready_ = false;
+  mutable UnikParams model_;
+  mutable std::vector<double> row_variance_;
+  mutable std::vector<size_t> field_start_;  // per row (row_start_ numbering), plus one
+  mutable std::vector<SwapEntry> field_entries_;
 };
 
 struct NatsTsParams {
