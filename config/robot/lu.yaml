@@ -6,4 +6,4 @@ inference:
     constant_variance: 0.005
 planner:
   algorithm: ts
-  travel_penalty: 0.03
+  travel_penalty: 0.01

@@ -9,4 +9,4 @@ inference:
     initial_gamma: 1.0e+8
 planner:
   algorithm: ts
-  travel_penalty: 0.03
+  travel_penalty: 0.01

@@ -299,7 +299,7 @@ PlannerParams loadPlannerParams(ParamReader& reader) {
   reader.checkOneOf("planner/algorithm", algorithm, {"ts", "random"});
   unik::parsePolicy(algorithm, &p.policy);
   unik::PlanningParams planning;
-  planning.travel_penalty = 0.03;
+  planning.travel_penalty = 0.01;
   reader.get("planner/travel_penalty", &planning.travel_penalty);
   reader.get("planner/max_travel_cells", &planning.max_travel_cells);
   reader.checkAtLeast("planner/travel_penalty", planning.travel_penalty, 0.0);

@@ -188,8 +188,10 @@ TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
 TEST_F(Demo, CtrlCStopsEverythingAndExitsOne) {
   const int port = freePort();
   const fs::path log = out_.string() + ".log";
-  // The default team: long enough to be interrupted while it searches.
-  const pid_t pid = startDemo({"--out", out_.string()}, log, port);
+  // A search that takes minutes, interrupted as soon as it reports progress.
+  const pid_t pid = startDemo({"--grid", "20x20", "--targets", "12", "--max-measurements", "1000000", "--out",
+                               out_.string()},
+                              log, port);
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (readFile(log).find("measurements ") == std::string::npos && std::chrono::steady_clock::now() < end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));

@@ -22,8 +22,8 @@ unik_ros::LockstepTeamConfig demoConfig(int agents, int side, int targets, int s
   c.seed = static_cast<uint64_t>(seed);
   c.max_measurements = 800;
   // config/robot/default.yaml
-  c.inference.params.ts_unik.planning.travel_penalty = 0.03;
-  c.inference.params.nats_ts.planning.travel_penalty = 0.03;
+  c.inference.params.ts_unik.planning.travel_penalty = 0.01;
+  c.inference.params.nats_ts.planning.travel_penalty = 0.01;
   return c;
 }
 
