@@ -1,1 +1,70 @@
 # LCM types and the inter-robot bridge.
+#
+# LCM: upstream 1.5.3 from .deps/lcm (scripts/setup installs it from the
+# project's own manylinux wheel) first; Debian's liblcm 1.3.1 only as a
+# fallback, since it lacks upstream's fixes for out-of-order fragments and a
+# subscription-queue off-by-one.
+set(UNIK_LCM_PREFIX ${PROJECT_SOURCE_DIR}/.deps/lcm)
+find_package(lcm CONFIG QUIET PATHS ${UNIK_LCM_PREFIX}/lib/lcm/cmake NO_DEFAULT_PATH)
+if(lcm_FOUND)
+  set(UNIK_LCM_VERSION ${LCM_VERSION})
+  get_target_property(UNIK_LCM_GEN lcm-gen IMPORTED_LOCATION_RELEASE)
+  set(UNIK_LCM_LIBRARY lcm)
+  set(UNIK_LCM_LIBRARY_DIR ${UNIK_LCM_PREFIX}/lib)
+else()
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(UNIK_SYSTEM_LCM REQUIRED IMPORTED_TARGET lcm)
+  find_program(UNIK_LCM_GEN lcm-gen REQUIRED)
+  set(UNIK_LCM_VERSION ${UNIK_SYSTEM_LCM_VERSION})
+  set(UNIK_LCM_LIBRARY PkgConfig::UNIK_SYSTEM_LCM)
+  set(UNIK_LCM_LIBRARY_DIR ${UNIK_SYSTEM_LCM_LIBDIR})
+  message(WARNING "LCM 1.5.3 not found in ${UNIK_LCM_PREFIX} (run scripts/setup); using the "
+                  "system's LCM ${UNIK_LCM_VERSION}, which lacks upstream's fixes for "
+                  "out-of-order fragments and a subscription-queue off-by-one.")
+endif()
+message(STATUS "unik_search: LCM ${UNIK_LCM_VERSION} (lcm-gen ${UNIK_LCM_GEN})")
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(UNIK_SODIUM REQUIRED IMPORTED_TARGET libsodium)
+
+include(${CMAKE_CURRENT_LIST_DIR}/lcm_types.cmake)
+unik_lcm_generate(${UNIK_LCM_GEN} ${CMAKE_CURRENT_BINARY_DIR}/lcmtypes unik_lcm_types)
+
+# Binaries find liblcm in .deps/lcm/lib without LD_LIBRARY_PATH (Debian's
+# liblcm.so.1 has the same soname and must not be picked up instead).
+function(unik_lcm_rpath target)
+  set_target_properties(${target} PROPERTIES BUILD_RPATH "${UNIK_LCM_LIBRARY_DIR}"
+                                             INSTALL_RPATH "${UNIK_LCM_LIBRARY_DIR}")
+endfunction()
+
+# unik_lcm: checks, authentication, conversions, the team link and the
+# durable log; no ROS.
+add_library(unik_lcm
+  src/lcm/auth.cpp
+  src/lcm/conversions.cpp
+  src/lcm/durable_log.cpp
+  src/lcm/lcm_transport.cpp
+  src/lcm/packet.cpp
+  src/lcm/sequence_set.cpp
+  src/lcm/team_link.cpp)
+target_include_directories(unik_lcm PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(unik_lcm PUBLIC unik_core unik_lcm_types ${UNIK_LCM_LIBRARY}
+                               PRIVATE PkgConfig::UNIK_SODIUM ${CMAKE_DL_LIBS})
+set_target_properties(unik_lcm PROPERTIES POSITION_INDEPENDENT_CODE ON)
+unik_target_options(unik_lcm)
+unik_lcm_rpath(unik_lcm)
+
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+# scripts/run unik_replay --log FILE [--until N] --out DIR
+add_executable(unik_replay src/lcm/tools/unik_replay.cpp)
+target_link_libraries(unik_replay unik_lcm opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(unik_replay SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+unik_target_options(unik_replay)
+unik_lcm_rpath(unik_replay)
+
+# scripts/run unik_lcm_tool keygen|send|listen|flood ...
+add_executable(unik_lcm_tool src/lcm/tools/unik_lcm_tool.cpp)
+target_link_libraries(unik_lcm_tool unik_lcm)
+unik_target_options(unik_lcm_tool)
+unik_lcm_rpath(unik_lcm_tool)

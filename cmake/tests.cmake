@@ -9,3 +9,12 @@ catkin_add_gtest(unik_core_tests
   test/test_main.cpp)
 target_link_libraries(unik_core_tests unik_core)
 unik_target_options(unik_core_tests)
+
+# --- LCM (cmake/lcm.cmake): unit tests with memq:// only ---
+catkin_add_gtest(unik_lcm_tests
+  test/lcm/test_auth_conversions.cpp
+  test/lcm/test_packet.cpp
+  test/test_main.cpp)
+target_link_libraries(unik_lcm_tests unik_lcm)
+unik_target_options(unik_lcm_tests)
+unik_lcm_rpath(unik_lcm_tests)

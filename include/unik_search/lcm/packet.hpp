@@ -1,0 +1,55 @@
+#pragma once
+// Checks raw LCM packets before any generated decoder sees them: LCM's
+// decoders trust length fields (a negative or huge array length throws
+// std::length_error or reads past the buffer), so the size, fingerprint and
+// every length field are checked against the packet's byte count first.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace unik {
+namespace team {
+
+enum class PacketKind { kMeasurement, kHeartbeat, kRequest, kEstimatorConfig };
+const char* toString(PacketKind kind);
+
+// Why a packet was dropped. Stable names (toString) are used in counters,
+// diagnostics and summaries; content errors of measurements use the names
+// of core MeasurementError instead (toString(MeasurementError)).
+enum class RejectReason {
+  kUnknownChannel,  // not one of the team's channels
+  kTooShort,        // fewer bytes than the smallest packet of its type
+  kTooLong,         // more bytes than the largest packet of its type
+  kBadFingerprint,  // the LCM type fingerprint does not match
+  kBadLength,       // an array or string length field disagrees with the size
+  kBadMac,          // the authentication tag does not verify with the team key
+  kDecodeFailed,    // the generated decoder refused a checked packet (a bug)
+  kBadVersion,      // the sender speaks another VERSION
+  kUnknownRobot,    // robot id outside the team (core's kUnknownAgent name)
+  kBadEpoch,        // boot epoch not positive
+  kBadSequence,     // sequence or count negative or inconsistent
+  kOutOfWindow,     // sequence too far ahead of what is held
+  kTooManyEpochs,   // a robot restarted more often than tracked
+  kReplayed,        // a heartbeat or request counter that is not newer
+  kQueueFull,       // the estimator's inbound queue is full (re-requested later)
+};
+const char* toString(RejectReason reason);
+
+// Encoded size bounds [bytes] of a packet kind.
+size_t minPacketSize(PacketKind kind);
+size_t maxPacketSize(PacketKind kind);
+
+// Encoded size of a measurement with `rows` rows [bytes].
+constexpr size_t measurementPacketSize(int rows) { return 74 + 20 * static_cast<size_t>(rows); }
+// Bytes of the authentication tag, the last field of every signed type.
+constexpr size_t kTagBytes = 32;
+
+// True when `data` is a well-formed encoding of `kind`: the size lies in the
+// type's bounds, the fingerprint matches and every length field is in its
+// range and agrees exactly with the byte count. Then the generated decode()
+// cannot fail. Otherwise sets *reason and *detail (naming the field).
+bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason* reason,
+                 std::string* detail);
+
+}  // namespace team
+}  // namespace unik

@@ -1,0 +1,190 @@
+#pragma once
+// The transport-free heart of the inter-robot bridge: checks, authenticates,
+// decodes, validates and deduplicates team packets; keeps what it holds so
+// that teammates who missed packets, sat out a blackout or joined late can
+// ask for it; heartbeats, requests and re-offers within a bandwidth budget.
+// Thread-safe: the robot's side (offerOwn, popPeerMeasurement, stats) never
+// waits for the network, only for a short critical section.
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "unik_search/core/grid.hpp"
+#include "unik_search/lcm/auth.hpp"
+#include "unik_search/lcm/conversions.hpp"
+#include "unik_search/lcm/packet.hpp"
+#include "unik_search/lcm/sequence_set.hpp"
+
+namespace unik {
+namespace team {
+
+struct TeamLinkParams {
+  int robot_id = 0;
+  int team_size = 1;
+  int64_t boot_epoch = 0;  // [us since 1970] epoch of this robot's own sequence numbers, > 0
+  GridGeometry grid;
+  int max_rows = 0;  // [cells] largest field of view; 0 skips the check
+  std::string channel_prefix = "UNIK_TEAM";  // channels <prefix>_MEAS, _HEARTBEAT, _REQUEST
+  size_t inbound_capacity = 4096;  // peers' measurements waiting for the estimator
+  size_t outbound_capacity = 256;  // own measurements waiting to be published
+  size_t reoffer_capacity = 4096;  // re-offers waiting for budget
+  size_t store_capacity = 200000;  // measurements kept to answer requests
+  double heartbeat_period_s = 1.0;
+  double request_period_s = 1.0;
+  // [bytes/s] for re-offers and requests together; own new measurements and
+  // heartbeats always go out. Bursts up to one second's worth.
+  double budget_bytes_per_s = 50000.0;
+  // [s] a measurement seen on the wire this recently is not re-offered.
+  double reoffer_suppress_s = 0.5;
+  int max_epochs_per_robot = 64;
+  int64_t sequence_window = int64_t{1} << 20;  // accepted: seq < contiguous + window
+
+  std::string validate() const;
+  std::string measurementChannel() const { return channel_prefix + "_MEAS"; }
+  std::string heartbeatChannel() const { return channel_prefix + "_HEARTBEAT"; }
+  std::string requestChannel() const { return channel_prefix + "_REQUEST"; }
+};
+
+using Counts = std::map<std::string, uint64_t>;
+
+struct PeerStats {
+  uint64_t received = 0;    // measurements taken by this peer, first copies, handed on
+  uint64_t duplicates = 0;  // further copies, dropped
+  uint64_t gaps = 0;        // its sequences known to exist but not held now
+  uint64_t heartbeats = 0;
+  uint64_t requests = 0;
+  int64_t last_heard_us = 0;  // [us since 1970] its last heartbeat or request; 0: never
+  Counts rejected;            // authenticated packets of this peer dropped, by reason
+};
+
+struct LinkStats {
+  std::map<int, PeerStats> peers;  // teammates by robot id
+  Counts rejected_unauthenticated;  // dropped before the sender was authenticated
+  Counts rejected_foreign;          // authenticated, robot id outside the team
+  uint64_t own_offered = 0;         // own measurements accepted by offerOwn
+  uint64_t own_published = 0;       // own measurements published first-hand
+  uint64_t outbound_dropped = 0;    // own ones not sent first-hand (queue full); re-offered on request
+  uint64_t own_echoes = 0;          // own packets looped back, dropped
+  uint64_t publish_failed = 0;
+  uint64_t heartbeats_sent = 0;
+  uint64_t requests_sent = 0;
+  uint64_t reoffers_sent = 0;
+  uint64_t budget_bytes_sent = 0;  // [bytes] requests and re-offers
+  uint64_t stored = 0;
+  uint64_t duplicates() const;
+  Counts rejectedAll() const;  // every rejection, summed by reason
+};
+
+// Where packets go (an LCM instance in the bridge, a simulated network in tests).
+class PacketSink {
+ public:
+  virtual ~PacketSink() = default;
+  // False when the packet could not be handed to the network.
+  virtual bool publish(const std::string& channel, const std::vector<uint8_t>& bytes) = 0;
+};
+
+class TeamLink {
+ public:
+  // Throws std::invalid_argument when params.validate() fails.
+  TeamLink(const TeamLinkParams& params, const Authenticator& auth);
+
+  const TeamLinkParams& params() const { return params_; }
+
+  // Own measurement (agent_id == robot_id, a sequence not used before in this
+  // epoch): validated, stored, signed and queued for publishing. Fills *sent
+  // with its team identity. False with a message when invalid; a full
+  // outbound queue still keeps it for re-offers (counted, returns true).
+  bool offerOwn(const Measurement& m, int64_t sender_utime, TeamMeasurement* sent,
+                std::string* error);
+  // A measurement this robot already integrated (durable log after a
+  // restart): held and re-offerable, not handed to popPeerMeasurement.
+  bool restore(const TeamMeasurement& m, std::string* error);
+  // Next teammate measurement for the estimator, in arrival order.
+  bool popPeerMeasurement(TeamMeasurement* out);
+
+  // One received packet (the network thread).
+  void onPacket(const std::string& channel, const uint8_t* data, size_t size, int64_t now_us);
+  // Publishes own measurements, and heartbeats, requests and re-offers when due.
+  void tick(int64_t now_us, PacketSink& sink);
+
+  LinkStats stats() const;
+  // Identity and contiguous/next counts of every source held.
+  struct SourceSummary {
+    int robot_id;
+    int64_t boot_epoch;
+    int64_t held;
+    int64_t contiguous;
+    int64_t known_next;
+  };
+  std::vector<SourceSummary> sources() const;
+
+ private:
+  struct SourceKey {
+    int robot;
+    int64_t epoch;
+    bool operator<(const SourceKey& o) const {
+      return robot != o.robot ? robot < o.robot : epoch < o.epoch;
+    }
+  };
+  struct Stored {
+    std::vector<uint8_t> bytes;
+    int64_t last_wire_us = 0;  // last seen or sent on the wire
+    bool queued = false;       // waiting in reoffers_
+  };
+  struct Source {
+    SequenceSet held;
+    int64_t known_next = 0;  // sequences below exist (heard of)
+    std::unordered_map<int64_t, Stored> stored;
+  };
+  struct Counter {
+    int64_t epoch = 0;
+    int64_t counter = -1;
+  };
+  struct Reoffer {
+    SourceKey key;
+    int64_t seq;
+  };
+
+  void countRejected(int robot, RejectReason reason);
+  void countRejected(int robot, const std::string& reason);
+  // Null (with the rejection counted) when a new epoch exceeds the limit.
+  Source* sourceFor(int robot, int64_t epoch);
+  bool newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch, int64_t counter);
+  void storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t now_us);
+  void handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_us);
+  void handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us);
+  void handleRequest(const uint8_t* data, size_t size, int64_t now_us);
+  std::vector<uint8_t> makeHeartbeat(int64_t now_us);
+  std::vector<uint8_t> makeRequest(int64_t now_us);
+  template <typename T>
+  std::vector<uint8_t> encodeSigned(T& msg, const std::string& channel) const;
+
+  const TeamLinkParams params_;
+  const Authenticator& auth_;
+  const std::string meas_channel_, heartbeat_channel_, request_channel_;
+
+  mutable std::mutex mutex_;
+  std::map<SourceKey, Source> sources_;
+  std::map<int, int> epochs_per_robot_;
+  std::map<int, Counter> heartbeat_counters_, request_counters_;
+  std::deque<TeamMeasurement> inbound_;
+  std::deque<std::vector<uint8_t>> outbound_;
+  std::deque<Reoffer> reoffers_;
+  LinkStats stats_;
+  size_t stored_total_ = 0;
+  int64_t heartbeat_counter_ = 0, request_counter_ = 0;
+  int64_t next_heartbeat_us_ = 0, next_request_us_ = 0, last_tick_us_ = 0;
+  double tokens_ = 0.0;  // [bytes] budget available now
+  size_t rotation_ = 0;  // first source listed in the next heartbeat / request
+};
+
+// Current time [us since 1970].
+int64_t nowMicros();
+
+}  // namespace team
+}  // namespace unik

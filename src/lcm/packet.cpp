@@ -1,0 +1,206 @@
+#include "unik_search/lcm/packet.hpp"
+
+#include <array>
+#include <vector>
+
+#include <unik_lcm/estimator_config_t.hpp>
+#include <unik_lcm/heartbeat_t.hpp>
+#include <unik_lcm/measurement_t.hpp>
+#include <unik_lcm/request_t.hpp>
+
+#include "unik_search/core/measurement.hpp"
+
+namespace unik {
+namespace team {
+
+const char* toString(PacketKind kind) {
+  switch (kind) {
+    case PacketKind::kMeasurement: return "measurement";
+    case PacketKind::kHeartbeat: return "heartbeat";
+    case PacketKind::kRequest: return "request";
+    case PacketKind::kEstimatorConfig: return "estimator_config";
+  }
+  return "unknown";
+}
+
+const char* toString(RejectReason reason) {
+  switch (reason) {
+    case RejectReason::kUnknownChannel: return "unknown_channel";
+    case RejectReason::kTooShort: return "too_short";
+    case RejectReason::kTooLong: return "too_long";
+    case RejectReason::kBadFingerprint: return "bad_fingerprint";
+    case RejectReason::kBadLength: return "bad_length";
+    case RejectReason::kBadMac: return "bad_mac";
+    case RejectReason::kDecodeFailed: return "decode_failed";
+    case RejectReason::kBadVersion: return "bad_version";
+    case RejectReason::kUnknownRobot: return toString(MeasurementError::kUnknownAgent);
+    case RejectReason::kBadEpoch: return "bad_epoch";
+    case RejectReason::kBadSequence: return "bad_sequence";
+    case RejectReason::kOutOfWindow: return "out_of_window";
+    case RejectReason::kTooManyEpochs: return "too_many_epochs";
+    case RejectReason::kReplayed: return "replayed";
+    case RejectReason::kQueueFull: return "queue_full";
+  }
+  return "unknown_reason";
+}
+
+namespace {
+
+// One step of an encoded layout, walked the way the generated decoder reads.
+struct Step {
+  enum Op { kFixed, kCount16, kArray, kString } op;
+  int a = 0;  // kFixed: bytes; kCount16: minimum; kArray: bytes per element; kString: max chars
+  int b = 0;  // kCount16: maximum
+  const char* field = "";
+};
+
+struct Layout {
+  int64_t fingerprint;
+  std::vector<Step> steps;
+};
+
+// Byte counts follow the .lcm files in lcmtypes/ (big-endian, 8-byte
+// fingerprint first); test_lcm_packet checks them against getEncodedSize().
+const Layout& layoutOf(PacketKind kind) {
+  static const Layout measurement{
+      unik_lcm::measurement_t::getHash(),
+      {{Step::kFixed, 40, 0, "header"},
+       {Step::kCount16, 1, unik_lcm::measurement_t::MAX_ROWS, "num_rows"},
+       {Step::kArray, 4 + 8 + 8, 0, "cells/y/ranges"},
+       {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
+  static const Layout heartbeat{
+      unik_lcm::heartbeat_t::getHash(),
+      {{Step::kFixed, 35, 0, "header"},
+       {Step::kCount16, 0, unik_lcm::heartbeat_t::MAX_SOURCES, "num_sources"},
+       {Step::kArray, 2 + 8 + 4 + 4, 0, "sources"},
+       {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
+  static const Layout request{
+      unik_lcm::request_t::getHash(),
+      {{Step::kFixed, 35, 0, "header"},
+       {Step::kCount16, 1, unik_lcm::request_t::MAX_RANGES, "num_ranges"},
+       {Step::kArray, 2 + 8 + 4 + 4, 0, "ranges"},
+       {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
+  static const Layout config{unik_lcm::estimator_config_t::getHash(),
+                             {{Step::kFixed, 21, 0, "header"},
+                              {Step::kString, 32, 0, "inference"},
+                              {Step::kFixed, 60, 0, "grid and filter parameters"},
+                              {Step::kString, 32, 0, "swap_weighting"},
+                              {Step::kFixed, 80, 0, "filter and NATS parameters"}}};
+  switch (kind) {
+    case PacketKind::kMeasurement: return measurement;
+    case PacketKind::kHeartbeat: return heartbeat;
+    case PacketKind::kRequest: return request;
+    case PacketKind::kEstimatorConfig: break;
+  }
+  return config;
+}
+
+
+size_t boundSize(PacketKind kind, bool largest) {
+  size_t size = 0;
+  int count = 0;
+  for (const Step& step : layoutOf(kind).steps) {
+    switch (step.op) {
+      case Step::kFixed: size += static_cast<size_t>(step.a); break;
+      case Step::kCount16:
+        size += 2;
+        count = largest ? step.b : step.a;
+        break;
+      case Step::kArray: size += static_cast<size_t>(step.a) * static_cast<size_t>(count); break;
+      case Step::kString: size += 4 + (largest ? static_cast<size_t>(step.a) + 1 : 2); break;
+    }
+  }
+  return size;
+}
+
+int32_t readBigEndian(const uint8_t* p, int bytes) {
+  uint32_t value = 0;
+  for (int i = 0; i < bytes; ++i) value = (value << 8) | p[i];
+  if (bytes == 2) return static_cast<int16_t>(static_cast<uint16_t>(value));
+  return static_cast<int32_t>(value);
+}
+
+bool reject(RejectReason why, std::string text, RejectReason* reason, std::string* detail) {
+  if (reason) *reason = why;
+  if (detail) *detail = std::move(text);
+  return false;
+}
+
+}  // namespace
+
+size_t minPacketSize(PacketKind kind) { return boundSize(kind, false); }
+size_t maxPacketSize(PacketKind kind) { return boundSize(kind, true); }
+
+bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason* reason,
+                 std::string* detail) {
+  const std::string type = toString(kind);
+  if (size < minPacketSize(kind)) {
+    return reject(RejectReason::kTooShort,
+                  type + " packet of " + std::to_string(size) + " bytes, at least " +
+                      std::to_string(minPacketSize(kind)) + " expected",
+                  reason, detail);
+  }
+  if (size > maxPacketSize(kind)) {
+    return reject(RejectReason::kTooLong,
+                  type + " packet of " + std::to_string(size) + " bytes, at most " +
+                      std::to_string(maxPacketSize(kind)) + " expected",
+                  reason, detail);
+  }
+  const Layout& layout = layoutOf(kind);
+  uint64_t fingerprint = 0;
+  for (int i = 0; i < 8; ++i) fingerprint = (fingerprint << 8) | data[i];
+  if (static_cast<int64_t>(fingerprint) != layout.fingerprint) {
+    return reject(RejectReason::kBadFingerprint, type + " packet with a foreign LCM fingerprint",
+                  reason, detail);
+  }
+  // The first step's bytes include the fingerprint.
+  size_t pos = 0;
+  int count = 0;
+  for (const Step& step : layout.steps) {
+    const std::string ends_inside =
+        type + " packet of " + std::to_string(size) + " bytes ends inside " + step.field;
+    size_t need = 0;
+    switch (step.op) {
+      case Step::kFixed: need = static_cast<size_t>(step.a); break;
+      case Step::kCount16:
+        if (size - pos < 2) return reject(RejectReason::kBadLength, ends_inside, reason, detail);
+        count = readBigEndian(data + pos, 2);
+        if (count < step.a || count > step.b) {
+          return reject(RejectReason::kBadLength,
+                        type + " " + step.field + " = " + std::to_string(count) +
+                            " is outside [" + std::to_string(step.a) + ", " +
+                            std::to_string(step.b) + "]",
+                        reason, detail);
+        }
+        need = 2;
+        break;
+      case Step::kArray: need = static_cast<size_t>(step.a) * static_cast<size_t>(count); break;
+      case Step::kString: {
+        if (size - pos < 4) return reject(RejectReason::kBadLength, ends_inside, reason, detail);
+        const int32_t length = readBigEndian(data + pos, 4);  // includes the NUL
+        if (length < 1 || length > step.a + 1 || size - pos - 4 < static_cast<size_t>(length) ||
+            data[pos + 4 + static_cast<size_t>(length) - 1] != 0) {
+          return reject(RejectReason::kBadLength,
+                        type + " string " + step.field + " has a bad length field (" +
+                            std::to_string(length) + ")",
+                        reason, detail);
+        }
+        need = 4 + static_cast<size_t>(length);
+        break;
+      }
+    }
+    if (size - pos < need) return reject(RejectReason::kBadLength, ends_inside, reason, detail);
+    pos += need;
+  }
+  if (pos != size) {
+    return reject(RejectReason::kBadLength,
+                  type + " packet has " + std::to_string(size - pos) +
+                      " bytes after its last field (length fields say " + std::to_string(pos) +
+                      " bytes)",
+                  reason, detail);
+  }
+  return true;
+}
+
+}  // namespace team
+}  // namespace unik

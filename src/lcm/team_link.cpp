@@ -1,0 +1,544 @@
+#include "unik_search/lcm/team_link.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+#include <stdexcept>
+
+#include <unik_lcm/heartbeat_t.hpp>
+#include <unik_lcm/measurement_t.hpp>
+#include <unik_lcm/request_t.hpp>
+
+namespace unik {
+namespace team {
+
+int64_t nowMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string TeamLinkParams::validate() const {
+  if (team_size < 1 || team_size > std::numeric_limits<int16_t>::max()) {
+    return "team_size must be in [1, 32767]";
+  }
+  if (robot_id < 0 || robot_id >= team_size) {
+    return "robot_id " + std::to_string(robot_id) + " is not in the team of " +
+           std::to_string(team_size);
+  }
+  if (boot_epoch <= 0) return "boot_epoch must be positive";
+  const std::string grid_error = grid.validate();
+  if (!grid_error.empty()) return grid_error;
+  if (max_rows < 0 || max_rows > unik_lcm::measurement_t::MAX_ROWS) {
+    return "max_rows " + std::to_string(max_rows) + ": a packet carries at most " +
+           std::to_string(unik_lcm::measurement_t::MAX_ROWS) + " rows";
+  }
+  if (channel_prefix.empty() || channel_prefix.size() > 40) {
+    return "channel_prefix must have 1 to 40 characters";
+  }
+  if (inbound_capacity < 1 || outbound_capacity < 1 || reoffer_capacity < 1 ||
+      store_capacity < 1) {
+    return "queue capacities must be >= 1";
+  }
+  if (!(heartbeat_period_s > 0.0) || !(request_period_s > 0.0)) {
+    return "heartbeat_period_s and request_period_s must be > 0";
+  }
+  if (!(budget_bytes_per_s >= 0.0) || budget_bytes_per_s > 1e9) {
+    return "budget_bytes_per_s must be in [0, 1e9]";
+  }
+  if (!(reoffer_suppress_s >= 0.0)) return "reoffer_suppress_s must be >= 0";
+  if (max_epochs_per_robot < 1) return "max_epochs_per_robot must be >= 1";
+  if (sequence_window < 1 || sequence_window > std::numeric_limits<int32_t>::max()) {
+    return "sequence_window must be in [1, 2^31)";
+  }
+  return {};
+}
+
+uint64_t LinkStats::duplicates() const {
+  uint64_t total = 0;
+  for (const auto& [id, peer] : peers) total += peer.duplicates;
+  return total;
+}
+
+Counts LinkStats::rejectedAll() const {
+  Counts all = rejected_unauthenticated;
+  for (const auto& [reason, n] : rejected_foreign) all[reason] += n;
+  for (const auto& [id, peer] : peers) {
+    for (const auto& [reason, n] : peer.rejected) all[reason] += n;
+  }
+  return all;
+}
+
+namespace {
+const TeamLinkParams& validated(const TeamLinkParams& params) {
+  const std::string error = params.validate();
+  if (!error.empty()) throw std::invalid_argument("team link: " + error);
+  return params;
+}
+}  // namespace
+
+TeamLink::TeamLink(const TeamLinkParams& params, const Authenticator& auth)
+    : params_(validated(params)),
+      auth_(auth),
+      meas_channel_(params.measurementChannel()),
+      heartbeat_channel_(params.heartbeatChannel()),
+      request_channel_(params.requestChannel()) {
+  for (int id = 0; id < params_.team_size; ++id) {
+    if (id != params_.robot_id) stats_.peers[id];
+  }
+  tokens_ = params_.budget_bytes_per_s;
+}
+
+void TeamLink::countRejected(int robot, const std::string& reason) {
+  if (robot >= 0 && robot < params_.team_size && robot != params_.robot_id) {
+    ++stats_.peers[robot].rejected[reason];
+  } else {
+    ++stats_.rejected_foreign[reason];
+  }
+}
+
+void TeamLink::countRejected(int robot, RejectReason reason) { countRejected(robot, toString(reason)); }
+
+TeamLink::Source* TeamLink::sourceFor(int robot, int64_t epoch) {
+  const SourceKey key{robot, epoch};
+  auto it = sources_.find(key);
+  if (it != sources_.end()) return &it->second;
+  int& epochs = epochs_per_robot_[robot];
+  if (epochs >= params_.max_epochs_per_robot) {
+    countRejected(robot, RejectReason::kTooManyEpochs);
+    return nullptr;
+  }
+  ++epochs;
+  return &sources_[key];
+}
+
+bool TeamLink::newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch,
+                            int64_t counter) {
+  Counter& c = last[robot];
+  if (epoch < c.epoch || (epoch == c.epoch && counter <= c.counter)) return false;
+  c.epoch = epoch;
+  c.counter = counter;
+  return true;
+}
+
+void TeamLink::storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t now_us) {
+  if (stored_total_ >= params_.store_capacity) return;  // held, just not re-offerable
+  Stored& s = source.stored[seq];
+  s.bytes = std::move(bytes);
+  s.last_wire_us = now_us;
+  ++stored_total_;
+  stats_.stored = stored_total_;
+}
+
+bool TeamLink::offerOwn(const Measurement& m, int64_t sender_utime, TeamMeasurement* sent,
+                        std::string* error) {
+  if (m.agent_id != params_.robot_id) {
+    *error = "own measurement has robot id " + std::to_string(m.agent_id) + ", this robot is " +
+             std::to_string(params_.robot_id);
+    return false;
+  }
+  const ValidationResult valid = validateMeasurement(m, params_.grid, params_.team_size, params_.max_rows);
+  if (!valid.ok()) {
+    *error = std::string(toString(valid.error)) + ": " + valid.detail;
+    return false;
+  }
+  TeamMeasurement tm{m, params_.boot_epoch, sender_utime};
+  std::vector<uint8_t> bytes;
+  if (!encodeMeasurement(tm, meas_channel_, &auth_, &bytes, error)) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  Source* source = sourceFor(params_.robot_id, params_.boot_epoch);
+  if (!source) {
+    *error = "too many epochs";
+    return false;
+  }
+  const int64_t seq = static_cast<int64_t>(m.sequence);
+  if (!source->held.insert(seq)) {
+    *error = "sequence " + std::to_string(seq) + " was already used in this epoch";
+    return false;
+  }
+  source->known_next = std::max(source->known_next, seq + 1);
+  storePacket(*source, seq, bytes, 0);
+  ++stats_.own_offered;
+  if (outbound_.size() >= params_.outbound_capacity) {
+    ++stats_.outbound_dropped;
+  } else {
+    outbound_.push_back(std::move(bytes));
+  }
+  if (sent) *sent = tm;
+  return true;
+}
+
+bool TeamLink::restore(const TeamMeasurement& m, std::string* error) {
+  const ValidationResult valid =
+      validateMeasurement(m.measurement, params_.grid, params_.team_size, params_.max_rows);
+  if (!valid.ok()) {
+    *error = std::string(toString(valid.error)) + ": " + valid.detail;
+    return false;
+  }
+  std::vector<uint8_t> bytes;
+  if (!encodeMeasurement(m, meas_channel_, &auth_, &bytes, error)) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  Source* source = sourceFor(m.measurement.agent_id, m.boot_epoch);
+  if (!source) {
+    *error = "too many epochs of robot " + std::to_string(m.measurement.agent_id);
+    return false;
+  }
+  const int64_t seq = static_cast<int64_t>(m.measurement.sequence);
+  if (source->held.insert(seq)) storePacket(*source, seq, std::move(bytes), 0);
+  source->known_next = std::max(source->known_next, seq + 1);
+  return true;
+}
+
+bool TeamLink::popPeerMeasurement(TeamMeasurement* out) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (inbound_.empty()) return false;
+  *out = std::move(inbound_.front());
+  inbound_.pop_front();
+  return true;
+}
+
+void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t size, int64_t now_us) {
+  PacketKind kind;
+  if (channel == meas_channel_) {
+    kind = PacketKind::kMeasurement;
+  } else if (channel == heartbeat_channel_) {
+    kind = PacketKind::kHeartbeat;
+  } else if (channel == request_channel_) {
+    kind = PacketKind::kRequest;
+  } else {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.rejected_unauthenticated[toString(RejectReason::kUnknownChannel)];
+    return;
+  }
+  // Stateless checks outside the lock: size, lengths, then the tag.
+  RejectReason reason;
+  bool ok = checkPacket(kind, data, size, &reason, nullptr);
+  if (ok && !auth_.verify(channel, data, size)) {
+    ok = false;
+    reason = RejectReason::kBadMac;
+  }
+  if (!ok) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.rejected_unauthenticated[toString(reason)];
+    return;
+  }
+  switch (kind) {
+    case PacketKind::kMeasurement: handleMeasurement(std::vector<uint8_t>(data, data + size), now_us); break;
+    case PacketKind::kHeartbeat: handleHeartbeat(data, size, now_us); break;
+    case PacketKind::kRequest: handleRequest(data, size, now_us); break;
+    case PacketKind::kEstimatorConfig: break;
+  }
+}
+
+void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_us) {
+  unik_lcm::measurement_t msg;
+  const bool decoded = msg.decode(bytes.data(), 0, static_cast<int>(bytes.size())) ==
+                       static_cast<int>(bytes.size());
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!decoded) {
+    ++stats_.rejected_unauthenticated[toString(RejectReason::kDecodeFailed)];
+    return;
+  }
+  const int robot = msg.robot_id;
+  if (robot == params_.robot_id) {
+    ++stats_.own_echoes;
+    return;
+  }
+  if (msg.version != unik_lcm::measurement_t::VERSION) {
+    countRejected(robot, RejectReason::kBadVersion);
+    return;
+  }
+  TeamMeasurement tm;
+  std::string error;
+  if (!fromLcm(msg, &tm, &error)) {
+    countRejected(robot, msg.sequence < 0 ? RejectReason::kBadSequence : RejectReason::kBadEpoch);
+    return;
+  }
+  const ValidationResult valid =
+      validateMeasurement(tm.measurement, params_.grid, params_.team_size, params_.max_rows);
+  if (!valid.ok()) {
+    countRejected(robot, toString(valid.error));
+    return;
+  }
+  Source* source = sourceFor(robot, tm.boot_epoch);
+  if (!source) return;
+  const int64_t seq = msg.sequence;
+  if (seq >= source->held.contiguous() + params_.sequence_window) {
+    countRejected(robot, RejectReason::kOutOfWindow);
+    return;
+  }
+  PeerStats& peer = stats_.peers[robot];
+  if (source->held.contains(seq)) {
+    ++peer.duplicates;
+    auto it = source->stored.find(seq);
+    if (it != source->stored.end()) it->second.last_wire_us = now_us;
+    return;
+  }
+  if (inbound_.size() >= params_.inbound_capacity) {
+    // Not held: heartbeats make it known and a later request fetches it.
+    countRejected(robot, RejectReason::kQueueFull);
+    source->known_next = std::max(source->known_next, seq + 1);
+    return;
+  }
+  source->held.insert(seq);
+  source->known_next = std::max(source->known_next, seq + 1);
+  storePacket(*source, seq, bytes, now_us);
+  inbound_.push_back(std::move(tm));
+  ++peer.received;
+}
+
+void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us) {
+  unik_lcm::heartbeat_t msg;
+  const bool decoded = msg.decode(data, 0, static_cast<int>(size)) == static_cast<int>(size);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!decoded) {
+    ++stats_.rejected_unauthenticated[toString(RejectReason::kDecodeFailed)];
+    return;
+  }
+  const int robot = msg.robot_id;
+  if (robot == params_.robot_id) {
+    ++stats_.own_echoes;
+    return;
+  }
+  if (robot < 0 || robot >= params_.team_size) {
+    countRejected(robot, RejectReason::kUnknownRobot);
+    return;
+  }
+  if (msg.version != unik_lcm::heartbeat_t::VERSION) {
+    countRejected(robot, RejectReason::kBadVersion);
+    return;
+  }
+  if (msg.boot_epoch <= 0) {
+    countRejected(robot, RejectReason::kBadEpoch);
+    return;
+  }
+  for (const unik_lcm::source_count_t& s : msg.sources) {
+    if (s.robot_id < 0 || s.robot_id >= params_.team_size) {
+      countRejected(robot, RejectReason::kUnknownRobot);
+      return;
+    }
+    if (s.boot_epoch <= 0) {
+      countRejected(robot, RejectReason::kBadEpoch);
+      return;
+    }
+    if (s.contiguous < 0 || s.next < s.contiguous) {
+      countRejected(robot, RejectReason::kBadSequence);
+      return;
+    }
+  }
+  if (!newerCounter(heartbeat_counters_, robot, msg.boot_epoch, msg.counter)) {
+    countRejected(robot, RejectReason::kReplayed);
+    return;
+  }
+  PeerStats& peer = stats_.peers[robot];
+  ++peer.heartbeats;
+  peer.last_heard_us = now_us;
+  for (const unik_lcm::source_count_t& s : msg.sources) {
+    // Own measurements never come back from the network (echoes are dropped).
+    if (s.robot_id == params_.robot_id) continue;
+    Source* source = sourceFor(s.robot_id, s.boot_epoch);
+    if (!source) continue;
+    const int64_t bound = source->held.contiguous() + params_.sequence_window;
+    source->known_next = std::max(source->known_next, std::min<int64_t>(s.next, bound));
+  }
+}
+
+void TeamLink::handleRequest(const uint8_t* data, size_t size, int64_t now_us) {
+  unik_lcm::request_t msg;
+  const bool decoded = msg.decode(data, 0, static_cast<int>(size)) == static_cast<int>(size);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!decoded) {
+    ++stats_.rejected_unauthenticated[toString(RejectReason::kDecodeFailed)];
+    return;
+  }
+  const int robot = msg.robot_id;
+  if (robot == params_.robot_id) {
+    ++stats_.own_echoes;
+    return;
+  }
+  if (robot < 0 || robot >= params_.team_size) {
+    countRejected(robot, RejectReason::kUnknownRobot);
+    return;
+  }
+  if (msg.version != unik_lcm::request_t::VERSION) {
+    countRejected(robot, RejectReason::kBadVersion);
+    return;
+  }
+  if (msg.boot_epoch <= 0) {
+    countRejected(robot, RejectReason::kBadEpoch);
+    return;
+  }
+  for (const unik_lcm::seq_range_t& r : msg.ranges) {
+    if (r.first < 0 || r.count < 1 || r.count > unik_lcm::request_t::MAX_COUNT) {
+      countRejected(robot, RejectReason::kBadSequence);
+      return;
+    }
+  }
+  if (!newerCounter(request_counters_, robot, msg.boot_epoch, msg.counter)) {
+    countRejected(robot, RejectReason::kReplayed);
+    return;
+  }
+  PeerStats& peer = stats_.peers[robot];
+  ++peer.requests;
+  peer.last_heard_us = now_us;
+  for (const unik_lcm::seq_range_t& r : msg.ranges) {
+    auto it = sources_.find(SourceKey{r.robot_id, r.boot_epoch});
+    if (it == sources_.end()) continue;
+    Source& source = it->second;
+    const int64_t end = std::min<int64_t>(int64_t{r.first} + r.count, source.held.next());
+    for (int64_t seq = r.first; seq < end && reoffers_.size() < params_.reoffer_capacity; ++seq) {
+      auto stored = source.stored.find(seq);
+      if (stored == source.stored.end() || stored->second.queued) continue;
+      stored->second.queued = true;
+      reoffers_.push_back(Reoffer{it->first, seq});
+    }
+  }
+}
+
+template <typename T>
+std::vector<uint8_t> TeamLink::encodeSigned(T& msg, const std::string& channel) const {
+  std::fill(std::begin(msg.tag), std::end(msg.tag), 0);
+  std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
+  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  auth_.sign(channel, bytes.data(), bytes.size());
+  return bytes;
+}
+
+std::vector<uint8_t> TeamLink::makeHeartbeat(int64_t now_us) {
+  unik_lcm::heartbeat_t msg;
+  msg.version = unik_lcm::heartbeat_t::VERSION;
+  msg.robot_id = static_cast<int16_t>(params_.robot_id);
+  msg.boot_epoch = params_.boot_epoch;
+  msg.counter = heartbeat_counter_++;
+  msg.sender_utime = now_us;
+  std::vector<const std::pair<const SourceKey, Source>*> held;
+  for (const auto& entry : sources_) {
+    if (entry.second.held.size() > 0) held.push_back(&entry);
+  }
+  // More sources than fit: list a rotating window of them.
+  const size_t count = std::min<size_t>(held.size(), unik_lcm::heartbeat_t::MAX_SOURCES);
+  for (size_t i = 0; i < count; ++i) {
+    const auto& [key, source] = *held[(rotation_ + i) % held.size()];
+    unik_lcm::source_count_t s;
+    s.robot_id = static_cast<int16_t>(key.robot);
+    s.boot_epoch = key.epoch;
+    s.contiguous = static_cast<int32_t>(std::min<int64_t>(source.held.contiguous(), INT32_MAX));
+    s.next = static_cast<int32_t>(std::min<int64_t>(source.held.next(), INT32_MAX));
+    msg.sources.push_back(s);
+  }
+  if (held.size() > count) rotation_ += count;
+  msg.num_sources = static_cast<int16_t>(msg.sources.size());
+  return encodeSigned(msg, heartbeat_channel_);
+}
+
+std::vector<uint8_t> TeamLink::makeRequest(int64_t now_us) {
+  unik_lcm::request_t msg;
+  for (const auto& [key, source] : sources_) {
+    if (key.robot == params_.robot_id) continue;
+    const size_t room = unik_lcm::request_t::MAX_RANGES - msg.ranges.size();
+    if (room == 0) break;
+    for (const auto& [first, count] :
+         source.held.missing(source.known_next, room, unik_lcm::request_t::MAX_COUNT)) {
+      unik_lcm::seq_range_t r;
+      r.robot_id = static_cast<int16_t>(key.robot);
+      r.boot_epoch = key.epoch;
+      r.first = static_cast<int32_t>(first);
+      r.count = static_cast<int32_t>(count);
+      msg.ranges.push_back(r);
+    }
+  }
+  if (msg.ranges.empty()) return {};
+  msg.version = unik_lcm::request_t::VERSION;
+  msg.robot_id = static_cast<int16_t>(params_.robot_id);
+  msg.boot_epoch = params_.boot_epoch;
+  msg.counter = request_counter_++;
+  msg.sender_utime = now_us;
+  msg.num_ranges = static_cast<int16_t>(msg.ranges.size());
+  return encodeSigned(msg, request_channel_);
+}
+
+void TeamLink::tick(int64_t now_us, PacketSink& sink) {
+  struct Out {
+    const std::string* channel;
+    std::vector<uint8_t> bytes;
+    enum { kOwn, kHeartbeat, kRequest, kReoffer } what;
+  };
+  std::vector<Out> out;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (last_tick_us_ > 0 && now_us > last_tick_us_) {
+      const double capacity = std::max(params_.budget_bytes_per_s, 1500.0);
+      tokens_ = std::min(capacity, tokens_ + params_.budget_bytes_per_s * 1e-6 *
+                                                 static_cast<double>(now_us - last_tick_us_));
+    }
+    last_tick_us_ = now_us;
+    while (!outbound_.empty()) {
+      out.push_back({&meas_channel_, std::move(outbound_.front()), Out::kOwn});
+      outbound_.pop_front();
+    }
+    if (now_us >= next_heartbeat_us_) {
+      out.push_back({&heartbeat_channel_, makeHeartbeat(now_us), Out::kHeartbeat});
+      next_heartbeat_us_ = now_us + static_cast<int64_t>(params_.heartbeat_period_s * 1e6);
+    }
+    if (now_us >= next_request_us_ && tokens_ > 0.0) {
+      std::vector<uint8_t> request = makeRequest(now_us);
+      if (!request.empty()) {
+        tokens_ -= static_cast<double>(request.size());
+        stats_.budget_bytes_sent += request.size();
+        out.push_back({&request_channel_, std::move(request), Out::kRequest});
+      }
+      next_request_us_ = now_us + static_cast<int64_t>(params_.request_period_s * 1e6);
+    }
+    const int64_t suppress_us = static_cast<int64_t>(params_.reoffer_suppress_s * 1e6);
+    while (!reoffers_.empty() && tokens_ > 0.0) {
+      const Reoffer r = reoffers_.front();
+      reoffers_.pop_front();
+      Stored& stored = sources_.at(r.key).stored.at(r.seq);
+      stored.queued = false;
+      if (stored.last_wire_us > 0 && now_us - stored.last_wire_us < suppress_us) continue;
+      stored.last_wire_us = now_us;
+      tokens_ -= static_cast<double>(stored.bytes.size());
+      stats_.budget_bytes_sent += stored.bytes.size();
+      out.push_back({&meas_channel_, stored.bytes, Out::kReoffer});
+    }
+  }
+  std::vector<bool> sent(out.size());
+  for (size_t i = 0; i < out.size(); ++i) sent[i] = sink.publish(*out[i].channel, out[i].bytes);
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (size_t i = 0; i < out.size(); ++i) {
+    if (!sent[i]) {
+      ++stats_.publish_failed;
+      continue;
+    }
+    switch (out[i].what) {
+      case Out::kOwn: ++stats_.own_published; break;
+      case Out::kHeartbeat: ++stats_.heartbeats_sent; break;
+      case Out::kRequest: ++stats_.requests_sent; break;
+      case Out::kReoffer: ++stats_.reoffers_sent; break;
+    }
+  }
+}
+
+LinkStats TeamLink::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  LinkStats copy = stats_;
+  for (auto& [id, peer] : copy.peers) peer.gaps = 0;
+  for (const auto& [key, source] : sources_) {
+    auto it = copy.peers.find(key.robot);
+    if (it == copy.peers.end()) continue;
+    it->second.gaps += static_cast<uint64_t>(source.known_next - source.held.countBelow(source.known_next));
+  }
+  return copy;
+}
+
+std::vector<TeamLink::SourceSummary> TeamLink::sources() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<SourceSummary> out;
+  for (const auto& [key, source] : sources_) {
+    out.push_back({key.robot, key.epoch, source.held.size(), source.held.contiguous(), source.known_next});
+  }
+  return out;
+}
+
+}  // namespace team
+}  // namespace unik

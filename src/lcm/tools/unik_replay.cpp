@@ -1,0 +1,150 @@
+// unik_replay --log FILE [--until N] --out DIR [--key FILE]
+// Rebuilds a robot's belief from its durable measurement log and writes
+// DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png.
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <map>
+#include <string>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "unik_search/lcm/auth.hpp"
+#include "unik_search/lcm/durable_log.hpp"
+
+namespace {
+
+const char kUsage[] =
+    "usage: unik_replay --log FILE [--until N] --out DIR [--key FILE]\n"
+    "  --log FILE   a robot's durable measurement log (LCM log format)\n"
+    "  --until N    integrate only the first N measurements (default: all)\n"
+    "  --out DIR    writes DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png\n"
+    "  --key FILE   team key: skip measurements whose tag does not verify\n";
+
+int usage(const std::string& message) {
+  std::cerr << "unik_replay: " << message << "\n" << kUsage;
+  return 2;
+}
+
+bool writeCsv(const std::string& path, const Eigen::VectorXd& mean, const Eigen::VectorXd& variance) {
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return false;
+  std::fprintf(f, "cell,mean,variance\n");
+  for (Eigen::Index i = 0; i < mean.size(); ++i) {
+    std::fprintf(f, "%ld,%.17g,%.17g\n", static_cast<long>(i), mean[i], variance[i]);
+  }
+  return std::fclose(f) == 0;
+}
+
+// Two panels, north up: the posterior mean on [0, 1] and the variance on
+// [0, prior variance], 16 px per cell, viridis.
+bool writePng(const std::string& path, const unik::GridGeometry& grid, const Eigen::VectorXd& mean,
+              const Eigen::VectorXd& variance, double prior_variance) {
+  const int px = 16;
+  cv::Mat panels(grid.height, 2 * grid.width + 1, CV_8UC1, cv::Scalar(255));
+  for (int i = 0; i < grid.cellCount(); ++i) {
+    const unik::CellCoord c = grid.coord(i);
+    const int row = grid.height - 1 - c.y;
+    const double m = std::min(1.0, std::max(0.0, mean[i]));
+    const double v = std::min(1.0, std::max(0.0, variance[i] / prior_variance));
+    panels.at<uint8_t>(row, c.x) = static_cast<uint8_t>(m * 255.0 + 0.5);
+    panels.at<uint8_t>(row, grid.width + 1 + c.x) = static_cast<uint8_t>(v * 255.0 + 0.5);
+  }
+  cv::Mat big, color;
+  cv::resize(panels, big, cv::Size(), px, px, cv::INTER_NEAREST);
+  cv::applyColorMap(big, color, cv::COLORMAP_VIRIDIS);
+  color.colRange(grid.width * px, (grid.width + 1) * px).setTo(cv::Scalar(255, 255, 255));
+  return cv::imwrite(path, color);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string log_path, out_dir, key_path;
+  long long until = -1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (i + 1 >= argc) return usage("option " + arg + " needs a value");
+    const std::string value = argv[++i];
+    if (arg == "--log") {
+      log_path = value;
+    } else if (arg == "--out") {
+      out_dir = value;
+    } else if (arg == "--key") {
+      key_path = value;
+    } else if (arg == "--until") {
+      char* end = nullptr;
+      errno = 0;
+      until = std::strtoll(value.c_str(), &end, 10);
+      if (errno != 0 || end == value.c_str() || *end != '\0' || until < 0) {
+        return usage("--until needs a count >= 0, got '" + value + "'");
+      }
+    } else {
+      return usage("unknown option " + arg);
+    }
+  }
+  if (log_path.empty()) return usage("--log is required");
+  if (out_dir.empty()) return usage("--out is required");
+
+  std::unique_ptr<unik::team::Authenticator> auth;
+  std::string error;
+  if (!key_path.empty()) {
+    unik::team::TeamKey key;
+    if (!unik::team::TeamKey::load(key_path, &key, &error)) {
+      std::cerr << "unik_replay: " << error << "\n";
+      return 1;
+    }
+    auth = std::make_unique<unik::team::Authenticator>(key);
+  }
+  unik::team::LogContents log;
+  if (!unik::team::readDurableLog(log_path, auth.get(), &log, &error)) {
+    std::cerr << "unik_replay: " << error << "\n";
+    return 1;
+  }
+  for (const std::string& warning : log.warnings) std::cerr << "unik_replay: warning: " << warning << "\n";
+  if (until > static_cast<long long>(log.measurements.size())) {
+    std::cerr << "unik_replay: warning: --until " << until << " but the log holds "
+              << log.measurements.size() << " measurements; integrating all\n";
+  }
+  if (mkdir(out_dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    std::cerr << "unik_replay: cannot create " << out_dir << ": " << std::strerror(errno) << "\n";
+    return 1;
+  }
+  const std::unique_ptr<unik::Estimator> estimator = unik::team::rebuildEstimator(log, until);
+  const Eigen::VectorXd mean = estimator->mean();
+  const Eigen::VectorXd variance = estimator->varianceDiagonal();
+  const std::string csv = out_dir + "/belief_final.csv";
+  const std::string png = out_dir + "/belief.png";
+  if (!writeCsv(csv, mean, variance)) {
+    std::cerr << "unik_replay: cannot write " << csv << "\n";
+    return 1;
+  }
+  if (!writePng(png, log.config.grid, mean, variance, log.config.params.unik.prior_variance)) {
+    std::cerr << "unik_replay: cannot write " << png << "\n";
+    return 1;
+  }
+  std::map<int, int> per_robot;
+  const size_t used = static_cast<size_t>(estimator->measurementsIntegrated());
+  for (size_t i = 0; i < used && i < log.measurements.size(); ++i) {
+    ++per_robot[log.measurements[i].measurement.agent_id];
+  }
+  std::cout << "unik_replay: robot " << log.config.robot_id << " (" << toString(log.config.inference)
+            << ", " << log.config.grid.width << "x" << log.config.grid.height << "): integrated "
+            << used << " of " << log.measurements.size() << " measurements (";
+  const char* sep = "";
+  for (const auto& [robot, n] : per_robot) {
+    std::cout << sep << "robot " << robot << ": " << n;
+    sep = ", ";
+  }
+  std::cout << "); wrote " << csv << " and " << png << "\n";
+  return 0;
+}

@@ -1,0 +1,217 @@
+#pragma once
+// Shared pieces of the LCM tests: a fixed team key, measurements from the
+// core simulated sensor, and a deterministic simulated network of TeamLinks
+// with loss, duplication, reordering and blackouts (no sockets).
+#include <algorithm>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "unik_search/core/sensor.hpp"
+#include "unik_search/core/team_sim.hpp"
+#include "unik_search/core/world.hpp"
+#include "unik_search/lcm/team_link.hpp"
+
+namespace unik {
+namespace team {
+namespace testing {
+
+inline TeamKey testKey(uint8_t salt = 0) {
+  std::array<uint8_t, TeamKey::kBytes> bytes{};
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<uint8_t>(i * 7 + 1 + salt);
+  return TeamKey::fromBytes(bytes);
+}
+
+inline GridGeometry testGrid() {
+  GridGeometry grid;
+  grid.width = 10;
+  grid.height = 10;
+  return grid;
+}
+
+// A world with fixed targets and a sensor that measures it.
+struct Scene {
+  GridGeometry grid = testGrid();
+  SensorModel model;
+  World world = World::fromTargets(testGrid(), {12, 47, 83});
+  SimulatedSensor sensor{world, model};
+  ActionSet actions{grid, model.fov};
+
+  Measurement sense(int robot, uint64_t sequence, Rng& rng) const {
+    const auto& ids = actions.feasibleIds();
+    const int id = ids[rng.uniformInt(ids.size())];
+    return sensor.sense(SensingAction::fromId(id), robot, sequence, rng);
+  }
+};
+
+inline TeamLinkParams linkParams(int robot, int team, int64_t epoch = 1000) {
+  TeamLinkParams p;
+  p.robot_id = robot;
+  p.team_size = team;
+  p.boot_epoch = epoch + robot;
+  p.grid = testGrid();
+  p.max_rows = Scene().actions.maxFovSize();
+  return p;
+}
+
+inline std::vector<uint8_t> signedMeasurement(const TeamMeasurement& m, const Authenticator& auth) {
+  std::vector<uint8_t> bytes;
+  std::string error;
+  if (!encodeMeasurement(m, TeamLinkParams().measurementChannel(), &auth, &bytes, &error)) {
+    throw std::runtime_error(error);
+  }
+  return bytes;
+}
+
+// Robots on a shared simulated medium. Every publish reaches every robot
+// (the sender too, as multicast loops back) unless lost.
+class SimTeam {
+ public:
+  struct Options {
+    int robots = 3;
+    int measurements_per_robot = 40;
+    double loss = 0.0;       // per packet and receiver
+    double duplicate = 0.0;  // per packet and receiver
+    double reorder = 0.0;    // per packet and receiver: extra delay of up to 300 ms
+    int64_t blackout_start_us = -1;
+    int64_t blackout_end_us = -1;
+    int64_t measure_period_us = 100000;
+    std::vector<int64_t> start_us;  // per robot: when it joins (default 0)
+    std::vector<int64_t> stop_us;   // per robot: when it dies (default never)
+    uint64_t seed = 1;
+  };
+
+  SimTeam(const Options& options, const Scene& scene)
+      : options_(options), scene_(scene), auth_(testKey()), rng_(options.seed) {
+    for (int r = 0; r < options.robots; ++r) {
+      robots_.push_back(std::make_unique<Robot>(r, options, auth_, scene));
+    }
+  }
+
+  // Advances simulated time to end_us in 10 ms steps.
+  void runUntil(int64_t end_us) {
+    for (; now_ < end_us; now_ += 10000) {
+      deliverDue();
+      for (auto& robot : robots_) {
+        if (!alive(*robot)) continue;
+        if (robot->taken < options_.measurements_per_robot && now_ >= robot->next_measure_us) {
+          Measurement m = scene_.sense(robot->id, static_cast<uint64_t>(robot->taken), robot->rng);
+          TeamMeasurement sent;
+          std::string error;
+          if (!robot->link.offerOwn(m, now_, &sent, &error)) throw std::runtime_error(error);
+          robot->integrated.push_back(sent);
+          robot->estimator->integrate(sent.measurement);
+          ++robot->taken;
+          robot->next_measure_us = now_ + options_.measure_period_us;
+        }
+        TeamMeasurement peer;
+        while (robot->link.popPeerMeasurement(&peer)) {
+          robot->integrated.push_back(peer);
+          robot->estimator->integrate(peer.measurement);
+        }
+        Sink sink(this, robot->id);
+        robot->link.tick(now_, sink);
+      }
+    }
+  }
+
+  // Extra packets from outside the team (an adversary on the medium).
+  void inject(const std::string& channel, const std::vector<uint8_t>& bytes) {
+    for (auto& robot : robots_) {
+      if (alive(*robot)) robot->link.onPacket(channel, bytes.data(), bytes.size(), now_);
+    }
+  }
+
+  struct Robot {
+    Robot(int id_, const Options& o, const Authenticator& auth, const Scene& scene)
+        : id(id_),
+          link(linkParams(id_, o.robots), auth),
+          estimator(makeEstimator(InferenceMethod::kUnik, scene.grid, MethodParams())),
+          rng(deriveSeed(o.seed, 100, static_cast<uint64_t>(id_))),
+          next_measure_us(id_ < static_cast<int>(o.start_us.size()) ? o.start_us[id_] : 0) {}
+    int id;
+    TeamLink link;
+    std::unique_ptr<Estimator> estimator;
+    Rng rng;
+    int taken = 0;
+    int64_t next_measure_us = 0;
+    std::vector<TeamMeasurement> integrated;
+  };
+
+  Robot& robot(int r) { return *robots_.at(r); }
+  int64_t now() const { return now_; }
+  int totalTaken() const {
+    int n = 0;
+    for (const auto& r : robots_) n += r->taken;
+    return n;
+  }
+  uint64_t sentPackets() const { return sent_packets_; }
+
+ private:
+  struct Delivery {
+    int64_t at_us;
+    int to;
+    std::string channel;
+    std::vector<uint8_t> bytes;
+  };
+  class Sink : public PacketSink {
+   public:
+    Sink(SimTeam* team, int from) : team_(team), from_(from) {}
+    bool publish(const std::string& channel, const std::vector<uint8_t>& bytes) override {
+      team_->send(from_, channel, bytes);
+      return true;
+    }
+
+   private:
+    SimTeam* team_;
+    int from_;
+  };
+
+  bool alive(const Robot& r) const {
+    const int64_t start = r.id < static_cast<int>(options_.start_us.size()) ? options_.start_us[r.id] : 0;
+    const int64_t stop = r.id < static_cast<int>(options_.stop_us.size()) ? options_.stop_us[r.id] : -1;
+    return now_ >= start && (stop < 0 || now_ < stop);
+  }
+
+  void send(int from, const std::string& channel, const std::vector<uint8_t>& bytes) {
+    (void)from;
+    ++sent_packets_;
+    if (now_ >= options_.blackout_start_us && now_ < options_.blackout_end_us) return;
+    for (int to = 0; to < options_.robots; ++to) {
+      if (rng_.uniform() < options_.loss) continue;
+      const int copies = rng_.uniform() < options_.duplicate ? 2 : 1;
+      for (int c = 0; c < copies; ++c) {
+        int64_t delay = 2000;
+        if (rng_.uniform() < options_.reorder) delay += static_cast<int64_t>(rng_.uniform() * 300000);
+        in_flight_.push_back({now_ + delay, to, channel, bytes});
+      }
+    }
+  }
+
+  void deliverDue() {
+    std::stable_sort(in_flight_.begin(), in_flight_.end(),
+                     [](const Delivery& a, const Delivery& b) { return a.at_us < b.at_us; });
+    size_t done = 0;
+    for (; done < in_flight_.size() && in_flight_[done].at_us <= now_; ++done) {
+      const Delivery& d = in_flight_[done];
+      Robot& robot = *robots_[d.to];
+      if (alive(robot)) robot.link.onPacket(d.channel, d.bytes.data(), d.bytes.size(), now_);
+    }
+    in_flight_.erase(in_flight_.begin(), in_flight_.begin() + static_cast<long>(done));
+  }
+
+  Options options_;
+  const Scene& scene_;
+  Authenticator auth_;
+  Rng rng_;
+  int64_t now_ = 1;
+  uint64_t sent_packets_ = 0;
+  std::vector<std::unique_ptr<Robot>> robots_;
+  std::vector<Delivery> in_flight_;
+};
+
+}  // namespace testing
+}  // namespace team
+}  // namespace unik

@@ -1,0 +1,175 @@
+// Raw packet checks: sizes of the wire types, and that nothing a checked
+// packet can hold makes the generated decoders throw or over-read.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include <unik_lcm/estimator_config_t.hpp>
+#include <unik_lcm/heartbeat_t.hpp>
+#include <unik_lcm/measurement_t.hpp>
+#include <unik_lcm/request_t.hpp>
+
+#include "lcm_test_util.hpp"
+#include "unik_search/lcm/packet.hpp"
+
+namespace unik {
+namespace team {
+namespace {
+
+unik_lcm::measurement_t measurementWithRows(int rows) {
+  unik_lcm::measurement_t m{};
+  m.version = unik_lcm::measurement_t::VERSION;
+  m.robot_id = 1;
+  m.boot_epoch = 5;
+  m.num_rows = static_cast<int16_t>(rows);
+  m.cells.assign(rows, 3);
+  m.y.assign(rows, 0.25);
+  m.ranges.assign(rows, 2.0);
+  return m;
+}
+
+template <typename T>
+std::vector<uint8_t> encode(const T& msg) {
+  std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
+  EXPECT_EQ(msg.encode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+TEST(LcmPacket, MeasurementSizeFormulaMatchesLcmEncoding) {
+  for (int rows = 0; rows <= unik_lcm::measurement_t::MAX_ROWS; ++rows) {
+    EXPECT_EQ(static_cast<size_t>(measurementWithRows(rows).getEncodedSize()), measurementPacketSize(rows));
+  }
+  EXPECT_EQ(minPacketSize(PacketKind::kMeasurement), measurementPacketSize(1));
+  EXPECT_EQ(maxPacketSize(PacketKind::kMeasurement),
+            measurementPacketSize(unik_lcm::measurement_t::MAX_ROWS));
+}
+
+TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
+  EXPECT_LE(maxPacketSize(PacketKind::kMeasurement), 1400u);
+  EXPECT_LE(maxPacketSize(PacketKind::kHeartbeat), 1400u);
+  EXPECT_LE(maxPacketSize(PacketKind::kRequest), 1400u);
+  unik_lcm::heartbeat_t hb{};
+  hb.num_sources = unik_lcm::heartbeat_t::MAX_SOURCES;
+  hb.sources.resize(static_cast<size_t>(hb.num_sources));
+  EXPECT_EQ(static_cast<size_t>(hb.getEncodedSize()), maxPacketSize(PacketKind::kHeartbeat));
+  unik_lcm::request_t rq{};
+  rq.num_ranges = unik_lcm::request_t::MAX_RANGES;
+  rq.ranges.resize(static_cast<size_t>(rq.num_ranges));
+  EXPECT_EQ(static_cast<size_t>(rq.getEncodedSize()), maxPacketSize(PacketKind::kRequest));
+}
+
+// The paper's sensor (90 deg, 5 cells) and a longer one: the largest field of
+// view of a 16x16 grid, sensed for real, encodes to <= 1,400 bytes.
+TEST(LcmPacket, LargestFieldOfViewEncodesToOneDatagram) {
+  for (double range : {5.0, 7.0}) {
+    GridGeometry grid;  // 16 x 16
+    FovParams fov;
+    fov.max_range_cells = range;
+    const ActionSet actions(grid, fov);
+    ASSERT_LE(actions.maxFovSize(), unik_lcm::measurement_t::MAX_ROWS) << "range " << range;
+    int largest = actions.feasibleIds().front();
+    for (int id : actions.feasibleIds()) {
+      if (actions.fov(id).size() > actions.fov(largest).size()) largest = id;
+    }
+    SensorModel model;
+    model.fov = fov;
+    const SimulatedSensor sensor(World::fromTargets(grid, {5}), model);
+    Rng rng(3);
+    TeamMeasurement tm{sensor.sense(SensingAction::fromId(largest), 2, 9, rng), 77, 88};
+    const Authenticator auth(testing::testKey());
+    const std::vector<uint8_t> bytes = testing::signedMeasurement(tm, auth);
+    EXPECT_EQ(bytes.size(), measurementPacketSize(actions.maxFovSize()));
+    EXPECT_LE(bytes.size(), 1400u) << actions.maxFovSize() << " rows";
+  }
+}
+
+TEST(LcmPacket, AcceptsWellFormedPacketsOfEachKind) {
+  RejectReason reason;
+  std::string detail;
+  const auto meas = encode(measurementWithRows(7));
+  EXPECT_TRUE(checkPacket(PacketKind::kMeasurement, meas.data(), meas.size(), &reason, &detail)) << detail;
+  unik_lcm::heartbeat_t hb{};
+  hb.num_sources = 2;
+  hb.sources.resize(2);
+  const auto hbb = encode(hb);
+  EXPECT_TRUE(checkPacket(PacketKind::kHeartbeat, hbb.data(), hbb.size(), &reason, &detail)) << detail;
+  unik_lcm::estimator_config_t config{};
+  config.inference = "unik";
+  config.swap_weighting = "radial_gaussian";
+  const auto cb = encode(config);
+  EXPECT_TRUE(checkPacket(PacketKind::kEstimatorConfig, cb.data(), cb.size(), &reason, &detail)) << detail;
+}
+
+TEST(LcmPacket, RejectsEachMalformationWithItsReason) {
+  const auto good = encode(measurementWithRows(4));
+  RejectReason reason;
+  std::string detail;
+  auto check = [&](std::vector<uint8_t> bytes) {
+    EXPECT_FALSE(checkPacket(PacketKind::kMeasurement, bytes.data(), bytes.size(), &reason, &detail));
+    return reason;
+  };
+  EXPECT_EQ(check({good.begin(), good.begin() + 20}), RejectReason::kTooShort);
+  std::vector<uint8_t> huge(2000, 0);
+  EXPECT_EQ(check(huge), RejectReason::kTooLong);
+  auto foreign = good;
+  foreign[0] ^= 1;
+  EXPECT_EQ(check(foreign), RejectReason::kBadFingerprint);
+  auto negative = good;  // num_rows at bytes 40-41 (after the 40-byte header)
+  negative[40] = 0xff;
+  negative[41] = 0xff;
+  EXPECT_EQ(check(negative), RejectReason::kBadLength);
+  EXPECT_NE(detail.find("num_rows = -1"), std::string::npos) << detail;
+  auto more_rows = good;
+  more_rows[41] = 5;  // says 5 rows, carries 4
+  EXPECT_EQ(check(more_rows), RejectReason::kBadLength);
+  auto trailing = good;
+  trailing.push_back(0);
+  EXPECT_EQ(check(trailing), RejectReason::kBadLength);
+  // Without the check, LCM's own decoder throws on the negative length.
+  unik_lcm::measurement_t decoded;
+  EXPECT_THROW(decoded.decode(negative.data(), 0, static_cast<int>(negative.size())), std::length_error);
+}
+
+TEST(LcmPacket, RejectsBadStringLengthsInConfig) {
+  unik_lcm::estimator_config_t config{};
+  config.inference = "unik";
+  config.swap_weighting = "uniform";
+  auto bytes = encode(config);
+  RejectReason reason;
+  std::string detail;
+  auto zero_length = bytes;  // inference length field at bytes 21-24
+  zero_length[21] = zero_length[22] = zero_length[23] = zero_length[24] = 0;
+  EXPECT_FALSE(checkPacket(PacketKind::kEstimatorConfig, zero_length.data(), zero_length.size(), &reason, &detail));
+  EXPECT_EQ(reason, RejectReason::kBadLength);
+  auto huge_length = bytes;
+  huge_length[21] = 0x7f;
+  EXPECT_FALSE(checkPacket(PacketKind::kEstimatorConfig, huge_length.data(), huge_length.size(), &reason, &detail));
+  EXPECT_EQ(reason, RejectReason::kBadLength);
+}
+
+// Property: random corruptions of valid packets either fail the check or
+// decode to exactly their size. (The fuzzer explores this further.)
+TEST(LcmPacket, CheckedPacketsAlwaysDecode) {
+  Rng rng(11);
+  int accepted = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    auto bytes = encode(measurementWithRows(1 + static_cast<int>(rng.uniformInt(64))));
+    const int flips = 1 + static_cast<int>(rng.uniformInt(3));
+    for (int f = 0; f < flips; ++f) {
+      // Bias towards the length field to hit the interesting cases.
+      const size_t at = rng.uniform() < 0.5 ? 40 + rng.uniformInt(2) : rng.uniformInt(bytes.size());
+      bytes[at] = static_cast<uint8_t>(rng.next());
+    }
+    if (rng.uniform() < 0.2) bytes.resize(rng.uniformInt(bytes.size() + 1));
+    RejectReason reason;
+    if (!checkPacket(PacketKind::kMeasurement, bytes.data(), bytes.size(), &reason, nullptr)) continue;
+    ++accepted;
+    unik_lcm::measurement_t m;
+    ASSERT_EQ(m.decode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+  }
+  EXPECT_GT(accepted, 1000);
+}
+
+}  // namespace
+}  // namespace team
+}  // namespace unik
