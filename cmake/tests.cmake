@@ -14,6 +14,7 @@ unik_target_options(unik_core_tests)
 catkin_add_gtest(unik_lcm_tests
   test/lcm/test_auth_conversions.cpp
   test/lcm/test_packet.cpp
+  test/lcm/test_team_link.cpp
   test/test_main.cpp)
 target_link_libraries(unik_lcm_tests unik_lcm)
 unik_target_options(unik_lcm_tests)

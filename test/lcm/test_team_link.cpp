@@ -1,0 +1,439 @@
+// TeamLink: every drop path counted by reason, dedupe, echoes, replay
+// protection, and team scenarios on a simulated medium (loss, blackout,
+// dropout, late joiner, adversary, duplicates and reordering).
+#include <gtest/gtest.h>
+
+#include <unik_lcm/heartbeat_t.hpp>
+#include <unik_lcm/measurement_t.hpp>
+#include <unik_lcm/request_t.hpp>
+
+#include "lcm_test_util.hpp"
+
+namespace unik {
+namespace team {
+namespace {
+
+using testing::Scene;
+using testing::SimTeam;
+
+class CollectingSink : public PacketSink {
+ public:
+  bool publish(const std::string& channel, const std::vector<uint8_t>& bytes) override {
+    packets.push_back({channel, bytes});
+    return !fail;
+  }
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> packets;
+  bool fail = false;
+};
+
+class TeamLinkTest : public ::testing::Test {
+ protected:
+  TeamMeasurement peerMeasurement(int robot, uint64_t seq) {
+    return TeamMeasurement{scene.sense(robot, seq, rng), 1000 + robot, 5};
+  }
+  void receive(const std::vector<uint8_t>& bytes, const std::string& channel = "UNIK_TEAM_MEAS") {
+    link.onPacket(channel, bytes.data(), bytes.size(), 10);
+  }
+  uint64_t peerRejected(int robot, const std::string& reason) {
+    const LinkStats s = link.stats();
+    auto it = s.peers.at(robot).rejected.find(reason);
+    return it == s.peers.at(robot).rejected.end() ? 0 : it->second;
+  }
+  uint64_t unauthenticated(const std::string& reason) {
+    const LinkStats s = link.stats();
+    auto it = s.rejected_unauthenticated.find(reason);
+    return it == s.rejected_unauthenticated.end() ? 0 : it->second;
+  }
+
+  Scene scene;
+  Rng rng{21};
+  Authenticator auth{testing::testKey()};
+  TeamLink link{testing::linkParams(0, 3), auth};
+};
+
+TEST_F(TeamLinkTest, HandsOnAPeerMeasurementOnceAndCountsDuplicates) {
+  const TeamMeasurement m = peerMeasurement(1, 0);
+  const auto bytes = testing::signedMeasurement(m, auth);
+  receive(bytes);
+  receive(bytes);
+  receive(bytes);
+  TeamMeasurement out;
+  ASSERT_TRUE(link.popPeerMeasurement(&out));
+  EXPECT_EQ(out.measurement.cells, m.measurement.cells);
+  EXPECT_EQ(out.measurement.y, m.measurement.y);
+  EXPECT_EQ(out.boot_epoch, m.boot_epoch);
+  EXPECT_FALSE(link.popPeerMeasurement(&out));
+  const LinkStats s = link.stats();
+  EXPECT_EQ(s.peers.at(1).received, 1u);
+  EXPECT_EQ(s.peers.at(1).duplicates, 2u);
+  // Same sequence in a new epoch is a different measurement.
+  TeamMeasurement restarted = m;
+  restarted.boot_epoch += 1;
+  receive(testing::signedMeasurement(restarted, auth));
+  EXPECT_TRUE(link.popPeerMeasurement(&out));
+}
+
+TEST_F(TeamLinkTest, DropsOwnEchoes) {
+  TeamMeasurement sent;
+  std::string error;
+  ASSERT_TRUE(link.offerOwn(scene.sense(0, 0, rng), 7, &sent, &error)) << error;
+  CollectingSink sink;
+  link.tick(20, sink);
+  ASSERT_GE(sink.packets.size(), 2u);  // the measurement and a heartbeat
+  for (const auto& [channel, bytes] : sink.packets) receive(bytes, channel);
+  TeamMeasurement out;
+  EXPECT_FALSE(link.popPeerMeasurement(&out));
+  EXPECT_EQ(link.stats().own_echoes, sink.packets.size());
+  EXPECT_EQ(link.stats().own_published, 1u);
+}
+
+TEST_F(TeamLinkTest, RefusesInvalidOwnMeasurementsWithTheCoreReason) {
+  TeamMeasurement sent;
+  std::string error;
+  Measurement m = scene.sense(0, 0, rng);
+  m.y[0] = std::nan("");
+  EXPECT_FALSE(link.offerOwn(m, 7, &sent, &error));
+  EXPECT_EQ(error.rfind("non_finite", 0), 0u) << error;
+  m = scene.sense(1, 0, rng);
+  EXPECT_FALSE(link.offerOwn(m, 7, &sent, &error));
+  m = scene.sense(0, 3, rng);
+  EXPECT_TRUE(link.offerOwn(m, 7, &sent, &error)) << error;
+  EXPECT_FALSE(link.offerOwn(m, 7, &sent, &error));
+  EXPECT_NE(error.find("already used"), std::string::npos);
+}
+
+TEST_F(TeamLinkTest, CountsEveryRejectedPacketByReason) {
+  const auto good = testing::signedMeasurement(peerMeasurement(1, 0), auth);
+  receive({good.begin(), good.begin() + 30});
+  EXPECT_EQ(unauthenticated("too_short"), 1u);
+  auto foreign = good;
+  foreign[2] ^= 4;
+  receive(foreign);
+  EXPECT_EQ(unauthenticated("bad_fingerprint"), 1u);
+  auto absurd = good;
+  absurd[40] = 0x80;  // num_rows = -32768 + ...
+  receive(absurd);
+  EXPECT_EQ(unauthenticated("bad_length"), 1u);
+  const Authenticator forger(testing::testKey(9));
+  receive(testing::signedMeasurement(peerMeasurement(1, 1), forger));
+  auto tampered = good;
+  tampered[60] ^= 1;
+  receive(tampered);
+  EXPECT_EQ(unauthenticated("bad_mac"), 2u);
+  receive(good, "SOMETHING_ELSE");
+  EXPECT_EQ(unauthenticated("unknown_channel"), 1u);
+  receive(good, "UNIK_TEAM_HEARTBEAT");  // a measurement on the heartbeat channel
+  EXPECT_EQ(unauthenticated("bad_fingerprint"), 2u);
+
+  // Signed (by a teammate holding the key) but with bad content: core names.
+  TeamMeasurement nan = peerMeasurement(1, 2);
+  nan.measurement.y[1] = std::nan("");
+  receive(testing::signedMeasurement(nan, auth));
+  EXPECT_EQ(peerRejected(1, "non_finite"), 1u);
+  TeamMeasurement off = peerMeasurement(2, 0);
+  off.measurement.cells[0] = 100;
+  receive(testing::signedMeasurement(off, auth));
+  EXPECT_EQ(peerRejected(2, "cell_off_grid"), 1u);
+  TeamMeasurement bad_y = peerMeasurement(2, 1);
+  bad_y.measurement.y[0] = 1.5;
+  receive(testing::signedMeasurement(bad_y, auth));
+  EXPECT_EQ(peerRejected(2, "value_out_of_range"), 1u);
+  TeamMeasurement stranger = peerMeasurement(1, 3);
+  stranger.measurement.agent_id = 7;
+  receive(testing::signedMeasurement(stranger, auth));
+  EXPECT_EQ(link.stats().rejected_foreign.at("unknown_robot"), 1u);
+  TeamMeasurement far = peerMeasurement(1, 4);
+  far.measurement.sequence = uint64_t{1} << 30;
+  receive(testing::signedMeasurement(far, auth));
+  EXPECT_EQ(peerRejected(1, "out_of_window"), 1u);
+  unik_lcm::measurement_t v2;
+  std::string error;
+  ASSERT_TRUE(toLcm(peerMeasurement(1, 5), &v2, &error));
+  v2.version = 2;
+  std::vector<uint8_t> bytes(static_cast<size_t>(v2.getEncodedSize()));
+  v2.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  auth.sign("UNIK_TEAM_MEAS", bytes.data(), bytes.size());
+  receive(bytes);
+  EXPECT_EQ(peerRejected(1, "bad_version"), 1u);
+
+  TeamMeasurement out;
+  EXPECT_FALSE(link.popPeerMeasurement(&out)) << "nothing rejected may reach the estimator";
+  EXPECT_EQ(link.stats().rejectedAll().size(), 11u);
+}
+
+TEST_F(TeamLinkTest, RejectsReplayedHeartbeatsAndRequests) {
+  TeamLink peer(testing::linkParams(1, 3), auth);
+  CollectingSink sink;
+  peer.tick(100, sink);  // heartbeat 0
+  ASSERT_EQ(sink.packets.size(), 1u);
+  const auto first = sink.packets[0];
+  receive(first.second, first.first);
+  receive(first.second, first.first);
+  EXPECT_EQ(peerRejected(1, "replayed"), 1u);
+  EXPECT_EQ(link.stats().peers.at(1).heartbeats, 1u);
+  EXPECT_EQ(link.stats().peers.at(1).last_heard_us, 10);
+  sink.packets.clear();
+  peer.tick(100 + 1000000, sink);  // heartbeat 1
+  receive(sink.packets.at(0).second, sink.packets.at(0).first);
+  receive(first.second, first.first);  // the old one again
+  EXPECT_EQ(peerRejected(1, "replayed"), 2u);
+  EXPECT_EQ(link.stats().peers.at(1).heartbeats, 2u);
+}
+
+TEST_F(TeamLinkTest, AFullInboundQueueLosesNothing) {
+  TeamLinkParams params = testing::linkParams(0, 2);
+  params.inbound_capacity = 2;
+  TeamLink small(params, auth);
+  TeamLink sender(testing::linkParams(1, 2), auth);
+  std::string error;
+  for (uint64_t q = 0; q < 5; ++q) {
+    ASSERT_TRUE(sender.offerOwn(scene.sense(1, q, rng), 1, nullptr, &error)) << error;
+  }
+  CollectingSink wire;
+  sender.tick(1, wire);
+  for (const auto& [channel, bytes] : wire.packets) small.onPacket(channel, bytes.data(), bytes.size(), 2);
+  EXPECT_EQ(small.stats().peers.at(1).rejected.at("queue_full"), 3u);
+  EXPECT_EQ(small.stats().peers.at(1).gaps, 3u);
+  // The estimator drains; the next request round fetches the rest.
+  std::vector<uint64_t> got;
+  TeamMeasurement m;
+  int64_t now = 1000;
+  for (int round = 0; round < 5 && got.size() < 5; ++round, now += 1100000) {
+    while (small.popPeerMeasurement(&m)) got.push_back(m.measurement.sequence);
+    CollectingSink request;
+    small.tick(now, request);
+    for (const auto& [c, b] : request.packets) sender.onPacket(c, b.data(), b.size(), now);
+    CollectingSink answer;
+    sender.tick(now + 600000, answer);
+    for (const auto& [c, b] : answer.packets) small.onPacket(c, b.data(), b.size(), now + 600000);
+    while (small.popPeerMeasurement(&m)) got.push_back(m.measurement.sequence);
+  }
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, (std::vector<uint64_t>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(small.stats().peers.at(1).gaps, 0u);
+}
+
+TEST_F(TeamLinkTest, ReoffersStayWithinTheBandwidthBudget) {
+  TeamLinkParams params = testing::linkParams(1, 2);
+  params.budget_bytes_per_s = 5000;
+  TeamLink holder(params, auth);
+  std::string error;
+  for (uint64_t q = 0; q < 200; ++q) ASSERT_TRUE(holder.offerOwn(scene.sense(1, q, rng), 1, nullptr, &error));
+  CollectingSink first;
+  holder.tick(1, first);  // own publishes are never held back
+  unik_lcm::request_t req{};
+  req.version = unik_lcm::request_t::VERSION;
+  req.robot_id = 0;
+  req.boot_epoch = 1000;
+  req.counter = 0;
+  req.num_ranges = 1;
+  req.ranges.resize(1);
+  req.ranges[0].robot_id = 1;
+  req.ranges[0].boot_epoch = params.boot_epoch;
+  req.ranges[0].first = 0;
+  req.ranges[0].count = 200;
+  std::vector<uint8_t> bytes(static_cast<size_t>(req.getEncodedSize()));
+  req.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  auth.sign("UNIK_TEAM_REQUEST", bytes.data(), bytes.size());
+  holder.onPacket("UNIK_TEAM_REQUEST", bytes.data(), bytes.size(), 2000000);
+  size_t reoffered_bytes = 0, bytes_in_first_10s = 0;
+  for (int64_t t = 2000000; t <= 32000000; t += 20000) {  // 30 s
+    CollectingSink sink;
+    holder.tick(t, sink);
+    for (const auto& [c, b] : sink.packets) {
+      if (c != "UNIK_TEAM_MEAS") continue;
+      reoffered_bytes += b.size();
+      if (t < 12000000) bytes_in_first_10s += b.size();
+    }
+  }
+  const LinkStats s = holder.stats();
+  EXPECT_EQ(s.reoffers_sent, 200u);
+  EXPECT_EQ(s.budget_bytes_sent, reoffered_bytes);
+  // 10 s at 5 kB/s, one second of burst, one packet of overdraft.
+  EXPECT_LE(bytes_in_first_10s, 5000u * 10 + 5000 + measurementPacketSize(64));
+  EXPECT_GE(bytes_in_first_10s, 5000u * 10 - measurementPacketSize(64));
+}
+
+TEST_F(TeamLinkTest, CountsFailedPublishes) {
+  std::string error;
+  ASSERT_TRUE(link.offerOwn(scene.sense(0, 0, rng), 7, nullptr, &error));
+  CollectingSink sink;
+  sink.fail = true;
+  link.tick(5, sink);
+  EXPECT_EQ(link.stats().publish_failed, 2u);
+  EXPECT_EQ(link.stats().own_published, 0u);
+}
+
+// ---- Team scenarios on the simulated medium ----
+
+// Every robot ends with the whole team's measurements, each integrated once.
+void expectEveryoneHasEverything(SimTeam& team, int robots, int expected_total) {
+  for (int r = 0; r < robots; ++r) {
+    const auto& got = team.robot(r).integrated;
+    std::set<std::tuple<int, int64_t, uint64_t>> keys;
+    for (const auto& m : got) keys.emplace(m.measurement.agent_id, m.boot_epoch, m.measurement.sequence);
+    EXPECT_EQ(keys.size(), got.size()) << "robot " << r << " integrated a measurement twice";
+    EXPECT_EQ(static_cast<int>(got.size()), expected_total) << "robot " << r;
+  }
+}
+
+// UnIK's updates commute in exact arithmetic; robots integrate the same
+// measurements in different orders, which moves the posterior by ~1e-5 in
+// floating point after a hundred updates. One measurement more or less moves
+// it by far more than this tolerance (checked below).
+constexpr double kOrderTolerance = 1e-4;
+
+void expectSameBeliefs(SimTeam& team, const std::vector<int>& robots, double tolerance) {
+  const Eigen::VectorXd reference = team.robot(robots[0]).estimator->mean();
+  for (int r : robots) {
+    const Eigen::VectorXd mean = team.robot(r).estimator->mean();
+    EXPECT_LT((mean - reference).cwiseAbs().maxCoeff(), tolerance) << "robot " << r;
+    EXPECT_LT((team.robot(r).estimator->varianceDiagonal() -
+               team.robot(robots[0]).estimator->varianceDiagonal())
+                  .cwiseAbs()
+                  .maxCoeff(),
+              tolerance);
+  }
+}
+
+TEST(TeamScenario, ThreeRobotsAtThirtyPercentLossAllCatchUp) {
+  const Scene scene;
+  SimTeam::Options o;
+  o.robots = 3;
+  o.loss = 0.3;
+  o.measurements_per_robot = 40;
+  SimTeam team(o, scene);
+  team.runUntil(15000000);
+  expectEveryoneHasEverything(team, 3, 120);
+  expectSameBeliefs(team, {0, 1, 2}, kOrderTolerance);
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_TRUE(fullRecovery(team.robot(r).estimator->mean(), scene.world.targets)) << "robot " << r;
+    EXPECT_GT(team.robot(r).link.stats().requests_sent, 0u);
+  }
+}
+
+TEST(TeamScenario, BeliefsConvergeAfterABlackout) {
+  const Scene scene;
+  SimTeam::Options o;
+  o.robots = 3;
+  o.measurements_per_robot = 60;   // 6 s of measuring
+  o.blackout_start_us = 1000000;   // from 1 s
+  o.blackout_end_us = 31000000;    // for 30 s
+  SimTeam team(o, scene);
+  team.runUntil(30000000);
+  EXPECT_LT(team.robot(0).integrated.size(), 120u) << "the blackout cut the robots off";
+  team.runUntil(40000000);
+  expectEveryoneHasEverything(team, 3, 180);
+  expectSameBeliefs(team, {0, 1, 2}, kOrderTolerance);
+}
+
+TEST(TeamScenario, FourRobotsOneKilledTheOtherThreeRecover) {
+  const Scene scene;
+  SimTeam::Options o;
+  o.robots = 4;
+  o.loss = 0.2;
+  o.measurements_per_robot = 40;
+  o.stop_us = {-1, -1, 2000000, -1};  // robot 2 dies after 2 s (20 of its measurements)
+  SimTeam team(o, scene);
+  team.runUntil(15000000);
+  const int robot2 = team.robot(2).taken;
+  EXPECT_LT(robot2, 40);
+  // Whatever of robot 2's measurements reached anyone reaches everyone.
+  std::set<uint64_t> seen_of_2;
+  for (int r : {0, 1, 3}) {
+    for (const auto& m : team.robot(r).integrated) {
+      if (m.measurement.agent_id == 2) seen_of_2.insert(m.measurement.sequence);
+    }
+  }
+  expectEveryoneHasEverything(team, 0, 0);
+  for (int r : {0, 1, 3}) {
+    EXPECT_EQ(static_cast<int>(team.robot(r).integrated.size()), 120 + static_cast<int>(seen_of_2.size()));
+    EXPECT_TRUE(fullRecovery(team.robot(r).estimator->mean(), scene.world.targets)) << "robot " << r;
+  }
+  EXPECT_GE(static_cast<int>(seen_of_2.size()), robot2 - 2);
+  expectSameBeliefs(team, {0, 1, 3}, kOrderTolerance);
+}
+
+TEST(TeamScenario, ALateJoinerCatchesUp) {
+  const Scene scene;
+  SimTeam::Options o;
+  o.robots = 3;
+  o.measurements_per_robot = 30;
+  o.start_us = {0, 0, 8000000};  // robot 2 joins after the others finished
+  SimTeam team(o, scene);
+  team.runUntil(20000000);
+  expectEveryoneHasEverything(team, 3, 90);
+  expectSameBeliefs(team, {0, 1, 2}, kOrderTolerance);
+}
+
+TEST(TeamScenario, DuplicatedAndShuffledDeliveryGivesTheSamePosterior) {
+  const Scene scene;
+  SimTeam::Options clean;
+  clean.robots = 3;
+  SimTeam reference(clean, scene);
+  reference.runUntil(10000000);
+  SimTeam::Options messy = clean;
+  messy.duplicate = 1.0;  // every packet twice
+  messy.reorder = 0.8;    // most of them late, out of order
+  SimTeam team(messy, scene);
+  team.runUntil(10000000);
+  expectEveryoneHasEverything(team, 3, 120);
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_GE(team.robot(r).link.stats().duplicates(), 80u);
+    const double diff = (team.robot(r).estimator->mean() - reference.robot(r).estimator->mean())
+                            .cwiseAbs()
+                            .maxCoeff();
+    EXPECT_LT(diff, kOrderTolerance) << "robot " << r;
+  }
+  // The tolerance tells sets apart: leaving out any one measurement moves
+  // the posterior by more.
+  const auto& all = reference.robot(0).integrated;
+  for (size_t skip = 0; skip < all.size(); skip += 7) {
+    auto partial = makeEstimator(InferenceMethod::kUnik, scene.grid, MethodParams());
+    for (size_t i = 0; i < all.size(); ++i) {
+      if (i != skip) partial->integrate(all[i].measurement);
+    }
+    EXPECT_GT((partial->mean() - reference.robot(0).estimator->mean()).cwiseAbs().maxCoeff(),
+              10 * kOrderTolerance)
+        << "without measurement " << skip;
+  }
+}
+
+TEST(TeamScenario, AnAdversaryChangesNoBelief) {
+  const Scene scene;
+  SimTeam::Options o;
+  o.robots = 3;
+  SimTeam reference(o, scene);
+  reference.runUntil(6000000);
+  SimTeam team(o, scene);
+  Rng rng(99);
+  const Authenticator forger(testing::testKey(42));
+  std::vector<std::vector<uint8_t>> junk;
+  for (int i = 0; i < 300; ++i) {
+    TeamMeasurement fake{scene.sense(static_cast<int>(rng.uniformInt(3)), rng.uniformInt(40), rng), 1000, 1};
+    fake.boot_epoch = 1000 + fake.measurement.agent_id;  // a real epoch: collides with true ids
+    std::fill(fake.measurement.y.begin(), fake.measurement.y.end(), 1.0);
+    auto bytes = testing::signedMeasurement(fake, forger);
+    if (i % 3 == 1) bytes[40 + rng.uniformInt(bytes.size() - 40)] ^= 0xff;
+    if (i % 3 == 2) bytes.resize(rng.uniformInt(bytes.size()));
+    junk.push_back(bytes);
+  }
+  for (int64_t t = 0; t < 6000000; t += 100000) {
+    team.runUntil(t + 100000);
+    for (int i = 0; i < 5; ++i) {
+      team.inject("UNIK_TEAM_MEAS", junk[rng.uniformInt(junk.size())]);
+      team.inject(i % 2 ? "UNIK_TEAM_HEARTBEAT" : "UNIK_TEAM_REQUEST", junk[rng.uniformInt(junk.size())]);
+    }
+  }
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_EQ((team.robot(r).estimator->mean() - reference.robot(r).estimator->mean()).cwiseAbs().maxCoeff(), 0.0);
+    const Counts rejected = team.robot(r).link.stats().rejectedAll();
+    uint64_t total = 0;
+    for (const auto& [reason, n] : rejected) total += n;
+    EXPECT_EQ(total, 600u) << "every injected packet is counted";
+  }
+}
+
+}  // namespace
+}  // namespace team
+}  // namespace unik
