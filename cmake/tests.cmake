@@ -13,9 +13,12 @@ unik_target_options(unik_core_tests)
 # --- LCM (cmake/lcm.cmake): unit tests with memq:// only ---
 catkin_add_gtest(unik_lcm_tests
   test/lcm/test_auth_conversions.cpp
+  test/lcm/test_durable_log.cpp
   test/lcm/test_packet.cpp
   test/lcm/test_team_link.cpp
   test/test_main.cpp)
 target_link_libraries(unik_lcm_tests unik_lcm)
+add_dependencies(unik_lcm_tests unik_replay)
+target_compile_definitions(unik_lcm_tests PRIVATE UNIK_REPLAY_EXE="$<TARGET_FILE:unik_replay>")
 unik_target_options(unik_lcm_tests)
 unik_lcm_rpath(unik_lcm_tests)
