@@ -11,6 +11,7 @@ if(lcm_FOUND)
   get_target_property(UNIK_LCM_GEN lcm-gen IMPORTED_LOCATION_RELEASE)
   set(UNIK_LCM_LIBRARY lcm)
   set(UNIK_LCM_LIBRARY_DIR ${UNIK_LCM_PREFIX}/lib)
+  set(UNIK_LCM_INCLUDE_DIR ${UNIK_LCM_PREFIX}/include)
 else()
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(UNIK_SYSTEM_LCM REQUIRED IMPORTED_TARGET lcm)
@@ -18,6 +19,7 @@ else()
   set(UNIK_LCM_VERSION ${UNIK_SYSTEM_LCM_VERSION})
   set(UNIK_LCM_LIBRARY PkgConfig::UNIK_SYSTEM_LCM)
   set(UNIK_LCM_LIBRARY_DIR ${UNIK_SYSTEM_LCM_LIBDIR})
+  set(UNIK_LCM_INCLUDE_DIR ${UNIK_SYSTEM_LCM_INCLUDEDIR})
   message(WARNING "LCM 1.5.3 not found in ${UNIK_LCM_PREFIX} (run scripts/setup); using the "
                   "system's LCM ${UNIK_LCM_VERSION}, which lacks upstream's fixes for "
                   "out-of-order fragments and a subscription-queue off-by-one.")
@@ -39,14 +41,17 @@ endfunction()
 
 # unik_lcm: checks, authentication, conversions, the team link and the
 # durable log; no ROS.
-add_library(unik_lcm
+# The sources that need no liblcm (only its header-only coretypes) are also
+# what the fuzzer compiles.
+set(UNIK_LCM_PURE_SOURCES
   src/lcm/auth.cpp
   src/lcm/conversions.cpp
-  src/lcm/durable_log.cpp
-  src/lcm/lcm_transport.cpp
   src/lcm/packet.cpp
   src/lcm/sequence_set.cpp
   src/lcm/team_link.cpp)
+add_library(unik_lcm ${UNIK_LCM_PURE_SOURCES}
+  src/lcm/durable_log.cpp
+  src/lcm/lcm_transport.cpp)
 target_include_directories(unik_lcm PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(unik_lcm PUBLIC unik_core unik_lcm_types ${UNIK_LCM_LIBRARY}
                                PRIVATE PkgConfig::UNIK_SODIUM ${CMAKE_DL_LIBS})

@@ -22,3 +22,31 @@ add_dependencies(unik_lcm_tests unik_replay)
 target_compile_definitions(unik_lcm_tests PRIVATE UNIK_REPLAY_EXE="$<TARGET_FILE:unik_replay>")
 unik_target_options(unik_lcm_tests)
 unik_lcm_rpath(unik_lcm_tests)
+
+# LCM fuzzing: the seed-corpus generator (GCC, this build) and the libFuzzer
+# target (clang with ASan/UBSan, its own configuration in build/lcm_fuzz,
+# built by `make tests`). ctest runs it for 30 s on the generated seeds.
+add_executable(unik_lcm_fuzz_corpus test/lcm/fuzz/make_corpus.cpp)
+target_link_libraries(unik_lcm_fuzz_corpus unik_lcm)
+unik_target_options(unik_lcm_fuzz_corpus)
+unik_lcm_rpath(unik_lcm_fuzz_corpus)
+add_dependencies(tests unik_lcm_fuzz_corpus)
+find_program(UNIK_CLANGXX NAMES clang++ clang++-14)
+if(UNIK_CLANGXX)
+  set(UNIK_FUZZ_DIR ${CMAKE_CURRENT_BINARY_DIR}/lcm_fuzz)
+  string(REPLACE ";" "|" unik_fuzz_sources "${UNIK_CORE_SOURCES};${UNIK_LCM_PURE_SOURCES}")
+  add_custom_target(unik_lcm_fuzzer
+    COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}/test/lcm/fuzz -B ${UNIK_FUZZ_DIR}
+            -DCMAKE_CXX_COMPILER=${UNIK_CLANGXX} -DUNIK_ROOT=${PROJECT_SOURCE_DIR}
+            -DUNIK_SOURCES=${unik_fuzz_sources} -DUNIK_LCM_GEN=${UNIK_LCM_GEN}
+            -DUNIK_LCM_INCLUDE=${UNIK_LCM_INCLUDE_DIR} -DEigen3_DIR=${Eigen3_DIR}
+    COMMAND ${CMAKE_COMMAND} --build ${UNIK_FUZZ_DIR}
+    COMMENT "Building the unik_lcm libFuzzer target with clang"
+    VERBATIM)
+  add_dependencies(tests unik_lcm_fuzzer)
+  set(UNIK_FUZZ_RUN ${CMAKE_CURRENT_BINARY_DIR}/lcm_fuzz_run)
+  catkin_run_tests_target(lcm fuzz_smoke lcm-fuzz_smoke.xml
+    COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-fuzz_smoke.xml unik_lcm_fuzz receive_validate_mac_decode --timeout 120 -- sh -c 'rm -rf ${UNIK_FUZZ_RUN} && mkdir -p ${UNIK_FUZZ_RUN}/corpus && $<TARGET_FILE:unik_lcm_fuzz_corpus> ${UNIK_FUZZ_RUN}/seeds && ${UNIK_FUZZ_DIR}/unik_lcm_fuzz -max_total_time=30 -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 -artifact_prefix=${UNIK_FUZZ_RUN}/ ${UNIK_FUZZ_RUN}/corpus ${UNIK_FUZZ_RUN}/seeds'")
+else()
+  message(WARNING "clang++ not found: the LCM fuzzer is not built (scripts/setup installs clang)")
+endif()

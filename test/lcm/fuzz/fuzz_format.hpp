@@ -1,0 +1,62 @@
+#pragma once
+// Input format of the unik_lcm fuzzer, shared with the seed-corpus
+// generator: records of [mode:1][channel:1][length:2, big-endian][bytes].
+// mode bit 0 set: the harness signs the bytes with kFuzzKey first (a valid
+// tag, so mutations reach decoding and validation); channel: 0 measurement,
+// 1 heartbeat, 2 request, else an unknown channel.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "unik_search/lcm/auth.hpp"
+#include "unik_search/lcm/team_link.hpp"
+
+namespace unik {
+namespace team {
+namespace fuzz {
+
+inline TeamKey fuzzKey() {
+  std::array<uint8_t, TeamKey::kBytes> bytes{};
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<uint8_t>(0xa5 ^ (i * 13));
+  return TeamKey::fromBytes(bytes);
+}
+
+inline TeamLinkParams fuzzParams(int robot) {
+  TeamLinkParams p;
+  p.robot_id = robot;
+  p.team_size = 4;
+  p.boot_epoch = 1000 + robot;
+  p.grid.width = 8;
+  p.grid.height = 8;
+  p.max_rows = 64;
+  p.inbound_capacity = 64;
+  p.reoffer_capacity = 64;
+  p.store_capacity = 256;
+  p.max_epochs_per_robot = 4;
+  p.sequence_window = 4096;
+  return p;
+}
+
+inline std::string channelName(uint8_t index) {
+  const TeamLinkParams p;
+  switch (index) {
+    case 0: return p.measurementChannel();
+    case 1: return p.heartbeatChannel();
+    case 2: return p.requestChannel();
+    default: return "OTHER";
+  }
+}
+
+inline void appendRecord(std::vector<uint8_t>* input, bool sign, uint8_t channel,
+                         const std::vector<uint8_t>& bytes) {
+  input->push_back(sign ? 1 : 0);
+  input->push_back(channel);
+  input->push_back(static_cast<uint8_t>(bytes.size() >> 8));
+  input->push_back(static_cast<uint8_t>(bytes.size() & 0xff));
+  input->insert(input->end(), bytes.begin(), bytes.end());
+}
+
+}  // namespace fuzz
+}  // namespace team
+}  // namespace unik
