@@ -73,3 +73,11 @@ add_executable(unik_lcm_tool src/lcm/tools/unik_lcm_tool.cpp)
 target_link_libraries(unik_lcm_tool unik_lcm)
 unik_target_options(unik_lcm_tool)
 unik_lcm_rpath(unik_lcm_tool)
+
+# scripts/run unik_lcm_bench: receive -> validate -> MAC -> decode -> hand-off
+# throughput (Google Benchmark); the target is >= 5,000 measurements/s per core.
+find_package(benchmark REQUIRED)
+add_executable(unik_lcm_bench test/lcm/bench_team_link.cpp)
+target_link_libraries(unik_lcm_bench unik_lcm benchmark::benchmark)
+unik_target_options(unik_lcm_bench)
+unik_lcm_rpath(unik_lcm_bench)

@@ -1,0 +1,98 @@
+// Receive -> size/length checks -> MAC -> decode -> validate -> dedupe ->
+// hand-off to the estimator's queue, per measurement, on one core; and the
+// sending side (encode + sign). Counters: measurements/s and bytes on the
+// wire per measurement.
+#include <benchmark/benchmark.h>
+
+#include "lcm_test_util.hpp"
+
+namespace unik {
+namespace team {
+namespace {
+
+// Distinct packets from robot 1 (so none is a duplicate) with `rows` rows.
+std::vector<std::vector<uint8_t>> packets(int rows, int count, const Authenticator& auth) {
+  GridGeometry grid;  // 16 x 16
+  std::vector<std::vector<uint8_t>> out;
+  Rng rng(3);
+  for (int i = 0; i < count; ++i) {
+    TeamMeasurement tm;
+    tm.boot_epoch = 1001;
+    tm.sender_utime = 1;
+    tm.measurement.agent_id = 1;
+    tm.measurement.sequence = static_cast<uint64_t>(i);
+    tm.measurement.action = {100, Heading::kNorth};
+    for (int q = 0; q < rows; ++q) {
+      tm.measurement.cells.push_back(q);
+      tm.measurement.y.push_back(rng.uniform());
+      tm.measurement.ranges.push_back(1.0 + q % 5);
+    }
+    out.push_back(testing::signedMeasurement(tm, auth));
+  }
+  return out;
+}
+
+void BM_ReceiveToHandOff(benchmark::State& state) {
+  const int rows = static_cast<int>(state.range(0));
+  const Authenticator auth(testing::testKey());
+  TeamLinkParams params = testing::linkParams(0, 3);
+  params.grid = GridGeometry();
+  params.max_rows = 64;
+  const int count = 4096;
+  const auto wire = packets(rows, count, auth);
+  auto link = std::make_unique<TeamLink>(params, auth);
+  TeamMeasurement out;
+  int i = 0;
+  for (auto _ : state) {
+    if (i == count) {  // fresh link: the next round is new, not duplicates
+      state.PauseTiming();
+      link = std::make_unique<TeamLink>(params, auth);
+      i = 0;
+      state.ResumeTiming();
+    }
+    const auto& p = wire[static_cast<size_t>(i++)];
+    link->onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
+    if (!link->popPeerMeasurement(&out)) state.SkipWithError("measurement not handed on");
+    benchmark::DoNotOptimize(out);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["wire_bytes_per_measurement"] = static_cast<double>(wire[0].size());
+}
+// 20 rows: the paper's 90 deg, 5-cell field of view; 64: the most a packet holds.
+BENCHMARK(BM_ReceiveToHandOff)->Arg(20)->Arg(64);
+
+void BM_RejectForged(benchmark::State& state) {
+  const Authenticator auth(testing::testKey());
+  const Authenticator forger(testing::testKey(5));
+  TeamLink link(testing::linkParams(0, 3), auth);
+  const auto wire = packets(20, 64, forger);
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = wire[i++ % wire.size()];
+    link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_RejectForged);
+
+void BM_EncodeAndSign(benchmark::State& state) {
+  const Authenticator auth(testing::testKey());
+  const testing::Scene scene;
+  Rng rng(2);
+  const TeamMeasurement tm{scene.sense(1, 0, rng), 1001, 1};
+  std::vector<uint8_t> bytes;
+  std::string error;
+  for (auto _ : state) {
+    encodeMeasurement(tm, "UNIK_TEAM_MEAS", &auth, &bytes, &error);
+    benchmark::DoNotOptimize(bytes.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["wire_bytes_per_measurement"] = static_cast<double>(bytes.size());
+}
+BENCHMARK(BM_EncodeAndSign);
+
+}  // namespace
+}  // namespace team
+}  // namespace unik
+
+BENCHMARK_MAIN();
