@@ -50,3 +50,10 @@ if(UNIK_CLANGXX)
 else()
   message(WARNING "clang++ not found: the LCM fuzzer is not built (scripts/setup installs clang)")
 endif()
+
+# LCM field test scenarios in network namespaces (root; ~150 s): loss,
+# blackout, robot dropout, late joiner, adversary, duplicates + reordering,
+# and cleanup when the harness is terminated.
+catkin_run_tests_target(lcm field_test lcm-field_test.xml
+  COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-field_test.xml"
+  DEPENDENCIES unik_lcm_tool)

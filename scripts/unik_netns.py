@@ -65,6 +65,11 @@ def check_privileges():
     return ""
 
 
+def _chance(p):
+    """nft expression true with probability p."""
+    return "" if p >= 1.0 else f"numgen random mod 1000 < {int(round(p * 1000))} "
+
+
 class Network:
     """A bridge and hosts on it; use as a context manager."""
 
@@ -177,14 +182,14 @@ class Network:
         _, port, _ = self.hosts[name]
         if loss > 0:
             self._nft(f'add rule bridge unik forward_filter oifname "{port}" '
-                      f"numgen random mod 1000 < {int(round(loss * 1000))} counter drop")
+                      f"{_chance(loss)}counter drop")
         if duplicate > 0 or reorder > 0:
             chain = f"egress_{port}"
             self._nft(f'add chain netdev unik {chain} {{ type filter hook egress device "{port}" priority 0; policy accept; }}')
             if duplicate > 0:
                 # The mark keeps the copy from being copied again.
-                self._nft(f"add rule netdev unik {chain} meta mark != 1 numgen random mod 1000 < "
-                          f'{int(round(duplicate * 1000))} meta mark set 1 counter dup to "{port}"')
+                self._nft(f"add rule netdev unik {chain} meta mark != 1 {_chance(duplicate)}"
+                          f'meta mark set 1 counter dup to "{port}"')
             if reorder > 0:
                 self._ns(self.hub, "tc", "qdisc", "add", "dev", port, "root", "handle", "1:", "htb", "default", "10",
                          "r2q", "1000")
@@ -193,8 +198,7 @@ class Network:
                 # ~40 ms per packet of 500 bytes: later packets overtake.
                 self._ns(self.hub, "tc", "class", "add", "dev", port, "parent", "1:", "classid", "1:20", "htb",
                          "rate", "100kbit", "ceil", "100kbit", "burst", "1600", "cburst", "1600")
-                self._nft(f"add rule netdev unik {chain} numgen random mod 1000 < {int(round(reorder * 1000))} "
-                          "meta priority set 1:20 counter")
+                self._nft(f"add rule netdev unik {chain} {_chance(reorder)}meta priority set 1:20 counter")
 
     def blackout(self, on):
         """Drops everything between hosts while on (own loopback still works)."""

@@ -37,14 +37,12 @@ const char kUsage[] =
     "       unik_lcm_tool agent --robot R --team N --key FILE [--url URL] [--seconds S]\n"
     "                     [--count N] [--rate HZ] [--start-after S] [--seed S] [--grid WxH]\n"
     "                     [--targets K] [--budget BYTES_PER_S] [--log FILE] [--out DIR]\n"
-    "                     [--exit-after-team M]\n"
     "       unik_lcm_tool flood [--url URL] [--seconds S] [--rate HZ] [--seed S]\n"
     "  --url        LCM URL (default: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=1)\n"
     "  agent: takes --count measurements (default 60) at --rate Hz (default 5) after\n"
     "  --start-after seconds, runs --seconds (default 20) in all, then writes\n"
     "  DIR/summary.json and DIR/belief_final.csv; the world is drawn from --seed (same\n"
-    "  seed: same ground truth on every robot); --exit-after-team M exits abruptly\n"
-    "  (status 3) after M teammate measurements, as a crash would.\n";
+    "  seed: same ground truth on every robot).\n";
 
 volatile std::sig_atomic_t g_stop = 0;
 void onSignal(int) { g_stop = 1; }
@@ -122,12 +120,11 @@ int agent(int argc, char** argv) {
   std::string error;
   if (!parseArgs(argc, argv, 2,
                  {"--robot", "--team", "--key", "--url", "--seconds", "--count", "--rate",
-                  "--start-after", "--seed", "--grid", "--targets", "--budget", "--log", "--out",
-                  "--exit-after-team"},
+                  "--start-after", "--seed", "--grid", "--targets", "--budget", "--log", "--out"},
                  &args, &error)) {
     return usage(error);
   }
-  double robot, team, seconds, count, rate, start_after, seed, targets, budget, exit_after;
+  double robot, team, seconds, count, rate, start_after, seed, targets, budget;
   if (!args.has("--robot") || !args.has("--team") || !args.has("--key")) {
     return usage("agent needs --robot, --team and --key");
   }
@@ -140,7 +137,6 @@ int agent(int argc, char** argv) {
   if (!toNumber(args.get("--seed", "1"), 0, 1e15, &seed)) return usage("--seed must be >= 0");
   if (!toNumber(args.get("--targets", "3"), 0, 1e6, &targets)) return usage("--targets must be >= 0");
   if (!toNumber(args.get("--budget", "50000"), 0, 1e9, &budget)) return usage("--budget must be in [0, 1e9]");
-  if (!toNumber(args.get("--exit-after-team", "-1"), -1, 1e9, &exit_after)) return usage("--exit-after-team must be >= 0");
   unik::GridGeometry grid;
   if (!unik::parseGridSize(args.get("--grid", "12x12"), &grid.width, &grid.height)) {
     return usage("--grid must look like 12x12");
@@ -230,11 +226,6 @@ int agent(int argc, char** argv) {
     while (link.popPeerMeasurement(&peer)) {
       integrate(peer);
       ++from_peers;
-      if (exit_after >= 0 && from_peers >= exit_after) {
-        std::cerr << "unik_lcm_tool: robot " << config.robot_id << " exits abruptly after "
-                  << from_peers << " teammate measurements\n";
-        std::_Exit(3);
-      }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
