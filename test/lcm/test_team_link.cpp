@@ -363,6 +363,13 @@ TEST(TeamScenario, ALateJoinerCatchesUp) {
   SimTeam team(o, scene);
   team.runUntil(20000000);
   expectEveryoneHasEverything(team, 3, 90);
+  const auto sources = team.robot(2).link.sources();
+  ASSERT_EQ(sources.size(), 3u);
+  for (const auto& s : sources) {
+    EXPECT_EQ(s.held, 30) << "robot " << s.robot_id;
+    EXPECT_EQ(s.contiguous, 30);
+    EXPECT_EQ(s.known_next, 30);
+  }
   expectSameBeliefs(team, {0, 1, 2}, kOrderTolerance);
 }
 

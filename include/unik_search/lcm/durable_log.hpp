@@ -74,6 +74,10 @@ class DurableLogWriter {
   bool sync_;
 };
 
+// Writes `cell,mean,variance` rows (17 significant digits) of an estimator's
+// posterior; false when the file cannot be written.
+bool writeBeliefCsv(const std::string& path, const Estimator& estimator);
+
 // The team measurement channel a log's measurements use (default prefix).
 std::string defaultMeasurementChannel();
 

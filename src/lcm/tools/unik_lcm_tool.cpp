@@ -247,13 +247,9 @@ int agent(int argc, char** argv) {
   if (args.has("--out")) {
     const std::string dir = args.get("--out", "");
     std::ofstream(dir + "/summary.json") << json;
-    std::ofstream csv(dir + "/belief_final.csv");
-    csv << "cell,mean,variance\n";
-    const Eigen::VectorXd mean = estimator->mean(), var = estimator->varianceDiagonal();
-    char line[96];
-    for (Eigen::Index i = 0; i < mean.size(); ++i) {
-      std::snprintf(line, sizeof line, "%ld,%.17g,%.17g\n", static_cast<long>(i), mean[i], var[i]);
-      csv << line;
+    if (!unik::team::writeBeliefCsv(dir + "/belief_final.csv", *estimator)) {
+      std::cerr << "unik_lcm_tool: cannot write " << dir << "/belief_final.csv\n";
+      return 1;
     }
   }
   return 0;

@@ -31,16 +31,6 @@ int usage(const std::string& message) {
   return 2;
 }
 
-bool writeCsv(const std::string& path, const Eigen::VectorXd& mean, const Eigen::VectorXd& variance) {
-  FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
-  std::fprintf(f, "cell,mean,variance\n");
-  for (Eigen::Index i = 0; i < mean.size(); ++i) {
-    std::fprintf(f, "%ld,%.17g,%.17g\n", static_cast<long>(i), mean[i], variance[i]);
-  }
-  return std::fclose(f) == 0;
-}
-
 // Two panels, north up: the posterior mean on [0, 1] and the variance on
 // [0, prior variance], 16 px per cell, viridis.
 bool writePng(const std::string& path, const unik::GridGeometry& grid, const Eigen::VectorXd& mean,
@@ -124,7 +114,7 @@ int main(int argc, char** argv) {
   const Eigen::VectorXd variance = estimator->varianceDiagonal();
   const std::string csv = out_dir + "/belief_final.csv";
   const std::string png = out_dir + "/belief.png";
-  if (!writeCsv(csv, mean, variance)) {
+  if (!unik::team::writeBeliefCsv(csv, *estimator)) {
     std::cerr << "unik_replay: cannot write " << csv << "\n";
     return 1;
   }
