@@ -1,9 +1,9 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Draws the final belief of a scripts/demo run: the posterior mean as a heat
 map, the true targets, the estimated support, each robot's path and its last
 field of view.
 
-usage: plot_belief.py FINAL_STATE.json OUT.png [--title TEXT]
+usage: /usr/bin/python3 scripts/plot_belief.py FINAL_STATE.json OUT.png [--title TEXT]
 """
 import argparse
 import json
@@ -52,7 +52,8 @@ def main():
         if not cells:
             continue
         xs, ys = zip(*(centre(c, width) for c in cells))
-        ax.plot(xs, ys, "-", color=color, lw=1.2, alpha=0.8, label=f"robot_{r['id']}")
+        ax.plot(xs, ys, "-", color=color, lw=0.8, alpha=0.45, label=f"robot_{r['id']}")
+        ax.plot(xs[-1], ys[-1], "D", color=color, ms=7, mec="white")
         ax.plot(xs[0], ys[0], "o", color=color, ms=7, mec="white")
         actions = r.get("actions", [])
         if actions:

@@ -57,7 +57,9 @@ planner:
     robot_state:             {topic: robot_state, queue_size: 10}
     integrated_measurements: {topic: integrated_measurements, queue_size: 1000}
   publishers:
-    action: {topic: action, queue_size: 10, latch: false}
-    goal:   {topic: goal, queue_size: 10, latch: false}
+    # Latched: a robot base (world_node) that connects after the decision still
+    # gets it (a recorder such as rosbag may have been the first subscriber).
+    action: {topic: action, queue_size: 10, latch: true}
+    goal:   {topic: goal, queue_size: 10, latch: true}
   services:
     integrated_log: integrated_log

@@ -1,11 +1,16 @@
 // demo_monitor_node: see include/unik_search/ros/demo_monitor.hpp.
+#include <csignal>
+
 #include <ros/ros.h>
 
 #include "unik_search/ros/demo_monitor.hpp"
 #include "unik_search/ros/node_util.hpp"
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "demo_monitor");
+  // Its own handler: on Ctrl-C it still needs ROS to fetch the team's log.
+  ros::init(argc, argv, "demo_monitor", ros::init_options::NoSigintHandler);
+  std::signal(SIGINT, [](int) { unik_ros::DemoMonitor::requestInterrupt(); });
+  std::signal(SIGTERM, [](int) { unik_ros::DemoMonitor::requestInterrupt(); });
   ros::NodeHandle private_nh("~");
   try {
     unik_ros::DemoMonitor monitor(private_nh);

@@ -1,12 +1,16 @@
 #include "unik_search/ros/demo_monitor.hpp"
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
+#include <unik_search/GetIntegrated.h>
+
 #include "unik_search/core/estimator.hpp"
+#include "unik_search/ros/belief_tracker.hpp"
 
 namespace unik_ros {
 
@@ -24,7 +28,8 @@ MonitorParams loadMonitorParams(ParamReader& reader) {
   if (p.out_dir.empty()) reader.fail("out_dir", "is required");
   reader.get("belief_topic", &p.belief_topic);
   reader.get("ground_truth_topic", &p.ground_truth_topic);
-  reader.get("team_topic", &p.team_topic);
+  reader.get("integrated_log", &p.integrated_log);
+  reader.get("estimator_params", &p.estimator_params);
   reader.get("progress_period", &p.progress_period_s);
   reader.checkPositive("progress_period", p.progress_period_s);
   reader.get("timeout", &p.timeout_s);
@@ -35,6 +40,8 @@ MonitorParams loadMonitorParams(ParamReader& reader) {
 }
 
 namespace {
+
+volatile std::sig_atomic_t interrupt_requested = 0;
 
 MonitorParams load(const ros::NodeHandle& private_nh) {
   ParamReader reader(private_nh);
@@ -71,7 +78,6 @@ DemoMonitor::DemoMonitor(ros::NodeHandle& private_nh)
     : params_(load(private_nh)), start_(ros::WallTime::now()), last_progress_(start_) {
   belief_sub_ = nh_.subscribe(params_.belief_topic, 100, &DemoMonitor::onBelief, this);
   truth_sub_ = nh_.subscribe(params_.ground_truth_topic, 1, &DemoMonitor::onGroundTruth, this);
-  team_sub_ = nh_.subscribe(params_.team_topic, 10000, &DemoMonitor::onMeasurement, this);
   progress_timer_ = nh_.createWallTimer(ros::WallDuration(params_.progress_period_s),
                                         [this](const ros::WallTimerEvent&) { printProgress(false); });
   if (params_.timeout_s > 0.0) {
@@ -82,6 +88,9 @@ DemoMonitor::DemoMonitor(ros::NodeHandle& private_nh)
         },
         true);
   }
+  interrupt_timer_ = nh_.createWallTimer(ros::WallDuration(0.05), [this](const ros::WallTimerEvent&) {
+    if (interrupt_requested) finish(false, "interrupted");
+  });
   if (params_.stall_timeout_s > 0.0) {
     stall_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { checkStall(); });
   }
@@ -126,14 +135,6 @@ void DemoMonitor::onGroundTruth(const unik_search::GroundTruth::ConstPtr& msg) {
   evaluate();
 }
 
-void DemoMonitor::onMeasurement(const unik_search::Measurement::ConstPtr& msg) {
-  Action& a = actions_[msg->robot_id][msg->sequence];
-  a.sequence = msg->sequence;
-  a.cell = msg->action.cell;
-  a.heading = msg->action.heading;
-  a.fov.assign(msg->cells.begin(), msg->cells.end());
-}
-
 void DemoMonitor::evaluate() {
   if (finished_ || !belief_ || !world_) return;
   if (unik::fullRecovery(belief_->mean, world_->targets)) {
@@ -170,48 +171,73 @@ void DemoMonitor::printProgress(bool final_line) {
   std::fflush(stdout);
 }
 
+void DemoMonitor::requestInterrupt() { interrupt_requested = 1; }
+
 void DemoMonitor::finalize() {
   if (!finished_) finish(false, "interrupted");
-  complete();  // no-op when already written
 }
 
-size_t DemoMonitor::actionsRecorded() const {
-  size_t n = 0;
-  for (const auto& [robot, actions] : actions_) n += actions.size();
-  return n;
+bool DemoMonitor::replay(bool* recovered, std::string* error) {
+  if (!world_) {
+    *error = "no ground truth received";
+    return false;
+  }
+  EstimatorParams observer;
+  try {
+    ParamReader reader{ros::NodeHandle(params_.estimator_params)};
+    observer = loadEstimatorParams(reader);
+  } catch (const ParamError& e) {
+    *error = std::string("the observer's parameters: ") + e.what();
+    return false;
+  }
+  ros::ServiceClient client = nh_.serviceClient<unik_search::GetIntegrated>(params_.integrated_log);
+  unik_search::GetIntegrated srv;
+  if (!client.waitForExistence(ros::Duration(5.0)) || !client.call(srv)) {
+    *error = "the service " + client.getService() + " did not answer";
+    return false;
+  }
+  BeliefTracker tracker(-1, observer.team_size, observer.grid, observer.sensor.fov, observer.inference);
+  std::map<int, std::vector<Action>> actions;
+  *recovered = false;
+  for (const unik_search::Measurement& msg : srv.response.measurements) {
+    if (tracker.integrated() >= static_cast<uint32_t>(params_.max_measurements)) break;
+    unik::Measurement m;
+    fromMessage(msg, &m);
+    if (tracker.offer(m, msg.boot_epoch).verdict != Verdict::kAccepted) continue;
+    actions[m.agent_id].push_back({m.sequence, m.action.cell, static_cast<int>(m.action.heading), m.cells});
+    if (unik::fullRecovery(tracker.estimator().mean(), world_->targets)) {
+      *recovered = true;
+      break;
+    }
+  }
+  belief_ = tracker.state();
+  actions_ = std::move(actions);
+  return true;
 }
 
 void DemoMonitor::finish(bool recovered, const std::string& why) {
   if (finished_) return;
   finished_ = true;
-  recovered_ = recovered;
   wall_s_ = (ros::WallTime::now() - start_).toSec();
-  printProgress(true);
+  std::string error;
+  if (ros::ok() && replay(&recovered, &error)) {
+    printProgress(true);
+  } else {
+    printProgress(true);
+    if (!error.empty()) std::printf("[demo] warning: outputs from the live belief only (%s)\n", error.c_str());
+  }
   std::printf("[demo] %s\n", why.c_str());
   const uint32_t taken = belief_ ? belief_->measurementsIntegrated() : 0;
   if (first_measurement_ && taken > 1) {
     // Rate over the search itself, start-up excluded: one decision per measurement.
     const double seconds = (ros::WallTime::now() - *first_measurement_).toSec();
-    std::printf("[demo] %u measurements, %.2f s from the first to the last: %.1f decisions/s per robot\n", taken,
+    std::printf("[demo] %u measurements, %.2f s from the first to the end: %.1f decisions/s per robot\n", taken,
                 seconds, (taken - 1) / std::max(seconds, 1e-9) / params_.agents);
   }
   std::fflush(stdout);
-  finish_requested_ = ros::WallTime::now();
-  if (!ros::ok()) return;
-  drain_timer_ = nh_.createWallTimer(ros::WallDuration(0.05), [this](const ros::WallTimerEvent&) {
-    const uint32_t expected = belief_ ? belief_->measurementsIntegrated() : 0;
-    if (actionsRecorded() >= expected || (ros::WallTime::now() - finish_requested_).toSec() > 1.0) {
-      complete();
-    }
-  });
-}
-
-void DemoMonitor::complete() {
-  if (written_) return;
+  exit_code_ = writeOutputs(recovered) ? (recovered ? kMonitorRecovered : kMonitorNotRecovered)
+                                       : kMonitorOutputFailed;
   written_ = true;
-  drain_timer_.stop();
-  exit_code_ = writeOutputs(recovered_) ? (recovered_ ? kMonitorRecovered : kMonitorNotRecovered)
-                                        : kMonitorOutputFailed;
   ros::shutdown();
 }
 
@@ -258,8 +284,8 @@ bool DemoMonitor::writeOutputs(bool recovered) const {
     const auto it = actions_.find(r);
     if (it != actions_.end()) {
       bool first = true;
-      for (const auto& [sequence, a] : it->second) {
-        out << (first ? "" : ", ") << "{\"sequence\": " << sequence << ", \"cell\": " << a.cell
+      for (const Action& a : it->second) {
+        out << (first ? "" : ", ") << "{\"sequence\": " << a.sequence << ", \"cell\": " << a.cell
             << ", \"heading\": " << a.heading << ", \"fov\": " << jsonArray(a.fov) << "}";
         first = false;
       }

@@ -31,8 +31,9 @@ PlannerNode::PlannerNode(ros::NodeHandle& private_nh)
       diagnostics_(nh_, private_nh_),
       watch_(nh_, params_.no_publisher_warning_s) {
   resetReplica(0);
-  // Decide only once the robot base listens: a message published before the
-  // connection is up would be lost.
+  // Decide only once the robot base listens; the action is latched
+  // (planner/publishers/action/latch) because the first subscriber may be a
+  // recorder, not the base, and an unlatched message would be lost to it.
   action_pub_ = nh_.advertise<unik_search::SensingAction>(
       params_.action.topic, static_cast<uint32_t>(params_.action.queue_size),
       [this](const ros::SingleSubscriberPublisher&) { tryDecide(false); }, ros::SubscriberStatusCallback(),
@@ -142,6 +143,8 @@ void PlannerNode::onWaitTimer() {
 void PlannerNode::tryDecide(bool timed_out) {
   if (!state_ || state_->state != unik_search::RobotState::IDLE) return;
   if (action_pub_.getNumSubscribers() == 0) return;  // the connect callback retries
+  // The base restarted (its count went back): our pending action is gone.
+  if (state_->actions_completed + 1 < awaiting_completion_) awaiting_completion_ = 0;
   if (state_->actions_completed < awaiting_completion_) return;  // our action is still under way
   const std::vector<uint32_t>& required = state_->required_measurements;
   if (!replica_->holds(required)) {

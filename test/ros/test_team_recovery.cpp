@@ -1,8 +1,9 @@
 // A 2-robot team in one master (rostest team_recovery.test: sim_team.launch
 // with 2 robots, 2 targets, 8x8): the team's belief recovers both targets
 // within the budget, at exactly the measurement the in-process reference of
-// the same seed does, and every robot's belief equals the team's at every
-// count (sharing works and lockstep keeps the order).
+// the same seed does (found by replaying the team estimator's integration
+// log, so that it does not depend on when this node connected), and every
+// robot integrated the same measurements in the same order as the team.
 #include <map>
 #include <string>
 #include <vector>
@@ -10,10 +11,12 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <unik_search/Belief.h>
+#include <unik_search/GetIntegrated.h>
 #include <unik_search/GroundTruth.h>
 
 #include "ros_test_helpers.hpp"
 #include "unik_search/core/estimator.hpp"
+#include "unik_search/ros/belief_tracker.hpp"
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/lockstep_sim.hpp"
 #include "unik_search/ros/params.hpp"
@@ -21,6 +24,24 @@
 namespace {
 
 using unik_test::waitFor;
+
+// The integration log of an estimator: (robot, sequence) in order, and the
+// messages themselves.
+std::vector<unik_search::Measurement> integrationLog(ros::NodeHandle& nh, const std::string& ns, uint32_t count) {
+  ros::ServiceClient log = nh.serviceClient<unik_search::GetIntegrated>(ns + "/integrated_log");
+  unik_search::GetIntegrated srv;
+  srv.request.max_count = count;
+  std::vector<unik_search::Measurement> out;
+  // An estimator may still be integrating the latest measurement.
+  waitFor([&] { return log.call(srv) && srv.response.measurements.size() >= count; }, 10.0);
+  return srv.response.measurements;
+}
+
+std::vector<std::pair<int, uint64_t>> keys(const std::vector<unik_search::Measurement>& log) {
+  std::vector<std::pair<int, uint64_t>> out;
+  for (const auto& m : log) out.emplace_back(m.robot_id, m.sequence);
+  return out;
+}
 
 TEST(TeamRecovery, TwoRobotsRecoverTwoTargetsOnEightByEight) {
   ros::NodeHandle nh;
@@ -30,36 +51,53 @@ TEST(TeamRecovery, TwoRobotsRecoverTwoTargetsOnEightByEight) {
   ASSERT_TRUE(test_params.getParam("budget", budget));
   ASSERT_TRUE(test_params.getParam("timeout", timeout_s));
 
-  // belief_counts[topic][count] = mean after `count` measurements.
+  // means[topic][count]: the belief means this node received (it may connect
+  // after the first few).
   std::map<std::string, std::map<uint32_t, std::vector<double>>> means;
-  std::map<std::string, std::vector<uint32_t>> per_robot;
+  unik_search::Belief::ConstPtr team_latest;
   unik_search::GroundTruth::ConstPtr truth;
-  int recovered_at = -1;
   std::vector<ros::Subscriber> subs;
   for (const std::string topic : {"/team/belief", "/robot_0/belief", "/robot_1/belief"}) {
     subs.push_back(nh.subscribe<unik_search::Belief>(topic, 1000, [&, topic](const unik_search::Belief::ConstPtr& m) {
       means[topic][m->measurements_integrated] = m->mean;
-      if (topic == "/team/belief") {
-        per_robot[topic] = m->measurements_per_robot;
-        if (truth && recovered_at < 0) {
-          const Eigen::Map<const Eigen::VectorXd> mean(m->mean.data(), static_cast<Eigen::Index>(m->mean.size()));
-          std::vector<int> targets(truth->targets.begin(), truth->targets.end());
-          if (unik::fullRecovery(mean, targets)) recovered_at = static_cast<int>(m->measurements_integrated);
-        }
-      }
+      if (topic == "/team/belief") team_latest = m;
     }));
   }
   auto truth_sub = nh.subscribe<unik_search::GroundTruth>(
       "/ground_truth", 1, [&](const unik_search::GroundTruth::ConstPtr& m) { truth = m; });
   ASSERT_TRUE(waitFor([&] { return truth != nullptr; }, 30.0)) << "no ground truth";
+  const std::vector<int> targets(truth->targets.begin(), truth->targets.end());
+  auto recovered = [&](const std::vector<double>& mean) {
+    return unik::fullRecovery(Eigen::Map<const Eigen::VectorXd>(mean.data(), static_cast<Eigen::Index>(mean.size())),
+                              targets);
+  };
+  ASSERT_TRUE(waitFor([&] {
+    return team_latest && (recovered(team_latest->mean) || team_latest->measurements_integrated >=
+                                                               static_cast<uint32_t>(budget));
+  }, timeout_s)) << "neither recovered nor spent the budget in " << timeout_s << " s";
+  const uint32_t seen = team_latest->measurements_integrated;
 
-  const bool finished = waitFor([&] {
-    return recovered_at >= 0 || (means.count("/team/belief") && means["/team/belief"].rbegin()->first >=
-                                                                    static_cast<uint32_t>(budget));
-  }, timeout_s);
-  ASSERT_TRUE(finished) << "neither recovered nor spent the budget in " << timeout_s << " s";
-  ASSERT_GE(recovered_at, 1) << "the team did not recover both targets within " << budget << " measurements";
-  EXPECT_LE(recovered_at, budget);
+  // The first recovery, exactly: replay the team's integration log.
+  const unik_ros::EstimatorParams team_params = [] {
+    unik_ros::ParamReader reader(ros::NodeHandle("/team/estimator"));
+    return unik_ros::loadEstimatorParams(reader);
+  }();
+  const std::vector<unik_search::Measurement> team_log = integrationLog(nh, "/team", seen);
+  ASSERT_EQ(team_log.size(), seen);
+  unik_ros::BeliefTracker replay(-1, team_params.team_size, team_params.grid, team_params.sensor.fov,
+                                 team_params.inference);
+  uint32_t recovered_at = 0;
+  for (const auto& msg : team_log) {
+    unik::Measurement m;
+    unik_ros::fromMessage(msg, &m);
+    ASSERT_EQ(replay.offer(m, msg.boot_epoch).verdict, unik_ros::Verdict::kAccepted);
+    if (unik::fullRecovery(replay.estimator().mean(), targets)) {
+      recovered_at = replay.integrated();
+      break;
+    }
+  }
+  ASSERT_GE(recovered_at, 1u) << "the team did not recover both targets within " << budget << " measurements";
+  EXPECT_LE(recovered_at, static_cast<uint32_t>(budget));
 
   // The same run in one process, from the parameters the nodes were given.
   unik_ros::ParamReader world_reader(ros::NodeHandle("/world"));
@@ -80,28 +118,29 @@ TEST(TeamRecovery, TwoRobotsRecoverTwoTargetsOnEightByEight) {
   ASSERT_EQ(planner.sensor.fov.max_range_cells, world.sensor.fov.max_range_cells);
   const unik_ros::LockstepTeamResult reference = unik_ros::runLockstepTeam(config);
   ASSERT_TRUE(reference.recovered);
-  EXPECT_EQ(static_cast<uint32_t>(recovered_at), reference.measurements)
-      << "the ROS team and the in-process reference of the same seed differ";
+  EXPECT_EQ(recovered_at, reference.measurements) << "the ROS team and the in-process reference of the same seed differ";
+  EXPECT_EQ(replay.measurementsPerRobot(), reference.measurements_per_robot);
+  EXPECT_GT(reference.measurements_per_robot[0], 0u);
+  EXPECT_GT(reference.measurements_per_robot[1], 0u);
 
-  // Both robots took part and heard each other: their beliefs equal the
-  // team's at every count both reported up to the recovery.
-  ASSERT_TRUE(waitFor([&] {
-    return means["/robot_0/belief"].count(recovered_at) && means["/robot_1/belief"].count(recovered_at);
-  }, 10.0));
+  // Both robots heard each other: each integrated the same measurements in
+  // the same order as the team, so their beliefs are the team's at every
+  // count; those this node received are bit-identical.
+  const auto team_order = keys(team_log);
+  for (const std::string ns : {"/robot_0", "/robot_1"}) {
+    const auto order = keys(integrationLog(nh, ns, seen));
+    EXPECT_EQ(order, team_order) << ns << " integrated other measurements or in another order than the team";
+  }
   const auto& team = means["/team/belief"];
-  const std::vector<uint32_t>& counts = per_robot["/team/belief"];
-  ASSERT_EQ(counts.size(), 2u);
   for (const std::string robot : {"/robot_0/belief", "/robot_1/belief"}) {
     int compared = 0;
     for (const auto& [count, mean] : means[robot]) {
-      if (count > static_cast<uint32_t>(recovered_at) || !team.count(count)) continue;
+      if (!team.count(count)) continue;
       EXPECT_EQ(mean, team.at(count)) << robot << " differs from the team's belief after " << count;
       ++compared;
     }
-    EXPECT_GE(compared, recovered_at / 2) << robot;
+    EXPECT_GE(compared, 1) << robot;
   }
-  EXPECT_GT(reference.measurements_per_robot[0], 0u);
-  EXPECT_GT(reference.measurements_per_robot[1], 0u);
 }
 
 }  // namespace

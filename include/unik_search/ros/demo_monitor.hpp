@@ -1,8 +1,13 @@
 #pragma once
 // demo_monitor_node: watches a simulated team for scripts/demo. Prints
-// progress, stops when the team's belief recovers every target or the budget
-// is spent, and writes DIR/summary.json and DIR/final_state.json (the final
-// belief, robot paths, FOVs and true targets, for scripts/plot_belief.py).
+// progress from the team's (observer's) belief, stops when it recovers every
+// target or the budget is spent, and writes DIR/summary.json and
+// DIR/final_state.json (final belief, robot paths, FOVs, true targets, for
+// scripts/plot_belief.py).
+//
+// The outputs do not depend on when this node connected: at the end it
+// replays the observer's integration log (its integrated_log service) and
+// reports the first measurement at which the team's belief recovered.
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -12,7 +17,6 @@
 #include <ros/ros.h>
 #include <unik_search/Belief.h>
 #include <unik_search/GroundTruth.h>
-#include <unik_search/Measurement.h>
 
 #include "unik_search/core/world.hpp"
 #include "unik_search/ros/conversions.hpp"
@@ -25,16 +29,18 @@ struct MonitorParams {
   int targets = 0;
   int seed = 0;
   int max_measurements = 800;
-  std::string out_dir;                            // required
-  std::string belief_topic = "/team/belief";      // the team's (observer's) belief
+  std::string out_dir;                                    // required
+  std::string belief_topic = "/team/belief";              // the team's (observer's) belief
   std::string ground_truth_topic = "/ground_truth";
-  std::string team_topic = "/team_measurements";  // every robot's measurements
-  double progress_period_s = 2.0;                 // [s] wall time between progress lines
-  double timeout_s = 0.0;                         // [s] wall; 0: none
-  double stall_timeout_s = 60.0;                  // [s] wall without a new measurement; 0: none
+  std::string integrated_log = "/team/integrated_log";    // the observer's history
+  std::string estimator_params = "/team/estimator";       // the observer's parameters, for the replay
+  double progress_period_s = 2.0;                         // [s] wall time between progress lines
+  double timeout_s = 0.0;                                 // [s] wall; 0: none
+  double stall_timeout_s = 60.0;                          // [s] wall without a new measurement; 0: none
 };
 // agents, targets, seed, max_measurements, out_dir, belief_topic,
-// ground_truth_topic, team_topic, progress_period, timeout, stall_timeout.
+// ground_truth_topic, integrated_log, estimator_params, progress_period,
+// timeout, stall_timeout.
 MonitorParams loadMonitorParams(ParamReader& reader);
 
 // Exit status of the monitor: 0 recovered, 1 not recovered, 3 output not written.
@@ -45,7 +51,10 @@ constexpr int kMonitorOutputFailed = 3;
 class DemoMonitor {
  public:
   explicit DemoMonitor(ros::NodeHandle& private_nh);
-  // After ros::spin() returns: writes the outputs of an interrupted run.
+  // Async-signal-safe: asks the monitor to stop as interrupted (its SIGINT /
+  // SIGTERM handler); it then still replays the log and writes its outputs.
+  static void requestInterrupt();
+  // After ros::spin() returns: writes the outputs if that has not happened.
   void finalize();
   // Valid after finalize().
   int exitCode() const { return exit_code_; }
@@ -60,15 +69,14 @@ class DemoMonitor {
 
   void onBelief(const unik_search::Belief::ConstPtr& msg);
   void onGroundTruth(const unik_search::GroundTruth::ConstPtr& msg);
-  void onMeasurement(const unik_search::Measurement::ConstPtr& msg);
   void evaluate();
   void checkStall();
   void printProgress(bool final_line);
-  // Ends the run: waits (at most 1 s) until the team topic delivered every
-  // measurement of the belief, for complete paths, then writes the outputs.
+  // Ends the run: replays the observer's log, writes the outputs, shuts down.
   void finish(bool recovered, const std::string& why);
-  void complete();
-  size_t actionsRecorded() const;
+  // Rebuilds the team's belief from the observer's log up to its first full
+  // recovery (or the budget). False when the log or parameters are unavailable.
+  bool replay(bool* recovered, std::string* error);
   bool writeOutputs(bool recovered) const;
 
   MonitorParams params_;
@@ -77,23 +85,20 @@ class DemoMonitor {
   std::optional<BeliefState> belief_;
   std::optional<unik::World> world_;
   std::vector<int> start_cells_;
-  std::map<int, std::map<uint64_t, Action>> actions_;  // robot -> sequence -> action
+  std::map<int, std::vector<Action>> actions_;  // robot -> its actions in order
   bool finished_ = false;
-  bool recovered_ = false;
   bool written_ = false;
-  ros::WallTime finish_requested_;
-  ros::WallTimer drain_timer_;
   int exit_code_ = kMonitorNotRecovered;
   double wall_s_ = 0.0;
   uint32_t last_count_ = 0;
-  std::optional<ros::WallTime> first_measurement_;  // when the team's belief first held one
   ros::WallTime last_progress_;
+  std::optional<ros::WallTime> first_measurement_;  // when the team's belief first held one
   ros::Subscriber belief_sub_;
   ros::Subscriber truth_sub_;
-  ros::Subscriber team_sub_;
   ros::WallTimer progress_timer_;
   ros::WallTimer timeout_timer_;
   ros::WallTimer stall_timer_;
+  ros::WallTimer interrupt_timer_;
 };
 
 }  // namespace unik_ros

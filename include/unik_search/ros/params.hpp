@@ -112,8 +112,9 @@ struct PlannerParams {
   double no_publisher_warning_s = 5.0;  // [s]
   TopicParams robot_state{topics::kRobotState, 10, false};
   TopicParams integrated{topics::kIntegratedMeasurements, 1000, false};
-  TopicParams action{topics::kAction, 10, false};
-  TopicParams goal{topics::kGoal, 10, false};
+  // Latched: a base that connects late still gets the pending action.
+  TopicParams action{topics::kAction, 10, true};
+  TopicParams goal{topics::kGoal, 10, true};
   std::string integrated_log_service = topics::kIntegratedLog;
   double service_timeout_s = 5.0;  // [s] wait for the estimator's integrated_log service
 };
