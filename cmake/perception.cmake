@@ -3,18 +3,21 @@
 # reading, detection -> grid cell -> Measurement, the camera renderer and the
 # detector calibration. Nodes only convert ROS messages and wire topics.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn videoio)
+find_package(ZLIB REQUIRED)  # a gzip-compressed vtest.avi
 
 set(UNIK_PERCEPTION_SOURCES
   src/perception/camera.cpp
   src/perception/depth.cpp
   src/perception/detector.cpp
   src/perception/measurement_builder.cpp
-  src/perception/pfm.cpp)
+  src/perception/pfm.cpp
+  src/perception/pipeline.cpp
+  src/perception/renderer.cpp)
 
 add_library(unik_perception ${UNIK_PERCEPTION_SOURCES})
 target_include_directories(unik_perception PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(unik_perception SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(unik_perception PUBLIC unik_core ${OpenCV_LIBS})
+target_link_libraries(unik_perception PUBLIC unik_core ${OpenCV_LIBS} PRIVATE ZLIB::ZLIB)
 target_compile_definitions(unik_perception PRIVATE
   UNIK_DEFAULT_MODEL_DIR="${PROJECT_SOURCE_DIR}/.deps/models")
 set_target_properties(unik_perception PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -24,3 +27,8 @@ unik_target_options(unik_perception)
 add_executable(unik_detect src/perception/tools/unik_detect.cpp)
 target_link_libraries(unik_detect unik_perception)
 unik_target_options(unik_detect)
+
+# scripts/run unik_render --targets 3,40 --cell 0 --heading north --out view.png [--detect]
+add_executable(unik_render src/perception/tools/unik_render.cpp)
+target_link_libraries(unik_render unik_perception)
+unik_target_options(unik_render)

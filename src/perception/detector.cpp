@@ -129,7 +129,7 @@ YoloDetector::YoloDetector(const DetectorParams& params) : params_(params) {
   } catch (const cv::Exception& e) {
     throw PerceptionError("cannot load Darknet network from cfg '" + params.cfg_path +
                           "' and weights '" + params.weights_path +
-                          "' (corrupt or mismatched files?): " + e.what() + "; " + kHowToGetModels);
+                          "' (corrupt, truncated or mismatched files?): " + e.what() + "; " + kHowToGetModels);
   }
   if (net_.empty()) {
     throw PerceptionError("Darknet network from '" + params.cfg_path + "' is empty; " +

@@ -1,0 +1,114 @@
+#pragma once
+// A camera renderer for the simulated world: for a robot's pose it draws an
+// RGB-D pair of a flat grass field under a sky with the targets as people
+// standing at their cells' centres, perspective-scaled and occluded by depth.
+// The people are real pedestrians cut out of a video at run time, so the real
+// detector runs on them; far people come out small, and the detector's
+// confidence falls with distance as on real images.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "unik_search/core/grid.hpp"
+#include "unik_search/perception/camera.hpp"
+#include "unik_search/perception/detector.hpp"
+#include "unik_search/perception/measurement_builder.hpp"
+
+namespace unik::perception {
+
+// One person cut out of an image; the feet touch the bottom row.
+struct PersonSprite {
+  cv::Mat bgr;    // CV_8UC3
+  cv::Mat alpha;  // CV_32FC1 in [0, 1], same size: 1 on the person
+  std::string source;  // e.g. "vtest.avi frame 120"
+};
+
+struct SpriteExtractionParams {
+  int background_frames = 60;      // frames whose per-pixel median is the empty scene
+  int difference_threshold = 30;   // [grey levels] foreground when any channel differs more
+  int min_height_px = 60;          // a person's cut-out height range [px]
+  int max_height_px = 160;
+  double min_aspect = 1.8;         // height / width range of one standing person
+  double max_aspect = 4.5;
+  double min_fill = 0.35;          // share of the box the person covers
+  int frame_step = 15;             // frames between candidates (different poses)
+  int max_sprites = 24;
+  std::string validate() const;
+};
+
+class SpriteLibrary {
+ public:
+  // Pedestrians from a video with a static camera (OpenCV's vtest.avi):
+  // background by a per-pixel median, foreground blobs kept when shaped as
+  // one standing person clear of the frame border. A gzip-compressed video
+  // (name ending .gz) is decompressed to a temporary file first. Throws
+  // PerceptionError when the video cannot be read or holds no usable person.
+  static SpriteLibrary fromVideo(const std::string& path, const SpriteExtractionParams& params = {});
+  // Where Debian's opencv-doc puts vtest.avi (plain or .gz); empty when absent.
+  static std::string findDefaultVideo();
+
+  explicit SpriteLibrary(std::vector<PersonSprite> sprites);
+  const std::vector<PersonSprite>& sprites() const { return sprites_; }
+  size_t size() const { return sprites_.size(); }
+
+ private:
+  std::vector<PersonSprite> sprites_;
+};
+
+struct RendererParams;
+
+// The sprites a detector sees as a person (confidence >= min_confidence)
+// when rendered alone straight ahead at distance_m: drops cut-outs that are
+// not one whole person (two people merged, a sign, a torso). Throws
+// PerceptionError when none is left.
+SpriteLibrary detectableSprites(const SpriteLibrary& library, YoloDetector& detector, const RendererParams& params,
+                                double distance_m, double min_confidence);
+
+struct RendererParams {
+  int width = 1280;                // [px]
+  int height = 720;                // [px]
+  double hfov_deg = 90.0;          // [deg] horizontal field of view (AirSim's default)
+  double camera_height_m = 1.8;    // [m] optical centre above the ground
+  double person_height_m = 1.75;   // [m]
+  double haze_distance_m = 600.0;  // [m] distance at which the ground fades 63% into haze
+  uint64_t texture_seed = 7;       // grass texture
+  std::string validate() const;
+};
+
+struct RgbdFrame {
+  cv::Mat bgr;      // CV_8UC3
+  cv::Mat depth_m;  // CV_32FC1 planar depth [m]; +inf where the sky is (no return)
+  CameraIntrinsics intrinsics;
+};
+
+struct PersonPlacement {
+  Eigen::Vector2d position_m = Eigen::Vector2d::Zero();  // [m] map frame, the feet
+  int sprite = 0;  // index into the library (taken modulo its size)
+};
+
+class CameraRenderer {
+ public:
+  // Throws PerceptionError on invalid params or an empty library.
+  CameraRenderer(const RendererParams& params, SpriteLibrary sprites);
+
+  // People at the centres of `target_cells`, each cell always showing the same
+  // person (sprite chosen by cell index).
+  RgbdFrame render(const GridGeometry& grid, const std::vector<int>& target_cells,
+                   const CameraPose2D& camera) const;
+  RgbdFrame renderPeople(const std::vector<PersonPlacement>& people, const CameraPose2D& camera) const;
+
+  const RendererParams& params() const { return params_; }
+  const CameraIntrinsics& intrinsics() const { return intrinsics_; }
+  const SpriteLibrary& sprites() const { return sprites_; }
+
+ private:
+  RendererParams params_;
+  SpriteLibrary sprites_;
+  CameraIntrinsics intrinsics_;
+  std::vector<Eigen::Vector4d> grass_waves_;  // direction x, y [1/m], phase, amplitude
+};
+
+}  // namespace unik::perception

@@ -1,0 +1,50 @@
+#include "unik_search/perception/pipeline.hpp"
+
+#include "unik_search/perception/error.hpp"
+
+namespace unik::perception {
+namespace {
+
+std::string sizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
+
+}  // namespace
+
+std::string PipelineParams::validate() const {
+  if (std::string e = detector.validate(); !e.empty()) return "detector: " + e;
+  if (std::string e = box_depth.validate(); !e.empty()) return "box depth: " + e;
+  if (std::string e = measurement.validate(); !e.empty()) return "measurement: " + e;
+  return {};
+}
+
+DetectionPipeline::DetectionPipeline(const PipelineParams& params)
+    : params_(params), detector_(params.detector) {
+  if (const std::string e = params.validate(); !e.empty()) throw PerceptionError(e);
+}
+
+PipelineOutput DetectionPipeline::process(const cv::Mat& bgr, const cv::Mat& depth_m,
+                                          const CameraIntrinsics& intrinsics, const GridGeometry& grid,
+                                          const SensingAction& action, const CameraPose2D& camera,
+                                          int agent_id, uint64_t sequence, Rng* rng) {
+  if (bgr.empty()) throw PerceptionError("empty colour image");
+  if (depth_m.empty()) throw PerceptionError("empty depth image");
+  if (depth_m.type() != CV_32FC1) {
+    throw PerceptionError("depth image must be CV_32FC1 in metres, got OpenCV type " + std::to_string(depth_m.type()));
+  }
+  if (bgr.size() != depth_m.size()) {
+    throw PerceptionError("colour image is " + sizeText(bgr) + " but depth image is " + sizeText(depth_m) +
+                          " (not registered to the same camera?)");
+  }
+  if (const std::string e = intrinsics.validate(); !e.empty()) throw PerceptionError(e);
+  if (intrinsics.width != bgr.cols || intrinsics.height != bgr.rows) {
+    throw PerceptionError("camera intrinsics are for " + std::to_string(intrinsics.width) + "x" +
+                          std::to_string(intrinsics.height) + " but the images are " + sizeText(bgr));
+  }
+  PipelineOutput out;
+  out.detections = detector_.detect(bgr);
+  const std::vector<LocatedDetection> located =
+      locateDetections(out.detections, depth_m, intrinsics, params_.depth_kind, params_.box_depth);
+  out.result = buildMeasurement(grid, action, camera, located, params_.measurement, agent_id, sequence, rng);
+  return out;
+}
+
+}  // namespace unik::perception

@@ -1,0 +1,359 @@
+#include "unik_search/perception/renderer.hpp"
+
+#include <stdlib.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "unik_search/core/rng.hpp"
+#include "unik_search/perception/error.hpp"
+
+namespace unik::perception {
+namespace {
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// Decompresses a .gz file into a new temporary file and returns its path.
+std::string gunzipToTemp(const std::string& path) {
+  gzFile in = gzopen(path.c_str(), "rb");
+  if (in == nullptr) throw PerceptionError("cannot open compressed video '" + path + "'");
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::string templ = std::string(tmpdir && tmpdir[0] ? tmpdir : "/tmp") + "/unik_video_XXXXXX.avi";
+  std::vector<char> name(templ.begin(), templ.end());
+  name.push_back('\0');
+  const int fd = mkstemps(name.data(), 4);
+  if (fd < 0) {
+    gzclose(in);
+    throw PerceptionError("cannot create a temporary file to decompress '" + path + "'");
+  }
+  std::vector<char> buffer(1 << 16);
+  int n = 0;
+  bool ok = true;
+  while ((n = gzread(in, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0) {
+    if (::write(fd, buffer.data(), static_cast<size_t>(n)) != n) ok = false;
+  }
+  if (n < 0) ok = false;
+  gzclose(in);
+  ::close(fd);
+  if (!ok) {
+    std::remove(name.data());
+    throw PerceptionError("cannot decompress '" + path + "' (corrupt gzip data or full disk)");
+  }
+  return name.data();
+}
+
+// Per-pixel, per-channel median of 8-bit BGR frames: the empty scene.
+cv::Mat medianImage(const std::vector<cv::Mat>& frames) {
+  cv::Mat out(frames[0].size(), CV_8UC3);
+  std::vector<uint8_t> values(frames.size());
+  const int cols = frames[0].cols * 3;
+  for (int r = 0; r < out.rows; ++r) {
+    uint8_t* dst = out.ptr<uint8_t>(r);
+    for (int c = 0; c < cols; ++c) {
+      for (size_t f = 0; f < frames.size(); ++f) values[f] = frames[f].ptr<uint8_t>(r)[c];
+      std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+      dst[c] = values[values.size() / 2];
+    }
+  }
+  return out;
+}
+
+// Smooth pseudo-random value in [-1, 1] from an integer lattice point.
+double latticeNoise(int64_t x, int64_t y, uint64_t seed) {
+  uint64_t h = deriveSeed(seed, static_cast<uint64_t>(x), static_cast<uint64_t>(y));
+  return static_cast<double>(h >> 11) * 0x1.0p-52 - 1.0;
+}
+
+// Bilinearly interpolated lattice noise in [-1, 1]; (x, y) in lattice units.
+double valueNoise(double x, double y, uint64_t seed) {
+  const double fx = std::floor(x), fy = std::floor(y);
+  const int64_t ix = static_cast<int64_t>(fx), iy = static_cast<int64_t>(fy);
+  const double tx = x - fx, ty = y - fy;
+  const double a = latticeNoise(ix, iy, seed), b = latticeNoise(ix + 1, iy, seed);
+  const double c = latticeNoise(ix, iy + 1, seed), d = latticeNoise(ix + 1, iy + 1, seed);
+  return (a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty;
+}
+
+}  // namespace
+
+std::string SpriteExtractionParams::validate() const {
+  if (background_frames < 3) return "background_frames must be >= 3";
+  if (difference_threshold < 1 || difference_threshold > 254) return "difference_threshold must be in [1, 254]";
+  if (min_height_px < 8 || max_height_px < min_height_px) return "need 8 <= min_height_px <= max_height_px";
+  if (!(min_aspect > 0.0 && max_aspect >= min_aspect)) return "need 0 < min_aspect <= max_aspect";
+  if (!(min_fill > 0.0 && min_fill <= 1.0)) return "min_fill must be in (0, 1]";
+  if (frame_step < 1) return "frame_step must be >= 1";
+  if (max_sprites < 1) return "max_sprites must be >= 1";
+  return {};
+}
+
+std::string SpriteLibrary::findDefaultVideo() {
+  for (const char* candidate : {"/usr/share/doc/opencv-doc/examples/data/vtest.avi",
+                                "/usr/share/doc/opencv-doc/examples/data/vtest.avi.gz",
+                                "/usr/share/opencv4/samples/data/vtest.avi"}) {
+    std::ifstream probe(candidate, std::ios::binary);
+    if (probe) return candidate;
+  }
+  return {};
+}
+
+SpriteLibrary::SpriteLibrary(std::vector<PersonSprite> sprites) : sprites_(std::move(sprites)) {}
+
+SpriteLibrary SpriteLibrary::fromVideo(const std::string& path, const SpriteExtractionParams& params) {
+  if (const std::string e = params.validate(); !e.empty()) throw PerceptionError("sprite extraction: " + e);
+  if (path.empty()) {
+    throw PerceptionError("no pedestrian video: install Debian's opencv-doc (scripts/setup does), "
+                          "which ships vtest.avi");
+  }
+  if (!std::ifstream(path, std::ios::binary)) {
+    throw PerceptionError("cannot open video '" + path + "' (missing or unreadable; Debian's opencv-doc ships vtest.avi)");
+  }
+  const bool compressed = endsWith(path, ".gz");
+  const std::string video = compressed ? gunzipToTemp(path) : path;
+  struct TempRemover {
+    std::string path;
+    ~TempRemover() {
+      if (!path.empty()) std::remove(path.c_str());
+    }
+  } remover{compressed ? video : std::string()};
+
+  cv::VideoCapture capture(video);
+  if (!capture.isOpened()) {
+    throw PerceptionError("cannot read video '" + path + "' (missing, or no codec for it)");
+  }
+  const int reported = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_COUNT));
+  const int stride = std::max(1, reported / params.background_frames);
+  std::vector<cv::Mat> background_frames;
+  cv::Mat frame;
+  int frame_count = 0;
+  for (; capture.read(frame); ++frame_count) {
+    if (frame.type() != CV_8UC3) throw PerceptionError("video '" + path + "' does not decode to 8-bit BGR");
+    if (frame_count % stride == 0 && static_cast<int>(background_frames.size()) < params.background_frames) {
+      background_frames.push_back(frame.clone());
+    }
+  }
+  if (background_frames.size() < 3) throw PerceptionError("video '" + path + "' has too few frames");
+  const cv::Mat background = medianImage(background_frames);
+  background_frames.clear();
+
+  capture.release();
+  capture.open(video);
+  // Candidate frames spread over the whole video (different people, poses),
+  // at most one cut-out per frame: the blob that fills its box best.
+  const int step = std::max(params.frame_step, frame_count / params.max_sprites);
+  std::vector<PersonSprite> sprites;
+  const cv::Mat close_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7));
+  const cv::Mat open_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3));
+  for (int index = 0; capture.read(frame) && static_cast<int>(sprites.size()) < params.max_sprites; ++index) {
+    if (index % step != 0) continue;
+    cv::Mat difference;
+    cv::absdiff(frame, background, difference);
+    std::vector<cv::Mat> channels;
+    cv::split(difference, channels);
+    cv::Mat foreground = cv::max(cv::max(channels[0], channels[1]), channels[2]) > params.difference_threshold;
+    cv::morphologyEx(foreground, foreground, cv::MORPH_CLOSE, close_kernel);
+    cv::morphologyEx(foreground, foreground, cv::MORPH_OPEN, open_kernel);
+    cv::Mat labels, stats, centroids;
+    const int count = cv::connectedComponentsWithStats(foreground, labels, stats, centroids, 8, CV_32S);
+    int best_label = -1;
+    double best_fill = 0.0;
+    cv::Rect best_box;
+    for (int label = 1; label < count; ++label) {
+      const cv::Rect box(stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
+                         stats.at<int>(label, cv::CC_STAT_WIDTH), stats.at<int>(label, cv::CC_STAT_HEIGHT));
+      const double aspect = static_cast<double>(box.height) / box.width;
+      const double fill = static_cast<double>(stats.at<int>(label, cv::CC_STAT_AREA)) / box.area();
+      const bool clear_of_border = box.x > 2 && box.y > 2 && box.x + box.width < frame.cols - 2 &&
+                                   box.y + box.height < frame.rows - 2;
+      if (!clear_of_border || box.height < params.min_height_px || box.height > params.max_height_px ||
+          aspect < params.min_aspect || aspect > params.max_aspect || fill < params.min_fill) {
+        continue;
+      }
+      if (fill > best_fill) {
+        best_fill = fill;
+        best_label = label;
+        best_box = box;
+      }
+    }
+    if (best_label < 0) continue;
+    PersonSprite sprite;
+    sprite.bgr = frame(best_box).clone();
+    cv::Mat mask = labels(best_box) == best_label;
+    mask.convertTo(sprite.alpha, CV_32F, 1.0 / 255.0);
+    // Soft edges, as a camera sees them, and no halo of the old background.
+    cv::erode(sprite.alpha, sprite.alpha, open_kernel);
+    cv::GaussianBlur(sprite.alpha, sprite.alpha, cv::Size(3, 3), 0.0);
+    sprite.source = path + " frame " + std::to_string(index);
+    sprites.push_back(std::move(sprite));
+  }
+  if (sprites.empty()) {
+    throw PerceptionError("no person-shaped foreground found in video '" + path + "'");
+  }
+  return SpriteLibrary(std::move(sprites));
+}
+
+SpriteLibrary detectableSprites(const SpriteLibrary& library, YoloDetector& detector, const RendererParams& params,
+                                double distance_m, double min_confidence) {
+  const CameraRenderer renderer(params, library);
+  std::vector<PersonSprite> kept;
+  for (size_t i = 0; i < library.size(); ++i) {
+    const RgbdFrame frame = renderer.renderPeople({{{distance_m, 0.0}, static_cast<int>(i)}}, CameraPose2D{});
+    const std::vector<Detection> detections = detector.detect(frame.bgr);
+    if (!detections.empty() && detections.front().confidence >= min_confidence) kept.push_back(library.sprites()[i]);
+  }
+  if (kept.empty()) {
+    throw PerceptionError("none of the " + std::to_string(library.size()) + " person cut-outs is detected at " +
+                          std::to_string(distance_m) + " m with confidence >= " + std::to_string(min_confidence));
+  }
+  return SpriteLibrary(std::move(kept));
+}
+
+std::string RendererParams::validate() const {
+  if (width < 32 || height < 32 || width > 8192 || height > 8192) {
+    return "renderer image size must be in [32, 8192] px, got " + std::to_string(width) + "x" +
+           std::to_string(height);
+  }
+  if (!(hfov_deg > 1.0 && hfov_deg < 170.0)) return "renderer hfov_deg must be in (1, 170), got " + std::to_string(hfov_deg);
+  if (!(camera_height_m > 0.0 && camera_height_m < 100.0)) return "camera_height_m must be in (0, 100) m";
+  if (!(person_height_m > 0.0 && person_height_m < 10.0)) return "person_height_m must be in (0, 10) m";
+  if (!(haze_distance_m > 0.0) || !std::isfinite(haze_distance_m)) return "haze_distance_m must be > 0";
+  return {};
+}
+
+CameraRenderer::CameraRenderer(const RendererParams& params, SpriteLibrary sprites)
+    : params_(params), sprites_(std::move(sprites)) {
+  if (const std::string e = params.validate(); !e.empty()) throw PerceptionError(e);
+  if (sprites_.size() == 0) throw PerceptionError("renderer: the sprite library is empty");
+  intrinsics_ = CameraIntrinsics::fromHorizontalFov(params.width, params.height, params.hfov_deg);
+  // Grass: a few long waves (mowing stripes, patches) in world coordinates.
+  Rng rng(params.texture_seed);
+  const double wavelengths_m[] = {23.0, 9.0, 4.1, 1.7};
+  const double amplitudes[] = {0.12, 0.08, 0.06, 0.05};
+  for (int i = 0; i < 4; ++i) {
+    const double angle = 2.0 * M_PI * rng.uniform();
+    const double k = 2.0 * M_PI / wavelengths_m[i];
+    grass_waves_.emplace_back(k * std::cos(angle), k * std::sin(angle), 2.0 * M_PI * rng.uniform(), amplitudes[i]);
+  }
+}
+
+RgbdFrame CameraRenderer::render(const GridGeometry& grid, const std::vector<int>& target_cells,
+                                 const CameraPose2D& camera) const {
+  std::vector<PersonPlacement> people;
+  for (int cell : target_cells) {
+    if (!grid.containsIndex(cell)) {
+      throw PerceptionError("renderer: target cell " + std::to_string(cell) + " is not in the grid");
+    }
+    people.push_back({grid.cellCenterMeters(cell), cell});
+  }
+  return renderPeople(people, camera);
+}
+
+RgbdFrame CameraRenderer::renderPeople(const std::vector<PersonPlacement>& people,
+                                       const CameraPose2D& camera) const {
+  const CameraIntrinsics& k = intrinsics_;
+  RgbdFrame frame;
+  frame.intrinsics = k;
+  frame.bgr.create(params_.height, params_.width, CV_8UC3);
+  frame.depth_m.create(params_.height, params_.width, CV_32FC1);
+  const Eigen::Vector2d forward(std::cos(camera.yaw_rad), std::sin(camera.yaw_rad));
+  const Eigen::Vector2d right(std::sin(camera.yaw_rad), -std::cos(camera.yaw_rad));
+  const cv::Vec3d sky_top(170, 118, 72), sky_horizon(214, 196, 178);  // BGR
+  const cv::Vec3d grass(38, 96, 82), haze(200, 190, 180);
+  const float infinity = std::numeric_limits<float>::infinity();
+  const uint64_t speckle_seed = params_.texture_seed ^ 0x9e3779b97f4a7c15ULL;
+
+  for (int v = 0; v < params_.height; ++v) {
+    cv::Vec3b* rgb = frame.bgr.ptr<cv::Vec3b>(v);
+    float* depth = frame.depth_m.ptr<float>(v);
+    const double below = v - k.cy;  // [px] below the horizon
+    if (below < 0.5) {
+      const double t = std::clamp(-below / k.cy, 0.0, 1.0);
+      const cv::Vec3d c = sky_horizon * (1.0 - t) + sky_top * t;
+      for (int u = 0; u < params_.width; ++u) {
+        rgb[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(c[0]), cv::saturate_cast<uint8_t>(c[1]),
+                           cv::saturate_cast<uint8_t>(c[2]));
+        depth[u] = infinity;
+      }
+      continue;
+    }
+    const double z = k.fy * params_.camera_height_m / below;  // planar depth of the ground [m]
+    const double fade = 1.0 - std::exp(-z / params_.haze_distance_m);
+    for (int u = 0; u < params_.width; ++u) {
+      const double lateral = z * (u - k.cx) / k.fx;
+      const Eigen::Vector2d p = camera.position_m + z * forward + lateral * right;
+      double shade = 1.0;
+      for (const Eigen::Vector4d& w : grass_waves_) shade += w[3] * std::sin(w[0] * p.x() + w[1] * p.y() + w[2]);
+      // Tufts of grass: 6 cm noise, averaged away with distance as a real
+      // camera's pixels do.
+      const double speckle = valueNoise(p.x() / 0.06, p.y() / 0.06, speckle_seed);
+      shade += 0.18 * speckle / (1.0 + z / 8.0);
+      const cv::Vec3d c = grass * shade * (1.0 - fade) + haze * fade;
+      rgb[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(c[0]), cv::saturate_cast<uint8_t>(c[1]),
+                         cv::saturate_cast<uint8_t>(c[2]));
+      depth[u] = static_cast<float>(z);
+    }
+  }
+
+  struct Visible {
+    double z, x;
+    int sprite;
+  };
+  std::vector<Visible> visible;
+  const int sprite_count = static_cast<int>(sprites_.size());
+  for (const PersonPlacement& person : people) {
+    const Eigen::Vector2d d = person.position_m - camera.position_m;
+    const double z = d.dot(forward);
+    if (z < 0.3) continue;  // behind or at the camera
+    visible.push_back({z, d.dot(right), ((person.sprite % sprite_count) + sprite_count) % sprite_count});
+  }
+  // Far to near, so nearer people blend over farther ones.
+  std::sort(visible.begin(), visible.end(), [](const Visible& a, const Visible& b) { return a.z > b.z; });
+  const cv::Rect image_rect(0, 0, params_.width, params_.height);
+  for (const Visible& person : visible) {
+    const PersonSprite& sprite = sprites_.sprites()[static_cast<size_t>(person.sprite)];
+    const double height_px = k.fy * params_.person_height_m / person.z;
+    const double width_px = height_px * sprite.bgr.cols / sprite.bgr.rows;
+    if (height_px < 2.0 || width_px < 1.0) continue;
+    const double u_centre = k.cx + k.fx * person.x / person.z;
+    const double v_feet = k.cy + k.fy * params_.camera_height_m / person.z;
+    const cv::Rect target(static_cast<int>(std::lround(u_centre - 0.5 * width_px)),
+                          static_cast<int>(std::lround(v_feet - height_px)),
+                          std::max(1, static_cast<int>(std::lround(width_px))),
+                          std::max(1, static_cast<int>(std::lround(height_px))));
+    const cv::Rect clipped = target & image_rect;
+    if (clipped.empty() || target.width > 4 * params_.width) continue;
+    const int interpolation = target.height < sprite.bgr.rows ? cv::INTER_AREA : cv::INTER_LINEAR;
+    cv::Mat scaled_bgr, scaled_alpha;
+    cv::resize(sprite.bgr, scaled_bgr, target.size(), 0, 0, interpolation);
+    cv::resize(sprite.alpha, scaled_alpha, target.size(), 0, 0, interpolation);
+    const float z = static_cast<float>(person.z);
+    for (int v = clipped.y; v < clipped.y + clipped.height; ++v) {
+      cv::Vec3b* rgb = frame.bgr.ptr<cv::Vec3b>(v);
+      float* depth = frame.depth_m.ptr<float>(v);
+      const cv::Vec3b* src = scaled_bgr.ptr<cv::Vec3b>(v - target.y);
+      const float* alpha = scaled_alpha.ptr<float>(v - target.y);
+      for (int u = clipped.x; u < clipped.x + clipped.width; ++u) {
+        const float a = alpha[u - target.x];
+        if (a < 0.02f || !(z < depth[u])) continue;
+        const cv::Vec3b s = src[u - target.x];
+        for (int c = 0; c < 3; ++c) {
+          rgb[u][c] = cv::saturate_cast<uint8_t>(a * s[c] + (1.0f - a) * rgb[u][c]);
+        }
+        if (a >= 0.5f) depth[u] = z;
+      }
+    }
+  }
+  return frame;
+}
+
+}  // namespace unik::perception

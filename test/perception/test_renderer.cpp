@@ -1,0 +1,199 @@
+// The camera world: sprites cut from vtest.avi, the rendered geometry against
+// the pinhole model, and rendered views through the real detector to the
+// action's Measurement.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include <opencv2/imgproc.hpp>
+
+#include "test_support.hpp"
+#include "unik_search/core/measurement.hpp"
+#include "unik_search/perception/error.hpp"
+#include "unik_search/perception/pipeline.hpp"
+#include "unik_search/perception/renderer.hpp"
+
+namespace unik::perception {
+namespace {
+
+class RendererTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string video = SpriteLibrary::findDefaultVideo();
+    if (video.empty()) return;
+    SpriteLibrary sprites = SpriteLibrary::fromVideo(video);
+    all_sprites_ = sprites.size();
+    if (test::pathExists(test::defaultDetectorParams().weights_path)) {
+      pipeline_ = std::make_unique<DetectionPipeline>(PipelineParams{});
+      sprites = detectableSprites(sprites, pipeline_->detector(), RendererParams{}, 15.0, 0.5);
+    }
+    renderer_ = std::make_unique<CameraRenderer>(RendererParams{}, std::move(sprites));
+  }
+  static void TearDownTestSuite() {
+    renderer_.reset();
+    pipeline_.reset();
+  }
+  static std::unique_ptr<CameraRenderer> renderer_;
+  static std::unique_ptr<DetectionPipeline> pipeline_;
+  static size_t all_sprites_;
+  GridGeometry grid;  // 16x16 cells of 15 m
+};
+std::unique_ptr<CameraRenderer> RendererTest::renderer_;
+std::unique_ptr<DetectionPipeline> RendererTest::pipeline_;
+size_t RendererTest::all_sprites_ = 0;
+
+TEST_F(RendererTest, CutsPeopleOutOfThePedestrianVideo) {
+  UNIK_REQUIRE_VIDEO();
+  const SpriteLibrary& sprites = renderer_->sprites();
+  EXPECT_GE(all_sprites_, 16u);
+  EXPECT_GE(sprites.size(), 8u) << "cut-outs the detector sees as a person at 15 m";
+  for (const PersonSprite& s : sprites.sprites()) {
+    ASSERT_EQ(s.bgr.type(), CV_8UC3);
+    ASSERT_EQ(s.alpha.size(), s.bgr.size());
+    EXPECT_GE(s.bgr.rows, 60);
+    EXPECT_GE(static_cast<double>(s.bgr.rows) / s.bgr.cols, 1.8) << s.source;
+    EXPECT_GT(cv::mean(s.alpha)[0], 0.25) << s.source;  // mostly person, not background
+  }
+}
+
+TEST_F(RendererTest, GeometryFollowsThePinholeModel) {
+  UNIK_REQUIRE_VIDEO();
+  const RendererParams& p = renderer_->params();
+  CameraPose2D camera;
+  camera.position_m = {10.0, 10.0};
+  camera.yaw_rad = M_PI / 2;  // north
+  // A person 20 m north of the camera, straight ahead.
+  const RgbdFrame frame = renderer_->renderPeople({{{10.0, 30.0}, 0}}, camera);
+  ASSERT_EQ(frame.bgr.size(), cv::Size(p.width, p.height));
+  const CameraIntrinsics& k = frame.intrinsics;
+  EXPECT_TRUE(std::isinf(frame.depth_m.at<float>(10, 10)));  // sky: no return
+  // Flat ground: planar depth f * h / (v - cy) on every row below the horizon.
+  const int v = 600;
+  EXPECT_NEAR(frame.depth_m.at<float>(v, 100), k.fy * p.camera_height_m / (v - k.cy), 1e-3);
+  EXPECT_NEAR(frame.depth_m.at<float>(v, 1200), frame.depth_m.at<float>(v, 100), 1e-3);
+  // The person: 1.75 m tall at 20 m is fy * 1.75 / 20 = 56 px, feet on the
+  // ground line of 20 m, torso at the image centre column at depth 20 m.
+  const double feet_v = k.cy + k.fy * p.camera_height_m / 20.0;
+  const int torso_v = static_cast<int>(feet_v - 0.6 * k.fy * p.person_height_m / 20.0);
+  int person_rows = 0;
+  for (int r = 0; r < p.height; ++r) {
+    bool any = false;
+    for (int c = 600; c < 680; ++c) any = any || std::abs(frame.depth_m.at<float>(r, c) - 20.0f) < 1e-4f;
+    person_rows += any && r < feet_v - 2;
+  }
+  EXPECT_NEAR(person_rows, k.fy * p.person_height_m / 20.0, 6.0);
+  int on_person = 0;
+  for (int c = 620; c < 660; ++c) on_person += std::abs(frame.depth_m.at<float>(torso_v, c) - 20.0f) < 1e-4f;
+  EXPECT_GT(on_person, 0);
+}
+
+TEST_F(RendererTest, NearerPeopleOccludeFartherOnes) {
+  UNIK_REQUIRE_VIDEO();
+  CameraPose2D camera;  // at the origin looking east
+  const PersonPlacement far_person{{40.0, 0.0}, 1}, near_person{{15.0, 0.0}, 2};
+  const RgbdFrame both = renderer_->renderPeople({far_person, near_person}, camera);
+  const RgbdFrame far_only = renderer_->renderPeople({far_person}, camera);
+  const RgbdFrame near_only = renderer_->renderPeople({near_person}, camera);
+  // A z-buffer: every pixel shows the nearer of the two, and the near person
+  // hides part of the far one.
+  int hidden = 0;
+  for (int r = 0; r < both.depth_m.rows; ++r) {
+    for (int c = 0; c < both.depth_m.cols; ++c) {
+      const float f = far_only.depth_m.at<float>(r, c), n = near_only.depth_m.at<float>(r, c);
+      ASSERT_EQ(both.depth_m.at<float>(r, c), std::min(f, n)) << "pixel (" << c << ", " << r << ")";
+      hidden += f == 40.0f && n == 15.0f;
+    }
+  }
+  EXPECT_GT(hidden, 20);
+  // Behind the camera nobody is drawn.
+  const RgbdFrame behind = renderer_->renderPeople({{{-15.0, 0.0}, 0}}, camera);
+  const RgbdFrame empty = renderer_->renderPeople({}, camera);
+  EXPECT_EQ(cv::norm(behind.bgr, empty.bgr, cv::NORM_INF), 0.0);
+}
+
+// End to end: a person standing one cell (15 m) ahead of the robot, for each
+// heading, is detected and the Measurement has a high y in exactly that cell
+// and 0 elsewhere.
+TEST_F(RendererTest, RenderedPersonAtAKnownCellIsMeasuredInThatCell) {
+  UNIK_REQUIRE_VIDEO();
+  UNIK_REQUIRE_MODEL();
+  const struct {
+    SensingAction action;
+    int target;
+  } views[] = {{{grid.index(8, 2), Heading::kNorth}, grid.index(8, 3)},
+               {{grid.index(3, 5), Heading::kEast}, grid.index(4, 5)},
+               {{grid.index(10, 12), Heading::kSouth}, grid.index(10, 11)},
+               {{grid.index(12, 6), Heading::kWest}, grid.index(11, 6)}};
+  for (const auto& view : views) {
+    const SensingAction& action = view.action;
+    const int target = view.target;
+    const CameraPose2D pose = cameraPoseForAction(grid, action);
+    const RgbdFrame frame = renderer_->render(grid, {target}, pose);
+    const PipelineOutput out = pipeline_->process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action, pose,
+                                                  2, 5, nullptr);
+    const Measurement& m = out.result.measurement;
+    ASSERT_TRUE(validateMeasurement(m, grid, 4).ok());
+    for (size_t q = 0; q < m.cells.size(); ++q) {
+      if (m.cells[q] == target) {
+        EXPECT_GE(m.y[q], pipeline_->params().detector.confidence_threshold) << "target cell " << target;
+      } else {
+        EXPECT_EQ(m.y[q], 0.0) << "cell " << m.cells[q] << " with the target in " << target;
+      }
+    }
+  }
+  // An empty view reads 0 everywhere.
+  const SensingAction action{grid.index(8, 2), Heading::kNorth};
+  const CameraPose2D pose = cameraPoseForAction(grid, action);
+  const RgbdFrame empty = renderer_->render(grid, {}, pose);
+  const PipelineOutput out = pipeline_->process(empty.bgr, empty.depth_m, empty.intrinsics, grid, action, pose,
+                                                0, 0, nullptr);
+  for (double y : out.result.measurement.y) EXPECT_EQ(y, 0.0);
+}
+
+TEST_F(RendererTest, MalformedFramesAreErrorsNotCrashes) {
+  UNIK_REQUIRE_VIDEO();
+  UNIK_REQUIRE_MODEL();
+  const SensingAction action{grid.index(8, 2), Heading::kNorth};
+  const CameraPose2D pose = cameraPoseForAction(grid, action);
+  const RgbdFrame frame = renderer_->render(grid, {grid.index(8, 3)}, pose);
+  auto process = [&](const cv::Mat& bgr, const cv::Mat& depth, const CameraIntrinsics& k) {
+    return pipeline_->process(bgr, depth, k, grid, action, pose, 0, 0, nullptr);
+  };
+  const CameraIntrinsics& k = frame.intrinsics;
+  cv::Mat small_depth;
+  cv::resize(frame.depth_m, small_depth, cv::Size(640, 360));
+  EXPECT_THROW(process(frame.bgr, small_depth, k), PerceptionError);       // mismatched sizes
+  EXPECT_THROW(process(cv::Mat(), frame.depth_m, k), PerceptionError);     // empty colour
+  EXPECT_THROW(process(frame.bgr, cv::Mat(), k), PerceptionError);         // empty depth
+  cv::Mat millimetres;
+  frame.depth_m.convertTo(millimetres, CV_16UC1, 1000.0);
+  EXPECT_THROW(process(frame.bgr, millimetres, k), PerceptionError);       // wrong depth encoding
+  cv::Mat float_rgb;
+  frame.bgr.convertTo(float_rgb, CV_32FC3);
+  EXPECT_THROW(process(float_rgb, frame.depth_m, k), PerceptionError);     // wrong colour encoding
+  EXPECT_THROW(process(frame.bgr, frame.depth_m, CameraIntrinsics::fromHorizontalFov(640, 360, 90.0)),
+               PerceptionError);                                             // intrinsics of another size
+  // All-NaN depth: the person is still detected but cannot be placed.
+  const cv::Mat nan(frame.depth_m.size(), CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  const PipelineOutput out = process(frame.bgr, nan, k);
+  ASSERT_FALSE(out.result.placed.empty());
+  EXPECT_EQ(out.result.placed[0].placement, Placement::kNoRange);
+  for (double y : out.result.measurement.y) EXPECT_EQ(y, 0.0);
+}
+
+TEST(Renderer, BadParamsAndMissingVideoAreErrors) {
+  RendererParams params;
+  params.hfov_deg = 0.0;
+  EXPECT_NE(params.validate().find("hfov"), std::string::npos);
+  EXPECT_THROW(CameraRenderer(RendererParams{}, SpriteLibrary({})), PerceptionError);
+  try {
+    SpriteLibrary::fromVideo("/nonexistent/vtest.avi");
+    ADD_FAILURE() << "no error";
+  } catch (const PerceptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/vtest.avi"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace unik::perception
