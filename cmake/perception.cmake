@@ -6,6 +6,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn videoio)
 find_package(ZLIB REQUIRED)  # a gzip-compressed vtest.avi
 
 set(UNIK_PERCEPTION_SOURCES
+  src/perception/calibration.cpp
   src/perception/camera.cpp
   src/perception/depth.cpp
   src/perception/detector.cpp
@@ -32,3 +33,16 @@ unik_target_options(unik_detect)
 add_executable(unik_render src/perception/tools/unik_render.cpp)
 target_link_libraries(unik_render unik_perception)
 unik_target_options(unik_render)
+
+# scripts/run unik_calibrate [--out-dir results/calibration]: fits sigma^2(l)
+add_executable(unik_calibrate src/perception/tools/unik_calibrate.cpp)
+target_link_libraries(unik_calibrate unik_perception)
+target_compile_definitions(unik_calibrate PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+unik_target_options(unik_calibrate)
+
+# scripts/run unik_perception_bench: detection and image -> Measurement latency
+find_package(benchmark REQUIRED)
+add_executable(unik_perception_bench src/perception/tools/unik_perception_bench.cpp)
+target_link_libraries(unik_perception_bench unik_perception benchmark::benchmark)
+target_compile_definitions(unik_perception_bench PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+unik_target_options(unik_perception_bench)

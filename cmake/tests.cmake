@@ -14,6 +14,7 @@ unik_target_options(unik_core_tests)
 # ../shared/data/ue4_airsim, the YOLOv3-tiny model from scripts/setup, vtest.avi
 # from opencv-doc: absent inputs fail under CI=true and skip elsewhere).
 catkin_add_gtest(unik_perception_tests
+  test/perception/test_calibration.cpp
   test/perception/test_detector.cpp
   test/perception/test_geometry.cpp
   test/perception/test_pfm.cpp

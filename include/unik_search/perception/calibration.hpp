@@ -1,0 +1,46 @@
+#pragma once
+// Fitting the estimator's detection noise model (paper eq. 1) to what a real
+// detector does: y = xi + n, n one-sided Gaussian with variance
+// sigma^2(l) = coefficient * l^exponent pointing into [0, 1].
+#include <string>
+#include <vector>
+
+#include "unik_search/core/noise.hpp"
+
+namespace unik::perception {
+
+struct CalibrationSample {
+  double range_cells = 0.0;  // [cells] distance of the cell from the robot
+  bool target = false;       // xi: a target is in the cell
+  double y = 0.0;            // detector output for the cell, 0 when nothing was reported
+  std::string source;        // "rendered", "ue4", ...
+};
+
+// The detector reports nothing below its confidence threshold t, so a y of 0
+// is censored: for a target the deviation 1 - y was above 1 - t, for an empty
+// cell the deviation y was below t. An empty cell at y = 1 is clipped (the
+// deviation was 1 or more). Other reported values are exact deviations.
+// Returns log p(sample | sigma), sigma > 0.
+double sampleLogLikelihood(const CalibrationSample& sample, double sigma, double confidence_threshold);
+
+struct NoiseFit {
+  DetectionNoiseModel model;
+  double log_likelihood = 0.0;
+  int samples = 0;
+  int targets = 0;
+};
+
+// Maximum-likelihood (coefficient, exponent) over all samples (exponent in
+// [0, 8], coefficient in [1e-8, 1e3]). Throws PerceptionError without
+// samples at two or more distinct ranges.
+NoiseFit fitDetectionNoise(const std::vector<CalibrationSample>& samples, double confidence_threshold);
+
+// The YAML the ROS estimator loads (the keys of config/sensor/*.yaml:
+// sensor/detection_coefficient, sensor/detection_exponent), with `comment`
+// lines first. Numbers are written with a dot and a signed exponent, which
+// YAML 1.1 (rosparam) reads as floats.
+std::string detectionNoiseYaml(const DetectionNoiseModel& model, const std::vector<std::string>& comment);
+// Reads those two keys back. Throws PerceptionError naming the file and key.
+DetectionNoiseModel readDetectionNoiseYaml(const std::string& path);
+
+}  // namespace unik::perception

@@ -1,0 +1,282 @@
+// unik_calibrate: measures the detector's confidence against distance on
+// rendered camera-world views and on the annotated UE4/AirSim images, fits
+// sigma^2(l) = coefficient * l^exponent of the estimator's detection model
+// (paper eq. 1), and writes the YAML the estimator loads, the samples and a
+// plot of the fit.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <sys/stat.h>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "unik_search/core/action.hpp"
+#include "unik_search/core/rng.hpp"
+#include "unik_search/perception/calibration.hpp"
+#include "unik_search/perception/error.hpp"
+#include "unik_search/perception/pfm.hpp"
+#include "unik_search/perception/pipeline.hpp"
+#include "unik_search/perception/renderer.hpp"
+
+#ifndef UNIK_SOURCE_DIR
+#define UNIK_SOURCE_DIR "."
+#endif
+
+namespace {
+
+using namespace unik;
+using namespace unik::perception;
+
+const char* const kUsage =
+    "usage: unik_calibrate [--out-dir DIR] [--views N] [--seed S] [--input-size N|WxH] [--confidence X]\n"
+    "                      [--fit targets|all] [--ue4-dir DIR] [--no-ue4] [--no-plot]\n"
+    "Measures detector confidence against distance and fits sigma^2(l) = coefficient * l^exponent\n"
+    "(paper eq. 1, l in cells) for the estimator. Writes DIR/detection_noise.yaml (load it into the\n"
+    "estimator's namespace: it sets sensor/detection_coefficient and sensor/detection_exponent),\n"
+    "DIR/samples.csv and DIR/detection_noise.png.\n"
+    "  --out-dir DIR     output directory (default results/calibration)\n"
+    "  --views N         rendered sensing actions, 3 people in each field of view (default 160)\n"
+    "  --seed S          random seed of the rendered views (default 1)\n"
+    "  --input-size      detector input, N or WxH, multiples of 32 (default 960x544)\n"
+    "  --confidence X    detector confidence threshold (default 0.2)\n"
+    "  --fit WHAT        rows the written model is fitted to: targets (default; how the detector's\n"
+    "                    confidence in a person falls with distance, the curve of the paper's Fig. 1c)\n"
+    "                    or all (targets and empty cells: with few false positives this flattens\n"
+    "                    sigma^2(l) and makes far empty readings look reliable)\n"
+    "  --ue4-dir DIR     the UE4/AirSim images (default ../shared/data/ue4_airsim)\n"
+    "  --no-ue4          rendered views only\n"
+    "  --no-plot         skip the PNG (needs python3 with matplotlib)\n";
+
+int usageError(const std::string& message) {
+  std::cerr << "unik_calibrate: " << message << "\n" << kUsage;
+  return 2;
+}
+
+bool parseUnsigned(const std::string& text, long* value) {
+  if (text.empty() || text.size() > 9 || text.find_first_not_of("0123456789") != std::string::npos) return false;
+  *value = std::atol(text.c_str());
+  return true;
+}
+
+bool isDirectory(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+// Rendered views: a random feasible action of the 16x16 grid with people in
+// three random cells of its field of view; every field-of-view row is a
+// sample (target or empty) with the Measurement's y.
+std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, const CameraRenderer& renderer,
+                                               const GridGeometry& grid, int views, uint64_t seed) {
+  const ActionSet actions(grid, pipeline.params().measurement.fov);
+  Rng rng(seed);
+  std::vector<CalibrationSample> samples;
+  for (int view = 0; view < views; ++view) {
+    const SensingAction action =
+        SensingAction::fromId(actions.feasibleIds()[rng.uniformInt(actions.feasibleIds().size())]);
+    std::vector<FovCell> fov = actions.fov(action.id());
+    std::vector<int> targets;
+    for (int k = 0; k < 3 && !fov.empty(); ++k) {
+      const size_t pick = rng.uniformInt(fov.size());
+      targets.push_back(fov[pick].cell);
+      fov.erase(fov.begin() + static_cast<std::ptrdiff_t>(pick));
+    }
+    const CameraPose2D pose = cameraPoseForAction(grid, action);
+    const RgbdFrame frame = renderer.render(grid, targets, pose);
+    const PipelineOutput out =
+        pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action, pose, 0, 0, nullptr);
+    const Measurement& m = out.result.measurement;
+    for (size_t q = 0; q < m.cells.size(); ++q) {
+      const bool target = std::find(targets.begin(), targets.end(), m.cells[q]) != targets.end();
+      samples.push_back({m.ranges[q], target, m.y[q], "rendered"});
+    }
+    if ((view + 1) % 20 == 0) std::cerr << "  rendered views: " << view + 1 << "/" << views << "\n";
+  }
+  return samples;
+}
+
+// The annotated people of config/perception/ue4_airsim_people.csv: the
+// strongest detection whose box holds the annotated torso pixel (0 when
+// missed), at the person's ground range from the PFM depth.
+std::vector<CalibrationSample> ue4Samples(YoloDetector& detector, const std::string& dir, double cell_size_m) {
+  std::vector<CalibrationSample> samples;
+  const std::string annotations = std::string(UNIK_SOURCE_DIR) + "/config/perception/ue4_airsim_people.csv";
+  std::ifstream in(annotations);
+  if (!in) throw PerceptionError("cannot open the UE4 annotations '" + annotations + "'");
+  std::map<std::string, std::vector<Detection>> cache;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream fields(line);
+    std::string image, u, v, depth;
+    std::getline(fields, image, ',');
+    std::getline(fields, u, ',');
+    std::getline(fields, v, ',');
+    std::getline(fields, depth, ',');
+    if (!cache.count(image)) {
+      const cv::Mat bgr = cv::imread(dir + "/" + image, cv::IMREAD_COLOR);
+      if (bgr.empty()) throw PerceptionError("cannot read UE4 image '" + dir + "/" + image + "'");
+      cache[image] = detector.detect(bgr);
+    }
+    const cv::Point torso(std::stoi(u), std::stoi(v));
+    double y = 0.0;
+    for (const Detection& d : cache[image]) {
+      if (d.box.contains(torso)) y = std::max(y, d.confidence);
+    }
+    const CameraIntrinsics k = CameraIntrinsics::fromHorizontalFov(1280, 720, 90.0);
+    const double range_m = k.groundRange(torso.x, torso.y, std::stod(depth), DepthKind::kPlanar);
+    samples.push_back({range_m / cell_size_m, true, y, "ue4"});
+  }
+  return samples;
+}
+
+std::string describe(const NoiseFit& fit) {
+  std::ostringstream out;
+  out << "coefficient " << std::setprecision(4) << fit.model.coefficient << ", exponent " << fit.model.exponent
+      << " (sigma at 1/2/3/5 cells: " << std::sqrt(fit.model.variance(1)) << " / " << std::sqrt(fit.model.variance(2))
+      << " / " << std::sqrt(fit.model.variance(3)) << " / " << std::sqrt(fit.model.variance(5)) << "; "
+      << fit.samples << " samples, " << fit.targets << " targets, log-likelihood " << fit.log_likelihood << ")";
+  return out.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out_dir = "results/calibration", ue4_dir = std::string(UNIK_SOURCE_DIR) + "/../shared/data/ue4_airsim";
+  long views = 160, seed = 1;
+  bool use_ue4 = true, plot = true, targets_only = true;
+  PipelineParams params;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (arg == "--no-ue4") {
+      use_ue4 = false;
+      continue;
+    }
+    if (arg == "--no-plot") {
+      plot = false;
+      continue;
+    }
+    if (i + 1 >= argc) return usageError("missing value after " + arg);
+    const std::string value = argv[++i];
+    if (arg == "--out-dir") {
+      out_dir = value;
+    } else if (arg == "--views") {
+      if (!parseUnsigned(value, &views) || views < 1) return usageError("--views must be a positive integer");
+    } else if (arg == "--seed") {
+      if (!parseUnsigned(value, &seed)) return usageError("--seed must be a non-negative integer");
+    } else if (arg == "--input-size") {
+      const auto x = value.find('x');
+      long w = 0, h = 0;
+      if (!parseUnsigned(value.substr(0, x), &w) || !parseUnsigned(x == std::string::npos ? value : value.substr(x + 1), &h)) {
+        return usageError("--input-size must be N or WxH");
+      }
+      params.detector.input_width = static_cast<int>(w);
+      params.detector.input_height = static_cast<int>(h);
+    } else if (arg == "--confidence") {
+      char* end = nullptr;
+      params.detector.confidence_threshold = std::strtod(value.c_str(), &end);
+      if (end != value.c_str() + value.size()) return usageError("--confidence must be a number");
+    } else if (arg == "--fit") {
+      if (value != "targets" && value != "all") return usageError("--fit must be targets or all");
+      targets_only = value == "targets";
+    } else if (arg == "--ue4-dir") {
+      ue4_dir = value;
+    } else {
+      return usageError("unknown option '" + arg + "'");
+    }
+  }
+  if (const std::string e = params.validate(); !e.empty()) return usageError(e);
+
+  try {
+    if (!isDirectory(out_dir) && std::system(("mkdir -p '" + out_dir + "'").c_str()) != 0) {
+      throw PerceptionError("cannot create output directory '" + out_dir + "'");
+    }
+    DetectionPipeline pipeline(params);
+    const GridGeometry grid;  // 16x16 cells of 15 m, the paper's UE4 field
+    std::cerr << "unik_calibrate: cutting people out of the pedestrian video\n";
+    const RendererParams render_params;
+    const SpriteLibrary sprites = detectableSprites(SpriteLibrary::fromVideo(SpriteLibrary::findDefaultVideo()),
+                                                    pipeline.detector(), render_params, 15.0, 0.5);
+    const CameraRenderer renderer(render_params, sprites);
+    std::vector<CalibrationSample> samples =
+        renderedSamples(pipeline, renderer, grid, static_cast<int>(views), static_cast<uint64_t>(seed));
+    const double threshold = params.detector.confidence_threshold;
+    auto targets_of = [](const std::vector<CalibrationSample>& all) {
+      std::vector<CalibrationSample> t;
+      for (const CalibrationSample& s : all) {
+        if (s.target) t.push_back(s);
+      }
+      return t;
+    };
+    std::vector<std::string> comment = {
+        "Detection noise of YOLOv3-tiny (" + std::to_string(params.detector.input_width) + "x" +
+            std::to_string(params.detector.input_height) + " input, confidence threshold " +
+            std::to_string(threshold).substr(0, 4) + ") fitted by unik_calibrate",
+        "to paper eq. 1, sigma^2(l) = coefficient * l^exponent, l in cells of " +
+            std::to_string(grid.cell_size_m).substr(0, 4) + " m, by maximum likelihood",
+        "(one-sided Gaussian; outputs below the threshold censored). Written below: the fit to the rendered " +
+            std::string(targets_only ? "target rows" : "rows") + " (the camera world of world_node).",
+        "rendered views (" + std::to_string(views) + ", seed " + std::to_string(seed) + "), target rows: " +
+            describe(fitDetectionNoise(targets_of(samples), threshold)),
+        "rendered views, all rows: " + describe(fitDetectionNoise(samples, threshold))};
+    const NoiseFit fit = fitDetectionNoise(targets_only ? targets_of(samples) : samples, threshold);
+    const std::string yaml_path = out_dir + "/detection_noise.yaml";
+    std::ofstream(yaml_path) << detectionNoiseYaml(fit.model, comment);
+    std::vector<CalibrationSample> real;
+    if (use_ue4) {
+      if (!isDirectory(ue4_dir)) {
+        std::cerr << "unik_calibrate: no UE4 images at " << ue4_dir << "; rendered views only (--no-ue4 to silence)\n";
+      } else {
+        real = ue4Samples(pipeline.detector(), ue4_dir, grid.cell_size_m);
+        int found = 0;
+        for (const CalibrationSample& s : real) found += s.y > 0.0;
+        const NoiseFit real_fit = fitDetectionNoise(real, threshold);
+        std::vector<std::string> real_comment = comment;
+        real_comment.resize(3);
+        real_comment[2] = "(one-sided Gaussian; outputs below the threshold censored). Written below: the fit to the UE4 people.";
+        real_comment.push_back("UE4/AirSim images (" + ue4_dir + "): " + std::to_string(found) + " of " +
+                               std::to_string(real.size()) + " annotated people detected, 0.07 to 2.3 cells away");
+        real_comment.push_back("target rows: " + describe(real_fit));
+        comment.push_back(real_comment.back());
+        std::ofstream(out_dir + "/detection_noise_ue4.yaml") << detectionNoiseYaml(real_fit.model, real_comment);
+        std::cout << real_comment[3] << "\nUE4 " << real_comment[4] << "\n";
+        samples.insert(samples.end(), real.begin(), real.end());
+      }
+    }
+    {
+      std::ofstream csv(out_dir + "/samples.csv");
+      csv << "source,range_cells,target,y\n";
+      for (const CalibrationSample& s : samples) {
+        csv << s.source << "," << s.range_cells << "," << s.target << "," << s.y << "\n";
+      }
+      if (!csv) throw PerceptionError("cannot write " + out_dir + "/samples.csv");
+    }
+    for (size_t i = 3; i < 5; ++i) std::cout << comment[i] << "\n";
+    std::cout << "wrote " << yaml_path << (real.empty() ? "" : ", " + out_dir + "/detection_noise_ue4.yaml")
+              << " and " << out_dir << "/samples.csv\n";
+    if (plot) {
+      const char* python = std::getenv("UNIK_PYTHON");
+      const std::string command = std::string(python && python[0] ? python : "/usr/bin/python3") + " '" + std::string(UNIK_SOURCE_DIR) + "/scripts/plot_calibration.py' '" +
+                                  out_dir + "/samples.csv' '" + yaml_path + "' '" + out_dir + "/detection_noise.png' " +
+                                  std::to_string(params.detector.confidence_threshold);
+      if (std::system(command.c_str()) != 0) {
+        throw PerceptionError("plotting failed (python3 with matplotlib needed; --no-plot skips it): " + command);
+      }
+      std::cout << "wrote " << out_dir << "/detection_noise.png\n";
+    }
+  } catch (const PerceptionError& e) {
+    std::cerr << "unik_calibrate: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,85 @@
+// The detection-noise fit: it recovers the model that generated the samples
+// (drawn with the core's own noisyDetection and censored like a detector
+// with a confidence threshold), and its YAML round-trips.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "unik_search/core/rng.hpp"
+#include "unik_search/core/sensor.hpp"
+#include "unik_search/perception/calibration.hpp"
+#include "unik_search/perception/error.hpp"
+
+namespace unik::perception {
+namespace {
+
+std::vector<CalibrationSample> simulate(const DetectionNoiseModel& truth, double threshold, int per_range, Rng& rng) {
+  std::vector<CalibrationSample> samples;
+  for (double l : {1.0, 1.41, 2.0, 2.24, 2.83, 3.0, 3.61, 4.0, 4.47, 5.0}) {
+    for (int i = 0; i < per_range; ++i) {
+      const bool target = i % 4 == 0;
+      double y = noisyDetection(target ? 1.0 : 0.0, l, truth, rng);
+      if (y < threshold) y = 0.0;  // the detector reports nothing below its threshold
+      samples.push_back({l, target, y, "simulated"});
+    }
+  }
+  return samples;
+}
+
+TEST(Calibration, RecoversTheGeneratingModel) {
+  const double threshold = 0.2;
+  for (const DetectionNoiseModel truth : {DetectionNoiseModel{0.005, 2.0}, DetectionNoiseModel{0.02, 3.0}}) {
+    Rng rng(11);
+    const NoiseFit fit = fitDetectionNoise(simulate(truth, threshold, 800, rng), threshold);
+    // 8000 samples: the exponent comes within 0.15, sigma at 3 cells within 6%.
+    EXPECT_NEAR(fit.model.exponent, truth.exponent, 0.15);
+    EXPECT_NEAR(std::sqrt(fit.model.variance(3.0)), std::sqrt(truth.variance(3.0)),
+                0.06 * std::sqrt(truth.variance(3.0)));
+    EXPECT_EQ(fit.samples, 8000);
+    EXPECT_EQ(fit.targets, 2000);
+  }
+}
+
+TEST(Calibration, CensoredLikelihoodMatchesTheHalfNormal) {
+  // A target read as 0 with threshold t: P = P(|n| > 1 - t) = erfc((1 - t) / (sigma sqrt 2)).
+  const double sigma = 0.4, t = 0.2;
+  EXPECT_NEAR(std::exp(sampleLogLikelihood({2.0, true, 0.0, ""}, sigma, t)), std::erfc(0.8 / (sigma * std::sqrt(2.0))),
+              1e-12);
+  // An empty cell read as 0: P(|n| < t).
+  EXPECT_NEAR(std::exp(sampleLogLikelihood({2.0, false, 0.0, ""}, sigma, t)), std::erf(t / (sigma * std::sqrt(2.0))),
+              1e-12);
+  // A reported target at y: half-normal density of 1 - y.
+  const double d = 0.3;
+  EXPECT_NEAR(std::exp(sampleLogLikelihood({2.0, true, 1.0 - d, ""}, sigma, t)),
+              2.0 / (sigma * std::sqrt(2.0 * M_PI)) * std::exp(-0.5 * d * d / (sigma * sigma)), 1e-12);
+}
+
+TEST(Calibration, BadSamplesAreRejected) {
+  EXPECT_THROW(fitDetectionNoise({{1.0, true, 0.5, ""}}, 0.2), PerceptionError);
+  EXPECT_THROW(fitDetectionNoise({{1.0, true, 0.5, ""}, {-1.0, false, 0.0, ""}}, 0.2), PerceptionError);
+  EXPECT_THROW(fitDetectionNoise({{1.0, true, 1.5, ""}, {2.0, false, 0.0, ""}}, 0.2), PerceptionError);
+}
+
+TEST(Calibration, YamlRoundTripsWithRosparamReadableFloats) {
+  const DetectionNoiseModel model{1.25e-5, 3.5};
+  const std::string text = detectionNoiseYaml(model, {"fitted by a test"});
+  // YAML 1.1 reads 1e-05 as a string: every number has a dot and a signed exponent.
+  EXPECT_NE(text.find("detection_coefficient: 1.250000e-05"), std::string::npos) << text;
+  EXPECT_NE(text.find("detection_exponent: 3.500000e+00"), std::string::npos) << text;
+  const std::string path = ::testing::TempDir() + "/unik_noise.yaml";
+  std::ofstream(path) << text;
+  const DetectionNoiseModel back = readDetectionNoiseYaml(path);
+  EXPECT_DOUBLE_EQ(back.coefficient, model.coefficient);
+  EXPECT_DOUBLE_EQ(back.exponent, model.exponent);
+  std::ofstream(path) << "sensor:\n  detection_exponent: 2.0\n";
+  try {
+    readDetectionNoiseYaml(path);
+    ADD_FAILURE() << "no error";
+  } catch (const PerceptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("detection_coefficient"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace unik::perception
