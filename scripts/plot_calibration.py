@@ -91,7 +91,7 @@ def main(argv):
     ax2.set_xlabel("distance l [cells]")
     ax2.set_ylabel("variance")
     ax2.set_title("Detection noise model (eq. 1)")
-    ax2.legend(fontsize=8, loc="lower right")
+    ax2.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     fig.savefig(out_path, dpi=110)
     return 0

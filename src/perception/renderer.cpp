@@ -204,12 +204,32 @@ SpriteLibrary SpriteLibrary::fromVideo(const std::string& path, const SpriteExtr
 
 SpriteLibrary detectableSprites(const SpriteLibrary& library, YoloDetector& detector, const RendererParams& params,
                                 double distance_m, double min_confidence) {
-  const CameraRenderer renderer(params, library);
+  RendererParams flat = params;
+  flat.position_jitter_cells = 0.0;
+  const CameraRenderer renderer(flat, library);
+  const CameraIntrinsics& k = renderer.intrinsics();
+  // Several people a frame, side by side `distance_m` ahead, one detector
+  // run per frame: lateral spacing of a sixth of the half-width in view.
+  const double half_width_m = distance_m * (k.cx / k.fx) * 0.8;
+  const int per_frame = 9;
+  const double spacing = 2.0 * half_width_m / (per_frame - 1);
   std::vector<PersonSprite> kept;
-  for (size_t i = 0; i < library.size(); ++i) {
-    const RgbdFrame frame = renderer.renderPeople({{{distance_m, 0.0}, static_cast<int>(i)}}, CameraPose2D{});
+  for (size_t first = 0; first < library.size(); first += per_frame) {
+    std::vector<PersonPlacement> people;
+    for (size_t i = first; i < std::min(library.size(), first + per_frame); ++i) {
+      people.push_back({{distance_m, -half_width_m + spacing * static_cast<double>(i - first)}, static_cast<int>(i)});
+    }
+    const RgbdFrame frame = renderer.renderPeople(people, CameraPose2D{});
     const std::vector<Detection> detections = detector.detect(frame.bgr);
-    if (!detections.empty() && detections.front().confidence >= min_confidence) kept.push_back(library.sprites()[i]);
+    for (const PersonPlacement& p : people) {
+      // CameraPose2D{} looks east: map y is to the left, so u falls with y.
+      const double u = k.cx - k.fx * p.position_m.y() / p.position_m.x();
+      double best = 0.0;
+      for (const Detection& d : detections) {
+        if (d.box.x <= u && u <= d.box.x + d.box.width) best = std::max(best, d.confidence);
+      }
+      if (best >= min_confidence) kept.push_back(library.sprites()[static_cast<size_t>(p.sprite)]);
+    }
   }
   if (kept.empty()) {
     throw PerceptionError("none of the " + std::to_string(library.size()) + " person cut-outs is detected at " +
@@ -227,6 +247,10 @@ std::string RendererParams::validate() const {
   if (!(camera_height_m > 0.0 && camera_height_m < 100.0)) return "camera_height_m must be in (0, 100) m";
   if (!(person_height_m > 0.0 && person_height_m < 10.0)) return "person_height_m must be in (0, 10) m";
   if (!(haze_distance_m > 0.0) || !std::isfinite(haze_distance_m)) return "haze_distance_m must be > 0";
+  if (!(position_jitter_cells >= 0.0 && position_jitter_cells < 0.5)) {
+    return "position_jitter_cells must be in [0, 0.5) so people stay in their cells, got " +
+           std::to_string(position_jitter_cells);
+  }
   return {};
 }
 
@@ -253,7 +277,11 @@ RgbdFrame CameraRenderer::render(const GridGeometry& grid, const std::vector<int
     if (!grid.containsIndex(cell)) {
       throw PerceptionError("renderer: target cell " + std::to_string(cell) + " is not in the grid");
     }
-    people.push_back({grid.cellCenterMeters(cell), cell});
+    // A fixed place in the cell, the same from every view.
+    Rng place(deriveSeed(params_.texture_seed, static_cast<uint64_t>(cell), 0x5eed));
+    const double jitter = params_.position_jitter_cells * grid.cell_size_m;
+    const Eigen::Vector2d offset((2.0 * place.uniform() - 1.0) * jitter, (2.0 * place.uniform() - 1.0) * jitter);
+    people.push_back({grid.cellCenterMeters(cell) + offset, cell});
   }
   return renderPeople(people, camera);
 }

@@ -61,8 +61,8 @@ class SpriteLibrary {
 struct RendererParams;
 
 // The sprites a detector sees as a person (confidence >= min_confidence)
-// when rendered alone straight ahead at distance_m: drops cut-outs that are
-// not one whole person (two people merged, a sign, a torso). Throws
+// when rendered distance_m ahead (nine side by side a frame): drops cut-outs
+// that are not one whole person (two people merged, a sign, a torso). Throws
 // PerceptionError when none is left.
 SpriteLibrary detectableSprites(const SpriteLibrary& library, YoloDetector& detector, const RendererParams& params,
                                 double distance_m, double min_confidence);
@@ -74,6 +74,12 @@ struct RendererParams {
   double camera_height_m = 1.8;    // [m] optical centre above the ground
   double person_height_m = 1.75;   // [m]
   double haze_distance_m = 600.0;  // [m] distance at which the ground fades 63% into haze
+  // [cell sizes] people stand up to this far (along x and y) from their
+  // cell's centre, at a fixed place per cell: a real target is anywhere in
+  // its cell, and a small far person's detection depends on its exact pixel
+  // position (YOLOv3-tiny misses a 25 px person at the image centre that it
+  // finds 4 px to either side), which fixed cell centres would alias.
+  double position_jitter_cells = 0.3;
   uint64_t texture_seed = 7;       // grass texture
   std::string validate() const;
 };
@@ -94,8 +100,8 @@ class CameraRenderer {
   // Throws PerceptionError on invalid params or an empty library.
   CameraRenderer(const RendererParams& params, SpriteLibrary sprites);
 
-  // People at the centres of `target_cells`, each cell always showing the same
-  // person (sprite chosen by cell index).
+  // People in `target_cells` (within position_jitter_cells of the centres),
+  // each cell always showing the same person at the same place.
   RgbdFrame render(const GridGeometry& grid, const std::vector<int>& target_cells,
                    const CameraPose2D& camera) const;
   RgbdFrame renderPeople(const std::vector<PersonPlacement>& people, const CameraPose2D& camera) const;
