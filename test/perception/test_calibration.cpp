@@ -83,3 +83,23 @@ TEST(Calibration, YamlRoundTripsWithRosparamReadableFloats) {
 
 }  // namespace
 }  // namespace unik::perception
+
+namespace unik::perception {
+namespace {
+
+// Every shipped calibration (config/perception/detection_noise_*.yaml) loads.
+class ShippedCalibration : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ShippedCalibration, Loads) {
+  const DetectionNoiseModel model =
+      readDetectionNoiseYaml(std::string(UNIK_SOURCE_DIR) + "/config/perception/" + GetParam());
+  EXPECT_TRUE(model.validate().empty());
+  EXPECT_GT(model.variance(3.0), model.variance(1.0) * 0.99) << "sigma^2 does not fall with distance";
+}
+
+INSTANTIATE_TEST_SUITE_P(Config, ShippedCalibration,
+                         ::testing::Values("detection_noise_camera_1280x736.yaml", "detection_noise_camera_960x544.yaml",
+                                           "detection_noise_ue4_960x544.yaml"));
+
+}  // namespace
+}  // namespace unik::perception

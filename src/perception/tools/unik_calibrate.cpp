@@ -36,7 +36,7 @@ using namespace unik::perception;
 
 const char* const kUsage =
     "usage: unik_calibrate [--out-dir DIR] [--views N] [--seed S] [--input-size N|WxH] [--confidence X]\n"
-    "                      [--fit targets|all] [--ue4-dir DIR] [--no-ue4] [--no-plot]\n"
+    "                      [--hfov DEG] [--fit targets|all] [--ue4-dir DIR] [--no-ue4] [--no-plot]\n"
     "Measures detector confidence against distance and fits sigma^2(l) = coefficient * l^exponent\n"
     "(paper eq. 1, l in cells) for the estimator. Writes DIR/detection_noise.yaml (load it into the\n"
     "estimator's namespace: it sets sensor/detection_coefficient and sensor/detection_exponent),\n"
@@ -46,6 +46,9 @@ const char* const kUsage =
     "  --seed S          random seed of the rendered views (default 1)\n"
     "  --input-size      detector input, N or WxH, multiples of 32 (default 960x544)\n"
     "  --confidence X    detector confidence threshold (default 0.2)\n"
+    "  --hfov DEG        rendered camera's horizontal field of view (default 90, AirSim's; the grid\n"
+    "                    field of view is 90 deg with cells on its +-45 deg edges, which a 90 deg\n"
+    "                    camera sees only half of)\n"
     "  --fit WHAT        rows the written model is fitted to: targets (default; how the detector's\n"
     "                    confidence in a person falls with distance, the curve of the paper's Fig. 1c)\n"
     "                    or all (targets and empty cells: with few false positives this flattens\n"
@@ -152,6 +155,7 @@ int main(int argc, char** argv) {
   long views = 160, seed = 1;
   bool use_ue4 = true, plot = true, targets_only = true;
   PipelineParams params;
+  RendererParams render_params;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -186,6 +190,12 @@ int main(int argc, char** argv) {
       char* end = nullptr;
       params.detector.confidence_threshold = std::strtod(value.c_str(), &end);
       if (end != value.c_str() + value.size()) return usageError("--confidence must be a number");
+    } else if (arg == "--hfov") {
+      char* end = nullptr;
+      render_params.hfov_deg = std::strtod(value.c_str(), &end);
+      if (end != value.c_str() + value.size() || !render_params.validate().empty()) {
+        return usageError("--hfov must be a number of degrees in (1, 170)");
+      }
     } else if (arg == "--fit") {
       if (value != "targets" && value != "all") return usageError("--fit must be targets or all");
       targets_only = value == "targets";
@@ -204,7 +214,6 @@ int main(int argc, char** argv) {
     DetectionPipeline pipeline(params);
     const GridGeometry grid;  // 16x16 cells of 15 m, the paper's UE4 field
     std::cerr << "unik_calibrate: cutting people out of the pedestrian video\n";
-    const RendererParams render_params;
     const SpriteLibrary sprites = detectableSprites(SpriteLibrary::fromVideo(SpriteLibrary::findDefaultVideo()),
                                                     pipeline.detector(), render_params, 15.0, 0.5);
     const CameraRenderer renderer(render_params, sprites);
@@ -221,7 +230,8 @@ int main(int argc, char** argv) {
     std::vector<std::string> comment = {
         "Detection noise of YOLOv3-tiny (" + std::to_string(params.detector.input_width) + "x" +
             std::to_string(params.detector.input_height) + " input, confidence threshold " +
-            std::to_string(threshold).substr(0, 4) + ") fitted by unik_calibrate",
+            std::to_string(threshold).substr(0, 4) + ", rendered camera " +
+            std::to_string(render_params.hfov_deg).substr(0, 5) + " deg) fitted by unik_calibrate",
         "to paper eq. 1, sigma^2(l) = coefficient * l^exponent, l in cells of " +
             std::to_string(grid.cell_size_m).substr(0, 4) + " m, by maximum likelihood",
         "(one-sided Gaussian; outputs below the threshold censored). Written below: the fit to the rendered " +
