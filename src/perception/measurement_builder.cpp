@@ -38,6 +38,23 @@ CameraPose2D cameraPoseForAction(const GridGeometry& grid, const SensingAction& 
   return pose;
 }
 
+std::optional<SensingAction> actionForPose(const GridGeometry& grid, const CameraPose2D& camera) {
+  if (!camera.position_m.allFinite() || !std::isfinite(camera.yaw_rad)) return std::nullopt;
+  const int cell = grid.cellAtMeters(camera.position_m);
+  if (cell < 0) return std::nullopt;
+  Heading best = Heading::kNorth;
+  double best_error = INFINITY;
+  for (int h = 0; h < kHeadingCount; ++h) {
+    const Heading heading = static_cast<Heading>(h);
+    const double error = std::abs(std::remainder(camera.yaw_rad - headingYaw(heading), 2.0 * M_PI));
+    if (error < best_error - 1e-12) {
+      best_error = error;
+      best = heading;
+    }
+  }
+  return SensingAction{cell, best};
+}
+
 std::string MeasurementBuilderParams::validate() const {
   std::string error = fov.validate();
   if (error.empty() && add_range_noise) error = range_noise.validate();

@@ -230,6 +230,29 @@ TEST_F(BuilderFixture, RangeNoiseHasTheConfiguredSpread) {
   EXPECT_EQ(*exact.placed[0].perceived_range_m, 45.0);
 }
 
+TEST_F(BuilderFixture, ActionForPoseIsTheCellAndTheNearestHeading) {
+  CameraPose2D pose;
+  pose.position_m = {127.0, 38.0};  // in (8, 2)
+  const struct {
+    double yaw;
+    Heading heading;
+  } cases[] = {{0.1, Heading::kEast}, {1.2, Heading::kNorth}, {3.0, Heading::kWest}, {-3.0, Heading::kWest},
+               {-1.5, Heading::kSouth}, {2 * M_PI + 0.2, Heading::kEast}};
+  for (const auto& c : cases) {
+    pose.yaw_rad = c.yaw;
+    const auto action = actionForPose(grid, pose);
+    ASSERT_TRUE(action.has_value());
+    EXPECT_EQ(action->cell, grid.index(8, 2));
+    EXPECT_EQ(action->heading, c.heading) << "yaw " << c.yaw;
+  }
+  // The pose of an action gives back that action.
+  EXPECT_EQ(*actionForPose(grid, camera), action);
+  pose.position_m = {-1.0, 10.0};
+  EXPECT_FALSE(actionForPose(grid, pose).has_value());
+  pose.position_m = {10.0, std::numeric_limits<double>::quiet_NaN()};
+  EXPECT_FALSE(actionForPose(grid, pose).has_value());
+}
+
 TEST_F(BuilderFixture, InvalidInputsAreErrors) {
   SensingAction off_grid{grid.cellCount(), Heading::kNorth};
   EXPECT_THROW(buildMeasurement(grid, off_grid, camera, {}, params, 0, 0, nullptr), PerceptionError);

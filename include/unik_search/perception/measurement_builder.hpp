@@ -46,6 +46,11 @@ struct CameraPose2D {
 // looking along its heading.
 CameraPose2D cameraPoseForAction(const GridGeometry& grid, const SensingAction& action);
 
+// The sensing action a camera pose stands for (for a pose from tf): the cell
+// it is in and the heading nearest its yaw; nothing off the grid or for a
+// non-finite pose.
+std::optional<SensingAction> actionForPose(const GridGeometry& grid, const CameraPose2D& camera);
+
 struct MeasurementBuilderParams {
   FovParams fov;
   // Paper eq. 2: add N(0, r_u^2) along the line of sight to each detection's
