@@ -24,7 +24,11 @@ bool parseSwapWeighting(const std::string& text, SwapWeighting* out);
 
 struct UnikParams {
   double prior_variance = 1.0;       // sigma_0^2, P_0 = sigma_0^2 I
-  double regularization = 1e-6;      // lambda_t, added to the innovation covariance
+  // lambda_t, added to the innovation covariance. 0 by default: Sigma_z >=
+  // sigma^2(1) I already conditions S, and with lambda = 0 the posterior does
+  // not depend on the order measurements arrive in (1e-15 vs 5e-5 apart
+  // after 250 measurements with lambda = 1e-6), which decentralized agents need.
+  double regularization = 0.0;
   double detection_threshold = 0.5;  // c_thr: y >= c_thr marks a possible target
   double field_radial_cells = 1.0;   // [cells] field extent along the line of sight, +-r_u
   double field_angular_deg = 15.0;   // [deg] field extent across it, +-theta_u
