@@ -1,1 +1,48 @@
 # Detector library and perception tools.
+# unik_perception: OpenCV only (no ROS): the YOLO detector, depth and PFM
+# reading, detection -> grid cell -> Measurement, the camera renderer and the
+# detector calibration. Nodes only convert ROS messages and wire topics.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn videoio)
+find_package(ZLIB REQUIRED)  # a gzip-compressed vtest.avi
+
+set(UNIK_PERCEPTION_SOURCES
+  src/perception/calibration.cpp
+  src/perception/camera.cpp
+  src/perception/depth.cpp
+  src/perception/detector.cpp
+  src/perception/measurement_builder.cpp
+  src/perception/pfm.cpp
+  src/perception/pipeline.cpp
+  src/perception/renderer.cpp)
+
+add_library(unik_perception ${UNIK_PERCEPTION_SOURCES})
+target_include_directories(unik_perception PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(unik_perception SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(unik_perception PUBLIC unik_core ${OpenCV_LIBS} PRIVATE ZLIB::ZLIB)
+target_compile_definitions(unik_perception PRIVATE
+  UNIK_DEFAULT_MODEL_DIR="${PROJECT_SOURCE_DIR}/.deps/models")
+set_target_properties(unik_perception PROPERTIES POSITION_INDEPENDENT_CODE ON)
+unik_target_options(unik_perception)
+
+# scripts/run unik_detect --image X.png [--depth X.pfm] [--json]
+add_executable(unik_detect src/perception/tools/unik_detect.cpp)
+target_link_libraries(unik_detect unik_perception)
+unik_target_options(unik_detect)
+
+# scripts/run unik_render --targets 3,40 --cell 0 --heading north --out view.png [--detect]
+add_executable(unik_render src/perception/tools/unik_render.cpp)
+target_link_libraries(unik_render unik_perception)
+unik_target_options(unik_render)
+
+# scripts/run unik_calibrate [--out-dir results/calibration]: fits sigma^2(l)
+add_executable(unik_calibrate src/perception/tools/unik_calibrate.cpp)
+target_link_libraries(unik_calibrate unik_perception)
+target_compile_definitions(unik_calibrate PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+unik_target_options(unik_calibrate)
+
+# scripts/run unik_perception_bench: detection and image -> Measurement latency
+find_package(benchmark REQUIRED)
+add_executable(unik_perception_bench src/perception/tools/unik_perception_bench.cpp)
+target_link_libraries(unik_perception_bench unik_perception benchmark::benchmark)
+target_compile_definitions(unik_perception_bench PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+unik_target_options(unik_perception_bench)

@@ -71,6 +71,24 @@ catkin_run_tests_target(lcm field_test lcm-field_test.xml
   COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-field_test.xml"
   DEPENDENCIES unik_lcm_tool)
 
+# --- perception: detector, PFM, geometry, renderer, calibration (no ROS) ---
+# Inputs outside git (the UE4 images in ../shared/data/ue4_airsim, the
+# YOLOv3-tiny model from scripts/setup, vtest.avi from opencv-doc): absent
+# ones fail under CI=true and skip elsewhere.
+catkin_add_gtest(unik_perception_tests
+  test/perception/test_calibration.cpp
+  test/perception/test_cli.cpp
+  test/perception/test_detector.cpp
+  test/perception/test_geometry.cpp
+  test/perception/test_pfm.cpp
+  test/perception/test_renderer.cpp
+  test/test_main.cpp)
+target_link_libraries(unik_perception_tests unik_perception)
+target_compile_definitions(unik_perception_tests PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  UNIK_DETECT_EXECUTABLE="${CATKIN_DEVEL_PREFIX}/lib/unik_search/unik_detect")
+unik_target_options(unik_perception_tests)
+add_dependencies(unik_perception_tests unik_detect)
+
 # --- ROS stack (unik_ros, nodes, launch files, scripts/demo) ---
 # Master-free unit tests: conversions, admission, the simulated world.
 catkin_add_gtest(unik_ros_tests
