@@ -14,7 +14,7 @@ inference:
   method: unik                       # unik | lu | nats
   unik:
     prior_variance: 1.0              # sigma_0^2: P_0 = sigma_0^2 I
-    regularization: 1.0e-6           # lambda_t added to the innovation covariance
+    regularization: 0.0              # lambda_t added to the innovation covariance (0: order-independent posterior)
     detection_threshold: 0.5         # c_thr: y >= c_thr marks a possible target
     field_radial_cells: 1.0          # [cells] location field along the line of sight, +-r_u
     field_angular_deg: 15.0          # [deg] location field across it, +-theta_u
