@@ -1,13 +1,15 @@
 // Parameters, with a ROS master (rostest params.test): every YAML in config/
-// loads and validates through the loaders the nodes use (with the real
-// rosparam loader), and each node given a bad parameter exits non-zero with
-// a message naming it.
+// (whoever wrote it: robot, sensor, world and calibrated sensor files) loads
+// with the real rosparam loader and validates through the loaders the nodes
+// use, with no key that no node reads; and each node given a bad parameter
+// exits non-zero with a message naming it.
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -70,14 +72,32 @@ TEST_P(ConfigFile, LoadsAndValidates) {
   nh.setParam("agents", 2);
   nh.setParam("seed", 3);
 
-  const std::string kind = fs::path(file).parent_path().filename().string();
-  auto expectAllRead = [&](const unik_ros::ParamReader& reader, const std::vector<std::string>& groups) {
-    const std::vector<std::string> unread = reader.unreadParameters(groups);
+  // What a file is for follows from its groups: the world's, or the
+  // robots' (estimator and planner; a sensor file is loaded by both).
+  std::set<std::string> groups;
+  std::vector<std::string> names;
+  ASSERT_TRUE(nh.getParamNames(names));
+  for (const std::string& name : names) {
+    if (name.compare(0, ns.size() + 1, ns + "/") != 0) continue;
+    const std::string rest = name.substr(ns.size() + 1);
+    const std::string group = rest.substr(0, rest.find('/'));
+    if (rest.find('/') != std::string::npos) groups.insert(group);
+  }
+  auto within = [&](const std::set<std::string>& allowed) {
+    return std::all_of(groups.begin(), groups.end(), [&](const std::string& g) { return allowed.count(g) > 0; });
+  };
+  auto expectAllRead = [&](const unik_ros::ParamReader& reader, const std::vector<std::string>& node_groups) {
+    const std::vector<std::string> unread = reader.unreadParameters(node_groups);
     EXPECT_TRUE(unread.empty()) << file << " sets parameters no node reads (typos?), first: "
                                 << (unread.empty() ? "" : unread.front());
   };
   try {
-    if (kind == "robot" || kind == "sensor") {
+    if (groups.count("world") && within({"grid", "sensor", "world"})) {
+      unik_ros::ParamReader world(nh);
+      const unik_ros::WorldParams w = unik_ros::loadWorldParams(world);
+      EXPECT_EQ(w.agents, 2);
+      expectAllRead(world, unik_ros::worldGroups());
+    } else if (!groups.empty() && within({"grid", "sensor", "inference", "estimator", "planner"})) {
       unik_ros::ParamReader estimator(nh);
       const unik_ros::EstimatorParams e = unik_ros::loadEstimatorParams(estimator);
       EXPECT_EQ(e.robot_id, 0);
@@ -85,22 +105,15 @@ TEST_P(ConfigFile, LoadsAndValidates) {
       const unik_ros::PlannerParams p = unik_ros::loadPlannerParams(planner);
       EXPECT_EQ(p.team_size, 2);
       EXPECT_TRUE(p.inference.params.validate().empty());
-      if (kind == "robot") {
-        expectAllRead(estimator, unik_ros::estimatorGroups());
-        expectAllRead(planner, unik_ros::plannerGroups());
-        // Both nodes must run the same inference for the planner's replica.
-        EXPECT_EQ(e.inference.method, p.inference.method);
-      } else {
-        expectAllRead(estimator, {"sensor"});
-      }
-    } else if (kind == "world") {
-      unik_ros::ParamReader world(nh);
-      const unik_ros::WorldParams w = unik_ros::loadWorldParams(world);
-      EXPECT_EQ(w.agents, 2);
-      expectAllRead(world, unik_ros::worldGroups());
+      // Both nodes must run the same inference for the planner's replica.
+      EXPECT_EQ(e.inference.method, p.inference.method);
+      expectAllRead(estimator, unik_ros::estimatorGroups());
+      expectAllRead(planner, unik_ros::plannerGroups());
     } else {
-      ADD_FAILURE() << file << ": no loader for config/" << kind
-                    << "/ (add one to this test when adding a kind of config)";
+      std::string list;
+      for (const std::string& g : groups) list += " " + g;
+      ADD_FAILURE() << file << ": no node reads the groups {" << list
+                    << " } (add a loader to this test when adding a kind of config)";
     }
   } catch (const unik_ros::ParamError& e) {
     ADD_FAILURE() << file << ": " << e.what();
