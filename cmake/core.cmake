@@ -3,6 +3,7 @@
 # header it pulls in from ROS, OpenCV or LCM.
 set(UNIK_CORE_SOURCES
   src/core/action.cpp
+  src/core/covariance_band.cpp
   src/core/estimator.cpp
   src/core/experiment.cpp
 

@@ -98,7 +98,6 @@ Decision selectAction(const ActionSet& actions, const std::vector<double>& rewar
 
 namespace {
 
-constexpr int kBandBlockCells = 8;  // cells per band block: 8 doubles = one AVX-512 vector
 
 struct SharedTerms {
   const std::vector<double>* band_p;
@@ -316,65 +315,9 @@ void evaluateLanes(const LaneInput* input, int lanes, int q, const std::vector<S
 }  // namespace
 
 TsUnikPlanner::TsUnikPlanner(const ActionSet& actions, const TsUnikParams& params)
-    : actions_(actions), params_(params) {
+    : actions_(actions), params_(params), band_(std::make_shared<CovarianceBand>(actions)) {
   const std::string error = params.validate();
   if (!error.empty()) throw std::invalid_argument("TS-UnIK parameters: " + error);
-  const GridGeometry& grid = actions.grid();
-  for (int id : actions.feasibleIds()) {
-    const auto& rows = actions.fov(id);
-    for (const FovCell& a : rows) {
-      for (const FovCell& b : rows) {
-        const CellCoord ca = grid.coord(a.cell);
-        const CellCoord cb = grid.coord(b.cell);
-        reach_cols_ = std::max(reach_cols_, std::abs(ca.x - cb.x));
-        reach_rows_ = std::max(reach_rows_, std::abs(ca.y - cb.y));
-      }
-    }
-  }
-  block_of_cell_.assign(grid.cellCount(), -1);
-  // On narrow grids a block is a few whole grid rows and its region the whole
-  // rows it can see: one contiguous index range, one GEMM per block with
-  // enough rows to run near peak. On wide grids a block is a run of cells of
-  // one row and its region only the reachable columns of the rows below.
-  const bool whole_rows = grid.width <= 2 * (kBandBlockCells + reach_cols_);
-  const int rows_per_block = whole_rows ? std::max(1, 64 / grid.width) : 1;
-  auto add_block = [&](int first_cell, int cells, int first_row, int last_row, int x0) {
-    BandBlock block;
-    block.first_cell = first_cell;
-    block.cells = cells;
-    for (int yy = first_row; yy <= std::min(grid.height - 1, last_row + reach_rows_); ++yy) {
-      // In the block's first row only cells from the block on pair with it (j >= i).
-      int lo = 0;
-      int hi = grid.width - 1;
-      if (yy == first_row) {
-        lo = x0;
-      } else if (!whole_rows) {
-        lo = std::max(0, x0 - reach_cols_);
-      }
-      if (!whole_rows) hi = std::min(grid.width - 1, x0 + cells - 1 + reach_cols_);
-      block.span_first.push_back(grid.index(lo, yy));
-      block.span_length.push_back(hi - lo + 1);
-      block.span_offset.push_back(block.region);
-      block.region += hi - lo + 1;
-    }
-    block.base = band_size_;
-    band_size_ += static_cast<size_t>(block.cells) * block.region;
-    for (int c = 0; c < block.cells; ++c) block_of_cell_[block.first_cell + c] = static_cast<int>(blocks_.size());
-    blocks_.push_back(std::move(block));
-  };
-  if (whole_rows) {
-    for (int y = 0; y < grid.height; y += rows_per_block) {
-      const int last = std::min(grid.height - 1, y + rows_per_block - 1);
-      add_block(grid.index(0, y), (last - y + 1) * grid.width, y, last, 0);
-    }
-  } else {
-    for (int y = 0; y < grid.height; ++y) {
-      for (int x0 = 0; x0 < grid.width; x0 += kBandBlockCells) {
-        add_block(grid.index(x0, y), std::min(kBandBlockCells, grid.width - x0), y, y, x0);
-      }
-    }
-  }
-  if (band_size_ >= UINT32_MAX) throw std::invalid_argument("grid too large for the TS-UnIK planner");
   for (int id : actions.feasibleIds()) {
     const auto& rows = actions.fov(id);
     row_start_.push_back(row_range_id_.size());
@@ -386,21 +329,10 @@ TsUnikPlanner::TsUnikPlanner(const ActionSet& actions, const TsUnikParams& param
     pair_start_.push_back(pair_index_.size());
     for (const FovCell& a : rows) {
       for (const FovCell& b : rows) {
-        pair_index_.push_back(static_cast<uint32_t>(bandIndex(std::min(a.cell, b.cell), std::max(a.cell, b.cell))));
+        pair_index_.push_back(static_cast<uint32_t>(band_->index(std::min(a.cell, b.cell), std::max(a.cell, b.cell))));
       }
     }
   }
-}
-
-size_t TsUnikPlanner::bandIndex(int i, int j) const {
-  const GridGeometry& grid = actions_.grid();
-  const BandBlock& block = blocks_[block_of_cell_[i]];
-  const int row = grid.coord(j).y - grid.coord(block.first_cell).y;
-  const int col = j - block.span_first.at(row);
-  if (row < 0 || col < 0 || col >= block.span_length[row]) {
-    throw std::logic_error("TS-UnIK band layout misses a field-of-view pair");
-  }
-  return block.base + static_cast<size_t>(i - block.first_cell) * block.region + block.span_offset[row] + col;
 }
 
 Eigen::VectorXd TsUnikPlanner::samplePosterior(const UnikFilter& belief, Rng& rng) {
@@ -459,7 +391,6 @@ void TsUnikPlanner::prepareModel(const UnikParams& model) const {
 
 std::vector<RewardTerms> TsUnikPlanner::rewards(const UnikFilter& belief,
                                                 const Eigen::VectorXd& sample) const {
-  const Eigen::MatrixXd& p = belief.covariance();
   const Eigen::VectorXd& mean = belief.meanRef();
   const UnikParams& unik = belief.params();
   if (belief.grid().cellCount() != actions_.grid().cellCount()) {
@@ -472,30 +403,24 @@ std::vector<RewardTerms> TsUnikPlanner::rewards(const UnikFilter& belief,
   //     = ||d||^2 - 2 (P d)_F^T u + u^T G u + tr(S^-1 G S^-1 Sigma_z)
   //   E||beta_hat_t||^2 = ||beta_hat + K X d||^2 + tr(K Sigma_z K^T)
   //     = ||beta_hat||^2 + 2 (P beta_hat)_F^T u + u^T G u + tr(...)
-  // A block's values are a row-major (cells x region) matrix: span r is
-  // columns span_offset[r].. of it, (P^2)(block, span) = P(:, block)^T P(:, span)
-  // (the orientation Eigen's kernels run fastest for these thin shapes).
-  std::vector<double> band_p(band_size_);
-  std::vector<double> band_p2(band_size_);
-  using BandMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
-                             Eigen::OuterStride<>>;
-  for (const BandBlock& block : blocks_) {
-    const auto block_cols = p.middleCols(block.first_cell, block.cells);
-    const int contiguous = block.span_first.back() + block.span_length.back() - block.span_first.front();
-    const bool single = contiguous == block.region;
-    const size_t spans = single ? 1 : block.span_first.size();
-    for (size_t r = 0; r < spans; ++r) {
-      const int length = single ? block.region : block.span_length[r];
-      const size_t at = block.base + block.span_offset[r];
-      BandMap p2(band_p2.data() + at, block.cells, length, Eigen::OuterStride<>(block.region));
-      p2.noalias() = block_cols.transpose() * p.middleCols(block.span_first[r], length);
-      BandMap p1(band_p.data() + at, block.cells, length, Eigen::OuterStride<>(block.region));
-      p1 = p.block(block.span_first[r], block.first_cell, length, block.cells).transpose();
-    }
+  // Only P's lower triangle is read unless P^2 must be formed here.
+  const Eigen::MatrixXd& p_lower = belief.covarianceLower();
+  std::vector<double> band_p;
+  band_->gather(p_lower, &band_p);
+  std::vector<double> formed_p2;
+  const std::vector<double>* band_p2_ptr = belief.squaredBand(*band_);
+  if (band_p2_ptr == nullptr) {
+    band_->square(belief.covariance(), &formed_p2);
+    band_p2_ptr = &formed_p2;
   }
+  const std::vector<double>& band_p2 = *band_p2_ptr;
   const Eigen::VectorXd d = sample - mean;
-  const Eigen::VectorXd p_d = p * d;
-  const Eigen::VectorXd p_mean = p * mean;
+  Eigen::MatrixXd both(mean.size(), 2);
+  both.col(0) = d;
+  both.col(1) = mean;
+  const Eigen::MatrixXd p_both = p_lower.selfadjointView<Eigen::Lower>() * both;
+  const Eigen::VectorXd p_d = p_both.col(0);
+  const Eigen::VectorXd p_mean = p_both.col(1);
   const SharedTerms shared{&band_p, &band_p2, &sample, &d, &p_d, &p_mean, d.squaredNorm(), mean.squaredNorm(),
                            &unik, params_.lookahead};
 

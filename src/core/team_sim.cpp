@@ -168,9 +168,12 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
 
   std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue;
   uint64_t order = 0;
+  // Large grids: each filter keeps the band of P^2 that TS-UnIK reads.
+  const bool keep_band = method != InferenceMethod::kNats && world.grid.cellCount() >= kSquaredBandMinCells;
   for (int j = 0; j < team.agents; ++j) {
     Agent& agent = agents[j];
     agent.estimator = makeEstimator(method, world.grid, params);
+    if (keep_band) static_cast<UnikFilter&>(*agent.estimator).maintainSquaredBand(ts_unik.band());
     agent.rng = Rng(deriveSeed(seed, 3, static_cast<uint64_t>(j)));
     agent.cell = static_cast<int>(agent.rng.uniformInt(world.grid.cellCount()));
     decide(agent);

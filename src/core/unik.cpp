@@ -170,6 +170,19 @@ const Eigen::MatrixXd& UnikFilter::covariance() const {
   return covariance_;
 }
 
+void UnikFilter::maintainSquaredBand(std::shared_ptr<const CovarianceBand> band) {
+  if (band && band->grid().cellCount() != grid_.cellCount()) {
+    throw std::invalid_argument("UnIK: covariance band of another grid");
+  }
+  band_ = std::move(band);
+  squared_band_.clear();
+  if (band_) band_->square(covariance(), &squared_band_);
+}
+
+const std::vector<double>* UnikFilter::squaredBand(const CovarianceBand& layout) const {
+  return band_ && band_->sameLayout(layout) ? &squared_band_ : nullptr;
+}
+
 void UnikFilter::integrate(const Measurement& measurement) {
   const std::vector<FovCell> rows = rowGeometry(grid_, measurement);
   std::vector<double> y = measurement.y;
@@ -222,6 +235,12 @@ void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,
   const Eigen::LLT<Eigen::MatrixXd> neg_h(-h);
   if (neg_h.info() == Eigen::Success) {
     const Eigen::MatrixXd w = p_x * neg_h.matrixL().toDenseMatrix();
+    if (band_) {
+      // (P - W W^T)^2 = P^2 - (P W) W^T - W (P W)^T + W (W^T W) W^T.
+      const Eigen::MatrixXd p_w = p.selfadjointView<Eigen::Lower>() * w;
+      const Eigen::MatrixXd w_gram = w * (w.transpose() * w);
+      band_->addProducts(-p_w, w, w_gram, w, &squared_band_);
+    }
     p.selfadjointView<Eigen::Lower>().rankUpdate(w, -1.0);
   } else {
     // Rounding made H indefinite: split it into its positive and negative parts.
@@ -232,6 +251,8 @@ void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,
     const Eigen::MatrixXd neg = basis * (-values).cwiseMax(0.0).cwiseSqrt().asDiagonal();
     p.selfadjointView<Eigen::Lower>().rankUpdate(pos, 1.0);
     p.selfadjointView<Eigen::Lower>().rankUpdate(neg, -1.0);
+    upper_stale_ = true;
+    if (band_) band_->square(covariance(), &squared_band_);  // rare: form it anew
   }
   upper_stale_ = true;
 

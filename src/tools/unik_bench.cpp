@@ -35,12 +35,15 @@ struct Scenario {
   }
 };
 
+// Second argument: 0 plain, 1 with the square-root factor, 2 with the
+// square-root factor and the maintained band of P^2 (the large-grid setup).
 void BM_UnikUpdate(benchmark::State& state) {
   const Scenario s(static_cast<int>(state.range(0)), 5, 1);
   Rng rng(2);
   UnikParams params;
   params.keep_square_root = state.range(1) != 0;
   UnikFilter filter(s.grid, params);
+  if (state.range(1) == 2) filter.maintainSquaredBand(std::make_shared<CovarianceBand>(s.actions));
   s.warm(filter, 30, rng);
   const Measurement m = s.fullMeasurement(rng);
   for (auto _ : state) {
@@ -50,7 +53,7 @@ void BM_UnikUpdate(benchmark::State& state) {
   state.counters["rows"] = static_cast<double>(m.cells.size());
   state.counters["cells"] = s.grid.cellCount();
 }
-BENCHMARK(BM_UnikUpdate)->Args({16, 0})->Args({32, 0})->Args({64, 0})->Args({64, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_UnikUpdate)->Args({16, 0})->Args({32, 0})->Args({64, 0})->Args({64, 1})->Args({64, 2})->Unit(benchmark::kMicrosecond);
 
 void BM_TsUnikDecision(benchmark::State& state) {
   const Scenario s(static_cast<int>(state.range(0)), 5, 3);
@@ -58,9 +61,9 @@ void BM_TsUnikDecision(benchmark::State& state) {
   UnikParams params;
   params.keep_square_root = state.range(1) != 0;
   UnikFilter filter(s.grid, params);
-  s.warm(filter, 30, rng);
   const TsUnikPlanner planner(s.actions, TsUnikParams{});
-  filter.covariance();  // mirror once, as after the update that precedes a decision
+  if (state.range(1) == 2) filter.maintainSquaredBand(planner.band());
+  s.warm(filter, 30, rng);
   for (auto _ : state) {
     const Decision d = planner.decide(filter, s.grid.index(1, 1), rng);
     benchmark::DoNotOptimize(d.score);
@@ -68,8 +71,30 @@ void BM_TsUnikDecision(benchmark::State& state) {
   state.counters["actions"] = static_cast<double>(s.actions.feasibleIds().size());
   const double m = s.grid.cellCount();
   state.counters["agent_MiB"] = (m * m * 8.0 * (params.keep_square_root ? 2 : 1)) / (1 << 20);
+  // The benchmark loop leaves P's upper triangle stale, as after an update:
+  // without a maintained band each decision mirrors P to form P^2.
 }
-BENCHMARK(BM_TsUnikDecision)->Args({16, 0})->Args({32, 0})->Args({64, 0})->Args({64, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TsUnikDecision)->Args({16, 0})->Args({32, 0})->Args({64, 0})->Args({64, 1})->Args({64, 2})->Unit(benchmark::kMillisecond);
+
+// One agent's step as in a mission: integrate a measurement, then decide
+// (the decision sees P just updated: stale upper triangle, fresh band).
+void BM_TsUnikStep(benchmark::State& state) {
+  const Scenario s(static_cast<int>(state.range(0)), 5, 9);
+  Rng rng(10);
+  UnikParams params;
+  params.keep_square_root = state.range(1) != 0;
+  UnikFilter filter(s.grid, params);
+  const TsUnikPlanner planner(s.actions, TsUnikParams{});
+  if (state.range(1) == 2) filter.maintainSquaredBand(planner.band());
+  s.warm(filter, 30, rng);
+  int t = 0;
+  for (auto _ : state) {
+    filter.integrate(s.sensor.sense(randomAction(s.actions, rng), 0, t++, rng));
+    const Decision d = planner.decide(filter, s.grid.index(1, 1), rng);
+    benchmark::DoNotOptimize(d.score);
+  }
+}
+BENCHMARK(BM_TsUnikStep)->Args({16, 0})->Args({64, 1})->Args({64, 2})->Unit(benchmark::kMillisecond);
 
 void BM_NatsPosterior500Rows(benchmark::State& state) {
   const Scenario s(16, 5, 5);

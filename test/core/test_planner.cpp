@@ -120,6 +120,40 @@ TEST(TsUnikReward, ClosedFormMatchesDenseAlgebraForEveryAction) {
   }
 }
 
+// The band of P^2 a filter keeps current through its updates equals the one
+// formed from P, and decisions read the same numbers either way.
+TEST(CovarianceBand, MaintainedSquareMatchesFormedSquare) {
+  const GridGeometry grid{20, 9, 15.0};  // wide enough for span-wise blocks
+  const ActionSet actions(grid, FovParams{});
+  const TsUnikPlanner planner(actions, TsUnikParams{});
+  Rng rng(31);
+  const World world = World::random(grid, 4, rng);
+  const SimulatedSensor sensor(world, SensorModel{});
+  UnikFilter kept(grid, UnikParams{});
+  kept.maintainSquaredBand(planner.band());
+  UnikFilter plain(grid, UnikParams{});
+  for (int t = 0; t < 60; ++t) {
+    const Measurement m = sensor.sense(randomAction(actions, rng), 0, t, rng);
+    kept.integrate(m);
+    plain.integrate(m);
+  }
+  std::vector<double> formed;
+  planner.band()->square(plain.covariance(), &formed);
+  const std::vector<double>* maintained = kept.squaredBand(*planner.band());
+  ASSERT_NE(maintained, nullptr);
+  double worst = 0.0;
+  double scale = 0.0;
+  for (size_t k = 0; k < formed.size(); ++k) {
+    worst = std::max(worst, std::abs((*maintained)[k] - formed[k]));
+    scale = std::max(scale, std::abs(formed[k]));
+  }
+  EXPECT_LT(worst, 1e-12 * scale);
+  const Eigen::VectorXd sample = TsUnikPlanner::samplePosterior(plain, rng);
+  const auto a = planner.rewards(kept, sample);
+  const auto b = planner.rewards(plain, sample);
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i].reward(), b[i].reward(), 1e-12) << i;
+}
+
 // A belief that is certain everywhere except a 2x2 block in one corner: the
 // planner must look at that block.
 TEST(TsUnikPlanner, PicksTheObviouslyInformativeAction) {

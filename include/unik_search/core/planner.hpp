@@ -6,7 +6,10 @@
 
 #include <Eigen/Core>
 
+#include <memory>
+
 #include "unik_search/core/action.hpp"
+#include "unik_search/core/covariance_band.hpp"
 #include "unik_search/core/nats.hpp"
 #include "unik_search/core/rng.hpp"
 #include "unik_search/core/unik.hpp"
@@ -85,31 +88,14 @@ class TsUnikPlanner {
   // is only semi-definite).
   static Eigen::VectorXd samplePosterior(const UnikFilter& belief, Rng& rng);
 
-  // The entries of P and P^2 that any field of view needs, (i, j) with i <= j
-  // in the same or nearby grid rows, filled once per decision. Cells are
-  // grouped in blocks of consecutive cells of one grid row; a block's region
-  // is the rows it can share a field of view with, each a contiguous span of
-  // cell indices, so every product is one small GEMM.
-  struct BandBlock {
-    int first_cell = 0;
-    int cells = 0;
-    size_t base = 0;  // offset of the block's (cells x region) row-major values
-    int region = 0;   // cells in the region
-    std::vector<int> span_first;   // first cell index of each region row
-    std::vector<int> span_length;  // cells in each region row
-    std::vector<int> span_offset;  // column of each span within the region
-  };
+  // The entries of P and P^2 any field of view needs; give it to
+  // UnikFilter::maintainSquaredBand() so decisions skip forming P^2.
+  const std::shared_ptr<const CovarianceBand>& band() const { return band_; }
 
  private:
-  size_t bandIndex(int i, int j) const;
-
   const ActionSet& actions_;
   TsUnikParams params_;
-  int reach_rows_ = 0;  // max |dy| between two cells of one field of view
-  int reach_cols_ = 0;  // max |dx|
-  std::vector<BandBlock> blocks_;
-  std::vector<int> block_of_cell_;
-  size_t band_size_ = 0;
+  std::shared_ptr<const CovarianceBand> band_;
   // For feasible action a, band indexes of its Q x Q field-of-view pairs
   // (row-major) start at pair_start_[a].
   std::vector<size_t> pair_start_;

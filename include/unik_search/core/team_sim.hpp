@@ -14,6 +14,11 @@
 namespace unik {
 
 enum class Policy { kRandom, kThompson };
+
+// From this many cells on, TS-UnIK agents keep the band of P^2 current at
+// each update (UnikFilter::maintainSquaredBand): forming it per decision then
+// costs more than maintaining it.
+constexpr int kSquaredBandMinCells = 2048;
 enum class InferenceMethod { kUnik, kNats, kLu };
 const char* toString(Policy policy);
 const char* toString(InferenceMethod method);

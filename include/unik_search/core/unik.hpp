@@ -7,7 +7,10 @@
 
 #include <Eigen/Core>
 
+#include <memory>
+
 #include "unik_search/core/action.hpp"
+#include "unik_search/core/covariance_band.hpp"
 #include "unik_search/core/estimator.hpp"
 #include "unik_search/core/noise.hpp"
 
@@ -89,10 +92,19 @@ class UnikFilter : public Estimator {
   // Full symmetric P. Updates write the lower triangle only; the upper one is
   // mirrored here on demand (once per change).
   const Eigen::MatrixXd& covariance() const;
+  // P's storage: only the lower triangle is current (no mirroring).
+  const Eigen::MatrixXd& covarianceLower() const { return covariance_; }
   // A with P = A A^T, when params.keep_square_root (else empty).
   const Eigen::MatrixXd& squareRoot() const { return square_root_; }
   const UnikParams& params() const { return params_; }
   const GridGeometry& grid() const { return grid_; }
+
+  // Keep the band of P^2 current at every update (an extra O(M^2 Q)
+  // symmetric product per update) so TS-UnIK decisions skip forming it: worth
+  // it on large grids, where forming it dominates a decision.
+  void maintainSquaredBand(std::shared_ptr<const CovarianceBand> band);
+  // The maintained band of P^2 if it has this layout, else nullptr.
+  const std::vector<double>* squaredBand(const CovarianceBand& layout) const;
 
   // One Kalman update with explicit rows, observations and Sigma_z (used by
   // integrate() and by tests that check the closed form).
@@ -106,6 +118,8 @@ class UnikFilter : public Estimator {
   mutable Eigen::MatrixXd covariance_;
   mutable bool upper_stale_ = false;
   Eigen::MatrixXd square_root_;
+  std::shared_ptr<const CovarianceBand> band_;
+  std::vector<double> squared_band_;
 };
 
 // The LU baseline's parameters derived from UnIK's.
