@@ -330,7 +330,10 @@ ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
     spec.every = 10;
     s.policy = Policy::kThompson;
     s.methods = {InferenceMethod::kUnik, InferenceMethod::kNats};
-    s.targets = 15;
+    // The paper does not state k here; k = 5 as in Figs. 2a and 3a (README:
+    // k = 15, which its figure label may suggest, is recovered by neither
+    // method in 500 measurements under our ground truth).
+    s.targets = 5;
     s.team.max_measurements = 500;
     for (int j : {4, 8, 16}) {
       s.team.agents = j;
