@@ -120,13 +120,15 @@ using Lanes = Eigen::Array<double, kLanes, 1>;
 using LaneVector = std::vector<Lanes, Eigen::aligned_allocator<Lanes>>;
 
 struct LaneWorkspace {
-  LaneVector s;  // S, then -S^-1 after the sweeps (full, row-major)
-  LaneVector g;  // G = (P^2)_FF (full)
+  LaneVector s;   // S, then -S^-1 after the sweeps (full, row-major)
+  LaneVector g;   // G = (P^2)_FF (full)
+  LaneVector zd;  // -S^-1 with columns scaled by sigma^2
   LaneVector col, d_f, pd_f, pm_f, var, u;
   void resize(int q) {
     const size_t square = static_cast<size_t>(q) * q;
     s.resize(square);
     g.resize(square);
+    zd.resize(square);
     for (auto* v : {&col, &d_f, &pd_f, &pm_f, &var, &u}) v->resize(q);
   }
 };
@@ -246,64 +248,102 @@ void evaluateLanes(const LaneInput* input, int lanes, int q, const std::vector<S
     const Lanes* z_col = s + j * qq;  // Z symmetric: column j = row j
     for (int i = 0; i < q; ++i) w.u[i] -= z_col[i] * dj;
   }
-  std::vector<Lanes, Eigen::aligned_allocator<Lanes>> t_row(qq);
-  std::vector<int> wanted;  // columns b of row a needed by location terms
   for (int i = 0; i < q; ++i) {
-    // Row i of T = Z G (G symmetric: T_ij = sum_c Z_ic G_jc).
-    // Four columns at a time: independent accumulators hide the FMA latency.
-    const Lanes* z_row = s + i * qq;
-    int j = 0;
-    for (; j + 4 <= q; j += 4) {
-      const Lanes* g0 = g + j * qq;
-      const Lanes* g1 = g0 + qq;
-      const Lanes* g2 = g1 + qq;
-      const Lanes* g3 = g2 + qq;
-      Lanes acc0 = Lanes::Zero();
-      Lanes acc1 = Lanes::Zero();
-      Lanes acc2 = Lanes::Zero();
-      Lanes acc3 = Lanes::Zero();
-      for (int c = 0; c < q; ++c) {
-        const Lanes& z = z_row[c];
-        acc0 -= z * g0[c];
-        acc1 -= z * g1[c];
-        acc2 -= z * g2[c];
-        acc3 -= z * g3[c];
-      }
-      t_row[j] = acc0;
-      t_row[j + 1] = acc1;
-      t_row[j + 2] = acc2;
-      t_row[j + 3] = acc3;
-    }
-    for (; j < q; ++j) {
-      const Lanes* g_row = g + j * qq;
-      Lanes acc = Lanes::Zero();
-      for (int c = 0; c < q; ++c) acc -= z_row[c] * g_row[c];
-      t_row[j] = acc;
-    }
-    // (T Z)_ii = sum_c T_ic Z_ci; Z symmetric so Z_ci = Z_ic.
-    Lanes diag = Lanes::Zero();
     Lanes gu = Lanes::Zero();
     const Lanes* g_i = g + i * qq;
-    for (int c = 0; c < q; ++c) {
-      diag -= t_row[c] * z_row[c];
-      gu += g_i[c] * w.u[c];
-    }
-    trace += w.var[i] * diag;
+    for (int c = 0; c < q; ++c) gu += g_i[c] * w.u[c];
     u_g_u += w.u[i] * gu;
     pd_u += w.pd_f[i] * w.u[i];
     pm_u += w.pm_f[i] * w.u[i];
-    for (const Entry& e : location) {
-      if (e.a != i) continue;
-      const Lanes* z_b = s + e.b * qq;
-      double v0 = 0.0;  // (T Z)_ab = (Z G Z)_ab, two chains
-      double v1 = 0.0;
-      int c = 0;
-      for (; c + 2 <= q; c += 2) {
-        v0 -= t_row[c][e.lane] * z_b[c][e.lane];
-        v1 -= t_row[c + 1][e.lane] * z_b[c + 1][e.lane];
+  }
+  if (location.empty()) {
+    // tr(Z G Z D) = <G, Z D Z> with M = Z D Z = sum_a sigma_a^2 z_a z_a^T:
+    // only M's lower triangle, never stored (half the work of T = Z G).
+    // zd holds the rows of -Z scaled by sigma^2 (w.s holds -Z).
+    LaneVector& zd = w.zd;
+    for (int i = 0; i < q; ++i) {
+      for (int a = 0; a < q; ++a) zd[i * qq + a] = s[i * qq + a] * w.var[a];
+    }
+    for (int i = 0; i < q; ++i) {
+      const Lanes* zd_i = zd.data() + i * qq;
+      const Lanes* g_i = g + i * qq;
+      int j = 0;
+      for (; j + 4 <= i; j += 4) {  // four columns at a time hide the FMA latency
+        const Lanes* z0 = s + j * qq;
+        const Lanes* z1 = z0 + qq;
+        const Lanes* z2 = z1 + qq;
+        const Lanes* z3 = z2 + qq;
+        Lanes m0 = Lanes::Zero();
+        Lanes m1 = Lanes::Zero();
+        Lanes m2 = Lanes::Zero();
+        Lanes m3 = Lanes::Zero();
+        for (int a = 0; a < q; ++a) {
+          const Lanes& x = zd_i[a];
+          m0 += x * z0[a];
+          m1 += x * z1[a];
+          m2 += x * z2[a];
+          m3 += x * z3[a];
+        }
+        trace += 2.0 * (g_i[j] * m0 + g_i[j + 1] * m1 + g_i[j + 2] * m2 + g_i[j + 3] * m3);
       }
-      if (c < q) v0 -= t_row[c][e.lane] * z_b[c][e.lane];
-      trace[e.lane] += e.value * (v0 + v1);
+      for (; j <= i; ++j) {
+        const Lanes* z_j = s + j * qq;
+        Lanes m = Lanes::Zero();
+        for (int a = 0; a < q; ++a) m += zd_i[a] * z_j[a];
+        trace += (j == i ? 1.0 : 2.0) * g_i[j] * m;
+      }
+    }
+  } else {
+    std::vector<Lanes, Eigen::aligned_allocator<Lanes>> t_row(qq);
+    for (int i = 0; i < q; ++i) {
+      // Row i of T = Z G (G symmetric: T_ij = sum_c Z_ic G_jc).
+      // Four columns at a time: independent accumulators hide the FMA latency.
+      const Lanes* z_row = s + i * qq;
+      int j = 0;
+      for (; j + 4 <= q; j += 4) {
+        const Lanes* g0 = g + j * qq;
+        const Lanes* g1 = g0 + qq;
+        const Lanes* g2 = g1 + qq;
+        const Lanes* g3 = g2 + qq;
+        Lanes acc0 = Lanes::Zero();
+        Lanes acc1 = Lanes::Zero();
+        Lanes acc2 = Lanes::Zero();
+        Lanes acc3 = Lanes::Zero();
+        for (int c = 0; c < q; ++c) {
+          const Lanes& z = z_row[c];
+          acc0 -= z * g0[c];
+          acc1 -= z * g1[c];
+          acc2 -= z * g2[c];
+          acc3 -= z * g3[c];
+        }
+        t_row[j] = acc0;
+        t_row[j + 1] = acc1;
+        t_row[j + 2] = acc2;
+        t_row[j + 3] = acc3;
+      }
+      for (; j < q; ++j) {
+        const Lanes* g_row = g + j * qq;
+        Lanes acc = Lanes::Zero();
+        for (int c = 0; c < q; ++c) acc -= z_row[c] * g_row[c];
+        t_row[j] = acc;
+      }
+      // (T Z)_ii = sum_c T_ic Z_ci; Z symmetric so Z_ci = Z_ic.
+      Lanes diag = Lanes::Zero();
+      for (int c = 0; c < q; ++c) diag -= t_row[c] * z_row[c];
+      trace += w.var[i] * diag;
+      for (const Entry& e : location) {
+        if (e.a != i) continue;
+        const Lanes* z_b = s + e.b * qq;
+        double v0 = 0.0;  // (T Z)_ab = (Z G Z)_ab, two chains
+        double v1 = 0.0;
+        int c = 0;
+        for (; c + 2 <= q; c += 2) {
+          v0 -= t_row[c][e.lane] * z_b[c][e.lane];
+          v1 -= t_row[c + 1][e.lane] * z_b[c + 1][e.lane];
+        }
+        if (c < q) v0 -= t_row[c][e.lane] * z_b[c][e.lane];
+        trace[e.lane] += e.value * (v0 + v1);
+      }
     }
   }
   for (int lane = 0; lane < lanes; ++lane) {
