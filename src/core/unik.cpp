@@ -63,6 +63,25 @@ std::vector<FovCell> rowGeometry(const GridGeometry& grid, const Measurement& m)
 }
 
 namespace {
+
+// S^-1 of a symmetric positive definite S by Gauss-Jordan sweeps (Goodnight's
+// sweep operator): Q rank-1 updates, faster than Cholesky solves with a
+// matrix right-hand side at these sizes. Throws when a pivot is not positive.
+Eigen::MatrixXd inverseSpd(Eigen::MatrixXd a) {
+  const int n = static_cast<int>(a.rows());
+  Eigen::VectorXd col(n);
+  for (int k = 0; k < n; ++k) {
+    if (!(a(k, k) > 0.0)) throw std::runtime_error("UnIK: innovation covariance is not positive definite");
+    col = a.col(k);
+    const double inv = 1.0 / col[k];
+    a.noalias() -= (col * inv) * col.transpose();
+    a.col(k) = col * inv;
+    a.row(k) = col.transpose() * inv;
+    a(k, k) = -inv;
+  }
+  return -a;
+}
+
 // Wraps an angle difference of two bearings in [-pi, pi] back into [-pi, pi].
 double wrapAngle(double a) {
   if (a > M_PI) return a - 2.0 * M_PI;
@@ -215,11 +234,7 @@ void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,
   const Eigen::MatrixXd a = p_ff + sigma_z;
   Eigen::MatrixXd innovation_cov = a;
   innovation_cov.diagonal().array() += params_.regularization;
-  const Eigen::LLT<Eigen::MatrixXd> llt(innovation_cov);
-  if (llt.info() != Eigen::Success) {
-    throw std::runtime_error("UnIK: innovation covariance is not positive definite");
-  }
-  const Eigen::MatrixXd gain_core = llt.solve(Eigen::MatrixXd::Identity(q_count, q_count));  // S^-1
+  const Eigen::MatrixXd gain_core = inverseSpd(innovation_cov);  // S^-1
   Eigen::VectorXd residual(q_count);
   for (int q = 0; q < q_count; ++q) residual[q] = y[q] - mean_[cells[q]];
   mean_.noalias() += p_x * (gain_core * residual);  // eq. (5): K (y - X beta_hat)
