@@ -81,3 +81,19 @@ add_executable(unik_lcm_bench test/lcm/bench_team_link.cpp)
 target_link_libraries(unik_lcm_bench unik_lcm benchmark::benchmark)
 unik_target_options(unik_lcm_bench)
 unik_lcm_rpath(unik_lcm_bench)
+
+# The ROS side of the team channel: lcm_bridge_node (node class, parameters,
+# the hand-off bookkeeping). unik_ros provides messages, parameter reading
+# and the estimator's durable log.
+add_library(unik_lcm_ros
+  src/lcm/ros/bridge_params.cpp
+  src/lcm/ros/delivery_tracker.cpp
+  src/lcm/ros/lcm_bridge_node.cpp)
+target_link_libraries(unik_lcm_ros PUBLIC unik_ros unik_lcm)
+unik_target_options(unik_lcm_ros)
+unik_lcm_rpath(unik_lcm_ros)
+
+add_executable(lcm_bridge_node src/nodes/lcm_bridge_node.cpp)
+target_link_libraries(lcm_bridge_node unik_lcm_ros)
+unik_target_options(lcm_bridge_node)
+unik_lcm_rpath(lcm_bridge_node)

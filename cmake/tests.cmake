@@ -64,12 +64,13 @@ else()
   message(WARNING "clang++ not found: the LCM fuzzer is not built (scripts/setup installs clang)")
 endif()
 
-# LCM field test scenarios in network namespaces (root; ~150 s): loss,
-# blackout, robot dropout, late joiner, adversary, duplicates + reordering,
-# and cleanup when the harness is terminated.
+# LCM field test scenarios in network namespaces with the agent backend
+# (root; ~150 s): loss, blackout, robot dropout, late joiner, adversary,
+# duplicates + reordering, lcm-logplayer, and cleanup when the harness is
+# terminated. The ROS backend's run below (lcm_field_test_ros).
 catkin_run_tests_target(lcm field_test lcm-field_test.xml
-  COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-field_test.xml"
-  DEPENDENCIES unik_lcm_tool)
+  COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-field_test.xml FieldTest"
+  DEPENDENCIES unik_lcm_tool unik_replay)
 
 # --- perception: detector, PFM, geometry, renderer, calibration (no ROS) ---
 # Inputs outside git (the UE4 images in ../shared/data/ue4_airsim, the
@@ -125,3 +126,34 @@ target_compile_definitions(unik_demo_tests PRIVATE
   UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" UNIK_BUILD_DIR="${CMAKE_BINARY_DIR}")
 unik_target_options(unik_demo_tests)
 add_dependencies(unik_demo_tests ${UNIK_ROS_NODES})
+
+# --- LCM + ROS (cmake/lcm.cmake: lcm_bridge_node, the estimator's durable log) ---
+# Master-free: parameters, conversions, the hand-off bookkeeping, the journal.
+catkin_add_gtest(unik_lcm_ros_tests
+  test/lcm/test_bridge_units.cpp
+  test/test_main.cpp)
+target_link_libraries(unik_lcm_ros_tests unik_lcm_ros)
+unik_target_options(unik_lcm_ros_tests)
+unik_lcm_rpath(unik_lcm_ros_tests)
+
+# The params rostest also loads the bridge's parameters and starts
+# lcm_bridge_node with bad ones.
+target_link_libraries(unik_params_rostest unik_lcm_ros)
+add_dependencies(unik_params_rostest lcm_bridge_node)
+unik_lcm_rpath(unik_params_rostest)
+
+# lcm_bridge_node as a process on a file:// LCM log (no network, no root).
+unik_add_rostest(unik_bridge_rostest test/lcm/bridge_node.test test/lcm/test_bridge_node.cpp)
+target_link_libraries(unik_bridge_rostest unik_lcm_ros)
+add_dependencies(unik_bridge_rostest lcm_bridge_node)
+unik_lcm_rpath(unik_bridge_rostest)
+
+# A respawned estimator continues with the same belief (no LCM, no root).
+unik_add_rostest(unik_restart_rostest test/lcm/estimator_restart.test test/lcm/test_estimator_restart.cpp)
+unik_lcm_rpath(unik_restart_rostest)
+
+# Field test scenarios with the ROS backend (root; about 4 minutes): a master,
+# field_robot.launch and lcm_bridge_node per network namespace.
+catkin_run_tests_target(lcm field_test_ros lcm-field_test_ros.xml
+  COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-field_test_ros.xml FieldTestRos"
+  DEPENDENCIES unik_lcm_tool unik_replay lcm_bridge_node ${UNIK_ROS_NODES} ${PROJECT_NAME}_generate_messages_py)

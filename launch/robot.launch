@@ -1,7 +1,8 @@
 <launch>
   <!-- One robot's estimator_node and planner_node, under the namespace robot_<id>.
-       On a robot: roslaunch unik_search robot.launch id:=1 team_size:=4
-       (teammates' measurements then come from lcm_bridge_node on team_measurements). -->
+       On a robot: roslaunch unik_search robot.launch id:=1 team_size:=4 bridge:=true team_key:=/etc/unik/team.key
+       (lcm_bridge_node then shares over LCM and hands teammates' measurements to the
+       estimator on team_measurements; the estimator keeps a durable log and respawns). -->
   <arg name="id" doc="0-based robot id (= the team's agent id)"/>
   <arg name="team_size" doc="number of robots in the team"/>
   <arg name="config" default="$(find unik_search)/config/robot/default.yaml"
@@ -16,12 +17,27 @@
        doc="single-master simulation only: a topic shared by the team; a relay copies this robot's
             measurements there and the estimator takes team_measurements from it (it drops echoes
             of its own)"/>
-  <arg name="required" default="true" doc="stop the whole launch when one of these nodes dies"/>
+  <arg name="bridge" default="false"
+       doc="start lcm_bridge_node: share with teammates over LCM (real robots; not with team_topic)"/>
+  <arg name="lcm_url" default="udpm://239.255.76.67:7667?ttl=1" doc="the team's LCM URL (bridge)"/>
+  <arg name="team_key" default="" doc="team key file, chmod 600 (bridge; unik_lcm_tool keygen FILE)"/>
+  <arg name="durable_log"
+       default="$(eval (optenv('ROS_HOME', env('HOME') + '/.ros') + '/unik_search/robot_' + str(arg('id')) + '_measurements.lcmlog') if arg('bridge') else '')"
+       doc="the estimator's durable measurement log ('' : none; default with bridge:=true:
+            ROS_HOME/unik_search/robot_ID_measurements.lcmlog). An existing log is reloaded:
+            move it away to start a new mission"/>
+  <arg name="respawn_estimator" default="$(eval arg('durable_log') != '')"
+       doc="respawn a dead estimator (it reloads its durable log and continues)"/>
+  <arg name="final_belief" default="" doc="CSV the estimator writes its belief to when it stops"/>
+  <arg name="bridge_stats" default="" doc="JSON the bridge writes its counts to when it stops"/>
+  <arg name="required" default="true" doc="stop the whole launch when one of these nodes dies
+       (not the bridge, and not a respawning estimator)"/>
   <arg name="output" default="log" doc="log or screen"/>
 
   <group ns="robot_$(arg id)">
     <node pkg="unik_search" type="estimator_node" name="estimator" output="$(arg output)"
-          required="$(arg required)">
+          required="$(eval arg('required') and not arg('respawn_estimator'))"
+          respawn="$(arg respawn_estimator)" respawn_delay="0.5">
       <rosparam command="load" file="$(arg sensor)"/>
       <rosparam command="load" file="$(arg config)"/>
       <param name="robot_id" value="$(arg id)"/>
@@ -30,6 +46,10 @@
       <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
       <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
       <remap if="$(eval arg('team_topic') != '')" from="team_measurements" to="$(arg team_topic)"/>
+      <param name="estimator/durable_log/path" value="$(arg durable_log)"/>
+      <param if="$(eval arg('bridge') and arg('durable_log') != '')" name="estimator/durable_log/key_file"
+             value="$(arg team_key)"/>
+      <param name="estimator/final_belief" value="$(arg final_belief)"/>
     </node>
 
     <node pkg="unik_search" type="planner_node" name="planner" output="$(arg output)"
@@ -42,6 +62,23 @@
       <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
       <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
       <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
+    </node>
+
+    <!-- Best effort: a dead bridge never stops the robot; respawned, it restores
+         what the durable log holds and teammates fill in the rest. -->
+    <node if="$(arg bridge)" pkg="unik_search" type="lcm_bridge_node" name="lcm_bridge"
+          output="$(arg output)" respawn="true" respawn_delay="0.5">
+      <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam command="load" file="$(arg config)"/>
+      <param name="robot_id" value="$(arg id)"/>
+      <param name="team_size" value="$(arg team_size)"/>
+      <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
+      <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
+      <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
+      <param name="lcm_url" value="$(arg lcm_url)"/>
+      <param name="team_key_file" value="$(arg team_key)"/>
+      <param name="bridge/durable_log" value="$(arg durable_log)"/>
+      <param name="bridge/stats_file" value="$(arg bridge_stats)"/>
     </node>
 
     <node if="$(eval arg('team_topic') != '')" pkg="unik_search" type="team_relay_node" name="team_relay"

@@ -1,7 +1,8 @@
-# One robot's estimator_node and planner_node: UnIK inference, TS-UnIK
-# planning with a travel penalty. robot.launch loads the sensor file, then
-# this file, into both nodes' private namespaces (each reads the groups it
-# uses); robot_id, team_size and seed come from the launch arguments.
+# One robot's estimator_node, planner_node and (on real robots)
+# lcm_bridge_node: UnIK inference, TS-UnIK planning with a travel penalty.
+# robot.launch loads the sensor file, then this file, into each node's
+# private namespace (each reads the groups it uses); robot_id, team_size and
+# seed come from the launch arguments.
 # Write real numbers with a dot and a signed exponent (1.0e-6, 1.0e+8): YAML 1.1
 # reads 1e-6 or 1.0e8 as text.
 
@@ -33,6 +34,13 @@ estimator:
   warn_period: 5.0             # [s] at most one warning per rejection reason per period
   no_publisher_warning: 5.0    # [s] after start, warn about inputs without a publisher
   publish_heatmap: true
+  # Durable measurement log: robot.launch sets the path (arg durable_log; on
+  # with bridge:=true). A respawned estimator reloads it and goes on.
+  durable_log:
+    path: ''                   # '' : no log
+    sync: true                 # fdatasync after each measurement (false: flushed only)
+    key_file: ''               # team key: sign the log (lcm-logplayer can feed it to a bridge)
+  final_belief: ''             # cell,mean,variance CSV written when the node stops ('' : none)
   subscribers:
     measurements:      {topic: measurements, queue_size: 100}
     team_measurements: {topic: team_measurements, queue_size: 1000}
@@ -61,5 +69,38 @@ planner:
     # gets it (a recorder such as rosbag may have been the first subscriber).
     action: {topic: action, queue_size: 10, latch: true}
     goal:   {topic: goal, queue_size: 10, latch: true}
+  services:
+    integrated_log: integrated_log
+
+# lcm_bridge_node (robot.launch bridge:=true): sharing with teammates over LCM
+# UDP multicast. ~lcm_url and ~team_key_file come from the launch arguments
+# lcm_url and team_key.
+bridge:
+  receive_buffer_bytes: 4194304  # [bytes] kernel receive buffer of a udpm:// URL (bursts after a blackout)
+  channel_prefix: UNIK_TEAM      # channels <prefix>_MEAS, _HEARTBEAT, _REQUEST
+  budget_bytes_per_s: 50000.0    # [bytes/s] requests + re-offers; new own measurements and heartbeats always go out
+  heartbeat_period: 1.0          # [s] what this robot holds, to every teammate
+  request_period: 1.0            # [s] asks for what heartbeats show it lacks
+  reoffer_suppress: 0.5          # [s] a measurement seen on the wire this recently is not re-offered
+  tick_period: 0.02              # [s] the LCM thread publishes this often
+  handoff_period: 0.01           # [s] teammates' measurements go to team_measurements this often
+  redeliver_period: 1.0          # [s] hands over again what the estimator does not hold after this
+  peer_stale_after: 5.0          # [s] a teammate silent this long is STALE on /diagnostics
+  max_epochs_per_robot: 64       # restarts of one teammate that are tracked
+  queues:                        # capacities [measurements]
+    inbound: 4096                # received, waiting for the hand-off
+    outbound: 256                # own, waiting to be published (beyond: re-offered on request)
+    reoffer: 4096                # requested, waiting for budget
+    store: 200000                # kept to answer teammates' requests
+    pending: 200000              # handed to the estimator, not yet seen integrated
+  durable_log: ''                # the estimator's log, restored at start (robot.launch sets it)
+  stats_file: ''                 # JSON counts written when the node stops ('' : none)
+  warn_period: 5.0               # [s] at most one warning per kind per period
+  no_publisher_warning: 5.0      # [s] after start, warn about inputs without a publisher
+  subscribers:
+    measurements:            {topic: measurements, queue_size: 100}
+    integrated_measurements: {topic: integrated_measurements, queue_size: 1000}
+  publishers:
+    team_measurements: {topic: team_measurements, queue_size: 1000}
   services:
     integrated_log: integrated_log

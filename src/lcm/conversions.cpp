@@ -51,8 +51,8 @@ bool fromLcm(const unik_lcm::measurement_t& in, TeamMeasurement* out, std::strin
     *error = "sequence " + std::to_string(in.sequence) + " is negative";
     return false;
   }
-  if (in.boot_epoch <= 0) {
-    *error = "boot epoch " + std::to_string(in.boot_epoch) + " is not positive";
+  if (in.boot_epoch < 0) {
+    *error = "boot epoch " + std::to_string(in.boot_epoch) + " is negative";
     return false;
   }
   const size_t rows = in.num_rows > 0 ? static_cast<size_t>(in.num_rows) : 0;

@@ -132,6 +132,15 @@ void TeamLink::storePacket(Source& source, int64_t seq, std::vector<uint8_t> byt
 
 bool TeamLink::offerOwn(const Measurement& m, int64_t sender_utime, TeamMeasurement* sent,
                         std::string* error) {
+  return offerOwn(m, params_.boot_epoch, sender_utime, sent, error);
+}
+
+bool TeamLink::offerOwn(const Measurement& m, int64_t boot_epoch, int64_t sender_utime,
+                        TeamMeasurement* sent, std::string* error) {
+  if (boot_epoch < 0) {
+    *error = "boot epoch " + std::to_string(boot_epoch) + " is negative";
+    return false;
+  }
   if (m.agent_id != params_.robot_id) {
     *error = "own measurement has robot id " + std::to_string(m.agent_id) + ", this robot is " +
              std::to_string(params_.robot_id);
@@ -142,18 +151,19 @@ bool TeamLink::offerOwn(const Measurement& m, int64_t sender_utime, TeamMeasurem
     *error = std::string(toString(valid.error)) + ": " + valid.detail;
     return false;
   }
-  TeamMeasurement tm{m, params_.boot_epoch, sender_utime};
+  TeamMeasurement tm{m, boot_epoch, sender_utime};
   std::vector<uint8_t> bytes;
   if (!encodeMeasurement(tm, meas_channel_, &auth_, &bytes, error)) return false;
   std::lock_guard<std::mutex> lock(mutex_);
-  Source* source = sourceFor(params_.robot_id, params_.boot_epoch);
+  Source* source = sourceFor(params_.robot_id, boot_epoch);
   if (!source) {
     *error = "too many epochs";
     return false;
   }
   const int64_t seq = static_cast<int64_t>(m.sequence);
   if (!source->held.insert(seq)) {
-    *error = "sequence " + std::to_string(seq) + " was already used in this epoch";
+    *error = "sequence " + std::to_string(seq) + " was already used in boot epoch " +
+             std::to_string(boot_epoch);
     return false;
   }
   source->known_next = std::max(source->known_next, seq + 1);
@@ -317,7 +327,7 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
       countRejected(robot, RejectReason::kUnknownRobot);
       return;
     }
-    if (s.boot_epoch <= 0) {
+    if (s.boot_epoch < 0) {
       countRejected(robot, RejectReason::kBadEpoch);
       return;
     }

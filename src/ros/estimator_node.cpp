@@ -15,7 +15,8 @@ EstimatorParams load(const ros::NodeHandle& private_nh) {
   return params;
 }
 
-constexpr int kConflictKey = 1000;  // rate-limiter key for conflicting duplicates
+constexpr int kConflictKey = 1000;  // rate-limiter keys: conflicting duplicates,
+constexpr int kJournalKey = 1001;   // durable log write failures
 
 }  // namespace
 
@@ -28,6 +29,7 @@ EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh)
       limiter_(params_.warn_period_s),
       diagnostics_(nh_, private_nh_),
       watch_(nh_, params_.no_publisher_warning_s) {
+  if (!params_.durable_log.empty()) openJournal();
   belief_pub_ = advertise<unik_search::Belief>(nh_, params_.belief);
   if (params_.publish_heatmap) heatmap_pub_ = advertise<nav_msgs::OccupancyGrid>(nh_, params_.heatmap);
   integrated_pub_ = advertise<unik_search::IntegratedMeasurement>(nh_, params_.integrated);
@@ -56,6 +58,47 @@ EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh)
            params_.team_size);
 }
 
+EstimatorNode::~EstimatorNode() {
+  if (params_.final_belief_csv.empty()) return;
+  if (unik::team::writeBeliefCsv(params_.final_belief_csv, tracker_.estimator())) {
+    ROS_INFO("wrote the final belief (%u measurements) to %s", tracker_.integrated(),
+             params_.final_belief_csv.c_str());
+  } else {
+    ROS_ERROR("cannot write the final belief to %s (estimator/final_belief)", params_.final_belief_csv.c_str());
+  }
+}
+
+void EstimatorNode::openJournal() {
+  std::vector<unik::team::TeamMeasurement> existing;
+  std::vector<std::string> warnings;
+  try {
+    journal_ = std::make_unique<MeasurementJournal>(params_, &existing, &warnings);
+  } catch (const ParamError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw ParamError("parameter " + private_nh_.resolveName("estimator/durable_log") + ": " + e.what());
+  }
+  for (const std::string& w : warnings) ROS_WARN("durable log: %s", w.c_str());
+  // The log holds what this estimator integrated, in order: integrating it
+  // again rebuilds the same belief, and the integration history (the
+  // integrated_log service) that planner replicas rebuild from.
+  for (const unik::team::TeamMeasurement& m : existing) {
+    unik_search::Measurement msg;
+    if (!toMessage(m, params_.grid, &msg)) continue;
+    const Admission admission = tracker_.offer(m.measurement, msg.boot_epoch);
+    if (admission.verdict != Verdict::kAccepted) {
+      ROS_WARN("durable log %s: robot %d sequence %lu not reloaded: %s %s", journal_->path().c_str(),
+               m.measurement.agent_id, static_cast<unsigned long>(m.measurement.sequence),
+               toString(admission.verdict), admission.validation.detail.c_str());
+      continue;
+    }
+    log_.push_back(msg);
+    ++reloaded_;
+  }
+  ROS_INFO("durable log %s: %lu measurements reloaded%s", journal_->path().c_str(),
+           static_cast<unsigned long>(reloaded_), journal_->signedLog() ? " (signed with the team key)" : "");
+}
+
 void EstimatorNode::onMeasurement(const unik_search::Measurement::ConstPtr& msg, const char* source) {
   unik::Measurement m;
   fromMessage(*msg, &m);
@@ -64,6 +107,13 @@ void EstimatorNode::onMeasurement(const unik_search::Measurement::ConstPtr& msg,
   uint64_t suppressed = 0;
   switch (admission.verdict) {
     case Verdict::kAccepted: {
+      // Durable before anyone hears of it: a crash after this line loses nothing.
+      std::string error;
+      if (journal_ && !journal_->append(*msg, &error) && limiter_.allow(kJournalKey, now, &suppressed)) {
+        ROS_ERROR("durable log: %s (the belief keeps the measurement) [%lu suppressed, %lu failures]",
+                  error.c_str(), static_cast<unsigned long>(suppressed),
+                  static_cast<unsigned long>(journal_->failures()));
+      }
       log_.push_back(*msg);
       unik_search::IntegratedMeasurement out;
       out.estimator_epoch = epoch_;
@@ -144,6 +194,15 @@ void EstimatorNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
     status.add(std::string("rejected ") + unik::toString(reason), ledger.rejected(reason));
   }
   status.add("method", std::string(unik::toString(params_.inference.method)));
+  if (journal_) {
+    if (journal_->failures() > 0) {
+      status.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "durable log writes failed");
+    }
+    status.add("durable log", journal_->path());
+    status.add("durable log reloaded", reloaded_);
+    status.add("durable log appended", journal_->appended());
+    status.add("durable log failures", journal_->failures());
+  }
 }
 
 }  // namespace unik_ros

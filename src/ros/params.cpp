@@ -272,6 +272,13 @@ EstimatorParams loadEstimatorParams(ParamReader& reader) {
   reader.get("estimator/warn_period", &p.warn_period_s);
   reader.get("estimator/no_publisher_warning", &p.no_publisher_warning_s);
   reader.get("estimator/publish_heatmap", &p.publish_heatmap);
+  reader.get("estimator/durable_log/path", &p.durable_log);
+  reader.get("estimator/durable_log/sync", &p.durable_log_sync);
+  reader.get("estimator/durable_log/key_file", &p.durable_log_key_file);
+  reader.get("estimator/final_belief", &p.final_belief_csv);
+  if (p.durable_log.empty() && !p.durable_log_key_file.empty()) {
+    reader.fail("estimator/durable_log/key_file", "is set but estimator/durable_log/path is empty");
+  }
   if (p.frame_id.empty()) reader.fail("estimator/frame_id", "must not be empty");
   reader.checkAtLeast("estimator/warn_period", p.warn_period_s, 0.0);
   reader.checkAtLeast("estimator/no_publisher_warning", p.no_publisher_warning_s, 0.0);
@@ -337,6 +344,8 @@ WorldParams loadWorldParams(ParamReader& reader) {
   WorldParams p;
   reader.require("agents", &p.agents);
   reader.checkRange("agents", p.agents, 1, 1024);
+  reader.get("world/robot_id", &p.robot_id);
+  reader.checkRange("world/robot_id", p.robot_id, -1, p.agents - 1);
   reader.get("seed", &p.seed);
   reader.checkRange("seed", p.seed, 0, std::numeric_limits<int>::max());
   p.grid = readGrid(reader);

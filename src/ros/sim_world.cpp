@@ -26,7 +26,9 @@ SimWorld::SimWorld(const unik::World& world, const unik::SensorModel& sensor,
     : params_(params),
       sensor_(world, sensor),
       actions_(world.grid, sensor.fov),
-      sensor_rng_(unik::deriveSeed(params.seed, 1)),
+      sensor_rng_(params.only_robot < 0
+                      ? unik::deriveSeed(params.seed, 1)
+                      : unik::deriveSeed(params.seed, 1, 1 + static_cast<uint64_t>(params.only_robot))),
       robots_(static_cast<size_t>(params.agents)),
       start_cells_(startCells(world.grid, params.agents, params.seed)),
       per_robot_(static_cast<size_t>(params.agents), 0) {
@@ -41,6 +43,7 @@ SimWorld::SimWorld(const unik::World& world, const unik::SensorModel& sensor,
 
 std::string SimWorld::command(int robot, const unik::SensingAction& action, double now_s) {
   if (robot < 0 || robot >= params_.agents) return "robot " + std::to_string(robot) + " does not exist";
+  if (!serves(robot)) return "robot " + std::to_string(robot) + " is not simulated here";
   SimRobot& r = robots_[robot];
   if (r.phase == RobotPhase::kMoving) return "it is still executing its previous action";
   if (r.phase == RobotPhase::kDone) return "the team's measurement budget is spent";
@@ -98,8 +101,8 @@ unik::Measurement SimWorld::completeNext() {
 }
 
 bool SimWorld::allCommanded() const {
-  for (const SimRobot& r : robots_) {
-    if (r.phase == RobotPhase::kIdle) return false;
+  for (int j = 0; j < params_.agents; ++j) {
+    if (serves(j) && robots_[j].phase == RobotPhase::kIdle) return false;
   }
   return true;
 }

@@ -31,6 +31,7 @@ SimWorldParams simParams(const WorldParams& p) {
   s.speed_mps = p.speed_mps;
   s.sensing_duration_s = p.sensing_duration_s;
   s.max_measurements = p.max_measurements;
+  s.only_robot = p.robot_id;
   return s;
 }
 
@@ -70,27 +71,34 @@ WorldNode::WorldNode(ros::NodeHandle& private_nh)
       params_(load(private_nh)),
       sim_(SimWorld::worldFromSeed(params_.grid, params_.targets, static_cast<uint64_t>(params_.seed)),
            params_.sensor, simParams(params_)),
+      boot_epoch_(ros::WallTime::now().toNSec() / 1000),
       limiter_(params_.warn_period_s) {
   if (sim_.actions().feasibleIds().empty()) {
     throw ParamError("grid/width and grid/height leave no feasible sensing action");
   }
+  measurement_pubs_.resize(params_.agents);
+  state_pubs_.resize(params_.agents);
+  action_subs_.resize(params_.agents);
   for (int j = 0; j < params_.agents; ++j) {
+    if (!sim_.serves(j)) continue;
     const std::string ns = robotNamespace(j) + "/";
-    measurement_pubs_.push_back(advertise<unik_search::Measurement>(nh_, {ns + params_.measurements.topic,
-                                                                          params_.measurements.queue_size,
-                                                                          params_.measurements.latch}));
-    state_pubs_.push_back(advertise<unik_search::RobotState>(nh_, {ns + params_.robot_state.topic,
-                                                                   params_.robot_state.queue_size,
-                                                                   params_.robot_state.latch}));
-    action_subs_.push_back(nh_.subscribe<unik_search::SensingAction>(
+    measurement_pubs_[j] = advertise<unik_search::Measurement>(nh_, {ns + params_.measurements.topic,
+                                                                     params_.measurements.queue_size,
+                                                                     params_.measurements.latch});
+    state_pubs_[j] = advertise<unik_search::RobotState>(nh_, {ns + params_.robot_state.topic,
+                                                              params_.robot_state.queue_size,
+                                                              params_.robot_state.latch});
+    action_subs_[j] = nh_.subscribe<unik_search::SensingAction>(
         ns + params_.action.topic, static_cast<uint32_t>(params_.action.queue_size),
         [this, j](const unik_search::SensingAction::ConstPtr& msg) { onAction(j, msg); },
-        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   }
   if (params_.lockstep) {
     std::vector<std::string> topics;
     if (params_.wait_for_robot_beliefs) {
-      for (int j = 0; j < params_.agents; ++j) topics.push_back(robotNamespace(j) + "/" + params_.belief.topic);
+      for (int j = 0; j < params_.agents; ++j) {
+        if (sim_.serves(j)) topics.push_back(robotNamespace(j) + "/" + params_.belief.topic);
+      }
     }
     topics.insert(topics.end(), params_.extra_belief_topics.begin(), params_.extra_belief_topics.end());
     beliefs_.resize(topics.size());
@@ -108,7 +116,9 @@ WorldNode::WorldNode(ros::NodeHandle& private_nh)
 
   publishGroundTruth();
   publishStaticTransforms();
-  for (int j = 0; j < params_.agents; ++j) publishState(j);
+  for (int j = 0; j < params_.agents; ++j) {
+    if (sim_.serves(j)) publishState(j);
+  }
   publishTransforms();
 
   start_at_ = ros::WallTime::now() + ros::WallDuration(params_.start_delay_s);
@@ -126,6 +136,7 @@ WorldNode::WorldNode(ros::NodeHandle& private_nh)
            params_.grid.width, params_.grid.height, params_.grid.cell_size_m, params_.agents,
            params_.seed, targets.c_str(), params_.lockstep ? "lockstep" : "free-running",
            params_.time_scale, params_.time_scale > 0.0 ? "" : " (as fast as possible)");
+  if (params_.robot_id >= 0) ROS_INFO("world: simulating only %s", robotNamespace(params_.robot_id).c_str());
 }
 
 std::string WorldNode::robotNamespace(int robot) const {
@@ -163,14 +174,20 @@ void WorldNode::onBelief(size_t index, const unik_search::Belief::ConstPtr& msg)
                 params_.grid.height);
     }
   }
-  beliefs_[index].integrated = msg->measurements_integrated;
+  // Serving one robot, lockstep waits only for that robot's own measurements
+  // (its teammates' arrive whenever the network delivers them).
+  if (params_.robot_id < 0) {
+    beliefs_[index].integrated = msg->measurements_integrated;
+  } else if (static_cast<size_t>(params_.robot_id) < msg->measurements_per_robot.size()) {
+    beliefs_[index].integrated = msg->measurements_per_robot[static_cast<size_t>(params_.robot_id)];
+  }
   step();
 }
 
 bool WorldNode::mayProceed(std::string* waiting_for) const {
   if (params_.lockstep || params_.time_scale <= 0.0) {
     for (int j = 0; j < params_.agents; ++j) {
-      if (sim_.robots()[j].phase == RobotPhase::kIdle) {
+      if (sim_.serves(j) && sim_.robots()[j].phase == RobotPhase::kIdle) {
         *waiting_for = robotNamespace(j) + "'s next action on " + action_subs_[j].getTopic();
         return false;
       }
@@ -255,13 +272,16 @@ void WorldNode::completeNextEvent() {
   const unik::Measurement m = sim_.completeNext();
   unik_search::Measurement msg;
   toMessage(m, params_.grid, &msg);
+  msg.boot_epoch = boot_epoch_;
   msg.header.stamp = ros::Time::now();
   msg.header.frame_id = robotFrame(robot, params_.camera_optical_frame);
   measurement_pubs_[robot].publish(msg);
   last_robot_ = robot;
   last_measurement_ = msg;
   if (sim_.budgetSpent()) {
-    for (int j = 0; j < params_.agents; ++j) publishState(j);
+    for (int j = 0; j < params_.agents; ++j) {
+      if (sim_.serves(j)) publishState(j);
+    }
     ROS_INFO("the team's budget of %d measurements is spent", params_.max_measurements);
   } else {
     publishState(robot);
@@ -297,6 +317,7 @@ void WorldNode::publishTransforms() {
   std::vector<geometry_msgs::TransformStamped> transforms;
   const ros::Time stamp = ros::Time::now();
   for (int j = 0; j < params_.agents; ++j) {
+    if (!sim_.serves(j)) continue;
     const Pose2D pose = sim_.poseAt(j, sim_time_s_);
     geometry_msgs::TransformStamped t;
     t.header.stamp = stamp;
@@ -316,6 +337,7 @@ void WorldNode::publishStaticTransforms() {
   std::vector<geometry_msgs::TransformStamped> transforms;
   const ros::Time stamp = ros::Time::now();
   for (int j = 0; j < params_.agents; ++j) {
+    if (!sim_.serves(j)) continue;
     geometry_msgs::TransformStamped camera;
     camera.header.stamp = stamp;
     camera.header.frame_id = robotFrame(j, params_.base_frame);
@@ -388,6 +410,7 @@ void WorldNode::publishRobotMarkers() {
   header.stamp = ros::Time::now();
   header.frame_id = params_.map_frame;
   for (int j = 0; j < params_.agents; ++j) {
+    if (!sim_.serves(j)) continue;
     const SimRobot& r = sim_.robots()[j];
     const Pose2D pose = sim_.poseAt(j, sim_time_s_);
     visualization_msgs::Marker robot;

@@ -136,7 +136,7 @@ TEST(Conversions, RefusesWhatTheWireCannotCarry) {
   msg.boot_epoch = 3;
   EXPECT_FALSE(fromLcm(msg, &tm, &error));
   msg.sequence = 1;
-  msg.boot_epoch = 0;
+  msg.boot_epoch = -1;
   EXPECT_FALSE(fromLcm(msg, &tm, &error));
 }
 

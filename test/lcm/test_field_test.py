@@ -1,14 +1,19 @@
 #!/usr/bin/env python3
-"""scripts/field_test scenarios of the LCM issue, in network namespaces:
-3 robots at 30% loss all recover; a 30 s blackout, then convergence; 4
-robots, one killed mid-run, the other three recover; a late joiner catches
-up; an adversary flooding garbage and forged packets changes no belief;
-every packet delivered twice and reordered gives the same posterior; and the
-harness cleans up when killed. About 150 s in all.
+"""scripts/field_test scenarios of the LCM issue, in network namespaces, with
+both backends: 3 robots at 30% loss all recover; a 30 s blackout, then
+convergence; 4 robots, one killed mid-run, the other three recover; a late
+joiner catches up; an adversary flooding garbage and forged packets changes
+no belief; every packet delivered twice and reordered gives the same
+posterior; lcm-logplayer into a running team member; the harness cleans up
+when killed. FieldTestRos (ROS backend: a master, field_robot.launch and
+lcm_bridge_node per robot) also kills an estimator mid-run and checks the
+respawned one continues with the same belief. About 150 s (agent) and 240 s
+(ros).
 
-test_field_test.py [--junit FILE] [unittest args]"""
+test_field_test.py [--junit FILE] [unittest args, e.g. FieldTestRos]"""
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -23,10 +28,14 @@ sys.path.insert(0, str(ROOT / "scripts"))
 import unik_netns  # noqa: E402
 
 FIELD_TEST = ROOT / "scripts" / "field_test"
-# Robots integrate the same measurements in different orders: beliefs agree
-# to floating-point reordering error (test_team_link.cpp shows one
-# measurement more or less moves them by far more).
-ORDER_TOLERANCE = 1e-4
+# Robots integrate the same measurements in different orders; with UnIK's
+# lambda_t = 0 the posterior does not depend on the order, so beliefs agree to
+# rounding (about 1e-15 seen; one measurement more or less moves them by far
+# more, see test_team_link.cpp).
+ORDER_TOLERANCE = 1e-12
+# A belief against unik_replay of the robot's durable log (the same
+# measurements, the same order, the core estimator).
+REPLAY_TOLERANCE = 1e-9
 
 
 def namespaces_of(pid):
@@ -34,7 +43,9 @@ def namespaces_of(pid):
     return [line.split()[0] for line in out.splitlines() if line.startswith(f"unik-{pid}-")]
 
 
-class FieldTest(unittest.TestCase):
+class FieldTestBase(unittest.TestCase):
+    BACKEND = None
+
     def setUp(self):
         problem = unik_netns.check_privileges()
         if problem:
@@ -49,28 +60,39 @@ class FieldTest(unittest.TestCase):
             self.tmp.cleanup()
 
     def field_test(self, *args, expect_rc=0, timeout=150):
-        proc = subprocess.Popen([str(FIELD_TEST), *args, "--out", str(self.out)], stdout=subprocess.PIPE,
-                                stderr=subprocess.STDOUT, text=True)
+        """Runs scripts/field_test; expect_rc None: recovery is not asserted."""
+        proc = subprocess.Popen([str(FIELD_TEST), "--backend", self.BACKEND, *args, "--out", str(self.out)],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         try:
             output, _ = proc.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
             proc.send_signal(signal.SIGTERM)
             output, _ = proc.communicate(timeout=30)
             self.fail(f"field_test ran over {timeout} s:\n{output[-3000:]}")
-        self.assertEqual(proc.returncode, expect_rc, output[-3000:])
+        if expect_rc is None:
+            self.assertIn(proc.returncode, (0, 1), output[-3000:])
+        else:
+            self.assertEqual(proc.returncode, expect_rc, output[-3000:])
         self.assertEqual(namespaces_of(proc.pid), [], "namespaces left behind")
         summary = json.loads((self.out / "summary.json").read_text())
         self.assertGreater((self.out / "team.lcmlog").stat().st_size, 0)
         return summary, output
 
-    def assert_team_converged(self, summary, robots):
+    def assert_team_converged(self, summary, robots, recovered=True):
         self.assertTrue(summary["same_measurements"], summary)
+        self.assertEqual(summary["foreign_measurements"], 0, summary)
         self.assertIsNotNone(summary["max_belief_difference"])
         self.assertLess(summary["max_belief_difference"], ORDER_TOLERANCE)
         for r in robots:
             entry = summary["robots"][str(r)]
-            self.assertTrue(entry["recovered"], f"robot {r}: {entry}")
+            if recovered:
+                self.assertTrue(entry["recovered"], f"robot {r}: {entry}")
             self.assertFalse(entry["killed"])
+
+
+class FieldTest(FieldTestBase):
+    """The agent backend (unik_lcm_tool agent: the bridge's TeamLink without ROS)."""
+    BACKEND = "agent"
 
     def test_three_robots_thirty_percent_loss_all_recover(self):
         summary, _ = self.field_test("--robots", "3", "--loss", "0.3", "--seed", "1")
@@ -152,7 +174,7 @@ class FieldTest(unittest.TestCase):
                 self.assertAlmostEqual(float(x), float(y), delta=1e-9)
 
     def test_cleans_up_when_terminated(self):
-        proc = subprocess.Popen([str(FIELD_TEST), "--robots", "2", "--out", str(self.out)],
+        proc = subprocess.Popen([str(FIELD_TEST), "--backend", self.BACKEND, "--robots", "2", "--out", str(self.out)],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
         for _ in range(100):
             if len(namespaces_of(proc.pid)) >= 3:
@@ -168,6 +190,193 @@ class FieldTest(unittest.TestCase):
         self.assertEqual(leftovers.strip(), "", "robot processes outlived the harness")
 
 
+class FieldTestRos(FieldTestBase):
+    """The ROS backend: per robot its own master, world stub, estimator,
+    planner and lcm_bridge_node (launch/field_robot.launch). 150 measurements
+    per robot at 15 Hz unless a test says otherwise."""
+    BACKEND = "ros"
+
+    def assert_durable(self, summary, robots):
+        """Each robot's belief is what its durable log rebuilds, and every
+        robot saw the same ground truth."""
+        self.assertTrue(summary["same_ground_truth"], summary)
+        self.assertIsNotNone(summary["max_replay_difference"], summary)
+        self.assertLess(summary["max_replay_difference"], REPLAY_TOLERANCE)
+        for r in robots:
+            keys = field_test_module().read_log_keys(self.out / f"robot_{r}" / "measurements.lcmlog")
+            self.assertEqual(len(keys), len(set(keys)), f"robot {r} integrated a measurement twice")
+
+    def test_three_robots_thirty_percent_loss_all_recover(self):
+        summary, _ = self.field_test("--robots", "3", "--loss", "0.3", "--seed", "2")
+        self.assertTrue(summary["all_recovered"])
+        self.assert_team_converged(summary, range(3))
+        self.assert_durable(summary, range(3))
+        for r in range(3):
+            self.assertEqual(summary["robots"][str(r)]["measurements_own"], 150)
+            self.assertEqual(summary["robots"][str(r)]["measurements_from_peers"], 300)
+
+    def test_beliefs_converge_after_a_thirty_second_blackout(self):
+        # Every robot takes its 150 measurements alone, inside the blackout;
+        # afterwards heartbeats, requests and re-offers bring each the others'.
+        # (Recovery is not asserted: robots that cannot share plan worse.)
+        summary, log = self.field_test("--robots", "3", "--blackout", "2:30", "--seed", "1", expect_rc=None,
+                                       timeout=200)
+        self.assertIn("blackout on", log)
+        self.assertIn("blackout off", log)
+        self.assert_team_converged(summary, range(3), recovered=False)
+        self.assert_durable(summary, range(3))
+        for r in range(3):
+            self.assertEqual(summary["robots"][str(r)]["measurements_from_peers"], 300)
+
+    def test_four_robots_one_killed_the_other_three_recover(self):
+        summary, log = self.field_test("--robots", "4", "--loss", "0.1", "--kill-robot", "2", "--kill-after", "120",
+                                       "--seed", "3")
+        self.assertIn("killed robot 2", log)
+        self.assertTrue(summary["robots"]["2"]["killed"])
+        self.assertLess(summary["robots"]["2"]["measurements_own"], 150, "killed mid-run")
+        self.assertTrue(summary["all_recovered"])
+        self.assert_team_converged(summary, [0, 1, 3])
+        self.assert_durable(summary, [0, 1, 3])
+
+    def test_a_late_joiner_catches_up(self):
+        summary, _ = self.field_test("--robots", "3", "--late-joiner", "2", "--seed", "4", expect_rc=None,
+                                     timeout=200)
+        self.assert_team_converged(summary, range(3), recovered=False)
+        self.assert_durable(summary, range(3))
+        self.assertEqual(summary["robots"]["2"]["measurements_from_peers"], 300)
+        # It joined after the others were done: all it has of them came late.
+        keys = field_test_module().read_log_keys(self.out / "robot_2" / "measurements.lcmlog")
+        self.assertEqual(len(keys), 450)
+
+    def test_an_adversary_changes_no_belief(self):
+        flood = f"{ROOT / 'scripts' / 'run'} unik_lcm_tool flood --seconds 10 --rate 300 --seed 5"
+        summary, _ = self.field_test("--robots", "3", "--adversary", flood, "--seed", "5", expect_rc=None)
+        # Only the robots' own measurements reached any log, and each belief
+        # is exactly what its log rebuilds.
+        self.assert_team_converged(summary, range(3), recovered=False)
+        self.assert_durable(summary, range(3))
+        for r in range(3):
+            rejected = summary["robots"][str(r)]["rejected"]
+            for reason in ("bad_mac", "bad_fingerprint", "bad_length", "too_short"):
+                self.assertGreater(rejected.get(reason, 0), 0, f"robot {r}: {rejected}")
+
+    def test_everything_twice_and_reordered_gives_the_same_posterior(self):
+        summary, _ = self.field_test("--robots", "3", "--duplicate", "1", "--reorder", "0.5", "--seed", "6",
+                                     expect_rc=None)
+        self.assert_team_converged(summary, range(3), recovered=False)
+        self.assert_durable(summary, range(3))
+        for r in range(3):
+            self.assertGreater(summary["robots"][str(r)]["duplicates_dropped"], 150)
+
+    def test_a_respawned_estimator_continues_with_the_same_belief(self):
+        """Robot 1's estimator is killed (SIGKILL) with 120 measurements in its
+        durable log; respawned, it reloads the log, its bridge hands it again
+        what it missed meanwhile, and it ends with the belief of the same
+        measurements: equal to unik_replay of its log (1e-9) and to its
+        teammates' (1e-12), each measurement integrated once."""
+        summary, log = self.field_test("--robots", "3", "--loss", "0.1", "--restart-estimator", "1",
+                                       "--restart-after", "120", "--seed", "2")
+        self.assertIn("killed robot 1's estimator (1 process)", log)
+        self.assertEqual(summary["estimator_restarts"], {"0": 0, "1": 1, "2": 0})
+        self.assertTrue(summary["all_recovered"])
+        self.assert_team_converged(summary, range(3))
+        self.assert_durable(summary, range(3))
+        self.assertEqual(summary["robots"]["1"]["measurements_own"], 150)
+        self.assertEqual(summary["robots"]["1"]["measurements_from_peers"], 300)
+        reloaded = re.search(r"(\d+) measurements reloaded", read_text(self.out / "robot_1" / "log.txt"))
+        self.assertIsNotNone(reloaded, "the respawned estimator did not reload its log")
+        self.assertGreaterEqual(int(reloaded.group(1)), 120)
+        self.assertLess(int(reloaded.group(1)), 450, "killed before the end")
+
+    def test_lcm_logplayer_feeds_a_running_estimator_on_a_separate_url(self):
+        """A robot's durable log played with lcm-logplayer on a ttl=0 URL into a
+        running robot.launch (bridge and estimator, its own master) gives the
+        belief unik_replay computes from the log."""
+        summary, _ = self.field_test("--robots", "2", "--measurements", "30", "--seed", "7", expect_rc=None)
+        played = self.out / "robot_0" / "measurements.lcmlog"
+        count = len(field_test_module().read_log_keys(played))
+        self.assertEqual(count, 60)
+        listener = self.out / "listener"
+        listener.mkdir()
+        url = "udpm://239.255.76.68:7668?ttl=0"
+        env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:11399", ROS_IP="127.0.0.1",
+                   ROS_HOME=str(listener / "ros_home"), ROSCONSOLE_STDOUT_LINE_BUFFERED="1")
+        env.pop("ROS_HOSTNAME", None)
+        launch = (f"source {ROOT / 'scripts' / 'common.sh'} && unik_env && exec roslaunch -p 11399 --screen "
+                  f"unik_search robot.launch id:=2 team_size:=3 grid_width:=10 grid_height:=10 bridge:=true "
+                  f"lcm_url:='{url}' team_key:={self.out / 'team.key'} durable_log:={listener / 'log.lcmlog'} "
+                  f"final_belief:={listener / 'belief_final.csv'} output:=screen")
+        with unik_netns.Network(log=lambda m: None) as net:
+            net.add_host("player")
+            robot = net.spawn("player", ["bash", "-c", launch], listener / "log.txt", env)
+            self.assertTrue(wait_until(lambda: "lcm bridge for robot 2" in read_text(listener / "log.txt") and
+                                       "estimator for robot 2" in read_text(listener / "log.txt"), 60),
+                            read_text(listener / "log.txt")[-3000:])
+            player = net.spawn("player", [str(ROOT / ".deps" / "lcm" / "bin" / "lcm-logplayer"), "-s", "4", "-l",
+                                          url, str(played)], self.out / "player.txt")
+            self.assertEqual(player.wait(timeout=60), 0, read_text(self.out / "player.txt"))
+            listened = listener / "log.lcmlog"
+            self.assertTrue(wait_until(lambda: len(field_test_module().read_log_keys(listened)) >= count, 30),
+                            read_text(listener / "log.txt")[-3000:])
+            os.killpg(robot.pid, signal.SIGINT)
+            robot.wait(timeout=40)
+        self.assertEqual(sorted(field_test_module().read_log_keys(listened)),
+                         sorted(field_test_module().read_log_keys(played)))
+        replay = subprocess.run([str(ROOT / "scripts" / "run"), "unik_replay", "--log", str(played), "--out",
+                                 str(self.out / "replay")], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        self.assertEqual(replay.returncode, 0, replay.stdout)
+        mod = field_test_module()
+        difference = mod.max_difference(mod.read_belief(listener / "belief_final.csv"),
+                                        mod.read_belief(self.out / "replay" / "belief_final.csv"))
+        self.assertIsNotNone(difference, read_text(listener / "log.txt")[-3000:])
+        self.assertLess(difference, ORDER_TOLERANCE)
+
+    def test_cleans_up_when_terminated(self):
+        proc = subprocess.Popen([str(FIELD_TEST), "--robots", "2", "--out", str(self.out)],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        self.assertTrue(wait_until(lambda: len(namespaces_of(proc.pid)) >= 3, 10), "namespaces were created")
+        self.assertTrue(wait_until(lambda: "lcm bridge for robot" in read_text(self.out / "robot_1" / "log.txt"), 30),
+                        "robots were started")
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=40)
+        self.assertNotEqual(proc.returncode, 0)
+        self.assertEqual(namespaces_of(proc.pid), [])
+        leftovers = subprocess.run(["pgrep", "-f", "--", str(self.out)], stdout=subprocess.PIPE, text=True).stdout
+        self.assertEqual(leftovers.strip(), "", "robot processes outlived the harness")
+
+
+def wait_until(condition, timeout_s):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if condition():
+            return True
+        time.sleep(0.2)
+    return condition()
+
+
+def read_text(path):
+    try:
+        return Path(path).read_text(errors="replace")
+    except OSError:
+        return ""
+
+
+_FIELD_TEST_MODULE = None
+
+
+def field_test_module():
+    """scripts/field_test as a module (its log and belief readers)."""
+    global _FIELD_TEST_MODULE
+    if _FIELD_TEST_MODULE is None:
+        import importlib.machinery
+        import importlib.util
+        loader = importlib.machinery.SourceFileLoader("field_test", str(FIELD_TEST))
+        spec = importlib.util.spec_from_loader("field_test", loader)
+        _FIELD_TEST_MODULE = importlib.util.module_from_spec(spec)
+        loader.exec_module(_FIELD_TEST_MODULE)
+    return _FIELD_TEST_MODULE
+
+
 class JUnitResult(unittest.TextTestResult):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
@@ -179,7 +388,8 @@ class JUnitResult(unittest.TextTestResult):
         super().startTest(test)
 
     def _record(self, test, kind, text=""):
-        self.cases.append((test.id().split(".")[-1], time.monotonic() - self._start, kind, text))
+        classname = "lcm_field_test." + test.id().split(".")[-2]
+        self.cases.append((classname, test.id().split(".")[-1], time.monotonic() - self._start, kind, text))
 
     def addSuccess(self, test):
         super().addSuccess(test)
@@ -208,12 +418,12 @@ def main():
     result = program.result
     if junit:
         body = []
-        for name, seconds, kind, text in result.cases:
+        for classname, name, seconds, kind, text in result.cases:
             inner = {"ok": "", "failure": f"<failure message=\"failed\">{escape(text)}</failure>",
                      "skipped": f"<skipped message={quoteattr(text)}/>"}[kind]
-            body.append(f'  <testcase classname="lcm_field_test" name="{name}" time="{seconds:.3f}">{inner}</testcase>')
-        failures = sum(1 for c in result.cases if c[2] == "failure")
-        skipped = sum(1 for c in result.cases if c[2] == "skipped")
+            body.append(f'  <testcase classname="{classname}" name="{name}" time="{seconds:.3f}">{inner}</testcase>')
+        failures = sum(1 for c in result.cases if c[3] == "failure")
+        skipped = sum(1 for c in result.cases if c[3] == "skipped")
         Path(junit).parent.mkdir(parents=True, exist_ok=True)
         Path(junit).write_text('<?xml version="1.0" encoding="UTF-8"?>\n'
                                f'<testsuite name="lcm_field_test" tests="{len(result.cases)}" errors="0" '

@@ -1,6 +1,8 @@
 // TeamLink: every drop path counted by reason, dedupe, echoes, replay
 // protection, and team scenarios on a simulated medium (loss, blackout,
 // dropout, late joiner, adversary, duplicates and reordering).
+#include <set>
+
 #include <gtest/gtest.h>
 
 #include <unik_lcm/heartbeat_t.hpp>
@@ -100,6 +102,58 @@ TEST_F(TeamLinkTest, RefusesInvalidOwnMeasurementsWithTheCoreReason) {
   EXPECT_TRUE(link.offerOwn(m, 7, &sent, &error)) << error;
   EXPECT_FALSE(link.offerOwn(m, 7, &sent, &error));
   EXPECT_NE(error.find("already used"), std::string::npos);
+}
+
+TEST(TeamLinkEpochs, OwnMeasurementsKeepTheSensingNodesBootEpochAndAreCaughtUp) {
+  // Robot 0's bridge shares under the epochs its sensing node stamped (0:
+  // one that does not number its runs; 77: a restarted one), never its own.
+  const Scene scene;
+  Rng rng(3);
+  const Authenticator auth(testing::testKey());
+  TeamLink sender(testing::linkParams(0, 2), auth);
+  TeamLink receiver(testing::linkParams(1, 2), auth);
+  std::string error;
+  TeamMeasurement sent;
+  std::vector<Measurement> taken;
+  for (uint64_t seq = 0; seq < 3; ++seq) {
+    taken.push_back(scene.sense(0, seq, rng));
+    ASSERT_TRUE(sender.offerOwn(taken.back(), 0, 5, &sent, &error)) << error;
+    EXPECT_EQ(sent.boot_epoch, 0);
+  }
+  EXPECT_FALSE(sender.offerOwn(taken[1], 0, 5, &sent, &error));
+  EXPECT_NE(error.find("already used in boot epoch 0"), std::string::npos) << error;
+  // A restarted sensing node numbers from 0 again under a new epoch: a new source.
+  EXPECT_TRUE(sender.offerOwn(scene.sense(0, 0, rng), 77, 5, &sent, &error)) << error;
+  EXPECT_FALSE(sender.offerOwn(taken[2], -1, 5, &sent, &error));
+  EXPECT_NE(error.find("negative"), std::string::npos) << error;
+
+  // The first publish round loses the second measurement of epoch 0.
+  int64_t now = 1000000;
+  CollectingSink out;
+  sender.tick(now, out);
+  int measurements = 0;
+  for (const auto& [channel, bytes] : out.packets) {
+    if (channel == "UNIK_TEAM_MEAS" && measurements++ == 1) continue;
+    receiver.onPacket(channel, bytes.data(), bytes.size(), now);
+  }
+  ASSERT_EQ(measurements, 4);
+  // Heartbeats list source (0, epoch 0); the receiver asks, the sender re-offers.
+  for (int round = 0; round < 4; ++round) {
+    now += 1100000;
+    CollectingSink a, b;
+    sender.tick(now, a);
+    for (const auto& [channel, bytes] : a.packets) receiver.onPacket(channel, bytes.data(), bytes.size(), now);
+    receiver.tick(now, b);
+    for (const auto& [channel, bytes] : b.packets) sender.onPacket(channel, bytes.data(), bytes.size(), now);
+  }
+  std::set<std::pair<int64_t, uint64_t>> got;
+  TeamMeasurement m;
+  while (receiver.popPeerMeasurement(&m)) got.emplace(m.boot_epoch, m.measurement.sequence);
+  EXPECT_EQ(got, (std::set<std::pair<int64_t, uint64_t>>{{0, 0}, {0, 1}, {0, 2}, {77, 0}}));
+  const LinkStats s = receiver.stats();
+  EXPECT_TRUE(s.rejectedAll().empty()) << s.rejectedAll().begin()->first;
+  EXPECT_EQ(s.peers.at(0).gaps, 0u);
+  EXPECT_GE(sender.stats().reoffers_sent, 1u);
 }
 
 TEST_F(TeamLinkTest, CountsEveryRejectedPacketByReason) {

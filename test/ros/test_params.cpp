@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include "unik_search/lcm/ros/bridge_params.hpp"
 #include "unik_search/ros/demo_monitor.hpp"
 #include "unik_search/ros/params.hpp"
 #include "unik_search/ros/team_relay.hpp"
@@ -42,6 +43,21 @@ std::string testName(std::string path) {
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   }
   return path;
+}
+
+// A valid team key (mode 0600) for the bridge's parameters, removed at exit.
+std::string teamKeyFile() {
+  struct Key {
+    std::string path = (fs::temp_directory_path() / ("unik_params_test_" + std::to_string(::getpid()) + ".key")).string();
+    Key() {
+      std::string error;
+      fs::remove(path);
+      if (!unik::team::TeamKey::generate(path, &error)) ADD_FAILURE() << error;
+    }
+    ~Key() { fs::remove(path); }
+  };
+  static const Key key;
+  return key.path;
 }
 
 int run(const std::string& command) {
@@ -71,6 +87,7 @@ TEST_P(ConfigFile, LoadsAndValidates) {
   nh.setParam("team_size", 2);
   nh.setParam("agents", 2);
   nh.setParam("seed", 3);
+  nh.setParam("team_key_file", teamKeyFile());
 
   // What a file is for follows from its groups: the world's, or the
   // robots' (estimator and planner; a sensor file is loaded by both).
@@ -97,7 +114,7 @@ TEST_P(ConfigFile, LoadsAndValidates) {
       const unik_ros::WorldParams w = unik_ros::loadWorldParams(world);
       EXPECT_EQ(w.agents, 2);
       expectAllRead(world, unik_ros::worldGroups());
-    } else if (!groups.empty() && within({"grid", "sensor", "inference", "estimator", "planner"})) {
+    } else if (!groups.empty() && within({"grid", "sensor", "inference", "estimator", "planner", "bridge"})) {
       unik_ros::ParamReader estimator(nh);
       const unik_ros::EstimatorParams e = unik_ros::loadEstimatorParams(estimator);
       EXPECT_EQ(e.robot_id, 0);
@@ -109,6 +126,13 @@ TEST_P(ConfigFile, LoadsAndValidates) {
       EXPECT_EQ(e.inference.method, p.inference.method);
       expectAllRead(estimator, unik_ros::estimatorGroups());
       expectAllRead(planner, unik_ros::plannerGroups());
+      if (groups.count("bridge")) {
+        unik_ros::ParamReader bridge(nh);
+        const unik_ros::BridgeParams b = unik_ros::loadBridgeParams(bridge);
+        EXPECT_EQ(b.lcm_url, unik_ros::kDefaultLcmUrl);
+        EXPECT_EQ(b.grid.cellCount(), e.grid.cellCount()) << "the bridge and the estimator read one grid";
+        expectAllRead(bridge, unik_ros::bridgeGroups());
+      }
     } else {
       std::string list;
       for (const std::string& g : groups) list += " " + g;
@@ -136,6 +160,11 @@ std::ostream& operator<<(std::ostream& out, const BadParameter& c) { return out 
 
 const std::vector<std::pair<std::string, std::string>> kRobot{{"robot_id", "0"}, {"team_size", "2"}};
 
+std::vector<std::pair<std::string, std::string>> withKey(std::vector<std::pair<std::string, std::string>> valid) {
+  valid.emplace_back("team_key_file", teamKeyFile());
+  return valid;
+}
+
 std::vector<BadParameter> badParameters() {
   return {
       {"world_negative_width", "world_node", {{"agents", "2"}}, "grid/width", "-3", "grid/width"},
@@ -158,6 +187,19 @@ std::vector<BadParameter> badParameters() {
       {"planner_bad_fov", "planner_node", kRobot, "sensor/fov_half_angle_deg", "200.0", "sensor/fov_half_angle_deg"},
       {"relay_zero_queue", "team_relay_node", {}, "publishers/team/queue_size", "0", "publishers/team/queue_size"},
       {"monitor_missing_out_dir", "demo_monitor_node", {{"agents", "2"}, {"targets", "1"}}, "", "", "out_dir"},
+      {"bridge_missing_key", "lcm_bridge_node", kRobot, "", "", "team_key_file is required"},
+      {"bridge_absent_key_file", "lcm_bridge_node", kRobot, "team_key_file", "/nonexistent/team.key",
+       "/nonexistent/team.key"},
+      {"bridge_robot_outside_team", "lcm_bridge_node", kRobot, "robot_id", "2", "robot_id"},
+      // Failures that need a valid key (the LCM URL is only used after every
+      // other parameter passed: none of these starts LCM).
+      {"bridge_negative_budget", "lcm_bridge_node", withKey(kRobot), "bridge/budget_bytes_per_s", "-1.0",
+       "bridge/budget_bytes_per_s"},
+      {"bridge_zero_queue", "lcm_bridge_node", withKey(kRobot), "bridge/queues/inbound", "0", "bridge/queues/inbound"},
+      {"bridge_not_a_url", "lcm_bridge_node", withKey(kRobot), "lcm_url", "239.255.76.67:7667", "lcm_url"},
+      // LCM cannot start on it (good() is false): no socket is opened.
+      {"bridge_unknown_provider", "lcm_bridge_node", withKey(kRobot), "lcm_url", "bogus://nowhere",
+       "LCM could not start"},
   };
 }
 
@@ -191,5 +233,25 @@ TEST_P(NodeWithBadParameter, ExitsNonZeroNamingIt) {
 
 INSTANTIATE_TEST_SUITE_P(Nodes, NodeWithBadParameter, ::testing::ValuesIn(badParameters()),
                          [](const auto& info) { return info.param.label; });
+
+TEST(BridgeKey, AGroupOrWorldReadableKeyStopsTheBridge) {
+  const std::string key = (fs::temp_directory_path() / ("unik_loose_" + std::to_string(::getpid()) + ".key")).string();
+  std::string error;
+  fs::remove(key);
+  ASSERT_TRUE(unik::team::TeamKey::generate(key, &error)) << error;
+  fs::permissions(key, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  const std::string name = "bad_bridge_loose_key";
+  for (const auto& [k, v] : kRobot) ASSERT_EQ(run("rosparam set -- /" + name + "/" + k + " \"" + v + "\""), 0);
+  ASSERT_EQ(run("rosparam set -- /" + name + "/team_key_file \"" + key + "\""), 0);
+  const std::string log = (fs::temp_directory_path() / (name + ".log")).string();
+  const int rc = run("timeout 30 " + std::string(UNIK_NODE_DIR) + "/lcm_bridge_node __name:=" + name + " > " + log +
+                     " 2>&1");
+  const std::string output = readFile(log);
+  EXPECT_EQ(rc, 2) << output;
+  EXPECT_NE(output.find("/" + name + "/team_key_file"), std::string::npos) << output;
+  EXPECT_NE(output.find("chmod 600"), std::string::npos) << output;
+  fs::remove(log);
+  fs::remove(key);
+}
 
 }  // namespace

@@ -239,3 +239,46 @@ TEST(LockstepTeam, TwoRobotsRecoverTwoTargetsOnEightByEight) {
 }
 
 }  // namespace
+
+// A world that serves one robot of the team (world/robot_id, one master per
+// robot): the same ground truth and start cell as the team's world, only that
+// robot is commanded and senses (from a stream of its own), its own budget.
+namespace {
+
+TEST(SimWorld, ServingOneRobotKeepsTheTeamsWorldAndSensesOnlyForIt) {
+  const unik::GridGeometry g = grid(8, 8);
+  const uint64_t seed = 5;
+  const unik::World world = SimWorld::worldFromSeed(g, 3, seed);
+  const unik::SensorModel model;
+  SimWorldParams team;
+  team.agents = 3;
+  team.seed = seed;
+  SimWorldParams one = team;
+  one.only_robot = 1;
+  one.max_measurements = 2;
+  SimWorld whole(world, model, team);
+  SimWorld single(world, model, one);
+  EXPECT_EQ(SimWorld::worldFromSeed(g, 3, seed).targets, world.targets);
+  EXPECT_EQ(single.startCellList(), whole.startCellList());
+  EXPECT_FALSE(single.serves(0));
+  EXPECT_TRUE(single.serves(1));
+  EXPECT_TRUE(whole.serves(0));
+  EXPECT_FALSE(single.command(0, {9, unik::Heading::kNorth}, 0.0).empty()) << "robot 0 is not simulated here";
+  EXPECT_FALSE(single.allCommanded());
+  ASSERT_EQ(single.command(1, {9, unik::Heading::kNorth}, 0.0), "");
+  EXPECT_TRUE(single.allCommanded()) << "the others never wait for an action here";
+  EXPECT_EQ(single.nextRobot(), 1);
+  const unik::Measurement first = single.completeNext();
+  EXPECT_EQ(first.agent_id, 1);
+  EXPECT_EQ(first.sequence, 0u);
+  // Its own sensor stream, (seed, 1, 1 + robot): not the team world's (seed, 1).
+  const unik::SimulatedSensor reference(world, model);
+  unik::Rng own(unik::deriveSeed(seed, 1, 2));
+  EXPECT_EQ(reference.sense({9, unik::Heading::kNorth}, 1, 0, own).y, first.y);
+  ASSERT_EQ(single.command(1, {10, unik::Heading::kEast}, 1.0), "");
+  single.completeNext();
+  EXPECT_TRUE(single.budgetSpent()) << "its own budget of 2";
+  EXPECT_EQ(single.measurementsPerRobot(), (std::vector<uint32_t>{0, 2, 0}));
+}
+
+}  // namespace

@@ -23,7 +23,9 @@ class Authenticator;
 // (measurement.agent_id, boot_epoch, measurement.sequence).
 struct TeamMeasurement {
   Measurement measurement;
-  int64_t boot_epoch = 0;    // [us since 1970] start of the robot's sequence counter
+  // [us since 1970] start of the robot's sequence counter; 0: the sensing
+  // node does not number its runs (its sequences must then never repeat).
+  int64_t boot_epoch = 0;
   int64_t sender_utime = 0;  // [us since 1970] when it was taken
 };
 
@@ -31,7 +33,7 @@ struct TeamMeasurement {
 // wire: more than measurement_t::MAX_ROWS rows, ids or cells out of the
 // field types' ranges, lengths that differ.
 bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string* error);
-// Copies fields; fails on a negative sequence or a non-positive epoch.
+// Copies fields; fails on a negative sequence or epoch.
 // Content is checked by validateMeasurement afterwards.
 bool fromLcm(const unik_lcm::measurement_t& in, TeamMeasurement* out, std::string* error);
 

@@ -101,6 +101,11 @@ class TeamLink {
   // outbound queue still keeps it for re-offers (counted, returns true).
   bool offerOwn(const Measurement& m, int64_t sender_utime, TeamMeasurement* sent,
                 std::string* error);
+  // The same under the sensing node's own boot epoch (>= 0; 0: it does not
+  // number its runs): the bridge keeps the identity the robot's estimator
+  // integrated the measurement under.
+  bool offerOwn(const Measurement& m, int64_t boot_epoch, int64_t sender_utime,
+                TeamMeasurement* sent, std::string* error);
   // A measurement this robot already integrated (durable log after a
   // restart): held and re-offerable, not handed to popPeerMeasurement.
   bool restore(const TeamMeasurement& m, std::string* error);

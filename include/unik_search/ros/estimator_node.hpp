@@ -3,7 +3,11 @@
 // measurements, each (robot, boot epoch, sequence) once; rejects malformed
 // ones with counted, rate-limited warnings naming the reason; publishes the
 // belief, a heat map and the integration stream that planner replicas follow.
+// With estimator/durable_log/path it appends every integrated measurement to
+// a durable log first and, started again (respawn), reloads it: the belief
+// continues as if the node had never stopped.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,6 +17,7 @@
 #include <unik_search/Measurement.h>
 
 #include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/ros/measurement_journal.hpp"
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/params.hpp"
 
@@ -23,6 +28,8 @@ class EstimatorNode {
   // Reads its parameters from private_nh (throws ParamError); topics are
   // relative to the node's namespace.
   explicit EstimatorNode(ros::NodeHandle& private_nh);
+  // Writes estimator/final_belief when set.
+  ~EstimatorNode();
 
   const BeliefTracker& tracker() const { return tracker_; }
   const EstimatorParams& params() const { return params_; }
@@ -32,6 +39,8 @@ class EstimatorNode {
   bool onIntegratedLog(unik_search::GetIntegrated::Request& request,
                        unik_search::GetIntegrated::Response& response);
   void publishBelief();
+  // Reloads the durable log (throws ParamError naming the parameter).
+  void openJournal();
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   ros::NodeHandle nh_;
@@ -41,6 +50,8 @@ class EstimatorNode {
   uint64_t epoch_;  // identifies this run to replicas
   RateLimiter limiter_;
   std::vector<unik_search::Measurement> log_;  // integrated, in order
+  std::unique_ptr<MeasurementJournal> journal_;  // null: no durable log
+  uint64_t reloaded_ = 0;                        // measurements taken from the durable log at start
   ros::Publisher belief_pub_;
   ros::Publisher heatmap_pub_;
   ros::Publisher integrated_pub_;

@@ -89,6 +89,12 @@ struct EstimatorParams {
   double warn_period_s = 5.0;          // [s] at most one warning per rejection reason per period
   double no_publisher_warning_s = 5.0; // [s] after start, warn for inputs without publisher
   bool publish_heatmap = true;
+  // Durable measurement log (LCM log format; see measurement_journal.hpp):
+  // "" keeps none. A respawned estimator reloads it and continues.
+  std::string durable_log;
+  bool durable_log_sync = true;      // fdatasync each measurement (off: flushed only)
+  std::string durable_log_key_file;  // team key: sign the log (lcm-logplayer can feed it to a bridge)
+  std::string final_belief_csv;      // "" : none; cell,mean,variance written when the node stops
   TopicParams measurements{topics::kMeasurements, 100, false};
   TopicParams team_measurements{topics::kTeamMeasurements, 1000, false};
   TopicParams belief{topics::kBelief, 10, true};
@@ -123,6 +129,10 @@ PlannerParams loadPlannerParams(ParamReader& reader);
 
 struct WorldParams {
   int agents = 1;
+  // -1: simulate all `agents` robots. Else only robot robot_id of the team
+  // (one robot per ROS master, as in scripts/field_test): same ground truth
+  // for the same seed, its own sensor stream, its own measurement budget.
+  int robot_id = -1;
   int seed = 0;
   int targets = 5;
   unik::GridGeometry grid;

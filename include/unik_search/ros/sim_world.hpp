@@ -41,6 +41,10 @@ struct SimWorldParams {
   double speed_mps = 2.0;           // [m/s]
   double sensing_duration_s = 1.0;  // [s]
   int max_measurements = 0;         // team budget; 0: unlimited
+  // -1: simulate every robot. Else only this one (a robot on its own master,
+  // as in a field test): the others are never commanded and never sense, it
+  // senses from its own random stream, and the budget is its own.
+  int only_robot = -1;
 };
 
 class SimWorld {
@@ -65,8 +69,10 @@ class SimWorld {
   // and becomes idle (or every robot becomes done once the budget is spent).
   unik::Measurement completeNext();
 
-  // No robot waits for an action (each is moving or done).
+  // No simulated robot waits for an action (each is moving or done).
   bool allCommanded() const;
+  // Whether robot j is simulated here (see SimWorldParams::only_robot).
+  bool serves(int j) const { return params_.only_robot < 0 || j == params_.only_robot; }
   bool budgetSpent() const;
   uint32_t measurementsTaken() const { return taken_; }
   const std::vector<uint32_t>& measurementsPerRobot() const { return per_robot_; }

@@ -1,7 +1,8 @@
 #pragma once
 // world_node: the stub world of a single-master simulation. Serves all J
-// robots: takes each robot's action, moves it there at the configured speed
-// (on tf2: map -> robot_<i>/base_link -> camera frames), senses with
+// robots (or, with world/robot_id, only one robot on its own master, as in
+// scripts/field_test): takes each robot's action, moves it there at the
+// configured speed (on tf2: map -> robot_<i>/base_link -> camera frames), senses with
 // unik_core's SimulatedSensor and publishes the measurement, its state and
 // the ground truth (typed and as RViz markers).
 //
@@ -60,6 +61,9 @@ class WorldNode {
   ros::NodeHandle private_nh_;
   WorldParams params_;
   SimWorld sim_;
+  // [us since 1970] this run's start: the boot epoch of its measurements, so
+  // that a restarted world's sequence numbers never collide with the last run's.
+  uint64_t boot_epoch_;
   double sim_time_s_ = 0.0;
   ros::WallTime last_wall_;
   ros::WallTime start_at_;

@@ -1,30 +1,38 @@
-// unik_replay --log FILE [--until N] --out DIR [--key FILE]
+// unik_replay --log FILE [--until N] --out DIR [--key FILE] [--targets C1,C2,...]
 // Rebuilds a robot's belief from its durable measurement log and writes
-// DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png.
+// DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png; with the
+// true targets also DIR/recovery.json.
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "unik_search/core/estimator.hpp"
 #include "unik_search/lcm/auth.hpp"
 #include "unik_search/lcm/durable_log.hpp"
 
 namespace {
 
 const char kUsage[] =
-    "usage: unik_replay --log FILE [--until N] --out DIR [--key FILE]\n"
+    "usage: unik_replay --log FILE [--until N] --out DIR [--key FILE] [--targets C1,C2,...]\n"
     "  --log FILE   a robot's durable measurement log (LCM log format)\n"
     "  --until N    integrate only the first N measurements (default: all)\n"
     "  --out DIR    writes DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png\n"
-    "  --key FILE   team key: skip measurements whose tag does not verify\n";
+    "  --key FILE   team key: skip measurements whose tag does not verify\n"
+    "  --targets L  the true target cells (comma-separated, may be empty): also writes\n"
+    "               DIR/recovery.json {\"recovered\", \"estimated_support\", \"targets\"}\n";
 
 int usage(const std::string& message) {
   std::cerr << "unik_replay: " << message << "\n" << kUsage;
@@ -57,6 +65,8 @@ bool writePng(const std::string& path, const unik::GridGeometry& grid, const Eig
 int main(int argc, char** argv) {
   std::string log_path, out_dir, key_path;
   long long until = -1;
+  bool have_targets = false;
+  std::vector<int> targets;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -71,6 +81,19 @@ int main(int argc, char** argv) {
       out_dir = value;
     } else if (arg == "--key") {
       key_path = value;
+    } else if (arg == "--targets") {
+      have_targets = true;
+      std::stringstream list(value);
+      std::string item;
+      while (std::getline(list, item, ',')) {
+        char* end = nullptr;
+        errno = 0;
+        const long cell = std::strtol(item.c_str(), &end, 10);
+        if (errno != 0 || end == item.c_str() || *end != '\0' || cell < 0 || cell > (1L << 30)) {
+          return usage("--targets needs cell indices >= 0 separated by commas, got '" + value + "'");
+        }
+        targets.push_back(static_cast<int>(cell));
+      }
     } else if (arg == "--until") {
       char* end = nullptr;
       errno = 0;
@@ -121,6 +144,33 @@ int main(int argc, char** argv) {
   if (!writePng(png, log.config.grid, mean, variance, log.config.params.unik.prior_variance)) {
     std::cerr << "unik_replay: cannot write " << png << "\n";
     return 1;
+  }
+  if (have_targets) {
+    for (int t : targets) {
+      if (!log.config.grid.containsIndex(t)) {
+        std::cerr << "unik_replay: target cell " << t << " is off the log's " << log.config.grid.width << "x"
+                  << log.config.grid.height << " grid\n";
+        return 1;
+      }
+    }
+    const std::vector<int> support = unik::estimatedSupport(mean);
+    const bool recovered = unik::fullRecovery(mean, targets);
+    auto list = [](const std::vector<int>& cells) {
+      std::string s = "[";
+      for (size_t i = 0; i < cells.size(); ++i) s += (i ? ", " : "") + std::to_string(cells[i]);
+      return s + "]";
+    };
+    std::sort(targets.begin(), targets.end());
+    const std::string path = out_dir + "/recovery.json";
+    std::ofstream json(path);
+    json << "{\"recovered\": " << (recovered ? "true" : "false") << ", \"estimated_support\": " << list(support)
+         << ", \"targets\": " << list(targets) << "}\n";
+    if (!json) {
+      std::cerr << "unik_replay: cannot write " << path << "\n";
+      return 1;
+    }
+    std::cout << "unik_replay: " << (recovered ? "recovered" : "did not recover") << " the targets "
+              << list(targets) << " (estimated support " << list(support) << ")\n";
   }
   std::map<int, int> per_robot;
   const size_t used = static_cast<size_t>(estimator->measurementsIntegrated());

@@ -1,0 +1,115 @@
+#include "unik_search/lcm/ros/bridge_params.hpp"
+
+#include <unik_lcm/measurement_t.hpp>
+
+#include "unik_search/core/action.hpp"
+
+namespace unik_ros {
+
+namespace {
+
+void readCapacity(ParamReader& reader, const std::string& key, int* value) {
+  reader.get(key, value);
+  reader.checkRange(key, *value, 1, 100000000);
+}
+
+}  // namespace
+
+BridgeParams loadBridgeParams(ParamReader& reader) {
+  BridgeParams p;
+  reader.require("team_size", &p.team_size);
+  reader.checkRange("team_size", p.team_size, 1, 1024);
+  reader.require("robot_id", &p.robot_id);
+  reader.checkRange("robot_id", p.robot_id, 0, p.team_size - 1);
+  p.grid = readGrid(reader);
+  p.sensor = readSensor(reader);
+  const int max_rows = unik::ActionSet(p.grid, p.sensor.fov).maxFovSize();
+  if (max_rows > unik_lcm::measurement_t::MAX_ROWS) {
+    reader.fail("sensor", "gives fields of view of up to " + std::to_string(max_rows) +
+                              " cells; one team packet carries at most " +
+                              std::to_string(unik_lcm::measurement_t::MAX_ROWS));
+  }
+
+  reader.get("lcm_url", &p.lcm_url);
+  if (p.lcm_url.find("://") == std::string::npos) {
+    reader.fail("lcm_url", "= \"" + p.lcm_url + "\" is not an LCM URL (e.g. " + kDefaultLcmUrl + ")");
+  }
+  reader.get("team_key_file", &p.team_key_file);
+  if (p.team_key_file.empty()) {
+    reader.fail("team_key_file", "is required: the path of the team key (scripts/run unik_lcm_tool keygen FILE)");
+  }
+  std::string error;
+  if (!unik::team::TeamKey::load(p.team_key_file, &p.team_key, &error)) {
+    reader.fail("team_key_file", "is unusable: " + error);
+  }
+
+  reader.get("bridge/receive_buffer_bytes", &p.receive_buffer_bytes);
+  reader.checkRange("bridge/receive_buffer_bytes", p.receive_buffer_bytes, 65536, 1 << 30);
+  reader.get("bridge/channel_prefix", &p.channel_prefix);
+  if (p.channel_prefix.empty() || p.channel_prefix.size() > 40) {
+    reader.fail("bridge/channel_prefix", "must have 1 to 40 characters");
+  }
+  reader.get("bridge/budget_bytes_per_s", &p.budget_bytes_per_s);
+  reader.checkRange("bridge/budget_bytes_per_s", p.budget_bytes_per_s, 0.0, 1e9);
+  for (const auto& [key, value] :
+       {std::pair<const char*, double*>{"bridge/heartbeat_period", &p.heartbeat_period_s},
+        {"bridge/request_period", &p.request_period_s},
+        {"bridge/tick_period", &p.tick_period_s},
+        {"bridge/handoff_period", &p.handoff_period_s},
+        {"bridge/redeliver_period", &p.redeliver_period_s},
+        {"bridge/peer_stale_after", &p.peer_stale_s}}) {
+    reader.get(key, value);
+    reader.checkRange(key, *value, 0.001, 3600.0);
+  }
+  reader.get("bridge/reoffer_suppress", &p.reoffer_suppress_s);
+  reader.checkRange("bridge/reoffer_suppress", p.reoffer_suppress_s, 0.0, 3600.0);
+  readCapacity(reader, "bridge/queues/inbound", &p.inbound_capacity);
+  readCapacity(reader, "bridge/queues/outbound", &p.outbound_capacity);
+  readCapacity(reader, "bridge/queues/reoffer", &p.reoffer_capacity);
+  readCapacity(reader, "bridge/queues/store", &p.store_capacity);
+  readCapacity(reader, "bridge/queues/pending", &p.pending_capacity);
+  reader.get("bridge/max_epochs_per_robot", &p.max_epochs_per_robot);
+  reader.checkRange("bridge/max_epochs_per_robot", p.max_epochs_per_robot, 1, 100000);
+  reader.get("bridge/durable_log", &p.durable_log);
+  reader.get("bridge/stats_file", &p.stats_file);
+  reader.get("bridge/warn_period", &p.warn_period_s);
+  reader.checkAtLeast("bridge/warn_period", p.warn_period_s, 0.0);
+  reader.get("bridge/no_publisher_warning", &p.no_publisher_warning_s);
+  reader.checkAtLeast("bridge/no_publisher_warning", p.no_publisher_warning_s, 0.0);
+  p.measurements = readTopic(reader, "bridge/subscribers/measurements", p.measurements);
+  p.integrated = readTopic(reader, "bridge/subscribers/integrated_measurements", p.integrated);
+  p.team_measurements = readTopic(reader, "bridge/publishers/team_measurements", p.team_measurements);
+  reader.get("bridge/services/integrated_log", &p.integrated_log_service);
+  if (p.integrated_log_service.empty()) reader.fail("bridge/services/integrated_log", "must not be empty");
+
+  const std::string invalid = teamLinkParams(p, 1).validate();
+  if (!invalid.empty()) reader.fail("bridge", "is invalid: " + invalid);
+  return p;
+}
+
+const std::vector<std::string>& bridgeGroups() {
+  static const std::vector<std::string> groups{"grid", "sensor", "bridge"};
+  return groups;
+}
+
+unik::team::TeamLinkParams teamLinkParams(const BridgeParams& p, int64_t boot_epoch) {
+  unik::team::TeamLinkParams link;
+  link.robot_id = p.robot_id;
+  link.team_size = p.team_size;
+  link.boot_epoch = boot_epoch;
+  link.grid = p.grid;
+  link.max_rows = unik::ActionSet(p.grid, p.sensor.fov).maxFovSize();
+  link.channel_prefix = p.channel_prefix;
+  link.inbound_capacity = static_cast<size_t>(p.inbound_capacity);
+  link.outbound_capacity = static_cast<size_t>(p.outbound_capacity);
+  link.reoffer_capacity = static_cast<size_t>(p.reoffer_capacity);
+  link.store_capacity = static_cast<size_t>(p.store_capacity);
+  link.heartbeat_period_s = p.heartbeat_period_s;
+  link.request_period_s = p.request_period_s;
+  link.budget_bytes_per_s = p.budget_bytes_per_s;
+  link.reoffer_suppress_s = p.reoffer_suppress_s;
+  link.max_epochs_per_robot = p.max_epochs_per_robot;
+  return link;
+}
+
+}  // namespace unik_ros

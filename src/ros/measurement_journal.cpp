@@ -1,0 +1,78 @@
+#include "unik_search/ros/measurement_journal.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+#include <system_error>
+
+#include "unik_search/core/action.hpp"
+#include "unik_search/lcm/team_link.hpp"
+#include "unik_search/ros/conversions.hpp"
+
+namespace unik_ros {
+
+unik::team::TeamMeasurement toTeamMeasurement(const unik_search::Measurement& msg) {
+  unik::team::TeamMeasurement m;
+  fromMessage(msg, &m.measurement);
+  m.boot_epoch = static_cast<int64_t>(msg.boot_epoch);
+  m.sender_utime = static_cast<int64_t>(msg.header.stamp.toNSec() / 1000);
+  return m;
+}
+
+bool toMessage(const unik::team::TeamMeasurement& m, const unik::GridGeometry& grid,
+               unik_search::Measurement* msg) {
+  if (!toMessage(m.measurement, grid, msg)) return false;
+  msg->boot_epoch = static_cast<uint64_t>(m.boot_epoch);
+  if (m.sender_utime > 0) msg->header.stamp.fromNSec(static_cast<uint64_t>(m.sender_utime) * 1000);
+  return true;
+}
+
+unik::team::EstimatorConfig estimatorConfig(const EstimatorParams& params) {
+  if (params.robot_id < 0) {
+    throw ParamError("estimator/durable_log/path is set, but an observer (robot_id -1) keeps no "
+                     "durable log: give it a robot id or leave the path empty");
+  }
+  unik::team::EstimatorConfig config;
+  config.robot_id = params.robot_id;
+  config.team_size = params.team_size;
+  config.inference = params.inference.method;
+  config.max_rows = unik::ActionSet(params.grid, params.sensor.fov).maxFovSize();
+  config.grid = params.grid;
+  config.params = params.inference.params;
+  return config;
+}
+
+MeasurementJournal::MeasurementJournal(const EstimatorParams& params,
+                                       std::vector<unik::team::TeamMeasurement>* existing,
+                                       std::vector<std::string>* warnings)
+    : path_(params.durable_log) {
+  const unik::team::EstimatorConfig config = estimatorConfig(params);
+  std::string error;
+  if (!params.durable_log_key_file.empty()) {
+    unik::team::TeamKey key;
+    if (!unik::team::TeamKey::load(params.durable_log_key_file, &key, &error)) {
+      throw std::runtime_error("estimator/durable_log/key_file: " + error);
+    }
+    auth_ = std::make_unique<unik::team::Authenticator>(key);
+  }
+  const std::filesystem::path folder = std::filesystem::path(path_).parent_path();
+  std::error_code ec;
+  if (!folder.empty()) std::filesystem::create_directories(folder, ec);
+  if (ec) throw std::runtime_error("cannot create the folder of the durable log " + path_ + ": " + ec.message());
+  unik::team::LogContents contents;
+  writer_ = unik::team::DurableLogWriter::open(path_, config, auth_.get(), params.durable_log_sync, &contents,
+                                               &error);
+  if (!writer_) throw std::runtime_error(error);
+  *existing = std::move(contents.measurements);
+  *warnings = std::move(contents.warnings);
+}
+
+bool MeasurementJournal::append(const unik_search::Measurement& msg, std::string* error) {
+  if (!writer_->append(toTeamMeasurement(msg), unik::team::nowMicros(), error)) {
+    ++failures_;
+    return false;
+  }
+  ++appended_;
+  return true;
+}
+
+}  // namespace unik_ros

@@ -1,0 +1,244 @@
+// lcm_bridge_node as a process (rostest bridge_node.test), without a network:
+// its LCM URL is a file:// log (LCM's log provider plays it as if received)
+// holding a teammate's signed heartbeats and measurements, replays, forgeries,
+// a robot from outside the team and garbage. The node hands the teammate's
+// measurements to team_measurements once each (with their boot epoch), hands
+// them over again until the estimator's stream shows them integrated, counts
+// every rejected packet by reason on /diagnostics with the LCM version, and
+// marks the teammate STALE once it falls silent. Own measurements are taken
+// from `measurements` and from the estimator's stream, others' refused.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <gtest/gtest.h>
+#include <lcm/eventlog.h>
+#include <lcm/lcm_version.h>
+#include <ros/ros.h>
+#include <unik_search/IntegratedMeasurement.h>
+#include <unik_search/Measurement.h>
+
+#include "../ros/ros_test_helpers.hpp"
+#include "lcm_test_util.hpp"
+#include "unik_search/lcm/auth.hpp"
+#include "unik_search/lcm/conversions.hpp"
+#include "unik_search/lcm/team_link.hpp"
+#include "unik_search/ros/conversions.hpp"
+#include "unik_search/ros/measurement_journal.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace unik::team;
+namespace util = unik::team::testing;
+using unik_test::waitFor;
+
+constexpr int64_t kPeerEpoch = 1797000000000001;
+constexpr int kPeerMeasurements = 5;
+
+class CollectingSink : public PacketSink {
+ public:
+  bool publish(const std::string& channel, const std::vector<uint8_t>& bytes) override {
+    packets.push_back({channel, bytes});
+    return true;
+  }
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> packets;
+};
+
+// Writes what robot 1 of a team of 2 says over 2.5 s, and what an adversary adds.
+void writeTeamLog(const std::string& path, const Authenticator& auth) {
+  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "w");
+  ASSERT_NE(log, nullptr);
+  int64_t t = 1797000000000000;
+  auto write = [&](const std::string& channel, const std::vector<uint8_t>& bytes) {
+    lcm_eventlog_event_t e{};
+    e.timestamp = t;
+    e.channellen = static_cast<int32_t>(channel.size());
+    e.datalen = static_cast<int32_t>(bytes.size());
+    e.channel = const_cast<char*>(channel.c_str());
+    e.data = const_cast<uint8_t*>(bytes.data());
+    ASSERT_EQ(lcm_eventlog_write_event(log, &e), 0);
+  };
+  const util::Scene scene;
+  unik::Rng rng(4);
+  TeamLink peer(util::linkParams(1, 2, kPeerEpoch - 1), auth);
+  std::string error;
+  std::vector<uint8_t> first_heartbeat, a_measurement;
+  for (int round = 0; round < 3; ++round) {
+    for (int s = 0; s < 2 && round * 2 + s < kPeerMeasurements; ++s) {
+      TeamMeasurement sent;
+      ASSERT_TRUE(peer.offerOwn(scene.sense(1, static_cast<uint64_t>(round * 2 + s), rng), kPeerEpoch, t, &sent,
+                                &error)) << error;
+    }
+    CollectingSink sink;
+    peer.tick(t, sink);
+    for (const auto& [channel, bytes] : sink.packets) {
+      write(channel, bytes);
+      if (channel.find("HEARTBEAT") != std::string::npos && first_heartbeat.empty()) first_heartbeat = bytes;
+      if (channel.find("MEAS") != std::string::npos) a_measurement = bytes;
+    }
+    t += 1100000;  // [us] past the heartbeat period
+  }
+  write("UNIK_TEAM_MEAS", a_measurement);         // a duplicate
+  write("UNIK_TEAM_HEARTBEAT", first_heartbeat);  // a replayed heartbeat
+  const Authenticator forger(util::testKey(9));
+  TeamMeasurement fake{scene.sense(1, 9, rng), kPeerEpoch, t};
+  std::vector<uint8_t> bytes;
+  ASSERT_TRUE(encodeMeasurement(fake, "UNIK_TEAM_MEAS", &forger, &bytes, &error)) << error;
+  write("UNIK_TEAM_MEAS", bytes);  // forged tag
+  TeamMeasurement outsider{scene.sense(7, 0, rng), kPeerEpoch, t};
+  ASSERT_TRUE(encodeMeasurement(outsider, "UNIK_TEAM_MEAS", &auth, &bytes, &error)) << error;
+  write("UNIK_TEAM_MEAS", bytes);  // signed, but robot 7 is not in the team
+  write("UNIK_TEAM_MEAS", std::vector<uint8_t>(50, 0xab));  // garbage
+  lcm_eventlog_destroy(log);
+}
+
+struct Status {
+  int level = -1;
+  std::string message;
+  std::map<std::string, std::string> values;
+  long number(const std::string& key) const {
+    auto it = values.find(key);
+    return it == values.end() ? -1 : std::stol(it->second);
+  }
+};
+
+TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
+  const fs::path dir = fs::temp_directory_path() / ("unik_bridge_node_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string key_path = (dir / "team.key").string();
+  std::string error;
+  ASSERT_TRUE(TeamKey::generate(key_path, &error)) << error;
+  TeamKey key;
+  ASSERT_TRUE(TeamKey::load(key_path, &key, &error)) << error;
+  const Authenticator auth(key);
+  const std::string log_path = (dir / "team.lcmlog").string();
+  writeTeamLog(log_path, auth);
+
+  ros::NodeHandle nh;
+  const std::string name = "/bridge_under_test";
+  nh.setParam(name + "/robot_id", 0);
+  nh.setParam(name + "/team_size", 2);
+  nh.setParam(name + "/grid/width", 10);
+  nh.setParam(name + "/grid/height", 10);
+  nh.setParam(name + "/team_key_file", key_path);
+  nh.setParam(name + "/lcm_url", "file://" + log_path + "?speed=1");
+  nh.setParam(name + "/bridge/peer_stale_after", 1.5);
+  nh.setParam(name + "/bridge/redeliver_period", 0.5);
+
+  std::vector<unik_search::Measurement> handed;
+  ros::Subscriber team_sub = nh.subscribe<unik_search::Measurement>(
+      "/team_measurements", 100, [&](const unik_search::Measurement::ConstPtr& m) { handed.push_back(*m); });
+  std::map<std::string, Status> statuses;
+  std::set<int> peer_levels;
+  ros::Subscriber diagnostics_sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+        for (const auto& s : m->status) {
+          Status status{static_cast<int>(s.level), s.message, {}};
+          for (const auto& kv : s.values) status.values[kv.key] = kv.value;
+          const std::string short_name = s.name.substr(s.name.find(": ") + 2);
+          if (short_name == "lcm peer robot_1") peer_levels.insert(s.level);
+          statuses[short_name] = status;
+        }
+      });
+  ros::Publisher own_pub = nh.advertise<unik_search::Measurement>("/measurements", 10);
+  ros::Publisher stream_pub = nh.advertise<unik_search::IntegratedMeasurement>("/integrated_measurements", 10);
+
+  const std::string exe = std::string(UNIK_NODE_DIR) + "/lcm_bridge_node";
+  const std::string remap = "__name:=bridge_under_test";
+  char* argv[] = {const_cast<char*>(exe.c_str()), const_cast<char*>(remap.c_str()), nullptr};
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv, environ), 0);
+
+  // Robot 1's five, once each with their epoch, then again and again: no
+  // estimator has shown them integrated yet.
+  ASSERT_TRUE(waitFor([&] { return handed.size() >= 2 * kPeerMeasurements; }, 20.0))
+      << handed.size() << " teammate measurements handed over";
+  std::set<uint64_t> sequences;
+  for (const auto& m : handed) {
+    EXPECT_EQ(m.robot_id, 1);
+    EXPECT_EQ(m.boot_epoch, static_cast<uint64_t>(kPeerEpoch));
+    sequences.insert(m.sequence);
+  }
+  EXPECT_EQ(sequences, (std::set<uint64_t>{0, 1, 2, 3, 4}));
+
+  // The estimator's stream shows them integrated: no more hand-overs.
+  for (uint32_t i = 0; i < kPeerMeasurements; ++i) {
+    unik_search::IntegratedMeasurement msg;
+    msg.estimator_epoch = 42;
+    msg.index = i;
+    msg.measurement = *std::find_if(handed.begin(), handed.end(),
+                                    [&](const unik_search::Measurement& m) { return m.sequence == i; });
+    stream_pub.publish(msg);
+  }
+  ASSERT_TRUE(waitFor([&] { return statuses["lcm bridge"].number("awaiting integration") == 0; }, 10.0));
+  const size_t settled = handed.size();
+
+  // Own measurements: from `measurements`, and one only the estimator's stream shows.
+  const util::Scene scene;
+  unik::Rng rng(5);
+  unik_search::Measurement own, stream_only, foreign;
+  ASSERT_TRUE(unik_ros::toMessage(scene.sense(0, 0, rng), scene.grid, &own));
+  ASSERT_TRUE(unik_ros::toMessage(scene.sense(0, 1, rng), scene.grid, &stream_only));
+  ASSERT_TRUE(unik_ros::toMessage(scene.sense(1, 77, rng), scene.grid, &foreign));
+  ASSERT_TRUE(unik_test::waitForSubscribers(own_pub, 1, 10.0));
+  own_pub.publish(own);
+  own_pub.publish(own);      // a resend
+  own_pub.publish(foreign);  // not this robot's: refused
+  unik_search::IntegratedMeasurement msg;
+  msg.estimator_epoch = 42;
+  msg.index = kPeerMeasurements;
+  msg.measurement = stream_only;
+  stream_pub.publish(msg);
+  ASSERT_TRUE(waitFor([&] { return statuses["lcm bridge"].number("own offered") == 2; }, 10.0))
+      << statuses["lcm bridge"].number("own offered");
+  EXPECT_EQ(statuses["lcm bridge"].number("own taken from the estimator's stream"), 1);
+
+  // The log is over: robot 1 falls silent and goes STALE.
+  ASSERT_TRUE(waitFor([&] { return peer_levels.count(diagnostic_msgs::DiagnosticStatus::OK) &&
+                                   statuses["lcm peer robot_1"].level == diagnostic_msgs::DiagnosticStatus::STALE; },
+                      20.0))
+      << statuses["lcm peer robot_1"].message;
+  EXPECT_NE(statuses["lcm peer robot_1"].message.find("silent"), std::string::npos);
+  EXPECT_EQ(handed.size(), settled) << "handed over again after the estimator had them";
+
+  const Status& peer = statuses["lcm peer robot_1"];
+  EXPECT_EQ(peer.number("received"), kPeerMeasurements);
+  EXPECT_GE(peer.number("duplicates"), 1);
+  EXPECT_EQ(peer.number("heartbeats"), 3);
+  EXPECT_EQ(peer.number("rejected replayed"), 1);
+  EXPECT_EQ(peer.number("gaps"), 0);
+  EXPECT_NE(peer.values.at("last heard [s ago]"), "never");
+  const Status& link = statuses["lcm bridge"];
+  EXPECT_EQ(link.values.at("LCM").rfind(std::to_string(LCM_VERSION_MAJOR) + "." + std::to_string(LCM_VERSION_MINOR), 0),
+            0u)
+      << link.values.at("LCM");
+  EXPECT_NE(link.values.at("LCM").find("liblcm"), std::string::npos) << "the library file loaded";
+  EXPECT_EQ(link.number("rejected unauthenticated bad_mac"), 1);
+  EXPECT_EQ(link.number("rejected unauthenticated too_short"), 1);
+  EXPECT_EQ(link.number("rejected outside the team unknown_robot"), 1);
+  EXPECT_EQ(link.number("handed to the estimator"), kPeerMeasurements);
+  EXPECT_GE(link.number("handed over again"), kPeerMeasurements);
+  // A file:// URL in read mode refuses every publish: counted and a warning.
+  EXPECT_GT(link.number("publish failures"), 0);
+  EXPECT_EQ(link.level, diagnostic_msgs::DiagnosticStatus::WARN) << link.message;
+
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,201 @@
+// The pieces of lcm_bridge_node and of the estimator's durable log that need
+// no ROS master: message <-> team conversions, the hand-off bookkeeping, the
+// estimator configuration a log records, and the journal's reload.
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "lcm_test_util.hpp"
+#include "unik_search/lcm/ros/delivery_tracker.hpp"
+#include "unik_search/ros/conversions.hpp"
+#include "unik_search/ros/measurement_journal.hpp"
+
+namespace unik_ros {
+namespace {
+
+namespace fs = std::filesystem;
+using unik::team::TeamMeasurement;
+
+unik_search::Measurement message(int robot, uint64_t epoch, uint64_t sequence) {
+  unik_search::Measurement msg;
+  msg.robot_id = robot;
+  msg.boot_epoch = epoch;
+  msg.sequence = sequence;
+  msg.action.cell = 3;
+  msg.action.heading = 1;
+  msg.cells = {4, 5};
+  msg.y = {0.25, 0.75};
+  msg.ranges = {1.0, 2.0};
+  return msg;
+}
+
+class JournalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("unik_bridge_units_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST(TeamConversions, RoundTripKeepsTheTeamIdentityAndTime) {
+  unik_search::Measurement msg = message(2, 1797000000123456ULL, 41);
+  msg.header.stamp.fromNSec(1797000000987654000ULL);
+  const TeamMeasurement tm = toTeamMeasurement(msg);
+  EXPECT_EQ(tm.measurement.agent_id, 2);
+  EXPECT_EQ(tm.boot_epoch, 1797000000123456);
+  EXPECT_EQ(tm.measurement.sequence, 41u);
+  EXPECT_EQ(tm.sender_utime, 1797000000987654);
+  EXPECT_EQ(tm.measurement.cells, (std::vector<int>{4, 5}));
+  unik::GridGeometry grid;
+  grid.width = grid.height = 8;
+  unik_search::Measurement back;
+  ASSERT_TRUE(toMessage(tm, grid, &back));
+  EXPECT_EQ(back.boot_epoch, msg.boot_epoch);
+  EXPECT_EQ(back.sequence, msg.sequence);
+  EXPECT_EQ(back.header.stamp, msg.header.stamp);
+  EXPECT_EQ(back.y, msg.y);
+  EXPECT_EQ(back.ranges, msg.ranges);
+  EXPECT_EQ(back.action.cell, 3);
+  EXPECT_DOUBLE_EQ(back.action.pose.position.x, 3.5 * grid.cell_size_m);  // the cell's centre
+  // An unstamped message (epoch 0, no time) stays unstamped.
+  const TeamMeasurement unstamped = toTeamMeasurement(message(1, 0, 0));
+  EXPECT_EQ(unstamped.boot_epoch, 0);
+  EXPECT_EQ(unstamped.sender_utime, 0);
+  // An epoch beyond int64 becomes negative: the team link refuses it by name.
+  EXPECT_LT(toTeamMeasurement(message(1, ~0ULL, 0)).boot_epoch, 0);
+  // An action off the grid cannot become a message.
+  TeamMeasurement off = tm;
+  off.measurement.action.cell = 64;
+  EXPECT_FALSE(toMessage(off, grid, &back));
+}
+
+TEST(DeliveryTracker, HandsOverAgainWhatWasNotAcknowledgedOldestFirst) {
+  DeliveryTracker tracker(3);
+  EXPECT_TRUE(tracker.add(message(1, 5, 0), 10.0));
+  EXPECT_TRUE(tracker.add(message(2, 5, 0), 10.5));
+  EXPECT_TRUE(tracker.add(message(1, 5, 1), 11.0));
+  EXPECT_FALSE(tracker.add(message(1, 5, 2), 11.0)) << "over capacity";
+  EXPECT_EQ(tracker.untracked(), 1u);
+  EXPECT_TRUE(tracker.add(message(1, 5, 0), 10.2)) << "again: its time is renewed";
+  EXPECT_EQ(tracker.pending(), 3u);
+
+  tracker.acknowledge(keyOf(message(2, 5, 0)));
+  tracker.acknowledge(keyOf(message(2, 5, 0)));  // twice: harmless
+  tracker.acknowledge(keyOf(message(3, 5, 9)));  // never handed over: ignored
+  EXPECT_EQ(tracker.acknowledged(), 1u);
+  EXPECT_EQ(tracker.pending(), 2u);
+
+  EXPECT_TRUE(tracker.due(10.9, 1.0, 10).empty()) << "nothing is a period old yet";
+  std::vector<unik_search::Measurement> due = tracker.due(12.1, 1.0, 10);
+  ASSERT_EQ(due.size(), 2u);
+  EXPECT_EQ(due[0].sequence, 0u);  // handed over at 10.2
+  EXPECT_EQ(due[1].sequence, 1u);  // at 11.0
+  EXPECT_TRUE(tracker.due(12.5, 1.0, 10).empty()) << "just handed over again";
+  EXPECT_EQ(tracker.due(13.2, 1.0, 1).size(), 1u) << "at most max";
+  EXPECT_EQ(tracker.handedAgain(), 3u);
+  // Epochs tell runs apart.
+  EXPECT_FALSE(keyOf(message(1, 5, 0)) == keyOf(message(1, 6, 0)));
+}
+
+EstimatorParams estimatorParams(const fs::path& log) {
+  EstimatorParams p;
+  p.robot_id = 1;
+  p.team_size = 3;
+  p.grid.width = p.grid.height = 10;
+  p.durable_log = log.string();
+  p.durable_log_sync = false;
+  return p;
+}
+
+TEST(EstimatorConfig, RecordsWhatRebuildsTheEstimator) {
+  EstimatorParams p = estimatorParams("x.lcmlog");
+  p.inference.method = unik::InferenceMethod::kLu;
+  p.inference.params.unik.prior_variance = 2.5;
+  const unik::team::EstimatorConfig c = estimatorConfig(p);
+  EXPECT_EQ(c.robot_id, 1);
+  EXPECT_EQ(c.team_size, 3);
+  EXPECT_EQ(c.inference, unik::InferenceMethod::kLu);
+  EXPECT_EQ(c.max_rows, unik::ActionSet(p.grid, p.sensor.fov).maxFovSize());
+  EXPECT_EQ(c.params.unik.prior_variance, 2.5);
+  EXPECT_TRUE(c.validate().empty()) << c.validate();
+  p.robot_id = -1;
+  EXPECT_THROW(estimatorConfig(p), ParamError) << "an observer keeps no log";
+}
+
+TEST_F(JournalTest, JournalReloadsWhatItAppendedInOrder) {
+  const fs::path log = dir_ / "nested" / "robot_1.lcmlog";
+  const EstimatorParams params = estimatorParams(log);
+  const unik::team::testing::Scene scene;
+  unik::Rng rng(8);
+  std::vector<unik_search::Measurement> written;
+  {
+    std::vector<TeamMeasurement> existing;
+    std::vector<std::string> warnings;
+    MeasurementJournal journal(params, &existing, &warnings);  // creates the folders
+    EXPECT_TRUE(existing.empty());
+    for (int i = 0; i < 6; ++i) {
+      const int robot = i % 3;
+      unik_search::Measurement msg;
+      ASSERT_TRUE(unik_ros::toMessage(scene.sense(robot, static_cast<uint64_t>(i / 3), rng), params.grid, &msg));
+      msg.boot_epoch = robot == 0 ? 0 : 1000 + static_cast<uint64_t>(robot);
+      msg.header.stamp.fromNSec(1797000000000000000ULL + static_cast<uint64_t>(i) * 1000);
+      std::string error;
+      ASSERT_TRUE(journal.append(msg, &error)) << error;
+      written.push_back(msg);
+    }
+    EXPECT_EQ(journal.appended(), 6u);
+    EXPECT_FALSE(journal.signedLog());
+  }
+  std::vector<TeamMeasurement> existing;
+  std::vector<std::string> warnings;
+  MeasurementJournal reopened(params, &existing, &warnings);
+  EXPECT_TRUE(warnings.empty());
+  ASSERT_EQ(existing.size(), written.size());
+  for (size_t i = 0; i < written.size(); ++i) {
+    EXPECT_EQ(existing[i].measurement.agent_id, written[i].robot_id);
+    EXPECT_EQ(existing[i].boot_epoch, static_cast<int64_t>(written[i].boot_epoch));
+    EXPECT_EQ(existing[i].measurement.sequence, written[i].sequence);
+    EXPECT_EQ(existing[i].measurement.y, written[i].y);
+    EXPECT_EQ(existing[i].measurement.ranges, written[i].ranges);
+    EXPECT_EQ(existing[i].sender_utime, static_cast<int64_t>(written[i].header.stamp.toNSec() / 1000));
+  }
+}
+
+TEST_F(JournalTest, JournalRefusesAnotherConfigurationsLogAndALooseKey) {
+  const fs::path log = dir_ / "robot_1.lcmlog";
+  std::vector<TeamMeasurement> existing;
+  std::vector<std::string> warnings;
+  { MeasurementJournal journal(estimatorParams(log), &existing, &warnings); }
+  EstimatorParams other = estimatorParams(log);
+  other.grid.width = 12;
+  try {
+    MeasurementJournal journal(other, &existing, &warnings);
+    ADD_FAILURE() << "opened a log of a 10x10 estimator for a 12x10 one";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("grid_width"), std::string::npos) << e.what();
+  }
+  const fs::path key = dir_ / "team.key";
+  std::string error;
+  ASSERT_TRUE(unik::team::TeamKey::generate(key.string(), &error)) << error;
+  ::chmod(key.c_str(), 0644);
+  EstimatorParams keyed = estimatorParams(dir_ / "signed.lcmlog");
+  keyed.durable_log_key_file = key.string();
+  try {
+    MeasurementJournal journal(keyed, &existing, &warnings);
+    ADD_FAILURE() << "accepted a world-readable key";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("key_file"), std::string::npos) << e.what();
+  }
+  ::chmod(key.c_str(), 0600);
+  MeasurementJournal journal(keyed, &existing, &warnings);
+  EXPECT_TRUE(journal.signedLog());
+}
+
+}  // namespace
+}  // namespace unik_ros
