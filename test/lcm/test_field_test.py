@@ -283,10 +283,13 @@ class FieldTestRos(FieldTestBase):
         self.assert_durable(summary, range(3))
         self.assertEqual(summary["robots"]["1"]["measurements_own"], 150)
         self.assertEqual(summary["robots"]["1"]["measurements_from_peers"], 300)
-        reloaded = re.search(r"(\d+) measurements reloaded", read_text(self.out / "robot_1" / "log.txt"))
-        self.assertIsNotNone(reloaded, "the respawned estimator did not reload its log")
-        self.assertGreaterEqual(int(reloaded.group(1)), 120)
-        self.assertLess(int(reloaded.group(1)), 450, "killed before the end")
+        # The first start found no log; the respawned one reloaded it.
+        reloaded = [int(n) for n in re.findall(r"(\d+) measurements reloaded",
+                                                read_text(self.out / "robot_1" / "log.txt"))]
+        self.assertEqual(len(reloaded), 2, reloaded)
+        self.assertEqual(reloaded[0], 0)
+        self.assertGreaterEqual(reloaded[1], 120)
+        self.assertLess(reloaded[1], 450, "killed before the end")
 
     def test_lcm_logplayer_feeds_a_running_estimator_on_a_separate_url(self):
         """A robot's durable log played with lcm-logplayer on a ttl=0 URL into a
