@@ -7,6 +7,7 @@
 // every rejected packet by reason on /diagnostics with the LCM version, and
 // marks the teammate STALE once it falls silent. Own measurements are taken
 // from `measurements` and from the estimator's stream, others' refused.
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -103,6 +104,39 @@ void writeTeamLog(const std::string& path, const Authenticator& auth) {
   lcm_eventlog_destroy(log);
 }
 
+// A child process that is killed (SIGKILL) and reaped on every way out of
+// the test, its output in a file (not in the test runner's pipes).
+class Child {
+ public:
+  Child(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+    std::vector<char*> argv{const_cast<char*>(exe.c_str())};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t files;
+    posix_spawn_file_actions_init(&files);
+    posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&files, STDOUT_FILENO, STDERR_FILENO);
+    if (posix_spawn(&pid_, exe.c_str(), &files, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&files);
+  }
+  ~Child() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  bool started() const { return pid_ > 0; }
+  // Asks it to stop (SIGINT) and returns its wait status.
+  int stop() {
+    int status = -1;
+    if (pid_ > 0 && kill(pid_, SIGINT) == 0 && waitpid(pid_, &status, 0) == pid_) pid_ = -1;
+    return status;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
 struct Status {
   int level = -1;
   std::string message;
@@ -155,21 +189,22 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   ros::Publisher own_pub = nh.advertise<unik_search::Measurement>("/measurements", 10);
   ros::Publisher stream_pub = nh.advertise<unik_search::IntegratedMeasurement>("/integrated_measurements", 10);
 
-  const std::string exe = std::string(UNIK_NODE_DIR) + "/lcm_bridge_node";
-  const std::string remap = "__name:=bridge_under_test";
-  char* argv[] = {const_cast<char*>(exe.c_str()), const_cast<char*>(remap.c_str()), nullptr};
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv, environ), 0);
+  const std::string bridge_log = (dir / "bridge.log").string();
+  Child bridge(std::string(UNIK_NODE_DIR) + "/lcm_bridge_node", {"__name:=bridge_under_test"}, bridge_log);
+  ASSERT_TRUE(bridge.started());
 
-  // Robot 1's five, once each with their epoch, then again and again: no
-  // estimator has shown them integrated yet.
-  ASSERT_TRUE(waitFor([&] { return handed.size() >= 2 * kPeerMeasurements; }, 20.0))
-      << handed.size() << " teammate measurements handed over";
+  // Robot 1's five, with their epoch, then again and again: no estimator has
+  // shown them integrated yet.
   std::set<uint64_t> sequences;
+  auto seen = [&] {
+    sequences.clear();
+    for (const auto& m : handed) sequences.insert(m.sequence);
+    return sequences.size() == kPeerMeasurements && handed.size() >= 2 * kPeerMeasurements;
+  };
+  ASSERT_TRUE(waitFor(seen, 20.0)) << handed.size() << " teammate measurements handed over";
   for (const auto& m : handed) {
     EXPECT_EQ(m.robot_id, 1);
     EXPECT_EQ(m.boot_epoch, static_cast<uint64_t>(kPeerEpoch));
-    sequences.insert(m.sequence);
   }
   EXPECT_EQ(sequences, (std::set<uint64_t>{0, 1, 2, 3, 4}));
 
@@ -234,11 +269,9 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   EXPECT_GT(link.number("publish failures"), 0);
   EXPECT_EQ(link.level, diagnostic_msgs::DiagnosticStatus::WARN) << link.message;
 
-  ASSERT_EQ(kill(pid, SIGINT), 0);
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  const int status = bridge.stop();
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
-  fs::remove_all(dir);
+  if (!HasFailure()) fs::remove_all(dir);  // else keep bridge.log
 }
 
 }  // namespace
