@@ -46,3 +46,18 @@ add_executable(unik_perception_bench src/perception/tools/unik_perception_bench.
 target_link_libraries(unik_perception_bench unik_perception benchmark::benchmark)
 target_compile_definitions(unik_perception_bench PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 unik_target_options(unik_perception_bench)
+
+# The ROS side of perception: image conversions, world_node's camera mode and
+# detector_node's class. They are part of unik_ros (world_node renders with
+# them; ROS-free unik_perception stays below it), so unik_ros links OpenCV.
+target_sources(unik_ros PRIVATE
+  src/perception/ros/camera_world.cpp
+  src/perception/ros/detector_node.cpp
+  src/perception/ros/image_conversions.cpp)
+target_link_libraries(unik_ros PUBLIC unik_perception)
+
+# detector_node: RGB-D frames + tf -> this robot's measurements.
+add_executable(detector_node src/nodes/detector_node.cpp)
+target_link_libraries(detector_node unik_ros)
+unik_target_options(detector_node)
+list(APPEND UNIK_ROS_NODES detector_node)

@@ -125,3 +125,15 @@ target_compile_definitions(unik_demo_tests PRIVATE
   UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" UNIK_BUILD_DIR="${CMAKE_BINARY_DIR}")
 unik_target_options(unik_demo_tests)
 add_dependencies(unik_demo_tests ${UNIK_ROS_NODES})
+
+# --- perception in ROS: detector_node's conversions and frame processing
+# (no master), detector_node and world_node's camera mode (rostest) ---
+catkin_add_gtest(unik_perception_ros_tests
+  test/perception/test_ros_conversions.cpp
+  test/perception/test_frame_processor.cpp
+  test/test_main.cpp)
+target_link_libraries(unik_perception_ros_tests unik_ros)
+target_compile_definitions(unik_perception_ros_tests PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+unik_target_options(unik_perception_ros_tests)
+unik_add_rostest(unik_detector_rostest test/perception/detector_node.test test/perception/test_detector_node.cpp)
+unik_add_rostest(unik_world_camera_rostest test/perception/world_camera.test test/perception/test_world_camera.cpp)

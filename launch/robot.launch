@@ -16,6 +16,14 @@
        doc="single-master simulation only: a topic shared by the team; a relay copies this robot's
             measurements there and the estimator takes team_measurements from it (it drops echoes
             of its own)"/>
+  <arg name="detector" default="false"
+       doc="also run detector_node: this robot's measurements come from its RGB-D camera (camera/...)"/>
+  <arg name="detector_config" default="$(find unik_search)/config/perception/detector.yaml"
+       doc="detector_node parameters"/>
+  <arg name="detector_input" default="" doc="WxH: overrides the detector's network input size"/>
+  <arg name="detection_noise" default=""
+       doc="a calibration YAML (unik_calibrate, config/perception/) loaded after the sensor file: the
+            detection noise the filters assume"/>
   <arg name="required" default="true" doc="stop the whole launch when one of these nodes dies"/>
   <arg name="output" default="log" doc="log or screen"/>
 
@@ -23,6 +31,7 @@
     <node pkg="unik_search" type="estimator_node" name="estimator" output="$(arg output)"
           required="$(arg required)">
       <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam if="$(eval arg('detection_noise') != '')" command="load" file="$(arg detection_noise)"/>
       <rosparam command="load" file="$(arg config)"/>
       <param name="robot_id" value="$(arg id)"/>
       <param name="team_size" value="$(arg team_size)"/>
@@ -35,6 +44,7 @@
     <node pkg="unik_search" type="planner_node" name="planner" output="$(arg output)"
           required="$(arg required)">
       <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam if="$(eval arg('detection_noise') != '')" command="load" file="$(arg detection_noise)"/>
       <rosparam command="load" file="$(arg config)"/>
       <param name="robot_id" value="$(arg id)"/>
       <param name="team_size" value="$(arg team_size)"/>
@@ -42,6 +52,22 @@
       <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
       <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
       <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
+    </node>
+
+    <node if="$(arg detector)" pkg="unik_search" type="detector_node" name="detector" output="$(arg output)"
+          required="$(arg required)">
+      <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam command="load" file="$(arg config)"/>
+      <rosparam command="load" file="$(arg detector_config)"/>
+      <param name="robot_id" value="$(arg id)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
+      <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
+      <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
+      <param if="$(eval arg('detector_input') != '')" name="detector/input_width"
+             value="$(eval int(str(arg('detector_input')).split('x')[0]))"/>
+      <param if="$(eval arg('detector_input') != '')" name="detector/input_height"
+             value="$(eval int(str(arg('detector_input')).split('x')[1]))"/>
     </node>
 
     <node if="$(eval arg('team_topic') != '')" pkg="unik_search" type="team_relay_node" name="team_relay"

@@ -10,7 +10,11 @@
   <arg name="seed" default="0" doc="world, start cells, sensing and planning all derive from it"/>
   <arg name="max_measurements" default="800" doc="the team's measurement budget (0: unlimited)"/>
   <arg name="sensor" default="paper"
-       doc="sensor model: a name in config/sensor/ (paper, precise) or a path to a YAML file"/>
+       doc="sensor model: a name in config/sensor/ (paper, precise) or a path to a YAML file; camera:
+            the world renders RGB-D views and each robot's detector_node measures them"/>
+  <arg name="detector_input" default="960x544"
+       doc="sensor:=camera: YOLO input WxH (960x544 or 1280x736, the calibrated sizes); the filters
+            assume config/perception/detection_noise_camera_WxH.yaml"/>
   <arg name="robot_config" default="$(find unik_search)/config/robot/default.yaml"/>
   <arg name="world_config" default="$(find unik_search)/config/world/sim.yaml"/>
   <arg name="time_scale" default="0.0" doc="simulated s per wall s; 0: as fast as the team computes"/>
@@ -20,12 +24,15 @@
   <arg name="output" default="log" doc="log or screen"/>
 
   <arg name="sensor_file" value="$(eval sensor if sensor.endswith('.yaml') else find('unik_search') + '/config/sensor/' + sensor + '.yaml')"/>
+  <arg name="camera" value="$(eval sensor == 'camera')"/>
+  <arg name="detection_noise" value="$(eval find('unik_search') + '/config/perception/detection_noise_camera_' + detector_input + '.yaml' if sensor == 'camera' else '')"/>
   <arg name="grid_width" value="$(eval int(str(grid).split('x')[0]))"/>
   <arg name="grid_height" value="$(eval int(str(grid).split('x')[1]))"/>
 
   <node pkg="unik_search" type="world_node" name="world" output="$(arg output)" required="true">
     <rosparam command="load" file="$(arg sensor_file)"/>
     <rosparam command="load" file="$(arg world_config)"/>
+    <rosparam if="$(arg camera)" command="load" file="$(find unik_search)/config/world/camera.yaml"/>
     <param name="agents" value="$(arg agents)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="grid/width" value="$(arg grid_width)"/>
@@ -48,11 +55,15 @@
     <arg name="cell_size" value="$(arg cell_size)"/>
     <arg name="team_topic" value="$(arg team_topic)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="detector" value="$(arg camera)"/>
+    <arg name="detector_input" value="$(eval detector_input if camera else '')"/>
+    <arg name="detection_noise" value="$(arg detection_noise)"/>
   </include>
 
   <group ns="team">
     <node pkg="unik_search" type="estimator_node" name="estimator" output="$(arg output)" required="true">
       <rosparam command="load" file="$(arg sensor_file)"/>
+      <rosparam if="$(arg camera)" command="load" file="$(arg detection_noise)"/>
       <rosparam command="load" file="$(arg robot_config)"/>
       <param name="robot_id" value="-1"/>
       <param name="team_size" value="$(arg agents)"/>

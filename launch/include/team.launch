@@ -11,6 +11,9 @@
   <arg name="cell_size"/>
   <arg name="team_topic"/>
   <arg name="output"/>
+  <arg name="detector" default="false"/>
+  <arg name="detector_input" default=""/>
+  <arg name="detection_noise" default=""/>
 
   <include file="$(find unik_search)/launch/robot.launch">
     <arg name="id" value="$(arg index)"/>
@@ -23,6 +26,9 @@
     <arg name="cell_size" value="$(arg cell_size)"/>
     <arg name="team_topic" value="$(arg team_topic)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="detector" value="$(arg detector)"/>
+    <arg name="detector_input" value="$(arg detector_input)"/>
+    <arg name="detection_noise" value="$(arg detection_noise)"/>
   </include>
 
   <include if="$(eval index + 1 &lt; agents)" file="$(dirname)/team.launch">
@@ -36,5 +42,8 @@
     <arg name="cell_size" value="$(arg cell_size)"/>
     <arg name="team_topic" value="$(arg team_topic)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="detector" value="$(arg detector)"/>
+    <arg name="detector_input" value="$(arg detector_input)"/>
+    <arg name="detection_noise" value="$(arg detection_noise)"/>
   </include>
 </launch>

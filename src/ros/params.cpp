@@ -388,6 +388,21 @@ WorldParams loadWorldParams(ParamReader& reader) {
   p.ground_truth = readTopic(reader, "world/publishers/ground_truth", p.ground_truth);
   p.ground_truth_markers = readTopic(reader, "world/publishers/ground_truth_markers", p.ground_truth_markers);
   p.robot_markers = readTopic(reader, "world/publishers/robot_markers", p.robot_markers);
+  reader.get("world/sensor", &p.sensor_mode);
+  reader.checkOneOf("world/sensor", p.sensor_mode, {"simulated", "camera"});
+  reader.get("world/camera/width", &p.camera.width_px);
+  reader.get("world/camera/height", &p.camera.height_px);
+  reader.get("world/camera/hfov", &p.camera.hfov_deg);
+  reader.get("world/camera/video", &p.camera.video);
+  reader.get("world/camera/model_dir", &p.camera.model_dir);
+  reader.get("world/camera/check_sprites", &p.camera.check_sprites);
+  reader.checkRange("world/camera/width", p.camera.width_px, 32, 8192);
+  reader.checkRange("world/camera/height", p.camera.height_px, 32, 8192);
+  reader.checkRange("world/camera/hfov", p.camera.hfov_deg, 1.5, 169.5);
+  if (p.sensor_mode == "camera") reader.checkRange("world/camera/z", p.camera_z_m, 0.01, 99.0);
+  p.camera.image = readTopic(reader, "world/publishers/camera_image", p.camera.image);
+  p.camera.depth = readTopic(reader, "world/publishers/camera_depth", p.camera.depth);
+  p.camera.info = readTopic(reader, "world/publishers/camera_info", p.camera.info);
   return p;
 }
 

@@ -10,6 +10,7 @@
 #include <unik_search/RobotState.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "unik_search/perception/ros/camera_world.hpp"
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/node_util.hpp"
 
@@ -76,9 +77,11 @@ WorldNode::WorldNode(ros::NodeHandle& private_nh)
   }
   for (int j = 0; j < params_.agents; ++j) {
     const std::string ns = robotNamespace(j) + "/";
-    measurement_pubs_.push_back(advertise<unik_search::Measurement>(nh_, {ns + params_.measurements.topic,
-                                                                          params_.measurements.queue_size,
-                                                                          params_.measurements.latch}));
+    if (params_.sensor_mode != "camera") {  // in camera mode the robots' detectors publish them
+      measurement_pubs_.push_back(advertise<unik_search::Measurement>(nh_, {ns + params_.measurements.topic,
+                                                                            params_.measurements.queue_size,
+                                                                            params_.measurements.latch}));
+    }
     state_pubs_.push_back(advertise<unik_search::RobotState>(nh_, {ns + params_.robot_state.topic,
                                                                    params_.robot_state.queue_size,
                                                                    params_.robot_state.latch}));
@@ -105,6 +108,11 @@ WorldNode::WorldNode(ros::NodeHandle& private_nh)
   ground_truth_pub_ = advertise<unik_search::GroundTruth>(nh_, params_.ground_truth);
   ground_truth_markers_pub_ = advertise<visualization_msgs::MarkerArray>(nh_, params_.ground_truth_markers);
   robot_markers_pub_ = advertise<visualization_msgs::MarkerArray>(nh_, params_.robot_markers);
+  if (params_.sensor_mode == "camera") {
+    std::vector<std::string> namespaces;
+    for (int j = 0; j < params_.agents; ++j) namespaces.push_back(robotNamespace(j));
+    camera_ = std::make_unique<CameraWorld>(nh_, private_nh_, params_, namespaces);
+  }
 
   publishGroundTruth();
   publishStaticTransforms();
@@ -122,11 +130,14 @@ WorldNode::WorldNode(ros::NodeHandle& private_nh)
   }
   std::string targets;
   for (int t : sim_.world().targets) targets += (targets.empty() ? "" : " ") + std::to_string(t);
-  ROS_INFO("world: %dx%d cells of %.3g m, %d robots, seed %d, targets at cells [%s], %s, time scale %g%s",
+  ROS_INFO("world: %dx%d cells of %.3g m, %d robots, seed %d, targets at cells [%s], %s, time scale %g%s, "
+           "%s sensor",
            params_.grid.width, params_.grid.height, params_.grid.cell_size_m, params_.agents,
            params_.seed, targets.c_str(), params_.lockstep ? "lockstep" : "free-running",
-           params_.time_scale, params_.time_scale > 0.0 ? "" : " (as fast as possible)");
+           params_.time_scale, params_.time_scale > 0.0 ? "" : " (as fast as possible)", params_.sensor_mode.c_str());
 }
+
+WorldNode::~WorldNode() = default;
 
 std::string WorldNode::robotNamespace(int robot) const {
   return params_.robot_prefix + std::to_string(robot);
@@ -168,6 +179,7 @@ void WorldNode::onBelief(size_t index, const unik_search::Belief::ConstPtr& msg)
 }
 
 bool WorldNode::mayProceed(std::string* waiting_for) const {
+  if (camera_ && !camera_->ready(waiting_for)) return false;
   if (params_.lockstep || params_.time_scale <= 0.0) {
     for (int j = 0; j < params_.agents; ++j) {
       if (sim_.robots()[j].phase == RobotPhase::kIdle) {
@@ -235,7 +247,11 @@ void WorldNode::step() {
     bool missing = false;
     for (const WatchedBelief& b : beliefs_) missing = missing || b.integrated < sim_.measurementsTaken();
     if (missing) {
-      measurement_pubs_[last_robot_].publish(last_measurement_);
+      if (camera_) {
+        camera_->resendLast();  // the robot's detector makes or repeats its measurement
+      } else {
+        measurement_pubs_[last_robot_].publish(last_measurement_);
+      }
       last_resend_ = now;
       ++resends_;
       ROS_DEBUG("resent %s's measurement %lu (%lu resends so far)", robotNamespace(last_robot_).c_str(),
@@ -257,7 +273,15 @@ void WorldNode::completeNextEvent() {
   toMessage(m, params_.grid, &msg);
   msg.header.stamp = ros::Time::now();
   msg.header.frame_id = robotFrame(robot, params_.camera_optical_frame);
-  measurement_pubs_[robot].publish(msg);
+  if (camera_) {
+    // The detector looks the camera up on tf at the frame's stamp: send the
+    // pose at the action cell with that stamp first.
+    publishTransforms(msg.header.stamp);
+    camera_->publishFrame(robot, sim_.poseAt(robot, sim_time_s_), sim_.world().targets, msg.header.stamp,
+                          msg.header.frame_id);
+  } else {
+    measurement_pubs_[robot].publish(msg);
+  }
   last_robot_ = robot;
   last_measurement_ = msg;
   if (sim_.budgetSpent()) {
@@ -293,9 +317,9 @@ void WorldNode::publishState(int robot) {
   state_pubs_[robot].publish(msg);
 }
 
-void WorldNode::publishTransforms() {
+void WorldNode::publishTransforms(ros::Time stamp) {
   std::vector<geometry_msgs::TransformStamped> transforms;
-  const ros::Time stamp = ros::Time::now();
+  if (stamp.isZero()) stamp = ros::Time::now();
   for (int j = 0; j < params_.agents; ++j) {
     const Pose2D pose = sim_.poseAt(j, sim_time_s_);
     geometry_msgs::TransformStamped t;

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include "unik_search/perception/ros/detector_node.hpp"
 #include "unik_search/ros/demo_monitor.hpp"
 #include "unik_search/ros/params.hpp"
 #include "unik_search/ros/team_relay.hpp"
@@ -97,6 +98,12 @@ TEST_P(ConfigFile, LoadsAndValidates) {
       const unik_ros::WorldParams w = unik_ros::loadWorldParams(world);
       EXPECT_EQ(w.agents, 2);
       expectAllRead(world, unik_ros::worldGroups());
+    } else if (groups.count("detector") && within({"grid", "sensor", "detector"})) {
+      // Model files are checked when the node loads them, not here.
+      unik_ros::ParamReader detector(nh);
+      const unik_ros::DetectorNodeParams d = unik_ros::loadDetectorNodeParams(detector);
+      EXPECT_EQ(d.robot_id, 0);
+      expectAllRead(detector, unik_ros::detectorGroups());
     } else if (!groups.empty() && within({"grid", "sensor", "inference", "estimator", "planner"})) {
       unik_ros::ParamReader estimator(nh);
       const unik_ros::EstimatorParams e = unik_ros::loadEstimatorParams(estimator);
@@ -158,6 +165,18 @@ std::vector<BadParameter> badParameters() {
       {"planner_bad_fov", "planner_node", kRobot, "sensor/fov_half_angle_deg", "200.0", "sensor/fov_half_angle_deg"},
       {"relay_zero_queue", "team_relay_node", {}, "publishers/team/queue_size", "0", "publishers/team/queue_size"},
       {"monitor_missing_out_dir", "demo_monitor_node", {{"agents", "2"}, {"targets", "1"}}, "", "", "out_dir"},
+      {"world_unknown_sensor", "world_node", {{"agents", "1"}}, "world/sensor", "lidar", "world/sensor"},
+      {"world_camera_missing_video", "world_node", {{"agents", "1"}, {"world/sensor", "camera"}},
+       "world/camera/video", "/nonexistent/vtest.avi", "world/camera/video"},
+      {"detector_missing_robot_id", "detector_node", {}, "", "", "robot_id is required"},
+      {"detector_input_not_multiple_of_32", "detector_node", {{"robot_id", "0"}}, "detector/input_width", "1000",
+       "detector/input_width"},
+      {"detector_unknown_depth_kind", "detector_node", {{"robot_id", "0"}}, "detector/depth_kind", "disparity",
+       "detector/depth_kind"},
+      // A missing model file: the message names the file and how to get it.
+      {"detector_missing_model", "detector_node", {{"robot_id", "0"}, {"detector/model_dir", "/nonexistent"}},
+       "detector/names", "coco.names",
+       "class names file '/nonexistent/coco.names' is missing or not a regular file; run scripts/setup"},
   };
 }
 

@@ -154,6 +154,21 @@ struct WorldParams {
   TopicParams ground_truth{topics::kGroundTruth, 1, true};
   TopicParams ground_truth_markers{topics::kGroundTruthMarkers, 1, true};
   TopicParams robot_markers{topics::kRobotMarkers, 2, false};
+  // world/sensor: "simulated" senses with unik_core's SimulatedSensor and
+  // publishes the measurement; "camera" renders each robot's RGB-D view at
+  // the action cell for its detector_node, which publishes the measurement.
+  std::string sensor_mode = "simulated";
+  struct Camera {
+    int width_px = 1280;        // [px]
+    int height_px = 720;        // [px]
+    double hfov_deg = 90.0;     // [deg] horizontal field of view (AirSim's default)
+    std::string video;          // pedestrian video to cut people from; "": opencv-doc's vtest.avi
+    std::string model_dir;      // YOLO files for check_sprites; "": the build's .deps/models
+    bool check_sprites = true;  // keep only the cut-outs YOLO sees as a person at 15 m
+    TopicParams image{topics::kCameraImage, 1, false};
+    TopicParams depth{topics::kCameraDepth, 1, false};
+    TopicParams info{topics::kCameraInfo, 1, false};
+  } camera;
 };
 // agents, seed, grid/*, sensor/*, world/*.
 WorldParams loadWorldParams(ParamReader& reader);

@@ -31,6 +31,13 @@ constexpr const char* kGroundTruth = "ground_truth";
 constexpr const char* kGroundTruthMarkers = "ground_truth_markers";
 // visualization_msgs/MarkerArray (world_node): robots, their paths and FOVs.
 constexpr const char* kRobotMarkers = "robot_markers";
+// Camera (RealSense names; world_node's camera mode publishes them, detector_node reads them):
+// sensor_msgs/Image, rectified colour (bgr8, rgb8, bgra8, rgba8 or mono8).
+constexpr const char* kCameraImage = "camera/color/image_raw";
+// sensor_msgs/Image, depth registered to the colour image (32FC1 [m] or 16UC1 [mm]).
+constexpr const char* kCameraDepth = "camera/aligned_depth_to_color/image_raw";
+// sensor_msgs/CameraInfo of the colour image.
+constexpr const char* kCameraInfo = "camera/color/camera_info";
 
 }  // namespace topics
 }  // namespace unik_ros

@@ -11,7 +11,12 @@
 // taken so far, so a run is the same for a seed however fast the machine is.
 // A measurement a belief still misses after resend_period (lost while a
 // connection came up) is published again; estimators drop the duplicates.
+//
+// Camera mode (world/sensor: camera): instead of sensing itself, the world
+// renders the robot's RGB-D view at the action cell (CameraWorld) for the
+// robot's detector_node, whose measurement lockstep then waits for.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,9 +33,12 @@
 
 namespace unik_ros {
 
+class CameraWorld;
+
 class WorldNode {
  public:
   explicit WorldNode(ros::NodeHandle& private_nh);
+  ~WorldNode();
 
   const SimWorld& sim() const { return sim_; }
 
@@ -49,7 +57,7 @@ class WorldNode {
   bool mayProceed(std::string* waiting_for) const;
   void completeNextEvent();
   void publishState(int robot);
-  void publishTransforms();
+  void publishTransforms(ros::Time stamp = ros::Time());  // zero stamp: now
   void publishStaticTransforms();
   void publishGroundTruth();
   void publishRobotMarkers();
@@ -78,6 +86,7 @@ class WorldNode {
   ros::Publisher ground_truth_pub_;
   ros::Publisher ground_truth_markers_pub_;
   ros::Publisher robot_markers_pub_;
+  std::unique_ptr<CameraWorld> camera_;  // camera mode only
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
   ros::WallTimer step_timer_;

@@ -1,0 +1,19 @@
+# world_node's camera mode: sim_team.launch sensor:=camera loads this after
+# sim.yaml. The world renders each robot's RGB-D view at its action cell for
+# the robot's detector_node and publishes no measurement of its own; lockstep
+# waits for the detector's.
+world:
+  sensor: camera               # simulated | camera
+  resend_period: 2.0           # [s] longer than one detection (0.2-0.5 s here): a resent frame is answered again
+  stall_warning: 30.0          # [s]
+  camera:
+    width: 1280                # [px] rendered image
+    height: 720                # [px]
+    hfov: 90.0                 # [deg] horizontal field of view (AirSim's default)
+    video: ""                  # pedestrian video to cut people from; empty: opencv-doc's vtest.avi
+    model_dir: ""              # YOLO files for check_sprites; empty: the build's .deps/models
+    check_sprites: true        # keep only the cut-outs YOLOv3-tiny sees as a person 15 m away
+  publishers:
+    camera_image: {topic: camera/color/image_raw, queue_size: 1, latch: false}
+    camera_depth: {topic: camera/aligned_depth_to_color/image_raw, queue_size: 1, latch: false}
+    camera_info:  {topic: camera/color/camera_info, queue_size: 1, latch: false}

@@ -1,0 +1,11 @@
+// detector_node: see include/unik_search/perception/ros/detector_node.hpp.
+#include <ros/ros.h>
+
+#include "unik_search/perception/ros/detector_node.hpp"
+#include "unik_search/ros/node_util.hpp"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "detector");
+  ros::NodeHandle private_nh("~");
+  return unik_ros::runNode<unik_ros::DetectorNode>(private_nh);
+}

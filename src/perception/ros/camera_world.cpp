@@ -1,0 +1,121 @@
+#include "unik_search/perception/ros/camera_world.hpp"
+
+#include <cmath>
+
+#include "unik_search/perception/detector.hpp"
+#include "unik_search/perception/error.hpp"
+#include "unik_search/perception/renderer.hpp"
+#include "unik_search/perception/ros/image_conversions.hpp"
+#include "unik_search/ros/node_util.hpp"
+
+namespace unik_ros {
+
+using namespace unik::perception;
+
+namespace {
+
+// The calibration's sprite check: a whole person seen at 15 m (unik_calibrate).
+constexpr double kSpriteCheckDistanceM = 15.0;
+constexpr double kSpriteCheckConfidence = 0.5;
+
+[[noreturn]] void failParam(const ros::NodeHandle& private_nh, const std::string& key, const std::string& why) {
+  throw ParamError("parameter " + private_nh.resolveName(key) + ": " + why);
+}
+
+}  // namespace
+
+CameraWorld::CameraWorld(ros::NodeHandle& nh, const ros::NodeHandle& private_nh, const WorldParams& params,
+                         const std::vector<std::string>& robot_namespaces)
+    : params_(params) {
+  RendererParams render;
+  render.width = params.camera.width_px;
+  render.height = params.camera.height_px;
+  render.hfov_deg = params.camera.hfov_deg;
+  render.camera_height_m = params.camera_z_m;
+  if (const std::string e = render.validate(); !e.empty()) failParam(private_nh, "world/camera", e);
+
+  const std::string video = params.camera.video.empty() ? SpriteLibrary::findDefaultVideo() : params.camera.video;
+  std::unique_ptr<SpriteLibrary> people;
+  try {
+    people = std::make_unique<SpriteLibrary>(SpriteLibrary::fromVideo(video));
+  } catch (const PerceptionError& e) {
+    failParam(private_nh, "world/camera/video", e.what());
+  }
+  const size_t cut = people->size();
+  if (params.camera.check_sprites) {
+    const std::string model_dir = params.camera.model_dir.empty() ? defaultModelDir() : params.camera.model_dir;
+    try {
+      YoloDetector detector(DetectorParams::yoloV3Tiny(model_dir));
+      people = std::make_unique<SpriteLibrary>(
+          detectableSprites(*people, detector, render, kSpriteCheckDistanceM, kSpriteCheckConfidence));
+    } catch (const PerceptionError& e) {
+      failParam(private_nh, "world/camera/model_dir", std::string(e.what()) +
+                                                          " (or set world/camera/check_sprites: false)");
+    }
+  }
+  renderer_ = std::make_unique<CameraRenderer>(render, std::move(*people));
+  for (const std::string& ns : robot_namespaces) {
+    Publishers p;
+    p.image = advertise<sensor_msgs::Image>(nh, {ns + "/" + params.camera.image.topic, params.camera.image.queue_size,
+                                                 params.camera.image.latch});
+    p.depth = advertise<sensor_msgs::Image>(nh, {ns + "/" + params.camera.depth.topic, params.camera.depth.queue_size,
+                                                 params.camera.depth.latch});
+    p.info = advertise<sensor_msgs::CameraInfo>(nh, {ns + "/" + params.camera.info.topic,
+                                                     params.camera.info.queue_size, params.camera.info.latch});
+    publishers_.push_back(p);
+  }
+  ROS_INFO("world camera: %dx%d px, %.0f deg, %.2f m high; %zu of the %zu people cut from %s%s", render.width,
+           render.height, render.hfov_deg, render.camera_height_m, renderer_->sprites().size(), cut, video.c_str(),
+           params.camera.check_sprites ? " pass the detector check" : "");
+}
+
+CameraWorld::~CameraWorld() = default;
+
+size_t CameraWorld::personCount() const { return renderer_->sprites().size(); }
+
+bool CameraWorld::ready(std::string* waiting_for) const {
+  for (const Publishers& p : publishers_) {
+    for (const ros::Publisher* pub : {&p.image, &p.depth, &p.info}) {
+      if (pub->getNumSubscribers() == 0) {
+        *waiting_for = "a detector_node subscribed to " + pub->getTopic();
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+void CameraWorld::publishFrame(int robot, const Pose2D& base, const std::vector<int>& target_cells,
+                               const ros::Time& stamp, const std::string& optical_frame) {
+  const ros::WallTime start = ros::WallTime::now();
+  CameraPose2D camera;
+  camera.yaw_rad = base.yaw_rad;
+  camera.position_m = Eigen::Vector2d(base.x_m, base.y_m) +
+                      params_.camera_x_m * Eigen::Vector2d(std::cos(base.yaw_rad), std::sin(base.yaw_rad));
+  const RgbdFrame frame = renderer_->render(params_.grid, target_cells, camera);
+  std_msgs::Header header;
+  header.stamp = stamp;
+  header.frame_id = optical_frame;
+  last_image_ = boost::make_shared<sensor_msgs::Image>();
+  last_depth_ = boost::make_shared<sensor_msgs::Image>();
+  last_info_ = boost::make_shared<sensor_msgs::CameraInfo>();
+  toColorMessage(frame.bgr, last_image_.get());
+  toDepthMessage(frame.depth_m, last_depth_.get());
+  toCameraInfo(frame.intrinsics, last_info_.get());
+  last_image_->header = last_depth_->header = last_info_->header = header;
+  last_robot_ = robot;
+  render_s_ += (ros::WallTime::now() - start).toSec();
+  ++frames_;
+  resendLast();
+}
+
+void CameraWorld::resendLast() {
+  if (last_robot_ < 0) return;
+  const Publishers& p = publishers_.at(static_cast<size_t>(last_robot_));
+  // The detector matches the three by stamp, in whatever order they arrive.
+  p.depth.publish(last_depth_);
+  p.info.publish(last_info_);
+  p.image.publish(last_image_);
+}
+
+}  // namespace unik_ros
