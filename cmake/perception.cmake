@@ -61,3 +61,8 @@ add_executable(detector_node src/nodes/detector_node.cpp)
 target_link_libraries(detector_node unik_ros)
 unik_target_options(detector_node)
 list(APPEND UNIK_ROS_NODES detector_node)
+
+# scripts/run unik_detector_bench: detector_node's image -> Measurement latency
+add_executable(unik_detector_bench src/perception/tools/unik_detector_bench.cpp)
+target_link_libraries(unik_detector_bench unik_ros benchmark::benchmark)
+unik_target_options(unik_detector_bench)

@@ -21,6 +21,8 @@
   <arg name="detector_config" default="$(find unik_search)/config/perception/detector.yaml"
        doc="detector_node parameters"/>
   <arg name="detector_input" default="" doc="WxH: overrides the detector's network input size"/>
+  <arg name="detector_max_frame_age" default=""
+       doc="[s] overrides detector/max_frame_age (0: no age check, as in the lockstep simulation)"/>
   <arg name="detection_noise" default=""
        doc="a calibration YAML (unik_calibrate, config/perception/) loaded after the sensor file: the
             detection noise the filters assume"/>
@@ -68,6 +70,8 @@
              value="$(eval int(str(arg('detector_input')).split('x')[0]))"/>
       <param if="$(eval arg('detector_input') != '')" name="detector/input_height"
              value="$(eval int(str(arg('detector_input')).split('x')[1]))"/>
+      <param if="$(eval arg('detector_max_frame_age') != '')" name="detector/max_frame_age" type="double"
+             value="$(arg detector_max_frame_age)"/>
     </node>
 
     <node if="$(eval arg('team_topic') != '')" pkg="unik_search" type="team_relay_node" name="team_relay"

@@ -12,9 +12,9 @@
   <arg name="sensor" default="paper"
        doc="sensor model: a name in config/sensor/ (paper, precise) or a path to a YAML file; camera:
             the world renders RGB-D views and each robot's detector_node measures them"/>
-  <arg name="detector_input" default="960x544"
+  <arg name="detector_input" default="1280x736"
        doc="sensor:=camera: YOLO input WxH (960x544 or 1280x736, the calibrated sizes); the filters
-            assume config/perception/detection_noise_camera_WxH.yaml"/>
+            assume config/perception/detection_noise_camera_WxH_44deg.yaml"/>
   <arg name="robot_config" default="$(find unik_search)/config/robot/default.yaml"/>
   <arg name="world_config" default="$(find unik_search)/config/world/sim.yaml"/>
   <arg name="time_scale" default="0.0" doc="simulated s per wall s; 0: as fast as the team computes"/>
@@ -25,7 +25,7 @@
 
   <arg name="sensor_file" value="$(eval sensor if sensor.endswith('.yaml') else find('unik_search') + '/config/sensor/' + sensor + '.yaml')"/>
   <arg name="camera" value="$(eval sensor == 'camera')"/>
-  <arg name="detection_noise" value="$(eval find('unik_search') + '/config/perception/detection_noise_camera_' + detector_input + '.yaml' if sensor == 'camera' else '')"/>
+  <arg name="detection_noise" value="$(eval find('unik_search') + '/config/perception/detection_noise_camera_' + detector_input + '_44deg.yaml' if sensor == 'camera' else '')"/>
   <arg name="grid_width" value="$(eval int(str(grid).split('x')[0]))"/>
   <arg name="grid_height" value="$(eval int(str(grid).split('x')[1]))"/>
 
@@ -58,6 +58,9 @@
     <arg name="detector" value="$(arg camera)"/>
     <arg name="detector_input" value="$(eval detector_input if camera else '')"/>
     <arg name="detection_noise" value="$(arg detection_noise)"/>
+    <!-- Lockstep hands a detector one frame at a time and waits: no frame goes stale,
+         and a frame the world sends again keeps its stamp. -->
+    <arg name="detector_max_frame_age" value="$(eval '0.0' if camera else '')"/>
   </include>
 
   <group ns="team">

@@ -1,14 +1,17 @@
-# The camera sensor of sim_team.launch sensor:=camera: the paper's 90 deg field
-# of view up to 5 cells, with detector_node measuring rendered RGB-D views.
-# The detection noise below is the calibrated YOLOv3-tiny at 960x544
-# (config/perception/detection_noise_camera_960x544.yaml); the launch files load
-# the calibration file of the chosen input size after this file, so these two
-# lines only matter when this file is loaded alone.
+# The camera sensor of sim_team.launch sensor:=camera: detector_node measures
+# rendered RGB-D views (YOLOv3-tiny, 90 deg camera). The field of view is the
+# paper's up to 5 cells but +-44 deg: the cells exactly on the +-45 deg edges
+# (the diagonals) are half outside a 90 deg camera, and a person standing in
+# the outer half is never seen, which would read as strong evidence of no
+# target. The detection noise below is the calibration at 1280x736 and +-44 deg
+# (config/perception/detection_noise_camera_1280x736_44deg.yaml); the launch
+# files load the calibration of the chosen input size after this file, so
+# these two lines only matter when this file is loaded alone.
 sensor:
-  fov_half_angle_deg: 45.0           # [deg]
-  max_range_cells: 5.0               # [cells]
-  detection_coefficient: 7.276731e-02  # sigma^2(l) = coefficient * l^exponent (960x544 fit)
-  detection_exponent: 4.759892e+00
+  fov_half_angle_deg: 44.0             # [deg]
+  max_range_cells: 5.0                 # [cells]
+  detection_coefficient: 1.828647e-02  # sigma^2(l) = coefficient * l^exponent (1280x736, +-44 deg fit)
+  detection_exponent: 3.271921e+00
   # [cells] r_u: the box depth is within 0.05 m of the truth and people stand
   # within 0.3 cells of their cell's centre, so detections land in their cell;
   # the filters keep a half-cell location field.

@@ -7,6 +7,7 @@ world:
   resend_period: 2.0           # [s] longer than one detection (0.2-0.5 s here): a resent frame is answered again
   stall_warning: 30.0          # [s]
   camera:
+    z: 1.8                     # [m] camera above base_link: the height unik_calibrate renders from
     width: 1280                # [px] rendered image
     height: 720                # [px]
     hfov: 90.0                 # [deg] horizontal field of view (AirSim's default)

@@ -14,6 +14,7 @@
   <arg name="detector" default="false"/>
   <arg name="detector_input" default=""/>
   <arg name="detection_noise" default=""/>
+  <arg name="detector_max_frame_age" default=""/>
 
   <include file="$(find unik_search)/launch/robot.launch">
     <arg name="id" value="$(arg index)"/>
@@ -29,6 +30,7 @@
     <arg name="detector" value="$(arg detector)"/>
     <arg name="detector_input" value="$(arg detector_input)"/>
     <arg name="detection_noise" value="$(arg detection_noise)"/>
+    <arg name="detector_max_frame_age" value="$(arg detector_max_frame_age)"/>
   </include>
 
   <include if="$(eval index + 1 &lt; agents)" file="$(dirname)/team.launch">
@@ -45,5 +47,6 @@
     <arg name="detector" value="$(arg detector)"/>
     <arg name="detector_input" value="$(arg detector_input)"/>
     <arg name="detection_noise" value="$(arg detection_noise)"/>
+    <arg name="detector_max_frame_age" value="$(arg detector_max_frame_age)"/>
   </include>
 </launch>

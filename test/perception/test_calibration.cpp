@@ -99,6 +99,8 @@ TEST_P(ShippedCalibration, Loads) {
 
 INSTANTIATE_TEST_SUITE_P(Config, ShippedCalibration,
                          ::testing::Values("detection_noise_camera_1280x736.yaml", "detection_noise_camera_960x544.yaml",
+                                           "detection_noise_camera_1280x736_44deg.yaml",
+                                           "detection_noise_camera_960x544_44deg.yaml",
                                            "detection_noise_ue4_960x544.yaml"));
 
 }  // namespace

@@ -1,6 +1,7 @@
 // scripts/demo end to end (it starts its own ROS master): bad arguments exit
 // 2 with the usage; a small run writes summary.json (the documented schema),
-// belief.png and a bag, exits 0, and leaves no ROS process behind; Ctrl-C
+// belief.png and a bag, exits 0, and leaves no ROS process behind; so does a
+// run with the camera world and detector_node in the loop; Ctrl-C
 // stops it with status 1, writes what it has and leaves nothing behind.
 #include <arpa/inet.h>
 #include <dirent.h>
@@ -21,6 +22,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "../perception/test_support.hpp"
 
 namespace fs = std::filesystem;
 
@@ -134,6 +137,8 @@ TEST_F(Demo, BadArgumentsExitTwoWithTheUsage) {
       {{"--seed", "-1"}, "--seed"},         {{"--max-measurements", "0"}, "--max-measurements"},
       {{"--targets", "17", "--grid", "4x4"}, "--targets"},
       {{"--bogus"}, "--bogus"},             {{"--out"}, "--out"},
+      {{"--sensor", "lidar"}, "--sensor"},  {{"--detector-input", "960x544"}, "--detector-input"},
+      {{"--sensor", "camera", "--detector-input", "640x480"}, "--detector-input"},
   };
   for (const auto& [args, flag] : cases) {
     const fs::path log = out_.string() + ".log";
@@ -182,6 +187,36 @@ TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
   EXPECT_EQ(bag.substr(0, 13), "#ROSBAG V2.0\n") << "no rosbag";
   EXPECT_GT(bag.size(), 10000u);
   EXPECT_TRUE(fs::exists(out_ / "final_state.json"));
+  fs::remove(log);
+}
+
+// The camera world with each robot's detector_node in the loop (needs the
+// YOLO files of scripts/setup and opencv-doc's vtest.avi). Budget and seed
+// from runs: seed 4 recovers after 11 measurements (14 s).
+TEST_F(Demo, CameraTeamRecoversWithTheDetectorInTheLoop) {
+  UNIK_REQUIRE_MODEL();
+  UNIK_REQUIRE_VIDEO();
+  const int port = freePort();
+  const fs::path log = out_.string() + ".log";
+  const pid_t pid = startDemo({"--sensor", "camera", "--detector-input", "1280x736", "--seed", "4",
+                               "--max-measurements", "150", "--out", out_.string()},
+                              log, port);
+  const int rc = waitDemo(pid, 300.0);
+  const std::string output = readFile(log);
+  EXPECT_EQ(rc, 0) << output;
+  EXPECT_NE(output.find("sensor camera (YOLO input 1280x736)"), std::string::npos) << output;
+  EXPECT_NE(output.find("targets recovered 3/3"), std::string::npos) << output;
+  EXPECT_TRUE(rosProcessesOn(port).empty()) << rosProcessesOn(port).front();
+  EXPECT_NE(readFile(out_ / "summary.json").find("\"recovered\": true"), std::string::npos);
+  // The world rendered and the robots' detectors measured (their start-up lines).
+  std::string logs;
+  for (const auto& entry : fs::recursive_directory_iterator(out_ / "logs")) {
+    if (entry.is_regular_file() && entry.path().extension() == ".log") logs += readFile(entry.path());
+  }
+  EXPECT_NE(logs.find("camera sensor"), std::string::npos) << "world_node was not in camera mode";
+  EXPECT_NE(logs.find("detector for robot 0"), std::string::npos);
+  EXPECT_NE(logs.find("detector for robot 1"), std::string::npos);
+  EXPECT_EQ(logs.find("dropped the frame"), std::string::npos) << "a detector dropped a frame of the world";
   fs::remove(log);
 }
 

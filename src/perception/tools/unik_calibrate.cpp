@@ -36,7 +36,8 @@ using namespace unik::perception;
 
 const char* const kUsage =
     "usage: unik_calibrate [--out-dir DIR] [--views N] [--seed S] [--input-size N|WxH] [--confidence X]\n"
-    "                      [--hfov DEG] [--fit targets|all] [--ue4-dir DIR] [--no-ue4] [--no-plot]\n"
+    "                      [--hfov DEG] [--fov-half-angle DEG] [--fit targets|all] [--ue4-dir DIR]\n"
+    "                      [--no-ue4] [--no-plot]\n"
     "Measures detector confidence against distance and fits sigma^2(l) = coefficient * l^exponent\n"
     "(paper eq. 1, l in cells) for the estimator. Writes DIR/detection_noise.yaml (load it into the\n"
     "estimator's namespace: it sets sensor/detection_coefficient and sensor/detection_exponent),\n"
@@ -49,6 +50,8 @@ const char* const kUsage =
     "  --hfov DEG        rendered camera's horizontal field of view (default 90, AirSim's; the grid\n"
     "                    field of view is 90 deg with cells on its +-45 deg edges, which a 90 deg\n"
     "                    camera sees only half of)\n"
+    "  --fov-half-angle DEG  the grid field of view's half angle (default 45; 44 leaves out the\n"
+    "                    diagonal cells on the edges, as config/sensor/camera.yaml does)\n"
     "  --fit WHAT        rows the written model is fitted to: targets (default; how the detector's\n"
     "                    confidence in a person falls with distance, the curve of the paper's Fig. 1c)\n"
     "                    or all (targets and empty cells: with few false positives this flattens\n"
@@ -196,6 +199,12 @@ int main(int argc, char** argv) {
       if (end != value.c_str() + value.size() || !render_params.validate().empty()) {
         return usageError("--hfov must be a number of degrees in (1, 170)");
       }
+    } else if (arg == "--fov-half-angle") {
+      char* end = nullptr;
+      params.measurement.fov.half_angle_deg = std::strtod(value.c_str(), &end);
+      if (end != value.c_str() + value.size() || !params.measurement.fov.validate().empty()) {
+        return usageError("--fov-half-angle must be a number of degrees in (0, 180]");
+      }
     } else if (arg == "--fit") {
       if (value != "targets" && value != "all") return usageError("--fit must be targets or all");
       targets_only = value == "targets";
@@ -231,7 +240,8 @@ int main(int argc, char** argv) {
         "Detection noise of YOLOv3-tiny (" + std::to_string(params.detector.input_width) + "x" +
             std::to_string(params.detector.input_height) + " input, confidence threshold " +
             std::to_string(threshold).substr(0, 4) + ", rendered camera " +
-            std::to_string(render_params.hfov_deg).substr(0, 5) + " deg) fitted by unik_calibrate",
+            std::to_string(render_params.hfov_deg).substr(0, 5) + " deg, grid field of view +-" +
+            std::to_string(params.measurement.fov.half_angle_deg).substr(0, 4) + " deg) fitted by unik_calibrate",
         "to paper eq. 1, sigma^2(l) = coefficient * l^exponent, l in cells of " +
             std::to_string(grid.cell_size_m).substr(0, 4) + " m, by maximum likelihood",
         "(one-sided Gaussian; outputs below the threshold censored). Written below: the fit to the rendered " +
