@@ -284,6 +284,7 @@ void WorldNode::completeNextEvent() {
   }
   last_robot_ = robot;
   last_measurement_ = msg;
+  last_resend_ = ros::WallTime::now();  // a new measurement (or frame) restarts the resend clock
   if (sim_.budgetSpent()) {
     for (int j = 0; j < params_.agents; ++j) publishState(j);
     ROS_INFO("the team's budget of %d measurements is spent", params_.max_measurements);
