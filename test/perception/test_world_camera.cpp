@@ -61,6 +61,7 @@ TEST(WorldCamera, RendersTheRobotsViewForItsDetector) {
   sensor_msgs::Image::ConstPtr image, depth;
   sensor_msgs::CameraInfo::ConstPtr info;
   std::vector<unik_search::Measurement> measurements;
+  std::vector<std::string> publishers;  // the node that sent each measurement
   auto truth_sub = nh.subscribe<unik_search::GroundTruth>(
       "/ground_truth", 1, [&](const unik_search::GroundTruth::ConstPtr& m) { truth = m; });
   auto image_sub = nh.subscribe<sensor_msgs::Image>("/robot_0/camera/color/image_raw", 1,
@@ -69,8 +70,12 @@ TEST(WorldCamera, RendersTheRobotsViewForItsDetector) {
                                                     [&](const sensor_msgs::Image::ConstPtr& m) { depth = m; });
   auto info_sub = nh.subscribe<sensor_msgs::CameraInfo>("/robot_0/camera/color/camera_info", 1,
                                                         [&](const sensor_msgs::CameraInfo::ConstPtr& m) { info = m; });
-  auto measurement_sub = nh.subscribe<unik_search::Measurement>(
-      "/robot_0/measurements", 10, [&](const unik_search::Measurement::ConstPtr& m) { measurements.push_back(*m); });
+  boost::function<void(const ros::MessageEvent<const unik_search::Measurement>&)> on_measurement =
+      [&](const ros::MessageEvent<const unik_search::Measurement>& event) {
+        measurements.push_back(*event.getMessage());
+        publishers.push_back(event.getPublisherName());
+      };
+  auto measurement_sub = nh.subscribe("/robot_0/measurements", 10, on_measurement);
   auto action_pub = nh.advertise<unik_search::SensingAction>("/robot_0/action", 10);
   tf2_ros::Buffer tf_buffer;
   tf2_ros::TransformListener tf_listener(tf_buffer);
@@ -126,7 +131,7 @@ TEST(WorldCamera, RendersTheRobotsViewForItsDetector) {
     EXPECT_NEAR(t.transform.translation.z, params.camera_z_m, 1e-9);
     // The detector's measurement of it.
     EXPECT_EQ(m.header.frame_id, "robot_0/camera_optical_frame");
-    EXPECT_NE(m.boot_epoch, 0u) << "a measurement with boot epoch 0: the world's, not the detector's";
+    EXPECT_EQ(publishers[before], "/robot_0/detector") << "the measurement is not the detector's";
     EXPECT_EQ(m.action.cell, action.cell);
     EXPECT_EQ(m.action.heading, static_cast<uint8_t>(action.heading));
     for (size_t q = 0; q < m.cells.size(); ++q) {

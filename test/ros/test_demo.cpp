@@ -192,7 +192,7 @@ TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
 
 // The camera world with each robot's detector_node in the loop (needs the
 // YOLO files of scripts/setup and opencv-doc's vtest.avi). Budget and seed
-// from runs: seed 4 recovers after 11 measurements (14 s).
+// from runs: seed 4 recovers all 3 targets after 7 measurements (12 s).
 TEST_F(Demo, CameraTeamRecoversWithTheDetectorInTheLoop) {
   UNIK_REQUIRE_MODEL();
   UNIK_REQUIRE_VIDEO();

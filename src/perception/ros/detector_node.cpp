@@ -137,7 +137,7 @@ FrameProcessor::FrameProcessor(const DetectorNodeParams& params)
       rng_(unik::deriveSeed(static_cast<uint64_t>(params.seed), kDetectorStream,
                             static_cast<uint64_t>(params.robot_id))),
       boot_epoch_(params.boot_epoch >= 0 ? static_cast<uint64_t>(params.boot_epoch)
-                                         : static_cast<uint64_t>(ros::WallTime::now().toNSec())) {}
+                                         : static_cast<uint64_t>(ros::WallTime::now().toNSec() / 1000)) {}
 
 FrameProcessor::Result FrameProcessor::process(const sensor_msgs::Image& color, const sensor_msgs::Image& depth,
                                                const sensor_msgs::CameraInfo& info, const CameraPose2D& camera) {

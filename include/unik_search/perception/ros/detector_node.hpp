@@ -38,8 +38,8 @@ struct DetectorNodeParams {
   unik::GridGeometry grid;
   unik::SensorModel sensor;  // fov: the measurement's rows; location: r_u of the range noise
   unik::perception::PipelineParams pipeline;
-  // The boot epoch of the published measurements; -1: the wall clock [ns] at
-  // start, so a restarted detector's sequence numbers are new keys.
+  // The boot epoch of the published measurements; -1: the wall clock at
+  // start [us since 1970], so a restarted detector's sequence numbers are new keys.
   int64_t boot_epoch = -1;
   std::string map_frame = "map";
   double max_frame_age_s = 1.0;  // [s] drop frames older than this when processed; 0: never
