@@ -157,3 +157,17 @@ unik_lcm_rpath(unik_restart_rostest)
 catkin_run_tests_target(lcm field_test_ros lcm-field_test_ros.xml
   COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-field_test_ros.xml FieldTestRos"
   DEPENDENCIES unik_lcm_tool unik_replay lcm_bridge_node ${UNIK_ROS_NODES} ${PROJECT_NAME}_generate_messages_py)
+
+# --- perception in ROS: detector_node's conversions and frame processing
+# (no master), detector_node and world_node's camera mode (rostest) ---
+catkin_add_gtest(unik_perception_ros_tests
+  test/perception/test_ros_conversions.cpp
+  test/perception/test_frame_processor.cpp
+  test/test_main.cpp)
+target_link_libraries(unik_perception_ros_tests unik_ros)
+target_compile_definitions(unik_perception_ros_tests PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+unik_target_options(unik_perception_ros_tests)
+unik_add_rostest(unik_detector_rostest test/perception/detector_node.test test/perception/test_detector_node.cpp)
+unik_add_rostest(unik_world_camera_rostest test/perception/world_camera.test test/perception/test_world_camera.cpp)
+# scripts/demo --sensor camera (test/ros/test_demo.cpp) checks for the model and vtest.avi.
+target_link_libraries(unik_demo_tests unik_perception)

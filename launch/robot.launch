@@ -17,6 +17,16 @@
        doc="single-master simulation only: a topic shared by the team; a relay copies this robot's
             measurements there and the estimator takes team_measurements from it (it drops echoes
             of its own)"/>
+  <arg name="detector" default="false"
+       doc="also run detector_node: this robot's measurements come from its RGB-D camera (camera/...)"/>
+  <arg name="detector_config" default="$(find unik_search)/config/perception/detector.yaml"
+       doc="detector_node parameters"/>
+  <arg name="detector_input" default="" doc="WxH: overrides the detector's network input size"/>
+  <arg name="detector_max_frame_age" default=""
+       doc="[s] overrides detector/max_frame_age (0: no age check, as in the lockstep simulation)"/>
+  <arg name="detection_noise" default=""
+       doc="a calibration YAML (unik_calibrate, config/perception/) loaded after the sensor file: the
+            detection noise the filters assume"/>
   <arg name="bridge" default="false"
        doc="start lcm_bridge_node: share with teammates over LCM (real robots; not with team_topic)"/>
   <arg name="lcm_url" default="udpm://239.255.76.67:7667?ttl=1" doc="the team's LCM URL (bridge)"/>
@@ -39,6 +49,7 @@
           required="$(eval arg('required') and not arg('respawn_estimator'))"
           respawn="$(arg respawn_estimator)" respawn_delay="0.5">
       <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam if="$(eval arg('detection_noise') != '')" command="load" file="$(arg detection_noise)"/>
       <rosparam command="load" file="$(arg config)"/>
       <param name="robot_id" value="$(arg id)"/>
       <param name="team_size" value="$(arg team_size)"/>
@@ -55,6 +66,7 @@
     <node pkg="unik_search" type="planner_node" name="planner" output="$(arg output)"
           required="$(arg required)">
       <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam if="$(eval arg('detection_noise') != '')" command="load" file="$(arg detection_noise)"/>
       <rosparam command="load" file="$(arg config)"/>
       <param name="robot_id" value="$(arg id)"/>
       <param name="team_size" value="$(arg team_size)"/>
@@ -79,6 +91,24 @@
       <param name="team_key_file" value="$(arg team_key)"/>
       <param name="bridge/durable_log" value="$(arg durable_log)"/>
       <param name="bridge/stats_file" value="$(arg bridge_stats)"/>
+    </node>
+
+    <node if="$(arg detector)" pkg="unik_search" type="detector_node" name="detector" output="$(arg output)"
+          required="$(arg required)">
+      <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam command="load" file="$(arg config)"/>
+      <rosparam command="load" file="$(arg detector_config)"/>
+      <param name="robot_id" value="$(arg id)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
+      <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
+      <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
+      <param if="$(eval arg('detector_input') != '')" name="detector/input_width"
+             value="$(eval int(str(arg('detector_input')).split('x')[0]))"/>
+      <param if="$(eval arg('detector_input') != '')" name="detector/input_height"
+             value="$(eval int(str(arg('detector_input')).split('x')[1]))"/>
+      <param if="$(eval arg('detector_max_frame_age') != '')" name="detector/max_frame_age" type="double"
+             value="$(arg detector_max_frame_age)"/>
     </node>
 
     <node if="$(eval arg('team_topic') != '')" pkg="unik_search" type="team_relay_node" name="team_relay"

@@ -10,6 +10,7 @@
 #include <unik_search/RobotState.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "unik_search/perception/ros/camera_world.hpp"
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/node_util.hpp"
 
@@ -82,9 +83,11 @@ WorldNode::WorldNode(ros::NodeHandle& private_nh)
   for (int j = 0; j < params_.agents; ++j) {
     if (!sim_.serves(j)) continue;
     const std::string ns = robotNamespace(j) + "/";
-    measurement_pubs_[j] = advertise<unik_search::Measurement>(nh_, {ns + params_.measurements.topic,
-                                                                     params_.measurements.queue_size,
-                                                                     params_.measurements.latch});
+    if (params_.sensor_mode != "camera") {  // in camera mode the robots' detectors publish them
+      measurement_pubs_[j] = advertise<unik_search::Measurement>(nh_, {ns + params_.measurements.topic,
+                                                                       params_.measurements.queue_size,
+                                                                       params_.measurements.latch});
+    }
     state_pubs_[j] = advertise<unik_search::RobotState>(nh_, {ns + params_.robot_state.topic,
                                                               params_.robot_state.queue_size,
                                                               params_.robot_state.latch});
@@ -113,6 +116,11 @@ WorldNode::WorldNode(ros::NodeHandle& private_nh)
   ground_truth_pub_ = advertise<unik_search::GroundTruth>(nh_, params_.ground_truth);
   ground_truth_markers_pub_ = advertise<visualization_msgs::MarkerArray>(nh_, params_.ground_truth_markers);
   robot_markers_pub_ = advertise<visualization_msgs::MarkerArray>(nh_, params_.robot_markers);
+  if (params_.sensor_mode == "camera") {
+    std::vector<std::string> namespaces;
+    for (int j = 0; j < params_.agents; ++j) namespaces.push_back(robotNamespace(j));
+    camera_ = std::make_unique<CameraWorld>(nh_, private_nh_, params_, namespaces);
+  }
 
   publishGroundTruth();
   publishStaticTransforms();
@@ -132,12 +140,15 @@ WorldNode::WorldNode(ros::NodeHandle& private_nh)
   }
   std::string targets;
   for (int t : sim_.world().targets) targets += (targets.empty() ? "" : " ") + std::to_string(t);
-  ROS_INFO("world: %dx%d cells of %.3g m, %d robots, seed %d, targets at cells [%s], %s, time scale %g%s",
+  ROS_INFO("world: %dx%d cells of %.3g m, %d robots, seed %d, targets at cells [%s], %s, time scale %g%s, "
+           "%s sensor",
            params_.grid.width, params_.grid.height, params_.grid.cell_size_m, params_.agents,
            params_.seed, targets.c_str(), params_.lockstep ? "lockstep" : "free-running",
-           params_.time_scale, params_.time_scale > 0.0 ? "" : " (as fast as possible)");
+           params_.time_scale, params_.time_scale > 0.0 ? "" : " (as fast as possible)", params_.sensor_mode.c_str());
   if (params_.robot_id >= 0) ROS_INFO("world: simulating only %s", robotNamespace(params_.robot_id).c_str());
 }
+
+WorldNode::~WorldNode() = default;
 
 std::string WorldNode::robotNamespace(int robot) const {
   return params_.robot_prefix + std::to_string(robot);
@@ -185,6 +196,7 @@ void WorldNode::onBelief(size_t index, const unik_search::Belief::ConstPtr& msg)
 }
 
 bool WorldNode::mayProceed(std::string* waiting_for) const {
+  if (camera_ && !camera_->ready(waiting_for)) return false;
   if (params_.lockstep || params_.time_scale <= 0.0) {
     for (int j = 0; j < params_.agents; ++j) {
       if (sim_.serves(j) && sim_.robots()[j].phase == RobotPhase::kIdle) {
@@ -252,7 +264,11 @@ void WorldNode::step() {
     bool missing = false;
     for (const WatchedBelief& b : beliefs_) missing = missing || b.integrated < sim_.measurementsTaken();
     if (missing) {
-      measurement_pubs_[last_robot_].publish(last_measurement_);
+      if (camera_) {
+        camera_->resendLast();  // the robot's detector makes or repeats its measurement
+      } else {
+        measurement_pubs_[last_robot_].publish(last_measurement_);
+      }
       last_resend_ = now;
       ++resends_;
       ROS_DEBUG("resent %s's measurement %lu (%lu resends so far)", robotNamespace(last_robot_).c_str(),
@@ -275,9 +291,18 @@ void WorldNode::completeNextEvent() {
   msg.boot_epoch = boot_epoch_;
   msg.header.stamp = ros::Time::now();
   msg.header.frame_id = robotFrame(robot, params_.camera_optical_frame);
-  measurement_pubs_[robot].publish(msg);
+  if (camera_) {
+    // The detector looks the camera up on tf at the frame's stamp: send the
+    // pose at the action cell with that stamp first.
+    publishTransforms(msg.header.stamp);
+    camera_->publishFrame(robot, sim_.poseAt(robot, sim_time_s_), sim_.world().targets, msg.header.stamp,
+                          msg.header.frame_id);
+  } else {
+    measurement_pubs_[robot].publish(msg);
+  }
   last_robot_ = robot;
   last_measurement_ = msg;
+  last_resend_ = ros::WallTime::now();  // a new measurement (or frame) restarts the resend clock
   if (sim_.budgetSpent()) {
     for (int j = 0; j < params_.agents; ++j) {
       if (sim_.serves(j)) publishState(j);
@@ -313,9 +338,9 @@ void WorldNode::publishState(int robot) {
   state_pubs_[robot].publish(msg);
 }
 
-void WorldNode::publishTransforms() {
+void WorldNode::publishTransforms(ros::Time stamp) {
   std::vector<geometry_msgs::TransformStamped> transforms;
-  const ros::Time stamp = ros::Time::now();
+  if (stamp.isZero()) stamp = ros::Time::now();
   for (int j = 0; j < params_.agents; ++j) {
     if (!sim_.serves(j)) continue;
     const Pose2D pose = sim_.poseAt(j, sim_time_s_);
