@@ -70,12 +70,14 @@ TEST(WorldCamera, RendersTheRobotsViewForItsDetector) {
                                                     [&](const sensor_msgs::Image::ConstPtr& m) { depth = m; });
   auto info_sub = nh.subscribe<sensor_msgs::CameraInfo>("/robot_0/camera/color/camera_info", 1,
                                                         [&](const sensor_msgs::CameraInfo::ConstPtr& m) { info = m; });
-  boost::function<void(const ros::MessageEvent<const unik_search::Measurement>&)> on_measurement =
-      [&](const ros::MessageEvent<const unik_search::Measurement>& event) {
-        measurements.push_back(*event.getMessage());
-        publishers.push_back(event.getPublisherName());
-      };
-  auto measurement_sub = nh.subscribe("/robot_0/measurements", 10, on_measurement);
+  using MeasurementEvent = ros::MessageEvent<const unik_search::Measurement>;
+  const boost::function<void(const MeasurementEvent&)> on_measurement = [&](const MeasurementEvent& event) {
+    measurements.push_back(*event.getMessage());
+    publishers.push_back(event.getPublisherName());
+  };
+  ros::SubscribeOptions options;
+  options.initByFullCallbackType<const MeasurementEvent&>("/robot_0/measurements", 10, on_measurement);
+  ros::Subscriber measurement_sub = nh.subscribe(options);
   auto action_pub = nh.advertise<unik_search::SensingAction>("/robot_0/action", 10);
   tf2_ros::Buffer tf_buffer;
   tf2_ros::TransformListener tf_listener(tf_buffer);
