@@ -77,6 +77,16 @@ const TeamLinkParams& validated(const TeamLinkParams& params) {
 }
 }  // namespace
 
+std::string countsJson(const Counts& counts) {
+  std::string s = "{";
+  const char* sep = "";
+  for (const auto& [reason, n] : counts) {
+    s += std::string(sep) + "\"" + reason + "\": " + std::to_string(n);
+    sep = ", ";
+  }
+  return s + "}";
+}
+
 TeamLink::TeamLink(const TeamLinkParams& params, const Authenticator& auth)
     : params_(validated(params)),
       auth_(auth),
@@ -297,31 +307,38 @@ void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_
   ++peer.received;
 }
 
-void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us) {
-  unik_lcm::heartbeat_t msg;
-  const bool decoded = msg.decode(data, 0, static_cast<int>(size)) == static_cast<int>(size);
-  std::lock_guard<std::mutex> lock(mutex_);
+bool TeamLink::acceptControlHeader(bool decoded, int robot, bool known_version, int64_t boot_epoch) {
   if (!decoded) {
     ++stats_.rejected_unauthenticated[toString(RejectReason::kDecodeFailed)];
-    return;
+    return false;
   }
-  const int robot = msg.robot_id;
   if (robot == params_.robot_id) {
     ++stats_.own_echoes;
-    return;
+    return false;
   }
   if (robot < 0 || robot >= params_.team_size) {
     countRejected(robot, RejectReason::kUnknownRobot);
-    return;
+    return false;
   }
-  if (msg.version != unik_lcm::heartbeat_t::VERSION) {
+  if (!known_version) {
     countRejected(robot, RejectReason::kBadVersion);
-    return;
+    return false;
   }
-  if (msg.boot_epoch <= 0) {
+  if (boot_epoch <= 0) {
     countRejected(robot, RejectReason::kBadEpoch);
+    return false;
+  }
+  return true;
+}
+
+void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us) {
+  unik_lcm::heartbeat_t msg{};  // zeros: read only once decoded
+  const bool decoded = msg.decode(data, 0, static_cast<int>(size)) == static_cast<int>(size);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!acceptControlHeader(decoded, msg.robot_id, msg.version == unik_lcm::heartbeat_t::VERSION, msg.boot_epoch)) {
     return;
   }
+  const int robot = msg.robot_id;
   for (const unik_lcm::source_count_t& s : msg.sources) {
     if (s.robot_id < 0 || s.robot_id >= params_.team_size) {
       countRejected(robot, RejectReason::kUnknownRobot);
@@ -354,30 +371,13 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
 }
 
 void TeamLink::handleRequest(const uint8_t* data, size_t size, int64_t now_us) {
-  unik_lcm::request_t msg;
+  unik_lcm::request_t msg{};  // zeros: read only once decoded
   const bool decoded = msg.decode(data, 0, static_cast<int>(size)) == static_cast<int>(size);
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!decoded) {
-    ++stats_.rejected_unauthenticated[toString(RejectReason::kDecodeFailed)];
+  if (!acceptControlHeader(decoded, msg.robot_id, msg.version == unik_lcm::request_t::VERSION, msg.boot_epoch)) {
     return;
   }
   const int robot = msg.robot_id;
-  if (robot == params_.robot_id) {
-    ++stats_.own_echoes;
-    return;
-  }
-  if (robot < 0 || robot >= params_.team_size) {
-    countRejected(robot, RejectReason::kUnknownRobot);
-    return;
-  }
-  if (msg.version != unik_lcm::request_t::VERSION) {
-    countRejected(robot, RejectReason::kBadVersion);
-    return;
-  }
-  if (msg.boot_epoch <= 0) {
-    countRejected(robot, RejectReason::kBadEpoch);
-    return;
-  }
   for (const unik_lcm::seq_range_t& r : msg.ranges) {
     if (r.first < 0 || r.count < 1 || r.count > unik_lcm::request_t::MAX_COUNT) {
       countRejected(robot, RejectReason::kBadSequence);
@@ -415,7 +415,7 @@ std::vector<uint8_t> TeamLink::encodeSigned(T& msg, const std::string& channel) 
 }
 
 std::vector<uint8_t> TeamLink::makeHeartbeat(int64_t now_us) {
-  unik_lcm::heartbeat_t msg;
+  unik_lcm::heartbeat_t msg{};  // zeros: read only once decoded
   msg.version = unik_lcm::heartbeat_t::VERSION;
   msg.robot_id = static_cast<int16_t>(params_.robot_id);
   msg.boot_epoch = params_.boot_epoch;
@@ -442,7 +442,7 @@ std::vector<uint8_t> TeamLink::makeHeartbeat(int64_t now_us) {
 }
 
 std::vector<uint8_t> TeamLink::makeRequest(int64_t now_us) {
-  unik_lcm::request_t msg;
+  unik_lcm::request_t msg{};  // zeros: read only once decoded
   for (const auto& [key, source] : sources_) {
     if (key.robot == params_.robot_id) continue;
     const size_t room = unik_lcm::request_t::MAX_RANGES - msg.ranges.size();

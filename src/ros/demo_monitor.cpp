@@ -20,10 +20,8 @@ MonitorParams loadMonitorParams(ParamReader& reader) {
   reader.checkRange("agents", p.agents, 1, 1024);
   reader.require("targets", &p.targets);
   reader.checkRange("targets", p.targets, 0, 1 << 20);
-  reader.get("seed", &p.seed);
-  reader.checkRange("seed", p.seed, 0, std::numeric_limits<int>::max());
-  reader.get("max_measurements", &p.max_measurements);
-  reader.checkRange("max_measurements", p.max_measurements, 1, std::numeric_limits<int>::max());
+  reader.getInRange("seed", &p.seed, 0, std::numeric_limits<int>::max());
+  reader.getInRange("max_measurements", &p.max_measurements, 1, std::numeric_limits<int>::max());
   reader.get("out_dir", &p.out_dir);
   if (p.out_dir.empty()) reader.fail("out_dir", "is required");
   reader.get("belief_topic", &p.belief_topic);
@@ -32,10 +30,8 @@ MonitorParams loadMonitorParams(ParamReader& reader) {
   reader.get("estimator_params", &p.estimator_params);
   reader.get("progress_period", &p.progress_period_s);
   reader.checkPositive("progress_period", p.progress_period_s);
-  reader.get("timeout", &p.timeout_s);
-  reader.checkAtLeast("timeout", p.timeout_s, 0.0);
-  reader.get("stall_timeout", &p.stall_timeout_s);
-  reader.checkAtLeast("stall_timeout", p.stall_timeout_s, 0.0);
+  reader.getAtLeast("timeout", &p.timeout_s, 0.0);
+  reader.getAtLeast("stall_timeout", &p.stall_timeout_s, 0.0);
   return p;
 }
 

@@ -143,6 +143,26 @@ void ParamReader::checkOneOf(const std::string& key, const std::string& value,
   fail(key, "= \"" + value + "\" is not one of: " + list);
 }
 
+void ParamReader::getAtLeast(const std::string& key, double* value, double lo) {
+  get(key, value);
+  checkAtLeast(key, *value, lo);
+}
+
+void ParamReader::getInRange(const std::string& key, int* value, int lo, int hi) {
+  get(key, value);
+  checkRange(key, *value, lo, hi);
+}
+
+void ParamReader::getInRange(const std::string& key, double* value, double lo, double hi) {
+  get(key, value);
+  checkRange(key, *value, lo, hi);
+}
+
+void ParamReader::getNonEmpty(const std::string& key, std::string* value) {
+  get(key, value);
+  if (value->empty()) fail(key, "must not be empty");
+}
+
 std::vector<std::string> ParamReader::unreadParameters(const std::vector<std::string>& groups) const {
   std::vector<std::string> names;
   if (!nh_.getParamNames(names)) return {};
@@ -287,8 +307,7 @@ EstimatorParams loadEstimatorParams(ParamReader& reader) {
   p.belief = readTopic(reader, "estimator/publishers/belief", p.belief);
   p.heatmap = readTopic(reader, "estimator/publishers/belief_heatmap", p.heatmap);
   p.integrated = readTopic(reader, "estimator/publishers/integrated_measurements", p.integrated);
-  reader.get("estimator/services/integrated_log", &p.integrated_log_service);
-  if (p.integrated_log_service.empty()) reader.fail("estimator/services/integrated_log", "must not be empty");
+  reader.getNonEmpty("estimator/services/integrated_log", &p.integrated_log_service);
   finish(reader, p.inference.params, "inference");
   return p;
 }
@@ -296,8 +315,7 @@ EstimatorParams loadEstimatorParams(ParamReader& reader) {
 PlannerParams loadPlannerParams(ParamReader& reader) {
   PlannerParams p;
   readCommonTeam(reader, &p.robot_id, &p.team_size, 0);
-  reader.get("seed", &p.seed);
-  reader.checkRange("seed", p.seed, 0, std::numeric_limits<int>::max());
+  reader.getInRange("seed", &p.seed, 0, std::numeric_limits<int>::max());
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);
   p.inference = readInference(reader, p.sensor);
@@ -322,20 +340,15 @@ PlannerParams loadPlannerParams(ParamReader& reader) {
   }
   reader.get("planner/nats_signal", &p.inference.params.nats_ts.signal);
   reader.checkPositive("planner/nats_signal", p.inference.params.nats_ts.signal);
-  reader.get("planner/belief_wait_timeout", &p.belief_wait_timeout_s);
-  reader.checkAtLeast("planner/belief_wait_timeout", p.belief_wait_timeout_s, 0.0);
-  reader.get("planner/frame_id", &p.frame_id);
-  if (p.frame_id.empty()) reader.fail("planner/frame_id", "must not be empty");
-  reader.get("planner/no_publisher_warning", &p.no_publisher_warning_s);
-  reader.checkAtLeast("planner/no_publisher_warning", p.no_publisher_warning_s, 0.0);
-  reader.get("planner/service_timeout", &p.service_timeout_s);
-  reader.checkAtLeast("planner/service_timeout", p.service_timeout_s, 0.0);
+  reader.getAtLeast("planner/belief_wait_timeout", &p.belief_wait_timeout_s, 0.0);
+  reader.getNonEmpty("planner/frame_id", &p.frame_id);
+  reader.getAtLeast("planner/no_publisher_warning", &p.no_publisher_warning_s, 0.0);
+  reader.getAtLeast("planner/service_timeout", &p.service_timeout_s, 0.0);
   p.robot_state = readTopic(reader, "planner/subscribers/robot_state", p.robot_state);
   p.integrated = readTopic(reader, "planner/subscribers/integrated_measurements", p.integrated);
   p.action = readTopic(reader, "planner/publishers/action", p.action);
   p.goal = readTopic(reader, "planner/publishers/goal", p.goal);
-  reader.get("planner/services/integrated_log", &p.integrated_log_service);
-  if (p.integrated_log_service.empty()) reader.fail("planner/services/integrated_log", "must not be empty");
+  reader.getNonEmpty("planner/services/integrated_log", &p.integrated_log_service);
   finish(reader, p.inference.params, "planner");
   return p;
 }
@@ -344,37 +357,27 @@ WorldParams loadWorldParams(ParamReader& reader) {
   WorldParams p;
   reader.require("agents", &p.agents);
   reader.checkRange("agents", p.agents, 1, 1024);
-  reader.get("world/robot_id", &p.robot_id);
-  reader.checkRange("world/robot_id", p.robot_id, -1, p.agents - 1);
-  reader.get("seed", &p.seed);
-  reader.checkRange("seed", p.seed, 0, std::numeric_limits<int>::max());
+  reader.getInRange("world/robot_id", &p.robot_id, -1, p.agents - 1);
+  reader.getInRange("seed", &p.seed, 0, std::numeric_limits<int>::max());
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);
-  reader.get("world/targets", &p.targets);
-  reader.checkRange("world/targets", p.targets, 0, p.grid.cellCount());
+  reader.getInRange("world/targets", &p.targets, 0, p.grid.cellCount());
   reader.get("world/speed", &p.speed_mps);
   reader.checkPositive("world/speed", p.speed_mps);
-  reader.get("world/sensing_duration", &p.sensing_duration_s);
-  reader.checkAtLeast("world/sensing_duration", p.sensing_duration_s, 0.0);
-  reader.get("world/time_scale", &p.time_scale);
-  reader.checkAtLeast("world/time_scale", p.time_scale, 0.0);
+  reader.getAtLeast("world/sensing_duration", &p.sensing_duration_s, 0.0);
+  reader.getAtLeast("world/time_scale", &p.time_scale, 0.0);
   reader.get("world/lockstep", &p.lockstep);
   reader.get("world/wait_for_robot_beliefs", &p.wait_for_robot_beliefs);
   reader.get("world/extra_belief_topics", &p.extra_belief_topics);
-  reader.get("world/max_measurements", &p.max_measurements);
-  reader.checkRange("world/max_measurements", p.max_measurements, 0, std::numeric_limits<int>::max());
-  reader.get("world/start_delay", &p.start_delay_s);
-  reader.checkAtLeast("world/start_delay", p.start_delay_s, 0.0);
-  reader.get("world/tf_rate", &p.tf_rate_hz);
-  reader.checkRange("world/tf_rate", p.tf_rate_hz, 0.1, 1000.0);
-  reader.get("world/marker_rate", &p.marker_rate_hz);
-  reader.checkRange("world/marker_rate", p.marker_rate_hz, 0.0, 100.0);
+  reader.getInRange("world/max_measurements", &p.max_measurements, 0, std::numeric_limits<int>::max());
+  reader.getAtLeast("world/start_delay", &p.start_delay_s, 0.0);
+  reader.getInRange("world/tf_rate", &p.tf_rate_hz, 0.1, 1000.0);
+  reader.getInRange("world/marker_rate", &p.marker_rate_hz, 0.0, 100.0);
   reader.get("world/stall_warning", &p.stall_warning_s);
   reader.checkPositive("world/stall_warning", p.stall_warning_s);
   reader.get("world/resend_period", &p.resend_period_s);
   reader.checkPositive("world/resend_period", p.resend_period_s);
-  reader.get("world/warn_period", &p.warn_period_s);
-  reader.checkAtLeast("world/warn_period", p.warn_period_s, 0.0);
+  reader.getAtLeast("world/warn_period", &p.warn_period_s, 0.0);
   reader.get("world/frames/map", &p.map_frame);
   reader.get("world/frames/robot_prefix", &p.robot_prefix);
   reader.get("world/frames/base_link", &p.base_frame);

@@ -6,8 +6,7 @@ RelayParams loadRelayParams(ParamReader& reader) {
   RelayParams p;
   p.input = readTopic(reader, "subscribers/measurements", p.input);
   p.output = readTopic(reader, "publishers/team", p.output);
-  reader.get("no_publisher_warning", &p.no_publisher_warning_s);
-  reader.checkAtLeast("no_publisher_warning", p.no_publisher_warning_s, 0.0);
+  reader.getAtLeast("no_publisher_warning", &p.no_publisher_warning_s, 0.0);
   return p;
 }
 

@@ -51,6 +51,8 @@ struct TeamLinkParams {
 };
 
 using Counts = std::map<std::string, uint64_t>;
+// {"reason": n, ...}: counts as a JSON object (stats files, diagnostics).
+std::string countsJson(const Counts& counts);
 
 struct PeerStats {
   uint64_t received = 0;    // measurements taken by this peer, first copies, handed on
@@ -162,6 +164,10 @@ class TeamLink {
   bool newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch, int64_t counter);
   void storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t now_us);
   void handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_us);
+  // The checks a heartbeat or request passes before its body is read (under
+  // mutex_): decoded, not an echo, a team member, this VERSION, an epoch.
+  // Counts the first that fails and returns false.
+  bool acceptControlHeader(bool decoded, int robot, bool known_version, int64_t boot_epoch);
   void handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us);
   void handleRequest(const uint8_t* data, size_t size, int64_t now_us);
   std::vector<uint8_t> makeHeartbeat(int64_t now_us);

@@ -43,6 +43,11 @@ class ParamReader {
   void checkRange(const std::string& key, double value, double lo, double hi) const;
   void checkOneOf(const std::string& key, const std::string& value,
                   const std::vector<std::string>& allowed) const;
+  // get, then the check.
+  void getAtLeast(const std::string& key, double* value, double lo);
+  void getInRange(const std::string& key, int* value, int lo, int hi);
+  void getInRange(const std::string& key, double* value, double lo, double hi);
+  void getNonEmpty(const std::string& key, std::string* value);
 
   [[noreturn]] void fail(const std::string& key, const std::string& why) const;
   std::string resolve(const std::string& key) const;

@@ -43,14 +43,12 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
     reader.fail("team_key_file", "is unusable: " + error);
   }
 
-  reader.get("bridge/receive_buffer_bytes", &p.receive_buffer_bytes);
-  reader.checkRange("bridge/receive_buffer_bytes", p.receive_buffer_bytes, 65536, 1 << 30);
+  reader.getInRange("bridge/receive_buffer_bytes", &p.receive_buffer_bytes, 65536, 1 << 30);
   reader.get("bridge/channel_prefix", &p.channel_prefix);
   if (p.channel_prefix.empty() || p.channel_prefix.size() > 40) {
     reader.fail("bridge/channel_prefix", "must have 1 to 40 characters");
   }
-  reader.get("bridge/budget_bytes_per_s", &p.budget_bytes_per_s);
-  reader.checkRange("bridge/budget_bytes_per_s", p.budget_bytes_per_s, 0.0, 1e9);
+  reader.getInRange("bridge/budget_bytes_per_s", &p.budget_bytes_per_s, 0.0, 1e9);
   for (const auto& [key, value] :
        {std::pair<const char*, double*>{"bridge/heartbeat_period", &p.heartbeat_period_s},
         {"bridge/request_period", &p.request_period_s},
@@ -61,26 +59,21 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
     reader.get(key, value);
     reader.checkRange(key, *value, 0.001, 3600.0);
   }
-  reader.get("bridge/reoffer_suppress", &p.reoffer_suppress_s);
-  reader.checkRange("bridge/reoffer_suppress", p.reoffer_suppress_s, 0.0, 3600.0);
+  reader.getInRange("bridge/reoffer_suppress", &p.reoffer_suppress_s, 0.0, 3600.0);
   readCapacity(reader, "bridge/queues/inbound", &p.inbound_capacity);
   readCapacity(reader, "bridge/queues/outbound", &p.outbound_capacity);
   readCapacity(reader, "bridge/queues/reoffer", &p.reoffer_capacity);
   readCapacity(reader, "bridge/queues/store", &p.store_capacity);
   readCapacity(reader, "bridge/queues/pending", &p.pending_capacity);
-  reader.get("bridge/max_epochs_per_robot", &p.max_epochs_per_robot);
-  reader.checkRange("bridge/max_epochs_per_robot", p.max_epochs_per_robot, 1, 100000);
+  reader.getInRange("bridge/max_epochs_per_robot", &p.max_epochs_per_robot, 1, 100000);
   reader.get("bridge/durable_log", &p.durable_log);
   reader.get("bridge/stats_file", &p.stats_file);
-  reader.get("bridge/warn_period", &p.warn_period_s);
-  reader.checkAtLeast("bridge/warn_period", p.warn_period_s, 0.0);
-  reader.get("bridge/no_publisher_warning", &p.no_publisher_warning_s);
-  reader.checkAtLeast("bridge/no_publisher_warning", p.no_publisher_warning_s, 0.0);
+  reader.getAtLeast("bridge/warn_period", &p.warn_period_s, 0.0);
+  reader.getAtLeast("bridge/no_publisher_warning", &p.no_publisher_warning_s, 0.0);
   p.measurements = readTopic(reader, "bridge/subscribers/measurements", p.measurements);
   p.integrated = readTopic(reader, "bridge/subscribers/integrated_measurements", p.integrated);
   p.team_measurements = readTopic(reader, "bridge/publishers/team_measurements", p.team_measurements);
-  reader.get("bridge/services/integrated_log", &p.integrated_log_service);
-  if (p.integrated_log_service.empty()) reader.fail("bridge/services/integrated_log", "must not be empty");
+  reader.getNonEmpty("bridge/services/integrated_log", &p.integrated_log_service);
 
   const std::string invalid = teamLinkParams(p, 1).validate();
   if (!invalid.empty()) reader.fail("bridge", "is invalid: " + invalid);

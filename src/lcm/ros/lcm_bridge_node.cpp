@@ -33,16 +33,6 @@ constexpr int kRefusedKey = 4;
 // At most this many measurements handed over again per redelivery period.
 constexpr size_t kMaxHandedAgain = 1000;
 
-std::string jsonCounts(const unik::team::Counts& counts) {
-  std::string s = "{";
-  const char* sep = "";
-  for (const auto& [reason, n] : counts) {
-    s += std::string(sep) + "\"" + reason + "\": " + std::to_string(n);
-    sep = ", ";
-  }
-  return s + "}";
-}
-
 void addCounts(diagnostic_updater::DiagnosticStatusWrapper& status, const std::string& prefix,
                const unik::team::Counts& counts) {
   uint64_t total = 0;
@@ -349,7 +339,7 @@ std::string LcmBridgeNode::statsJson() const {
              ", \"duplicates\": " + std::to_string(p.duplicates) + ", \"gaps\": " + std::to_string(p.gaps) +
              ", \"heartbeats\": " + std::to_string(p.heartbeats) + ", \"requests\": " + std::to_string(p.requests) +
              ", \"last_heard_utime\": " + std::to_string(p.last_heard_us) + ", \"rejected\": " +
-             jsonCounts(p.rejected) + "}";
+             unik::team::countsJson(p.rejected) + "}";
     sep = ", ";
   }
   peers += "}";
@@ -368,7 +358,7 @@ std::string LcmBridgeNode::statsJson() const {
          ", \"awaiting_integration\": " + std::to_string(pending_.load()) +
          ", \"estimator_restarts\": " + std::to_string(estimator_restarts_.load()) +
          ", \"duplicates_dropped\": " + std::to_string(s.duplicates()) +
-         ", \"rejected\": " + jsonCounts(s.rejectedAll()) + ", \"peers\": " + peers + "}\n";
+         ", \"rejected\": " + unik::team::countsJson(s.rejectedAll()) + ", \"peers\": " + peers + "}\n";
 }
 
 }  // namespace unik_ros

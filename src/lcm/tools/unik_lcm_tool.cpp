@@ -105,16 +105,6 @@ int keygen(int argc, char** argv) {
   return 0;
 }
 
-std::string jsonCounts(const unik::team::Counts& counts) {
-  std::string s = "{";
-  const char* sep = "";
-  for (const auto& [reason, n] : counts) {
-    s += std::string(sep) + "\"" + reason + "\": " + std::to_string(n);
-    sep = ", ";
-  }
-  return s + "}";
-}
-
 int agent(int argc, char** argv) {
   Args args;
   std::string error;
@@ -242,7 +232,7 @@ int agent(int argc, char** argv) {
       ", \"reoffers_sent\": " + std::to_string(stats.reoffers_sent) +
       ", \"requests_sent\": " + std::to_string(stats.requests_sent) +
       ", \"publish_failed\": " + std::to_string(stats.publish_failed) +
-      ", \"rejected\": " + jsonCounts(stats.rejectedAll()) + "}\n";
+      ", \"rejected\": " + unik::team::countsJson(stats.rejectedAll()) + "}\n";
   std::cout << json;
   if (args.has("--out")) {
     const std::string dir = args.get("--out", "");

@@ -66,8 +66,7 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
   DetectorNodeParams p;
   reader.require("robot_id", &p.robot_id);
   reader.checkRange("robot_id", p.robot_id, 0, 1023);
-  reader.get("seed", &p.seed);
-  reader.checkRange("seed", p.seed, 0, std::numeric_limits<int>::max());
+  reader.getInRange("seed", &p.seed, 0, std::numeric_limits<int>::max());
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);
 
@@ -91,10 +90,8 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
   reader.get("detector/input_height", &d.input_height);
   checkInputSize(reader, "detector/input_width", d.input_width);
   checkInputSize(reader, "detector/input_height", d.input_height);
-  reader.get("detector/confidence_threshold", &d.confidence_threshold);
-  reader.checkRange("detector/confidence_threshold", d.confidence_threshold, 1e-6, 1.0 - 1e-6);
-  reader.get("detector/nms_threshold", &d.nms_threshold);
-  reader.checkRange("detector/nms_threshold", d.nms_threshold, 1e-6, 1.0);
+  reader.getInRange("detector/confidence_threshold", &d.confidence_threshold, 1e-6, 1.0 - 1e-6);
+  reader.getInRange("detector/nms_threshold", &d.nms_threshold, 1e-6, 1.0);
 
   std::string depth_kind = unik::perception::toString(p.pipeline.depth_kind);
   reader.get("detector/depth_kind", &depth_kind);
@@ -105,19 +102,13 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
   p.pipeline.measurement.range_noise = p.sensor.location;
 
   int boot_epoch = -1;
-  reader.get("detector/boot_epoch", &boot_epoch);
-  reader.checkRange("detector/boot_epoch", boot_epoch, -1, std::numeric_limits<int>::max());
+  reader.getInRange("detector/boot_epoch", &boot_epoch, -1, std::numeric_limits<int>::max());
   p.boot_epoch = boot_epoch;
-  reader.get("detector/map_frame", &p.map_frame);
-  if (p.map_frame.empty()) reader.fail("detector/map_frame", "must not be empty");
-  reader.get("detector/max_frame_age", &p.max_frame_age_s);
-  reader.checkAtLeast("detector/max_frame_age", p.max_frame_age_s, 0.0);
-  reader.get("detector/tf_timeout", &p.tf_timeout_s);
-  reader.checkRange("detector/tf_timeout", p.tf_timeout_s, 0.0, 60.0);
-  reader.get("detector/warn_period", &p.warn_period_s);
-  reader.checkAtLeast("detector/warn_period", p.warn_period_s, 0.0);
-  reader.get("detector/no_publisher_warning", &p.no_publisher_warning_s);
-  reader.checkAtLeast("detector/no_publisher_warning", p.no_publisher_warning_s, 0.0);
+  reader.getNonEmpty("detector/map_frame", &p.map_frame);
+  reader.getAtLeast("detector/max_frame_age", &p.max_frame_age_s, 0.0);
+  reader.getInRange("detector/tf_timeout", &p.tf_timeout_s, 0.0, 60.0);
+  reader.getAtLeast("detector/warn_period", &p.warn_period_s, 0.0);
+  reader.getAtLeast("detector/no_publisher_warning", &p.no_publisher_warning_s, 0.0);
   p.image = readTopic(reader, "detector/subscribers/image", p.image);
   p.depth = readTopic(reader, "detector/subscribers/depth", p.depth);
   p.camera_info = readTopic(reader, "detector/subscribers/camera_info", p.camera_info);
