@@ -7,6 +7,10 @@
 
 #include <Eigen/Cholesky>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 namespace unik {
 
 std::string PlanningParams::validate() const {
@@ -115,7 +119,7 @@ struct SharedTerms {
 // Actions evaluated together, one per SIMD lane: every step below is the
 // same scalar algorithm on kLanes independent Q x Q problems, written on
 // lane vectors (Eigen packets), so it vectorizes without shuffles.
-constexpr int kLanes = 8;
+constexpr int kLanes = TsUnikPlanner::kSimdLanes;
 using Lanes = Eigen::Array<double, kLanes, 1>;
 using LaneVector = std::vector<Lanes, Eigen::aligned_allocator<Lanes>>;
 
@@ -135,7 +139,6 @@ struct LaneWorkspace {
 
 struct LaneInput {
   const std::vector<FovCell>* rows;
-  const uint32_t* pairs;    // q x q band indexes
   const double* variances;  // sigma^2 per row
   const size_t* field_start;  // per row: its location field in `fields`
 };
@@ -146,7 +149,8 @@ struct LaneInput {
 // triangle), then with Z = S^-1, u = Z d_F, T = Z G:
 //   u^T G u, tr(Z G Z Sigma_z) = sum_a sigma_a^2 (T Z)_aa + sum_loc sigma_ab (T Z)_ab.
 template <typename SwapEntry>
-void evaluateLanes(const LaneInput* input, int lanes, int q, const std::vector<SwapEntry>& fields,
+void evaluateLanes(const LaneInput* input, int lanes, int q, const uint32_t* lane_pairs,
+                   const std::vector<SwapEntry>& fields,
                    const SharedTerms& t, LaneWorkspace& w, RewardTerms* out) {
   w.resize(q);
   const std::vector<double>& band_p = *t.band_p;
@@ -161,20 +165,23 @@ void evaluateLanes(const LaneInput* input, int lanes, int q, const std::vector<S
   std::vector<Entry> location;
   const bool lookahead_fields = t.lookahead == LookaheadNoise::kSampleDetections && t.unik->model_location;
   const LaneInput* lane_in[kLanes];
-  for (int lane = 0; lane < kLanes; ++lane) lane_in[lane] = &input[lane < lanes ? lane : lanes - 1];
+  if (lanes < 1 || lanes > kLanes) throw std::logic_error("TS-UnIK: a lane group of " + std::to_string(lanes));
+  for (int lane = 0; lane < kLanes; ++lane) lane_in[lane] = &input[std::min(lane, lanes - 1)];
   // Gather the lower triangles of P_FF and G, one lane vector per entry.
+  const uint32_t* pair = lane_pairs;
   for (int i = 0; i < q; ++i) {
-    for (int j = 0; j <= i; ++j) {
+    for (int j = 0; j <= i; ++j, pair += kLanes) {
       const size_t k = i * qq + j;
-      Lanes p_values;
-      Lanes p2_values;
+#if defined(__AVX512F__)
+      const __m256i idx = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pair));
+      _mm512_storeu_pd(s[k].data(), _mm512_i32gather_pd(idx, band_p.data(), 8));
+      _mm512_storeu_pd(g[k].data(), _mm512_i32gather_pd(idx, band_p2.data(), 8));
+#else
       for (int lane = 0; lane < kLanes; ++lane) {
-        const uint32_t idx = lane_in[lane]->pairs[k];
-        p_values[lane] = band_p[idx];
-        p2_values[lane] = band_p2[idx];
+        s[k][lane] = band_p[pair[lane]];
+        g[k][lane] = band_p2[pair[lane]];
       }
-      s[k] = p_values;
-      g[k] = p2_values;
+#endif
     }
   }
   for (int lane = 0; lane < kLanes; ++lane) {
@@ -366,13 +373,39 @@ TsUnikPlanner::TsUnikPlanner(const ActionSet& actions, const TsUnikParams& param
       if (it == range_values_.end()) it = range_values_.insert(range_values_.end(), row.range_cells);
       row_range_id_.push_back(static_cast<uint16_t>(it - range_values_.begin()));
     }
-    pair_start_.push_back(pair_index_.size());
-    for (const FovCell& a : rows) {
-      for (const FovCell& b : rows) {
-        pair_index_.push_back(static_cast<uint32_t>(band_->index(std::min(a.cell, b.cell), std::max(a.cell, b.cell))));
+  }
+  // Groups as the actions come, by FOV size; a group is closed when full,
+  // the rest at the end by size.
+  const std::vector<int>& ids = actions.feasibleIds();
+  std::vector<std::vector<int>> pending(actions.maxFovSize() + 1);
+  auto close = [&](int q) {
+    std::vector<int>& group = pending[q];
+    if (group.empty()) return;
+    ActionGroup g;
+    g.fov_size = q;
+    g.actions = group;
+    g.pairs_start = lane_pairs_.size();
+    lane_pairs_.resize(g.pairs_start + static_cast<size_t>(q) * (q + 1) / 2 * kSimdLanes);
+    for (int lane = 0; lane < kSimdLanes; ++lane) {
+      const auto& rows = actions.fov(ids[group[std::min<size_t>(lane, group.size() - 1)]]);
+      size_t k = 0;
+      for (int i = 0; i < q; ++i) {
+        for (int j = 0; j <= i; ++j, ++k) {
+          const int lo = std::min(rows[i].cell, rows[j].cell);
+          const int hi = std::max(rows[i].cell, rows[j].cell);
+          lane_pairs_[g.pairs_start + k * kSimdLanes + lane] = static_cast<uint32_t>(band_->index(lo, hi));
+        }
       }
     }
+    groups_.push_back(std::move(g));
+    group.clear();
+  };
+  for (size_t a = 0; a < ids.size(); ++a) {
+    const int q = static_cast<int>(actions.fov(ids[a]).size());
+    pending[q].push_back(static_cast<int>(a));
+    if (static_cast<int>(pending[q].size()) == kSimdLanes) close(q);
   }
+  for (int q = 0; q <= actions.maxFovSize(); ++q) close(q);
 }
 
 Eigen::VectorXd TsUnikPlanner::samplePosterior(const UnikFilter& belief, Rng& rng) {
@@ -467,29 +500,19 @@ std::vector<RewardTerms> TsUnikPlanner::rewards(const UnikFilter& belief,
   prepareModel(unik);
   const std::vector<int>& ids = actions_.feasibleIds();
   std::vector<RewardTerms> out(ids.size());
-  // Actions grouped by field-of-view size, kLanes at a time.
-  std::vector<std::vector<int>> pending(actions_.maxFovSize() + 1);
   LaneWorkspace workspace;
   LaneInput lane_input[kLanes];
   RewardTerms lane_out[kLanes];
-  auto flush = [&](int q) {
-    std::vector<int>& group = pending[q];
-    if (group.empty()) return;
-    for (size_t lane = 0; lane < group.size(); ++lane) {
-      const size_t a = static_cast<size_t>(group[lane]);
-      lane_input[lane] = {&actions_.fov(ids[a]), pair_index_.data() + pair_start_[a],
-                          row_variance_.data() + row_start_[a], field_start_.data() + row_start_[a]};
+  for (const ActionGroup& group : groups_) {
+    for (size_t lane = 0; lane < group.actions.size(); ++lane) {
+      const size_t a = static_cast<size_t>(group.actions[lane]);
+      lane_input[lane] = {&actions_.fov(ids[a]), row_variance_.data() + row_start_[a],
+                          field_start_.data() + row_start_[a]};
     }
-    evaluateLanes(lane_input, static_cast<int>(group.size()), q, field_entries_, shared, workspace, lane_out);
-    for (size_t lane = 0; lane < group.size(); ++lane) out[group[lane]] = lane_out[lane];
-    group.clear();
-  };
-  for (size_t a = 0; a < ids.size(); ++a) {
-    const int q = static_cast<int>(actions_.fov(ids[a]).size());
-    pending[q].push_back(static_cast<int>(a));
-    if (static_cast<int>(pending[q].size()) == kLanes) flush(q);
+    evaluateLanes(lane_input, static_cast<int>(group.actions.size()), group.fov_size,
+                  lane_pairs_.data() + group.pairs_start, field_entries_, shared, workspace, lane_out);
+    for (size_t lane = 0; lane < group.actions.size(); ++lane) out[group.actions[lane]] = lane_out[lane];
   }
-  for (int q = 0; q <= actions_.maxFovSize(); ++q) flush(q);
   return out;
 }
 

@@ -148,6 +148,10 @@ bool addLocationTerms(const std::vector<FovCell>& rows, const std::vector<double
 
 Eigen::MatrixXd noiseCovariance(const std::vector<FovCell>& rows, const std::vector<double>& y,
                                 const UnikParams& params) {
+  if (y.size() != rows.size()) {
+    throw std::invalid_argument("UnIK: " + std::to_string(y.size()) + " observations for " +
+                                std::to_string(rows.size()) + " field-of-view rows");
+  }
   const int q_count = static_cast<int>(rows.size());
   Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(q_count, q_count);
   for (int q = 0; q < q_count; ++q) sigma(q, q) = detectionVariance(rows[q], params);
@@ -232,24 +236,44 @@ void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,
   // A = X P X^T + Sigma_z; S = A + lambda I (eq. 4); K = P X^T S^-1 (Q x Q
   // core S^-1 kept separate: every product with P X^T is one M x Q x Q GEMM).
   const Eigen::MatrixXd a = p_ff + sigma_z;
-  Eigen::MatrixXd innovation_cov = a;
-  innovation_cov.diagonal().array() += params_.regularization;
-  const Eigen::MatrixXd gain_core = inverseSpd(innovation_cov);  // S^-1
   Eigen::VectorXd residual(q_count);
   for (int q = 0; q < q_count; ++q) residual[q] = y[q] - mean_[cells[q]];
-  mean_.noalias() += p_x * (gain_core * residual);  // eq. (5): K (y - X beta_hat)
 
   // Joseph form (eq. 6), P_new = (I - K X) P (I - K X)^T + K Sigma_z K^T. With
   // K = P X^T Kq it expands, for any core Kq, to
   //   P_new = P + P X^T H (P X^T)^T,  H = Kq A Kq^T - Kq - Kq^T,
   // a symmetric rank-Q update (H = -S^-1 (S + lambda I) S^-1 when Kq = S^-1).
-  Eigen::MatrixXd h = gain_core * a * gain_core.transpose() - gain_core - gain_core.transpose();
-  h = 0.5 * (h + h.transpose());
   // -H is positive definite; P -= W W^T with W = P X^T chol(-H) writes only
   // the lower triangle.
-  const Eigen::LLT<Eigen::MatrixXd> neg_h(-h);
-  if (neg_h.info() == Eigen::Success) {
-    const Eigen::MatrixXd w = p_x * neg_h.matrixL().toDenseMatrix();
+  Eigen::MatrixXd h;
+  Eigen::MatrixXd w;
+  bool factored = false;
+  if (params_.regularization == 0.0) {
+    // S = A = L L^T: -H = S^-1, so W = P X^T L^-T (one triangular solve) and
+    // K (y - X beta_hat) = W L^-1 (y - X beta_hat): no inverse, no H.
+    const Eigen::LLT<Eigen::MatrixXd> s_chol(a);
+    if (s_chol.info() == Eigen::Success) {
+      w = p_x;
+      s_chol.matrixU().solveInPlace<Eigen::OnTheRight>(w);
+      mean_.noalias() += w * s_chol.matrixL().solve(residual);  // eq. (5)
+      if (params_.keep_square_root) h = -s_chol.solve(Eigen::MatrixXd::Identity(q_count, q_count));
+      factored = true;
+    }
+  }
+  if (!factored) {
+    Eigen::MatrixXd innovation_cov = a;
+    innovation_cov.diagonal().array() += params_.regularization;
+    const Eigen::MatrixXd gain_core = inverseSpd(innovation_cov);  // S^-1
+    mean_.noalias() += p_x * (gain_core * residual);  // eq. (5): K (y - X beta_hat)
+    h = gain_core * a * gain_core.transpose() - gain_core - gain_core.transpose();
+    h = 0.5 * (h + h.transpose());
+    const Eigen::LLT<Eigen::MatrixXd> neg_h(-h);
+    if (neg_h.info() == Eigen::Success) {
+      w = p_x * neg_h.matrixL().toDenseMatrix();
+      factored = true;
+    }
+  }
+  if (factored) {
     if (band_) {
       // (P - W W^T)^2 = P^2 - (P W) W^T - W (P W)^T + W (W^T W) W^T.
       const Eigen::MatrixXd p_w = p.selfadjointView<Eigen::Lower>() * w;

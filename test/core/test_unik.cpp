@@ -160,20 +160,53 @@ TEST(UnikFilter, CovarianceStaysSymmetricPositiveSemidefiniteOver10000Updates) {
   }
 }
 
-TEST(UnikFilter, SquareRootFactorTracksCovariance) {
+// With lambda > 0 (eq. 4's S = X P X^T + Sigma_z + lambda I) the filter is
+// the textbook Joseph-form update of eq. (6) with K = P X^T S^-1.
+TEST(UnikFilter, RegularizedUpdatesEqualTheJosephForm) {
+  const GridGeometry grid{6, 6, 15.0};
+  UnikParams params;
+  params.regularization = 0.05;
+  UnikFilter filter(grid, params);
+  const int m = grid.cellCount();
+  Eigen::MatrixXd p = Eigen::MatrixXd::Identity(m, m) * params.prior_variance;
+  Eigen::VectorXd mean = Eigen::VectorXd::Constant(m, 1.0 / m);
+  const std::vector<Measurement> ms = {
+      makeMeasurement(grid, {grid.index(1, 1), Heading::kEast}, {0.1, 0.8, 0.3, 0.0, 0.95, 0.6}),
+      makeMeasurement(grid, {grid.index(3, 0), Heading::kNorth}, {0.9, 0.2, 0.7})};
+  for (const Measurement& meas : ms) {
+    filter.integrate(meas);
+    const Eigen::MatrixXd x = selection(grid, meas);
+    const Eigen::MatrixXd sigma = noiseCovariance(rowGeometry(grid, meas), meas.y, params);
+    const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(meas.y.data(), meas.y.size());
+    const Eigen::MatrixXd s = x * p * x.transpose() + sigma +
+                              params.regularization * Eigen::MatrixXd::Identity(x.rows(), x.rows());
+    const Eigen::MatrixXd k = p * x.transpose() * s.inverse();
+    const Eigen::MatrixXd i_kx = Eigen::MatrixXd::Identity(m, m) - k * x;
+    mean += k * (y - x * mean);
+    p = i_kx * p * i_kx.transpose() + k * sigma * k.transpose();
+  }
+  EXPECT_TRUE(matricesNear(filter.covariance(), p, 1e-10));
+  EXPECT_TRUE(matricesNear(filter.mean(), mean, 1e-10));
+}
+
+class SquareRootFactor : public ::testing::TestWithParam<double> {};
+
+TEST_P(SquareRootFactor, TracksCovariance) {
   const GridGeometry grid{8, 8, 15.0};
   Rng rng(8);
   const World world = World::random(grid, 3, rng);
   const SimulatedSensor sensor(world, SensorModel{});
   const ActionSet actions(grid, FovParams{});
   UnikParams params;
-  params.regularization = 1e-3;  // exercise the lambda terms
+  params.regularization = GetParam();  // 0: the Cholesky-of-S path; > 0: the lambda terms
   params.keep_square_root = true;
   UnikFilter filter(grid, params);
   for (int t = 0; t < 300; ++t) filter.integrate(sensor.sense(randomAction(actions, rng), 0, t, rng));
   const Eigen::MatrixXd& a = filter.squareRoot();
   EXPECT_TRUE(matricesNear(a * a.transpose(), filter.covariance(), 1e-10));
 }
+
+INSTANTIATE_TEST_SUITE_P(UnikFilter, SquareRootFactor, ::testing::Values(0.0, 1e-3));
 
 TEST(UnikFilter, LuBinarizesObservations) {
   const GridGeometry grid{6, 6, 15.0};
@@ -189,7 +222,10 @@ TEST(UnikFilter, LuBinarizesObservations) {
                    noiseCovariance(rowGeometry(grid, binary), binary.y, lu));
   EXPECT_TRUE(matricesNear(filter.mean(), reference.mean(), 0.0));
   // Constant detection variance, independent of range.
-  const Eigen::MatrixXd sigma = noiseCovariance(rowGeometry(grid, binary), {0, 0, 0, 0, 0}, lu);
+  const std::vector<double> nothing_seen(binary.cells.size(), 0.0);
+  const Eigen::MatrixXd sigma = noiseCovariance(rowGeometry(grid, binary), nothing_seen, lu);
+  ASSERT_GE(sigma.rows(), 5);
+  EXPECT_NE(binary.ranges[0], binary.ranges[4]);
   EXPECT_DOUBLE_EQ(sigma(0, 0), sigma(4, 4));
 }
 

@@ -92,14 +92,24 @@ class TsUnikPlanner {
   // UnikFilter::maintainSquaredBand() so decisions skip forming P^2.
   const std::shared_ptr<const CovarianceBand>& band() const { return band_; }
 
+  static constexpr int kSimdLanes = 8;  // actions per SIMD batch (one AVX-512 register of doubles)
+
  private:
   const ActionSet& actions_;
   TsUnikParams params_;
   std::shared_ptr<const CovarianceBand> band_;
-  // For feasible action a, band indexes of its Q x Q field-of-view pairs
-  // (row-major) start at pair_start_[a].
-  std::vector<size_t> pair_start_;
-  std::vector<uint32_t> pair_index_;
+  // Feasible actions (indexes into feasibleIds()) in groups of up to
+  // kSimdLanes with one field-of-view size Q, scored together on SIMD lanes.
+  // A group's band indexes of its FOV pairs (i, j), j <= i, in that order,
+  // interleaved by lane: pair k of lane l at lane_pairs_[pairs_start + k *
+  // kSimdLanes + l] (padding lanes repeat the last action).
+  struct ActionGroup {
+    int fov_size = 0;
+    std::vector<int> actions;
+    size_t pairs_start = 0;
+  };
+  std::vector<ActionGroup> groups_;
+  std::vector<uint32_t> lane_pairs_;
   // Distinct row ranges [cells] and, per row of each feasible action, which.
   std::vector<double> range_values_;
   std::vector<size_t> row_start_;
