@@ -253,9 +253,11 @@ void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,
     // K (y - X beta_hat) = W L^-1 (y - X beta_hat): no inverse, no H.
     const Eigen::LLT<Eigen::MatrixXd> s_chol(a);
     if (s_chol.info() == Eigen::Success) {
-      w = p_x;
-      s_chol.matrixU().solveInPlace<Eigen::OnTheRight>(w);
-      mean_.noalias() += w * s_chol.matrixL().solve(residual);  // eq. (5)
+      // L^-1 is Q x Q; one GEMM with it beats a triangular solve with M
+      // right-hand sides at these sizes.
+      const Eigen::MatrixXd l_inv = s_chol.matrixL().solve(Eigen::MatrixXd::Identity(q_count, q_count));
+      w.noalias() = p_x * l_inv.transpose();
+      mean_.noalias() += w * (l_inv * residual);  // eq. (5)
       if (params_.keep_square_root) h = -s_chol.solve(Eigen::MatrixXd::Identity(q_count, q_count));
       factored = true;
     }
