@@ -33,6 +33,16 @@ struct Scenario {
   void warm(Estimator& e, int measurements, Rng& rng) const {
     for (int t = 0; t < measurements; ++t) e.integrate(sensor.sense(randomAction(actions, rng), 0, t, rng));
   }
+  // A UnIK filter after 30 random measurements; variant 0 plain, 1 with the
+  // square-root factor, 2 with it and the maintained band of P^2.
+  UnikFilter warmFilter(int64_t variant, const std::shared_ptr<const CovarianceBand>& band, Rng& rng) const {
+    UnikParams params;
+    params.keep_square_root = variant != 0;
+    UnikFilter filter(grid, params);
+    if (variant == 2) filter.maintainSquaredBand(band);
+    warm(filter, 30, rng);
+    return filter;
+  }
 };
 
 // Second argument: 0 plain, 1 with the square-root factor, 2 with the
@@ -40,11 +50,7 @@ struct Scenario {
 void BM_UnikUpdate(benchmark::State& state) {
   const Scenario s(static_cast<int>(state.range(0)), 5, 1);
   Rng rng(2);
-  UnikParams params;
-  params.keep_square_root = state.range(1) != 0;
-  UnikFilter filter(s.grid, params);
-  if (state.range(1) == 2) filter.maintainSquaredBand(std::make_shared<CovarianceBand>(s.actions));
-  s.warm(filter, 30, rng);
+  UnikFilter filter = s.warmFilter(state.range(1), std::make_shared<CovarianceBand>(s.actions), rng);
   const Measurement m = s.fullMeasurement(rng);
   for (auto _ : state) {
     filter.integrate(m);
@@ -58,19 +64,15 @@ BENCHMARK(BM_UnikUpdate)->Args({16, 0})->Args({32, 0})->Args({64, 0})->Args({64,
 void BM_TsUnikDecision(benchmark::State& state) {
   const Scenario s(static_cast<int>(state.range(0)), 5, 3);
   Rng rng(4);
-  UnikParams params;
-  params.keep_square_root = state.range(1) != 0;
-  UnikFilter filter(s.grid, params);
   const TsUnikPlanner planner(s.actions, TsUnikParams{});
-  if (state.range(1) == 2) filter.maintainSquaredBand(planner.band());
-  s.warm(filter, 30, rng);
+  UnikFilter filter = s.warmFilter(state.range(1), planner.band(), rng);
   for (auto _ : state) {
     const Decision d = planner.decide(filter, s.grid.index(1, 1), rng);
     benchmark::DoNotOptimize(d.score);
   }
   state.counters["actions"] = static_cast<double>(s.actions.feasibleIds().size());
   const double m = s.grid.cellCount();
-  state.counters["agent_MiB"] = (m * m * 8.0 * (params.keep_square_root ? 2 : 1)) / (1 << 20);
+  state.counters["agent_MiB"] = (m * m * 8.0 * (state.range(1) != 0 ? 2 : 1)) / (1 << 20);
   // The benchmark loop leaves P's upper triangle stale, as after an update:
   // without a maintained band each decision mirrors P to form P^2.
 }
@@ -81,12 +83,8 @@ BENCHMARK(BM_TsUnikDecision)->Args({16, 0})->Args({32, 0})->Args({64, 0})->Args(
 void BM_TsUnikStep(benchmark::State& state) {
   const Scenario s(static_cast<int>(state.range(0)), 5, 9);
   Rng rng(10);
-  UnikParams params;
-  params.keep_square_root = state.range(1) != 0;
-  UnikFilter filter(s.grid, params);
   const TsUnikPlanner planner(s.actions, TsUnikParams{});
-  if (state.range(1) == 2) filter.maintainSquaredBand(planner.band());
-  s.warm(filter, 30, rng);
+  UnikFilter filter = s.warmFilter(state.range(1), planner.band(), rng);
   int t = 0;
   for (auto _ : state) {
     filter.integrate(s.sensor.sense(randomAction(s.actions, rng), 0, t++, rng));
