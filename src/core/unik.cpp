@@ -249,8 +249,8 @@ void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,
   Eigen::MatrixXd w;
   bool factored = false;
   if (params_.regularization == 0.0) {
-    // S = A = L L^T: -H = S^-1, so W = P X^T L^-T (one triangular solve) and
-    // K (y - X beta_hat) = W L^-1 (y - X beta_hat): no inverse, no H.
+    // S = A = L L^T: -H = S^-1 = L^-T L^-1, so W = P X^T L^-T and
+    // K (y - X beta_hat) = W L^-1 (y - X beta_hat): no S^-1, no H.
     const Eigen::LLT<Eigen::MatrixXd> s_chol(a);
     if (s_chol.info() == Eigen::Success) {
       // L^-1 is Q x Q; one GEMM with it beats a triangular solve with M
@@ -258,7 +258,7 @@ void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,
       const Eigen::MatrixXd l_inv = s_chol.matrixL().solve(Eigen::MatrixXd::Identity(q_count, q_count));
       w.noalias() = p_x * l_inv.transpose();
       mean_.noalias() += w * (l_inv * residual);  // eq. (5)
-      if (params_.keep_square_root) h = -s_chol.solve(Eigen::MatrixXd::Identity(q_count, q_count));
+      if (params_.keep_square_root) h = -(l_inv.transpose() * l_inv);  // the square-root update needs H
       factored = true;
     }
   }
