@@ -3,6 +3,7 @@
 # header it pulls in from ROS, OpenCV or LCM.
 set(UNIK_CORE_SOURCES
   src/core/action.cpp
+  src/core/calibration.cpp
   src/core/covariance_band.cpp
   src/core/estimator.cpp
   src/core/experiment.cpp
@@ -11,6 +12,8 @@ set(UNIK_CORE_SOURCES
   src/core/measurement.cpp
   src/core/nats.cpp
   src/core/noise.cpp
+  src/core/occupancy.cpp
+  src/core/occupancy_planner.cpp
   src/core/planner.cpp
   src/core/rng.cpp
   src/core/sensor.cpp

@@ -13,6 +13,7 @@ const char* toString(InferenceMethod method) {
     case InferenceMethod::kUnik: return "unik";
     case InferenceMethod::kNats: return "nats";
     case InferenceMethod::kLu: return "lu";
+    case InferenceMethod::kOccupancy: return "occupancy";
   }
   return "invalid";
 }
@@ -35,6 +36,8 @@ bool parseInferenceMethod(const std::string& text, InferenceMethod* out) {
     *out = InferenceMethod::kNats;
   } else if (text == "lu") {
     *out = InferenceMethod::kLu;
+  } else if (text == "occupancy") {
+    *out = InferenceMethod::kOccupancy;
   } else {
     return false;
   }
@@ -43,7 +46,7 @@ bool parseInferenceMethod(const std::string& text, InferenceMethod* out) {
 
 std::string MethodParams::validate() const {
   for (const std::string& e : {unik.validate(), nats.validate(), ts_unik.validate(),
-                               nats_ts.planning.validate()}) {
+                               nats_ts.planning.validate(), occupancy.validate(), occupancy_ts.validate()}) {
     if (!e.empty()) return e;
   }
   return {};
@@ -73,6 +76,7 @@ std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeome
     case InferenceMethod::kUnik: return std::make_unique<UnikFilter>(grid, params.unik, "unik");
     case InferenceMethod::kLu: return std::make_unique<UnikFilter>(grid, luParams(params.unik), "lu");
     case InferenceMethod::kNats: return std::make_unique<NatsEstimator>(grid, params.nats);
+    case InferenceMethod::kOccupancy: return std::make_unique<OccupancyFilter>(grid, params.occupancy);
   }
   throw std::invalid_argument("unknown inference method");
 }
@@ -99,7 +103,7 @@ std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorMod
     bool all_recovered = true;
     for (size_t i = 0; i < methods.size(); ++i) {
       estimators[i]->integrate(m);
-      const bool ok = fullRecovery(estimators[i]->mean(), world.targets);
+      const bool ok = fullRecovery(*estimators[i], world.targets);
       traces[i].recovered.push_back(ok);
       traces[i].measurements_per_agent[agent]++;
       all_recovered = all_recovered && ok;
@@ -141,8 +145,18 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
   if (!error.empty()) throw std::invalid_argument(error);
   const ActionSet actions(world.grid, sensor_model.fov);
   const SimulatedSensor sensor(world, sensor_model);
-  const TsUnikPlanner ts_unik(actions, params.ts_unik);
-  const NatsTsPlanner nats_ts(actions, params.nats_ts);
+  // Only the method's own planner: TS-UnIK's band alone is O(M Q^2).
+  std::unique_ptr<const TsUnikPlanner> ts_unik;
+  std::unique_ptr<const NatsTsPlanner> nats_ts;
+  std::unique_ptr<const OccupancyThompsonPlanner> occupancy_ts;
+  switch (method) {
+    case InferenceMethod::kUnik:
+    case InferenceMethod::kLu: ts_unik = std::make_unique<TsUnikPlanner>(actions, params.ts_unik); break;
+    case InferenceMethod::kNats: nats_ts = std::make_unique<NatsTsPlanner>(actions, params.nats_ts); break;
+    case InferenceMethod::kOccupancy:
+      occupancy_ts = std::make_unique<OccupancyThompsonPlanner>(actions, params.occupancy, params.occupancy_ts);
+      break;
+  }
   Rng sensor_rng(deriveSeed(seed, 1));
   Rng comm_rng(deriveSeed(seed, 2));
 
@@ -154,12 +168,15 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
 
   std::vector<Agent> agents(team.agents);
   auto decide = [&](Agent& agent) {
-    if (method == InferenceMethod::kNats) {
-      agent.pending = nats_ts.decide(static_cast<const NatsEstimator&>(*agent.estimator), agent.cell,
-                                     agent.rng).action;
+    if (nats_ts) {
+      agent.pending = nats_ts->decide(static_cast<const NatsEstimator&>(*agent.estimator), agent.cell,
+                                      agent.rng).action;
+    } else if (occupancy_ts) {
+      agent.pending = occupancy_ts->decide(static_cast<const OccupancyFilter&>(*agent.estimator), agent.cell,
+                                           agent.rng).action;
     } else {
-      agent.pending = ts_unik.decide(static_cast<const UnikFilter&>(*agent.estimator), agent.cell,
-                                     agent.rng).action;
+      agent.pending = ts_unik->decide(static_cast<const UnikFilter&>(*agent.estimator), agent.cell,
+                                      agent.rng).action;
     }
   };
   auto duration = [&](Agent& agent) {
@@ -169,11 +186,11 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
   std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue;
   uint64_t order = 0;
   // Large grids: each filter keeps the band of P^2 that TS-UnIK reads.
-  const bool keep_band = method != InferenceMethod::kNats && world.grid.cellCount() >= kSquaredBandMinCells;
+  const bool keep_band = ts_unik && world.grid.cellCount() >= kSquaredBandMinCells;
   for (int j = 0; j < team.agents; ++j) {
     Agent& agent = agents[j];
     agent.estimator = makeEstimator(method, world.grid, params);
-    if (keep_band) static_cast<UnikFilter&>(*agent.estimator).maintainSquaredBand(ts_unik.band());
+    if (keep_band) static_cast<UnikFilter&>(*agent.estimator).maintainSquaredBand(ts_unik->band());
     agent.rng = Rng(deriveSeed(seed, 3, static_cast<uint64_t>(j)));
     agent.cell = static_cast<int>(agent.rng.uniformInt(world.grid.cellCount()));
     decide(agent);
@@ -195,7 +212,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
     trace.measurements_per_agent[event.agent]++;
     agent.estimator->integrate(m);
     evaluator->integrate(m);
-    const bool recovered = fullRecovery(evaluator->mean(), world.targets);
+    const bool recovered = fullRecovery(*evaluator, world.targets);
     trace.recovered.push_back(recovered);
     if (team.stop_at_recovery && recovered) break;
     const int message = static_cast<int>(sent.size());

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "unik_search/core/calibration.hpp"
 #include "unik_search/core/experiment.hpp"
 
 namespace fs = std::filesystem;
@@ -27,6 +28,10 @@ const char* kUsage = R"(usage:
                                            a paper figure: DIR/NAME.csv, DIR/NAME.png
   unik_sim merge [--figure NAME] --out FILE|DIR SHARD.csv...
                                            join shard CSVs (identical to a single run)
+  unik_sim --reliability [OPTIONS] --out FILE.csv
+                                           occupancy filter reliability diagram data
+                                           (--grid, --trials, --max-measurements, noise
+                                           and occupancy options apply; FILE.png too)
 
 figures: fig2a fig2b fig3a fig3b fig4a fig4b all
 
@@ -36,7 +41,7 @@ options (defaults in brackets):
   --targets K              number of targets (unknown to the agents) [5]
   --agents J               team size [1]
   --policy random|ts       action selection [random]
-  --inference LIST         comma-separated: unik,nats,lu [unik]
+  --inference LIST         comma-separated: unik,nats,lu,occupancy [unik]
   --trials N               trials [50]
   --max-measurements T     team measurement budget per trial [500]
   --every E                a CSV row every E team measurements [10]
@@ -46,6 +51,11 @@ options (defaults in brackets):
   --comm-delay D           delivery delay, in mean action durations [0]
   --travel-penalty A       travel cost weight alpha [0]
   --location-noise R       ground-truth radial location noise r_u [cells] [1]
+  --detection-coefficient C
+                           sigma^2(l) = C l^2 of the ground truth and of every filter [0.005]
+  --support-rule RULE      occupancy's reported support: probability (p >= 0.5) or
+                           max_half (> max / 2, the other methods' rule) [probability]
+  --occupancy-prior P      occupancy's prior probability per cell [0.02]
   --sweep-location-noise L comma-separated r_u values; adds a location_noise column
                            and plots measurements to recovery vs r_u (FILE.png)
   --stop-at-recovery       end a trial at the team's first full recovery
@@ -118,6 +128,10 @@ struct Options {
   double location_noise = 1.0;
   std::vector<double> sweep;
   bool stop_at_recovery = false;
+  double detection_coefficient = 0.005;
+  SupportRule support_rule = SupportRule::kProbability;
+  double occupancy_prior = 0.02;
+  bool reliability = false;
   LookaheadNoise lookahead = LookaheadNoise::kDetectionOnly;
   SwapWeighting swap_weighting = SwapWeighting::kRadialGaussian;
   int shard_index = 0;
@@ -167,7 +181,7 @@ Options parseArgs(int argc, char** argv) {
       o.methods.clear();
       for (const std::string& name : splitList(value(a))) {
         InferenceMethod m;
-        if (!parseInferenceMethod(name, &m)) usageError("--inference: '" + name + "' is not unik, nats or lu");
+        if (!parseInferenceMethod(name, &m)) usageError("--inference: '" + name + "' is not unik, nats, lu or occupancy");
         if (std::find(o.methods.begin(), o.methods.end(), m) != o.methods.end()) {
           usageError("--inference: '" + name + "' listed twice");
         }
@@ -194,6 +208,15 @@ Options parseArgs(int argc, char** argv) {
     } else if (a == "--sweep-location-noise") {
       o.sweep.clear();
       for (const std::string& v : splitList(value(a))) o.sweep.push_back(parseReal(a, v, 0.0, 100.0));
+    } else if (a == "--detection-coefficient") {
+      o.detection_coefficient = parseReal(a, value(a), 1e-6, 100.0);
+    } else if (a == "--support-rule") {
+      const std::string v = value(a);
+      if (!parseSupportRule(v, &o.support_rule)) usageError("--support-rule: '" + v + "' is not probability or max_half");
+    } else if (a == "--occupancy-prior") {
+      o.occupancy_prior = parseReal(a, value(a), 1e-9, 1.0 - 1e-9);
+    } else if (a == "--reliability") {
+      o.reliability = true;
     } else if (a == "--stop-at-recovery") {
       o.stop_at_recovery = true;
     } else if (a == "--lookahead") {
@@ -258,6 +281,15 @@ ExperimentSetting baseSetting(const Options& o) {
   s.team.stop_at_recovery = o.stop_at_recovery;
   s.sensor.location.radial_sigma_cells = o.location_noise;
   s.method_params.ts_unik.planning.travel_penalty = o.travel_penalty;
+  s.method_params.occupancy_ts.planning.travel_penalty = o.travel_penalty;
+  s.method_params.occupancy.prior_probability = o.occupancy_prior;
+  s.method_params.occupancy.support_rule = o.support_rule;
+  // The agents model the ground truth's detection noise.
+  s.sensor.detection.coefficient = o.detection_coefficient;
+  s.method_params.unik.detection.coefficient = o.detection_coefficient;
+  s.method_params.nats.detection.coefficient = o.detection_coefficient;
+  s.method_params.occupancy.target_detection.coefficient = o.detection_coefficient;
+  s.method_params.occupancy.empty_detection.coefficient = o.detection_coefficient;
   s.method_params.nats_ts.planning.travel_penalty = o.travel_penalty;
   s.method_params.ts_unik.lookahead = o.lookahead;
   s.method_params.unik.swap_weighting = o.swap_weighting;
@@ -273,6 +305,7 @@ void setLocationNoise(ExperimentSetting* s, double r_u) {
   s->sensor.location.radial_sigma_cells = r_u;
   s->method_params.unik.field_radial_cells = r_u;
   s->method_params.unik.swap_radial_sigma_cells = r_u;
+  s->method_params.occupancy.location.radial_sigma_cells = r_u;
 }
 
 // The paper's settings (Results.tex); where the paper is silent the choice is
@@ -431,6 +464,37 @@ int runFigure(const std::string& figure, const Options& o) {
   return plot(figure, csv, dir / (figure + ".png"));
 }
 
+int runReliability(const Options& o) {
+  ExperimentSetting s = baseSetting(o);
+  setLocationNoise(&s, o.location_noise);
+  ReliabilitySpec spec;
+  spec.grid = o.grid;
+  spec.sensor = s.sensor;
+  spec.filter = s.method_params.occupancy;
+  spec.trials = o.trials;
+  spec.max_measurements = o.max_measurements;
+  spec.seed = o.seed;
+  const std::vector<ReliabilityBin> bins = occupancyReliability(spec);
+  const fs::path path(o.out);
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  {
+    std::ofstream out(path);
+    if (!out) throw std::runtime_error("cannot write " + path.string());
+    writeReliabilityCsv(out, bins);
+  }
+  std::cerr << "unik_sim: wrote " << path.string() << "\n";
+  if (!o.plot) return 0;
+  const std::string png = fs::path(path).replace_extension(".png").string();
+  const std::string command = "/usr/bin/python3 '" UNIK_SOURCE_DIR "/scripts/plot_reliability.py' '" +
+                              path.string() + "' '" + png + "'";
+  if (std::system(command.c_str()) != 0) {
+    std::cerr << "unik_sim: plotting failed (" << command << ")\n";
+    return 1;
+  }
+  std::cerr << "unik_sim: wrote " << png << "\n";
+  return 0;
+}
+
 int runMerge(const Options& o) {
   std::vector<std::vector<CsvRow>> shards;
   for (const std::string& input : o.inputs) {
@@ -476,6 +540,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (options.merge) return runMerge(options);
+    if (options.reliability) return runReliability(options);
     if (options.figure == "all") {
       int status = 0;
       for (const std::string& f : kFigures) status |= runFigure(f, options);

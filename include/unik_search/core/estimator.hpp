@@ -1,5 +1,5 @@
 #pragma once
-// Common interface of the inference methods (UnIK, LU, NATS).
+// Common interface of the inference methods (UnIK, LU, NATS, occupancy).
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +19,8 @@ class Estimator {
   virtual Eigen::VectorXd mean() const = 0;
   // Posterior variance per cell (the diagonal of P).
   virtual Eigen::VectorXd varianceDiagonal() const = 0;
+  // Cells reported as holding a target; sorted. Default: estimatedSupport(mean()).
+  virtual std::vector<int> support() const;
   virtual std::string name() const = 0;
   virtual std::unique_ptr<Estimator> clone() const = 0;
   int measurementsIntegrated() const { return integrated_; }
@@ -32,5 +34,7 @@ class Estimator {
 std::vector<int> estimatedSupport(const Eigen::VectorXd& mean);
 // Full recovery: the estimated support equals the true support exactly.
 bool fullRecovery(const Eigen::VectorXd& mean, const std::vector<int>& true_targets);
+// Full recovery by the estimator's own support rule (Estimator::support()).
+bool fullRecovery(const Estimator& estimator, const std::vector<int>& true_targets);
 
 }  // namespace unik

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "unik_search/core/nats.hpp"
+#include "unik_search/core/occupancy_planner.hpp"
 #include "unik_search/core/planner.hpp"
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/core/unik.hpp"
@@ -19,7 +20,7 @@ enum class Policy { kRandom, kThompson };
 // each update (UnikFilter::maintainSquaredBand): forming it per decision then
 // costs more than maintaining it.
 constexpr int kSquaredBandMinCells = 2048;
-enum class InferenceMethod { kUnik, kNats, kLu };
+enum class InferenceMethod { kUnik, kNats, kLu, kOccupancy };
 const char* toString(Policy policy);
 const char* toString(InferenceMethod method);
 bool parsePolicy(const std::string& text, Policy* out);
@@ -31,6 +32,8 @@ struct MethodParams {
   NatsParams nats;
   TsUnikParams ts_unik;
   NatsTsParams nats_ts;
+  OccupancyParams occupancy;
+  OccupancyTsParams occupancy_ts;
   std::string validate() const;
 };
 
@@ -71,8 +74,8 @@ std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorMod
                                              const MethodParams& params, const TeamParams& team,
                                              uint64_t seed);
 
-// Thompson sampling: TS-UnIK for kUnik / kLu, NATS-TS for kNats; each agent
-// owns an estimator and a planner.
+// Thompson sampling: TS-UnIK for kUnik / kLu, NATS-TS for kNats, the
+// occupancy planner for kOccupancy; each agent owns an estimator and a planner.
 TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor, InferenceMethod method,
                             const MethodParams& params, const TeamParams& team, uint64_t seed);
 

@@ -1,0 +1,115 @@
+#pragma once
+// Occupancy filter: per-cell posterior probability that a cell holds a target,
+// updated with the sensor's generative likelihood (eq. 1's one-sided Gaussian
+// detection noise, eq. 2's radial location noise as a mixture over the cells a
+// target may be perceived in). docs/occupancy.md derives it and reports its
+// measured distance from exact Bayes.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "unik_search/core/action.hpp"
+#include "unik_search/core/estimator.hpp"
+#include "unik_search/core/noise.hpp"
+
+namespace unik {
+
+// Which cells the filter reports as holding a target.
+enum class SupportRule {
+  kProbability,  // posterior probability >= 0.5 (the Bayes decision for 0-1 loss)
+  kMaxHalf,      // estimatedSupport(): > max / 2, the rule of UnIK, LU and NATS
+};
+const char* toString(SupportRule rule);
+bool parseSupportRule(const std::string& text, SupportRule* out);
+
+struct OccupancyParams {
+  // Prior probability that a cell holds a target. 0.02 is k / M of the
+  // paper's 16x16, k = 5 setting (5 / 256 = 0.0195); the filter is calibrated
+  // when worlds are drawn with this density and the support rule needs about
+  // log(0.98 / 0.02) = 3.9 nats of evidence to report a cell.
+  double prior_probability = 0.02;
+  // sigma^2(l) of a row whose perceived label is 1 (a target) and 0 (empty).
+  DetectionNoiseModel target_detection;
+  DetectionNoiseModel empty_detection;
+  LocationNoiseModel location;  // r_u the filter assumes
+  SupportRule support_rule = SupportRule::kProbability;
+  std::string validate() const;
+};
+
+// log of the half-normal density of `distance` >= 0 with variance `variance`:
+// log(2 / sqrt(2 pi variance)) - distance^2 / (2 variance).
+double halfNormalLogDensity(double distance, double variance);
+
+// log p(y | xi = 1) - log p(y | xi = 0) for one row at `range_cells`: xi = 1
+// reads y = 1 - |n|, xi = 0 reads y = |n|. y at 0 or 1 is a density value
+// like any other (no point mass).
+double rowLogLikelihoodRatio(double y, double range_cells, const OccupancyParams& params);
+
+// Where a target at cell offset (dx, dy) from the robot's cell is perceived:
+// at range r + N(0, r_u^2) along its line of sight, in the cell containing
+// that point (the ground truth of perceivedLabels). Each entry is a cell
+// offset and the Gaussian mass of the range interval the ray spends in it.
+// Mass at perceived range <= 0 and beyond r + 8 r_u is left out (missed).
+struct Landing {
+  int dx = 0;
+  int dy = 0;
+  double probability = 0.0;
+};
+std::vector<Landing> radialLanding(int dx, int dy, double radial_sigma_cells);
+
+class OccupancyFilter : public Estimator {
+ public:
+  OccupancyFilter(const GridGeometry& grid, const OccupancyParams& params);
+
+  // Assumed-density filtering: for each row's cell c, the exact posterior
+  // odds ratio p(y | beta_c = 1) / p(y | beta_c = 0) with the other cells at
+  // their current marginals and the rows' occupancies from them treated as
+  // independent (noisy-OR); then the posterior is projected back onto
+  // independent cells. O(Q * landing rows) per measurement.
+  void integrate(const Measurement& measurement) override;
+  Eigen::VectorXd mean() const override { return probability_; }
+  Eigen::VectorXd varianceDiagonal() const override;
+  std::vector<int> support() const override;
+  std::string name() const override { return "occupancy"; }
+  std::unique_ptr<Estimator> clone() const override;
+
+  // log p(y | beta_c = 1, others) - log p(y | beta_c = 0, others) per row of
+  // `measurement` (what integrate() adds to each row cell's log-odds).
+  std::vector<double> logOddsIncrements(const Measurement& measurement) const;
+  const Eigen::VectorXd& logOdds() const { return log_odds_; }
+  const Eigen::VectorXd& probability() const { return probability_; }
+  const OccupancyParams& params() const { return params_; }
+  const GridGeometry& grid() const { return grid_; }
+
+  // |log-odds| is kept below this so that no cell becomes certain: a wrong
+  // detection can still be undone by later measurements (p in [1e-15, 1 - 1e-15]).
+  static constexpr double kMaxLogOdds = 34.5;
+
+ private:
+  // Landing lists for offsets within +-kCacheReach cells, filled on first use.
+  static constexpr int kCacheReach = 32;
+  const std::vector<Landing>& landing(int dx, int dy) const;
+
+  GridGeometry grid_;
+  OccupancyParams params_;
+  Eigen::VectorXd log_odds_;
+  Eigen::VectorXd probability_;
+  mutable std::vector<std::vector<Landing>> landing_cache_;
+  mutable std::vector<unsigned char> landing_ready_;
+  mutable std::vector<Landing> landing_scratch_;
+  // Per-measurement scratch (no allocation in steady state).
+  struct RowLanding {
+    int row;
+    double probability;
+  };
+  mutable std::vector<int> local_rows_;  // offset window -> row index, -1 outside the FOV
+  mutable std::vector<RowLanding> entries_;
+  mutable std::vector<int> entry_start_;
+  mutable std::vector<double> empty_product_;
+  mutable std::vector<double> row_log_ratio_;
+  mutable std::vector<double> term_scratch_;
+};
+
+}  // namespace unik

@@ -1,0 +1,256 @@
+#include "unik_search/core/occupancy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace unik {
+
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+// Standard normal CDF.
+double normalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+// Mass of N(mean, sigma^2) on [a, b], computed on the tail side that keeps
+// precision (both bounds above the mean: upper tails).
+double normalMass(double a, double b, double mean, double sigma) {
+  const double za = (a - mean) / sigma;
+  const double zb = (b - mean) / sigma;
+  if (za > 0.0) return normalCdf(-za) - normalCdf(-zb);
+  return normalCdf(zb) - normalCdf(za);
+}
+
+double logistic(double log_odds) { return 1.0 / (1.0 + std::exp(-log_odds)); }
+
+}  // namespace
+
+const char* toString(SupportRule rule) {
+  return rule == SupportRule::kProbability ? "probability" : "max_half";
+}
+
+bool parseSupportRule(const std::string& text, SupportRule* out) {
+  if (text == "probability") {
+    *out = SupportRule::kProbability;
+  } else if (text == "max_half") {
+    *out = SupportRule::kMaxHalf;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string OccupancyParams::validate() const {
+  if (!(prior_probability > 0.0 && prior_probability < 1.0)) {
+    return "occupancy prior probability must be in (0, 1), got " + std::to_string(prior_probability);
+  }
+  for (const std::string& e : {target_detection.validate(), empty_detection.validate(), location.validate()}) {
+    if (!e.empty()) return "occupancy: " + e;
+  }
+  return {};
+}
+
+double halfNormalLogDensity(double distance, double variance) {
+  return std::log(2.0 / std::sqrt(2.0 * M_PI * variance)) - distance * distance / (2.0 * variance);
+}
+
+double rowLogLikelihoodRatio(double y, double range_cells, const OccupancyParams& params) {
+  const double target_variance = params.target_detection.variance(range_cells);
+  const double empty_variance = params.empty_detection.variance(range_cells);
+  if (target_variance == empty_variance) {
+    // Same sigma^2: the normalizers cancel, ((2y - 1) / (2 sigma^2)) exactly.
+    return (2.0 * y - 1.0) / (2.0 * target_variance);
+  }
+  return halfNormalLogDensity(1.0 - y, target_variance) - halfNormalLogDensity(y, empty_variance);
+}
+
+std::vector<Landing> radialLanding(int dx, int dy, double radial_sigma_cells) {
+  std::vector<Landing> out;
+  const double range = std::hypot(static_cast<double>(dx), static_cast<double>(dy));
+  if (range <= 0.0) return out;
+  if (radial_sigma_cells <= 0.0) {
+    out.push_back({dx, dy, 1.0});
+    return out;
+  }
+  const double ux = dx / range;
+  const double uy = dy / range;
+  constexpr double kSigmas = 8.0;  // mass beyond: < 1e-15
+  const double lo = std::max(0.0, range - kSigmas * radial_sigma_cells);
+  const double hi = range + kSigmas * radial_sigma_cells;
+  // The ray p(s) = s u (robot's cell centre at 0) crosses cell borders at
+  // coordinates k + 1/2; between consecutive crossings it is in one cell.
+  std::vector<double> breaks{lo, hi};
+  for (double u : {ux, uy}) {
+    if (u == 0.0) continue;
+    const double a = std::min(lo * u, hi * u);
+    const double b = std::max(lo * u, hi * u);
+    for (double k = std::floor(a - 0.5); k <= std::ceil(b - 0.5); k += 1.0) {
+      const double s = (k + 0.5) / u;
+      if (s > lo && s < hi) breaks.push_back(s);
+    }
+  }
+  std::sort(breaks.begin(), breaks.end());
+  for (size_t i = 0; i + 1 < breaks.size(); ++i) {
+    const double a = breaks[i];
+    const double b = breaks[i + 1];
+    if (!(b > a)) continue;
+    const double mid = 0.5 * (a + b);
+    const int cx = static_cast<int>(std::floor(mid * ux + 0.5));
+    const int cy = static_cast<int>(std::floor(mid * uy + 0.5));
+    const double mass = normalMass(a, b, range, radial_sigma_cells);
+    if (!out.empty() && out.back().dx == cx && out.back().dy == cy) {
+      out.back().probability += mass;
+    } else {
+      out.push_back({cx, cy, mass});
+    }
+  }
+  return out;
+}
+
+OccupancyFilter::OccupancyFilter(const GridGeometry& grid, const OccupancyParams& params)
+    : grid_(grid), params_(params) {
+  const std::string error = params.validate();
+  if (!error.empty()) throw std::invalid_argument(error);
+  const double prior_log_odds = std::log(params.prior_probability / (1.0 - params.prior_probability));
+  log_odds_ = Eigen::VectorXd::Constant(grid.cellCount(), prior_log_odds);
+  probability_ = Eigen::VectorXd::Constant(grid.cellCount(), params.prior_probability);
+  const int side = 2 * kCacheReach + 1;
+  landing_cache_.resize(static_cast<size_t>(side) * side);
+  landing_ready_.assign(landing_cache_.size(), 0);
+}
+
+std::unique_ptr<Estimator> OccupancyFilter::clone() const { return std::make_unique<OccupancyFilter>(*this); }
+
+Eigen::VectorXd OccupancyFilter::varianceDiagonal() const {
+  return probability_.array() * (1.0 - probability_.array());
+}
+
+std::vector<int> OccupancyFilter::support() const {
+  if (params_.support_rule == SupportRule::kMaxHalf) return estimatedSupport(probability_);
+  std::vector<int> cells;
+  for (int i = 0; i < log_odds_.size(); ++i) {
+    if (log_odds_[i] >= 0.0) cells.push_back(i);
+  }
+  return cells;
+}
+
+const std::vector<Landing>& OccupancyFilter::landing(int dx, int dy) const {
+  if (std::abs(dx) > kCacheReach || std::abs(dy) > kCacheReach) {
+    landing_scratch_ = radialLanding(dx, dy, params_.location.radial_sigma_cells);
+    return landing_scratch_;
+  }
+  const size_t slot = static_cast<size_t>(dx + kCacheReach) * (2 * kCacheReach + 1) + (dy + kCacheReach);
+  if (!landing_ready_[slot]) {
+    landing_cache_[slot] = radialLanding(dx, dy, params_.location.radial_sigma_cells);
+    landing_ready_[slot] = 1;
+  }
+  return landing_cache_[slot];
+}
+
+std::vector<double> OccupancyFilter::logOddsIncrements(const Measurement& m) const {
+  const int q = static_cast<int>(m.cells.size());
+  const CellCoord origin = grid_.coord(m.action.cell);
+  int reach = 0;
+  for (int cell : m.cells) {
+    const CellCoord c = grid_.coord(cell);
+    reach = std::max({reach, std::abs(c.x - origin.x), std::abs(c.y - origin.y)});
+  }
+  const int side = 2 * reach + 1;
+  local_rows_.assign(static_cast<size_t>(side) * side, -1);
+  auto slot = [&](int dx, int dy) { return static_cast<size_t>(dx + reach) * side + (dy + reach); };
+  for (int r = 0; r < q; ++r) {
+    const CellCoord c = grid_.coord(m.cells[r]);
+    local_rows_[slot(c.x - origin.x, c.y - origin.y)] = r;
+  }
+
+  // Landing rows of every row's cell (FOV rows only: elsewhere it is missed).
+  entries_.clear();
+  entry_start_.assign(q + 1, 0);
+  empty_product_.assign(q, 1.0);
+  row_log_ratio_.resize(q);
+  for (int r = 0; r < q; ++r) {
+    entry_start_[r] = static_cast<int>(entries_.size());
+    const CellCoord c = grid_.coord(m.cells[r]);
+    const double p = probability_[m.cells[r]];
+    for (const Landing& l : landing(c.x - origin.x, c.y - origin.y)) {
+      if (std::abs(l.dx) > reach || std::abs(l.dy) > reach) continue;
+      const int row = local_rows_[slot(l.dx, l.dy)];
+      if (row < 0 || l.probability <= 0.0) continue;
+      entries_.push_back({row, l.probability});
+      empty_product_[row] *= 1.0 - p * l.probability;
+    }
+    row_log_ratio_[r] = rowLogLikelihoodRatio(m.y[r], m.ranges[r], params_);
+  }
+  entry_start_[q] = static_cast<int>(entries_.size());
+
+  std::vector<double> increments(q, 0.0);
+  for (int c = 0; c < q; ++c) {
+    const double p = probability_[m.cells[c]];
+    double in_view = 0.0;
+    // log-sum-exp over: missed, or perceived at row j.
+    double terms_max = kNegInf;
+    const int count = entry_start_[c + 1] - entry_start_[c];
+    if (static_cast<int>(term_scratch_.size()) < count + 1) term_scratch_.resize(count + 1);
+    double* const buffer = term_scratch_.data();
+    int n = 0;
+    for (int e = entry_start_[c]; e < entry_start_[c + 1]; ++e) {
+      const RowLanding& entry = entries_[e];
+      in_view += entry.probability;
+      // P(no other target lands in row j) with the other cells at their marginals.
+      const double keep = 1.0 - p * entry.probability;
+      double empty = 1.0;
+      if (keep > 1e-6) {
+        empty = empty_product_[entry.row] / keep;
+      } else {  // c almost surely lands there: recompute without it
+        for (int other = 0; other < q; ++other) {
+          if (other == c) continue;
+          for (int f = entry_start_[other]; f < entry_start_[other + 1]; ++f) {
+            if (entries_[f].row == entry.row) empty *= 1.0 - probability_[m.cells[other]] * entries_[f].probability;
+          }
+        }
+      }
+      empty = std::min(empty, 1.0);
+      const double occupied = 1.0 - empty;
+      // log of lambda_j / (empty + occupied * lambda_j): the row's evidence
+      // ratio when c surely lands there vs when only the others may.
+      const double a = row_log_ratio_[entry.row];
+      double log_t;
+      if (a >= 0.0) {
+        log_t = occupied > 0.0 ? -std::log(occupied + empty * std::exp(-a)) : a;
+      } else {
+        log_t = a - std::log(empty + occupied * std::exp(a));
+      }
+      buffer[n] = std::log(entry.probability) + log_t;
+      terms_max = std::max(terms_max, buffer[n]);
+      ++n;
+    }
+    const double missed = 1.0 - in_view;
+    if (missed > 1e-300) {
+      buffer[n] = std::log(missed);
+      terms_max = std::max(terms_max, buffer[n]);
+      ++n;
+    }
+    if (n == 0 || terms_max == kNegInf) {
+      increments[c] = 0.0;
+      continue;
+    }
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) sum += std::exp(buffer[i] - terms_max);
+    increments[c] = terms_max + std::log(sum);
+  }
+  return increments;
+}
+
+void OccupancyFilter::integrate(const Measurement& measurement) {
+  const std::vector<double> increments = logOddsIncrements(measurement);
+  for (size_t r = 0; r < increments.size(); ++r) {
+    const int cell = measurement.cells[r];
+    log_odds_[cell] = std::clamp(log_odds_[cell] + increments[r], -kMaxLogOdds, kMaxLogOdds);
+    probability_[cell] = logistic(log_odds_[cell]);
+  }
+  ++integrated_;
+}
+
+}  // namespace unik
