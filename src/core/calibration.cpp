@@ -46,7 +46,7 @@ std::vector<ReliabilityBin> occupancyReliability(const ReliabilitySpec& spec) {
     OccupancyFilter filter(spec.grid, spec.filter);
     const int measurements = 1 + static_cast<int>(rng.uniformInt(spec.max_measurements));
     for (int t = 0; t < measurements; ++t) filter.integrate(sensor.sense(randomAction(actions, rng), 0, t, rng));
-    const Eigen::VectorXd& p = filter.probability();
+    const Eigen::VectorXd p = filter.mean();
     for (int i = 0; i < p.size(); ++i) {
       const int b = std::clamp(static_cast<int>(p[i] * spec.bins), 0, spec.bins - 1);
       bins[b].cells++;

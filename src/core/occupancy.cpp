@@ -76,7 +76,7 @@ std::vector<Landing> radialLanding(int dx, int dy, double radial_sigma_cells) {
   }
   const double ux = dx / range;
   const double uy = dy / range;
-  constexpr double kSigmas = 8.0;  // mass beyond: < 1e-15
+  constexpr double kSigmas = 6.0;  // mass beyond: 1e-9
   const double lo = std::max(0.0, range - kSigmas * radial_sigma_cells);
   const double hi = range + kSigmas * radial_sigma_cells;
   // The ray p(s) = s u (robot's cell centre at 0) crosses cell borders at
@@ -106,6 +106,9 @@ std::vector<Landing> radialLanding(int dx, int dy, double radial_sigma_cells) {
       out.push_back({cx, cy, mass});
     }
   }
+  // Cells reached with less than 1e-9 are left out (missed): they cannot move
+  // a posterior and would cost a log-sum-exp term each.
+  out.erase(std::remove_if(out.begin(), out.end(), [](const Landing& l) { return l.probability < 1e-9; }), out.end());
   return out;
 }
 
@@ -115,20 +118,24 @@ OccupancyFilter::OccupancyFilter(const GridGeometry& grid, const OccupancyParams
   if (!error.empty()) throw std::invalid_argument(error);
   const double prior_log_odds = std::log(params.prior_probability / (1.0 - params.prior_probability));
   log_odds_ = Eigen::VectorXd::Constant(grid.cellCount(), prior_log_odds);
-  probability_ = Eigen::VectorXd::Constant(grid.cellCount(), params.prior_probability);
   const int side = 2 * kCacheReach + 1;
   landing_cache_.resize(static_cast<size_t>(side) * side);
   landing_ready_.assign(landing_cache_.size(), 0);
 }
 
+Eigen::VectorXd OccupancyFilter::mean() const {
+  return log_odds_.unaryExpr([](double l) { return logistic(l); });
+}
+
 std::unique_ptr<Estimator> OccupancyFilter::clone() const { return std::make_unique<OccupancyFilter>(*this); }
 
 Eigen::VectorXd OccupancyFilter::varianceDiagonal() const {
-  return probability_.array() * (1.0 - probability_.array());
+  const Eigen::ArrayXd p = mean().array();
+  return p * (1.0 - p);
 }
 
 std::vector<int> OccupancyFilter::support() const {
-  if (params_.support_rule == SupportRule::kMaxHalf) return estimatedSupport(probability_);
+  if (params_.support_rule == SupportRule::kMaxHalf) return estimatedSupport(mean());
   std::vector<int> cells;
   for (int i = 0; i < log_odds_.size(); ++i) {
     if (log_odds_[i] >= 0.0) cells.push_back(i);
@@ -150,6 +157,12 @@ const std::vector<Landing>& OccupancyFilter::landing(int dx, int dy) const {
 }
 
 std::vector<double> OccupancyFilter::logOddsIncrements(const Measurement& m) const {
+  std::vector<double> increments;
+  computeIncrements(m, &increments);
+  return increments;
+}
+
+void OccupancyFilter::computeIncrements(const Measurement& m, std::vector<double>* out) const {
   const int q = static_cast<int>(m.cells.size());
   const CellCoord origin = grid_.coord(m.action.cell);
   int reach = 0;
@@ -170,10 +183,12 @@ std::vector<double> OccupancyFilter::logOddsIncrements(const Measurement& m) con
   entry_start_.assign(q + 1, 0);
   empty_product_.assign(q, 1.0);
   row_log_ratio_.resize(q);
+  row_probability_.resize(q);
+  for (int r = 0; r < q; ++r) row_probability_[r] = logistic(log_odds_[m.cells[r]]);
   for (int r = 0; r < q; ++r) {
     entry_start_[r] = static_cast<int>(entries_.size());
     const CellCoord c = grid_.coord(m.cells[r]);
-    const double p = probability_[m.cells[r]];
+    const double p = row_probability_[r];
     for (const Landing& l : landing(c.x - origin.x, c.y - origin.y)) {
       if (std::abs(l.dx) > reach || std::abs(l.dy) > reach) continue;
       const int row = local_rows_[slot(l.dx, l.dy)];
@@ -185,9 +200,10 @@ std::vector<double> OccupancyFilter::logOddsIncrements(const Measurement& m) con
   }
   entry_start_[q] = static_cast<int>(entries_.size());
 
-  std::vector<double> increments(q, 0.0);
+  std::vector<double>& increments = *out;
+  increments.assign(q, 0.0);
   for (int c = 0; c < q; ++c) {
-    const double p = probability_[m.cells[c]];
+    const double p = row_probability_[c];
     double in_view = 0.0;
     // log-sum-exp over: missed, or perceived at row j.
     double terms_max = kNegInf;
@@ -207,7 +223,7 @@ std::vector<double> OccupancyFilter::logOddsIncrements(const Measurement& m) con
         for (int other = 0; other < q; ++other) {
           if (other == c) continue;
           for (int f = entry_start_[other]; f < entry_start_[other + 1]; ++f) {
-            if (entries_[f].row == entry.row) empty *= 1.0 - probability_[m.cells[other]] * entries_[f].probability;
+            if (entries_[f].row == entry.row) empty *= 1.0 - row_probability_[other] * entries_[f].probability;
           }
         }
       }
@@ -240,15 +256,14 @@ std::vector<double> OccupancyFilter::logOddsIncrements(const Measurement& m) con
     for (int i = 0; i < n; ++i) sum += std::exp(buffer[i] - terms_max);
     increments[c] = terms_max + std::log(sum);
   }
-  return increments;
 }
 
 void OccupancyFilter::integrate(const Measurement& measurement) {
-  const std::vector<double> increments = logOddsIncrements(measurement);
+  computeIncrements(measurement, &increment_scratch_);
+  const std::vector<double>& increments = increment_scratch_;
   for (size_t r = 0; r < increments.size(); ++r) {
     const int cell = measurement.cells[r];
     log_odds_[cell] = std::clamp(log_odds_[cell] + increments[r], -kMaxLogOdds, kMaxLogOdds);
-    probability_[cell] = logistic(log_odds_[cell]);
   }
   ++integrated_;
 }

@@ -156,9 +156,11 @@ double OccupancyThompsonPlanner::rowGain(double log_odds, bool target, int dx, i
 }
 
 std::vector<unsigned char> OccupancyThompsonPlanner::sampleWorld(const OccupancyFilter& belief, Rng& rng) {
-  const Eigen::VectorXd& p = belief.probability();
-  std::vector<unsigned char> world(p.size());
-  for (Eigen::Index i = 0; i < p.size(); ++i) world[i] = rng.uniform() < p[i] ? 1 : 0;
+  const Eigen::VectorXd& log_odds = belief.logOdds();
+  std::vector<unsigned char> world(log_odds.size());
+  for (Eigen::Index i = 0; i < log_odds.size(); ++i) {
+    world[i] = rng.uniform() < 1.0 / (1.0 + std::exp(-log_odds[i])) ? 1 : 0;
+  }
   return world;
 }
 

@@ -1,7 +1,9 @@
 // unik_bench: Google Benchmark suite for the performance targets in the
-// README (UnIK update, TS-UnIK and NATS-TS decisions, NATS posterior).
+// README (UnIK update, TS-UnIK and NATS-TS decisions, NATS posterior,
+// occupancy update and decision).
 #include <benchmark/benchmark.h>
 
+#include "unik_search/core/occupancy_planner.hpp"
 #include "unik_search/core/planner.hpp"
 #include "unik_search/core/sensor.hpp"
 
@@ -125,6 +127,39 @@ void BM_NatsTsDecision(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_NatsTsDecision)->Unit(benchmark::kMicrosecond);
+
+// The occupancy filter after 30 random measurements (r_u = 1, the defaults).
+OccupancyFilter warmOccupancy(const Scenario& s, Rng& rng) {
+  OccupancyFilter filter(s.grid, OccupancyParams{});
+  s.warm(filter, 30, rng);
+  return filter;
+}
+
+void BM_OccupancyUpdate(benchmark::State& state) {
+  const Scenario s(static_cast<int>(state.range(0)), 5, 11);
+  Rng rng(12);
+  OccupancyFilter filter = warmOccupancy(s, rng);
+  const Measurement m = s.fullMeasurement(rng);
+  for (auto _ : state) {
+    filter.integrate(m);
+    benchmark::DoNotOptimize(filter.logOdds().data());
+  }
+  state.counters["rows"] = static_cast<double>(m.cells.size());
+}
+BENCHMARK(BM_OccupancyUpdate)->Arg(16)->Arg(256)->Unit(benchmark::kMicrosecond);
+
+void BM_OccupancyDecision(benchmark::State& state) {
+  const Scenario s(static_cast<int>(state.range(0)), 5, 13);
+  Rng rng(14);
+  const OccupancyThompsonPlanner planner(s.actions, OccupancyParams{}, OccupancyTsParams{});
+  const OccupancyFilter filter = warmOccupancy(s, rng);
+  for (auto _ : state) {
+    const Decision d = planner.decide(filter, s.grid.index(1, 1), rng);
+    benchmark::DoNotOptimize(d.score);
+  }
+  state.counters["actions"] = static_cast<double>(s.actions.feasibleIds().size());
+}
+BENCHMARK(BM_OccupancyDecision)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

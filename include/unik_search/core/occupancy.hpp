@@ -51,7 +51,8 @@ double rowLogLikelihoodRatio(double y, double range_cells, const OccupancyParams
 // at range r + N(0, r_u^2) along its line of sight, in the cell containing
 // that point (the ground truth of perceivedLabels). Each entry is a cell
 // offset and the Gaussian mass of the range interval the ray spends in it.
-// Mass at perceived range <= 0 and beyond r + 8 r_u is left out (missed).
+// Mass at perceived range <= 0, beyond r + 6 r_u, and cells reached with
+// less than 1e-9 are left out (missed).
 struct Landing {
   int dx = 0;
   int dy = 0;
@@ -69,7 +70,8 @@ class OccupancyFilter : public Estimator {
   // independent (noisy-OR); then the posterior is projected back onto
   // independent cells. O(Q * landing rows) per measurement.
   void integrate(const Measurement& measurement) override;
-  Eigen::VectorXd mean() const override { return probability_; }
+  // p = logistic(log-odds), computed on demand: only log-odds are stored.
+  Eigen::VectorXd mean() const override;
   Eigen::VectorXd varianceDiagonal() const override;
   std::vector<int> support() const override;
   std::string name() const override { return "occupancy"; }
@@ -79,7 +81,6 @@ class OccupancyFilter : public Estimator {
   // `measurement` (what integrate() adds to each row cell's log-odds).
   std::vector<double> logOddsIncrements(const Measurement& measurement) const;
   const Eigen::VectorXd& logOdds() const { return log_odds_; }
-  const Eigen::VectorXd& probability() const { return probability_; }
   const OccupancyParams& params() const { return params_; }
   const GridGeometry& grid() const { return grid_; }
 
@@ -91,11 +92,11 @@ class OccupancyFilter : public Estimator {
   // Landing lists for offsets within +-kCacheReach cells, filled on first use.
   static constexpr int kCacheReach = 32;
   const std::vector<Landing>& landing(int dx, int dy) const;
+  void computeIncrements(const Measurement& measurement, std::vector<double>* increments) const;
 
   GridGeometry grid_;
   OccupancyParams params_;
   Eigen::VectorXd log_odds_;
-  Eigen::VectorXd probability_;
   mutable std::vector<std::vector<Landing>> landing_cache_;
   mutable std::vector<unsigned char> landing_ready_;
   mutable std::vector<Landing> landing_scratch_;
@@ -109,7 +110,9 @@ class OccupancyFilter : public Estimator {
   mutable std::vector<int> entry_start_;
   mutable std::vector<double> empty_product_;
   mutable std::vector<double> row_log_ratio_;
+  mutable std::vector<double> row_probability_;
   mutable std::vector<double> term_scratch_;
+  std::vector<double> increment_scratch_;
 };
 
 }  // namespace unik
