@@ -107,7 +107,7 @@ TEST(OccupancyFilter, SingleRowUpdateGoldenValue) {
   EXPECT_NEAR(filter.logOdds()[2], prior + 14.618285, 1e-6);
   EXPECT_NEAR(filter.mean()[2], 1.0 / (1.0 + std::exp(-filter.logOdds()[2])), 1e-15);
   EXPECT_NEAR(filter.varianceDiagonal()[2], filter.mean()[2] * (1 - filter.mean()[2]), 1e-15);
-  EXPECT_EQ(filter.mean()[1], 0.02);  // not in view: unchanged
+  EXPECT_NEAR(filter.mean()[1], 0.02, 1e-15);  // not in view: unchanged
   EXPECT_EQ(filter.measurementsIntegrated(), 1);
 }
 
