@@ -37,6 +37,11 @@ struct MethodParams {
   std::string validate() const;
 };
 
+// The occupancy filter's sensor model (detection noise for targets and empty
+// cells, r_u) from the one UnIK's parameters carry: the ROS nodes and the
+// LCM estimator config feed both from one sensor.
+void occupancySensorFromUnik(MethodParams* params);
+
 std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeometry& grid,
                                          const MethodParams& params);
 
