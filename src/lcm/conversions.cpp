@@ -231,6 +231,7 @@ bool fromLcm(const unik_lcm::estimator_config_t& in, EstimatorConfig* out, std::
   n.initial_gamma = in.nats_initial_gamma;
   n.detection.coefficient = in.nats_detection_coefficient;
   n.detection.exponent = in.nats_detection_exponent;
+  occupancySensorFromUnik(&c.params);
   const std::string invalid = c.validate();
   if (!invalid.empty()) {
     *error = "estimator config: " + invalid;

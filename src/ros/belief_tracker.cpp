@@ -32,7 +32,7 @@ BeliefState BeliefTracker::state() const {
   s.grid = grid_;
   s.mean = estimator_->mean();
   s.variance = estimator_->varianceDiagonal();
-  s.support = unik::estimatedSupport(s.mean);
+  s.support = estimator_->support();
   s.measurements_per_robot = per_robot_;
   return s;
 }

@@ -226,7 +226,7 @@ InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sens
   InferenceParams out;
   std::string method = unik::toString(out.method);
   reader.get("inference/method", &method);
-  reader.checkOneOf("inference/method", method, {"unik", "lu", "nats"});
+  reader.checkOneOf("inference/method", method, {"unik", "lu", "nats", "occupancy"});
   unik::parseInferenceMethod(method, &out.method);
 
   unik::UnikParams& unik = out.params.unik;
@@ -252,6 +252,9 @@ InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sens
                        unik::toString(unik::SwapWeighting::kRadialGaussian)});
   }
   reader.checkPositive("inference/lu/constant_variance", unik.constant_variance);
+  // occupancy: the sensor's model, the default prior (the LCM estimator config
+  // carries no occupancy fields, so replays rebuild it exactly).
+  unik::occupancySensorFromUnik(&out.params);
 
   unik::NatsParams& nats = out.params.nats;
   nats.detection = sensor.detection;
@@ -331,6 +334,7 @@ PlannerParams loadPlannerParams(ParamReader& reader) {
   reader.checkAtLeast("planner/max_travel_cells", planning.max_travel_cells, 0.0);
   p.inference.params.ts_unik.planning = planning;
   p.inference.params.nats_ts.planning = planning;
+  p.inference.params.occupancy_ts.planning = planning;
   std::string lookahead = unik::toString(p.inference.params.ts_unik.lookahead);
   reader.get("planner/lookahead", &lookahead);
   if (!unik::parseLookaheadNoise(lookahead, &p.inference.params.ts_unik.lookahead)) {

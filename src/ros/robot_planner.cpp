@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "unik_search/core/nats.hpp"
+#include "unik_search/core/occupancy_planner.hpp"
 #include "unik_search/core/unik.hpp"
 
 namespace unik_ros {
@@ -24,6 +25,8 @@ RobotPlanner::RobotPlanner(int robot_id, uint64_t team_seed, const unik::GridGeo
   if (policy == unik::Policy::kThompson) {
     if (inference.method == unik::InferenceMethod::kNats) {
       nats_ts_.emplace(actions_, inference.params.nats_ts);
+    } else if (inference.method == unik::InferenceMethod::kOccupancy) {
+      occupancy_ts_.emplace(actions_, inference.params.occupancy, inference.params.occupancy_ts);
     } else {
       ts_unik_.emplace(actions_, inference.params.ts_unik);
     }
@@ -31,7 +34,7 @@ RobotPlanner::RobotPlanner(int robot_id, uint64_t team_seed, const unik::GridGeo
 }
 
 const char* RobotPlanner::algorithm() const {
-  return ts_unik_ ? "TS-UnIK" : nats_ts_ ? "NATS-TS" : "random";
+  return ts_unik_ ? "TS-UnIK" : nats_ts_ ? "NATS-TS" : occupancy_ts_ ? "TS-occupancy" : "random";
 }
 
 unik::SensingAction RobotPlanner::decide(const unik::Estimator& belief, int current_cell) {
@@ -40,6 +43,9 @@ unik::SensingAction RobotPlanner::decide(const unik::Estimator& belief, int curr
   }
   if (nats_ts_) {
     return nats_ts_->decide(dynamic_cast<const unik::NatsEstimator&>(belief), current_cell, rng_).action;
+  }
+  if (occupancy_ts_) {
+    return occupancy_ts_->decide(dynamic_cast<const unik::OccupancyFilter&>(belief), current_cell, rng_).action;
   }
   return unik::randomAction(actions_, rng_);
 }

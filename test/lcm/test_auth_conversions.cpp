@@ -200,6 +200,29 @@ TEST(Conversions, EstimatorConfigRoundTripsEveryField) {
   EXPECT_NE(error.find("kalman"), std::string::npos);
 }
 
+// The occupancy filter has no fields of its own in estimator_config_t: its
+// sensor model is derived from UnIK's (occupancySensorFromUnik) and its prior
+// and support rule are the defaults. A new OccupancyParams field needs one.
+static_assert(sizeof(OccupancyParams) == 56, "OccupancyParams changed: update estimator_config_t and configFields");
+
+TEST(Conversions, OccupancyConfigRebuildsTheSameFilterModel) {
+  EstimatorConfig in = unusualConfig();
+  in.inference = InferenceMethod::kOccupancy;
+  occupancySensorFromUnik(&in.params);
+  unik_lcm::estimator_config_t msg;
+  toLcm(in, &msg);
+  EXPECT_EQ(msg.inference, "occupancy");
+  EstimatorConfig out;
+  std::string error;
+  ASSERT_TRUE(fromLcm(msg, &out, &error)) << error;
+  EXPECT_EQ(out.inference, InferenceMethod::kOccupancy);
+  const OccupancyParams& o = out.params.occupancy;
+  EXPECT_EQ(o.target_detection.coefficient, 0.004);
+  EXPECT_EQ(o.empty_detection.exponent, 1.5);
+  EXPECT_EQ(o.location.radial_sigma_cells, 0.8);
+  EXPECT_EQ(o.prior_probability, OccupancyParams{}.prior_probability);
+}
+
 TEST(SequenceSet, TracksPrefixGapsAndMissingRanges) {
   SequenceSet s;
   EXPECT_EQ(s.next(), 0);

@@ -195,7 +195,7 @@ TEST_P(TrackerDelivery, IntegratesEachMeasurementOnceWhateverTheDelivery) {
   const unik_ros::BeliefState state = tracker.state();
   EXPECT_EQ(state.measurementsIntegrated(), 30u);
   EXPECT_EQ(state.robotsHeard(), 3u);
-  EXPECT_EQ(state.support, unik::estimatedSupport(reference->mean()));
+  EXPECT_EQ(state.support, reference->support());  // the method's own rule
   EXPECT_EQ(state.method, unik::toString(GetParam()));
 }
 
@@ -213,7 +213,7 @@ TEST_P(TrackerDelivery, HoldsRequiredCountsPerRobot) {
 
 INSTANTIATE_TEST_SUITE_P(Methods, TrackerDelivery,
                          ::testing::Values(unik::InferenceMethod::kUnik, unik::InferenceMethod::kLu,
-                                           unik::InferenceMethod::kNats),
+                                           unik::InferenceMethod::kNats, unik::InferenceMethod::kOccupancy),
                          [](const auto& info) { return std::string(unik::toString(info.param)); });
 
 }  // namespace

@@ -33,6 +33,7 @@ class RobotPlanner {
   unik::ActionSet actions_;  // the planners keep a reference: declared first
   std::optional<unik::TsUnikPlanner> ts_unik_;
   std::optional<unik::NatsTsPlanner> nats_ts_;
+  std::optional<unik::OccupancyThompsonPlanner> occupancy_ts_;
   unik::Rng rng_;
 };
 

@@ -153,8 +153,8 @@ int main(int argc, char** argv) {
         return 1;
       }
     }
-    const std::vector<int> support = unik::estimatedSupport(mean);
-    const bool recovered = unik::fullRecovery(mean, targets);
+    const std::vector<int> support = estimator->support();  // the method's own rule
+    const bool recovered = unik::fullRecovery(*estimator, targets);
     auto list = [](const std::vector<int>& cells) {
       std::string s = "[";
       for (size_t i = 0; i < cells.size(); ++i) s += (i ? ", " : "") + std::to_string(cells[i]);
