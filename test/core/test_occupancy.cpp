@@ -374,6 +374,87 @@ TEST(OccupancyPlanner, ActionGainIsTheSumOfItsRowsGains) {
               OccupancyThompsonPlanner::rowGainQuadrature(-1.0, true, std::hypot(2.0, 1.0), rho, model), 1e-12);
 }
 
+// The planner's per-row look-ahead against the full model: for a drawn
+// world, simulate the measurement with the ground-truth sensor (every
+// target's landing, every row) and apply the filter's own update; average
+// the change of the drawn labels' log-probability. The analytic score drops
+// landings into other rows and the coupling, so it is checked by correlation
+// across actions and by the value of its choice (docs/occupancy.md), not
+// equality.
+TEST(OccupancyPlanner, ScoreTracksTheFullModelMonteCarlo) {
+  const GridGeometry grid{8, 8, 15.0};
+  const ActionSet actions(grid, FovParams{});
+  OccupancyParams model;
+  model.location.radial_sigma_cells = 0.5;
+  SensorModel truth;
+  truth.location.radial_sigma_cells = 0.5;
+  const OccupancyThompsonPlanner planner(actions, model, OccupancyTsParams{});
+  double choice_ratio_sum = 0.0;
+  const std::vector<uint64_t> seeds{21, 22, 23, 24};
+  for (uint64_t seed : seeds) {
+  OccupancyFilter filter(grid, model);
+  Rng rng(seed);
+  {
+    const SimulatedSensor warm(World::fromTargets(grid, {12, 45}), truth);
+    for (int t = 0; t < 12; ++t) filter.integrate(warm.sense(randomAction(actions, rng), 0, t, rng));
+  }
+  const std::vector<unsigned char> drawn = OccupancyThompsonPlanner::sampleWorld(filter, rng);
+  std::vector<int> drawn_targets;
+  for (int i = 0; i < grid.cellCount(); ++i) {
+    if (drawn[i]) drawn_targets.push_back(i);
+  }
+  const SimulatedSensor sensor(World::fromTargets(grid, drawn_targets), truth);
+  const std::vector<double> analytic = planner.gains(filter, drawn);
+  auto logLogistic = [](double x) { return x > 0 ? -std::log1p(std::exp(-x)) : x - std::log1p(std::exp(x)); };
+  std::vector<double> a;
+  std::vector<double> mc;
+  for (size_t i = 0; i < actions.feasibleIds().size(); i += 5) {
+    const SensingAction action = SensingAction::fromId(actions.feasibleIds()[i]);
+    double sum = 0.0;
+    const int n = 300;
+    for (int k = 0; k < n; ++k) {
+      const Measurement m = sensor.sense(action, 0, 0, rng);
+      const std::vector<double> inc = filter.logOddsIncrements(m);
+      for (size_t r = 0; r < m.cells.size(); ++r) {
+        const double sign = drawn[m.cells[r]] ? 1.0 : -1.0;
+        const double l = filter.logOdds()[m.cells[r]];
+        sum += logLogistic(sign * (l + inc[r])) - logLogistic(sign * l);
+      }
+    }
+    a.push_back(analytic[i]);
+    mc.push_back(sum / n);
+  }
+  auto pearson = [](const std::vector<double>& x, const std::vector<double>& y) {
+    const double n = static_cast<double>(x.size());
+    double mx = 0, my = 0;
+    for (size_t i = 0; i < x.size(); ++i) {
+      mx += x[i] / n;
+      my += y[i] / n;
+    }
+    double sxy = 0, sxx = 0, syy = 0;
+    for (size_t i = 0; i < x.size(); ++i) {
+      sxy += (x[i] - mx) * (y[i] - my);
+      sxx += (x[i] - mx) * (x[i] - mx);
+      syy += (y[i] - my) * (y[i] - my);
+    }
+    return sxy / std::sqrt(sxx * syy);
+  };
+  // The best action by the analytic score is near the best by Monte Carlo.
+  const size_t best_analytic = std::max_element(a.begin(), a.end()) - a.begin();
+  const double best_mc = *std::max_element(mc.begin(), mc.end());
+  const double r = pearson(a, mc);
+  std::cout << "[ " << a.size() << " actions, " << drawn_targets.size() << " drawn targets ] correlation " << r
+            << "; Monte-Carlo gain of the analytic choice " << mc[best_analytic] << " of the best " << best_mc << "\n";
+  // Measured: 0.98, 0.85, 0.94, 0.93.
+  EXPECT_GT(r, 0.8) << "seed " << seed;
+  choice_ratio_sum += mc[best_analytic] / best_mc;
+  }
+  // Measured: the analytic choice gets 1.00, 0.43, 0.73, 0.88 of the best
+  // Monte-Carlo gain (mean 0.76): landings in a neighbouring row, which the
+  // per-row model counts as a miss, still inform the filter.
+  EXPECT_GT(choice_ratio_sum / seeds.size(), 0.6);
+}
+
 TEST(OccupancyPlanner, LooksWhereTheBeliefIsUncertain) {
   // Everything known empty except one cell at p = 0.5: every decision must
   // cover that cell.
