@@ -262,6 +262,15 @@ Options parseArgs(int argc, char** argv) {
       }
     }
   }
+  if (o.reliability) {
+    for (const char* conflicting : {"--figure", "--targets", "--agents", "--policy", "--inference",
+                                    "--sweep-location-noise", "--stop-at-recovery", "--shard"}) {
+      if (o.given.count(conflicting)) {
+        usageError(std::string(conflicting) + " cannot be combined with --reliability (worlds come from the prior, random actions)");
+      }
+    }
+    if (o.merge) usageError("--reliability cannot be combined with merge");
+  }
   if (!o.sweep.empty() && o.figure.empty() && o.given.count("--location-noise")) {
     usageError("--location-noise and --sweep-location-noise exclude each other");
   }
