@@ -120,6 +120,7 @@ unik_add_rostest(unik_params_rostest test/ros/params.test test/ros/test_params.c
 unik_add_rostest(unik_estimator_rostest test/ros/estimator.test test/ros/test_estimator_node.cpp)
 unik_add_rostest(unik_world_rostest test/ros/world_sensing.test test/ros/test_world_sensing.cpp)
 unik_add_rostest(unik_team_rostest test/ros/team_recovery.test test/ros/test_team_recovery.cpp)
+add_rostest(test/ros/team_recovery_occupancy.test DEPENDENCIES unik_team_rostest)
 
 # scripts/demo end to end (its own master; no rostest).
 catkin_add_gtest(unik_demo_tests test/ros/test_demo.cpp test/test_main.cpp)

@@ -17,19 +17,18 @@ std::vector<int> estimatedSupport(const Eigen::VectorXd& mean) {
 
 std::vector<int> Estimator::support() const { return estimatedSupport(mean()); }
 
-namespace {
-bool sameSupport(const std::vector<int>& support, std::vector<int> truth) {
+bool supportMatches(const std::vector<int>& support, const std::vector<int>& true_targets) {
+  std::vector<int> truth = true_targets;
   std::sort(truth.begin(), truth.end());
   return support == truth;
 }
-}  // namespace
 
 bool fullRecovery(const Eigen::VectorXd& mean, const std::vector<int>& true_targets) {
-  return sameSupport(estimatedSupport(mean), true_targets);
+  return supportMatches(estimatedSupport(mean), true_targets);
 }
 
 bool fullRecovery(const Estimator& estimator, const std::vector<int>& true_targets) {
-  return sameSupport(estimator.support(), true_targets);
+  return supportMatches(estimator.support(), true_targets);
 }
 
 }  // namespace unik

@@ -133,7 +133,7 @@ void DemoMonitor::onGroundTruth(const unik_search::GroundTruth::ConstPtr& msg) {
 
 void DemoMonitor::evaluate() {
   if (finished_ || !belief_ || !world_) return;
-  if (unik::fullRecovery(belief_->mean, world_->targets)) {
+  if (unik::supportMatches(belief_->support, world_->targets)) {  // the method's own rule
     finish(true, "the team's belief recovered every target");
   } else if (belief_->measurementsIntegrated() >= static_cast<uint32_t>(params_.max_measurements)) {
     finish(false, "the budget of " + std::to_string(params_.max_measurements) + " measurements is spent");
@@ -201,7 +201,7 @@ bool DemoMonitor::replay(bool* recovered, std::string* error) {
     fromMessage(msg, &m);
     if (tracker.offer(m, msg.boot_epoch).verdict != Verdict::kAccepted) continue;
     actions[m.agent_id].push_back({m.sequence, m.action.cell, static_cast<int>(m.action.heading), m.cells});
-    if (unik::fullRecovery(tracker.estimator().mean(), world_->targets)) {
+    if (unik::fullRecovery(tracker.estimator(), world_->targets)) {
       *recovered = true;
       break;
     }

@@ -48,7 +48,7 @@ LockstepTeamResult runLockstepTeam(const LockstepTeamConfig& config) {
     const unik::Measurement m = world.completeNext();
     for (auto& belief : beliefs) belief->offer(m, 0);
     observer.offer(m, 0);
-    if (unik::fullRecovery(observer.estimator().mean(), world.world().targets)) {
+    if (unik::fullRecovery(observer.estimator(), world.world().targets)) {
       result.recovered = true;
       if (config.stop_at_recovery) break;
     }

@@ -67,12 +67,12 @@ TEST(TeamRecovery, TwoRobotsRecoverTwoTargetsOnEightByEight) {
       "/ground_truth", 1, [&](const unik_search::GroundTruth::ConstPtr& m) { truth = m; });
   ASSERT_TRUE(waitFor([&] { return truth != nullptr; }, 30.0)) << "no ground truth";
   const std::vector<int> targets(truth->targets.begin(), truth->targets.end());
-  auto recovered = [&](const std::vector<double>& mean) {
-    return unik::fullRecovery(Eigen::Map<const Eigen::VectorXd>(mean.data(), static_cast<Eigen::Index>(mean.size())),
-                              targets);
+  // The support the belief carries is the method's own rule.
+  auto recovered = [&](const unik_search::Belief& belief) {
+    return unik::supportMatches(std::vector<int>(belief.support.begin(), belief.support.end()), targets);
   };
   ASSERT_TRUE(waitFor([&] {
-    return team_latest && (recovered(team_latest->mean) || team_latest->measurements_integrated >=
+    return team_latest && (recovered(*team_latest) || team_latest->measurements_integrated >=
                                                                static_cast<uint32_t>(budget));
   }, timeout_s)) << "neither recovered nor spent the budget in " << timeout_s << " s";
   const uint32_t seen = team_latest->measurements_integrated;
@@ -82,6 +82,10 @@ TEST(TeamRecovery, TwoRobotsRecoverTwoTargetsOnEightByEight) {
     unik_ros::ParamReader reader(ros::NodeHandle("/team/estimator"));
     return unik_ros::loadEstimatorParams(reader);
   }();
+  // The method the launch file asked for is the one the nodes run.
+  std::string method = unik::toString(team_params.inference.method);
+  test_params.getParam("method", method);
+  EXPECT_EQ(unik::toString(team_params.inference.method), method);
   const std::vector<unik_search::Measurement> team_log = integrationLog(nh, "/team", seen);
   ASSERT_EQ(team_log.size(), seen);
   unik_ros::BeliefTracker replay(-1, team_params.team_size, team_params.grid, team_params.sensor.fov,
@@ -91,7 +95,7 @@ TEST(TeamRecovery, TwoRobotsRecoverTwoTargetsOnEightByEight) {
     unik::Measurement m;
     unik_ros::fromMessage(msg, &m);
     ASSERT_EQ(replay.offer(m, msg.boot_epoch).verdict, unik_ros::Verdict::kAccepted);
-    if (unik::fullRecovery(replay.estimator().mean(), targets)) {
+    if (unik::fullRecovery(replay.estimator(), targets)) {
       recovered_at = replay.integrated();
       break;
     }

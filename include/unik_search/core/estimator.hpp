@@ -34,6 +34,8 @@ class Estimator {
 std::vector<int> estimatedSupport(const Eigen::VectorXd& mean);
 // Full recovery: the estimated support equals the true support exactly.
 bool fullRecovery(const Eigen::VectorXd& mean, const std::vector<int>& true_targets);
+// Whether a sorted support equals the true support (any order).
+bool supportMatches(const std::vector<int>& support, const std::vector<int>& true_targets);
 // Full recovery by the estimator's own support rule (Estimator::support()).
 bool fullRecovery(const Estimator& estimator, const std::vector<int>& true_targets);
 
