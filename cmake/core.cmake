@@ -14,6 +14,7 @@ set(UNIK_CORE_SOURCES
   src/core/planner.cpp
   src/core/rng.cpp
   src/core/sensor.cpp
+  src/core/sensor_file.cpp
   src/core/team_sim.cpp
   src/core/unik.cpp
   src/core/world.cpp)

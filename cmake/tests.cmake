@@ -10,10 +10,12 @@ catkin_add_gtest(unik_core_tests
   test/core/test_planner.cpp
   test/core/test_team_sim.cpp
   test/core/test_experiment.cpp
+  test/core/test_sensor_model.cpp
   test/test_main.cpp)
 target_link_libraries(unik_core_tests unik_core)
 target_compile_definitions(unik_core_tests PRIVATE
-  UNIK_SIM_EXECUTABLE="${CATKIN_DEVEL_PREFIX}/lib/unik_search/unik_sim")
+  UNIK_SIM_EXECUTABLE="${CATKIN_DEVEL_PREFIX}/lib/unik_search/unik_sim"
+  UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 unik_target_options(unik_core_tests)
 add_dependencies(unik_core_tests unik_sim)
 

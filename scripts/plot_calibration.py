@@ -21,10 +21,12 @@ def read_model(path):
     values = {}
     with open(path) as f:
         for line in f:
-            m = re.match(r"\s+(detection_coefficient|detection_exponent):\s*([-+0-9.eE]+)", line)
+            m = re.match(r"\s+((?:empty_)?detection_(?:coefficient|exponent)):\s*([-+0-9.eE]+)", line)
             if m:
                 values[m.group(1)] = float(m.group(2))
-    return values["detection_coefficient"], values["detection_exponent"]
+    empty = (values.get("empty_detection_coefficient", values["detection_coefficient"]),
+             values.get("empty_detection_exponent", values["detection_exponent"]))
+    return values["detection_coefficient"], values["detection_exponent"], empty
 
 
 def main(argv):
@@ -33,7 +35,7 @@ def main(argv):
         return 2
     samples_path, yaml_path, out_path = argv[1:4]
     threshold = float(argv[4]) if len(argv) == 5 else 0.2
-    coefficient, exponent = read_model(yaml_path)
+    coefficient, exponent, (empty_coefficient, empty_exponent) = read_model(yaml_path)
     rows = []
     with open(samples_path) as f:
         for r in csv.DictReader(f):
@@ -85,7 +87,10 @@ def main(argv):
         ax2.plot(ks, [max(sum(bins[(k, target)]) / len(bins[(k, target)]), 1e-5) for k in ks], "o", color=colour,
                  label="rendered %s: mean (label - y)^2%s" % (name, "" if target else " (1e-5: none)"))
     ax2.plot(ls, [s * s for s in sigma], color="tab:green", lw=2,
-             label="fit: sigma^2(l) = %.3g l^%.2f" % (coefficient, exponent))
+             label="targets' fit: sigma^2(l) = %.3g l^%.2f" % (coefficient, exponent))
+    if (empty_coefficient, empty_exponent) != (coefficient, exponent):
+        ax2.plot(ls, [max(empty_coefficient * l ** empty_exponent, 1e-6) for l in ls], color="k", lw=1.5,
+                 label="empty cells' fit: sigma^2(l) = %.3g l^%.2f" % (empty_coefficient, empty_exponent))
     ax2.plot(ls, [0.005 * l * l for l in ls], color="grey", ls="--", lw=1, label="paper default 0.005 l^2")
     ax2.set_yscale("log")
     ax2.set_xlabel("distance l [cells]")

@@ -15,7 +15,7 @@ namespace unik {
 
 namespace {
 auto rowKey(const CsvRow& r) {
-  return std::tie(r.location_noise, r.policy, r.inference, r.agents, r.targets, r.trial,
+  return std::tie(r.sensor, r.location_noise, r.policy, r.inference, r.agents, r.targets, r.trial,
                   r.measurements);
 }
 }  // namespace
@@ -27,7 +27,7 @@ uint64_t worldSeed(uint64_t seed, int targets, int trial) {
 }
 
 std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, int trial, int every,
-                              double location_noise) {
+                              double location_noise, const std::string& sensor_label) {
   std::vector<CsvRow> rows;
   const int length = static_cast<int>(trace.recovered.size());
   const int first = trace.firstRecovery();
@@ -42,6 +42,7 @@ std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, 
     row.measurements = t;
     row.full_recovery = trace.recovered[t - 1] ? 1 : 0;
     row.location_noise = location_noise;
+    row.sensor = sensor_label;
     rows.push_back(std::move(row));
   }
   return rows;
@@ -87,7 +88,8 @@ std::vector<CsvRow> runExperiment(const ExperimentSpec& spec, const ProgressCall
       }
       for (const TrialTrace& trace : traces) {
         std::vector<CsvRow> rows = traceRows(trace, setting.team.agents, setting.targets, unit.trial,
-                                             spec.every, setting.location_noise_label);
+                                             spec.every, setting.location_noise_label,
+                                             setting.sensor_label);
         results[i].insert(results[i].end(), rows.begin(), rows.end());
       }
       const int finished = ++done;
@@ -111,8 +113,10 @@ std::vector<CsvRow> runExperiment(const ExperimentSpec& spec, const ProgressCall
 
 void writeCsv(std::ostream& out, const std::vector<CsvRow>& rows) {
   const bool with_noise = !rows.empty() && rows.front().location_noise >= 0.0;
+  const bool with_sensor = !rows.empty() && !rows.front().sensor.empty();
   out << "inference,policy,agents,targets,trial,measurements,full_recovery";
   if (with_noise) out << ",location_noise";
+  if (with_sensor) out << ",sensor";
   out << "\n";
   char noise[32];
   for (const CsvRow& r : rows) {
@@ -122,6 +126,7 @@ void writeCsv(std::ostream& out, const std::vector<CsvRow>& rows) {
       std::snprintf(noise, sizeof(noise), "%g", r.location_noise);
       out << ',' << noise;
     }
+    if (with_sensor) out << ',' << r.sensor;
     out << '\n';
   }
 }
@@ -146,10 +151,10 @@ bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error) {
     return false;
   }
   const std::string base = "inference,policy,agents,targets,trial,measurements,full_recovery";
-  bool with_noise = false;
-  if (line == base + ",location_noise") {
-    with_noise = true;
-  } else if (line != base) {
+  const bool with_noise = line.rfind(base + ",location_noise", 0) == 0;
+  const std::string noise_part = with_noise ? ",location_noise" : "";
+  const bool with_sensor = line == base + noise_part + ",sensor";
+  if (!with_sensor && line != base + noise_part) {
     *error = "line 1: unexpected header '" + line + "'";
     return false;
   }
@@ -161,7 +166,7 @@ bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error) {
     std::stringstream ss(line);
     std::string field;
     while (std::getline(ss, field, ',')) fields.push_back(field);
-    const size_t expected = with_noise ? 8 : 7;
+    const size_t expected = 7 + (with_noise ? 1 : 0) + (with_sensor ? 1 : 0);
     CsvRow row;
     bool ok = fields.size() == expected;
     if (ok) {
@@ -177,6 +182,10 @@ bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error) {
         char* end = nullptr;
         row.location_noise = std::strtod(fields[7].c_str(), &end);
         ok = end && *end == '\0' && std::isfinite(row.location_noise) && row.location_noise >= 0.0;
+      }
+      if (ok && with_sensor) {
+        row.sensor = fields.back();
+        ok = !row.sensor.empty();
       }
     }
     if (!ok) {
@@ -196,7 +205,7 @@ bool mergeRows(std::vector<std::vector<CsvRow>> shards, std::vector<CsvRow>* mer
   for (size_t i = 1; i < merged->size(); ++i) {
     if (!canonicalLess((*merged)[i - 1], (*merged)[i])) {
       const CsvRow& r = (*merged)[i];
-      *error = "duplicate row for " + r.inference + "/" + r.policy + " agents=" +
+      *error = "duplicate row for " + (r.sensor.empty() ? "" : r.sensor + "/") + r.inference + "/" + r.policy + " agents=" +
                std::to_string(r.agents) + " targets=" + std::to_string(r.targets) + " trial=" +
                std::to_string(r.trial) + " measurements=" + std::to_string(r.measurements) +
                " (are two inputs the same shard?)";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace unik {
 
@@ -34,14 +35,62 @@ std::vector<double> perceivedLabels(const World& world, const std::vector<FovCel
   return xi;
 }
 
-double noisyDetection(double xi, double range_cells, const DetectionNoiseModel& detection, Rng& rng) {
-  const double magnitude = std::abs(rng.normal()) * std::sqrt(detection.variance(range_cells));
+const char* toString(DetectionNoiseShape shape) {
+  return shape == DetectionNoiseShape::kClipped ? "clipped" : "truncated";
+}
+
+bool parseDetectionNoiseShape(const std::string& text, DetectionNoiseShape* out) {
+  if (text == "clipped") {
+    *out = DetectionNoiseShape::kClipped;
+  } else if (text == "truncated") {
+    *out = DetectionNoiseShape::kTruncated;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string SensorModel::validate() const {
+  if (std::string e = fov.validate(); !e.empty()) return "field of view: " + e;
+  if (std::string e = target_detection.validate(); !e.empty()) return "target detection: " + e;
+  if (std::string e = empty_detection.validate(); !e.empty()) return "empty detection: " + e;
+  if (std::string e = location.validate(); !e.empty()) return "location: " + e;
+  return {};
+}
+
+double truncatedHalfNormal(double sigma, Rng& rng) {
+  if (sigma < 1.0) {
+    // Half-normal proposals; P(|n| <= 1) = erf(1 / (sigma sqrt 2)) >= erf(1/sqrt 2) = 0.68.
+    while (true) {
+      const double magnitude = std::abs(rng.normal()) * sigma;
+      if (magnitude <= 1.0) return magnitude;
+    }
+  }
+  // Uniform proposals on [0, 1] accepted with exp(-x^2 / (2 sigma^2)) >= exp(-1/2) = 0.61.
+  while (true) {
+    const double x = rng.uniform();
+    if (rng.uniform() <= std::exp(-0.5 * x * x / (sigma * sigma))) return x;
+  }
+}
+
+double truncatedHalfNormalMean(double sigma) {
+  const double mass = std::erf(1.0 / (sigma * std::sqrt(2.0)));
+  return sigma * std::sqrt(2.0 / M_PI) * (1.0 - std::exp(-0.5 / (sigma * sigma))) / mass;
+}
+
+double noisyDetection(double xi, double range_cells, const DetectionNoiseModel& detection, Rng& rng,
+                      DetectionNoiseShape shape) {
+  const double sigma = std::sqrt(detection.variance(range_cells));
+  const double magnitude = shape == DetectionNoiseShape::kClipped ? std::abs(rng.normal()) * sigma
+                                                                  : truncatedHalfNormal(sigma, rng);
   const double y = xi > 0.5 ? 1.0 - magnitude : magnitude;
   return std::clamp(y, 0.0, 1.0);
 }
 
 SimulatedSensor::SimulatedSensor(const World& world, const SensorModel& model)
-    : world_(world), model_(model) {}
+    : world_(world), model_(model) {
+  if (const std::string e = model.validate(); !e.empty()) throw std::invalid_argument("sensor model: " + e);
+}
 
 Measurement SimulatedSensor::sense(const SensingAction& action, int agent_id, uint64_t sequence,
                                    Rng& rng) const {
@@ -57,7 +106,7 @@ Measurement SimulatedSensor::sense(const SensingAction& action, int agent_id, ui
   for (size_t q = 0; q < fov.size(); ++q) {
     m.cells.push_back(fov[q].cell);
     m.ranges.push_back(fov[q].range_cells);
-    m.y.push_back(noisyDetection(xi[q], fov[q].range_cells, model_.detection, rng));
+    m.y.push_back(noisyDetection(xi[q], fov[q].range_cells, model_.detectionFor(xi[q]), rng, model_.noise_shape));
   }
   return m;
 }

@@ -6,6 +6,12 @@
 
 namespace unik {
 
+const std::vector<InferenceMethod>& allInferenceMethods() {
+  static const std::vector<InferenceMethod> methods = {InferenceMethod::kUnik, InferenceMethod::kNats,
+                                                       InferenceMethod::kLu};
+  return methods;
+}
+
 const char* toString(Policy policy) { return policy == Policy::kRandom ? "random" : "ts"; }
 
 const char* toString(InferenceMethod method) {
@@ -43,10 +49,19 @@ bool parseInferenceMethod(const std::string& text, InferenceMethod* out) {
 
 std::string MethodParams::validate() const {
   for (const std::string& e : {unik.validate(), nats.validate(), ts_unik.validate(),
-                               nats_ts.planning.validate()}) {
+                               nats_ts.planning.validate(), fov.validate()}) {
     if (!e.empty()) return e;
   }
   return {};
+}
+
+MethodParams methodParamsForSensor(const SensorModel& agent_sensor, MethodParams base) {
+  base.fov = agent_sensor.fov;
+  base.unik.detection = agent_sensor.target_detection;
+  base.unik.field_radial_cells = agent_sensor.location.radial_sigma_cells;
+  base.unik.swap_radial_sigma_cells = agent_sensor.location.radial_sigma_cells;
+  base.nats.detection = agent_sensor.target_detection;
+  return base;
 }
 
 std::string TeamParams::validate() const {
@@ -139,7 +154,8 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
                             const TeamParams& team, uint64_t seed) {
   const std::string error = team.validate();
   if (!error.empty()) throw std::invalid_argument(error);
-  const ActionSet actions(world.grid, sensor_model.fov);
+  // The planners predict with the agents' field of view; the sensor senses with the true one.
+  const ActionSet actions(world.grid, params.fov);
   const SimulatedSensor sensor(world, sensor_model);
   const TsUnikPlanner ts_unik(actions, params.ts_unik);
   const NatsTsPlanner nats_ts(actions, params.nats_ts);

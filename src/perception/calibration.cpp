@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "unik_search/core/sensor_file.hpp"
 #include "unik_search/perception/error.hpp"
 
 namespace unik::perception {
@@ -115,48 +116,31 @@ NoiseFit fitDetectionNoise(const std::vector<CalibrationSample>& samples, double
   return fit;
 }
 
-std::string detectionNoiseYaml(const DetectionNoiseModel& model, const std::vector<std::string>& comment) {
+std::string detectionNoiseYaml(const DetectionNoiseModel& target, const std::vector<std::string>& comment,
+                               const std::optional<DetectionNoiseModel>& empty) {
   std::ostringstream out;
   for (const std::string& line : comment) out << "# " << line << "\n";
   out << "sensor:\n"
-      << "  detection_coefficient: " << yamlFloat(model.coefficient)
-      << "  # sigma^2(l) = coefficient * l^exponent, l in cells (DetectionNoiseModel::coefficient)\n"
-      << "  detection_exponent: " << yamlFloat(model.exponent) << "  # DetectionNoiseModel::exponent\n";
+      << "  detection_coefficient: " << yamlFloat(target.coefficient)
+      << "  # sigma^2(l) = coefficient * l^exponent, l in cells, of targets" << (empty ? "" : " and empty cells")
+      << " (DetectionNoiseModel::coefficient)\n"
+      << "  detection_exponent: " << yamlFloat(target.exponent) << "  # DetectionNoiseModel::exponent\n";
+  if (empty) {
+    out << "  empty_detection_coefficient: " << yamlFloat(empty->coefficient) << "  # sigma^2(l) of empty cells\n"
+        << "  empty_detection_exponent: " << yamlFloat(empty->exponent) << "\n";
+  }
   return out.str();
 }
 
-DetectionNoiseModel readDetectionNoiseYaml(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw PerceptionError("cannot open detection noise file '" + path + "'");
-  DetectionNoiseModel model;
-  bool in_sensor = false, have_coefficient = false, have_exponent = false;
-  for (std::string line; std::getline(in, line);) {
-    const std::string content = line.substr(0, line.find('#'));
-    if (content.find_first_not_of(" \t\r") == std::string::npos) continue;
-    if (content[0] != ' ') {
-      in_sensor = content.rfind("sensor:", 0) == 0;
-      continue;
+SensorModel readDetectionNoiseYaml(const std::string& path) {
+  SensorModel model;
+  std::vector<std::string> keys;
+  if (const std::string e = applySensorFile(path, &model, &keys); !e.empty()) throw PerceptionError(e);
+  for (const char* required : {"detection_coefficient", "detection_exponent"}) {
+    if (std::find(keys.begin(), keys.end(), required) == keys.end()) {
+      throw PerceptionError("'" + path + "' lacks sensor/" + required);
     }
-    if (!in_sensor) continue;
-    const auto colon = content.find(':');
-    if (colon == std::string::npos) continue;
-    std::string key = content.substr(0, colon);
-    key.erase(0, key.find_first_not_of(" \t"));
-    const std::string value = content.substr(colon + 1);
-    double* target = key == "detection_coefficient" ? &model.coefficient
-                     : key == "detection_exponent"  ? &model.exponent
-                                                    : nullptr;
-    if (target == nullptr) continue;
-    char* end = nullptr;
-    *target = std::strtod(value.c_str(), &end);
-    if (end == value.c_str()) throw PerceptionError("'" + path + "': sensor/" + key + " is not a number");
-    (key == "detection_coefficient" ? have_coefficient : have_exponent) = true;
   }
-  if (!have_coefficient || !have_exponent) {
-    throw PerceptionError("'" + path + "' lacks sensor/" +
-                          std::string(!have_coefficient ? "detection_coefficient" : "detection_exponent"));
-  }
-  if (const std::string e = model.validate(); !e.empty()) throw PerceptionError("'" + path + "': " + e);
   return model;
 }
 

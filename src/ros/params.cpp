@@ -207,18 +207,21 @@ unik::SensorModel readSensor(ParamReader& reader) {
   unik::SensorModel sensor;
   reader.get("sensor/fov_half_angle_deg", &sensor.fov.half_angle_deg);
   reader.get("sensor/max_range_cells", &sensor.fov.max_range_cells);
-  reader.get("sensor/detection_coefficient", &sensor.detection.coefficient);
-  reader.get("sensor/detection_exponent", &sensor.detection.exponent);
+  // detection_* holds for targets and empty cells, empty_detection_* for empty cells alone.
+  reader.get("sensor/detection_coefficient", &sensor.target_detection.coefficient);
+  reader.get("sensor/detection_exponent", &sensor.target_detection.exponent);
+  sensor.empty_detection = sensor.target_detection;
+  reader.get("sensor/empty_detection_coefficient", &sensor.empty_detection.coefficient);
+  reader.get("sensor/empty_detection_exponent", &sensor.empty_detection.exponent);
   reader.get("sensor/location_sigma_cells", &sensor.location.radial_sigma_cells);
   reader.checkRange("sensor/fov_half_angle_deg", sensor.fov.half_angle_deg, 1e-6, 180.0);
   reader.checkRange("sensor/max_range_cells", sensor.fov.max_range_cells, 1e-6, 1000.0);
-  reader.checkPositive("sensor/detection_coefficient", sensor.detection.coefficient);
-  reader.checkAtLeast("sensor/detection_exponent", sensor.detection.exponent, 0.0);
+  reader.checkPositive("sensor/detection_coefficient", sensor.target_detection.coefficient);
+  reader.checkAtLeast("sensor/detection_exponent", sensor.target_detection.exponent, 0.0);
+  reader.checkPositive("sensor/empty_detection_coefficient", sensor.empty_detection.coefficient);
+  reader.checkAtLeast("sensor/empty_detection_exponent", sensor.empty_detection.exponent, 0.0);
   reader.checkAtLeast("sensor/location_sigma_cells", sensor.location.radial_sigma_cells, 0.0);
-  for (const std::string& error :
-       {sensor.fov.validate(), sensor.detection.validate(), sensor.location.validate()}) {
-    if (!error.empty()) reader.fail("sensor", "is invalid: " + error);
-  }
+  if (const std::string error = sensor.validate(); !error.empty()) reader.fail("sensor", "is invalid: " + error);
   return sensor;
 }
 
@@ -229,9 +232,11 @@ InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sens
   reader.checkOneOf("inference/method", method, {"unik", "lu", "nats"});
   unik::parseInferenceMethod(method, &out.method);
 
+  // The filters model the robot's sensor (the location field keeps its own parameter).
+  const double field_radial_cells = out.params.unik.field_radial_cells;
+  out.params = unik::methodParamsForSensor(sensor, out.params);
+  out.params.unik.field_radial_cells = field_radial_cells;
   unik::UnikParams& unik = out.params.unik;
-  unik.detection = sensor.detection;
-  unik.swap_radial_sigma_cells = sensor.location.radial_sigma_cells;
   reader.get("inference/unik/prior_variance", &unik.prior_variance);
   reader.get("inference/unik/regularization", &unik.regularization);
   reader.get("inference/unik/detection_threshold", &unik.detection_threshold);
@@ -254,7 +259,6 @@ InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sens
   reader.checkPositive("inference/lu/constant_variance", unik.constant_variance);
 
   unik::NatsParams& nats = out.params.nats;
-  nats.detection = sensor.detection;
   reader.get("inference/nats/a", &nats.a);
   reader.get("inference/nats/b", &nats.b);
   reader.get("inference/nats/em_iterations", &nats.em_iterations);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "unik_search/core/experiment.hpp"
+#include "unik_search/core/sensor_file.hpp"
 
 namespace fs = std::filesystem;
 using namespace unik;
@@ -28,7 +29,9 @@ const char* kUsage = R"(usage:
   unik_sim merge [--figure NAME] --out FILE|DIR SHARD.csv...
                                            join shard CSVs (identical to a single run)
 
-figures: fig2a fig2b fig3a fig3b fig4a fig4b all
+figures: fig2a fig2b fig3a fig3b fig4a fig4b regime all (all: the paper's six)
+  regime: measurements to full recovery of every method, random actions, k 1/5/10, T 1500,
+          sigma^2 coefficient 0.0025..0.04 l^2 x r_u 0..1.5 plus the calibrated sensors
 
 options (defaults in brackets):
   --grid WxH               grid size in cells [16x16]
@@ -45,7 +48,20 @@ options (defaults in brackets):
   --comm-loss P            probability that a send to one teammate is lost [0]
   --comm-delay D           delivery delay, in mean action durations [0]
   --travel-penalty A       travel cost weight alpha [0]
+  --sensor FILE            ground-truth sensor: the sensor: group of config/sensor/*.yaml or a
+                           calibration config/perception/detection_noise_*.yaml (keys it lacks
+                           keep the paper's values) [the paper's sensor]
+  --agent-sensor FILE      the sensor the agents' filters and planners model, read the same way
+                           from the paper's values (model mismatch) [the ground-truth sensor]
+  --detection-coefficient C, --detection-exponent P
+                           ground truth sigma^2(l) = C l^P for targets and empty cells [0.005, 2]
+  --empty-detection-coefficient C, --empty-detection-exponent P
+                           ground truth sigma^2(l) of empty cells alone [as targets]
+  --fov-half-angle DEG     ground-truth field of view half-angle [45]
+  --fov-range CELLS        ground-truth field of view range [5]
   --location-noise R       ground-truth radial location noise r_u [cells] [1]
+  --detection-noise MODE   clipped|truncated: one-sided noise clipped to [0, 1] (the paper's) or
+                           drawn from the half-normal truncated to [0, 1] [clipped]
   --sweep-location-noise L comma-separated r_u values; adds a location_noise column
                            and plots measurements to recovery vs r_u (FILE.png)
   --stop-at-recovery       end a trial at the team's first full recovery
@@ -53,9 +69,12 @@ options (defaults in brackets):
   --swap-weighting MODE    UnIK swap probabilities: radial_gaussian|uniform [radial_gaussian]
   --shard I/N              run trials with trial % N == I (0 <= I < N)
   --no-plot                figures and sweeps: write the CSV only
+  --print-sensor           print the ground-truth sensor and the agents' model of it, then exit
   --help                   this text
 
+Flags override --sensor; without --agent-sensor the agents model the overridden sensor.
 CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery
+             [,location_noise] [,sensor]
 )";
 
 struct UsageError {
@@ -116,6 +135,8 @@ struct Options {
   double comm_delay = 0.0;
   double travel_penalty = 0.0;
   double location_noise = 1.0;
+  SensorModel sensor;                       // ground truth: --sensor, then the flags
+  std::optional<SensorModel> agent_sensor;  // --agent-sensor
   std::vector<double> sweep;
   bool stop_at_recovery = false;
   LookaheadNoise lookahead = LookaheadNoise::kDetectionOnly;
@@ -128,9 +149,44 @@ struct Options {
   bool merge = false;
   std::vector<std::string> inputs;
   std::map<std::string, bool> given;  // flags set on the command line
+  std::map<std::string, double> overrides;  // sensor flags, applied over --sensor
+  DetectionNoiseShape sensor_shape = DetectionNoiseShape::kClipped;
+  bool print_sensor = false;
 };
 
 const std::vector<std::string> kFigures = {"fig2a", "fig2b", "fig3a", "fig3b", "fig4a", "fig4b"};
+const std::vector<std::string> kExtraFigures = {"regime"};
+
+SensorModel readSensorFlag(const std::string& flag, const std::string& path) {
+  SensorModel model;
+  if (const std::string e = applySensorFile(path, &model); !e.empty()) usageError(flag + ": " + e);
+  return model;
+}
+
+// The sensor flags over --sensor (whatever their order on the command line):
+// --detection-* means targets and empty cells, as the YAML keys do.
+void applySensorFlags(Options* o) {
+  SensorModel& s = o->sensor;
+  auto has = [&](const char* flag) { return o->overrides.count(flag) > 0; };
+  if (has("--detection-coefficient")) {
+    s.target_detection.coefficient = s.empty_detection.coefficient = o->overrides.at("--detection-coefficient");
+  }
+  if (has("--detection-exponent")) {
+    s.target_detection.exponent = s.empty_detection.exponent = o->overrides.at("--detection-exponent");
+  }
+  if (has("--empty-detection-coefficient")) s.empty_detection.coefficient = o->overrides.at("--empty-detection-coefficient");
+  if (has("--empty-detection-exponent")) s.empty_detection.exponent = o->overrides.at("--empty-detection-exponent");
+  if (has("--fov-half-angle")) s.fov.half_angle_deg = o->overrides.at("--fov-half-angle");
+  if (has("--fov-range")) s.fov.max_range_cells = o->overrides.at("--fov-range");
+  if (o->given.count("--location-noise")) {
+    s.location.radial_sigma_cells = o->location_noise;
+  } else {
+    o->location_noise = s.location.radial_sigma_cells;
+  }
+  s.noise_shape = o->sensor_shape;
+  if (o->agent_sensor) o->agent_sensor->noise_shape = o->sensor_shape;  // unused by filters; kept alike
+  if (const std::string e = s.validate(); !e.empty()) usageError("sensor: " + e);
+}
 
 Options parseArgs(int argc, char** argv) {
   Options o;
@@ -191,6 +247,21 @@ Options parseArgs(int argc, char** argv) {
       o.travel_penalty = parseReal(a, value(a), 0.0, 1e6);
     } else if (a == "--location-noise") {
       o.location_noise = parseReal(a, value(a), 0.0, 100.0);
+    } else if (a == "--sensor") {
+      o.sensor = readSensorFlag(a, value(a));
+    } else if (a == "--agent-sensor") {
+      o.agent_sensor = readSensorFlag(a, value(a));
+    } else if (a == "--detection-coefficient" || a == "--empty-detection-coefficient") {
+      o.overrides[a] = parseReal(a, value(a), 1e-12, 1e6);
+    } else if (a == "--detection-exponent" || a == "--empty-detection-exponent") {
+      o.overrides[a] = parseReal(a, value(a), 0.0, 16.0);
+    } else if (a == "--fov-half-angle") {
+      o.overrides[a] = parseReal(a, value(a), 1e-3, 180.0);
+    } else if (a == "--fov-range") {
+      o.overrides[a] = parseReal(a, value(a), 1e-3, 1000.0);
+    } else if (a == "--detection-noise") {
+      const std::string v = value(a);
+      if (!parseDetectionNoiseShape(v, &o.sensor_shape)) usageError("--detection-noise: '" + v + "' is not clipped or truncated");
     } else if (a == "--sweep-location-noise") {
       o.sweep.clear();
       for (const std::string& v : splitList(value(a))) o.sweep.push_back(parseReal(a, v, 0.0, 100.0));
@@ -211,10 +282,13 @@ Options parseArgs(int argc, char** argv) {
       if (o.shard_index >= o.shard_count) usageError("--shard: index " + v + " must be < N (0-based)");
     } else if (a == "--no-plot") {
       o.plot = false;
+    } else if (a == "--print-sensor") {
+      o.print_sensor = true;
     } else if (a == "--figure") {
       o.figure = value(a);
-      if (o.figure != "all" && std::find(kFigures.begin(), kFigures.end(), o.figure) == kFigures.end()) {
-        usageError("--figure: '" + o.figure + "' is not one of fig2a fig2b fig3a fig3b fig4a fig4b all");
+      if (o.figure != "all" && std::find(kFigures.begin(), kFigures.end(), o.figure) == kFigures.end() &&
+          std::find(kExtraFigures.begin(), kExtraFigures.end(), o.figure) == kExtraFigures.end()) {
+        usageError("--figure: '" + o.figure + "' is not one of fig2a fig2b fig3a fig3b fig4a fig4b regime all");
       }
     } else if (a == "--out") {
       o.out = value(a);
@@ -224,7 +298,7 @@ Options parseArgs(int argc, char** argv) {
       usageError("unknown argument '" + a + "'");
     }
   }
-  if (o.out.empty()) usageError("--out is required");
+  if (o.out.empty() && !o.print_sensor) usageError("--out is required");
   if (o.merge && o.inputs.empty()) usageError("merge needs at least one shard CSV");
   if (o.merge && o.figure == "all") usageError("merge takes one --figure at a time");
   if (!o.merge && o.figure.empty() && o.targets > o.grid.cellCount()) {
@@ -234,14 +308,24 @@ Options parseArgs(int argc, char** argv) {
   if (!o.figure.empty() && !o.merge) {
     for (const char* conflicting : {"--grid", "--targets", "--agents", "--policy", "--inference",
                                     "--max-measurements", "--sweep-location-noise", "--stop-at-recovery"}) {
-      if (o.given.count(conflicting)) {
+      // The regime map's T may be cut (tests, runtime estimates).
+      const bool allowed = o.figure == "regime" && std::string(conflicting) == "--max-measurements";
+      if (o.given.count(conflicting) && !allowed) {
         usageError(std::string(conflicting) + " cannot be combined with --figure (figures fix it)");
       }
+    }
+  }
+  if (o.figure == "regime" && !o.merge) {
+    for (const char* fixed : {"--sensor", "--agent-sensor", "--detection-coefficient", "--detection-exponent",
+                              "--empty-detection-coefficient", "--empty-detection-exponent", "--fov-half-angle",
+                              "--fov-range", "--location-noise"}) {
+      if (o.given.count(fixed)) usageError(std::string(fixed) + " cannot be combined with --figure regime (it sweeps the sensor)");
     }
   }
   if (!o.sweep.empty() && o.figure.empty() && o.given.count("--location-noise")) {
     usageError("--location-noise and --sweep-location-noise exclude each other");
   }
+  applySensorFlags(&o);
   return o;
 }
 
@@ -256,7 +340,6 @@ ExperimentSetting baseSetting(const Options& o) {
   s.team.comm_delay = o.comm_delay;
   s.team.max_measurements = o.max_measurements;
   s.team.stop_at_recovery = o.stop_at_recovery;
-  s.sensor.location.radial_sigma_cells = o.location_noise;
   s.method_params.ts_unik.planning.travel_penalty = o.travel_penalty;
   s.method_params.nats_ts.planning.travel_penalty = o.travel_penalty;
   s.method_params.ts_unik.lookahead = o.lookahead;
@@ -267,12 +350,19 @@ ExperimentSetting baseSetting(const Options& o) {
   return s;
 }
 
-// The agents model their own sensor: UnIK's field and swap weights use the
-// ground-truth r_u.
-void setLocationNoise(ExperimentSetting* s, double r_u) {
-  s->sensor.location.radial_sigma_cells = r_u;
-  s->method_params.unik.field_radial_cells = r_u;
-  s->method_params.unik.swap_radial_sigma_cells = r_u;
+// The ground truth and the agents' model of it: the agents model the true
+// sensor (UnIK's field and swap weights its r_u, every filter its sigma^2(l),
+// the planners its field of view) unless --agent-sensor names another.
+void setSensors(ExperimentSetting* s, const SensorModel& truth, const std::optional<SensorModel>& agent) {
+  s->sensor = truth;
+  s->method_params = methodParamsForSensor(agent ? *agent : truth, s->method_params);
+}
+
+// The ground-truth sensor of the options with r_u set (sweeps and figures).
+void setLocationNoise(ExperimentSetting* s, double r_u, const Options& o) {
+  SensorModel truth = o.sensor;
+  truth.location.radial_sigma_cells = r_u;
+  setSensors(s, truth, o.agent_sensor);
 }
 
 // The paper's settings (Results.tex); where the paper is silent the choice is
@@ -287,7 +377,7 @@ ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
   Options base = o;
   base.grid = GridGeometry{16, 16, o.grid.cell_size_m};
   ExperimentSetting s = baseSetting(base);
-  setLocationNoise(&s, o.location_noise);
+  setLocationNoise(&s, o.location_noise, o);
   const std::vector<InferenceMethod> all3 = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu};
   if (figure == "fig2a" || figure == "fig2b") {
     spec.every = 10;
@@ -343,6 +433,78 @@ ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
   return spec;
 }
 
+// One column of the regime map: a ground-truth sensor that the agents model exactly.
+struct RegimeColumn {
+  std::string label;  // the CSV's sensor column
+  SensorModel sensor;
+};
+
+// The paper's sensor at each sigma^2 coefficient (l^2, targets and empty
+// cells alike), then the calibrated detectors: the two camera input sizes
+// with the camera world's +-44 deg field of view (config/sensor/camera.yaml)
+// and the UE4 fit with the paper's field of view.
+std::vector<RegimeColumn> regimeColumns(const Options& o) {
+  std::vector<RegimeColumn> columns;
+  for (double coefficient : {0.0025, 0.005, 0.01, 0.02, 0.04}) {
+    RegimeColumn c;
+    char label[32];
+    std::snprintf(label, sizeof(label), "sigma2_%g", coefficient);
+    c.label = label;
+    c.sensor.target_detection.coefficient = c.sensor.empty_detection.coefficient = coefficient;
+    columns.push_back(c);
+  }
+  const std::string config = UNIK_SOURCE_DIR "/config/";
+  const std::vector<std::pair<std::string, std::vector<std::string>>> calibrated = {
+      {"camera_1280x736", {"sensor/camera.yaml", "perception/detection_noise_camera_1280x736_44deg.yaml"}},
+      {"camera_960x544", {"sensor/camera.yaml", "perception/detection_noise_camera_960x544_44deg.yaml"}},
+      {"ue4_960x544", {"sensor/paper.yaml", "perception/detection_noise_ue4_960x544.yaml"}}};
+  for (const auto& [label, files] : calibrated) {
+    RegimeColumn c{label, {}};
+    for (const std::string& file : files) {
+      if (const std::string e = applySensorFile(config + file, &c.sensor); !e.empty()) {
+        throw std::runtime_error("regime: " + e);
+      }
+    }
+    columns.push_back(c);
+  }
+  for (RegimeColumn& c : columns) c.sensor.noise_shape = o.sensor_shape;
+  return columns;
+}
+
+// Random actions, every method on the same measurements, T = 1500, each
+// trial ending at the first measurement where every method has recovered.
+ExperimentSpec regimeSpec(const Options& o) {
+  ExperimentSpec spec;
+  spec.trials = o.given.count("--trials") ? o.trials : 50;
+  spec.seed = o.seed;
+  spec.threads = o.threads;
+  spec.shard_index = o.shard_index;
+  spec.shard_count = o.shard_count;
+  Options base = o;
+  base.grid = GridGeometry{16, 16, o.grid.cell_size_m};
+  ExperimentSetting s = baseSetting(base);
+  s.policy = Policy::kRandom;
+  s.methods = allInferenceMethods();
+  s.team.agents = 1;
+  s.team.max_measurements = o.given.count("--max-measurements") ? o.max_measurements : 1500;
+  s.team.stop_at_recovery = true;
+  spec.every = s.team.max_measurements;  // rows at the first recovery and the last measurement
+  for (int k : {1, 5, 10}) {
+    for (const RegimeColumn& column : regimeColumns(o)) {
+      for (double r_u : {0.0, 0.5, 1.0, 1.5}) {
+        SensorModel truth = column.sensor;
+        truth.location.radial_sigma_cells = r_u;
+        s.targets = k;
+        setSensors(&s, truth, truth);
+        s.sensor_label = column.label;
+        s.location_noise_label = r_u;
+        spec.settings.push_back(s);
+      }
+    }
+  }
+  return spec;
+}
+
 ExperimentSpec customSpec(const Options& o) {
   ExperimentSpec spec;
   spec.trials = o.trials;
@@ -352,12 +514,12 @@ ExperimentSpec customSpec(const Options& o) {
   spec.shard_index = o.shard_index;
   spec.shard_count = o.shard_count;
   ExperimentSetting s = baseSetting(o);
-  setLocationNoise(&s, o.location_noise);
+  setLocationNoise(&s, o.location_noise, o);
   if (o.sweep.empty()) {
     spec.settings.push_back(s);
   } else {
     for (double r_u : o.sweep) {
-      setLocationNoise(&s, r_u);
+      setLocationNoise(&s, r_u, o);
       s.location_noise_label = r_u;
       spec.settings.push_back(s);
     }
@@ -412,12 +574,13 @@ int plot(const std::string& figure, const fs::path& csv, const fs::path& png) {
     std::cerr << "unik_sim: plotting " << figure << " failed (" << command << "); the CSV is in " << csv << "\n";
     return 1;
   }
-  std::cerr << "unik_sim: wrote " << png.string() << "\n";
+  // The regime map is one PNG per k, named by the script (it lists them).
+  if (figure != "regime") std::cerr << "unik_sim: wrote " << png.string() << "\n";
   return 0;
 }
 
 int runFigure(const std::string& figure, const Options& o) {
-  const ExperimentSpec spec = figureSpec(figure, o);
+  const ExperimentSpec spec = figure == "regime" ? regimeSpec(o) : figureSpec(figure, o);
   ProgressBar bar(figure);
   const std::vector<CsvRow> rows = runExperiment(spec, std::ref(bar));
   const fs::path dir(o.out);
@@ -466,6 +629,16 @@ int runMerge(const Options& o) {
 
 }  // namespace
 
+// One line per sensor, the keys of the sensor files (for checking what the flags made of them).
+void printSensor(const char* who, const SensorModel& m) {
+  std::printf("%s: fov_half_angle_deg %.9g max_range_cells %.9g detection_coefficient %.9g detection_exponent %.9g "
+              "empty_detection_coefficient %.9g empty_detection_exponent %.9g location_sigma_cells %.9g "
+              "detection_noise %s\n",
+              who, m.fov.half_angle_deg, m.fov.max_range_cells, m.target_detection.coefficient,
+              m.target_detection.exponent, m.empty_detection.coefficient, m.empty_detection.exponent,
+              m.location.radial_sigma_cells, toString(m.noise_shape));
+}
+
 int main(int argc, char** argv) {
   Options options;
   try {
@@ -475,6 +648,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    if (options.print_sensor) {
+      printSensor("truth", options.sensor);
+      printSensor("agents", options.agent_sensor ? *options.agent_sensor : options.sensor);
+      return 0;
+    }
     if (options.merge) return runMerge(options);
     if (options.figure == "all") {
       int status = 0;

@@ -69,9 +69,18 @@ TEST(Calibration, YamlRoundTripsWithRosparamReadableFloats) {
   EXPECT_NE(text.find("detection_exponent: 3.500000e+00"), std::string::npos) << text;
   const std::string path = ::testing::TempDir() + "/unik_noise.yaml";
   std::ofstream(path) << text;
-  const DetectionNoiseModel back = readDetectionNoiseYaml(path);
-  EXPECT_DOUBLE_EQ(back.coefficient, model.coefficient);
-  EXPECT_DOUBLE_EQ(back.exponent, model.exponent);
+  const SensorModel back = readDetectionNoiseYaml(path);
+  EXPECT_DOUBLE_EQ(back.target_detection.coefficient, model.coefficient);
+  EXPECT_DOUBLE_EQ(back.target_detection.exponent, model.exponent);
+  // Without empty_detection_* the same model holds for empty cells.
+  EXPECT_DOUBLE_EQ(back.empty_detection.coefficient, model.coefficient);
+  EXPECT_DOUBLE_EQ(back.empty_detection.exponent, model.exponent);
+  const DetectionNoiseModel empty{2.5e-4, 0.5};
+  std::ofstream(path) << detectionNoiseYaml(model, {"fitted by a test"}, empty);
+  const SensorModel both = readDetectionNoiseYaml(path);
+  EXPECT_DOUBLE_EQ(both.target_detection.coefficient, model.coefficient);
+  EXPECT_DOUBLE_EQ(both.empty_detection.coefficient, empty.coefficient);
+  EXPECT_DOUBLE_EQ(both.empty_detection.exponent, empty.exponent);
   std::ofstream(path) << "sensor:\n  detection_exponent: 2.0\n";
   try {
     readDetectionNoiseYaml(path);
@@ -92,7 +101,7 @@ class ShippedCalibration : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ShippedCalibration, Loads) {
   const DetectionNoiseModel model =
-      readDetectionNoiseYaml(std::string(UNIK_SOURCE_DIR) + "/config/perception/" + GetParam());
+      readDetectionNoiseYaml(std::string(UNIK_SOURCE_DIR) + "/config/perception/" + GetParam()).target_detection;
   EXPECT_TRUE(model.validate().empty());
   EXPECT_GT(model.variance(3.0), model.variance(1.0) * 0.99) << "sigma^2 does not fall with distance";
 }

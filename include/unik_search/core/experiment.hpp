@@ -22,6 +22,7 @@ struct ExperimentSetting {
   SensorModel sensor;
   MethodParams method_params;
   double location_noise_label = -1.0;  // >= 0: written as the location_noise column
+  std::string sensor_label;            // non-empty: written as the sensor column
 };
 
 struct ExperimentSpec {
@@ -43,10 +44,11 @@ struct CsvRow {
   int measurements = 0;
   int full_recovery = 0;
   double location_noise = -1.0;  // < 0: column absent
+  std::string sensor;            // empty: column absent (no commas: a name like sigma2_0.005)
 };
 
-// Canonical order: location_noise, policy, inference, agents, targets, trial,
-// measurements.
+// Canonical order: sensor, location_noise, policy, inference, agents, targets,
+// trial, measurements.
 bool canonicalLess(const CsvRow& a, const CsvRow& b);
 
 using ProgressCallback = std::function<void(int done, int total)>;
@@ -58,7 +60,7 @@ std::vector<CsvRow> runExperiment(const ExperimentSpec& spec, const ProgressCall
 // Rows for one trace: every `every` measurements, at the first full
 // recovery, and at the last measurement.
 std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, int trial, int every,
-                              double location_noise);
+                              double location_noise, const std::string& sensor_label = {});
 
 uint64_t worldSeed(uint64_t seed, int targets, int trial);
 

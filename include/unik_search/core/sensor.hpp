@@ -1,5 +1,7 @@
 #pragma once
 // Simulated sensor: applies the ground-truth noise models to a world.
+#include <string>
+
 #include "unik_search/core/action.hpp"
 #include "unik_search/core/measurement.hpp"
 #include "unik_search/core/noise.hpp"
@@ -7,10 +9,29 @@
 
 namespace unik {
 
+// How the one-sided detection noise is kept inside [0, 1] (eq. 1).
+enum class DetectionNoiseShape {
+  kClipped,    // y = clamp(xi +- |n|, 0, 1): point masses at 0 and 1 (the paper's, NATS.py's)
+  kTruncated,  // |n| drawn from the half-normal truncated to [0, 1]: a density, no point mass
+};
+const char* toString(DetectionNoiseShape shape);
+bool parseDetectionNoiseShape(const std::string& text, DetectionNoiseShape* out);
+
+// The ground-truth sensor. Cells holding a (perceived) target and empty cells
+// have their own detection noise: a real detector's confidence in a person
+// fades with distance while empty cells read ~0 at every distance (see
+// docs/sensor_model.md). Both default to the paper's 0.005 l^2.
 struct SensorModel {
   FovParams fov;
-  DetectionNoiseModel detection;
+  DetectionNoiseModel target_detection;  // rows with xi = 1
+  DetectionNoiseModel empty_detection;   // rows with xi = 0
   LocationNoiseModel location;
+  DetectionNoiseShape noise_shape = DetectionNoiseShape::kClipped;
+  const DetectionNoiseModel& detectionFor(double xi) const {
+    return xi > 0.5 ? target_detection : empty_detection;
+  }
+  // Empty when valid; else names the part ("target detection: ...").
+  std::string validate() const;
 };
 
 // Ground-truth observation xi for one action: each target in view is
@@ -22,9 +43,15 @@ std::vector<double> perceivedLabels(const World& world, const std::vector<FovCel
                                     Rng& rng);
 
 // Detection noise (eq. 1): y = xi + n, n one-sided Gaussian with variance
-// sigma^2(l) pointing into [0, 1], clipped to [0, 1].
+// sigma^2(l) pointing into [0, 1], clipped to [0, 1] (kClipped) or with |n|
+// drawn from the half-normal truncated to [0, 1] (kTruncated).
 double noisyDetection(double xi, double range_cells, const DetectionNoiseModel& detection,
-                      Rng& rng);
+                      Rng& rng, DetectionNoiseShape shape = DetectionNoiseShape::kClipped);
+// |n| ~ half-normal of scale sigma conditioned on |n| <= 1, by rejection
+// (acceptance >= 0.6 for every sigma > 0, so a handful of draws at most on average).
+double truncatedHalfNormal(double sigma, Rng& rng);
+// E[|n|] of that distribution: sigma sqrt(2/pi) (1 - exp(-1/(2 sigma^2))) / erf(1/(sigma sqrt 2)).
+double truncatedHalfNormalMean(double sigma);
 
 class SimulatedSensor {
  public:

@@ -20,6 +20,9 @@ enum class Policy { kRandom, kThompson };
 // costs more than maintaining it.
 constexpr int kSquaredBandMinCells = 2048;
 enum class InferenceMethod { kUnik, kNats, kLu };
+// Every inference method, in the order figures list them (a new method is one
+// more entry here).
+const std::vector<InferenceMethod>& allInferenceMethods();
 const char* toString(Policy policy);
 const char* toString(InferenceMethod method);
 bool parsePolicy(const std::string& text, Policy* out);
@@ -31,8 +34,22 @@ struct MethodParams {
   NatsParams nats;
   TsUnikParams ts_unik;
   NatsTsParams nats_ts;
+  // The field of view the agents' planners predict with (the rows of a
+  // measurement are always the cells the true sensor saw).
+  FovParams fov;
   std::string validate() const;
 };
+
+// `base` with everything the agents know of their sensor set from
+// `agent_sensor`: the field of view, UnIK's location field (+-r_u along the
+// line of sight) and swap r_u, and the detection noise of every filter.
+// UnIK, LU and NATS keep one Gaussian variance per row and must choose it
+// before knowing the row's label: they use the targets' sigma^2(l) on every
+// row (a low reading on a target is a miss, and modelling it with the empty
+// cells' much smaller variance would make one miss erase a target; see
+// docs/sensor_model.md). LU's constant variance is its own parameter. A
+// filter with a per-label likelihood takes both models here.
+MethodParams methodParamsForSensor(const SensorModel& agent_sensor, MethodParams base = {});
 
 std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeometry& grid,
                                          const MethodParams& params);

@@ -2,10 +2,12 @@
 // Fitting the estimator's detection noise model (paper eq. 1) to what a real
 // detector does: y = xi + n, n one-sided Gaussian with variance
 // sigma^2(l) = coefficient * l^exponent pointing into [0, 1].
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "unik_search/core/noise.hpp"
+#include "unik_search/core/sensor.hpp"
 
 namespace unik::perception {
 
@@ -35,12 +37,18 @@ struct NoiseFit {
 // samples at two or more distinct ranges.
 NoiseFit fitDetectionNoise(const std::vector<CalibrationSample>& samples, double confidence_threshold);
 
-// The YAML the ROS estimator loads (the keys of config/sensor/*.yaml:
-// sensor/detection_coefficient, sensor/detection_exponent), with `comment`
-// lines first. Numbers are written with a dot and a signed exponent, which
-// YAML 1.1 (rosparam) reads as floats.
-std::string detectionNoiseYaml(const DetectionNoiseModel& model, const std::vector<std::string>& comment);
-// Reads those two keys back. Throws PerceptionError naming the file and key.
-DetectionNoiseModel readDetectionNoiseYaml(const std::string& path);
+// The YAML the ROS estimator and unik_sim --sensor load (the keys of
+// config/sensor/*.yaml: sensor/detection_coefficient and
+// sensor/detection_exponent for targets, and for empty cells too unless
+// `empty` gives sensor/empty_detection_coefficient and
+// sensor/empty_detection_exponent), with `comment` lines first. Numbers are
+// written with a dot and a signed exponent, which YAML 1.1 (rosparam) reads
+// as floats.
+std::string detectionNoiseYaml(const DetectionNoiseModel& target, const std::vector<std::string>& comment,
+                               const std::optional<DetectionNoiseModel>& empty = std::nullopt);
+// Reads a calibration back (with unik::applySensorFile; keys it lacks keep
+// the paper's values) and requires sensor/detection_coefficient and
+// sensor/detection_exponent. Throws PerceptionError naming the file and key.
+SensorModel readDetectionNoiseYaml(const std::string& path);
 
 }  // namespace unik::perception

@@ -52,9 +52,10 @@ const char* const kUsage =
     "                    camera sees only half of)\n"
     "  --fov-half-angle DEG  the grid field of view's half angle (default 45; 44 leaves out the\n"
     "                    diagonal cells on the edges, as config/sensor/camera.yaml does)\n"
-    "  --fit WHAT        rows the written model is fitted to: targets (default; how the detector's\n"
-    "                    confidence in a person falls with distance, the curve of the paper's Fig. 1c)\n"
-    "                    or all (targets and empty cells: with few false positives this flattens\n"
+    "  --fit WHAT        targets (default): targets and empty cells fitted apart, written as\n"
+    "                    sensor/detection_* (how the detector's confidence in a person falls with\n"
+    "                    distance, the curve of the paper's Fig. 1c) and sensor/empty_detection_*;\n"
+    "                    all: one fit to every row (with few false positives this flattens\n"
     "                    sigma^2(l) and makes far empty readings look reliable)\n"
     "  --ue4-dir DIR     the UE4/AirSim images (default ../shared/data/ue4_airsim)\n"
     "  --no-ue4          rendered views only\n"
@@ -229,13 +230,17 @@ int main(int argc, char** argv) {
     std::vector<CalibrationSample> samples =
         renderedSamples(pipeline, renderer, grid, static_cast<int>(views), static_cast<uint64_t>(seed));
     const double threshold = params.detector.confidence_threshold;
-    auto targets_of = [](const std::vector<CalibrationSample>& all) {
+    auto rows_of = [](const std::vector<CalibrationSample>& all, bool target) {
       std::vector<CalibrationSample> t;
       for (const CalibrationSample& s : all) {
-        if (s.target) t.push_back(s);
+        if (s.target == target) t.push_back(s);
       }
       return t;
     };
+    // Targets and empty cells get their own sigma^2(l) (SensorModel); the
+    // "all rows" fit is reported for comparison.
+    const NoiseFit target_fit = fitDetectionNoise(rows_of(samples, true), threshold);
+    const NoiseFit empty_fit = fitDetectionNoise(rows_of(samples, false), threshold);
     std::vector<std::string> comment = {
         "Detection noise of YOLOv3-tiny (" + std::to_string(params.detector.input_width) + "x" +
             std::to_string(params.detector.input_height) + " input, confidence threshold " +
@@ -244,14 +249,19 @@ int main(int argc, char** argv) {
             std::to_string(params.measurement.fov.half_angle_deg).substr(0, 4) + " deg) fitted by unik_calibrate",
         "to paper eq. 1, sigma^2(l) = coefficient * l^exponent, l in cells of " +
             std::to_string(grid.cell_size_m).substr(0, 4) + " m, by maximum likelihood",
-        "(one-sided Gaussian; outputs below the threshold censored). Written below: the fit to the rendered " +
-            std::string(targets_only ? "target rows" : "rows") + " (the camera world of world_node).",
+        "(one-sided Gaussian; outputs below the threshold censored). Written below: the fits to the rendered " +
+            std::string(targets_only ? "target rows (detection_*) and empty rows (empty_detection_*)" : "rows, all in one") +
+            " (the camera world of world_node).",
         "rendered views (" + std::to_string(views) + ", seed " + std::to_string(seed) + "), target rows: " +
-            describe(fitDetectionNoise(targets_of(samples), threshold)),
+            describe(target_fit),
+        "rendered views, empty rows: " + describe(empty_fit),
         "rendered views, all rows: " + describe(fitDetectionNoise(samples, threshold))};
-    const NoiseFit fit = fitDetectionNoise(targets_only ? targets_of(samples) : samples, threshold);
     const std::string yaml_path = out_dir + "/detection_noise.yaml";
-    std::ofstream(yaml_path) << detectionNoiseYaml(fit.model, comment);
+    if (targets_only) {
+      std::ofstream(yaml_path) << detectionNoiseYaml(target_fit.model, comment, empty_fit.model);
+    } else {
+      std::ofstream(yaml_path) << detectionNoiseYaml(fitDetectionNoise(samples, threshold).model, comment);
+    }
     std::vector<CalibrationSample> real;
     if (use_ue4) {
       if (!isDirectory(ue4_dir)) {
@@ -263,7 +273,8 @@ int main(int argc, char** argv) {
         const NoiseFit real_fit = fitDetectionNoise(real, threshold);
         std::vector<std::string> real_comment = comment;
         real_comment.resize(3);
-        real_comment[2] = "(one-sided Gaussian; outputs below the threshold censored). Written below: the fit to the UE4 people.";
+        real_comment[2] = "(one-sided Gaussian; outputs below the threshold censored). Written below: the fit to the UE4 people "
+                          "(no empty cells are annotated, so detection_* holds for empty cells too).";
         real_comment.push_back("UE4/AirSim images (" + ue4_dir + "): " + std::to_string(found) + " of " +
                                std::to_string(real.size()) + " annotated people detected, 0.07 to 2.3 cells away");
         real_comment.push_back("target rows: " + describe(real_fit));
@@ -281,7 +292,7 @@ int main(int argc, char** argv) {
       }
       if (!csv) throw PerceptionError("cannot write " + out_dir + "/samples.csv");
     }
-    for (size_t i = 3; i < 5; ++i) std::cout << comment[i] << "\n";
+    for (size_t i = 3; i < 6; ++i) std::cout << comment[i] << "\n";
     std::cout << "wrote " << yaml_path << (real.empty() ? "" : ", " + out_dir + "/detection_noise_ue4.yaml")
               << " and " << out_dir << "/samples.csv\n";
     if (plot) {
