@@ -2,7 +2,8 @@
 """Plots a unik_sim figure CSV in the style of the paper (Figs. 2-4).
 
 usage: plot_figures.py FIGURE CSV PNG
-CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery
+CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery[,location_noise][,sensor]
+regime: PNG names the stem; writes STEM_k<k>.png per k and STEM_summary.csv beside it.
 """
 import csv
 import math
@@ -16,14 +17,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 LABELS = {("unik", "random"): "UnIK (R)", ("nats", "random"): "NATS (R)", ("lu", "random"): "LU (R)",
           ("unik", "ts"): "TS-UnIK", ("nats", "ts"): "NATS-TS", ("lu", "ts"): "TS-LU"}
-COLORS = {"unik": "tab:red", "nats": "tab:blue", "lu": "tab:green"}
+COLORS = {"unik": "tab:red", "nats": "tab:blue", "lu": "tab:green", "occupancy": "tab:purple"}
 
 
 def load(path):
     rows = []
     with open(path, newline="") as f:
         for r in csv.DictReader(f):
-            rows.append({k: (r[k] if k in ("inference", "policy") else float(r[k])) for k in r})
+            rows.append({k: (r[k] if k in ("inference", "policy", "sensor") else float(r[k])) for k in r})
     if not rows:
         sys.exit(f"plot_figures.py: {path} has no rows")
     return rows
@@ -128,11 +129,114 @@ def fig_to_recovery(rows, ax, x_field, budget_of):
         ax.set_xscale("log", base=2)
 
 
+def regime_cells(rows):
+    """{(sensor, r_u, k): {method: [first recovery per trial, T if never]}} and T.
+    Trials never recovered within T count as T (right-censored: the mean is a
+    lower bound where any trial failed)."""
+    budget = int(max(r["measurements"] for r in rows))
+    trials = defaultdict(dict)
+    # Per-trial values in trial order, for paired differences.
+    by_trial = defaultdict(dict)
+    for r in rows:
+        key = (r["sensor"], r["location_noise"], int(r["targets"]), r["inference"])
+        t = int(r["trial"])
+        by_trial[key].setdefault(t, budget)
+        if r["full_recovery"] == 1:
+            by_trial[key][t] = min(by_trial[key][t], int(r["measurements"]))
+    for (sensor, ru, k, inf), values in by_trial.items():
+        trials[(sensor, ru, k)][inf] = [values[t] for t in sorted(values)]
+    return trials, budget
+
+
+def regime_summary(trials, budget):
+    """Per cell and method: n, never recovered, mean (censored at T), SE; the
+    winner (lowest mean; "tie" when the two lowest are equal) and whether it leads the runner-up by more than two
+    standard errors of the paired per-trial difference."""
+    out = []
+    for cell, methods in sorted(trials.items()):
+        stats = {}
+        for inf, v in methods.items():
+            m, se = mean_se(v)
+            stats[inf] = (len(v), sum(1 for x in v if x >= budget), m, se)
+        order = sorted(stats, key=lambda i: stats[i][2])
+        winner, clear = order[0], True
+        if len(order) > 1:
+            a, b = methods[order[0]], methods[order[1]]
+            d_mean, d_se = mean_se([x - y for x, y in zip(a, b)])
+            clear = d_mean < -2.0 * d_se if d_se > 0 else d_mean < 0
+            if stats[order[0]][2] == stats[order[1]][2]:
+                winner, clear = "tie", False  # e.g. no method ever recovered
+        for inf in order:
+            out.append((cell, inf, stats[inf], winner, clear))
+    return out
+
+
+def plot_regime(rows, png):
+    import os
+    trials, budget = regime_cells(rows)
+    summary = regime_summary(trials, budget)
+    stem = os.path.splitext(png)[0]
+    with open(stem + "_summary.csv", "w") as f:
+        f.write("sensor,location_noise,targets,inference,trials,never_recovered,mean_censored,se,winner,clear\n")
+        for (sensor, ru, k), inf, (n, never, m, se), winner, clear in summary:
+            f.write(f"{sensor},{ru:g},{k},{inf},{n},{never},{m:.1f},{se:.1f},{winner},{int(clear)}\n")
+    print(f"plot_figures.py: wrote {stem}_summary.csv")
+    # Columns: the paper's sensor by sigma^2 coefficient, then the calibrated ones.
+    sensors = sorted({c[0] for c in trials}, key=lambda s: (not s.startswith("sigma2_"),
+                                                            float(s[7:]) if s.startswith("sigma2_") else 0, s))
+    r_us = sorted({c[1] for c in trials})
+    methods = sorted({inf for c in trials for inf in trials[c]},
+                     key=lambda i: list(COLORS).index(i) if i in COLORS else 99)
+    letter = {m: m[0].upper() for m in methods}
+    by_cell = defaultdict(dict)
+    for cell, inf, st, winner, clear in summary:
+        by_cell[cell][inf] = st
+        by_cell[cell]["_winner"] = (winner, clear)
+    for k in sorted({c[2] for c in trials}):
+        fig, ax = plt.subplots(figsize=(1.55 * len(sensors) + 1.5, 1.05 * len(r_us) * (0.35 * len(methods) + 0.4) + 1.6),
+                               dpi=130)
+        for xi, sensor in enumerate(sensors):
+            for yi, ru in enumerate(r_us):
+                cell = by_cell.get((sensor, ru, k))
+                if not cell:
+                    continue
+                winner, clear = cell["_winner"]
+                ax.add_patch(plt.Rectangle((xi - 0.5, yi - 0.5), 1, 1, color=COLORS.get(winner, "grey"),
+                                           alpha=0.45 if clear else 0.15, lw=0))
+                lines = []
+                for m in methods:
+                    n, never, mean, se = cell[m]
+                    lines.append(f"{letter[m]} {mean:.0f}±{se:.0f}" + (f" ({never})" if never else "") +
+                                 (" *" if m == winner else ""))
+                ax.text(xi, yi, "\n".join(lines), ha="center", va="center", fontsize=6.5, family="monospace")
+        ax.set_xlim(-0.5, len(sensors) - 0.5)
+        ax.set_ylim(-0.5, len(r_us) - 0.5)
+        ax.set_xticks(range(len(sensors)))
+        ax.set_xticklabels([s.replace("sigma2_", "σ²=") + (" l²" if s.startswith("sigma2_") else "") for s in sensors],
+                           fontsize=7, rotation=15)
+        ax.set_yticks(range(len(r_us)))
+        ax.set_yticklabels([f"r_u={ru:g}" for ru in r_us], fontsize=8)
+        ax.axvline(sum(1 for s in sensors if s.startswith("sigma2_")) - 0.5, color="k", lw=1.5)
+        n = max(st[0] for c in by_cell.values() for key, st in c.items() if key != "_winner")
+        legend = ", ".join(f"{letter[m]} = {m}" for m in methods)
+        ax.set_title(f"k={k}, J=1, 16x16, random actions, {n} trials: mean measurements to first full recovery ± SE\n"
+                     f"({legend}; (n) trials never recovered, counted at T={budget}; * and colour: lowest mean, "
+                     f"pale when within 2 SE of the runner-up, paired)", fontsize=7.5)
+        fig.tight_layout()
+        out = f"{stem}_k{k}.png"
+        fig.savefig(out)
+        plt.close(fig)
+        print(f"plot_figures.py: wrote {out}")
+
+
 def main():
     if len(sys.argv) != 4:
         sys.exit("usage: plot_figures.py FIGURE CSV PNG")
     figure, path, png = sys.argv[1:]
     rows = load(path)
+    if figure == "regime":
+        plot_regime(rows, png)
+        return
     fig, ax = plt.subplots(figsize=(5.2, 4.0), dpi=150)
     grid = "16x16"
     if figure == "fig2a":

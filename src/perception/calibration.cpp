@@ -90,6 +90,23 @@ NoiseFit fitDetectionNoise(const std::vector<CalibrationSample>& samples, double
   if (!(confidence_threshold > 0.0 && confidence_threshold < 1.0)) {
     throw PerceptionError("confidence threshold must be in (0, 1)");
   }
+  const bool only_silent_empty_cells =
+      std::all_of(samples.begin(), samples.end(), [](const CalibrationSample& s) { return !s.target && s.y == 0.0; });
+  if (only_silent_empty_cells) {
+    // erf(t / (sigma sqrt 2))^N = 1 - confidence, solved for sigma by bisection (erf falls as sigma grows).
+    const double per_cell = std::pow(1.0 - kNoFalseAlarmConfidence, 1.0 / static_cast<double>(samples.size()));
+    double lo = 1e-6, hi = 1e3;
+    for (int i = 0; i < 200; ++i) {
+      const double mid = std::sqrt(lo * hi);
+      (std::erf(confidence_threshold / (mid * std::sqrt(2.0))) > per_cell ? lo : hi) = mid;
+    }
+    NoiseFit bound;
+    bound.model = {lo * lo, 0.0};
+    bound.samples = static_cast<int>(samples.size());
+    bound.log_likelihood = totalLogLikelihood(samples, std::log(bound.model.coefficient), 0.0, confidence_threshold);
+    bound.upper_bound = true;
+    return bound;
+  }
   const double log_lo = std::log(1e-8), log_hi = std::log(1e3);
   auto best_for_exponent = [&](double exponent, double* log_coefficient) {
     *log_coefficient = goldenSection(

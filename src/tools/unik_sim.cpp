@@ -67,6 +67,8 @@ options (defaults in brackets):
   --stop-at-recovery       end a trial at the team's first full recovery
   --lookahead MODE         TS-UnIK look-ahead Sigma_z: detection_only|sample_detections [detection_only]
   --swap-weighting MODE    UnIK swap probabilities: radial_gaussian|uniform [radial_gaussian]
+  --location-model on|off  UnIK/LU location-uncertainty terms in Sigma_z (off: a plain Kalman
+                           filter with the detection variances, an ablation) [on]
   --shard I/N              run trials with trial % N == I (0 <= I < N)
   --no-plot                figures and sweeps: write the CSV only
   --print-sensor           print the ground-truth sensor and the agents' model of it, then exit
@@ -152,6 +154,7 @@ struct Options {
   std::map<std::string, double> overrides;  // sensor flags, applied over --sensor
   DetectionNoiseShape sensor_shape = DetectionNoiseShape::kClipped;
   bool print_sensor = false;
+  bool location_model = true;
 };
 
 const std::vector<std::string> kFigures = {"fig2a", "fig2b", "fig3a", "fig3b", "fig4a", "fig4b"};
@@ -273,6 +276,10 @@ Options parseArgs(int argc, char** argv) {
     } else if (a == "--swap-weighting") {
       const std::string v = value(a);
       if (!parseSwapWeighting(v, &o.swap_weighting)) usageError("--swap-weighting: '" + v + "' is not radial_gaussian or uniform");
+    } else if (a == "--location-model") {
+      const std::string v = value(a);
+      if (v != "on" && v != "off") usageError("--location-model: '" + v + "' is not on or off");
+      o.location_model = v == "on";
     } else if (a == "--shard") {
       const std::string v = value(a);
       const auto slash = v.find('/');
@@ -344,6 +351,7 @@ ExperimentSetting baseSetting(const Options& o) {
   s.method_params.nats_ts.planning.travel_penalty = o.travel_penalty;
   s.method_params.ts_unik.lookahead = o.lookahead;
   s.method_params.unik.swap_weighting = o.swap_weighting;
+  s.method_params.unik.model_location = o.location_model;
   // Large grids: keep P = A A^T so each Thompson sample costs O(M^2), not an
   // O(M^3) factorization (it doubles the memory per agent).
   s.method_params.unik.keep_square_root = o.grid.cellCount() >= 2048;

@@ -114,3 +114,27 @@ INSTANTIATE_TEST_SUITE_P(Config, ShippedCalibration,
 
 }  // namespace
 }  // namespace unik::perception
+
+namespace unik::perception {
+namespace {
+
+// Empty cells that never read above the threshold: the likelihood has no
+// maximum (it grows as sigma -> 0), so the fit is the largest constant sigma
+// with erf(t / (sigma sqrt 2))^N = 0.05.
+TEST(Calibration, SilentEmptyCellsGiveTheNoFalseAlarmBound) {
+  const double t = 0.2;
+  std::vector<CalibrationSample> silent;
+  for (int i = 0; i < 1000; ++i) silent.push_back({1.0 + (i % 5), false, 0.0, "rendered"});
+  const NoiseFit fit = fitDetectionNoise(silent, t);
+  ASSERT_TRUE(fit.upper_bound);
+  EXPECT_EQ(fit.model.exponent, 0.0);
+  const double sigma = std::sqrt(fit.model.coefficient);
+  EXPECT_NEAR(std::pow(std::erf(t / (sigma * std::sqrt(2.0))), 1000), 1.0 - kNoFalseAlarmConfidence, 1e-9);
+  EXPECT_NEAR(sigma, 0.0674, 0.0005);  // P(|n| > t) = 2.99e-3 per cell: t / sigma = z(0.9985) = 2.968
+  // One false alarm: a maximum-likelihood fit again.
+  silent.push_back({3.0, false, 0.4, "rendered"});
+  EXPECT_FALSE(fitDetectionNoise(silent, t).upper_bound);
+}
+
+}  // namespace
+}  // namespace unik::perception

@@ -30,11 +30,19 @@ struct NoiseFit {
   double log_likelihood = 0.0;
   int samples = 0;
   int targets = 0;
+  // No sample but empty cells read as 0 (no false alarm): the likelihood
+  // grows as sigma -> 0, so there is no maximum; `model` is then the largest
+  // constant sigma the data allow at 95% (see kNoFalseAlarmConfidence).
+  bool upper_bound = false;
 };
 
+// The one-sided confidence of that bound: sigma with P(all N empty cells
+// read below the threshold t) = erf(t / (sigma sqrt 2))^N = 1 - 0.95.
+constexpr double kNoFalseAlarmConfidence = 0.95;
+
 // Maximum-likelihood (coefficient, exponent) over all samples (exponent in
-// [0, 8], coefficient in [1e-8, 1e3]). Throws PerceptionError without
-// samples at two or more distinct ranges.
+// [0, 8], coefficient in [1e-8, 1e3]), or the bound above. Throws
+// PerceptionError without samples at two or more distinct ranges.
 NoiseFit fitDetectionNoise(const std::vector<CalibrationSample>& samples, double confidence_threshold);
 
 // The YAML the ROS estimator and unik_sim --sensor load (the keys of

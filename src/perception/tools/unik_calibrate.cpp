@@ -149,6 +149,10 @@ std::string describe(const NoiseFit& fit) {
       << " (sigma at 1/2/3/5 cells: " << std::sqrt(fit.model.variance(1)) << " / " << std::sqrt(fit.model.variance(2))
       << " / " << std::sqrt(fit.model.variance(3)) << " / " << std::sqrt(fit.model.variance(5)) << "; "
       << fit.samples << " samples, " << fit.targets << " targets, log-likelihood " << fit.log_likelihood << ")";
+  if (fit.upper_bound) {
+    out << "; no false alarm in any of them, so no maximum-likelihood fit: the largest constant sigma with "
+        << kNoFalseAlarmConfidence * 100 << "% confidence";
+  }
   return out.str();
 }
 
