@@ -1,8 +1,11 @@
 # Detection noise of YOLOv3-tiny (960x544 input, confidence threshold 0.20, rendered camera 90.00 deg, grid field of view +-44.0 deg) fitted by unik_calibrate
 # to paper eq. 1, sigma^2(l) = coefficient * l^exponent, l in cells of 15.0 m, by maximum likelihood
-# (one-sided Gaussian; outputs below the threshold censored). Written below: the fit to the rendered target rows (the camera world of world_node).
+# (one-sided Gaussian; outputs below the threshold censored). Written below: the fits to the rendered target rows (detection_*) and empty rows (empty_detection_*) (the camera world of world_node).
 # rendered views (160, seed 1), target rows: coefficient 0.02697, exponent 4.971 (sigma at 1/2/3/5 cells: 0.1642 / 0.9198 / 2.52 / 8.971; 454 samples, 454 targets, log-likelihood -62.51)
+# rendered views, empty rows: coefficient 0.004127, exponent 0 (sigma at 1/2/3/5 cells: 0.06424 / 0.06424 / 0.06424 / 0.06424; 1618 samples, 0 targets, log-likelihood -2.996); no false alarm in any of them, so no maximum-likelihood fit: the largest constant sigma with 95% confidence
 # rendered views, all rows: coefficient 0.03933, exponent 1.142 (sigma at 1/2/3/5 cells: 0.1983 / 0.2946 / 0.3714 / 0.4972; 2072 samples, 454 targets, log-likelihood -2346)
 sensor:
-  detection_coefficient: 2.696600e-02  # sigma^2(l) = coefficient * l^exponent, l in cells (DetectionNoiseModel::coefficient)
+  detection_coefficient: 2.696600e-02  # sigma^2(l) = coefficient * l^exponent, l in cells, of targets (DetectionNoiseModel::coefficient)
   detection_exponent: 4.971419e+00  # DetectionNoiseModel::exponent
+  empty_detection_coefficient: 4.126722e-03  # sigma^2(l) of empty cells
+  empty_detection_exponent: 0.000000e+00

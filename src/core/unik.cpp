@@ -119,6 +119,10 @@ std::vector<LocationField> locationFields(const std::vector<FovCell>& rows,
   return fields;
 }
 
+// One variance per row, chosen before the row's label is known: the targets'
+// sigma^2(l) (methodParamsForSensor puts it in params.detection) even where the
+// ground truth gives empty cells their own, smaller one, so that a miss is not
+// taken for precise evidence of an empty cell (docs/sensor_model.md).
 double detectionVariance(const FovCell& row, const UnikParams& params) {
   return params.range_dependent_variance ? params.detection.variance(row.range_cells)
                                          : params.constant_variance;
