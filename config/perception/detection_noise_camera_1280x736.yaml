@@ -1,8 +1,11 @@
-# Detection noise of YOLOv3-tiny (1280x736 input, confidence threshold 0.20) fitted by unik_calibrate
+# Detection noise of YOLOv3-tiny (1280x736 input, confidence threshold 0.20, rendered camera 90.00 deg, grid field of view +-45.0 deg) fitted by unik_calibrate
 # to paper eq. 1, sigma^2(l) = coefficient * l^exponent, l in cells of 15.0 m, by maximum likelihood
-# (one-sided Gaussian; outputs below the threshold censored). Written below: the fit to the rendered target rows (the camera world of world_node).
+# (one-sided Gaussian; outputs below the threshold censored). Written below: the fits to the rendered target rows (detection_*) and empty rows (empty_detection_*) (the camera world of world_node).
 # rendered views (160, seed 1), target rows: coefficient 0.1165, exponent 2.228 (sigma at 1/2/3/5 cells: 0.3413 / 0.7388 / 1.161 / 2.051; 479 samples, 479 targets, log-likelihood -202.6)
+# rendered views, empty rows: coefficient 0.003817, exponent 0 (sigma at 1/2/3/5 cells: 0.06178 / 0.06178 / 0.06178 / 0.06178; 2482 samples, 0 targets, log-likelihood -2.996); no false alarm in any of them, so no maximum-likelihood fit: the largest constant sigma with 95% confidence
 # rendered views, all rows: coefficient 0.0381, exponent 0.6856 (sigma at 1/2/3/5 cells: 0.1952 / 0.2476 / 0.2845 / 0.3389; 2961 samples, 479 targets, log-likelihood -2718)
 sensor:
-  detection_coefficient: 1.164871e-01  # sigma^2(l) = coefficient * l^exponent, l in cells (DetectionNoiseModel::coefficient)
+  detection_coefficient: 1.164871e-01  # sigma^2(l) = coefficient * l^exponent, l in cells, of targets (DetectionNoiseModel::coefficient)
   detection_exponent: 2.228425e+00  # DetectionNoiseModel::exponent
+  empty_detection_coefficient: 3.816525e-03  # sigma^2(l) of empty cells
+  empty_detection_exponent: 0.000000e+00

@@ -373,18 +373,24 @@ void setLocationNoise(ExperimentSetting* s, double r_u, const Options& o) {
   setSensors(s, truth, o.agent_sensor);
 }
 
+// What every figure shares: 50 trials unless --trials, the run options, and
+// the paper's 16x16 grid.
+ExperimentSetting figureBase(const Options& o, ExperimentSpec* spec) {
+  spec->trials = o.given.count("--trials") ? o.trials : 50;
+  spec->seed = o.seed;
+  spec->threads = o.threads;
+  spec->shard_index = o.shard_index;
+  spec->shard_count = o.shard_count;
+  Options base = o;
+  base.grid = GridGeometry{16, 16, o.grid.cell_size_m};
+  return baseSetting(base);
+}
+
 // The paper's settings (Results.tex); where the paper is silent the choice is
 // named in the README.
 ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
   ExperimentSpec spec;
-  spec.trials = o.given.count("--trials") ? o.trials : 50;
-  spec.seed = o.seed;
-  spec.threads = o.threads;
-  spec.shard_index = o.shard_index;
-  spec.shard_count = o.shard_count;
-  Options base = o;
-  base.grid = GridGeometry{16, 16, o.grid.cell_size_m};
-  ExperimentSetting s = baseSetting(base);
+  ExperimentSetting s = figureBase(o, &spec);
   setLocationNoise(&s, o.location_noise, o);
   const std::vector<InferenceMethod> all3 = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu};
   if (figure == "fig2a" || figure == "fig2b") {
@@ -483,14 +489,7 @@ std::vector<RegimeColumn> regimeColumns(const Options& o) {
 // trial ending at the first measurement where every method has recovered.
 ExperimentSpec regimeSpec(const Options& o) {
   ExperimentSpec spec;
-  spec.trials = o.given.count("--trials") ? o.trials : 50;
-  spec.seed = o.seed;
-  spec.threads = o.threads;
-  spec.shard_index = o.shard_index;
-  spec.shard_count = o.shard_count;
-  Options base = o;
-  base.grid = GridGeometry{16, 16, o.grid.cell_size_m};
-  ExperimentSetting s = baseSetting(base);
+  ExperimentSetting s = figureBase(o, &spec);
   s.policy = Policy::kRandom;
   s.methods = allInferenceMethods();
   s.team.agents = 1;

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "test_helpers.hpp"
 #include "unik_search/core/experiment.hpp"
 
 namespace unik {
@@ -104,22 +105,10 @@ TEST(Experiment, CsvReaderNamesTheBadLine) {
 }
 
 // unik_sim: a bad argument prints usage, exits 2 and writes nothing.
-class UnikSimCli : public ::testing::Test {
+class UnikSimCli : public test::ToolTest {
  protected:
-  int run(const std::string& args) {
-    const std::string command = std::string(UNIK_SIM_EXECUTABLE) + " " + args + " >" + log_ + " 2>&1";
-    const int status = std::system(command.c_str());
-    std::ifstream in(log_);
-    output_.assign(std::istreambuf_iterator<char>(in), {});
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::filesystem::path dir_ = std::filesystem::temp_directory_path() / "unik_sim_cli_test";
-  std::string log_ = (std::filesystem::temp_directory_path() / "unik_sim_cli_test.log").string();
-  std::string output_;
-  void SetUp() override {
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
+  UnikSimCli() : ToolTest("unik_sim_cli_test") {}
+  int run(const std::string& args) { return runTool(UNIK_SIM_EXECUTABLE, args); }
 };
 
 TEST_F(UnikSimCli, RejectsBadArgumentsWithoutWritingAnything) {

@@ -2,8 +2,15 @@
 // Test helpers: Eigen comparisons that print both matrices on failure.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <Eigen/Core>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
+#include <string>
 
 namespace unik::test {
 
@@ -21,5 +28,29 @@ inline ::testing::AssertionResult matricesNear(const Eigen::MatrixXd& actual,
       << expected;
   return ::testing::AssertionFailure() << out.str();
 }
+
+// Runs a command line tool with stdout and stderr captured in output_; a fresh
+// scratch directory dir_ per test.
+class ToolTest : public ::testing::Test {
+ protected:
+  explicit ToolTest(const std::string& name)
+      : dir_(std::filesystem::temp_directory_path() / name),
+        log_((std::filesystem::temp_directory_path() / (name + ".log")).string()) {}
+  // Exit status of `executable args`, -1 when it did not exit normally.
+  int runTool(const std::string& executable, const std::string& args) {
+    const std::string command = executable + " " + args + " >" + log_ + " 2>&1";
+    const int status = std::system(command.c_str());
+    std::ifstream in(log_);
+    output_.assign(std::istreambuf_iterator<char>(in), {});
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  void SetUp() override {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  std::filesystem::path dir_;
+  std::string log_;
+  std::string output_;
+};
 
 }  // namespace unik::test

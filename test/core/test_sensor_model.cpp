@@ -4,8 +4,6 @@
 // sensor flags and regime figure.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -16,6 +14,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "test_helpers.hpp"
 #include "unik_search/core/experiment.hpp"
 #include "unik_search/core/sensor_file.hpp"
 
@@ -260,15 +259,10 @@ TEST(TruncatedNoise, ParsesTheShapeNames) {
   EXPECT_FALSE(parseDetectionNoiseShape("clip", &shape));
 }
 
-class UnikSimSensor : public ::testing::Test {
+class UnikSimSensor : public test::ToolTest {
  protected:
-  int run(const std::string& args) {
-    const std::string command = std::string(UNIK_SIM_EXECUTABLE) + " " + args + " >" + log_ + " 2>&1";
-    const int status = std::system(command.c_str());
-    std::ifstream in(log_);
-    output_.assign(std::istreambuf_iterator<char>(in), {});
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
+  UnikSimSensor() : ToolTest("unik_sim_sensor_test") {}
+  int run(const std::string& args) { return runTool(UNIK_SIM_EXECUTABLE, args); }
   // The value after `key` on the line starting with `who:`.
   double printed(const std::string& who, const std::string& key) {
     std::istringstream lines(output_);
@@ -284,13 +278,6 @@ class UnikSimSensor : public ::testing::Test {
     return NAN;
   }
   std::string config(const std::string& file) { return std::string(UNIK_SOURCE_DIR) + "/config/" + file; }
-  fs::path dir_ = fs::temp_directory_path() / "unik_sim_sensor_test";
-  std::string log_ = (fs::temp_directory_path() / "unik_sim_sensor_test.log").string();
-  std::string output_;
-  void SetUp() override {
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
 };
 
 TEST_F(UnikSimSensor, FlagsOverrideTheSensorFileAndTheAgentsFollow) {

@@ -192,6 +192,8 @@ std::vector<BadParameter> badParameters() {
       {"planner_unknown_algorithm", "planner_node", kRobot, "planner/algorithm", "greedy", "planner/algorithm"},
       {"planner_observer_id", "planner_node", kRobot, "robot_id", "-1", "robot_id"},
       {"planner_bad_fov", "planner_node", kRobot, "sensor/fov_half_angle_deg", "200.0", "sensor/fov_half_angle_deg"},
+      {"world_negative_empty_noise", "world_node", {{"agents", "2"}}, "sensor/empty_detection_coefficient", "-0.1",
+       "sensor/empty_detection_coefficient"},
       {"relay_zero_queue", "team_relay_node", {}, "publishers/team/queue_size", "0", "publishers/team/queue_size"},
       {"monitor_missing_out_dir", "demo_monitor_node", {{"agents", "2"}, {"targets", "1"}}, "", "", "out_dir"},
       {"bridge_missing_key", "lcm_bridge_node", kRobot, "", "", "team_key_file is required"},
