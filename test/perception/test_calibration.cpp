@@ -69,9 +69,18 @@ TEST(Calibration, YamlRoundTripsWithRosparamReadableFloats) {
   EXPECT_NE(text.find("detection_exponent: 3.500000e+00"), std::string::npos) << text;
   const std::string path = ::testing::TempDir() + "/unik_noise.yaml";
   std::ofstream(path) << text;
-  const DetectionNoiseModel back = readDetectionNoiseYaml(path);
-  EXPECT_DOUBLE_EQ(back.coefficient, model.coefficient);
-  EXPECT_DOUBLE_EQ(back.exponent, model.exponent);
+  const SensorModel back = readDetectionNoiseYaml(path);
+  EXPECT_DOUBLE_EQ(back.target_detection.coefficient, model.coefficient);
+  EXPECT_DOUBLE_EQ(back.target_detection.exponent, model.exponent);
+  // Without empty_detection_* the same model holds for empty cells.
+  EXPECT_DOUBLE_EQ(back.empty_detection.coefficient, model.coefficient);
+  EXPECT_DOUBLE_EQ(back.empty_detection.exponent, model.exponent);
+  const DetectionNoiseModel empty{2.5e-4, 0.5};
+  std::ofstream(path) << detectionNoiseYaml(model, {"fitted by a test"}, empty);
+  const SensorModel both = readDetectionNoiseYaml(path);
+  EXPECT_DOUBLE_EQ(both.target_detection.coefficient, model.coefficient);
+  EXPECT_DOUBLE_EQ(both.empty_detection.coefficient, empty.coefficient);
+  EXPECT_DOUBLE_EQ(both.empty_detection.exponent, empty.exponent);
   std::ofstream(path) << "sensor:\n  detection_exponent: 2.0\n";
   try {
     readDetectionNoiseYaml(path);
@@ -92,7 +101,7 @@ class ShippedCalibration : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ShippedCalibration, Loads) {
   const DetectionNoiseModel model =
-      readDetectionNoiseYaml(std::string(UNIK_SOURCE_DIR) + "/config/perception/" + GetParam());
+      readDetectionNoiseYaml(std::string(UNIK_SOURCE_DIR) + "/config/perception/" + GetParam()).target_detection;
   EXPECT_TRUE(model.validate().empty());
   EXPECT_GT(model.variance(3.0), model.variance(1.0) * 0.99) << "sigma^2 does not fall with distance";
 }
@@ -102,6 +111,30 @@ INSTANTIATE_TEST_SUITE_P(Config, ShippedCalibration,
                                            "detection_noise_camera_1280x736_44deg.yaml",
                                            "detection_noise_camera_960x544_44deg.yaml",
                                            "detection_noise_ue4_960x544.yaml"));
+
+}  // namespace
+}  // namespace unik::perception
+
+namespace unik::perception {
+namespace {
+
+// Empty cells that never read above the threshold: the likelihood has no
+// maximum (it grows as sigma -> 0), so the fit is the largest constant sigma
+// with erf(t / (sigma sqrt 2))^N = 0.05.
+TEST(Calibration, SilentEmptyCellsGiveTheNoFalseAlarmBound) {
+  const double t = 0.2;
+  std::vector<CalibrationSample> silent;
+  for (int i = 0; i < 1000; ++i) silent.push_back({1.0 + (i % 5), false, 0.0, "rendered"});
+  const NoiseFit fit = fitDetectionNoise(silent, t);
+  ASSERT_TRUE(fit.upper_bound);
+  EXPECT_EQ(fit.model.exponent, 0.0);
+  const double sigma = std::sqrt(fit.model.coefficient);
+  EXPECT_NEAR(std::pow(std::erf(t / (sigma * std::sqrt(2.0))), 1000), 1.0 - kNoFalseAlarmConfidence, 1e-9);
+  EXPECT_NEAR(sigma, 0.0674, 0.0005);  // P(|n| > t) = 2.99e-3 per cell: t / sigma = z(0.9985) = 2.968
+  // One false alarm: a maximum-likelihood fit again.
+  silent.push_back({3.0, false, 0.4, "rendered"});
+  EXPECT_FALSE(fitDetectionNoise(silent, t).upper_bound);
+}
 
 }  // namespace
 }  // namespace unik::perception
