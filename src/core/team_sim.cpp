@@ -8,7 +8,7 @@ namespace unik {
 
 const std::vector<InferenceMethod>& allInferenceMethods() {
   static const std::vector<InferenceMethod> methods = {InferenceMethod::kUnik, InferenceMethod::kNats,
-                                                       InferenceMethod::kLu};
+                                                       InferenceMethod::kLu, InferenceMethod::kOccupancy};
   return methods;
 }
 
