@@ -45,6 +45,7 @@ endfunction()
 # what the fuzzer compiles.
 set(UNIK_LCM_PURE_SOURCES
   src/lcm/auth.cpp
+  src/lcm/boot_epoch.cpp
   src/lcm/conversions.cpp
   src/lcm/packet.cpp
   src/lcm/sequence_set.cpp
@@ -67,6 +68,12 @@ target_link_libraries(unik_replay unik_lcm opencv_core opencv_imgproc opencv_img
 target_include_directories(unik_replay SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 unik_target_options(unik_replay)
 unik_lcm_rpath(unik_replay)
+
+# scripts/run unik_keygen team|mission FILE: the team key and mission files.
+add_executable(unik_keygen src/lcm/tools/unik_keygen.cpp)
+target_link_libraries(unik_keygen unik_lcm)
+unik_target_options(unik_keygen)
+unik_lcm_rpath(unik_keygen)
 
 # scripts/run unik_lcm_tool keygen|send|listen|flood ...
 add_executable(unik_lcm_tool src/lcm/tools/unik_lcm_tool.cpp)

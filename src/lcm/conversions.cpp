@@ -1,5 +1,6 @@
 #include "unik_search/lcm/conversions.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <limits>
 
@@ -42,6 +43,7 @@ bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string*
   out->cells.assign(m.cells.begin(), m.cells.end());
   out->y = m.y;
   out->ranges = m.ranges;
+  std::fill(std::begin(out->mission_id), std::end(out->mission_id), 0);
   std::fill(std::begin(out->tag), std::end(out->tag), 0);
   return true;
 }
@@ -78,6 +80,7 @@ bool encodeMeasurement(const TeamMeasurement& in, const std::string& channel,
                        const Authenticator* auth, std::vector<uint8_t>* bytes, std::string* error) {
   unik_lcm::measurement_t msg;
   if (!toLcm(in, &msg, error)) return false;
+  if (auth) std::copy(auth->mission().id.begin(), auth->mission().id.end(), std::begin(msg.mission_id));
   bytes->resize(static_cast<size_t>(msg.getEncodedSize()));
   if (msg.encode(bytes->data(), 0, static_cast<int>(bytes->size())) != static_cast<int>(bytes->size())) {
     *error = "LCM encode failed";
@@ -158,6 +161,8 @@ void toLcm(const EstimatorConfig& c, unik_lcm::estimator_config_t* out) {
   const UnikParams& u = c.params.unik;
   const NatsParams& n = c.params.nats;
   out->version = unik_lcm::estimator_config_t::VERSION;
+  std::fill(std::begin(out->mission_id), std::end(out->mission_id), 0);
+  std::fill(std::begin(out->tag), std::end(out->tag), 0);
   out->robot_id = static_cast<int16_t>(c.robot_id);
   out->team_size = static_cast<int16_t>(c.team_size);
   out->created_utime = c.created_utime;

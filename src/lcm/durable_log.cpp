@@ -1,7 +1,10 @@
 #include "unik_search/lcm/durable_log.hpp"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <algorithm>
 
 #include <cerrno>
 #include <cstdio>
@@ -25,99 +28,230 @@ std::string defaultMeasurementChannel() { return TeamLinkParams().measurementCha
 
 namespace {
 
-struct EventDeleter {
-  void operator()(lcm_eventlog_event_t* e) const { lcm_eventlog_free_event(e); }
+// LCM log event layout (lcm eventlog.c): big-endian magic, event number,
+// timestamp [us], channel length, data length, channel, data.
+constexpr uint32_t kEventMagic = 0xEDA1DA01;
+constexpr size_t kEventHeaderBytes = 4 + 8 + 8 + 4 + 4;
+constexpr uint32_t kMaxChannelBytes = 256;
+constexpr uint32_t kMaxEventDataBytes = 1 << 16;  // every unik packet is far smaller
+
+struct Event {
+  size_t offset = 0;
+  size_t size = 0;  // [bytes] header included
+  std::string channel;
+  const uint8_t* data = nullptr;
+  size_t datalen = 0;
 };
-using EventPtr = std::unique_ptr<lcm_eventlog_event_t, EventDeleter>;
+
+uint64_t readBig(const uint8_t* p, int bytes) {
+  uint64_t v = 0;
+  for (int i = 0; i < bytes; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+// The event starting at `pos`, when its header is sane and it fits.
+bool parseEvent(const std::vector<uint8_t>& file, size_t pos, Event* event) {
+  if (file.size() - pos < kEventHeaderBytes) return false;
+  const uint8_t* p = file.data() + pos;
+  if (readBig(p, 4) != kEventMagic) return false;
+  const uint64_t channellen = readBig(p + 20, 4);
+  const uint64_t datalen = readBig(p + 24, 4);
+  if (channellen < 1 || channellen > kMaxChannelBytes || datalen > kMaxEventDataBytes) return false;
+  if (file.size() - pos - kEventHeaderBytes < channellen + datalen) return false;
+  const uint8_t* channel = p + kEventHeaderBytes;
+  for (uint64_t i = 0; i < channellen; ++i) {
+    if (channel[i] < 0x21 || channel[i] > 0x7e) return false;
+  }
+  event->offset = pos;
+  event->size = kEventHeaderBytes + channellen + datalen;
+  event->channel.assign(reinterpret_cast<const char*>(channel), channellen);
+  event->data = channel + channellen;
+  event->datalen = datalen;
+  return true;
+}
+
+// The next offset after `pos` where an intact event starts (file size: none).
+size_t nextEvent(const std::vector<uint8_t>& file, size_t pos, Event* event) {
+  for (size_t at = pos + 1; at + kEventHeaderBytes <= file.size(); ++at) {
+    if (file[at] == 0xED && parseEvent(file, at, event)) return at;
+  }
+  return file.size();
+}
+
+bool readFile(const std::string& path, std::vector<uint8_t>* file, std::string* error) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) {
+    *error = "cannot open log " + path + ": " + (errno == ELOOP ? "it is a symbolic link" : std::strerror(errno));
+    return false;
+  }
+  struct stat st {};
+  bool ok = fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+  if (!ok) *error = "log " + path + " is not a regular file";
+  file->clear();
+  uint8_t buffer[1 << 16];
+  while (ok) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      *error = "cannot read log " + path + ": " + std::strerror(errno);
+      ok = false;
+    }
+    if (n <= 0) break;
+    file->insert(file->end(), buffer, buffer + n);
+  }
+  ::close(fd);
+  return ok;
+}
 
 std::string eventName(int64_t index) { return "event " + std::to_string(index); }
 
-bool decodeConfig(const lcm_eventlog_event_t& event, EstimatorConfig* config, std::string* error) {
-  const auto* data = static_cast<const uint8_t*>(event.data);
-  const size_t size = static_cast<size_t>(event.datalen);
+bool decodeConfig(const Event& event, const Authenticator* auth, EstimatorConfig* config, std::string* error) {
   RejectReason reason;
   std::string detail;
-  if (std::string(event.channel) != kConfigChannel ||
-      !checkPacket(PacketKind::kEstimatorConfig, data, size, &reason, &detail)) {
+  if (event.channel != kConfigChannel ||
+      !checkPacket(PacketKind::kEstimatorConfig, event.data, event.datalen, &reason, &detail)) {
     *error = "the first event is not an estimator config on " + std::string(kConfigChannel) +
              (detail.empty() ? "" : " (" + detail + ")");
     return false;
   }
+  if (auth) {
+    if (!std::equal(auth->mission().id.begin(), auth->mission().id.end(), event.data + kMissionIdOffset)) {
+      *error = "the log belongs to another mission than " + auth->mission().idHex() + " (or is unsigned)";
+      return false;
+    }
+    if (!auth->verify(kConfigChannel, event.data, event.datalen)) {
+      *error = "the estimator config event does not verify with the key (forged, damaged or unsigned)";
+      return false;
+    }
+  }
   unik_lcm::estimator_config_t msg;
-  if (msg.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size)) {
+  if (msg.decode(event.data, 0, static_cast<int>(event.datalen)) != static_cast<int>(event.datalen)) {
     *error = "the estimator config event does not decode";
     return false;
   }
-  return fromLcm(msg, config, error);
+  if (!fromLcm(msg, config, error)) return false;
+  if (config->grid.cellCount() > kMaxLogGridCells) {
+    *error = "the config's " + std::to_string(config->grid.width) + "x" + std::to_string(config->grid.height) +
+             " grid exceeds the " + std::to_string(kMaxLogGridCells) + " cells a log may configure";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
 
+bool checkOwnFile(const std::string& path, bool narrow_mode, std::string* warning, std::string* error) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) {
+    *error = "log " + path + ": " + (errno == ELOOP ? "is a symbolic link (refused)" : std::strerror(errno));
+    return false;
+  }
+  struct stat st {};
+  bool ok = false;
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    *error = "log " + path + " is not a regular file";
+  } else if (st.st_uid != geteuid()) {
+    *error = "log " + path + " belongs to user " + std::to_string(st.st_uid) + ", not to this user (" +
+             std::to_string(geteuid()) + "); refusing it";
+  } else if ((st.st_mode & (S_IRWXG | S_IRWXO)) && !narrow_mode) {
+    *error = "log " + path + " is accessible by group or others; refusing it: run chmod 600 " + path;
+  } else {
+    ok = true;
+    if (st.st_mode & (S_IRWXG | S_IRWXO)) {
+      char mode[8];
+      std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+      if (fchmod(fd, 0600) != 0) {
+        *error = "log " + path + " has mode " + mode + " and cannot be narrowed to 0600: " + std::strerror(errno);
+        ok = false;
+      } else if (warning) {
+        *warning = path + ": mode " + mode + " narrowed to 0600 (it was readable or writable by others)";
+      }
+    }
+  }
+  ::close(fd);
+  return ok;
+}
+
 bool readDurableLog(const std::string& path, const Authenticator* auth, LogContents* out,
                     std::string* error) {
   *out = LogContents();
-  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "r");
-  if (!log) {
-    *error = "cannot open log " + path + ": " + std::strerror(errno);
-    return false;
-  }
-  std::unique_ptr<lcm_eventlog_t, void (*)(lcm_eventlog_t*)> closer(log, lcm_eventlog_destroy);
+  out->verified = auth != nullptr;
+  std::vector<uint8_t> file;
+  if (!readFile(path, &file, error)) return false;
   std::set<std::tuple<int, int64_t, uint64_t>> seen;
-  for (int64_t index = 0;; ++index) {
-    const off_t before = ftello(log->f);
-    EventPtr event(lcm_eventlog_read_next_event(log));
-    if (!event) {
-      fseeko(log->f, 0, SEEK_END);
-      if (ftello(log->f) > before) {
-        out->warnings.push_back(path + ": damaged or partly written data after byte " +
-                                std::to_string(before) + " (" + eventName(index) +
-                                ") ignored");
+  Event event;
+  size_t pos = 0;
+  for (int64_t index = 0; pos < file.size(); ++index) {
+    if (!parseEvent(file, pos, &event)) {
+      if (index == 0) {
+        *error = path + ": " + (file.size() < kEventHeaderBytes ? "too short for an LCM log"
+                                                                : "the first event (estimator config) is damaged");
+        return false;
       }
-      break;
+      const size_t next = nextEvent(file, pos, &event);
+      out->damaged_bytes += static_cast<int64_t>(next - pos);
+      if (next == file.size()) {
+        out->warnings.push_back(path + ": damaged or partly written data after byte " + std::to_string(pos) +
+                                " (" + eventName(index) + ", " + std::to_string(file.size() - pos) +
+                                " bytes to the end) ignored");
+        break;
+      }
+      out->damaged_inside = true;
+      out->warnings.push_back(path + ": bytes " + std::to_string(pos) + " to " + std::to_string(next) +
+                              " are damaged (" + eventName(index) + "); reading on from the next intact event");
+      pos = next;
     }
+    pos += event.size;
     out->events = index + 1;
-    out->valid_bytes = ftello(log->f);
+    out->valid_bytes = static_cast<int64_t>(pos);
     if (index == 0) {
-      if (!decodeConfig(*event, &out->config, error)) {
+      if (!decodeConfig(event, auth, &out->config, error)) {
         *error = path + ": " + *error;
         return false;
       }
       continue;
     }
-    const std::string channel = event->channel;
-    const auto* data = static_cast<const uint8_t*>(event->data);
-    const size_t size = static_cast<size_t>(event->datalen);
-    const std::string where = path + " " + eventName(index) + " on " + channel + ": ";
+    const uint8_t* data = event.data;
+    const size_t size = event.datalen;
+    const std::string where = path + " " + eventName(index) + " on " + event.channel + ": ";
+    auto skip = [&](const std::string& why) {
+      out->warnings.push_back(where + "skipped, " + why);
+      ++out->skipped;
+    };
     RejectReason reason;
     std::string detail;
     if (!checkPacket(PacketKind::kMeasurement, data, size, &reason, &detail)) {
-      out->warnings.push_back(where + "skipped, " + toString(reason) + ": " + detail);
+      skip(std::string(toString(reason)) + ": " + detail);
       continue;
     }
-    if (auth && !auth->verify(channel, data, size)) {
-      out->warnings.push_back(where + "skipped, bad_mac: the tag does not verify with the key");
+    if (auth && !std::equal(auth->mission().id.begin(), auth->mission().id.end(), data + kMissionIdOffset)) {
+      skip("wrong_mission: the measurement belongs to another mission");
+      continue;
+    }
+    if (auth && !auth->verify(event.channel, data, size)) {
+      skip("bad_mac: the tag does not verify with the key");
       continue;
     }
     unik_lcm::measurement_t msg;
     TeamMeasurement tm;
     if (msg.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size) ||
         !fromLcm(msg, &tm, &detail)) {
-      out->warnings.push_back(where + "skipped, does not decode: " + detail);
+      skip("does not decode: " + detail);
       continue;
     }
     const ValidationResult valid = validateMeasurement(tm.measurement, out->config.grid,
                                                        out->config.team_size, out->config.max_rows);
     if (!valid.ok()) {
-      out->warnings.push_back(where + "skipped, " + toString(valid.error) + ": " + valid.detail);
+      skip(std::string(toString(valid.error)) + ": " + valid.detail);
       continue;
     }
     if (!seen.emplace(tm.measurement.agent_id, tm.boot_epoch, tm.measurement.sequence).second) {
-      out->warnings.push_back(where + "skipped, duplicate of robot " +
-                              std::to_string(tm.measurement.agent_id) + " sequence " +
-                              std::to_string(tm.measurement.sequence));
+      skip("duplicate of robot " + std::to_string(tm.measurement.agent_id) + " sequence " +
+           std::to_string(tm.measurement.sequence));
       continue;
     }
     out->measurements.push_back(std::move(tm));
+    out->packets.emplace_back(data, data + size);
   }
   if (out->events == 0) {
     *error = path + ": empty log (no estimator config event)";
@@ -153,6 +287,37 @@ DurableLogWriter::DurableLogWriter(std::string path, lcm_eventlog_t* log, std::s
 
 DurableLogWriter::~DurableLogWriter() { lcm_eventlog_destroy(log_); }
 
+std::unique_ptr<DurableLogWriter> DurableLogWriter::create(const std::string& path, const EstimatorConfig& config,
+                                                           const Authenticator* auth, bool sync,
+                                                           const std::vector<std::vector<uint8_t>>& packets,
+                                                           std::string* error) {
+  // 0600 from the start: lcm_eventlog_create would create it 0666 & ~umask.
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+  if (fd < 0) {
+    *error = "cannot create log " + path + ": " + std::strerror(errno);
+    return nullptr;
+  }
+  ::close(fd);
+  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "a");
+  if (!log) {
+    *error = "cannot open log " + path + " for writing: " + std::strerror(errno);
+    return nullptr;
+  }
+  std::unique_ptr<DurableLogWriter> writer(
+      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync));
+  unik_lcm::estimator_config_t msg;
+  toLcm(config, &msg);
+  if (auth) std::copy(auth->mission().id.begin(), auth->mission().id.end(), std::begin(msg.mission_id));
+  std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
+  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  if (auth) auth->sign(kConfigChannel, bytes.data(), bytes.size());
+  if (!writer->writeEvent(kConfigChannel, bytes, config.created_utime, error)) return nullptr;
+  for (const std::vector<uint8_t>& packet : packets) {
+    if (!writer->writeEvent(writer->channel_, packet, nowMicros(), error)) return nullptr;
+  }
+  return writer;
+}
+
 std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path,
                                                          const EstimatorConfig& config,
                                                          const Authenticator* auth, bool sync,
@@ -165,21 +330,53 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
   }
   LogContents contents;
   struct stat st {};
-  const bool exists = stat(path.c_str(), &st) == 0 && st.st_size > 0;
-  if (exists) {
-    if (!readDurableLog(path, auth, &contents, error)) return nullptr;
-    const std::string difference = configDifference(contents.config, config);
-    if (!difference.empty()) {
-      *error = "log " + path + " was written by another estimator configuration (" + difference +
-               "); move it away or point the log path elsewhere";
-      return nullptr;
+  const bool exists = lstat(path.c_str(), &st) == 0;
+  if (!exists || (S_ISREG(st.st_mode) && st.st_size == 0)) {
+    if (exists) ::unlink(path.c_str());  // an empty file holds nothing to keep
+    EstimatorConfig stamped = config;
+    stamped.created_utime = config.created_utime > 0 ? config.created_utime : nowMicros();
+    std::unique_ptr<DurableLogWriter> writer = create(path, stamped, auth, sync, {}, error);
+    if (writer && existing) {
+      *existing = LogContents();
+      existing->config = stamped;
+      existing->events = 1;
+      existing->verified = auth != nullptr;
     }
-    if (contents.valid_bytes < st.st_size && truncate(path.c_str(), contents.valid_bytes) != 0) {
-      *error = "cannot cut the damaged tail of " + path + ": " + std::strerror(errno);
-      return nullptr;
-    }
+    return writer;
   }
-  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), exists ? "a" : "w");
+  std::string mode_warning;
+  if (!checkOwnFile(path, true, &mode_warning, error)) return nullptr;
+  if (!readDurableLog(path, auth, &contents, error)) return nullptr;
+  if (!mode_warning.empty()) contents.warnings.insert(contents.warnings.begin(), mode_warning);
+  const std::string difference = configDifference(contents.config, config);
+  if (!difference.empty()) {
+    *error = "log " + path + " was written by another estimator configuration (" + difference +
+             "); move it away or point the log path elsewhere";
+    return nullptr;
+  }
+  if (contents.damaged_inside) {
+    // Keep the damaged file for inspection; go on with what is intact.
+    const std::string aside = path + ".damaged-" + std::to_string(nowMicros());
+    if (std::rename(path.c_str(), aside.c_str()) != 0) {
+      *error = "log " + path + " is damaged inside and cannot be moved aside: " + std::strerror(errno);
+      return nullptr;
+    }
+    std::unique_ptr<DurableLogWriter> writer = create(path, contents.config, auth, sync, contents.packets, error);
+    if (!writer) return nullptr;
+    contents.warnings.push_back(path + " was damaged inside (" + std::to_string(contents.damaged_bytes) +
+                                " bytes unreadable, " + std::to_string(contents.skipped) +
+                                " events skipped): moved aside to " + aside + "; " +
+                                std::to_string(contents.packets.size()) + " intact" +
+                                (auth ? ", verified" : "") + " measurements salvaged into a new " + path);
+    contents.events = 1 + static_cast<int64_t>(contents.packets.size());
+    if (existing) *existing = std::move(contents);
+    return writer;
+  }
+  if (contents.valid_bytes < st.st_size && truncate(path.c_str(), contents.valid_bytes) != 0) {
+    *error = "cannot cut the partly written final event of " + path + ": " + std::strerror(errno);
+    return nullptr;
+  }
+  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "a");
   if (!log) {
     *error = "cannot open log " + path + " for writing: " + std::strerror(errno);
     return nullptr;
@@ -187,16 +384,6 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
   log->eventcount = contents.events;  // continue the event numbering
   std::unique_ptr<DurableLogWriter> writer(
       new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync));
-  if (!exists) {
-    unik_lcm::estimator_config_t msg;
-    EstimatorConfig stamped = config;
-    stamped.created_utime = config.created_utime > 0 ? config.created_utime : nowMicros();
-    toLcm(stamped, &msg);
-    std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
-    msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-    if (!writer->writeEvent(kConfigChannel, bytes, stamped.created_utime, error)) return nullptr;
-    contents.config = stamped;
-  }
   if (existing) *existing = std::move(contents);
   return writer;
 }

@@ -40,6 +40,9 @@ const char* toString(RejectReason reason) {
     case RejectReason::kTooManyEpochs: return "too_many_epochs";
     case RejectReason::kReplayed: return "replayed";
     case RejectReason::kQueueFull: return "queue_full";
+    case RejectReason::kOldFormat: return "old_format";
+    case RejectReason::kWrongMission: return "wrong_mission";
+    case RejectReason::kOutsideMission: return "outside_mission_window";
   }
   return "unknown_reason";
 }
@@ -56,6 +59,7 @@ struct Step {
 
 struct Layout {
   int64_t fingerprint;
+  int64_t old_fingerprint;  // the same type in wire format version 1 (0: none)
   std::vector<Step> steps;
 };
 
@@ -63,29 +67,30 @@ struct Layout {
 // fingerprint first); test_lcm_packet checks them against getEncodedSize().
 const Layout& layoutOf(PacketKind kind) {
   static const Layout measurement{
-      unik_lcm::measurement_t::getHash(),
-      {{Step::kFixed, 40, 0, "header"},
+      unik_lcm::measurement_t::getHash(), 5912117660151755164,
+      {{Step::kFixed, 56, 0, "header"},
        {Step::kCount16, 1, unik_lcm::measurement_t::MAX_ROWS, "num_rows"},
        {Step::kArray, 4 + 8 + 8, 0, "cells/y/ranges"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
   static const Layout heartbeat{
-      unik_lcm::heartbeat_t::getHash(),
-      {{Step::kFixed, 35, 0, "header"},
+      unik_lcm::heartbeat_t::getHash(), 2913392742639398467,
+      {{Step::kFixed, 51, 0, "header"},
        {Step::kCount16, 0, unik_lcm::heartbeat_t::MAX_SOURCES, "num_sources"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "sources"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
   static const Layout request{
-      unik_lcm::request_t::getHash(),
-      {{Step::kFixed, 35, 0, "header"},
+      unik_lcm::request_t::getHash(), 4374324068070705063,
+      {{Step::kFixed, 51, 0, "header"},
        {Step::kCount16, 1, unik_lcm::request_t::MAX_RANGES, "num_ranges"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "ranges"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
-  static const Layout config{unik_lcm::estimator_config_t::getHash(),
-                             {{Step::kFixed, 21, 0, "header"},
+  static const Layout config{unik_lcm::estimator_config_t::getHash(), 0,
+                             {{Step::kFixed, 37, 0, "header"},
                               {Step::kString, 32, 0, "inference"},
                               {Step::kFixed, 60, 0, "grid and filter parameters"},
                               {Step::kString, 32, 0, "swap_weighting"},
-                              {Step::kFixed, 80, 0, "filter and NATS parameters"}}};
+                              {Step::kFixed, 80, 0, "filter and NATS parameters"},
+                              {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
   switch (kind) {
     case PacketKind::kMeasurement: return measurement;
     case PacketKind::kHeartbeat: return heartbeat;
@@ -120,6 +125,12 @@ int32_t readBigEndian(const uint8_t* p, int bytes) {
   return static_cast<int32_t>(value);
 }
 
+int64_t readFingerprint(const uint8_t* data) {
+  uint64_t fingerprint = 0;
+  for (int i = 0; i < 8; ++i) fingerprint = (fingerprint << 8) | data[i];
+  return static_cast<int64_t>(fingerprint);
+}
+
 bool reject(RejectReason why, std::string text, RejectReason* reason, std::string* detail) {
   if (reason) *reason = why;
   if (detail) *detail = std::move(text);
@@ -134,6 +145,13 @@ size_t maxPacketSize(PacketKind kind) { return boundSize(kind, true); }
 bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason* reason,
                  std::string* detail) {
   const std::string type = toString(kind);
+  const Layout& layout = layoutOf(kind);
+  // Before the size bounds: version 1 packets have other sizes.
+  if (size >= 8 && layout.old_fingerprint != 0 && readFingerprint(data) == layout.old_fingerprint) {
+    return reject(RejectReason::kOldFormat,
+                  type + " packet of wire format version 1 (no mission id); this build speaks version 2",
+                  reason, detail);
+  }
   if (size < minPacketSize(kind)) {
     return reject(RejectReason::kTooShort,
                   type + " packet of " + std::to_string(size) + " bytes, at least " +
@@ -146,10 +164,7 @@ bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason
                       std::to_string(maxPacketSize(kind)) + " expected",
                   reason, detail);
   }
-  const Layout& layout = layoutOf(kind);
-  uint64_t fingerprint = 0;
-  for (int i = 0; i < 8; ++i) fingerprint = (fingerprint << 8) | data[i];
-  if (static_cast<int64_t>(fingerprint) != layout.fingerprint) {
+  if (readFingerprint(data) != layout.fingerprint) {
     return reject(RejectReason::kBadFingerprint, type + " packet with a foreign LCM fingerprint",
                   reason, detail);
   }

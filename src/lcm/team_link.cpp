@@ -48,6 +48,10 @@ std::string TeamLinkParams::validate() const {
   }
   if (!(reoffer_suppress_s >= 0.0)) return "reoffer_suppress_s must be >= 0";
   if (max_epochs_per_robot < 1) return "max_epochs_per_robot must be >= 1";
+  if (!(source_expiry_s > 0.0)) return "source_expiry_s must be > 0";
+  if (request_ranges_per_source < 1 || request_ranges_per_source > unik_lcm::request_t::MAX_RANGES) {
+    return "request_ranges_per_source must be in [1, " + std::to_string(unik_lcm::request_t::MAX_RANGES) + "]";
+  }
   if (sequence_window < 1 || sequence_window > std::numeric_limits<int32_t>::max()) {
     return "sequence_window must be in [1, 2^31)";
   }
@@ -109,17 +113,36 @@ void TeamLink::countRejected(int robot, const std::string& reason) {
 
 void TeamLink::countRejected(int robot, RejectReason reason) { countRejected(robot, toString(reason)); }
 
-TeamLink::Source* TeamLink::sourceFor(int robot, int64_t epoch) {
+bool TeamLink::insideMission(int64_t utime) const { return auth_.mission().contains(utime); }
+
+void TeamLink::evictLeastRecentlyActive(int robot) {
+  auto victim = sources_.end();
+  for (auto it = sources_.lower_bound(SourceKey{robot, std::numeric_limits<int64_t>::min()});
+       it != sources_.end() && it->first.robot == robot; ++it) {
+    if (victim == sources_.end() || it->second.last_active_us < victim->second.last_active_us) victim = it;
+  }
+  if (victim == sources_.end()) return;
+  const SourceKey key = victim->first;
+  stored_total_ -= victim->second.stored.size();
+  stats_.stored = stored_total_;
+  reoffers_.erase(std::remove_if(reoffers_.begin(), reoffers_.end(),
+                                 [&](const Reoffer& r) { return !(r.key < key) && !(key < r.key); }),
+                  reoffers_.end());
+  sources_.erase(victim);
+  --epochs_per_robot_[robot];
+  ++stats_.epochs_evicted;
+}
+
+TeamLink::Source* TeamLink::sourceFor(int robot, int64_t epoch, int64_t now_us) {
   const SourceKey key{robot, epoch};
   auto it = sources_.find(key);
-  if (it != sources_.end()) return &it->second;
-  int& epochs = epochs_per_robot_[robot];
-  if (epochs >= params_.max_epochs_per_robot) {
-    countRejected(robot, RejectReason::kTooManyEpochs);
-    return nullptr;
+  if (it == sources_.end()) {
+    if (epochs_per_robot_[robot] >= params_.max_epochs_per_robot) evictLeastRecentlyActive(robot);
+    ++epochs_per_robot_[robot];
+    it = sources_.emplace(key, Source()).first;
   }
-  ++epochs;
-  return &sources_[key];
+  it->second.last_active_us = std::max(it->second.last_active_us, now_us);
+  return &it->second;
 }
 
 bool TeamLink::newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch,
@@ -131,11 +154,11 @@ bool TeamLink::newerCounter(std::map<int, Counter>& last, int robot, int64_t epo
   return true;
 }
 
-void TeamLink::storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t now_us) {
+void TeamLink::storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t sent_us) {
   if (stored_total_ >= params_.store_capacity) return;  // held, just not re-offerable
   Stored& s = source.stored[seq];
   s.bytes = std::move(bytes);
-  s.last_wire_us = now_us;
+  s.last_sent_us = sent_us;
   ++stored_total_;
   stats_.stored = stored_total_;
 }
@@ -165,11 +188,7 @@ bool TeamLink::offerOwn(const Measurement& m, int64_t boot_epoch, int64_t sender
   std::vector<uint8_t> bytes;
   if (!encodeMeasurement(tm, meas_channel_, &auth_, &bytes, error)) return false;
   std::lock_guard<std::mutex> lock(mutex_);
-  Source* source = sourceFor(params_.robot_id, boot_epoch);
-  if (!source) {
-    *error = "too many epochs";
-    return false;
-  }
+  Source* source = sourceFor(params_.robot_id, boot_epoch, last_tick_us_);
   const int64_t seq = static_cast<int64_t>(m.sequence);
   if (!source->held.insert(seq)) {
     *error = "sequence " + std::to_string(seq) + " was already used in boot epoch " +
@@ -188,23 +207,38 @@ bool TeamLink::offerOwn(const Measurement& m, int64_t boot_epoch, int64_t sender
   return true;
 }
 
-bool TeamLink::restore(const TeamMeasurement& m, std::string* error) {
+bool TeamLink::restore(const std::vector<uint8_t>& bytes, std::string* error) {
+  RejectReason reason;
+  std::string detail;
+  TeamMeasurement m;
+  if (!checkPacket(PacketKind::kMeasurement, bytes.data(), bytes.size(), &reason, &detail)) {
+    *error = std::string(toString(reason)) + ": " + detail;
+    return false;
+  }
+  if (!std::equal(auth_.mission().id.begin(), auth_.mission().id.end(), bytes.begin() + kMissionIdOffset)) {
+    *error = std::string(toString(RejectReason::kWrongMission)) + ": the packet belongs to another mission";
+    return false;
+  }
+  if (!auth_.verify(meas_channel_, bytes.data(), bytes.size())) {
+    *error = std::string(toString(RejectReason::kBadMac)) + ": the tag does not verify with this mission's key";
+    return false;
+  }
+  unik_lcm::measurement_t msg;
+  if (msg.decode(bytes.data(), 0, static_cast<int>(bytes.size())) != static_cast<int>(bytes.size()) ||
+      !fromLcm(msg, &m, error)) {
+    if (error->empty()) *error = "does not decode";
+    return false;
+  }
   const ValidationResult valid =
       validateMeasurement(m.measurement, params_.grid, params_.team_size, params_.max_rows);
   if (!valid.ok()) {
     *error = std::string(toString(valid.error)) + ": " + valid.detail;
     return false;
   }
-  std::vector<uint8_t> bytes;
-  if (!encodeMeasurement(m, meas_channel_, &auth_, &bytes, error)) return false;
   std::lock_guard<std::mutex> lock(mutex_);
-  Source* source = sourceFor(m.measurement.agent_id, m.boot_epoch);
-  if (!source) {
-    *error = "too many epochs of robot " + std::to_string(m.measurement.agent_id);
-    return false;
-  }
+  Source* source = sourceFor(m.measurement.agent_id, m.boot_epoch, last_tick_us_);
   const int64_t seq = static_cast<int64_t>(m.measurement.sequence);
-  if (source->held.insert(seq)) storePacket(*source, seq, std::move(bytes), 0);
+  if (source->held.insert(seq)) storePacket(*source, seq, bytes, 0);
   source->known_next = std::max(source->known_next, seq + 1);
   return true;
 }
@@ -233,6 +267,10 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
   // Stateless checks outside the lock: size, lengths, then the tag.
   RejectReason reason;
   bool ok = checkPacket(kind, data, size, &reason, nullptr);
+  if (ok && !std::equal(auth_.mission().id.begin(), auth_.mission().id.end(), data + kMissionIdOffset)) {
+    ok = false;
+    reason = RejectReason::kWrongMission;
+  }
   if (ok && !auth_.verify(channel, data, size)) {
     ok = false;
     reason = RejectReason::kBadMac;
@@ -280,8 +318,11 @@ void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_
     countRejected(robot, toString(valid.error));
     return;
   }
-  Source* source = sourceFor(robot, tm.boot_epoch);
-  if (!source) return;
+  if (!insideMission(tm.sender_utime)) {
+    countRejected(robot, RejectReason::kOutsideMission);
+    return;
+  }
+  Source* source = sourceFor(robot, tm.boot_epoch, now_us);
   const int64_t seq = msg.sequence;
   if (seq >= source->held.contiguous() + params_.sequence_window) {
     countRejected(robot, RejectReason::kOutOfWindow);
@@ -289,9 +330,7 @@ void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_
   }
   PeerStats& peer = stats_.peers[robot];
   if (source->held.contains(seq)) {
-    ++peer.duplicates;
-    auto it = source->stored.find(seq);
-    if (it != source->stored.end()) it->second.last_wire_us = now_us;
+    ++peer.duplicates;  // and no say over re-offers: a replayed copy must not suppress a genuine one
     return;
   }
   if (inbound_.size() >= params_.inbound_capacity) {
@@ -302,12 +341,13 @@ void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_
   }
   source->held.insert(seq);
   source->known_next = std::max(source->known_next, seq + 1);
-  storePacket(*source, seq, bytes, now_us);
+  storePacket(*source, seq, bytes, 0);
   inbound_.push_back(std::move(tm));
   ++peer.received;
 }
 
-bool TeamLink::acceptControlHeader(bool decoded, int robot, bool known_version, int64_t boot_epoch) {
+bool TeamLink::acceptControlHeader(bool decoded, int robot, bool known_version, int64_t boot_epoch,
+                                   int64_t sender_utime) {
   if (!decoded) {
     ++stats_.rejected_unauthenticated[toString(RejectReason::kDecodeFailed)];
     return false;
@@ -328,6 +368,10 @@ bool TeamLink::acceptControlHeader(bool decoded, int robot, bool known_version, 
     countRejected(robot, RejectReason::kBadEpoch);
     return false;
   }
+  if (!insideMission(sender_utime)) {
+    countRejected(robot, RejectReason::kOutsideMission);
+    return false;
+  }
   return true;
 }
 
@@ -335,7 +379,8 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
   unik_lcm::heartbeat_t msg{};  // zeros: read only once decoded
   const bool decoded = msg.decode(data, 0, static_cast<int>(size)) == static_cast<int>(size);
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!acceptControlHeader(decoded, msg.robot_id, msg.version == unik_lcm::heartbeat_t::VERSION, msg.boot_epoch)) {
+  if (!acceptControlHeader(decoded, msg.robot_id, msg.version == unik_lcm::heartbeat_t::VERSION, msg.boot_epoch,
+                           msg.sender_utime)) {
     return;
   }
   const int robot = msg.robot_id;
@@ -363,8 +408,11 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
   for (const unik_lcm::source_count_t& s : msg.sources) {
     // Own measurements never come back from the network (echoes are dropped).
     if (s.robot_id == params_.robot_id) continue;
-    Source* source = sourceFor(s.robot_id, s.boot_epoch);
-    if (!source) continue;
+    auto known = sources_.find(SourceKey{s.robot_id, s.boot_epoch});
+    // Listing a source keeps it active only when it says there is more to fetch.
+    const bool more = known == sources_.end() || s.next > known->second.held.next();
+    if (!more) continue;
+    Source* source = sourceFor(s.robot_id, s.boot_epoch, now_us);
     const int64_t bound = source->held.contiguous() + params_.sequence_window;
     source->known_next = std::max(source->known_next, std::min<int64_t>(s.next, bound));
   }
@@ -374,7 +422,8 @@ void TeamLink::handleRequest(const uint8_t* data, size_t size, int64_t now_us) {
   unik_lcm::request_t msg{};  // zeros: read only once decoded
   const bool decoded = msg.decode(data, 0, static_cast<int>(size)) == static_cast<int>(size);
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!acceptControlHeader(decoded, msg.robot_id, msg.version == unik_lcm::request_t::VERSION, msg.boot_epoch)) {
+  if (!acceptControlHeader(decoded, msg.robot_id, msg.version == unik_lcm::request_t::VERSION, msg.boot_epoch,
+                           msg.sender_utime)) {
     return;
   }
   const int robot = msg.robot_id;
@@ -395,12 +444,15 @@ void TeamLink::handleRequest(const uint8_t* data, size_t size, int64_t now_us) {
     auto it = sources_.find(SourceKey{r.robot_id, r.boot_epoch});
     if (it == sources_.end()) continue;
     Source& source = it->second;
-    const int64_t end = std::min<int64_t>(int64_t{r.first} + r.count, source.held.next());
-    for (int64_t seq = r.first; seq < end && reoffers_.size() < params_.reoffer_capacity; ++seq) {
-      auto stored = source.stored.find(seq);
-      if (stored == source.stored.end() || stored->second.queued) continue;
+    // Walks what is stored in the range, not the range: the work is bounded
+    // by the re-offer queue, whatever count a request names.
+    const int64_t end = int64_t{r.first} + r.count;
+    for (auto stored = source.stored.lower_bound(r.first);
+         stored != source.stored.end() && stored->first < end && reoffers_.size() < params_.reoffer_capacity;
+         ++stored) {
+      if (stored->second.queued) continue;
       stored->second.queued = true;
-      reoffers_.push_back(Reoffer{it->first, seq});
+      reoffers_.push_back(Reoffer{it->first, stored->first});
     }
   }
 }
@@ -408,6 +460,7 @@ void TeamLink::handleRequest(const uint8_t* data, size_t size, int64_t now_us) {
 template <typename T>
 std::vector<uint8_t> TeamLink::encodeSigned(T& msg, const std::string& channel) const {
   std::fill(std::begin(msg.tag), std::end(msg.tag), 0);
+  std::copy(auth_.mission().id.begin(), auth_.mission().id.end(), std::begin(msg.mission_id));
   std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
   auth_.sign(channel, bytes.data(), bytes.size());
@@ -443,9 +496,20 @@ std::vector<uint8_t> TeamLink::makeHeartbeat(int64_t now_us) {
 
 std::vector<uint8_t> TeamLink::makeRequest(int64_t now_us) {
   unik_lcm::request_t msg{};  // zeros: read only once decoded
-  for (const auto& [key, source] : sources_) {
-    if (key.robot == params_.robot_id) continue;
-    const size_t room = unik_lcm::request_t::MAX_RANGES - msg.ranges.size();
+  // Round robin over the sources with gaps, each asked for at most
+  // request_ranges_per_source ranges, starting one further each request.
+  const int64_t expiry_us = static_cast<int64_t>(params_.source_expiry_s * 1e6);
+  std::vector<const std::pair<const SourceKey, Source>*> wanting;
+  for (const auto& entry : sources_) {
+    const Source& source = entry.second;
+    if (entry.first.robot == params_.robot_id || source.known_next <= source.held.contiguous()) continue;
+    if (now_us - source.last_active_us > expiry_us) continue;  // nobody advertises it any more
+    wanting.push_back(&entry);
+  }
+  for (size_t i = 0; i < wanting.size(); ++i) {
+    const auto& [key, source] = *wanting[(request_rotation_ + i) % wanting.size()];
+    const size_t room = std::min<size_t>(unik_lcm::request_t::MAX_RANGES - msg.ranges.size(),
+                                         static_cast<size_t>(params_.request_ranges_per_source));
     if (room == 0) break;
     for (const auto& [first, count] :
          source.held.missing(source.known_next, room, unik_lcm::request_t::MAX_COUNT)) {
@@ -457,6 +521,7 @@ std::vector<uint8_t> TeamLink::makeRequest(int64_t now_us) {
       msg.ranges.push_back(r);
     }
   }
+  ++request_rotation_;
   if (msg.ranges.empty()) return {};
   msg.version = unik_lcm::request_t::VERSION;
   msg.robot_id = static_cast<int16_t>(params_.robot_id);
@@ -505,8 +570,8 @@ void TeamLink::tick(int64_t now_us, PacketSink& sink) {
       reoffers_.pop_front();
       Stored& stored = sources_.at(r.key).stored.at(r.seq);
       stored.queued = false;
-      if (stored.last_wire_us > 0 && now_us - stored.last_wire_us < suppress_us) continue;
-      stored.last_wire_us = now_us;
+      if (stored.last_sent_us > 0 && now_us - stored.last_sent_us < suppress_us) continue;
+      stored.last_sent_us = now_us;
       tokens_ -= static_cast<double>(stored.bytes.size());
       stats_.budget_bytes_sent += stored.bytes.size();
       out.push_back({&meas_channel_, stored.bytes, Out::kReoffer});

@@ -52,7 +52,11 @@ MeasurementJournal::MeasurementJournal(const EstimatorParams& params,
     if (!unik::team::TeamKey::load(params.durable_log_key_file, &key, &error)) {
       throw std::runtime_error("estimator/durable_log/key_file: " + error);
     }
-    auth_ = std::make_unique<unik::team::Authenticator>(key);
+    unik::team::Mission mission;
+    if (!unik::team::Mission::load(params.durable_log_mission_file, &mission, &error)) {
+      throw std::runtime_error("estimator/durable_log/mission_file: " + error);
+    }
+    auth_ = std::make_unique<unik::team::Authenticator>(key, mission);
   }
   const std::filesystem::path folder = std::filesystem::path(path_).parent_path();
   std::error_code ec;

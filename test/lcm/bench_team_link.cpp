@@ -34,7 +34,7 @@ std::vector<std::vector<uint8_t>> packets(int rows, int count, const Authenticat
 
 void BM_ReceiveToHandOff(benchmark::State& state) {
   const int rows = static_cast<int>(state.range(0));
-  const Authenticator auth(testing::testKey());
+  const Authenticator auth(testing::testKey(), testing::testMission());
   TeamLinkParams params = testing::linkParams(0, 3);
   params.grid = GridGeometry();
   params.max_rows = 64;
@@ -62,8 +62,8 @@ void BM_ReceiveToHandOff(benchmark::State& state) {
 BENCHMARK(BM_ReceiveToHandOff)->Arg(20)->Arg(64);
 
 void BM_RejectForged(benchmark::State& state) {
-  const Authenticator auth(testing::testKey());
-  const Authenticator forger(testing::testKey(5));
+  const Authenticator auth(testing::testKey(), testing::testMission());
+  const Authenticator forger(testing::testKey(5), testing::testMission());
   TeamLink link(testing::linkParams(0, 3), auth);
   const auto wire = packets(20, 64, forger);
   size_t i = 0;
@@ -76,7 +76,7 @@ void BM_RejectForged(benchmark::State& state) {
 BENCHMARK(BM_RejectForged);
 
 void BM_EncodeAndSign(benchmark::State& state) {
-  const Authenticator auth(testing::testKey());
+  const Authenticator auth(testing::testKey(), testing::testMission());
   const testing::Scene scene;
   Rng rng(2);
   const TeamMeasurement tm{scene.sense(1, 0, rng), 1001, 1};

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,15 @@ inline TeamKey testKey(uint8_t salt = 0) {
   std::array<uint8_t, TeamKey::kBytes> bytes{};
   for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<uint8_t>(i * 7 + 1 + salt);
   return TeamKey::fromBytes(bytes);
+}
+
+// A mission with a fixed id and a window that admits every test time.
+inline Mission testMission(uint8_t salt = 0) {
+  Mission m;
+  for (size_t i = 0; i < m.id.size(); ++i) m.id[i] = static_cast<uint8_t>(i * 11 + 3 + salt);
+  m.not_before_utime = 0;
+  m.not_after_utime = std::numeric_limits<int64_t>::max();
+  return m;
 }
 
 inline GridGeometry testGrid() {
@@ -65,6 +75,16 @@ inline std::vector<uint8_t> signedMeasurement(const TeamMeasurement& m, const Au
   return bytes;
 }
 
+// A hand-made team packet of this mission, signed by `auth`.
+template <typename T>
+std::vector<uint8_t> signedPacket(T msg, const std::string& channel, const Authenticator& auth) {
+  std::copy(auth.mission().id.begin(), auth.mission().id.end(), std::begin(msg.mission_id));
+  std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
+  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  auth.sign(channel, bytes.data(), bytes.size());
+  return bytes;
+}
+
 // Robots on a shared simulated medium. Every publish reaches every robot
 // (the sender too, as multicast loops back) unless lost.
 class SimTeam {
@@ -84,7 +104,7 @@ class SimTeam {
   };
 
   SimTeam(const Options& options, const Scene& scene)
-      : options_(options), scene_(scene), auth_(testKey()), rng_(options.seed) {
+      : options_(options), scene_(scene), auth_(testKey(), testMission()), rng_(options.seed) {
     for (int r = 0; r < options.robots; ++r) {
       robots_.push_back(std::make_unique<Robot>(r, options, auth_, scene));
     }

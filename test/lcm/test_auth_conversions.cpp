@@ -6,11 +6,13 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <set>
 
 #include <unik_lcm/estimator_config_t.hpp>
 #include <unik_lcm/measurement_t.hpp>
 
 #include "lcm_test_util.hpp"
+#include "unik_search/lcm/boot_epoch.hpp"
 #include "unik_search/lcm/conversions.hpp"
 #include "unik_search/lcm/sequence_set.hpp"
 
@@ -78,19 +80,142 @@ TEST(TeamKeyFile, RefusesMissingShortAndExposedKeysWithClearMessages) {
   ASSERT_TRUE(TeamKey::load(dir.file("ok.key"), &key, &error)) << error;
   EXPECT_EQ(key.bytes()[0], 0x01);
   EXPECT_EQ(key.bytes()[31], 0xef);
-  writeFile(dir.file("raw.key"), std::string(32, '\x07'), 0400);
-  ASSERT_TRUE(TeamKey::load(dir.file("raw.key"), &key, &error)) << error;
-  EXPECT_EQ(key.bytes()[5], 7);
+}
+
+// Finding 6: one exact format, no raw bytes, no passphrase, no extra line.
+TEST(TeamKeyFile, AcceptsOnlySixtyFourHexDigitsAndOneOptionalNewline) {
+  TempDir dir;
+  TeamKey key;
+  std::string error;
+  const std::string hex = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
+  writeFile(dir.file("bare.key"), hex, 0600);
+  EXPECT_TRUE(TeamKey::load(dir.file("bare.key"), &key, &error)) << error;
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"raw.key", std::string(32, '\x07')},
+           {"zeros_newline.key", std::string(31, '0') + "\n"},
+           {"passphrase.key", "correct horse battery staple 123"},
+           {"two_newlines.key", hex + "\n\n"},
+           {"crlf.key", hex + "\r\n"},
+           {"space.key", hex + " "},
+           {"second_line.key", hex + "\n" + hex + "\n"}}) {
+    writeFile(dir.file(name), text, 0600);
+    EXPECT_FALSE(TeamKey::load(dir.file(name), &key, &error)) << name;
+    EXPECT_NE(error.find(dir.file(name)), std::string::npos) << error;
+    EXPECT_NE(error.find("64 hex digits"), std::string::npos) << name << ": " << error;
+  }
+}
+
+// Finding 6: checked on the descriptor that is read, a symlink never followed.
+TEST(TeamKeyFile, RefusesSymlinksFifosAndOtherUsersFiles) {
+  TempDir dir;
+  TeamKey key;
+  std::string error;
+  writeFile(dir.file("real.key"), std::string(64, 'b') + "\n", 0600);
+  ASSERT_EQ(symlink(dir.file("real.key").c_str(), dir.file("link.key").c_str()), 0);
+  EXPECT_FALSE(TeamKey::load(dir.file("link.key"), &key, &error));
+  EXPECT_NE(error.find("symbolic link"), std::string::npos) << error;
+  ASSERT_EQ(mkfifo(dir.file("fifo.key").c_str(), 0600), 0);
+  EXPECT_FALSE(TeamKey::load(dir.file("fifo.key"), &key, &error));  // and does not hang
+  EXPECT_NE(error.find("not a regular file"), std::string::npos) << error;
+  if (geteuid() == 0) {  // only root can give a file away
+    writeFile(dir.file("theirs.key"), std::string(64, 'b') + "\n", 0600);
+    ASSERT_EQ(chown(dir.file("theirs.key").c_str(), 65534, 65534), 0);
+    EXPECT_FALSE(TeamKey::load(dir.file("theirs.key"), &key, &error));
+    EXPECT_NE(error.find("belongs to user 65534"), std::string::npos) << error;
+  }
+}
+
+// Finding 5: epochs come from a persisted counter, not the wall clock:
+// every start is newer than the last, whatever the clock says.
+TEST(BootEpoch, EveryStartIsNewerAndTwoStartsNeverShareAnEpoch) {
+  TempDir dir;
+  std::string error;
+  int64_t previous = 0;
+  std::set<int64_t> seen;
+  for (int start = 0; start < 20; ++start) {
+    int64_t epoch = 0;
+    ASSERT_TRUE(nextBootEpoch(dir.file("counter"), &epoch, &error)) << error;
+    EXPECT_GT(epoch, previous);
+    EXPECT_EQ(epoch >> kBootNonceBits, start + 1);
+    seen.insert(epoch);
+    previous = epoch;
+  }
+  EXPECT_EQ(seen.size(), 20u);
+  struct stat st {};
+  ASSERT_EQ(stat(dir.file("counter").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  writeFile(dir.file("damaged"), "unik-boot-counter-v1 x\n", 0600);
+  int64_t epoch = 0;
+  EXPECT_FALSE(nextBootEpoch(dir.file("damaged"), &epoch, &error));
+  EXPECT_NE(error.find("damaged"), std::string::npos) << error;
+  // A teammate that heard epoch N accepts the heartbeats of epoch N + 1.
+  const Authenticator auth(testing::testKey(), testing::testMission());
+  TeamLink listener(testing::linkParams(0, 2), auth);
+  for (int boot = 0; boot < 2; ++boot) {
+    ASSERT_TRUE(nextBootEpoch(dir.file("robot1"), &epoch, &error)) << error;
+    TeamLinkParams params = testing::linkParams(1, 2);
+    params.boot_epoch = epoch;
+    TeamLink robot(params, auth);
+    struct Sink : PacketSink {
+      std::vector<std::pair<std::string, std::vector<uint8_t>>> out;
+      bool publish(const std::string& c, const std::vector<uint8_t>& b) override {
+        out.emplace_back(c, b);
+        return true;
+      }
+    } sink;
+    robot.tick(1000, sink);  // the same (stepped back) clock both times
+    for (const auto& [c, b] : sink.out) listener.onPacket(c, b.data(), b.size(), 1000);
+  }
+  EXPECT_EQ(listener.stats().peers.at(1).heartbeats, 2u);
+  EXPECT_EQ(listener.stats().peers.at(1).rejected.count("replayed"), 0u);
+}
+
+// Finding 1: a mission file has one exact format and a sane window.
+TEST(MissionFile, GeneratedMissionLoadsAndBadOnesAreRefused) {
+  TempDir dir;
+  std::string error;
+  const Mission fresh = Mission::fresh(1700000000000000, 3600.0);
+  ASSERT_TRUE(Mission::generate(dir.file("m"), fresh, &error)) << error;
+  EXPECT_FALSE(Mission::generate(dir.file("m"), fresh, &error));  // never overwritten
+  Mission loaded;
+  ASSERT_TRUE(Mission::load(dir.file("m"), &loaded, &error)) << error;
+  EXPECT_EQ(loaded.id, fresh.id);
+  EXPECT_EQ(loaded.not_after_utime, 1700000000000000 + 3600 * 1000000LL);
+  EXPECT_TRUE(loaded.contains(1700000000000000));
+  EXPECT_FALSE(loaded.contains(1700000000000000 + 3601 * 1000000LL));
+  EXPECT_NE(Mission::fresh(1, 1.0).id, Mission::fresh(1, 1.0).id);  // random
+  const std::string id(32, 'a');
+  for (const std::string& text :
+       {"unik-mission-v1 " + id + " 10\n", "unik-mission-v1 " + id + " 10 5\n",
+        "unik-mission-v1 " + id.substr(1) + " 1 5\n", "unik-mission-v2 " + id + " 1 5\n",
+        "unik-mission-v1 " + std::string(32, '0') + " 1 5\n", "unik-mission-v1 " + id + " 1 5 7\n",
+        "unik-mission-v1 " + id + " 1 5\nmore\n"}) {
+    writeFile(dir.file("bad"), text, 0600);
+    EXPECT_FALSE(Mission::load(dir.file("bad"), &loaded, &error)) << text;
+  }
+  writeFile(dir.file("writable"), "unik-mission-v1 " + id + " 1 5\n", 0666);
+  EXPECT_FALSE(Mission::load(dir.file("writable"), &loaded, &error));
+  EXPECT_NE(error.find("writable by group or others"), std::string::npos) << error;
+}
+
+// Finding 1: the same team key signs differently in every mission.
+TEST(Authenticator, PacketsOfAnotherMissionDoNotVerify) {
+  const Authenticator a(testing::testKey(), testing::testMission(1));
+  const Authenticator b(testing::testKey(), testing::testMission(2));
+  std::vector<uint8_t> packet(100, 0x5a);
+  a.sign("UNIK_TEAM_MEAS", packet.data(), packet.size());
+  EXPECT_TRUE(a.verify("UNIK_TEAM_MEAS", packet.data(), packet.size()));
+  EXPECT_FALSE(b.verify("UNIK_TEAM_MEAS", packet.data(), packet.size()));
 }
 
 TEST(Authenticator, TagCoversEveryByteTheChannelAndTheKey) {
-  const Authenticator auth(testing::testKey());
+  const Authenticator auth(testing::testKey(), testing::testMission());
   std::vector<uint8_t> packet(100);
   for (size_t i = 0; i < packet.size(); ++i) packet[i] = static_cast<uint8_t>(i);
   auth.sign("UNIK_TEAM_MEAS", packet.data(), packet.size());
   EXPECT_TRUE(auth.verify("UNIK_TEAM_MEAS", packet.data(), packet.size()));
   EXPECT_FALSE(auth.verify("UNIK_TEAM_HEARTBEAT", packet.data(), packet.size()));
-  EXPECT_FALSE(Authenticator(testing::testKey(1)).verify("UNIK_TEAM_MEAS", packet.data(), packet.size()));
+  EXPECT_FALSE(Authenticator(testing::testKey(1), testing::testMission()).verify("UNIK_TEAM_MEAS", packet.data(), packet.size()));
   for (size_t i = 0; i < packet.size(); ++i) {
     auto tampered = packet;
     tampered[i] ^= 0x10;

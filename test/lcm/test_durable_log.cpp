@@ -6,11 +6,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
+#include <iterator>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
+#include <lcm/eventlog.h>
 #include <lcm/lcm-cpp.hpp>
 
 #include "lcm_test_util.hpp"
@@ -45,7 +48,7 @@ class LogTest : public ::testing::Test {
 
   testing::Scene scene_;
   Rng rng_{8};
-  Authenticator auth_{testing::testKey()};
+  Authenticator auth_{testing::testKey(), testing::testMission()};
   EstimatorConfig config_;
   std::string dir_, path_;
 };
@@ -146,20 +149,192 @@ TEST_F(LogTest, RefusesALogOfAnotherConfigurationNamingTheField) {
   EXPECT_NE(error.find("missing.lcmlog"), std::string::npos);
 }
 
+std::string run(const std::string& command, int* status);
+
+// Appends events as lcm-logger would, bypassing the writer (a forger's view).
+void appendRawEvents(const std::string& path, const std::vector<std::vector<uint8_t>>& packets) {
+  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "a");
+  ASSERT_NE(log, nullptr);
+  for (const auto& p : packets) {
+    lcm_eventlog_event_t event{};
+    std::string channel = defaultMeasurementChannel();
+    event.timestamp = 1;
+    event.channellen = static_cast<int32_t>(channel.size());
+    event.datalen = static_cast<int32_t>(p.size());
+    event.channel = &channel[0];
+    event.data = const_cast<uint8_t*>(p.data());
+    ASSERT_EQ(lcm_eventlog_write_event(log, &event), 0);
+  }
+  lcm_eventlog_destroy(log);
+}
+
 TEST_F(LogTest, SkipsForgedEventsWhenAKeyIsGiven) {
   std::string error;
-  const Authenticator forger(testing::testKey(3));
+  const auto all = measurements(6);
   {
-    auto writer = DurableLogWriter::open(path_, config_, &forger, true, nullptr, &error);
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error);
     ASSERT_TRUE(writer) << error;
-    for (const auto& m : measurements(4)) ASSERT_TRUE(writer->append(m, 1, &error));
+    for (size_t i = 0; i < 2; ++i) ASSERT_TRUE(writer->append(all[i], 1, &error));
   }
+  const Authenticator forger(testing::testKey(3), testing::testMission());
+  std::vector<std::vector<uint8_t>> forged;
+  for (size_t i = 2; i < 6; ++i) forged.push_back(testing::signedMeasurement(all[i], forger));
+  appendRawEvents(path_, forged);
   LogContents log;
-  ASSERT_TRUE(readDurableLog(path_, &auth_, &log, &error));
-  EXPECT_TRUE(log.measurements.empty());
+  ASSERT_TRUE(readDurableLog(path_, &auth_, &log, &error)) << error;
+  EXPECT_EQ(log.measurements.size(), 2u);
+  EXPECT_EQ(log.skipped, 4);
   EXPECT_EQ(log.warnings.size(), 4u);
   ASSERT_TRUE(readDurableLog(path_, nullptr, &log, &error));
-  EXPECT_EQ(log.measurements.size(), 4u);
+  EXPECT_EQ(log.measurements.size(), 6u);
+}
+
+// Finding 4: the config event is signed for the mission; a forged or
+// foreign config refuses the whole log when read with the key.
+TEST_F(LogTest, TheConfigEventIsSignedForTheMission) {
+  std::string error;
+  const Authenticator forger(testing::testKey(3), testing::testMission());
+  ASSERT_TRUE(DurableLogWriter::open(path_, config_, &forger, true, nullptr, &error)) << error;
+  LogContents log;
+  EXPECT_FALSE(readDurableLog(path_, &auth_, &log, &error));
+  EXPECT_NE(error.find("config event does not verify"), std::string::npos) << error;
+  const std::string other = dir_ + "/other_mission.lcmlog";
+  const Authenticator last_month(testing::testKey(), testing::testMission(4));
+  ASSERT_TRUE(DurableLogWriter::open(other, config_, &last_month, true, nullptr, &error)) << error;
+  EXPECT_FALSE(readDurableLog(other, &auth_, &log, &error));
+  EXPECT_NE(error.find("another mission"), std::string::npos) << error;
+  const std::string unsigned_log = dir_ + "/unsigned.lcmlog";
+  ASSERT_TRUE(DurableLogWriter::open(unsigned_log, config_, nullptr, true, nullptr, &error)) << error;
+  EXPECT_FALSE(readDurableLog(unsigned_log, &auth_, &log, &error));
+}
+
+// Finding 2/4: created 0600, owner-checked, never through a symlink.
+TEST_F(LogTest, IsCreatedPrivateAndOpenedOnlyAsThisUsersRegularFile) {
+  std::string error;
+  ASSERT_TRUE(DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error)) << error;
+  struct stat st {};
+  ASSERT_EQ(stat(path_.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  ASSERT_EQ(chmod(path_.c_str(), 0644), 0);  // a log of an older build
+  LogContents existing;
+  ASSERT_TRUE(DurableLogWriter::open(path_, config_, &auth_, true, &existing, &error)) << error;
+  ASSERT_EQ(stat(path_.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  ASSERT_FALSE(existing.warnings.empty());
+  EXPECT_NE(existing.warnings[0].find("narrowed to 0600"), std::string::npos) << existing.warnings[0];
+  const std::string link = dir_ + "/link.lcmlog";
+  ASSERT_EQ(symlink(path_.c_str(), link.c_str()), 0);
+  EXPECT_FALSE(DurableLogWriter::open(link, config_, &auth_, true, nullptr, &error));
+  EXPECT_NE(error.find("symbolic link"), std::string::npos) << error;
+  if (geteuid() == 0) {
+    ASSERT_EQ(chown(path_.c_str(), 65534, 65534), 0);
+    EXPECT_FALSE(DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error));
+    EXPECT_NE(error.find("belongs to user 65534"), std::string::npos) << error;
+  }
+}
+
+// Offsets of the LCM event sync words in a log file.
+std::vector<size_t> eventOffsets(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<size_t> offsets;
+  for (size_t at = bytes.find("\xED\xA1\xDA\x01"); at != std::string::npos; at = bytes.find("\xED\xA1\xDA\x01", at + 1)) {
+    offsets.push_back(at);
+  }
+  return offsets;
+}
+
+// Finding 4: one corrupt header byte in the middle costs that event only:
+// the file is moved aside and the intact, verified events are salvaged.
+TEST_F(LogTest, DamageInsideIsMovedAsideAndTheIntactEventsAreSalvaged) {
+  std::string error;
+  const auto all = measurements(10);
+  {
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error);
+    for (const auto& m : all) ASSERT_TRUE(writer->append(m, 1, &error));
+  }
+  const std::vector<size_t> offsets = eventOffsets(path_);
+  ASSERT_EQ(offsets.size(), 11u);
+  {
+    std::fstream f(path_, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(offsets[4] + 1));  // the sync word of measurement 3
+    f.put('\x00');
+  }
+  LogContents existing;
+  auto writer = DurableLogWriter::open(path_, config_, &auth_, true, &existing, &error);
+  ASSERT_TRUE(writer) << error;
+  ASSERT_EQ(existing.measurements.size(), 9u);
+  EXPECT_EQ(existing.measurements[3].sender_utime, all[4].sender_utime);  // everything after it kept
+  EXPECT_EQ(existing.measurements[8].sender_utime, all[9].sender_utime);
+  std::string joined;
+  for (const auto& w : existing.warnings) joined += w + "\n";
+  EXPECT_NE(joined.find("moved aside to " + path_ + ".damaged-"), std::string::npos) << joined;
+  EXPECT_NE(joined.find("9 intact, verified measurements salvaged"), std::string::npos) << joined;
+  ASSERT_TRUE(writer->append(all[3], 1, &error));
+  writer.reset();
+  LogContents log;
+  ASSERT_TRUE(readDurableLog(path_, &auth_, &log, &error)) << error;
+  EXPECT_EQ(log.measurements.size(), 10u);
+  EXPECT_TRUE(log.warnings.empty());
+  int aside = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+    aside += entry.path().string().find(".damaged-") != std::string::npos;
+  }
+  EXPECT_EQ(aside, 1);
+}
+
+// Finding 4: a forged config of a huge grid is refused, not allocated.
+TEST_F(LogTest, RefusesAConfigBeyondTheGridLimit) {
+  std::string error;
+  EstimatorConfig huge = config_;
+  huge.grid.width = 1024;
+  huge.grid.height = 1024;
+  huge.max_rows = 0;
+  ASSERT_TRUE(DurableLogWriter::open(path_, huge, nullptr, true, nullptr, &error)) << error;
+  LogContents log;
+  EXPECT_FALSE(readDurableLog(path_, nullptr, &log, &error));
+  EXPECT_NE(error.find("10000 cells"), std::string::npos) << error;
+  int status = 0;
+  const std::string output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r", &status);
+  EXPECT_EQ(status, 1) << output;
+  EXPECT_NE(output.find("10000 cells"), std::string::npos) << output;
+}
+
+// Finding 4: unik_replay fails when it used less than the log holds.
+TEST_F(LogTest, UnikReplayExitsNonZeroWhenEventsAreSkipped) {
+  std::string error;
+  {
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error);
+    for (const auto& m : measurements(3)) ASSERT_TRUE(writer->append(m, 1, &error));
+  }
+  const Authenticator forger(testing::testKey(3), testing::testMission());
+  appendRawEvents(path_, {testing::signedMeasurement(measurements(1)[0], forger)});
+  auto hexOf = [](const uint8_t* p, size_t n) {
+    std::string h;
+    char b[3];
+    for (size_t i = 0; i < n; ++i) {
+      std::snprintf(b, sizeof b, "%02x", p[i]);
+      h += b;
+    }
+    return h;
+  };
+  const std::string key = dir_ + "/team.key", other_key = dir_ + "/other.key", mission = dir_ + "/mission";
+  const TeamKey right = testing::testKey(), wrong = testing::testKey(1);
+  std::ofstream(key) << hexOf(right.bytes().data(), 32) << "\n";
+  std::ofstream(other_key) << hexOf(wrong.bytes().data(), 32) << "\n";
+  chmod(key.c_str(), 0600);
+  chmod(other_key.c_str(), 0600);
+  std::ofstream(mission) << "unik-mission-v1 " << hexOf(testing::testMission().id.data(), 16) << " 1 2\n";
+  int status = 0;
+  std::string output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r --key " + key +
+                               " --mission " + mission, &status);
+  EXPECT_EQ(status, 3) << output;
+  EXPECT_NE(output.find("1 measurement events skipped"), std::string::npos) << output;
+  EXPECT_NE(output.find("bad_mac"), std::string::npos) << output;
+  output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r --key " + other_key +
+                   " --mission " + mission, &status);
+  EXPECT_EQ(status, 1) << output;  // was "integrated 0 of 0", exit 0
+  EXPECT_NE(output.find("does not verify"), std::string::npos) << output;
 }
 
 // LCM's own reader (what lcm-logplayer uses) reads the durable log.
@@ -256,7 +431,7 @@ TEST(LcmTransport, ReportsTheUpstreamLcmVersion) {
 }
 
 TEST(LcmTransport, RefusesABadUrl) {
-  const Authenticator auth(testing::testKey());
+  const Authenticator auth(testing::testKey(), testing::testMission());
   TeamLink link(testing::linkParams(0, 2), auth);
   std::string error;
   EXPECT_FALSE(LcmTransport::create("nosuchprovider://x", &link, &error));
@@ -265,7 +440,7 @@ TEST(LcmTransport, RefusesABadUrl) {
 
 TEST(LcmTransport, CarriesPacketsOverMemq) {
   const testing::Scene scene;
-  const Authenticator auth(testing::testKey());
+  const Authenticator auth(testing::testKey(), testing::testMission());
   TeamLink link(testing::linkParams(0, 2), auth);
   std::string error;
   auto transport = LcmTransport::create("memq://", &link, &error);

@@ -76,7 +76,7 @@ TEST(LcmPacket, LargestFieldOfViewEncodesToOneDatagram) {
     const SimulatedSensor sensor(World::fromTargets(grid, {5}), model);
     Rng rng(3);
     TeamMeasurement tm{sensor.sense(SensingAction::fromId(largest), 2, 9, rng), 77, 88};
-    const Authenticator auth(testing::testKey());
+    const Authenticator auth(testing::testKey(), testing::testMission());
     const std::vector<uint8_t> bytes = testing::signedMeasurement(tm, auth);
     EXPECT_EQ(bytes.size(), measurementPacketSize(actions.maxFovSize()));
     EXPECT_LE(bytes.size(), 1400u) << actions.maxFovSize() << " rows";
@@ -114,13 +114,13 @@ TEST(LcmPacket, RejectsEachMalformationWithItsReason) {
   auto foreign = good;
   foreign[0] ^= 1;
   EXPECT_EQ(check(foreign), RejectReason::kBadFingerprint);
-  auto negative = good;  // num_rows at bytes 40-41 (after the 40-byte header)
-  negative[40] = 0xff;
-  negative[41] = 0xff;
+  auto negative = good;  // num_rows at bytes 56-57 (after the 56-byte header)
+  negative[56] = 0xff;
+  negative[57] = 0xff;
   EXPECT_EQ(check(negative), RejectReason::kBadLength);
   EXPECT_NE(detail.find("num_rows = -1"), std::string::npos) << detail;
   auto more_rows = good;
-  more_rows[41] = 5;  // says 5 rows, carries 4
+  more_rows[57] = 5;  // says 5 rows, carries 4
   EXPECT_EQ(check(more_rows), RejectReason::kBadLength);
   auto trailing = good;
   trailing.push_back(0);
@@ -130,6 +130,27 @@ TEST(LcmPacket, RejectsEachMalformationWithItsReason) {
   EXPECT_THROW(decoded.decode(negative.data(), 0, static_cast<int>(negative.size())), std::length_error);
 }
 
+// Wire format change (version 2 adds mission_id): a version 1 packet, of
+// any size, is refused by its fingerprint as old_format, not misread.
+TEST(LcmPacket, RefusesVersionOnePacketsAsOldFormat) {
+  const struct {
+    PacketKind kind;
+    int64_t v1_fingerprint;
+    size_t v1_size;
+  } cases[] = {{PacketKind::kMeasurement, 5912117660151755164, 74 + 20 * 4},
+               {PacketKind::kHeartbeat, 2913392742639398467, 69},
+               {PacketKind::kRequest, 4374324068070705063, 69 + 18}};
+  for (const auto& c : cases) {
+    std::vector<uint8_t> v1(c.v1_size, 0);
+    for (int i = 0; i < 8; ++i) v1[i] = static_cast<uint8_t>(static_cast<uint64_t>(c.v1_fingerprint) >> (56 - 8 * i));
+    RejectReason reason;
+    std::string detail;
+    EXPECT_FALSE(checkPacket(c.kind, v1.data(), v1.size(), &reason, &detail));
+    EXPECT_EQ(reason, RejectReason::kOldFormat) << toString(c.kind);
+    EXPECT_NE(detail.find("version 1"), std::string::npos) << detail;
+  }
+}
+
 TEST(LcmPacket, RejectsBadStringLengthsInConfig) {
   unik_lcm::estimator_config_t config{};
   config.inference = "unik";
@@ -137,12 +158,12 @@ TEST(LcmPacket, RejectsBadStringLengthsInConfig) {
   auto bytes = encode(config);
   RejectReason reason;
   std::string detail;
-  auto zero_length = bytes;  // inference length field at bytes 21-24
-  zero_length[21] = zero_length[22] = zero_length[23] = zero_length[24] = 0;
+  auto zero_length = bytes;  // inference length field at bytes 37-40
+  zero_length[37] = zero_length[38] = zero_length[39] = zero_length[40] = 0;
   EXPECT_FALSE(checkPacket(PacketKind::kEstimatorConfig, zero_length.data(), zero_length.size(), &reason, &detail));
   EXPECT_EQ(reason, RejectReason::kBadLength);
   auto huge_length = bytes;
-  huge_length[21] = 0x7f;
+  huge_length[37] = 0x7f;
   EXPECT_FALSE(checkPacket(PacketKind::kEstimatorConfig, huge_length.data(), huge_length.size(), &reason, &detail));
   EXPECT_EQ(reason, RejectReason::kBadLength);
 }

@@ -49,7 +49,7 @@ class TeamLinkTest : public ::testing::Test {
 
   Scene scene;
   Rng rng{21};
-  Authenticator auth{testing::testKey()};
+  Authenticator auth{testing::testKey(), testing::testMission()};
   TeamLink link{testing::linkParams(0, 3), auth};
 };
 
@@ -109,7 +109,7 @@ TEST(TeamLinkEpochs, OwnMeasurementsKeepTheSensingNodesBootEpochAndAreCaughtUp) 
   // one that does not number its runs; 77: a restarted one), never its own.
   const Scene scene;
   Rng rng(3);
-  const Authenticator auth(testing::testKey());
+  const Authenticator auth(testing::testKey(), testing::testMission());
   TeamLink sender(testing::linkParams(0, 2), auth);
   TeamLink receiver(testing::linkParams(1, 2), auth);
   std::string error;
@@ -165,10 +165,10 @@ TEST_F(TeamLinkTest, CountsEveryRejectedPacketByReason) {
   receive(foreign);
   EXPECT_EQ(unauthenticated("bad_fingerprint"), 1u);
   auto absurd = good;
-  absurd[40] = 0x80;  // num_rows = -32768 + ...
+  absurd[56] = 0x80;  // num_rows = -32768 + ...
   receive(absurd);
   EXPECT_EQ(unauthenticated("bad_length"), 1u);
-  const Authenticator forger(testing::testKey(9));
+  const Authenticator forger(testing::testKey(9), testing::testMission());
   receive(testing::signedMeasurement(peerMeasurement(1, 1), forger));
   auto tampered = good;
   tampered[60] ^= 1;
@@ -200,14 +200,11 @@ TEST_F(TeamLinkTest, CountsEveryRejectedPacketByReason) {
   far.measurement.sequence = uint64_t{1} << 30;
   receive(testing::signedMeasurement(far, auth));
   EXPECT_EQ(peerRejected(1, "out_of_window"), 1u);
-  unik_lcm::measurement_t v2;
+  unik_lcm::measurement_t v3;
   std::string error;
-  ASSERT_TRUE(toLcm(peerMeasurement(1, 5), &v2, &error));
-  v2.version = 2;
-  std::vector<uint8_t> bytes(static_cast<size_t>(v2.getEncodedSize()));
-  v2.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  auth.sign("UNIK_TEAM_MEAS", bytes.data(), bytes.size());
-  receive(bytes);
+  ASSERT_TRUE(toLcm(peerMeasurement(1, 5), &v3, &error));
+  v3.version = 3;
+  receive(testing::signedPacket(v3, "UNIK_TEAM_MEAS", auth));
   EXPECT_EQ(peerRejected(1, "bad_version"), 1u);
 
   TeamMeasurement out;
@@ -286,9 +283,7 @@ TEST_F(TeamLinkTest, ReoffersStayWithinTheBandwidthBudget) {
   req.ranges[0].boot_epoch = params.boot_epoch;
   req.ranges[0].first = 0;
   req.ranges[0].count = 200;
-  std::vector<uint8_t> bytes(static_cast<size_t>(req.getEncodedSize()));
-  req.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  auth.sign("UNIK_TEAM_REQUEST", bytes.data(), bytes.size());
+  const std::vector<uint8_t> bytes = testing::signedPacket(req, "UNIK_TEAM_REQUEST", auth);
   holder.onPacket("UNIK_TEAM_REQUEST", bytes.data(), bytes.size(), 2000000);
   size_t reoffered_bytes = 0, bytes_in_first_10s = 0;
   for (int64_t t = 2000000; t <= 32000000; t += 20000) {  // 30 s
@@ -316,6 +311,204 @@ TEST_F(TeamLinkTest, CountsFailedPublishes) {
   link.tick(5, sink);
   EXPECT_EQ(link.stats().publish_failed, 2u);
   EXPECT_EQ(link.stats().own_published, 0u);
+}
+
+// ---- Issue 14: missions, epochs, fairness, re-offers ----
+
+// Finding 1: with the same long-lived team key, a recording of another
+// mission is refused before its tag is checked, counted as wrong_mission.
+TEST_F(TeamLinkTest, RefusesEveryPacketOfAnotherMissionWithTheSameTeamKey) {
+  const Authenticator last_month(testing::testKey(), testing::testMission(7));
+  TeamLink old_peer(testing::linkParams(1, 3), last_month);
+  std::string error;
+  for (int i = 0; i < 50; ++i) {
+    receive(testing::signedMeasurement(peerMeasurement(1 + i % 2, static_cast<uint64_t>(i)), last_month));
+  }
+  CollectingSink sink;
+  ASSERT_TRUE(old_peer.offerOwn(scene.sense(1, 0, rng), 11, nullptr, &error)) << error;
+  old_peer.tick(100, sink);
+  for (const auto& [channel, bytes] : sink.packets) receive(bytes, channel);
+  TeamMeasurement out;
+  EXPECT_FALSE(link.popPeerMeasurement(&out));
+  EXPECT_EQ(unauthenticated("wrong_mission"), 50u + sink.packets.size());
+  EXPECT_EQ(link.stats().peers.at(1).heartbeats, 0u);
+  // A packet relabelled with this mission's id does not verify either.
+  auto relabelled = testing::signedMeasurement(peerMeasurement(1, 99), last_month);
+  std::copy(auth.mission().id.begin(), auth.mission().id.end(), relabelled.begin() + kMissionIdOffset);
+  receive(relabelled);
+  EXPECT_EQ(unauthenticated("bad_mac"), 1u);
+}
+
+// Finding 1: timestamps outside the mission's window are refused.
+TEST(TeamLinkMission, RefusesTimestampsOutsideTheMissionWindow) {
+  Mission mission = testing::testMission();
+  mission.not_before_utime = 1000000;
+  mission.not_after_utime = 2000000;
+  const Authenticator auth(testing::testKey(), mission);
+  TeamLink link(testing::linkParams(0, 2), auth);
+  Scene scene;
+  Rng rng(3);
+  uint64_t seq = 0;
+  for (int64_t utime : {int64_t{999999}, int64_t{1500000}, int64_t{2000001}}) {
+    const auto bytes = testing::signedMeasurement(TeamMeasurement{scene.sense(1, seq++, rng), 5, utime}, auth);
+    link.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 1500000);
+  }
+  TeamMeasurement out;
+  ASSERT_TRUE(link.popPeerMeasurement(&out));
+  EXPECT_EQ(out.sender_utime, 1500000);
+  EXPECT_FALSE(link.popPeerMeasurement(&out));
+  EXPECT_EQ(link.stats().peers.at(1).rejected.at("outside_mission_window"), 2u);
+  TeamLink peer(testing::linkParams(1, 2), auth);
+  CollectingSink sink;
+  peer.tick(3000000, sink);  // a heartbeat stamped after the mission
+  for (const auto& [channel, bytes] : sink.packets) link.onPacket(channel, bytes.data(), bytes.size(), 1500000);
+  EXPECT_EQ(link.stats().peers.at(1).rejected.at("outside_mission_window"), 3u);
+}
+
+// Finding 3: old epochs of a robot never lock out its new one; the least
+// recently active is evicted.
+TEST_F(TeamLinkTest, EvictsTheLeastRecentlyActiveEpochInsteadOfRefusingANewOne) {
+  TeamLinkParams params = testing::linkParams(0, 3);
+  params.max_epochs_per_robot = 4;
+  TeamLink small(params, auth);
+  for (int64_t epoch = 1; epoch <= 4; ++epoch) {  // replayed old epochs, epoch 1 heard last
+    const auto bytes = testing::signedMeasurement(TeamMeasurement{scene.sense(1, 0, rng), epoch, 5}, auth);
+    small.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), epoch == 1 ? 500 : 100 + epoch);
+  }
+  const auto today = testing::signedMeasurement(TeamMeasurement{scene.sense(1, 0, rng), 99, 5}, auth);
+  small.onPacket("UNIK_TEAM_MEAS", today.data(), today.size(), 1000);
+  TeamMeasurement out;
+  int handed = 0;
+  while (small.popPeerMeasurement(&out)) ++handed;
+  EXPECT_EQ(handed, 5);
+  const LinkStats s = small.stats();
+  EXPECT_EQ(s.epochs_evicted, 1u);
+  EXPECT_EQ(s.peers.at(1).rejected.count("too_many_epochs"), 0u);
+  std::set<int64_t> epochs;
+  for (const auto& source : small.sources()) epochs.insert(source.boot_epoch);
+  EXPECT_EQ(epochs, (std::set<int64_t>{1, 3, 4, 99}));  // epoch 2 was the least recently active
+}
+
+// Finding 3: a replayed duplicate never suppresses the re-offer a teammate asked for.
+TEST_F(TeamLinkTest, AReplayedDuplicateDoesNotSuppressAGenuineReoffer) {
+  const auto bytes = testing::signedMeasurement(peerMeasurement(1, 0), auth);
+  link.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 1000000);
+  unik_lcm::request_t req{};
+  req.version = unik_lcm::request_t::VERSION;
+  req.robot_id = 2;
+  req.boot_epoch = 5;
+  req.counter = 0;
+  req.sender_utime = 9000000;
+  req.num_ranges = 1;
+  req.ranges.resize(1);
+  req.ranges[0].robot_id = 1;
+  req.ranges[0].boot_epoch = 1001;
+  req.ranges[0].first = 0;
+  req.ranges[0].count = 1;
+  const auto request = testing::signedPacket(req, "UNIK_TEAM_REQUEST", auth);
+  link.onPacket("UNIK_TEAM_REQUEST", request.data(), request.size(), 9000000);
+  link.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 9000000);  // the attacker's copy
+  CollectingSink sink;
+  link.tick(9000100, sink);
+  size_t reoffers = 0;
+  for (const auto& [channel, b] : sink.packets) reoffers += channel == "UNIK_TEAM_MEAS" && b == bytes;
+  EXPECT_EQ(reoffers, 1u);
+  EXPECT_EQ(link.stats().reoffers_sent, 1u);
+}
+
+std::vector<std::tuple<int, int64_t, int32_t, int32_t>> requestedRanges(const CollectingSink& sink) {
+  std::vector<std::tuple<int, int64_t, int32_t, int32_t>> ranges;
+  for (const auto& [channel, bytes] : sink.packets) {
+    if (channel != "UNIK_TEAM_REQUEST") continue;
+    unik_lcm::request_t req;
+    req.decode(bytes.data(), 0, static_cast<int>(bytes.size()));
+    for (const auto& r : req.ranges) ranges.emplace_back(r.robot_id, r.boot_epoch, r.first, r.count);
+  }
+  return ranges;
+}
+
+// Finding 3: gaps of a replayed old epoch do not starve today's gaps.
+TEST_F(TeamLinkTest, RequestsAreFairAcrossSources) {
+  for (int seq = 1; seq < 200; seq += 2) {  // 100 gaps in an old epoch of robot 1
+    const auto b = testing::signedMeasurement(TeamMeasurement{scene.sense(1, static_cast<uint64_t>(seq), rng), 3, 5}, auth);
+    link.onPacket("UNIK_TEAM_MEAS", b.data(), b.size(), 1000);
+  }
+  const auto today = testing::signedMeasurement(TeamMeasurement{scene.sense(1, 1, rng), 4000, 5}, auth);
+  link.onPacket("UNIK_TEAM_MEAS", today.data(), today.size(), 1000);
+  CollectingSink sink;
+  link.tick(2000, sink);
+  const auto ranges = requestedRanges(sink);
+  ASSERT_FALSE(ranges.empty());
+  EXPECT_EQ(std::count(ranges.begin(), ranges.end(), std::make_tuple(1, int64_t{4000}, 0, 1)), 1)
+      << "today's gap was not requested";
+  size_t old_ranges = 0;
+  for (const auto& r : ranges) old_ranges += std::get<1>(r) == 3;
+  EXPECT_LE(old_ranges, static_cast<size_t>(TeamLinkParams().request_ranges_per_source));
+}
+
+// Finding 3: a source nobody advertises any more is no longer requested.
+TEST_F(TeamLinkTest, SourcesNobodyAdvertisesExpire) {
+  unik_lcm::heartbeat_t hb{};
+  hb.version = unik_lcm::heartbeat_t::VERSION;
+  hb.robot_id = 2;
+  hb.boot_epoch = 5;
+  hb.counter = 0;
+  hb.sender_utime = 1000;
+  hb.num_sources = 1;
+  hb.sources.resize(1);
+  hb.sources[0].robot_id = 1;
+  hb.sources[0].boot_epoch = 77;
+  hb.sources[0].contiguous = 10;
+  hb.sources[0].next = 10;
+  const auto bytes = testing::signedPacket(hb, "UNIK_TEAM_HEARTBEAT", auth);
+  link.onPacket("UNIK_TEAM_HEARTBEAT", bytes.data(), bytes.size(), 1000);
+  CollectingSink soon, later;
+  link.tick(2000000, soon);
+  EXPECT_EQ(requestedRanges(soon).size(), 1u);
+  link.tick(1000 + static_cast<int64_t>(TeamLinkParams().source_expiry_s * 1e6) + 2000000, later);
+  EXPECT_TRUE(requestedRanges(later).empty());
+}
+
+// Finding 7 (cost): answering a request walks what is stored, not the range.
+TEST_F(TeamLinkTest, ARequestQueuesOnlyWhatIsStoredInItsRanges) {
+  for (uint64_t seq : {0u, 5000u, 300000u}) {
+    const auto b = testing::signedMeasurement(TeamMeasurement{scene.sense(1, seq, rng), 1001, 5}, auth);
+    link.onPacket("UNIK_TEAM_MEAS", b.data(), b.size(), 1000);
+  }
+  unik_lcm::request_t req{};
+  req.version = unik_lcm::request_t::VERSION;
+  req.robot_id = 2;
+  req.boot_epoch = 5;
+  req.sender_utime = 2000;
+  for (int i = 0; i < unik_lcm::request_t::MAX_RANGES; ++i) {
+    req.ranges.push_back({1, 1001, i * unik_lcm::request_t::MAX_COUNT, unik_lcm::request_t::MAX_COUNT});
+  }
+  req.num_ranges = static_cast<int16_t>(req.ranges.size());
+  const auto request = testing::signedPacket(req, "UNIK_TEAM_REQUEST", auth);
+  link.onPacket("UNIK_TEAM_REQUEST", request.data(), request.size(), 2000);
+  CollectingSink sink;
+  link.tick(3000, sink);
+  EXPECT_EQ(link.stats().reoffers_sent, 2u);  // 0 and 5000; 300000 lies beyond 64 * 4096
+}
+
+// Restoring from a durable log: only packets that verify under this
+// mission's key are held, and re-offered as those very bytes.
+TEST_F(TeamLinkTest, RestoresOnlyVerifiedPacketsAndReoffersTheirOwnBytes) {
+  std::string error;
+  const auto genuine = testing::signedMeasurement(peerMeasurement(1, 0), auth);
+  EXPECT_TRUE(link.restore(genuine, &error)) << error;
+  const Authenticator forger(testing::testKey(9), testing::testMission());
+  EXPECT_FALSE(link.restore(testing::signedMeasurement(peerMeasurement(1, 1), forger), &error));
+  EXPECT_NE(error.find("bad_mac"), std::string::npos) << error;
+  const Authenticator other_mission(testing::testKey(), testing::testMission(5));
+  EXPECT_FALSE(link.restore(testing::signedMeasurement(peerMeasurement(1, 2), other_mission), &error));
+  EXPECT_NE(error.find("wrong_mission"), std::string::npos) << error;
+  std::vector<uint8_t> unsigned_packet;
+  ASSERT_TRUE(encodeMeasurement(peerMeasurement(2, 0), "UNIK_TEAM_MEAS", nullptr, &unsigned_packet, &error));
+  EXPECT_FALSE(link.restore(unsigned_packet, &error));
+  TeamMeasurement out;
+  EXPECT_FALSE(link.popPeerMeasurement(&out));
+  EXPECT_EQ(link.stats().stored, 1u);
 }
 
 // ---- Team scenarios on the simulated medium ----
@@ -468,7 +661,7 @@ TEST(TeamScenario, AnAdversaryChangesNoBelief) {
   reference.runUntil(6000000);
   SimTeam team(o, scene);
   Rng rng(99);
-  const Authenticator forger(testing::testKey(42));
+  const Authenticator forger(testing::testKey(42), testing::testMission());
   std::vector<std::vector<uint8_t>> junk;
   for (int i = 0; i < 300; ++i) {
     TeamMeasurement fake{scene.sense(static_cast<int>(rng.uniformInt(3)), rng.uniformInt(40), rng), 1000, 1};

@@ -37,7 +37,8 @@ bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string*
 // Content is checked by validateMeasurement afterwards.
 bool fromLcm(const unik_lcm::measurement_t& in, TeamMeasurement* out, std::string* error);
 
-// Encodes and signs with `auth` (tag left zero when auth is null).
+// Encodes and signs with `auth`, under its mission (mission id and tag left
+// zero when auth is null).
 bool encodeMeasurement(const TeamMeasurement& in, const std::string& channel,
                        const Authenticator* auth, std::vector<uint8_t>* bytes, std::string* error);
 

@@ -5,7 +5,9 @@
 // own and teammates', in integration order, on the team's measurement
 // channel (signed with the team key when one is given, so lcm-logplayer can
 // feed it to a bridge). Each event is flushed (and by default fdatasync'ed)
-// before append() returns.
+// before append() returns. With a key the config event is signed too (for
+// the mission of the key), and a reader with the key verifies every event.
+// The file is created 0600; an existing one must belong to this user.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -23,19 +25,31 @@ class Authenticator;
 
 constexpr char kConfigChannel[] = "UNIK_LOG_CONFIG";
 
+// Grid cells above which a log's config is refused (a dense covariance of
+// n^2 doubles: 10000 cells are 800 MB), so a forged config cannot exhaust memory.
+constexpr int kMaxLogGridCells = 10000;
+
 struct LogContents {
   EstimatorConfig config;
   std::vector<TeamMeasurement> measurements;  // in log order, duplicates dropped
-  std::vector<std::string> warnings;          // skipped events, damaged tail, duplicates
+  std::vector<std::vector<uint8_t>> packets;  // the logged bytes of each measurement (signed with a key)
+  std::vector<std::string> warnings;          // skipped events, damaged data, duplicates
   int64_t events = 0;                         // complete events read, config included
   int64_t valid_bytes = 0;                    // [bytes] end of the last complete event
+  int64_t skipped = 0;                        // measurement events not used (each has a warning)
+  int64_t damaged_bytes = 0;                  // [bytes] unreadable data (tail included)
+  bool damaged_inside = false;                // unreadable data followed by intact events
+  bool verified = false;                      // read with a key: config and measurements verified
 };
 
 // Reads a durable log. Fails (naming the file and event) when it cannot be
-// opened or does not start with a valid config event. Measurement events
-// that fail the packet checks, decoding or validateMeasurement against the
-// config (or, with `auth`, the tag) are skipped with a warning; a damaged or
-// partly written tail ends the read with a warning.
+// opened, does not start with a valid config event (with `auth`: signed for
+// auth's mission) or configures more than kMaxLogGridCells cells.
+// Measurement events that fail the packet checks, decoding or
+// validateMeasurement against the config (or, with `auth`, the mission or
+// the tag) are skipped with a warning; unreadable bytes are skipped up to
+// the next intact event (damaged_inside) or, at the end, ignored as a
+// partly written tail, both with a warning.
 bool readDurableLog(const std::string& path, const Authenticator* auth, LogContents* out,
                     std::string* error);
 
@@ -45,10 +59,14 @@ std::unique_ptr<Estimator> rebuildEstimator(const LogContents& log, int64_t unti
 
 class DurableLogWriter {
  public:
-  // Opens `path` for appending. An existing log is read first (its config
-  // must rebuild the same estimator as `config`, else this fails naming the
-  // field), its damaged tail cut off, and its measurements returned in
-  // *existing; a missing one is created with the config event.
+  // Opens `path` for appending. An existing log (owned by this user; mode
+  // narrowed to 0600 with a warning) is read first: its config must rebuild
+  // the same estimator as `config` (else this fails naming the field). A
+  // partly written final event is cut off; damage anywhere else moves the
+  // file aside to <path>.damaged-<utime> and a new log is written with the
+  // config and every intact (with a key: verified) measurement, with a
+  // warning naming both files. Its measurements are returned in *existing;
+  // a missing log is created (0600) with the config event.
   static std::unique_ptr<DurableLogWriter> open(const std::string& path,
                                                 const EstimatorConfig& config,
                                                 const Authenticator* auth, bool sync,
@@ -64,6 +82,11 @@ class DurableLogWriter {
  private:
   DurableLogWriter(std::string path, _lcm_eventlog_t* log, std::string channel,
                    const Authenticator* auth, bool sync);
+  // Creates a new log at `path` holding the config event (and `packets`).
+  static std::unique_ptr<DurableLogWriter> create(const std::string& path, const EstimatorConfig& config,
+                                                  const Authenticator* auth, bool sync,
+                                                  const std::vector<std::vector<uint8_t>>& packets,
+                                                  std::string* error);
   bool writeEvent(const std::string& channel, const std::vector<uint8_t>& bytes, int64_t now_us,
                   std::string* error);
 
@@ -80,6 +103,11 @@ bool writeBeliefCsv(const std::string& path, const Estimator& estimator);
 
 // The team measurement channel a log's measurements use (default prefix).
 std::string defaultMeasurementChannel();
+
+// Checks a file this robot keeps (its durable log) on an O_NOFOLLOW
+// descriptor: a regular file owned by this user; with narrow_mode, a mode
+// that lets group or others in is narrowed to 0600 (noted in *warning).
+bool checkOwnFile(const std::string& path, bool narrow_mode, std::string* warning, std::string* error);
 
 }  // namespace team
 }  // namespace unik

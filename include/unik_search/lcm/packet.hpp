@@ -32,6 +32,9 @@ enum class RejectReason {
   kTooManyEpochs,   // a robot restarted more often than tracked
   kReplayed,        // a heartbeat or request counter that is not newer
   kQueueFull,       // the estimator's inbound queue is full (re-requested later)
+  kOldFormat,       // a packet of an older wire format (version 1: no mission id)
+  kWrongMission,    // the mission id is not this mission's
+  kOutsideMission,  // a timestamp outside the mission's time window
 };
 const char* toString(RejectReason reason);
 
@@ -40,9 +43,13 @@ size_t minPacketSize(PacketKind kind);
 size_t maxPacketSize(PacketKind kind);
 
 // Encoded size of a measurement with `rows` rows [bytes].
-constexpr size_t measurementPacketSize(int rows) { return 74 + 20 * static_cast<size_t>(rows); }
+constexpr size_t measurementPacketSize(int rows) { return 90 + 20 * static_cast<size_t>(rows); }
 // Bytes of the authentication tag, the last field of every signed type.
 constexpr size_t kTagBytes = 32;
+
+// Offset [bytes] of mission_id in every team type and the config: after the
+// 8-byte fingerprint and the 1-byte version.
+constexpr size_t kMissionIdOffset = 9;
 
 // True when `data` is a well-formed encoding of `kind`: the size lies in the
 // type's bounds, the fingerprint matches and every length field is in its

@@ -26,7 +26,9 @@ namespace team {
 struct TeamLinkParams {
   int robot_id = 0;
   int team_size = 1;
-  int64_t boot_epoch = 0;  // [us since 1970] epoch of this robot's own sequence numbers, > 0
+  // > 0: numbers this robot's heartbeats and requests; later boots must have
+  // larger ones (boot_epoch.hpp: a persisted counter and a random nonce).
+  int64_t boot_epoch = 0;
   GridGeometry grid;
   int max_rows = 0;  // [cells] largest field of view; 0 skips the check
   std::string channel_prefix = "UNIK_TEAM";  // channels <prefix>_MEAS, _HEARTBEAT, _REQUEST
@@ -39,9 +41,15 @@ struct TeamLinkParams {
   // [bytes/s] for re-offers and requests together; own new measurements and
   // heartbeats always go out. Bursts up to one second's worth.
   double budget_bytes_per_s = 50000.0;
-  // [s] a measurement seen on the wire this recently is not re-offered.
+  // [s] a measurement this robot sent this recently is not re-offered again
+  // (copies heard from others never suppress: anyone can replay them).
   double reoffer_suppress_s = 0.5;
+  // Epochs tracked per robot; beyond, the least recently active one is evicted.
   int max_epochs_per_robot = 64;
+  // [s] a source neither advertised nor heard of this long is no longer requested.
+  double source_expiry_s = 60.0;
+  // Ranges one request asks of one source (fairness across sources).
+  int request_ranges_per_source = 8;
   int64_t sequence_window = int64_t{1} << 20;  // accepted: seq < contiguous + window
 
   std::string validate() const;
@@ -78,6 +86,7 @@ struct LinkStats {
   uint64_t reoffers_sent = 0;
   uint64_t budget_bytes_sent = 0;  // [bytes] requests and re-offers
   uint64_t stored = 0;
+  uint64_t epochs_evicted = 0;      // idle sources dropped to make room for a new epoch
   uint64_t duplicates() const;
   Counts rejectedAll() const;  // every rejection, summed by reason
 };
@@ -109,8 +118,10 @@ class TeamLink {
   bool offerOwn(const Measurement& m, int64_t boot_epoch, int64_t sender_utime,
                 TeamMeasurement* sent, std::string* error);
   // A measurement this robot already integrated (durable log after a
-  // restart): held and re-offerable, not handed to popPeerMeasurement.
-  bool restore(const TeamMeasurement& m, std::string* error);
+  // restart), as the signed packet its sender made: verified with this
+  // mission's key, decoded and validated, then held and re-offered as these
+  // very bytes; not handed to popPeerMeasurement. False with the reason.
+  bool restore(const std::vector<uint8_t>& signed_packet, std::string* error);
   // Next teammate measurement for the estimator, in arrival order.
   bool popPeerMeasurement(TeamMeasurement* out);
 
@@ -140,13 +151,15 @@ class TeamLink {
   };
   struct Stored {
     std::vector<uint8_t> bytes;
-    int64_t last_wire_us = 0;  // last seen or sent on the wire
+    int64_t last_sent_us = 0;  // last sent by this robot (0: never)
     bool queued = false;       // waiting in reoffers_
   };
   struct Source {
     SequenceSet held;
-    int64_t known_next = 0;  // sequences below exist (heard of)
-    std::unordered_map<int64_t, Stored> stored;
+    int64_t known_next = 0;      // sequences below exist (heard of)
+    int64_t last_active_us = 0;  // last advertised, received or created
+    // Ordered: a request's range is answered from what is stored in it.
+    std::map<int64_t, Stored> stored;
   };
   struct Counter {
     int64_t epoch = 0;
@@ -159,15 +172,19 @@ class TeamLink {
 
   void countRejected(int robot, RejectReason reason);
   void countRejected(int robot, const std::string& reason);
-  // Null (with the rejection counted) when a new epoch exceeds the limit.
-  Source* sourceFor(int robot, int64_t epoch);
+  // The source, created when new (evicting the robot's least recently
+  // active one when it has max_epochs_per_robot); marked active at now_us.
+  Source* sourceFor(int robot, int64_t epoch, int64_t now_us);
+  void evictLeastRecentlyActive(int robot);
+  bool insideMission(int64_t utime) const;
   bool newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch, int64_t counter);
-  void storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t now_us);
+  void storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t sent_us);
   void handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_us);
   // The checks a heartbeat or request passes before its body is read (under
   // mutex_): decoded, not an echo, a team member, this VERSION, an epoch.
   // Counts the first that fails and returns false.
-  bool acceptControlHeader(bool decoded, int robot, bool known_version, int64_t boot_epoch);
+  bool acceptControlHeader(bool decoded, int robot, bool known_version, int64_t boot_epoch,
+                           int64_t sender_utime);
   void handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us);
   void handleRequest(const uint8_t* data, size_t size, int64_t now_us);
   std::vector<uint8_t> makeHeartbeat(int64_t now_us);
@@ -191,7 +208,8 @@ class TeamLink {
   int64_t heartbeat_counter_ = 0, request_counter_ = 0;
   int64_t next_heartbeat_us_ = 0, next_request_us_ = 0, last_tick_us_ = 0;
   double tokens_ = 0.0;  // [bytes] budget available now
-  size_t rotation_ = 0;  // first source listed in the next heartbeat / request
+  size_t rotation_ = 0;          // first source listed in the next heartbeat
+  size_t request_rotation_ = 0;  // first source asked in the next request
 };
 
 // Current time [us since 1970].

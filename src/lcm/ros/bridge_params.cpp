@@ -1,5 +1,7 @@
 #include "unik_search/lcm/ros/bridge_params.hpp"
 
+#include <cstdlib>
+
 #include <unik_lcm/measurement_t.hpp>
 
 #include "unik_search/core/action.hpp"
@@ -42,6 +44,20 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   if (!unik::team::TeamKey::load(p.team_key_file, &p.team_key, &error)) {
     reader.fail("team_key_file", "is unusable: " + error);
   }
+  reader.get("mission_file", &p.mission_file);
+  if (p.mission_file.empty()) {
+    reader.fail("mission_file", "is required: the mission's id and time window (scripts/run unik_keygen mission FILE)");
+  }
+  if (!unik::team::Mission::load(p.mission_file, &p.mission, &error)) {
+    reader.fail("mission_file", "is unusable: " + error);
+  }
+  reader.get("bridge/boot_counter_file", &p.boot_counter_file);
+  if (p.boot_counter_file.empty()) {
+    const char* ros_home = std::getenv("ROS_HOME");
+    const char* home = std::getenv("HOME");
+    const std::string base = ros_home ? ros_home : std::string(home ? home : "/tmp") + "/.ros";
+    p.boot_counter_file = base + "/unik_search/robot_" + std::to_string(p.robot_id) + "_boot_counter";
+  }
 
   reader.getInRange("bridge/receive_buffer_bytes", &p.receive_buffer_bytes, 65536, 1 << 30);
   reader.get("bridge/channel_prefix", &p.channel_prefix);
@@ -66,6 +82,7 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   readCapacity(reader, "bridge/queues/store", &p.store_capacity);
   readCapacity(reader, "bridge/queues/pending", &p.pending_capacity);
   reader.getInRange("bridge/max_epochs_per_robot", &p.max_epochs_per_robot, 1, 100000);
+  reader.getInRange("bridge/source_expiry", &p.source_expiry_s, 1.0, 86400.0);
   reader.get("bridge/durable_log", &p.durable_log);
   reader.get("bridge/stats_file", &p.stats_file);
   reader.getAtLeast("bridge/warn_period", &p.warn_period_s, 0.0);
@@ -102,6 +119,7 @@ unik::team::TeamLinkParams teamLinkParams(const BridgeParams& p, int64_t boot_ep
   link.budget_bytes_per_s = p.budget_bytes_per_s;
   link.reoffer_suppress_s = p.reoffer_suppress_s;
   link.max_epochs_per_robot = p.max_epochs_per_robot;
+  link.source_expiry_s = p.source_expiry_s;
   return link;
 }
 

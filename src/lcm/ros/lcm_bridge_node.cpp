@@ -2,11 +2,13 @@
 
 #include <sys/stat.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include <unik_search/GetIntegrated.h>
 
 #include "unik_search/core/action.hpp"
+#include "unik_search/lcm/boot_epoch.hpp"
 #include "unik_search/lcm/durable_log.hpp"
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/measurement_journal.hpp"
@@ -20,6 +22,18 @@ BridgeParams load(const ros::NodeHandle& private_nh) {
   BridgeParams params = loadBridgeParams(reader);
   warnUnreadParameters(reader, bridgeGroups());
   return params;
+}
+
+int64_t bootEpoch(const BridgeParams& p) {
+  std::error_code ec;
+  const std::filesystem::path folder = std::filesystem::path(p.boot_counter_file).parent_path();
+  if (!folder.empty()) std::filesystem::create_directories(folder, ec);
+  int64_t epoch = 0;
+  std::string error;
+  if (!unik::team::nextBootEpoch(p.boot_counter_file, &epoch, &error)) {
+    throw ParamError("parameter bridge/boot_counter_file: " + error);
+  }
+  return epoch;
 }
 
 int largestFov(const BridgeParams& p) { return unik::ActionSet(p.grid, p.sensor.fov).maxFovSize(); }
@@ -46,9 +60,9 @@ void addCounts(diagnostic_updater::DiagnosticStatusWrapper& status, const std::s
 LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
     : private_nh_(private_nh),
       params_(load(private_nh)),
-      boot_epoch_(unik::team::nowMicros()),
+      boot_epoch_(bootEpoch(params_)),
       url_(unik::team::withReceiveBuffer(params_.lcm_url, params_.receive_buffer_bytes)),
-      auth_(params_.team_key),
+      auth_(params_.team_key, params_.mission),
       link_(teamLinkParams(params_, boot_epoch_), auth_),
       limiter_(params_.warn_period_s),
       own_ledger_(params_.grid, params_.team_size, largestFov(params_)),
@@ -93,8 +107,9 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
   transport_->start(params_.tick_period_s);
   delivery_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &delivery_queue_);
   delivery_spinner_->start();
-  ROS_INFO("lcm bridge for robot %d of %d on %s (LCM %s), boot epoch %ld, budget %.0f bytes/s",
+  ROS_INFO("lcm bridge for robot %d of %d on %s (LCM %s), mission %s, boot epoch %ld, budget %.0f bytes/s",
            params_.robot_id, params_.team_size, url_.c_str(), unik::team::lcmVersionInfo().c_str(),
+           params_.mission.idHex().c_str(),
            static_cast<long>(boot_epoch_), params_.budget_bytes_per_s);
 }
 
@@ -116,16 +131,26 @@ void LcmBridgeNode::restoreFromDurableLog() {
     ROS_INFO("no durable log at %s yet: nothing to restore", params_.durable_log.c_str());
     return;
   }
-  // The robot's own file: read without the key (restore() signs again).
+  // Only what verifies under this mission's key is restored, and re-offered
+  // as the very bytes that verified: the bridge never signs a log's content.
   unik::team::LogContents log;
-  std::string error;
-  if (!unik::team::readDurableLog(params_.durable_log, nullptr, &log, &error)) {
-    ROS_WARN("cannot restore from the durable log: %s", error.c_str());
+  std::string error, mode_warning;
+  if (!unik::team::checkOwnFile(params_.durable_log, true, &mode_warning, &error) ||
+      !unik::team::readDurableLog(params_.durable_log, &auth_, &log, &error)) {
+    ROS_WARN("not restoring from the durable log: %s", error.c_str());
     return;
   }
+  if (!mode_warning.empty()) ROS_WARN("%s", mode_warning.c_str());
+  for (const std::string& w : log.warnings) ROS_WARN("durable log: %s", w.c_str());
+  if (log.skipped > 0 || log.damaged_bytes > 0) {
+    ROS_WARN("durable log %s: %ld events skipped and %ld bytes damaged (see above); restoring the %zu verified "
+             "measurements only", params_.durable_log.c_str(), static_cast<long>(log.skipped),
+             static_cast<long>(log.damaged_bytes), log.measurements.size());
+  }
   uint64_t restored = 0, own = 0;
-  for (const unik::team::TeamMeasurement& m : log.measurements) {
-    if (!link_.restore(m, &error)) {
+  for (size_t i = 0; i < log.measurements.size(); ++i) {
+    const unik::team::TeamMeasurement& m = log.measurements[i];
+    if (!link_.restore(log.packets[i], &error)) {
       ROS_WARN("durable log %s: robot %d sequence %lu not restored: %s", params_.durable_log.c_str(),
                m.measurement.agent_id, static_cast<unsigned long>(m.measurement.sequence), error.c_str());
       continue;

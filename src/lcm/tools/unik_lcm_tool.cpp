@@ -5,7 +5,9 @@
 //                      durable log; prints a JSON summary at the end
 //   flood  ...         an adversary: garbage, truncated, foreign, absurd and
 //                      forged packets plus replays of what it hears
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -27,6 +29,7 @@
 #include "unik_search/core/world.hpp"
 #include "unik_search/lcm/durable_log.hpp"
 #include "unik_search/lcm/lcm_transport.hpp"
+#include "unik_search/lcm/packet.hpp"
 
 namespace {
 
@@ -34,7 +37,7 @@ using unik::team::nowMicros;
 
 const char kUsage[] =
     "usage: unik_lcm_tool keygen FILE\n"
-    "       unik_lcm_tool agent --robot R --team N --key FILE [--url URL] [--seconds S]\n"
+    "       unik_lcm_tool agent --robot R --team N --key FILE --mission FILE [--url URL] [--seconds S]\n"
     "                     [--count N] [--rate HZ] [--start-after S] [--seed S] [--grid WxH]\n"
     "                     [--targets K] [--budget BYTES_PER_S] [--log FILE] [--out DIR]\n"
     "       unik_lcm_tool flood [--url URL] [--seconds S] [--rate HZ] [--seed S]\n"
@@ -42,7 +45,7 @@ const char kUsage[] =
     "  agent: takes --count measurements (default 60) at --rate Hz (default 5) after\n"
     "  --start-after seconds, runs --seconds (default 20) in all, then writes\n"
     "  DIR/summary.json and DIR/belief_final.csv; the world is drawn from --seed (same\n"
-    "  seed: same ground truth on every robot).\n";
+    "  seed: same ground truth on every robot). keygen FILE is unik_keygen team FILE.\n";
 
 volatile std::sig_atomic_t g_stop = 0;
 void onSignal(int) { g_stop = 1; }
@@ -109,14 +112,14 @@ int agent(int argc, char** argv) {
   Args args;
   std::string error;
   if (!parseArgs(argc, argv, 2,
-                 {"--robot", "--team", "--key", "--url", "--seconds", "--count", "--rate",
+                 {"--robot", "--team", "--key", "--mission", "--url", "--seconds", "--count", "--rate",
                   "--start-after", "--seed", "--grid", "--targets", "--budget", "--log", "--out"},
                  &args, &error)) {
     return usage(error);
   }
   double robot, team, seconds, count, rate, start_after, seed, targets, budget;
-  if (!args.has("--robot") || !args.has("--team") || !args.has("--key")) {
-    return usage("agent needs --robot, --team and --key");
+  if (!args.has("--robot") || !args.has("--team") || !args.has("--key") || !args.has("--mission")) {
+    return usage("agent needs --robot, --team, --key and --mission");
   }
   if (!toNumber(args.get("--team", ""), 1, 1024, &team)) return usage("--team must be in [1, 1024]");
   if (!toNumber(args.get("--robot", ""), 0, team - 1, &robot)) return usage("--robot must be in [0, team)");
@@ -138,7 +141,12 @@ int agent(int argc, char** argv) {
     std::cerr << "unik_lcm_tool: " << error << "\n";
     return 1;
   }
-  const unik::team::Authenticator auth(key);
+  unik::team::Mission mission;
+  if (!unik::team::Mission::load(args.get("--mission", ""), &mission, &error)) {
+    std::cerr << "unik_lcm_tool: " << error << "\n";
+    return 1;
+  }
+  const unik::team::Authenticator auth(key, mission);
   const unik::SensorModel sensor_model;
   const unik::ActionSet actions(grid, sensor_model.fov);
   unik::Rng world_rng(unik::deriveSeed(static_cast<uint64_t>(seed), 0));
@@ -325,7 +333,12 @@ class Flooder {
                               const unik::team::TeamKey* key) {
     std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
     m.encode(b.data(), 0, static_cast<int>(b.size()));
-    unik::team::Authenticator(*key).sign(channel, b.data(), b.size());
+    // An outsider: a key and a mission of its own, its packets carry that mission.
+    unik::team::Mission mission;
+    for (auto& byte : mission.id) byte = static_cast<uint8_t>(*key->bytes().data() + (&byte - mission.id.data()));
+    mission.not_after_utime = INT64_MAX;
+    std::copy(mission.id.begin(), mission.id.end(), b.begin() + unik::team::kMissionIdOffset);
+    unik::team::Authenticator(*key, mission).sign(channel, b.data(), b.size());
     return b;
   }
 

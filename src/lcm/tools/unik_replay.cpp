@@ -1,4 +1,4 @@
-// unik_replay --log FILE [--until N] --out DIR [--key FILE] [--targets C1,C2,...]
+// unik_replay --log FILE [--until N] --out DIR [--key FILE --mission FILE] [--targets C1,C2,...]
 // Rebuilds a robot's belief from its durable measurement log and writes
 // DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png; with the
 // true targets also DIR/recovery.json.
@@ -26,13 +26,17 @@
 namespace {
 
 const char kUsage[] =
-    "usage: unik_replay --log FILE [--until N] --out DIR [--key FILE] [--targets C1,C2,...]\n"
+    "usage: unik_replay --log FILE [--until N] --out DIR [--key FILE --mission FILE] [--targets C1,C2,...]\n"
     "  --log FILE   a robot's durable measurement log (LCM log format)\n"
     "  --until N    integrate only the first N measurements (default: all)\n"
     "  --out DIR    writes DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png\n"
-    "  --key FILE   team key: skip measurements whose tag does not verify\n"
+    "  --key FILE   team key, with --mission FILE the mission the log was signed for:\n"
+    "               refuse a log whose config does not verify, skip measurements that do not\n"
+    "  --mission F  see --key\n"
     "  --targets L  the true target cells (comma-separated, may be empty): also writes\n"
-    "               DIR/recovery.json {\"recovered\", \"estimated_support\", \"targets\"}\n";
+    "               DIR/recovery.json {\"recovered\", \"estimated_support\", \"targets\"}\n"
+    "A config of more than 10000 grid cells is refused. Exit status: 0 every event was used,\n"
+    "1 error, 2 usage, 3 the belief was written but events were skipped or data damaged (listed).\n";
 
 int usage(const std::string& message) {
   std::cerr << "unik_replay: " << message << "\n" << kUsage;
@@ -63,7 +67,7 @@ bool writePng(const std::string& path, const unik::GridGeometry& grid, const Eig
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string log_path, out_dir, key_path;
+  std::string log_path, out_dir, key_path, mission_path;
   long long until = -1;
   bool have_targets = false;
   std::vector<int> targets;
@@ -81,6 +85,8 @@ int main(int argc, char** argv) {
       out_dir = value;
     } else if (arg == "--key") {
       key_path = value;
+    } else if (arg == "--mission") {
+      mission_path = value;
     } else if (arg == "--targets") {
       have_targets = true;
       std::stringstream list(value);
@@ -107,6 +113,7 @@ int main(int argc, char** argv) {
   }
   if (log_path.empty()) return usage("--log is required");
   if (out_dir.empty()) return usage("--out is required");
+  if (key_path.empty() != mission_path.empty()) return usage("--key and --mission go together");
 
   std::unique_ptr<unik::team::Authenticator> auth;
   std::string error;
@@ -116,7 +123,12 @@ int main(int argc, char** argv) {
       std::cerr << "unik_replay: " << error << "\n";
       return 1;
     }
-    auth = std::make_unique<unik::team::Authenticator>(key);
+    unik::team::Mission mission;
+    if (!unik::team::Mission::load(mission_path, &mission, &error)) {
+      std::cerr << "unik_replay: " << error << "\n";
+      return 1;
+    }
+    auth = std::make_unique<unik::team::Authenticator>(key, mission);
   }
   unik::team::LogContents log;
   if (!unik::team::readDurableLog(log_path, auth.get(), &log, &error)) {
@@ -186,5 +198,11 @@ int main(int argc, char** argv) {
     sep = ", ";
   }
   std::cout << "); wrote " << csv << " and " << png << "\n";
+  if (log.skipped > 0 || log.damaged_bytes > 0) {
+    std::cerr << "unik_replay: " << log.skipped << " measurement events skipped and " << log.damaged_bytes
+              << " bytes damaged (warnings above say why); the belief holds only what was used\n";
+    return 3;
+  }
+  if (!auth) std::cerr << "unik_replay: note: no --key/--mission given, the events were not verified\n";
   return 0;
 }

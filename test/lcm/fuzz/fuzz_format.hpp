@@ -22,6 +22,14 @@ inline TeamKey fuzzKey() {
   return TeamKey::fromBytes(bytes);
 }
 
+inline Mission fuzzMission() {
+  Mission m;
+  for (size_t i = 0; i < m.id.size(); ++i) m.id[i] = static_cast<uint8_t>(0x3c ^ (i * 7));
+  m.not_before_utime = 0;
+  m.not_after_utime = INT64_MAX;
+  return m;
+}
+
 inline TeamLinkParams fuzzParams(int robot) {
   TeamLinkParams p;
   p.robot_id = robot;

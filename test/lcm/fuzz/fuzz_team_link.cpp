@@ -47,7 +47,7 @@ class Forward : public PacketSink {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const Authenticator auth(fuzz::fuzzKey());
+  static const Authenticator auth(fuzz::fuzzKey(), fuzz::fuzzMission());
   TeamLink a(fuzz::fuzzParams(0), auth);
   TeamLink b(fuzz::fuzzParams(1), auth);
   Forward to_b(&b), to_a(&a);
@@ -61,6 +61,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::vector<uint8_t> bytes(data + pos + 4, data + pos + 4 + length);
     pos += 4 + length;
     const std::string channel = fuzz::channelName(channel_index);
+    if (sign && bytes.size() >= kTagBytes + kMissionIdOffset + Mission::kIdBytes) {
+      std::copy(auth.mission().id.begin(), auth.mission().id.end(), bytes.begin() + kMissionIdOffset);
+    }
     if (sign && bytes.size() >= kTagBytes) auth.sign(channel, bytes.data(), bytes.size());
 
     RejectReason reason;

@@ -23,6 +23,11 @@ struct BridgeParams {
   std::string lcm_url = kDefaultLcmUrl;  // ~lcm_url
   std::string team_key_file;             // ~team_key_file (required; chmod 600)
   unik::team::TeamKey team_key;          // read from team_key_file by the loader
+  std::string mission_file;              // ~mission_file (required): unik_keygen mission FILE
+  unik::team::Mission mission;           // read from mission_file by the loader
+  // ~bridge/boot_counter_file: persisted start counter of the boot epoch
+  // ("": $ROS_HOME/unik_search/robot_<id>_boot_counter).
+  std::string boot_counter_file;
   int receive_buffer_bytes = 4 << 20;    // [bytes] kernel buffer of a udpm:// URL (bursts)
   std::string channel_prefix = "UNIK_TEAM";
   double budget_bytes_per_s = 50000.0;   // [bytes/s] requests + re-offers
@@ -35,6 +40,7 @@ struct BridgeParams {
   int reoffer_capacity = 4096;           // re-offers waiting for budget
   int store_capacity = 200000;           // measurements kept to answer requests
   int max_epochs_per_robot = 64;
+  double source_expiry_s = 60.0;         // [s] sources nobody advertises this long are not requested
   double handoff_period_s = 0.01;        // [s] teammates' measurements to team_measurements
   double redeliver_period_s = 1.0;       // [s] check the estimator holds what was handed over
   int pending_capacity = 200000;         // handed over, not yet seen integrated
@@ -48,7 +54,7 @@ struct BridgeParams {
   TopicParams team_measurements{topics::kTeamMeasurements, 1000, false};
   std::string integrated_log_service = topics::kIntegratedLog;
 };
-// robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, bridge/*.
+// robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, mission_file, bridge/*.
 BridgeParams loadBridgeParams(ParamReader& reader);
 const std::vector<std::string>& bridgeGroups();
 

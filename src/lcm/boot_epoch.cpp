@@ -1,0 +1,61 @@
+#include "unik_search/lcm/boot_epoch.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+
+#include <sodium.h>
+
+#include "unik_search/lcm/auth.hpp"
+
+namespace unik {
+namespace team {
+
+namespace {
+constexpr char kMagic[] = "unik-boot-counter-v1";
+constexpr int64_t kMaxCounter = (int64_t{1} << (62 - kBootNonceBits)) - 1;
+}  // namespace
+
+bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string* error) {
+  int64_t counter = 0;
+  if (::access(counter_file.c_str(), F_OK) == 0 || errno != ENOENT) {
+    std::string text;
+    if (!readCheckedFile(counter_file, "boot counter file", 64, false, &text, error)) return false;
+    std::istringstream in(text);
+    std::string magic, extra;
+    long long value = -1;
+    if (!(in >> magic >> value) || (in >> extra) || magic != kMagic || value < 0 || value >= kMaxCounter) {
+      *error = "boot counter file " + counter_file + " is damaged (expected \"" + kMagic +
+               " <n>\"); the bridge refuses to guess its epoch: restore the file, or delete it only if "
+               "teammates also restart (they would refuse a smaller epoch as a replay)";
+      return false;
+    }
+    counter = value;
+  }
+  ++counter;
+  const std::string tmp = counter_file + ".tmp";
+  const std::string text = std::string(kMagic) + " " + std::to_string(counter) + "\n";
+  ::unlink(tmp.c_str());
+  if (!writeNewPrivateFile(tmp, text, error)) {
+    *error = "boot counter: " + *error;
+    return false;
+  }
+  if (std::rename(tmp.c_str(), counter_file.c_str()) != 0) {
+    *error = "cannot replace boot counter file " + counter_file + ": " + std::strerror(errno);
+    return false;
+  }
+  if (sodium_init() < 0) {
+    *error = "libsodium failed to initialize";
+    return false;
+  }
+  const int64_t nonce = static_cast<int64_t>(randombytes_uniform(1u << kBootNonceBits));
+  *epoch = (counter << kBootNonceBits) | nonce;
+  return true;
+}
+
+}  // namespace team
+}  // namespace unik
