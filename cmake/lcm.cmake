@@ -85,7 +85,7 @@ unik_lcm_rpath(unik_lcm_tool)
 # throughput (Google Benchmark); the target is >= 5,000 measurements/s per core.
 find_package(benchmark REQUIRED)
 add_executable(unik_lcm_bench test/lcm/bench_team_link.cpp)
-target_link_libraries(unik_lcm_bench unik_lcm benchmark::benchmark)
+target_link_libraries(unik_lcm_bench unik_lcm PkgConfig::UNIK_SODIUM benchmark::benchmark)
 unik_target_options(unik_lcm_bench)
 unik_lcm_rpath(unik_lcm_bench)
 

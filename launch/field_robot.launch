@@ -4,11 +4,12 @@
        ground truth as every teammate's; its own sensor stream) and
        robot.launch with lcm_bridge_node. scripts/field_test starts one per
        network namespace; on two machines of one LAN:
-         roslaunch unik_search field_robot.launch id:=0 team_size:=2 team_key:=team.key
-         roslaunch unik_search field_robot.launch id:=1 team_size:=2 team_key:=team.key -->
+         roslaunch unik_search field_robot.launch id:=0 team_size:=2 team_key:=team.key mission:=mission
+         roslaunch unik_search field_robot.launch id:=1 team_size:=2 team_key:=team.key mission:=mission -->
   <arg name="id" doc="0-based robot id"/>
   <arg name="team_size" doc="number of robots in the team"/>
   <arg name="team_key" doc="team key file (chmod 600), the same on every robot"/>
+  <arg name="mission" default="" doc="mission file, the same on every robot ('' : 'mission' next to team_key)"/>
   <arg name="seed" default="1" doc="ground truth, start cells and planning streams"/>
   <arg name="grid" default="10x10" doc="WxH cells"/>
   <arg name="cell_size" default="15.0" doc="[m] side of a cell"/>
@@ -59,6 +60,7 @@
     <arg name="bridge" value="true"/>
     <arg name="lcm_url" value="$(arg lcm_url)"/>
     <arg name="team_key" value="$(arg team_key)"/>
+    <arg name="mission" value="$(arg mission)"/>
     <arg if="$(eval arg('durable_log') != '')" name="durable_log" value="$(arg durable_log)"/>
     <arg name="final_belief" value="$(arg final_belief)"/>
     <arg name="bridge_stats" value="$(arg bridge_stats)"/>

@@ -30,7 +30,12 @@
   <arg name="bridge" default="false"
        doc="start lcm_bridge_node: share with teammates over LCM (real robots; not with team_topic)"/>
   <arg name="lcm_url" default="udpm://239.255.76.67:7667?ttl=1" doc="the team's LCM URL (bridge)"/>
-  <arg name="team_key" default="" doc="team key file, chmod 600 (bridge; unik_lcm_tool keygen FILE)"/>
+  <arg name="team_key" default="" doc="team key file, chmod 600 (bridge; unik_keygen team FILE)"/>
+  <arg name="mission" default=""
+       doc="mission file (unik_keygen mission FILE), the same on every robot of a mission ('' : the
+            file 'mission' next to team_key); docs/security.md"/>
+  <arg name="mission_file"
+       value="$(eval arg('mission') or ((arg('team_key').rsplit('/', 1)[0] + '/mission') if '/' in arg('team_key') else 'mission'))"/>
   <arg name="durable_log"
        default="$(eval (optenv('ROS_HOME', env('HOME') + '/.ros') + '/unik_search/robot_' + str(arg('id')) + '_measurements.lcmlog') if arg('bridge') else '')"
        doc="the estimator's durable measurement log ('' : none; default with bridge:=true:
@@ -60,6 +65,8 @@
       <param name="estimator/durable_log/path" value="$(arg durable_log)"/>
       <param if="$(eval arg('bridge') and arg('durable_log') != '')" name="estimator/durable_log/key_file"
              value="$(arg team_key)"/>
+      <param if="$(eval arg('bridge') and arg('durable_log') != '')" name="estimator/durable_log/mission_file"
+             value="$(arg mission_file)"/>
       <param name="estimator/final_belief" value="$(arg final_belief)"/>
     </node>
 
@@ -89,6 +96,7 @@
       <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
       <param name="lcm_url" value="$(arg lcm_url)"/>
       <param name="team_key_file" value="$(arg team_key)"/>
+      <param name="mission_file" value="$(arg mission_file)"/>
       <param name="bridge/durable_log" value="$(arg durable_log)"/>
       <param name="bridge/stats_file" value="$(arg bridge_stats)"/>
     </node>

@@ -39,7 +39,8 @@ estimator:
   durable_log:
     path: ''                   # '' : no log
     sync: true                 # fdatasync after each measurement (false: flushed only)
-    key_file: ''               # team key: sign the log (lcm-logplayer can feed it to a bridge)
+    key_file: ""               # team key: sign the log (lcm-logplayer can feed it to a bridge)
+    mission_file: ""           # the mission the log is signed for (robot.launch: arg mission); with key_file
   final_belief: ''             # cell,mean,variance CSV written when the node stops ('' : none)
   subscribers:
     measurements:      {topic: measurements, queue_size: 100}
@@ -73,20 +74,22 @@ planner:
     integrated_log: integrated_log
 
 # lcm_bridge_node (robot.launch bridge:=true): sharing with teammates over LCM
-# UDP multicast. ~lcm_url and ~team_key_file come from the launch arguments
-# lcm_url and team_key.
+# UDP multicast. ~lcm_url, ~team_key_file and ~mission_file come from the
+# launch arguments lcm_url, team_key and mission (docs/security.md).
 bridge:
   receive_buffer_bytes: 4194304  # [bytes] kernel receive buffer of a udpm:// URL (bursts after a blackout)
   channel_prefix: UNIK_TEAM      # channels <prefix>_MEAS, _HEARTBEAT, _REQUEST
   budget_bytes_per_s: 50000.0    # [bytes/s] requests + re-offers; new own measurements and heartbeats always go out
   heartbeat_period: 1.0          # [s] what this robot holds, to every teammate
   request_period: 1.0            # [s] asks for what heartbeats show it lacks
-  reoffer_suppress: 0.5          # [s] a measurement seen on the wire this recently is not re-offered
+  reoffer_suppress: 0.5          # [s] a measurement this robot sent this recently is not re-offered again
   tick_period: 0.02              # [s] the LCM thread publishes this often
   handoff_period: 0.01           # [s] teammates' measurements go to team_measurements this often
   redeliver_period: 1.0          # [s] hands over again what the estimator does not hold after this
   peer_stale_after: 5.0          # [s] a teammate silent this long is STALE on /diagnostics
-  max_epochs_per_robot: 64       # restarts of one teammate that are tracked
+  max_epochs_per_robot: 64       # restarts of one teammate tracked; beyond, the least recently active is evicted
+  source_expiry: 60.0            # [s] a source nobody advertised this long is no longer requested
+  boot_counter_file: ''          # persisted start counter of the boot epoch ('' : ROS_HOME/unik_search/robot_ID_boot_counter)
   queues:                        # capacities [measurements]
     inbound: 4096                # received, waiting for the hand-off
     outbound: 256                # own, waiting to be published (beyond: re-offered on request)

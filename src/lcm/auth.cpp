@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cinttypes>
 #include <cstdio>
@@ -262,7 +263,7 @@ Mission Mission::fresh(int64_t now_us, double duration_s) {
   Mission m;
   randombytes_buf(m.id.data(), m.id.size());
   constexpr int64_t kClockSkewUs = int64_t{3600} * 1000000;  // robots' clocks may lag the operator's
-  m.not_before_utime = now_us - kClockSkewUs;
+  m.not_before_utime = std::max<int64_t>(1, now_us - kClockSkewUs);
   m.not_after_utime = now_us + static_cast<int64_t>(duration_s * 1e6);
   return m;
 }

@@ -3,6 +3,8 @@
 // sending side (encode + sign). Counters: measurements/s and bytes on the
 // wire per measurement.
 #include <benchmark/benchmark.h>
+#include <sodium.h>
+#include <unik_lcm/request_t.hpp>
 
 #include "lcm_test_util.hpp"
 
@@ -90,6 +92,53 @@ void BM_EncodeAndSign(benchmark::State& state) {
   state.counters["wire_bytes_per_measurement"] = static_cast<double>(bytes.size());
 }
 BENCHMARK(BM_EncodeAndSign);
+
+// A request naming 64 ranges of 4096 sequences each of a source that holds
+// 64 measurements: the holder's work (under the link's lock) follows what
+// it stores, not the 262,144 sequences named (issue 14, finding 7).
+void BM_AnswerWideRequest(benchmark::State& state) {
+  const Authenticator auth(testing::testKey(), testing::testMission());
+  TeamLinkParams params = testing::linkParams(0, 3);
+  params.grid = GridGeometry();
+  params.max_rows = 64;
+  params.reoffer_capacity = 1 << 20;
+  const auto wire = packets(20, 64, auth);
+  unik_lcm::request_t req{};
+  req.version = unik_lcm::request_t::VERSION;
+  req.robot_id = 2;
+  req.boot_epoch = 5;
+  for (int i = 0; i < unik_lcm::request_t::MAX_RANGES; ++i) {
+    req.ranges.push_back({1, 1001, i * unik_lcm::request_t::MAX_COUNT, unik_lcm::request_t::MAX_COUNT});
+  }
+  req.num_ranges = static_cast<int16_t>(req.ranges.size());
+  int64_t counter = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    TeamLink link(params, auth);
+    for (const auto& p : wire) link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
+    req.counter = counter++;
+    const auto request = testing::signedPacket(req, "UNIK_TEAM_REQUEST", auth);
+    state.ResumeTiming();
+    link.onPacket("UNIK_TEAM_REQUEST", request.data(), request.size(), 2);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_AnswerWideRequest);
+
+// What a per-robot Ed25519 signature (crypto_sign_verify_detached) would
+// cost on the receive path, for the design decision in docs/security.md.
+void BM_Ed25519VerifyOnly(benchmark::State& state) {
+  if (sodium_init() < 0) state.SkipWithError("libsodium");
+  unsigned char pk[crypto_sign_PUBLICKEYBYTES], sk[crypto_sign_SECRETKEYBYTES], sig[crypto_sign_BYTES];
+  crypto_sign_keypair(pk, sk);
+  std::vector<unsigned char> message(measurementPacketSize(20), 0x5a);
+  crypto_sign_detached(sig, nullptr, message.data(), message.size(), sk);
+  for (auto _ : state) {
+    if (crypto_sign_verify_detached(sig, message.data(), message.size(), pk) != 0) state.SkipWithError("verify");
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Ed25519VerifyOnly);
 
 }  // namespace
 }  // namespace team

@@ -57,7 +57,7 @@ class CollectingSink : public PacketSink {
 };
 
 // Writes what robot 1 of a team of 2 says over 2.5 s, and what an adversary adds.
-void writeTeamLog(const std::string& path, const Authenticator& auth) {
+void writeTeamLog(const std::string& path, const TeamKey& key, const Authenticator& auth) {
   lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "w");
   ASSERT_NE(log, nullptr);
   int64_t t = 1797000000000000;
@@ -101,6 +101,12 @@ void writeTeamLog(const std::string& path, const Authenticator& auth) {
   ASSERT_TRUE(encodeMeasurement(outsider, "UNIK_TEAM_MEAS", &auth, &bytes, &error)) << error;
   write("UNIK_TEAM_MEAS", bytes);  // signed, but robot 7 is not in the team
   write("UNIK_TEAM_MEAS", std::vector<uint8_t>(50, 0xab));  // garbage
+  // The same team key in another mission: each of its packets is refused.
+  const Authenticator other_mission(key, util::testMission(3));
+  TeamMeasurement last_month{scene.sense(1, 0, rng), kPeerEpoch, t};
+  ASSERT_TRUE(encodeMeasurement(last_month, "UNIK_TEAM_MEAS", &other_mission, &bytes, &error)) << error;
+  write("UNIK_TEAM_MEAS", bytes);
+  write("UNIK_TEAM_MEAS", bytes);
   lcm_eventlog_destroy(log);
 }
 
@@ -156,9 +162,13 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   ASSERT_TRUE(TeamKey::generate(key_path, &error)) << error;
   TeamKey key;
   ASSERT_TRUE(TeamKey::load(key_path, &key, &error)) << error;
-  const Authenticator auth(key);
+  // The recording is dated (1797000000000000 us): a mission window around it.
+  Mission mission = Mission::fresh(1797000000000000, 3600.0);
+  const std::string mission_path = (dir / "mission").string();
+  ASSERT_TRUE(Mission::generate(mission_path, mission, &error)) << error;
+  const Authenticator auth(key, mission);
   const std::string log_path = (dir / "team.lcmlog").string();
-  writeTeamLog(log_path, auth);
+  writeTeamLog(log_path, key, auth);
 
   ros::NodeHandle nh;
   const std::string name = "/bridge_under_test";
@@ -167,6 +177,8 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   nh.setParam(name + "/grid/width", 10);
   nh.setParam(name + "/grid/height", 10);
   nh.setParam(name + "/team_key_file", key_path);
+  nh.setParam(name + "/mission_file", mission_path);
+  nh.setParam(name + "/bridge/boot_counter_file", (dir / "boot_counter").string());
   nh.setParam(name + "/lcm_url", "file://" + log_path + "?speed=1");
   nh.setParam(name + "/bridge/peer_stale_after", 1.5);
   nh.setParam(name + "/bridge/redeliver_period", 0.5);
@@ -262,6 +274,7 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   EXPECT_NE(link.values.at("LCM").find("liblcm"), std::string::npos) << "the library file loaded";
   EXPECT_EQ(link.number("rejected unauthenticated bad_mac"), 1);
   EXPECT_EQ(link.number("rejected unauthenticated too_short"), 1);
+  EXPECT_EQ(link.number("rejected unauthenticated wrong_mission"), 2);
   EXPECT_EQ(link.number("rejected outside the team unknown_robot"), 1);
   EXPECT_EQ(link.number("handed to the estimator"), kPeerMeasurements);
   EXPECT_GE(link.number("handed over again"), kPeerMeasurements);

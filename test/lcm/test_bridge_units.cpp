@@ -186,6 +186,9 @@ TEST_F(JournalTest, JournalRefusesAnotherConfigurationsLogAndALooseKey) {
   ::chmod(key.c_str(), 0644);
   EstimatorParams keyed = estimatorParams(dir_ / "signed.lcmlog");
   keyed.durable_log_key_file = key.string();
+  const fs::path mission = dir_ / "mission";
+  ASSERT_TRUE(unik::team::Mission::generate(mission.string(), unik::team::Mission::fresh(1700000000000000, 3600.0), &error)) << error;
+  keyed.durable_log_mission_file = mission.string();
   try {
     MeasurementJournal journal(keyed, &existing, &warnings);
     ADD_FAILURE() << "accepted a world-readable key";

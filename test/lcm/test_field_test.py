@@ -15,6 +15,7 @@ import json
 import os
 import re
 import signal
+import struct
 import subprocess
 import sys
 import tempfile
@@ -38,6 +39,18 @@ ORDER_TOLERANCE = 1e-12
 REPLAY_TOLERANCE = 1e-9
 
 
+def team_log_events(path):
+    """Channels of the events on the team's channels in an LCM log."""
+    data = Path(path).read_bytes()
+    pos = 0
+    while pos + 28 <= len(data):
+        _, _, _, chan_len, data_len = struct.unpack(">IqqiI", data[pos:pos + 28])
+        channel = data[pos + 28:pos + 28 + chan_len].decode(errors="replace")
+        pos += 28 + chan_len + data_len
+        if channel.startswith("UNIK_TEAM_"):
+            yield channel
+
+
 def namespaces_of(pid):
     out = subprocess.run(["ip", "netns", "list"], stdout=subprocess.PIPE, text=True).stdout
     return [line.split()[0] for line in out.splitlines() if line.startswith(f"unik-{pid}-")]
@@ -59,9 +72,10 @@ class FieldTestBase(unittest.TestCase):
         if hasattr(self, "tmp"):
             self.tmp.cleanup()
 
-    def field_test(self, *args, expect_rc=0, timeout=150):
+    def field_test(self, *args, expect_rc=0, timeout=150, out=None):
         """Runs scripts/field_test; expect_rc None: recovery is not asserted."""
-        proc = subprocess.Popen([str(FIELD_TEST), "--backend", self.BACKEND, *args, "--out", str(self.out)],
+        out = Path(out) if out else self.out
+        proc = subprocess.Popen([str(FIELD_TEST), "--backend", self.BACKEND, *args, "--out", str(out)],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         try:
             output, _ = proc.communicate(timeout=timeout)
@@ -74,9 +88,28 @@ class FieldTestBase(unittest.TestCase):
         else:
             self.assertEqual(proc.returncode, expect_rc, output[-3000:])
         self.assertEqual(namespaces_of(proc.pid), [], "namespaces left behind")
-        summary = json.loads((self.out / "summary.json").read_text())
-        self.assertGreater((self.out / "team.lcmlog").stat().st_size, 0)
+        summary = json.loads((out / "summary.json").read_text())
+        self.assertGreater((out / "team.lcmlog").stat().st_size, 0)
         return summary, output
+
+    def assert_other_mission_changes_nothing(self, robots, *extra):
+        """Issue 14: mission B runs with mission A's team key while A's team
+        log is played into B's network by lcm-logplayer from one more
+        namespace: each of A's packets is refused by every robot of B
+        (wrong_mission), no foreign measurement gets in, B recovers."""
+        a_out, b_out = self.out / "mission_a", self.out / "mission_b"
+        a, _ = self.field_test("--robots", str(robots), "--seed", "7", *extra, out=a_out, expect_rc=None)
+        played = sum(1 for _ in team_log_events(a_out / "team.lcmlog"))
+        self.assertGreater(played, 100)
+        player = f"{ROOT / '.deps' / 'lcm' / 'bin' / 'lcm-logplayer'} -s 2 {a_out / 'team.lcmlog'}"
+        b, _ = self.field_test("--robots", str(robots), "--seed", "7", "--key", str(a_out / "team.key"),
+                               "--adversary", player, *extra, out=b_out, expect_rc=None)
+        self.assertNotEqual((a_out / "mission").read_text().split()[1], (b_out / "mission").read_text().split()[1])
+        self.assertEqual(b["foreign_measurements"], 0)
+        self.assertEqual(b["all_recovered"], a["all_recovered"])
+        for r in range(robots):
+            rejected = b["robots"][str(r)]["rejected"]
+            self.assertEqual(rejected.get("wrong_mission", 0), played, f"robot {r}: {rejected}")
 
     def assert_team_converged(self, summary, robots, recovered=True):
         self.assertTrue(summary["same_measurements"], summary)
@@ -132,6 +165,9 @@ class FieldTest(FieldTestBase):
             for reason in ("bad_mac", "bad_fingerprint", "bad_length", "too_short"):
                 self.assertGreater(rejected.get(reason, 0), 0, f"robot {r}: {rejected}")
 
+    def test_another_missions_traffic_with_the_same_key_changes_nothing(self):
+        self.assert_other_mission_changes_nothing(3)
+
     def test_everything_twice_and_reordered_gives_the_same_posterior(self):
         summary, _ = self.field_test("--robots", "3", "--duplicate", "1", "--reorder", "0.5", "--seed", "6")
         self.assert_team_converged(summary, range(3))
@@ -142,19 +178,20 @@ class FieldTest(FieldTestBase):
         """A durable log played with lcm-logplayer on a ttl=0 URL into a
         running team member rebuilds the belief unik_replay computes."""
         run = [str(ROOT / "scripts" / "run")]
-        key, log = self.out / "team.key", self.out / "robot0.lcmlog"
-        subprocess.run(run + ["unik_lcm_tool", "keygen", str(key)], check=True, stdout=subprocess.DEVNULL)
+        key, mission, log = self.out / "team.key", self.out / "mission", self.out / "robot0.lcmlog"
+        subprocess.run(run + ["unik_keygen", "team", str(key)], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(run + ["unik_keygen", "mission", str(mission)], check=True, stdout=subprocess.DEVNULL)
         url = "udpm://239.255.76.68:7668?ttl=0"
         listener_dir = self.out / "listener"
         listener_dir.mkdir()
         with unik_netns.Network(log=lambda m: None) as net:
             net.add_host("player")
             writer = net.spawn("player", run + ["unik_lcm_tool", "agent", "--robot", "0", "--team", "1", "--key",
-                                                str(key), "--url", url, "--count", "30", "--rate", "30",
+                                                str(key), "--mission", str(mission), "--url", url, "--count", "30", "--rate", "30",
                                                 "--seconds", "1.5", "--log", str(log)], self.out / "writer.txt")
             self.assertEqual(writer.wait(timeout=30), 0, (self.out / "writer.txt").read_text())
             listener = net.spawn("player", run + ["unik_lcm_tool", "agent", "--robot", "1", "--team", "2", "--key",
-                                                  str(key), "--url", url, "--count", "0", "--seconds", "5",
+                                                  str(key), "--mission", str(mission), "--url", url, "--count", "0", "--seconds", "5",
                                                   "--out", str(listener_dir)], self.out / "listener.txt")
             time.sleep(1.0)
             player = net.spawn("player", [str(ROOT / ".deps" / "lcm" / "bin" / "lcm-logplayer"), "-s", "4", "-l",
@@ -163,7 +200,8 @@ class FieldTest(FieldTestBase):
             self.assertEqual(listener.wait(timeout=30), 0, (self.out / "listener.txt").read_text())
         listened = json.loads((listener_dir / "summary.json").read_text())
         self.assertEqual(listened["measurements_from_peers"], 30)
-        replay = subprocess.run(run + ["unik_replay", "--log", str(log), "--out", str(self.out / "replay")],
+        replay = subprocess.run(run + ["unik_replay", "--log", str(log), "--key", str(key), "--mission", str(mission),
+                                       "--out", str(self.out / "replay")],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         self.assertEqual(replay.returncode, 0, replay.stdout)
         expected = (self.out / "replay" / "belief_final.csv").read_text().splitlines()[1:]

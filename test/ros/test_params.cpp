@@ -61,6 +61,23 @@ std::string teamKeyFile() {
   return key.path;
 }
 
+// A valid mission file for the bridge's parameters, removed at exit.
+std::string missionFile() {
+  struct File {
+    std::string path = (fs::temp_directory_path() / ("unik_params_test_" + std::to_string(::getpid()) + ".mission")).string();
+    File() {
+      std::string error;
+      fs::remove(path);
+      if (!unik::team::Mission::generate(path, unik::team::Mission::fresh(unik::team::nowMicros(), 3600.0), &error)) {
+        ADD_FAILURE() << error;
+      }
+    }
+    ~File() { fs::remove(path); }
+  };
+  static const File file;
+  return file.path;
+}
+
 int run(const std::string& command) {
   const int status = std::system(command.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -89,6 +106,7 @@ TEST_P(ConfigFile, LoadsAndValidates) {
   nh.setParam("agents", 2);
   nh.setParam("seed", 3);
   nh.setParam("team_key_file", teamKeyFile());
+  nh.setParam("mission_file", missionFile());
 
   // What a file is for follows from its groups: the world's, or the
   // robots' (estimator and planner; a sensor file is loaded by both).
@@ -169,6 +187,7 @@ const std::vector<std::pair<std::string, std::string>> kRobot{{"robot_id", "0"},
 
 std::vector<std::pair<std::string, std::string>> withKey(std::vector<std::pair<std::string, std::string>> valid) {
   valid.emplace_back("team_key_file", teamKeyFile());
+  valid.emplace_back("mission_file", missionFile());
   return valid;
 }
 
@@ -197,6 +216,10 @@ std::vector<BadParameter> badParameters() {
       {"bridge_missing_key", "lcm_bridge_node", kRobot, "", "", "team_key_file is required"},
       {"bridge_absent_key_file", "lcm_bridge_node", kRobot, "team_key_file", "/nonexistent/team.key",
        "/nonexistent/team.key"},
+      {"bridge_missing_mission", "lcm_bridge_node", {{"robot_id", "0"}, {"team_size", "2"}, {"team_key_file", teamKeyFile()}},
+       "", "", "mission_file is required"},
+      {"bridge_absent_mission_file", "lcm_bridge_node", withKey(kRobot), "mission_file", "/nonexistent/mission",
+       "/nonexistent/mission"},
       {"bridge_robot_outside_team", "lcm_bridge_node", kRobot, "robot_id", "2", "robot_id"},
       // Failures that need a valid key (the LCM URL is only used after every
       // other parameter passed: none of these starts LCM).
@@ -262,6 +285,7 @@ TEST(BridgeKey, AGroupOrWorldReadableKeyStopsTheBridge) {
   const std::string name = "bad_bridge_loose_key";
   for (const auto& [k, v] : kRobot) ASSERT_EQ(run("rosparam set -- /" + name + "/" + k + " \"" + v + "\""), 0);
   ASSERT_EQ(run("rosparam set -- /" + name + "/team_key_file \"" + key + "\""), 0);
+  ASSERT_EQ(run("rosparam set -- /" + name + "/mission_file \"" + missionFile() + "\""), 0);
   const std::string log = (fs::temp_directory_path() / (name + ".log")).string();
   const int rc = run("timeout 30 " + std::string(UNIK_NODE_DIR) + "/lcm_bridge_node __name:=" + name + " > " + log +
                      " 2>&1");

@@ -178,9 +178,10 @@ int agent(int argc, char** argv) {
       std::cerr << "unik_lcm_tool: " << error << "\n";
       return 1;
     }
-    for (const auto& m : existing.measurements) {
-      estimator->integrate(m.measurement);
-      if (!link.restore(m, &error)) std::cerr << "unik_lcm_tool: warning: " << error << "\n";
+    for (const std::string& w : existing.warnings) std::cerr << "unik_lcm_tool: warning: " << w << "\n";
+    for (size_t i = 0; i < existing.measurements.size(); ++i) {
+      estimator->integrate(existing.measurements[i].measurement);
+      if (!link.restore(existing.packets[i], &error)) std::cerr << "unik_lcm_tool: warning: " << error << "\n";
     }
   }
   const std::string url = unik::team::withReceiveBuffer(args.get("--url", defaultUrl()), 4 << 20);
