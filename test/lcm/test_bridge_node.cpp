@@ -92,7 +92,7 @@ void writeTeamLog(const std::string& path, const TeamKey& key, const Authenticat
   }
   write("UNIK_TEAM_MEAS", a_measurement);         // a duplicate
   write("UNIK_TEAM_HEARTBEAT", first_heartbeat);  // a replayed heartbeat
-  const Authenticator forger(util::testKey(9), util::testMission());
+  const Authenticator forger(util::testKey(9), auth.mission());  // the mission id is public
   TeamMeasurement fake{scene.sense(1, 9, rng), kPeerEpoch, t};
   std::vector<uint8_t> bytes;
   ASSERT_TRUE(encodeMeasurement(fake, "UNIK_TEAM_MEAS", &forger, &bytes, &error)) << error;
