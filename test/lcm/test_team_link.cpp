@@ -389,23 +389,23 @@ TEST_F(TeamLinkTest, EvictsTheLeastRecentlyActiveEpochInsteadOfRefusingANewOne) 
   EXPECT_EQ(epochs, (std::set<int64_t>{1, 3, 4, 99}));  // epoch 2 was the least recently active
 }
 
+// A request of robot `robot` (epoch 5) for `ranges`, as the wire carries it.
+unik_lcm::request_t requestOf(int robot, int64_t sender_utime, std::vector<unik_lcm::seq_range_t> ranges) {
+  unik_lcm::request_t req{};
+  req.version = unik_lcm::request_t::VERSION;
+  req.robot_id = static_cast<int16_t>(robot);
+  req.boot_epoch = 5;
+  req.sender_utime = sender_utime;
+  req.ranges = std::move(ranges);
+  req.num_ranges = static_cast<int16_t>(req.ranges.size());
+  return req;
+}
+
 // Finding 3: a replayed duplicate never suppresses the re-offer a teammate asked for.
 TEST_F(TeamLinkTest, AReplayedDuplicateDoesNotSuppressAGenuineReoffer) {
   const auto bytes = testing::signedMeasurement(peerMeasurement(1, 0), auth);
   link.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 1000000);
-  unik_lcm::request_t req{};
-  req.version = unik_lcm::request_t::VERSION;
-  req.robot_id = 2;
-  req.boot_epoch = 5;
-  req.counter = 0;
-  req.sender_utime = 9000000;
-  req.num_ranges = 1;
-  req.ranges.resize(1);
-  req.ranges[0].robot_id = 1;
-  req.ranges[0].boot_epoch = 1001;
-  req.ranges[0].first = 0;
-  req.ranges[0].count = 1;
-  const auto request = testing::signedPacket(req, "UNIK_TEAM_REQUEST", auth);
+  const auto request = testing::signedPacket(requestOf(2, 9000000, {{1, 1001, 0, 1}}), "UNIK_TEAM_REQUEST", auth);
   link.onPacket("UNIK_TEAM_REQUEST", request.data(), request.size(), 9000000);
   link.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 9000000);  // the attacker's copy
   CollectingSink sink;
@@ -475,16 +475,11 @@ TEST_F(TeamLinkTest, ARequestQueuesOnlyWhatIsStoredInItsRanges) {
     const auto b = testing::signedMeasurement(TeamMeasurement{scene.sense(1, seq, rng), 1001, 5}, auth);
     link.onPacket("UNIK_TEAM_MEAS", b.data(), b.size(), 1000);
   }
-  unik_lcm::request_t req{};
-  req.version = unik_lcm::request_t::VERSION;
-  req.robot_id = 2;
-  req.boot_epoch = 5;
-  req.sender_utime = 2000;
+  std::vector<unik_lcm::seq_range_t> ranges;
   for (int i = 0; i < unik_lcm::request_t::MAX_RANGES; ++i) {
-    req.ranges.push_back({1, 1001, i * unik_lcm::request_t::MAX_COUNT, unik_lcm::request_t::MAX_COUNT});
+    ranges.push_back({1, 1001, i * unik_lcm::request_t::MAX_COUNT, unik_lcm::request_t::MAX_COUNT});
   }
-  req.num_ranges = static_cast<int16_t>(req.ranges.size());
-  const auto request = testing::signedPacket(req, "UNIK_TEAM_REQUEST", auth);
+  const auto request = testing::signedPacket(requestOf(2, 2000, ranges), "UNIK_TEAM_REQUEST", auth);
   link.onPacket("UNIK_TEAM_REQUEST", request.data(), request.size(), 2000);
   CollectingSink sink;
   link.tick(3000, sink);
