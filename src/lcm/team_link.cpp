@@ -409,8 +409,9 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
     // Own measurements never come back from the network (echoes are dropped).
     if (s.robot_id == params_.robot_id) continue;
     auto known = sources_.find(SourceKey{s.robot_id, s.boot_epoch});
-    // Listing a source keeps it active only when it says there is more to fetch.
-    const bool more = known == sources_.end() || s.next > known->second.held.next();
+    // Listing a source keeps it active only when it says there is more to
+    // fetch: it holds up to s.next and this robot lacks `contiguous`.
+    const bool more = known == sources_.end() || s.next > known->second.held.contiguous();
     if (!more) continue;
     Source* source = sourceFor(s.robot_id, s.boot_epoch, now_us);
     const int64_t bound = source->held.contiguous() + params_.sequence_window;

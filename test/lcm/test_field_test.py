@@ -234,6 +234,9 @@ class FieldTestRos(FieldTestBase):
     per robot at 15 Hz unless a test says otherwise."""
     BACKEND = "ros"
 
+    def test_another_missions_traffic_with_the_same_key_changes_nothing(self):
+        self.assert_other_mission_changes_nothing(2, "--measurements", "60")
+
     def assert_durable(self, summary, robots):
         """Each robot's belief is what its durable log rebuilds, and every
         robot saw the same ground truth."""

@@ -469,6 +469,33 @@ TEST_F(TeamLinkTest, SourcesNobodyAdvertisesExpire) {
   EXPECT_TRUE(requestedRanges(later).empty());
 }
 
+// ... while a source that teammates keep advertising stays requested, gaps
+// in the middle included.
+TEST_F(TeamLinkTest, AnAdvertisedSourceWithAGapStaysRequested) {
+  for (uint64_t seq = 0; seq < 10; ++seq) {
+    if (seq == 5) continue;
+    const auto b = testing::signedMeasurement(TeamMeasurement{scene.sense(1, seq, rng), 1001, 5}, auth);
+    link.onPacket("UNIK_TEAM_MEAS", b.data(), b.size(), 1000);
+  }
+  const int64_t expiry_us = static_cast<int64_t>(TeamLinkParams().source_expiry_s * 1e6);
+  for (int64_t k = 1; k <= 4; ++k) {
+    unik_lcm::heartbeat_t hb{};
+    hb.version = unik_lcm::heartbeat_t::VERSION;
+    hb.robot_id = 2;
+    hb.boot_epoch = 5;
+    hb.counter = k;
+    hb.sender_utime = k * expiry_us / 2;
+    hb.sources.push_back({1, 1001, 10, 10});
+    hb.num_sources = 1;
+    const auto bytes = testing::signedPacket(hb, "UNIK_TEAM_HEARTBEAT", auth);
+    link.onPacket("UNIK_TEAM_HEARTBEAT", bytes.data(), bytes.size(), k * expiry_us / 2);
+  }
+  CollectingSink sink;
+  link.tick(2 * expiry_us + 1000, sink);
+  const auto ranges = requestedRanges(sink);
+  EXPECT_EQ(std::count(ranges.begin(), ranges.end(), std::make_tuple(1, int64_t{1001}, 5, 1)), 1);
+}
+
 // Finding 7 (cost): answering a request walks what is stored, not the range.
 TEST_F(TeamLinkTest, ARequestQueuesOnlyWhatIsStoredInItsRanges) {
   for (uint64_t seq : {0u, 5000u, 300000u}) {

@@ -260,8 +260,15 @@ class Flooder {
   explicit Flooder(uint64_t seed) : rng_(seed), forged_(forgedKey(seed)) {}
 
   void onRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    const auto* p = static_cast<const uint8_t*>(rbuf->data);
+    // The mission id is public (in every packet): an informed outsider uses
+    // the team's, so its forgeries reach the MAC check (bad_mac).
+    const size_t id_end = unik::team::kMissionIdOffset + unik::team::Mission::kIdBytes;
+    if (!learned_mission_ && rbuf->data_size >= static_cast<uint32_t>(id_end + unik::team::kTagBytes)) {
+      std::copy(p + unik::team::kMissionIdOffset, p + id_end, mission_.id.begin());
+      learned_mission_ = true;
+    }
     if (heard_.size() < 256) {
-      const auto* p = static_cast<const uint8_t*>(rbuf->data);
       heard_.push_back({channel, std::vector<uint8_t>(p, p + rbuf->data_size)});
     }
   }
@@ -285,8 +292,8 @@ class Flooder {
       }
       case 3: {  // absurd (negative) row count with the right fingerprint
         std::vector<uint8_t> b = encode(m, meas, &forged_);
-        b[40] = 0xff;
-        b[41] = 0xfe;
+        b[56] = 0xff;  // num_rows after the 56-byte header
+        b[57] = 0xfe;
         return {meas, b};
       }
       case 4: m.y[0] = std::nan(""); return {meas, encode(m, meas, &forged_)};
@@ -303,6 +310,12 @@ class Flooder {
   }
 
  private:
+  static unik::team::Mission ownMission() {
+    unik::team::Mission mission;
+    mission.id.fill(0x42);
+    mission.not_after_utime = INT64_MAX;
+    return mission;
+  }
   static unik::team::TeamKey forgedKey(uint64_t seed) {
     std::array<uint8_t, 32> bytes{};
     unik::Rng rng(seed ^ 0x9e3779b97f4a7c15ULL);
@@ -334,17 +347,16 @@ class Flooder {
                               const unik::team::TeamKey* key) {
     std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
     m.encode(b.data(), 0, static_cast<int>(b.size()));
-    // An outsider: a key and a mission of its own, its packets carry that mission.
-    unik::team::Mission mission;
-    for (auto& byte : mission.id) byte = static_cast<uint8_t>(*key->bytes().data() + (&byte - mission.id.data()));
-    mission.not_after_utime = INT64_MAX;
-    std::copy(mission.id.begin(), mission.id.end(), b.begin() + unik::team::kMissionIdOffset);
-    unik::team::Authenticator(*key, mission).sign(channel, b.data(), b.size());
+    // An outsider's key, under the team's mission id once heard (else its own).
+    std::copy(mission_.id.begin(), mission_.id.end(), b.begin() + unik::team::kMissionIdOffset);
+    unik::team::Authenticator(*key, mission_).sign(channel, b.data(), b.size());
     return b;
   }
 
   unik::Rng rng_;
   unik::team::TeamKey forged_;
+  unik::team::Mission mission_ = ownMission();
+  bool learned_mission_ = false;
   uint64_t counter_ = 0;
   std::vector<std::pair<std::string, std::vector<uint8_t>>> heard_;
 };
