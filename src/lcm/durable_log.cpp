@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include <lcm/eventlog.h>
+#include <sodium.h>
 #include <unik_lcm/estimator_config_t.hpp>
 #include <unik_lcm/measurement_t.hpp>
 
@@ -105,6 +106,39 @@ bool readFile(const std::string& path, std::vector<uint8_t>* file, std::string* 
 
 std::string eventName(int64_t index) { return "event " + std::to_string(index); }
 
+constexpr char kChainMagic[8] = {'U', 'N', 'I', 'K', 'C', 'H', 'N', '1'};
+constexpr size_t kChainRecordBytes = 8 + 8 + kChainHashBytes + kTagBytes;
+using ChainHash = std::array<uint8_t, kChainHashBytes>;
+
+void hashLength(crypto_generichash_state* state, size_t length) {
+  const uint8_t be[4] = {static_cast<uint8_t>(length >> 24), static_cast<uint8_t>(length >> 16),
+                         static_cast<uint8_t>(length >> 8), static_cast<uint8_t>(length)};
+  crypto_generichash_update(state, be, sizeof be);
+}
+
+// BLAKE2b-256 of the previous record's hash and of one event (channel, data).
+ChainHash chainHash(const ChainHash& previous, const std::string& channel, const uint8_t* data, size_t size) {
+  crypto_generichash_state state;
+  crypto_generichash_init(&state, nullptr, 0, kChainHashBytes);
+  crypto_generichash_update(&state, previous.data(), previous.size());
+  hashLength(&state, channel.size());
+  crypto_generichash_update(&state, reinterpret_cast<const uint8_t*>(channel.data()), channel.size());
+  hashLength(&state, size);
+  crypto_generichash_update(&state, data, size);
+  ChainHash out;
+  crypto_generichash_final(&state, out.data(), out.size());
+  return out;
+}
+
+std::vector<uint8_t> chainRecord(int64_t index, const ChainHash& hash, const Authenticator* auth) {
+  std::vector<uint8_t> record(kChainRecordBytes, 0);
+  std::copy(std::begin(kChainMagic), std::end(kChainMagic), record.begin());
+  for (int i = 0; i < 8; ++i) record[8 + i] = static_cast<uint8_t>(static_cast<uint64_t>(index) >> (56 - 8 * i));
+  std::copy(hash.begin(), hash.end(), record.begin() + 16);
+  if (auth) auth->sign(kChainChannel, record.data(), record.size());
+  return record;
+}
+
 bool decodeConfig(const Event& event, const Authenticator* auth, EstimatorConfig* config, std::string* error) {
   RejectReason reason;
   std::string detail;
@@ -179,8 +213,37 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
   std::vector<uint8_t> file;
   if (!readFile(path, &file, error)) return false;
   std::set<std::tuple<int, int64_t, uint64_t>> seen;
+  // The last config or measurement event, waiting for its chain record.
+  struct Pending {
+    bool active = false;
+    bool usable = false;  // passed every check: kept once chained
+    int64_t index = 0;
+    std::string channel;
+    std::vector<uint8_t> data;
+    TeamMeasurement tm;
+  } pending;
+  auto chainBreak = [&](const std::string& what) {
+    ++out->chain_breaks;
+    out->damaged_inside = true;
+    out->warnings.push_back(path + ": " + what);
+  };
+  auto commit = [&] {
+    if (pending.usable && pending.index > 0) {
+      const auto& m = pending.tm.measurement;
+      if (seen.emplace(m.agent_id, pending.tm.boot_epoch, m.sequence).second) {
+        out->measurements.push_back(pending.tm);
+        out->packets.push_back(pending.data);
+      } else {
+        out->warnings.push_back(path + " " + eventName(pending.index) + ": skipped, duplicate of robot " +
+                                std::to_string(m.agent_id) + " sequence " + std::to_string(m.sequence));
+        ++out->skipped;
+      }
+    }
+    pending.active = false;
+  };
   Event event;
   size_t pos = 0;
+  bool tail_damaged = false;
   for (int64_t index = 0; pos < file.size(); ++index) {
     if (!parseEvent(file, pos, &event)) {
       if (index == 0) {
@@ -194,6 +257,7 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
         out->warnings.push_back(path + ": damaged or partly written data after byte " + std::to_string(pos) +
                                 " (" + eventName(index) + ", " + std::to_string(file.size() - pos) +
                                 " bytes to the end) ignored");
+        tail_damaged = true;
         break;
       }
       out->damaged_inside = true;
@@ -203,7 +267,46 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
     }
     pos += event.size;
     out->events = index + 1;
-    out->valid_bytes = static_cast<int64_t>(pos);
+    const uint8_t* data = event.data;
+    const size_t size = event.datalen;
+    if (event.channel == kChainChannel) {
+      const bool well_formed = size == kChainRecordBytes && std::equal(std::begin(kChainMagic), std::end(kChainMagic), data);
+      if (!well_formed || (auth && !auth->verify(kChainChannel, data, size))) {
+        chainBreak(eventName(index) + ": a chain record that is " +
+                   (well_formed ? "not signed with the key (forged)" : "malformed") + "; ignored");
+        continue;
+      }
+      int64_t record_index = 0;
+      for (int i = 0; i < 8; ++i) record_index = static_cast<int64_t>((static_cast<uint64_t>(record_index) << 8) | data[8 + i]);
+      ChainHash record_hash;
+      std::copy(data + 16, data + 16 + kChainHashBytes, record_hash.begin());
+      if (!pending.active) {
+        chainBreak(eventName(index) + ": chain record " + std::to_string(record_index) +
+                   " follows no event (the event before it was deleted or damaged)");
+      } else if (record_index != out->chain_index ||
+                 chainHash(out->chain_hash, pending.channel, pending.data.data(), pending.data.size()) != record_hash) {
+        chainBreak(eventName(pending.index) + " breaks the chain (record " + std::to_string(record_index) +
+                   ", expected " + std::to_string(out->chain_index) +
+                   "): events were deleted, reordered or inserted before it");
+        commit();
+      } else {
+        commit();
+      }
+      out->chain_hash = record_hash;
+      out->chain_index = record_index + 1;
+      out->valid_bytes = static_cast<int64_t>(pos);
+      continue;
+    }
+    if (pending.active) {
+      chainBreak(eventName(pending.index) + " has no chain record (inserted, or its record deleted): skipped");
+      if (pending.usable) ++out->skipped;
+      pending.active = false;
+    }
+    pending.active = true;
+    pending.usable = false;
+    pending.index = index;
+    pending.channel = event.channel;
+    pending.data.assign(data, data + size);
     if (index == 0) {
       if (!decodeConfig(event, auth, &out->config, error)) {
         *error = path + ": " + *error;
@@ -211,8 +314,6 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
       }
       continue;
     }
-    const uint8_t* data = event.data;
-    const size_t size = event.datalen;
     const std::string where = path + " " + eventName(index) + " on " + event.channel + ": ";
     auto skip = [&](const std::string& why) {
       out->warnings.push_back(where + "skipped, " + why);
@@ -233,25 +334,23 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
       continue;
     }
     unik_lcm::measurement_t msg;
-    TeamMeasurement tm;
     if (msg.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size) ||
-        !fromLcm(msg, &tm, &detail)) {
+        !fromLcm(msg, &pending.tm, &detail)) {
       skip("does not decode: " + detail);
       continue;
     }
-    const ValidationResult valid = validateMeasurement(tm.measurement, out->config.grid,
+    const ValidationResult valid = validateMeasurement(pending.tm.measurement, out->config.grid,
                                                        out->config.team_size, out->config.max_rows);
     if (!valid.ok()) {
       skip(std::string(toString(valid.error)) + ": " + valid.detail);
       continue;
     }
-    if (!seen.emplace(tm.measurement.agent_id, tm.boot_epoch, tm.measurement.sequence).second) {
-      skip("duplicate of robot " + std::to_string(tm.measurement.agent_id) + " sequence " +
-           std::to_string(tm.measurement.sequence));
-      continue;
-    }
-    out->measurements.push_back(std::move(tm));
-    out->packets.emplace_back(data, data + size);
+    pending.usable = true;
+  }
+  if (pending.active && pending.index > 0 && !tail_damaged) {
+    // Written, its chain record not (a crash in between): a partial final event.
+    out->warnings.push_back(path + ": the final " + eventName(pending.index) +
+                            " has no chain record (partly written before a crash); ignored");
   }
   if (out->events == 0) {
     *error = path + ": empty log (no estimator config event)";
@@ -311,9 +410,9 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::create(const std::string& pa
   std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
   if (auth) auth->sign(kConfigChannel, bytes.data(), bytes.size());
-  if (!writer->writeEvent(kConfigChannel, bytes, config.created_utime, error)) return nullptr;
+  if (!writer->writeChained(kConfigChannel, bytes, config.created_utime, error)) return nullptr;
   for (const std::vector<uint8_t>& packet : packets) {
-    if (!writer->writeEvent(writer->channel_, packet, nowMicros(), error)) return nullptr;
+    if (!writer->writeChained(writer->channel_, packet, nowMicros(), error)) return nullptr;
   }
   return writer;
 }
@@ -354,6 +453,20 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
              "); move it away or point the log path elsewhere";
     return nullptr;
   }
+  if (contents.chain_index == 0) {
+    // Not even the config's chain record made it (a crash right after
+    // creating the log): nothing to keep, start it again.
+    ::unlink(path.c_str());
+    EstimatorConfig stamped = config;
+    stamped.created_utime = config.created_utime > 0 ? config.created_utime : nowMicros();
+    std::unique_ptr<DurableLogWriter> writer = create(path, stamped, auth, sync, {}, error);
+    if (writer && existing) {
+      *existing = LogContents();
+      existing->config = stamped;
+      existing->warnings.push_back(path + " held only an unchained config (a crash at creation): started again");
+    }
+    return writer;
+  }
   if (contents.damaged_inside) {
     // Keep the damaged file for inspection; go on with what is intact.
     const std::string aside = path + ".damaged-" + std::to_string(nowMicros());
@@ -384,6 +497,8 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
   log->eventcount = contents.events;  // continue the event numbering
   std::unique_ptr<DurableLogWriter> writer(
       new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync));
+  writer->chain_index_ = contents.chain_index;
+  writer->chain_hash_ = contents.chain_hash;
   if (existing) *existing = std::move(contents);
   return writer;
 }
@@ -404,10 +519,22 @@ bool DurableLogWriter::writeEvent(const std::string& channel, const std::vector<
   return true;
 }
 
+bool DurableLogWriter::writeChained(const std::string& channel, const std::vector<uint8_t>& bytes,
+                                    int64_t now_us, std::string* error) {
+  const ChainHash hash = chainHash(chain_hash_, channel, bytes.data(), bytes.size());
+  if (!writeEvent(channel, bytes, now_us, error) ||
+      !writeEvent(kChainChannel, chainRecord(chain_index_, hash, auth_), now_us, error)) {
+    return false;
+  }
+  chain_hash_ = hash;
+  ++chain_index_;
+  return true;
+}
+
 bool DurableLogWriter::append(const TeamMeasurement& m, int64_t now_us, std::string* error) {
   std::vector<uint8_t> bytes;
   if (!encodeMeasurement(m, channel_, auth_, &bytes, error)) return false;
-  return writeEvent(channel_, bytes, now_us, error);
+  return writeChained(channel_, bytes, now_us, error);
 }
 
 }  // namespace team

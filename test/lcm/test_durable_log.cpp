@@ -150,6 +150,7 @@ TEST_F(LogTest, RefusesALogOfAnotherConfigurationNamingTheField) {
 }
 
 std::string run(const std::string& command, int* status);
+std::vector<size_t> eventOffsets(const std::string& path);
 
 // Appends events as lcm-logger would, bypassing the writer (a forger's view).
 void appendRawEvents(const std::string& path, const std::vector<std::vector<uint8_t>>& packets) {
@@ -184,9 +185,52 @@ TEST_F(LogTest, SkipsForgedEventsWhenAKeyIsGiven) {
   ASSERT_TRUE(readDurableLog(path_, &auth_, &log, &error)) << error;
   EXPECT_EQ(log.measurements.size(), 2u);
   EXPECT_EQ(log.skipped, 4);
-  EXPECT_EQ(log.warnings.size(), 4u);
+  EXPECT_EQ(log.chain_breaks, 3);  // inserted after the chain: the last one counts as a partial tail
+  // Without the key the tags are not checked, but the chain still keeps the
+  // inserted events out.
   ASSERT_TRUE(readDurableLog(path_, nullptr, &log, &error));
-  EXPECT_EQ(log.measurements.size(), 6u);
+  EXPECT_EQ(log.measurements.size(), 2u);
+  EXPECT_EQ(log.chain_breaks, 3);
+}
+
+// Finding 4: events are chained, so deleting or reordering whole events
+// (each with its chain record) shows, and reopening salvages the rest.
+TEST_F(LogTest, TheChainShowsDeletedAndReorderedEvents) {
+  std::string error;
+  const auto all = measurements(6);
+  {
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error);
+    for (const auto& m : all) ASSERT_TRUE(writer->append(m, 1, &error));
+  }
+  std::ifstream in(path_, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  const std::vector<size_t> at = eventOffsets(path_);
+  ASSERT_EQ(at.size(), 14u);  // config, then 7 (event, chain record) pairs
+  auto pair = [&](int k) { return bytes.substr(at[2 + 2 * k], (k == 5 ? bytes.size() : at[4 + 2 * k]) - at[2 + 2 * k]); };
+  const std::string head = bytes.substr(0, at[2]);
+  const std::string deleted = head + pair(0) + pair(1) + pair(3) + pair(4) + pair(5);
+  const std::string reordered = head + pair(0) + pair(2) + pair(1) + pair(3) + pair(4) + pair(5);
+  for (const auto& [name, text] : {std::make_pair(std::string("deleted"), deleted), std::make_pair(std::string("reordered"), reordered)}) {
+    const std::string path = dir_ + "/" + name + ".lcmlog";
+    {
+      std::ofstream out(path, std::ios::binary);
+      out << text;
+    }
+    chmod(path.c_str(), 0600);
+    LogContents log;
+    ASSERT_TRUE(readDurableLog(path, &auth_, &log, &error)) << error;
+    EXPECT_GE(log.chain_breaks, 1) << name;
+    EXPECT_TRUE(log.damaged_inside) << name;
+    std::string joined;
+    for (const auto& w : log.warnings) joined += w + "\n";
+    EXPECT_NE(joined.find("deleted, reordered or inserted"), std::string::npos) << joined;
+    LogContents existing;
+    ASSERT_TRUE(DurableLogWriter::open(path, config_, &auth_, true, &existing, &error)) << error;
+    ASSERT_TRUE(readDurableLog(path, &auth_, &log, &error)) << error;
+    EXPECT_EQ(log.chain_breaks, 0) << name << ": the salvaged log is chained afresh";
+    EXPECT_EQ(log.measurements.size(), name == "deleted" ? 5u : 6u);
+  }
 }
 
 // Finding 4: the config event is signed for the mission; a forged or
@@ -254,10 +298,10 @@ TEST_F(LogTest, DamageInsideIsMovedAsideAndTheIntactEventsAreSalvaged) {
     for (const auto& m : all) ASSERT_TRUE(writer->append(m, 1, &error));
   }
   const std::vector<size_t> offsets = eventOffsets(path_);
-  ASSERT_EQ(offsets.size(), 11u);
+  ASSERT_EQ(offsets.size(), 22u);  // config and 10 measurements, each with its chain record
   {
     std::fstream f(path_, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(static_cast<std::streamoff>(offsets[4] + 1));  // the sync word of measurement 3
+    f.seekp(static_cast<std::streamoff>(offsets[2 + 2 * 3] + 1));  // the sync word of measurement 3
     f.put('\x00');
   }
   LogContents existing;
@@ -349,15 +393,17 @@ TEST_F(LogTest, IsAnOrdinaryLcmLog) {
   std::vector<std::string> channels;
   while (const lcm::LogEvent* event = file.readNextEvent()) {
     channels.push_back(event->channel);
-    if (channels.size() > 1) {
-      EXPECT_TRUE(auth_.verify(event->channel, static_cast<const uint8_t*>(event->data),
-                               static_cast<size_t>(event->datalen)));
+    // Every event is signed for the mission, the config and chain records too.
+    EXPECT_TRUE(auth_.verify(event->channel, static_cast<const uint8_t*>(event->data),
+                             static_cast<size_t>(event->datalen)));
+    if (event->channel == std::string("UNIK_TEAM_MEAS")) {
       EXPECT_EQ(event->timestamp, 1234);
     }
   }
-  ASSERT_EQ(channels.size(), 6u);
+  ASSERT_EQ(channels.size(), 12u);
   EXPECT_EQ(channels[0], kConfigChannel);
-  EXPECT_EQ(channels[1], "UNIK_TEAM_MEAS");
+  EXPECT_EQ(channels[1], kChainChannel);
+  EXPECT_EQ(channels[2], "UNIK_TEAM_MEAS");
 }
 
 std::string run(const std::string& command, int* status) {

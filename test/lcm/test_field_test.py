@@ -92,7 +92,7 @@ class FieldTestBase(unittest.TestCase):
         self.assertGreater((out / "team.lcmlog").stat().st_size, 0)
         return summary, output
 
-    def assert_other_mission_changes_nothing(self, robots, *extra):
+    def assert_other_mission_changes_nothing(self, robots, delay_s, *extra):
         """Issue 14: mission B runs with mission A's team key while A's team
         log is played into B's network by lcm-logplayer from one more
         namespace: each of A's packets is refused by every robot of B
@@ -101,7 +101,8 @@ class FieldTestBase(unittest.TestCase):
         a, _ = self.field_test("--robots", str(robots), "--seed", "7", *extra, out=a_out, expect_rc=None)
         played = sum(1 for _ in team_log_events(a_out / "team.lcmlog"))
         self.assertGreater(played, 100)
-        player = f"{ROOT / '.deps' / 'lcm' / 'bin' / 'lcm-logplayer'} -s 2 {a_out / 'team.lcmlog'}"
+        # Played once B's bridges listen (delay_s after the start).
+        player = f"sleep {delay_s} && {ROOT / '.deps' / 'lcm' / 'bin' / 'lcm-logplayer'} -s 4 {a_out / 'team.lcmlog'}"
         b, _ = self.field_test("--robots", str(robots), "--seed", "7", "--key", str(a_out / "team.key"),
                                "--adversary", player, *extra, out=b_out, expect_rc=None)
         self.assertNotEqual((a_out / "mission").read_text().split()[1], (b_out / "mission").read_text().split()[1])
@@ -155,7 +156,8 @@ class FieldTest(FieldTestBase):
         self.assertEqual(summary["robots"]["2"]["measurements_from_peers"], 160)
 
     def test_an_adversary_changes_no_belief(self):
-        flood = f"{ROOT / 'scripts' / 'run'} unik_lcm_tool flood --seconds 10 --rate 300 --seed 5"
+        flood = (f"{ROOT / 'scripts' / 'run'} unik_lcm_tool flood --seconds 10 --rate 300 --seed 5 "
+                 f"--mission {self.out / 'mission'}")  # the mission id is public
         summary, _ = self.field_test("--robots", "3", "--adversary", flood, "--seed", "5")
         # No foreign measurement reached any log: beliefs are functions of the
         # genuine measurements only.
@@ -166,7 +168,7 @@ class FieldTest(FieldTestBase):
                 self.assertGreater(rejected.get(reason, 0), 0, f"robot {r}: {rejected}")
 
     def test_another_missions_traffic_with_the_same_key_changes_nothing(self):
-        self.assert_other_mission_changes_nothing(3)
+        self.assert_other_mission_changes_nothing(3, 0)
 
     def test_everything_twice_and_reordered_gives_the_same_posterior(self):
         summary, _ = self.field_test("--robots", "3", "--duplicate", "1", "--reorder", "0.5", "--seed", "6")
@@ -235,7 +237,7 @@ class FieldTestRos(FieldTestBase):
     BACKEND = "ros"
 
     def test_another_missions_traffic_with_the_same_key_changes_nothing(self):
-        self.assert_other_mission_changes_nothing(2, "--measurements", "60")
+        self.assert_other_mission_changes_nothing(2, 6)
 
     def assert_durable(self, summary, robots):
         """Each robot's belief is what its durable log rebuilds, and every
@@ -290,7 +292,8 @@ class FieldTestRos(FieldTestBase):
         self.assertEqual(len(keys), 450)
 
     def test_an_adversary_changes_no_belief(self):
-        flood = f"{ROOT / 'scripts' / 'run'} unik_lcm_tool flood --seconds 10 --rate 300 --seed 5"
+        flood = (f"{ROOT / 'scripts' / 'run'} unik_lcm_tool flood --seconds 10 --rate 300 --seed 5 "
+                 f"--mission {self.out / 'mission'}")  # the mission id is public
         summary, _ = self.field_test("--robots", "3", "--adversary", flood, "--seed", "5", expect_rc=None)
         # Only the robots' own measurements reached any log, and each belief
         # is exactly what its log rebuilds.

@@ -8,6 +8,7 @@
 // before append() returns. With a key the config event is signed too (for
 // the mission of the key), and a reader with the key verifies every event.
 // The file is created 0600; an existing one must belong to this user.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -24,6 +25,13 @@ namespace team {
 class Authenticator;
 
 constexpr char kConfigChannel[] = "UNIK_LOG_CONFIG";
+// After the config and after every measurement event: a chain record
+// ("UNIKCHN1", int64 index, BLAKE2b-256 of the previous record's hash and of
+// the event before it, tag over kChainChannel), so that deleting,
+// reordering or inserting events shows; a reader with the key checks the
+// tags too. Bridges never subscribe to it (lcm-logplayer plays it harmlessly).
+constexpr char kChainChannel[] = "UNIK_LOG_CHAIN";
+constexpr size_t kChainHashBytes = 32;
 
 // Grid cells above which a log's config is refused (a dense covariance of
 // n^2 doubles: 10000 cells are 800 MB), so a forged config cannot exhaust memory.
@@ -38,6 +46,9 @@ struct LogContents {
   int64_t valid_bytes = 0;                    // [bytes] end of the last complete event
   int64_t skipped = 0;                        // measurement events not used (each has a warning)
   int64_t damaged_bytes = 0;                  // [bytes] unreadable data (tail included)
+  int64_t chain_breaks = 0;                   // events deleted, reordered or inserted (each has a warning)
+  int64_t chain_index = 0;                    // index of the next chain record
+  std::array<uint8_t, kChainHashBytes> chain_hash{};  // hash of the last chain record
   bool damaged_inside = false;                // unreadable data followed by intact events
   bool verified = false;                      // read with a key: config and measurements verified
 };
@@ -89,12 +100,17 @@ class DurableLogWriter {
                                                   std::string* error);
   bool writeEvent(const std::string& channel, const std::vector<uint8_t>& bytes, int64_t now_us,
                   std::string* error);
+  // The event and its chain record.
+  bool writeChained(const std::string& channel, const std::vector<uint8_t>& bytes, int64_t now_us,
+                    std::string* error);
 
   std::string path_;
   _lcm_eventlog_t* log_;
   std::string channel_;
   const Authenticator* auth_;
   bool sync_;
+  int64_t chain_index_ = 0;
+  std::array<uint8_t, kChainHashBytes> chain_hash_{};
 };
 
 // Writes `cell,mean,variance` rows (17 significant digits) of an estimator's

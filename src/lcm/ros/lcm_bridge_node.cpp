@@ -142,10 +142,10 @@ void LcmBridgeNode::restoreFromDurableLog() {
   }
   if (!mode_warning.empty()) ROS_WARN("%s", mode_warning.c_str());
   for (const std::string& w : log.warnings) ROS_WARN("durable log: %s", w.c_str());
-  if (log.skipped > 0 || log.damaged_bytes > 0) {
-    ROS_WARN("durable log %s: %ld events skipped and %ld bytes damaged (see above); restoring the %zu verified "
-             "measurements only", params_.durable_log.c_str(), static_cast<long>(log.skipped),
-             static_cast<long>(log.damaged_bytes), log.measurements.size());
+  if (log.skipped > 0 || log.damaged_bytes > 0 || log.chain_breaks > 0) {
+    ROS_WARN("durable log %s: %ld events skipped, %ld bytes damaged, %ld chain breaks (see above); restoring the "
+             "%zu verified measurements only", params_.durable_log.c_str(), static_cast<long>(log.skipped),
+             static_cast<long>(log.damaged_bytes), static_cast<long>(log.chain_breaks), log.measurements.size());
   }
   uint64_t restored = 0, own = 0;
   for (size_t i = 0; i < log.measurements.size(); ++i) {

@@ -40,7 +40,7 @@ const char kUsage[] =
     "       unik_lcm_tool agent --robot R --team N --key FILE --mission FILE [--url URL] [--seconds S]\n"
     "                     [--count N] [--rate HZ] [--start-after S] [--seed S] [--grid WxH]\n"
     "                     [--targets K] [--budget BYTES_PER_S] [--log FILE] [--out DIR]\n"
-    "       unik_lcm_tool flood [--url URL] [--seconds S] [--rate HZ] [--seed S]\n"
+    "       unik_lcm_tool flood [--url URL] [--seconds S] [--rate HZ] [--seed S] [--mission FILE]\n"
     "  --url        LCM URL (default: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=1)\n"
     "  agent: takes --count measurements (default 60) at --rate Hz (default 5) after\n"
     "  --start-after seconds, runs --seconds (default 20) in all, then writes\n"
@@ -257,17 +257,13 @@ int agent(int argc, char** argv) {
 // Packets no teammate may accept: every reject path of the receiver.
 class Flooder {
  public:
-  explicit Flooder(uint64_t seed) : rng_(seed), forged_(forgedKey(seed)) {}
+  // `mission`: the team's (public) mission id, so that forgeries reach the
+  // MAC check (bad_mac); else an id of its own (wrong_mission).
+  Flooder(uint64_t seed, const unik::team::Mission* mission)
+      : rng_(seed), forged_(forgedKey(seed)), mission_(mission ? *mission : ownMission()) {}
 
   void onRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
     const auto* p = static_cast<const uint8_t*>(rbuf->data);
-    // The mission id is public (in every packet): an informed outsider uses
-    // the team's, so its forgeries reach the MAC check (bad_mac).
-    const size_t id_end = unik::team::kMissionIdOffset + unik::team::Mission::kIdBytes;
-    if (!learned_mission_ && rbuf->data_size >= static_cast<uint32_t>(id_end + unik::team::kTagBytes)) {
-      std::copy(p + unik::team::kMissionIdOffset, p + id_end, mission_.id.begin());
-      learned_mission_ = true;
-    }
     if (heard_.size() < 256) {
       heard_.push_back({channel, std::vector<uint8_t>(p, p + rbuf->data_size)});
     }
@@ -347,7 +343,7 @@ class Flooder {
                               const unik::team::TeamKey* key) {
     std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
     m.encode(b.data(), 0, static_cast<int>(b.size()));
-    // An outsider's key, under the team's mission id once heard (else its own).
+    // An outsider's key, under the mission id it was given (else its own).
     std::copy(mission_.id.begin(), mission_.id.end(), b.begin() + unik::team::kMissionIdOffset);
     unik::team::Authenticator(*key, mission_).sign(channel, b.data(), b.size());
     return b;
@@ -355,8 +351,7 @@ class Flooder {
 
   unik::Rng rng_;
   unik::team::TeamKey forged_;
-  unik::team::Mission mission_ = ownMission();
-  bool learned_mission_ = false;
+  unik::team::Mission mission_;
   uint64_t counter_ = 0;
   std::vector<std::pair<std::string, std::vector<uint8_t>>> heard_;
 };
@@ -364,7 +359,9 @@ class Flooder {
 int flood(int argc, char** argv) {
   Args args;
   std::string error;
-  if (!parseArgs(argc, argv, 2, {"--url", "--seconds", "--rate", "--seed"}, &args, &error)) return usage(error);
+  if (!parseArgs(argc, argv, 2, {"--url", "--seconds", "--rate", "--seed", "--mission"}, &args, &error)) {
+    return usage(error);
+  }
   double seconds, rate, seed;
   if (!toNumber(args.get("--seconds", "10"), 0.1, 86400, &seconds)) return usage("--seconds must be in [0.1, 86400]");
   if (!toNumber(args.get("--rate", "500"), 1, 100000, &rate)) return usage("--rate must be in [1, 100000]");
@@ -375,7 +372,12 @@ int flood(int argc, char** argv) {
     std::cerr << "unik_lcm_tool: LCM could not start on " << url << "\n";
     return 1;
   }
-  Flooder flooder(static_cast<uint64_t>(seed));
+  unik::team::Mission mission;
+  if (args.has("--mission") && !unik::team::Mission::load(args.get("--mission", ""), &mission, &error)) {
+    std::cerr << "unik_lcm_tool: " << error << "\n";
+    return 1;
+  }
+  Flooder flooder(static_cast<uint64_t>(seed), args.has("--mission") ? &mission : nullptr);
   lcm.subscribe("UNIK_TEAM_.*", &Flooder::onRaw, &flooder);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);

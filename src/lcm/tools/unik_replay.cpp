@@ -36,7 +36,8 @@ const char kUsage[] =
     "  --targets L  the true target cells (comma-separated, may be empty): also writes\n"
     "               DIR/recovery.json {\"recovered\", \"estimated_support\", \"targets\"}\n"
     "A config of more than 10000 grid cells is refused. Exit status: 0 every event was used,\n"
-    "1 error, 2 usage, 3 the belief was written but events were skipped or data damaged (listed).\n";
+    "1 error, 2 usage, 3 the belief was written but events were skipped, data damaged or the\n"
+    "event chain broken (each listed).\n";
 
 int usage(const std::string& message) {
   std::cerr << "unik_replay: " << message << "\n" << kUsage;
@@ -198,9 +199,10 @@ int main(int argc, char** argv) {
     sep = ", ";
   }
   std::cout << "); wrote " << csv << " and " << png << "\n";
-  if (log.skipped > 0 || log.damaged_bytes > 0) {
-    std::cerr << "unik_replay: " << log.skipped << " measurement events skipped and " << log.damaged_bytes
-              << " bytes damaged (warnings above say why); the belief holds only what was used\n";
+  if (log.skipped > 0 || log.damaged_bytes > 0 || log.chain_breaks > 0) {
+    std::cerr << "unik_replay: " << log.skipped << " measurement events skipped, " << log.damaged_bytes
+              << " bytes damaged, " << log.chain_breaks
+              << " chain breaks (warnings above say why); the belief holds only what was used\n";
     return 3;
   }
   if (!auth) std::cerr << "unik_replay: note: no --key/--mission given, the events were not verified\n";
