@@ -60,7 +60,10 @@ struct LogContents {
 // validateMeasurement against the config (or, with `auth`, the mission or
 // the tag) are skipped with a warning; unreadable bytes are skipped up to
 // the next intact event (damaged_inside) or, at the end, ignored as a
-// partly written tail, both with a warning.
+// partly written tail, both with a warning. A chain break (an event
+// deleted, reordered or inserted; an event without its chain record is
+// skipped) is counted in chain_breaks with a warning and sets
+// damaged_inside; a final event without its record is a partial tail.
 bool readDurableLog(const std::string& path, const Authenticator* auth, LogContents* out,
                     std::string* error);
 
