@@ -92,7 +92,7 @@ class FieldTestBase(unittest.TestCase):
         self.assertGreater((out / "team.lcmlog").stat().st_size, 0)
         return summary, output
 
-    def assert_other_mission_changes_nothing(self, robots, delay_s, *extra):
+    def assert_other_mission_changes_nothing(self, robots, delay_s, *extra, same_beliefs=False):
         """Issue 14: mission B runs with mission A's team key while A's team
         log is played into B's network by lcm-logplayer from one more
         namespace: each of A's packets is refused by every robot of B
@@ -111,6 +111,14 @@ class FieldTestBase(unittest.TestCase):
         for r in range(robots):
             rejected = b["robots"][str(r)]["rejected"]
             self.assertEqual(rejected.get("wrong_mission", 0), played, f"robot {r}: {rejected}")
+            if same_beliefs:  # the agents' actions follow the seed: B believes exactly what A did
+                diff = field_test_module().max_difference(
+                    field_test_module().read_belief(a_out / f"robot_{r}" / "belief_final.csv"),
+                    field_test_module().read_belief(b_out / f"robot_{r}" / "belief_final.csv"))
+                self.assertIsNotNone(diff)
+                # Up to the integration order (measured: ~1e-15); one
+                # measurement more or less moves a belief far more.
+                self.assertLess(diff, 1e-4, f"robot {r}")
 
     def assert_team_converged(self, summary, robots, recovered=True):
         self.assertTrue(summary["same_measurements"], summary)
@@ -168,7 +176,7 @@ class FieldTest(FieldTestBase):
                 self.assertGreater(rejected.get(reason, 0), 0, f"robot {r}: {rejected}")
 
     def test_another_missions_traffic_with_the_same_key_changes_nothing(self):
-        self.assert_other_mission_changes_nothing(3, 0)
+        self.assert_other_mission_changes_nothing(3, 0, same_beliefs=True)
 
     def test_everything_twice_and_reordered_gives_the_same_posterior(self):
         summary, _ = self.field_test("--robots", "3", "--duplicate", "1", "--reorder", "0.5", "--seed", "6")
