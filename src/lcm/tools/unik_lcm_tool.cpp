@@ -5,7 +5,9 @@
 //                      durable log; prints a JSON summary at the end
 //   flood  ...         an adversary: garbage, truncated, foreign, absurd and
 //                      forged packets plus replays of what it hears
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -27,6 +29,7 @@
 #include "unik_search/core/world.hpp"
 #include "unik_search/lcm/durable_log.hpp"
 #include "unik_search/lcm/lcm_transport.hpp"
+#include "unik_search/lcm/packet.hpp"
 
 namespace {
 
@@ -34,15 +37,15 @@ using unik::team::nowMicros;
 
 const char kUsage[] =
     "usage: unik_lcm_tool keygen FILE\n"
-    "       unik_lcm_tool agent --robot R --team N --key FILE [--url URL] [--seconds S]\n"
+    "       unik_lcm_tool agent --robot R --team N --key FILE --mission FILE [--url URL] [--seconds S]\n"
     "                     [--count N] [--rate HZ] [--start-after S] [--seed S] [--grid WxH]\n"
     "                     [--targets K] [--budget BYTES_PER_S] [--log FILE] [--out DIR]\n"
-    "       unik_lcm_tool flood [--url URL] [--seconds S] [--rate HZ] [--seed S]\n"
+    "       unik_lcm_tool flood [--url URL] [--seconds S] [--rate HZ] [--seed S] [--mission FILE]\n"
     "  --url        LCM URL (default: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=1)\n"
     "  agent: takes --count measurements (default 60) at --rate Hz (default 5) after\n"
     "  --start-after seconds, runs --seconds (default 20) in all, then writes\n"
     "  DIR/summary.json and DIR/belief_final.csv; the world is drawn from --seed (same\n"
-    "  seed: same ground truth on every robot).\n";
+    "  seed: same ground truth on every robot). keygen FILE is unik_keygen team FILE.\n";
 
 volatile std::sig_atomic_t g_stop = 0;
 void onSignal(int) { g_stop = 1; }
@@ -109,14 +112,14 @@ int agent(int argc, char** argv) {
   Args args;
   std::string error;
   if (!parseArgs(argc, argv, 2,
-                 {"--robot", "--team", "--key", "--url", "--seconds", "--count", "--rate",
+                 {"--robot", "--team", "--key", "--mission", "--url", "--seconds", "--count", "--rate",
                   "--start-after", "--seed", "--grid", "--targets", "--budget", "--log", "--out"},
                  &args, &error)) {
     return usage(error);
   }
   double robot, team, seconds, count, rate, start_after, seed, targets, budget;
-  if (!args.has("--robot") || !args.has("--team") || !args.has("--key")) {
-    return usage("agent needs --robot, --team and --key");
+  if (!args.has("--robot") || !args.has("--team") || !args.has("--key") || !args.has("--mission")) {
+    return usage("agent needs --robot, --team, --key and --mission");
   }
   if (!toNumber(args.get("--team", ""), 1, 1024, &team)) return usage("--team must be in [1, 1024]");
   if (!toNumber(args.get("--robot", ""), 0, team - 1, &robot)) return usage("--robot must be in [0, team)");
@@ -138,7 +141,12 @@ int agent(int argc, char** argv) {
     std::cerr << "unik_lcm_tool: " << error << "\n";
     return 1;
   }
-  const unik::team::Authenticator auth(key);
+  unik::team::Mission mission;
+  if (!unik::team::Mission::load(args.get("--mission", ""), &mission, &error)) {
+    std::cerr << "unik_lcm_tool: " << error << "\n";
+    return 1;
+  }
+  const unik::team::Authenticator auth(key, mission);
   const unik::SensorModel sensor_model;
   const unik::ActionSet actions(grid, sensor_model.fov);
   unik::Rng world_rng(unik::deriveSeed(static_cast<uint64_t>(seed), 0));
@@ -170,9 +178,10 @@ int agent(int argc, char** argv) {
       std::cerr << "unik_lcm_tool: " << error << "\n";
       return 1;
     }
-    for (const auto& m : existing.measurements) {
-      estimator->integrate(m.measurement);
-      if (!link.restore(m, &error)) std::cerr << "unik_lcm_tool: warning: " << error << "\n";
+    for (const std::string& w : existing.warnings) std::cerr << "unik_lcm_tool: warning: " << w << "\n";
+    for (size_t i = 0; i < existing.measurements.size(); ++i) {
+      estimator->integrate(existing.measurements[i].measurement);
+      if (!link.restore(existing.packets[i], &error)) std::cerr << "unik_lcm_tool: warning: " << error << "\n";
     }
   }
   const std::string url = unik::team::withReceiveBuffer(args.get("--url", defaultUrl()), 4 << 20);
@@ -248,11 +257,14 @@ int agent(int argc, char** argv) {
 // Packets no teammate may accept: every reject path of the receiver.
 class Flooder {
  public:
-  explicit Flooder(uint64_t seed) : rng_(seed), forged_(forgedKey(seed)) {}
+  // `mission`: the team's (public) mission id, so that forgeries reach the
+  // MAC check (bad_mac); else an id of its own (wrong_mission).
+  Flooder(uint64_t seed, const unik::team::Mission* mission)
+      : rng_(seed), forged_(forgedKey(seed)), mission_(mission ? *mission : ownMission()) {}
 
   void onRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    const auto* p = static_cast<const uint8_t*>(rbuf->data);
     if (heard_.size() < 256) {
-      const auto* p = static_cast<const uint8_t*>(rbuf->data);
       heard_.push_back({channel, std::vector<uint8_t>(p, p + rbuf->data_size)});
     }
   }
@@ -276,8 +288,8 @@ class Flooder {
       }
       case 3: {  // absurd (negative) row count with the right fingerprint
         std::vector<uint8_t> b = encode(m, meas, &forged_);
-        b[40] = 0xff;
-        b[41] = 0xfe;
+        b[56] = 0xff;  // num_rows after the 56-byte header
+        b[57] = 0xfe;
         return {meas, b};
       }
       case 4: m.y[0] = std::nan(""); return {meas, encode(m, meas, &forged_)};
@@ -294,6 +306,12 @@ class Flooder {
   }
 
  private:
+  static unik::team::Mission ownMission() {
+    unik::team::Mission mission;
+    mission.id.fill(0x42);
+    mission.not_after_utime = INT64_MAX;
+    return mission;
+  }
   static unik::team::TeamKey forgedKey(uint64_t seed) {
     std::array<uint8_t, 32> bytes{};
     unik::Rng rng(seed ^ 0x9e3779b97f4a7c15ULL);
@@ -325,12 +343,15 @@ class Flooder {
                               const unik::team::TeamKey* key) {
     std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
     m.encode(b.data(), 0, static_cast<int>(b.size()));
-    unik::team::Authenticator(*key).sign(channel, b.data(), b.size());
+    // An outsider's key, under the mission id it was given (else its own).
+    std::copy(mission_.id.begin(), mission_.id.end(), b.begin() + unik::team::kMissionIdOffset);
+    unik::team::Authenticator(*key, mission_).sign(channel, b.data(), b.size());
     return b;
   }
 
   unik::Rng rng_;
   unik::team::TeamKey forged_;
+  unik::team::Mission mission_;
   uint64_t counter_ = 0;
   std::vector<std::pair<std::string, std::vector<uint8_t>>> heard_;
 };
@@ -338,7 +359,9 @@ class Flooder {
 int flood(int argc, char** argv) {
   Args args;
   std::string error;
-  if (!parseArgs(argc, argv, 2, {"--url", "--seconds", "--rate", "--seed"}, &args, &error)) return usage(error);
+  if (!parseArgs(argc, argv, 2, {"--url", "--seconds", "--rate", "--seed", "--mission"}, &args, &error)) {
+    return usage(error);
+  }
   double seconds, rate, seed;
   if (!toNumber(args.get("--seconds", "10"), 0.1, 86400, &seconds)) return usage("--seconds must be in [0.1, 86400]");
   if (!toNumber(args.get("--rate", "500"), 1, 100000, &rate)) return usage("--rate must be in [1, 100000]");
@@ -349,7 +372,12 @@ int flood(int argc, char** argv) {
     std::cerr << "unik_lcm_tool: LCM could not start on " << url << "\n";
     return 1;
   }
-  Flooder flooder(static_cast<uint64_t>(seed));
+  unik::team::Mission mission;
+  if (args.has("--mission") && !unik::team::Mission::load(args.get("--mission", ""), &mission, &error)) {
+    std::cerr << "unik_lcm_tool: " << error << "\n";
+    return 1;
+  }
+  Flooder flooder(static_cast<uint64_t>(seed), args.has("--mission") ? &mission : nullptr);
   lcm.subscribe("UNIK_TEAM_.*", &Flooder::onRaw, &flooder);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
