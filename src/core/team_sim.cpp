@@ -89,12 +89,6 @@ int TrialTrace::firstRecovery() const {
   return -1;
 }
 
-void occupancySensorFromUnik(MethodParams* params) {
-  params->occupancy.target_detection = params->unik.detection;
-  params->occupancy.empty_detection = params->unik.detection;
-  params->occupancy.location.radial_sigma_cells = params->unik.swap_radial_sigma_cells;
-}
-
 std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeometry& grid,
                                          const MethodParams& params) {
   switch (method) {

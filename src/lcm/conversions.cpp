@@ -117,6 +117,7 @@ std::string text(bool v) { return v ? "true" : "false"; }
 std::vector<std::pair<std::string, std::string>> configFields(const EstimatorConfig& c) {
   const UnikParams& u = c.params.unik;
   const NatsParams& n = c.params.nats;
+  const OccupancyParams& o = c.params.occupancy;
   return {{"robot_id", text(c.robot_id)},
           {"team_size", text(c.team_size)},
           {"inference", toString(c.inference)},
@@ -143,7 +144,14 @@ std::vector<std::pair<std::string, std::string>> configFields(const EstimatorCon
           {"nats_em_iterations", text(n.em_iterations)},
           {"nats_initial_gamma", text(n.initial_gamma)},
           {"nats_detection_coefficient", text(n.detection.coefficient)},
-          {"nats_detection_exponent", text(n.detection.exponent)}};
+          {"nats_detection_exponent", text(n.detection.exponent)},
+          {"occupancy_prior_probability", text(o.prior_probability)},
+          {"occupancy_target_detection_coefficient", text(o.target_detection.coefficient)},
+          {"occupancy_target_detection_exponent", text(o.target_detection.exponent)},
+          {"occupancy_empty_detection_coefficient", text(o.empty_detection.coefficient)},
+          {"occupancy_empty_detection_exponent", text(o.empty_detection.exponent)},
+          {"occupancy_location_sigma_cells", text(o.location.radial_sigma_cells)},
+          {"occupancy_support_rule", toString(o.support_rule)}};
 }
 
 std::string configDifference(const EstimatorConfig& a, const EstimatorConfig& b) {
@@ -191,6 +199,14 @@ void toLcm(const EstimatorConfig& c, unik_lcm::estimator_config_t* out) {
   out->nats_initial_gamma = n.initial_gamma;
   out->nats_detection_coefficient = n.detection.coefficient;
   out->nats_detection_exponent = n.detection.exponent;
+  const OccupancyParams& o = c.params.occupancy;
+  out->occupancy_prior_probability = o.prior_probability;
+  out->occupancy_target_detection_coefficient = o.target_detection.coefficient;
+  out->occupancy_target_detection_exponent = o.target_detection.exponent;
+  out->occupancy_empty_detection_coefficient = o.empty_detection.coefficient;
+  out->occupancy_empty_detection_exponent = o.empty_detection.exponent;
+  out->occupancy_location_sigma_cells = o.location.radial_sigma_cells;
+  out->occupancy_support_rule = toString(o.support_rule);
 }
 
 bool fromLcm(const unik_lcm::estimator_config_t& in, EstimatorConfig* out, std::string* error) {
@@ -236,7 +252,17 @@ bool fromLcm(const unik_lcm::estimator_config_t& in, EstimatorConfig* out, std::
   n.initial_gamma = in.nats_initial_gamma;
   n.detection.coefficient = in.nats_detection_coefficient;
   n.detection.exponent = in.nats_detection_exponent;
-  occupancySensorFromUnik(&c.params);
+  OccupancyParams& o = c.params.occupancy;
+  if (!parseSupportRule(in.occupancy_support_rule, &o.support_rule)) {
+    *error = "unknown occupancy support rule '" + in.occupancy_support_rule + "'";
+    return false;
+  }
+  o.prior_probability = in.occupancy_prior_probability;
+  o.target_detection.coefficient = in.occupancy_target_detection_coefficient;
+  o.target_detection.exponent = in.occupancy_target_detection_exponent;
+  o.empty_detection.coefficient = in.occupancy_empty_detection_coefficient;
+  o.empty_detection.exponent = in.occupancy_empty_detection_exponent;
+  o.location.radial_sigma_cells = in.occupancy_location_sigma_cells;
   const std::string invalid = c.validate();
   if (!invalid.empty()) {
     *error = "estimator config: " + invalid;

@@ -257,9 +257,11 @@ InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sens
                        unik::toString(unik::SwapWeighting::kRadialGaussian)});
   }
   reader.checkPositive("inference/lu/constant_variance", unik.constant_variance);
-  // occupancy: the sensor's model, the default prior (the LCM estimator config
-  // carries no occupancy fields, so replays rebuild it exactly).
-  unik::occupancySensorFromUnik(&out.params);
+  // occupancy: the sensor's model (target and empty-cell noise, r_u, from
+  // methodParamsForSensor above); the LCM estimator config carries them.
+  unik::OccupancyParams& occupancy = out.params.occupancy;
+  reader.get("inference/occupancy/prior_probability", &occupancy.prior_probability);
+  reader.checkRange("inference/occupancy/prior_probability", occupancy.prior_probability, 1e-9, 1.0 - 1e-9);
 
   unik::NatsParams& nats = out.params.nats;
   reader.get("inference/nats/a", &nats.a);

@@ -325,15 +325,19 @@ TEST(Conversions, EstimatorConfigRoundTripsEveryField) {
   EXPECT_NE(error.find("kalman"), std::string::npos);
 }
 
-// The occupancy filter has no fields of its own in estimator_config_t: its
-// sensor model is derived from UnIK's (occupancySensorFromUnik) and its prior
-// and support rule are the defaults. A new OccupancyParams field needs one.
+// Every OccupancyParams field travels in estimator_config_t (configFields):
+// a new field needs one there too.
 static_assert(sizeof(OccupancyParams) == 56, "OccupancyParams changed: update estimator_config_t and configFields");
 
 TEST(Conversions, OccupancyConfigRebuildsTheSameFilterModel) {
   EstimatorConfig in = unusualConfig();
   in.inference = InferenceMethod::kOccupancy;
-  occupancySensorFromUnik(&in.params);
+  OccupancyParams& p = in.params.occupancy;
+  p.prior_probability = 0.031;
+  p.target_detection = {0.004, 2.5};
+  p.empty_detection = {0.0007, 1.5};
+  p.location.radial_sigma_cells = 0.8;
+  p.support_rule = SupportRule::kMaxHalf;
   unik_lcm::estimator_config_t msg;
   toLcm(in, &msg);
   EXPECT_EQ(msg.inference, "occupancy");
@@ -342,10 +346,19 @@ TEST(Conversions, OccupancyConfigRebuildsTheSameFilterModel) {
   ASSERT_TRUE(fromLcm(msg, &out, &error)) << error;
   EXPECT_EQ(out.inference, InferenceMethod::kOccupancy);
   const OccupancyParams& o = out.params.occupancy;
+  EXPECT_EQ(o.prior_probability, 0.031);
   EXPECT_EQ(o.target_detection.coefficient, 0.004);
+  EXPECT_EQ(o.target_detection.exponent, 2.5);
+  EXPECT_EQ(o.empty_detection.coefficient, 0.0007);
   EXPECT_EQ(o.empty_detection.exponent, 1.5);
   EXPECT_EQ(o.location.radial_sigma_cells, 0.8);
-  EXPECT_EQ(o.prior_probability, OccupancyParams{}.prior_probability);
+  EXPECT_EQ(o.support_rule, SupportRule::kMaxHalf);
+  EXPECT_EQ(configDifference(in, out), "");
+  out.params.occupancy.empty_detection.coefficient = 0.0008;
+  EXPECT_NE(configDifference(in, out).find("occupancy_empty_detection_coefficient"), std::string::npos);
+  msg.occupancy_support_rule = "majority";
+  EXPECT_FALSE(fromLcm(msg, &out, &error));
+  EXPECT_NE(error.find("majority"), std::string::npos);
 }
 
 TEST(SequenceSet, TracksPrefixGapsAndMissingRanges) {

@@ -43,11 +43,6 @@ struct MethodParams {
   std::string validate() const;
 };
 
-// The occupancy filter's sensor model (detection noise for targets and empty
-// cells, r_u) from the one UnIK's parameters carry: the LCM estimator config
-// carries one detection model, so both labels get UnIK's.
-void occupancySensorFromUnik(MethodParams* params);
-
 // `base` with everything the agents know of their sensor set from
 // `agent_sensor`: the field of view, UnIK's location field (+-r_u along the
 // line of sight) and swap r_u, and the detection noise of every filter.
