@@ -10,8 +10,7 @@
 namespace unik {
 
 std::string ReliabilitySpec::validate() const {
-  for (const std::string& e : {grid.validate(), sensor.fov.validate(), sensor.detection.validate(),
-                               sensor.location.validate(), filter.validate()}) {
+  for (const std::string& e : {grid.validate(), sensor.validate(), filter.validate()}) {
     if (!e.empty()) return e;
   }
   if (trials < 1) return "reliability: trials must be >= 1";
