@@ -11,6 +11,7 @@ set(UNIK_CORE_SOURCES
   src/core/measurement.cpp
   src/core/nats.cpp
   src/core/noise.cpp
+  src/core/mission_executive.cpp
   src/core/planner.cpp
   src/core/rng.cpp
   src/core/sensor.cpp

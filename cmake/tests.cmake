@@ -17,6 +17,14 @@ target_compile_definitions(unik_core_tests PRIVATE
 unik_target_options(unik_core_tests)
 add_dependencies(unik_core_tests unik_sim)
 
+# The mission executive's state machine and the planners' excluded cells
+# (injected clock, no ROS).
+catkin_add_gtest(unik_executive_tests
+  test/core/test_mission_executive.cpp
+  test/test_main.cpp)
+target_link_libraries(unik_executive_tests unik_core)
+unik_target_options(unik_executive_tests)
+
 # --- build: the unik_core include guard rejects ROS, OpenCV and LCM ---
 add_test(NAME core_include_guard
   COMMAND ${PROJECT_SOURCE_DIR}/test/build/core_include_guard_test.sh

@@ -44,6 +44,16 @@ SensingAction randomAction(const ActionSet& actions, Rng& rng) {
   return SensingAction::fromId(ids[rng.uniformInt(ids.size())]);
 }
 
+SensingAction randomAction(const ActionSet& actions, const PlanningParams& params, Rng& rng) {
+  if (params.excluded_cells.empty()) return randomAction(actions, rng);
+  std::vector<int> allowed;
+  for (int id : actions.feasibleIds()) {
+    if (!params.excludes(SensingAction::fromId(id).cell)) allowed.push_back(id);
+  }
+  if (allowed.empty()) throw std::runtime_error("every feasible sensing action stands in an excluded cell");
+  return SensingAction::fromId(allowed[rng.uniformInt(allowed.size())]);
+}
+
 Decision selectAction(const ActionSet& actions, const std::vector<double>& rewards,
                       int current_cell, const PlanningParams& params, Rng& rng) {
   const std::vector<int>& ids = actions.feasibleIds();
@@ -51,12 +61,15 @@ Decision selectAction(const ActionSet& actions, const std::vector<double>& rewar
   const bool located = grid.containsIndex(current_cell);
   std::vector<double> distance(ids.size(), 0.0);
   std::vector<bool> reachable(ids.size(), true);
+  if (!params.excluded_cells.empty()) {
+    for (size_t i = 0; i < ids.size(); ++i) reachable[i] = !params.excludes(SensingAction::fromId(ids[i]).cell);
+  }
   if (located) {
     const CellCoord here = grid.coord(current_cell);
     for (size_t i = 0; i < ids.size(); ++i) {
       const CellCoord there = grid.coord(SensingAction::fromId(ids[i]).cell);
       distance[i] = std::hypot(double(there.x - here.x), double(there.y - here.y));
-      if (params.max_travel_cells > 0.0) reachable[i] = distance[i] <= params.max_travel_cells + 1e-9;
+      if (params.max_travel_cells > 0.0 && distance[i] > params.max_travel_cells + 1e-9) reachable[i] = false;
     }
   }
   double mean_abs_reward = 0.0;

@@ -31,11 +31,20 @@ struct PlanningParams {
   // Only actions whose cell is within this distance [cells] of the robot's
   // cell are feasible; <= 0 means every cell is reachable.
   double max_travel_cells = 0.0;
+  // Cells the robot cannot reach (its base failed to get there): actions
+  // standing in a cell whose entry is true are infeasible. Empty: none.
+  std::vector<bool> excluded_cells;
+  bool excludes(int cell) const {
+    return cell >= 0 && static_cast<size_t>(cell) < excluded_cells.size() && excluded_cells[cell];
+  }
   std::string validate() const;
 };
 
 // Draws one action uniformly among the feasible ones.
 SensingAction randomAction(const ActionSet& actions, Rng& rng);
+// Same, among the actions not standing in an excluded cell (throws
+// std::runtime_error when none is left).
+SensingAction randomAction(const ActionSet& actions, const PlanningParams& params, Rng& rng);
 
 // Picks the best score, breaking exact ties uniformly at random; honours
 // travel penalty and reachability. `rewards` is indexed like feasibleIds().
@@ -81,6 +90,8 @@ class TsUnikPlanner {
 
   // Samples beta_tilde ~ N(beta_hat, P) and returns the best action for it.
   Decision decide(const UnikFilter& belief, int current_cell, Rng& rng) const;
+  // Cells whose actions are no longer feasible (see PlanningParams::excluded_cells).
+  void setExcludedCells(std::vector<bool> excluded) { params_.planning.excluded_cells = std::move(excluded); }
   // Reward terms of every feasible action (feasibleIds() order) for a sample.
   std::vector<RewardTerms> rewards(const UnikFilter& belief, const Eigen::VectorXd& sample) const;
   // beta_tilde ~ N(beta_hat, P), from the filter's square-root factor when it
@@ -143,6 +154,7 @@ class NatsTsPlanner {
  public:
   NatsTsPlanner(const ActionSet& actions, const NatsTsParams& params);
   Decision decide(const NatsEstimator& belief, int current_cell, Rng& rng) const;
+  void setExcludedCells(std::vector<bool> excluded) { params_.planning.excluded_cells = std::move(excluded); }
   Eigen::VectorXd sample(const NatsEstimator& belief, Rng& rng) const;
   // Loss of every feasible action for a binarized sample.
   std::vector<double> losses(const NatsEstimator& belief, const Eigen::VectorXd& sample) const;
