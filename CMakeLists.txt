@@ -29,7 +29,8 @@ find_package(Threads REQUIRED)
 # One dependency list feeds find_package(catkin) and catkin_package().
 set(UNIK_CATKIN_DEPS
   roscpp std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs
-  diagnostic_msgs diagnostic_updater tf2 tf2_ros tf2_geometry_msgs)
+  diagnostic_msgs diagnostic_updater tf2 tf2_ros tf2_geometry_msgs
+  std_srvs actionlib actionlib_msgs move_base_msgs)
 find_package(catkin REQUIRED COMPONENTS ${UNIK_CATKIN_DEPS} message_generation)
 
 include(cmake/messages.cmake)

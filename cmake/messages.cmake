@@ -7,6 +7,9 @@ add_message_files(
     GroundTruth.msg
     IntegratedMeasurement.msg
     Measurement.msg
+    MeasureReply.msg
+    MeasureRequest.msg
+    MissionState.msg
     RobotState.msg
     SensingAction.msg)
 add_service_files(

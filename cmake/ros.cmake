@@ -5,6 +5,7 @@ add_library(unik_ros
   src/ros/conversions.cpp
   src/ros/demo_monitor.cpp
   src/ros/estimator_node.cpp
+  src/ros/executive_node.cpp
   src/ros/lockstep_sim.cpp
   src/ros/measurement_journal.cpp
   src/ros/measurement_ledger.cpp
@@ -12,6 +13,8 @@ add_library(unik_ros
   src/ros/params.cpp
   src/ros/planner_node.cpp
   src/ros/robot_planner.cpp
+  src/ros/sim_base.cpp
+  src/ros/sim_base_node.cpp
   src/ros/sim_world.cpp
   src/ros/team_relay.cpp
   src/ros/world_node.cpp)
@@ -22,7 +25,8 @@ target_link_libraries(unik_ros PUBLIC unik_core unik_lcm ${catkin_LIBRARIES})
 add_dependencies(unik_ros ${PROJECT_NAME}_generate_messages_cpp)
 unik_target_options(unik_ros)
 
-set(UNIK_ROS_NODES world_node estimator_node planner_node team_relay_node demo_monitor_node)
+set(UNIK_ROS_NODES world_node estimator_node planner_node team_relay_node demo_monitor_node
+  executive_node sim_base_node)
 foreach(node ${UNIK_ROS_NODES})
   add_executable(${node} src/nodes/${node}.cpp)
   target_link_libraries(${node} unik_ros)

@@ -127,6 +127,9 @@ unik_add_rostest(unik_params_rostest test/ros/params.test test/ros/test_params.c
 unik_add_rostest(unik_estimator_rostest test/ros/estimator.test test/ros/test_estimator_node.cpp)
 unik_add_rostest(unik_world_rostest test/ros/world_sensing.test test/ros/test_world_sensing.cpp)
 unik_add_rostest(unik_team_rostest test/ros/team_recovery.test test/ros/test_team_recovery.cpp)
+# executive_node against sim_base_node (goals, unreachable cells, operator
+# control, bad input).
+unik_add_rostest(unik_executive_rostest test/ros/executive.test test/ros/test_executive.cpp)
 
 # scripts/demo end to end (its own master; no rostest).
 catkin_add_gtest(unik_demo_tests test/ros/test_demo.cpp test/test_main.cpp)

@@ -172,17 +172,13 @@ Commands MissionExecutive::onGoalResult(GoalOutcome outcome, const std::string& 
     return failAction(why, true, now_s);
   };
   switch (outcome) {
-    case GoalOutcome::kSucceeded: {
+    case GoalOutcome::kSucceeded:
+      // The pose is judged after settle_time: tf may lag the base's result.
       ++counters_.goals_succeeded;
+      counters_.travel_s += now_s - goal_sent_s_;
       settling_ = true;
       settle_until_s_ = now_s + params_.settle_time_s;
-      counters_.travel_s += now_s - goal_sent_s_;
-      Commands out = checkArrival(now_s);
-      if (!out.send_goal && !out.measure && state_ == MissionState::kDriving && !goal_out_ && !settling_) {
-        return failed(reason_);
-      }
-      return out;
-    }
+      return settle(now_s);
     case GoalOutcome::kAborted:
       ++counters_.goals_aborted;
       return failed("the base aborted the goal" + text);
@@ -196,10 +192,11 @@ Commands MissionExecutive::onGoalResult(GoalOutcome outcome, const std::string& 
   return Commands{};
 }
 
-// Within tolerance: settle, then sense. Outside: a miss (settling_ cleared,
-// reason_ set; the caller retries or gives the cell up).
-Commands MissionExecutive::checkArrival(double now_s) {
-  Commands out;
+// After settle_time: within tolerance, sense; outside, a miss (retried, or
+// the cell is given up).
+Commands MissionExecutive::settle(double now_s) {
+  if (now_s < settle_until_s_) return Commands{};
+  settling_ = false;
   std::string miss;
   if (!pose_) {
     miss = "the base reported success but the robot's pose (tf map -> base_link) is unknown";
@@ -214,15 +211,16 @@ Commands MissionExecutive::checkArrival(double now_s) {
   }
   if (!miss.empty()) {
     ++counters_.arrival_misses;
-    settling_ = false;
-    reason_ = miss;
-    return out;
+    if (attempts_ < params_.goal_attempts) {
+      reason_ = miss + "; retrying";
+      return sendGoal(now_s, true);
+    }
+    return failAction(miss, true, now_s);
   }
-  if (now_s < settle_until_s_) return out;
-  settling_ = false;
   ++counters_.arrivals;
   state_ = MissionState::kSensing;
   sensing_since_s_ = now_s;
+  Commands out;
   out.measure = *current_;
   out.state_changed = true;
   return out;
@@ -358,17 +356,7 @@ Commands MissionExecutive::tick(double now_s) {
       }
       return Commands{};
     case MissionState::kDriving: {
-      if (settling_) {
-        if (now_s < settle_until_s_) return Commands{};
-        Commands out = checkArrival(now_s);
-        if (out.measure) return out;
-        // Drifted out of the tolerance while settling: a miss.
-        if (attempts_ < params_.goal_attempts) {
-          reason_ += "; retrying";
-          return sendGoal(now_s, true);
-        }
-        return failAction(reason_, true, now_s);
-      }
+      if (settling_) return settle(now_s);
       if (!goal_out_) return Commands{};
       std::string why;
       if (now_s > goal_deadline_s_) {

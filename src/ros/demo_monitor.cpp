@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include <unik_search/GetIntegrated.h>
@@ -32,6 +33,7 @@ MonitorParams loadMonitorParams(ParamReader& reader) {
   reader.checkPositive("progress_period", p.progress_period_s);
   reader.getAtLeast("timeout", &p.timeout_s, 0.0);
   reader.getAtLeast("stall_timeout", &p.stall_timeout_s, 0.0);
+  reader.get("mission_states", &p.mission_states);
   return p;
 }
 
@@ -74,6 +76,12 @@ DemoMonitor::DemoMonitor(ros::NodeHandle& private_nh)
     : params_(load(private_nh)), start_(ros::WallTime::now()), last_progress_(start_) {
   belief_sub_ = nh_.subscribe(params_.belief_topic, 100, &DemoMonitor::onBelief, this);
   truth_sub_ = nh_.subscribe(params_.ground_truth_topic, 1, &DemoMonitor::onGroundTruth, this);
+  if (params_.mission_states) {
+    for (int j = 0; j < params_.agents; ++j) {
+      mission_subs_.push_back(nh_.subscribe("/robot_" + std::to_string(j) + "/mission_state", 10,
+                                            &DemoMonitor::onMissionState, this));
+    }
+  }
   progress_timer_ = nh_.createWallTimer(ros::WallDuration(params_.progress_period_s),
                                         [this](const ros::WallTimerEvent&) { printProgress(false); });
   if (params_.timeout_s > 0.0) {
@@ -211,6 +219,10 @@ bool DemoMonitor::replay(bool* recovered, std::string* error) {
   return true;
 }
 
+void DemoMonitor::onMissionState(const unik_search::MissionState::ConstPtr& msg) {
+  missions_[msg->robot_id] = msg;
+}
+
 void DemoMonitor::finish(bool recovered, const std::string& why) {
   if (finished_) return;
   finished_ = true;
@@ -252,8 +264,29 @@ bool DemoMonitor::writeOutputs(bool recovered) const {
     std::ofstream out(summary_path);
     out << "{\"recovered\": " << (recovered ? "true" : "false") << ", \"measurements\": " << measurements
         << ", \"measurements_per_robot\": " << jsonArray(per_robot) << ", \"agents\": " << params_.agents
-        << ", \"targets\": " << params_.targets << ", \"seed\": " << params_.seed << ", \"wall_s\": " << wall
-        << "}\n";
+        << ", \"targets\": " << params_.targets << ", \"seed\": " << params_.seed << ", \"wall_s\": " << wall;
+    if (params_.mission_states) {
+      // The executives' counts: every measurement comes from an arrival.
+      uint32_t arrivals = 0, aborted = 0, rejected = 0, timed_out = 0;
+      std::set<int> unreachable;
+      std::vector<std::vector<int>> per_robot_unreachable(static_cast<size_t>(params_.agents));
+      for (const auto& [robot, m] : missions_) {
+        arrivals += m->arrivals;
+        aborted += m->goals_aborted;
+        rejected += m->goals_rejected;
+        timed_out += m->goals_timed_out;
+        unreachable.insert(m->unreachable_cells.begin(), m->unreachable_cells.end());
+        if (robot >= 0 && robot < params_.agents) per_robot_unreachable[robot] = m->unreachable_cells;
+      }
+      out << ", \"arrivals\": " << arrivals << ", \"goals_aborted\": " << aborted
+          << ", \"goals_rejected\": " << rejected << ", \"goals_timed_out\": " << timed_out
+          << ", \"unreachable_cells\": " << jsonArray(unreachable) << ", \"unreachable_cells_per_robot\": [";
+      for (size_t r = 0; r < per_robot_unreachable.size(); ++r) {
+        out << (r ? ", " : "") << jsonArray(per_robot_unreachable[r]);
+      }
+      out << "], \"executives_heard\": " << missions_.size();
+    }
+    out << "}\n";
     if (!out) {
       std::fprintf(stderr, "[demo] error: cannot write %s\n", summary_path.c_str());
       return false;

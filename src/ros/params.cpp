@@ -1,5 +1,6 @@
 #include "unik_search/ros/params.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -90,6 +91,43 @@ void ParamReader::get(const std::string& key, std::string* value) {
   if (!fetch(key, &v)) return;
   if (v.getType() != XmlRpc::XmlRpcValue::TypeString) fail(key, std::string("is ") + typeName(v) + ", expected a string");
   *value = static_cast<std::string>(v);
+}
+
+void ParamReader::get(const std::string& key, std::vector<int>* value) {
+  XmlRpc::XmlRpcValue v;
+  if (!fetch(key, &v)) return;
+  std::vector<int> out;
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeString) {
+    // "3,17,40" (what a command line or a roslaunch arg passes); "" is empty.
+    const std::string text = static_cast<std::string>(v);
+    size_t start = 0;
+    while (start < text.size()) {
+      const size_t comma = std::min(text.find(',', start), text.size());
+      const std::string item = text.substr(start, comma - start);
+      size_t used = 0;
+      int number = 0;
+      try {
+        number = std::stoi(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (item.empty() || used != item.size()) fail(key, "'" + item + "' in '" + text + "' is not an integer");
+      out.push_back(number);
+      start = comma + 1;
+    }
+  } else if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) {
+    out.push_back(static_cast<int>(v));  // one value ("_cells:=5" on a command line)
+  } else if (v.getType() == XmlRpc::XmlRpcValue::TypeArray) {
+    for (int i = 0; i < v.size(); ++i) {
+      if (v[i].getType() != XmlRpc::XmlRpcValue::TypeInt) {
+        fail(key, "entry " + std::to_string(i) + " is " + typeName(v[i]) + ", expected an integer");
+      }
+      out.push_back(static_cast<int>(v[i]));
+    }
+  } else {
+    fail(key, std::string("is ") + typeName(v) + ", expected a list of integers or \"3,17,40\"");
+  }
+  *value = std::move(out);
 }
 
 void ParamReader::get(const std::string& key, std::vector<std::string>* value) {

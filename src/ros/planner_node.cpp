@@ -19,6 +19,7 @@ PlannerParams load(const ros::NodeHandle& private_nh) {
 constexpr int kReplicaRejectKey = 1;
 constexpr int kWrongRobotKey = 2;
 constexpr int kCatchUpKey = 3;
+constexpr int kNoActionKey = 4;
 
 }  // namespace
 
@@ -129,6 +130,10 @@ void PlannerNode::onRobotState(const unik_search::RobotState::ConstPtr& msg) {
     return;
   }
   state_ = msg;
+  if (planner_.setExcludedCells(msg->unreachable_cells) && !msg->unreachable_cells.empty()) {
+    ROS_INFO("robot %d: %zu cells unreachable, no action will stand in them", params_.robot_id,
+             msg->unreachable_cells.size());
+  }
   tryDecide(false);
 }
 
@@ -161,7 +166,17 @@ void PlannerNode::tryDecide(bool timed_out) {
   }
   waiting_ = false;
   const ros::WallTime start = ros::WallTime::now();
-  const unik::SensingAction action = planner_.decide(replica_->estimator(), state_->cell);
+  unik::SensingAction action;
+  try {
+    action = planner_.decide(replica_->estimator(), state_->cell);
+  } catch (const std::runtime_error& e) {
+    uint64_t suppressed = 0;
+    if (limiter_.allow(kNoActionKey, ros::WallTime::now().toSec(), &suppressed)) {
+      ROS_ERROR("robot %d: no decision: %s (%zu cells unreachable) [%lu suppressed]", params_.robot_id, e.what(),
+                state_->unreachable_cells.size(), static_cast<unsigned long>(suppressed));
+    }
+    return;
+  }
   const double seconds = (ros::WallTime::now() - start).toSec();
   ++decisions_;
   decide_seconds_ += seconds;

@@ -41,7 +41,20 @@ unik::SensingAction RobotPlanner::decide(const unik::Estimator& belief, int curr
   if (nats_ts_) {
     return nats_ts_->decide(dynamic_cast<const unik::NatsEstimator&>(belief), current_cell, rng_).action;
   }
-  return unik::randomAction(actions_, rng_);
+  return unik::randomAction(actions_, random_planning_, rng_);
+}
+
+bool RobotPlanner::setExcludedCells(const std::vector<int>& cells) {
+  if (cells == excluded_) return false;
+  excluded_ = cells;
+  std::vector<bool> mask(static_cast<size_t>(actions_.grid().cellCount()), false);
+  for (int c : cells) {
+    if (actions_.grid().containsIndex(c)) mask[static_cast<size_t>(c)] = true;
+  }
+  if (ts_unik_) ts_unik_->setExcludedCells(mask);
+  if (nats_ts_) nats_ts_->setExcludedCells(mask);
+  random_planning_.excluded_cells = std::move(mask);
+  return true;
 }
 
 }  // namespace unik_ros

@@ -70,8 +70,9 @@ TEST(MissionExecutive, ArrivalSettleThenOneMeasurement) {
   EXPECT_NE(why.find("driving"), std::string::npos) << why;
 
   now = 30.0;  // 30 m at 1 m/s: inside the 5 + 2 * 30 s timeout
-  e.onPose({35.0, 5.2, 0.05}, now);
+  e.onPose({34.0, 5.2, 0.5}, now);  // tf lags the base's result: judged after settling
   c = e.onGoalResult(GoalOutcome::kSucceeded, "", now);
+  e.onPose({35.0, 5.2, 0.05}, now + 0.2);
   EXPECT_FALSE(c.measure);
   EXPECT_EQ(e.state(), MissionState::kDriving);
   c = e.tick(now + 0.4);
@@ -104,10 +105,14 @@ TEST(MissionExecutive, SuccessOutsideToleranceIsRetriedThenUnreachable) {
   e.onAction(a, now);
   e.onPose({13.0, 5.0, 0.0}, 5.0);  // 2 m short (tolerance 1 m)
   Commands c = e.onGoalResult(GoalOutcome::kSucceeded, "", 5.0);
+  EXPECT_FALSE(c.send_goal) << "judged after settle_time";
+  c = e.tick(5.6);
   ASSERT_TRUE(c.send_goal) << "second attempt";
   EXPECT_EQ(e.counters().arrival_misses, 1u);
   e.onPose({15.0, 5.0, M_PI / 2}, 8.0);  // in place but facing north (yaw tolerance 20 deg)
   c = e.onGoalResult(GoalOutcome::kSucceeded, "", 8.0);
+  EXPECT_FALSE(c.send_goal);
+  c = e.tick(8.6);
   EXPECT_FALSE(c.send_goal);
   EXPECT_FALSE(c.measure);
   EXPECT_EQ(e.state(), MissionState::kIdle);

@@ -20,7 +20,9 @@
 #include "unik_search/lcm/ros/bridge_params.hpp"
 #include "unik_search/perception/ros/detector_node.hpp"
 #include "unik_search/ros/demo_monitor.hpp"
+#include "unik_search/ros/executive_node.hpp"
 #include "unik_search/ros/params.hpp"
+#include "unik_search/ros/sim_base_node.hpp"
 #include "unik_search/ros/team_relay.hpp"
 
 namespace fs = std::filesystem;
@@ -121,6 +123,16 @@ TEST_P(ConfigFile, LoadsAndValidates) {
       const unik_ros::DetectorNodeParams d = unik_ros::loadDetectorNodeParams(detector);
       EXPECT_EQ(d.robot_id, 0);
       expectAllRead(detector, unik_ros::detectorGroups());
+    } else if (groups.count("executive") && within({"grid", "executive"})) {
+      unik_ros::ParamReader executive(nh);
+      const unik_ros::ExecutiveNodeParams x = unik_ros::loadExecutiveParams(executive);
+      EXPECT_TRUE(x.mission.validate().empty());
+      expectAllRead(executive, unik_ros::executiveGroups());
+    } else if (groups.count("base") && within({"grid", "sensor", "base"})) {
+      unik_ros::ParamReader base(nh);
+      const unik_ros::SimBaseNodeParams b = unik_ros::loadSimBaseParams(base);
+      EXPECT_EQ(b.robot_id, 0);
+      expectAllRead(base, unik_ros::simBaseGroups());
     } else if (!groups.empty() && within({"grid", "sensor", "inference", "estimator", "planner", "bridge"})) {
       unik_ros::ParamReader estimator(nh);
       const unik_ros::EstimatorParams e = unik_ros::loadEstimatorParams(estimator);

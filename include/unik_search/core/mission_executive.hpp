@@ -106,6 +106,8 @@ class MissionExecutive {
   // The latest pose of base_link in map (tf), and the base's own progress
   // report (move_base feedback): progress detection uses whichever is newer.
   Commands onPose(const PlanarPose& pose, double now_s);
+  // The pose is no longer known (tf lost): arrival cannot be confirmed.
+  void clearPose() { pose_.reset(); }
   // The outgoing goal ended; `detail` is the base's text.
   Commands onGoalResult(GoalOutcome outcome, const std::string& detail, double now_s);
   // The sensor answered the request: a measurement (ok) or a failure.
@@ -140,7 +142,7 @@ class MissionExecutive {
   Commands finishAction(double now_s);  // back to idle (or done), next decision
   Commands toTerminal(MissionState state, const std::string& why);
   bool budgetSpent(double now_s) const;
-  Commands checkArrival(double now_s);
+  Commands settle(double now_s);
 
   GridGeometry grid_;
   ExecutiveParams params_;

@@ -17,6 +17,7 @@
 #include <ros/ros.h>
 #include <unik_search/Belief.h>
 #include <unik_search/GroundTruth.h>
+#include <unik_search/MissionState.h>
 
 #include "unik_search/core/world.hpp"
 #include "unik_search/ros/conversions.hpp"
@@ -37,6 +38,9 @@ struct MonitorParams {
   double progress_period_s = 2.0;                         // [s] wall time between progress lines
   double timeout_s = 0.0;                                 // [s] wall; 0: none
   double stall_timeout_s = 60.0;                          // [s] wall without a new measurement; 0: none
+  // Also follow each robot's executive (/robot_<j>/mission_state; scripts/demo
+  // --base sim): summary.json adds arrivals, goals_aborted, unreachable_cells.
+  bool mission_states = false;
 };
 // agents, targets, seed, max_measurements, out_dir, belief_topic,
 // ground_truth_topic, integrated_log, estimator_params, progress_period,
@@ -69,6 +73,7 @@ class DemoMonitor {
 
   void onBelief(const unik_search::Belief::ConstPtr& msg);
   void onGroundTruth(const unik_search::GroundTruth::ConstPtr& msg);
+  void onMissionState(const unik_search::MissionState::ConstPtr& msg);
   void evaluate();
   void checkStall();
   void printProgress(bool final_line);
@@ -95,6 +100,8 @@ class DemoMonitor {
   std::optional<ros::WallTime> first_measurement_;  // when the team's belief first held one
   ros::Subscriber belief_sub_;
   ros::Subscriber truth_sub_;
+  std::vector<ros::Subscriber> mission_subs_;
+  std::map<int, unik_search::MissionState::ConstPtr> missions_;  // robot -> latest executive state
   ros::WallTimer progress_timer_;
   ros::WallTimer timeout_timer_;
   ros::WallTimer stall_timer_;

@@ -33,6 +33,8 @@ class ParamReader {
   void get(const std::string& key, bool* value);
   void get(const std::string& key, std::string* value);
   void get(const std::string& key, std::vector<std::string>* value);
+  // A list of integers, or a string of comma-separated integers ("3,17,40").
+  void get(const std::string& key, std::vector<int>* value);
   // Required parameters: throw when `key` is not set.
   void require(const std::string& key, int* value);
 

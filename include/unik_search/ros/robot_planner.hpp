@@ -5,6 +5,7 @@
 // of the simulated team (lockstep_sim.hpp) both decide through it.
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "unik_search/core/action.hpp"
 #include "unik_search/core/estimator.hpp"
@@ -24,7 +25,12 @@ class RobotPlanner {
 
   // The next action from `belief` (an estimator of the configured method)
   // for a robot standing in current_cell.
+  // Throws std::runtime_error when every feasible action stands in an
+  // excluded cell.
   unik::SensingAction decide(const unik::Estimator& belief, int current_cell);
+  // Cells no action may stand in from now on (the robot's unreachable cells);
+  // indices off the grid are ignored. Returns whether the set changed.
+  bool setExcludedCells(const std::vector<int>& cells);
 
   const unik::ActionSet& actions() const { return actions_; }
   const char* algorithm() const;  // "TS-UnIK", "NATS-TS" or "random"
@@ -34,6 +40,8 @@ class RobotPlanner {
   std::optional<unik::TsUnikPlanner> ts_unik_;
   std::optional<unik::NatsTsPlanner> nats_ts_;
   unik::Rng rng_;
+  unik::PlanningParams random_planning_;  // excluded cells for the random policy
+  std::vector<int> excluded_;
 };
 
 }  // namespace unik_ros

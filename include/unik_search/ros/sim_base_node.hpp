@@ -1,0 +1,107 @@
+#pragma once
+// sim_base_node: one simulated robot base for executive_node, in place of a
+// real base with move_base and a camera. Serves the move_base action
+// (move_base_msgs/MoveBaseAction) with SimBase's motion and failures,
+// publishes tf map -> base_link and nav_msgs/Odometry, and answers
+// MeasureRequests with unik_core's SimulatedSensor at the base's current pose
+// (the ground truth of `seed`, as world_node builds it). Runs free on the
+// wall clock, time_scale simulated seconds per wall second.
+// Reference: docs/ros_executive.md.
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <actionlib/server/action_server.h>
+#include <move_base_msgs/MoveBaseAction.h>
+#include <ros/ros.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <unik_search/MeasureRequest.h>
+
+#include "unik_search/core/rng.hpp"
+#include "unik_search/core/sensor.hpp"
+#include "unik_search/ros/measurement_ledger.hpp"
+#include "unik_search/ros/params.hpp"
+#include "unik_search/ros/sim_base.hpp"
+
+namespace unik_ros {
+
+struct SimBaseNodeParams {
+  int robot_id = 0;
+  int team_size = 1;
+  int seed = 0;
+  int targets = 5;
+  unik::GridGeometry grid;
+  unik::SensorModel sensor;
+  SimBaseParams base;
+  double time_scale = 1.0;          // simulated s per wall s
+  double rate_hz = 20.0;            // [Hz] motion steps, tf, odometry, feedback
+  double sensing_duration_s = 0.5;  // [s] simulated, from request to measurement
+  // Start pose: the robot's start cell of `seed` (as world_node draws it;
+  // the next free cell when that one is blocked), unless start_x is set.
+  double start_x_m = std::nan("");
+  double start_y_m = 0.0;
+  double start_yaw_rad = 0.0;
+  bool publish_ground_truth = false;  // one base of a team publishes it (latched)
+  std::string action_name = "move_base";
+  std::string map_frame = "map";
+  std::string base_frame = "base_link";
+  TopicParams measurements{"measurements", 100, false};
+  TopicParams measure_reply{"measure_reply", 10, false};
+  TopicParams measure_request{"measure_request", 10, false};
+  TopicParams odometry{"odom", 10, false};
+  TopicParams ground_truth{"ground_truth", 1, true};
+};
+// robot_id, team_size, seed, grid/*, sensor/*, base/*.
+SimBaseNodeParams loadSimBaseParams(ParamReader& reader);
+const std::vector<std::string>& simBaseGroups();
+// The start cell of robot_id for `seed`, moved to the next unblocked cell.
+int simBaseStartCell(const unik::GridGeometry& grid, int team_size, int robot_id, uint64_t seed,
+                     const std::vector<int>& blocked);
+
+class SimBaseNode {
+ public:
+  explicit SimBaseNode(ros::NodeHandle& private_nh);
+
+ private:
+  using Server = actionlib::ActionServer<move_base_msgs::MoveBaseAction>;
+
+  void onGoal(Server::GoalHandle handle);
+  void onCancel(Server::GoalHandle handle);
+  void onRequest(const unik_search::MeasureRequest::ConstPtr& msg);
+  void step();
+  void sense(const unik_search::MeasureRequest& request, const ros::Time& stamp);
+  void reply(const unik_search::MeasureRequest& request, bool success, const std::string& reason,
+             uint64_t sequence);
+  void publishPose(const ros::Time& stamp);
+  double simNow() const;
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle private_nh_;
+  SimBaseNodeParams params_;
+  std::unique_ptr<SimBase> base_;
+  unik::SimulatedSensor sensor_;
+  unik::Rng sensor_rng_;
+  uint64_t boot_epoch_;
+  uint64_t next_sequence_ = 0;
+  ros::WallTime start_wall_;
+  struct PendingRequest {
+    unik_search::MeasureRequest request;
+    double due_s;  // simulated
+  };
+  std::deque<PendingRequest> pending_;
+  bool has_goal_ = false;
+  Server::GoalHandle goal_;
+  RateLimiter limiter_;
+  std::unique_ptr<Server> server_;
+  tf2_ros::TransformBroadcaster tf_;
+  ros::Publisher measurement_pub_;
+  ros::Publisher reply_pub_;
+  ros::Publisher odom_pub_;
+  ros::Publisher truth_pub_;
+  ros::Subscriber request_sub_;
+  ros::WallTimer timer_;
+};
+
+}  // namespace unik_ros

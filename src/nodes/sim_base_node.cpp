@@ -1,0 +1,11 @@
+// sim_base_node: see include/unik_search/ros/sim_base_node.hpp.
+#include <ros/ros.h>
+
+#include "unik_search/ros/sim_base_node.hpp"
+#include "unik_search/ros/node_util.hpp"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "sim_base");
+  ros::NodeHandle private_nh("~");
+  return unik_ros::runNode<unik_ros::SimBaseNode>(private_nh);
+}
