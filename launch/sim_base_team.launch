@@ -23,7 +23,7 @@
   <arg name="grid_width" value="$(eval int(str(grid).split('x')[0]))"/>
   <arg name="grid_height" value="$(eval int(str(grid).split('x')[1]))"/>
 
-  <include file="$(find unik_search)/launch/include/sim_base_team.launch">
+  <include file="$(find unik_search)/launch/include/sim_base_robots.launch">
     <arg name="index" value="0"/>
     <arg name="agents" value="$(arg agents)"/>
     <arg name="robot_config" value="$(arg robot_config)"/>

@@ -118,6 +118,8 @@ ExecutiveNode::ExecutiveNode(ros::NodeHandle& private_nh)
       "abort", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
         return operatorCall("abort", res);
       });
+  result_timer_ = nh_.createWallTimer(ros::WallDuration(0.001), [this](const ros::WallTimerEvent&) { handleGoalResult(); },
+                                      /*oneshot=*/true, /*autostart=*/false);
   timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / params_.rate_hz),
                                [this](const ros::WallTimerEvent&) { onTimer(); });
   diagnostics_.setHardwareID("robot_" + std::to_string(params_.robot_id));
@@ -245,9 +247,22 @@ void ExecutiveNode::onGoalDone(uint64_t generation, const actionlib::SimpleClien
     case actionlib::SimpleClientGoalState::REJECTED: outcome = unik::GoalOutcome::kRejected; break;
     default: outcome = unik::GoalOutcome::kLost; break;
   }
+  std::string detail = state.getText();
+  if (detail.empty()) detail = state.toString();
+  // Handled from the timer: a goal sent (a retry) from inside actionlib's
+  // done callback replaces the callback that is running.
+  goal_result_ = GoalResult{outcome, detail};
+  result_timer_.stop();
+  result_timer_.start();
+}
+
+void ExecutiveNode::handleGoalResult() {
+  if (!goal_result_) return;
+  const GoalResult result = *goal_result_;
+  goal_result_.reset();
   const double t = now();
-  if (outcome == unik::GoalOutcome::kSucceeded) {
-    // Arrival is judged on tf at this moment, not on the base's word.
+  if (result.outcome == unik::GoalOutcome::kSucceeded) {
+    // Arrival is judged on tf (after settle_time), not on the base's word.
     unik::PlanarPose pose;
     std::string error;
     if (lookupPose(&pose, &error)) {
@@ -256,9 +271,7 @@ void ExecutiveNode::onGoalDone(uint64_t generation, const actionlib::SimpleClien
       mission_.clearPose();
     }
   }
-  std::string detail = state.getText();
-  if (detail.empty()) detail = state.toString();
-  apply(mission_.onGoalResult(outcome, detail, t));
+  apply(mission_.onGoalResult(result.outcome, result.detail, t));
 }
 
 void ExecutiveNode::onFeedback(uint64_t generation, const move_base_msgs::MoveBaseFeedbackConstPtr& feedback) {
@@ -269,7 +282,8 @@ void ExecutiveNode::onFeedback(uint64_t generation, const move_base_msgs::MoveBa
 }
 
 void ExecutiveNode::apply(const unik::Commands& commands) {
-  if (commands.cancel_goal && goal_active_) {
+  if (commands.cancel_goal && (goal_active_ || goal_result_)) {
+    goal_result_.reset();  // the executive has moved on from that goal
     ++goal_generation_;  // its result no longer matters
     goal_active_ = false;
     move_base_->cancelGoal();
@@ -280,6 +294,7 @@ void ExecutiveNode::apply(const unik::Commands& commands) {
     goal.target_pose.header.frame_id = params_.map_frame;
     goal.target_pose.pose = planarPose(commands.send_goal->x_m, commands.send_goal->y_m, commands.send_goal->yaw_rad);
     const uint64_t generation = ++goal_generation_;
+    goal_result_.reset();  // of the goal this one replaces
     goal_active_ = true;
     move_base_->sendGoal(
         goal,

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <actionlib/client/simple_action_client.h>
@@ -68,6 +69,7 @@ class ExecutiveNode {
   void onReply(const unik_search::MeasureReply::ConstPtr& msg);
   void onGoalDone(uint64_t generation, const actionlib::SimpleClientGoalState& state,
                   const move_base_msgs::MoveBaseResultConstPtr& result);
+  void handleGoalResult();
   void onFeedback(uint64_t generation, const move_base_msgs::MoveBaseFeedbackConstPtr& feedback);
   bool lookupPose(unik::PlanarPose* pose, std::string* error);
   void apply(const unik::Commands& commands);
@@ -87,6 +89,12 @@ class ExecutiveNode {
   std::unique_ptr<MoveBaseClient> move_base_;
   uint64_t goal_generation_ = 0;  // results of older goals are ignored
   bool goal_active_ = false;
+  struct GoalResult {
+    unik::GoalOutcome outcome;
+    std::string detail;
+  };
+  std::optional<GoalResult> goal_result_;  // received, not yet handled
+  ros::WallTimer result_timer_;
   uint32_t request_id_ = 0;       // last MeasureRequest sent
   bool request_pending_ = false;
   double last_pose_s_ = -1.0;

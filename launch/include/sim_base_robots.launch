@@ -54,7 +54,7 @@
     <arg name="output" value="$(arg output)"/>
   </include>
 
-  <include if="$(eval index + 1 &lt; agents)" file="$(dirname)/sim_base_team.launch">
+  <include if="$(eval index + 1 &lt; agents)" file="$(dirname)/sim_base_robots.launch">
     <arg name="index" value="$(eval index + 1)"/>
     <arg name="agents" value="$(arg agents)"/>
     <arg name="robot_config" value="$(arg robot_config)"/>
