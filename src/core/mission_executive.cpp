@@ -47,6 +47,20 @@ double yawDifference(double a_rad, double b_rad) {
   return std::abs(d);
 }
 
+bool poseMatchesAction(const GridGeometry& grid, const PlanarPose& pose, const SensingAction& action,
+                       double position_tolerance_m, double yaw_tolerance_rad, std::string* why) {
+  const PlanarPose target = actionPose(grid, action);
+  const double d = distance(pose, target);
+  const double yaw = yawDifference(pose.yaw_rad, target.yaw_rad);
+  if (d <= position_tolerance_m && yaw <= yaw_tolerance_rad) return true;
+  if (why) {
+    *why = format(d) + " m and " + format(yaw * 180.0 / kPi) + " deg from cell " + std::to_string(action.cell) +
+           " looking " + toString(action.heading) + " (tolerance " + format(position_tolerance_m) + " m, " +
+           format(yaw_tolerance_rad * 180.0 / kPi) + " deg)";
+  }
+  return false;
+}
+
 std::string ExecutiveParams::validate() const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
@@ -198,16 +212,12 @@ Commands MissionExecutive::settle(double now_s) {
   if (now_s < settle_until_s_) return Commands{};
   settling_ = false;
   std::string miss;
+  std::string off;
   if (!pose_) {
     miss = "the base reported success but the robot's pose (tf map -> base_link) is unknown";
-  } else {
-    const double d = distance(*pose_, goal_);
-    const double yaw = yawDifference(pose_->yaw_rad, goal_.yaw_rad);
-    if (d > params_.position_tolerance_m || yaw > params_.yaw_tolerance_rad) {
-      miss = "the base reported success but base_link is " + format(d) + " m and " + format(yaw * 180.0 / kPi) +
-             " deg from the goal (tolerance " + format(params_.position_tolerance_m) + " m, " +
-             format(params_.yaw_tolerance_rad * 180.0 / kPi) + " deg)";
-    }
+  } else if (!returning_home_ && !poseMatchesAction(grid_, *pose_, *current_, params_.position_tolerance_m,
+                                                    params_.yaw_tolerance_rad, &off)) {
+    miss = "the base reported success but base_link is " + off;
   }
   if (!miss.empty()) {
     ++counters_.arrival_misses;

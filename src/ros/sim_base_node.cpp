@@ -225,15 +225,11 @@ void SimBaseNode::sense(const unik_search::MeasureRequest& request, const ros::T
     return;
   }
   const unik::PlanarPose pose = base_->pose();
-  const unik::PlanarPose target = unik::actionPose(params_.grid, wanted);
-  const double distance = std::hypot(pose.x_m - target.x_m, pose.y_m - target.y_m);
-  const double yaw = unik::yawDifference(pose.yaw_rad, target.yaw_rad);
   const unik::SensingAction here = actionAtPose(params_.grid, pose);
-  if (distance > request.position_tolerance || yaw > request.yaw_tolerance || !(here == wanted)) {
-    reply(request, false,
-          "the base stands " + std::to_string(distance) + " m and " + std::to_string(yaw / kDegToRad) +
-              " deg from the requested action (cell " + std::to_string(wanted.cell) + ")",
-          0);
+  std::string off;
+  if (!unik::poseMatchesAction(params_.grid, pose, wanted, request.position_tolerance, request.yaw_tolerance, &off) ||
+      !(here == wanted)) {
+    reply(request, false, "the base stands " + (off.empty() ? "in another cell" : off), 0);
     return;
   }
   // Senses what the base's pose sees (= the requested action, checked above).

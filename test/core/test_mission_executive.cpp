@@ -53,6 +53,16 @@ TEST(MissionExecutive, ActionPoseIsCellCentreAndHeadingYaw) {
   EXPECT_NEAR(yawDifference(3.1, -3.1), 2 * M_PI - 6.2, 1e-12);
 }
 
+TEST(MissionExecutive, PoseMatchesActionWithinBothTolerances) {
+  const SensingAction a{kGrid.index(1, 2), Heading::kWest};  // centre (15, 25), yaw pi
+  std::string why;
+  EXPECT_TRUE(poseMatchesAction(kGrid, {15.5, 25.5, -M_PI + 0.1}, a, 1.0, 0.2, &why));
+  EXPECT_FALSE(poseMatchesAction(kGrid, {16.0, 26.0, M_PI}, a, 1.0, 0.2, &why));
+  EXPECT_NE(why.find("1.41 m and 0 deg from cell 9 looking west"), std::string::npos) << why;
+  EXPECT_FALSE(poseMatchesAction(kGrid, {15.0, 25.0, M_PI / 2}, a, 1.0, 0.2, &why));
+  EXPECT_NE(why.find("90 deg"), std::string::npos) << why;
+}
+
 TEST(MissionExecutive, ArrivalSettleThenOneMeasurement) {
   MissionExecutive e(kGrid, testParams());
   double now = 0.0;
@@ -119,7 +129,7 @@ TEST(MissionExecutive, SuccessOutsideToleranceIsRetriedThenUnreachable) {
   EXPECT_EQ(e.unreachableCells(), std::vector<int>{a.cell});
   EXPECT_EQ(e.counters().arrivals, 0u);
   EXPECT_EQ(e.counters().actions_finished, 1u);
-  EXPECT_NE(e.reason().find("deg from the goal"), std::string::npos) << e.reason();
+  EXPECT_NE(e.reason().find("90 deg from cell 1 looking east"), std::string::npos) << e.reason();
 }
 
 TEST(MissionExecutive, AbortRetriesOnceThenMarksUnreachableAndAsksForADecision) {

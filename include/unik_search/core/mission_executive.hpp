@@ -39,6 +39,12 @@ struct PlanarPose {
 PlanarPose actionPose(const GridGeometry& grid, const SensingAction& action);
 // |a - b| wrapped to [0, pi].
 double yawDifference(double a_rad, double b_rad);
+// Whether `pose` stands for `action`: within position_tolerance [m] of the
+// cell centre and yaw_tolerance [rad] of the heading's yaw. When not, *why
+// (if given) says how far off it is. Arrival checks and the sensors' "measure
+// this action" checks share it.
+bool poseMatchesAction(const GridGeometry& grid, const PlanarPose& pose, const SensingAction& action,
+                       double position_tolerance_m, double yaw_tolerance_rad, std::string* why = nullptr);
 
 // How a navigation goal ended (actionlib's terminal states, collapsed).
 enum class GoalOutcome { kSucceeded, kAborted, kRejected, kLost };
