@@ -24,6 +24,9 @@
   <arg name="detector_input" default="" doc="WxH: overrides the detector's network input size"/>
   <arg name="detector_max_frame_age" default=""
        doc="[s] overrides detector/max_frame_age (0: no age check, as in the lockstep simulation)"/>
+  <arg name="detector_mode" default="triggered"
+       doc="triggered (robots): measure only when executive_node asks (measure_request), from the first
+            frame after it whose camera pose matches the action; continuous: every frame (lockstep simulation)"/>
   <arg name="detection_noise" default=""
        doc="a calibration YAML (unik_calibrate, config/perception/) loaded after the sensor file: the
             detection noise the filters assume"/>
@@ -109,6 +112,7 @@
              value="$(eval int(str(arg('detector_input')).split('x')[1]))"/>
       <param if="$(eval arg('detector_max_frame_age') != '')" name="detector/max_frame_age" type="double"
              value="$(arg detector_max_frame_age)"/>
+      <param name="detector/mode" value="$(arg detector_mode)"/>
     </node>
 
     <node if="$(eval arg('team_topic') != '')" pkg="unik_search" type="team_relay_node" name="team_relay"

@@ -15,6 +15,7 @@ detector:
   add_range_noise: false         # paper eq. 2, r_u = sensor/location_sigma_cells: for a perfect simulated depth map
   boot_epoch: -1                 # -1: the wall clock at start [us since 1970] (a restarted detector's measurements are new)
   map_frame: map                 # the grid's frame; the camera pose is looked up from it at each image's stamp
+  mode: continuous               # triggered: answer measure_request only (robot.launch sets it on robots)
   max_frame_age: 1.0             # [s] drop a frame older than this when its turn comes; 0: never
   tf_timeout: 0.2                # [s] wait this long for the camera's transform at the image's stamp
   warn_period: 5.0               # [s] at most one warning per reason per period

@@ -31,6 +31,8 @@
     <arg name="detector_input" value="$(arg detector_input)"/>
     <arg name="detection_noise" value="$(arg detection_noise)"/>
     <arg name="detector_max_frame_age" value="$(arg detector_max_frame_age)"/>
+    <!-- world_node's camera mode hands the detector one frame per action. -->
+    <arg name="detector_mode" value="continuous"/>
   </include>
 
   <include if="$(eval index + 1 &lt; agents)" file="$(dirname)/team.launch">

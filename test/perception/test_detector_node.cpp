@@ -14,6 +14,8 @@
 #include <opencv2/imgproc.hpp>
 #include <ros/ros.h>
 #include <tf2_msgs/TFMessage.h>
+#include <unik_search/MeasureReply.h>
+#include <unik_search/MeasureRequest.h>
 #include <unik_search/Measurement.h>
 
 #include "../ros/ros_test_helpers.hpp"
@@ -42,12 +44,13 @@ class DetectorNodeTest : public ::testing::Test {
     renderer_ = std::make_unique<CameraRenderer>(
         RendererParams{}, detectableSprites(SpriteLibrary::fromVideo(SpriteLibrary::findDefaultVideo()), detector,
                                             RendererParams{}, 15.0, 0.5));
-    image_pub_ = nh_.advertise<sensor_msgs::Image>(std::string("/robot_0/") + unik_ros::topics::kCameraImage, 1);
-    depth_pub_ = nh_.advertise<sensor_msgs::Image>(std::string("/robot_0/") + unik_ros::topics::kCameraDepth, 1);
-    info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>(std::string("/robot_0/") + unik_ros::topics::kCameraInfo, 1);
+    const std::string ns = std::string("/") + robotNamespace() + "/";
+    image_pub_ = nh_.advertise<sensor_msgs::Image>(ns + unik_ros::topics::kCameraImage, 1);
+    depth_pub_ = nh_.advertise<sensor_msgs::Image>(ns + unik_ros::topics::kCameraDepth, 1);
+    info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>(ns + unik_ros::topics::kCameraInfo, 1);
     tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 10);
     measurement_sub_ = nh_.subscribe<unik_search::Measurement>(
-        "/robot_0/measurements", 10, [this](const unik_search::Measurement::ConstPtr& m) { received_.push_back(*m); });
+        ns + "measurements", 10, [this](const unik_search::Measurement::ConstPtr& m) { received_.push_back(*m); });
     diagnostics_sub_ = nh_.subscribe<diagnostic_msgs::DiagnosticArray>(
         "/diagnostics", 10, [this](const diagnostic_msgs::DiagnosticArray::ConstPtr& a) {
           for (const auto& status : a->status) {
@@ -61,6 +64,9 @@ class DetectorNodeTest : public ::testing::Test {
     ASSERT_TRUE(waitForSubscribers(tf_pub_, 1, 10.0)) << "detector_node's tf listener did not connect";
     ASSERT_TRUE(waitFor([&] { return measurement_sub_.getNumPublishers() > 0; }, 10.0));
   }
+
+  // robot_0: continuous mode; robot_1: triggered (detector_node.test).
+  virtual const char* robotNamespace() const { return "robot_0"; }
 
   struct Sent {
     sensor_msgs::ImagePtr color, depth;
@@ -211,6 +217,86 @@ TEST_F(DetectorNodeTest, MeasuresRenderedPeopleAtTheirCellsAndSurvivesBadFrames)
   expectCounter("frames repeated (same measurement sent again)", "1");
   expectCounter("measurements published", "4");
   expectCounter("dropped no_transform", "0");
+}
+
+// Triggered mode (robots): frames without a request, or stamped before it, or
+// whose camera pose is not the requested action's, never become measurements;
+// the first matching frame after the request does, exactly once; a request no
+// frame answers fails with the reason.
+class TriggeredDetectorTest : public DetectorNodeTest {
+ protected:
+  const char* robotNamespace() const override { return "robot_1"; }
+  void SetUp() override {
+    DetectorNodeTest::SetUp();
+    if (IsSkipped() || HasFatalFailure()) return;
+    request_pub_ = nh_.advertise<unik_search::MeasureRequest>("/robot_1/measure_request", 10);
+    reply_sub_ = nh_.subscribe<unik_search::MeasureReply>(
+        "/robot_1/measure_reply", 10, [this](const unik_search::MeasureReply::ConstPtr& r) { replies_.push_back(*r); });
+    ASSERT_TRUE(waitForSubscribers(request_pub_, 1, 10.0));
+    ASSERT_TRUE(waitFor([&] { return reply_sub_.getNumPublishers() > 0; }, 10.0));
+  }
+  unik_search::MeasureRequest request(uint32_t id, const SensingAction& action, double timeout_s) {
+    unik_search::MeasureRequest r;
+    r.header.stamp = ros::Time::now();
+    r.header.frame_id = "map";
+    r.robot_id = 0;
+    r.request_id = id;
+    r.action.cell = action.cell;
+    r.action.heading = static_cast<uint8_t>(action.heading);
+    r.position_tolerance = 1.0;
+    r.yaw_tolerance = 0.35;
+    r.timeout = timeout_s;
+    request_pub_.publish(r);
+    return r;
+  }
+  ros::Publisher request_pub_;
+  ros::Subscriber reply_sub_;
+  std::vector<unik_search::MeasureReply> replies_;
+};
+
+TEST_F(TriggeredDetectorTest, MeasuresOnlyOnRequestFromTheFirstMatchingFrameAfterIt) {
+  const SensingAction north{grid_.index(8, 2), Heading::kNorth};
+  const int north_target = grid_.index(8, 3);
+  const SensingAction east{grid_.index(3, 5), Heading::kEast};
+
+  publish(send(north, {north_target}, ros::Time::now()));
+  EXPECT_FALSE(waitFor([&] { return !received_.empty(); }, 2.0)) << "measured a frame nobody asked for";
+
+  const unik_search::MeasureRequest asked = request(1, north, 20.0);
+  // A frame stamped before the request (the robot was still on its way) is not used.
+  publish(send(north, {north_target}, asked.header.stamp - ros::Duration(0.5)));
+  EXPECT_FALSE(waitFor([&] { return !received_.empty(); }, 2.0)) << "used a frame stamped before the request";
+  // The camera looks the wrong way: not used either.
+  waitFor([] { return false; }, 0.05);
+  publish(send(east, {north_target}, ros::Time::now()));
+  EXPECT_FALSE(waitFor([&] { return !received_.empty(); }, 2.0)) << "used a frame of another action";
+  waitFor([] { return false; }, 0.05);
+  const ros::Time good = ros::Time::now();
+  publish(send(north, {north_target}, good));
+  const unik_search::Measurement m = next();
+  EXPECT_EQ(m.header.stamp, good);
+  EXPECT_EQ(m.action.cell, north.cell);
+  expectOnly(m, north_target);
+  ASSERT_TRUE(waitFor([&] { return !replies_.empty(); }, 5.0));
+  EXPECT_TRUE(replies_[0].success) << replies_[0].reason;
+  EXPECT_EQ(replies_[0].request_id, 1u);
+  EXPECT_EQ(replies_[0].sequence, m.sequence);
+  // Answered: later frames are not measurements.
+  waitFor([] { return false; }, 0.05);
+  publish(send(north, {north_target}, ros::Time::now()));
+  EXPECT_FALSE(waitFor([&] { return received_.size() > 1; }, 2.0)) << "a second measurement for one request";
+
+  // A request no frame matches fails with the reason when its timeout passes.
+  request(2, east, 1.5);
+  waitFor([] { return false; }, 0.1);
+  publish(send(north, {north_target}, ros::Time::now()));
+  ASSERT_TRUE(waitFor([&] { return replies_.size() > 1; }, 10.0));
+  EXPECT_FALSE(replies_[1].success);
+  EXPECT_EQ(replies_[1].request_id, 2u);
+  EXPECT_NE(replies_[1].reason.find("the camera is"), std::string::npos) << replies_[1].reason;
+  EXPECT_NE(replies_[1].reason.find("from cell " + std::to_string(east.cell)), std::string::npos)
+      << replies_[1].reason;
+  EXPECT_EQ(received_.size(), 1u);
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 
 #include <geometry_msgs/TransformStamped.h>
 #include <tf2/exceptions.h>
+#include <unik_search/MeasureReply.h>
 
+#include "unik_search/core/mission_executive.hpp"
 #include "unik_search/perception/error.hpp"
 #include "unik_search/ros/conversions.hpp"
 
@@ -113,6 +115,10 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
   p.depth = readTopic(reader, "detector/subscribers/depth", p.depth);
   p.camera_info = readTopic(reader, "detector/subscribers/camera_info", p.camera_info);
   p.measurements = readTopic(reader, "detector/publishers/measurements", p.measurements);
+  reader.get("detector/mode", &p.mode);
+  reader.checkOneOf("detector/mode", p.mode, {"continuous", "triggered"});
+  p.measure_request = readTopic(reader, "detector/subscribers/measure_request", p.measure_request);
+  p.measure_reply = readTopic(reader, "detector/publishers/measure_reply", p.measure_reply);
   if (const std::string e = p.pipeline.validate(); !e.empty()) reader.fail("detector", "is invalid: " + e);
   return p;
 }
@@ -190,6 +196,14 @@ DetectorNode::DetectorNode(ros::NodeHandle& private_nh)
       diagnostics_(nh_, private_nh_),
       watch_(nh_, params_.no_publisher_warning_s) {
   measurement_pub_ = advertise<unik_search::Measurement>(nh_, params_.measurements);
+  if (params_.mode == "triggered") {
+    reply_pub_ = advertise<unik_search::MeasureReply>(nh_, params_.measure_reply);
+    request_sub_ = nh_.subscribe(params_.measure_request.topic,
+                                 static_cast<uint32_t>(params_.measure_request.queue_size), &DetectorNode::onRequest,
+                                 this, ros::TransportHints().tcpNoDelay());
+    request_timer_ = nh_.createWallTimer(ros::WallDuration(0.05),
+                                         [this](const ros::WallTimerEvent&) { checkRequestTimeout(); });
+  }
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
   image_sub_ = nh_.subscribe<sensor_msgs::Image>(
       params_.image.topic, static_cast<uint32_t>(params_.image.queue_size),
@@ -228,9 +242,56 @@ DetectorNode::DetectorNode(ros::NodeHandle& private_nh)
            measurement_pub_.getTopic().c_str());
 }
 
+void DetectorNode::onRequest(const unik_search::MeasureRequest::ConstPtr& msg) {
+  if (msg->robot_id != params_.robot_id) {
+    ROS_WARN("detector of robot %d: ignored a measure request for robot %d", params_.robot_id, msg->robot_id);
+    return;
+  }
+  if (request_) replyToRequest(false, "superseded by request " + std::to_string(msg->request_id), 0);
+  request_ = *msg;
+  request_deadline_ = ros::WallTime::now() + ros::WallDuration(std::max(0.0, msg->timeout));
+  request_miss_ = "no frame stamped after the request arrived";
+}
+
+void DetectorNode::replyToRequest(bool success, const std::string& reason, uint64_t sequence) {
+  if (!request_) return;
+  unik_search::MeasureReply reply;
+  reply.header.stamp = ros::Time::now();
+  reply.header.frame_id = params_.map_frame;
+  reply.robot_id = params_.robot_id;
+  reply.request_id = request_->request_id;
+  reply.success = success;
+  reply.reason = reason;
+  reply.sequence = sequence;
+  reply_pub_.publish(reply);
+  if (success) {
+    ++requests_answered_;
+  } else {
+    ++requests_failed_;
+    ROS_WARN("detector of robot %d: measure request %u failed: %s", params_.robot_id, request_->request_id,
+             reason.c_str());
+  }
+  request_.reset();
+}
+
+void DetectorNode::checkRequestTimeout() {
+  if (request_ && ros::WallTime::now() > request_deadline_) {
+    replyToRequest(false, "no frame matched the action in " + std::to_string(request_->timeout) + " s (last: " +
+                              request_miss_ + ")",
+                   0);
+  }
+}
+
 void DetectorNode::onFrame(const Matcher::Frame& frame) {
   const std_msgs::Header& header = frame.color->header;
-  if (has_last_ && header.stamp == last_stamp_ && header.frame_id == last_frame_id_) {
+  const bool triggered = params_.mode == "triggered";
+  if (triggered) {
+    if (!request_) {
+      ++unrequested_frames_;  // a moving camera's frames are not measurements
+      return;
+    }
+    if (header.stamp <= request_->header.stamp) return;  // taken before the robot had arrived
+  } else if (has_last_ && header.stamp == last_stamp_ && header.frame_id == last_frame_id_) {
     measurement_pub_.publish(last_measurement_);
     ++repeated_;
     return;
@@ -262,7 +323,17 @@ void DetectorNode::onFrame(const Matcher::Frame& frame) {
   std::string detail;
   if (cameraPoseFromTransform(map_to_camera.transform, &camera, &detail) != FrameError::kNone) {
     reject(FrameError::kBadCameraPose, detail, header);
+    if (triggered) request_miss_ = detail;
     return;
+  }
+  unik::SensingAction requested;
+  if (triggered && fromMessage(request_->action, &requested)) {
+    std::string off;
+    if (!unik::poseMatchesAction(params_.grid, {camera.position_m.x(), camera.position_m.y(), camera.yaw_rad},
+                                 requested, request_->position_tolerance, request_->yaw_tolerance, &off)) {
+      request_miss_ = "the camera is " + off;
+      return;
+    }
   }
   const ros::WallTime start = ros::WallTime::now();
   FrameProcessor::Result result = processor_.process(*frame.color, *frame.depth, *frame.info, camera);
@@ -270,11 +341,13 @@ void DetectorNode::onFrame(const Matcher::Frame& frame) {
   ++processed_;
   if (result.error != FrameError::kNone) {
     reject(result.error, result.detail, header);
+    if (triggered) request_miss_ = result.detail;
     return;
   }
   reportPlacements(result);
   measurement_pub_.publish(result.measurement);
   ++published_;
+  if (triggered) replyToRequest(true, "", result.measurement.sequence);
   has_last_ = true;
   last_stamp_ = header.stamp;
   last_frame_id_ = header.frame_id;
@@ -322,6 +395,11 @@ void DetectorNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
     status.summary(diagnostic_msgs::DiagnosticStatus::OK, "every matched frame measured");
   }
   status.add("measurements published", published_);
+  if (params_.mode == "triggered") {
+    status.add("measure requests answered", requests_answered_);
+    status.add("measure requests failed", requests_failed_);
+    status.add("frames without a request", unrequested_frames_);
+  }
   status.add("frames repeated (same measurement sent again)", repeated_);
   for (int e = 1; e < kFrameErrorCount; ++e) {
     status.add(std::string("dropped ") + toString(static_cast<FrameError>(e)), errors_[static_cast<size_t>(e)]);

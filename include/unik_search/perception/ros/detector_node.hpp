@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include <sensor_msgs/Image.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <unik_search/MeasureRequest.h>
 #include <unik_search/Measurement.h>
 
 #include "unik_search/core/rng.hpp"
@@ -50,6 +52,15 @@ struct DetectorNodeParams {
   TopicParams depth{topics::kCameraDepth, 1, false};
   TopicParams camera_info{topics::kCameraInfo, 1, false};
   TopicParams measurements{topics::kMeasurements, 10, false};
+  // "continuous": every frame becomes a measurement (tests, lockstep
+  // simulation). "triggered" (robots, robot.launch's default): only a
+  // MeasureRequest from executive_node is answered, from the first frame
+  // stamped after it whose camera pose on tf matches the requested action
+  // within the request's tolerances; a request no frame answers within its
+  // timeout gets a failed MeasureReply with the reason.
+  std::string mode = "continuous";
+  TopicParams measure_request{"measure_request", 10, false};
+  TopicParams measure_reply{"measure_reply", 10, false};
 };
 // robot_id, seed, grid/*, sensor/*, detector/*. The model files are checked
 // when the detector loads them (FrameProcessor).
@@ -98,6 +109,9 @@ class DetectorNode {
   void onFrame(const Matcher::Frame& frame);
   void reject(FrameError error, const std::string& detail, const std_msgs::Header& header);
   void reportPlacements(const FrameProcessor::Result& result);
+  void onRequest(const unik_search::MeasureRequest::ConstPtr& msg);
+  void replyToRequest(bool success, const std::string& reason, uint64_t sequence);
+  void checkRequestTimeout();
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   ros::NodeHandle nh_;
@@ -119,6 +133,16 @@ class DetectorNode {
   ros::Time last_stamp_;
   std::string last_frame_id_;
   unik_search::Measurement last_measurement_;
+  // Triggered mode: the request being answered and why the frames so far did not.
+  std::optional<unik_search::MeasureRequest> request_;
+  ros::WallTime request_deadline_;
+  std::string request_miss_;
+  uint64_t requests_answered_ = 0;
+  uint64_t requests_failed_ = 0;
+  uint64_t unrequested_frames_ = 0;
+  ros::Publisher reply_pub_;
+  ros::Subscriber request_sub_;
+  ros::WallTimer request_timer_;
   uint64_t published_ = 0;
   uint64_t repeated_ = 0;
   std::array<uint64_t, kFrameErrorCount> errors_{};
