@@ -25,6 +25,12 @@ catkin_add_gtest(unik_executive_tests
 target_link_libraries(unik_executive_tests unik_core)
 unik_target_options(unik_executive_tests)
 
+# scripts/belief_geojson.py: WGS84 corners, yaw, selection, paths, bad input.
+add_test(NAME belief_geojson
+  COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
+    ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/tools-belief_geojson.xml tools belief_geojson --timeout 120 --
+    ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/tools/test_belief_geojson.py)
+
 # --- build: the unik_core include guard rejects ROS, OpenCV and LCM ---
 add_test(NAME core_include_guard
   COMMAND ${PROJECT_SOURCE_DIR}/test/build/core_include_guard_test.sh
