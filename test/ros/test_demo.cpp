@@ -139,6 +139,11 @@ TEST_F(Demo, BadArgumentsExitTwoWithTheUsage) {
       {{"--bogus"}, "--bogus"},             {{"--out"}, "--out"},
       {{"--sensor", "lidar"}, "--sensor"},  {{"--detector-input", "960x544"}, "--detector-input"},
       {{"--sensor", "camera", "--detector-input", "640x480"}, "--detector-input"},
+      {{"--base", "gazebo"}, "--base"},     {{"--blocked", "3"}, "--blocked"},
+      {{"--base", "sim", "--blocked", "4,x"}, "--blocked"},
+      {{"--base", "sim", "--grid", "4x4", "--blocked", "16"}, "--blocked"},
+      {{"--base", "sim", "--abort-probability", "1.5"}, "--abort-probability"},
+      {{"--origin", "north"}, "--origin"},
   };
   for (const auto& [args, flag] : cases) {
     const fs::path log = out_.string() + ".log";
@@ -187,6 +192,41 @@ TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
   EXPECT_EQ(bag.substr(0, 13), "#ROSBAG V2.0\n") << "no rosbag";
   EXPECT_GT(bag.size(), 10000u);
   EXPECT_TRUE(fs::exists(out_ / "final_state.json"));
+  fs::remove(log);
+}
+
+// The real-robot path (executive_node + sim_base_node per robot), free-running:
+// with blocked cells and no random aborts, every unreachable cell is a blocked
+// one, no measurement is taken in one, each measurement comes from an arrival.
+TEST_F(Demo, SimBaseTeamRecoversAroundBlockedCells) {
+  const int port = freePort();
+  const fs::path log = out_.string() + ".log";
+  const pid_t pid = startDemo({"--base", "sim", "--agents", "3", "--targets", "3", "--grid", "8x8", "--seed", "2",
+                               "--blocked", "5,17,40,41", "--origin", "47.3769,8.5417,10", "--out", out_.string()},
+                              log, port);
+  const int rc = waitDemo(pid, 200.0);
+  const std::string output = readFile(log);
+  EXPECT_EQ(rc, 0) << output;
+  EXPECT_TRUE(rosProcessesOn(port).empty()) << rosProcessesOn(port).front();
+  const std::string check = std::string("import json, sys\n") +
+                            "s = json.load(open(sys.argv[1] + '/summary.json'))\n"
+                            "f = json.load(open(sys.argv[1] + '/final_state.json'))\n"
+                            "g = json.load(open(sys.argv[1] + '/belief.geojson'))\n"
+                            "blocked = {5, 17, 40, 41}\n"
+                            "assert s['recovered'] is True, s\n"
+                            "assert s['executives_heard'] == 3, s\n"
+                            "assert set(s['unreachable_cells']) <= blocked, s\n"
+                            "assert s['arrivals'] >= s['measurements'] > 0, s\n"
+                            "assert s['goals_timed_out'] == 0, s\n"
+                            "sensed = [a['cell'] for r in f['robots'] for a in r['actions']]\n"
+                            "assert len(sensed) == s['measurements'] and not blocked & set(sensed), sensed\n"
+                            "cells = [x for x in g['features'] if x['properties']['kind'] == 'cell']\n"
+                            "assert cells and all(46 < x['geometry']['coordinates'][0][0][1] < 48 for x in cells)\n";
+  const fs::path script = out_.string() + "_check.py";
+  std::ofstream(script) << check;
+  EXPECT_EQ(std::system(("/usr/bin/python3 " + script.string() + " " + out_.string()).c_str()), 0)
+      << readFile(out_ / "summary.json");
+  fs::remove(script);
   fs::remove(log);
 }
 
