@@ -109,6 +109,7 @@ add_dependencies(unik_perception_tests unik_detect)
 catkin_add_gtest(unik_ros_tests
   test/ros/test_conversions.cpp
   test/ros/test_intake.cpp
+  test/ros/test_sim_base.cpp
   test/ros/test_sim_world.cpp
   test/test_main.cpp)
 target_link_libraries(unik_ros_tests unik_ros)
