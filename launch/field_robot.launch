@@ -22,12 +22,20 @@
   <arg name="bridge_stats" default=""/>
   <arg name="config" default="$(find unik_search)/config/robot/default.yaml"/>
   <arg name="sensor" default="$(find unik_search)/config/sensor/paper.yaml"/>
+  <arg name="executive" default="false"
+       doc="the real-robot path: executive_node + sim_base_node (move_base, tf, sensing on request) instead of
+            the world stub; `measurements` is the executive's budget, `rate` is unused"/>
+  <arg name="blocked" default="" doc="executive: comma-separated cells the sim base cannot reach"/>
+  <arg name="abort_probability" default="0.0" doc="executive: each goal aborted on the way with this probability"/>
+  <arg name="time_scale" default="20.0" doc="executive: simulated s per wall s of the sim base"/>
+  <arg name="speed" default="2.0" doc="executive: [m/s] simulated base speed"/>
   <arg name="output" default="log"/>
 
   <arg name="grid_width" value="$(eval int(str(grid).split('x')[0]))"/>
   <arg name="grid_height" value="$(eval int(str(grid).split('x')[1]))"/>
 
-  <node pkg="unik_search" type="world_node" name="world" output="$(arg output)" required="true">
+  <node unless="$(arg executive)" pkg="unik_search" type="world_node" name="world" output="$(arg output)"
+        required="true">
     <rosparam command="load" file="$(arg sensor)"/>
     <rosparam command="load" file="$(find unik_search)/config/world/sim.yaml"/>
     <param name="agents" value="$(arg team_size)"/>
@@ -46,6 +54,28 @@
     <!-- Lockstep waits only for this robot's own belief (no observer here). -->
     <rosparam param="world/extra_belief_topics">[]</rosparam>
   </node>
+
+  <include if="$(arg executive)" file="$(find unik_search)/launch/include/executive.launch">
+    <arg name="id" value="$(arg id)"/>
+    <arg name="team_size" value="$(arg team_size)"/>
+    <arg name="grid_width" value="$(arg grid_width)"/>
+    <arg name="grid_height" value="$(arg grid_height)"/>
+    <arg name="cell_size" value="$(arg cell_size)"/>
+    <arg name="base_frame" value="robot_$(arg id)/base_link"/>
+    <arg name="expected_speed" value="$(eval float(arg('speed')) * float(arg('time_scale')))"/>
+    <arg name="settle_time" value="0.05"/>
+    <arg name="max_measurements" value="$(arg measurements)"/>
+    <arg name="sim_base" value="true"/>
+    <arg name="sensor" value="$(arg sensor)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="targets" value="$(arg targets)"/>
+    <arg name="time_scale" value="$(arg time_scale)"/>
+    <arg name="speed" value="$(arg speed)"/>
+    <arg name="blocked" value="$(arg blocked)"/>
+    <arg name="abort_probability" value="$(arg abort_probability)"/>
+    <arg name="publish_ground_truth" value="true"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
 
   <include file="$(find unik_search)/launch/robot.launch">
     <arg name="id" value="$(arg id)"/>
