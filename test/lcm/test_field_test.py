@@ -7,8 +7,9 @@ no belief; every packet delivered twice and reordered gives the same
 posterior; lcm-logplayer into a running team member; the harness cleans up
 when killed. FieldTestRos (ROS backend: a master, field_robot.launch and
 lcm_bridge_node per robot) also kills an estimator mid-run and checks the
-respawned one continues with the same belief. About 150 s (agent) and 240 s
-(ros).
+respawned one continues with the same belief, and runs the real-robot path
+(--executive: executive + sim base, blocked cells, 10% aborted goals). About
+150 s (agent) and 240 s + 250 s (ros).
 
 test_field_test.py [--junit FILE] [unittest args, e.g. FieldTestRos]"""
 import json
@@ -205,6 +206,24 @@ class FieldTestRos(FieldTestBase):
         for r in robots:
             keys = field_test_module().read_log_keys(self.out / f"robot_{r}" / "measurements.lcmlog")
             self.assertEqual(len(keys), len(set(keys)), f"robot {r} integrated a measurement twice")
+
+    def test_executive_with_blocked_cells_and_aborted_goals_recovers(self):
+        # The real-robot path per namespace: executive + sim base, free-running,
+        # 3 blocked cells and 10% of goals aborted on the way.
+        summary, output = self.field_test("--robots", "3", "--executive", "--blocked", "5,17,40",
+                                          "--abort-probability", "0.1", timeout=480)
+        self.assertTrue(summary["all_recovered"], output[-3000:])
+        self.assert_team_converged(summary, range(3))
+        self.assert_durable(summary, range(3))
+        aborted = 0
+        for r in range(3):
+            entry = summary["robots"][str(r)]
+            self.assertEqual(entry["mission_state"], "done", entry)
+            self.assertEqual(entry["measurements_own"], 150, entry)
+            self.assertEqual(entry["executive_measurements"], entry["measurements_own"], entry)
+            self.assertEqual(entry["arrivals"], entry["executive_measurements"], "one measurement per arrival")
+            aborted += entry["goals_aborted"]
+        self.assertGreater(aborted, 0, "10% aborts and blocked cells abort some goals")
 
     def test_three_robots_thirty_percent_loss_all_recover(self):
         summary, _ = self.field_test("--robots", "3", "--loss", "0.3", "--seed", "2")
