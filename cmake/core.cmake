@@ -7,9 +7,9 @@ set(UNIK_CORE_SOURCES
   src/core/covariance_band.cpp
   src/core/estimator.cpp
   src/core/experiment.cpp
-
   src/core/grid.cpp
   src/core/measurement.cpp
+  src/core/mission_executive.cpp
   src/core/nats.cpp
   src/core/noise.cpp
   src/core/occupancy.cpp

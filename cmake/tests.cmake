@@ -20,6 +20,20 @@ target_compile_definitions(unik_core_tests PRIVATE
 unik_target_options(unik_core_tests)
 add_dependencies(unik_core_tests unik_sim)
 
+# The mission executive's state machine and the planners' excluded cells
+# (injected clock, no ROS).
+catkin_add_gtest(unik_executive_tests
+  test/core/test_mission_executive.cpp
+  test/test_main.cpp)
+target_link_libraries(unik_executive_tests unik_core)
+unik_target_options(unik_executive_tests)
+
+# scripts/belief_geojson.py: WGS84 corners, yaw, selection, paths, bad input.
+add_test(NAME belief_geojson
+  COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
+    ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/tools-belief_geojson.xml tools belief_geojson --timeout 120 --
+    ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/tools/test_belief_geojson.py)
+
 # --- build: the unik_core include guard rejects ROS, OpenCV and LCM ---
 add_test(NAME core_include_guard
   COMMAND ${PROJECT_SOURCE_DIR}/test/build/core_include_guard_test.sh
@@ -98,6 +112,7 @@ add_dependencies(unik_perception_tests unik_detect)
 catkin_add_gtest(unik_ros_tests
   test/ros/test_conversions.cpp
   test/ros/test_intake.cpp
+  test/ros/test_sim_base.cpp
   test/ros/test_sim_world.cpp
   test/test_main.cpp)
 target_link_libraries(unik_ros_tests unik_ros)
@@ -123,6 +138,9 @@ unik_add_rostest(unik_estimator_rostest test/ros/estimator.test test/ros/test_es
 unik_add_rostest(unik_world_rostest test/ros/world_sensing.test test/ros/test_world_sensing.cpp)
 unik_add_rostest(unik_team_rostest test/ros/team_recovery.test test/ros/test_team_recovery.cpp)
 add_rostest(test/ros/team_recovery_occupancy.test DEPENDENCIES unik_team_rostest)
+# executive_node against sim_base_node (goals, unreachable cells, operator
+# control, bad input).
+unik_add_rostest(unik_executive_rostest test/ros/executive.test test/ros/test_executive.cpp)
 
 # scripts/demo end to end (its own master; no rostest).
 catkin_add_gtest(unik_demo_tests test/ros/test_demo.cpp test/test_main.cpp)

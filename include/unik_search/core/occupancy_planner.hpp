@@ -45,6 +45,9 @@ class OccupancyThompsonPlanner {
   // rho for offset (dx, dy): own-cell mass along the line of sight.
   static double ownCellProbability(int dx, int dy, double radial_sigma_cells);
 
+  // Cells whose actions are no longer feasible (see PlanningParams::excluded_cells).
+  void setExcludedCells(std::vector<bool> excluded) { params_.planning.excluded_cells = std::move(excluded); }
+
  private:
   int offsetClass(int dx, int dy) const;  // -1 beyond the table's reach
   int logOddsBin(double log_odds) const;
