@@ -13,7 +13,8 @@ set(UNIK_PERCEPTION_SOURCES
   src/perception/measurement_builder.cpp
   src/perception/pfm.cpp
   src/perception/pipeline.cpp
-  src/perception/renderer.cpp)
+  src/perception/renderer.cpp
+  src/perception/tiling.cpp)
 
 add_library(unik_perception ${UNIK_PERCEPTION_SOURCES})
 target_include_directories(unik_perception PUBLIC ${PROJECT_SOURCE_DIR}/include)

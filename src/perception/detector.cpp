@@ -142,6 +142,14 @@ YoloDetector::YoloDetector(const DetectorParams& params) : params_(params) {
 }
 
 std::vector<Detection> YoloDetector::detect(const cv::Mat& image) {
+  return detect(image, cv::Size(params_.input_width, params_.input_height));
+}
+
+std::vector<Detection> YoloDetector::detect(const cv::Mat& image, const cv::Size& input_size) {
+  if (input_size.width < 32 || input_size.height < 32 || input_size.width % 32 != 0 || input_size.height % 32 != 0) {
+    throw PerceptionError("detector: input size must be multiples of 32 and at least 32, got " +
+                          std::to_string(input_size.width) + "x" + std::to_string(input_size.height));
+  }
   if (image.empty()) throw PerceptionError("detector: empty image");
   if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4)) {
     throw PerceptionError("detector: image must be 8-bit grey, BGR or BGRA, got OpenCV type " +
@@ -153,7 +161,7 @@ std::vector<Detection> YoloDetector::detect(const cv::Mat& image) {
 
   // Plain resize to the input size (as Darknet's own test code), RGB, [0, 1].
   const cv::Mat blob = cv::dnn::blobFromImage(
-      bgr, 1.0 / 255.0, cv::Size(params_.input_width, params_.input_height), cv::Scalar(),
+      bgr, 1.0 / 255.0, input_size, cv::Scalar(),
       /*swapRB=*/true, /*crop=*/false);
   net_.setInput(blob);
   std::vector<cv::Mat> outputs;

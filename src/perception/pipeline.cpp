@@ -13,6 +13,7 @@ std::string PipelineParams::validate() const {
   if (std::string e = detector.validate(); !e.empty()) return "detector: " + e;
   if (std::string e = box_depth.validate(); !e.empty()) return "box depth: " + e;
   if (std::string e = measurement.validate(); !e.empty()) return "measurement: " + e;
+  if (std::string e = tiling.validate(); !e.empty()) return e;
   return {};
 }
 
@@ -25,6 +26,13 @@ PipelineOutput DetectionPipeline::process(const cv::Mat& bgr, const cv::Mat& dep
                                           const CameraIntrinsics& intrinsics, const GridGeometry& grid,
                                           const SensingAction& action, const CameraPose2D& camera,
                                           int agent_id, uint64_t sequence, Rng* rng) {
+  return process(bgr, depth_m, intrinsics, grid, action, camera, CameraMount{}, agent_id, sequence, rng);
+}
+
+PipelineOutput DetectionPipeline::process(const cv::Mat& bgr, const cv::Mat& depth_m,
+                                          const CameraIntrinsics& intrinsics, const GridGeometry& grid,
+                                          const SensingAction& action, const CameraPose2D& camera,
+                                          const CameraMount& mount, int agent_id, uint64_t sequence, Rng* rng) {
   if (bgr.empty()) throw PerceptionError("empty colour image");
   if (depth_m.empty()) throw PerceptionError("empty depth image");
   if (depth_m.type() != CV_32FC1) {
@@ -40,7 +48,14 @@ PipelineOutput DetectionPipeline::process(const cv::Mat& bgr, const cv::Mat& dep
                           std::to_string(intrinsics.height) + " but the images are " + sizeText(bgr));
   }
   PipelineOutput out;
-  out.detections = detector_.detect(bgr);
+  if (params_.tiling.enabled) {
+    TiledRun run = detectTiled(detector_, bgr, intrinsics, mount, grid.cell_size_m, params_.tiling);
+    out.detections = std::move(run.detections);
+    out.band = run.band;
+    out.tiles = std::move(run.tiles);
+  } else {
+    out.detections = detector_.detect(bgr);
+  }
   const std::vector<LocatedDetection> located =
       locateDetections(out.detections, depth_m, intrinsics, params_.depth_kind, params_.box_depth);
   out.result = buildMeasurement(grid, action, camera, located, params_.measurement, agent_id, sequence, rng);

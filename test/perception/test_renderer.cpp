@@ -13,6 +13,7 @@
 #include "unik_search/perception/error.hpp"
 #include "unik_search/perception/pipeline.hpp"
 #include "unik_search/perception/renderer.hpp"
+#include "unik_search/perception/tiling.hpp"
 
 namespace unik::perception {
 namespace {
@@ -149,6 +150,42 @@ TEST_F(RendererTest, RenderedPersonAtAKnownCellIsMeasuredInThatCell) {
   const PipelineOutput out = pipeline_->process(empty.bgr, empty.depth_m, empty.intrinsics, grid, action, pose,
                                                 0, 0, nullptr);
   for (double y : out.result.measurement.y) EXPECT_EQ(y, 0.0);
+}
+
+// Far sight end to end: a person 3 and 4 cells ahead standing in the
+// overlap of two band tiles is seen whole by both tiles (and maybe the full
+// frame) and reported once.
+TEST_F(RendererTest, TiledDetectionReportsAPersonOnATileBorderOnce) {
+  UNIK_REQUIRE_VIDEO();
+  UNIK_REQUIRE_MODEL();
+  YoloDetector& detector = pipeline_->detector();
+  const RendererParams& p = renderer_->params();
+  const CameraIntrinsics& k = renderer_->intrinsics();
+  const CameraMount mount{p.camera_height_m, 0.0};
+  const TilingParams tiling;
+  const cv::Rect band = horizonBand(k, mount, tiling.near_cells * grid.cell_size_m, tiling.far_cells * grid.cell_size_m,
+                                    tiling.person_height_m, tiling.margin_px);
+  const std::vector<cv::Rect> tiles = bandTiles(band, tiling.tile_width_px, tiling.overlap_px);
+  ASSERT_GE(tiles.size(), 3u);
+  // The middle of the overlap of tiles 1 and 2.
+  const double u = 0.5 * (tiles[2].x + tiles[1].x + tiles[1].width);
+  for (const double ahead_m : {45.0, 60.0}) {
+    // CameraPose2D{} looks east; map y is to the left: u = cx - fx * y / x.
+    const double lateral_m = -(u - k.cx) * ahead_m / k.fx;
+    const RgbdFrame frame = renderer_->renderPeople({{{ahead_m, lateral_m}, 0}}, CameraPose2D{});
+    int tiles_seeing = 0;
+    for (size_t t : {size_t{1}, size_t{2}}) {
+      for (const Detection& d : detector.detect(frame.bgr(tiles[t]), tileInputSize(tiles[t].size(), tiling.scale))) {
+        tiles_seeing += d.box.x + tiles[t].x <= u && u <= d.box.x + tiles[t].x + d.box.width;
+      }
+    }
+    EXPECT_EQ(tiles_seeing, 2) << "both tiles see the person " << ahead_m << " m ahead";
+    const TiledRun run = detectTiled(detector, frame.bgr, k, mount, grid.cell_size_m, tiling);
+    int found = 0;
+    for (const Detection& d : run.detections) found += d.box.x - 2 <= u && u <= d.box.x + d.box.width + 2;
+    EXPECT_EQ(found, 1) << "the person " << ahead_m << " m ahead at column " << u;
+    EXPECT_EQ(run.detections.size(), 1u) << "nothing else on an empty lawn";
+  }
 }
 
 TEST_F(RendererTest, MalformedFramesAreErrorsNotCrashes) {

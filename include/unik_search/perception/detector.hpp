@@ -50,6 +50,9 @@ class YoloDetector {
   // BGR, BGRA or grey images; throws PerceptionError for an empty image or
   // another type.
   std::vector<Detection> detect(const cv::Mat& image);
+  // The same at another network input [px] (multiples of 32), e.g. an
+  // enlarged tile of the image; throws PerceptionError for another size.
+  std::vector<Detection> detect(const cv::Mat& image, const cv::Size& input_size);
 
   const DetectorParams& params() const { return params_; }
   const std::vector<std::string>& classNames() const { return class_names_; }

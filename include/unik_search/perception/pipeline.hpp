@@ -11,6 +11,7 @@
 #include "unik_search/perception/depth.hpp"
 #include "unik_search/perception/detector.hpp"
 #include "unik_search/perception/measurement_builder.hpp"
+#include "unik_search/perception/tiling.hpp"
 
 namespace unik::perception {
 
@@ -19,11 +20,16 @@ struct PipelineParams {
   BoxDepthParams box_depth;
   DepthKind depth_kind = DepthKind::kPlanar;
   MeasurementBuilderParams measurement;
+  // Far sight (tiling.hpp): the full frame plus enlarged tiles of the
+  // horizon band; off: the full frame only.
+  TilingParams tiling;
   std::string validate() const;
 };
 
 struct PipelineOutput {
   std::vector<Detection> detections;
+  cv::Rect band;                // the tiled horizon band; empty without tiling
+  std::vector<cv::Rect> tiles;  // [px]
   MeasurementResult result;  // measurement + where each detection landed
 };
 
@@ -39,6 +45,11 @@ class DetectionPipeline {
   PipelineOutput process(const cv::Mat& bgr, const cv::Mat& depth_m, const CameraIntrinsics& intrinsics,
                          const GridGeometry& grid, const SensingAction& action, const CameraPose2D& camera,
                          int agent_id, uint64_t sequence, Rng* rng);
+  // The same for a camera at `mount` (height and pitch, for the band of the
+  // tiled detection; the other overload assumes CameraMount{}: 1.8 m, level).
+  PipelineOutput process(const cv::Mat& bgr, const cv::Mat& depth_m, const CameraIntrinsics& intrinsics,
+                         const GridGeometry& grid, const SensingAction& action, const CameraPose2D& camera,
+                         const CameraMount& mount, int agent_id, uint64_t sequence, Rng* rng);
 
   const PipelineParams& params() const { return params_; }
   YoloDetector& detector() { return detector_; }

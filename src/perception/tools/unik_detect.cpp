@@ -17,6 +17,7 @@
 #include "unik_search/perception/error.hpp"
 #include "unik_search/perception/measurement_builder.hpp"
 #include "unik_search/perception/pfm.hpp"
+#include "unik_search/perception/tiling.hpp"
 
 namespace {
 
@@ -35,9 +36,14 @@ const char* const kUsage =
     "                      (default $UNIK_MODELS, else .deps/models)\n"
     "  --cfg PATH --weights PATH --names PATH   other Darknet files (e.g. full YOLOv3)\n"
     "  --classes A,B       classes of interest (default person)\n"
-    "  --input-size N|WxH  network input in px, multiples of 32 (default 416)\n"
+    "  --input-size N|WxH  network input in px, multiples of 32 (default 960x544)\n"
     "  --confidence X      confidence threshold in (0, 1) (default 0.2)\n"
     "  --nms X             NMS IoU threshold in (0, 1] (default 0.4)\n"
+    "  --tiles on|off      far sight: also run the network on enlarged tiles of the horizon band\n"
+    "                      where people 2-5 cells away stand (default: detector_node's, off)\n"
+    "  --camera-height M   the camera's height above the ground for the band (default 1.8)\n"
+    "  --pitch DEG         the optical axis' angle below the horizontal (default 0)\n"
+    "  --cell-size M       cell side for the band's distances (default 15)\n"
     "  --json              print JSON instead of text\n";
 
 int usageError(const std::string& message) {
@@ -121,6 +127,9 @@ int main(int argc, char** argv) {
   DetectorParams defaults;
   int input_w = defaults.input_width, input_h = defaults.input_height;
   double confidence = defaults.confidence_threshold, nms = defaults.nms_threshold;
+  TilingParams tiling;
+  CameraMount mount;
+  double pitch_deg = 0.0, cell_size_m = 15.0;
 
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -162,6 +171,22 @@ int main(int argc, char** argv) {
       if (!parseDouble(value, &confidence)) return usageError("--confidence must be a number, got '" + value + "'");
     } else if (arg == "--nms") {
       if (!parseDouble(value, &nms)) return usageError("--nms must be a number, got '" + value + "'");
+    } else if (arg == "--tiles") {
+      if (value != "on" && value != "off") return usageError("--tiles must be on or off, got '" + value + "'");
+      tiling.enabled = value == "on";
+    } else if (arg == "--camera-height") {
+      if (!parseDouble(value, &mount.height_m) || mount.height_m <= 0.0 || mount.height_m > 100.0) {
+        return usageError("--camera-height must be a number of metres in (0, 100], got '" + value + "'");
+      }
+    } else if (arg == "--pitch") {
+      if (!parseDouble(value, &pitch_deg) || std::abs(pitch_deg) >= 80.0) {
+        return usageError("--pitch must be a number of degrees in (-80, 80), got '" + value + "'");
+      }
+      mount.pitch_rad = pitch_deg * M_PI / 180.0;
+    } else if (arg == "--cell-size") {
+      if (!parseDouble(value, &cell_size_m) || cell_size_m <= 0.0) {
+        return usageError("--cell-size must be a positive number of metres, got '" + value + "'");
+      }
     } else {
       return usageError("unknown option '" + arg + "'");
     }
@@ -197,8 +222,11 @@ int main(int argc, char** argv) {
     }
     YoloDetector detector(params);
     const CameraIntrinsics intrinsics = CameraIntrinsics::fromHorizontalFov(image.cols, image.rows, hfov_deg);
+    const std::vector<Detection> detections =
+        tiling.enabled ? detectTiled(detector, image, intrinsics, mount, cell_size_m, tiling).detections
+                       : detector.detect(image);
     const std::vector<LocatedDetection> located =
-        locateDetections(detector.detect(image), depth, intrinsics, depth_kind, BoxDepthParams{});
+        locateDetections(detections, depth, intrinsics, depth_kind, BoxDepthParams{});
 
     if (json) {
       std::cout << "{\"image\": \"" << jsonEscape(image_path) << "\", \"detections\": [";

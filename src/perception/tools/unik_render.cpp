@@ -21,13 +21,16 @@ using namespace unik::perception;
 
 const char* const kUsage =
     "usage: unik_render --targets C1,C2,... --cell C --heading north|east|south|west --out VIEW.png\n"
-    "                   [--depth-out VIEW.pfm] [--grid WxH] [--cell-size M] [--detect] [--video PATH]\n"
+    "                   [--depth-out VIEW.pfm] [--grid WxH] [--cell-size M] [--detect [--tiles on|off]]\n"
+    "                   [--video PATH]\n"
     "Renders what a robot standing in cell C sees along the heading, people standing in the target\n"
     "cells (row-major indices). --detect runs the detector and prints the action's Measurement.\n"
     "  --grid WxH        grid size in cells (default 16x16)\n"
     "  --cell-size M     cell side in metres (default 15)\n"
     "  --depth-out PATH  also write the depth map (PFM, AirSim row order, metres, sky = +inf)\n"
-    "  --video PATH      pedestrian video for the people (default Debian's opencv-doc vtest.avi)\n";
+    "  --video PATH      pedestrian video for the people (default Debian's opencv-doc vtest.avi)\n"
+    "  --tiles on|off    with --detect: far sight, enlarged tiles of the horizon band besides the\n"
+    "                    full frame (default: detector_node's, off)\n";
 
 int usageError(const std::string& message) {
   std::cerr << "unik_render: " << message << "\n" << kUsage;
@@ -51,6 +54,7 @@ int main(int argc, char** argv) {
   int cell = -1;
   std::string heading_text, out_path, depth_out, video = SpriteLibrary::findDefaultVideo();
   bool detect = false;
+  PipelineParams params;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -83,6 +87,9 @@ int main(int argc, char** argv) {
       if (end != value.c_str() + value.size()) return usageError("--cell-size must be a number, got '" + value + "'");
     } else if (arg == "--video") {
       video = value;
+    } else if (arg == "--tiles") {
+      if (value != "on" && value != "off") return usageError("--tiles must be on or off, got '" + value + "'");
+      params.tiling.enabled = value == "on";
     } else {
       return usageError("unknown option '" + arg + "'");
     }
@@ -104,7 +111,8 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const CameraRenderer renderer(RendererParams{}, SpriteLibrary::fromVideo(video));
+    const RendererParams render_params;
+    const CameraRenderer renderer(render_params, SpriteLibrary::fromVideo(video));
     const SensingAction action{cell, heading};
     const CameraPose2D pose = cameraPoseForAction(grid, action);
     const RgbdFrame frame = renderer.render(grid, targets, pose);
@@ -112,10 +120,15 @@ int main(int argc, char** argv) {
     if (!depth_out.empty()) writePfm(depth_out, frame.depth_m, PfmRowOrder::kTopToBottom);
     std::cout << "wrote " << out_path << (depth_out.empty() ? "" : " and " + depth_out) << "\n";
     if (detect) {
-      PipelineParams params;
       DetectionPipeline pipeline(params);
+      const CameraMount mount{render_params.camera_height_m, 0.0};
       const PipelineOutput out = pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action,
-                                                  pose, 0, 0, nullptr);
+                                                  pose, mount, 0, 0, nullptr);
+      if (params.tiling.enabled) {
+        std::cout << "tiles: band rows " << out.band.y << ".." << out.band.y + out.band.height - 1 << ", "
+                  << out.tiles.size() << " tiles of " << (out.tiles.empty() ? 0 : out.tiles[0].width) << "x"
+                  << out.band.height << " px\n";
+      }
       for (const PlacedDetection& p : out.result.placed) {
         std::cout << "  " << p.located.detection.class_name << " confidence " << p.located.detection.confidence
                   << " range_m " << (p.located.range_m ? std::to_string(*p.located.range_m) : "-")
