@@ -7,6 +7,7 @@ find_package(ZLIB REQUIRED)  # a gzip-compressed vtest.avi
 
 set(UNIK_PERCEPTION_SOURCES
   src/perception/calibration.cpp
+  src/perception/calibration_report.cpp
   src/perception/camera.cpp
   src/perception/depth.cpp
   src/perception/detector.cpp

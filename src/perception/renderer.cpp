@@ -84,7 +84,199 @@ double valueNoise(double x, double y, uint64_t seed) {
   return (a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty;
 }
 
+constexpr double kScenerySquareM = 20.0;  // [m] squares of the plane that draw their own scenery
+
+int poisson(double mean, Rng* rng) {
+  // Knuth's product of uniforms (means up to ~100 here).
+  const double limit = std::exp(-mean);
+  int k = 0;
+  for (double p = rng->uniform(); p > limit; p *= rng->uniform()) ++k;
+  return k;
+}
+
+double between(Rng* rng, double lo, double hi) { return lo + (hi - lo) * rng->uniform(); }
+
+SceneryObject randomObject(SceneryObject::Kind kind, Rng* rng) {
+  SceneryObject o;
+  o.kind = kind;
+  switch (kind) {
+    case SceneryObject::Kind::kTree: {
+      o.radius_m = between(rng, 0.12, 0.35);
+      o.height_m = between(rng, 1.8, 4.3);
+      o.crown_radius_m = between(rng, 1.2, 3.0);
+      o.crown_height_m = o.crown_radius_m * between(rng, 0.8, 1.4);
+      o.colour = cv::Vec3d(45, 62, 88) * between(rng, 0.7, 1.25);
+      // Greens from bluish-dark to yellowish (BGR).
+      o.crown_colour = cv::Vec3d(between(rng, 28, 55), between(rng, 78, 130), between(rng, 38, 95));
+      break;
+    }
+    case SceneryObject::Kind::kBush:
+      o.radius_m = between(rng, 0.4, 1.2);
+      o.height_m = between(rng, 0.5, 1.3);
+      o.crown_colour = cv::Vec3d(between(rng, 28, 50), between(rng, 70, 115), between(rng, 35, 70));
+      break;
+    case SceneryObject::Kind::kRock: {
+      o.radius_m = between(rng, 0.2, 0.6);
+      o.height_m = between(rng, 0.15, 0.5);
+      const double g = between(rng, 95, 155);
+      o.colour = cv::Vec3d(g, 0.98 * g, 0.94 * g);
+      break;
+    }
+    case SceneryObject::Kind::kPost:
+      o.radius_m = between(rng, 0.05, 0.08);
+      o.height_m = between(rng, 1.0, 1.6);
+      o.colour = cv::Vec3d(70, 95, 115) * between(rng, 0.7, 1.2);
+      break;
+  }
+  o.texture_seed = rng->next();
+  return o;
+}
+
+// Where a map point at height h is seen; z is its planar depth [m].
+struct Projected {
+  double z, x;  // [m] forward and to the right of the camera
+};
+Projected toCamera(const Eigen::Vector2d& p, const CameraPose2D& camera) {
+  const Eigen::Vector2d d = p - camera.position_m;
+  const Eigen::Vector2d forward(std::cos(camera.yaw_rad), std::sin(camera.yaw_rad));
+  const Eigen::Vector2d right(std::sin(camera.yaw_rad), -std::cos(camera.yaw_rad));
+  return {d.dot(forward), d.dot(right)};
+}
+
+void writePixel(RgbdFrame* frame, int u, int v, const cv::Vec3d& colour, double depth) {
+  frame->bgr.at<cv::Vec3b>(v, u) = cv::Vec3b(cv::saturate_cast<uint8_t>(colour[0]),
+                                             cv::saturate_cast<uint8_t>(colour[1]),
+                                             cv::saturate_cast<uint8_t>(colour[2]));
+  frame->depth_m.at<float>(v, u) = static_cast<float>(depth);
+}
+
+// A vertical cylinder (trunk, post) of radius r from height h0 to h1,
+// shaded round, with vertical bark streaks.
+void drawCylinder(const Projected& c, double r, double h0, double h1, const cv::Vec3d& colour, uint64_t seed,
+                  const CameraIntrinsics& k, double camera_height_m, RgbdFrame* frame) {
+  const double half_pixel_m = 0.5 * c.z / k.fx;  // thin far posts still cover a column
+  const double reach = std::max(r, half_pixel_m);
+  const int u0 = std::max(0, static_cast<int>(std::floor(k.cx + k.fx * (c.x - reach) / c.z)));
+  const int u1 = std::min(k.width - 1, static_cast<int>(std::ceil(k.cx + k.fx * (c.x + reach) / c.z)));
+  const int v0 = std::max(0, static_cast<int>(std::floor(k.cy + k.fy * (camera_height_m - h1) / c.z)));
+  const int v1 = std::min(k.height - 1, static_cast<int>(std::ceil(k.cy + k.fy * (camera_height_m - h0) / c.z)));
+  for (int u = u0; u <= u1; ++u) {
+    const double dx = (u - k.cx) * c.z / k.fx - c.x;
+    if (std::abs(dx) > reach) continue;
+    const double across = std::min(1.0, std::abs(dx) / r);
+    const double depth = c.z - r * std::sqrt(1.0 - across * across);
+    const double shade = 0.55 + 0.45 * std::sqrt(1.0 - across * across);
+    for (int v = v0; v <= v1; ++v) {
+      const double h = camera_height_m - (v - k.cy) * c.z / k.fy;
+      if (h < h0 || h > h1 || !(depth < frame->depth_m.at<float>(v, u))) continue;
+      const double bark = 1.0 + 0.18 * valueNoise(dx / 0.04, h / 0.4, seed);
+      writePixel(frame, u, v, colour * (shade * bark), depth);
+    }
+  }
+}
+
+// An ellipsoid (crown, bush, rock) centred at height hc, semi-axes a
+// (horizontal) and b (vertical), drawn above the ground only; `gaps` in
+// [0, 1] opens holes between leaves, more towards the rim.
+void drawEllipsoid(const Projected& c, double hc, double a, double b, const cv::Vec3d& colour, double gaps,
+                   uint64_t seed, const CameraIntrinsics& k, double camera_height_m, RgbdFrame* frame) {
+  const int u0 = std::max(0, static_cast<int>(std::floor(k.cx + k.fx * (c.x - a) / c.z)));
+  const int u1 = std::min(k.width - 1, static_cast<int>(std::ceil(k.cx + k.fx * (c.x + a) / c.z)));
+  const int v0 = std::max(0, static_cast<int>(std::floor(k.cy + k.fy * (camera_height_m - hc - b) / c.z)));
+  const int v1 = std::min(k.height - 1,
+                          static_cast<int>(std::ceil(k.cy + k.fy * (camera_height_m - std::max(0.0, hc - b)) / c.z)));
+  for (int v = v0; v <= v1; ++v) {
+    const double dh = camera_height_m - (v - k.cy) * c.z / k.fy - hc;
+    if (hc + dh < 0.0) continue;
+    for (int u = u0; u <= u1; ++u) {
+      const double dx = (u - k.cx) * c.z / k.fx - c.x;
+      const double q = (dx / a) * (dx / a) + (dh / b) * (dh / b);
+      if (q >= 1.0) continue;
+      if (gaps > 0.0 && valueNoise(dx / 0.35 + 17.3, dh / 0.35, seed) > 1.0 - gaps * (0.3 + 0.7 * q)) continue;
+      const double depth = c.z - a * std::sqrt(1.0 - q);
+      if (!(depth < frame->depth_m.at<float>(v, u))) continue;
+      const double shade = 0.7 + 0.3 * (0.5 + 0.5 * dh / b);  // lit from above
+      const double leaves = 1.0 + 0.22 * valueNoise(dx / 0.12, dh / 0.12, seed + 1);
+      writePixel(frame, u, v, colour * (shade * leaves), depth);
+    }
+  }
+}
+
+void drawObject(const SceneryObject& o, const CameraPose2D& camera, const CameraIntrinsics& k,
+                double camera_height_m, RgbdFrame* frame) {
+  const Projected c = toCamera(o.position_m, camera);
+  const double extent = std::max(o.radius_m, o.crown_radius_m);
+  if (c.z < 0.5 + extent) return;  // behind or around the camera
+  switch (o.kind) {
+    case SceneryObject::Kind::kTree:
+      drawCylinder(c, o.radius_m, 0.0, o.height_m + 0.3 * o.crown_height_m, o.colour, o.texture_seed, k,
+                   camera_height_m, frame);
+      drawEllipsoid(c, o.height_m + 0.6 * o.crown_height_m, o.crown_radius_m, o.crown_height_m, o.crown_colour, 0.6,
+                    o.texture_seed, k, camera_height_m, frame);
+      break;
+    case SceneryObject::Kind::kBush:
+      drawEllipsoid(c, 0.5 * o.height_m, o.radius_m, 0.5 * o.height_m, o.crown_colour, 0.3, o.texture_seed, k,
+                    camera_height_m, frame);
+      break;
+    case SceneryObject::Kind::kRock:
+      drawEllipsoid(c, 0.0, o.radius_m, o.height_m, o.colour, 0.0, o.texture_seed, k, camera_height_m, frame);
+      break;
+    case SceneryObject::Kind::kPost:
+      drawCylinder(c, o.radius_m, 0.0, o.height_m, o.colour, o.texture_seed, k, camera_height_m, frame);
+      break;
+  }
+}
+
+// Shadows of trees and bushes on the grass: ellipses displaced away from
+// the sun, darkening the ground only (drawn before the scenery).
+void drawShadows(const std::vector<SceneryObject>& objects, const CameraPose2D& camera, const CameraIntrinsics& k,
+                 double camera_height_m, double sun_azimuth, double shadow_per_height, RgbdFrame* frame) {
+  cv::Mat mask(frame->bgr.size(), CV_8UC1, cv::Scalar(0));
+  const Eigen::Vector2d away(std::cos(sun_azimuth), std::sin(sun_azimuth));
+  const Eigen::Vector2d side(-away.y(), away.x());
+  bool any = false;
+  for (const SceneryObject& o : objects) {
+    if (o.kind != SceneryObject::Kind::kTree && o.kind != SceneryObject::Kind::kBush) continue;
+    const double top = o.kind == SceneryObject::Kind::kTree ? o.height_m + 0.6 * o.crown_height_m : 0.5 * o.height_m;
+    const double r = o.kind == SceneryObject::Kind::kTree ? o.crown_radius_m : o.radius_m;
+    const Eigen::Vector2d centre = o.position_m + away * (shadow_per_height * top);
+    const double length = r * (1.0 + 0.5 * shadow_per_height);
+    std::vector<cv::Point> outline;
+    bool in_front = true;
+    for (int i = 0; i < 24 && in_front; ++i) {
+      const double t = 2.0 * M_PI * i / 24.0;
+      const Projected p = toCamera(centre + away * (length * std::cos(t)) + side * (r * std::sin(t)), camera);
+      in_front = p.z > 1.0;
+      outline.emplace_back(static_cast<int>(std::lround(k.cx + k.fx * p.x / p.z)),
+                           static_cast<int>(std::lround(k.cy + k.fy * camera_height_m / p.z)));
+    }
+    if (!in_front) continue;
+    cv::fillConvexPoly(mask, outline, cv::Scalar(255));
+    any = true;
+  }
+  if (!any) return;
+  for (int v = 0; v < mask.rows; ++v) {
+    const uint8_t* m = mask.ptr<uint8_t>(v);
+    cv::Vec3b* rgb = frame->bgr.ptr<cv::Vec3b>(v);
+    const float* depth = frame->depth_m.ptr<float>(v);
+    for (int u = 0; u < mask.cols; ++u) {
+      if (m[u] == 0 || !std::isfinite(depth[u])) continue;
+      for (int c = 0; c < 3; ++c) rgb[u][c] = static_cast<uint8_t>(rgb[u][c] * 0.62);
+    }
+  }
+}
+
 }  // namespace
+
+const char* toString(SceneryObject::Kind kind) {
+  switch (kind) {
+    case SceneryObject::Kind::kTree: return "tree";
+    case SceneryObject::Kind::kBush: return "bush";
+    case SceneryObject::Kind::kRock: return "rock";
+    case SceneryObject::Kind::kPost: return "post";
+  }
+  return "?";
+}
 
 std::string SpriteExtractionParams::validate() const {
   if (background_frames < 3) return "background_frames must be >= 3";
@@ -206,6 +398,8 @@ SpriteLibrary detectableSprites(const SpriteLibrary& library, YoloDetector& dete
                                 double distance_m, double min_confidence) {
   RendererParams flat = params;
   flat.position_jitter_cells = 0.0;
+  flat.tree_density_per_ha = 0.0;  // the check is of the cut-outs, not of what may stand in front
+  flat.lighting_variation = 0.0;
   const CameraRenderer renderer(flat, library);
   const CameraIntrinsics& k = renderer.intrinsics();
   // Several people a frame, side by side `distance_m` ahead, one detector
@@ -247,6 +441,13 @@ std::string RendererParams::validate() const {
   if (!(camera_height_m > 0.0 && camera_height_m < 100.0)) return "camera_height_m must be in (0, 100) m";
   if (!(person_height_m > 0.0 && person_height_m < 10.0)) return "person_height_m must be in (0, 10) m";
   if (!(haze_distance_m > 0.0) || !std::isfinite(haze_distance_m)) return "haze_distance_m must be > 0";
+  if (!(tree_density_per_ha >= 0.0 && tree_density_per_ha <= 2000.0)) {
+    return "tree_density_per_ha must be in [0, 2000] trees per hectare, got " + std::to_string(tree_density_per_ha);
+  }
+  if (!(scenery_radius_m > 0.0 && scenery_radius_m <= 1000.0)) return "scenery_radius_m must be in (0, 1000] m";
+  if (!(lighting_variation >= 0.0 && lighting_variation <= 1.0)) {
+    return "lighting_variation must be in [0, 1], got " + std::to_string(lighting_variation);
+  }
   if (!(position_jitter_cells >= 0.0 && position_jitter_cells < 0.5)) {
     return "position_jitter_cells must be in [0, 0.5) so people stay in their cells, got " +
            std::to_string(position_jitter_cells);
@@ -283,11 +484,63 @@ RgbdFrame CameraRenderer::render(const GridGeometry& grid, const std::vector<int
     const Eigen::Vector2d offset((2.0 * place.uniform() - 1.0) * jitter, (2.0 * place.uniform() - 1.0) * jitter);
     people.push_back({grid.cellCenterMeters(cell) + offset, cell});
   }
-  return renderPeople(people, camera);
+  RgbdFrame frame = renderPeople(people, camera);
+  for (size_t i = 0; i < people.size(); ++i) {
+    if (frame.visible_share[i] < 0.5) frame.occluded_cells.push_back(target_cells[i]);
+  }
+  return frame;
 }
 
 RgbdFrame CameraRenderer::renderPeople(const std::vector<PersonPlacement>& people,
                                        const CameraPose2D& camera) const {
+  if (params_.tree_density_per_ha <= 0.0) return renderScene(people, {}, camera);
+  return renderScene(people, scenery(camera.position_m, params_.scenery_radius_m, people), camera);
+}
+
+std::vector<SceneryObject> CameraRenderer::scenery(const Eigen::Vector2d& centre_m, double radius_m,
+                                                   const std::vector<PersonPlacement>& people) const {
+  std::vector<SceneryObject> objects;
+  const double density = params_.tree_density_per_ha;
+  if (density <= 0.0) return objects;
+  const double square_m = kScenerySquareM;
+  const double trees_per_square = density * square_m * square_m / 1e4;
+  const int64_t x0 = static_cast<int64_t>(std::floor((centre_m.x() - radius_m) / square_m));
+  const int64_t x1 = static_cast<int64_t>(std::floor((centre_m.x() + radius_m) / square_m));
+  const int64_t y0 = static_cast<int64_t>(std::floor((centre_m.y() - radius_m) / square_m));
+  const int64_t y1 = static_cast<int64_t>(std::floor((centre_m.y() + radius_m) / square_m));
+  for (int64_t ix = x0; ix <= x1; ++ix) {
+    for (int64_t iy = y0; iy <= y1; ++iy) {
+      // Each square's objects from its own stream: the same whichever
+      // camera asks.
+      Rng rng(deriveSeed(params_.world_seed, static_cast<uint64_t>(ix), static_cast<uint64_t>(iy), 0x7ee5));
+      const struct {
+        SceneryObject::Kind kind;
+        double mean;
+      } kinds[] = {{SceneryObject::Kind::kTree, trees_per_square},
+                   {SceneryObject::Kind::kBush, trees_per_square},
+                   {SceneryObject::Kind::kRock, 0.5 * trees_per_square},
+                   {SceneryObject::Kind::kPost, 0.1 * trees_per_square}};
+      for (const auto& k : kinds) {
+        const int count = poisson(k.mean, &rng);
+        for (int n = 0; n < count; ++n) {
+          SceneryObject o = randomObject(k.kind, &rng);
+          o.position_m = Eigen::Vector2d((static_cast<double>(ix) + rng.uniform()) * square_m,
+                                         (static_cast<double>(iy) + rng.uniform()) * square_m);
+          if ((o.position_m - centre_m).norm() > radius_m) continue;
+          const double footprint = std::max(o.radius_m, 0.0);
+          const bool on_person = std::any_of(people.begin(), people.end(), [&](const PersonPlacement& p) {
+            return (p.position_m - o.position_m).norm() < footprint + 1.0;
+          });
+          if (!on_person) objects.push_back(o);
+        }
+      }
+    }
+  }
+  return objects;
+}
+
+RgbdFrame CameraRenderer::renderScene(const std::vector<PersonPlacement>& people,
+                                      const std::vector<SceneryObject>& scenery, const CameraPose2D& camera) const {
   const CameraIntrinsics& k = intrinsics_;
   RgbdFrame frame;
   frame.intrinsics = k;
@@ -332,18 +585,44 @@ RgbdFrame CameraRenderer::renderPeople(const std::vector<PersonPlacement>& peopl
     }
   }
 
+  // Lighting of this world: sun brightness and tint, and the direction
+  // shadows fall (from world_seed, so a world keeps its light).
+  Rng light(deriveSeed(params_.world_seed, 0x119b7));
+  const double brightness = 1.0 + params_.lighting_variation * 0.2 * (2.0 * light.uniform() - 1.0);
+  cv::Vec3d gain;
+  for (int c = 0; c < 3; ++c) gain[c] = brightness * (1.0 + params_.lighting_variation * 0.06 * (2.0 * light.uniform() - 1.0));
+  const double sun_azimuth = 2.0 * M_PI * light.uniform();
+  const double shadow_per_height = 0.4 + 0.8 * light.uniform();  // tan of the sun's zenith angle
+
+  // Scenery in front of the camera, clear of it (it cannot stand in a tree).
+  std::vector<SceneryObject> in_view;
+  for (const SceneryObject& o : scenery) {
+    const Eigen::Vector2d d = o.position_m - camera.position_m;
+    if (d.norm() < 3.0 + o.radius_m + o.crown_radius_m) continue;
+    in_view.push_back(o);
+  }
+  drawShadows(in_view, camera, k, params_.camera_height_m, sun_azimuth, shadow_per_height, &frame);
+  for (const SceneryObject& o : in_view) drawObject(o, camera, k, params_.camera_height_m, &frame);
+
   struct Visible {
     double z, x;
     int sprite;
+    int index;  // into `people`
   };
   std::vector<Visible> visible;
   const int sprite_count = static_cast<int>(sprites_.size());
-  for (const PersonPlacement& person : people) {
+  for (size_t i = 0; i < people.size(); ++i) {
+    const PersonPlacement& person = people[i];
     const Eigen::Vector2d d = person.position_m - camera.position_m;
     const double z = d.dot(forward);
     if (z < 0.3) continue;  // behind or at the camera
-    visible.push_back({z, d.dot(right), ((person.sprite % sprite_count) + sprite_count) % sprite_count});
+    visible.push_back({z, d.dot(right), ((person.sprite % sprite_count) + sprite_count) % sprite_count,
+                       static_cast<int>(i)});
   }
+  // Which person each pixel's depth belongs to (-1: ground or scenery), for
+  // the ground truth of how much of each person is seen.
+  cv::Mat owner(params_.height, params_.width, CV_32SC1, cv::Scalar(-1));
+  std::vector<int> person_pixels(people.size(), 0);
   // Far to near, so nearer people blend over farther ones.
   std::sort(visible.begin(), visible.end(), [](const Visible& a, const Visible& b) { return a.z > b.z; });
   const cv::Rect image_rect(0, 0, params_.width, params_.height);
@@ -368,18 +647,39 @@ RgbdFrame CameraRenderer::renderPeople(const std::vector<PersonPlacement>& peopl
     for (int v = clipped.y; v < clipped.y + clipped.height; ++v) {
       cv::Vec3b* rgb = frame.bgr.ptr<cv::Vec3b>(v);
       float* depth = frame.depth_m.ptr<float>(v);
+      int* who = owner.ptr<int>(v);
       const cv::Vec3b* src = scaled_bgr.ptr<cv::Vec3b>(v - target.y);
       const float* alpha = scaled_alpha.ptr<float>(v - target.y);
       for (int u = clipped.x; u < clipped.x + clipped.width; ++u) {
         const float a = alpha[u - target.x];
+        person_pixels[static_cast<size_t>(person.index)] += a >= 0.5f;
         if (a < 0.02f || !(z < depth[u])) continue;
         const cv::Vec3b s = src[u - target.x];
         for (int c = 0; c < 3; ++c) {
           rgb[u][c] = cv::saturate_cast<uint8_t>(a * s[c] + (1.0f - a) * rgb[u][c]);
         }
-        if (a >= 0.5f) depth[u] = z;
+        if (a >= 0.5f) {
+          depth[u] = z;
+          who[u] = person.index;
+        }
       }
     }
+  }
+  std::vector<int> seen(people.size(), 0);
+  for (int v = 0; v < owner.rows; ++v) {
+    const int* who = owner.ptr<int>(v);
+    for (int u = 0; u < owner.cols; ++u) {
+      if (who[u] >= 0) ++seen[static_cast<size_t>(who[u])];
+    }
+  }
+  frame.visible_share.assign(people.size(), 0.0);
+  for (size_t i = 0; i < people.size(); ++i) {
+    if (person_pixels[i] > 0) frame.visible_share[i] = static_cast<double>(seen[i]) / person_pixels[i];
+  }
+  if (params_.lighting_variation > 0.0) {
+    frame.bgr.forEach<cv::Vec3b>([&gain](cv::Vec3b& p, const int*) {
+      for (int c = 0; c < 3; ++c) p[c] = cv::saturate_cast<uint8_t>(p[c] * gain[c]);
+    });
   }
   return frame;
 }

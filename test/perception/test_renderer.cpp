@@ -3,6 +3,7 @@
 // action's Measurement.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -188,6 +189,92 @@ TEST_F(RendererTest, TiledDetectionReportsAPersonOnATileBorderOnce) {
   }
 }
 
+// A person fully behind a trunk is absent from both the colour image and the
+// depth map (the frame is the tree's alone, pixel for pixel), and the trunk's
+// depth is its near surface, as a depth camera returns it.
+TEST_F(RendererTest, PersonBehindATrunkIsAbsentFromColourAndDepth) {
+  UNIK_REQUIRE_VIDEO();
+  SceneryObject trunk;
+  trunk.kind = SceneryObject::Kind::kTree;
+  trunk.position_m = {10.0, 0.0};  // 10 m ahead of the camera at the origin looking east
+  trunk.radius_m = 0.6;            // hides 2.4 m across at 20 m: more than a person's width
+  trunk.height_m = 4.0;
+  trunk.crown_radius_m = 1.5;
+  trunk.crown_height_m = 1.5;
+  trunk.colour = {45, 62, 88};
+  trunk.crown_colour = {40, 100, 50};
+  const PersonPlacement behind{{20.0, 0.0}, 0};
+  const RgbdFrame hidden = renderer_->renderScene({behind}, {trunk}, CameraPose2D{});
+  const RgbdFrame tree_only = renderer_->renderScene({}, {trunk}, CameraPose2D{});
+  EXPECT_EQ(cv::norm(hidden.bgr, tree_only.bgr, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(hidden.depth_m, tree_only.depth_m, cv::NORM_INF), 0.0);
+  ASSERT_EQ(hidden.visible_share.size(), 1u);
+  EXPECT_EQ(hidden.visible_share[0], 0.0);
+  // Without the tree the person is there and fully visible.
+  const RgbdFrame open = renderer_->renderScene({behind}, {}, CameraPose2D{});
+  EXPECT_GT(cv::norm(open.bgr, renderer_->renderScene({}, {}, CameraPose2D{}).bgr, cv::NORM_INF), 0.0);
+  EXPECT_DOUBLE_EQ(open.visible_share[0], 1.0);
+  // The trunk at the image centre, 1 m up: depth 10 m less its radius.
+  const CameraIntrinsics& k = hidden.intrinsics;
+  const int v = static_cast<int>(std::lround(k.cy + k.fy * (renderer_->params().camera_height_m - 1.0) / 10.0));
+  EXPECT_NEAR(hidden.depth_m.at<float>(v, static_cast<int>(std::lround(k.cx))), 9.4, 0.01);
+  // Moved aside, the person is partly behind the trunk: partly visible.
+  const RgbdFrame half = renderer_->renderScene({{{20.0, 1.3}, 0}}, {trunk}, CameraPose2D{});
+  EXPECT_GT(half.visible_share[0], 0.05);
+  EXPECT_LT(half.visible_share[0], 0.95);
+}
+
+// The seeded scenery is a function of the world seed: the same objects from
+// any camera, the same frames for a seed, other frames for another seed.
+TEST_F(RendererTest, TreesAreDeterministicForASeed) {
+  UNIK_REQUIRE_VIDEO();
+  RendererParams params = renderer_->params();
+  params.tree_density_per_ha = 60.0;
+  params.lighting_variation = 1.0;
+  params.world_seed = 5;
+  const CameraRenderer a(params, renderer_->sprites()), b(params, renderer_->sprites());
+  const SensingAction action{grid.index(8, 8), Heading::kEast};
+  const CameraPose2D pose = cameraPoseForAction(grid, action);
+  const std::vector<int> targets = {grid.index(10, 8), grid.index(12, 8), grid.index(11, 9)};
+  const RgbdFrame fa = a.render(grid, targets, pose), fb = b.render(grid, targets, pose);
+  EXPECT_EQ(cv::norm(fa.bgr, fb.bgr, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(fa.depth_m, fb.depth_m, cv::NORM_INF), 0.0);
+  EXPECT_EQ(fa.occluded_cells, fb.occluded_cells);
+  // Around two cameras 40 m apart, every object within 60 m of both is the same object.
+  const std::vector<SceneryObject> here = a.scenery({100.0, 100.0}, 80.0, {}),
+                                   there = a.scenery({140.0, 100.0}, 80.0, {});
+  ASSERT_GT(here.size(), 50u) << "60 trees/ha and bushes, rocks, posts over 2 ha";
+  int shared = 0;
+  for (const SceneryObject& o : here) {
+    if ((o.position_m - Eigen::Vector2d(120.0, 100.0)).norm() > 40.0) continue;
+    const bool found = std::any_of(there.begin(), there.end(), [&](const SceneryObject& p) {
+      return p.position_m == o.position_m && p.kind == o.kind && p.radius_m == o.radius_m &&
+             p.texture_seed == o.texture_seed;
+    });
+    EXPECT_TRUE(found) << toString(o.kind) << " at " << o.position_m.transpose();
+    ++shared;
+  }
+  EXPECT_GT(shared, 10);
+  // Density: objects per hectare near 60 trees + 60 bushes + 30 rocks + 6 posts.
+  const double per_ha = static_cast<double>(here.size()) / (M_PI * 80.0 * 80.0 / 1e4);
+  EXPECT_NEAR(per_ha, 156.0, 3.0 * std::sqrt(156.0 * 2.0) / 2.0 + 10.0);
+  // No object within 1 m of a person (plus its radius).
+  const std::vector<PersonPlacement> people = {{{120.0, 100.0}, 0}, {{105.0, 90.0}, 1}};
+  for (const SceneryObject& o : a.scenery({100.0, 100.0}, 80.0, people)) {
+    for (const PersonPlacement& p : people) EXPECT_GE((o.position_m - p.position_m).norm(), o.radius_m + 1.0);
+  }
+  // Another seed: another world and light.
+  params.world_seed = 6;
+  const CameraRenderer c(params, renderer_->sprites());
+  EXPECT_GT(cv::norm(c.render(grid, targets, pose).bgr, fa.bgr, cv::NORM_L1), 0.0);
+  // Ground truth: a target cell is reported occluded exactly when less than half its person is seen.
+  EXPECT_EQ(fa.visible_share.size(), targets.size());
+  for (size_t i = 0; i < targets.size(); ++i) {
+    const bool listed = std::count(fa.occluded_cells.begin(), fa.occluded_cells.end(), targets[i]) == 1;
+    EXPECT_EQ(listed, fa.visible_share[i] < 0.5) << "cell " << targets[i];
+  }
+}
+
 TEST_F(RendererTest, MalformedFramesAreErrorsNotCrashes) {
   UNIK_REQUIRE_VIDEO();
   UNIK_REQUIRE_MODEL();
@@ -223,6 +310,12 @@ TEST(Renderer, BadParamsAndMissingVideoAreErrors) {
   RendererParams params;
   params.hfov_deg = 0.0;
   EXPECT_NE(params.validate().find("hfov"), std::string::npos);
+  params = RendererParams{};
+  params.tree_density_per_ha = -1.0;
+  EXPECT_NE(params.validate().find("tree_density_per_ha"), std::string::npos);
+  params = RendererParams{};
+  params.lighting_variation = 2.0;
+  EXPECT_NE(params.validate().find("lighting_variation"), std::string::npos);
   EXPECT_THROW(CameraRenderer(RendererParams{}, SpriteLibrary({})), PerceptionError);
   try {
     SpriteLibrary::fromVideo("/nonexistent/vtest.avi");

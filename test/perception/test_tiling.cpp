@@ -70,7 +70,7 @@ TEST(Tiling, BandSpansTheFarHeadToTheNearFeetAtTheImageEdge) {
 
 TEST(Tiling, BandFollowsCameraHeightAndPitch) {
   const CameraIntrinsics k = camera1280();
-  const double near_m = 30.0, far_m = 75.0, near_forward = 30.0 * std::cos(M_PI / 4);
+  const double near_m = 30.0, far_m = 75.0, near_forward = 30.0 * std::cos(std::atan2(k.cx, k.fx));
   for (const double height : {1.0, 1.8, 2.5}) {
     for (const double pitch_deg : {-5.0, 0.0, 3.0, 8.0}) {
       const double p = pitch_deg * kDeg;

@@ -14,6 +14,7 @@ struct CalibrationSample {
   bool target = false;       // xi: a target is in the cell
   double y = 0.0;            // detector output for the cell, 0 when nothing was reported
   std::string source;        // "rendered", "ue4", ...
+  bool occluded = false;     // the target was hidden from the camera (behind a tree)
 };
 
 // The detector reports nothing below its confidence threshold t, so a y of 0

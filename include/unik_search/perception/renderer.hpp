@@ -81,13 +81,45 @@ struct RendererParams {
   // finds 4 px to either side), which fixed cell centres would alias.
   double position_jitter_cells = 0.3;
   uint64_t texture_seed = 7;       // grass texture
+  // Scenery (0: the bare lawn of the first calibration). Trees, and as many
+  // bushes, half as many rocks and a tenth as many posts, placed by
+  // world_seed over the whole plane (Poisson per 20 m square), never within
+  // 1 m of a person or 3 m of the camera. They occlude in colour and depth;
+  // each tree casts a shadow on the grass.
+  double tree_density_per_ha = 0.0;  // [trees per hectare]
+  uint64_t world_seed = 1;           // scenery and lighting
+  double scenery_radius_m = 120.0;   // [m] scenery is drawn this far from the camera
+  // Sun brightness and tint drawn from world_seed: 0 = fixed light, 1 =
+  // brightness 0.8-1.2 and +-6 % per colour channel.
+  double lighting_variation = 0.0;
   std::string validate() const;
 };
+
+// One object of the scenery, standing on the ground at `position_m`.
+struct SceneryObject {
+  enum class Kind { kTree, kBush, kRock, kPost };
+  Kind kind = Kind::kTree;
+  Eigen::Vector2d position_m = Eigen::Vector2d::Zero();  // [m] map frame, centre of the base
+  double radius_m = 0.3;        // [m] trunk, bush, rock or post radius
+  double height_m = 3.0;        // [m] trunk or post height; bush or rock height
+  double crown_radius_m = 0.0;  // [m] tree crown (horizontal semi-axis); 0 otherwise
+  double crown_height_m = 0.0;  // [m] crown vertical semi-axis
+  cv::Vec3d colour{0, 0, 0};    // BGR of the trunk, bush, rock or post
+  cv::Vec3d crown_colour{0, 0, 0};
+  uint64_t texture_seed = 0;    // leaf gaps, bark
+};
+const char* toString(SceneryObject::Kind kind);
 
 struct RgbdFrame {
   cv::Mat bgr;      // CV_8UC3
   cv::Mat depth_m;  // CV_32FC1 planar depth [m]; +inf where the sky is (no return)
   CameraIntrinsics intrinsics;
+  // Ground truth per person given to the renderer (same order): the share
+  // of its pixels in the image that nothing nearer hides, in [0, 1]; 0 also
+  // for a person behind the camera or out of the image.
+  std::vector<double> visible_share;
+  // The render() call's target cells whose person is less than half visible.
+  std::vector<int> occluded_cells;
 };
 
 struct PersonPlacement {
@@ -105,6 +137,13 @@ class CameraRenderer {
   RgbdFrame render(const GridGeometry& grid, const std::vector<int>& target_cells,
                    const CameraPose2D& camera) const;
   RgbdFrame renderPeople(const std::vector<PersonPlacement>& people, const CameraPose2D& camera) const;
+  // The same with the given scenery instead of the seeded one.
+  RgbdFrame renderScene(const std::vector<PersonPlacement>& people, const std::vector<SceneryObject>& scenery,
+                        const CameraPose2D& camera) const;
+  // The seeded scenery within `radius_m` of `centre_m`, clear of `people`:
+  // the same objects whatever the camera (a function of world_seed only).
+  std::vector<SceneryObject> scenery(const Eigen::Vector2d& centre_m, double radius_m,
+                                     const std::vector<PersonPlacement>& people) const;
 
   const RendererParams& params() const { return params_; }
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }

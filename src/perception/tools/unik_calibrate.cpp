@@ -4,6 +4,7 @@
 // (paper eq. 1), and writes the YAML the estimator loads, the samples and a
 // plot of the fit.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -20,6 +21,7 @@
 #include "unik_search/core/action.hpp"
 #include "unik_search/core/rng.hpp"
 #include "unik_search/perception/calibration.hpp"
+#include "unik_search/perception/calibration_report.hpp"
 #include "unik_search/perception/error.hpp"
 #include "unik_search/perception/pfm.hpp"
 #include "unik_search/perception/pipeline.hpp"
@@ -37,7 +39,7 @@ using namespace unik::perception;
 const char* const kUsage =
     "usage: unik_calibrate [--out-dir DIR] [--views N] [--seed S] [--input-size N|WxH] [--confidence X]\n"
     "                      [--hfov DEG] [--fov-half-angle DEG] [--fit targets|all] [--ue4-dir DIR]\n"
-    "                      [--no-ue4] [--no-plot]\n"
+    "                      [--no-ue4] [--no-plot] [--tiles on|off] [--trees D] [--lighting X]\n"
     "Measures detector confidence against distance and fits sigma^2(l) = coefficient * l^exponent\n"
     "(paper eq. 1, l in cells) for the estimator. Writes DIR/detection_noise.yaml (load it into the\n"
     "estimator's namespace: it sets sensor/detection_coefficient and sensor/detection_exponent),\n"
@@ -58,7 +60,13 @@ const char* const kUsage =
     "                    sigma^2(l) and makes far empty readings look reliable)\n"
     "  --ue4-dir DIR     the UE4/AirSim images (default ../shared/data/ue4_airsim)\n"
     "  --no-ue4          rendered views only\n"
-    "  --no-plot         skip the PNG (needs python3 with matplotlib)\n";
+    "  --no-plot         skip the PNG (needs python3 with matplotlib)\n"
+    "  --tiles on|off    far sight: enlarged tiles of the horizon band besides the full frame\n"
+    "                    (default off, as detector_node). Per distance band the detected share of\n"
+    "                    targets and the false alarms of empty rows go to stdout and DIR/bands.md\n"
+    "  --trees D         rendered world with D trees per hectare (and bushes, rocks, posts) placed by\n"
+    "                    the seed; targets less than half visible count as occluded (default 0)\n"
+    "  --lighting X      lighting varied by the seed, 0 to 1 (default 0)\n";
 
 int usageError(const std::string& message) {
   std::cerr << "unik_calibrate: " << message << "\n" << kUsage;
@@ -80,7 +88,8 @@ bool isDirectory(const std::string& path) {
 // three random cells of its field of view; every field-of-view row is a
 // sample (target or empty) with the Measurement's y.
 std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, const CameraRenderer& renderer,
-                                               const GridGeometry& grid, int views, uint64_t seed) {
+                                               const GridGeometry& grid, int views, uint64_t seed,
+                                               double* pipeline_seconds) {
   const ActionSet actions(grid, pipeline.params().measurement.fov);
   Rng rng(seed);
   std::vector<CalibrationSample> samples;
@@ -96,12 +105,17 @@ std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, cons
     }
     const CameraPose2D pose = cameraPoseForAction(grid, action);
     const RgbdFrame frame = renderer.render(grid, targets, pose);
+    const CameraMount mount{renderer.params().camera_height_m, 0.0};
+    const auto start = std::chrono::steady_clock::now();
     const PipelineOutput out =
-        pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action, pose, 0, 0, nullptr);
+        pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action, pose, mount, 0, 0, nullptr);
+    *pipeline_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const Measurement& m = out.result.measurement;
     for (size_t q = 0; q < m.cells.size(); ++q) {
       const bool target = std::find(targets.begin(), targets.end(), m.cells[q]) != targets.end();
-      samples.push_back({m.ranges[q], target, m.y[q], "rendered"});
+      const bool hidden = std::find(frame.occluded_cells.begin(), frame.occluded_cells.end(), m.cells[q]) !=
+                          frame.occluded_cells.end();
+      samples.push_back({m.ranges[q], target, m.y[q], "rendered", hidden});
     }
     if ((view + 1) % 20 == 0) std::cerr << "  rendered views: " << view + 1 << "/" << views << "\n";
   }
@@ -111,7 +125,8 @@ std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, cons
 // The annotated people of config/perception/ue4_airsim_people.csv: the
 // strongest detection whose box holds the annotated torso pixel (0 when
 // missed), at the person's ground range from the PFM depth.
-std::vector<CalibrationSample> ue4Samples(YoloDetector& detector, const std::string& dir, double cell_size_m) {
+std::vector<CalibrationSample> ue4Samples(YoloDetector& detector, const std::string& dir, double cell_size_m,
+                                          const TilingParams& tiling) {
   std::vector<CalibrationSample> samples;
   const std::string annotations = std::string(UNIK_SOURCE_DIR) + "/config/perception/ue4_airsim_people.csv";
   std::ifstream in(annotations);
@@ -128,7 +143,12 @@ std::vector<CalibrationSample> ue4Samples(YoloDetector& detector, const std::str
     if (!cache.count(image)) {
       const cv::Mat bgr = cv::imread(dir + "/" + image, cv::IMREAD_COLOR);
       if (bgr.empty()) throw PerceptionError("cannot read UE4 image '" + dir + "/" + image + "'");
-      cache[image] = detector.detect(bgr);
+      // The UE4 camera is level, 1.9 m above the ground: the ground's depth in
+      // the bottom rows of every image gives h = z (v - cy) / fy = 1.75-1.95 m
+      // on every row, so no pitch.
+      const CameraIntrinsics k = CameraIntrinsics::fromHorizontalFov(bgr.cols, bgr.rows, 90.0);
+      cache[image] = tiling.enabled ? detectTiled(detector, bgr, k, CameraMount{1.9, 0.0}, cell_size_m, tiling).detections
+                                    : detector.detect(bgr);
     }
     const cv::Point torso(std::stoi(u), std::stoi(v));
     double y = 0.0;
@@ -210,6 +230,15 @@ int main(int argc, char** argv) {
       targets_only = value == "targets";
     } else if (arg == "--ue4-dir") {
       ue4_dir = value;
+    } else if (arg == "--trees" || arg == "--lighting") {
+      char* end = nullptr;
+      const double x = std::strtod(value.c_str(), &end);
+      if (end != value.c_str() + value.size() || value.empty()) return usageError(arg + " must be a number");
+      (arg == "--trees" ? render_params.tree_density_per_ha : render_params.lighting_variation) = x;
+      if (const std::string e = render_params.validate(); !e.empty()) return usageError(arg + ": " + e);
+    } else if (arg == "--tiles") {
+      if (value != "on" && value != "off") return usageError("--tiles must be on or off, got '" + value + "'");
+      params.tiling.enabled = value == "on";
     } else {
       return usageError("unknown option '" + arg + "'");
     }
@@ -225,9 +254,11 @@ int main(int argc, char** argv) {
     std::cerr << "unik_calibrate: cutting people out of the pedestrian video\n";
     const SpriteLibrary sprites = detectableSprites(SpriteLibrary::fromVideo(SpriteLibrary::findDefaultVideo()),
                                                     pipeline.detector(), render_params, 15.0, 0.5);
+    render_params.world_seed = static_cast<uint64_t>(seed);
     const CameraRenderer renderer(render_params, sprites);
+    double pipeline_s = 0.0;
     std::vector<CalibrationSample> samples =
-        renderedSamples(pipeline, renderer, grid, static_cast<int>(views), static_cast<uint64_t>(seed));
+        renderedSamples(pipeline, renderer, grid, static_cast<int>(views), static_cast<uint64_t>(seed), &pipeline_s);
     const double threshold = params.detector.confidence_threshold;
     auto targets_of = [](const std::vector<CalibrationSample>& all) {
       std::vector<CalibrationSample> t;
@@ -257,7 +288,7 @@ int main(int argc, char** argv) {
       if (!isDirectory(ue4_dir)) {
         std::cerr << "unik_calibrate: no UE4 images at " << ue4_dir << "; rendered views only (--no-ue4 to silence)\n";
       } else {
-        real = ue4Samples(pipeline.detector(), ue4_dir, grid.cell_size_m);
+        real = ue4Samples(pipeline.detector(), ue4_dir, grid.cell_size_m, params.tiling);
         int found = 0;
         for (const CalibrationSample& s : real) found += s.y > 0.0;
         const NoiseFit real_fit = fitDetectionNoise(real, threshold);
@@ -282,6 +313,24 @@ int main(int argc, char** argv) {
       if (!csv) throw PerceptionError("cannot write " + out_dir + "/samples.csv");
     }
     for (size_t i = 3; i < 5; ++i) std::cout << comment[i] << "\n";
+    {
+      std::ostringstream trees;
+      trees << render_params.tree_density_per_ha;
+      const std::string mode = std::string(params.tiling.enabled ? "tiled" : "full frame") + ", " + trees.str() +
+                               " trees/ha";
+      std::ostringstream bands;
+      bands << formatBandCounts("Rendered views (" + std::to_string(views) + ", seed " + std::to_string(seed) + "), " +
+                                    mode + ", " + std::to_string(params.detector.input_width) + "x" +
+                                    std::to_string(params.detector.input_height) + "; image -> Measurement " +
+                                    std::to_string(static_cast<int>(std::lround(1000.0 * pipeline_s / views))) +
+                                    " ms per frame (mean):",
+                                countByDistance(samples, defaultDistanceBands(), "rendered"));
+      if (!real.empty()) {
+        bands << "\n" << formatBandCounts("UE4 people, " + mode + ":", countByDistance(real, defaultDistanceBands()));
+      }
+      std::cout << bands.str();
+      std::ofstream(out_dir + "/bands.md") << bands.str();
+    }
     std::cout << "wrote " << yaml_path << (real.empty() ? "" : ", " + out_dir + "/detection_noise_ue4.yaml")
               << " and " << out_dir << "/samples.csv\n";
     if (plot) {

@@ -22,13 +22,17 @@ using namespace unik::perception;
 const char* const kUsage =
     "usage: unik_render --targets C1,C2,... --cell C --heading north|east|south|west --out VIEW.png\n"
     "                   [--depth-out VIEW.pfm] [--grid WxH] [--cell-size M] [--detect [--tiles on|off]]\n"
-    "                   [--video PATH]\n"
+    "                   [--trees D] [--world-seed S] [--lighting X] [--video PATH]\n"
     "Renders what a robot standing in cell C sees along the heading, people standing in the target\n"
     "cells (row-major indices). --detect runs the detector and prints the action's Measurement.\n"
     "  --grid WxH        grid size in cells (default 16x16)\n"
     "  --cell-size M     cell side in metres (default 15)\n"
     "  --depth-out PATH  also write the depth map (PFM, AirSim row order, metres, sky = +inf)\n"
     "  --video PATH      pedestrian video for the people (default Debian's opencv-doc vtest.avi)\n"
+    "  --trees D         trees per hectare, as many bushes, half as many rocks, a tenth as many\n"
+    "                    posts, placed by the world seed (default 0: a bare lawn)\n"
+    "  --world-seed S    seed of the scenery and the lighting (default 1)\n"
+    "  --lighting X      lighting varied by the world seed, 0 (fixed) to 1 (default 0)\n"
     "  --tiles on|off    with --detect: far sight, enlarged tiles of the horizon band besides the\n"
     "                    full frame (default: detector_node's, off)\n";
 
@@ -55,6 +59,7 @@ int main(int argc, char** argv) {
   std::string heading_text, out_path, depth_out, video = SpriteLibrary::findDefaultVideo();
   bool detect = false;
   PipelineParams params;
+  RendererParams render_params;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -87,6 +92,17 @@ int main(int argc, char** argv) {
       if (end != value.c_str() + value.size()) return usageError("--cell-size must be a number, got '" + value + "'");
     } else if (arg == "--video") {
       video = value;
+    } else if (arg == "--trees" || arg == "--lighting") {
+      char* end = nullptr;
+      const double x = std::strtod(value.c_str(), &end);
+      if (end != value.c_str() + value.size() || value.empty()) return usageError(arg + " must be a number, got '" + value + "'");
+      (arg == "--trees" ? render_params.tree_density_per_ha : render_params.lighting_variation) = x;
+      if (const std::string e = render_params.validate(); !e.empty()) return usageError(arg + ": " + e);
+    } else if (arg == "--world-seed") {
+      if (value.empty() || value.size() > 18 || value.find_first_not_of("0123456789") != std::string::npos) {
+        return usageError("--world-seed must be a non-negative integer, got '" + value + "'");
+      }
+      render_params.world_seed = std::strtoull(value.c_str(), nullptr, 10);
     } else if (arg == "--tiles") {
       if (value != "on" && value != "off") return usageError("--tiles must be on or off, got '" + value + "'");
       params.tiling.enabled = value == "on";
@@ -111,7 +127,6 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const RendererParams render_params;
     const CameraRenderer renderer(render_params, SpriteLibrary::fromVideo(video));
     const SensingAction action{cell, heading};
     const CameraPose2D pose = cameraPoseForAction(grid, action);
@@ -119,6 +134,11 @@ int main(int argc, char** argv) {
     if (!cv::imwrite(out_path, frame.bgr)) throw PerceptionError("cannot write image '" + out_path + "'");
     if (!depth_out.empty()) writePfm(depth_out, frame.depth_m, PfmRowOrder::kTopToBottom);
     std::cout << "wrote " << out_path << (depth_out.empty() ? "" : " and " + depth_out) << "\n";
+    if (!frame.occluded_cells.empty()) {
+      std::cout << "occluded targets (less than half visible):";
+      for (int c : frame.occluded_cells) std::cout << " " << c;
+      std::cout << "\n";
+    }
     if (detect) {
       DetectionPipeline pipeline(params);
       const CameraMount mount{render_params.camera_height_m, 0.0};
