@@ -22,6 +22,7 @@
   <arg name="detector_config" default="$(find unik_search)/config/perception/detector.yaml"
        doc="detector_node parameters"/>
   <arg name="detector_input" default="" doc="WxH: overrides the detector's network input size"/>
+  <arg name="detector_tiles" default="" doc="true|false: overrides detector/tiles/enabled (far sight on the horizon band)"/>
   <arg name="detector_max_frame_age" default=""
        doc="[s] overrides detector/max_frame_age (0: no age check, as in the lockstep simulation)"/>
   <arg name="detection_noise" default=""
@@ -107,6 +108,8 @@
              value="$(eval int(str(arg('detector_input')).split('x')[0]))"/>
       <param if="$(eval arg('detector_input') != '')" name="detector/input_height"
              value="$(eval int(str(arg('detector_input')).split('x')[1]))"/>
+      <param if="$(eval arg('detector_tiles') != '')" name="detector/tiles/enabled" type="bool"
+             value="$(arg detector_tiles)"/>
       <param if="$(eval arg('detector_max_frame_age') != '')" name="detector/max_frame_age" type="double"
              value="$(arg detector_max_frame_age)"/>
     </node>

@@ -15,6 +15,11 @@
   <arg name="detector_input" default="1280x736"
        doc="sensor:=camera: YOLO input WxH (960x544 or 1280x736, the calibrated sizes); the filters
             assume config/perception/detection_noise_camera_WxH_44deg.yaml"/>
+  <arg name="detector_tiles" default="false"
+       doc="sensor:=camera: far sight, the detectors also run on enlarged tiles of the horizon band; the
+            filters then assume config/perception/detection_noise_camera_WxH_44deg_tiled.yaml"/>
+  <arg name="trees" default="0"
+       doc="sensor:=camera: trees per hectare in the rendered world (and bushes, rocks, posts), by the seed"/>
   <arg name="robot_config" default="$(find unik_search)/config/robot/default.yaml"/>
   <arg name="world_config" default="$(find unik_search)/config/world/sim.yaml"/>
   <arg name="time_scale" default="0.0" doc="simulated s per wall s; 0: as fast as the team computes"/>
@@ -25,7 +30,7 @@
 
   <arg name="sensor_file" value="$(eval sensor if sensor.endswith('.yaml') else find('unik_search') + '/config/sensor/' + sensor + '.yaml')"/>
   <arg name="camera" value="$(eval sensor == 'camera')"/>
-  <arg name="detection_noise" value="$(eval find('unik_search') + '/config/perception/detection_noise_camera_' + detector_input + '_44deg.yaml' if sensor == 'camera' else '')"/>
+  <arg name="detection_noise" value="$(eval find('unik_search') + '/config/perception/detection_noise_camera_' + detector_input + '_44deg' + ('_tiled' if str(detector_tiles).lower() == 'true' else '') + '.yaml' if sensor == 'camera' else '')"/>
   <arg name="grid_width" value="$(eval int(str(grid).split('x')[0]))"/>
   <arg name="grid_height" value="$(eval int(str(grid).split('x')[1]))"/>
 
@@ -42,6 +47,7 @@
     <param name="world/max_measurements" value="$(arg max_measurements)"/>
     <param name="world/time_scale" type="double" value="$(arg time_scale)"/>
     <param name="world/start_delay" type="double" value="$(arg start_delay)"/>
+    <param if="$(arg camera)" name="world/camera/trees" type="double" value="$(arg trees)"/>
   </node>
 
   <include file="$(find unik_search)/launch/include/team.launch">
@@ -61,6 +67,7 @@
     <!-- Lockstep hands a detector one frame at a time and waits: no frame goes stale,
          and a frame the world sends again keeps its stamp. -->
     <arg name="detector_max_frame_age" value="$(eval '0.0' if camera else '')"/>
+    <arg name="detector_tiles" value="$(eval detector_tiles if camera else '')"/>
   </include>
 
   <group ns="team">

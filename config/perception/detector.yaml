@@ -11,6 +11,16 @@ detector:
   input_height: 544
   confidence_threshold: 0.2      # weaker boxes are dropped (the calibration's censoring threshold)
   nms_threshold: 0.4
+  tiles:                         # far sight: the network also runs on enlarged tiles of the horizon band
+    enabled: true                # measured better: docs/perception/far_sight.md
+    near_cells: 2.0              # [cells] the band holds people from this ground range ...
+    far_cells: 5.0               # [cells] ... to this one; its rows follow the camera's height and pitch (tf)
+    person_height: 1.75          # [m] the far people's head row
+    margin: 6                    # [px] added above and below the band
+    tile_width: 320              # [px] of the image; tiles span the band's height
+    overlap: 48                  # [px] between neighbouring tiles, wider than a far person
+    scale: 3.0                   # tiles are enlarged this much for the network (sides rounded up to 32)
+    containment_threshold: 0.5   # a box this much inside a stronger one is the same person
   depth_kind: planar             # planar (REP 118, AirSim DepthPlanar) | euclidean (distance from the optical centre)
   add_range_noise: false         # paper eq. 2, r_u = sensor/location_sigma_cells: for a perfect simulated depth map
   boot_epoch: -1                 # -1: the wall clock at start [us since 1970] (a restarted detector's measurements are new)

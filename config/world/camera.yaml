@@ -14,6 +14,9 @@ world:
     video: ""                  # pedestrian video to cut people from; empty: opencv-doc's vtest.avi
     model_dir: ""              # YOLO files for check_sprites; empty: the build's .deps/models
     check_sprites: true        # keep only the cut-outs YOLOv3-tiny sees as a person 15 m away
+    trees: 0.0                 # [trees per hectare] and as many bushes, half as many rocks, a tenth as many posts,
+                               # placed by the world's seed; they hide people in colour and depth. 0: a bare lawn
+    lighting_variation: 0.0    # 0: fixed light; 1: brightness 0.8-1.2 and colour tint +-6 % by the world's seed
   publishers:
     camera_image: {topic: camera/color/image_raw, queue_size: 1, latch: false}
     camera_depth: {topic: camera/aligned_depth_to_color/image_raw, queue_size: 1, latch: false}

@@ -15,6 +15,7 @@
   <arg name="detector_input" default=""/>
   <arg name="detection_noise" default=""/>
   <arg name="detector_max_frame_age" default=""/>
+  <arg name="detector_tiles" default=""/>
 
   <include file="$(find unik_search)/launch/robot.launch">
     <arg name="id" value="$(arg index)"/>
@@ -31,6 +32,7 @@
     <arg name="detector_input" value="$(arg detector_input)"/>
     <arg name="detection_noise" value="$(arg detection_noise)"/>
     <arg name="detector_max_frame_age" value="$(arg detector_max_frame_age)"/>
+    <arg name="detector_tiles" value="$(arg detector_tiles)"/>
   </include>
 
   <include if="$(eval index + 1 &lt; agents)" file="$(dirname)/team.launch">
@@ -48,5 +50,6 @@
     <arg name="detector_input" value="$(arg detector_input)"/>
     <arg name="detection_noise" value="$(arg detection_noise)"/>
     <arg name="detector_max_frame_age" value="$(arg detector_max_frame_age)"/>
+    <arg name="detector_tiles" value="$(arg detector_tiles)"/>
   </include>
 </launch>

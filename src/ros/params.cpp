@@ -408,6 +408,8 @@ WorldParams loadWorldParams(ParamReader& reader) {
   reader.get("world/camera/video", &p.camera.video);
   reader.get("world/camera/model_dir", &p.camera.model_dir);
   reader.get("world/camera/check_sprites", &p.camera.check_sprites);
+  reader.getInRange("world/camera/trees", &p.camera.trees_per_ha, 0.0, 2000.0);
+  reader.getInRange("world/camera/lighting_variation", &p.camera.lighting_variation, 0.0, 1.0);
   reader.checkRange("world/camera/width", p.camera.width_px, 32, 8192);
   reader.checkRange("world/camera/height", p.camera.height_px, 32, 8192);
   reader.checkRange("world/camera/hfov", p.camera.hfov_deg, 1.5, 169.5);

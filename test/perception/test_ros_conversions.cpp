@@ -267,6 +267,36 @@ TEST(ImageConversions, CameraPoseRoundTripsThroughTheOpticalFrame) {
   EXPECT_EQ(cameraPoseFromTransform(nan, &east, &detail), FrameError::kBadCameraPose);
 }
 
+// The mount the horizon band follows: the optical frame's height above the
+// map and its axis' pitch below the horizontal.
+TEST(ImageConversions, CameraMountFromTheOpticalFrame) {
+  CameraPose2D pose;
+  pose.position_m = Eigen::Vector2d(3.0, 4.0);
+  pose.yaw_rad = 0.7;
+  const geometry_msgs::Transform level = opticalTransform(pose, 1.8);
+  unik::perception::CameraMount mount = cameraMountFromTransform(level);
+  EXPECT_DOUBLE_EQ(mount.height_m, 1.8);
+  EXPECT_NEAR(mount.pitch_rad, 0.0, 1e-12);
+  for (const double pitch_deg : {-10.0, 5.0, 25.0}) {
+    // Tilt the optical frame about its own x (right) axis: +a turns z
+    // (forward) towards -y (up), so looking down by p is a = -p.
+    const double a = -pitch_deg * M_PI / 180.0;
+    const geometry_msgs::Quaternion& q = level.rotation;
+    const double rx = std::sin(a / 2), rw = std::cos(a / 2);
+    geometry_msgs::Transform tilted = level;
+    tilted.rotation.w = q.w * rw - q.x * rx;
+    tilted.rotation.x = q.w * rx + q.x * rw;
+    tilted.rotation.y = q.y * rw + q.z * rx;
+    tilted.rotation.z = q.z * rw - q.y * rx;
+    mount = cameraMountFromTransform(tilted);
+    EXPECT_NEAR(mount.pitch_rad * 180.0 / M_PI, pitch_deg, 1e-9);
+    CameraPose2D back;
+    std::string detail;
+    ASSERT_EQ(cameraPoseFromTransform(tilted, &back, &detail), FrameError::kNone) << detail;
+    EXPECT_NEAR(std::remainder(back.yaw_rad - pose.yaw_rad, 2 * M_PI), 0.0, 1e-9) << "pitch leaves the yaw";
+  }
+}
+
 TEST(FrameErrors, HaveStableNames) {
   EXPECT_STREQ(toString(FrameError::kBadEncoding), "bad_encoding");
   EXPECT_STREQ(toString(FrameError::kStale), "stale_frame");

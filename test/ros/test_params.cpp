@@ -215,6 +215,12 @@ std::vector<BadParameter> badParameters() {
        "detector/input_width"},
       {"detector_unknown_depth_kind", "detector_node", {{"robot_id", "0"}}, "detector/depth_kind", "disparity",
        "detector/depth_kind"},
+      {"detector_tiles_overlap_too_wide", "detector_node", {{"robot_id", "0"}}, "detector/tiles/overlap", "400",
+       "detector/tiles/overlap"},
+      {"detector_tiles_scale_too_large", "detector_node", {{"robot_id", "0"}}, "detector/tiles/scale", "20.0",
+       "detector/tiles/scale"},
+      {"world_camera_negative_trees", "world_node", {{"agents", "1"}, {"world/sensor", "camera"}},
+       "world/camera/trees", "-5.0", "world/camera/trees"},
       // A missing model file: the message names the file and how to get it.
       {"detector_missing_model", "detector_node", {{"robot_id", "0"}, {"detector/model_dir", "/nonexistent"}},
        "detector/names", "coco.names",

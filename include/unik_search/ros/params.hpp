@@ -180,6 +180,8 @@ struct WorldParams {
     std::string video;          // pedestrian video to cut people from; "": opencv-doc's vtest.avi
     std::string model_dir;      // YOLO files for check_sprites; "": the build's .deps/models
     bool check_sprites = true;  // keep only the cut-outs YOLO sees as a person at 15 m
+    double trees_per_ha = 0.0;  // scenery (trees, bushes, rocks, posts) placed by the world's seed; 0: bare lawn
+    double lighting_variation = 0.0;  // 0: fixed light; 1: brightness 0.8-1.2 and tint by the seed
     TopicParams image{topics::kCameraImage, 1, false};
     TopicParams depth{topics::kCameraDepth, 1, false};
     TopicParams info{topics::kCameraInfo, 1, false};

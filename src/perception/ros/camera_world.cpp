@@ -32,6 +32,9 @@ CameraWorld::CameraWorld(ros::NodeHandle& nh, const ros::NodeHandle& private_nh,
   render.height = params.camera.height_px;
   render.hfov_deg = params.camera.hfov_deg;
   render.camera_height_m = params.camera_z_m;
+  render.tree_density_per_ha = params.camera.trees_per_ha;
+  render.lighting_variation = params.camera.lighting_variation;
+  render.world_seed = static_cast<uint64_t>(params.seed);
   if (const std::string e = render.validate(); !e.empty()) failParam(private_nh, "world/camera", e);
 
   const std::string video = params.camera.video.empty() ? SpriteLibrary::findDefaultVideo() : params.camera.video;
@@ -64,8 +67,10 @@ CameraWorld::CameraWorld(ros::NodeHandle& nh, const ros::NodeHandle& private_nh,
                                                      params.camera.info.queue_size, params.camera.info.latch});
     publishers_.push_back(p);
   }
-  ROS_INFO("world camera: %dx%d px, %.0f deg, %.2f m high; %zu of the %zu people cut from %s%s", render.width,
-           render.height, render.hfov_deg, render.camera_height_m, renderer_->sprites().size(), cut, video.c_str(),
+  ROS_INFO("world camera: %dx%d px, %.0f deg, %.2f m high, %.0f trees/ha, lighting variation %.2f; %zu of the %zu "
+           "people cut from %s%s",
+           render.width, render.height, render.hfov_deg, render.camera_height_m, render.tree_density_per_ha,
+           render.lighting_variation, renderer_->sprites().size(), cut, video.c_str(),
            params.camera.check_sprites ? " pass the detector check" : "");
 }
 

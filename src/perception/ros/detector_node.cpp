@@ -98,6 +98,27 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
   reader.checkOneOf("detector/depth_kind", depth_kind, {"planar", "euclidean"});
   unik::perception::parseDepthKind(depth_kind, &p.pipeline.depth_kind);
   reader.get("detector/add_range_noise", &p.pipeline.measurement.add_range_noise);
+  unik::perception::TilingParams& tiles = p.pipeline.tiling;
+  reader.get("detector/tiles/enabled", &tiles.enabled);
+  reader.getInRange("detector/tiles/near_cells", &tiles.near_cells, 0.0, 1000.0);
+  reader.getInRange("detector/tiles/far_cells", &tiles.far_cells, 0.0, 1000.0);
+  reader.getInRange("detector/tiles/person_height", &tiles.person_height_m, 0.1, 10.0);
+  reader.getInRange("detector/tiles/margin", &tiles.margin_px, 0, 1000);
+  reader.getInRange("detector/tiles/tile_width", &tiles.tile_width_px, 32, 4096);
+  reader.getInRange("detector/tiles/overlap", &tiles.overlap_px, 0, 4095);
+  reader.getInRange("detector/tiles/scale", &tiles.scale, 1.0, 8.0);
+  reader.getInRange("detector/tiles/containment_threshold", &tiles.containment_threshold, 1e-6, 1.0);
+  if (tiles.far_cells <= tiles.near_cells) {
+    reader.fail("detector/tiles/far_cells", "= " + std::to_string(tiles.far_cells) +
+                                                " must be more than detector/tiles/near_cells = " +
+                                                std::to_string(tiles.near_cells));
+  }
+  if (tiles.overlap_px >= tiles.tile_width_px) {
+    reader.fail("detector/tiles/overlap", "= " + std::to_string(tiles.overlap_px) +
+                                              " must be less than detector/tiles/tile_width = " +
+                                              std::to_string(tiles.tile_width_px));
+  }
+  if (tiles.edge_margin_px > tiles.overlap_px) tiles.edge_margin_px = tiles.overlap_px;
   p.pipeline.measurement.fov = p.sensor.fov;
   p.pipeline.measurement.range_noise = p.sensor.location;
 
@@ -131,7 +152,8 @@ FrameProcessor::FrameProcessor(const DetectorNodeParams& params)
                                          : static_cast<uint64_t>(ros::WallTime::now().toNSec() / 1000)) {}
 
 FrameProcessor::Result FrameProcessor::process(const sensor_msgs::Image& color, const sensor_msgs::Image& depth,
-                                               const sensor_msgs::CameraInfo& info, const CameraPose2D& camera) {
+                                               const sensor_msgs::CameraInfo& info, const CameraPose2D& camera,
+                                               const unik::perception::CameraMount& mount) {
   Result r;
   cv::Mat bgr, depth_m;
   unik::perception::CameraIntrinsics k;
@@ -167,7 +189,8 @@ FrameProcessor::Result FrameProcessor::process(const sensor_msgs::Image& color, 
   }
   unik::perception::PipelineOutput out;
   try {
-    out = pipeline_.process(bgr, depth_m, k, params_.grid, *action, camera, params_.robot_id, next_sequence_, &rng_);
+    out = pipeline_.process(bgr, depth_m, k, params_.grid, *action, camera, mount, params_.robot_id, next_sequence_,
+                            &rng_);
   } catch (const unik::perception::PerceptionError& e) {
     r.error = FrameError::kPipeline;
     r.detail = e.what();
@@ -220,9 +243,15 @@ DetectorNode::DetectorNode(ros::NodeHandle& private_nh)
   const DetectorParams& d = params_.pipeline.detector;
   std::string classes;
   for (const std::string& c : d.classes_of_interest) classes += (classes.empty() ? "" : ", ") + c;
-  ROS_INFO("detector for robot %d: %s at %dx%d input (%s, confidence >= %.2f) on %dx%d cells of %.3g m; "
+  const unik::perception::TilingParams& t = params_.pipeline.tiling;
+  const std::string tiling =
+      t.enabled ? " + " + std::to_string(t.tile_width_px) + " px tiles x" + std::to_string(t.scale).substr(0, 4) +
+                      " of the band of " + std::to_string(t.near_cells).substr(0, 4) + "-" +
+                      std::to_string(t.far_cells).substr(0, 4) + " cells"
+                : "";
+  ROS_INFO("detector for robot %d: %s at %dx%d input%s (%s, confidence >= %.2f) on %dx%d cells of %.3g m; "
            "frames from %s, %s, %s; measurements on %s",
-           params_.robot_id, d.cfg_path.c_str(), d.input_width, d.input_height, classes.c_str(),
+           params_.robot_id, d.cfg_path.c_str(), d.input_width, d.input_height, tiling.c_str(), classes.c_str(),
            d.confidence_threshold, params_.grid.width, params_.grid.height, params_.grid.cell_size_m,
            image_sub_.getTopic().c_str(), depth_sub_.getTopic().c_str(), info_sub_.getTopic().c_str(),
            measurement_pub_.getTopic().c_str());
@@ -265,7 +294,8 @@ void DetectorNode::onFrame(const Matcher::Frame& frame) {
     return;
   }
   const ros::WallTime start = ros::WallTime::now();
-  FrameProcessor::Result result = processor_.process(*frame.color, *frame.depth, *frame.info, camera);
+  FrameProcessor::Result result = processor_.process(*frame.color, *frame.depth, *frame.info, camera,
+                                                     cameraMountFromTransform(map_to_camera.transform));
   processing_s_ += (ros::WallTime::now() - start).toSec();
   ++processed_;
   if (result.error != FrameError::kNone) {

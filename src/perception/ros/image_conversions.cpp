@@ -194,6 +194,15 @@ FrameError cameraPoseFromTransform(const geometry_msgs::Transform& t, CameraPose
   return FrameError::kNone;
 }
 
+unik::perception::CameraMount cameraMountFromTransform(const geometry_msgs::Transform& t) {
+  const geometry_msgs::Quaternion& q = t.rotation;
+  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+  const double x = q.x / norm, y = q.y / norm;
+  // The optical axis' vertical component in the map: R's third column, z.
+  const double az = 1.0 - 2.0 * (x * x + y * y);
+  return {t.translation.z, -std::asin(std::clamp(az, -1.0, 1.0))};
+}
+
 void toColorMessage(const cv::Mat& bgr, sensor_msgs::Image* msg) {
   CV_Assert(bgr.type() == CV_8UC3);
   msg->encoding = enc::BGR8;

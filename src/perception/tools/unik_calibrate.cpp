@@ -62,7 +62,7 @@ const char* const kUsage =
     "  --no-ue4          rendered views only\n"
     "  --no-plot         skip the PNG (needs python3 with matplotlib)\n"
     "  --tiles on|off    far sight: enlarged tiles of the horizon band besides the full frame\n"
-    "                    (default off, as detector_node). Per distance band the detected share of\n"
+    "                    (default on, as detector_node). Per distance band the detected share of\n"
     "                    targets and the false alarms of empty rows go to stdout and DIR/bands.md\n"
     "  --trees D         rendered world with D trees per hectare (and bushes, rocks, posts) placed by\n"
     "                    the seed; targets less than half visible count as occluded (default 0)\n"

@@ -40,7 +40,7 @@ const char* const kUsage =
     "  --confidence X      confidence threshold in (0, 1) (default 0.2)\n"
     "  --nms X             NMS IoU threshold in (0, 1] (default 0.4)\n"
     "  --tiles on|off      far sight: also run the network on enlarged tiles of the horizon band\n"
-    "                      where people 2-5 cells away stand (default: detector_node's, off)\n"
+    "                      where people 2-5 cells away stand (default: detector_node's, on)\n"
     "  --camera-height M   the camera's height above the ground for the band (default 1.8)\n"
     "  --pitch DEG         the optical axis' angle below the horizontal (default 0)\n"
     "  --cell-size M       cell side for the band's distances (default 15)\n"

@@ -14,6 +14,7 @@
 #include "unik_search/perception/pfm.hpp"
 #include "unik_search/perception/pipeline.hpp"
 #include "unik_search/perception/renderer.hpp"
+#include "unik_search/perception/tiling.hpp"
 
 #ifndef UNIK_SOURCE_DIR
 #define UNIK_SOURCE_DIR "."
@@ -69,6 +70,30 @@ void BM_Detect(benchmark::State& state) {
   state.SetLabel(frame.what);
 }
 BENCHMARK(BM_Detect)->Args({416, 416})->Args({960, 544})->Args({1280, 736})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Far sight: the full frame at the given input plus the horizon band's
+// tiles (default TilingParams: 320 px tiles, 48 px overlap, x3) of a level
+// camera 1.8 m up with 15 m cells: 5 tiles of 320x68 px run at 960x224.
+void BM_DetectTiled(benchmark::State& state) {
+  DetectorParams params = DetectorParams::yoloV3Tiny(defaultModelDir());
+  params.input_width = static_cast<int>(state.range(0));
+  params.input_height = static_cast<int>(state.range(1));
+  YoloDetector detector(params);
+  const Frame& frame = benchFrame();
+  const CameraIntrinsics k = CameraIntrinsics::fromHorizontalFov(frame.bgr.cols, frame.bgr.rows, 90.0);
+  TilingParams tiling;
+  tiling.enabled = true;
+  TiledRun run = detectTiled(detector, frame.bgr, k, CameraMount{}, 15.0, tiling);  // first run allocates
+  for (auto _ : state) {
+    run = detectTiled(detector, frame.bgr, k, CameraMount{}, 15.0, tiling);
+    benchmark::DoNotOptimize(run.detections.data());
+  }
+  state.counters["detections"] = static_cast<double>(run.detections.size());
+  state.counters["tiles"] = static_cast<double>(run.tiles.size());
+  state.counters["cv_threads"] = cv::getNumThreads();
+  state.SetLabel(frame.what);
+}
+BENCHMARK(BM_DetectTiled)->Args({960, 544})->Args({1280, 736})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ImageToMeasurement(benchmark::State& state) {
   DetectionPipeline pipeline(PipelineParams{});

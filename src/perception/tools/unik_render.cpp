@@ -34,7 +34,7 @@ const char* const kUsage =
     "  --world-seed S    seed of the scenery and the lighting (default 1)\n"
     "  --lighting X      lighting varied by the world seed, 0 (fixed) to 1 (default 0)\n"
     "  --tiles on|off    with --detect: far sight, enlarged tiles of the horizon band besides the\n"
-    "                    full frame (default: detector_node's, off)\n";
+    "                    full frame (default: detector_node's, on)\n";
 
 int usageError(const std::string& message) {
   std::cerr << "unik_render: " << message << "\n" << kUsage;

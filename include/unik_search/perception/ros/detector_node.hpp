@@ -73,8 +73,11 @@ class FrameProcessor {
   // Converts the messages, checks that they fit together, finds the sensing
   // action of the camera pose and runs the pipeline. The sequence number
   // advances only when a measurement is made.
+  // `mount`: the camera's height and pitch (from tf), which the tiled
+  // detection's horizon band follows.
   Result process(const sensor_msgs::Image& color, const sensor_msgs::Image& depth,
-                 const sensor_msgs::CameraInfo& info, const unik::perception::CameraPose2D& camera);
+                 const sensor_msgs::CameraInfo& info, const unik::perception::CameraPose2D& camera,
+                 const unik::perception::CameraMount& mount = {});
 
   uint64_t nextSequence() const { return next_sequence_; }
   uint64_t bootEpoch() const { return boot_epoch_; }

@@ -11,6 +11,7 @@
 
 #include "unik_search/perception/camera.hpp"
 #include "unik_search/perception/measurement_builder.hpp"
+#include "unik_search/perception/tiling.hpp"
 
 namespace unik_ros {
 
@@ -53,6 +54,12 @@ FrameError intrinsicsFromMessage(const sensor_msgs::CameraInfo& msg, unik::perce
 // axis is within 10 deg of vertical or the transform is not finite.
 FrameError cameraPoseFromTransform(const geometry_msgs::Transform& map_to_optical,
                                    unik::perception::CameraPose2D* pose, std::string* detail);
+
+// The same transform's height above the map's ground plane (z = 0) and the
+// optical axis' pitch below the horizontal (down positive): the mount the
+// tiled detection's horizon band follows. Call after cameraPoseFromTransform
+// accepted the transform.
+unik::perception::CameraMount cameraMountFromTransform(const geometry_msgs::Transform& map_to_optical);
 
 // The other way, for the simulated camera: bgr8, 32FC1 [m], and a CameraInfo
 // with K, P, R = I and no distortion (plumb_bob, D = 0).
