@@ -22,6 +22,11 @@ struct CameraMount {
   double pitch_rad = 0.0;  // [rad] optical axis below the horizontal (down positive)
 };
 
+// detector_node's default, and so unik_detect's, unik_render's and
+// unik_calibrate's: on, measured better (docs/perception/far_sight.md). The
+// library's TilingParams default stays off, the full frame alone.
+constexpr bool kDetectorNodeTiles = true;
+
 struct TilingParams {
   bool enabled = false;
   double near_cells = 2.0;        // [cells] band from people this far ...

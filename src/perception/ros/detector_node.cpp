@@ -99,6 +99,7 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
   unik::perception::parseDepthKind(depth_kind, &p.pipeline.depth_kind);
   reader.get("detector/add_range_noise", &p.pipeline.measurement.add_range_noise);
   unik::perception::TilingParams& tiles = p.pipeline.tiling;
+  tiles.enabled = unik::perception::kDetectorNodeTiles;
   reader.get("detector/tiles/enabled", &tiles.enabled);
   reader.getInRange("detector/tiles/near_cells", &tiles.near_cells, 0.0, 1000.0);
   reader.getInRange("detector/tiles/far_cells", &tiles.far_cells, 0.0, 1000.0);

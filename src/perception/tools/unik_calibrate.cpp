@@ -178,6 +178,7 @@ int main(int argc, char** argv) {
   long views = 160, seed = 1;
   bool use_ue4 = true, plot = true, targets_only = true;
   PipelineParams params;
+  params.tiling.enabled = kDetectorNodeTiles;
   RendererParams render_params;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -272,7 +273,10 @@ int main(int argc, char** argv) {
             std::to_string(params.detector.input_height) + " input, confidence threshold " +
             std::to_string(threshold).substr(0, 4) + ", rendered camera " +
             std::to_string(render_params.hfov_deg).substr(0, 5) + " deg, grid field of view +-" +
-            std::to_string(params.measurement.fov.half_angle_deg).substr(0, 4) + " deg) fitted by unik_calibrate",
+            std::to_string(params.measurement.fov.half_angle_deg).substr(0, 4) + " deg" +
+            (params.tiling.enabled ? ", full frame plus the horizon band's tiles" : ", full frame only") +
+            (render_params.tree_density_per_ha > 0 ? ", " + std::to_string(render_params.tree_density_per_ha).substr(0, 5) + " trees/ha" : "") +
+            ") fitted by unik_calibrate",
         "to paper eq. 1, sigma^2(l) = coefficient * l^exponent, l in cells of " +
             std::to_string(grid.cell_size_m).substr(0, 4) + " m, by maximum likelihood",
         "(one-sided Gaussian; outputs below the threshold censored). Written below: the fit to the rendered " +

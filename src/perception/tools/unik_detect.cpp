@@ -128,6 +128,7 @@ int main(int argc, char** argv) {
   int input_w = defaults.input_width, input_h = defaults.input_height;
   double confidence = defaults.confidence_threshold, nms = defaults.nms_threshold;
   TilingParams tiling;
+  tiling.enabled = kDetectorNodeTiles;
   CameraMount mount;
   double pitch_deg = 0.0, cell_size_m = 15.0;
 

@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   std::string heading_text, out_path, depth_out, video = SpriteLibrary::findDefaultVideo();
   bool detect = false;
   PipelineParams params;
+  params.tiling.enabled = kDetectorNodeTiles;
   RendererParams render_params;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
