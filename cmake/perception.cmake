@@ -9,6 +9,7 @@ set(UNIK_PERCEPTION_SOURCES
   src/perception/calibration.cpp
   src/perception/calibration_report.cpp
   src/perception/camera.cpp
+  src/perception/cli_options.cpp
   src/perception/depth.cpp
   src/perception/detector.cpp
   src/perception/measurement_builder.cpp

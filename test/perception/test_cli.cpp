@@ -48,7 +48,8 @@ TEST(UnikDetectCli, JsonOnAUe4Frame) {
 
 TEST(UnikDetectCli, UsageErrorsExitTwo) {
   for (const char* args : {"", "--image", "--bogus 1", "--image x.png --confidence high", "--image x.png --hfov 200",
-                           "--image x.png --pfm-rows sideways", "--image x.png --input-size 100x"}) {
+                           "--image x.png --pfm-rows sideways", "--image x.png --input-size 100x",
+                           "--image x.png --tiles maybe", "--image x.png --pitch 95"}) {
     const CliRun run = runDetect(args);
     EXPECT_EQ(run.exit_code, 2) << "args '" << args << "': " << run.output;
     EXPECT_NE(run.output.find("usage: unik_detect"), std::string::npos) << args;

@@ -22,6 +22,7 @@
 #include "unik_search/core/rng.hpp"
 #include "unik_search/perception/calibration.hpp"
 #include "unik_search/perception/calibration_report.hpp"
+#include "unik_search/perception/cli_options.hpp"
 #include "unik_search/perception/error.hpp"
 #include "unik_search/perception/pfm.hpp"
 #include "unik_search/perception/pipeline.hpp"
@@ -232,14 +233,9 @@ int main(int argc, char** argv) {
     } else if (arg == "--ue4-dir") {
       ue4_dir = value;
     } else if (arg == "--trees" || arg == "--lighting") {
-      char* end = nullptr;
-      const double x = std::strtod(value.c_str(), &end);
-      if (end != value.c_str() + value.size() || value.empty()) return usageError(arg + " must be a number");
-      (arg == "--trees" ? render_params.tree_density_per_ha : render_params.lighting_variation) = x;
-      if (const std::string e = render_params.validate(); !e.empty()) return usageError(arg + ": " + e);
+      if (const std::string e = parseSceneryOption(arg, value, &render_params); !e.empty()) return usageError(e);
     } else if (arg == "--tiles") {
-      if (value != "on" && value != "off") return usageError("--tiles must be on or off, got '" + value + "'");
-      params.tiling.enabled = value == "on";
+      if (const std::string e = parseTilesOption(value, &params.tiling); !e.empty()) return usageError(e);
     } else {
       return usageError("unknown option '" + arg + "'");
     }

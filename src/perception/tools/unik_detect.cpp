@@ -14,6 +14,7 @@
 #include "unik_search/perception/camera.hpp"
 #include "unik_search/perception/depth.hpp"
 #include "unik_search/perception/detector.hpp"
+#include "unik_search/perception/cli_options.hpp"
 #include "unik_search/perception/error.hpp"
 #include "unik_search/perception/measurement_builder.hpp"
 #include "unik_search/perception/pfm.hpp"
@@ -173,8 +174,7 @@ int main(int argc, char** argv) {
     } else if (arg == "--nms") {
       if (!parseDouble(value, &nms)) return usageError("--nms must be a number, got '" + value + "'");
     } else if (arg == "--tiles") {
-      if (value != "on" && value != "off") return usageError("--tiles must be on or off, got '" + value + "'");
-      tiling.enabled = value == "on";
+      if (const std::string e = parseTilesOption(value, &tiling); !e.empty()) return usageError(e);
     } else if (arg == "--camera-height") {
       if (!parseDouble(value, &mount.height_m) || mount.height_m <= 0.0 || mount.height_m > 100.0) {
         return usageError("--camera-height must be a number of metres in (0, 100], got '" + value + "'");

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "unik_search/perception/cli_options.hpp"
 #include "unik_search/perception/error.hpp"
 #include "unik_search/perception/pfm.hpp"
 #include "unik_search/perception/pipeline.hpp"
@@ -94,19 +95,14 @@ int main(int argc, char** argv) {
     } else if (arg == "--video") {
       video = value;
     } else if (arg == "--trees" || arg == "--lighting") {
-      char* end = nullptr;
-      const double x = std::strtod(value.c_str(), &end);
-      if (end != value.c_str() + value.size() || value.empty()) return usageError(arg + " must be a number, got '" + value + "'");
-      (arg == "--trees" ? render_params.tree_density_per_ha : render_params.lighting_variation) = x;
-      if (const std::string e = render_params.validate(); !e.empty()) return usageError(arg + ": " + e);
+      if (const std::string e = parseSceneryOption(arg, value, &render_params); !e.empty()) return usageError(e);
     } else if (arg == "--world-seed") {
       if (value.empty() || value.size() > 18 || value.find_first_not_of("0123456789") != std::string::npos) {
         return usageError("--world-seed must be a non-negative integer, got '" + value + "'");
       }
       render_params.world_seed = std::strtoull(value.c_str(), nullptr, 10);
     } else if (arg == "--tiles") {
-      if (value != "on" && value != "off") return usageError("--tiles must be on or off, got '" + value + "'");
-      params.tiling.enabled = value == "on";
+      if (const std::string e = parseTilesOption(value, &params.tiling); !e.empty()) return usageError(e);
     } else {
       return usageError("unknown option '" + arg + "'");
     }

@@ -1,0 +1,18 @@
+#pragma once
+// Command-line options the perception tools (unik_detect, unik_render,
+// unik_calibrate) share, parsed once.
+#include <string>
+
+#include "unik_search/perception/renderer.hpp"
+#include "unik_search/perception/tiling.hpp"
+
+namespace unik::perception {
+
+// --tiles on|off. Empty when parsed, else the message naming the option.
+std::string parseTilesOption(const std::string& value, TilingParams* tiling);
+
+// --trees D (trees per hectare) and --lighting X (0-1). `option` is the
+// flag as typed; empty when parsed and valid, else the message.
+std::string parseSceneryOption(const std::string& option, const std::string& value, RendererParams* params);
+
+}  // namespace unik::perception

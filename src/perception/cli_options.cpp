@@ -1,0 +1,31 @@
+#include "unik_search/perception/cli_options.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+namespace unik::perception {
+
+std::string parseTilesOption(const std::string& value, TilingParams* tiling) {
+  if (value != "on" && value != "off") return "--tiles must be on or off, got '" + value + "'";
+  tiling->enabled = value == "on";
+  return {};
+}
+
+std::string parseSceneryOption(const std::string& option, const std::string& value, RendererParams* params) {
+  char* end = nullptr;
+  const double x = std::strtod(value.c_str(), &end);
+  if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(x)) {
+    return option + " must be a number, got '" + value + "'";
+  }
+  if (option == "--trees") {
+    params->tree_density_per_ha = x;
+  } else if (option == "--lighting") {
+    params->lighting_variation = x;
+  } else {
+    return "unknown scenery option " + option;
+  }
+  if (const std::string e = params->validate(); !e.empty()) return option + ": " + e;
+  return {};
+}
+
+}  // namespace unik::perception
