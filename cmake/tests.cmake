@@ -78,6 +78,7 @@ catkin_run_tests_target(lcm field_test lcm-field_test.xml
 # ones fail under CI=true and skip elsewhere.
 catkin_add_gtest(unik_perception_tests
   test/perception/test_calibration.cpp
+  test/perception/test_calibration_report.cpp
   test/perception/test_cli.cpp
   test/perception/test_detector.cpp
   test/perception/test_geometry.cpp
