@@ -146,33 +146,61 @@ std::vector<Detection> YoloDetector::detect(const cv::Mat& image) {
 }
 
 std::vector<Detection> YoloDetector::detect(const cv::Mat& image, const cv::Size& input_size) {
+  return detectBatch({image}, input_size).front();
+}
+
+std::vector<std::vector<Detection>> YoloDetector::detectBatch(const std::vector<cv::Mat>& images,
+                                                              const cv::Size& input_size) {
   if (input_size.width < 32 || input_size.height < 32 || input_size.width % 32 != 0 || input_size.height % 32 != 0) {
     throw PerceptionError("detector: input size must be multiples of 32 and at least 32, got " +
                           std::to_string(input_size.width) + "x" + std::to_string(input_size.height));
   }
-  if (image.empty()) throw PerceptionError("detector: empty image");
-  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4)) {
-    throw PerceptionError("detector: image must be 8-bit grey, BGR or BGRA, got OpenCV type " +
-                          std::to_string(image.type()));
+  if (images.empty()) return {};
+  std::vector<cv::Mat> bgrs;
+  for (const cv::Mat& image : images) {
+    if (image.empty()) throw PerceptionError("detector: empty image");
+    if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4)) {
+      throw PerceptionError("detector: image must be 8-bit grey, BGR or BGRA, got OpenCV type " +
+                            std::to_string(image.type()));
+    }
+    cv::Mat bgr = image;
+    if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+    if (image.channels() == 4) cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR);
+    bgrs.push_back(bgr);
   }
-  cv::Mat bgr = image;
-  if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
-  if (image.channels() == 4) cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR);
-
   // Plain resize to the input size (as Darknet's own test code), RGB, [0, 1].
-  const cv::Mat blob = cv::dnn::blobFromImage(
-      bgr, 1.0 / 255.0, input_size, cv::Scalar(),
-      /*swapRB=*/true, /*crop=*/false);
+  const cv::Mat blob = cv::dnn::blobFromImages(bgrs, 1.0 / 255.0, input_size, cv::Scalar(),
+                                               /*swapRB=*/true, /*crop=*/false);
   net_.setInput(blob);
   std::vector<cv::Mat> outputs;
   net_.forward(outputs, output_names_);
+  const int batch = static_cast<int>(bgrs.size());
+  std::vector<std::vector<Detection>> all;
+  for (int b = 0; b < batch; ++b) {
+    // A YOLO layer's output is rows x (5 + classes) for one image and
+    // batch x rows x (5 + classes) for several.
+    std::vector<cv::Mat> mine;
+    for (const cv::Mat& out : outputs) {
+      if (out.dims == 3 && out.size[0] == batch) {
+        mine.emplace_back(out.size[1], out.size[2], CV_32F, const_cast<float*>(out.ptr<float>(b)));
+      } else if (out.dims == 2 && out.rows % batch == 0) {
+        mine.push_back(out.rowRange(b * out.rows / batch, (b + 1) * out.rows / batch));
+      } else {
+        throw PerceptionError("detector: unexpected network output shape for a batch of " + std::to_string(batch));
+      }
+    }
+    all.push_back(decode(mine, bgrs[static_cast<size_t>(b)].size()));
+  }
+  return all;
+}
 
+std::vector<Detection> YoloDetector::decode(const std::vector<cv::Mat>& outputs, const cv::Size& image) const {
   // Each row: centre x, centre y, width, height (fractions of the image),
   // objectness, then per class objectness * P(class).
   std::vector<cv::Rect> boxes;
   std::vector<float> scores;
   std::vector<int> class_ids;
-  const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
+  const cv::Rect frame(0, 0, image.width, image.height);
   for (const cv::Mat& out : outputs) {
     for (int r = 0; r < out.rows; ++r) {
       const float* row = out.ptr<float>(r);
@@ -183,10 +211,10 @@ std::vector<Detection> YoloDetector::detect(const cv::Mat& image, const cv::Size
       // The most likely class must be one of interest: a cow that also looks
       // a little like a person is a cow.
       if (!of_interest_[static_cast<size_t>(class_id)] || *best < params_.confidence_threshold) continue;
-      const double w = row[2] * bgr.cols;
-      const double h = row[3] * bgr.rows;
-      const double x = row[0] * bgr.cols - 0.5 * w;
-      const double y = row[1] * bgr.rows - 0.5 * h;
+      const double w = row[2] * image.width;
+      const double h = row[3] * image.height;
+      const double x = row[0] * image.width - 0.5 * w;
+      const double y = row[1] * image.height - 0.5 * h;
       const cv::Rect box = cv::Rect(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)),
                                     static_cast<int>(std::lround(w)), static_cast<int>(std::lround(h))) &
                            frame;

@@ -142,11 +142,19 @@ TiledRun detectTiled(YoloDetector& detector, const cv::Mat& image, const CameraI
   run.band = horizonBand(k, mount, params.near_cells * cell_size_m, params.far_cells * cell_size_m,
                          params.person_height_m, params.margin_px);
   run.tiles = bandTiles(run.band, params.tile_width_px, params.overlap_px);
+  // All tiles have the band's height and, but for a band narrower than a
+  // tile, the same width: one batch, one network plan.
   std::vector<TileDetections> per_tile;
-  for (const cv::Rect& tile : run.tiles) {
-    TileDetections t{tile, detector.detect(image(tile), tileInputSize(tile.size(), params.scale))};
-    for (Detection& d : t.detections) d.box += tile.tl();
-    per_tile.push_back(std::move(t));
+  if (!run.tiles.empty()) {
+    std::vector<cv::Mat> crops;
+    for (const cv::Rect& tile : run.tiles) crops.push_back(image(tile));
+    std::vector<std::vector<Detection>> found =
+        detector.detectBatch(crops, tileInputSize(run.tiles.front().size(), params.scale));
+    for (size_t i = 0; i < run.tiles.size(); ++i) {
+      TileDetections t{run.tiles[i], std::move(found[i])};
+      for (Detection& d : t.detections) d.box += run.tiles[i].tl();
+      per_tile.push_back(std::move(t));
+    }
   }
   run.detections = mergeTiledDetections(full, per_tile, image.size(), detector.params().nms_threshold, params);
   return run;

@@ -181,6 +181,18 @@ TEST_F(RendererTest, TiledDetectionReportsAPersonOnATileBorderOnce) {
       }
     }
     EXPECT_EQ(tiles_seeing, 2) << "both tiles see the person " << ahead_m << " m ahead";
+    // The batch that detectTiled runs gives each tile what it gives alone.
+    const cv::Size input = tileInputSize(tiles[1].size(), tiling.scale);
+    const std::vector<std::vector<Detection>> batch = detector.detectBatch({frame.bgr(tiles[1]), frame.bgr(tiles[2])}, input);
+    ASSERT_EQ(batch.size(), 2u);
+    for (size_t b = 0; b < 2; ++b) {
+      const std::vector<Detection> alone = detector.detect(frame.bgr(tiles[b + 1]), input);
+      ASSERT_EQ(batch[b].size(), alone.size()) << "tile " << b + 1;
+      for (size_t i = 0; i < alone.size(); ++i) {
+        EXPECT_EQ(batch[b][i].box, alone[i].box);
+        EXPECT_NEAR(batch[b][i].confidence, alone[i].confidence, 1e-4);
+      }
+    }
     const TiledRun run = detectTiled(detector, frame.bgr, k, mount, grid.cell_size_m, tiling);
     int found = 0;
     for (const Detection& d : run.detections) found += d.box.x - 2 <= u && u <= d.box.x + d.box.width + 2;

@@ -53,11 +53,17 @@ class YoloDetector {
   // The same at another network input [px] (multiples of 32), e.g. an
   // enlarged tile of the image; throws PerceptionError for another size.
   std::vector<Detection> detect(const cv::Mat& image, const cv::Size& input_size);
+  // Several images through the network in one batch at `input_size` (one
+  // network plan for all of them): the detections of each, in order.
+  std::vector<std::vector<Detection>> detectBatch(const std::vector<cv::Mat>& images, const cv::Size& input_size);
 
   const DetectorParams& params() const { return params_; }
   const std::vector<std::string>& classNames() const { return class_names_; }
 
  private:
+  // One image's detections from its rows of the YOLO layers' outputs.
+  std::vector<Detection> decode(const std::vector<cv::Mat>& outputs, const cv::Size& image) const;
+
   DetectorParams params_;
   cv::dnn::Net net_;
   std::vector<std::string> class_names_;
