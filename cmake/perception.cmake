@@ -7,13 +7,16 @@ find_package(ZLIB REQUIRED)  # a gzip-compressed vtest.avi
 
 set(UNIK_PERCEPTION_SOURCES
   src/perception/calibration.cpp
+  src/perception/calibration_report.cpp
   src/perception/camera.cpp
+  src/perception/cli_options.cpp
   src/perception/depth.cpp
   src/perception/detector.cpp
   src/perception/measurement_builder.cpp
   src/perception/pfm.cpp
   src/perception/pipeline.cpp
-  src/perception/renderer.cpp)
+  src/perception/renderer.cpp
+  src/perception/tiling.cpp)
 
 add_library(unik_perception ${UNIK_PERCEPTION_SOURCES})
 target_include_directories(unik_perception PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "unik_search/perception/cli_options.hpp"
 #include "unik_search/perception/error.hpp"
 #include "unik_search/perception/pfm.hpp"
 #include "unik_search/perception/pipeline.hpp"
@@ -21,13 +22,20 @@ using namespace unik::perception;
 
 const char* const kUsage =
     "usage: unik_render --targets C1,C2,... --cell C --heading north|east|south|west --out VIEW.png\n"
-    "                   [--depth-out VIEW.pfm] [--grid WxH] [--cell-size M] [--detect] [--video PATH]\n"
+    "                   [--depth-out VIEW.pfm] [--grid WxH] [--cell-size M] [--detect [--tiles on|off]]\n"
+    "                   [--trees D] [--world-seed S] [--lighting X] [--video PATH]\n"
     "Renders what a robot standing in cell C sees along the heading, people standing in the target\n"
     "cells (row-major indices). --detect runs the detector and prints the action's Measurement.\n"
     "  --grid WxH        grid size in cells (default 16x16)\n"
     "  --cell-size M     cell side in metres (default 15)\n"
     "  --depth-out PATH  also write the depth map (PFM, AirSim row order, metres, sky = +inf)\n"
-    "  --video PATH      pedestrian video for the people (default Debian's opencv-doc vtest.avi)\n";
+    "  --video PATH      pedestrian video for the people (default Debian's opencv-doc vtest.avi)\n"
+    "  --trees D         trees per hectare, as many bushes, half as many rocks, a tenth as many\n"
+    "                    posts, placed by the world seed (default 0: a bare lawn)\n"
+    "  --world-seed S    seed of the scenery and the lighting (default 1)\n"
+    "  --lighting X      lighting varied by the world seed, 0 (fixed) to 1 (default 0)\n"
+    "  --tiles on|off    with --detect: far sight, enlarged tiles of the horizon band besides the\n"
+    "                    full frame (default: detector_node's, on)\n";
 
 int usageError(const std::string& message) {
   std::cerr << "unik_render: " << message << "\n" << kUsage;
@@ -51,6 +59,9 @@ int main(int argc, char** argv) {
   int cell = -1;
   std::string heading_text, out_path, depth_out, video = SpriteLibrary::findDefaultVideo();
   bool detect = false;
+  PipelineParams params;
+  params.tiling.enabled = kDetectorNodeTiles;
+  RendererParams render_params;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -83,6 +94,15 @@ int main(int argc, char** argv) {
       if (end != value.c_str() + value.size()) return usageError("--cell-size must be a number, got '" + value + "'");
     } else if (arg == "--video") {
       video = value;
+    } else if (arg == "--trees" || arg == "--lighting") {
+      if (const std::string e = parseSceneryOption(arg, value, &render_params); !e.empty()) return usageError(e);
+    } else if (arg == "--world-seed") {
+      if (value.empty() || value.size() > 18 || value.find_first_not_of("0123456789") != std::string::npos) {
+        return usageError("--world-seed must be a non-negative integer, got '" + value + "'");
+      }
+      render_params.world_seed = std::strtoull(value.c_str(), nullptr, 10);
+    } else if (arg == "--tiles") {
+      if (const std::string e = parseTilesOption(value, &params.tiling); !e.empty()) return usageError(e);
     } else {
       return usageError("unknown option '" + arg + "'");
     }
@@ -104,18 +124,28 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const CameraRenderer renderer(RendererParams{}, SpriteLibrary::fromVideo(video));
+    const CameraRenderer renderer(render_params, SpriteLibrary::fromVideo(video));
     const SensingAction action{cell, heading};
     const CameraPose2D pose = cameraPoseForAction(grid, action);
     const RgbdFrame frame = renderer.render(grid, targets, pose);
     if (!cv::imwrite(out_path, frame.bgr)) throw PerceptionError("cannot write image '" + out_path + "'");
     if (!depth_out.empty()) writePfm(depth_out, frame.depth_m, PfmRowOrder::kTopToBottom);
     std::cout << "wrote " << out_path << (depth_out.empty() ? "" : " and " + depth_out) << "\n";
+    if (!frame.occluded_cells.empty()) {
+      std::cout << "occluded targets (less than half visible):";
+      for (int c : frame.occluded_cells) std::cout << " " << c;
+      std::cout << "\n";
+    }
     if (detect) {
-      PipelineParams params;
       DetectionPipeline pipeline(params);
+      const CameraMount mount{render_params.camera_height_m, 0.0};
       const PipelineOutput out = pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action,
-                                                  pose, 0, 0, nullptr);
+                                                  pose, mount, 0, 0, nullptr);
+      if (params.tiling.enabled) {
+        std::cout << "tiles: band rows " << out.band.y << ".." << out.band.y + out.band.height - 1 << ", "
+                  << out.tiles.size() << " tiles of " << (out.tiles.empty() ? 0 : out.tiles[0].width) << "x"
+                  << out.band.height << " px\n";
+      }
       for (const PlacedDetection& p : out.result.placed) {
         std::cout << "  " << p.located.detection.class_name << " confidence " << p.located.detection.confidence
                   << " range_m " << (p.located.range_m ? std::to_string(*p.located.range_m) : "-")
