@@ -295,6 +295,11 @@ EstimatorConfig unusualConfig() {
   c.params.nats.initial_gamma = 1e7;
   c.params.nats.detection.coefficient = 0.006;
   c.params.nats.detection.exponent = 2.5;
+  c.params.occupancy.prior_probability = 0.031;
+  c.params.occupancy.target_detection = {0.0041, 2.25};
+  c.params.occupancy.empty_detection = {0.0007, 1.5};
+  c.params.occupancy.location.radial_sigma_cells = 0.8;
+  c.params.occupancy.support_rule = SupportRule::kMaxHalf;
   return c;
 }
 
