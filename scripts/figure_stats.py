@@ -10,7 +10,8 @@ from collections import defaultdict
 from pathlib import Path
 
 NAMES = {("unik", "random"): "UnIK (R)", ("nats", "random"): "NATS (R)", ("lu", "random"): "LU (R)",
-         ("unik", "ts"): "TS-UnIK", ("nats", "ts"): "NATS-TS", ("lu", "ts"): "TS-LU"}
+         ("unik", "ts"): "TS-UnIK", ("nats", "ts"): "NATS-TS", ("lu", "ts"): "TS-LU",
+          ("occupancy", "random"): "Occupancy (R)", ("occupancy", "ts"): "Occupancy-TS"}
 
 
 def rows_of(path):

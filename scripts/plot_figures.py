@@ -16,7 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 LABELS = {("unik", "random"): "UnIK (R)", ("nats", "random"): "NATS (R)", ("lu", "random"): "LU (R)",
-          ("unik", "ts"): "TS-UnIK", ("nats", "ts"): "NATS-TS", ("lu", "ts"): "TS-LU"}
+          ("unik", "ts"): "TS-UnIK", ("nats", "ts"): "NATS-TS", ("lu", "ts"): "TS-LU",
+          ("occupancy", "random"): "Occupancy (R)", ("occupancy", "ts"): "Occupancy-TS"}
 COLORS = {"unik": "tab:red", "nats": "tab:blue", "lu": "tab:green", "occupancy": "tab:purple"}
 
 

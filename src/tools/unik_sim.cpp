@@ -34,7 +34,7 @@ const char* kUsage = R"(usage:
                                            (--grid, --trials, --max-measurements, noise
                                            and occupancy options apply; FILE.png too)
 
-figures: fig2a fig2b fig3a fig3b fig4a fig4b regime all (all: the paper's six)
+figures: fig2a fig2b fig3a fig3b fig4a fig4b regime all (all: the paper's six, occupancy an extra curve)
   regime: measurements to full recovery of every method, random actions, k 1/5/10, T 1500,
           sigma^2 coefficient 0.0025..0.04 l^2 x r_u 0..1.5 plus the calibrated sensors
 
@@ -422,11 +422,13 @@ ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
   ExperimentSpec spec;
   ExperimentSetting s = figureBase(o, &spec);
   setLocationNoise(&s, o.location_noise, o);
-  const std::vector<InferenceMethod> all3 = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu};
+  // The paper's methods, then the occupancy filter as an extra curve (issue 10).
+  const std::vector<InferenceMethod> all4 = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu,
+                                             InferenceMethod::kOccupancy};
   if (figure == "fig2a" || figure == "fig2b") {
     spec.every = 10;
     s.policy = Policy::kRandom;
-    s.methods = all3;
+    s.methods = all4;
     s.team.agents = 1;
     s.team.max_measurements = 500;
     const std::vector<int> ks = figure == "fig2a" ? std::vector<int>{5} : std::vector<int>{1, 5, 10, 15, 20, 25};
@@ -437,7 +439,9 @@ ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
     }
   } else if (figure == "fig3a" || figure == "fig3b") {
     spec.every = 10;
-    s.methods = {InferenceMethod::kUnik};
+    // Thompson runs each method with its own planner (TS-UnIK, Occupancy-TS);
+    // random actions feed both filters the same measurements.
+    s.methods = {InferenceMethod::kUnik, InferenceMethod::kOccupancy};
     s.team.stop_at_recovery = true;
     const std::vector<int> js = figure == "fig3a" ? std::vector<int>{1, 2, 4, 8, 16} : std::vector<int>{2, 8};
     const std::vector<int> ks = figure == "fig3a" ? std::vector<int>{5} : std::vector<int>{1, 5, 10, 15};
@@ -455,7 +459,7 @@ ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
   } else if (figure == "fig4a") {
     spec.every = 5;
     s.policy = Policy::kThompson;
-    s.methods = {InferenceMethod::kUnik, InferenceMethod::kNats};
+    s.methods = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kOccupancy};
     s.targets = 1;
     s.team.agents = 1;
     s.team.max_measurements = 150;
@@ -463,7 +467,7 @@ ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
   } else if (figure == "fig4b") {
     spec.every = 10;
     s.policy = Policy::kThompson;
-    s.methods = {InferenceMethod::kUnik, InferenceMethod::kNats};
+    s.methods = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kOccupancy};
     // The paper does not state k here; k = 5 as in Figs. 2a and 3a (README:
     // k = 15, which its figure label may suggest, is recovered by neither
     // method in 500 measurements under our ground truth).

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -144,6 +145,50 @@ TEST_F(UnikSimCli, RunsASmallExperimentAndWritesTheCsv) {
   EXPECT_GE(rows.size(), 8u);
   EXPECT_EQ(run("--help"), 0);
   EXPECT_NE(output_.find("--inference"), std::string::npos);
+}
+
+
+// Figs. 2-4 carry the occupancy filter as an extra curve: random actions in
+// Fig. 2 (on the same measurements as the paper's three), its own Thompson
+// planner beside TS-UnIK and NATS-TS in Fig. 4a; and its rows are those of a
+// plain occupancy run with the same seed (each Thompson method runs alone).
+TEST_F(UnikSimCli, FiguresCarryOccupancyAsAnExtraCurve) {
+  auto read = [&](const std::filesystem::path& path) {
+    std::ifstream in(path);
+    std::vector<CsvRow> rows;
+    std::string error;
+    EXPECT_TRUE(readCsv(in, &rows, &error)) << path << ": " << error;
+    return rows;
+  };
+  auto series = [](const std::vector<CsvRow>& rows) {
+    std::set<std::pair<std::string, std::string>> s;
+    for (const CsvRow& r : rows) s.emplace(r.inference, r.policy);
+    return s;
+  };
+  ASSERT_EQ(run("--figure fig4a --trials 2 --no-plot --out " + dir_.string()), 0) << output_;
+  const std::vector<CsvRow> fig4a = read(dir_ / "fig4a.csv");
+  EXPECT_EQ(series(fig4a), (std::set<std::pair<std::string, std::string>>{
+                               {"unik", "ts"}, {"nats", "ts"}, {"occupancy", "ts"}}));
+  const std::string alone = (dir_ / "occupancy_ts.csv").string();
+  ASSERT_EQ(run("--inference occupancy --policy ts --targets 1 --max-measurements 150 --every 5 --trials 2 --out " +
+                alone),
+            0)
+      << output_;
+  std::vector<CsvRow> occupancy_rows;
+  for (const CsvRow& r : fig4a) {
+    if (r.inference == "occupancy") occupancy_rows.push_back(r);
+  }
+  const std::vector<CsvRow> plain = read(alone);
+  ASSERT_EQ(occupancy_rows.size(), plain.size());
+  for (size_t i = 0; i < plain.size(); ++i) {
+    EXPECT_EQ(occupancy_rows[i].trial, plain[i].trial);
+    EXPECT_EQ(occupancy_rows[i].measurements, plain[i].measurements);
+    EXPECT_EQ(occupancy_rows[i].full_recovery, plain[i].full_recovery) << "row " << i;
+  }
+  ASSERT_EQ(run("--figure fig2a --trials 1 --no-plot --out " + dir_.string()), 0) << output_;
+  EXPECT_EQ(series(read(dir_ / "fig2a.csv")),
+            (std::set<std::pair<std::string, std::string>>{
+                {"unik", "random"}, {"nats", "random"}, {"lu", "random"}, {"occupancy", "random"}}));
 }
 
 }  // namespace
