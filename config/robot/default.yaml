@@ -12,7 +12,9 @@ grid:
   cell_size: 15.0    # [m] side of one cell (cell (0,0) spans [0, 15) m in x and y)
 
 inference:
-  method: unik                       # unik | lu | nats
+  method: unik                       # unik | lu | nats | occupancy (robot/occupancy.yaml; why not the default: docs/results.md)
+  occupancy:
+    prior_probability: 0.02          # each cell's prior chance of a target (k/M: 5 targets on 16x16)
   unik:
     prior_variance: 1.0              # sigma_0^2: P_0 = sigma_0^2 I
     regularization: 0.0              # lambda_t added to the innovation covariance (0: order-independent posterior)
@@ -53,7 +55,7 @@ estimator:
     integrated_log: integrated_log
 
 planner:
-  algorithm: ts                # ts (TS-UnIK for unik/lu, NATS-TS for nats) | random
+  algorithm: ts                # ts (TS-UnIK for unik/lu, NATS-TS for nats, its own planner for occupancy) | random
   travel_penalty: 0.01         # alpha: score = reward / mean|reward| - alpha * distance / mean distance
   max_travel_cells: 0.0        # [cells] reachable radius; 0: the whole grid
   lookahead: detection_only    # detection_only | sample_detections (TS-UnIK look-ahead Sigma_z; see the README)

@@ -178,7 +178,8 @@ TEST_F(EstimatorIntake, IntegratesEachMeasurementOnceAndSurvivesMalformedOnes) {
   const Eigen::VectorXd mean = reference.estimator().mean();
   ASSERT_EQ(belief_->mean.size(), static_cast<size_t>(mean.size()));
   for (Eigen::Index i = 0; i < mean.size(); ++i) EXPECT_EQ(belief_->mean[i], mean[i]) << "cell " << i;
-  EXPECT_EQ(std::vector<int>(belief_->support.begin(), belief_->support.end()), unik::estimatedSupport(mean));
+  // The support is the method's own rule (occupancy: p >= 0.5; the others: max / 2).
+  EXPECT_EQ(std::vector<int>(belief_->support.begin(), belief_->support.end()), reference.estimator().support());
 
   // The history service replays the same order.
   ros::ServiceClient log = nh_.serviceClient<unik_search::GetIntegrated>("/robot_0/integrated_log");
