@@ -96,6 +96,7 @@ TEST(LcmPacket, AcceptsWellFormedPacketsOfEachKind) {
   unik_lcm::estimator_config_t config{};
   config.inference = "unik";
   config.swap_weighting = "radial_gaussian";
+  config.occupancy_support_rule = "probability";  // every string field filled: the layout's bound counts each
   const auto cb = encode(config);
   EXPECT_TRUE(checkPacket(PacketKind::kEstimatorConfig, cb.data(), cb.size(), &reason, &detail)) << detail;
 }
