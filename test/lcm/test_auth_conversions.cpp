@@ -295,6 +295,14 @@ EstimatorConfig unusualConfig() {
   c.params.nats.initial_gamma = 1e7;
   c.params.nats.detection.coefficient = 0.006;
   c.params.nats.detection.exponent = 2.5;
+  OccupancyParams& o = c.params.occupancy;
+  o.prior_probability = 0.07;
+  o.target_detection.coefficient = 0.018;
+  o.target_detection.exponent = 3.2;
+  o.empty_detection.coefficient = 0.004;
+  o.empty_detection.exponent = 0.5;
+  o.location.radial_sigma_cells = 0.6;
+  o.support_rule = SupportRule::kMaxHalf;
   return c;
 }
 
