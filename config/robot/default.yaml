@@ -58,7 +58,7 @@ planner:
   algorithm: ts                # ts (TS-UnIK for unik/lu, NATS-TS for nats, its own planner for occupancy) | random
   travel_penalty: 0.01         # alpha: score = reward / mean|reward| - alpha * distance / mean distance
   max_travel_cells: 0.0        # [cells] reachable radius; 0: the whole grid
-  lookahead: detection_only    # detection_only | sample_detections (TS-UnIK look-ahead Sigma_z; see the README)
+  lookahead: detection_only    # detection_only | sample_detections (TS-UnIK look-ahead Sigma_z; see docs/model.md)
   nats_signal: 1.0             # NATS-TS: value of a target in the binarized sample
   belief_wait_timeout: 10.0    # [s] decide anyway when required measurements do not arrive
   service_timeout: 5.0         # [s] wait for the estimator's integrated_log service

@@ -417,7 +417,7 @@ ExperimentSetting figureBase(const Options& o, ExperimentSpec* spec) {
 }
 
 // The paper's settings (Results.tex); where the paper is silent the choice is
-// named in the README.
+// named in docs/results.md.
 ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
   ExperimentSpec spec;
   ExperimentSetting s = figureBase(o, &spec);
@@ -468,7 +468,7 @@ ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
     spec.every = 10;
     s.policy = Policy::kThompson;
     s.methods = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kOccupancy};
-    // The paper does not state k here; k = 5 as in Figs. 2a and 3a (README:
+    // The paper does not state k here; k = 5 as in Figs. 2a and 3a (docs/results.md:
     // k = 15, which its figure label may suggest, is recovered by neither
     // method in 500 measurements under our ground truth).
     s.targets = 5;

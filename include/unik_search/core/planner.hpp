@@ -60,7 +60,7 @@ Decision selectAction(const ActionSet& actions, const std::vector<double>& rewar
 // target look uninformative (its rows get large variance), and measured runs
 // get stuck: on 16x16, k = 5, J = 1 the same four worlds took 37/1443/947/never
 // (> 1500) measurements with kSampleDetections and 20/216/296/274 with
-// kDetectionOnly (README, "Look-ahead noise").
+// kDetectionOnly (docs/model.md, "Look-ahead noise").
 enum class LookaheadNoise {
   kDetectionOnly,     // diag(sigma^2(l)) only
   kSampleDetections,  // plus location terms where X beta_tilde >= c_thr, as UnIK
