@@ -93,7 +93,7 @@ class FieldTestBase(unittest.TestCase):
         self.assertGreater((out / "team.lcmlog").stat().st_size, 0)
         return summary, output
 
-    def assert_other_mission_changes_nothing(self, robots, delay_s, *extra, same_beliefs=False):
+    def assert_other_mission_changes_nothing(self, robots, delay_s, *extra, same_beliefs=False, same_recovery=True):
         """Issue 14: mission B runs with mission A's team key while A's team
         log is played into B's network by lcm-logplayer from one more
         namespace: each of A's packets is refused by every robot of B
@@ -108,7 +108,11 @@ class FieldTestBase(unittest.TestCase):
                                "--adversary", player, *extra, out=b_out, expect_rc=None)
         self.assertNotEqual((a_out / "mission").read_text().split()[1], (b_out / "mission").read_text().split()[1])
         self.assertEqual(b["foreign_measurements"], 0)
-        self.assertEqual(b["all_recovered"], a["all_recovered"])
+        if same_recovery:
+            self.assertEqual(b["all_recovered"], a["all_recovered"])
+        else:
+            # Free-running: B's robots still agree with each other exactly.
+            self.assert_team_converged(b, range(robots), recovered=False)
         for r in range(robots):
             rejected = b["robots"][str(r)]["rejected"]
             self.assertEqual(rejected.get("wrong_mission", 0), played, f"robot {r}: {rejected}")
@@ -246,7 +250,13 @@ class FieldTestRos(FieldTestBase):
     BACKEND = "ros"
 
     def test_another_missions_traffic_with_the_same_key_changes_nothing(self):
-        self.assert_other_mission_changes_nothing(2, 6)
+        # The ROS backend runs free on the wall clock, so whether a 2-robot
+        # team recovers within its 150 measurements each varies from run to
+        # run (one of five runs of mission B did not while A did, under a
+        # loaded machine); the agent backend's test compares the beliefs
+        # exactly. Here: every packet of A refused, none integrated, B's
+        # robots converged.
+        self.assert_other_mission_changes_nothing(2, 6, same_recovery=False)
 
     def assert_durable(self, summary, robots):
         """Each robot's belief is what its durable log rebuilds, and every
