@@ -49,10 +49,7 @@ const std::vector<std::string>& executiveGroups() {
 
 ExecutiveNodeParams loadExecutiveParams(ParamReader& reader) {
   ExecutiveNodeParams p;
-  reader.require("robot_id", &p.robot_id);
-  reader.get("team_size", &p.team_size);
-  reader.checkRange("team_size", p.team_size, 1, 1024);
-  reader.checkRange("robot_id", p.robot_id, 0, p.team_size - 1);
+  readRobotInTeam(reader, &p.robot_id, &p.team_size, 0, false);
   p.grid = readGrid(reader);
   unik::ExecutiveParams& m = p.mission;
   reader.getInRange("executive/position_tolerance", &m.position_tolerance_m, 1e-3, 1e6);

@@ -313,14 +313,19 @@ InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sens
   return out;
 }
 
-namespace {
-
-void readCommonTeam(ParamReader& reader, int* robot_id, int* team_size, int min_robot_id) {
-  reader.require("team_size", team_size);
+void readRobotInTeam(ParamReader& reader, int* robot_id, int* team_size, int min_robot_id,
+                     bool team_size_required) {
+  if (team_size_required) {
+    reader.require("team_size", team_size);
+  } else {
+    reader.get("team_size", team_size);
+  }
   reader.checkRange("team_size", *team_size, 1, 1024);
   reader.require("robot_id", robot_id);
   reader.checkRange("robot_id", *robot_id, min_robot_id, *team_size - 1);
 }
+
+namespace {
 
 void finish(ParamReader& reader, const unik::MethodParams& params, const std::string& group) {
   const std::string error = params.validate();
@@ -331,7 +336,7 @@ void finish(ParamReader& reader, const unik::MethodParams& params, const std::st
 
 EstimatorParams loadEstimatorParams(ParamReader& reader) {
   EstimatorParams p;
-  readCommonTeam(reader, &p.robot_id, &p.team_size, -1);
+  readRobotInTeam(reader, &p.robot_id, &p.team_size, -1, true);
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);
   p.inference = readInference(reader, p.sensor);
@@ -366,7 +371,7 @@ EstimatorParams loadEstimatorParams(ParamReader& reader) {
 
 PlannerParams loadPlannerParams(ParamReader& reader) {
   PlannerParams p;
-  readCommonTeam(reader, &p.robot_id, &p.team_size, 0);
+  readRobotInTeam(reader, &p.robot_id, &p.team_size, 0, true);
   reader.getInRange("seed", &p.seed, 0, std::numeric_limits<int>::max());
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);

@@ -61,10 +61,7 @@ int simBaseStartCell(const unik::GridGeometry& grid, int team_size, int robot_id
 
 SimBaseNodeParams loadSimBaseParams(ParamReader& reader) {
   SimBaseNodeParams p;
-  reader.require("robot_id", &p.robot_id);
-  reader.get("team_size", &p.team_size);
-  reader.checkRange("team_size", p.team_size, 1, 1024);
-  reader.checkRange("robot_id", p.robot_id, 0, p.team_size - 1);
+  readRobotInTeam(reader, &p.robot_id, &p.team_size, 0, false);
   reader.getInRange("seed", &p.seed, 0, std::numeric_limits<int>::max());
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);

@@ -74,6 +74,10 @@ TopicParams readTopic(ParamReader& reader, const std::string& group, TopicParams
 
 // grid/width, grid/height [cells], grid/cell_size [m].
 unik::GridGeometry readGrid(ParamReader& reader);
+// robot_id in [min_robot_id, team_size) and team_size in [1, 1024]; team_size
+// keeps *team_size as its default unless team_size_required.
+void readRobotInTeam(ParamReader& reader, int* robot_id, int* team_size, int min_robot_id,
+                     bool team_size_required);
 // sensor/fov_half_angle_deg, sensor/max_range_cells, sensor/detection_coefficient,
 // sensor/detection_exponent, sensor/location_sigma_cells.
 unik::SensorModel readSensor(ParamReader& reader);
