@@ -9,3 +9,4 @@ sensor:
   detection_exponent: 3.271921e+00  # DetectionNoiseModel::exponent
   empty_detection_coefficient: 4.126722e-03  # sigma^2(l) of empty cells
   empty_detection_exponent: 0.000000e+00
+  report_threshold: 2.000000e-01  # the detector's confidence threshold: readings below it are censored (reported as 0)

@@ -7,3 +7,4 @@
 sensor:
   detection_coefficient: 8.601203e-03  # sigma^2(l) = coefficient * l^exponent, l in cells (DetectionNoiseModel::coefficient)
   detection_exponent: 1.178021e+00  # DetectionNoiseModel::exponent
+  report_threshold: 2.000000e-01  # the detector's confidence threshold: readings below it are censored (reported as 0)

@@ -7,3 +7,4 @@
 sensor:
   detection_coefficient: 2.114559e-02  # sigma^2(l) = coefficient * l^exponent, l in cells (DetectionNoiseModel::coefficient)
   detection_exponent: 5.730755e-01  # DetectionNoiseModel::exponent
+  report_threshold: 2.000000e-01  # the detector's confidence threshold: readings below it are censored (reported as 0)

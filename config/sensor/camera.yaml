@@ -20,3 +20,7 @@ sensor:
   # within 0.3 cells of their cell's centre, so detections land in their cell;
   # the filters keep a half-cell location field.
   location_sigma_cells: 0.5
+  # YOLO reports no box below its confidence threshold (detector/
+  # confidence_threshold, 0.20): a cell read 0 says only "below 0.20", and the
+  # occupancy filter reads it as that probability (docs/occupancy.md).
+  report_threshold: 0.2

@@ -49,6 +49,9 @@ std::string OccupancyParams::validate() const {
   for (const std::string& e : {target_detection.validate(), empty_detection.validate(), location.validate()}) {
     if (!e.empty()) return "occupancy: " + e;
   }
+  if (!(report_threshold >= 0.0 && report_threshold < 1.0)) {
+    return "occupancy report threshold must be in [0, 1), got " + std::to_string(report_threshold);
+  }
   return {};
 }
 
@@ -59,6 +62,14 @@ double halfNormalLogDensity(double distance, double variance) {
 double rowLogLikelihoodRatio(double y, double range_cells, const OccupancyParams& params) {
   const double target_variance = params.target_detection.variance(range_cells);
   const double empty_variance = params.empty_detection.variance(range_cells);
+  const double c = params.report_threshold;
+  if (y < c) {
+    // Censored: both labels' probability of reading below c. erfc keeps
+    // precision in the far tail where a near target almost never misses.
+    const double below_if_target = std::erfc((1.0 - c) / std::sqrt(2.0 * target_variance));
+    const double below_if_empty = std::erf(c / std::sqrt(2.0 * empty_variance));
+    return std::log(below_if_target) - std::log(below_if_empty);
+  }
   if (target_variance == empty_variance) {
     // Same sigma^2: the normalizers cancel, ((2y - 1) / (2 sigma^2)) exactly.
     return (2.0 * y - 1.0) / (2.0 * target_variance);

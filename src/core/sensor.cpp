@@ -55,6 +55,9 @@ std::string SensorModel::validate() const {
   if (std::string e = target_detection.validate(); !e.empty()) return "target detection: " + e;
   if (std::string e = empty_detection.validate(); !e.empty()) return "empty detection: " + e;
   if (std::string e = location.validate(); !e.empty()) return "location: " + e;
+  if (!(report_threshold >= 0.0 && report_threshold < 1.0)) {
+    return "report threshold must be in [0, 1), got " + std::to_string(report_threshold);
+  }
   return {};
 }
 
@@ -106,7 +109,8 @@ Measurement SimulatedSensor::sense(const SensingAction& action, int agent_id, ui
   for (size_t q = 0; q < fov.size(); ++q) {
     m.cells.push_back(fov[q].cell);
     m.ranges.push_back(fov[q].range_cells);
-    m.y.push_back(noisyDetection(xi[q], fov[q].range_cells, model_.detectionFor(xi[q]), rng, model_.noise_shape));
+    const double y = noisyDetection(xi[q], fov[q].range_cells, model_.detectionFor(xi[q]), rng, model_.noise_shape);
+    m.y.push_back(y < model_.report_threshold ? 0.0 : y);  // below the threshold nothing is reported
   }
   return m;
 }

@@ -21,6 +21,7 @@ std::string rangeError(const std::string& key, double value) {
   if (key == "fov_half_angle_deg" && !(value > 0.0 && value <= 180.0)) return "must be in (0, 180] deg";
   if (key == "max_range_cells" && !(value > 0.0 && value <= 1000.0)) return "must be in (0, 1000] cells";
   if (key == "location_sigma_cells" && !(value >= 0.0)) return "must be >= 0 cells";
+  if (key == "report_threshold" && !(value >= 0.0 && value < 1.0)) return "must be in [0, 1)";
   if (exponent && !(value >= 0.0)) return "must be >= 0";
   if (!exponent && key.find("coefficient") != std::string::npos && !(value > 0.0)) return "must be > 0";
   return {};
@@ -37,7 +38,8 @@ std::string applySensorYaml(std::istream& in, const std::string& source, SensorM
       {"max_range_cells", &out.fov.max_range_cells},
       {"location_sigma_cells", &out.location.radial_sigma_cells},
       {"detection_coefficient", &out.target_detection.coefficient},
-      {"detection_exponent", &out.target_detection.exponent}};
+      {"detection_exponent", &out.target_detection.exponent},
+      {"report_threshold", &out.report_threshold}};
   const std::map<std::string, double DetectionNoiseModel::*> empty_only = {
       {"empty_detection_coefficient", &DetectionNoiseModel::coefficient},
       {"empty_detection_exponent", &DetectionNoiseModel::exponent}};
@@ -66,7 +68,7 @@ std::string applySensorYaml(std::istream& in, const std::string& source, SensorM
     if (!shared.count(key) && !empty_only.count(key)) {
       return where + "unknown key sensor/" + key +
              " (known: fov_half_angle_deg, max_range_cells, location_sigma_cells, detection_coefficient, "
-             "detection_exponent, empty_detection_coefficient, empty_detection_exponent)";
+             "detection_exponent, empty_detection_coefficient, empty_detection_exponent, report_threshold)";
     }
     if (values.count(key)) return where + "sensor/" + key + " is given twice";
     char* end = nullptr;

@@ -68,6 +68,7 @@ MethodParams methodParamsForSensor(const SensorModel& agent_sensor, MethodParams
   base.occupancy.target_detection = agent_sensor.target_detection;
   base.occupancy.empty_detection = agent_sensor.empty_detection;
   base.occupancy.location = agent_sensor.location;
+  base.occupancy.report_threshold = agent_sensor.report_threshold;
   return base;
 }
 

@@ -151,6 +151,7 @@ std::vector<std::pair<std::string, std::string>> configFields(const EstimatorCon
           {"occupancy_empty_detection_coefficient", text(o.empty_detection.coefficient)},
           {"occupancy_empty_detection_exponent", text(o.empty_detection.exponent)},
           {"occupancy_location_sigma_cells", text(o.location.radial_sigma_cells)},
+          {"occupancy_report_threshold", text(o.report_threshold)},
           {"occupancy_support_rule", toString(o.support_rule)}};
 }
 
@@ -206,6 +207,7 @@ void toLcm(const EstimatorConfig& c, unik_lcm::estimator_config_t* out) {
   out->occupancy_empty_detection_coefficient = o.empty_detection.coefficient;
   out->occupancy_empty_detection_exponent = o.empty_detection.exponent;
   out->occupancy_location_sigma_cells = o.location.radial_sigma_cells;
+  out->occupancy_report_threshold = o.report_threshold;
   out->occupancy_support_rule = toString(o.support_rule);
 }
 
@@ -263,6 +265,7 @@ bool fromLcm(const unik_lcm::estimator_config_t& in, EstimatorConfig* out, std::
   o.empty_detection.coefficient = in.occupancy_empty_detection_coefficient;
   o.empty_detection.exponent = in.occupancy_empty_detection_exponent;
   o.location.radial_sigma_cells = in.occupancy_location_sigma_cells;
+  o.report_threshold = in.occupancy_report_threshold;
   const std::string invalid = c.validate();
   if (!invalid.empty()) {
     *error = "estimator config: " + invalid;

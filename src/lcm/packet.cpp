@@ -90,7 +90,7 @@ const Layout& layoutOf(PacketKind kind) {
                               {Step::kFixed, 60, 0, "grid and filter parameters"},
                               {Step::kString, 32, 0, "swap_weighting"},
                               {Step::kFixed, 80, 0, "filter and NATS parameters"},
-                              {Step::kFixed, 48, 0, "occupancy parameters"},
+                              {Step::kFixed, 56, 0, "occupancy parameters"},
                               {Step::kString, 32, 0, "occupancy_support_rule"},
                               {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
   switch (kind) {

@@ -133,7 +133,8 @@ NoiseFit fitDetectionNoise(const std::vector<CalibrationSample>& samples, double
   return fit;
 }
 
-std::string detectionNoiseYaml(const DetectionNoiseModel& target, const std::vector<std::string>& comment,
+std::string detectionNoiseYaml(const DetectionNoiseModel& target, double report_threshold,
+                               const std::vector<std::string>& comment,
                                const std::optional<DetectionNoiseModel>& empty) {
   std::ostringstream out;
   for (const std::string& line : comment) out << "# " << line << "\n";
@@ -146,6 +147,8 @@ std::string detectionNoiseYaml(const DetectionNoiseModel& target, const std::vec
     out << "  empty_detection_coefficient: " << yamlFloat(empty->coefficient) << "  # sigma^2(l) of empty cells\n"
         << "  empty_detection_exponent: " << yamlFloat(empty->exponent) << "\n";
   }
+  out << "  report_threshold: " << yamlFloat(report_threshold)
+      << "  # the detector's confidence threshold: readings below it are censored (reported as 0)\n";
   return out.str();
 }
 

@@ -252,6 +252,7 @@ unik::SensorModel readSensor(ParamReader& reader) {
   reader.get("sensor/empty_detection_coefficient", &sensor.empty_detection.coefficient);
   reader.get("sensor/empty_detection_exponent", &sensor.empty_detection.exponent);
   reader.get("sensor/location_sigma_cells", &sensor.location.radial_sigma_cells);
+  reader.get("sensor/report_threshold", &sensor.report_threshold);
   reader.checkRange("sensor/fov_half_angle_deg", sensor.fov.half_angle_deg, 1e-6, 180.0);
   reader.checkRange("sensor/max_range_cells", sensor.fov.max_range_cells, 1e-6, 1000.0);
   reader.checkPositive("sensor/detection_coefficient", sensor.target_detection.coefficient);
@@ -259,6 +260,10 @@ unik::SensorModel readSensor(ParamReader& reader) {
   reader.checkPositive("sensor/empty_detection_coefficient", sensor.empty_detection.coefficient);
   reader.checkAtLeast("sensor/empty_detection_exponent", sensor.empty_detection.exponent, 0.0);
   reader.checkAtLeast("sensor/location_sigma_cells", sensor.location.radial_sigma_cells, 0.0);
+  if (!(sensor.report_threshold >= 0.0 && sensor.report_threshold < 1.0)) {
+    reader.fail("sensor/report_threshold", "must be in [0, 1) (the detector's confidence threshold), got " +
+                                               std::to_string(sensor.report_threshold));
+  }
   if (const std::string error = sensor.validate(); !error.empty()) reader.fail("sensor", "is invalid: " + error);
   return sensor;
 }

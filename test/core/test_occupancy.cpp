@@ -40,6 +40,45 @@ TEST(OccupancyLikelihood, RowRatioGoldenValues) {
   EXPECT_NEAR(halfNormalLogDensity(0.0, 1.0), std::log(2.0 / std::sqrt(2.0 * M_PI)), 1e-15);
 }
 
+// A reading below the detector's report threshold c is censored: the row's
+// ratio is the two labels' probability of reading below c, checked here
+// against midpoint-rule integrals of the half-normal density of |n|: over
+// (1 - c, 1 - c + 12 sigma) for a target (|n| > 1 reads 0 too), [0, c) for
+// an empty cell.
+TEST(OccupancyLikelihood, CensoredRowIsTheMassBelowTheThreshold) {
+  OccupancyParams params;
+  params.target_detection = {1.828647e-02, 3.271921};  // the camera calibration (config/sensor/camera.yaml)
+  params.empty_detection = {4.126722e-03, 0.0};
+  params.report_threshold = 0.2;
+  for (double range : {1.0, 2.0, 3.0, 4.1, 5.0}) {
+    const double vt = params.target_detection.variance(range);
+    const double ve = params.empty_detection.variance(range);
+    double below_if_target = 0.0, below_if_empty = 0.0;
+    const int steps = 200000;
+    const double c = params.report_threshold;
+    const double ht = 12.0 * std::sqrt(vt) / steps, he = c / steps;
+    for (int i = 0; i < steps; ++i) {
+      below_if_target += ht * std::exp(halfNormalLogDensity(1.0 - c + (i + 0.5) * ht, vt));
+      below_if_empty += he * std::exp(halfNormalLogDensity((i + 0.5) * he, ve));
+    }
+    const double expected = std::log(below_if_target) - std::log(below_if_empty);
+    // Every reading below c says the same; at or above c the density is used.
+    EXPECT_NEAR(rowLogLikelihoodRatio(0.0, range, params), expected, 1e-6 * std::max(1.0, std::abs(expected)))
+        << "range " << range;
+    EXPECT_EQ(rowLogLikelihoodRatio(0.19, range, params), rowLogLikelihoodRatio(0.0, range, params));
+    EXPECT_EQ(rowLogLikelihoodRatio(0.2, range, params),
+              halfNormalLogDensity(0.8, vt) - halfNormalLogDensity(0.2, ve));
+  }
+  // The far zero that ruled out real targets (docs/results.md): 28:1 for
+  // "empty" at 4.1 cells read as a density, about 2:1 censored.
+  OccupancyParams density = params;
+  density.report_threshold = 0.0;
+  EXPECT_LT(rowLogLikelihoodRatio(0.0, 4.1, density), std::log(1.0 / 25.0));
+  EXPECT_NEAR(rowLogLikelihoodRatio(0.0, 4.1, params), std::log(0.55), 0.1);
+  params.report_threshold = 1.0;
+  EXPECT_NE(params.validate().find("report threshold"), std::string::npos);
+}
+
 TEST(OccupancyLikelihood, RadialLandingGoldenValues) {
   // On the x axis the ray spends [k - 1/2, k + 1/2] in cell k; r_u = 0.5:
   // own cell Phi(1) - Phi(-1) = 0.682689, neighbours Phi(-1) - Phi(-3) =
@@ -300,6 +339,53 @@ TEST(OccupancyFilter, CalibratedOverManyTrials) {
     if (b.cells < 200) continue;
     EXPECT_NEAR(b.frequency(), b.meanProbability(), 3 * b.standardError() + 0.03) << "bin " << b.lower;
   }
+}
+
+// The camera's detector reports nothing below 0.2 and its targets fade with
+// range: with the censored likelihood the filter stays calibrated; reading
+// the reported zeros as density values (threshold 0) it is not.
+TEST(OccupancyFilter, CalibratedUnderACensoringDetector) {
+  ReliabilitySpec spec;
+  spec.grid = GridGeometry{8, 8, 15.0};
+  spec.sensor.target_detection = {1.828647e-02, 3.271921};
+  spec.sensor.empty_detection = {4.126722e-03, 0.0};
+  spec.sensor.location.radial_sigma_cells = 0.5;
+  spec.sensor.report_threshold = 0.2;
+  spec.filter.target_detection = spec.sensor.target_detection;
+  spec.filter.empty_detection = spec.sensor.empty_detection;
+  spec.filter.location.radial_sigma_cells = 0.5;
+  spec.filter.prior_probability = 0.05;
+  spec.filter.report_threshold = 0.2;
+  spec.trials = 3000;
+  spec.max_measurements = 40;
+  auto worst = [](const std::vector<ReliabilityBin>& bins) {
+    double excess = 0.0;  // largest |frequency - mean p| beyond 3 s.e., over bins with >= 200 cells
+    for (const ReliabilityBin& b : bins) {
+      if (b.cells < 200) continue;
+      excess = std::max(excess, std::abs(b.frequency() - b.meanProbability()) - 3 * b.standardError());
+    }
+    return excess;
+  };
+  auto print = [](const char* label, const std::vector<ReliabilityBin>& bins) {
+    for (const ReliabilityBin& b : bins) {
+      std::cout << label << " [" << b.lower << ", " << b.upper << "): " << b.cells << " cells, mean p "
+                << b.meanProbability() << ", frequency " << b.frequency() << " +- " << b.standardError() << "\n";
+    }
+  };
+  const std::vector<ReliabilityBin> censored = occupancyReliability(spec);
+  print("censored", censored);
+  EXPECT_LT(worst(censored), 0.03);
+  spec.filter.report_threshold = 0.0;
+  const std::vector<ReliabilityBin> density = occupancyReliability(spec);
+  print("density", density);
+  // The cells called almost surely empty (p < 0.1, 97% of them): censored,
+  // they hold targets as often as it says; read as densities, far zeros say
+  // "empty" at up to 34:1 and they hold targets 1.8x as often as it says
+  // (measured: 0.0116 +- 0.0002 against a mean p of 0.0064).
+  const ReliabilityBin& low = censored[0];
+  EXPECT_NEAR(low.frequency(), low.meanProbability(), 3 * low.standardError());
+  EXPECT_GT(density[0].frequency(), 1.5 * density[0].meanProbability());
+  EXPECT_GT(density[0].frequency() - density[0].meanProbability(), 10 * density[0].standardError());
 }
 
 // --- the planner ---

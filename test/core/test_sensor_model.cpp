@@ -72,6 +72,9 @@ TEST(SensorFile, CalibrationSetsOnlyItsKeys) {
   // detection_* means both.
   EXPECT_EQ(model.empty_detection.coefficient, 0.015);
   EXPECT_EQ(model.empty_detection.exponent, 3.0);
+  EXPECT_EQ(model.report_threshold, 0.0);
+  ASSERT_EQ(apply("sensor:\n  report_threshold: 0.2  # YOLO's confidence threshold\n", &model), "");
+  EXPECT_EQ(model.report_threshold, 0.2);
 }
 
 TEST(SensorFile, EmptyCellKeysWinWhateverTheLineOrder) {
@@ -94,6 +97,7 @@ TEST(SensorFile, BadFilesAreErrorsNamingFileLineAndKeyAndChangeNothing) {
       {"sensor:\n  empty_detection_coefficient: -2\n", "sensor/empty_detection_coefficient = -2 must be > 0"},
       {"sensor:\n  fov_half_angle_deg: 200\n", "sensor/fov_half_angle_deg = 200 must be in (0, 180]"},
       {"sensor:\n  location_sigma_cells: -0.5\n", "sensor/location_sigma_cells = -0.5 must be >= 0"},
+      {"sensor:\n  report_threshold: 1.0\n", "sensor/report_threshold = 1.0 must be in [0, 1)"},
       {"sensor:\n  max_range_cells: five\n", "test.yaml:2: sensor/max_range_cells: 'five' is not a finite number"},
       {"sensor:\n  max_range_cells: nan\n", "'nan' is not a finite number"},
       {"sensor:\n  max_range_cells:\n", "'' is not a finite number"},
@@ -192,6 +196,40 @@ TEST(SensorModel, TargetsAndEmptyCellsDrawTheirOwnDetectionNoise) {
     EXPECT_NEAR(below, 0.5, 5.0 * std::sqrt(0.25 / s.n)) << who;
   }
   // (Drawn with the targets' sigma, empty cells' z would be 4 to 9 times larger.)
+}
+
+// Below the report threshold the detector says nothing: y = 0 with the
+// probability of the one-sided noise reaching below c (targets: |n| > 1 - c,
+// erfc((1 - c) / (sigma sqrt 2)); empty cells: |n| < c, erf(c / (sigma sqrt 2))).
+TEST(SensorModel, ReadingsBelowTheReportThresholdAreReportedAsZero) {
+  const GridGeometry grid{8, 8, 15.0};
+  const SensingAction action{grid.index(1, 4), Heading::kEast};
+  const int target_cell = grid.index(4, 4);  // 3 cells ahead
+  SensorModel model;
+  model.target_detection = {0.05, 2.0};  // sigma 0.67 at 3 cells
+  model.empty_detection = {0.01, 0.0};   // sigma 0.1
+  model.location.radial_sigma_cells = 0.0;
+  model.report_threshold = 0.2;
+  const SimulatedSensor sensor(World::fromTargets(grid, {target_cell}), model);
+  Rng rng(5);
+  long long target_rows = 0, target_zeros = 0, empty_rows = 0, empty_zeros = 0, between = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Measurement m = sensor.sense(action, 0, static_cast<uint64_t>(i), rng);
+    for (size_t q = 0; q < m.cells.size(); ++q) {
+      if (m.y[q] > 0.0 && m.y[q] < 0.2) ++between;
+      const bool target = m.cells[q] == target_cell;  // empty rows: one sigma at every range
+      (target ? target_rows : empty_rows) += 1;
+      (target ? target_zeros : empty_zeros) += m.y[q] == 0.0;
+    }
+  }
+  EXPECT_EQ(between, 0);
+  const double p_target = std::erfc(0.8 / (std::sqrt(0.45) * std::sqrt(2.0)));
+  const double p_empty = std::erf(0.2 / (0.1 * std::sqrt(2.0)));
+  const double f_target = double(target_zeros) / target_rows, f_empty = double(empty_zeros) / empty_rows;
+  EXPECT_NEAR(f_target, p_target, 5.0 * std::sqrt(p_target * (1 - p_target) / target_rows));
+  EXPECT_NEAR(f_empty, p_empty, 5.0 * std::sqrt(p_empty * (1 - p_empty) / empty_rows));
+  model.report_threshold = -0.1;
+  EXPECT_NE(model.validate().find("report threshold"), std::string::npos);
 }
 
 TEST(SensorModel, InvalidModelIsRejected) {

@@ -302,6 +302,7 @@ EstimatorConfig unusualConfig() {
   o.empty_detection.coefficient = 0.004;
   o.empty_detection.exponent = 0.5;
   o.location.radial_sigma_cells = 0.6;
+  o.report_threshold = 0.2;
   o.support_rule = SupportRule::kMaxHalf;
   return c;
 }
@@ -335,7 +336,7 @@ TEST(Conversions, EstimatorConfigRoundTripsEveryField) {
 
 // Every OccupancyParams field travels in estimator_config_t (configFields):
 // a new field needs one there too.
-static_assert(sizeof(OccupancyParams) == 56, "OccupancyParams changed: update estimator_config_t and configFields");
+static_assert(sizeof(OccupancyParams) == 64, "OccupancyParams changed: update estimator_config_t and configFields");
 
 TEST(Conversions, OccupancyConfigRebuildsTheSameFilterModel) {
   EstimatorConfig in = unusualConfig();
@@ -345,6 +346,7 @@ TEST(Conversions, OccupancyConfigRebuildsTheSameFilterModel) {
   p.target_detection = {0.004, 2.5};
   p.empty_detection = {0.0007, 1.5};
   p.location.radial_sigma_cells = 0.8;
+  p.report_threshold = 0.25;
   p.support_rule = SupportRule::kMaxHalf;
   unik_lcm::estimator_config_t msg;
   toLcm(in, &msg);
@@ -360,6 +362,7 @@ TEST(Conversions, OccupancyConfigRebuildsTheSameFilterModel) {
   EXPECT_EQ(o.empty_detection.coefficient, 0.0007);
   EXPECT_EQ(o.empty_detection.exponent, 1.5);
   EXPECT_EQ(o.location.radial_sigma_cells, 0.8);
+  EXPECT_EQ(o.report_threshold, 0.25);
   EXPECT_EQ(o.support_rule, SupportRule::kMaxHalf);
   EXPECT_EQ(configDifference(in, out), "");
   out.params.occupancy.empty_detection.coefficient = 0.0008;

@@ -63,7 +63,7 @@ TEST(Calibration, BadSamplesAreRejected) {
 
 TEST(Calibration, YamlRoundTripsWithRosparamReadableFloats) {
   const DetectionNoiseModel model{1.25e-5, 3.5};
-  const std::string text = detectionNoiseYaml(model, {"fitted by a test"});
+  const std::string text = detectionNoiseYaml(model, 0.2, {"fitted by a test"});
   // YAML 1.1 reads 1e-05 as a string: every number has a dot and a signed exponent.
   EXPECT_NE(text.find("detection_coefficient: 1.250000e-05"), std::string::npos) << text;
   EXPECT_NE(text.find("detection_exponent: 3.500000e+00"), std::string::npos) << text;
@@ -75,12 +75,14 @@ TEST(Calibration, YamlRoundTripsWithRosparamReadableFloats) {
   // Without empty_detection_* the same model holds for empty cells.
   EXPECT_DOUBLE_EQ(back.empty_detection.coefficient, model.coefficient);
   EXPECT_DOUBLE_EQ(back.empty_detection.exponent, model.exponent);
+  EXPECT_DOUBLE_EQ(back.report_threshold, 0.2);
   const DetectionNoiseModel empty{2.5e-4, 0.5};
-  std::ofstream(path) << detectionNoiseYaml(model, {"fitted by a test"}, empty);
+  std::ofstream(path) << detectionNoiseYaml(model, 0.25, {"fitted by a test"}, empty);
   const SensorModel both = readDetectionNoiseYaml(path);
   EXPECT_DOUBLE_EQ(both.target_detection.coefficient, model.coefficient);
   EXPECT_DOUBLE_EQ(both.empty_detection.coefficient, empty.coefficient);
   EXPECT_DOUBLE_EQ(both.empty_detection.exponent, empty.exponent);
+  EXPECT_DOUBLE_EQ(both.report_threshold, 0.25);
   std::ofstream(path) << "sensor:\n  detection_exponent: 2.0\n";
   try {
     readDetectionNoiseYaml(path);

@@ -34,6 +34,10 @@ struct OccupancyParams {
   DetectionNoiseModel target_detection;
   DetectionNoiseModel empty_detection;
   LocationNoiseModel location;  // r_u the filter assumes
+  // Readings below this are censored (SensorModel::report_threshold): y < c
+  // says only that the detector's confidence was below c, so a row reads
+  // P(y < c | label) instead of a density (docs/occupancy.md). 0: no censoring.
+  double report_threshold = 0.0;
   SupportRule support_rule = SupportRule::kProbability;
   std::string validate() const;
 };
@@ -44,7 +48,9 @@ double halfNormalLogDensity(double distance, double variance);
 
 // log p(y | xi = 1) - log p(y | xi = 0) for one row at `range_cells`: xi = 1
 // reads y = 1 - |n|, xi = 0 reads y = |n|. y at 0 or 1 is a density value
-// like any other (no point mass).
+// like any other (no point mass). y below params.report_threshold c is
+// censored: log P(|n_1| > 1 - c) - log P(|n_0| < c), i.e.
+// log erfc((1 - c) / (sigma_1 sqrt 2)) - log erf(c / (sigma_0 sqrt 2)).
 double rowLogLikelihoodRatio(double y, double range_cells, const OccupancyParams& params);
 
 // Where a target at cell offset (dx, dy) from the robot's cell is perceived:

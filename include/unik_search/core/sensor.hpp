@@ -27,6 +27,10 @@ struct SensorModel {
   DetectionNoiseModel empty_detection;   // rows with xi = 0
   LocationNoiseModel location;
   DetectionNoiseShape noise_shape = DetectionNoiseShape::kClipped;
+  // A real detector reports only confidences >= its threshold (YOLO's 0.20 on
+  // the camera): a reading below it is reported as y = 0, whatever the noise
+  // drew. 0: every reading is reported (the paper's sensor).
+  double report_threshold = 0.0;
   const DetectionNoiseModel& detectionFor(double xi) const {
     return xi > 0.5 ? target_detection : empty_detection;
   }

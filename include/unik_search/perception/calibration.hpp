@@ -50,10 +50,13 @@ NoiseFit fitDetectionNoise(const std::vector<CalibrationSample>& samples, double
 // config/sensor/*.yaml: sensor/detection_coefficient and
 // sensor/detection_exponent for targets, and for empty cells too unless
 // `empty` gives sensor/empty_detection_coefficient and
-// sensor/empty_detection_exponent), with `comment` lines first. Numbers are
+// sensor/empty_detection_exponent) and sensor/report_threshold (the
+// detector's confidence threshold: readings below it are censored), with
+// `comment` lines first. Numbers are
 // written with a dot and a signed exponent, which YAML 1.1 (rosparam) reads
 // as floats.
-std::string detectionNoiseYaml(const DetectionNoiseModel& target, const std::vector<std::string>& comment,
+std::string detectionNoiseYaml(const DetectionNoiseModel& target, double report_threshold,
+                               const std::vector<std::string>& comment,
                                const std::optional<DetectionNoiseModel>& empty = std::nullopt);
 // Reads a calibration back (with unik::applySensorFile; keys it lacks keep
 // the paper's values) and requires sensor/detection_coefficient and

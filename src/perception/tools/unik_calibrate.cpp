@@ -293,9 +293,9 @@ int main(int argc, char** argv) {
         "rendered views, all rows: " + describe(fitDetectionNoise(samples, threshold))};
     const std::string yaml_path = out_dir + "/detection_noise.yaml";
     if (targets_only) {
-      std::ofstream(yaml_path) << detectionNoiseYaml(target_fit.model, comment, empty_fit.model);
+      std::ofstream(yaml_path) << detectionNoiseYaml(target_fit.model, threshold, comment, empty_fit.model);
     } else {
-      std::ofstream(yaml_path) << detectionNoiseYaml(fitDetectionNoise(samples, threshold).model, comment);
+      std::ofstream(yaml_path) << detectionNoiseYaml(fitDetectionNoise(samples, threshold).model, threshold, comment);
     }
     std::vector<CalibrationSample> real;
     if (use_ue4) {
@@ -314,7 +314,7 @@ int main(int argc, char** argv) {
                                std::to_string(real.size()) + " annotated people detected, 0.07 to 2.3 cells away");
         real_comment.push_back("target rows: " + describe(real_fit));
         comment.push_back(real_comment.back());
-        std::ofstream(out_dir + "/detection_noise_ue4.yaml") << detectionNoiseYaml(real_fit.model, real_comment);
+        std::ofstream(out_dir + "/detection_noise_ue4.yaml") << detectionNoiseYaml(real_fit.model, threshold, real_comment);
         std::cout << real_comment[3] << "\nUE4 " << real_comment[4] << "\n";
         samples.insert(samples.end(), real.begin(), real.end());
       }
