@@ -1,9 +1,7 @@
 # The occupancy filter (per-cell probability of a target with the sensor's
-# own likelihood, docs/occupancy.md) and its Thompson planner. Only what
-# differs from the defaults of robot/default.yaml. It needs 3-6x fewer
-# measurements than UnIK under the calibrated camera model in simulation,
-# but with the real detector in the loop it can rule out a true target
-# (docs/results.md, the robots' default method): not the default yet.
+# own likelihood, docs/occupancy.md) and its Thompson planner: the method of
+# robot/default.yaml, named here so that runs and scripts can say which
+# method they want whatever the default becomes.
 inference:
   method: occupancy
   occupancy:

@@ -263,8 +263,9 @@ TEST_F(Demo, CameraTeamRecoversWithTheDetectorInTheLoop) {
 TEST_F(Demo, CtrlCStopsEverythingAndExitsOne) {
   const int port = freePort();
   const fs::path log = out_.string() + ".log";
-  // A search that takes minutes, interrupted as soon as it reports progress.
-  const pid_t pid = startDemo({"--grid", "20x20", "--targets", "12", "--max-measurements", "1000000", "--out",
+  // A search that takes minutes (1024 cells, 30 targets: the occupancy team
+  // needs hundreds of measurements), interrupted as soon as it reports progress.
+  const pid_t pid = startDemo({"--grid", "32x32", "--targets", "30", "--max-measurements", "1000000", "--out",
                                out_.string()},
                               log, port);
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
