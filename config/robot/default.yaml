@@ -1,7 +1,5 @@
 # One robot's estimator_node, planner_node and (on real robots)
-# lcm_bridge_node: the occupancy filter and its Thompson planner with a travel
-# penalty (why this default: docs/results.md, the robots' default method;
-# robot/unik.yaml runs UnIK / TS-UnIK).
+# lcm_bridge_node: UnIK inference, TS-UnIK planning with a travel penalty.
 # robot.launch loads the sensor file, then this file, into each node's
 # private namespace (each reads the groups it uses); robot_id, team_size and
 # seed come from the launch arguments.
@@ -14,7 +12,7 @@ grid:
   cell_size: 15.0    # [m] side of one cell (cell (0,0) spans [0, 15) m in x and y)
 
 inference:
-  method: occupancy                  # occupancy | unik | lu | nats (robot/unik.yaml, lu.yaml, nats.yaml)
+  method: unik                       # unik | lu | nats | occupancy (robot/occupancy.yaml; why not the default: docs/results.md)
   occupancy:
     prior_probability: 0.02          # each cell's prior chance of a target (k/M: 5 targets on 16x16)
   unik:

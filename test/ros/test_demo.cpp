@@ -263,8 +263,10 @@ TEST_F(Demo, CameraTeamRecoversWithTheDetectorInTheLoop) {
 TEST_F(Demo, CtrlCStopsEverythingAndExitsOne) {
   const int port = freePort();
   const fs::path log = out_.string() + ".log";
-  // A search that takes minutes (1024 cells, 30 targets: the occupancy team
-  // needs hundreds of measurements), interrupted as soon as it reports progress.
+  // A search that takes minutes (1024 cells, 30 targets: hundreds of
+  // measurements even for the occupancy filter, which recovered 20x20 with 12
+  // targets before the first progress report on a loaded machine),
+  // interrupted as soon as it reports progress.
   const pid_t pid = startDemo({"--grid", "32x32", "--targets", "30", "--max-measurements", "1000000", "--out",
                                out_.string()},
                               log, port);
