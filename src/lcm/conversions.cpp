@@ -1,16 +1,71 @@
 #include "unik_search/lcm/conversions.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 
 #include <unik_lcm/estimator_config_t.hpp>
+#include <unik_lcm/heartbeat_t.hpp>
 #include <unik_lcm/measurement_t.hpp>
 
 #include "unik_search/lcm/auth.hpp"
 
 namespace unik {
 namespace team {
+
+const char* missionStateName(int mission_state) {
+  switch (mission_state) {
+    case kMissionStateUnknown: return "unknown";
+    case kMissionStateIdle: return "idle";
+    case kMissionStateDriving: return "driving";
+    case kMissionStateSensing: return "sensing";
+    case kMissionStatePaused: return "paused";
+    case kMissionStateDone: return "done";
+    case kMissionStateFailed: return "failed";
+  }
+  return "invalid";
+}
+
+void toLcm(const RobotStatus& in, unik_lcm::heartbeat_t* out) {
+  const bool pose = in.pose_valid && std::isfinite(in.x) && std::isfinite(in.y) && std::isfinite(in.yaw);
+  out->pose_valid = pose ? 1 : 0;
+  out->x = pose ? in.x : 0.0;
+  out->y = pose ? in.y : 0.0;
+  out->yaw = pose ? in.yaw : 0.0;
+  const bool known = in.mission_state >= kMissionStateUnknown && in.mission_state <= kMissionStateFailed;
+  out->mission_state = static_cast<int8_t>(known ? in.mission_state : kMissionStateUnknown);
+  out->measurements_own = static_cast<int32_t>(
+      std::clamp<int64_t>(in.measurements_own, 0, std::numeric_limits<int32_t>::max()));
+  out->operator_sequence = std::max<int64_t>(in.operator_sequence, 0);
+}
+
+bool fromLcm(const unik_lcm::heartbeat_t& in, RobotStatus* out, std::string* error) {
+  if (in.pose_valid != 0 && in.pose_valid != 1) {
+    *error = "pose_valid " + std::to_string(in.pose_valid) + " is neither 0 nor 1";
+    return false;
+  }
+  if (in.pose_valid == 1 && !(std::isfinite(in.x) && std::isfinite(in.y) && std::isfinite(in.yaw))) {
+    *error = "a valid pose that is not finite";
+    return false;
+  }
+  if (in.mission_state < kMissionStateUnknown || in.mission_state > kMissionStateFailed) {
+    *error = "mission_state " + std::to_string(in.mission_state) + " is outside [0, 6]";
+    return false;
+  }
+  if (in.measurements_own < 0 || in.operator_sequence < 0) {
+    *error = "a negative measurements_own or operator_sequence";
+    return false;
+  }
+  out->pose_valid = in.pose_valid == 1;
+  out->x = in.x;
+  out->y = in.y;
+  out->yaw = in.yaw;
+  out->mission_state = in.mission_state;
+  out->measurements_own = in.measurements_own;
+  out->operator_sequence = in.operator_sequence;
+  return true;
+}
 
 bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string* error) {
   const Measurement& m = in.measurement;

@@ -43,6 +43,7 @@ const char* toString(RejectReason reason) {
     case RejectReason::kOldFormat: return "old_format";
     case RejectReason::kWrongMission: return "wrong_mission";
     case RejectReason::kOutsideMission: return "outside_mission_window";
+    case RejectReason::kBadStatus: return "bad_status";
   }
   return "unknown_reason";
 }
@@ -57,34 +58,47 @@ struct Step {
   const char* field = "";
 };
 
+// The same type in an older wire format: recognized by its fingerprint.
+struct OldFormat {
+  int64_t fingerprint;
+  const char* what;  // "version 1 (no mission id)"
+};
+
 struct Layout {
   int64_t fingerprint;
-  int64_t old_fingerprint;  // the same type in wire format version 1 (0: none)
+  std::vector<OldFormat> old_formats;
   std::vector<Step> steps;
+  const char* version = "version 2";  // what this build speaks
 };
+
+constexpr OldFormat kNoMissionId(int64_t fingerprint) { return {fingerprint, "version 1 (no mission id)"}; }
 
 // Byte counts follow the .lcm files in lcmtypes/ (big-endian, 8-byte
 // fingerprint first); test_lcm_packet checks them against getEncodedSize().
 const Layout& layoutOf(PacketKind kind) {
   static const Layout measurement{
-      unik_lcm::measurement_t::getHash(), 5912117660151755164,
+      unik_lcm::measurement_t::getHash(), {kNoMissionId(5912117660151755164)},
       {{Step::kFixed, 56, 0, "header"},
        {Step::kCount16, 1, unik_lcm::measurement_t::MAX_ROWS, "num_rows"},
        {Step::kArray, 4 + 8 + 8, 0, "cells/y/ranges"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
   static const Layout heartbeat{
-      unik_lcm::heartbeat_t::getHash(), 2913392742639398467,
-      {{Step::kFixed, 51, 0, "header"},
+      unik_lcm::heartbeat_t::getHash(),
+      {kNoMissionId(2913392742639398467), {-796550959194421765, "version 2 (no pose or mission state)"}},
+      // 51 bytes up to sender_utime, then pose_valid, x, y, yaw, mission_state,
+      // measurements_own, operator_sequence (version 3).
+      {{Step::kFixed, 51 + 1 + 3 * 8 + 1 + 4 + 8, 0, "header"},
        {Step::kCount16, 0, unik_lcm::heartbeat_t::MAX_SOURCES, "num_sources"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "sources"},
-       {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
+       {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}},
+      "version 3"};
   static const Layout request{
-      unik_lcm::request_t::getHash(), 4374324068070705063,
+      unik_lcm::request_t::getHash(), {kNoMissionId(4374324068070705063)},
       {{Step::kFixed, 51, 0, "header"},
        {Step::kCount16, 1, unik_lcm::request_t::MAX_RANGES, "num_ranges"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "ranges"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
-  static const Layout config{unik_lcm::estimator_config_t::getHash(), 0,
+  static const Layout config{unik_lcm::estimator_config_t::getHash(), {},
                              {{Step::kFixed, 37, 0, "header"},
                               {Step::kString, 32, 0, "inference"},
                               {Step::kFixed, 60, 0, "grid and filter parameters"},
@@ -148,11 +162,13 @@ bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason
                  std::string* detail) {
   const std::string type = toString(kind);
   const Layout& layout = layoutOf(kind);
-  // Before the size bounds: version 1 packets have other sizes.
-  if (size >= 8 && layout.old_fingerprint != 0 && readFingerprint(data) == layout.old_fingerprint) {
-    return reject(RejectReason::kOldFormat,
-                  type + " packet of wire format version 1 (no mission id); this build speaks version 2",
-                  reason, detail);
+  // Before the size bounds: older formats have other sizes.
+  for (const OldFormat& old : layout.old_formats) {
+    if (size >= 8 && readFingerprint(data) == old.fingerprint) {
+      return reject(RejectReason::kOldFormat,
+                    type + " packet of wire format " + old.what + "; this build speaks " + layout.version,
+                    reason, detail);
+    }
   }
   if (size < minPacketSize(kind)) {
     return reject(RejectReason::kTooShort,

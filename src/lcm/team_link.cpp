@@ -251,6 +251,11 @@ bool TeamLink::popPeerMeasurement(TeamMeasurement* out) {
   return true;
 }
 
+void TeamLink::setOwnStatus(const RobotStatus& status) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  own_status_ = status;
+}
+
 void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t size, int64_t now_us) {
   PacketKind kind;
   if (channel == meas_channel_) {
@@ -398,6 +403,12 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
       return;
     }
   }
+  RobotStatus status;
+  std::string status_error;
+  if (!fromLcm(msg, &status, &status_error)) {
+    countRejected(robot, RejectReason::kBadStatus);
+    return;
+  }
   if (!newerCounter(heartbeat_counters_, robot, msg.boot_epoch, msg.counter)) {
     countRejected(robot, RejectReason::kReplayed);
     return;
@@ -405,6 +416,9 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
   PeerStats& peer = stats_.peers[robot];
   ++peer.heartbeats;
   peer.last_heard_us = now_us;
+  peer.has_status = true;
+  peer.status = status;
+  peer.status_utime = msg.sender_utime;
   for (const unik_lcm::source_count_t& s : msg.sources) {
     // Own measurements never come back from the network (echoes are dropped).
     if (s.robot_id == params_.robot_id) continue;
@@ -475,10 +489,14 @@ std::vector<uint8_t> TeamLink::makeHeartbeat(int64_t now_us) {
   msg.boot_epoch = params_.boot_epoch;
   msg.counter = heartbeat_counter_++;
   msg.sender_utime = now_us;
+  RobotStatus status = own_status_;
+  status.measurements_own = 0;
   std::vector<const std::pair<const SourceKey, Source>*> held;
   for (const auto& entry : sources_) {
+    if (entry.first.robot == params_.robot_id) status.measurements_own += entry.second.held.size();
     if (entry.second.held.size() > 0) held.push_back(&entry);
   }
+  toLcm(status, &msg);
   // More sources than fit: list a rotating window of them.
   const size_t count = std::min<size_t>(held.size(), unik_lcm::heartbeat_t::MAX_SOURCES);
   for (size_t i = 0; i < count; ++i) {

@@ -152,6 +152,27 @@ TEST(LcmPacket, RefusesVersionOnePacketsAsOldFormat) {
   }
 }
 
+// Heartbeat version 3 adds the pose, mission state and counts: a version 2
+// heartbeat (fingerprint of the v2 schema, 85 + 18 n bytes) is old_format too.
+TEST(LcmPacket, RefusesVersionTwoHeartbeatsAsOldFormat) {
+  const int64_t v2_fingerprint = -796550959194421765;
+  ASSERT_NE(v2_fingerprint, unik_lcm::heartbeat_t::getHash());
+  for (size_t sources : {0, 3}) {
+    std::vector<uint8_t> v2(85 + 18 * sources, 0);
+    for (int i = 0; i < 8; ++i) v2[i] = static_cast<uint8_t>(static_cast<uint64_t>(v2_fingerprint) >> (56 - 8 * i));
+    RejectReason reason;
+    std::string detail;
+    EXPECT_FALSE(checkPacket(PacketKind::kHeartbeat, v2.data(), v2.size(), &reason, &detail));
+    EXPECT_EQ(reason, RejectReason::kOldFormat);
+    EXPECT_NE(detail.find("version 2"), std::string::npos) << detail;
+    EXPECT_NE(detail.find("version 3"), std::string::npos) << detail;
+  }
+  // The v3 header: 51 bytes as before plus 38 of status, 32 of tag, 2 of count.
+  unik_lcm::heartbeat_t hb{};
+  EXPECT_EQ(hb.getEncodedSize(), 123);
+  EXPECT_EQ(minPacketSize(PacketKind::kHeartbeat), 123u);
+}
+
 TEST(LcmPacket, RejectsBadStringLengthsInConfig) {
   unik_lcm::estimator_config_t config{};
   config.inference = "unik";

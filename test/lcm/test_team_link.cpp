@@ -1,6 +1,7 @@
 // TeamLink: every drop path counted by reason, dedupe, echoes, replay
 // protection, and team scenarios on a simulated medium (loss, blackout,
 // dropout, late joiner, adversary, duplicates and reordering).
+#include <limits>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -229,6 +230,69 @@ TEST_F(TeamLinkTest, RejectsReplayedHeartbeatsAndRequests) {
   receive(first.second, first.first);  // the old one again
   EXPECT_EQ(peerRejected(1, "replayed"), 2u);
   EXPECT_EQ(link.stats().peers.at(1).heartbeats, 2u);
+}
+
+// Heartbeat v3: a peer's pose, mission state, operator sequence and its own
+// measurement count (own sequences held) arrive with its heartbeat.
+TEST_F(TeamLinkTest, HeartbeatsCarryThePeersStatus) {
+  TeamLink peer(testing::linkParams(1, 3), auth);
+  std::string error;
+  for (uint64_t seq = 0; seq < 3; ++seq) {
+    ASSERT_TRUE(peer.offerOwn(scene.sense(1, seq, rng), 5, nullptr, &error)) << error;
+  }
+  RobotStatus status;
+  status.pose_valid = true;
+  status.x = 2.5;
+  status.y = -1.25;
+  status.yaw = 0.75;
+  status.mission_state = kMissionStatePaused;
+  status.measurements_own = 999;  // ignored: the link counts what it holds
+  status.operator_sequence = 42;
+  peer.setOwnStatus(status);
+  CollectingSink sink;
+  peer.tick(100, sink);
+  EXPECT_FALSE(link.stats().peers.at(1).has_status);
+  for (const auto& [channel, bytes] : sink.packets) receive(bytes, channel);
+  const PeerStats got = link.stats().peers.at(1);
+  ASSERT_TRUE(got.has_status);
+  EXPECT_TRUE(got.status.pose_valid);
+  EXPECT_EQ(got.status.x, 2.5);
+  EXPECT_EQ(got.status.y, -1.25);
+  EXPECT_EQ(got.status.yaw, 0.75);
+  EXPECT_EQ(got.status.mission_state, kMissionStatePaused);
+  EXPECT_STREQ(missionStateName(got.status.mission_state), "paused");
+  EXPECT_EQ(got.status.measurements_own, 3);
+  EXPECT_EQ(got.status.operator_sequence, 42);
+  EXPECT_EQ(got.status_utime, 100);
+}
+
+// A heartbeat whose status fields are out of range is refused, counted
+// bad_status, and changes nothing (not even the peer's last heard time).
+TEST_F(TeamLinkTest, RefusesHeartbeatsWithABadStatus) {
+  auto heartbeat = [](int64_t counter) {
+    unik_lcm::heartbeat_t hb{};
+    hb.version = unik_lcm::heartbeat_t::VERSION;
+    hb.robot_id = 1;
+    hb.boot_epoch = 5;
+    hb.counter = counter;
+    hb.sender_utime = 1000;
+    return hb;
+  };
+  std::vector<unik_lcm::heartbeat_t> bad(4, heartbeat(0));
+  bad[0].mission_state = 7;
+  bad[1].pose_valid = 1;
+  bad[1].x = std::numeric_limits<double>::quiet_NaN();
+  bad[2].pose_valid = 2;
+  bad[3].operator_sequence = -1;
+  for (const auto& hb : bad) receive(testing::signedPacket(hb, "UNIK_TEAM_HEARTBEAT", auth), "UNIK_TEAM_HEARTBEAT");
+  EXPECT_EQ(peerRejected(1, "bad_status"), 4u);
+  EXPECT_EQ(link.stats().peers.at(1).heartbeats, 0u);
+  EXPECT_FALSE(link.stats().peers.at(1).has_status);
+  // The same counter with a good status is still accepted: nothing was consumed.
+  receive(testing::signedPacket(heartbeat(0), "UNIK_TEAM_HEARTBEAT", auth), "UNIK_TEAM_HEARTBEAT");
+  EXPECT_EQ(link.stats().peers.at(1).heartbeats, 1u);
+  EXPECT_EQ(link.stats().peers.at(1).status.mission_state, kMissionStateUnknown);
+  EXPECT_FALSE(link.stats().peers.at(1).status.pose_valid);
 }
 
 TEST_F(TeamLinkTest, AFullInboundQueueLosesNothing) {

@@ -12,6 +12,7 @@
 namespace unik_lcm {
 class measurement_t;
 class estimator_config_t;
+class heartbeat_t;
 }  // namespace unik_lcm
 
 namespace unik {
@@ -41,6 +42,36 @@ bool fromLcm(const unik_lcm::measurement_t& in, TeamMeasurement* out, std::strin
 // zero when auth is null).
 bool encodeMeasurement(const TeamMeasurement& in, const std::string& channel,
                        const Authenticator* auth, std::vector<uint8_t>* bytes, std::string* error);
+
+// What a robot says of itself in its heartbeats (heartbeat_t version 3).
+struct RobotStatus {
+  bool pose_valid = false;  // false: x, y, yaw unknown (sent as 0)
+  double x = 0.0;           // [m] map frame
+  double y = 0.0;           // [m]
+  double yaw = 0.0;         // [rad] from the map's x axis, counter-clockwise
+  // heartbeat_t mission_state: kMissionStateUnknown .. kMissionStateFailed.
+  int mission_state = 0;
+  int64_t measurements_own = 0;   // own sequence numbers issued (held)
+  int64_t operator_sequence = 0;  // highest operator command applied (0: none)
+};
+// heartbeat_t mission_state values: executive_node's MissionState + 1, 0 when
+// there is no executive.
+constexpr int kMissionStateUnknown = 0;
+constexpr int kMissionStateIdle = 1;
+constexpr int kMissionStateDriving = 2;
+constexpr int kMissionStateSensing = 3;
+constexpr int kMissionStatePaused = 4;
+constexpr int kMissionStateDone = 5;
+constexpr int kMissionStateFailed = 6;
+// "unknown", "idle", ... "failed"; "invalid" outside the range.
+const char* missionStateName(int mission_state);
+
+// Writes the status fields of a heartbeat (a pose only when valid and
+// finite; counts clamped to the field types).
+void toLcm(const RobotStatus& in, unik_lcm::heartbeat_t* out);
+// Fails with a message on a mission state out of range, a valid pose that is
+// not finite, or a negative count.
+bool fromLcm(const unik_lcm::heartbeat_t& in, RobotStatus* out, std::string* error);
 
 // What a durable log needs to rebuild a robot's estimator with core
 // makeEstimator(inference, grid, params).

@@ -32,9 +32,10 @@ enum class RejectReason {
   kTooManyEpochs,   // a robot restarted more often than tracked
   kReplayed,        // a heartbeat or request counter that is not newer
   kQueueFull,       // the estimator's inbound queue is full (re-requested later)
-  kOldFormat,       // a packet of an older wire format (version 1: no mission id)
+  kOldFormat,       // a packet of an older wire format (version 1: no mission id; heartbeat version 2: no pose)
   kWrongMission,    // the mission id is not this mission's
   kOutsideMission,  // a timestamp outside the mission's time window
+  kBadStatus,       // a heartbeat's pose, mission state or counts out of range
 };
 const char* toString(RejectReason reason);
 

@@ -70,6 +70,9 @@ struct PeerStats {
   uint64_t requests = 0;
   int64_t last_heard_us = 0;  // [us since 1970] its last heartbeat or request; 0: never
   Counts rejected;            // authenticated packets of this peer dropped, by reason
+  bool has_status = false;    // a heartbeat was accepted: status holds its fields
+  RobotStatus status;         // what its latest accepted heartbeat says of it
+  int64_t status_utime = 0;   // [us since 1970] that heartbeat's sender_utime
 };
 
 struct LinkStats {
@@ -124,6 +127,11 @@ class TeamLink {
   bool restore(const std::vector<uint8_t>& signed_packet, std::string* error);
   // Next teammate measurement for the estimator, in arrival order.
   bool popPeerMeasurement(TeamMeasurement* out);
+
+  // What this robot's next heartbeats say of it (pose, mission state,
+  // operator sequence); measurements_own is counted by the link itself (own
+  // sequences held) and ignored here.
+  void setOwnStatus(const RobotStatus& status);
 
   // One received packet (the network thread).
   void onPacket(const std::string& channel, const uint8_t* data, size_t size, int64_t now_us);
@@ -204,6 +212,7 @@ class TeamLink {
   std::deque<std::vector<uint8_t>> outbound_;
   std::deque<Reoffer> reoffers_;
   LinkStats stats_;
+  RobotStatus own_status_;
   size_t stored_total_ = 0;
   int64_t heartbeat_counter_ = 0, request_counter_ = 0;
   int64_t next_heartbeat_us_ = 0, next_request_us_ = 0, last_tick_us_ = 0;

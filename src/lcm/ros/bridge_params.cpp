@@ -90,6 +90,8 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   p.measurements = readTopic(reader, "bridge/subscribers/measurements", p.measurements);
   p.integrated = readTopic(reader, "bridge/subscribers/integrated_measurements", p.integrated);
   p.team_measurements = readTopic(reader, "bridge/publishers/team_measurements", p.team_measurements);
+  p.robot_state = readTopic(reader, "bridge/subscribers/robot_state", p.robot_state);
+  p.mission_state = readTopic(reader, "bridge/subscribers/mission_state", p.mission_state);
   reader.getNonEmpty("bridge/services/integrated_log", &p.integrated_log_service);
 
   const std::string invalid = teamLinkParams(p, 1).validate();

@@ -91,6 +91,11 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
       params_.measurements.topic, static_cast<uint32_t>(params_.measurements.queue_size),
       [this](const unik_search::Measurement::ConstPtr& msg) { shareOwn(*msg, "measurements", false); },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  robot_state_sub_ = nh_.subscribe(params_.robot_state.topic, static_cast<uint32_t>(params_.robot_state.queue_size),
+                                   &LcmBridgeNode::onRobotState, this);
+  mission_state_sub_ = nh_.subscribe(params_.mission_state.topic,
+                                     static_cast<uint32_t>(params_.mission_state.queue_size),
+                                     &LcmBridgeNode::onMissionState, this);
   watch_.watch(own_sub_, "this robot's sensing (world_node or a detector)");
   watch_.watch(integrated_sub_, "this robot's estimator_node");
 
@@ -163,6 +168,34 @@ void LcmBridgeNode::restoreFromDurableLog() {
   }
   ROS_INFO("restored %lu measurements (%lu own) from %s: teammates that lack them get them again",
            static_cast<unsigned long>(restored), static_cast<unsigned long>(own), params_.durable_log.c_str());
+}
+
+void LcmBridgeNode::onRobotState(const unik_search::RobotState::ConstPtr& msg) {
+  if (msg->robot_id != params_.robot_id) return;  // a teammate's (single-master simulation)
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    status_.pose_valid = true;
+    status_.x = msg->pose.position.x;
+    status_.y = msg->pose.position.y;
+    status_.yaw = yawOf(msg->pose);
+  }
+  publishStatus();
+}
+
+void LcmBridgeNode::onMissionState(const unik_search::MissionState::ConstPtr& msg) {
+  if (msg->robot_id != params_.robot_id) return;
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    // heartbeat_t numbers the executive's states from 1 (0: no executive).
+    status_.mission_state = msg->state <= unik_search::MissionState::FAILED ? msg->state + 1
+                                                                             : unik::team::kMissionStateUnknown;
+  }
+  publishStatus();
+}
+
+void LcmBridgeNode::publishStatus() {
+  std::lock_guard<std::mutex> lock(status_mutex_);
+  link_.setOwnStatus(status_);
 }
 
 void LcmBridgeNode::shareOwn(const unik_search::Measurement& msg, const char* source, bool from_stream) {
@@ -347,6 +380,16 @@ void LcmBridgeNode::diagnosePeer(int robot, diagnostic_updater::DiagnosticStatus
   status.add("gaps", peer.gaps);
   status.add("heartbeats", peer.heartbeats);
   status.add("requests", peer.requests);
+  if (peer.has_status) {
+    status.add("mission state", unik::team::missionStateName(peer.status.mission_state));
+    status.add("measurements own", peer.status.measurements_own);
+    status.add("operator sequence", peer.status.operator_sequence);
+    if (peer.status.pose_valid) {
+      status.addf("pose [m, m, rad]", "%.2f %.2f %.3f", peer.status.x, peer.status.y, peer.status.yaw);
+    } else {
+      status.add("pose [m, m, rad]", "unknown");
+    }
+  }
   if (ago >= 0.0) {
     status.addf("last heard [s ago]", "%.1f", ago);
   } else {
@@ -363,7 +406,10 @@ std::string LcmBridgeNode::statsJson() const {
     peers += std::string(sep) + "\"" + std::to_string(id) + "\": {\"received\": " + std::to_string(p.received) +
              ", \"duplicates\": " + std::to_string(p.duplicates) + ", \"gaps\": " + std::to_string(p.gaps) +
              ", \"heartbeats\": " + std::to_string(p.heartbeats) + ", \"requests\": " + std::to_string(p.requests) +
-             ", \"last_heard_utime\": " + std::to_string(p.last_heard_us) + ", \"rejected\": " +
+             ", \"last_heard_utime\": " + std::to_string(p.last_heard_us) +
+             ", \"mission_state\": \"" + unik::team::missionStateName(p.status.mission_state) +
+             "\", \"measurements_own\": " + std::to_string(p.status.measurements_own) +
+             ", \"operator_sequence\": " + std::to_string(p.status.operator_sequence) + ", \"rejected\": " +
              unik::team::countsJson(p.rejected) + "}";
     sep = ", ";
   }

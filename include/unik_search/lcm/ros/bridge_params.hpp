@@ -52,6 +52,10 @@ struct BridgeParams {
   TopicParams measurements{topics::kMeasurements, 100, false};
   TopicParams integrated{topics::kIntegratedMeasurements, 1000, false};
   TopicParams team_measurements{topics::kTeamMeasurements, 1000, false};
+  // The heartbeat's status (v3): pose from robot_state (world_node or
+  // executive_node), state from executive_node's mission_state (0 without one).
+  TopicParams robot_state{topics::kRobotState, 10, false};
+  TopicParams mission_state{"mission_state", 10, false};
   std::string integrated_log_service = topics::kIntegratedLog;
 };
 // robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, mission_file, bridge/*.

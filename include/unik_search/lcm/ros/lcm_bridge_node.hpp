@@ -31,6 +31,8 @@
 #include <ros/ros.h>
 #include <unik_search/IntegratedMeasurement.h>
 #include <unik_search/Measurement.h>
+#include <unik_search/MissionState.h>
+#include <unik_search/RobotState.h>
 
 #include "unik_search/lcm/lcm_transport.hpp"
 #include "unik_search/lcm/ros/bridge_params.hpp"
@@ -69,6 +71,10 @@ class LcmBridgeNode {
   void shareOwn(const unik_search::Measurement& msg, const char* source, bool from_stream);
   void restoreFromDurableLog();
   std::string statsJson() const;
+  // Main queue: what the next heartbeats say of this robot.
+  void onRobotState(const unik_search::RobotState::ConstPtr& msg);
+  void onMissionState(const unik_search::MissionState::ConstPtr& msg);
+  void publishStatus();
 
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
@@ -105,6 +111,9 @@ class LcmBridgeNode {
   std::unique_ptr<ros::AsyncSpinner> delivery_spinner_;
 
   ros::Subscriber own_sub_;
+  ros::Subscriber robot_state_sub_, mission_state_sub_;
+  std::mutex status_mutex_;
+  unik::team::RobotStatus status_;  // guarded by status_mutex_
   diagnostic_updater::Updater diagnostics_;
   ros::WallTimer diagnostics_timer_;
   PublisherWatch watch_;
