@@ -14,6 +14,7 @@ set(UNIK_CORE_SOURCES
   src/core/noise.cpp
   src/core/occupancy.cpp
   src/core/occupancy_planner.cpp
+  src/core/operator_observation.cpp
   src/core/planner.cpp
   src/core/rng.cpp
   src/core/sensor.cpp

@@ -47,6 +47,7 @@ set(UNIK_LCM_PURE_SOURCES
   src/lcm/auth.cpp
   src/lcm/boot_epoch.cpp
   src/lcm/conversions.cpp
+  src/lcm/operator_command.cpp
   src/lcm/packet.cpp
   src/lcm/sequence_set.cpp
   src/lcm/team_link.cpp)
@@ -104,3 +105,10 @@ add_executable(lcm_bridge_node src/nodes/lcm_bridge_node.cpp)
 target_link_libraries(lcm_bridge_node unik_lcm_ros)
 unik_target_options(lcm_bridge_node)
 unik_lcm_rpath(lcm_bridge_node)
+
+# scripts/run unik_operator --lcm-url URL --key FILE COMMAND: one signed
+# operator command (docs/operator.md).
+add_executable(unik_operator src/lcm/tools/unik_operator.cpp)
+target_link_libraries(unik_operator unik_lcm)
+unik_target_options(unik_operator)
+unik_lcm_rpath(unik_operator)

@@ -10,6 +10,7 @@ add_message_files(
     MeasureReply.msg
     MeasureRequest.msg
     MissionState.msg
+    OperatorCommand.msg
     RobotState.msg
     SensingAction.msg)
 add_service_files(

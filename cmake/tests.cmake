@@ -12,6 +12,7 @@ catkin_add_gtest(unik_core_tests
   test/core/test_team_sim.cpp
   test/core/test_experiment.cpp
   test/core/test_sensor_model.cpp
+  test/core/test_operator_observation.cpp
   test/test_main.cpp)
 target_link_libraries(unik_core_tests unik_core)
 target_compile_definitions(unik_core_tests PRIVATE
@@ -45,11 +46,13 @@ catkin_add_gtest(unik_lcm_tests
   test/lcm/test_auth_conversions.cpp
   test/lcm/test_durable_log.cpp
   test/lcm/test_packet.cpp
+  test/lcm/test_operator_command.cpp
   test/lcm/test_team_link.cpp
   test/test_main.cpp)
 target_link_libraries(unik_lcm_tests unik_lcm)
-add_dependencies(unik_lcm_tests unik_replay)
-target_compile_definitions(unik_lcm_tests PRIVATE UNIK_REPLAY_EXE="$<TARGET_FILE:unik_replay>")
+add_dependencies(unik_lcm_tests unik_replay unik_operator)
+target_compile_definitions(unik_lcm_tests PRIVATE UNIK_REPLAY_EXE="$<TARGET_FILE:unik_replay>"
+                                                  UNIK_OPERATOR_EXE="$<TARGET_FILE:unik_operator>")
 unik_target_options(unik_lcm_tests)
 unik_lcm_rpath(unik_lcm_tests)
 

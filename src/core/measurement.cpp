@@ -3,6 +3,8 @@
 #include <cmath>
 #include <unordered_set>
 
+#include "unik_search/core/operator_observation.hpp"
+
 namespace unik {
 
 const char* toString(MeasurementError error) {
@@ -73,10 +75,16 @@ ValidationResult validateMeasurement(const Measurement& m, const GridGeometry& g
       return fail(MeasurementError::kValueOutOfRange,
                   row + ": y = " + std::to_string(m.y[q]) + " is outside [0, 1]");
     }
-    if (!(m.ranges[q] > 0.0)) {
+    if (!(m.ranges[q] > 0.0) && !isOperatorObservation(m)) {
       return fail(MeasurementError::kBadRange,
                   row + ": range = " + std::to_string(m.ranges[q]) + " is not positive");
     }
+  }
+  if (isOperatorObservation(m) && !validOperatorConfidence(operatorConfidence(m))) {
+    return fail(MeasurementError::kValueOutOfRange,
+                "operator observation (range 0) with y = " + std::to_string(m.y[0]) +
+                    ": its confidence max(y, 1 - y) must be in (0.5, " + std::to_string(kMaxOperatorConfidence) +
+                    "]");
   }
   return {};
 }

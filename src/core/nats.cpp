@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "unik_search/core/operator_observation.hpp"
+
 namespace unik {
 
 std::string NatsParams::validate() const {
@@ -26,6 +28,15 @@ std::unique_ptr<Estimator> NatsEstimator::clone() const {
 }
 
 void NatsEstimator::integrate(const Measurement& measurement) {
+  if (isOperatorObservation(measurement)) {
+    // One row observing beta_cell = 1 or 0 with variance (1 - c)^2.
+    const double variance = operatorRowVariance(measurement);
+    precision_sum_[measurement.cells[0]] += 1.0 / variance;
+    weighted_sum_[measurement.cells[0]] += operatorRowValue(measurement) / variance;
+    ++integrated_;
+    stale_ = true;
+    return;
+  }
   for (size_t q = 0; q < measurement.cells.size(); ++q) {
     const double variance = params_.detection.variance(measurement.ranges[q]);
     precision_sum_[measurement.cells[q]] += 1.0 / variance;

@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "unik_search/core/operator_observation.hpp"
+
 namespace unik {
 
 namespace {
@@ -259,6 +261,14 @@ void OccupancyFilter::computeIncrements(const Measurement& m, std::vector<double
 }
 
 void OccupancyFilter::integrate(const Measurement& measurement) {
+  if (isOperatorObservation(measurement)) {
+    // The operator's report about this one cell: likelihood ratio c / (1 - c).
+    const int cell = measurement.cells[0];
+    log_odds_[cell] =
+        std::clamp(log_odds_[cell] + operatorLogLikelihoodRatio(measurement), -kMaxLogOdds, kMaxLogOdds);
+    ++integrated_;
+    return;
+  }
   computeIncrements(measurement, &increment_scratch_);
   const std::vector<double>& increments = increment_scratch_;
   for (size_t r = 0; r < increments.size(); ++r) {

@@ -6,6 +6,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "unik_search/core/operator_observation.hpp"
+
 namespace unik {
 
 const char* toString(SwapWeighting weighting) {
@@ -211,6 +213,14 @@ const std::vector<double>* UnikFilter::squaredBand(const CovarianceBand& layout)
 }
 
 void UnikFilter::integrate(const Measurement& measurement) {
+  if (isOperatorObservation(measurement)) {
+    // beta_cell observed as 1 or 0 with variance (1 - c)^2: no location
+    // field, no binarization (operator_observation.hpp).
+    update(measurement.cells, Eigen::VectorXd::Constant(1, operatorRowValue(measurement)),
+           Eigen::MatrixXd::Constant(1, 1, operatorRowVariance(measurement)));
+    ++integrated_;
+    return;
+  }
   const std::vector<FovCell> rows = rowGeometry(grid_, measurement);
   std::vector<double> y = measurement.y;
   if (params_.binarize_observations) {

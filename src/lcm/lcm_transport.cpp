@@ -44,7 +44,8 @@ std::unique_ptr<LcmTransport> LcmTransport::create(const std::string& url, TeamL
 LcmTransport::LcmTransport(std::unique_ptr<::lcm::LCM> lcm, TeamLink* link)
     : lcm_(std::move(lcm)), link_(link) {
   const TeamLinkParams& p = link_->params();
-  for (const std::string& channel : {p.measurementChannel(), p.heartbeatChannel(), p.requestChannel()}) {
+  for (const std::string& channel :
+       {p.measurementChannel(), p.heartbeatChannel(), p.requestChannel(), p.operatorChannel()}) {
     lcm_->subscribe(channel, &LcmTransport::onRaw, this);
   }
 }

@@ -6,6 +6,7 @@
 #include <unik_lcm/estimator_config_t.hpp>
 #include <unik_lcm/heartbeat_t.hpp>
 #include <unik_lcm/measurement_t.hpp>
+#include <unik_lcm/operator_command_t.hpp>
 #include <unik_lcm/request_t.hpp>
 
 #include "unik_search/core/measurement.hpp"
@@ -19,6 +20,7 @@ const char* toString(PacketKind kind) {
     case PacketKind::kHeartbeat: return "heartbeat";
     case PacketKind::kRequest: return "request";
     case PacketKind::kEstimatorConfig: return "estimator_config";
+    case PacketKind::kOperatorCommand: return "operator_command";
   }
   return "unknown";
 }
@@ -44,6 +46,12 @@ const char* toString(RejectReason reason) {
     case RejectReason::kWrongMission: return "wrong_mission";
     case RejectReason::kOutsideMission: return "outside_mission_window";
     case RejectReason::kBadStatus: return "bad_status";
+    case RejectReason::kUnknownCommand: return "unknown_command";
+    case RejectReason::kBadCells: return "bad_cells";
+    case RejectReason::kCellOffGrid: return toString(MeasurementError::kCellOffGrid);
+    case RejectReason::kBadConfidence: return "bad_confidence";
+    case RejectReason::kStaleCommand: return "stale_command";
+    case RejectReason::kOperatorRelayed: return "operator_observation_relayed";
   }
   return "unknown_reason";
 }
@@ -107,10 +115,19 @@ const Layout& layoutOf(PacketKind kind) {
                               {Step::kFixed, 48, 0, "occupancy parameters"},
                               {Step::kString, 32, 0, "occupancy_support_rule"},
                               {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
+  // 54 bytes: fingerprint, version, mission_id, sender_id, sequence,
+  // sender_utime, command, robot_id, confidence.
+  static const Layout command{unik_lcm::operator_command_t::getHash(), {},
+                              {{Step::kFixed, 54, 0, "header"},
+                               {Step::kCount16, 0, unik_lcm::operator_command_t::MAX_CELLS, "num_cells"},
+                               {Step::kArray, 4, 0, "cells"},
+                               {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}},
+                              "version 1"};
   switch (kind) {
     case PacketKind::kMeasurement: return measurement;
     case PacketKind::kHeartbeat: return heartbeat;
     case PacketKind::kRequest: return request;
+    case PacketKind::kOperatorCommand: return command;
     case PacketKind::kEstimatorConfig: break;
   }
   return config;

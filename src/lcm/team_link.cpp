@@ -7,7 +7,10 @@
 
 #include <unik_lcm/heartbeat_t.hpp>
 #include <unik_lcm/measurement_t.hpp>
+#include <unik_lcm/operator_command_t.hpp>
 #include <unik_lcm/request_t.hpp>
+
+#include "unik_search/core/operator_observation.hpp"
 
 namespace unik {
 namespace team {
@@ -55,6 +58,12 @@ std::string TeamLinkParams::validate() const {
   if (sequence_window < 1 || sequence_window > std::numeric_limits<int32_t>::max()) {
     return "sequence_window must be in [1, 2^31)";
   }
+  if (!(operator_max_age_s > 0.0) || !(operator_max_skew_s >= 0.0) || !(operator_resend_suppress_s >= 0.0)) {
+    return "operator_max_age_s must be > 0, operator_max_skew_s and operator_resend_suppress_s >= 0";
+  }
+  if (operator_store_capacity < 1 || operator_resend_per_heartbeat < 0) {
+    return "operator_store_capacity must be >= 1 and operator_resend_per_heartbeat >= 0";
+  }
   return {};
 }
 
@@ -67,6 +76,7 @@ uint64_t LinkStats::duplicates() const {
 Counts LinkStats::rejectedAll() const {
   Counts all = rejected_unauthenticated;
   for (const auto& [reason, n] : rejected_foreign) all[reason] += n;
+  for (const auto& [reason, n] : operator_rejected) all[reason] += n;
   for (const auto& [id, peer] : peers) {
     for (const auto& [reason, n] : peer.rejected) all[reason] += n;
   }
@@ -96,7 +106,8 @@ TeamLink::TeamLink(const TeamLinkParams& params, const Authenticator& auth)
       auth_(auth),
       meas_channel_(params.measurementChannel()),
       heartbeat_channel_(params.heartbeatChannel()),
-      request_channel_(params.requestChannel()) {
+      request_channel_(params.requestChannel()),
+      operator_channel_(params.operatorChannel()) {
   for (int id = 0; id < params_.team_size; ++id) {
     if (id != params_.robot_id) stats_.peers[id];
   }
@@ -184,6 +195,10 @@ bool TeamLink::offerOwn(const Measurement& m, int64_t boot_epoch, int64_t sender
     *error = std::string(toString(valid.error)) + ": " + valid.detail;
     return false;
   }
+  if (isOperatorObservation(m)) {
+    *error = "an operator observation is never shared: every robot takes the command from the operator channel";
+    return false;
+  }
   TeamMeasurement tm{m, boot_epoch, sender_utime};
   std::vector<uint8_t> bytes;
   if (!encodeMeasurement(tm, meas_channel_, &auth_, &bytes, error)) return false;
@@ -243,6 +258,14 @@ bool TeamLink::restore(const std::vector<uint8_t>& bytes, std::string* error) {
   return true;
 }
 
+bool TeamLink::popOperatorCommand(OperatorCommand* out) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (operator_inbound_.empty()) return false;
+  *out = std::move(operator_inbound_.front());
+  operator_inbound_.pop_front();
+  return true;
+}
+
 bool TeamLink::popPeerMeasurement(TeamMeasurement* out) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (inbound_.empty()) return false;
@@ -264,6 +287,9 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
     kind = PacketKind::kHeartbeat;
   } else if (channel == request_channel_) {
     kind = PacketKind::kRequest;
+  } else if (channel == operator_channel_) {
+    handleOperator(data, size, now_us);
+    return;
   } else {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.rejected_unauthenticated[toString(RejectReason::kUnknownChannel)];
@@ -271,16 +297,7 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
   }
   // Stateless checks outside the lock: size, lengths, then the tag.
   RejectReason reason;
-  bool ok = checkPacket(kind, data, size, &reason, nullptr);
-  if (ok && !std::equal(auth_.mission().id.begin(), auth_.mission().id.end(), data + kMissionIdOffset)) {
-    ok = false;
-    reason = RejectReason::kWrongMission;
-  }
-  if (ok && !auth_.verify(channel, data, size)) {
-    ok = false;
-    reason = RejectReason::kBadMac;
-  }
-  if (!ok) {
+  if (!authenticated(kind, channel, data, size, &reason)) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.rejected_unauthenticated[toString(reason)];
     return;
@@ -289,8 +306,98 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
     case PacketKind::kMeasurement: handleMeasurement(std::vector<uint8_t>(data, data + size), now_us); break;
     case PacketKind::kHeartbeat: handleHeartbeat(data, size, now_us); break;
     case PacketKind::kRequest: handleRequest(data, size, now_us); break;
-    case PacketKind::kEstimatorConfig: break;
+    case PacketKind::kEstimatorConfig:
+    case PacketKind::kOperatorCommand: break;
   }
+}
+
+void TeamLink::handleOperator(const uint8_t* data, size_t size, int64_t now_us) {
+  // Stateless checks outside the lock: packet, mission, tag, content, time.
+  RejectReason reason = RejectReason::kDecodeFailed;
+  std::string detail;
+  OperatorCommand command;
+  bool ok = authenticated(PacketKind::kOperatorCommand, operator_channel_, data, size, &reason);
+  if (ok) {
+    unik_lcm::operator_command_t msg{};
+    if (msg.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size)) {
+      ok = false;
+      reason = RejectReason::kDecodeFailed;
+    } else if (msg.version != unik_lcm::operator_command_t::VERSION) {
+      ok = false;
+      reason = RejectReason::kBadVersion;
+    } else if (!fromLcm(msg, &command, &detail)) {
+      ok = false;
+      reason = RejectReason::kUnknownCommand;
+    }
+  }
+  ok = ok && checkOperatorCommand(command, params_.grid, params_.team_size, &reason, &detail);
+  if (ok && !insideMission(command.sender_utime)) {
+    ok = false;
+    reason = RejectReason::kOutsideMission;
+  }
+  if (ok && (now_us - command.sender_utime > static_cast<int64_t>(params_.operator_max_age_s * 1e6) ||
+             command.sender_utime - now_us > static_cast<int64_t>(params_.operator_max_skew_s * 1e6))) {
+    ok = false;
+    reason = RejectReason::kStaleCommand;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!ok) {
+    ++stats_.operator_rejected[toString(reason)];
+    stats_.operator_last_rejected = std::string(toString(reason)) + (detail.empty() ? "" : ": " + detail);
+    return;
+  }
+  const auto key = std::make_pair(command.sequence, command.sender_id);
+  auto last = operator_last_.find(command.sender_id);
+  if (last != operator_last_.end() && command.sequence <= last->second) {
+    // A re-send of a command held here is expected; anything else is a replay
+    // (an old command, or one that came after a newer one and would undo it).
+    auto held = held_commands_.find(key);
+    if (held != held_commands_.end() && held->second.bytes.size() == size &&
+        std::equal(held->second.bytes.begin(), held->second.bytes.end(), data)) {
+      ++stats_.operator_duplicates;
+    } else {
+      ++stats_.operator_rejected[toString(RejectReason::kReplayed)];
+      stats_.operator_last_rejected = std::string(toString(RejectReason::kReplayed)) + ": sender " +
+                                      std::to_string(command.sender_id) + " sequence " +
+                                      std::to_string(command.sequence) + " after " + std::to_string(last->second);
+    }
+    return;
+  }
+  operator_last_[command.sender_id] = command.sequence;
+  if (held_commands_.size() >= params_.operator_store_capacity) held_commands_.erase(held_commands_.begin());
+  held_commands_[key] = HeldCommand{std::vector<uint8_t>(data, data + size), command.sender_utime, 0};
+  stats_.operator_sequence = std::max(stats_.operator_sequence, command.sequence);
+  ++stats_.operator_accepted;
+  operator_inbound_.push_back(std::move(command));
+}
+
+void TeamLink::queueOperatorResends(int64_t peer_sequence, int64_t now_us) {
+  const int64_t max_age_us = static_cast<int64_t>(params_.operator_max_age_s * 1e6);
+  const int64_t suppress_us = static_cast<int64_t>(params_.operator_resend_suppress_s * 1e6);
+  int queued = 0;
+  for (auto it = held_commands_.upper_bound({peer_sequence, std::numeric_limits<int>::max()});
+       it != held_commands_.end() && queued < params_.operator_resend_per_heartbeat; ++it) {
+    HeldCommand& held = it->second;
+    if (now_us - held.sender_utime > max_age_us) continue;  // the peer would refuse it as stale
+    if (held.last_sent_us > 0 && now_us - held.last_sent_us < suppress_us) continue;
+    held.last_sent_us = now_us;
+    operator_resends_.push_back(held.bytes);
+    ++queued;
+  }
+}
+
+bool TeamLink::authenticated(PacketKind kind, const std::string& channel, const uint8_t* data, size_t size,
+                             RejectReason* reason) const {
+  if (!checkPacket(kind, data, size, reason, nullptr)) return false;
+  if (!std::equal(auth_.mission().id.begin(), auth_.mission().id.end(), data + kMissionIdOffset)) {
+    *reason = RejectReason::kWrongMission;
+    return false;
+  }
+  if (!auth_.verify(channel, data, size)) {
+    *reason = RejectReason::kBadMac;
+    return false;
+  }
+  return true;
 }
 
 void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_us) {
@@ -321,6 +428,11 @@ void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_
       validateMeasurement(tm.measurement, params_.grid, params_.team_size, params_.max_rows);
   if (!valid.ok()) {
     countRejected(robot, toString(valid.error));
+    return;
+  }
+  if (isOperatorObservation(tm.measurement)) {
+    // Every robot takes the operator's command from the operator channel itself.
+    countRejected(robot, RejectReason::kOperatorRelayed);
     return;
   }
   if (!insideMission(tm.sender_utime)) {
@@ -419,6 +531,7 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
   peer.has_status = true;
   peer.status = status;
   peer.status_utime = msg.sender_utime;
+  if (status.operator_sequence < stats_.operator_sequence) queueOperatorResends(status.operator_sequence, now_us);
   for (const unik_lcm::source_count_t& s : msg.sources) {
     // Own measurements never come back from the network (echoes are dropped).
     if (s.robot_id == params_.robot_id) continue;
@@ -490,6 +603,7 @@ std::vector<uint8_t> TeamLink::makeHeartbeat(int64_t now_us) {
   msg.counter = heartbeat_counter_++;
   msg.sender_utime = now_us;
   RobotStatus status = own_status_;
+  status.operator_sequence = stats_.operator_sequence;
   status.measurements_own = 0;
   std::vector<const std::pair<const SourceKey, Source>*> held;
   for (const auto& entry : sources_) {
@@ -555,7 +669,7 @@ void TeamLink::tick(int64_t now_us, PacketSink& sink) {
   struct Out {
     const std::string* channel;
     std::vector<uint8_t> bytes;
-    enum { kOwn, kHeartbeat, kRequest, kReoffer } what;
+    enum { kOwn, kHeartbeat, kRequest, kReoffer, kOperator } what;
   };
   std::vector<Out> out;
   {
@@ -569,6 +683,10 @@ void TeamLink::tick(int64_t now_us, PacketSink& sink) {
     while (!outbound_.empty()) {
       out.push_back({&meas_channel_, std::move(outbound_.front()), Out::kOwn});
       outbound_.pop_front();
+    }
+    while (!operator_resends_.empty()) {
+      out.push_back({&operator_channel_, std::move(operator_resends_.front()), Out::kOperator});
+      operator_resends_.pop_front();
     }
     if (now_us >= next_heartbeat_us_) {
       out.push_back({&heartbeat_channel_, makeHeartbeat(now_us), Out::kHeartbeat});
@@ -609,6 +727,7 @@ void TeamLink::tick(int64_t now_us, PacketSink& sink) {
       case Out::kHeartbeat: ++stats_.heartbeats_sent; break;
       case Out::kRequest: ++stats_.requests_sent; break;
       case Out::kReoffer: ++stats_.reoffers_sent; break;
+      case Out::kOperator: ++stats_.operator_resent; break;
     }
   }
 }

@@ -1,5 +1,7 @@
 #include "unik_search/ros/belief_tracker.hpp"
 
+#include "unik_search/core/operator_observation.hpp"
+
 namespace unik_ros {
 
 namespace {
@@ -21,7 +23,9 @@ Admission BeliefTracker::offer(const unik::Measurement& m, uint64_t boot_epoch) 
   Admission admission = ledger_.admit(m, boot_epoch);
   if (admission.verdict != Verdict::kAccepted) return admission;
   estimator_->integrate(m);
-  ++per_robot_[static_cast<size_t>(m.agent_id)];
+  // Counts what robots sensed (the lockstep's and executive's requirements):
+  // an operator observation is not one.
+  if (!unik::isOperatorObservation(m)) ++per_robot_[static_cast<size_t>(m.agent_id)];
   return admission;
 }
 

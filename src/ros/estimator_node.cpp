@@ -42,6 +42,10 @@ EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh)
       params_.team_measurements.topic, static_cast<uint32_t>(params_.team_measurements.queue_size),
       [this](const unik_search::Measurement::ConstPtr& msg) { onMeasurement(msg, "team"); },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  operator_sub_ = nh_.subscribe<unik_search::Measurement>(
+      params_.operator_observations.topic, static_cast<uint32_t>(params_.operator_observations.queue_size),
+      [this](const unik_search::Measurement::ConstPtr& msg) { onMeasurement(msg, "operator"); },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   if (params_.robot_id >= 0) watch_.watch(own_sub_, "this robot's sensing (world_node or a detector)");
   if (params_.team_size > 1 || params_.robot_id < 0) {
     watch_.watch(team_sub_, "teammates' measurements (lcm_bridge_node or a relay)");

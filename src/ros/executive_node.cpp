@@ -78,6 +78,7 @@ ExecutiveNodeParams loadExecutiveParams(ParamReader& reader) {
   reader.getAtLeast("executive/warn_period", &p.warn_period_s, 0.0);
   p.action = readTopic(reader, "executive/subscribers/action", p.action);
   p.measure_reply = readTopic(reader, "executive/subscribers/measure_reply", p.measure_reply);
+  p.operator_commands = readTopic(reader, "executive/subscribers/operator_commands", p.operator_commands);
   p.robot_state = readTopic(reader, "executive/publishers/robot_state", p.robot_state);
   p.mission_state = readTopic(reader, "executive/publishers/mission_state", p.mission_state);
   p.measure_request = readTopic(reader, "executive/publishers/measure_request", p.measure_request);
@@ -103,6 +104,9 @@ ExecutiveNode::ExecutiveNode(ros::NodeHandle& private_nh)
                               &ExecutiveNode::onAction, this, ros::TransportHints().tcpNoDelay());
   reply_sub_ = nh_.subscribe(params_.measure_reply.topic, static_cast<uint32_t>(params_.measure_reply.queue_size),
                              &ExecutiveNode::onReply, this, ros::TransportHints().tcpNoDelay());
+  operator_sub_ = nh_.subscribe(params_.operator_commands.topic,
+                                static_cast<uint32_t>(params_.operator_commands.queue_size),
+                                &ExecutiveNode::onOperatorCommand, this, ros::TransportHints().tcpNoDelay());
   pause_srv_ = private_nh_.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
       "pause", [this](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
         return operatorCall("pause", res);
@@ -358,6 +362,17 @@ bool ExecutiveNode::operatorCall(const char* what, std_srvs::Trigger::Response& 
   apply(commands);
   if (ok && name == "abort" && goal_active_) move_base_->cancelGoal();
   return true;
+}
+
+void ExecutiveNode::onOperatorCommand(const unik_search::OperatorCommand::ConstPtr& msg) {
+  if (msg->robot_id != unik_search::OperatorCommand::ALL_ROBOTS && msg->robot_id != params_.robot_id) return;
+  const char* what = msg->command == unik_search::OperatorCommand::PAUSE    ? "pause"
+                     : msg->command == unik_search::OperatorCommand::RESUME ? "resume"
+                     : msg->command == unik_search::OperatorCommand::ABORT  ? "abort"
+                                                                            : nullptr;
+  if (!what) return;
+  std_srvs::Trigger::Response response;
+  operatorCall(what, response);
 }
 
 void ExecutiveNode::publishStates() {

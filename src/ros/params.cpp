@@ -361,6 +361,8 @@ EstimatorParams loadEstimatorParams(ParamReader& reader) {
   reader.checkAtLeast("estimator/no_publisher_warning", p.no_publisher_warning_s, 0.0);
   p.measurements = readTopic(reader, "estimator/subscribers/measurements", p.measurements);
   p.team_measurements = readTopic(reader, "estimator/subscribers/team_measurements", p.team_measurements);
+  p.operator_observations =
+      readTopic(reader, "estimator/subscribers/operator_observations", p.operator_observations);
   p.belief = readTopic(reader, "estimator/publishers/belief", p.belief);
   p.heatmap = readTopic(reader, "estimator/publishers/belief_heatmap", p.heatmap);
   p.integrated = readTopic(reader, "estimator/publishers/integrated_measurements", p.integrated);
@@ -403,6 +405,7 @@ PlannerParams loadPlannerParams(ParamReader& reader) {
   reader.getAtLeast("planner/no_publisher_warning", &p.no_publisher_warning_s, 0.0);
   reader.getAtLeast("planner/service_timeout", &p.service_timeout_s, 0.0);
   p.robot_state = readTopic(reader, "planner/subscribers/robot_state", p.robot_state);
+  p.operator_commands = readTopic(reader, "planner/subscribers/operator_commands", p.operator_commands);
   p.integrated = readTopic(reader, "planner/subscribers/integrated_measurements", p.integrated);
   p.action = readTopic(reader, "planner/publishers/action", p.action);
   p.goal = readTopic(reader, "planner/publishers/goal", p.goal);

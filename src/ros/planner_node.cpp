@@ -45,6 +45,9 @@ PlannerNode::PlannerNode(ros::NodeHandle& private_nh)
                                   &PlannerNode::onIntegrated, this, ros::TransportHints().tcpNoDelay());
   state_sub_ = nh_.subscribe(params_.robot_state.topic, static_cast<uint32_t>(params_.robot_state.queue_size),
                              &PlannerNode::onRobotState, this, ros::TransportHints().tcpNoDelay());
+  operator_sub_ = nh_.subscribe(params_.operator_commands.topic,
+                                static_cast<uint32_t>(params_.operator_commands.queue_size),
+                                &PlannerNode::onOperatorCommand, this, ros::TransportHints().tcpNoDelay());
   watch_.watch(integrated_sub_, "this robot's estimator_node");
   watch_.watch(state_sub_, "the robot base (world_node in simulation)");
   wait_timer_ = nh_.createWallTimer(ros::WallDuration(0.1), [this](const ros::WallTimerEvent&) { onWaitTimer(); });
@@ -130,11 +133,27 @@ void PlannerNode::onRobotState(const unik_search::RobotState::ConstPtr& msg) {
     return;
   }
   state_ = msg;
-  if (planner_.setExcludedCells(msg->unreachable_cells) && !msg->unreachable_cells.empty()) {
-    ROS_INFO("robot %d: %zu cells unreachable, no action will stand in them", params_.robot_id,
-             msg->unreachable_cells.size());
-  }
+  updateExcludedCells();
   tryDecide(false);
+}
+
+void PlannerNode::onOperatorCommand(const unik_search::OperatorCommand::ConstPtr& msg) {
+  const std::vector<int> cells(msg->cells.begin(), msg->cells.end());
+  bool changed = false;
+  if (msg->command == unik_search::OperatorCommand::NOGO_ADD) changed = no_go_.add(cells);
+  if (msg->command == unik_search::OperatorCommand::NOGO_CLEAR) changed = no_go_.clear(cells);
+  if (!changed) return;
+  ROS_INFO("robot %d: %zu no-go cells from the operator", params_.robot_id, no_go_.cells().size());
+  updateExcludedCells();
+}
+
+void PlannerNode::updateExcludedCells() {
+  const std::vector<int> unreachable =
+      state_ ? std::vector<int>(state_->unreachable_cells.begin(), state_->unreachable_cells.end())
+             : std::vector<int>();
+  if (planner_.setExcludedCells(no_go_.unionWith(unreachable)) && !unreachable.empty()) {
+    ROS_INFO("robot %d: %zu cells unreachable, no action will stand in them", params_.robot_id, unreachable.size());
+  }
 }
 
 void PlannerNode::onWaitTimer() {
@@ -210,6 +229,7 @@ void PlannerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
   status.add("mean decision time [ms]", decisions_ ? 1e3 * decide_seconds_ / decisions_ : 0.0);
   status.add("max decision time [ms]", 1e3 * decide_max_seconds_);
   status.add("replica measurements", replica_->integrated());
+  status.add("no-go cells", no_go_.cells().size());
 }
 
 }  // namespace unik_ros

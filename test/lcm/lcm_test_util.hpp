@@ -2,7 +2,10 @@
 // Shared pieces of the LCM tests: a fixed team key, measurements from the
 // core simulated sensor, and a deterministic simulated network of TeamLinks
 // with loss, duplication, reordering and blackouts (no sockets).
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <deque>
 #include <functional>
 #include <limits>
@@ -65,6 +68,28 @@ inline TeamLinkParams linkParams(int robot, int team, int64_t epoch = 1000) {
   p.max_rows = Scene().actions.maxFovSize();
   return p;
 }
+
+// Runs a shell command; its stdout and stderr, and its exit status in *status.
+inline std::string run(const std::string& command, int* status) {
+  std::string output;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  char buf[512];
+  while (pipe && fgets(buf, sizeof buf, pipe)) output += buf;
+  const int rc = pipe ? pclose(pipe) : -1;
+  *status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return output;
+}
+
+// Keeps every packet published (fail: publish reports failure).
+class CollectingSink : public PacketSink {
+ public:
+  bool publish(const std::string& channel, const std::vector<uint8_t>& bytes) override {
+    packets.push_back({channel, bytes});
+    return !fail;
+  }
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> packets;
+  bool fail = false;
+};
 
 inline std::vector<uint8_t> signedMeasurement(const TeamMeasurement& m, const Authenticator& auth) {
   std::vector<uint8_t> bytes;

@@ -47,14 +47,7 @@ using unik_test::waitFor;
 constexpr int64_t kPeerEpoch = 1797000000000001;
 constexpr int kPeerMeasurements = 5;
 
-class CollectingSink : public PacketSink {
- public:
-  bool publish(const std::string& channel, const std::vector<uint8_t>& bytes) override {
-    packets.push_back({channel, bytes});
-    return true;
-  }
-  std::vector<std::pair<std::string, std::vector<uint8_t>>> packets;
-};
+using util::CollectingSink;
 
 // Writes what robot 1 of a team of 2 says over 2.5 s, and what an adversary adds.
 void writeTeamLog(const std::string& path, const TeamKey& key, const Authenticator& auth) {

@@ -19,6 +19,8 @@
 #include "lcm_test_util.hpp"
 #include "unik_search/lcm/durable_log.hpp"
 #include "unik_search/lcm/lcm_transport.hpp"
+#include "unik_search/lcm/operator_command.hpp"
+#include "unik_search/core/operator_observation.hpp"
 
 namespace unik {
 namespace team {
@@ -149,7 +151,7 @@ TEST_F(LogTest, RefusesALogOfAnotherConfigurationNamingTheField) {
   EXPECT_NE(error.find("missing.lcmlog"), std::string::npos);
 }
 
-std::string run(const std::string& command, int* status);
+using testing::run;
 std::vector<size_t> eventOffsets(const std::string& path);
 
 // Appends events as lcm-logger would, bypassing the writer (a forger's view).
@@ -406,14 +408,59 @@ TEST_F(LogTest, IsAnOrdinaryLcmLog) {
   EXPECT_EQ(channels[2], "UNIK_TEAM_MEAS");
 }
 
-std::string run(const std::string& command, int* status) {
-  std::string output;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  char buf[512];
-  while (pipe && fgets(buf, sizeof buf, pipe)) output += buf;
-  const int rc = pipe ? pclose(pipe) : -1;
-  *status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  return output;
+// An operator's confirm/reject is logged like a measurement and rebuilt by
+// every method exactly as the robot integrated it; unik_replay replays it.
+TEST_F(LogTest, OperatorObservationsAreLoggedAndReplayed) {
+  OperatorCommand reject;
+  reject.kind = OperatorCommand::Kind::kReject;
+  reject.sender_id = 2;
+  reject.sequence = 9;
+  reject.sender_utime = 7000;
+  reject.confidence = 0.99;
+  reject.cells = {47};
+  OperatorCommand confirm = reject;
+  confirm.kind = OperatorCommand::Kind::kConfirm;
+  confirm.sequence = 10;
+  confirm.cells = {5};  // no target there (targets 12, 47, 83)
+  for (InferenceMethod method :
+       {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu, InferenceMethod::kOccupancy}) {
+    std::remove(path_.c_str());
+    config_.inference = method;
+    std::string error;
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, false, nullptr, &error);
+    ASSERT_TRUE(writer) << error;
+    auto robot = makeEstimator(method, config_.grid, config_.params);
+    auto without = makeEstimator(method, config_.grid, config_.params);
+    std::vector<TeamMeasurement> all = measurements(30);
+    for (const TeamMeasurement& m : all) without->integrate(m.measurement);
+    all.insert(all.begin() + 20, operatorObservationFor(reject, config_.robot_id));
+    all.insert(all.begin() + 25, operatorObservationFor(confirm, config_.robot_id));
+    for (const TeamMeasurement& m : all) {
+      robot->integrate(m.measurement);
+      ASSERT_TRUE(writer->append(m, 1, &error)) << error;
+    }
+    writer.reset();
+    LogContents log;
+    ASSERT_TRUE(readDurableLog(path_, &auth_, &log, &error)) << error;
+    ASSERT_EQ(log.measurements.size(), all.size()) << toString(method);
+    EXPECT_TRUE(log.warnings.empty());
+    const TeamMeasurement& logged = log.measurements[20];
+    EXPECT_TRUE(isOperatorObservation(logged.measurement));
+    EXPECT_EQ(logged.measurement.agent_id, config_.robot_id);
+    EXPECT_EQ(logged.boot_epoch, kOperatorBootEpoch);
+    EXPECT_EQ(logged.measurement.sequence, (uint64_t{2} << 40) | 9u);
+    const auto rebuilt = rebuildEstimator(log);
+    expectNear(rebuilt->mean(), robot->mean(), 1e-9);
+    expectNear(rebuilt->varianceDiagonal(), robot->varianceDiagonal(), 1e-9);
+    // The observations count: the confirmed cell's mean is higher than without them.
+    EXPECT_GT(rebuilt->mean()[5], without->mean()[5] + 0.01) << toString(method);
+  }
+  int status = 0;
+  const std::string out = dir_ + "/replay_operator";
+  const std::string output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + out, &status);
+  ASSERT_EQ(status, 0) << output;
+  std::ifstream csv(out + "/belief_final.csv");
+  ASSERT_TRUE(csv.good());
 }
 
 TEST_F(LogTest, UnikReplayWritesTheBeliefOfTheLog) {

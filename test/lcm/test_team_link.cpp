@@ -19,15 +19,7 @@ namespace {
 using testing::Scene;
 using testing::SimTeam;
 
-class CollectingSink : public PacketSink {
- public:
-  bool publish(const std::string& channel, const std::vector<uint8_t>& bytes) override {
-    packets.push_back({channel, bytes});
-    return !fail;
-  }
-  std::vector<std::pair<std::string, std::vector<uint8_t>>> packets;
-  bool fail = false;
-};
+using testing::CollectingSink;
 
 class TeamLinkTest : public ::testing::Test {
  protected:
@@ -247,7 +239,7 @@ TEST_F(TeamLinkTest, HeartbeatsCarryThePeersStatus) {
   status.yaw = 0.75;
   status.mission_state = kMissionStatePaused;
   status.measurements_own = 999;  // ignored: the link counts what it holds
-  status.operator_sequence = 42;
+  status.operator_sequence = 42;  // ignored too: the link reports the operator commands it accepted
   peer.setOwnStatus(status);
   CollectingSink sink;
   peer.tick(100, sink);
@@ -262,7 +254,7 @@ TEST_F(TeamLinkTest, HeartbeatsCarryThePeersStatus) {
   EXPECT_EQ(got.status.mission_state, kMissionStatePaused);
   EXPECT_STREQ(missionStateName(got.status.mission_state), "paused");
   EXPECT_EQ(got.status.measurements_own, 3);
-  EXPECT_EQ(got.status.operator_sequence, 42);
+  EXPECT_EQ(got.status.operator_sequence, 0);
   EXPECT_EQ(got.status_utime, 100);
 }
 

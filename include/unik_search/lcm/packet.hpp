@@ -10,7 +10,7 @@
 namespace unik {
 namespace team {
 
-enum class PacketKind { kMeasurement, kHeartbeat, kRequest, kEstimatorConfig };
+enum class PacketKind { kMeasurement, kHeartbeat, kRequest, kEstimatorConfig, kOperatorCommand };
 const char* toString(PacketKind kind);
 
 // Why a packet was dropped. Stable names (toString) are used in counters,
@@ -36,6 +36,14 @@ enum class RejectReason {
   kWrongMission,    // the mission id is not this mission's
   kOutsideMission,  // a timestamp outside the mission's time window
   kBadStatus,       // a heartbeat's pose, mission state or counts out of range
+  // Operator commands (operator_command.hpp); kUnknownRobot, kBadSequence,
+  // kReplayed and kOutsideMission apply to them too.
+  kUnknownCommand,  // a command value outside PAUSE..REJECT
+  kBadCells,        // a cell count the command does not allow, or a cell twice
+  kCellOffGrid,     // a command's cell is off the grid (core's kCellOffGrid name)
+  kBadConfidence,   // confirm/reject with a confidence outside (0.5, 0.9999]
+  kStaleCommand,    // sent longer ago than operator_max_age, or ahead of the clock
+  kOperatorRelayed, // an operator observation in a teammate's measurement (never shared)
 };
 const char* toString(RejectReason reason);
 

@@ -17,6 +17,7 @@
 #include "unik_search/core/grid.hpp"
 #include "unik_search/lcm/auth.hpp"
 #include "unik_search/lcm/conversions.hpp"
+#include "unik_search/lcm/operator_command.hpp"
 #include "unik_search/lcm/packet.hpp"
 #include "unik_search/lcm/sequence_set.hpp"
 
@@ -51,11 +52,22 @@ struct TeamLinkParams {
   // Ranges one request asks of one source (fairness across sources).
   int request_ranges_per_source = 8;
   int64_t sequence_window = int64_t{1} << 20;  // accepted: seq < contiguous + window
+  // Operator commands (channel <prefix>_OPERATOR): refused as stale when sent
+  // longer ago than max_age or further ahead of this clock than max_skew [s].
+  double operator_max_age_s = 60.0;
+  double operator_max_skew_s = 5.0;
+  size_t operator_store_capacity = 256;  // accepted commands kept to re-send (oldest dropped)
+  // A teammate whose heartbeat shows an older operator_sequence gets at most
+  // this many newer commands again per heartbeat, each at most once per
+  // operator_resend_suppress_s [s].
+  int operator_resend_per_heartbeat = 4;
+  double operator_resend_suppress_s = 0.5;
 
   std::string validate() const;
   std::string measurementChannel() const { return channel_prefix + "_MEAS"; }
   std::string heartbeatChannel() const { return channel_prefix + "_HEARTBEAT"; }
   std::string requestChannel() const { return channel_prefix + "_REQUEST"; }
+  std::string operatorChannel() const { return channel_prefix + "_OPERATOR"; }
 };
 
 using Counts = std::map<std::string, uint64_t>;
@@ -90,6 +102,12 @@ struct LinkStats {
   uint64_t budget_bytes_sent = 0;  // [bytes] requests and re-offers
   uint64_t stored = 0;
   uint64_t epochs_evicted = 0;      // idle sources dropped to make room for a new epoch
+  uint64_t operator_accepted = 0;    // operator commands accepted (each once)
+  uint64_t operator_duplicates = 0;  // further copies of accepted ones (re-sends), dropped
+  uint64_t operator_resent = 0;      // commands re-sent to teammates that lacked them
+  int64_t operator_sequence = 0;     // highest operator sequence accepted (heartbeat field)
+  Counts operator_rejected;          // operator packets refused, by reason (forgeries included)
+  std::string operator_last_rejected;  // the latest refusal: "reason: what was wrong"
   uint64_t duplicates() const;
   Counts rejectedAll() const;  // every rejection, summed by reason
 };
@@ -127,10 +145,14 @@ class TeamLink {
   bool restore(const std::vector<uint8_t>& signed_packet, std::string* error);
   // Next teammate measurement for the estimator, in arrival order.
   bool popPeerMeasurement(TeamMeasurement* out);
+  // Next accepted operator command (any target robot), in acceptance order:
+  // verified, of this mission, fresh, content checked, each (sender,
+  // sequence) once and in increasing sequence per sender.
+  bool popOperatorCommand(OperatorCommand* out);
 
-  // What this robot's next heartbeats say of it (pose, mission state,
-  // operator sequence); measurements_own is counted by the link itself (own
-  // sequences held) and ignored here.
+  // What this robot's next heartbeats say of it (pose, mission state);
+  // measurements_own (own sequences held) and operator_sequence (the highest
+  // operator command accepted) are the link's own counts, ignored here.
   void setOwnStatus(const RobotStatus& status);
 
   // One received packet (the network thread).
@@ -187,6 +209,10 @@ class TeamLink {
   bool insideMission(int64_t utime) const;
   bool newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch, int64_t counter);
   void storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t sent_us);
+  // Stateless checks of a packet on `channel`: well formed, this mission's,
+  // its tag verifies. Sets *reason to the first that fails.
+  bool authenticated(PacketKind kind, const std::string& channel, const uint8_t* data, size_t size,
+                     RejectReason* reason) const;
   void handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_us);
   // The checks a heartbeat or request passes before its body is read (under
   // mutex_): decoded, not an echo, a team member, this VERSION, an epoch.
@@ -195,6 +221,9 @@ class TeamLink {
                            int64_t sender_utime);
   void handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us);
   void handleRequest(const uint8_t* data, size_t size, int64_t now_us);
+  void handleOperator(const uint8_t* data, size_t size, int64_t now_us);
+  // Queues held commands newer than a teammate's operator_sequence (under mutex_).
+  void queueOperatorResends(int64_t peer_sequence, int64_t now_us);
   std::vector<uint8_t> makeHeartbeat(int64_t now_us);
   std::vector<uint8_t> makeRequest(int64_t now_us);
   template <typename T>
@@ -211,6 +240,17 @@ class TeamLink {
   std::deque<TeamMeasurement> inbound_;
   std::deque<std::vector<uint8_t>> outbound_;
   std::deque<Reoffer> reoffers_;
+  struct HeldCommand {
+    std::vector<uint8_t> bytes;  // as received (the operator's signature)
+    int64_t sender_utime = 0;
+    int64_t last_sent_us = 0;  // last re-sent by this robot (0: never)
+  };
+  // Accepted operator commands by (sequence, sender): re-sent in sequence order.
+  std::map<std::pair<int64_t, int>, HeldCommand> held_commands_;
+  std::map<int, int64_t> operator_last_;  // per sender: the highest sequence accepted
+  std::deque<OperatorCommand> operator_inbound_;
+  std::deque<std::vector<uint8_t>> operator_resends_;
+  const std::string operator_channel_;
   LinkStats stats_;
   RobotStatus own_status_;
   size_t stored_total_ = 0;

@@ -57,6 +57,7 @@ class EstimatorNode {
   ros::Publisher integrated_pub_;
   ros::Subscriber own_sub_;
   ros::Subscriber team_sub_;
+  ros::Subscriber operator_sub_;
   ros::ServiceServer log_service_;
   diagnostic_updater::Updater diagnostics_;
   ros::WallTimer diagnostics_timer_;

@@ -7,7 +7,9 @@
 // sensor (detector_node triggered, or sim_base_node) and the executive waits
 // for its MeasureReply. It publishes `robot_state` for the planner (the role
 // world_node plays in simulation), `mission_state`, /diagnostics, and serves
-// ~pause, ~resume, ~abort (std_srvs/Trigger). Reference: docs/ros_executive.md.
+// ~pause, ~resume, ~abort (std_srvs/Trigger), which the operator's commands
+// (operator_commands, from lcm_bridge_node) also call. Reference:
+// docs/ros_executive.md, docs/operator.md.
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -22,6 +24,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 #include <unik_search/MeasureReply.h>
+#include <unik_search/OperatorCommand.h>
 #include <unik_search/SensingAction.h>
 
 #include "unik_search/core/mission_executive.hpp"
@@ -48,6 +51,7 @@ struct ExecutiveNodeParams {
   TopicParams mission_state{"mission_state", 10, true};
   TopicParams measure_request{"measure_request", 10, false};
   TopicParams measure_reply{"measure_reply", 10, false};
+  TopicParams operator_commands{topics::kOperatorCommands, 100, false};
 };
 // robot_id, team_size, grid/*, executive/*.
 ExecutiveNodeParams loadExecutiveParams(ParamReader& reader);
@@ -67,6 +71,8 @@ class ExecutiveNode {
   void onTimer();
   void onAction(const unik_search::SensingAction::ConstPtr& msg);
   void onReply(const unik_search::MeasureReply::ConstPtr& msg);
+  // Pause, resume or abort for this robot or all; other commands are the planner's.
+  void onOperatorCommand(const unik_search::OperatorCommand::ConstPtr& msg);
   void onGoalDone(uint64_t generation, const actionlib::SimpleClientGoalState& state,
                   const move_base_msgs::MoveBaseResultConstPtr& result);
   void handleGoalResult();
@@ -107,6 +113,7 @@ class ExecutiveNode {
   ros::Publisher request_pub_;
   ros::Subscriber action_sub_;
   ros::Subscriber reply_sub_;
+  ros::Subscriber operator_sub_;
   ros::ServiceServer pause_srv_;
   ros::ServiceServer resume_srv_;
   ros::ServiceServer abort_srv_;

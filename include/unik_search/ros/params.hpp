@@ -109,6 +109,8 @@ struct EstimatorParams {
   std::string final_belief_csv;      // "" : none; cell,mean,variance written when the node stops
   TopicParams measurements{topics::kMeasurements, 100, false};
   TopicParams team_measurements{topics::kTeamMeasurements, 1000, false};
+  // Operator observations (lcm_bridge_node: confirm/reject), integrated like measurements.
+  TopicParams operator_observations{topics::kOperatorObservations, 100, false};
   TopicParams belief{topics::kBelief, 10, true};
   TopicParams heatmap{topics::kBeliefHeatmap, 2, true};
   TopicParams integrated{topics::kIntegratedMeasurements, 1000, false};
@@ -129,6 +131,8 @@ struct PlannerParams {
   std::string frame_id = "map";
   double no_publisher_warning_s = 5.0;  // [s]
   TopicParams robot_state{topics::kRobotState, 10, false};
+  // No-go cells from the operator (lcm_bridge_node), excluded at the next decision.
+  TopicParams operator_commands{topics::kOperatorCommands, 100, false};
   TopicParams integrated{topics::kIntegratedMeasurements, 1000, false};
   // Latched: a base that connects late still gets the pending action.
   TopicParams action{topics::kAction, 10, true};

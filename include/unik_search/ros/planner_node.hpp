@@ -7,6 +7,8 @@
 // the estimator's integration stream (integrated_measurements) in index
 // order, so it holds exactly the estimator's posterior without shipping the
 // full covariance, and fills gaps from the estimator's integrated_log service.
+// No action stands in a cell the base found unreachable or the operator
+// marked no-go (operator_commands), from the next decision on.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -14,8 +16,10 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 #include <unik_search/IntegratedMeasurement.h>
+#include <unik_search/OperatorCommand.h>
 #include <unik_search/RobotState.h>
 
+#include "unik_search/core/operator_observation.hpp"
 #include "unik_search/ros/belief_tracker.hpp"
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/params.hpp"
@@ -33,6 +37,9 @@ class PlannerNode {
  private:
   void onIntegrated(const unik_search::IntegratedMeasurement::ConstPtr& msg);
   void onRobotState(const unik_search::RobotState::ConstPtr& msg);
+  void onOperatorCommand(const unik_search::OperatorCommand::ConstPtr& msg);
+  // Unreachable and no-go cells to the planner.
+  void updateExcludedCells();
   void onWaitTimer();
   void resetReplica(uint64_t epoch);
   void apply(const unik_search::Measurement& msg);
@@ -51,6 +58,7 @@ class PlannerNode {
   uint32_t next_index_ = 0;  // stream index the replica expects next
   RateLimiter limiter_;
   unik_search::RobotState::ConstPtr state_;
+  unik::NoGoCells no_go_;
   uint32_t awaiting_completion_ = 0;  // state.actions_completed that frees the next decision
   bool waiting_ = false;
   ros::WallTime waiting_since_;
@@ -60,6 +68,7 @@ class PlannerNode {
   ros::Publisher action_pub_;
   ros::Publisher goal_pub_;
   ros::Subscriber state_sub_;
+  ros::Subscriber operator_sub_;
   ros::Subscriber integrated_sub_;
   ros::ServiceClient log_client_;
   ros::WallTimer wait_timer_;

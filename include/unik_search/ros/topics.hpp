@@ -23,6 +23,10 @@ constexpr const char* kIntegratedLog = "integrated_log";
 constexpr const char* kAction = "action";
 // geometry_msgs/PoseStamped: the pose that action implies, for a navigation stack.
 constexpr const char* kGoal = "goal";
+// unik_search/OperatorCommand: operator commands the robot's lcm_bridge_node accepted.
+constexpr const char* kOperatorCommands = "operator_commands";
+// unik_search/Measurement: operator observations (confirm/reject) for the estimator.
+constexpr const char* kOperatorObservations = "operator_observations";
 // unik_search/RobotState: the robot's progress (world_node in simulation).
 constexpr const char* kRobotState = "robot_state";
 // unik_search/GroundTruth (world_node, latched): targets and start cells.

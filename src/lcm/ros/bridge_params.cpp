@@ -92,6 +92,10 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   p.team_measurements = readTopic(reader, "bridge/publishers/team_measurements", p.team_measurements);
   p.robot_state = readTopic(reader, "bridge/subscribers/robot_state", p.robot_state);
   p.mission_state = readTopic(reader, "bridge/subscribers/mission_state", p.mission_state);
+  p.operator_commands = readTopic(reader, "bridge/publishers/operator_commands", p.operator_commands);
+  p.operator_observations = readTopic(reader, "bridge/publishers/operator_observations", p.operator_observations);
+  reader.getInRange("bridge/operator_max_age", &p.operator_max_age_s, 1.0, 86400.0);
+  reader.getInRange("bridge/operator_max_skew", &p.operator_max_skew_s, 0.0, 3600.0);
   reader.getNonEmpty("bridge/services/integrated_log", &p.integrated_log_service);
 
   const std::string invalid = teamLinkParams(p, 1).validate();
@@ -122,6 +126,8 @@ unik::team::TeamLinkParams teamLinkParams(const BridgeParams& p, int64_t boot_ep
   link.reoffer_suppress_s = p.reoffer_suppress_s;
   link.max_epochs_per_robot = p.max_epochs_per_robot;
   link.source_expiry_s = p.source_expiry_s;
+  link.operator_max_age_s = p.operator_max_age_s;
+  link.operator_max_skew_s = p.operator_max_skew_s;
   return link;
 }
 

@@ -8,6 +8,7 @@
 #include <unik_search/GetIntegrated.h>
 
 #include "unik_search/core/action.hpp"
+#include "unik_search/core/operator_observation.hpp"
 #include "unik_search/lcm/boot_epoch.hpp"
 #include "unik_search/lcm/durable_log.hpp"
 #include "unik_search/ros/conversions.hpp"
@@ -78,6 +79,8 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
   delivery_nh_ = nh_;
   delivery_nh_.setCallbackQueue(&delivery_queue_);
   team_pub_ = advertise<unik_search::Measurement>(delivery_nh_, params_.team_measurements);
+  operator_pub_ = advertise<unik_search::OperatorCommand>(delivery_nh_, params_.operator_commands);
+  observation_pub_ = advertise<unik_search::Measurement>(delivery_nh_, params_.operator_observations);
   log_client_ = delivery_nh_.serviceClient<unik_search::GetIntegrated>(params_.integrated_log_service);
   integrated_sub_ = delivery_nh_.subscribe(params_.integrated.topic,
                                            static_cast<uint32_t>(params_.integrated.queue_size),
@@ -155,6 +158,7 @@ void LcmBridgeNode::restoreFromDurableLog() {
   uint64_t restored = 0, own = 0;
   for (size_t i = 0; i < log.measurements.size(); ++i) {
     const unik::team::TeamMeasurement& m = log.measurements[i];
+    if (unik::isOperatorObservation(m.measurement)) continue;  // never shared
     if (!link_.restore(log.packets[i], &error)) {
       ROS_WARN("durable log %s: robot %d sequence %lu not restored: %s", params_.durable_log.c_str(),
                m.measurement.agent_id, static_cast<unsigned long>(m.measurement.sequence), error.c_str());
@@ -212,6 +216,8 @@ void LcmBridgeNode::shareOwn(const unik_search::Measurement& msg, const char* so
   }
   unik::Measurement m;
   fromMessage(msg, &m);
+  // Each robot makes its own from the operator's command: never shared.
+  if (unik::isOperatorObservation(m)) return;
   const Admission admission = own_ledger_.admit(m, msg.boot_epoch);
   switch (admission.verdict) {
     case Verdict::kDuplicate:
@@ -248,7 +254,32 @@ void LcmBridgeNode::shareOwn(const unik_search::Measurement& msg, const char* so
   if (from_stream) ++own_from_stream_;
 }
 
+void LcmBridgeNode::handOffOperator() {
+  unik::team::OperatorCommand c;
+  while (link_.popOperatorCommand(&c)) {
+    unik_search::OperatorCommand msg;
+    msg.header.stamp.fromNSec(static_cast<uint64_t>(std::max<int64_t>(c.sender_utime, 0)) * 1000);
+    msg.command = static_cast<uint8_t>(c.kind);
+    msg.sender_id = c.sender_id;
+    msg.sequence = c.sequence;
+    msg.robot_id = c.robot_id;
+    msg.confidence = c.confidence;
+    msg.cells.assign(c.cells.begin(), c.cells.end());
+    operator_pub_.publish(msg);
+    ROS_INFO("robot %d: operator %d's command %ld: %s", params_.robot_id, c.sender_id,
+             static_cast<long>(c.sequence), unik::team::describe(c).c_str());
+    if (c.kind != unik::team::OperatorCommand::Kind::kConfirm && c.kind != unik::team::OperatorCommand::Kind::kReject) {
+      continue;
+    }
+    unik_search::Measurement observation;
+    if (toMessage(unik::team::operatorObservationFor(c, params_.robot_id), params_.grid, &observation)) {
+      observation_pub_.publish(observation);
+    }
+  }
+}
+
 void LcmBridgeNode::handOff() {
+  handOffOperator();
   const double now = ros::WallTime::now().toSec();
   unik::team::TeamMeasurement tm;
   while (link_.popPeerMeasurement(&tm)) {
@@ -356,6 +387,12 @@ void LcmBridgeNode::diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& st
   status.add("awaiting integration", pending_.load());
   status.add("estimator restarts seen", estimator_restarts_.load());
   status.add("duplicates dropped", s.duplicates());
+  status.add("operator commands accepted", s.operator_accepted);
+  status.add("operator sequence", s.operator_sequence);
+  status.add("operator duplicates", s.operator_duplicates);
+  status.add("operator commands re-sent", s.operator_resent);
+  addCounts(status, "operator commands rejected", s.operator_rejected);
+  if (!s.operator_last_rejected.empty()) status.add("operator command last rejected", s.operator_last_rejected);
   addCounts(status, "rejected unauthenticated", s.rejected_unauthenticated);
   addCounts(status, "rejected outside the team", s.rejected_foreign);
 }
@@ -429,6 +466,11 @@ std::string LcmBridgeNode::statsJson() const {
          ", \"awaiting_integration\": " + std::to_string(pending_.load()) +
          ", \"estimator_restarts\": " + std::to_string(estimator_restarts_.load()) +
          ", \"duplicates_dropped\": " + std::to_string(s.duplicates()) +
+         ", \"operator_accepted\": " + std::to_string(s.operator_accepted) +
+         ", \"operator_sequence\": " + std::to_string(s.operator_sequence) +
+         ", \"operator_duplicates\": " + std::to_string(s.operator_duplicates) +
+         ", \"operator_resent\": " + std::to_string(s.operator_resent) +
+         ", \"operator_rejected\": " + unik::team::countsJson(s.operator_rejected) +
          ", \"rejected\": " + unik::team::countsJson(s.rejectedAll()) + ", \"peers\": " + peers + "}\n";
 }
 

@@ -3,7 +3,7 @@
 // generator: records of [mode:1][channel:1][length:2, big-endian][bytes].
 // mode bit 0 set: the harness signs the bytes with kFuzzKey first (a valid
 // tag, so mutations reach decoding and validation); channel: 0 measurement,
-// 1 heartbeat, 2 request, else an unknown channel.
+// 1 heartbeat, 2 request, 3 operator command, else an unknown channel.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -52,6 +52,7 @@ inline std::string channelName(uint8_t index) {
     case 0: return p.measurementChannel();
     case 1: return p.heartbeatChannel();
     case 2: return p.requestChannel();
+    case 3: return p.operatorChannel();
     default: return "OTHER";
   }
 }

@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include <unik_lcm/heartbeat_t.hpp>
+#include <unik_lcm/operator_command_t.hpp>
 #include <unik_lcm/measurement_t.hpp>
 #include <unik_lcm/request_t.hpp>
 
@@ -68,12 +69,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
     RejectReason reason;
     for (PacketKind kind : {PacketKind::kMeasurement, PacketKind::kHeartbeat, PacketKind::kRequest,
-                            PacketKind::kEstimatorConfig}) {
+                            PacketKind::kEstimatorConfig, PacketKind::kOperatorCommand}) {
       if (!checkPacket(kind, bytes.data(), bytes.size(), &reason, nullptr)) continue;
       switch (kind) {
         case PacketKind::kMeasurement: checkDecodes<unik_lcm::measurement_t>(bytes.data(), bytes.size()); break;
         case PacketKind::kHeartbeat: checkDecodes<unik_lcm::heartbeat_t>(bytes.data(), bytes.size()); break;
         case PacketKind::kRequest: checkDecodes<unik_lcm::request_t>(bytes.data(), bytes.size()); break;
+        case PacketKind::kOperatorCommand:
+          checkDecodes<unik_lcm::operator_command_t>(bytes.data(), bytes.size());
+          break;
         case PacketKind::kEstimatorConfig: break;
       }
     }

@@ -56,6 +56,12 @@ struct BridgeParams {
   // executive_node), state from executive_node's mission_state (0 without one).
   TopicParams robot_state{topics::kRobotState, 10, false};
   TopicParams mission_state{"mission_state", 10, false};
+  // Accepted operator commands (executive_node, planner_node) and the
+  // operator observations confirm/reject become (estimator_node).
+  TopicParams operator_commands{topics::kOperatorCommands, 100, false};
+  TopicParams operator_observations{topics::kOperatorObservations, 100, false};
+  double operator_max_age_s = 60.0;   // [s] older operator commands are refused (stale_command)
+  double operator_max_skew_s = 5.0;   // [s] so are commands this far ahead of the robot's clock
   std::string integrated_log_service = topics::kIntegratedLog;
 };
 // robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, mission_file, bridge/*.

@@ -32,6 +32,7 @@
 #include <unik_search/IntegratedMeasurement.h>
 #include <unik_search/Measurement.h>
 #include <unik_search/MissionState.h>
+#include <unik_search/OperatorCommand.h>
 #include <unik_search/RobotState.h>
 
 #include "unik_search/lcm/lcm_transport.hpp"
@@ -59,6 +60,8 @@ class LcmBridgeNode {
   void diagnosePeer(int robot, diagnostic_updater::DiagnosticStatusWrapper& status);
   // Delivery queue.
   void handOff();
+  // Accepted operator commands to ROS (delivery queue).
+  void handOffOperator();
   void onIntegrated(const unik_search::IntegratedMeasurement::ConstPtr& msg);
   void redeliver();
   // Fetches the estimator's integrated measurements from next_index_ (up_to
@@ -104,6 +107,7 @@ class LcmBridgeNode {
   std::atomic<uint64_t> handed_again_{0};
   std::atomic<uint64_t> estimator_restarts_{0};
   ros::Publisher team_pub_;
+  ros::Publisher operator_pub_, observation_pub_;
   ros::Subscriber integrated_sub_;
   ros::ServiceClient log_client_;
   ros::WallTimer handoff_timer_;
