@@ -26,6 +26,7 @@
 #include <unik_search/MeasureRequest.h>
 #include <unik_search/Measurement.h>
 #include <unik_search/MissionState.h>
+#include <unik_search/OperatorCommand.h>
 #include <unik_search/RobotState.h>
 #include <unik_search/SensingAction.h>
 
@@ -201,6 +202,62 @@ TEST(Executive, PauseStopsTheRobotAndResumeContinues) {
   EXPECT_FALSE(call("/robot_0/executive/resume", &message));
   EXPECT_TRUE(waitFor([&] { return r.measurements.size() >= measured + 3; }, 30.0)) << "no progress after resume";
   EXPECT_NE(r.mission->state, unik_search::MissionState::PAUSED);
+}
+
+// The operator's commands as lcm_bridge_node hands them over
+// (operator_commands): the planner never again chooses an action standing
+// in a no-go cell after the one under way; a pause for this robot stops it
+// within the action under way (at most one measurement after the command),
+// a pause for another robot changes nothing, and resume continues.
+TEST(Executive, OperatorCommandsPauseResumeAndNoGo) {
+  Robot0& r = robot0();
+  static ros::NodeHandle nh;
+  ros::Publisher commands = nh.advertise<unik_search::OperatorCommand>("/robot_0/operator_commands", 10);
+  ASSERT_TRUE(waitFor([&] { return commands.getNumSubscribers() >= 2; }, 10.0)) << "executive and planner";
+  int64_t sequence = 100;
+  auto send = [&](uint8_t kind, int robot, std::vector<int> cells) {
+    unik_search::OperatorCommand c;
+    c.header.stamp = ros::Time::now();
+    c.command = kind;
+    c.sequence = ++sequence;
+    c.robot_id = robot;
+    c.cells = std::move(cells);
+    commands.publish(c);
+  };
+  // The first and last columns and the bottom row: 16 of the 36 cells.
+  std::set<int> no_go;
+  for (int i = 0; i < 6; ++i) no_go.insert({i, 6 * i, 6 * i + 5});
+  const size_t actions_before = r.actions.size();
+  send(unik_search::OperatorCommand::NOGO_ADD, unik_search::OperatorCommand::ALL_ROBOTS,
+       std::vector<int>(no_go.begin(), no_go.end()));
+  ASSERT_TRUE(waitFor([&] { return r.actions.size() >= actions_before + 8; }, 60.0)) << "no progress";
+  // The action decided before the command arrived may stand in one; none after.
+  for (size_t i = actions_before + 1; i < r.actions.size(); ++i) {
+    EXPECT_EQ(no_go.count(r.actions[i].action.cell), 0u) << "action " << i << " stands in no-go cell "
+                                                        << r.actions[i].action.cell;
+  }
+  const size_t measured_at_nogo = r.measurements.size();
+
+  send(unik_search::OperatorCommand::PAUSE, 1, {});  // another robot: ignored
+  EXPECT_FALSE(waitFor([&] { return r.mission->state == unik_search::MissionState::PAUSED; }, 1.0));
+  const size_t measured_before_pause = r.measurements.size();
+  send(unik_search::OperatorCommand::PAUSE, 0, {});
+  ASSERT_TRUE(waitFor([&] { return r.mission->state == unik_search::MissionState::PAUSED; }, 5.0));
+  EXPECT_EQ(r.mission->reason, "paused by the operator");
+  waitFor([] { return false; }, 1.5);
+  EXPECT_LE(r.measurements.size(), measured_before_pause + 1) << "more than the action under way after pause";
+  const size_t paused_count = r.measurements.size();
+  EXPECT_FALSE(waitFor([&] { return r.measurements.size() > paused_count; }, 1.5)) << "measured while paused";
+
+  send(unik_search::OperatorCommand::RESUME, unik_search::OperatorCommand::ALL_ROBOTS, {});
+  EXPECT_TRUE(waitFor([&] { return r.measurements.size() >= paused_count + 3; }, 30.0)) << "no progress after resume";
+  EXPECT_NE(r.mission->state, unik_search::MissionState::PAUSED);
+  // No measurement after the no-go command was taken standing in a no-go cell
+  // (the first may belong to the action under way when it came).
+  for (size_t i = measured_at_nogo; i < r.measurements.size(); ++i) {
+    EXPECT_EQ(no_go.count(r.measurements[i].action.cell), 0u) << "measurement " << i;
+  }
+  send(unik_search::OperatorCommand::NOGO_CLEAR, unik_search::OperatorCommand::ALL_ROBOTS, {});
 }
 
 TEST(Executive, AbortStopsTheMissionForGood) {
