@@ -8,8 +8,9 @@ posterior; lcm-logplayer into a running team member; the harness cleans up
 when killed. FieldTestRos (ROS backend: a master, field_robot.launch and
 lcm_bridge_node per robot) also kills an estimator mid-run and checks the
 respawned one continues with the same belief, and runs the real-robot path
-(--executive: executive + sim base, blocked cells, 10% aborted goals). About
-150 s (agent) and 240 s + 250 s (ros).
+(--executive: executive + sim base, blocked cells, 10% aborted goals) and an
+operator's commands (pause/resume, no-go cells, reject) under 30% loss.
+About 150 s (agent) and 240 s + 250 s + 90 s (ros).
 
 test_field_test.py [--junit FILE] [unittest args, e.g. FieldTestRos]"""
 import json
@@ -290,6 +291,30 @@ class FieldTestRos(FieldTestBase):
             self.assertTrue({5, 17, 40} & set(entry["unreachable_cells"]) or entry["goals_aborted"] > 0, entry)
             aborted += entry["goals_aborted"]
         self.assertGreater(aborted, 0, "10% aborts and blocked cells abort some goals")
+
+    def test_operator_pauses_a_robot_marks_no_go_cells_and_rejects_a_cell_under_loss(self):
+        # Issue 12: an operator in one more namespace, 30% loss on every
+        # robot. Robot 1 paused then resumed; the 2x2 block 44,45,54,55 made
+        # no-go; cell 0 rejected (a corner cell: the assertion is that it ends
+        # below the support threshold on every robot and that every robot
+        # logged the operator observation, i.e. the command reached each one
+        # despite the loss, first-hand or re-sent by a teammate).
+        script = self.out / "operator.txt"
+        script.write_text("at 6 no-go add 44,45,54,55\nat 8 pause 1\nat 10 reject 0\nat 20 resume 1\n")
+        summary, output = self.field_test("--robots", "3", "--executive", "--loss", "0.3", "--measurements", "25",
+                                          "--operator-script", str(script), expect_rc=None, timeout=150)
+        self.assertIn("operator pause 1 at", output)
+        operator = summary["operator"]
+        self.assertTrue(all(c["sent"] for c in operator["commands"]), operator)
+        for r in range(3):
+            entry = operator["robots"][str(r)]
+            self.assertEqual(entry["measurements_in_no_go_cells"], 0, f"robot {r}: {entry}")
+            self.assertEqual(entry["operator_observations_logged"], 1, f"robot {r}: {entry}")
+            self.assertTrue(entry["honoured"], f"robot {r}: {entry}")
+        self.assertLessEqual(operator["robots"]["1"]["measurements_while_paused"], 1, operator)
+        self.assertTrue(operator["honoured"], operator)
+        self.assert_team_converged(summary, range(3), recovered=False)
+        self.assertEqual(summary["robots"]["1"]["measurements_own"], 25)
 
     def test_three_robots_thirty_percent_loss_all_recover(self):
         summary, _ = self.field_test("--robots", "3", "--loss", "0.3", "--seed", "2")
