@@ -48,6 +48,16 @@ class LogTest : public ::testing::Test {
     return out;
   }
 
+  // A new log at path_ for `method` (the fixture's config), not synced.
+  std::unique_ptr<DurableLogWriter> freshLog(InferenceMethod method) {
+    std::remove(path_.c_str());
+    config_.inference = method;
+    std::string error;
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, false, nullptr, &error);
+    EXPECT_TRUE(writer) << error;
+    return writer;
+  }
+
   testing::Scene scene_;
   Rng rng_{8};
   Authenticator auth_{testing::testKey(), testing::testMission()};
@@ -89,11 +99,9 @@ TEST_F(LogTest, ReloadsEverythingAppendedAndContinues) {
 
 TEST_F(LogTest, RebuildsTheBeliefTheRobotHadToOneInABillion) {
   for (InferenceMethod method : {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu}) {
-    std::remove(path_.c_str());
-    config_.inference = method;
     std::string error;
-    auto writer = DurableLogWriter::open(path_, config_, &auth_, false, nullptr, &error);
-    ASSERT_TRUE(writer) << error;
+    auto writer = freshLog(method);
+    ASSERT_TRUE(writer);
     auto robot = makeEstimator(method, config_.grid, config_.params);
     auto halfway = robot->clone();
     const auto all = measurements(45);
@@ -424,11 +432,9 @@ TEST_F(LogTest, OperatorObservationsAreLoggedAndReplayed) {
   confirm.cells = {5};  // no target there (targets 12, 47, 83)
   for (InferenceMethod method :
        {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu, InferenceMethod::kOccupancy}) {
-    std::remove(path_.c_str());
-    config_.inference = method;
     std::string error;
-    auto writer = DurableLogWriter::open(path_, config_, &auth_, false, nullptr, &error);
-    ASSERT_TRUE(writer) << error;
+    auto writer = freshLog(method);
+    ASSERT_TRUE(writer);
     auto robot = makeEstimator(method, config_.grid, config_.params);
     auto without = makeEstimator(method, config_.grid, config_.params);
     std::vector<TeamMeasurement> all = measurements(30);
