@@ -1,5 +1,5 @@
 // Writes the fuzzer's seed corpus into DIR: well-formed, signed
-// measurements, heartbeats and requests (fuzz_format.hpp records), plus
+// measurements, heartbeats, requests and operator commands (fuzz_format.hpp records), plus
 // sequences that make the link answer requests.
 #include <sys/stat.h>
 
@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include <unik_lcm/heartbeat_t.hpp>
+#include <unik_lcm/operator_command_t.hpp>
 #include <unik_lcm/request_t.hpp>
 
 #include "fuzz_format.hpp"
@@ -72,6 +73,25 @@ int main(int argc, char** argv) {
   rq.ranges.resize(1);
   rq.ranges[0] = {1, 1001, 0, 4};
 
+  // Operator commands stamped at the harness's clock (1 us, then 0.4 s per
+  // record), so that they pass the staleness check: no-go, pause, reject.
+  std::vector<std::vector<uint8_t>> commands;
+  for (int k = 0; k < 3; ++k) {
+    unik_lcm::operator_command_t c{};
+    c.version = unik_lcm::operator_command_t::VERSION;
+    c.sender_id = 0;
+    c.sequence = k + 1;
+    c.sender_utime = 1 + 400000 * k;
+    c.command = k == 0 ? unik_lcm::operator_command_t::NOGO_ADD
+              : k == 1 ? unik_lcm::operator_command_t::PAUSE
+                       : unik_lcm::operator_command_t::REJECT;
+    c.robot_id = k == 1 ? 2 : unik_lcm::operator_command_t::ALL_ROBOTS;
+    c.confidence = k == 2 ? 0.99 : 0.0;
+    c.cells = k == 0 ? std::vector<int32_t>{3, 4} : k == 2 ? std::vector<int32_t>{9} : std::vector<int32_t>{};
+    c.num_cells = static_cast<int16_t>(c.cells.size());
+    commands.push_back(encode(c));
+  }
+
   std::vector<std::vector<uint8_t>> inputs;
   for (const auto& m : measurements) {
     inputs.emplace_back();
@@ -87,6 +107,9 @@ int main(int argc, char** argv) {
   fuzz::appendRecord(&inputs.back(), true, 2, encode(rq));
   fuzz::appendRecord(&inputs.back(), true, 0, measurements[0]);
   fuzz::appendRecord(&inputs.back(), false, 0, measurements[1]);  // unsigned: bad_mac
+  inputs.emplace_back();  // the operator's commands, one twice
+  for (const auto& c : commands) fuzz::appendRecord(&inputs.back(), true, 3, c);
+  fuzz::appendRecord(&inputs.back(), true, 3, commands[0]);
   for (size_t i = 0; i < inputs.size(); ++i) {
     std::ofstream out(dir + "/seed_" + std::to_string(i), std::ios::binary);
     out.write(reinterpret_cast<const char*>(inputs[i].data()), static_cast<std::streamsize>(inputs[i].size()));
