@@ -8,6 +8,7 @@
 #include <unik_search/GetIntegrated.h>
 
 #include "unik_search/core/action.hpp"
+#include "unik_search/core/operator_observation.hpp"
 #include "unik_search/lcm/boot_epoch.hpp"
 #include "unik_search/lcm/durable_log.hpp"
 #include "unik_search/ros/conversions.hpp"
@@ -78,6 +79,8 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
   delivery_nh_ = nh_;
   delivery_nh_.setCallbackQueue(&delivery_queue_);
   team_pub_ = advertise<unik_search::Measurement>(delivery_nh_, params_.team_measurements);
+  operator_pub_ = advertise<unik_search::OperatorCommand>(delivery_nh_, params_.operator_commands);
+  observation_pub_ = advertise<unik_search::Measurement>(delivery_nh_, params_.operator_observations);
   log_client_ = delivery_nh_.serviceClient<unik_search::GetIntegrated>(params_.integrated_log_service);
   integrated_sub_ = delivery_nh_.subscribe(params_.integrated.topic,
                                            static_cast<uint32_t>(params_.integrated.queue_size),
@@ -91,6 +94,11 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
       params_.measurements.topic, static_cast<uint32_t>(params_.measurements.queue_size),
       [this](const unik_search::Measurement::ConstPtr& msg) { shareOwn(*msg, "measurements", false); },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  robot_state_sub_ = nh_.subscribe(params_.robot_state.topic, static_cast<uint32_t>(params_.robot_state.queue_size),
+                                   &LcmBridgeNode::onRobotState, this);
+  mission_state_sub_ = nh_.subscribe(params_.mission_state.topic,
+                                     static_cast<uint32_t>(params_.mission_state.queue_size),
+                                     &LcmBridgeNode::onMissionState, this);
   watch_.watch(own_sub_, "this robot's sensing (world_node or a detector)");
   watch_.watch(integrated_sub_, "this robot's estimator_node");
 
@@ -150,6 +158,7 @@ void LcmBridgeNode::restoreFromDurableLog() {
   uint64_t restored = 0, own = 0;
   for (size_t i = 0; i < log.measurements.size(); ++i) {
     const unik::team::TeamMeasurement& m = log.measurements[i];
+    if (unik::isOperatorObservation(m.measurement)) continue;  // never shared
     if (!link_.restore(log.packets[i], &error)) {
       ROS_WARN("durable log %s: robot %d sequence %lu not restored: %s", params_.durable_log.c_str(),
                m.measurement.agent_id, static_cast<unsigned long>(m.measurement.sequence), error.c_str());
@@ -163,6 +172,34 @@ void LcmBridgeNode::restoreFromDurableLog() {
   }
   ROS_INFO("restored %lu measurements (%lu own) from %s: teammates that lack them get them again",
            static_cast<unsigned long>(restored), static_cast<unsigned long>(own), params_.durable_log.c_str());
+}
+
+void LcmBridgeNode::onRobotState(const unik_search::RobotState::ConstPtr& msg) {
+  if (msg->robot_id != params_.robot_id) return;  // a teammate's (single-master simulation)
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    status_.pose_valid = true;
+    status_.x = msg->pose.position.x;
+    status_.y = msg->pose.position.y;
+    status_.yaw = yawOf(msg->pose);
+  }
+  publishStatus();
+}
+
+void LcmBridgeNode::onMissionState(const unik_search::MissionState::ConstPtr& msg) {
+  if (msg->robot_id != params_.robot_id) return;
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    // heartbeat_t numbers the executive's states from 1 (0: no executive).
+    status_.mission_state = msg->state <= unik_search::MissionState::FAILED ? msg->state + 1
+                                                                             : unik::team::kMissionStateUnknown;
+  }
+  publishStatus();
+}
+
+void LcmBridgeNode::publishStatus() {
+  std::lock_guard<std::mutex> lock(status_mutex_);
+  link_.setOwnStatus(status_);
 }
 
 void LcmBridgeNode::shareOwn(const unik_search::Measurement& msg, const char* source, bool from_stream) {
@@ -179,6 +216,8 @@ void LcmBridgeNode::shareOwn(const unik_search::Measurement& msg, const char* so
   }
   unik::Measurement m;
   fromMessage(msg, &m);
+  // Each robot makes its own from the operator's command: never shared.
+  if (unik::isOperatorObservation(m)) return;
   const Admission admission = own_ledger_.admit(m, msg.boot_epoch);
   switch (admission.verdict) {
     case Verdict::kDuplicate:
@@ -215,7 +254,32 @@ void LcmBridgeNode::shareOwn(const unik_search::Measurement& msg, const char* so
   if (from_stream) ++own_from_stream_;
 }
 
+void LcmBridgeNode::handOffOperator() {
+  unik::team::OperatorCommand c;
+  while (link_.popOperatorCommand(&c)) {
+    unik_search::OperatorCommand msg;
+    msg.header.stamp.fromNSec(static_cast<uint64_t>(std::max<int64_t>(c.sender_utime, 0)) * 1000);
+    msg.command = static_cast<uint8_t>(c.kind);
+    msg.sender_id = c.sender_id;
+    msg.sequence = c.sequence;
+    msg.robot_id = c.robot_id;
+    msg.confidence = c.confidence;
+    msg.cells.assign(c.cells.begin(), c.cells.end());
+    operator_pub_.publish(msg);
+    ROS_INFO("robot %d: operator %d's command %ld: %s", params_.robot_id, c.sender_id,
+             static_cast<long>(c.sequence), unik::team::describe(c).c_str());
+    if (c.kind != unik::team::OperatorCommand::Kind::kConfirm && c.kind != unik::team::OperatorCommand::Kind::kReject) {
+      continue;
+    }
+    unik_search::Measurement observation;
+    if (toMessage(unik::team::operatorObservationFor(c, params_.robot_id), params_.grid, &observation)) {
+      observation_pub_.publish(observation);
+    }
+  }
+}
+
 void LcmBridgeNode::handOff() {
+  handOffOperator();
   const double now = ros::WallTime::now().toSec();
   unik::team::TeamMeasurement tm;
   while (link_.popPeerMeasurement(&tm)) {
@@ -323,6 +387,12 @@ void LcmBridgeNode::diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& st
   status.add("awaiting integration", pending_.load());
   status.add("estimator restarts seen", estimator_restarts_.load());
   status.add("duplicates dropped", s.duplicates());
+  status.add("operator commands accepted", s.operator_accepted);
+  status.add("operator sequence", s.operator_sequence);
+  status.add("operator duplicates", s.operator_duplicates);
+  status.add("operator commands re-sent", s.operator_resent);
+  addCounts(status, "operator commands rejected", s.operator_rejected);
+  if (!s.operator_last_rejected.empty()) status.add("operator command last rejected", s.operator_last_rejected);
   addCounts(status, "rejected unauthenticated", s.rejected_unauthenticated);
   addCounts(status, "rejected outside the team", s.rejected_foreign);
 }
@@ -347,6 +417,16 @@ void LcmBridgeNode::diagnosePeer(int robot, diagnostic_updater::DiagnosticStatus
   status.add("gaps", peer.gaps);
   status.add("heartbeats", peer.heartbeats);
   status.add("requests", peer.requests);
+  if (peer.has_status) {
+    status.add("mission state", unik::team::missionStateName(peer.status.mission_state));
+    status.add("measurements own", peer.status.measurements_own);
+    status.add("operator sequence", peer.status.operator_sequence);
+    if (peer.status.pose_valid) {
+      status.addf("pose [m, m, rad]", "%.2f %.2f %.3f", peer.status.x, peer.status.y, peer.status.yaw);
+    } else {
+      status.add("pose [m, m, rad]", "unknown");
+    }
+  }
   if (ago >= 0.0) {
     status.addf("last heard [s ago]", "%.1f", ago);
   } else {
@@ -363,7 +443,10 @@ std::string LcmBridgeNode::statsJson() const {
     peers += std::string(sep) + "\"" + std::to_string(id) + "\": {\"received\": " + std::to_string(p.received) +
              ", \"duplicates\": " + std::to_string(p.duplicates) + ", \"gaps\": " + std::to_string(p.gaps) +
              ", \"heartbeats\": " + std::to_string(p.heartbeats) + ", \"requests\": " + std::to_string(p.requests) +
-             ", \"last_heard_utime\": " + std::to_string(p.last_heard_us) + ", \"rejected\": " +
+             ", \"last_heard_utime\": " + std::to_string(p.last_heard_us) +
+             ", \"mission_state\": \"" + unik::team::missionStateName(p.status.mission_state) +
+             "\", \"measurements_own\": " + std::to_string(p.status.measurements_own) +
+             ", \"operator_sequence\": " + std::to_string(p.status.operator_sequence) + ", \"rejected\": " +
              unik::team::countsJson(p.rejected) + "}";
     sep = ", ";
   }
@@ -383,6 +466,11 @@ std::string LcmBridgeNode::statsJson() const {
          ", \"awaiting_integration\": " + std::to_string(pending_.load()) +
          ", \"estimator_restarts\": " + std::to_string(estimator_restarts_.load()) +
          ", \"duplicates_dropped\": " + std::to_string(s.duplicates()) +
+         ", \"operator_accepted\": " + std::to_string(s.operator_accepted) +
+         ", \"operator_sequence\": " + std::to_string(s.operator_sequence) +
+         ", \"operator_duplicates\": " + std::to_string(s.operator_duplicates) +
+         ", \"operator_resent\": " + std::to_string(s.operator_resent) +
+         ", \"operator_rejected\": " + unik::team::countsJson(s.operator_rejected) +
          ", \"rejected\": " + unik::team::countsJson(s.rejectedAll()) + ", \"peers\": " + peers + "}\n";
 }
 

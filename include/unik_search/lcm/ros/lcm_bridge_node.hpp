@@ -31,6 +31,9 @@
 #include <ros/ros.h>
 #include <unik_search/IntegratedMeasurement.h>
 #include <unik_search/Measurement.h>
+#include <unik_search/MissionState.h>
+#include <unik_search/OperatorCommand.h>
+#include <unik_search/RobotState.h>
 
 #include "unik_search/lcm/lcm_transport.hpp"
 #include "unik_search/lcm/ros/bridge_params.hpp"
@@ -57,6 +60,8 @@ class LcmBridgeNode {
   void diagnosePeer(int robot, diagnostic_updater::DiagnosticStatusWrapper& status);
   // Delivery queue.
   void handOff();
+  // Accepted operator commands to ROS (delivery queue).
+  void handOffOperator();
   void onIntegrated(const unik_search::IntegratedMeasurement::ConstPtr& msg);
   void redeliver();
   // Fetches the estimator's integrated measurements from next_index_ (up_to
@@ -69,6 +74,10 @@ class LcmBridgeNode {
   void shareOwn(const unik_search::Measurement& msg, const char* source, bool from_stream);
   void restoreFromDurableLog();
   std::string statsJson() const;
+  // Main queue: what the next heartbeats say of this robot.
+  void onRobotState(const unik_search::RobotState::ConstPtr& msg);
+  void onMissionState(const unik_search::MissionState::ConstPtr& msg);
+  void publishStatus();
 
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
@@ -98,6 +107,7 @@ class LcmBridgeNode {
   std::atomic<uint64_t> handed_again_{0};
   std::atomic<uint64_t> estimator_restarts_{0};
   ros::Publisher team_pub_;
+  ros::Publisher operator_pub_, observation_pub_;
   ros::Subscriber integrated_sub_;
   ros::ServiceClient log_client_;
   ros::WallTimer handoff_timer_;
@@ -105,6 +115,9 @@ class LcmBridgeNode {
   std::unique_ptr<ros::AsyncSpinner> delivery_spinner_;
 
   ros::Subscriber own_sub_;
+  ros::Subscriber robot_state_sub_, mission_state_sub_;
+  std::mutex status_mutex_;
+  unik::team::RobotStatus status_;  // guarded by status_mutex_
   diagnostic_updater::Updater diagnostics_;
   ros::WallTimer diagnostics_timer_;
   PublisherWatch watch_;
