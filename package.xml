@@ -28,6 +28,8 @@
   <depend>actionlib_msgs</depend>
   <depend>move_base_msgs</depend>
   <exec_depend>rosbag</exec_depend>
+  <!-- ground_station.launch -->
+  <exec_depend>rviz</exec_depend>
   <depend>eigen</depend>
 
   <build_depend>message_generation</build_depend>

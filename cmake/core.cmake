@@ -19,6 +19,7 @@ set(UNIK_CORE_SOURCES
   src/core/sensor.cpp
   src/core/sensor_file.cpp
   src/core/team_sim.cpp
+  src/core/team_view.cpp
   src/core/unik.cpp
   src/core/world.cpp)
 

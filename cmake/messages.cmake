@@ -10,8 +10,10 @@ add_message_files(
     MeasureReply.msg
     MeasureRequest.msg
     MissionState.msg
+    PeerStatus.msg
     RobotState.msg
-    SensingAction.msg)
+    SensingAction.msg
+    TeamStatus.msg)
 add_service_files(
   DIRECTORY srv
   FILES

@@ -7,6 +7,7 @@ add_library(unik_ros
   src/ros/estimator_node.cpp
   src/ros/executive_node.cpp
   src/ros/lockstep_sim.cpp
+  src/ros/markers.cpp
   src/ros/measurement_journal.cpp
   src/ros/measurement_ledger.cpp
   src/ros/node_util.cpp
@@ -16,7 +17,9 @@ add_library(unik_ros
   src/ros/sim_base.cpp
   src/ros/sim_base_node.cpp
   src/ros/sim_world.cpp
+  src/ros/status_board.cpp
   src/ros/team_relay.cpp
+  src/ros/team_view.cpp
   src/ros/world_node.cpp)
 target_include_directories(unik_ros PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(unik_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${CATKIN_DEVEL_PREFIX}/include)
@@ -26,7 +29,7 @@ add_dependencies(unik_ros ${PROJECT_NAME}_generate_messages_cpp)
 unik_target_options(unik_ros)
 
 set(UNIK_ROS_NODES world_node estimator_node planner_node team_relay_node demo_monitor_node
-  executive_node sim_base_node)
+  executive_node sim_base_node team_view_node)
 foreach(node ${UNIK_ROS_NODES})
   add_executable(${node} src/nodes/${node}.cpp)
   target_link_libraries(${node} unik_ros)
@@ -38,3 +41,8 @@ find_package(benchmark REQUIRED)
 add_executable(unik_ros_bench src/ros/bench/unik_ros_bench.cpp)
 target_link_libraries(unik_ros_bench unik_ros benchmark::benchmark)
 unik_target_options(unik_ros_bench)
+
+# scripts/run unik_status: the ground station's status board in a terminal.
+add_executable(unik_status src/tools/unik_status.cpp)
+target_link_libraries(unik_status unik_ros)
+unik_target_options(unik_status)

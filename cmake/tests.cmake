@@ -10,6 +10,7 @@ catkin_add_gtest(unik_core_tests
   test/core/test_occupancy.cpp
   test/core/test_planner.cpp
   test/core/test_team_sim.cpp
+  test/core/test_team_view.cpp
   test/core/test_experiment.cpp
   test/core/test_sensor_model.cpp
   test/test_main.cpp)
@@ -113,6 +114,7 @@ add_dependencies(unik_perception_tests unik_detect)
 # Master-free unit tests: conversions, admission, the simulated world.
 catkin_add_gtest(unik_ros_tests
   test/ros/test_conversions.cpp
+  test/ros/test_ground_station.cpp
   test/ros/test_intake.cpp
   test/ros/test_sim_base.cpp
   test/ros/test_sim_world.cpp
@@ -181,6 +183,13 @@ unik_lcm_rpath(unik_restart_rostest)
 catkin_run_tests_target(lcm field_test_ros lcm-field_test_ros.xml
   COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-field_test_ros.xml FieldTestRos"
   DEPENDENCIES unik_lcm_tool unik_replay lcm_bridge_node ${UNIK_ROS_NODES} ${PROJECT_NAME}_generate_messages_py)
+
+# The ground station as a person sees it (root, Xvfb, RViz, tmux; about 60 s):
+# ground_station.launch against a 3-robot field test, a screenshot's pixels
+# and unik_status in a tmux pane (test/ground_station/test_ground_station.py).
+catkin_run_tests_target(ground_station view ground_station-view.xml
+  COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/ground_station-view.xml ground_station rviz_and_status_board --timeout 90 -- ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/ground_station/test_ground_station.py"
+  DEPENDENCIES unik_lcm_tool unik_keygen lcm_bridge_node unik_status ${UNIK_ROS_NODES} ${PROJECT_NAME}_generate_messages_py)
 
 # --- perception in ROS: detector_node's conversions and frame processing
 # (no master), detector_node and world_node's camera mode (rostest) ---

@@ -88,7 +88,7 @@ bridge:
   tick_period: 0.02              # [s] the LCM thread publishes this often
   handoff_period: 0.01           # [s] teammates' measurements go to team_measurements this often
   redeliver_period: 1.0          # [s] hands over again what the estimator does not hold after this
-  peer_stale_after: 5.0          # [s] a teammate silent this long is STALE on /diagnostics
+  peer_stale_after: 5.0          # [s] a teammate silent this long is STALE on /diagnostics and team_status
   max_epochs_per_robot: 64       # restarts of one teammate tracked; beyond, the least recently active is evicted
   source_expiry: 60.0            # [s] a source nobody advertised this long is no longer requested
   boot_counter_file: ''          # persisted start counter of the boot epoch ('' : ROS_HOME/unik_search/robot_ID_boot_counter)
@@ -107,5 +107,6 @@ bridge:
     integrated_measurements: {topic: integrated_measurements, queue_size: 1000}
   publishers:
     team_measurements: {topic: team_measurements, queue_size: 1000}
+    team_status: {topic: team_status, queue_size: 1, latch: true}  # every teammate at 1 Hz (ground station)
   services:
     integrated_log: integrated_log

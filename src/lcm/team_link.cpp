@@ -22,9 +22,9 @@ std::string TeamLinkParams::validate() const {
   if (team_size < 1 || team_size > std::numeric_limits<int16_t>::max()) {
     return "team_size must be in [1, 32767]";
   }
-  if (robot_id < 0 || robot_id >= team_size) {
-    return "robot_id " + std::to_string(robot_id) + " is not in the team of " +
-           std::to_string(team_size);
+  if (robot_id < -1 || robot_id >= team_size) {
+    return "robot_id " + std::to_string(robot_id) + " is neither in the team of " +
+           std::to_string(team_size) + " nor -1 (an observer)";
   }
   if (boot_epoch <= 0) return "boot_epoch must be positive";
   const std::string grid_error = grid.validate();
@@ -56,6 +56,22 @@ std::string TeamLinkParams::validate() const {
     return "sequence_window must be in [1, 2^31)";
   }
   return {};
+}
+
+void HeartbeatLoss::note(int64_t boot_epoch, int64_t counter) {
+  if (heard == 0 || boot_epoch != epoch) {
+    epoch = boot_epoch;
+    first = counter;
+    heard = 0;
+  }
+  last = counter;
+  ++heard;
+}
+
+double HeartbeatLoss::loss() const {
+  if (heard < 2 || last < first) return -1.0;
+  const double sent = static_cast<double>(last - first + 1);
+  return std::clamp(1.0 - static_cast<double>(heard) / sent, 0.0, 1.0);
 }
 
 uint64_t LinkStats::duplicates() const {
@@ -172,6 +188,10 @@ bool TeamLink::offerOwn(const Measurement& m, int64_t boot_epoch, int64_t sender
                         TeamMeasurement* sent, std::string* error) {
   if (boot_epoch < 0) {
     *error = "boot epoch " + std::to_string(boot_epoch) + " is negative";
+    return false;
+  }
+  if (params_.observer()) {
+    *error = "an observer (robot_id -1) takes no measurements of its own";
     return false;
   }
   if (m.agent_id != params_.robot_id) {
@@ -405,6 +425,7 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
   PeerStats& peer = stats_.peers[robot];
   ++peer.heartbeats;
   peer.last_heard_us = now_us;
+  peer.heartbeat_loss.note(msg.boot_epoch, msg.counter);
   for (const unik_lcm::source_count_t& s : msg.sources) {
     // Own measurements never come back from the network (echoes are dropped).
     if (s.robot_id == params_.robot_id) continue;
@@ -548,6 +569,12 @@ void TeamLink::tick(int64_t now_us, PacketSink& sink) {
                                                  static_cast<double>(now_us - last_tick_us_));
     }
     last_tick_us_ = now_us;
+    // An observer sends nothing: it never queues own measurements and
+    // answers no requests (the robots re-offer to each other, so it hears those too).
+    if (params_.observer()) {
+      reoffers_.clear();
+      return;
+    }
     while (!outbound_.empty()) {
       out.push_back({&meas_channel_, std::move(outbound_.front()), Out::kOwn});
       outbound_.pop_front();

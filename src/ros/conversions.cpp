@@ -189,9 +189,10 @@ bool fromMessage(const unik_search::GroundTruth& msg, unik::World* world,
   return true;
 }
 
-bool toOccupancyGrid(const BeliefState& belief, nav_msgs::OccupancyGrid* msg) {
+bool toOccupancyGrid(const BeliefState& belief, nav_msgs::OccupancyGrid* msg, int lo, int hi) {
   const unik::GridGeometry& grid = belief.grid;
   if (!grid.validate().empty() || belief.mean.size() != grid.cellCount()) return false;
+  if (lo < 0 || hi > 100 || lo >= hi) return false;
   msg->info.resolution = static_cast<float>(grid.cell_size_m);
   msg->info.width = static_cast<uint32_t>(grid.width);
   msg->info.height = static_cast<uint32_t>(grid.height);
@@ -201,7 +202,7 @@ bool toOccupancyGrid(const BeliefState& belief, nav_msgs::OccupancyGrid* msg) {
   for (int i = 0; i < grid.cellCount(); ++i) {
     const double m = belief.mean[i];
     const double clipped = std::isfinite(m) ? std::clamp(m, 0.0, 1.0) : 0.0;
-    msg->data[i] = static_cast<int8_t>(std::lround(100.0 * clipped));
+    msg->data[i] = static_cast<int8_t>(lo + std::lround((hi - lo) * clipped));
   }
   return true;
 }

@@ -710,6 +710,65 @@ TEST(TeamScenario, AnAdversaryChangesNoBelief) {
   }
 }
 
+TEST_F(TeamLinkTest, EstimatesLinkLossFromHeartbeatCounters) {
+  TeamLink peer(testing::linkParams(1, 3), auth);
+  CollectingSink sink;
+  // Heartbeats 0..9, one per second; 2, 5 and 6 are lost on the way.
+  for (int k = 0; k < 10; ++k) {
+    sink.packets.clear();
+    peer.tick(100 + int64_t{k} * 1000000, sink);
+    ASSERT_EQ(sink.packets.size(), 1u);
+    if (k == 2 || k == 5 || k == 6) continue;
+    receive(sink.packets[0].second, sink.packets[0].first);
+    if (k == 0) EXPECT_EQ(link.stats().peers.at(1).heartbeat_loss.loss(), -1.0) << "one heartbeat: unknown";
+  }
+  const HeartbeatLoss& loss = link.stats().peers.at(1).heartbeat_loss;
+  EXPECT_EQ(loss.heard, 7u);
+  EXPECT_DOUBLE_EQ(loss.loss(), 3.0 / 10.0);
+  EXPECT_EQ(link.stats().peers.at(2).heartbeat_loss.loss(), -1.0) << "never heard";
+}
+
+TEST(HeartbeatLossEstimate, ANewEpochRestartsTheCount) {
+  HeartbeatLoss loss;
+  loss.note(5, 0);
+  loss.note(5, 3);  // 1 and 2 lost: 2 of 4
+  EXPECT_DOUBLE_EQ(loss.loss(), 0.5);
+  loss.note(9, 0);  // the peer restarted
+  EXPECT_EQ(loss.loss(), -1.0);
+  loss.note(9, 1);
+  EXPECT_DOUBLE_EQ(loss.loss(), 0.0);
+}
+
+TEST_F(TeamLinkTest, AnObserverReceivesEverythingAndSendsNothing) {
+  TeamLink observer(testing::linkParams(-1, 3), auth);
+  EXPECT_TRUE(observer.params().observer());
+  EXPECT_EQ(observer.stats().peers.size(), 3u) << "every robot of the team is a peer";
+  TeamLink robot(testing::linkParams(1, 3), auth);
+  TeamMeasurement sent;
+  std::string error;
+  ASSERT_TRUE(robot.offerOwn(scene.sense(1, 0, rng), 7, &sent, &error)) << error;
+  CollectingSink from_robot;
+  robot.tick(100, from_robot);  // the measurement and a heartbeat
+  ASSERT_EQ(from_robot.packets.size(), 2u);
+  for (const auto& [channel, bytes] : from_robot.packets) {
+    observer.onPacket(channel, bytes.data(), bytes.size(), 200);
+  }
+  TeamMeasurement out;
+  ASSERT_TRUE(observer.popPeerMeasurement(&out));
+  EXPECT_EQ(out.measurement.agent_id, 1);
+  EXPECT_EQ(observer.stats().peers.at(1).heartbeats, 1u);
+  // Own measurements are refused, and no tick publishes anything, even after
+  // a request that asks for what it holds.
+  EXPECT_FALSE(observer.offerOwn(scene.sense(0, 1, rng), 7, &sent, &error));
+  EXPECT_NE(error.find("observer"), std::string::npos) << error;
+  const auto ask = testing::signedPacket(requestOf(2, 300, {{1, sent.boot_epoch, 0, 1}}), "UNIK_TEAM_REQUEST", auth);
+  observer.onPacket("UNIK_TEAM_REQUEST", ask.data(), ask.size(), 300);
+  CollectingSink from_observer;
+  for (int k = 0; k < 5; ++k) observer.tick(400 + int64_t{k} * 1000000, from_observer);
+  EXPECT_TRUE(from_observer.packets.empty());
+  EXPECT_EQ(observer.stats().heartbeats_sent, 0u);
+}
+
 }  // namespace
 }  // namespace team
 }  // namespace unik

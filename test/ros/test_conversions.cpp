@@ -278,4 +278,18 @@ TEST(HeatMap, ScalesTheClippedMeanToPercentRowMajorFromTheOrigin) {
   EXPECT_EQ(msg.data, expected);
 }
 
+
+TEST(HeatMap, AValueRangeMapsZeroToLoAndOneToHi) {
+  BeliefState b = someBelief();
+  b.mean << 0.0, 0.5, 1.0, 2.0, -1.0, 0.004, 0.006, 0.999, std::numeric_limits<double>::quiet_NaN(), 0.25,
+      0.75, 0.1;
+  nav_msgs::OccupancyGrid msg;
+  ASSERT_TRUE(unik_ros::toOccupancyGrid(b, &msg, 1, 98));
+  // 1 + round(97 m), m clipped to [0, 1] (NaN: 0).
+  const std::vector<int8_t> expected{1, 50, 98, 98, 1, 1, 2, 98, 1, 25, 74, 11};
+  EXPECT_EQ(msg.data, expected);
+  EXPECT_FALSE(unik_ros::toOccupancyGrid(b, &msg, 5, 5));
+  EXPECT_FALSE(unik_ros::toOccupancyGrid(b, &msg, -1, 50));
+  EXPECT_FALSE(unik_ros::toOccupancyGrid(b, &msg, 0, 101));
+}
 }  // namespace

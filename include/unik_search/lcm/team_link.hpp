@@ -24,6 +24,8 @@ namespace unik {
 namespace team {
 
 struct TeamLinkParams {
+  // -1: an observer (a ground station): it receives and checks everything and
+  // sends nothing (no heartbeats, requests or re-offers; no own measurements).
   int robot_id = 0;
   int team_size = 1;
   // > 0: numbers this robot's heartbeats and requests; later boots must have
@@ -53,6 +55,7 @@ struct TeamLinkParams {
   int64_t sequence_window = int64_t{1} << 20;  // accepted: seq < contiguous + window
 
   std::string validate() const;
+  bool observer() const { return robot_id == -1; }
   std::string measurementChannel() const { return channel_prefix + "_MEAS"; }
   std::string heartbeatChannel() const { return channel_prefix + "_HEARTBEAT"; }
   std::string requestChannel() const { return channel_prefix + "_REQUEST"; }
@@ -62,6 +65,20 @@ using Counts = std::map<std::string, uint64_t>;
 // {"reason": n, ...}: counts as a JSON object (stats files, diagnostics).
 std::string countsJson(const Counts& counts);
 
+// A peer's heartbeat counters run 0, 1, 2, ... within one boot epoch, so the
+// counters between the first and the last one heard that never arrived were
+// lost on the way (or refused). Counts the peer's latest epoch only.
+struct HeartbeatLoss {
+  int64_t epoch = 0;
+  int64_t first = 0;   // counter of the first heartbeat heard in `epoch`
+  int64_t last = -1;   // counter of the latest one
+  uint64_t heard = 0;  // heartbeats heard in `epoch`
+  // One accepted heartbeat (counters increase within an epoch; a new epoch restarts the count).
+  void note(int64_t boot_epoch, int64_t counter);
+  // Estimated share of its heartbeats lost, in [0, 1]; -1 while fewer than 2 were heard.
+  double loss() const;
+};
+
 struct PeerStats {
   uint64_t received = 0;    // measurements taken by this peer, first copies, handed on
   uint64_t duplicates = 0;  // further copies, dropped
@@ -69,6 +86,7 @@ struct PeerStats {
   uint64_t heartbeats = 0;
   uint64_t requests = 0;
   int64_t last_heard_us = 0;  // [us since 1970] its last heartbeat or request; 0: never
+  HeartbeatLoss heartbeat_loss;  // link loss estimate from its heartbeat counters
   Counts rejected;            // authenticated packets of this peer dropped, by reason
 };
 

@@ -75,9 +75,11 @@ bool toMessage(const unik::World& world, const std::vector<int>& robot_start_cel
 bool fromMessage(const unik_search::GroundTruth& msg, unik::World* world,
                  std::vector<int>* robot_start_cells);
 
-// The posterior mean as an occupancy grid: 0 (no target) .. 100 (target),
-// the mean clipped to [0, 1]; origin at the map origin, one grid cell per
-// occupancy cell. Fails when the mean does not match the grid.
-bool toOccupancyGrid(const BeliefState& belief, nav_msgs::OccupancyGrid* msg);
+// The posterior mean as an occupancy grid: `lo` (no target) .. `hi`
+// (target), the mean clipped to [0, 1] and rounded; origin at the map
+// origin, one grid cell per occupancy cell. Fails when the mean does not
+// match the grid or not 0 <= lo < hi <= 100. The ground station uses 1..98,
+// the full blue-to-red ramp of RViz's costmap scheme (0 is drawn transparent).
+bool toOccupancyGrid(const BeliefState& belief, nav_msgs::OccupancyGrid* msg, int lo = 0, int hi = 100);
 
 }  // namespace unik_ros

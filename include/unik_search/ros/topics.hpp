@@ -31,6 +31,14 @@ constexpr const char* kGroundTruth = "ground_truth";
 constexpr const char* kGroundTruthMarkers = "ground_truth_markers";
 // visualization_msgs/MarkerArray (world_node): robots, their paths and FOVs.
 constexpr const char* kRobotMarkers = "robot_markers";
+// unik_search/TeamStatus (lcm_bridge_node, 1 Hz): what the bridge knows of each teammate.
+constexpr const char* kTeamStatus = "team_status";
+// visualization_msgs/MarkerArray (team_view_node, ground station): robots from
+// heartbeats and measurements, likely targets with their probability.
+constexpr const char* kTeamMarkers = "team_markers";
+// nav_msgs/OccupancyGrid (team_view_node): the team belief on the full colour
+// ramp of RViz's costmap scheme (1 = blue: 0, 98 = red: 1).
+constexpr const char* kTeamHeatmap = "team_heatmap";
 // Camera (RealSense names; world_node's camera mode publishes them, detector_node reads them):
 // sensor_msgs/Image, rectified colour (bgr8, rgb8, bgra8, rgba8 or mono8).
 constexpr const char* kCameraImage = "camera/color/image_raw";

@@ -22,7 +22,8 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   reader.require("team_size", &p.team_size);
   reader.checkRange("team_size", p.team_size, 1, 1024);
   reader.require("robot_id", &p.robot_id);
-  reader.checkRange("robot_id", p.robot_id, 0, p.team_size - 1);
+  // -1: an observer (the ground station) that receives everything and sends nothing.
+  reader.checkRange("robot_id", p.robot_id, -1, p.team_size - 1);
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);
   const int max_rows = unik::ActionSet(p.grid, p.sensor.fov).maxFovSize();
@@ -56,7 +57,9 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
     const char* ros_home = std::getenv("ROS_HOME");
     const char* home = std::getenv("HOME");
     const std::string base = ros_home ? ros_home : std::string(home ? home : "/tmp") + "/.ros";
-    p.boot_counter_file = base + "/unik_search/robot_" + std::to_string(p.robot_id) + "_boot_counter";
+    p.boot_counter_file = base + "/unik_search/" +
+                          (p.robot_id < 0 ? std::string("observer") : "robot_" + std::to_string(p.robot_id)) +
+                          "_boot_counter";
   }
 
   reader.getInRange("bridge/receive_buffer_bytes", &p.receive_buffer_bytes, 65536, 1 << 30);
@@ -84,12 +87,16 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   reader.getInRange("bridge/max_epochs_per_robot", &p.max_epochs_per_robot, 1, 100000);
   reader.getInRange("bridge/source_expiry", &p.source_expiry_s, 1.0, 86400.0);
   reader.get("bridge/durable_log", &p.durable_log);
+  if (p.robot_id < 0 && !p.durable_log.empty()) {
+    reader.fail("bridge/durable_log", "is set, but an observer (robot_id -1) keeps no durable log");
+  }
   reader.get("bridge/stats_file", &p.stats_file);
   reader.getAtLeast("bridge/warn_period", &p.warn_period_s, 0.0);
   reader.getAtLeast("bridge/no_publisher_warning", &p.no_publisher_warning_s, 0.0);
   p.measurements = readTopic(reader, "bridge/subscribers/measurements", p.measurements);
   p.integrated = readTopic(reader, "bridge/subscribers/integrated_measurements", p.integrated);
   p.team_measurements = readTopic(reader, "bridge/publishers/team_measurements", p.team_measurements);
+  p.team_status = readTopic(reader, "bridge/publishers/team_status", p.team_status);
   reader.getNonEmpty("bridge/services/integrated_log", &p.integrated_log_service);
 
   const std::string invalid = teamLinkParams(p, 1).validate();

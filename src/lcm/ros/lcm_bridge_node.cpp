@@ -87,14 +87,21 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
   redeliver_timer_ = delivery_nh_.createWallTimer(ros::WallDuration(params_.redeliver_period_s),
                                                   [this](const ros::WallTimerEvent&) { redeliver(); });
 
-  own_sub_ = nh_.subscribe<unik_search::Measurement>(
-      params_.measurements.topic, static_cast<uint32_t>(params_.measurements.queue_size),
-      [this](const unik_search::Measurement::ConstPtr& msg) { shareOwn(*msg, "measurements", false); },
-      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  watch_.watch(own_sub_, "this robot's sensing (world_node or a detector)");
-  watch_.watch(integrated_sub_, "this robot's estimator_node");
+  const bool observer = params_.robot_id < 0;
+  if (!observer) {  // an observer takes no measurements of its own
+    own_sub_ = nh_.subscribe<unik_search::Measurement>(
+        params_.measurements.topic, static_cast<uint32_t>(params_.measurements.queue_size),
+        [this](const unik_search::Measurement::ConstPtr& msg) { shareOwn(*msg, "measurements", false); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    watch_.watch(own_sub_, "this robot's sensing (world_node or a detector)");
+  }
+  watch_.watch(integrated_sub_, observer ? "the team's (observer) estimator_node" : "this robot's estimator_node");
 
-  diagnostics_.setHardwareID("robot_" + std::to_string(params_.robot_id));
+  status_pub_ = advertise<unik_search::TeamStatus>(nh_, params_.team_status);
+  status_timer_ = nh_.createWallTimer(ros::WallDuration(1.0),
+                                      [this](const ros::WallTimerEvent&) { status_pub_.publish(teamStatus()); });
+
+  diagnostics_.setHardwareID(observer ? std::string("observer") : "robot_" + std::to_string(params_.robot_id));
   diagnostics_.add("lcm bridge", this, &LcmBridgeNode::diagnoseLink);
   for (int j = 0; j < params_.team_size; ++j) {
     if (j == params_.robot_id) continue;
@@ -107,6 +114,7 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
   transport_->start(params_.tick_period_s);
   delivery_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &delivery_queue_);
   delivery_spinner_->start();
+  if (observer) ROS_INFO("observer bridge (robot_id -1): receives the whole team, sends nothing");
   ROS_INFO("lcm bridge for robot %d of %d on %s (LCM %s), mission %s, boot epoch %ld, budget %.0f bytes/s",
            params_.robot_id, params_.team_size, url_.c_str(), unik::team::lcmVersionInfo().c_str(),
            params_.mission.idHex().c_str(),
@@ -353,6 +361,33 @@ void LcmBridgeNode::diagnosePeer(int robot, diagnostic_updater::DiagnosticStatus
     status.add("last heard [s ago]", "never");
   }
   addCounts(status, "rejected", peer.rejected);
+}
+
+unik_search::TeamStatus LcmBridgeNode::teamStatus() const {
+  const unik::team::LinkStats s = link_.stats();
+  const int64_t now_us = unik::team::nowMicros();
+  unik_search::TeamStatus msg;
+  msg.header.stamp = ros::Time::now();
+  msg.robot_id = params_.robot_id;
+  msg.team_size = params_.team_size;
+  msg.peer_stale_after = params_.peer_stale_s;
+  for (const auto& [id, peer] : s.peers) {
+    unik_search::PeerStatus p;
+    p.robot_id = id;
+    p.heard = peer.last_heard_us > 0;
+    p.heard_ago = p.heard ? 1e-6 * static_cast<double>(now_us - peer.last_heard_us) : 0.0;
+    p.stale = !p.heard || p.heard_ago > params_.peer_stale_s;
+    p.received = peer.received;
+    p.duplicates = peer.duplicates;
+    p.gaps = peer.gaps;
+    p.heartbeats = peer.heartbeats;
+    for (const auto& [reason, n] : peer.rejected) p.rejected += n;
+    p.link_loss = peer.heartbeat_loss.loss();
+    p.mission_state_name = "unknown";
+    p.measurements_own = -1;
+    msg.peers.push_back(p);
+  }
+  return msg;
 }
 
 std::string LcmBridgeNode::statsJson() const {

@@ -16,7 +16,7 @@ namespace unik_ros {
 constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=1";
 
 struct BridgeParams {
-  int robot_id = 0;
+  int robot_id = 0;  // -1: an observer (ground station): receives everything, sends nothing
   int team_size = 1;
   unik::GridGeometry grid;
   unik::SensorModel sensor;  // its field of view bounds the rows of a measurement
@@ -52,6 +52,7 @@ struct BridgeParams {
   TopicParams measurements{topics::kMeasurements, 100, false};
   TopicParams integrated{topics::kIntegratedMeasurements, 1000, false};
   TopicParams team_measurements{topics::kTeamMeasurements, 1000, false};
+  TopicParams team_status{topics::kTeamStatus, 1, true};  // unik_search/TeamStatus at 1 Hz
   std::string integrated_log_service = topics::kIntegratedLog;
 };
 // robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, mission_file, bridge/*.

@@ -31,6 +31,7 @@
 #include <ros/ros.h>
 #include <unik_search/IntegratedMeasurement.h>
 #include <unik_search/Measurement.h>
+#include <unik_search/TeamStatus.h>
 
 #include "unik_search/lcm/lcm_transport.hpp"
 #include "unik_search/lcm/ros/bridge_params.hpp"
@@ -69,6 +70,8 @@ class LcmBridgeNode {
   void shareOwn(const unik_search::Measurement& msg, const char* source, bool from_stream);
   void restoreFromDurableLog();
   std::string statsJson() const;
+  // Every teammate as the link knows it now (team_status).
+  unik_search::TeamStatus teamStatus() const;
 
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
@@ -105,6 +108,8 @@ class LcmBridgeNode {
   std::unique_ptr<ros::AsyncSpinner> delivery_spinner_;
 
   ros::Subscriber own_sub_;
+  ros::Publisher status_pub_;
+  ros::WallTimer status_timer_;
   diagnostic_updater::Updater diagnostics_;
   ros::WallTimer diagnostics_timer_;
   PublisherWatch watch_;

@@ -1,0 +1,68 @@
+<launch>
+  <!-- The ground station: a laptop on the team's LAN with its own ROS master.
+       Under the namespace team/: lcm_bridge_node as an observer (robot_id -1:
+       receives and checks everything, sends nothing), the team estimator
+       (robot_id -1, the robots' method from the same config), team_view_node
+       (markers and heat map) and RViz with launch/rviz/ground_station.rviz.
+         roslaunch unik_search ground_station.launch team_size:=3 team_key:=team.key mission:=mission grid:=16x16
+       The status board in a terminal (also over ssh): scripts/run unik_status.
+       docs/ground_station.md -->
+  <arg name="team_size" doc="number of robots in the team"/>
+  <arg name="team_key" doc="team key file (chmod 600), the robots' one"/>
+  <arg name="mission" default="" doc="mission file, the robots' one ('' : 'mission' next to team_key)"/>
+  <arg name="mission_file"
+       value="$(eval arg('mission') or ((arg('team_key').rsplit('/', 1)[0] + '/mission') if '/' in arg('team_key') else 'mission'))"/>
+  <arg name="config" default="$(find unik_search)/config/robot/default.yaml" doc="the robots' config"/>
+  <arg name="sensor" default="$(find unik_search)/config/sensor/paper.yaml" doc="the robots' sensor file"/>
+  <arg name="view_config" default="$(find unik_search)/config/ground_station/view.yaml"/>
+  <arg name="grid" default="" doc="WxH cells: overrides grid/width and grid/height of the config"/>
+  <arg name="cell_size" default="" doc="[m] overrides grid/cell_size of the config"/>
+  <arg name="lcm_url" default="udpm://239.255.76.67:7667?ttl=1" doc="the team's LCM URL"/>
+  <arg name="peer_stale_after" default="" doc="[s] overrides bridge/peer_stale_after: robots not heard this long are greyed"/>
+  <arg name="rviz" default="true" doc="start RViz"/>
+  <arg name="rviz_config" default="$(find unik_search)/launch/rviz/ground_station.rviz"/>
+  <arg name="output" default="log" doc="log or screen"/>
+
+  <arg name="grid_width" value="$(eval str(arg('grid')).split('x')[0] if arg('grid') else '')"/>
+  <arg name="grid_height" value="$(eval str(arg('grid')).split('x')[1] if arg('grid') else '')"/>
+
+  <group ns="team">
+    <node pkg="unik_search" type="lcm_bridge_node" name="lcm_bridge" output="$(arg output)"
+          respawn="true" respawn_delay="0.5">
+      <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam command="load" file="$(arg config)"/>
+      <param name="robot_id" value="-1"/>
+      <param name="team_size" value="$(arg team_size)"/>
+      <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
+      <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
+      <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
+      <param if="$(eval arg('peer_stale_after') != '')" name="bridge/peer_stale_after" type="double"
+             value="$(arg peer_stale_after)"/>
+      <param name="lcm_url" value="$(arg lcm_url)"/>
+      <param name="team_key_file" value="$(arg team_key)"/>
+      <param name="mission_file" value="$(arg mission_file)"/>
+      <param name="bridge/durable_log" value=""/>
+    </node>
+    <node pkg="unik_search" type="estimator_node" name="estimator" output="$(arg output)" required="true">
+      <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam command="load" file="$(arg config)"/>
+      <param name="robot_id" value="-1"/>
+      <param name="team_size" value="$(arg team_size)"/>
+      <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
+      <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
+      <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
+      <param name="estimator/durable_log/path" value=""/>
+    </node>
+    <node pkg="unik_search" type="team_view_node" name="view" output="$(arg output)" required="true">
+      <rosparam command="load" file="$(arg sensor)"/>
+      <rosparam command="load" file="$(arg config)"/>
+      <rosparam command="load" file="$(arg view_config)"/>
+      <param name="team_size" value="$(arg team_size)"/>
+      <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
+      <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
+      <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
+    </node>
+  </group>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" output="$(arg output)"
+        args="-d $(arg rviz_config)"/>
+</launch>

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Run by test_ground_station.py as scripts/field_test's extra namespace
+# (--adversary): the ground station as a person at a laptop would run it.
+# capture.sh OUT TEAM_KEY MISSION TEAM_SIZE GRID SHOT_AFTER_S
+# Starts its own ROS master, ground_station.launch (RViz on an Xvfb screen
+# of 1400x900) and unik_status in a tmux pane; after SHOT_AFTER_S it writes
+# OUT/screenshot.png (import -window root) and OUT/board.txt (tmux
+# capture-pane), then stops everything it started.
+set -u
+out="$1" key="$2" mission="$3" team_size="$4" grid="$5" shot_after="$6"
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+mkdir -p "$out"
+# shellcheck disable=SC1091
+source "$root/scripts/common.sh"
+unik_env
+export ROS_MASTER_URI=http://127.0.0.1:11390 ROS_IP=127.0.0.1 ROS_HOME="$out/ros_home"
+export ROSCONSOLE_STDOUT_LINE_BUFFERED=1
+unset ROS_HOSTNAME
+
+inner() {
+  roslaunch -p 11390 --screen unik_search ground_station.launch team_size:="$team_size" team_key:="$key" \
+    mission:="$mission" grid:="$grid" peer_stale_after:=3 > "$out/launch.txt" 2>&1 &
+  local launch=$!
+  local sock="$out/tmux.sock"
+  tmux -S "$sock" new-session -d -x 110 -y 24 "$root/scripts/run unik_status; sleep 60"
+  sleep "$shot_after"
+  import -window root "$out/screenshot.png"
+  tmux -S "$sock" capture-pane -p -t 0 > "$out/board.txt"
+  tmux -S "$sock" kill-server
+  kill -INT "$launch"
+  wait "$launch"
+}
+export -f inner
+export out key mission team_size grid shot_after root
+xvfb-run -a -s "-screen 0 1400x900x24" bash -c inner
+echo "capture.sh: done"

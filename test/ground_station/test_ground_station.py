@@ -1,0 +1,120 @@
+#!/usr/bin/env python3
+"""ground_station.launch as a person sees it, against a running 3-robot field
+test (scripts/field_test, ROS backend, network namespaces): the ground station
+runs in the field test's extra namespace (test/ground_station/capture.sh)
+with RViz on Xvfb and unik_status in a tmux pane. Robot 2 is killed early,
+so the station must draw it greyed. Checks the screenshot's pixels (the heat
+map's colour ramp covers the grid's square; robots 0 and 1 in their colours;
+robot 2's colour absent), that RViz logged no error, and that the board
+shows every robot and its state. About 60 s.
+
+test_ground_station.py [unittest args]"""
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "scripts"))
+import unik_netns  # noqa: E402
+
+GRID_CELLS = 16      # 16x16 cells of 15 m: 240 m, the view ground_station.rviz centres
+VIEW_SCALE = 3.1     # [px/m] of ground_station.rviz
+SHOT_AFTER_S = 21    # robot 2 dies at about 8 s, is stale 3 s later
+
+
+def read_rgb(path):
+    """The image as an int array (height, width, 3), through ImageMagick."""
+    size = subprocess.run(["identify", "-format", "%w %h", str(path)], stdout=subprocess.PIPE, text=True,
+                          check=True).stdout.split()
+    width, height = int(size[0]), int(size[1])
+    raw = subprocess.run(["convert", str(path), "-depth", "8", "rgb:-"], stdout=subprocess.PIPE, check=True).stdout
+    return np.frombuffer(raw, np.uint8).reshape(height, width, 3).astype(int)
+
+
+def classify(img):
+    """Pixel counts by colour, and the bounding box of the heat map's ramp pixels."""
+    r, g, b = img[:, :, 0], img[:, :, 1], img[:, :, 2]
+    # RViz's costmap ramp (values 1..98: red up, blue down, no green) at
+    # alpha 0.85 over the grey background.
+    ramp = (g < 30) & (r + b > 170)
+    ys, xs = np.nonzero(ramp)
+    box = [int(xs.min()), int(ys.min()), int(xs.max()), int(ys.max())] if len(xs) else [0, 0, -1, -1]
+    return {
+        "ramp": int(ramp.sum()), "box": box,
+        "robot0": int(((b > 120) & (g > 70) & (r < 90) & (b > g + 30)).sum()),     # (0.12, 0.47, 0.71)
+        "robot1": int(((r > 170) & (g > 60) & (g < 170) & (b < 70)).sum()),        # (1.0, 0.5, 0.05)
+        "robot2": int(((g > 110) & (r < 100) & (b < 100) & (g > r + 50)).sum()),   # (0.17, 0.63, 0.17)
+    }
+
+
+class GroundStationView(unittest.TestCase):
+    def setUp(self):
+        problem = unik_netns.check_privileges()
+        for tool in ("xvfb-run", "import", "tmux", "rviz"):
+            if not problem and shutil.which(tool) is None:
+                problem = f"{tool} is not installed (scripts/setup installs xvfb, imagemagick, tmux, rviz)"
+        if problem:
+            if os.environ.get("CI") == "true":
+                self.fail(f"the ground station test cannot run under CI: {problem}")
+            self.skipTest(problem)
+        self.tmp = tempfile.TemporaryDirectory(prefix="unik_gs_")
+        self.out = Path(self.tmp.name)
+        self.keep = os.environ.get("UNIK_GS_KEEP")  # a folder: the run's files are copied there
+
+    def tearDown(self):
+        if hasattr(self, "tmp"):
+            if self.keep:
+                shutil.copytree(self.out, self.keep, dirs_exist_ok=True)
+            self.tmp.cleanup()
+
+    def test_rviz_and_status_board_show_the_team(self):
+        gs = self.out / "gs"
+        capture = (f"{ROOT / 'test' / 'ground_station' / 'capture.sh'} {gs} {self.out / 'team.key'} "
+                   f"{self.out / 'mission'} 3 {GRID_CELLS}x{GRID_CELLS} {SHOT_AFTER_S}")
+        proc = subprocess.run([str(ROOT / "scripts" / "field_test"), "--robots", "3", "--grid", "16x16",
+                               "--targets", "3", "--measurements", "75", "--rate", "3", "--settle", "5",
+                               "--kill-robot", "2", "--kill-after", "15", "--adversary", capture,
+                               "--out", str(self.out)],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=85)
+        field_output = proc.stdout[-3000:]
+        launch = (gs / "launch.txt").read_text(errors="replace") if (gs / "launch.txt").exists() else ""
+        self.assertTrue((gs / "screenshot.png").exists(),
+                        f"no screenshot\n{field_output}\n--- ground station ---\n{launch[-3000:]}")
+
+        # RViz and our nodes logged no error, and RViz did open our config.
+        errors = [line for line in launch.splitlines() if "ERROR" in line or "FATAL" in line]
+        self.assertEqual(errors, [], launch[-3000:])
+        self.assertIn("ground_station.rviz", launch)
+
+        img = read_rgb(gs / "screenshot.png")
+        self.assertEqual(img.shape, (900, 1400, 3))
+        c = classify(img)
+        # The heat map: ramp pixels fill most of the grid's square (side
+        # 240 m x 3.1 px/m = 744 px; markers on top cover some of it).
+        side = GRID_CELLS * 15.0 * VIEW_SCALE
+        box_w, box_h = c["box"][2] - c["box"][0] + 1, c["box"][3] - c["box"][1] + 1
+        self.assertAlmostEqual(box_w / side, 1.0, delta=0.05, msg=c)
+        self.assertAlmostEqual(box_h / side, 1.0, delta=0.05, msg=c)
+        self.assertGreater(c["ramp"], 0.6 * side * side, c)
+        # Robots 0 and 1 (alive) in their colours; robot 2 (killed, stale) greyed.
+        self.assertGreater(c["robot0"], 100, c)
+        self.assertGreater(c["robot1"], 100, c)
+        self.assertLess(c["robot2"], 20, c)
+
+        # The status board in the tmux pane: every robot, its state, robot 2 stale.
+        board = (gs / "board.txt").read_text()
+        for robot in range(3):
+            self.assertRegex(board, rf"(?m)^{robot} +[a-z]+ ", board)
+        self.assertRegex(board, r"(?m)^2 .*STALE$", board)
+        self.assertRegex(board, r"(?m)^[01] .* ok$", board)
+        self.assertIn("team belief (unik", board)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,148 @@
+// The ground station's pieces without a master: team_view_node's markers and
+// unik_status's board.
+#include <gtest/gtest.h>
+
+#include "unik_search/ros/status_board.hpp"
+#include "unik_search/ros/team_view.hpp"
+
+namespace unik_ros {
+namespace {
+
+unik::GridGeometry grid4x3() {
+  unik::GridGeometry g;
+  g.width = 4;
+  g.height = 3;
+  g.cell_size_m = 10.0;
+  return g;
+}
+
+const visualization_msgs::Marker* find(const visualization_msgs::MarkerArray& a, const std::string& ns, int id) {
+  for (const auto& m : a.markers) {
+    if (m.ns == ns && m.id == id) return &m;
+  }
+  return nullptr;
+}
+
+RobotView liveRobot(int id) {
+  RobotView r;
+  r.robot_id = id;
+  r.heard = true;
+  r.stale = false;
+  r.heard_ago_s = 0.4;
+  r.state = "sensing";
+  r.pose = unik::PlanarPose{25.0, 15.0, 0.0};
+  r.track.path = {4, 5, 6};
+  r.track.measurements = 3;
+  r.fov = {7, 11};
+  return r;
+}
+
+TEST(TeamMarkers, DrawsEachRobotInItsColourAndStaleOnesGreyWithTheTimeSince) {
+  std_msgs::Header header;
+  header.frame_id = "map";
+  RobotView stale = liveRobot(1);
+  stale.stale = true;
+  stale.heard_ago_s = 12.3;
+  const auto markers = teamMarkers(grid4x3(), header, {liveRobot(0), stale}, {}, "unik");
+  ASSERT_FALSE(markers.markers.empty());
+  EXPECT_EQ(markers.markers[0].action, visualization_msgs::Marker::DELETEALL) << "old targets disappear";
+  ASSERT_TRUE(find(markers, "grid", 0));
+
+  const auto* arrow = find(markers, "robots", 0);
+  ASSERT_TRUE(arrow);
+  EXPECT_EQ(arrow->header.frame_id, "map");
+  EXPECT_DOUBLE_EQ(arrow->pose.position.x, 25.0);
+  EXPECT_DOUBLE_EQ(arrow->pose.position.y, 15.0);
+  EXPECT_FLOAT_EQ(arrow->color.r, robotColor(0, 1.0).r);
+  EXPECT_FLOAT_EQ(arrow->color.b, robotColor(0, 1.0).b);
+  const auto* path = find(markers, "paths", 0);
+  ASSERT_TRUE(path);
+  ASSERT_EQ(path->points.size(), 3u);
+  EXPECT_DOUBLE_EQ(path->points[0].x, 5.0);  // cell 4 = (0, 1): centre (5, 15) m
+  EXPECT_DOUBLE_EQ(path->points[0].y, 15.0);
+  const auto* fov = find(markers, "fov", 0);
+  ASSERT_TRUE(fov);
+  EXPECT_EQ(fov->points.size(), 2u);
+  const auto* label = find(markers, "labels", 0);
+  ASSERT_TRUE(label);
+  EXPECT_EQ(label->text, "robot 0: sensing, 3 meas");
+
+  const auto* grey = find(markers, "robots", 1);
+  ASSERT_TRUE(grey);
+  EXPECT_FLOAT_EQ(grey->color.r, grey->color.g) << "grey";
+  EXPECT_FLOAT_EQ(grey->color.g, grey->color.b);
+  EXPECT_EQ(find(markers, "labels", 1)->text, "robot 1: not heard for 12 s");
+}
+
+TEST(TeamMarkers, ARobotWithoutPoseOrPathDrawsNothingAndTargetsCarryTheirProbability) {
+  std_msgs::Header header;
+  RobotView unknown;
+  unknown.robot_id = 2;
+  const auto markers = teamMarkers(grid4x3(), header, {unknown}, {{11, 0.87}, {0, 0.5}}, "occupancy");
+  EXPECT_FALSE(find(markers, "robots", 2));
+  EXPECT_FALSE(find(markers, "paths", 2));
+  EXPECT_FALSE(find(markers, "fov", 2));
+  const auto* first = find(markers, "target_labels", 0);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->text, "p 0.87");
+  EXPECT_DOUBLE_EQ(first->pose.position.x, 35.0);  // cell 11 = (3, 2)
+  EXPECT_DOUBLE_EQ(first->pose.position.y, 25.0);
+  ASSERT_TRUE(find(markers, "targets", 1));
+  EXPECT_EQ(teamMarkers(grid4x3(), header, {}, {{3, 0.25}}, "unik").markers.back().text, "mean 0.25");
+}
+
+unik_search::PeerStatus peer(int id, bool heard, double ago, bool stale, double loss) {
+  unik_search::PeerStatus p;
+  p.robot_id = id;
+  p.heard = heard;
+  p.heard_ago = ago;
+  p.stale = stale;
+  p.link_loss = loss;
+  p.mission_state_name = heard ? "driving" : "unknown";
+  p.measurements_own = heard ? 9 : -1;
+  p.gaps = 2;
+  return p;
+}
+
+TEST(StatusBoard, ShowsEveryRobotItsStateAndTheTeamsRecoveryEstimate) {
+  StatusBoardInput in;
+  in.source = "/team";
+  unik_search::TeamStatus s;
+  s.robot_id = -1;
+  s.team_size = 3;
+  s.peer_stale_after = 5.0;
+  s.peers = {peer(0, true, 0.5, false, 0.25), peer(1, true, 12.0, true, -1.0), peer(2, false, 0.0, true, -1.0)};
+  in.status = s;
+  BeliefState b;
+  b.method = "unik";
+  b.grid = grid4x3();
+  b.mean = Eigen::VectorXd::Zero(12);
+  b.mean[5] = 0.9;
+  b.mean[7] = 0.6;
+  b.support = {5, 7};
+  b.measurements_per_robot = {8, 4, 0};
+  in.belief = b;
+  const std::string board = renderStatusBoard(in);
+  EXPECT_NE(board.find("team of 3, heard by the observer"), std::string::npos) << board;
+  EXPECT_NE(board.find("0      driving          8        9   0.5 s ago   25 %      2 ok"), std::string::npos)
+      << board;
+  EXPECT_NE(board.find("1      driving          4        9  12.0 s ago      ?      2 STALE"), std::string::npos)
+      << board;
+  EXPECT_NE(board.find("2      unknown          0        -        never      ?      2 NEVER HEARD"),
+            std::string::npos)
+      << board;
+  EXPECT_NE(board.find("12 measurements from 2 robots; expected targets 1.5"), std::string::npos) << board;
+  EXPECT_NE(board.find("likely targets: 2  cell 5 (1,1) 0.90, cell 7 (3,1) 0.60"), std::string::npos) << board;
+}
+
+TEST(StatusBoard, SaysWhatIsMissingBeforeAnythingArrived) {
+  StatusBoardInput in;
+  in.source = "/gs";
+  const std::string board = renderStatusBoard(in);
+  EXPECT_NE(board.find("unik_status  /gs"), std::string::npos) << board;
+  EXPECT_NE(board.find("no team_status yet"), std::string::npos) << board;
+  EXPECT_NE(board.find("team belief: none yet"), std::string::npos) << board;
+}
+
+}  // namespace
+}  // namespace unik_ros
