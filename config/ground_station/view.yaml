@@ -3,7 +3,7 @@
 # robots' config and then this file into the node's private namespace.
 view:
   frame_id: map        # frame of the markers and the heat map
-  max_path: 500        # actions drawn per robot (its latest)
+  max_path: 30         # actions drawn per robot (its latest; the whole history is a tangle)
   max_targets: 10      # likely targets (the belief's support) labelled with their probability
   period: 1.0          # [s] markers republished this often (the "not heard for" ages tick)
 no_publisher_warning: 5.0  # [s] after start, warn about inputs without a publisher

@@ -59,12 +59,18 @@ std::string renderStatusBoard(const StatusBoardInput& in) {
     return out;
   }
   const BeliefState& b = *in.belief;
-  double expected = 0.0;
-  for (int i = 0; i < b.mean.size(); ++i) {
-    if (std::isfinite(b.mean[i])) expected += std::clamp(b.mean[i], 0.0, 1.0);
+  out += format("team belief (%s, %.1f s old): %u measurements from %u robots", b.method.c_str(), in.belief_age_s,
+                b.measurementsIntegrated(), b.robotsHeard());
+  if (b.method == "occupancy") {
+    // Only the occupancy filter's mean is a probability per cell: its sum is
+    // the expected number of targets (UnIK's, LU's and NATS's are not).
+    double expected = 0.0;
+    for (int i = 0; i < b.mean.size(); ++i) {
+      if (std::isfinite(b.mean[i])) expected += std::clamp(b.mean[i], 0.0, 1.0);
+    }
+    out += format("; expected targets %.1f", expected);
   }
-  out += format("team belief (%s, %.1f s old): %u measurements from %u robots; expected targets %.1f\n",
-                b.method.c_str(), in.belief_age_s, b.measurementsIntegrated(), b.robotsHeard(), expected);
+  out += "\n";
   const auto targets = unik::likelyTargets(b.mean, b.support, static_cast<size_t>(std::max(in.max_targets, 0)));
   out += format("likely targets: %zu", b.support.size());
   const char* sep = "  ";

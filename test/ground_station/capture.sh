@@ -17,11 +17,11 @@ export ROS_MASTER_URI=http://127.0.0.1:11390 ROS_IP=127.0.0.1 ROS_HOME="$out/ros
 export ROSCONSOLE_STDOUT_LINE_BUFFERED=1
 unset ROS_HOSTNAME
 
-inner() {
+if [ "${7:-}" = "--inner" ]; then  # on the Xvfb display (xvfb-run runs sh: no exported functions)
   roslaunch -p 11390 --screen unik_search ground_station.launch team_size:="$team_size" team_key:="$key" \
     mission:="$mission" grid:="$grid" peer_stale_after:=3 > "$out/launch.txt" 2>&1 &
-  local launch=$!
-  local sock="$out/tmux.sock"
+  launch=$!
+  sock="$out/tmux.sock"
   tmux -S "$sock" new-session -d -x 110 -y 24 "$root/scripts/run unik_status; sleep 60"
   sleep "$shot_after"
   import -window root "$out/screenshot.png"
@@ -29,8 +29,7 @@ inner() {
   tmux -S "$sock" kill-server
   kill -INT "$launch"
   wait "$launch"
-}
-export -f inner
-export out key mission team_size grid shot_after root
-xvfb-run -a -s "-screen 0 1400x900x24" bash -c inner
+  exit 0
+fi
+xvfb-run -a -s "-screen 0 1400x900x24" "$0" "$@" --inner
 echo "capture.sh: done"

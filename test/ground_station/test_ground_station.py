@@ -25,7 +25,12 @@ import unik_netns  # noqa: E402
 
 GRID_CELLS = 16      # 16x16 cells of 15 m: 240 m, the view ground_station.rviz centres
 VIEW_SCALE = 3.1     # [px/m] of ground_station.rviz
-SHOT_AFTER_S = 21    # robot 2 dies at about 8 s, is stale 3 s later
+SHOT_AFTER_S = 21    # robot 2 dies at about 8-16 s, is stale 3 s later
+VIEW_LEFT_PX = 360   # RViz's 3D view starts right of this (the Displays dock's icons are coloured too)
+# RViz's Map display links its palette shader with this message on Mesa
+# (llvmpipe under Xvfb) and then draws the map correctly (the heat map's
+# pixels are asserted below): the one ERROR line allowed.
+MESA_PALETTE_SHADER = "rviz/glsl120/indexed_8bit_image.vert"
 
 
 def read_rgb(path):
@@ -38,13 +43,17 @@ def read_rgb(path):
 
 
 def classify(img):
-    """Pixel counts by colour, and the bounding box of the heat map's ramp pixels."""
+    """Pixel counts by colour in RViz's 3D view (right of the Displays dock,
+    at most 340 px wide in ground_station.rviz's 1400 px window), and the
+    bounding box of the heat map's ramp pixels in screen coordinates."""
+    left = VIEW_LEFT_PX
+    img = img[:, left:, :]
     r, g, b = img[:, :, 0], img[:, :, 1], img[:, :, 2]
     # RViz's costmap ramp (values 1..98: red up, blue down, no green) at
     # alpha 0.85 over the grey background.
     ramp = (g < 30) & (r + b > 170)
     ys, xs = np.nonzero(ramp)
-    box = [int(xs.min()), int(ys.min()), int(xs.max()), int(ys.max())] if len(xs) else [0, 0, -1, -1]
+    box = [int(xs.min()) + left, int(ys.min()), int(xs.max()) + left, int(ys.max())] if len(xs) else [0, 0, -1, -1]
     return {
         "ramp": int(ramp.sum()), "box": box,
         "robot0": int(((b > 120) & (g > 70) & (r < 90) & (b > g + 30)).sum()),     # (0.12, 0.47, 0.71)
@@ -70,7 +79,7 @@ class GroundStationView(unittest.TestCase):
     def tearDown(self):
         if hasattr(self, "tmp"):
             if self.keep:
-                shutil.copytree(self.out, self.keep, dirs_exist_ok=True)
+                shutil.copytree(self.out, self.keep, dirs_exist_ok=True, ignore=shutil.ignore_patterns("*.sock"))
             self.tmp.cleanup()
 
     def test_rviz_and_status_board_show_the_team(self):
@@ -88,7 +97,8 @@ class GroundStationView(unittest.TestCase):
                         f"no screenshot\n{field_output}\n--- ground station ---\n{launch[-3000:]}")
 
         # RViz and our nodes logged no error, and RViz did open our config.
-        errors = [line for line in launch.splitlines() if "ERROR" in line or "FATAL" in line]
+        errors = [line for line in launch.splitlines()
+                  if ("ERROR" in line or "FATAL" in line) and MESA_PALETTE_SHADER not in line]
         self.assertEqual(errors, [], launch[-3000:])
         self.assertIn("ground_station.rviz", launch)
 

@@ -124,15 +124,18 @@ TEST(StatusBoard, ShowsEveryRobotItsStateAndTheTeamsRecoveryEstimate) {
   in.belief = b;
   const std::string board = renderStatusBoard(in);
   EXPECT_NE(board.find("team of 3, heard by the observer"), std::string::npos) << board;
-  EXPECT_NE(board.find("0      driving          8        9   0.5 s ago   25 %      2 ok"), std::string::npos)
+  EXPECT_NE(board.find("0      driving          8        9    0.5 s ago   25 %      2 ok"), std::string::npos)
       << board;
-  EXPECT_NE(board.find("1      driving          4        9  12.0 s ago      ?      2 STALE"), std::string::npos)
+  EXPECT_NE(board.find("1      driving          4        9   12.0 s ago      ?      2 STALE"), std::string::npos)
       << board;
   EXPECT_NE(board.find("2      unknown          0        -        never      ?      2 NEVER HEARD"),
             std::string::npos)
       << board;
-  EXPECT_NE(board.find("12 measurements from 2 robots; expected targets 1.5"), std::string::npos) << board;
+  EXPECT_NE(board.find("(unik, 0.0 s old): 12 measurements from 2 robots\n"), std::string::npos) << board;
   EXPECT_NE(board.find("likely targets: 2  cell 5 (1,1) 0.90, cell 7 (3,1) 0.60"), std::string::npos) << board;
+  // The occupancy filter's mean is a probability per cell: the sum is the expected count.
+  in.belief->method = "occupancy";
+  EXPECT_NE(renderStatusBoard(in).find("12 measurements from 2 robots; expected targets 1.5\n"), std::string::npos);
 }
 
 TEST(StatusBoard, SaysWhatIsMissingBeforeAnythingArrived) {

@@ -25,7 +25,8 @@ struct StatusBoardInput {
 // The board: a header line, one row per robot id (state, measurements the
 // team holds of it and the count it reports, last heard, link loss, gaps),
 // and the team's recovery estimate (measurements, likely targets with their
-// probability, expected number of targets). Lines end with '\n'.
+// probability; for the occupancy filter the expected number of targets).
+// Lines end with '\n'.
 std::string renderStatusBoard(const StatusBoardInput& input);
 
 }  // namespace unik_ros

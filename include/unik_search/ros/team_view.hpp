@@ -30,7 +30,7 @@ struct TeamViewParams {
   unik::GridGeometry grid;
   unik::FovParams fov;              // sensor/*: the fields of view drawn
   std::string frame_id = "map";     // view/frame_id
-  int max_path = 500;               // view/max_path: actions drawn per robot
+  int max_path = 30;                // view/max_path: actions drawn per robot (its latest)
   int max_targets = 10;             // view/max_targets: likely targets labelled
   double period_s = 1.0;            // [s] view/period: markers republished (the "not heard" ages)
   double no_publisher_warning_s = 5.0;  // [s]
