@@ -32,6 +32,8 @@
 #include <unik_search/IntegratedMeasurement.h>
 #include <unik_search/Measurement.h>
 #include <unik_search/TeamStatus.h>
+#include <unik_search/MissionState.h>
+#include <unik_search/RobotState.h>
 
 #include "unik_search/lcm/lcm_transport.hpp"
 #include "unik_search/lcm/ros/bridge_params.hpp"
@@ -72,6 +74,10 @@ class LcmBridgeNode {
   std::string statsJson() const;
   // Every teammate as the link knows it now (team_status).
   unik_search::TeamStatus teamStatus() const;
+  // Main queue: what the next heartbeats say of this robot.
+  void onRobotState(const unik_search::RobotState::ConstPtr& msg);
+  void onMissionState(const unik_search::MissionState::ConstPtr& msg);
+  void publishStatus();
 
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
@@ -110,6 +116,9 @@ class LcmBridgeNode {
   ros::Subscriber own_sub_;
   ros::Publisher status_pub_;
   ros::WallTimer status_timer_;
+  ros::Subscriber robot_state_sub_, mission_state_sub_;
+  std::mutex status_mutex_;
+  unik::team::RobotStatus status_;  // guarded by status_mutex_
   diagnostic_updater::Updater diagnostics_;
   ros::WallTimer diagnostics_timer_;
   PublisherWatch watch_;
