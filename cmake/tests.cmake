@@ -184,7 +184,7 @@ catkin_run_tests_target(lcm field_test_ros lcm-field_test_ros.xml
   COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-field_test_ros.xml FieldTestRos"
   DEPENDENCIES unik_lcm_tool unik_replay lcm_bridge_node ${UNIK_ROS_NODES} ${PROJECT_NAME}_generate_messages_py)
 
-# The ground station as a person sees it (root, Xvfb, RViz, tmux; about 60 s):
+# The ground station as a person sees it (root, Xvfb, RViz, tmux; about 40 s):
 # ground_station.launch against a 3-robot field test, a screenshot's pixels
 # and unik_status in a tmux pane (test/ground_station/test_ground_station.py).
 catkin_run_tests_target(ground_station view ground_station-view.xml

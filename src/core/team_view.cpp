@@ -58,7 +58,9 @@ std::vector<LikelyTarget> likelyTargets(const Eigen::VectorXd& mean, const std::
   for (int cell : support) {
     if (cell < 0 || cell >= mean.size()) continue;
     const double m = mean[cell];
-    out.push_back({cell, std::isfinite(m) ? std::clamp(m, 0.0, 1.0) : 0.0});
+    const double p = std::isfinite(m) ? std::clamp(m, 0.0, 1.0) : 0.0;
+    // A prior belief's support is every cell (mean_i > max / 2 with max 0): none is likely.
+    if (p > 0.0) out.push_back({cell, p});
   }
   std::stable_sort(out.begin(), out.end(), [](const LikelyTarget& a, const LikelyTarget& b) {
     return a.probability > b.probability || (a.probability == b.probability && a.cell < b.cell);

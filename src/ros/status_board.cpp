@@ -1,9 +1,10 @@
 #include "unik_search/ros/status_board.hpp"
 
 #include <algorithm>
-#include <cstdarg>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
+#include <vector>
 
 #include "unik_search/core/team_view.hpp"
 
@@ -71,15 +72,17 @@ std::string renderStatusBoard(const StatusBoardInput& in) {
     out += format("; expected targets %.1f", expected);
   }
   out += "\n";
-  const auto targets = unik::likelyTargets(b.mean, b.support, static_cast<size_t>(std::max(in.max_targets, 0)));
-  out += format("likely targets: %zu", b.support.size());
+  const auto likely = unik::likelyTargets(b.mean, b.support, b.support.size());
+  const std::vector<unik::LikelyTarget> targets(
+      likely.begin(), likely.begin() + std::min(likely.size(), static_cast<size_t>(std::max(in.max_targets, 0))));
+  out += format("likely targets: %zu", likely.size());
   const char* sep = "  ";
   for (const unik::LikelyTarget& t : targets) {
     const unik::CellCoord c = b.grid.coord(t.cell);
     out += format("%scell %d (%d,%d) %.2f", sep, t.cell, c.x, c.y, t.probability);
     sep = ", ";
   }
-  if (b.support.size() > targets.size()) out += ", ...";
+  if (likely.size() > targets.size()) out += ", ...";
   out += "\n";
   return out;
 }

@@ -84,8 +84,8 @@ visualization_msgs::MarkerArray teamMarkers(const unik::GridGeometry& grid, cons
       visualization_msgs::Marker arrow = marker(header, "robots", r.robot_id, visualization_msgs::Marker::ARROW);
       arrow.pose = planarPose(r.pose->x_m, r.pose->y_m, r.pose->yaw_rad);
       arrow.pose.position.z = 0.3 * cell;
-      arrow.scale.x = 0.8 * cell;
-      arrow.scale.y = arrow.scale.z = 0.25 * cell;
+      arrow.scale.x = 1.2 * cell;
+      arrow.scale.y = arrow.scale.z = 0.4 * cell;
       arrow.color = solid;
       out.markers.push_back(arrow);
 
@@ -99,7 +99,7 @@ visualization_msgs::MarkerArray teamMarkers(const unik::GridGeometry& grid, cons
     }
     if (!r.track.path.empty()) {
       visualization_msgs::Marker path = marker(header, "paths", r.robot_id, visualization_msgs::Marker::LINE_STRIP);
-      path.scale.x = 0.08 * cell;
+      path.scale.x = 0.1 * cell;
       path.color = r.stale ? kStaleGrey : robotColor(r.robot_id, 0.9);
       for (int c : r.track.path) path.points.push_back(point(grid.cellCenterMeters(c), 0.2 * cell));
       if (path.points.size() == 1) path.points.push_back(path.points.front());

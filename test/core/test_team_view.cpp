@@ -84,7 +84,9 @@ TEST(LikelyTargets, SupportByProbabilityClampedAndCapped) {
   EXPECT_DOUBLE_EQ(targets[0].probability, 1.0) << "clamped";
   EXPECT_EQ(targets[1].cell, 2) << "ties: lower index first";
   EXPECT_EQ(targets[2].cell, 4);
-  EXPECT_DOUBLE_EQ(likelyTargets(mean, {3}, 5).at(0).probability, 0.0) << "non-finite: 0";
+  EXPECT_TRUE(likelyTargets(mean, {3}, 5).empty()) << "non-finite: 0, not likely";
+  EXPECT_TRUE(likelyTargets(Eigen::VectorXd::Zero(5), {0, 1, 2, 3, 4}, 5).empty())
+      << "a prior belief's support is every cell; none is likely";
 }
 
 }  // namespace

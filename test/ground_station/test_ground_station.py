@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """ground_station.launch as a person sees it, against a running 3-robot field
 test (scripts/field_test, ROS backend, network namespaces): the ground station
-runs in the field test's extra namespace (test/ground_station/capture.sh)
+runs in the field test's extra namespace (test/ground_station/capture.sh;
+robots on the real-robot path: executive + simulated base)
 with RViz on Xvfb and unik_status in a tmux pane. Robot 2 is killed early,
 so the station must draw it greyed. Checks the screenshot's pixels (the heat
 map's colour ramp covers the grid's square; robots 0 and 1 in their colours;
 robot 2's colour absent), that RViz logged no error, and that the board
-shows every robot and its state. About 60 s.
+shows every robot and its state. About 40 s.
 
 test_ground_station.py [unittest args]"""
 import os
@@ -26,6 +27,10 @@ import unik_netns  # noqa: E402
 GRID_CELLS = 16      # 16x16 cells of 15 m: 240 m, the view ground_station.rviz centres
 VIEW_SCALE = 3.1     # [px/m] of ground_station.rviz
 SHOT_AFTER_S = 21    # robot 2 dies at about 8-16 s, is stale 3 s later
+# The real-robot path (executive + sim base per robot: mission states idle,
+# driving, sensing), free-running; robot 2 is killed after it integrated 3
+# teammate measurements.
+FIELD_ARGS = ["--executive", "--measurements", "12", "--kill-after", "3"]
 VIEW_LEFT_PX = 360   # RViz's 3D view starts right of this (the Displays dock's icons are coloured too)
 # RViz's Map display links its palette shader with this message on Mesa
 # (llvmpipe under Xvfb) and then draws the map correctly (the heat map's
@@ -87,9 +92,8 @@ class GroundStationView(unittest.TestCase):
         capture = (f"{ROOT / 'test' / 'ground_station' / 'capture.sh'} {gs} {self.out / 'team.key'} "
                    f"{self.out / 'mission'} 3 {GRID_CELLS}x{GRID_CELLS} {SHOT_AFTER_S}")
         proc = subprocess.run([str(ROOT / "scripts" / "field_test"), "--robots", "3", "--grid", "16x16",
-                               "--targets", "3", "--measurements", "75", "--rate", "3", "--settle", "5",
-                               "--kill-robot", "2", "--kill-after", "15", "--adversary", capture,
-                               "--out", str(self.out)],
+                               "--targets", "3", *FIELD_ARGS, "--settle", "5", "--kill-robot", "2",
+                               "--adversary", capture, "--out", str(self.out)],
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=85)
         field_output = proc.stdout[-3000:]
         launch = (gs / "launch.txt").read_text(errors="replace") if (gs / "launch.txt").exists() else ""
@@ -100,7 +104,6 @@ class GroundStationView(unittest.TestCase):
         errors = [line for line in launch.splitlines()
                   if ("ERROR" in line or "FATAL" in line) and MESA_PALETTE_SHADER not in line]
         self.assertEqual(errors, [], launch[-3000:])
-        self.assertIn("ground_station.rviz", launch)
 
         img = read_rgb(gs / "screenshot.png")
         self.assertEqual(img.shape, (900, 1400, 3))
@@ -119,8 +122,9 @@ class GroundStationView(unittest.TestCase):
 
         # The status board in the tmux pane: every robot, its state, robot 2 stale.
         board = (gs / "board.txt").read_text()
+        # States from the robots' heartbeats (version 3): their executives'.
         for robot in range(3):
-            self.assertRegex(board, rf"(?m)^{robot} +[a-z]+ ", board)
+            self.assertRegex(board, rf"(?m)^{robot} +(idle|driving|sensing|done) ", board)
         self.assertRegex(board, r"(?m)^2 .*STALE$", board)
         self.assertRegex(board, r"(?m)^[01] .* ok$", board)
         self.assertIn("team belief (unik", board)

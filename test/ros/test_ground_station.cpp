@@ -2,6 +2,7 @@
 // unik_status's board.
 #include <gtest/gtest.h>
 
+#include "unik_search/ros/markers.hpp"
 #include "unik_search/ros/status_board.hpp"
 #include "unik_search/ros/team_view.hpp"
 

@@ -235,6 +235,12 @@ std::vector<BadParameter> badParameters() {
       {"bridge_absent_mission_file", "lcm_bridge_node", withKey(kRobot), "mission_file", "/nonexistent/mission",
        "/nonexistent/mission"},
       {"bridge_robot_outside_team", "lcm_bridge_node", kRobot, "robot_id", "2", "robot_id"},
+      {"bridge_robot_below_observer", "lcm_bridge_node", kRobot, "robot_id", "-2", "robot_id"},
+      {"bridge_observer_with_durable_log", "lcm_bridge_node", withKey({{"robot_id", "-1"}, {"team_size", "2"}}),
+       "bridge/durable_log", "/tmp/observer.lcmlog", "an observer (robot_id -1) keeps no durable log"},
+      {"team_view_missing_team_size", "team_view_node", {}, "", "", "team_size is required"},
+      {"team_view_zero_period", "team_view_node", {{"team_size", "2"}}, "view/period", "0.0", "view/period"},
+      {"team_view_zero_path", "team_view_node", {{"team_size", "2"}}, "view/max_path", "0", "view/max_path"},
       // Failures that need a valid key (the LCM URL is only used after every
       // other parameter passed: none of these starts LCM).
       {"bridge_negative_budget", "lcm_bridge_node", withKey(kRobot), "bridge/budget_bytes_per_s", "-1.0",

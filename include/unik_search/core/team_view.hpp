@@ -62,8 +62,9 @@ struct LikelyTarget {
   int cell = 0;
   double probability = 0.0;  // the cell's posterior mean clamped to [0, 1] (occupancy: p)
 };
-// The belief's support cells, most probable first (ties: lower index), at
-// most `max`; support indices off `mean` are skipped.
+// The belief's support cells with a probability above 0, most probable
+// first (ties: lower index), at most `max`; support indices off `mean` are
+// skipped.
 std::vector<LikelyTarget> likelyTargets(const Eigen::VectorXd& mean, const std::vector<int>& support, size_t max);
 
 }  // namespace unik
