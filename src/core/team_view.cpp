@@ -49,8 +49,7 @@ std::optional<PlanarPose> TeamTracks::pose(int robot, const std::optional<Planar
   if (reported) return reported;
   const RobotTrack t = track(robot);
   if (!t.last) return std::nullopt;
-  const Eigen::Vector2d c = grid_.cellCenterMeters(t.last->cell);
-  return PlanarPose{c.x(), c.y(), headingYaw(t.last->heading)};
+  return actionPose(grid_, *t.last);
 }
 
 std::vector<LikelyTarget> likelyTargets(const Eigen::VectorXd& mean, const std::vector<int>& support, size_t max) {

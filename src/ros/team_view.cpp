@@ -29,12 +29,17 @@ TeamViewParams loadTeamViewParams(ParamReader& reader) {
   return p;
 }
 
+const std::vector<std::string>& teamViewGroups() {
+  static const std::vector<std::string> groups{"view", "subscribers", "publishers"};
+  return groups;
+}
+
 namespace {
 
 TeamViewParams load(const ros::NodeHandle& private_nh) {
   ParamReader reader(private_nh);
   TeamViewParams params = loadTeamViewParams(reader);
-  warnUnreadParameters(reader, {"view", "subscribers", "publishers"});
+  warnUnreadParameters(reader, teamViewGroups());
   return params;
 }
 

@@ -26,7 +26,8 @@ const char* kUsage = R"(usage: unik_status [--ns NAMESPACE] [--period S] [--once
   --once          print the board once, as soon as team_status arrived (at most
                   5 s), and exit
   --targets N     likely targets listed, 0..100 (default 5)
-Exit status: 0, 2 on bad arguments.
+Without a ROS master it waits for one (--once: 5 s, then exit status 1).
+Exit status: 0; 1 (--once) when no ROS master answers; 2 on bad arguments.
 )";
 
 bool parseDouble(const std::string& text, double* value) {
@@ -78,6 +79,23 @@ int main(int argc, char** argv) {
 
   ros::init(argc, argv, "unik_status", ros::init_options::AnonymousName | ros::init_options::NoSigintHandler);
   // NoSigintHandler + the default SIGINT: Ctrl-C ends it at once, like rostopic.
+  // roscpp would block in its first subscribe until a master answers: wait
+  // here instead, saying so (--once: at most 5 s, then exit 1).
+  const ros::WallTime asked = ros::WallTime::now();
+  bool said = false;
+  while (!ros::master::check()) {
+    if (once && (ros::WallTime::now() - asked).toSec() > 5.0) {
+      std::cerr << "unik_status: no ROS master at " << ros::master::getURI()
+                << " (set ROS_MASTER_URI to the ground station's)\n";
+      return 1;
+    }
+    if (!said) {
+      std::printf("unik_status: waiting for the ROS master at %s ...\n", ros::master::getURI().c_str());
+      std::fflush(stdout);
+      said = true;
+    }
+    ros::WallDuration(0.5).sleep();
+  }
   ros::NodeHandle nh;
   unik_ros::StatusBoardInput input;
   input.source = ns;

@@ -24,6 +24,7 @@
 #include "unik_search/ros/params.hpp"
 #include "unik_search/ros/sim_base_node.hpp"
 #include "unik_search/ros/team_relay.hpp"
+#include "unik_search/ros/team_view.hpp"
 
 namespace fs = std::filesystem;
 
@@ -151,6 +152,11 @@ TEST_P(ConfigFile, LoadsAndValidates) {
       const unik_ros::SimBaseNodeParams b = unik_ros::loadSimBaseParams(base);
       EXPECT_EQ(b.robot_id, 0);
       expectAllRead(base, unik_ros::simBaseGroups());
+    } else if (groups.count("view") && within({"grid", "sensor", "view", "subscribers", "publishers"})) {
+      unik_ros::ParamReader view(nh);
+      const unik_ros::TeamViewParams v = unik_ros::loadTeamViewParams(view);
+      EXPECT_EQ(v.team_size, 2);
+      expectAllRead(view, unik_ros::teamViewGroups());
     } else if (!groups.empty() && within({"grid", "sensor", "inference", "estimator", "planner", "bridge"})) {
       unik_ros::ParamReader estimator(nh);
       const unik_ros::EstimatorParams e = unik_ros::loadEstimatorParams(estimator);

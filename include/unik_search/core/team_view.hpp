@@ -14,14 +14,9 @@
 
 #include "unik_search/core/action.hpp"
 #include "unik_search/core/grid.hpp"
+#include "unik_search/core/mission_executive.hpp"  // PlanarPose, actionPose
 
 namespace unik {
-
-struct PlanarPose {
-  double x_m = 0.0;    // [m] map frame
-  double y_m = 0.0;    // [m]
-  double yaw_rad = 0.0;  // [rad] REP-103: 0 = east, counter-clockwise positive
-};
 
 struct RobotTrack {
   std::vector<int> path;              // cells of its actions by (boot epoch, sequence); repeats collapsed

@@ -43,6 +43,8 @@ struct TeamViewParams {
 // team_size, grid/*, sensor/*, view/*, subscribers/{belief,integrated_measurements,team_status}/*,
 // publishers/{team_markers,team_heatmap}/*.
 TeamViewParams loadTeamViewParams(ParamReader& reader);
+// The groups of its own parameters (unread ones are warned about).
+const std::vector<std::string>& teamViewGroups();
 
 // One robot as the ground station draws it.
 struct RobotView {
