@@ -11,8 +11,10 @@ add_message_files(
     MeasureRequest.msg
     MissionState.msg
     OperatorCommand.msg
+    PeerStatus.msg
     RobotState.msg
-    SensingAction.msg)
+    SensingAction.msg
+    TeamStatus.msg)
 add_service_files(
   DIRECTORY srv
   FILES

@@ -24,6 +24,7 @@
 #include "unik_search/ros/params.hpp"
 #include "unik_search/ros/sim_base_node.hpp"
 #include "unik_search/ros/team_relay.hpp"
+#include "unik_search/ros/team_view.hpp"
 
 namespace fs = std::filesystem;
 
@@ -151,6 +152,11 @@ TEST_P(ConfigFile, LoadsAndValidates) {
       const unik_ros::SimBaseNodeParams b = unik_ros::loadSimBaseParams(base);
       EXPECT_EQ(b.robot_id, 0);
       expectAllRead(base, unik_ros::simBaseGroups());
+    } else if (groups.count("view") && within({"grid", "sensor", "view", "subscribers", "publishers"})) {
+      unik_ros::ParamReader view(nh);
+      const unik_ros::TeamViewParams v = unik_ros::loadTeamViewParams(view);
+      EXPECT_EQ(v.team_size, 2);
+      expectAllRead(view, unik_ros::teamViewGroups());
     } else if (!groups.empty() && within({"grid", "sensor", "inference", "estimator", "planner", "bridge"})) {
       unik_ros::ParamReader estimator(nh);
       const unik_ros::EstimatorParams e = unik_ros::loadEstimatorParams(estimator);
@@ -235,6 +241,12 @@ std::vector<BadParameter> badParameters() {
       {"bridge_absent_mission_file", "lcm_bridge_node", withKey(kRobot), "mission_file", "/nonexistent/mission",
        "/nonexistent/mission"},
       {"bridge_robot_outside_team", "lcm_bridge_node", kRobot, "robot_id", "2", "robot_id"},
+      {"bridge_robot_below_observer", "lcm_bridge_node", kRobot, "robot_id", "-2", "robot_id"},
+      {"bridge_observer_with_durable_log", "lcm_bridge_node", withKey({{"robot_id", "-1"}, {"team_size", "2"}}),
+       "bridge/durable_log", "/tmp/observer.lcmlog", "an observer (robot_id -1) keeps no durable log"},
+      {"team_view_missing_team_size", "team_view_node", {}, "", "", "team_size is required"},
+      {"team_view_zero_period", "team_view_node", {{"team_size", "2"}}, "view/period", "0.0", "view/period"},
+      {"team_view_zero_path", "team_view_node", {{"team_size", "2"}}, "view/max_path", "0", "view/max_path"},
       // Failures that need a valid key (the LCM URL is only used after every
       // other parameter passed: none of these starts LCM).
       {"bridge_negative_budget", "lcm_bridge_node", withKey(kRobot), "bridge/budget_bytes_per_s", "-1.0",

@@ -2,6 +2,8 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
+#include <climits>
 #include <filesystem>
 #include <fstream>
 
@@ -90,19 +92,26 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
   redeliver_timer_ = delivery_nh_.createWallTimer(ros::WallDuration(params_.redeliver_period_s),
                                                   [this](const ros::WallTimerEvent&) { redeliver(); });
 
-  own_sub_ = nh_.subscribe<unik_search::Measurement>(
-      params_.measurements.topic, static_cast<uint32_t>(params_.measurements.queue_size),
-      [this](const unik_search::Measurement::ConstPtr& msg) { shareOwn(*msg, "measurements", false); },
-      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  robot_state_sub_ = nh_.subscribe(params_.robot_state.topic, static_cast<uint32_t>(params_.robot_state.queue_size),
-                                   &LcmBridgeNode::onRobotState, this);
-  mission_state_sub_ = nh_.subscribe(params_.mission_state.topic,
-                                     static_cast<uint32_t>(params_.mission_state.queue_size),
-                                     &LcmBridgeNode::onMissionState, this);
-  watch_.watch(own_sub_, "this robot's sensing (world_node or a detector)");
-  watch_.watch(integrated_sub_, "this robot's estimator_node");
+  const bool observer = params_.robot_id < 0;
+  if (!observer) {  // an observer takes no measurements of its own and has no state to report
+    own_sub_ = nh_.subscribe<unik_search::Measurement>(
+        params_.measurements.topic, static_cast<uint32_t>(params_.measurements.queue_size),
+        [this](const unik_search::Measurement::ConstPtr& msg) { shareOwn(*msg, "measurements", false); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    robot_state_sub_ = nh_.subscribe(params_.robot_state.topic, static_cast<uint32_t>(params_.robot_state.queue_size),
+                                     &LcmBridgeNode::onRobotState, this);
+    mission_state_sub_ = nh_.subscribe(params_.mission_state.topic,
+                                       static_cast<uint32_t>(params_.mission_state.queue_size),
+                                       &LcmBridgeNode::onMissionState, this);
+    watch_.watch(own_sub_, "this robot's sensing (world_node or a detector)");
+  }
+  watch_.watch(integrated_sub_, observer ? "the team's (observer) estimator_node" : "this robot's estimator_node");
 
-  diagnostics_.setHardwareID("robot_" + std::to_string(params_.robot_id));
+  status_pub_ = advertise<unik_search::TeamStatus>(nh_, params_.team_status);
+  status_timer_ = nh_.createWallTimer(ros::WallDuration(1.0),
+                                      [this](const ros::WallTimerEvent&) { status_pub_.publish(teamStatus()); });
+
+  diagnostics_.setHardwareID(observer ? std::string("observer") : "robot_" + std::to_string(params_.robot_id));
   diagnostics_.add("lcm bridge", this, &LcmBridgeNode::diagnoseLink);
   for (int j = 0; j < params_.team_size; ++j) {
     if (j == params_.robot_id) continue;
@@ -115,6 +124,7 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
   transport_->start(params_.tick_period_s);
   delivery_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &delivery_queue_);
   delivery_spinner_->start();
+  if (observer) ROS_INFO("observer bridge (robot_id -1): receives the whole team, sends nothing");
   ROS_INFO("lcm bridge for robot %d of %d on %s (LCM %s), mission %s, boot epoch %ld, budget %.0f bytes/s",
            params_.robot_id, params_.team_size, url_.c_str(), unik::team::lcmVersionInfo().c_str(),
            params_.mission.idHex().c_str(),
@@ -433,6 +443,42 @@ void LcmBridgeNode::diagnosePeer(int robot, diagnostic_updater::DiagnosticStatus
     status.add("last heard [s ago]", "never");
   }
   addCounts(status, "rejected", peer.rejected);
+}
+
+unik_search::TeamStatus LcmBridgeNode::teamStatus() const {
+  const unik::team::LinkStats s = link_.stats();
+  const int64_t now_us = unik::team::nowMicros();
+  unik_search::TeamStatus msg;
+  msg.header.stamp = ros::Time::now();
+  msg.robot_id = params_.robot_id;
+  msg.team_size = params_.team_size;
+  msg.peer_stale_after = params_.peer_stale_s;
+  for (const auto& [id, peer] : s.peers) {
+    unik_search::PeerStatus p;
+    p.robot_id = id;
+    p.heard = peer.last_heard_us > 0;
+    p.heard_ago = p.heard ? 1e-6 * static_cast<double>(now_us - peer.last_heard_us) : 0.0;
+    p.stale = !p.heard || p.heard_ago > params_.peer_stale_s;
+    p.received = peer.received;
+    p.duplicates = peer.duplicates;
+    p.gaps = peer.gaps;
+    p.heartbeats = peer.heartbeats;
+    for (const auto& [reason, n] : peer.rejected) p.rejected += n;
+    p.link_loss = peer.heartbeat_loss.loss();
+    p.mission_state_name = unik::team::missionStateName(unik::team::kMissionStateUnknown);
+    p.measurements_own = -1;
+    if (peer.has_status) {  // its latest heartbeat (version 3)
+      p.pose_valid = peer.status.pose_valid;
+      p.x = peer.status.x;
+      p.y = peer.status.y;
+      p.yaw = peer.status.yaw;
+      p.mission_state = static_cast<uint8_t>(peer.status.mission_state);
+      p.mission_state_name = unik::team::missionStateName(peer.status.mission_state);
+      p.measurements_own = static_cast<int32_t>(std::min<int64_t>(peer.status.measurements_own, INT32_MAX));
+    }
+    msg.peers.push_back(p);
+  }
+  return msg;
 }
 
 std::string LcmBridgeNode::statsJson() const {

@@ -31,6 +31,7 @@
 #include <ros/ros.h>
 #include <unik_search/IntegratedMeasurement.h>
 #include <unik_search/Measurement.h>
+#include <unik_search/TeamStatus.h>
 #include <unik_search/MissionState.h>
 #include <unik_search/OperatorCommand.h>
 #include <unik_search/RobotState.h>
@@ -74,6 +75,8 @@ class LcmBridgeNode {
   void shareOwn(const unik_search::Measurement& msg, const char* source, bool from_stream);
   void restoreFromDurableLog();
   std::string statsJson() const;
+  // Every teammate as the link knows it now (team_status).
+  unik_search::TeamStatus teamStatus() const;
   // Main queue: what the next heartbeats say of this robot.
   void onRobotState(const unik_search::RobotState::ConstPtr& msg);
   void onMissionState(const unik_search::MissionState::ConstPtr& msg);
@@ -115,6 +118,8 @@ class LcmBridgeNode {
   std::unique_ptr<ros::AsyncSpinner> delivery_spinner_;
 
   ros::Subscriber own_sub_;
+  ros::Publisher status_pub_;
+  ros::WallTimer status_timer_;
   ros::Subscriber robot_state_sub_, mission_state_sub_;
   std::mutex status_mutex_;
   unik::team::RobotStatus status_;  // guarded by status_mutex_
