@@ -10,6 +10,8 @@
   <arg name="team_size" doc="number of robots in the team"/>
   <arg name="team_key" doc="team key file (chmod 600), the same on every robot"/>
   <arg name="mission" default="" doc="mission file, the same on every robot ('' : 'mission' next to team_key)"/>
+  <arg name="robot_key" default="" doc="this robot's own key ('' : 'robot_ID.key' next to team_key)"/>
+  <arg name="roster" default="" doc="the mission's roster, the same on every robot ('' : 'roster' next to team_key)"/>
   <arg name="seed" default="1" doc="ground truth, start cells and planning streams"/>
   <arg name="grid" default="10x10" doc="WxH cells"/>
   <arg name="cell_size" default="15.0" doc="[m] side of a cell"/>
@@ -91,6 +93,8 @@
     <arg name="lcm_url" value="$(arg lcm_url)"/>
     <arg name="team_key" value="$(arg team_key)"/>
     <arg name="mission" value="$(arg mission)"/>
+    <arg name="robot_key" value="$(arg robot_key)"/>
+    <arg name="roster" value="$(arg roster)"/>
     <arg if="$(eval arg('durable_log') != '')" name="durable_log" value="$(arg durable_log)"/>
     <arg name="final_belief" value="$(arg final_belief)"/>
     <arg name="bridge_stats" value="$(arg bridge_stats)"/>

@@ -40,6 +40,16 @@
             file 'mission' next to team_key); docs/security.md"/>
   <arg name="mission_file"
        value="$(eval arg('mission') or ((arg('team_key').rsplit('/', 1)[0] + '/mission') if '/' in arg('team_key') else 'mission'))"/>
+  <arg name="robot_key" default=""
+       doc="this robot's own secret key (unik_keygen robot FILE; '' : the file 'robot_ID.key' next to
+            team_key); signs its measurements, heartbeats and requests"/>
+  <arg name="robot_key_file"
+       value="$(eval arg('robot_key') or (((arg('team_key').rsplit('/', 1)[0] + '/') if '/' in arg('team_key') else '') + 'robot_' + str(arg('id')) + '.key'))"/>
+  <arg name="roster" default=""
+       doc="the mission's roster of robot public keys (unik_keygen roster FILE ...), the same on every
+            robot ('' : the file 'roster' next to team_key)"/>
+  <arg name="roster_file"
+       value="$(eval arg('roster') or ((arg('team_key').rsplit('/', 1)[0] + '/roster') if '/' in arg('team_key') else 'roster'))"/>
   <arg name="durable_log"
        default="$(eval (optenv('ROS_HOME', env('HOME') + '/.ros') + '/unik_search/robot_' + str(arg('id')) + '_measurements.lcmlog') if arg('bridge') else '')"
        doc="the estimator's durable measurement log ('' : none; default with bridge:=true:
@@ -71,6 +81,10 @@
              value="$(arg team_key)"/>
       <param if="$(eval arg('bridge') and arg('durable_log') != '')" name="estimator/durable_log/mission_file"
              value="$(arg mission_file)"/>
+      <param if="$(eval arg('bridge') and arg('durable_log') != '')" name="estimator/durable_log/robot_key_file"
+             value="$(arg robot_key_file)"/>
+      <param if="$(eval arg('bridge') and arg('durable_log') != '')" name="estimator/durable_log/roster_file"
+             value="$(arg roster_file)"/>
       <param name="estimator/final_belief" value="$(arg final_belief)"/>
     </node>
 
@@ -101,6 +115,8 @@
       <param name="lcm_url" value="$(arg lcm_url)"/>
       <param name="team_key_file" value="$(arg team_key)"/>
       <param name="mission_file" value="$(arg mission_file)"/>
+      <param name="robot_key_file" value="$(arg robot_key_file)"/>
+      <param name="roster_file" value="$(arg roster_file)"/>
       <param name="bridge/durable_log" value="$(arg durable_log)"/>
       <param name="bridge/stats_file" value="$(arg bridge_stats)"/>
     </node>

@@ -9,3 +9,5 @@ SensingAction action     # where and how it was sensed
 int32[] cells            # FOV cell indices, one per row
 float64[] y              # detector output per row, in [0, 1]
 float64[] ranges         # [cells] robot-to-cell distance per row
+uint8[] signed_packet    # a teammate's measurement as its robot signed it (LCM measurement_t bytes from the
+                         # bridge; the estimator's durable log keeps them); empty otherwise

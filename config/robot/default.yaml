@@ -43,6 +43,8 @@ estimator:
     sync: true                 # fdatasync after each measurement (false: flushed only)
     key_file: ""               # team key: sign the log (lcm-logplayer can feed it to a bridge)
     mission_file: ""           # the mission the log is signed for (robot.launch: arg mission); with key_file
+    robot_key_file: ""         # this robot's own key: signs own measurements (robot.launch: arg robot_key); with key_file
+    roster_file: ""            # the mission's roster: verifies teammates' signatures (arg roster); with key_file
   final_belief: ''             # cell,mean,variance CSV written when the node stops ('' : none)
   subscribers:
     measurements:      {topic: measurements, queue_size: 100}
@@ -76,8 +78,9 @@ planner:
     integrated_log: integrated_log
 
 # lcm_bridge_node (robot.launch bridge:=true): sharing with teammates over LCM
-# UDP multicast. ~lcm_url, ~team_key_file and ~mission_file come from the
-# launch arguments lcm_url, team_key and mission (docs/security.md).
+# UDP multicast. ~lcm_url, ~team_key_file, ~mission_file, ~robot_key_file and
+# ~roster_file come from the launch arguments lcm_url, team_key, mission,
+# robot_key and roster (docs/security.md).
 bridge:
   receive_buffer_bytes: 4194304  # [bytes] kernel receive buffer of a udpm:// URL (bursts after a blackout)
   channel_prefix: UNIK_TEAM      # channels <prefix>_MEAS, _HEARTBEAT, _REQUEST

@@ -22,12 +22,19 @@ namespace team {
 static_assert(TeamKey::kBytes == crypto_auth_hmacsha512256_KEYBYTES, "team key size");
 static_assert(kTagBytes == crypto_auth_hmacsha512256_BYTES, "tag size");
 static_assert(TeamKey::kBytes >= crypto_generichash_KEYBYTES_MIN, "team key as BLAKE2b key");
+static_assert(kSignatureBytes == crypto_sign_BYTES, "signature size");
+static_assert(RobotKey::kSeedBytes == crypto_sign_SEEDBYTES, "robot key seed size");
+static_assert(sizeof(PublicKey) == crypto_sign_PUBLICKEYBYTES, "public key size");
 
 namespace {
 // Domain separation: a tag made for this protocol means nothing elsewhere.
 constexpr char kDomain[] = "unik_search.lcm.v2";
 constexpr char kMissionKeyDomain[] = "unik_search.mission_key.v2";
 constexpr char kMissionMagic[] = "unik-mission-v1";
+constexpr char kSignatureDomain[] = "unik_search.robot_signature.v1";
+constexpr char kRosterKeyDomain[] = "unik_search.roster_key.v1";
+constexpr char kRosterMagic[] = "unik-roster-v1";
+constexpr size_t kMaxRosterBytes = 1 << 20;
 
 int hexValue(char c) {
   if (c >= '0' && c <= '9') return c - '0';
@@ -145,40 +152,58 @@ bool writeNewPrivateFile(const std::string& path, const std::string& contents, s
 
 TeamKey::~TeamKey() { sodium_memzero(bytes_.data(), bytes_.size()); }
 
-bool TeamKey::parse(const std::string& text, const std::string& where, TeamKey* key, std::string* error) {
-  const size_t digits = 2 * kBytes;
+bool parseHexKey(const std::string& text, const std::string& what, const std::string& where,
+                 const std::string& hint, std::array<uint8_t, 32>* bytes, std::string* error) {
+  constexpr size_t kKeyBytes = 32;
+  const size_t digits = 2 * kKeyBytes;
   const bool newline = text.size() == digits + 1 && text.back() == '\n';
   if (text.size() != digits && !newline) {
-    *error = "team key file " + where + " holds " + std::to_string(text.size()) + " bytes (" +
+    *error = what + " " + where + " holds " + std::to_string(text.size()) + " bytes (" +
              (text.size() < digits ? "too short" : "too long") +
-             "); a team key is exactly 64 hex digits and an optional newline "
-             "(create one with: scripts/run unik_keygen team FILE)";
+             "); a key file is exactly 64 hex digits and an optional newline (" + hint + ")";
     return false;
   }
-  TeamKey parsed;
+  std::array<uint8_t, kKeyBytes> parsed{};
   size_t bad = 0;
-  if (!decodeHex(text.data(), kBytes, parsed.bytes_.data(), &bad)) {
-    *error = "team key file " + where + " has a non-hex character at offset " + std::to_string(bad);
+  const bool hex = decodeHex(text.data(), kKeyBytes, parsed.data(), &bad);
+  const bool zero = hex && sodium_is_zero(parsed.data(), kKeyBytes);
+  if (hex && !zero) *bytes = parsed;
+  sodium_memzero(parsed.data(), parsed.size());
+  if (!hex) {
+    *error = what + " " + where + " has a non-hex character at offset " + std::to_string(bad);
     return false;
   }
-  if (sodium_is_zero(parsed.bytes_.data(), kBytes)) {
-    *error = "team key file " + where + " holds an all-zero key";
+  if (zero) {
+    *error = what + " " + where + " holds an all-zero key";
     return false;
   }
-  *key = parsed;
   return true;
 }
 
-bool TeamKey::load(const std::string& path, TeamKey* key, std::string* error) {
+bool loadHexKey(const std::string& path, const std::string& what, bool secret, const std::string& hint,
+                std::array<uint8_t, 32>* bytes, std::string* error) {
   std::string text;
-  // Any small file is read, so that parse() names what is wrong with it.
-  if (!readCheckedFile(path, "team key file", 4096, true, &text, error)) {
-    if (path.empty() || error->find(std::strerror(ENOENT)) != std::string::npos) *error += " (create one with: scripts/run unik_keygen team FILE)";
+  // Any small file is read, so that parseHexKey() names what is wrong with it.
+  if (!readCheckedFile(path, what, 4096, secret, &text, error)) {
+    if (path.empty() || error->find(std::strerror(ENOENT)) != std::string::npos) *error += " (" + hint + ")";
     return false;
   }
-  const bool ok = parse(text, path, key, error);
+  const bool ok = parseHexKey(text, what, path, hint, bytes, error);
   sodium_memzero(&text[0], text.size());
   return ok;
+}
+
+namespace {
+constexpr char kTeamKeyHint[] = "create one with: scripts/run unik_keygen team FILE";
+constexpr char kRobotKeyHint[] = "create one with: scripts/run unik_keygen robot FILE";
+}  // namespace
+
+bool TeamKey::parse(const std::string& text, const std::string& where, TeamKey* key, std::string* error) {
+  return parseHexKey(text, "team key file", where, kTeamKeyHint, &key->bytes_, error);
+}
+
+bool TeamKey::load(const std::string& path, TeamKey* key, std::string* error) {
+  return loadHexKey(path, "team key file", true, kTeamKeyHint, &key->bytes_, error);
 }
 
 bool TeamKey::generate(const std::string& path, std::string* error) {
@@ -276,6 +301,193 @@ bool Mission::generate(const std::string& path, const Mission& mission, std::str
   return true;
 }
 
+RobotKey::~RobotKey() { sodium_memzero(secret_.data(), secret_.size()); }
+
+RobotKey RobotKey::fromSeed(const std::array<uint8_t, kSeedBytes>& seed) {
+  initSodium();
+  RobotKey key;
+  crypto_sign_seed_keypair(key.public_.data(), key.secret_.data(), seed.data());
+  return key;
+}
+
+bool RobotKey::load(const std::string& path, RobotKey* key, std::string* error) {
+  std::array<uint8_t, kSeedBytes> seed{};
+  if (!loadHexKey(path, "robot key file", true, kRobotKeyHint, &seed, error)) return false;
+  *key = fromSeed(seed);
+  sodium_memzero(seed.data(), seed.size());
+  return true;
+}
+
+bool RobotKey::loadPublic(const std::string& path, PublicKey* key, std::string* error) {
+  return loadHexKey(path, "robot public key file", false,
+                    "it is the FILE.pub that scripts/run unik_keygen robot FILE writes", key, error);
+}
+
+bool RobotKey::generate(const std::string& secret_path, const std::string& public_path, std::string* error) {
+  initSodium();
+  std::array<uint8_t, kSeedBytes> seed{};
+  randombytes_buf(seed.data(), seed.size());
+  const RobotKey key = fromSeed(seed);
+  std::string hex = encodeHex(seed.data(), seed.size()) + "\n";
+  sodium_memzero(seed.data(), seed.size());
+  const bool ok = writeNewPrivateFile(secret_path, hex, error) &&
+                  writeNewPrivateFile(public_path, encodeHex(key.public_.data(), key.public_.size()) + "\n", error);
+  sodium_memzero(&hex[0], hex.size());
+  if (!ok) *error = "robot key: " + *error;
+  return ok;
+}
+
+void RobotKey::sign(const uint8_t* message, size_t size, uint8_t* out) const {
+  crypto_sign_detached(out, nullptr, message, size, secret_.data());
+}
+
+namespace {
+// The roster's MAC key: BLAKE2b-256 keyed with the team key over a domain
+// string and the mission id, so a roster of another mission never verifies.
+void rosterTag(const TeamKey& team_key, const Mission& mission, const std::string& body, uint8_t* tag) {
+  initSodium();
+  uint8_t key[crypto_auth_hmacsha512256_KEYBYTES];
+  crypto_generichash_state state;
+  crypto_generichash_init(&state, team_key.bytes().data(), TeamKey::kBytes, sizeof key);
+  crypto_generichash_update(&state, reinterpret_cast<const unsigned char*>(kRosterKeyDomain), sizeof kRosterKeyDomain);
+  crypto_generichash_update(&state, mission.id.data(), mission.id.size());
+  crypto_generichash_final(&state, key, sizeof key);
+  crypto_auth_hmacsha512256(tag, reinterpret_cast<const unsigned char*>(body.data()), body.size(), key);
+  sodium_memzero(key, sizeof key);
+  sodium_memzero(&state, sizeof state);
+}
+
+std::string rosterBody(const Mission& mission, const std::map<int, PublicKey>& keys) {
+  std::string body = std::string(kRosterMagic) + " " + mission.idHex() + "\n";
+  for (const auto& [robot, key] : keys) {
+    body += "robot " + std::to_string(robot) + " " + encodeHex(key.data(), key.size()) + "\n";
+  }
+  return body;
+}
+}  // namespace
+
+const PublicKey* Roster::find(int robot) const {
+  auto it = keys.find(robot);
+  return it == keys.end() ? nullptr : &it->second;
+}
+
+std::string Roster::text(const TeamKey& team_key, const Mission& mission) const {
+  const std::string body = rosterBody(mission, keys);
+  uint8_t tag[crypto_auth_hmacsha512256_BYTES];
+  rosterTag(team_key, mission, body, tag);
+  return body + "tag " + encodeHex(tag, sizeof tag) + "\n";
+}
+
+bool Roster::parse(const std::string& text, const std::string& where, const TeamKey& team_key,
+                   const Mission& mission, Roster* roster, std::string* error) {
+  const std::string format = std::string("; the format is a line '") + kRosterMagic +
+                             " <mission id>', one line 'robot <id> <64 hex digits>' per robot and a last "
+                             "line 'tag <64 hex digits>' (create one with: scripts/run unik_keygen roster ...)";
+  const std::string name = "roster file " + where;
+  std::vector<std::string> lines;
+  size_t start = 0;
+  while (start < text.size()) {
+    const size_t end = text.find('\n', start);
+    if (end == std::string::npos) {
+      lines.push_back(text.substr(start));
+      break;
+    }
+    lines.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  if (lines.size() < 3) {
+    *error = name + " is not a roster (" + std::to_string(lines.size()) + " lines)" + format;
+    return false;
+  }
+  std::istringstream head(lines.front());
+  std::string magic, hex, extra;
+  if (!(head >> magic >> hex) || (head >> extra) || magic != kRosterMagic) {
+    *error = name + " is not a roster" + format;
+    return false;
+  }
+  Roster parsed;
+  if (!Mission::parseId(hex, &parsed.mission_id, error)) {
+    *error = name + ": " + *error;
+    return false;
+  }
+  if (parsed.mission_id != mission.id) {
+    Mission other;
+    other.id = parsed.mission_id;
+    *error = name + " is the roster of mission " + other.idHex() + ", not of this mission " + mission.idHex() +
+             "; refusing it (make one for this mission: scripts/run unik_keygen roster ...)";
+    return false;
+  }
+  std::map<PublicKey, int> seen_keys;
+  for (size_t i = 1; i + 1 < lines.size(); ++i) {
+    std::istringstream in(lines[i]);
+    std::string word, key_hex;
+    long long robot = -1;
+    const std::string line = name + " line " + std::to_string(i + 1);
+    if (!(in >> word >> robot >> key_hex) || (in >> extra) || word != "robot") {
+      *error = line + " is not 'robot <id> <64 hex digits>'" + format;
+      return false;
+    }
+    if (robot < 0 || robot > 32767) {
+      *error = line + ": robot id " + std::to_string(robot) + " is outside [0, 32767]";
+      return false;
+    }
+    PublicKey key{};
+    if (!parseHexKey(key_hex, "public key of robot " + std::to_string(robot), "in " + line,
+                     "the FILE.pub of scripts/run unik_keygen robot FILE", &key, error)) {
+      return false;
+    }
+    if (parsed.keys.count(static_cast<int>(robot))) {
+      *error = line + ": robot " + std::to_string(robot) + " is listed twice";
+      return false;
+    }
+    if (seen_keys.count(key)) {
+      *error = line + ": robot " + std::to_string(robot) + " has the public key of robot " +
+               std::to_string(seen_keys[key]) + " (every robot needs its own key)";
+      return false;
+    }
+    seen_keys[key] = static_cast<int>(robot);
+    parsed.keys[static_cast<int>(robot)] = key;
+  }
+  std::istringstream tail(lines.back());
+  std::string tag_hex;
+  uint8_t tag[crypto_auth_hmacsha512256_BYTES];
+  size_t bad = 0;
+  if (!(tail >> magic >> tag_hex) || (tail >> extra) || magic != "tag" || tag_hex.size() != 2 * sizeof tag ||
+      !decodeHex(tag_hex.data(), sizeof tag, tag, &bad)) {
+    *error = name + " has no valid last line 'tag <64 hex digits>' (unsigned roster refused)" + format;
+    return false;
+  }
+  const std::string body = text.substr(0, text.size() - lines.back().size() -
+                                              (text.back() == '\n' ? 1 : 0));
+  uint8_t expected[crypto_auth_hmacsha512256_BYTES];
+  rosterTag(team_key, mission, body, expected);
+  const bool ok = crypto_verify_32(expected, tag) == 0;
+  sodium_memzero(expected, sizeof expected);
+  if (!ok) {
+    *error = name + ": its tag does not verify with this team key for mission " + mission.idHex() +
+             " (made with another team key, or edited); refusing it";
+    return false;
+  }
+  *roster = parsed;
+  return true;
+}
+
+bool Roster::load(const std::string& path, const TeamKey& team_key, const Mission& mission, Roster* roster,
+                  std::string* error) {
+  std::string text;
+  if (!readCheckedFile(path, "roster file", kMaxRosterBytes, false, &text, error)) return false;
+  return parse(text, path, team_key, mission, roster, error);
+}
+
+bool Roster::generate(const std::string& path, const Roster& roster, const TeamKey& team_key,
+                      const Mission& mission, std::string* error) {
+  if (!writeNewPrivateFile(path, roster.text(team_key, mission), error)) {
+    *error = "roster: " + *error;
+    return false;
+  }
+  return true;
+}
+
 Authenticator::Authenticator(const TeamKey& team_key, const Mission& mission) : mission_(mission) {
   initSodium();
   crypto_generichash_state state;
@@ -285,6 +497,28 @@ Authenticator::Authenticator(const TeamKey& team_key, const Mission& mission) : 
   crypto_generichash_update(&state, mission.id.data(), mission.id.size());
   crypto_generichash_final(&state, mission_key_.data(), mission_key_.size());
   sodium_memzero(&state, sizeof state);
+}
+
+Authenticator::Authenticator(const TeamKey& team_key, const Mission& mission, const Roster& roster,
+                             const std::map<int, RobotKey>& own_keys)
+    : Authenticator(team_key, mission) {
+  if (roster.mission_id != mission.id) {
+    throw std::invalid_argument("the roster belongs to another mission than " + mission.idHex());
+  }
+  for (const auto& [robot, key] : own_keys) {
+    const PublicKey* listed = roster.find(robot);
+    if (!listed) {
+      throw std::invalid_argument("robot " + std::to_string(robot) + " has no public key in the roster (not in "
+                                  "this mission's team, or revoked)");
+    }
+    if (*listed != key.publicKey()) {
+      throw std::invalid_argument("the robot key given for robot " + std::to_string(robot) +
+                                  " is not the one the roster lists for it (another robot's key file?)");
+    }
+  }
+  has_roster_ = true;
+  roster_ = roster;
+  own_keys_ = own_keys;
 }
 
 Authenticator::~Authenticator() { sodium_memzero(mission_key_.data(), mission_key_.size()); }
@@ -315,6 +549,68 @@ bool Authenticator::verify(const std::string& channel, const uint8_t* data, size
   const bool ok = crypto_verify_32(expected, data + size - kTagBytes) == 0;
   sodium_memzero(expected, sizeof expected);
   return ok;
+}
+
+namespace {
+int robotIdOf(const uint8_t* data) {
+  return static_cast<int16_t>(static_cast<uint16_t>((data[kRobotIdOffset] << 8) | data[kRobotIdOffset + 1]));
+}
+}  // namespace
+
+void Authenticator::signedMessage(const std::string& channel, const uint8_t* data, size_t size,
+                                  std::vector<uint8_t>* out) const {
+  const size_t body = size - kSignatureBytes - kTagBytes;
+  out->clear();
+  out->reserve(sizeof kSignatureDomain + mission_.id.size() + channel.size() + 1 + body);
+  out->insert(out->end(), kSignatureDomain, kSignatureDomain + sizeof kSignatureDomain);  // with its NUL
+  out->insert(out->end(), mission_.id.begin(), mission_.id.end());
+  out->insert(out->end(), channel.c_str(), channel.c_str() + channel.size() + 1);
+  out->insert(out->end(), data, data + body);
+}
+
+void Authenticator::signTeamPacket(const std::string& channel, uint8_t* data, size_t size) const {
+  if (size < kRobotIdOffset + 2 + kSignatureBytes + kTagBytes) {
+    throw std::invalid_argument("team packet shorter than its header, signature and tag");
+  }
+  const int robot = robotIdOf(data);
+  auto key = own_keys_.find(robot);
+  if (key == own_keys_.end()) {
+    throw std::invalid_argument("cannot sign as robot " + std::to_string(robot) + ": no secret key of it here");
+  }
+  std::vector<uint8_t> message;
+  signedMessage(channel, data, size, &message);
+  key->second.sign(message.data(), message.size(), data + size - kSignatureBytes - kTagBytes);
+  sign(channel, data, size);
+}
+
+bool Authenticator::verifyTeamPacket(const std::string& channel, const uint8_t* data, size_t size,
+                                     RejectReason* reason) const {
+  if (size < kRobotIdOffset + 2 + kSignatureBytes + kTagBytes || !verify(channel, data, size)) {
+    *reason = RejectReason::kBadMac;
+    return false;
+  }
+  return verifySignature(channel, data, size, reason);
+}
+
+bool Authenticator::verifySignature(const std::string& channel, const uint8_t* data, size_t size,
+                                    RejectReason* reason) const {
+  if (size < kRobotIdOffset + 2 + kSignatureBytes + kTagBytes) {
+    *reason = RejectReason::kTooShort;
+    return false;
+  }
+  const PublicKey* key = has_roster_ ? roster_.find(robotIdOf(data)) : nullptr;
+  if (!key) {
+    *reason = RejectReason::kNotInRoster;
+    return false;
+  }
+  thread_local std::vector<uint8_t> message;  // no allocation per packet on the network thread
+  signedMessage(channel, data, size, &message);
+  if (crypto_sign_verify_detached(data + size - kSignatureBytes - kTagBytes, message.data(), message.size(),
+                                  key->data()) != 0) {
+    *reason = RejectReason::kBadSignature;
+    return false;
+  }
+  return true;
 }
 
 }  // namespace team

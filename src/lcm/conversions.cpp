@@ -44,6 +44,7 @@ bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string*
   out->y = m.y;
   out->ranges = m.ranges;
   std::fill(std::begin(out->mission_id), std::end(out->mission_id), 0);
+  std::fill(std::begin(out->signature), std::end(out->signature), 0);
   std::fill(std::begin(out->tag), std::end(out->tag), 0);
   return true;
 }
@@ -86,7 +87,12 @@ bool encodeMeasurement(const TeamMeasurement& in, const std::string& channel,
     *error = "LCM encode failed";
     return false;
   }
-  if (auth) auth->sign(channel, bytes->data(), bytes->size());
+  if (auth && !auth->canSignAs(in.measurement.agent_id)) {
+    *error = "cannot sign robot " + std::to_string(in.measurement.agent_id) +
+             "'s measurement: no secret key of it here (only the robot that took it signs it)";
+    return false;
+  }
+  if (auth) auth->signTeamPacket(channel, bytes->data(), bytes->size());
   return true;
 }
 

@@ -329,8 +329,10 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
       skip("wrong_mission: the measurement belongs to another mission");
       continue;
     }
-    if (auth && !auth->verify(event.channel, data, size)) {
-      skip("bad_mac: the tag does not verify with the key");
+    if (auth && !auth->verifyTeamPacket(event.channel, data, size, &reason)) {
+      skip(std::string(toString(reason)) + (reason == RejectReason::kBadMac
+                                                ? ": the tag does not verify with the key"
+                                                : ": not signed by the roster's key of the robot it names"));
       continue;
     }
     unik_lcm::measurement_t msg;
@@ -535,6 +537,20 @@ bool DurableLogWriter::append(const TeamMeasurement& m, int64_t now_us, std::str
   std::vector<uint8_t> bytes;
   if (!encodeMeasurement(m, channel_, auth_, &bytes, error)) return false;
   return writeChained(channel_, bytes, now_us, error);
+}
+
+bool DurableLogWriter::appendSigned(const std::vector<uint8_t>& packet, int64_t now_us, std::string* error) {
+  RejectReason reason;
+  std::string detail;
+  if (!checkPacket(PacketKind::kMeasurement, packet.data(), packet.size(), &reason, &detail)) {
+    *error = "not a measurement packet: " + std::string(toString(reason)) + ": " + detail;
+    return false;
+  }
+  if (auth_ && !auth_->verifyTeamPacket(channel_, packet.data(), packet.size(), &reason)) {
+    *error = "the packet does not verify (" + std::string(toString(reason)) + "): not logged";
+    return false;
+  }
+  return writeChained(channel_, packet, now_us, error);
 }
 
 }  // namespace team

@@ -43,6 +43,8 @@ const char* toString(RejectReason reason) {
     case RejectReason::kOldFormat: return "old_format";
     case RejectReason::kWrongMission: return "wrong_mission";
     case RejectReason::kOutsideMission: return "outside_mission_window";
+    case RejectReason::kNotInRoster: return "not_in_roster";
+    case RejectReason::kBadSignature: return "bad_signature";
   }
   return "unknown_reason";
 }
@@ -71,18 +73,21 @@ const Layout& layoutOf(PacketKind kind) {
       {{Step::kFixed, 56, 0, "header"},
        {Step::kCount16, 1, unik_lcm::measurement_t::MAX_ROWS, "num_rows"},
        {Step::kArray, 4 + 8 + 8, 0, "cells/y/ranges"},
+       {Step::kFixed, static_cast<int>(kSignatureBytes), 0, "signature"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
   static const Layout heartbeat{
       unik_lcm::heartbeat_t::getHash(), 2913392742639398467,
       {{Step::kFixed, 51, 0, "header"},
        {Step::kCount16, 0, unik_lcm::heartbeat_t::MAX_SOURCES, "num_sources"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "sources"},
+       {Step::kFixed, static_cast<int>(kSignatureBytes), 0, "signature"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
   static const Layout request{
       unik_lcm::request_t::getHash(), 4374324068070705063,
       {{Step::kFixed, 51, 0, "header"},
        {Step::kCount16, 1, unik_lcm::request_t::MAX_RANGES, "num_ranges"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "ranges"},
+       {Step::kFixed, static_cast<int>(kSignatureBytes), 0, "signature"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
   static const Layout config{unik_lcm::estimator_config_t::getHash(), 0,
                              {{Step::kFixed, 37, 0, "header"},

@@ -74,9 +74,17 @@ Counts LinkStats::rejectedAll() const {
 }
 
 namespace {
-const TeamLinkParams& validated(const TeamLinkParams& params) {
+const TeamLinkParams& validated(const TeamLinkParams& params, const Authenticator& auth) {
   const std::string error = params.validate();
   if (!error.empty()) throw std::invalid_argument("team link: " + error);
+  // Per-robot signatures are required: no team-key-only mode.
+  if (!auth.hasRoster()) {
+    throw std::invalid_argument("team link: no roster of the mission (robot id -> public key) was given");
+  }
+  if (!auth.canSignAs(params.robot_id)) {
+    throw std::invalid_argument("team link: no robot key of robot " + std::to_string(params.robot_id) +
+                                " (its own Ed25519 secret key) was given");
+  }
   return params;
 }
 }  // namespace
@@ -92,7 +100,7 @@ std::string countsJson(const Counts& counts) {
 }
 
 TeamLink::TeamLink(const TeamLinkParams& params, const Authenticator& auth)
-    : params_(validated(params)),
+    : params_(validated(params, auth)),
       auth_(auth),
       meas_channel_(params.measurementChannel()),
       heartbeat_channel_(params.heartbeatChannel()),
@@ -219,8 +227,10 @@ bool TeamLink::restore(const std::vector<uint8_t>& bytes, std::string* error) {
     *error = std::string(toString(RejectReason::kWrongMission)) + ": the packet belongs to another mission";
     return false;
   }
-  if (!auth_.verify(meas_channel_, bytes.data(), bytes.size())) {
-    *error = std::string(toString(RejectReason::kBadMac)) + ": the tag does not verify with this mission's key";
+  if (!auth_.verifyTeamPacket(meas_channel_, bytes.data(), bytes.size(), &reason)) {
+    *error = std::string(toString(reason)) + (reason == RejectReason::kBadMac
+                                                  ? ": the tag does not verify with this mission's key"
+                                                  : ": not signed by the roster's key of the robot it names");
     return false;
   }
   unik_lcm::measurement_t msg;
@@ -264,7 +274,9 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
     ++stats_.rejected_unauthenticated[toString(RejectReason::kUnknownChannel)];
     return;
   }
-  // Stateless checks outside the lock: size, lengths, then the tag.
+  // Stateless checks outside the lock: size, lengths, mission, the tag,
+  // then the signature of the robot the header names; nothing is decoded
+  // before all of them pass.
   RejectReason reason;
   bool ok = checkPacket(kind, data, size, &reason, nullptr);
   if (ok && !std::equal(auth_.mission().id.begin(), auth_.mission().id.end(), data + kMissionIdOffset)) {
@@ -275,6 +287,10 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
     ok = false;
     reason = RejectReason::kBadMac;
   }
+  // A copy of a measurement already held (or an echo) is dropped before the
+  // costly signature check: it changes nothing but its counter.
+  if (ok && kind == PacketKind::kMeasurement && droppedAsCopy(data)) return;
+  if (ok) ok = auth_.verifySignature(channel, data, size, &reason);
   if (!ok) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.rejected_unauthenticated[toString(reason)];
@@ -286,6 +302,26 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
     case PacketKind::kRequest: handleRequest(data, size, now_us); break;
     case PacketKind::kEstimatorConfig: break;
   }
+}
+
+bool TeamLink::droppedAsCopy(const uint8_t* data) {
+  auto big_endian = [data](size_t offset, int bytes) {
+    uint64_t value = 0;
+    for (int i = 0; i < bytes; ++i) value = (value << 8) | data[offset + static_cast<size_t>(i)];
+    return value;
+  };
+  const int robot = static_cast<int16_t>(big_endian(kRobotIdOffset, 2));
+  const auto epoch = static_cast<int64_t>(big_endian(kMeasurementEpochOffset, 8));
+  const auto seq = static_cast<int64_t>(big_endian(kMeasurementSequenceOffset, 8));
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (robot == params_.robot_id) {
+    ++stats_.own_echoes;
+    return true;
+  }
+  auto it = sources_.find(SourceKey{robot, epoch});
+  if (it == sources_.end() || !it->second.held.contains(seq)) return false;
+  ++stats_.peers[robot].duplicates;  // and no say over re-offers, as in handleMeasurement
+  return true;
 }
 
 void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_us) {
@@ -342,6 +378,7 @@ void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_
   source->held.insert(seq);
   source->known_next = std::max(source->known_next, seq + 1);
   storePacket(*source, seq, bytes, 0);
+  tm.packet = bytes;
   inbound_.push_back(std::move(tm));
   ++peer.received;
 }
@@ -460,11 +497,12 @@ void TeamLink::handleRequest(const uint8_t* data, size_t size, int64_t now_us) {
 
 template <typename T>
 std::vector<uint8_t> TeamLink::encodeSigned(T& msg, const std::string& channel) const {
+  std::fill(std::begin(msg.signature), std::end(msg.signature), 0);
   std::fill(std::begin(msg.tag), std::end(msg.tag), 0);
   std::copy(auth_.mission().id.begin(), auth_.mission().id.end(), std::begin(msg.mission_id));
   std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  auth_.sign(channel, bytes.data(), bytes.size());
+  auth_.signTeamPacket(channel, bytes.data(), bytes.size());
   return bytes;
 }
 

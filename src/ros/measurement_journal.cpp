@@ -1,6 +1,7 @@
 #include "unik_search/ros/measurement_journal.hpp"
 
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 #include <system_error>
 
@@ -56,7 +57,21 @@ MeasurementJournal::MeasurementJournal(const EstimatorParams& params,
     if (!unik::team::Mission::load(params.durable_log_mission_file, &mission, &error)) {
       throw std::runtime_error("estimator/durable_log/mission_file: " + error);
     }
-    auth_ = std::make_unique<unik::team::Authenticator>(key, mission);
+    unik::team::RobotKey robot_key;
+    if (!unik::team::RobotKey::load(params.durable_log_robot_key_file, &robot_key, &error)) {
+      throw std::runtime_error("estimator/durable_log/robot_key_file: " + error);
+    }
+    unik::team::Roster roster;
+    if (!unik::team::Roster::load(params.durable_log_roster_file, key, mission, &roster, &error)) {
+      throw std::runtime_error("estimator/durable_log/roster_file: " + error);
+    }
+    try {
+      auth_ = std::make_unique<unik::team::Authenticator>(
+          key, mission, roster, std::map<int, unik::team::RobotKey>{{params.robot_id, robot_key}});
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("estimator/durable_log/robot_key_file: ") + e.what());
+    }
+    robot_id_ = params.robot_id;
   }
   const std::filesystem::path folder = std::filesystem::path(path_).parent_path();
   std::error_code ec;
@@ -71,7 +86,18 @@ MeasurementJournal::MeasurementJournal(const EstimatorParams& params,
 }
 
 bool MeasurementJournal::append(const unik_search::Measurement& msg, std::string* error) {
-  if (!writer_->append(toTeamMeasurement(msg), unik::team::nowMicros(), error)) {
+  // A signed log holds teammates' measurements only as their robots signed
+  // them (the bridge hands the packet over): this robot cannot sign for them.
+  const bool teammate = auth_ && msg.robot_id != robot_id_;
+  if (teammate && msg.signed_packet.empty()) {
+    *error = "robot " + std::to_string(msg.robot_id) + "'s measurement " + std::to_string(msg.sequence) +
+             " came without its signed packet (not from the LCM bridge?): not logged";
+    ++failures_;
+    return false;
+  }
+  const bool ok = teammate ? writer_->appendSigned(msg.signed_packet, unik::team::nowMicros(), error)
+                           : writer_->append(toTeamMeasurement(msg), unik::team::nowMicros(), error);
+  if (!ok) {
     ++failures_;
     return false;
   }

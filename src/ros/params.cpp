@@ -348,6 +348,8 @@ EstimatorParams loadEstimatorParams(ParamReader& reader) {
   reader.get("estimator/durable_log/sync", &p.durable_log_sync);
   reader.get("estimator/durable_log/key_file", &p.durable_log_key_file);
   reader.get("estimator/durable_log/mission_file", &p.durable_log_mission_file);
+  reader.get("estimator/durable_log/robot_key_file", &p.durable_log_robot_key_file);
+  reader.get("estimator/durable_log/roster_file", &p.durable_log_roster_file);
   reader.get("estimator/final_belief", &p.final_belief_csv);
   if (p.durable_log.empty() && !p.durable_log_key_file.empty()) {
     reader.fail("estimator/durable_log/key_file", "is set but estimator/durable_log/path is empty");
@@ -355,6 +357,12 @@ EstimatorParams loadEstimatorParams(ParamReader& reader) {
   if (p.durable_log_key_file.empty() != p.durable_log_mission_file.empty()) {
     reader.fail("estimator/durable_log/mission_file",
                 "and estimator/durable_log/key_file go together: a signed log is signed for one mission");
+  }
+  if (p.durable_log_key_file.empty() != p.durable_log_robot_key_file.empty() ||
+      p.durable_log_key_file.empty() != p.durable_log_roster_file.empty()) {
+    reader.fail("estimator/durable_log/robot_key_file",
+                "and estimator/durable_log/roster_file go with estimator/durable_log/key_file: a signed log holds "
+                "own measurements signed with this robot's key and teammates' with theirs");
   }
   if (p.frame_id.empty()) reader.fail("estimator/frame_id", "must not be empty");
   reader.checkAtLeast("estimator/warn_period", p.warn_period_s, 0.0);

@@ -1,6 +1,6 @@
-// Receive -> size/length checks -> MAC -> decode -> validate -> dedupe ->
-// hand-off to the estimator's queue, per measurement, on one core; and the
-// sending side (encode + sign). Counters: measurements/s and bytes on the
+// Receive -> size/length checks -> MAC -> Ed25519 signature of the robot ->
+// decode -> validate -> dedupe -> hand-off to the estimator's queue, per
+// measurement, on one core; and the sending side (encode + sign + tag). Counters: measurements/s and bytes on the
 // wire per measurement.
 #include <benchmark/benchmark.h>
 #include <sodium.h>
@@ -36,7 +36,7 @@ std::vector<std::vector<uint8_t>> packets(int rows, int count, const Authenticat
 
 void BM_ReceiveToHandOff(benchmark::State& state) {
   const int rows = static_cast<int>(state.range(0));
-  const Authenticator auth(testing::testKey(), testing::testMission());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   TeamLinkParams params = testing::linkParams(0, 3);
   params.grid = GridGeometry();
   params.max_rows = 64;
@@ -63,9 +63,29 @@ void BM_ReceiveToHandOff(benchmark::State& state) {
 // 20 rows: the paper's 90 deg, 5-cell field of view; 64: the most a packet holds.
 BENCHMARK(BM_ReceiveToHandOff)->Arg(20)->Arg(64);
 
+// Further copies (re-offers, duplicates) of a held measurement: dropped
+// after the tag, before the signature check.
+void BM_ReceiveDuplicate(benchmark::State& state) {
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  TeamLink link(testing::linkParams(0, 3), auth);
+  const auto wire = packets(20, 64, auth);
+  TeamMeasurement out;
+  for (const auto& p : wire) link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
+  while (link.popPeerMeasurement(&out)) {
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = wire[i++ % wire.size()];
+    link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
+  }
+  if (link.popPeerMeasurement(&out)) state.SkipWithError("a copy was handed on");
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ReceiveDuplicate);
+
 void BM_RejectForged(benchmark::State& state) {
-  const Authenticator auth(testing::testKey(), testing::testMission());
-  const Authenticator forger(testing::testKey(5), testing::testMission());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator forger(testing::testKey(5), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   TeamLink link(testing::linkParams(0, 3), auth);
   const auto wire = packets(20, 64, forger);
   size_t i = 0;
@@ -77,8 +97,28 @@ void BM_RejectForged(benchmark::State& state) {
 }
 BENCHMARK(BM_RejectForged);
 
+// An insider's forgery: the tag verifies (it holds the team key), the
+// signature is not the named robot's. Costs the full signature check.
+void BM_RejectBadSignature(benchmark::State& state) {
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  Roster forged = testing::testRoster();
+  forged.keys[1] = testing::testRobotKey(2).publicKey();
+  forged.keys[2] = testing::testRobotKey(2, 99).publicKey();
+  const Authenticator thief(testing::testKey(), testing::testMission(), forged, {{1, testing::testRobotKey(2)}});
+  TeamLink link(testing::linkParams(0, 3), auth);
+  const auto wire = packets(20, 64, thief);
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = wire[i++ % wire.size()];
+    link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
+  }
+  if (link.stats().rejected_unauthenticated.count("bad_signature") == 0) state.SkipWithError("not rejected");
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_RejectBadSignature);
+
 void BM_EncodeAndSign(benchmark::State& state) {
-  const Authenticator auth(testing::testKey(), testing::testMission());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   const testing::Scene scene;
   Rng rng(2);
   const TeamMeasurement tm{scene.sense(1, 0, rng), 1001, 1};
@@ -97,7 +137,7 @@ BENCHMARK(BM_EncodeAndSign);
 // 64 measurements: the holder's work (under the link's lock) follows what
 // it stores, not the 262,144 sequences named (issue 14, finding 7).
 void BM_AnswerWideRequest(benchmark::State& state) {
-  const Authenticator auth(testing::testKey(), testing::testMission());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   TeamLinkParams params = testing::linkParams(0, 3);
   params.grid = GridGeometry();
   params.max_rows = 64;
@@ -125,8 +165,8 @@ void BM_AnswerWideRequest(benchmark::State& state) {
 }
 BENCHMARK(BM_AnswerWideRequest);
 
-// What a per-robot Ed25519 signature (crypto_sign_verify_detached) would
-// cost on the receive path, for the design decision in docs/security.md.
+// One Ed25519 verify (crypto_sign_verify_detached) of a 20-row packet's
+// bytes alone: the share of the signature in the receive path.
 void BM_Ed25519VerifyOnly(benchmark::State& state) {
   if (sodium_init() < 0) state.SkipWithError("libsodium");
   unsigned char pk[crypto_sign_PUBLICKEYBYTES], sk[crypto_sign_SECRETKEYBYTES], sig[crypto_sign_BYTES];

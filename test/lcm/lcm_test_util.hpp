@@ -6,6 +6,7 @@
 #include <deque>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +33,31 @@ inline Mission testMission(uint8_t salt = 0) {
   m.not_before_utime = 0;
   m.not_after_utime = std::numeric_limits<int64_t>::max();
   return m;
+}
+
+// Robot `robot`'s fixed Ed25519 key pair (salt: another key of the same robot).
+inline RobotKey testRobotKey(int robot, uint8_t salt = 0) {
+  std::array<uint8_t, RobotKey::kSeedBytes> seed{};
+  for (size_t i = 0; i < seed.size(); ++i) seed[i] = static_cast<uint8_t>(i * 5 + 17 * robot + 1 + salt);
+  return RobotKey::fromSeed(seed);
+}
+
+constexpr int kTestRosterRobots = 8;
+
+// The roster of robots [0, kTestRosterRobots) and their test keys for `mission`.
+inline Roster testRoster(const Mission& mission = testMission()) {
+  Roster roster;
+  roster.mission_id = mission.id;
+  for (int r = 0; r < kTestRosterRobots; ++r) roster.keys[r] = testRobotKey(r).publicKey();
+  return roster;
+}
+
+// Every test robot's secret key: one Authenticator in a test can sign as any
+// of them (a robot in the field holds only its own).
+inline std::map<int, RobotKey> testRobotKeys() {
+  std::map<int, RobotKey> keys;
+  for (int r = 0; r < kTestRosterRobots; ++r) keys[r] = testRobotKey(r);
+  return keys;
 }
 
 inline GridGeometry testGrid() {
@@ -81,7 +107,7 @@ std::vector<uint8_t> signedPacket(T msg, const std::string& channel, const Authe
   std::copy(auth.mission().id.begin(), auth.mission().id.end(), std::begin(msg.mission_id));
   std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  auth.sign(channel, bytes.data(), bytes.size());
+  auth.signTeamPacket(channel, bytes.data(), bytes.size());
   return bytes;
 }
 
@@ -104,7 +130,7 @@ class SimTeam {
   };
 
   SimTeam(const Options& options, const Scene& scene)
-      : options_(options), scene_(scene), auth_(testKey(), testMission()), rng_(options.seed) {
+      : options_(options), scene_(scene), auth_(testKey(), testMission(), testRoster(), testRobotKeys()), rng_(options.seed) {
     for (int r = 0; r < options.robots; ++r) {
       robots_.push_back(std::make_unique<Robot>(r, options, auth_, scene));
     }

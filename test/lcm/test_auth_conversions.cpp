@@ -149,7 +149,7 @@ TEST(BootEpoch, EveryStartIsNewerAndTwoStartsNeverShareAnEpoch) {
   EXPECT_FALSE(nextBootEpoch(dir.file("damaged"), &epoch, &error));
   EXPECT_NE(error.find("damaged"), std::string::npos) << error;
   // A teammate that heard epoch N accepts the heartbeats of epoch N + 1.
-  const Authenticator auth(testing::testKey(), testing::testMission());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   TeamLink listener(testing::linkParams(0, 2), auth);
   for (int boot = 0; boot < 2; ++boot) {
     ASSERT_TRUE(nextBootEpoch(dir.file("robot1"), &epoch, &error)) << error;
@@ -199,6 +199,110 @@ TEST(MissionFile, GeneratedMissionLoadsAndBadOnesAreRefused) {
 }
 
 // Finding 1: the same team key signs differently in every mission.
+TEST(RobotKeyFile, GeneratedKeyPairLoadsWithTheTeamKeysChecks) {
+  TempDir dir;
+  std::string error;
+  ASSERT_TRUE(RobotKey::generate(dir.file("robot_1.key"), dir.file("robot_1.key.pub"), &error)) << error;
+  struct stat st {};
+  ASSERT_EQ(stat(dir.file("robot_1.key").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  RobotKey key;
+  PublicKey pub{};
+  ASSERT_TRUE(RobotKey::load(dir.file("robot_1.key"), &key, &error)) << error;
+  ASSERT_TRUE(RobotKey::loadPublic(dir.file("robot_1.key.pub"), &pub, &error)) << error;
+  EXPECT_EQ(key.publicKey(), pub);
+  EXPECT_FALSE(RobotKey::generate(dir.file("robot_1.key"), dir.file("other.pub"), &error)) << "never overwrites";
+  // The same strict format and permission checks as the team key (one reader).
+  chmod(dir.file("robot_1.key").c_str(), 0644);
+  EXPECT_FALSE(RobotKey::load(dir.file("robot_1.key"), &key, &error));
+  EXPECT_NE(error.find("chmod 600"), std::string::npos) << error;
+  EXPECT_NE(error.find("robot key file"), std::string::npos) << error;
+  writeFile(dir.file("pass"), "correct horse battery staple\n", 0600);
+  EXPECT_FALSE(RobotKey::load(dir.file("pass"), &key, &error));
+  EXPECT_NE(error.find("64 hex digits"), std::string::npos) << error;
+  ASSERT_EQ(symlink(dir.file("robot_1.key.pub").c_str(), dir.file("link.pub").c_str()), 0);
+  EXPECT_FALSE(RobotKey::loadPublic(dir.file("link.pub"), &pub, &error));
+  EXPECT_NE(error.find("symbolic link"), std::string::npos) << error;
+}
+
+// The roster is refused (with the reason) unless it is this mission's and
+// tagged with this team key, in the one format.
+TEST(RosterFile, RefusesUnsignedOtherTeamKeysAndOtherMissionsRosters) {
+  TempDir dir;
+  std::string error;
+  const Roster roster = testing::testRoster();
+  const Mission mission = testing::testMission();
+  ASSERT_TRUE(Roster::generate(dir.file("roster"), roster, testing::testKey(), mission, &error)) << error;
+  Roster loaded;
+  ASSERT_TRUE(Roster::load(dir.file("roster"), testing::testKey(), mission, &loaded, &error)) << error;
+  EXPECT_EQ(loaded.keys, roster.keys);
+  EXPECT_EQ(loaded.mission_id, mission.id);
+
+  EXPECT_FALSE(Roster::load(dir.file("roster"), testing::testKey(9), mission, &loaded, &error));
+  EXPECT_NE(error.find("does not verify with this team key"), std::string::npos) << error;
+  // Another mission's roster, made with the same team key.
+  const Mission other = testing::testMission(3);
+  ASSERT_TRUE(Roster::generate(dir.file("other"), testing::testRoster(other), testing::testKey(), other, &error));
+  EXPECT_FALSE(Roster::load(dir.file("other"), testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("roster of mission " + other.idHex()), std::string::npos) << error;
+  // Its text with this mission's id put in: the tag is bound to the mission.
+  std::string text = testing::testRoster(other).text(testing::testKey(), other);
+  text.replace(text.find(other.idHex()), 32, mission.idHex());
+  EXPECT_FALSE(Roster::parse(text, "edited", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("does not verify"), std::string::npos) << error;
+
+  const std::string good = roster.text(testing::testKey(), mission);
+  const std::string unsigned_text = good.substr(0, good.rfind("tag "));
+  EXPECT_FALSE(Roster::parse(unsigned_text, "unsigned", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("unsigned roster refused"), std::string::npos) << error;
+  // One key swapped for another robot's: the tag no longer verifies.
+  std::string swapped = good;
+  const std::string key1 = swapped.substr(swapped.find("robot 1 ") + 8, 64);
+  const std::string key2 = swapped.substr(swapped.find("robot 2 ") + 8, 64);
+  swapped.replace(swapped.find("robot 1 ") + 8, 64, key2);
+  swapped.replace(swapped.find("robot 2 ") + 8, 64, key1);
+  EXPECT_FALSE(Roster::parse(swapped, "swapped", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("does not verify"), std::string::npos) << error;
+  // A roster that lists one key twice is refused even when properly tagged.
+  Roster twice = roster;
+  twice.keys[3] = twice.keys[4];
+  EXPECT_FALSE(Roster::parse(twice.text(testing::testKey(), mission), "twice", testing::testKey(), mission,
+                             &loaded, &error));
+  EXPECT_NE(error.find("every robot needs its own key"), std::string::npos) << error;
+  writeFile(dir.file("writable"), good, 0666);
+  EXPECT_FALSE(Roster::load(dir.file("writable"), testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("writable by group or others"), std::string::npos) << error;
+  EXPECT_FALSE(Roster::load(dir.file("missing"), testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("roster file"), std::string::npos) << error;
+}
+
+TEST(Authenticator, TeamPacketsVerifyOnlyUnderTheirRobotsKey) {
+  const Authenticator signer(testing::testKey(), testing::testMission(), testing::testRoster(),
+                             {{3, testing::testRobotKey(3)}});
+  std::vector<uint8_t> packet(200, 7);
+  packet[kRobotIdOffset] = 0;
+  packet[kRobotIdOffset + 1] = 3;
+  signer.signTeamPacket("UNIK_TEAM_MEAS", packet.data(), packet.size());
+  RejectReason reason = RejectReason::kTooShort;
+  EXPECT_TRUE(signer.verifyTeamPacket("UNIK_TEAM_MEAS", packet.data(), packet.size(), &reason));
+  // Every byte before the signature, and the signature, are covered by both.
+  for (size_t i = 0; i + kTagBytes < packet.size(); ++i) {
+    auto tampered = packet;
+    tampered[i] ^= 1;
+    signer.sign("UNIK_TEAM_MEAS", tampered.data(), tampered.size());  // an insider re-tags it
+    EXPECT_FALSE(signer.verifyTeamPacket("UNIK_TEAM_MEAS", tampered.data(), tampered.size(), &reason)) << i;
+    EXPECT_TRUE(reason == RejectReason::kBadSignature || reason == RejectReason::kNotInRoster)
+        << i << " " << toString(reason);
+  }
+  EXPECT_FALSE(signer.verifyTeamPacket("UNIK_TEAM_REQUEST", packet.data(), packet.size(), &reason));
+  EXPECT_EQ(reason, RejectReason::kBadMac);
+  // A MAC-only authenticator (no roster) accepts no team packet.
+  const Authenticator mac_only(testing::testKey(), testing::testMission());
+  EXPECT_FALSE(mac_only.verifyTeamPacket("UNIK_TEAM_MEAS", packet.data(), packet.size(), &reason));
+  EXPECT_EQ(reason, RejectReason::kNotInRoster);
+  EXPECT_THROW(mac_only.signTeamPacket("UNIK_TEAM_MEAS", packet.data(), packet.size()), std::invalid_argument);
+}
+
 TEST(Authenticator, PacketsOfAnotherMissionDoNotVerify) {
   const Authenticator a(testing::testKey(), testing::testMission(1));
   const Authenticator b(testing::testKey(), testing::testMission(2));

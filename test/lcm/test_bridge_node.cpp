@@ -92,7 +92,7 @@ void writeTeamLog(const std::string& path, const TeamKey& key, const Authenticat
   }
   write("UNIK_TEAM_MEAS", a_measurement);         // a duplicate
   write("UNIK_TEAM_HEARTBEAT", first_heartbeat);  // a replayed heartbeat
-  const Authenticator forger(util::testKey(9), auth.mission());  // the mission id is public
+  const Authenticator forger(util::testKey(9), auth.mission(), util::testRoster(auth.mission()), util::testRobotKeys());  // the mission id is public
   TeamMeasurement fake{scene.sense(1, 9, rng), kPeerEpoch, t};
   std::vector<uint8_t> bytes;
   ASSERT_TRUE(encodeMeasurement(fake, "UNIK_TEAM_MEAS", &forger, &bytes, &error)) << error;
@@ -102,7 +102,7 @@ void writeTeamLog(const std::string& path, const TeamKey& key, const Authenticat
   write("UNIK_TEAM_MEAS", bytes);  // signed, but robot 7 is not in the team
   write("UNIK_TEAM_MEAS", std::vector<uint8_t>(50, 0xab));  // garbage
   // The same team key in another mission: each of its packets is refused.
-  const Authenticator other_mission(key, util::testMission(3));
+  const Authenticator other_mission(key, util::testMission(3), util::testRoster(util::testMission(3)), util::testRobotKeys());
   TeamMeasurement last_month{scene.sense(1, 0, rng), kPeerEpoch, t};
   ASSERT_TRUE(encodeMeasurement(last_month, "UNIK_TEAM_MEAS", &other_mission, &bytes, &error)) << error;
   write("UNIK_TEAM_MEAS", bytes);
@@ -166,7 +166,7 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   Mission mission = Mission::fresh(1797000000000000, 3600.0);
   const std::string mission_path = (dir / "mission").string();
   ASSERT_TRUE(Mission::generate(mission_path, mission, &error)) << error;
-  const Authenticator auth(key, mission);
+  const Authenticator auth(key, mission, util::testRoster(mission), util::testRobotKeys());
   const std::string log_path = (dir / "team.lcmlog").string();
   writeTeamLog(log_path, key, auth);
 

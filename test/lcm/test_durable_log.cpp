@@ -48,7 +48,7 @@ class LogTest : public ::testing::Test {
 
   testing::Scene scene_;
   Rng rng_{8};
-  Authenticator auth_{testing::testKey(), testing::testMission()};
+  Authenticator auth_{testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys()};
   EstimatorConfig config_;
   std::string dir_, path_;
 };
@@ -177,7 +177,7 @@ TEST_F(LogTest, SkipsForgedEventsWhenAKeyIsGiven) {
     ASSERT_TRUE(writer) << error;
     for (size_t i = 0; i < 2; ++i) ASSERT_TRUE(writer->append(all[i], 1, &error));
   }
-  const Authenticator forger(testing::testKey(3), testing::testMission());
+  const Authenticator forger(testing::testKey(3), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   std::vector<std::vector<uint8_t>> forged;
   for (size_t i = 2; i < 6; ++i) forged.push_back(testing::signedMeasurement(all[i], forger));
   appendRawEvents(path_, forged);
@@ -237,13 +237,13 @@ TEST_F(LogTest, TheChainShowsDeletedAndReorderedEvents) {
 // foreign config refuses the whole log when read with the key.
 TEST_F(LogTest, TheConfigEventIsSignedForTheMission) {
   std::string error;
-  const Authenticator forger(testing::testKey(3), testing::testMission());
+  const Authenticator forger(testing::testKey(3), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   ASSERT_TRUE(DurableLogWriter::open(path_, config_, &forger, true, nullptr, &error)) << error;
   LogContents log;
   EXPECT_FALSE(readDurableLog(path_, &auth_, &log, &error));
   EXPECT_NE(error.find("config event does not verify"), std::string::npos) << error;
   const std::string other = dir_ + "/other_mission.lcmlog";
-  const Authenticator last_month(testing::testKey(), testing::testMission(4));
+  const Authenticator last_month(testing::testKey(), testing::testMission(4), testing::testRoster(testing::testMission(4)), testing::testRobotKeys());
   ASSERT_TRUE(DurableLogWriter::open(other, config_, &last_month, true, nullptr, &error)) << error;
   EXPECT_FALSE(readDurableLog(other, &auth_, &log, &error));
   EXPECT_NE(error.find("another mission"), std::string::npos) << error;
@@ -351,7 +351,7 @@ TEST_F(LogTest, UnikReplayExitsNonZeroWhenEventsAreSkipped) {
     auto writer = DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error);
     for (const auto& m : measurements(3)) ASSERT_TRUE(writer->append(m, 1, &error));
   }
-  const Authenticator forger(testing::testKey(3), testing::testMission());
+  const Authenticator forger(testing::testKey(3), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   appendRawEvents(path_, {testing::signedMeasurement(measurements(1)[0], forger)});
   auto hexOf = [](const uint8_t* p, size_t n) {
     std::string h;
@@ -369,14 +369,16 @@ TEST_F(LogTest, UnikReplayExitsNonZeroWhenEventsAreSkipped) {
   chmod(key.c_str(), 0600);
   chmod(other_key.c_str(), 0600);
   std::ofstream(mission) << "unik-mission-v1 " << hexOf(testing::testMission().id.data(), 16) << " 1 2\n";
+  const std::string roster = dir_ + "/roster";
+  ASSERT_TRUE(Roster::generate(roster, testing::testRoster(), right, testing::testMission(), &error)) << error;
   int status = 0;
   std::string output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r --key " + key +
-                               " --mission " + mission, &status);
+                               " --mission " + mission + " --roster " + roster, &status);
   EXPECT_EQ(status, 3) << output;
   EXPECT_NE(output.find("1 measurement events skipped"), std::string::npos) << output;
   EXPECT_NE(output.find("bad_mac"), std::string::npos) << output;
   output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r --key " + other_key +
-                   " --mission " + mission, &status);
+                   " --mission " + mission + " --roster " + roster, &status);
   EXPECT_EQ(status, 1) << output;  // was "integrated 0 of 0", exit 0
   EXPECT_NE(output.find("does not verify"), std::string::npos) << output;
 }
@@ -466,6 +468,47 @@ TEST_F(LogTest, UnikReplayWritesTheBeliefOfTheLog) {
 
 // ---- LcmTransport on memq:// (in-process; multicast loops back) ----
 
+// Robot 1's log as its estimator keeps it in the field: its own
+// measurements signed with its own key; teammates' as the very packets
+// their robots signed (it cannot sign for them). Reading it back and
+// restoring a bridge from it verify every signature; the bytes are unchanged.
+TEST_F(LogTest, KeepsTeammatesMeasurementsAsTheirRobotsSignedThem) {
+  const Authenticator robot1(testing::testKey(), testing::testMission(), testing::testRoster(),
+                             {{1, testing::testRobotKey(1)}});
+  const auto all = measurements(6);  // robots 0, 1, 2, 0, 1, 2
+  std::vector<std::vector<uint8_t>> expected;
+  std::string error;
+  {
+    auto writer = DurableLogWriter::open(path_, config_, &robot1, true, nullptr, &error);
+    ASSERT_TRUE(writer) << error;
+    for (const TeamMeasurement& m : all) {
+      if (m.measurement.agent_id == 1) {
+        ASSERT_TRUE(writer->append(m, 1, &error)) << error;
+        expected.push_back(testing::signedMeasurement(m, robot1));
+      } else {
+        EXPECT_FALSE(writer->append(m, 1, &error)) << "robot 1 cannot sign robot " << m.measurement.agent_id;
+        EXPECT_NE(error.find("no secret key"), std::string::npos) << error;
+        const auto packet = testing::signedMeasurement(m, auth_);  // as its own robot signed it
+        ASSERT_TRUE(writer->appendSigned(packet, 1, &error)) << error;
+        expected.push_back(packet);
+      }
+    }
+    // A packet that does not verify is not logged.
+    auto forged = testing::signedMeasurement(all[0], auth_);
+    forged[forged.size() - kTagBytes - 5] ^= 1;
+    EXPECT_FALSE(writer->appendSigned(forged, 1, &error));
+    EXPECT_NE(error.find("does not verify"), std::string::npos) << error;
+  }
+  LogContents log;
+  ASSERT_TRUE(readDurableLog(path_, &robot1, &log, &error)) << error;
+  EXPECT_EQ(log.skipped, 0) << (log.warnings.empty() ? "" : log.warnings.front());
+  EXPECT_EQ(log.packets, expected);
+  // A bridge of robot 1 (its own key only) restores all of them.
+  TeamLink link(testing::linkParams(1, 3), robot1);
+  for (const auto& packet : log.packets) EXPECT_TRUE(link.restore(packet, &error)) << error;
+  EXPECT_EQ(link.stats().stored, 6u);
+}
+
 TEST(LcmTransport, ReportsTheUpstreamLcmVersion) {
   const std::string info = lcmVersionInfo();
   EXPECT_EQ(info.rfind("1.5.3", 0), 0u) << info;
@@ -477,7 +520,7 @@ TEST(LcmTransport, ReportsTheUpstreamLcmVersion) {
 }
 
 TEST(LcmTransport, RefusesABadUrl) {
-  const Authenticator auth(testing::testKey(), testing::testMission());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   TeamLink link(testing::linkParams(0, 2), auth);
   std::string error;
   EXPECT_FALSE(LcmTransport::create("nosuchprovider://x", &link, &error));
@@ -486,7 +529,7 @@ TEST(LcmTransport, RefusesABadUrl) {
 
 TEST(LcmTransport, CarriesPacketsOverMemq) {
   const testing::Scene scene;
-  const Authenticator auth(testing::testKey(), testing::testMission());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   TeamLink link(testing::linkParams(0, 2), auth);
   std::string error;
   auto transport = LcmTransport::create("memq://", &link, &error);

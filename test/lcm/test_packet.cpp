@@ -44,10 +44,16 @@ TEST(LcmPacket, MeasurementSizeFormulaMatchesLcmEncoding) {
             measurementPacketSize(unik_lcm::measurement_t::MAX_ROWS));
 }
 
+// [bytes] the largest team packet that LCM (udpm, short message: an 8-byte
+// header and the channel name with its NUL) sends in one UDP datagram that
+// fits a 1500-byte Ethernet frame unfragmented (IPv4 20 + UDP 8 bytes of
+// headers), with the default channel names.
+constexpr size_t kOneFrame = 1500 - 20 - 8 - 8 - sizeof("UNIK_TEAM_HEARTBEAT");
+
 TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
-  EXPECT_LE(maxPacketSize(PacketKind::kMeasurement), 1400u);
-  EXPECT_LE(maxPacketSize(PacketKind::kHeartbeat), 1400u);
-  EXPECT_LE(maxPacketSize(PacketKind::kRequest), 1400u);
+  EXPECT_LE(maxPacketSize(PacketKind::kMeasurement), kOneFrame);
+  EXPECT_LE(maxPacketSize(PacketKind::kHeartbeat), kOneFrame);
+  EXPECT_LE(maxPacketSize(PacketKind::kRequest), kOneFrame);
   unik_lcm::heartbeat_t hb{};
   hb.num_sources = unik_lcm::heartbeat_t::MAX_SOURCES;
   hb.sources.resize(static_cast<size_t>(hb.num_sources));
@@ -59,7 +65,7 @@ TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
 }
 
 // The paper's sensor (90 deg, 5 cells) and a longer one: the largest field of
-// view of a 16x16 grid, sensed for real, encodes to <= 1,400 bytes.
+// view of a 16x16 grid, sensed for real, encodes to one frame's datagram.
 TEST(LcmPacket, LargestFieldOfViewEncodesToOneDatagram) {
   for (double range : {5.0, 7.0}) {
     GridGeometry grid;  // 16 x 16
@@ -76,10 +82,10 @@ TEST(LcmPacket, LargestFieldOfViewEncodesToOneDatagram) {
     const SimulatedSensor sensor(World::fromTargets(grid, {5}), model);
     Rng rng(3);
     TeamMeasurement tm{sensor.sense(SensingAction::fromId(largest), 2, 9, rng), 77, 88};
-    const Authenticator auth(testing::testKey(), testing::testMission());
+    const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
     const std::vector<uint8_t> bytes = testing::signedMeasurement(tm, auth);
     EXPECT_EQ(bytes.size(), measurementPacketSize(actions.maxFovSize()));
-    EXPECT_LE(bytes.size(), 1400u) << actions.maxFovSize() << " rows";
+    EXPECT_LE(bytes.size(), kOneFrame) << actions.maxFovSize() << " rows";
   }
 }
 

@@ -49,7 +49,7 @@ class TeamLinkTest : public ::testing::Test {
 
   Scene scene;
   Rng rng{21};
-  Authenticator auth{testing::testKey(), testing::testMission()};
+  Authenticator auth{testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys()};
   TeamLink link{testing::linkParams(0, 3), auth};
 };
 
@@ -109,7 +109,7 @@ TEST(TeamLinkEpochs, OwnMeasurementsKeepTheSensingNodesBootEpochAndAreCaughtUp) 
   // one that does not number its runs; 77: a restarted one), never its own.
   const Scene scene;
   Rng rng(3);
-  const Authenticator auth(testing::testKey(), testing::testMission());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   TeamLink sender(testing::linkParams(0, 2), auth);
   TeamLink receiver(testing::linkParams(1, 2), auth);
   std::string error;
@@ -168,7 +168,7 @@ TEST_F(TeamLinkTest, CountsEveryRejectedPacketByReason) {
   absurd[56] = 0x80;  // num_rows = -32768 + ...
   receive(absurd);
   EXPECT_EQ(unauthenticated("bad_length"), 1u);
-  const Authenticator forger(testing::testKey(9), testing::testMission());
+  const Authenticator forger(testing::testKey(9), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   receive(testing::signedMeasurement(peerMeasurement(1, 1), forger));
   auto tampered = good;
   tampered[60] ^= 1;
@@ -318,7 +318,7 @@ TEST_F(TeamLinkTest, CountsFailedPublishes) {
 // Finding 1: with the same long-lived team key, a recording of another
 // mission is refused before its tag is checked, counted as wrong_mission.
 TEST_F(TeamLinkTest, RefusesEveryPacketOfAnotherMissionWithTheSameTeamKey) {
-  const Authenticator last_month(testing::testKey(), testing::testMission(7));
+  const Authenticator last_month(testing::testKey(), testing::testMission(7), testing::testRoster(testing::testMission(7)), testing::testRobotKeys());
   TeamLink old_peer(testing::linkParams(1, 3), last_month);
   std::string error;
   for (int i = 0; i < 50; ++i) {
@@ -344,7 +344,7 @@ TEST(TeamLinkMission, RefusesTimestampsOutsideTheMissionWindow) {
   Mission mission = testing::testMission();
   mission.not_before_utime = 1000000;
   mission.not_after_utime = 2000000;
-  const Authenticator auth(testing::testKey(), mission);
+  const Authenticator auth(testing::testKey(), mission, testing::testRoster(mission), testing::testRobotKeys());
   TeamLink link(testing::linkParams(0, 2), auth);
   Scene scene;
   Rng rng(3);
@@ -519,10 +519,10 @@ TEST_F(TeamLinkTest, RestoresOnlyVerifiedPacketsAndReoffersTheirOwnBytes) {
   std::string error;
   const auto genuine = testing::signedMeasurement(peerMeasurement(1, 0), auth);
   EXPECT_TRUE(link.restore(genuine, &error)) << error;
-  const Authenticator forger(testing::testKey(9), testing::testMission());
+  const Authenticator forger(testing::testKey(9), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   EXPECT_FALSE(link.restore(testing::signedMeasurement(peerMeasurement(1, 1), forger), &error));
   EXPECT_NE(error.find("bad_mac"), std::string::npos) << error;
-  const Authenticator other_mission(testing::testKey(), testing::testMission(5));
+  const Authenticator other_mission(testing::testKey(), testing::testMission(5), testing::testRoster(testing::testMission(5)), testing::testRobotKeys());
   EXPECT_FALSE(link.restore(testing::signedMeasurement(peerMeasurement(1, 2), other_mission), &error));
   EXPECT_NE(error.find("wrong_mission"), std::string::npos) << error;
   std::vector<uint8_t> unsigned_packet;
@@ -683,7 +683,7 @@ TEST(TeamScenario, AnAdversaryChangesNoBelief) {
   reference.runUntil(6000000);
   SimTeam team(o, scene);
   Rng rng(99);
-  const Authenticator forger(testing::testKey(42), testing::testMission());
+  const Authenticator forger(testing::testKey(42), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
   std::vector<std::vector<uint8_t>> junk;
   for (int i = 0; i < 300; ++i) {
     TeamMeasurement fake{scene.sense(static_cast<int>(rng.uniformInt(3)), rng.uniformInt(40), rng), 1000, 1};
@@ -708,6 +708,170 @@ TEST(TeamScenario, AnAdversaryChangesNoBelief) {
     for (const auto& [reason, n] : rejected) total += n;
     EXPECT_EQ(total, 600u) << "every injected packet is counted";
   }
+}
+
+}  // namespace
+}  // namespace team
+}  // namespace unik
+
+namespace unik {
+namespace team {
+namespace {
+
+// Finding 7: a thief holding everything robot 2 holds (team key, mission,
+// roster, robot 2's secret key) signs packets that name robot 1. The tag
+// verifies (it has the team key); robot 1's signature cannot be made.
+TEST_F(TeamLinkTest, AStolenKeyOfRobotTwoCannotGetAMeasurementAcceptedAsRobotOnes) {
+  // The thief's own roster says robot 1's key is robot 2's: its
+  // Authenticator then signs "robot 1" packets with robot 2's secret key.
+  Roster forged = testing::testRoster();
+  forged.keys[1] = testing::testRobotKey(2).publicKey();
+  forged.keys[2] = testing::testRobotKey(2, 99).publicKey();  // keys must differ; robot 2's slot is unused
+  const Authenticator thief(testing::testKey(), testing::testMission(), forged, {{1, testing::testRobotKey(2)}});
+  const Authenticator as_itself(testing::testKey(), testing::testMission(), testing::testRoster(),
+                                {{2, testing::testRobotKey(2)}});
+
+  receive(testing::signedMeasurement(peerMeasurement(1, 0), thief));
+  EXPECT_EQ(unauthenticated("bad_signature"), 1u);
+  EXPECT_EQ(unauthenticated("bad_mac"), 0u) << "the thief holds the team key: the tag verifies";
+  // Heartbeats and requests naming robot 1: refused the same way, not counted as robot 1's.
+  unik_lcm::heartbeat_t hb{};
+  hb.version = unik_lcm::heartbeat_t::VERSION;
+  hb.robot_id = 1;
+  hb.boot_epoch = 1001;
+  hb.counter = 1;
+  hb.sender_utime = 5;
+  receive(testing::signedPacket(hb, "UNIK_TEAM_HEARTBEAT", thief), "UNIK_TEAM_HEARTBEAT");
+  unik_lcm::request_t rq{};
+  rq.version = unik_lcm::request_t::VERSION;
+  rq.robot_id = 1;
+  rq.boot_epoch = 1001;
+  rq.counter = 1;
+  rq.sender_utime = 5;
+  rq.num_ranges = 1;
+  rq.ranges.push_back({0, 1000, 0, 10});
+  receive(testing::signedPacket(rq, "UNIK_TEAM_REQUEST", thief), "UNIK_TEAM_REQUEST");
+  EXPECT_EQ(unauthenticated("bad_signature"), 3u);
+  TeamMeasurement out;
+  EXPECT_FALSE(link.popPeerMeasurement(&out)) << "nothing signed by the wrong robot reaches the estimator";
+  const LinkStats s = link.stats();
+  EXPECT_EQ(s.peers.at(1).received, 0u);
+  EXPECT_EQ(s.peers.at(1).heartbeats, 0u);
+  EXPECT_EQ(s.peers.at(1).requests, 0u);
+  EXPECT_EQ(s.peers.at(1).rejected.size(), 0u) << "refused before decoding: nothing is charged to robot 1";
+  // Robot 1's sequence 0 is not pre-claimed: the genuine one is accepted afterwards.
+  receive(testing::signedMeasurement(peerMeasurement(1, 0), auth));
+  ASSERT_TRUE(link.popPeerMeasurement(&out));
+  EXPECT_EQ(out.measurement.agent_id, 1);
+  // What the stolen key can still do: speak as robot 2 (until revoked, below).
+  receive(testing::signedMeasurement(peerMeasurement(2, 0), as_itself));
+  ASSERT_TRUE(link.popPeerMeasurement(&out));
+  EXPECT_EQ(out.measurement.agent_id, 2);
+  // The thief cannot ask its Authenticator to sign as a robot it holds no key of.
+  EXPECT_THROW(testing::signedMeasurement(peerMeasurement(1, 1), as_itself), std::runtime_error);
+}
+
+// A lost robot is revoked: a roster without its key. Its packets, signed
+// correctly with its own key, are refused as not_in_roster.
+TEST(TeamLinkRoster, ARevokedRobotsPacketsAreRefusedAsNotInRoster) {
+  Roster revoked = testing::testRoster();
+  revoked.keys.erase(2);
+  const Authenticator receiver_auth(testing::testKey(), testing::testMission(), revoked,
+                                    {{0, testing::testRobotKey(0)}});
+  const Authenticator lost(testing::testKey(), testing::testMission(), testing::testRoster(),
+                           {{2, testing::testRobotKey(2)}});
+  TeamLink link(testing::linkParams(0, 3), receiver_auth);
+  const Scene scene;
+  Rng rng(4);
+  const auto bytes = testing::signedMeasurement(TeamMeasurement{scene.sense(2, 0, rng), 1002, 5}, lost);
+  link.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 10);
+  EXPECT_EQ(link.stats().rejected_unauthenticated.at("not_in_roster"), 1u);
+  TeamMeasurement out;
+  EXPECT_FALSE(link.popPeerMeasurement(&out));
+}
+
+TEST(TeamLinkRoster, ALinkWithoutRosterOrOwnKeyIsRefused) {
+  const Authenticator mac_only(testing::testKey(), testing::testMission());
+  EXPECT_THROW(TeamLink(testing::linkParams(0, 2), mac_only), std::invalid_argument);
+  const Authenticator other_robot(testing::testKey(), testing::testMission(), testing::testRoster(),
+                                  {{1, testing::testRobotKey(1)}});
+  try {
+    TeamLink link(testing::linkParams(0, 2), other_robot);
+    ADD_FAILURE() << "a link of robot 0 without robot 0's key";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no robot key of robot 0"), std::string::npos) << e.what();
+  }
+  // A key that is not the one the roster lists for its robot.
+  EXPECT_THROW(Authenticator(testing::testKey(), testing::testMission(), testing::testRoster(),
+                             {{0, testing::testRobotKey(1)}}),
+               std::invalid_argument);
+  EXPECT_THROW(Authenticator(testing::testKey(), testing::testMission(7), testing::testRoster(), {}),
+               std::invalid_argument);
+}
+
+// A teammate (holding the team key) that changes a signed packet and re-tags
+// it: the tag verifies, the signature does not. Without re-tagging: bad_mac.
+TEST_F(TeamLinkTest, ATamperedSignatureOrBodyIsRejectedAndCounted) {
+  const auto good = testing::signedMeasurement(peerMeasurement(1, 0), auth);
+  const Authenticator mac_only(testing::testKey(), testing::testMission());
+  auto flipped_signature = good;
+  flipped_signature[good.size() - kTagBytes - 10] ^= 1;
+  mac_only.sign("UNIK_TEAM_MEAS", flipped_signature.data(), flipped_signature.size());
+  receive(flipped_signature);
+  auto changed_y = good;
+  changed_y[good.size() - kSignatureBytes - kTagBytes - 3] ^= 0x10;  // inside the last range
+  mac_only.sign("UNIK_TEAM_MEAS", changed_y.data(), changed_y.size());
+  receive(changed_y);
+  EXPECT_EQ(unauthenticated("bad_signature"), 2u);
+  auto untagged = good;
+  untagged[good.size() - kTagBytes - 1] ^= 1;
+  receive(untagged);
+  EXPECT_EQ(unauthenticated("bad_mac"), 1u);
+  TeamMeasurement out;
+  EXPECT_FALSE(link.popPeerMeasurement(&out));
+  receive(good);
+  EXPECT_TRUE(link.popPeerMeasurement(&out));
+}
+
+// Re-offers carry the original signer's bytes: robot 0 answers robot 2's
+// request for robot 1's measurement with exactly the packet robot 1 signed,
+// which verifies under robot 1's key alone.
+TEST(TeamLinkRoster, ReoffersCarryTheOriginalSignersSignature) {
+  const Scene scene;
+  Rng rng(6);
+  const Authenticator a0(testing::testKey(), testing::testMission(), testing::testRoster(), {{0, testing::testRobotKey(0)}});
+  const Authenticator a1(testing::testKey(), testing::testMission(), testing::testRoster(), {{1, testing::testRobotKey(1)}});
+  const Authenticator a2(testing::testKey(), testing::testMission(), testing::testRoster(), {{2, testing::testRobotKey(2)}});
+  TeamLink r0(testing::linkParams(0, 3), a0), r1(testing::linkParams(1, 3), a1), r2(testing::linkParams(2, 3), a2);
+  std::string error;
+  TeamMeasurement sent;
+  ASSERT_TRUE(r1.offerOwn(scene.sense(1, 0, rng), 5, &sent, &error)) << error;
+  CollectingSink from1;
+  r1.tick(1000000, from1);
+  std::vector<uint8_t> original;
+  for (const auto& [channel, bytes] : from1.packets) {
+    r0.onPacket(channel, bytes.data(), bytes.size(), 1000000);  // robot 2 misses all of them
+    if (channel == "UNIK_TEAM_MEAS") original = bytes;
+  }
+  ASSERT_FALSE(original.empty());
+  TeamMeasurement got;
+  ASSERT_TRUE(r0.popPeerMeasurement(&got));
+  EXPECT_EQ(got.packet, original) << "the hand-off keeps the signed packet (for the durable log)";
+  std::vector<uint8_t> reoffered;
+  for (int64_t now = 2000000; now < 8000000 && reoffered.empty(); now += 1100000) {
+    CollectingSink from0, from2;
+    r0.tick(now, from0);
+    for (const auto& [channel, bytes] : from0.packets) {
+      if (channel == "UNIK_TEAM_MEAS") reoffered = bytes;
+      r2.onPacket(channel, bytes.data(), bytes.size(), now);
+    }
+    r2.tick(now, from2);
+    for (const auto& [channel, bytes] : from2.packets) r0.onPacket(channel, bytes.data(), bytes.size(), now);
+  }
+  EXPECT_EQ(reoffered, original);
+  ASSERT_TRUE(r2.popPeerMeasurement(&got));
+  EXPECT_EQ(got.measurement.agent_id, 1);
+  EXPECT_TRUE(r2.stats().rejectedAll().empty());
 }
 
 }  // namespace

@@ -8,10 +8,20 @@
 // packet's last kTagBytes bytes). Authenticator::sign/verify take any
 // channel and byte string, so a new message type (operator commands) reuses
 // them as they are; docs/security.md has the threat model.
+//
+// Per-robot signatures: every robot holds its own Ed25519 key pair
+// (RobotKey); the team key MACs a roster (robot id -> public key) for the
+// mission; a team packet (measurement, heartbeat, request) carries its
+// robot's signature before the tag, and verifies only under the key the
+// roster lists for the robot id it names (signTeamPacket/verifyTeamPacket).
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <string>
+#include <vector>
+
+#include "unik_search/lcm/packet.hpp"
 
 namespace unik {
 namespace team {
@@ -24,6 +34,14 @@ bool readCheckedFile(const std::string& path, const std::string& what, size_t ma
                      std::string* contents, std::string* error);
 // Creates `path` with mode 0600 and writes `contents`; refuses to overwrite.
 bool writeNewPrivateFile(const std::string& path, const std::string& contents, std::string* error);
+// Parses the one key file format: exactly 64 hex digits (32 bytes) and an
+// optional newline, not all zero. `what` names the file ("team key file"),
+// `hint` says how to make one.
+bool parseHexKey(const std::string& text, const std::string& what, const std::string& where,
+                 const std::string& hint, std::array<uint8_t, 32>* bytes, std::string* error);
+// readCheckedFile + parseHexKey, wiping the file's bytes after use.
+bool loadHexKey(const std::string& path, const std::string& what, bool secret, const std::string& hint,
+                std::array<uint8_t, 32>* bytes, std::string* error);
 
 class TeamKey {
  public:
@@ -76,25 +94,110 @@ struct Mission {
   static bool generate(const std::string& path, const Mission& mission, std::string* error);
 };
 
+using PublicKey = std::array<uint8_t, 32>;  // Ed25519 public key
+
+// A robot's own Ed25519 key pair (libsodium crypto_sign). The secret key
+// file holds the 32-byte seed in the team key's format (64 hex digits and
+// an optional newline, mode 0600, same checks); the public key file the
+// 32-byte public key in the same format (not secret).
+class RobotKey {
+ public:
+  static constexpr size_t kSeedBytes = 32;
+  RobotKey() = default;
+  RobotKey(const RobotKey& other) = default;
+  RobotKey& operator=(const RobotKey& other) = default;
+  ~RobotKey();  // wipes the secret key
+
+  static bool load(const std::string& path, RobotKey* key, std::string* error);
+  static bool loadPublic(const std::string& path, PublicKey* key, std::string* error);
+  // Writes a fresh key pair: the seed to secret_path (0600) and the public
+  // key to public_path; refuses to overwrite either.
+  static bool generate(const std::string& secret_path, const std::string& public_path, std::string* error);
+  static RobotKey fromSeed(const std::array<uint8_t, kSeedBytes>& seed);
+
+  const PublicKey& publicKey() const { return public_; }
+  // Ed25519 signature of `message` into out[0, kSignatureBytes).
+  void sign(const uint8_t* message, size_t size, uint8_t* out) const;
+
+ private:
+  std::array<uint8_t, 64> secret_{};  // libsodium's secret key: seed || public key
+  PublicKey public_{};
+};
+
+// The mission's roster: robot id -> public key, MAC'd with a key derived
+// from the team key and the mission id. File format (text, not secret, only
+// its owner may write it):
+//   unik-roster-v1 <mission id, 32 hex digits>
+//   robot <id> <public key, 64 hex digits>      (one line per robot)
+//   tag <HMAC-SHA-512-256 of every byte before this line, 64 hex digits>
+struct Roster {
+  std::array<uint8_t, 16> mission_id{};
+  std::map<int, PublicKey> keys;
+
+  const PublicKey* find(int robot) const;
+  // The file's text, tagged with team_key for `mission` (sets mission_id).
+  std::string text(const TeamKey& team_key, const Mission& mission) const;
+  // Refuses (naming the file) anything but the format above, a roster of
+  // another mission, a tag that does not verify with team_key for mission
+  // (another team key, an edited file), a repeated id or public key.
+  static bool parse(const std::string& text, const std::string& where, const TeamKey& team_key,
+                    const Mission& mission, Roster* roster, std::string* error);
+  static bool load(const std::string& path, const TeamKey& team_key, const Mission& mission,
+                   Roster* roster, std::string* error);
+  static bool generate(const std::string& path, const Roster& roster, const TeamKey& team_key,
+                       const Mission& mission, std::string* error);
+};
+
 class Authenticator {
  public:
   // Derives the mission key: BLAKE2b-256 keyed with the team key over a
-  // domain string and the mission id (crypto_generichash).
+  // domain string and the mission id (crypto_generichash). Without a roster
+  // it only MACs (durable log configs and chain records): every team packet
+  // is refused by verifyTeamPacket (not_in_roster) and cannot be signed.
   Authenticator(const TeamKey& team_key, const Mission& mission);
+  // With the mission's roster and the secret keys this process signs with
+  // (a robot: its own one; by robot id). Throws std::invalid_argument when
+  // the roster is of another mission or a key is not the roster's key of
+  // its robot (naming it).
+  Authenticator(const TeamKey& team_key, const Mission& mission, const Roster& roster,
+                const std::map<int, RobotKey>& own_keys);
   ~Authenticator();  // wipes the mission key
   Authenticator(const Authenticator&) = delete;
   Authenticator& operator=(const Authenticator&) = delete;
 
   const Mission& mission() const { return mission_; }
+  bool hasRoster() const { return has_roster_; }
+  const Roster& roster() const { return roster_; }
+  bool canSignAs(int robot) const { return own_keys_.count(robot) > 0; }
   // Writes the tag into the last kTagBytes of data (size >= kTagBytes).
   void sign(const std::string& channel, uint8_t* data, size_t size) const;
   // Constant-time check of the tag in the last kTagBytes of data.
   bool verify(const std::string& channel, const uint8_t* data, size_t size) const;
 
+  // A team packet (robot id at kRobotIdOffset, then ... signature, tag):
+  // signs it with the key of the robot it names, then tags it. Throws
+  // std::invalid_argument when this process holds no key of that robot.
+  void signTeamPacket(const std::string& channel, uint8_t* data, size_t size) const;
+  // The cheap tag first (kBadMac: outsiders), then the Ed25519 signature
+  // under the roster's key of the robot the packet names (kNotInRoster: no
+  // key listed, e.g. revoked; kBadSignature: another signer or tampered).
+  // Reads nothing of the packet but the robot id; size must be checked.
+  bool verifyTeamPacket(const std::string& channel, const uint8_t* data, size_t size,
+                        RejectReason* reason) const;
+  // The second half of verifyTeamPacket alone (the tag already verified).
+  bool verifySignature(const std::string& channel, const uint8_t* data, size_t size,
+                       RejectReason* reason) const;
+
  private:
   void mac(const std::string& channel, const uint8_t* data, size_t size, uint8_t* out) const;
+  // What a robot signs: domain, mission id, channel, the bytes before the signature.
+  void signedMessage(const std::string& channel, const uint8_t* data, size_t size,
+                     std::vector<uint8_t>* out) const;
   Mission mission_;
   std::array<uint8_t, TeamKey::kBytes> mission_key_{};
+  bool has_roster_ = false;
+  Roster roster_;
+  std::map<int, RobotKey> own_keys_;
 };
 
 }  // namespace team

@@ -27,6 +27,10 @@ struct TeamMeasurement {
   // node does not number its runs (its sequences must then never repeat).
   int64_t boot_epoch = 0;
   int64_t sender_utime = 0;  // [us since 1970] when it was taken
+  // The packet it arrived in, as its robot signed it (teammates' measurements
+  // from TeamLink, durable logs); empty otherwise. Kept so that logs and
+  // re-offers carry the original signature.
+  std::vector<uint8_t> packet{};
 };
 
 // Fails (with a message) when the measurement cannot be represented on the
@@ -37,8 +41,9 @@ bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string*
 // Content is checked by validateMeasurement afterwards.
 bool fromLcm(const unik_lcm::measurement_t& in, TeamMeasurement* out, std::string* error);
 
-// Encodes and signs with `auth`, under its mission (mission id and tag left
-// zero when auth is null).
+// Encodes and signs with `auth` (the robot's signature, then the tag),
+// under its mission (mission id, signature and tag left zero when auth is
+// null). Fails when auth holds no secret key of the measurement's robot.
 bool encodeMeasurement(const TeamMeasurement& in, const std::string& channel,
                        const Authenticator* auth, std::vector<uint8_t>* bytes, std::string* error);
 

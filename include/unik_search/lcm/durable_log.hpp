@@ -3,8 +3,8 @@
 // lcm-logger and lcm-spy read it): first an estimator_config_t event on
 // kConfigChannel, then one measurement_t event per integrated measurement,
 // own and teammates', in integration order, on the team's measurement
-// channel (signed with the team key when one is given, so lcm-logplayer can
-// feed it to a bridge). Each event is flushed (and by default fdatasync'ed)
+// channel (with a key: own ones signed by this robot's key, teammates' as
+// the packets their robots signed, so lcm-logplayer can feed it to a bridge). Each event is flushed (and by default fdatasync'ed)
 // before append() returns. With a key the config event is signed too (for
 // the mission of the key), and a reader with the key verifies every event.
 // The file is created 0600; an existing one must belong to this user.
@@ -89,8 +89,13 @@ class DurableLogWriter {
   DurableLogWriter(const DurableLogWriter&) = delete;
   DurableLogWriter& operator=(const DurableLogWriter&) = delete;
 
-  // Appends one integrated measurement, flushed before returning.
+  // Appends one integrated measurement, flushed before returning; with a
+  // key it must be this robot's own (signed with its robot key).
   bool append(const TeamMeasurement& m, int64_t now_us, std::string* error);
+  // Appends a teammate's measurement as the very packet its robot signed
+  // (with a key: verified first), so the log and re-offers keep the
+  // original signature.
+  bool appendSigned(const std::vector<uint8_t>& packet, int64_t now_us, std::string* error);
   const std::string& path() const { return path_; }
 
  private:

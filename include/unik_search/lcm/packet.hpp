@@ -35,6 +35,8 @@ enum class RejectReason {
   kOldFormat,       // a packet of an older wire format (version 1: no mission id)
   kWrongMission,    // the mission id is not this mission's
   kOutsideMission,  // a timestamp outside the mission's time window
+  kNotInRoster,     // the robot id it names has no public key in the mission's roster
+  kBadSignature,    // its signature does not verify under that robot's key (another signer, tampered)
 };
 const char* toString(RejectReason reason);
 
@@ -43,9 +45,18 @@ size_t minPacketSize(PacketKind kind);
 size_t maxPacketSize(PacketKind kind);
 
 // Encoded size of a measurement with `rows` rows [bytes].
-constexpr size_t measurementPacketSize(int rows) { return 90 + 20 * static_cast<size_t>(rows); }
+constexpr size_t measurementPacketSize(int rows) { return 154 + 20 * static_cast<size_t>(rows); }
 // Bytes of the authentication tag, the last field of every signed type.
 constexpr size_t kTagBytes = 32;
+// Bytes of the robot's Ed25519 signature, right before the tag in the team
+// types (measurement, heartbeat, request; not the log config).
+constexpr size_t kSignatureBytes = 64;
+// Offset [bytes] of robot_id (int16) in the team types and the config:
+// after the fingerprint (8), the version (1) and the mission id (16).
+constexpr size_t kRobotIdOffset = 25;
+// Offsets [bytes] of boot_epoch and sequence (int64) in a measurement.
+constexpr size_t kMeasurementEpochOffset = 27;
+constexpr size_t kMeasurementSequenceOffset = 35;
 
 // Offset [bytes] of mission_id in every team type and the config: after the
 // 8-byte fingerprint and the 1-byte version.

@@ -179,6 +179,9 @@ class TeamLink {
   bool insideMission(int64_t utime) const;
   bool newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch, int64_t counter);
   void storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t sent_us);
+  // An echo of an own measurement or a copy of one held (its tag verified):
+  // counted, and true, without the signature check or decoding.
+  bool droppedAsCopy(const uint8_t* data);
   void handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_us);
   // The checks a heartbeat or request passes before its body is read (under
   // mutex_): decoded, not an echo, a team member, this VERSION, an epoch.

@@ -53,6 +53,7 @@ class MeasurementJournal {
  private:
   std::string path_;
   std::unique_ptr<unik::team::Authenticator> auth_;  // null: unsigned log
+  int robot_id_ = -1;  // whose measurements this log signs itself
   std::unique_ptr<unik::team::DurableLogWriter> writer_;
   uint64_t appended_ = 0;
   uint64_t failures_ = 0;

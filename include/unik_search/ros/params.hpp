@@ -106,6 +106,8 @@ struct EstimatorParams {
   bool durable_log_sync = true;      // fdatasync each measurement (off: flushed only)
   std::string durable_log_key_file;  // team key: sign the log (lcm-logplayer can feed it to a bridge)
   std::string durable_log_mission_file;  // the mission the log is signed for (required with the key)
+  std::string durable_log_robot_key_file;  // this robot's own key: signs its own measurements (with the key)
+  std::string durable_log_roster_file;     // the mission's roster: verifies the log (with the key)
   std::string final_belief_csv;      // "" : none; cell,mean,variance written when the node stops
   TopicParams measurements{topics::kMeasurements, 100, false};
   TopicParams team_measurements{topics::kTeamMeasurements, 1000, false};

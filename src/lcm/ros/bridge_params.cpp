@@ -51,6 +51,32 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   if (!unik::team::Mission::load(p.mission_file, &p.mission, &error)) {
     reader.fail("mission_file", "is unusable: " + error);
   }
+  // Per-robot signatures are required: this robot signs with its own key,
+  // teammates' packets verify only under the roster's key of their robot.
+  reader.get("robot_key_file", &p.robot_key_file);
+  if (p.robot_key_file.empty()) {
+    reader.fail("robot_key_file", "is required: this robot's own secret key (scripts/run unik_keygen robot FILE)");
+  }
+  if (!unik::team::RobotKey::load(p.robot_key_file, &p.robot_key, &error)) {
+    reader.fail("robot_key_file", "is unusable: " + error);
+  }
+  reader.get("roster_file", &p.roster_file);
+  if (p.roster_file.empty()) {
+    reader.fail("roster_file", "is required: the mission's roster of robot public keys (scripts/run unik_keygen "
+                               "roster FILE --key TEAM_KEY --mission MISSION ID=FILE.pub...)");
+  }
+  if (!unik::team::Roster::load(p.roster_file, p.team_key, p.mission, &p.roster, &error)) {
+    reader.fail("roster_file", "is unusable: " + error);
+  }
+  const unik::team::PublicKey* listed = p.roster.find(p.robot_id);
+  if (!listed) {
+    reader.fail("roster_file", p.roster_file + " lists no public key of robot " + std::to_string(p.robot_id) +
+                                   " (not in this mission's team, or revoked)");
+  }
+  if (*listed != p.robot_key.publicKey()) {
+    reader.fail("robot_key_file", p.robot_key_file + " is not the key the roster " + p.roster_file +
+                                      " lists for robot " + std::to_string(p.robot_id) + " (another robot's key?)");
+  }
   reader.get("bridge/boot_counter_file", &p.boot_counter_file);
   if (p.boot_counter_file.empty()) {
     const char* ros_home = std::getenv("ROS_HOME");

@@ -62,7 +62,7 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
       params_(load(private_nh)),
       boot_epoch_(bootEpoch(params_)),
       url_(unik::team::withReceiveBuffer(params_.lcm_url, params_.receive_buffer_bytes)),
-      auth_(params_.team_key, params_.mission),
+      auth_(params_.team_key, params_.mission, params_.roster, {{params_.robot_id, params_.robot_key}}),
       link_(teamLinkParams(params_, boot_epoch_), auth_),
       limiter_(params_.warn_period_s),
       own_ledger_(params_.grid, params_.team_size, largestFov(params_)),
@@ -221,6 +221,7 @@ void LcmBridgeNode::handOff() {
   while (link_.popPeerMeasurement(&tm)) {
     unik_search::Measurement msg;
     if (!toMessage(tm, params_.grid, &msg)) continue;  // validated by the link: cannot happen
+    msg.signed_packet = tm.packet;  // the estimator logs it as its robot signed it
     team_pub_.publish(msg);
     ++handed_over_;
     delivery_.add(msg, now);

@@ -1,8 +1,11 @@
-// unik_keygen team FILE | mission FILE [--hours H] [--id HEX]
+// unik_keygen team FILE | mission FILE [--hours H] [--id HEX] | robot FILE
+//           | roster FILE --key TEAM_KEY --mission MISSION ID=PUBLIC_KEY_FILE...
 // Creates the files a team needs (docs/security.md): the long-lived team
-// key (64 hex digits, mode 0600) and one mission file per mission (its
+// key (64 hex digits, mode 0600), one mission file per mission (its
 // random 128-bit id and time window, mode 0600; not secret, but only its
-// owner may change it). Never overwrites a file.
+// owner may change it), each robot's own Ed25519 key pair and the
+// mission's roster of robot public keys, tagged with the team key for the
+// mission. Never overwrites a file.
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -16,12 +19,62 @@ const char kUsage[] =
     "usage: unik_keygen team FILE\n"
     "       unik_keygen mission FILE [--hours H] [--id HEX]\n"
     "  team     a fresh random team key: 64 hex digits and a newline, mode 0600\n"
+    "       unik_keygen robot FILE\n"
+    "       unik_keygen roster FILE --key TEAM_KEY --mission MISSION ID=PUBLIC_KEY_FILE...\n"
     "  mission  a fresh random mission id valid from 1 h before now for H hours\n"
-    "           (default 24, at most 8760); --id: 32 hex digits instead of a random id\n";
+    "           (default 24, at most 8760); --id: 32 hex digits instead of a random id\n"
+    "  robot    a robot's own Ed25519 key pair: FILE (secret, mode 0600, stays on the\n"
+    "           robot) and FILE.pub (its public key, for the roster)\n"
+    "  roster   the mission's roster: robot ID -> the public key in PUBLIC_KEY_FILE, one\n"
+    "           ID=FILE per robot, tagged with the team key for the mission; give the\n"
+    "           same file to every robot (a lost robot: a new roster without it)\n";
 
 int usage(const std::string& message) {
   std::cerr << "unik_keygen: " << message << "\n" << kUsage;
   return 2;
+}
+
+int roster(const std::string& path, int argc, char** argv) {
+  std::string key_path, mission_path, error;
+  unik::team::Roster roster;
+  for (int i = 3; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--key" || arg == "--mission") {
+      if (i + 1 >= argc) return usage("option " + arg + " needs a value");
+      (arg == "--key" ? key_path : mission_path) = argv[++i];
+      continue;
+    }
+    const size_t eq = arg.find('=');
+    char* end = nullptr;
+    const long id = eq == std::string::npos ? -1 : std::strtol(arg.c_str(), &end, 10);
+    if (eq == std::string::npos || end != arg.c_str() + eq || eq == 0 || id < 0 || id > 32767) {
+      return usage("roster entries are ID=PUBLIC_KEY_FILE with ID in [0, 32767], got '" + arg + "'");
+    }
+    unik::team::PublicKey key{};
+    if (!unik::team::RobotKey::loadPublic(arg.substr(eq + 1), &key, &error)) {
+      std::cerr << "unik_keygen: " << error << "\n";
+      return 1;
+    }
+    if (!roster.keys.emplace(static_cast<int>(id), key).second) return usage("robot " + std::to_string(id) + " given twice");
+  }
+  if (key_path.empty() || mission_path.empty()) return usage("roster needs --key TEAM_KEY and --mission MISSION");
+  if (roster.keys.empty()) return usage("roster needs at least one ID=PUBLIC_KEY_FILE");
+  unik::team::TeamKey key;
+  unik::team::Mission mission;
+  if (!unik::team::TeamKey::load(key_path, &key, &error) || !unik::team::Mission::load(mission_path, &mission, &error)) {
+    std::cerr << "unik_keygen: " << error << "\n";
+    return 1;
+  }
+  // parse() refuses a public key listed twice: check before writing.
+  unik::team::Roster check;
+  if (!unik::team::Roster::parse(roster.text(key, mission), path, key, mission, &check, &error) ||
+      !unik::team::Roster::generate(path, roster, key, mission, &error)) {
+    std::cerr << "unik_keygen: " << error << "\n";
+    return 1;
+  }
+  std::cout << "wrote the roster of mission " << mission.idHex() << " (" << roster.keys.size() << " robots) to "
+            << path << ": give the same file to every robot of this mission\n";
+  return 0;
 }
 
 }  // namespace
@@ -44,6 +97,17 @@ int main(int argc, char** argv) {
     std::cout << "wrote team key " << path << " (mode 0600): copy it to every robot over a secure channel\n";
     return 0;
   }
+  if (command == "robot") {
+    if (argc != 3) return usage("robot takes exactly one FILE");
+    if (!unik::team::RobotKey::generate(path, path + ".pub", &error)) {
+      std::cerr << "unik_keygen: " << error << "\n";
+      return 1;
+    }
+    std::cout << "wrote robot key " << path << " (mode 0600, keep it on its robot) and its public key " << path
+              << ".pub (for: unik_keygen roster)\n";
+    return 0;
+  }
+  if (command == "roster") return roster(path, argc, argv);
   if (command != "mission") return usage("unknown command " + command);
   double hours = 24.0;
   std::string id_hex;

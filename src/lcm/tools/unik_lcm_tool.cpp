@@ -15,6 +15,8 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -37,7 +39,8 @@ using unik::team::nowMicros;
 
 const char kUsage[] =
     "usage: unik_lcm_tool keygen FILE\n"
-    "       unik_lcm_tool agent --robot R --team N --key FILE --mission FILE [--url URL] [--seconds S]\n"
+    "       unik_lcm_tool agent --robot R --team N --key FILE --mission FILE --robot-key FILE --roster FILE\n"
+    "                     [--url URL] [--seconds S]\n"
     "                     [--count N] [--rate HZ] [--start-after S] [--seed S] [--grid WxH]\n"
     "                     [--targets K] [--budget BYTES_PER_S] [--log FILE] [--out DIR]\n"
     "       unik_lcm_tool flood [--url URL] [--seconds S] [--rate HZ] [--seed S] [--mission FILE]\n"
@@ -112,14 +115,15 @@ int agent(int argc, char** argv) {
   Args args;
   std::string error;
   if (!parseArgs(argc, argv, 2,
-                 {"--robot", "--team", "--key", "--mission", "--url", "--seconds", "--count", "--rate",
+                 {"--robot", "--team", "--key", "--mission", "--robot-key", "--roster", "--url", "--seconds", "--count", "--rate",
                   "--start-after", "--seed", "--grid", "--targets", "--budget", "--log", "--out"},
                  &args, &error)) {
     return usage(error);
   }
   double robot, team, seconds, count, rate, start_after, seed, targets, budget;
-  if (!args.has("--robot") || !args.has("--team") || !args.has("--key") || !args.has("--mission")) {
-    return usage("agent needs --robot, --team, --key and --mission");
+  if (!args.has("--robot") || !args.has("--team") || !args.has("--key") || !args.has("--mission") ||
+      !args.has("--robot-key") || !args.has("--roster")) {
+    return usage("agent needs --robot, --team, --key, --mission, --robot-key and --roster");
   }
   if (!toNumber(args.get("--team", ""), 1, 1024, &team)) return usage("--team must be in [1, 1024]");
   if (!toNumber(args.get("--robot", ""), 0, team - 1, &robot)) return usage("--robot must be in [0, team)");
@@ -146,7 +150,22 @@ int agent(int argc, char** argv) {
     std::cerr << "unik_lcm_tool: " << error << "\n";
     return 1;
   }
-  const unik::team::Authenticator auth(key, mission);
+  unik::team::RobotKey robot_key;
+  unik::team::Roster roster;
+  if (!unik::team::RobotKey::load(args.get("--robot-key", ""), &robot_key, &error) ||
+      !unik::team::Roster::load(args.get("--roster", ""), key, mission, &roster, &error)) {
+    std::cerr << "unik_lcm_tool: " << error << "\n";
+    return 1;
+  }
+  std::unique_ptr<unik::team::Authenticator> auth_holder;
+  try {
+    auth_holder = std::make_unique<unik::team::Authenticator>(
+        key, mission, roster, std::map<int, unik::team::RobotKey>{{static_cast<int>(robot), robot_key}});
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "unik_lcm_tool: --robot-key/--roster: " << e.what() << "\n";
+    return 1;
+  }
+  const unik::team::Authenticator& auth = *auth_holder;
   const unik::SensorModel sensor_model;
   const unik::ActionSet actions(grid, sensor_model.fov);
   unik::Rng world_rng(unik::deriveSeed(static_cast<uint64_t>(seed), 0));
@@ -203,7 +222,8 @@ int agent(int argc, char** argv) {
   double next_sense = start_after;
   auto integrate = [&](const unik::team::TeamMeasurement& m) {
     estimator->integrate(m.measurement);
-    if (log && !log->append(m, nowMicros(), &error)) {
+    // Teammates' as the packets their robots signed; own ones signed here.
+    if (log && !(m.packet.empty() ? log->append(m, nowMicros(), &error) : log->appendSigned(m.packet, nowMicros(), &error))) {
       std::cerr << "unik_lcm_tool: " << error << "\n";
     }
   };
@@ -336,6 +356,7 @@ class Flooder {
     m.cells = {1, 2, 3};
     m.y = {1.0, 1.0, 1.0};  // "targets everywhere": would change any belief
     m.ranges = {1.0, 2.0, 3.0};
+    std::fill(std::begin(m.signature), std::end(m.signature), 0);
     std::fill(std::begin(m.tag), std::end(m.tag), 0);
     return m;
   }

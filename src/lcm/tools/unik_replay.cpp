@@ -1,4 +1,4 @@
-// unik_replay --log FILE [--until N] --out DIR [--key FILE --mission FILE] [--targets C1,C2,...]
+// unik_replay --log FILE [--until N] --out DIR [--key FILE --mission FILE --roster FILE] [--targets C1,C2,...]
 // Rebuilds a robot's belief from its durable measurement log and writes
 // DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png; with the
 // true targets also DIR/recovery.json.
@@ -26,13 +26,16 @@
 namespace {
 
 const char kUsage[] =
-    "usage: unik_replay --log FILE [--until N] --out DIR [--key FILE --mission FILE] [--targets C1,C2,...]\n"
+    "usage: unik_replay --log FILE [--until N] --out DIR [--key FILE --mission FILE --roster FILE] [--targets C1,C2,...]\n"
     "  --log FILE   a robot's durable measurement log (LCM log format)\n"
     "  --until N    integrate only the first N measurements (default: all)\n"
     "  --out DIR    writes DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png\n"
     "  --key FILE   team key, with --mission FILE the mission the log was signed for:\n"
     "               refuse a log whose config does not verify, skip measurements that do not\n"
     "  --mission F  see --key\n"
+    "  --roster F   with --key: the mission's roster (unik_keygen roster); every measurement\n"
+    "               must carry the signature of the robot it names (refused when the roster\n"
+    "               is unsigned, of another team key or of another mission)\n"
     "  --targets L  the true target cells (comma-separated, may be empty): also writes\n"
     "               DIR/recovery.json {\"recovered\", \"estimated_support\", \"targets\"}\n"
     "A config of more than 10000 grid cells is refused. Exit status: 0 every event was used,\n"
@@ -68,7 +71,7 @@ bool writePng(const std::string& path, const unik::GridGeometry& grid, const Eig
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string log_path, out_dir, key_path, mission_path;
+  std::string log_path, out_dir, key_path, mission_path, roster_path;
   long long until = -1;
   bool have_targets = false;
   std::vector<int> targets;
@@ -88,6 +91,8 @@ int main(int argc, char** argv) {
       key_path = value;
     } else if (arg == "--mission") {
       mission_path = value;
+    } else if (arg == "--roster") {
+      roster_path = value;
     } else if (arg == "--targets") {
       have_targets = true;
       std::stringstream list(value);
@@ -114,7 +119,9 @@ int main(int argc, char** argv) {
   }
   if (log_path.empty()) return usage("--log is required");
   if (out_dir.empty()) return usage("--out is required");
-  if (key_path.empty() != mission_path.empty()) return usage("--key and --mission go together");
+  if (key_path.empty() != mission_path.empty() || key_path.empty() != roster_path.empty()) {
+    return usage("--key, --mission and --roster go together");
+  }
 
   std::unique_ptr<unik::team::Authenticator> auth;
   std::string error;
@@ -129,7 +136,12 @@ int main(int argc, char** argv) {
       std::cerr << "unik_replay: " << error << "\n";
       return 1;
     }
-    auth = std::make_unique<unik::team::Authenticator>(key, mission);
+    unik::team::Roster roster;
+    if (!unik::team::Roster::load(roster_path, key, mission, &roster, &error)) {
+      std::cerr << "unik_replay: " << error << "\n";
+      return 1;
+    }
+    auth = std::make_unique<unik::team::Authenticator>(key, mission, roster, std::map<int, unik::team::RobotKey>{});
   }
   unik::team::LogContents log;
   if (!unik::team::readDurableLog(log_path, auth.get(), &log, &error)) {

@@ -1,11 +1,13 @@
 #pragma once
 // Input format of the unik_lcm fuzzer, shared with the seed-corpus
 // generator: records of [mode:1][channel:1][length:2, big-endian][bytes].
-// mode bit 0 set: the harness signs the bytes with kFuzzKey first (a valid
+// mode bit 0 set: the harness signs the bytes first (the signature of the
+// robot id at kRobotIdOffset when it is one of the fuzz team's, and a valid
 // tag, so mutations reach decoding and validation); channel: 0 measurement,
 // 1 heartbeat, 2 request, else an unknown channel.
 #include <array>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,24 @@ inline Mission fuzzMission() {
   m.not_before_utime = 0;
   m.not_after_utime = INT64_MAX;
   return m;
+}
+
+// The team's robots [0, 4): their Ed25519 keys and the mission's roster.
+inline std::map<int, RobotKey> fuzzRobotKeys() {
+  std::map<int, RobotKey> keys;
+  for (int r = 0; r < 4; ++r) {
+    std::array<uint8_t, RobotKey::kSeedBytes> seed{};
+    for (size_t i = 0; i < seed.size(); ++i) seed[i] = static_cast<uint8_t>(0x5a ^ (i * 3 + 29 * r));
+    keys[r] = RobotKey::fromSeed(seed);
+  }
+  return keys;
+}
+
+inline Roster fuzzRoster() {
+  Roster roster;
+  roster.mission_id = fuzzMission().id;
+  for (const auto& [robot, key] : fuzzRobotKeys()) roster.keys[robot] = key.publicKey();
+  return roster;
 }
 
 inline TeamLinkParams fuzzParams(int robot) {

@@ -47,7 +47,7 @@ class Forward : public PacketSink {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const Authenticator auth(fuzz::fuzzKey(), fuzz::fuzzMission());
+  static const Authenticator auth(fuzz::fuzzKey(), fuzz::fuzzMission(), fuzz::fuzzRoster(), fuzz::fuzzRobotKeys());
   TeamLink a(fuzz::fuzzParams(0), auth);
   TeamLink b(fuzz::fuzzParams(1), auth);
   Forward to_b(&b), to_a(&a);
@@ -64,7 +64,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (sign && bytes.size() >= kTagBytes + kMissionIdOffset + Mission::kIdBytes) {
       std::copy(auth.mission().id.begin(), auth.mission().id.end(), bytes.begin() + kMissionIdOffset);
     }
-    if (sign && bytes.size() >= kTagBytes) auth.sign(channel, bytes.data(), bytes.size());
+    const bool team_packet = bytes.size() >= kRobotIdOffset + 2 + kSignatureBytes + kTagBytes;
+    const int robot = team_packet ? static_cast<int16_t>((bytes[kRobotIdOffset] << 8) | bytes[kRobotIdOffset + 1]) : -1;
+    if (sign && team_packet && auth.canSignAs(robot)) {
+      auth.signTeamPacket(channel, bytes.data(), bytes.size());
+    } else if (sign && bytes.size() >= kTagBytes) {
+      auth.sign(channel, bytes.data(), bytes.size());
+    }
 
     RejectReason reason;
     for (PacketKind kind : {PacketKind::kMeasurement, PacketKind::kHeartbeat, PacketKind::kRequest,

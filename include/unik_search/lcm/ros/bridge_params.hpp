@@ -25,6 +25,10 @@ struct BridgeParams {
   unik::team::TeamKey team_key;          // read from team_key_file by the loader
   std::string mission_file;              // ~mission_file (required): unik_keygen mission FILE
   unik::team::Mission mission;           // read from mission_file by the loader
+  std::string robot_key_file;            // ~robot_key_file (required; chmod 600): unik_keygen robot FILE
+  unik::team::RobotKey robot_key;        // read from robot_key_file by the loader
+  std::string roster_file;               // ~roster_file (required): unik_keygen roster FILE ...
+  unik::team::Roster roster;             // read from roster_file and verified by the loader
   // ~bridge/boot_counter_file: persisted start counter of the boot epoch
   // ("": $ROS_HOME/unik_search/robot_<id>_boot_counter).
   std::string boot_counter_file;
@@ -54,7 +58,8 @@ struct BridgeParams {
   TopicParams team_measurements{topics::kTeamMeasurements, 1000, false};
   std::string integrated_log_service = topics::kIntegratedLog;
 };
-// robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, mission_file, bridge/*.
+// robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, mission_file, robot_key_file,
+// roster_file, bridge/*.
 BridgeParams loadBridgeParams(ParamReader& reader);
 const std::vector<std::string>& bridgeGroups();
 
