@@ -57,16 +57,6 @@ bool decodeHex(const char* text, size_t size, uint8_t* out, size_t* bad_offset) 
   return true;
 }
 
-std::string encodeHex(const uint8_t* data, size_t size) {
-  static const char digits[] = "0123456789abcdef";
-  std::string hex;
-  for (size_t i = 0; i < size; ++i) {
-    hex += digits[data[i] >> 4];
-    hex += digits[data[i] & 15];
-  }
-  return hex;
-}
-
 void initSodium() {
   if (sodium_init() < 0) throw std::runtime_error("libsodium failed to initialize");
 }
@@ -77,6 +67,16 @@ std::string modeText(mode_t mode) {
   return text;
 }
 }  // namespace
+
+std::string toHex(const uint8_t* data, size_t size) {
+  static const char digits[] = "0123456789abcdef";
+  std::string hex;
+  for (size_t i = 0; i < size; ++i) {
+    hex += digits[data[i] >> 4];
+    hex += digits[data[i] & 15];
+  }
+  return hex;
+}
 
 bool readCheckedFile(const std::string& path, const std::string& what, size_t max_bytes, bool secret,
                      std::string* contents, std::string* error) {
@@ -210,7 +210,7 @@ bool TeamKey::generate(const std::string& path, std::string* error) {
   initSodium();
   TeamKey key;
   randombytes_buf(key.bytes_.data(), key.bytes_.size());
-  std::string hex = encodeHex(key.bytes_.data(), kBytes) + "\n";
+  std::string hex = toHex(key.bytes_.data(), kBytes) + "\n";
   const bool ok = writeNewPrivateFile(path, hex, error);
   sodium_memzero(&hex[0], hex.size());
   if (!ok) *error = "team key: " + *error;
@@ -223,7 +223,7 @@ TeamKey TeamKey::fromBytes(const std::array<uint8_t, kBytes>& bytes) {
   return key;
 }
 
-std::string Mission::idHex() const { return encodeHex(id.data(), id.size()); }
+std::string Mission::idHex() const { return toHex(id.data(), id.size()); }
 
 std::string Mission::text() const {
   return std::string(kMissionMagic) + " " + idHex() + " " + std::to_string(not_before_utime) + " " +
@@ -328,10 +328,10 @@ bool RobotKey::generate(const std::string& secret_path, const std::string& publi
   std::array<uint8_t, kSeedBytes> seed{};
   randombytes_buf(seed.data(), seed.size());
   const RobotKey key = fromSeed(seed);
-  std::string hex = encodeHex(seed.data(), seed.size()) + "\n";
+  std::string hex = toHex(seed.data(), seed.size()) + "\n";
   sodium_memzero(seed.data(), seed.size());
   const bool ok = writeNewPrivateFile(secret_path, hex, error) &&
-                  writeNewPrivateFile(public_path, encodeHex(key.public_.data(), key.public_.size()) + "\n", error);
+                  writeNewPrivateFile(public_path, toHex(key.public_.data(), key.public_.size()) + "\n", error);
   sodium_memzero(&hex[0], hex.size());
   if (!ok) *error = "robot key: " + *error;
   return ok;
@@ -360,7 +360,7 @@ void rosterTag(const TeamKey& team_key, const Mission& mission, const std::strin
 std::string rosterBody(const Mission& mission, const std::map<int, PublicKey>& keys) {
   std::string body = std::string(kRosterMagic) + " " + mission.idHex() + "\n";
   for (const auto& [robot, key] : keys) {
-    body += "robot " + std::to_string(robot) + " " + encodeHex(key.data(), key.size()) + "\n";
+    body += "robot " + std::to_string(robot) + " " + toHex(key.data(), key.size()) + "\n";
   }
   return body;
 }
@@ -375,7 +375,7 @@ std::string Roster::text(const TeamKey& team_key, const Mission& mission) const 
   const std::string body = rosterBody(mission, keys);
   uint8_t tag[crypto_auth_hmacsha512256_BYTES];
   rosterTag(team_key, mission, body, tag);
-  return body + "tag " + encodeHex(tag, sizeof tag) + "\n";
+  return body + "tag " + toHex(tag, sizeof tag) + "\n";
 }
 
 bool Roster::parse(const std::string& text, const std::string& where, const TeamKey& team_key,

@@ -36,7 +36,7 @@ std::vector<std::vector<uint8_t>> packets(int rows, int count, const Authenticat
 
 void BM_ReceiveToHandOff(benchmark::State& state) {
   const int rows = static_cast<int>(state.range(0));
-  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   TeamLinkParams params = testing::linkParams(0, 3);
   params.grid = GridGeometry();
   params.max_rows = 64;
@@ -63,37 +63,40 @@ void BM_ReceiveToHandOff(benchmark::State& state) {
 // 20 rows: the paper's 90 deg, 5-cell field of view; 64: the most a packet holds.
 BENCHMARK(BM_ReceiveToHandOff)->Arg(20)->Arg(64);
 
+// Offers `wire` round and round to `link`, one packet per iteration.
+void receiveRepeatedly(benchmark::State& state, TeamLink& link, const std::vector<std::vector<uint8_t>>& wire) {
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = wire[i++ % wire.size()];
+    link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 // Further copies (re-offers, duplicates) of a held measurement: dropped
 // after the tag, before the signature check.
 void BM_ReceiveDuplicate(benchmark::State& state) {
   const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
-  TeamLink link(testing::linkParams(0, 3), auth);
+  TeamLinkParams params = testing::linkParams(0, 3);
+  params.grid = GridGeometry();  // packets() senses on a 16 x 16 grid
+  params.max_rows = 64;
+  TeamLink link(params, auth);
   const auto wire = packets(20, 64, auth);
   TeamMeasurement out;
   for (const auto& p : wire) link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
-  while (link.popPeerMeasurement(&out)) {
-  }
-  size_t i = 0;
-  for (auto _ : state) {
-    const auto& p = wire[i++ % wire.size()];
-    link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
-  }
+  size_t held = 0;
+  while (link.popPeerMeasurement(&out)) ++held;
+  if (held != wire.size()) state.SkipWithError("the originals were not accepted");
+  receiveRepeatedly(state, link, wire);
   if (link.popPeerMeasurement(&out)) state.SkipWithError("a copy was handed on");
-  state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ReceiveDuplicate);
 
 void BM_RejectForged(benchmark::State& state) {
-  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
-  const Authenticator forger(testing::testKey(5), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  const Authenticator forger(testing::testKey(5), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   TeamLink link(testing::linkParams(0, 3), auth);
-  const auto wire = packets(20, 64, forger);
-  size_t i = 0;
-  for (auto _ : state) {
-    const auto& p = wire[i++ % wire.size()];
-    link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
-  }
-  state.SetItemsProcessed(state.iterations());
+  receiveRepeatedly(state, link, packets(20, 64, forger));
 }
 BENCHMARK(BM_RejectForged);
 
@@ -106,19 +109,13 @@ void BM_RejectBadSignature(benchmark::State& state) {
   forged.keys[2] = testing::testRobotKey(2, 99).publicKey();
   const Authenticator thief(testing::testKey(), testing::testMission(), forged, {{1, testing::testRobotKey(2)}});
   TeamLink link(testing::linkParams(0, 3), auth);
-  const auto wire = packets(20, 64, thief);
-  size_t i = 0;
-  for (auto _ : state) {
-    const auto& p = wire[i++ % wire.size()];
-    link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
-  }
+  receiveRepeatedly(state, link, packets(20, 64, thief));
   if (link.stats().rejected_unauthenticated.count("bad_signature") == 0) state.SkipWithError("not rejected");
-  state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_RejectBadSignature);
 
 void BM_EncodeAndSign(benchmark::State& state) {
-  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   const testing::Scene scene;
   Rng rng(2);
   const TeamMeasurement tm{scene.sense(1, 0, rng), 1001, 1};
@@ -137,7 +134,7 @@ BENCHMARK(BM_EncodeAndSign);
 // 64 measurements: the holder's work (under the link's lock) follows what
 // it stores, not the 262,144 sequences named (issue 14, finding 7).
 void BM_AnswerWideRequest(benchmark::State& state) {
-  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   TeamLinkParams params = testing::linkParams(0, 3);
   params.grid = GridGeometry();
   params.max_rows = 64;

@@ -35,12 +35,14 @@ inline Mission testMission(uint8_t salt = 0) {
   return m;
 }
 
-// Robot `robot`'s fixed Ed25519 key pair (salt: another key of the same robot).
-inline RobotKey testRobotKey(int robot, uint8_t salt = 0) {
+// The seed of robot `robot`'s fixed Ed25519 key (salt: another key of it).
+inline std::array<uint8_t, RobotKey::kSeedBytes> testRobotSeed(int robot, uint8_t salt = 0) {
   std::array<uint8_t, RobotKey::kSeedBytes> seed{};
   for (size_t i = 0; i < seed.size(); ++i) seed[i] = static_cast<uint8_t>(i * 5 + 17 * robot + 1 + salt);
-  return RobotKey::fromSeed(seed);
+  return seed;
 }
+
+inline RobotKey testRobotKey(int robot, uint8_t salt = 0) { return RobotKey::fromSeed(testRobotSeed(robot, salt)); }
 
 constexpr int kTestRosterRobots = 8;
 

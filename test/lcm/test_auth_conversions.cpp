@@ -149,7 +149,7 @@ TEST(BootEpoch, EveryStartIsNewerAndTwoStartsNeverShareAnEpoch) {
   EXPECT_FALSE(nextBootEpoch(dir.file("damaged"), &epoch, &error));
   EXPECT_NE(error.find("damaged"), std::string::npos) << error;
   // A teammate that heard epoch N accepts the heartbeats of epoch N + 1.
-  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   TeamLink listener(testing::linkParams(0, 2), auth);
   for (int boot = 0; boot < 2; ++boot) {
     ASSERT_TRUE(nextBootEpoch(dir.file("robot1"), &epoch, &error)) << error;

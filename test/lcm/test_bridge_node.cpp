@@ -101,6 +101,16 @@ void writeTeamLog(const std::string& path, const TeamKey& key, const Authenticat
   ASSERT_TRUE(encodeMeasurement(outsider, "UNIK_TEAM_MEAS", &auth, &bytes, &error)) << error;
   write("UNIK_TEAM_MEAS", bytes);  // signed, but robot 7 is not in the team
   write("UNIK_TEAM_MEAS", std::vector<uint8_t>(50, 0xab));  // garbage
+  // Issue 14, finding 7: a thief with a teammate's (robot 2's) stolen key and
+  // the team key signs a measurement as robot 1: the tag verifies, robot 1's
+  // signature does not.
+  Roster forged = util::testRoster(auth.mission());
+  forged.keys[1] = util::testRobotKey(2).publicKey();
+  forged.keys[2] = util::testRobotKey(2, 99).publicKey();
+  const Authenticator thief(key, auth.mission(), forged, {{1, util::testRobotKey(2)}});
+  TeamMeasurement as_robot_1{scene.sense(1, 8, rng), kPeerEpoch, t};
+  ASSERT_TRUE(encodeMeasurement(as_robot_1, "UNIK_TEAM_MEAS", &thief, &bytes, &error)) << error;
+  write("UNIK_TEAM_MEAS", bytes);
   // The same team key in another mission: each of its packets is refused.
   const Authenticator other_mission(key, util::testMission(3), util::testRoster(util::testMission(3)), util::testRobotKeys());
   TeamMeasurement last_month{scene.sense(1, 0, rng), kPeerEpoch, t};
@@ -178,6 +188,14 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   nh.setParam(name + "/grid/height", 10);
   nh.setParam(name + "/team_key_file", key_path);
   nh.setParam(name + "/mission_file", mission_path);
+  // Robot 0's own key and the mission's roster, tagged with the team key.
+  const std::string robot_key_path = (dir / "robot_0.key").string();
+  const auto seed = util::testRobotSeed(0);
+  ASSERT_TRUE(writeNewPrivateFile(robot_key_path, toHex(seed.data(), seed.size()) + "\n", &error)) << error;
+  const std::string roster_path = (dir / "roster").string();
+  ASSERT_TRUE(Roster::generate(roster_path, util::testRoster(mission), key, mission, &error)) << error;
+  nh.setParam(name + "/robot_key_file", robot_key_path);
+  nh.setParam(name + "/roster_file", roster_path);
   nh.setParam(name + "/bridge/boot_counter_file", (dir / "boot_counter").string());
   nh.setParam(name + "/lcm_url", "file://" + log_path + "?speed=1");
   nh.setParam(name + "/bridge/peer_stale_after", 1.5);
@@ -217,6 +235,10 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   for (const auto& m : handed) {
     EXPECT_EQ(m.robot_id, 1);
     EXPECT_EQ(m.boot_epoch, static_cast<uint64_t>(kPeerEpoch));
+    // With the packet robot 1 signed, for the estimator's durable log.
+    RejectReason reason;
+    EXPECT_TRUE(auth.verifyTeamPacket("UNIK_TEAM_MEAS", m.signed_packet.data(), m.signed_packet.size(), &reason))
+        << "sequence " << m.sequence << ": " << toString(reason);
   }
   EXPECT_EQ(sequences, (std::set<uint64_t>{0, 1, 2, 3, 4}));
 
@@ -273,6 +295,7 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
       << link.values.at("LCM");
   EXPECT_NE(link.values.at("LCM").find("liblcm"), std::string::npos) << "the library file loaded";
   EXPECT_EQ(link.number("rejected unauthenticated bad_mac"), 1);
+  EXPECT_EQ(link.number("rejected unauthenticated bad_signature"), 1);
   EXPECT_EQ(link.number("rejected unauthenticated too_short"), 1);
   EXPECT_EQ(link.number("rejected unauthenticated wrong_mission"), 2);
   EXPECT_EQ(link.number("rejected outside the team unknown_robot"), 1);

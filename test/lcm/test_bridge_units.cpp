@@ -113,6 +113,25 @@ EstimatorParams estimatorParams(const fs::path& log) {
   return p;
 }
 
+// Robot 1's own key file (its test key) and the mission's roster (the test
+// robots' keys, tagged with the team key in team_key_path), next to the key.
+void writeRobotKeyAndRoster(const fs::path& team_key_path, const unik::team::Mission& mission, EstimatorParams* p) {
+  std::string error;
+  unik::team::TeamKey team_key;
+  ASSERT_TRUE(unik::team::TeamKey::load(team_key_path.string(), &team_key, &error)) << error;
+  const fs::path robot_key = team_key_path.parent_path() / "robot_1.key";
+  const fs::path roster = team_key_path.parent_path() / "roster";
+  fs::remove(robot_key);
+  fs::remove(roster);
+  const auto seed = unik::team::testing::testRobotSeed(1);
+  ASSERT_TRUE(unik::team::writeNewPrivateFile(
+      robot_key.string(), unik::team::toHex(seed.data(), seed.size()) + "\n", &error)) << error;
+  ASSERT_TRUE(unik::team::Roster::generate(roster.string(), unik::team::testing::testRoster(mission), team_key,
+                                           mission, &error)) << error;
+  p->durable_log_robot_key_file = robot_key.string();
+  p->durable_log_roster_file = roster.string();
+}
+
 TEST(EstimatorConfig, RecordsWhatRebuildsTheEstimator) {
   EstimatorParams p = estimatorParams("x.lcmlog");
   p.inference.method = unik::InferenceMethod::kLu;
@@ -167,6 +186,65 @@ TEST_F(JournalTest, JournalReloadsWhatItAppendedInOrder) {
   }
 }
 
+// Issue 14, finding 7: robot 1's signed journal holds its own measurements
+// signed with its own key and teammates' as the packets their robots signed
+// (handed over by the bridge in signed_packet); it cannot sign for them.
+TEST_F(JournalTest, ASignedJournalKeepsTeammatesOriginalSignedPackets) {
+  std::string error;
+  fs::create_directories(dir_);
+  const fs::path key = dir_ / "team.key";
+  ASSERT_TRUE(unik::team::TeamKey::generate(key.string(), &error)) << error;
+  unik::team::TeamKey team_key;
+  ASSERT_TRUE(unik::team::TeamKey::load(key.string(), &team_key, &error)) << error;
+  const unik::team::Mission mission = unik::team::Mission::fresh(1797000000000000, 3600.0);
+  ASSERT_TRUE(unik::team::Mission::generate((dir_ / "mission").string(), mission, &error)) << error;
+  EstimatorParams params = estimatorParams(dir_ / "robot_1.lcmlog");
+  params.durable_log_key_file = key.string();
+  params.durable_log_mission_file = (dir_ / "mission").string();
+  writeRobotKeyAndRoster(key, mission, &params);
+  // The teammates, as their own bridges sign.
+  const unik::team::Authenticator robot0(team_key, mission, unik::team::testing::testRoster(mission),
+                                         {{0, unik::team::testing::testRobotKey(0)}});
+  const unik::team::testing::Scene scene;
+  unik::Rng rng(8);
+  std::vector<std::vector<uint8_t>> teammates_packets;
+  {
+    std::vector<TeamMeasurement> existing;
+    std::vector<std::string> warnings;
+    MeasurementJournal journal(params, &existing, &warnings);
+    ASSERT_TRUE(journal.signedLog());
+    for (uint64_t seq = 0; seq < 2; ++seq) {
+      unik_search::Measurement own, teammate;
+      ASSERT_TRUE(unik_ros::toMessage(scene.sense(1, seq, rng), params.grid, &own));
+      own.header.stamp.fromNSec(1797000000000000000ULL);
+      ASSERT_TRUE(journal.append(own, &error)) << error;
+      const TeamMeasurement tm{scene.sense(0, seq, rng), 1000, 1797000000000000};
+      ASSERT_TRUE(unik_ros::toMessage(tm, params.grid, &teammate));
+      EXPECT_FALSE(journal.append(teammate, &error)) << "a teammate's measurement without its signed packet";
+      EXPECT_NE(error.find("without its signed packet"), std::string::npos) << error;
+      teammate.signed_packet = unik::team::testing::signedMeasurement(tm, robot0);
+      ASSERT_TRUE(journal.append(teammate, &error)) << error;
+      teammates_packets.push_back(teammate.signed_packet);
+    }
+    EXPECT_EQ(journal.appended(), 4u);
+    EXPECT_EQ(journal.failures(), 2u);
+  }
+  // Read with robot 1's credentials: every event verifies; teammates' bytes unchanged.
+  const unik::team::Authenticator robot1(team_key, mission, unik::team::testing::testRoster(mission),
+                                         {{1, unik::team::testing::testRobotKey(1)}});
+  unik::team::LogContents log;
+  ASSERT_TRUE(unik::team::readDurableLog(params.durable_log, &robot1, &log, &error)) << error;
+  EXPECT_EQ(log.skipped, 0);
+  ASSERT_EQ(log.packets.size(), 4u);
+  EXPECT_EQ(log.packets[1], teammates_packets[0]);
+  EXPECT_EQ(log.packets[3], teammates_packets[1]);
+  std::vector<TeamMeasurement> existing;
+  std::vector<std::string> warnings;
+  MeasurementJournal reopened(params, &existing, &warnings);
+  EXPECT_EQ(existing.size(), 4u);
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+}
+
 TEST_F(JournalTest, JournalRefusesAnotherConfigurationsLogAndALooseKey) {
   const fs::path log = dir_ / "robot_1.lcmlog";
   std::vector<TeamMeasurement> existing;
@@ -183,12 +261,14 @@ TEST_F(JournalTest, JournalRefusesAnotherConfigurationsLogAndALooseKey) {
   const fs::path key = dir_ / "team.key";
   std::string error;
   ASSERT_TRUE(unik::team::TeamKey::generate(key.string(), &error)) << error;
-  ::chmod(key.c_str(), 0644);
   EstimatorParams keyed = estimatorParams(dir_ / "signed.lcmlog");
   keyed.durable_log_key_file = key.string();
   const fs::path mission = dir_ / "mission";
-  ASSERT_TRUE(unik::team::Mission::generate(mission.string(), unik::team::Mission::fresh(1700000000000000, 3600.0), &error)) << error;
+  const unik::team::Mission fresh = unik::team::Mission::fresh(1700000000000000, 3600.0);
+  ASSERT_TRUE(unik::team::Mission::generate(mission.string(), fresh, &error)) << error;
   keyed.durable_log_mission_file = mission.string();
+  writeRobotKeyAndRoster(key, fresh, &keyed);
+  ::chmod(key.c_str(), 0644);
   try {
     MeasurementJournal journal(keyed, &existing, &warnings);
     ADD_FAILURE() << "accepted a world-readable key";

@@ -48,7 +48,7 @@ class LogTest : public ::testing::Test {
 
   testing::Scene scene_;
   Rng rng_{8};
-  Authenticator auth_{testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys()};
+  Authenticator auth_{testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys()};
   EstimatorConfig config_;
   std::string dir_, path_;
 };
@@ -177,7 +177,7 @@ TEST_F(LogTest, SkipsForgedEventsWhenAKeyIsGiven) {
     ASSERT_TRUE(writer) << error;
     for (size_t i = 0; i < 2; ++i) ASSERT_TRUE(writer->append(all[i], 1, &error));
   }
-  const Authenticator forger(testing::testKey(3), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator forger(testing::testKey(3), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   std::vector<std::vector<uint8_t>> forged;
   for (size_t i = 2; i < 6; ++i) forged.push_back(testing::signedMeasurement(all[i], forger));
   appendRawEvents(path_, forged);
@@ -237,7 +237,7 @@ TEST_F(LogTest, TheChainShowsDeletedAndReorderedEvents) {
 // foreign config refuses the whole log when read with the key.
 TEST_F(LogTest, TheConfigEventIsSignedForTheMission) {
   std::string error;
-  const Authenticator forger(testing::testKey(3), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator forger(testing::testKey(3), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   ASSERT_TRUE(DurableLogWriter::open(path_, config_, &forger, true, nullptr, &error)) << error;
   LogContents log;
   EXPECT_FALSE(readDurableLog(path_, &auth_, &log, &error));
@@ -351,7 +351,7 @@ TEST_F(LogTest, UnikReplayExitsNonZeroWhenEventsAreSkipped) {
     auto writer = DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error);
     for (const auto& m : measurements(3)) ASSERT_TRUE(writer->append(m, 1, &error));
   }
-  const Authenticator forger(testing::testKey(3), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator forger(testing::testKey(3), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   appendRawEvents(path_, {testing::signedMeasurement(measurements(1)[0], forger)});
   auto hexOf = [](const uint8_t* p, size_t n) {
     std::string h;
@@ -520,7 +520,7 @@ TEST(LcmTransport, ReportsTheUpstreamLcmVersion) {
 }
 
 TEST(LcmTransport, RefusesABadUrl) {
-  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   TeamLink link(testing::linkParams(0, 2), auth);
   std::string error;
   EXPECT_FALSE(LcmTransport::create("nosuchprovider://x", &link, &error));
@@ -529,7 +529,7 @@ TEST(LcmTransport, RefusesABadUrl) {
 
 TEST(LcmTransport, CarriesPacketsOverMemq) {
   const testing::Scene scene;
-  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   TeamLink link(testing::linkParams(0, 2), auth);
   std::string error;
   auto transport = LcmTransport::create("memq://", &link, &error);

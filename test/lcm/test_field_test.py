@@ -196,17 +196,23 @@ class FieldTest(FieldTestBase):
         key, mission, log = self.out / "team.key", self.out / "mission", self.out / "robot0.lcmlog"
         subprocess.run(run + ["unik_keygen", "team", str(key)], check=True, stdout=subprocess.DEVNULL)
         subprocess.run(run + ["unik_keygen", "mission", str(mission)], check=True, stdout=subprocess.DEVNULL)
+        robot_keys, roster = [self.out / f"robot_{i}.key" for i in range(2)], self.out / "roster"
+        for k in robot_keys:
+            subprocess.run(run + ["unik_keygen", "robot", str(k)], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(run + ["unik_keygen", "roster", str(roster), "--key", str(key), "--mission", str(mission)] +
+                       [f"{i}={k}.pub" for i, k in enumerate(robot_keys)], check=True, stdout=subprocess.DEVNULL)
+        signed = ["--key", str(key), "--mission", str(mission), "--roster", str(roster)]
         url = "udpm://239.255.76.68:7668?ttl=0"
         listener_dir = self.out / "listener"
         listener_dir.mkdir()
         with unik_netns.Network(log=lambda m: None) as net:
             net.add_host("player")
-            writer = net.spawn("player", run + ["unik_lcm_tool", "agent", "--robot", "0", "--team", "1", "--key",
-                                                str(key), "--mission", str(mission), "--url", url, "--count", "30", "--rate", "30",
+            writer = net.spawn("player", run + ["unik_lcm_tool", "agent", "--robot", "0", "--team", "1"] + signed +
+                                               ["--robot-key", str(robot_keys[0]), "--url", url, "--count", "30", "--rate", "30",
                                                 "--seconds", "1.5", "--log", str(log)], self.out / "writer.txt")
             self.assertEqual(writer.wait(timeout=30), 0, (self.out / "writer.txt").read_text())
-            listener = net.spawn("player", run + ["unik_lcm_tool", "agent", "--robot", "1", "--team", "2", "--key",
-                                                  str(key), "--mission", str(mission), "--url", url, "--count", "0", "--seconds", "5",
+            listener = net.spawn("player", run + ["unik_lcm_tool", "agent", "--robot", "1", "--team", "2"] + signed +
+                                                 ["--robot-key", str(robot_keys[1]), "--url", url, "--count", "0", "--seconds", "5",
                                                   "--out", str(listener_dir)], self.out / "listener.txt")
             time.sleep(1.0)
             player = net.spawn("player", [str(ROOT / ".deps" / "lcm" / "bin" / "lcm-logplayer"), "-s", "4", "-l",
@@ -215,8 +221,7 @@ class FieldTest(FieldTestBase):
             self.assertEqual(listener.wait(timeout=30), 0, (self.out / "listener.txt").read_text())
         listened = json.loads((listener_dir / "summary.json").read_text())
         self.assertEqual(listened["measurements_from_peers"], 30)
-        replay = subprocess.run(run + ["unik_replay", "--log", str(log), "--key", str(key), "--mission", str(mission),
-                                       "--out", str(self.out / "replay")],
+        replay = subprocess.run(run + ["unik_replay", "--log", str(log)] + signed + ["--out", str(self.out / "replay")],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         self.assertEqual(replay.returncode, 0, replay.stdout)
         expected = (self.out / "replay" / "belief_final.csv").read_text().splitlines()[1:]
@@ -387,13 +392,21 @@ class FieldTestRos(FieldTestBase):
         self.assertEqual(count, 60)
         listener = self.out / "listener"
         listener.mkdir()
+        # Robot 2 joins the mission: its own key, and a roster that lists it too.
+        run = [str(ROOT / "scripts" / "run")]
+        subprocess.run(run + ["unik_keygen", "robot", str(listener / "robot_2.key")], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(run + ["unik_keygen", "roster", str(listener / "roster"), "--key", str(self.out / "team.key"),
+                              "--mission", str(self.out / "mission"), f"0={self.out / 'robot_0' / 'robot.key.pub'}",
+                              f"1={self.out / 'robot_1' / 'robot.key.pub'}", f"2={listener / 'robot_2.key.pub'}"],
+                       check=True, stdout=subprocess.DEVNULL)
         url = "udpm://239.255.76.68:7668?ttl=0"
         env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:11399", ROS_IP="127.0.0.1",
                    ROS_HOME=str(listener / "ros_home"), ROSCONSOLE_STDOUT_LINE_BUFFERED="1")
         env.pop("ROS_HOSTNAME", None)
         launch = (f"source {ROOT / 'scripts' / 'common.sh'} && unik_env && exec roslaunch -p 11399 --screen "
                   f"unik_search robot.launch id:=2 team_size:=3 grid_width:=10 grid_height:=10 bridge:=true "
-                  f"lcm_url:='{url}' team_key:={self.out / 'team.key'} durable_log:={listener / 'log.lcmlog'} "
+                  f"lcm_url:='{url}' team_key:={self.out / 'team.key'} robot_key:={listener / 'robot_2.key'} "
+                  f"roster:={listener / 'roster'} durable_log:={listener / 'log.lcmlog'} "
                   f"final_belief:={listener / 'belief_final.csv'} output:=screen")
         with unik_netns.Network(log=lambda m: None) as net:
             net.add_host("player")

@@ -82,7 +82,7 @@ TEST(LcmPacket, LargestFieldOfViewEncodesToOneDatagram) {
     const SimulatedSensor sensor(World::fromTargets(grid, {5}), model);
     Rng rng(3);
     TeamMeasurement tm{sensor.sense(SensingAction::fromId(largest), 2, 9, rng), 77, 88};
-    const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+    const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
     const std::vector<uint8_t> bytes = testing::signedMeasurement(tm, auth);
     EXPECT_EQ(bytes.size(), measurementPacketSize(actions.maxFovSize()));
     EXPECT_LE(bytes.size(), kOneFrame) << actions.maxFovSize() << " rows";

@@ -49,7 +49,7 @@ class TeamLinkTest : public ::testing::Test {
 
   Scene scene;
   Rng rng{21};
-  Authenticator auth{testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys()};
+  Authenticator auth{testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys()};
   TeamLink link{testing::linkParams(0, 3), auth};
 };
 
@@ -109,7 +109,7 @@ TEST(TeamLinkEpochs, OwnMeasurementsKeepTheSensingNodesBootEpochAndAreCaughtUp) 
   // one that does not number its runs; 77: a restarted one), never its own.
   const Scene scene;
   Rng rng(3);
-  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   TeamLink sender(testing::linkParams(0, 2), auth);
   TeamLink receiver(testing::linkParams(1, 2), auth);
   std::string error;
@@ -168,7 +168,7 @@ TEST_F(TeamLinkTest, CountsEveryRejectedPacketByReason) {
   absurd[56] = 0x80;  // num_rows = -32768 + ...
   receive(absurd);
   EXPECT_EQ(unauthenticated("bad_length"), 1u);
-  const Authenticator forger(testing::testKey(9), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator forger(testing::testKey(9), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   receive(testing::signedMeasurement(peerMeasurement(1, 1), forger));
   auto tampered = good;
   tampered[60] ^= 1;
@@ -519,7 +519,7 @@ TEST_F(TeamLinkTest, RestoresOnlyVerifiedPacketsAndReoffersTheirOwnBytes) {
   std::string error;
   const auto genuine = testing::signedMeasurement(peerMeasurement(1, 0), auth);
   EXPECT_TRUE(link.restore(genuine, &error)) << error;
-  const Authenticator forger(testing::testKey(9), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator forger(testing::testKey(9), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   EXPECT_FALSE(link.restore(testing::signedMeasurement(peerMeasurement(1, 1), forger), &error));
   EXPECT_NE(error.find("bad_mac"), std::string::npos) << error;
   const Authenticator other_mission(testing::testKey(), testing::testMission(5), testing::testRoster(testing::testMission(5)), testing::testRobotKeys());
@@ -683,7 +683,7 @@ TEST(TeamScenario, AnAdversaryChangesNoBelief) {
   reference.runUntil(6000000);
   SimTeam team(o, scene);
   Rng rng(99);
-  const Authenticator forger(testing::testKey(42), testing::testMission(), testing::testRoster(testing::testMission()), testing::testRobotKeys());
+  const Authenticator forger(testing::testKey(42), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   std::vector<std::vector<uint8_t>> junk;
   for (int i = 0; i < 300; ++i) {
     TeamMeasurement fake{scene.sense(static_cast<int>(rng.uniformInt(3)), rng.uniformInt(40), rng), 1000, 1};
@@ -831,6 +831,25 @@ TEST_F(TeamLinkTest, ATamperedSignatureOrBodyIsRejectedAndCounted) {
   EXPECT_FALSE(link.popPeerMeasurement(&out));
   receive(good);
   EXPECT_TRUE(link.popPeerMeasurement(&out));
+}
+
+// Copies of a held measurement (re-offers, duplicates) are dropped after the
+// tag, without the costly signature check: counted as duplicates, they
+// change nothing (the held one is the genuine, verified one).
+TEST_F(TeamLinkTest, ACopyOfAHeldMeasurementIsDroppedBeforeItsSignatureIsChecked) {
+  const auto good = testing::signedMeasurement(peerMeasurement(1, 0), auth);
+  receive(good);
+  auto copy = good;
+  copy[good.size() - kTagBytes - 10] ^= 1;  // a broken signature, re-tagged by a teammate
+  Authenticator(testing::testKey(), testing::testMission()).sign("UNIK_TEAM_MEAS", copy.data(), copy.size());
+  receive(copy);
+  receive(good);
+  EXPECT_EQ(link.stats().peers.at(1).duplicates, 2u);
+  EXPECT_EQ(unauthenticated("bad_signature"), 0u);
+  TeamMeasurement out;
+  ASSERT_TRUE(link.popPeerMeasurement(&out));
+  EXPECT_EQ(out.packet, good);
+  EXPECT_FALSE(link.popPeerMeasurement(&out));
 }
 
 // Re-offers carry the original signer's bytes: robot 0 answers robot 2's

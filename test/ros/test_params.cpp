@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -48,18 +49,21 @@ std::string testName(std::string path) {
   return path;
 }
 
-// A valid team key (mode 0600) for the bridge's parameters, removed at exit.
+// A fresh team key file (mode 0600) in the temp folder, removed at exit.
+struct TempTeamKey {
+  std::string path;
+  explicit TempTeamKey(const std::string& suffix)
+      : path((fs::temp_directory_path() / ("unik_params_test_" + std::to_string(::getpid()) + suffix)).string()) {
+    std::string error;
+    fs::remove(path);
+    if (!unik::team::TeamKey::generate(path, &error)) ADD_FAILURE() << error;
+  }
+  ~TempTeamKey() { fs::remove(path); }
+};
+
+// A valid team key (mode 0600) for the bridge's parameters.
 std::string teamKeyFile() {
-  struct Key {
-    std::string path = (fs::temp_directory_path() / ("unik_params_test_" + std::to_string(::getpid()) + ".key")).string();
-    Key() {
-      std::string error;
-      fs::remove(path);
-      if (!unik::team::TeamKey::generate(path, &error)) ADD_FAILURE() << error;
-    }
-    ~Key() { fs::remove(path); }
-  };
-  static const Key key;
+  static const TempTeamKey key(".key");
   return key.path;
 }
 
@@ -78,6 +82,66 @@ std::string missionFile() {
   };
   static const File file;
   return file.path;
+}
+
+// Robot 0's own key (mode 0600), removed at exit.
+std::string robotKeyFile() {
+  struct Key {
+    std::string path = (fs::temp_directory_path() / ("unik_params_test_" + std::to_string(::getpid()) + ".robot_0.key")).string();
+    Key() {
+      std::string error;
+      fs::remove(path);
+      fs::remove(path + ".pub");
+      if (!unik::team::RobotKey::generate(path, path + ".pub", &error)) ADD_FAILURE() << error;
+    }
+    ~Key() {
+      fs::remove(path);
+      fs::remove(path + ".pub");
+    }
+  };
+  static const Key key;
+  return key.path;
+}
+
+// The roster of the mission above (robot 0: robotKeyFile(); robot 1: a key
+// of its own), tagged with `team_key` (default: teamKeyFile()), removed at exit.
+std::string rosterFile(const std::string& team_key = "") {
+  struct File {
+    std::string path;
+    explicit File(const std::string& team_key_path, const std::string& name) {
+      path = (fs::temp_directory_path() / ("unik_params_test_" + std::to_string(::getpid()) + name)).string();
+      std::string error;
+      fs::remove(path);
+      unik::team::TeamKey key;
+      unik::team::Mission mission;
+      unik::team::Roster roster;
+      unik::team::PublicKey robot0{};
+      if (!unik::team::TeamKey::load(team_key_path, &key, &error) ||
+          !unik::team::Mission::load(missionFile(), &mission, &error) ||
+          !unik::team::RobotKey::loadPublic(robotKeyFile() + ".pub", &robot0, &error)) {
+        ADD_FAILURE() << error;
+        return;
+      }
+      std::array<uint8_t, unik::team::RobotKey::kSeedBytes> seed{};
+      seed.fill(0x11);
+      roster.keys[0] = robot0;
+      roster.keys[1] = unik::team::RobotKey::fromSeed(seed).publicKey();
+      if (!unik::team::Roster::generate(path, roster, key, mission, &error)) ADD_FAILURE() << error;
+    }
+    ~File() { fs::remove(path); }
+  };
+  if (!team_key.empty()) {
+    static const File other(team_key, ".other_roster");
+    return other.path;
+  }
+  static const File file(teamKeyFile(), ".roster");
+  return file.path;
+}
+
+// A team key other than teamKeyFile().
+std::string otherTeamKeyFile() {
+  static const TempTeamKey key(".other.key");
+  return key.path;
 }
 
 int run(const std::string& command) {
@@ -109,6 +173,8 @@ TEST_P(ConfigFile, LoadsAndValidates) {
   nh.setParam("seed", 3);
   nh.setParam("team_key_file", teamKeyFile());
   nh.setParam("mission_file", missionFile());
+  nh.setParam("robot_key_file", robotKeyFile());
+  nh.setParam("roster_file", rosterFile());
 
   // What a file is for follows from its groups: the world's, or the
   // robots' (estimator and planner; a sensor file is loaded by both).
@@ -197,9 +263,23 @@ std::ostream& operator<<(std::ostream& out, const BadParameter& c) { return out 
 
 const std::vector<std::pair<std::string, std::string>> kRobot{{"robot_id", "0"}, {"team_size", "2"}};
 
-std::vector<std::pair<std::string, std::string>> withKey(std::vector<std::pair<std::string, std::string>> valid) {
+// The team key and the mission only (no robot key, no roster).
+std::vector<std::pair<std::string, std::string>> withTeamKey(std::vector<std::pair<std::string, std::string>> valid) {
   valid.emplace_back("team_key_file", teamKeyFile());
   valid.emplace_back("mission_file", missionFile());
+  return valid;
+}
+
+std::vector<std::pair<std::string, std::string>> withKey(std::vector<std::pair<std::string, std::string>> valid) {
+  valid = withTeamKey(valid);
+  valid.emplace_back("robot_key_file", robotKeyFile());
+  valid.emplace_back("roster_file", rosterFile());
+  return valid;
+}
+
+std::vector<std::pair<std::string, std::string>> without(std::vector<std::pair<std::string, std::string>> valid,
+                                                         const std::string& key) {
+  valid.erase(std::remove_if(valid.begin(), valid.end(), [&](const auto& kv) { return kv.first == key; }), valid.end());
   return valid;
 }
 
@@ -235,6 +315,15 @@ std::vector<BadParameter> badParameters() {
       {"bridge_absent_mission_file", "lcm_bridge_node", withKey(kRobot), "mission_file", "/nonexistent/mission",
        "/nonexistent/mission"},
       {"bridge_robot_outside_team", "lcm_bridge_node", kRobot, "robot_id", "2", "robot_id"},
+      // Per-robot signatures (issue 14, finding 7): required, and verified.
+      {"bridge_missing_robot_key", "lcm_bridge_node", withTeamKey(kRobot), "", "", "robot_key_file is required"},
+      {"bridge_missing_roster", "lcm_bridge_node", without(withKey(kRobot), "roster_file"), "", "",
+       "roster_file is required"},
+      {"bridge_roster_of_another_team_key", "lcm_bridge_node", withKey(kRobot), "roster_file",
+       rosterFile(otherTeamKeyFile()), "does not verify with this team key"},
+      // A well-formed key that is not the one the roster lists for robot 0.
+      {"bridge_robot_key_not_in_roster", "lcm_bridge_node", withKey(kRobot), "robot_key_file", otherTeamKeyFile(),
+       "is not the key the roster"},
       // Failures that need a valid key (the LCM URL is only used after every
       // other parameter passed: none of these starts LCM).
       {"bridge_negative_budget", "lcm_bridge_node", withKey(kRobot), "bridge/budget_bytes_per_s", "-1.0",

@@ -34,6 +34,8 @@ bool readCheckedFile(const std::string& path, const std::string& what, size_t ma
                      std::string* contents, std::string* error);
 // Creates `path` with mode 0600 and writes `contents`; refuses to overwrite.
 bool writeNewPrivateFile(const std::string& path, const std::string& contents, std::string* error);
+// Lower-case hex digits of bytes (what key, mission and roster files hold).
+std::string toHex(const uint8_t* data, size_t size);
 // Parses the one key file format: exactly 64 hex digits (32 bytes) and an
 // optional newline, not all zero. `what` names the file ("team key file"),
 // `hint` says how to make one.
