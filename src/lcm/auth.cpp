@@ -34,6 +34,7 @@ constexpr char kMissionMagic[] = "unik-mission-v1";
 constexpr char kSignatureDomain[] = "unik_search.robot_signature.v1";
 constexpr char kRosterKeyDomain[] = "unik_search.roster_key.v1";
 constexpr char kRosterMagic[] = "unik-roster-v1";
+constexpr char kPublicKeyMagic[] = "unik-robot-public-key-v1";
 constexpr size_t kMaxRosterBytes = 1 << 20;
 
 int hexValue(char c) {
@@ -319,8 +320,19 @@ bool RobotKey::load(const std::string& path, RobotKey* key, std::string* error) 
 }
 
 bool RobotKey::loadPublic(const std::string& path, PublicKey* key, std::string* error) {
-  return loadHexKey(path, "robot public key file", false,
-                    "it is the FILE.pub that scripts/run unik_keygen robot FILE writes", key, error);
+  std::string text;
+  if (!readCheckedFile(path, "robot public key file", 4096, false, &text, error)) return false;
+  // Its own header: a secret key file (64 bare hex digits) given by mistake
+  // is refused, never copied into a roster that every robot receives.
+  const std::string magic = std::string(kPublicKeyMagic) + " ";
+  if (text.compare(0, magic.size(), magic) != 0) {
+    sodium_memzero(&text[0], text.size());
+    *error = "robot public key file " + path + " does not start with '" + magic +
+             "' (is it the secret key? give the FILE.pub that scripts/run unik_keygen robot FILE writes)";
+    return false;
+  }
+  return parseHexKey(text.substr(magic.size()), "robot public key file", path,
+                     "the FILE.pub that scripts/run unik_keygen robot FILE writes", key, error);
 }
 
 bool RobotKey::generate(const std::string& secret_path, const std::string& public_path, std::string* error) {
@@ -331,7 +343,10 @@ bool RobotKey::generate(const std::string& secret_path, const std::string& publi
   std::string hex = toHex(seed.data(), seed.size()) + "\n";
   sodium_memzero(seed.data(), seed.size());
   const bool ok = writeNewPrivateFile(secret_path, hex, error) &&
-                  writeNewPrivateFile(public_path, toHex(key.public_.data(), key.public_.size()) + "\n", error);
+                  writeNewPrivateFile(public_path,
+                                      std::string(kPublicKeyMagic) + " " +
+                                          toHex(key.public_.data(), key.public_.size()) + "\n",
+                                      error);
   sodium_memzero(&hex[0], hex.size());
   if (!ok) *error = "robot key: " + *error;
   return ok;

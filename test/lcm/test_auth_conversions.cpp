@@ -220,6 +220,9 @@ TEST(RobotKeyFile, GeneratedKeyPairLoadsWithTheTeamKeysChecks) {
   writeFile(dir.file("pass"), "correct horse battery staple\n", 0600);
   EXPECT_FALSE(RobotKey::load(dir.file("pass"), &key, &error));
   EXPECT_NE(error.find("64 hex digits"), std::string::npos) << error;
+  // The secret key file given as a public key (it would be copied to every robot): refused.
+  EXPECT_FALSE(RobotKey::loadPublic(dir.file("robot_1.key"), &pub, &error));
+  EXPECT_NE(error.find("is it the secret key"), std::string::npos) << error;
   ASSERT_EQ(symlink(dir.file("robot_1.key.pub").c_str(), dir.file("link.pub").c_str()), 0);
   EXPECT_FALSE(RobotKey::loadPublic(dir.file("link.pub"), &pub, &error));
   EXPECT_NE(error.find("symbolic link"), std::string::npos) << error;

@@ -100,8 +100,9 @@ using PublicKey = std::array<uint8_t, 32>;  // Ed25519 public key
 
 // A robot's own Ed25519 key pair (libsodium crypto_sign). The secret key
 // file holds the 32-byte seed in the team key's format (64 hex digits and
-// an optional newline, mode 0600, same checks); the public key file the
-// 32-byte public key in the same format (not secret).
+// an optional newline, mode 0600, same checks); the public key file one
+// line "unik-robot-public-key-v1 <64 hex digits>" and an optional newline
+// (not secret; the header keeps a secret key file out of rosters).
 class RobotKey {
  public:
   static constexpr size_t kSeedBytes = 32;

@@ -18,9 +18,9 @@ namespace {
 const char kUsage[] =
     "usage: unik_keygen team FILE\n"
     "       unik_keygen mission FILE [--hours H] [--id HEX]\n"
-    "  team     a fresh random team key: 64 hex digits and a newline, mode 0600\n"
     "       unik_keygen robot FILE\n"
     "       unik_keygen roster FILE --key TEAM_KEY --mission MISSION ID=PUBLIC_KEY_FILE...\n"
+    "  team     a fresh random team key: 64 hex digits and a newline, mode 0600\n"
     "  mission  a fresh random mission id valid from 1 h before now for H hours\n"
     "           (default 24, at most 8760); --id: 32 hex digits instead of a random id\n"
     "  robot    a robot's own Ed25519 key pair: FILE (secret, mode 0600, stays on the\n"
