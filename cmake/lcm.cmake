@@ -69,7 +69,7 @@ target_include_directories(unik_replay SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 unik_target_options(unik_replay)
 unik_lcm_rpath(unik_replay)
 
-# scripts/run unik_keygen team|mission FILE: the team key and mission files.
+# scripts/run unik_keygen team|mission|robot|roster FILE: team key, mission, robot key and roster files.
 add_executable(unik_keygen src/lcm/tools/unik_keygen.cpp)
 target_link_libraries(unik_keygen unik_lcm)
 unik_target_options(unik_keygen)
@@ -81,7 +81,7 @@ target_link_libraries(unik_lcm_tool unik_lcm)
 unik_target_options(unik_lcm_tool)
 unik_lcm_rpath(unik_lcm_tool)
 
-# scripts/run unik_lcm_bench: receive -> validate -> MAC -> decode -> hand-off
+# scripts/run unik_lcm_bench: receive -> validate -> MAC -> signature -> decode -> hand-off
 # throughput (Google Benchmark); the target is >= 5,000 measurements/s per core.
 find_package(benchmark REQUIRED)
 add_executable(unik_lcm_bench test/lcm/bench_team_link.cpp)

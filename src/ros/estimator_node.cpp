@@ -96,7 +96,7 @@ void EstimatorNode::openJournal() {
     ++reloaded_;
   }
   ROS_INFO("durable log %s: %lu measurements reloaded%s", journal_->path().c_str(),
-           static_cast<unsigned long>(reloaded_), journal_->signedLog() ? " (signed with the team key)" : "");
+           static_cast<unsigned long>(reloaded_), journal_->signedLog() ? " (signed: own ones with this robot's key, teammates' as their robots signed them)" : "");
 }
 
 void EstimatorNode::onMeasurement(const unik_search::Measurement::ConstPtr& msg, const char* source) {
