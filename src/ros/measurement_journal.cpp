@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include <unik_lcm/measurement_t.hpp>
+
 #include "unik_search/core/action.hpp"
 #include "unik_search/lcm/team_link.hpp"
 #include "unik_search/ros/conversions.hpp"
@@ -85,6 +87,20 @@ MeasurementJournal::MeasurementJournal(const EstimatorParams& params,
   *warnings = std::move(contents.warnings);
 }
 
+namespace {
+// The packet names the message's (robot, boot epoch, sequence): the bytes
+// logged are the measurement integrated (their signature is checked when written).
+bool samePacketIdentity(const unik_search::Measurement& msg) {
+  const std::vector<uint8_t>& p = msg.signed_packet;
+  unik::team::RejectReason reason;
+  unik_lcm::measurement_t m;
+  return unik::team::checkPacket(unik::team::PacketKind::kMeasurement, p.data(), p.size(), &reason, nullptr) &&
+         m.decode(p.data(), 0, static_cast<int>(p.size())) == static_cast<int>(p.size()) &&
+         m.robot_id == msg.robot_id && static_cast<uint64_t>(m.boot_epoch) == msg.boot_epoch &&
+         static_cast<uint64_t>(m.sequence) == msg.sequence;
+}
+}  // namespace
+
 bool MeasurementJournal::append(const unik_search::Measurement& msg, std::string* error) {
   // A signed log holds teammates' measurements only as their robots signed
   // them (the bridge hands the packet over): this robot cannot sign for them.
@@ -92,6 +108,12 @@ bool MeasurementJournal::append(const unik_search::Measurement& msg, std::string
   if (teammate && msg.signed_packet.empty()) {
     *error = "robot " + std::to_string(msg.robot_id) + "'s measurement " + std::to_string(msg.sequence) +
              " came without its signed packet (not from the LCM bridge?): not logged";
+    ++failures_;
+    return false;
+  }
+  if (teammate && !samePacketIdentity(msg)) {
+    *error = "robot " + std::to_string(msg.robot_id) + "'s measurement " + std::to_string(msg.sequence) +
+             " came with the signed packet of another measurement: not logged";
     ++failures_;
     return false;
   }

@@ -223,11 +223,17 @@ TEST_F(JournalTest, ASignedJournalKeepsTeammatesOriginalSignedPackets) {
       EXPECT_FALSE(journal.append(teammate, &error)) << "a teammate's measurement without its signed packet";
       EXPECT_NE(error.find("without its signed packet"), std::string::npos) << error;
       teammate.signed_packet = unik::team::testing::signedMeasurement(tm, robot0);
+      if (seq == 1) {  // the packet of the previous measurement: refused
+        unik_search::Measurement mismatched = teammate;
+        mismatched.signed_packet = teammates_packets.back();
+        EXPECT_FALSE(journal.append(mismatched, &error));
+        EXPECT_NE(error.find("signed packet of another measurement"), std::string::npos) << error;
+      }
       ASSERT_TRUE(journal.append(teammate, &error)) << error;
       teammates_packets.push_back(teammate.signed_packet);
     }
     EXPECT_EQ(journal.appended(), 4u);
-    EXPECT_EQ(journal.failures(), 2u);
+    EXPECT_EQ(journal.failures(), 3u);
   }
   // Read with robot 1's credentials: every event verifies; teammates' bytes unchanged.
   const unik::team::Authenticator robot1(team_key, mission, unik::team::testing::testRoster(mission),
