@@ -12,6 +12,9 @@
   <arg name="mission" default="" doc="mission file, the robots' one ('' : 'mission' next to team_key)"/>
   <arg name="mission_file"
        value="$(eval arg('mission') or ((arg('team_key').rsplit('/', 1)[0] + '/mission') if '/' in arg('team_key') else 'mission'))"/>
+  <arg name="roster" default="" doc="the mission's roster of robot public keys, the robots' one ('' : 'roster' next to team_key)"/>
+  <arg name="roster_file"
+       value="$(eval arg('roster') or ((arg('team_key').rsplit('/', 1)[0] + '/roster') if '/' in arg('team_key') else 'roster'))"/>
   <arg name="config" default="$(find unik_search)/config/robot/default.yaml" doc="the robots' config"/>
   <arg name="sensor" default="$(find unik_search)/config/sensor/paper.yaml" doc="the robots' sensor file"/>
   <arg name="view_config" default="$(find unik_search)/config/ground_station/view.yaml"/>
@@ -41,6 +44,7 @@
       <param name="lcm_url" value="$(arg lcm_url)"/>
       <param name="team_key_file" value="$(arg team_key)"/>
       <param name="mission_file" value="$(arg mission_file)"/>
+      <param name="roster_file" value="$(arg roster_file)"/>
       <param name="bridge/durable_log" value=""/>
     </node>
     <node pkg="unik_search" type="estimator_node" name="estimator" output="$(arg output)" required="true">

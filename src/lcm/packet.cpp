@@ -52,6 +52,8 @@ const char* toString(RejectReason reason) {
     case RejectReason::kBadConfidence: return "bad_confidence";
     case RejectReason::kStaleCommand: return "stale_command";
     case RejectReason::kOperatorRelayed: return "operator_observation_relayed";
+    case RejectReason::kNotInRoster: return "not_in_roster";
+    case RejectReason::kBadSignature: return "bad_signature";
   }
   return "unknown_reason";
 }
@@ -89,6 +91,7 @@ const Layout& layoutOf(PacketKind kind) {
       {{Step::kFixed, 56, 0, "header"},
        {Step::kCount16, 1, unik_lcm::measurement_t::MAX_ROWS, "num_rows"},
        {Step::kArray, 4 + 8 + 8, 0, "cells/y/ranges"},
+       {Step::kFixed, static_cast<int>(kSignatureBytes), 0, "signature"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
   static const Layout heartbeat{
       unik_lcm::heartbeat_t::getHash(),
@@ -98,6 +101,7 @@ const Layout& layoutOf(PacketKind kind) {
       {{Step::kFixed, 51 + 1 + 3 * 8 + 1 + 4 + 8, 0, "header"},
        {Step::kCount16, 0, unik_lcm::heartbeat_t::MAX_SOURCES, "num_sources"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "sources"},
+       {Step::kFixed, static_cast<int>(kSignatureBytes), 0, "signature"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}},
       "version 3"};
   static const Layout request{
@@ -105,6 +109,7 @@ const Layout& layoutOf(PacketKind kind) {
       {{Step::kFixed, 51, 0, "header"},
        {Step::kCount16, 1, unik_lcm::request_t::MAX_RANGES, "num_ranges"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "ranges"},
+       {Step::kFixed, static_cast<int>(kSignatureBytes), 0, "signature"},
        {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
   static const Layout config{unik_lcm::estimator_config_t::getHash(), {},
                              {{Step::kFixed, 37, 0, "header"},

@@ -231,6 +231,9 @@ class TeamLink {
   // its tag verifies. Sets *reason to the first that fails.
   bool authenticated(PacketKind kind, const std::string& channel, const uint8_t* data, size_t size,
                      RejectReason* reason) const;
+  // An echo of an own measurement or a copy of one held (its tag verified):
+  // counted, and true, without the signature check or decoding.
+  bool droppedAsCopy(const uint8_t* data);
   void handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_us);
   // The checks a heartbeat or request passes before its body is read (under
   // mutex_): decoded, not an echo, a team member, this VERSION, an epoch.

@@ -52,6 +52,37 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   if (!unik::team::Mission::load(p.mission_file, &p.mission, &error)) {
     reader.fail("mission_file", "is unusable: " + error);
   }
+  // Per-robot signatures are required: this robot signs with its own key,
+  // teammates' packets verify only under the roster's key of their robot.
+  // An observer (robot_id -1) sends nothing and so holds no robot key.
+  const bool observer = p.robot_id < 0;
+  reader.get("robot_key_file", &p.robot_key_file);
+  if (observer && !p.robot_key_file.empty()) {
+    reader.fail("robot_key_file", "is set, but an observer (robot_id -1) signs nothing: leave it empty");
+  }
+  if (!observer && p.robot_key_file.empty()) {
+    reader.fail("robot_key_file", "is required: this robot's own secret key (scripts/run unik_keygen robot FILE)");
+  }
+  if (!observer && !unik::team::RobotKey::load(p.robot_key_file, &p.robot_key, &error)) {
+    reader.fail("robot_key_file", "is unusable: " + error);
+  }
+  reader.get("roster_file", &p.roster_file);
+  if (p.roster_file.empty()) {
+    reader.fail("roster_file", "is required: the mission's roster of robot public keys (scripts/run unik_keygen "
+                               "roster FILE --key TEAM_KEY --mission MISSION ID=FILE.pub...)");
+  }
+  if (!unik::team::Roster::load(p.roster_file, p.team_key, p.mission, &p.roster, &error)) {
+    reader.fail("roster_file", "is unusable: " + error);
+  }
+  const unik::team::PublicKey* listed = observer ? nullptr : p.roster.find(p.robot_id);
+  if (!observer && !listed) {
+    reader.fail("roster_file", p.roster_file + " lists no public key of robot " + std::to_string(p.robot_id) +
+                                   " (not in this mission's team, or revoked)");
+  }
+  if (!observer && *listed != p.robot_key.publicKey()) {
+    reader.fail("robot_key_file", p.robot_key_file + " is not the key the roster " + p.roster_file +
+                                      " lists for robot " + std::to_string(p.robot_id) + " (another robot's key?)");
+  }
   reader.get("bridge/boot_counter_file", &p.boot_counter_file);
   if (p.boot_counter_file.empty()) {
     const char* ros_home = std::getenv("ROS_HOME");
