@@ -14,11 +14,13 @@ set(UNIK_CORE_SOURCES
   src/core/noise.cpp
   src/core/occupancy.cpp
   src/core/occupancy_planner.cpp
+  src/core/operator_observation.cpp
   src/core/planner.cpp
   src/core/rng.cpp
   src/core/sensor.cpp
   src/core/sensor_file.cpp
   src/core/team_sim.cpp
+  src/core/team_view.cpp
   src/core/unik.cpp
   src/core/world.cpp)
 

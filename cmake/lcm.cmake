@@ -47,6 +47,7 @@ set(UNIK_LCM_PURE_SOURCES
   src/lcm/auth.cpp
   src/lcm/boot_epoch.cpp
   src/lcm/conversions.cpp
+  src/lcm/operator_command.cpp
   src/lcm/packet.cpp
   src/lcm/sequence_set.cpp
   src/lcm/team_link.cpp)
@@ -69,7 +70,7 @@ target_include_directories(unik_replay SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 unik_target_options(unik_replay)
 unik_lcm_rpath(unik_replay)
 
-# scripts/run unik_keygen team|mission FILE: the team key and mission files.
+# scripts/run unik_keygen team|mission|robot|roster FILE: team key, mission, robot key and roster files.
 add_executable(unik_keygen src/lcm/tools/unik_keygen.cpp)
 target_link_libraries(unik_keygen unik_lcm)
 unik_target_options(unik_keygen)
@@ -81,7 +82,7 @@ target_link_libraries(unik_lcm_tool unik_lcm)
 unik_target_options(unik_lcm_tool)
 unik_lcm_rpath(unik_lcm_tool)
 
-# scripts/run unik_lcm_bench: receive -> validate -> MAC -> decode -> hand-off
+# scripts/run unik_lcm_bench: receive -> validate -> MAC -> signature -> decode -> hand-off
 # throughput (Google Benchmark); the target is >= 5,000 measurements/s per core.
 find_package(benchmark REQUIRED)
 add_executable(unik_lcm_bench test/lcm/bench_team_link.cpp)
@@ -104,3 +105,10 @@ add_executable(lcm_bridge_node src/nodes/lcm_bridge_node.cpp)
 target_link_libraries(lcm_bridge_node unik_lcm_ros)
 unik_target_options(lcm_bridge_node)
 unik_lcm_rpath(lcm_bridge_node)
+
+# scripts/run unik_operator --lcm-url URL --key FILE COMMAND: one signed
+# operator command (docs/operator.md).
+add_executable(unik_operator src/lcm/tools/unik_operator.cpp)
+target_link_libraries(unik_operator unik_lcm)
+unik_target_options(unik_operator)
+unik_lcm_rpath(unik_operator)

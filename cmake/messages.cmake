@@ -10,8 +10,11 @@ add_message_files(
     MeasureReply.msg
     MeasureRequest.msg
     MissionState.msg
+    OperatorCommand.msg
+    PeerStatus.msg
     RobotState.msg
-    SensingAction.msg)
+    SensingAction.msg
+    TeamStatus.msg)
 add_service_files(
   DIRECTORY srv
   FILES

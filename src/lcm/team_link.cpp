@@ -7,7 +7,10 @@
 
 #include <unik_lcm/heartbeat_t.hpp>
 #include <unik_lcm/measurement_t.hpp>
+#include <unik_lcm/operator_command_t.hpp>
 #include <unik_lcm/request_t.hpp>
+
+#include "unik_search/core/operator_observation.hpp"
 
 namespace unik {
 namespace team {
@@ -22,9 +25,9 @@ std::string TeamLinkParams::validate() const {
   if (team_size < 1 || team_size > std::numeric_limits<int16_t>::max()) {
     return "team_size must be in [1, 32767]";
   }
-  if (robot_id < 0 || robot_id >= team_size) {
-    return "robot_id " + std::to_string(robot_id) + " is not in the team of " +
-           std::to_string(team_size);
+  if (robot_id < -1 || robot_id >= team_size) {
+    return "robot_id " + std::to_string(robot_id) + " is neither in the team of " +
+           std::to_string(team_size) + " nor -1 (an observer)";
   }
   if (boot_epoch <= 0) return "boot_epoch must be positive";
   const std::string grid_error = grid.validate();
@@ -55,7 +58,29 @@ std::string TeamLinkParams::validate() const {
   if (sequence_window < 1 || sequence_window > std::numeric_limits<int32_t>::max()) {
     return "sequence_window must be in [1, 2^31)";
   }
+  if (!(operator_max_age_s > 0.0) || !(operator_max_skew_s >= 0.0) || !(operator_resend_suppress_s >= 0.0)) {
+    return "operator_max_age_s must be > 0, operator_max_skew_s and operator_resend_suppress_s >= 0";
+  }
+  if (operator_store_capacity < 1 || operator_resend_per_heartbeat < 0) {
+    return "operator_store_capacity must be >= 1 and operator_resend_per_heartbeat >= 0";
+  }
   return {};
+}
+
+void HeartbeatLoss::note(int64_t boot_epoch, int64_t counter) {
+  if (heard == 0 || boot_epoch != epoch) {
+    epoch = boot_epoch;
+    first = counter;
+    heard = 0;
+  }
+  last = counter;
+  ++heard;
+}
+
+double HeartbeatLoss::loss() const {
+  if (heard < 2 || last < first) return -1.0;
+  const double sent = static_cast<double>(last - first + 1);
+  return std::clamp(1.0 - static_cast<double>(heard) / sent, 0.0, 1.0);
 }
 
 uint64_t LinkStats::duplicates() const {
@@ -67,6 +92,7 @@ uint64_t LinkStats::duplicates() const {
 Counts LinkStats::rejectedAll() const {
   Counts all = rejected_unauthenticated;
   for (const auto& [reason, n] : rejected_foreign) all[reason] += n;
+  for (const auto& [reason, n] : operator_rejected) all[reason] += n;
   for (const auto& [id, peer] : peers) {
     for (const auto& [reason, n] : peer.rejected) all[reason] += n;
   }
@@ -74,9 +100,17 @@ Counts LinkStats::rejectedAll() const {
 }
 
 namespace {
-const TeamLinkParams& validated(const TeamLinkParams& params) {
+const TeamLinkParams& validated(const TeamLinkParams& params, const Authenticator& auth) {
   const std::string error = params.validate();
   if (!error.empty()) throw std::invalid_argument("team link: " + error);
+  // Per-robot signatures are required: no team-key-only mode.
+  if (!auth.hasRoster()) {
+    throw std::invalid_argument("team link: no roster of the mission (robot id -> public key) was given");
+  }
+  if (!params.observer() && !auth.canSignAs(params.robot_id)) {  // an observer signs nothing
+    throw std::invalid_argument("team link: no robot key of robot " + std::to_string(params.robot_id) +
+                                " (its own Ed25519 secret key) was given");
+  }
   return params;
 }
 }  // namespace
@@ -92,11 +126,12 @@ std::string countsJson(const Counts& counts) {
 }
 
 TeamLink::TeamLink(const TeamLinkParams& params, const Authenticator& auth)
-    : params_(validated(params)),
+    : params_(validated(params, auth)),
       auth_(auth),
       meas_channel_(params.measurementChannel()),
       heartbeat_channel_(params.heartbeatChannel()),
-      request_channel_(params.requestChannel()) {
+      request_channel_(params.requestChannel()),
+      operator_channel_(params.operatorChannel()) {
   for (int id = 0; id < params_.team_size; ++id) {
     if (id != params_.robot_id) stats_.peers[id];
   }
@@ -174,6 +209,10 @@ bool TeamLink::offerOwn(const Measurement& m, int64_t boot_epoch, int64_t sender
     *error = "boot epoch " + std::to_string(boot_epoch) + " is negative";
     return false;
   }
+  if (params_.observer()) {
+    *error = "an observer (robot_id -1) takes no measurements of its own";
+    return false;
+  }
   if (m.agent_id != params_.robot_id) {
     *error = "own measurement has robot id " + std::to_string(m.agent_id) + ", this robot is " +
              std::to_string(params_.robot_id);
@@ -182,6 +221,10 @@ bool TeamLink::offerOwn(const Measurement& m, int64_t boot_epoch, int64_t sender
   const ValidationResult valid = validateMeasurement(m, params_.grid, params_.team_size, params_.max_rows);
   if (!valid.ok()) {
     *error = std::string(toString(valid.error)) + ": " + valid.detail;
+    return false;
+  }
+  if (isOperatorObservation(m)) {
+    *error = "an operator observation is never shared: every robot takes the command from the operator channel";
     return false;
   }
   TeamMeasurement tm{m, boot_epoch, sender_utime};
@@ -219,8 +262,10 @@ bool TeamLink::restore(const std::vector<uint8_t>& bytes, std::string* error) {
     *error = std::string(toString(RejectReason::kWrongMission)) + ": the packet belongs to another mission";
     return false;
   }
-  if (!auth_.verify(meas_channel_, bytes.data(), bytes.size())) {
-    *error = std::string(toString(RejectReason::kBadMac)) + ": the tag does not verify with this mission's key";
+  if (!auth_.verifyTeamPacket(meas_channel_, bytes.data(), bytes.size(), &reason)) {
+    *error = std::string(toString(reason)) + (reason == RejectReason::kBadMac
+                                                  ? ": the tag does not verify with this mission's key"
+                                                  : ": not signed by the roster's key of the robot it names");
     return false;
   }
   unik_lcm::measurement_t msg;
@@ -243,12 +288,25 @@ bool TeamLink::restore(const std::vector<uint8_t>& bytes, std::string* error) {
   return true;
 }
 
+bool TeamLink::popOperatorCommand(OperatorCommand* out) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (operator_inbound_.empty()) return false;
+  *out = std::move(operator_inbound_.front());
+  operator_inbound_.pop_front();
+  return true;
+}
+
 bool TeamLink::popPeerMeasurement(TeamMeasurement* out) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (inbound_.empty()) return false;
   *out = std::move(inbound_.front());
   inbound_.pop_front();
   return true;
+}
+
+void TeamLink::setOwnStatus(const RobotStatus& status) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  own_status_ = status;
 }
 
 void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t size, int64_t now_us) {
@@ -259,22 +317,23 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
     kind = PacketKind::kHeartbeat;
   } else if (channel == request_channel_) {
     kind = PacketKind::kRequest;
+  } else if (channel == operator_channel_) {
+    handleOperator(data, size, now_us);
+    return;
   } else {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.rejected_unauthenticated[toString(RejectReason::kUnknownChannel)];
     return;
   }
-  // Stateless checks outside the lock: size, lengths, then the tag.
+  // Stateless checks outside the lock: size, lengths, mission, the tag,
+  // then the signature of the robot the header names; nothing is decoded
+  // before all of them pass.
   RejectReason reason;
-  bool ok = checkPacket(kind, data, size, &reason, nullptr);
-  if (ok && !std::equal(auth_.mission().id.begin(), auth_.mission().id.end(), data + kMissionIdOffset)) {
-    ok = false;
-    reason = RejectReason::kWrongMission;
-  }
-  if (ok && !auth_.verify(channel, data, size)) {
-    ok = false;
-    reason = RejectReason::kBadMac;
-  }
+  bool ok = authenticated(kind, channel, data, size, &reason);
+  // A copy of a measurement already held (or an echo) is dropped before the
+  // costly signature check: it changes nothing but its counter.
+  if (ok && kind == PacketKind::kMeasurement && droppedAsCopy(data)) return;
+  if (ok) ok = auth_.verifySignature(channel, data, size, &reason);
   if (!ok) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.rejected_unauthenticated[toString(reason)];
@@ -284,8 +343,118 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
     case PacketKind::kMeasurement: handleMeasurement(std::vector<uint8_t>(data, data + size), now_us); break;
     case PacketKind::kHeartbeat: handleHeartbeat(data, size, now_us); break;
     case PacketKind::kRequest: handleRequest(data, size, now_us); break;
-    case PacketKind::kEstimatorConfig: break;
+    case PacketKind::kEstimatorConfig:
+    case PacketKind::kOperatorCommand: break;
   }
+}
+
+void TeamLink::handleOperator(const uint8_t* data, size_t size, int64_t now_us) {
+  // Stateless checks outside the lock: packet, mission, tag, content, time.
+  RejectReason reason = RejectReason::kDecodeFailed;
+  std::string detail;
+  OperatorCommand command;
+  bool ok = authenticated(PacketKind::kOperatorCommand, operator_channel_, data, size, &reason);
+  if (ok) {
+    unik_lcm::operator_command_t msg{};
+    if (msg.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size)) {
+      ok = false;
+      reason = RejectReason::kDecodeFailed;
+    } else if (msg.version != unik_lcm::operator_command_t::VERSION) {
+      ok = false;
+      reason = RejectReason::kBadVersion;
+    } else if (!fromLcm(msg, &command, &detail)) {
+      ok = false;
+      reason = RejectReason::kUnknownCommand;
+    }
+  }
+  ok = ok && checkOperatorCommand(command, params_.grid, params_.team_size, &reason, &detail);
+  if (ok && !insideMission(command.sender_utime)) {
+    ok = false;
+    reason = RejectReason::kOutsideMission;
+  }
+  if (ok && (now_us - command.sender_utime > static_cast<int64_t>(params_.operator_max_age_s * 1e6) ||
+             command.sender_utime - now_us > static_cast<int64_t>(params_.operator_max_skew_s * 1e6))) {
+    ok = false;
+    reason = RejectReason::kStaleCommand;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!ok) {
+    ++stats_.operator_rejected[toString(reason)];
+    stats_.operator_last_rejected = std::string(toString(reason)) + (detail.empty() ? "" : ": " + detail);
+    return;
+  }
+  const auto key = std::make_pair(command.sequence, command.sender_id);
+  auto last = operator_last_.find(command.sender_id);
+  if (last != operator_last_.end() && command.sequence <= last->second) {
+    // A re-send of a command held here is expected; anything else is a replay
+    // (an old command, or one that came after a newer one and would undo it).
+    auto held = held_commands_.find(key);
+    if (held != held_commands_.end() && held->second.bytes.size() == size &&
+        std::equal(held->second.bytes.begin(), held->second.bytes.end(), data)) {
+      ++stats_.operator_duplicates;
+    } else {
+      ++stats_.operator_rejected[toString(RejectReason::kReplayed)];
+      stats_.operator_last_rejected = std::string(toString(RejectReason::kReplayed)) + ": sender " +
+                                      std::to_string(command.sender_id) + " sequence " +
+                                      std::to_string(command.sequence) + " after " + std::to_string(last->second);
+    }
+    return;
+  }
+  operator_last_[command.sender_id] = command.sequence;
+  if (held_commands_.size() >= params_.operator_store_capacity) held_commands_.erase(held_commands_.begin());
+  held_commands_[key] = HeldCommand{std::vector<uint8_t>(data, data + size), command.sender_utime, 0};
+  stats_.operator_sequence = std::max(stats_.operator_sequence, command.sequence);
+  ++stats_.operator_accepted;
+  operator_inbound_.push_back(std::move(command));
+}
+
+void TeamLink::queueOperatorResends(int64_t peer_sequence, int64_t now_us) {
+  const int64_t max_age_us = static_cast<int64_t>(params_.operator_max_age_s * 1e6);
+  const int64_t suppress_us = static_cast<int64_t>(params_.operator_resend_suppress_s * 1e6);
+  int queued = 0;
+  for (auto it = held_commands_.upper_bound({peer_sequence, std::numeric_limits<int>::max()});
+       it != held_commands_.end() && queued < params_.operator_resend_per_heartbeat; ++it) {
+    HeldCommand& held = it->second;
+    if (now_us - held.sender_utime > max_age_us) continue;  // the peer would refuse it as stale
+    if (held.last_sent_us > 0 && now_us - held.last_sent_us < suppress_us) continue;
+    held.last_sent_us = now_us;
+    operator_resends_.push_back(held.bytes);
+    ++queued;
+  }
+}
+
+bool TeamLink::authenticated(PacketKind kind, const std::string& channel, const uint8_t* data, size_t size,
+                             RejectReason* reason) const {
+  if (!checkPacket(kind, data, size, reason, nullptr)) return false;
+  if (!std::equal(auth_.mission().id.begin(), auth_.mission().id.end(), data + kMissionIdOffset)) {
+    *reason = RejectReason::kWrongMission;
+    return false;
+  }
+  if (!auth_.verify(channel, data, size)) {
+    *reason = RejectReason::kBadMac;
+    return false;
+  }
+  return true;
+}
+
+bool TeamLink::droppedAsCopy(const uint8_t* data) {
+  auto big_endian = [data](size_t offset, int bytes) {
+    uint64_t value = 0;
+    for (int i = 0; i < bytes; ++i) value = (value << 8) | data[offset + static_cast<size_t>(i)];
+    return value;
+  };
+  const int robot = static_cast<int16_t>(big_endian(kRobotIdOffset, 2));
+  const auto epoch = static_cast<int64_t>(big_endian(kMeasurementEpochOffset, 8));
+  const auto seq = static_cast<int64_t>(big_endian(kMeasurementSequenceOffset, 8));
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (robot == params_.robot_id) {
+    ++stats_.own_echoes;
+    return true;
+  }
+  auto it = sources_.find(SourceKey{robot, epoch});
+  if (it == sources_.end() || !it->second.held.contains(seq)) return false;
+  ++stats_.peers[robot].duplicates;  // and no say over re-offers, as in handleMeasurement
+  return true;
 }
 
 void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_us) {
@@ -318,6 +487,11 @@ void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_
     countRejected(robot, toString(valid.error));
     return;
   }
+  if (isOperatorObservation(tm.measurement)) {
+    // Every robot takes the operator's command from the operator channel itself.
+    countRejected(robot, RejectReason::kOperatorRelayed);
+    return;
+  }
   if (!insideMission(tm.sender_utime)) {
     countRejected(robot, RejectReason::kOutsideMission);
     return;
@@ -342,6 +516,7 @@ void TeamLink::handleMeasurement(const std::vector<uint8_t>& bytes, int64_t now_
   source->held.insert(seq);
   source->known_next = std::max(source->known_next, seq + 1);
   storePacket(*source, seq, bytes, 0);
+  tm.packet = bytes;
   inbound_.push_back(std::move(tm));
   ++peer.received;
 }
@@ -398,6 +573,12 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
       return;
     }
   }
+  RobotStatus status;
+  std::string status_error;
+  if (!fromLcm(msg, &status, &status_error)) {
+    countRejected(robot, RejectReason::kBadStatus);
+    return;
+  }
   if (!newerCounter(heartbeat_counters_, robot, msg.boot_epoch, msg.counter)) {
     countRejected(robot, RejectReason::kReplayed);
     return;
@@ -405,6 +586,11 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
   PeerStats& peer = stats_.peers[robot];
   ++peer.heartbeats;
   peer.last_heard_us = now_us;
+  peer.heartbeat_loss.note(msg.boot_epoch, msg.counter);
+  peer.has_status = true;
+  peer.status = status;
+  peer.status_utime = msg.sender_utime;
+  if (status.operator_sequence < stats_.operator_sequence) queueOperatorResends(status.operator_sequence, now_us);
   for (const unik_lcm::source_count_t& s : msg.sources) {
     // Own measurements never come back from the network (echoes are dropped).
     if (s.robot_id == params_.robot_id) continue;
@@ -460,11 +646,12 @@ void TeamLink::handleRequest(const uint8_t* data, size_t size, int64_t now_us) {
 
 template <typename T>
 std::vector<uint8_t> TeamLink::encodeSigned(T& msg, const std::string& channel) const {
+  std::fill(std::begin(msg.signature), std::end(msg.signature), 0);
   std::fill(std::begin(msg.tag), std::end(msg.tag), 0);
   std::copy(auth_.mission().id.begin(), auth_.mission().id.end(), std::begin(msg.mission_id));
   std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  auth_.sign(channel, bytes.data(), bytes.size());
+  auth_.signTeamPacket(channel, bytes.data(), bytes.size());
   return bytes;
 }
 
@@ -475,10 +662,15 @@ std::vector<uint8_t> TeamLink::makeHeartbeat(int64_t now_us) {
   msg.boot_epoch = params_.boot_epoch;
   msg.counter = heartbeat_counter_++;
   msg.sender_utime = now_us;
+  RobotStatus status = own_status_;
+  status.operator_sequence = stats_.operator_sequence;
+  status.measurements_own = 0;
   std::vector<const std::pair<const SourceKey, Source>*> held;
   for (const auto& entry : sources_) {
+    if (entry.first.robot == params_.robot_id) status.measurements_own += entry.second.held.size();
     if (entry.second.held.size() > 0) held.push_back(&entry);
   }
+  toLcm(status, &msg);
   // More sources than fit: list a rotating window of them.
   const size_t count = std::min<size_t>(held.size(), unik_lcm::heartbeat_t::MAX_SOURCES);
   for (size_t i = 0; i < count; ++i) {
@@ -537,7 +729,7 @@ void TeamLink::tick(int64_t now_us, PacketSink& sink) {
   struct Out {
     const std::string* channel;
     std::vector<uint8_t> bytes;
-    enum { kOwn, kHeartbeat, kRequest, kReoffer } what;
+    enum { kOwn, kHeartbeat, kRequest, kReoffer, kOperator } what;
   };
   std::vector<Out> out;
   {
@@ -548,9 +740,19 @@ void TeamLink::tick(int64_t now_us, PacketSink& sink) {
                                                  static_cast<double>(now_us - last_tick_us_));
     }
     last_tick_us_ = now_us;
+    // An observer sends nothing: it never queues own measurements and
+    // answers no requests (the robots re-offer to each other, so it hears those too).
+    if (params_.observer()) {
+      reoffers_.clear();
+      return;
+    }
     while (!outbound_.empty()) {
       out.push_back({&meas_channel_, std::move(outbound_.front()), Out::kOwn});
       outbound_.pop_front();
+    }
+    while (!operator_resends_.empty()) {
+      out.push_back({&operator_channel_, std::move(operator_resends_.front()), Out::kOperator});
+      operator_resends_.pop_front();
     }
     if (now_us >= next_heartbeat_us_) {
       out.push_back({&heartbeat_channel_, makeHeartbeat(now_us), Out::kHeartbeat});
@@ -591,6 +793,7 @@ void TeamLink::tick(int64_t now_us, PacketSink& sink) {
       case Out::kHeartbeat: ++stats_.heartbeats_sent; break;
       case Out::kRequest: ++stats_.requests_sent; break;
       case Out::kReoffer: ++stats_.reoffers_sent; break;
+      case Out::kOperator: ++stats_.operator_resent; break;
     }
   }
 }

@@ -42,6 +42,10 @@ EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh)
       params_.team_measurements.topic, static_cast<uint32_t>(params_.team_measurements.queue_size),
       [this](const unik_search::Measurement::ConstPtr& msg) { onMeasurement(msg, "team"); },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  operator_sub_ = nh_.subscribe<unik_search::Measurement>(
+      params_.operator_observations.topic, static_cast<uint32_t>(params_.operator_observations.queue_size),
+      [this](const unik_search::Measurement::ConstPtr& msg) { onMeasurement(msg, "operator"); },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   if (params_.robot_id >= 0) watch_.watch(own_sub_, "this robot's sensing (world_node or a detector)");
   if (params_.team_size > 1 || params_.robot_id < 0) {
     watch_.watch(team_sub_, "teammates' measurements (lcm_bridge_node or a relay)");
@@ -96,7 +100,7 @@ void EstimatorNode::openJournal() {
     ++reloaded_;
   }
   ROS_INFO("durable log %s: %lu measurements reloaded%s", journal_->path().c_str(),
-           static_cast<unsigned long>(reloaded_), journal_->signedLog() ? " (signed with the team key)" : "");
+           static_cast<unsigned long>(reloaded_), journal_->signedLog() ? " (signed: own ones with this robot's key, teammates' as their robots signed them)" : "");
 }
 
 void EstimatorNode::onMeasurement(const unik_search::Measurement::ConstPtr& msg, const char* source) {

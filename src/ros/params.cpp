@@ -353,6 +353,8 @@ EstimatorParams loadEstimatorParams(ParamReader& reader) {
   reader.get("estimator/durable_log/sync", &p.durable_log_sync);
   reader.get("estimator/durable_log/key_file", &p.durable_log_key_file);
   reader.get("estimator/durable_log/mission_file", &p.durable_log_mission_file);
+  reader.get("estimator/durable_log/robot_key_file", &p.durable_log_robot_key_file);
+  reader.get("estimator/durable_log/roster_file", &p.durable_log_roster_file);
   reader.get("estimator/final_belief", &p.final_belief_csv);
   if (p.durable_log.empty() && !p.durable_log_key_file.empty()) {
     reader.fail("estimator/durable_log/key_file", "is set but estimator/durable_log/path is empty");
@@ -361,11 +363,19 @@ EstimatorParams loadEstimatorParams(ParamReader& reader) {
     reader.fail("estimator/durable_log/mission_file",
                 "and estimator/durable_log/key_file go together: a signed log is signed for one mission");
   }
+  if (p.durable_log_key_file.empty() != p.durable_log_robot_key_file.empty() ||
+      p.durable_log_key_file.empty() != p.durable_log_roster_file.empty()) {
+    reader.fail("estimator/durable_log/robot_key_file",
+                "and estimator/durable_log/roster_file go with estimator/durable_log/key_file: a signed log holds "
+                "own measurements signed with this robot's key and teammates' with theirs");
+  }
   if (p.frame_id.empty()) reader.fail("estimator/frame_id", "must not be empty");
   reader.checkAtLeast("estimator/warn_period", p.warn_period_s, 0.0);
   reader.checkAtLeast("estimator/no_publisher_warning", p.no_publisher_warning_s, 0.0);
   p.measurements = readTopic(reader, "estimator/subscribers/measurements", p.measurements);
   p.team_measurements = readTopic(reader, "estimator/subscribers/team_measurements", p.team_measurements);
+  p.operator_observations =
+      readTopic(reader, "estimator/subscribers/operator_observations", p.operator_observations);
   p.belief = readTopic(reader, "estimator/publishers/belief", p.belief);
   p.heatmap = readTopic(reader, "estimator/publishers/belief_heatmap", p.heatmap);
   p.integrated = readTopic(reader, "estimator/publishers/integrated_measurements", p.integrated);
@@ -408,6 +418,7 @@ PlannerParams loadPlannerParams(ParamReader& reader) {
   reader.getAtLeast("planner/no_publisher_warning", &p.no_publisher_warning_s, 0.0);
   reader.getAtLeast("planner/service_timeout", &p.service_timeout_s, 0.0);
   p.robot_state = readTopic(reader, "planner/subscribers/robot_state", p.robot_state);
+  p.operator_commands = readTopic(reader, "planner/subscribers/operator_commands", p.operator_commands);
   p.integrated = readTopic(reader, "planner/subscribers/integrated_measurements", p.integrated);
   p.action = readTopic(reader, "planner/publishers/action", p.action);
   p.goal = readTopic(reader, "planner/publishers/goal", p.goal);

@@ -2,10 +2,14 @@
 // Shared pieces of the LCM tests: a fixed team key, measurements from the
 // core simulated sensor, and a deterministic simulated network of TeamLinks
 // with loss, duplication, reordering and blackouts (no sockets).
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <deque>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +36,33 @@ inline Mission testMission(uint8_t salt = 0) {
   m.not_before_utime = 0;
   m.not_after_utime = std::numeric_limits<int64_t>::max();
   return m;
+}
+
+// The seed of robot `robot`'s fixed Ed25519 key (salt: another key of it).
+inline std::array<uint8_t, RobotKey::kSeedBytes> testRobotSeed(int robot, uint8_t salt = 0) {
+  std::array<uint8_t, RobotKey::kSeedBytes> seed{};
+  for (size_t i = 0; i < seed.size(); ++i) seed[i] = static_cast<uint8_t>(i * 5 + 17 * robot + 1 + salt);
+  return seed;
+}
+
+inline RobotKey testRobotKey(int robot, uint8_t salt = 0) { return RobotKey::fromSeed(testRobotSeed(robot, salt)); }
+
+constexpr int kTestRosterRobots = 8;
+
+// The roster of robots [0, kTestRosterRobots) and their test keys for `mission`.
+inline Roster testRoster(const Mission& mission = testMission()) {
+  Roster roster;
+  roster.mission_id = mission.id;
+  for (int r = 0; r < kTestRosterRobots; ++r) roster.keys[r] = testRobotKey(r).publicKey();
+  return roster;
+}
+
+// Every test robot's secret key: one Authenticator in a test can sign as any
+// of them (a robot in the field holds only its own).
+inline std::map<int, RobotKey> testRobotKeys() {
+  std::map<int, RobotKey> keys;
+  for (int r = 0; r < kTestRosterRobots; ++r) keys[r] = testRobotKey(r);
+  return keys;
 }
 
 inline GridGeometry testGrid() {
@@ -66,6 +97,28 @@ inline TeamLinkParams linkParams(int robot, int team, int64_t epoch = 1000) {
   return p;
 }
 
+// Runs a shell command; its stdout and stderr, and its exit status in *status.
+inline std::string run(const std::string& command, int* status) {
+  std::string output;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  char buf[512];
+  while (pipe && fgets(buf, sizeof buf, pipe)) output += buf;
+  const int rc = pipe ? pclose(pipe) : -1;
+  *status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return output;
+}
+
+// Keeps every packet published (fail: publish reports failure).
+class CollectingSink : public PacketSink {
+ public:
+  bool publish(const std::string& channel, const std::vector<uint8_t>& bytes) override {
+    packets.push_back({channel, bytes});
+    return !fail;
+  }
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> packets;
+  bool fail = false;
+};
+
 inline std::vector<uint8_t> signedMeasurement(const TeamMeasurement& m, const Authenticator& auth) {
   std::vector<uint8_t> bytes;
   std::string error;
@@ -81,7 +134,7 @@ std::vector<uint8_t> signedPacket(T msg, const std::string& channel, const Authe
   std::copy(auth.mission().id.begin(), auth.mission().id.end(), std::begin(msg.mission_id));
   std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  auth.sign(channel, bytes.data(), bytes.size());
+  auth.signTeamPacket(channel, bytes.data(), bytes.size());
   return bytes;
 }
 
@@ -104,7 +157,7 @@ class SimTeam {
   };
 
   SimTeam(const Options& options, const Scene& scene)
-      : options_(options), scene_(scene), auth_(testKey(), testMission()), rng_(options.seed) {
+      : options_(options), scene_(scene), auth_(testKey(), testMission(), testRoster(), testRobotKeys()), rng_(options.seed) {
     for (int r = 0; r < options.robots; ++r) {
       robots_.push_back(std::make_unique<Robot>(r, options, auth_, scene));
     }

@@ -8,8 +8,9 @@ posterior; lcm-logplayer into a running team member; the harness cleans up
 when killed. FieldTestRos (ROS backend: a master, field_robot.launch and
 lcm_bridge_node per robot) also kills an estimator mid-run and checks the
 respawned one continues with the same belief, and runs the real-robot path
-(--executive: executive + sim base, blocked cells, 10% aborted goals). About
-150 s (agent) and 240 s + 250 s (ros).
+(--executive: executive + sim base, blocked cells, 10% aborted goals) and an
+operator's commands (pause/resume, no-go cells, reject) under 30% loss.
+About 150 s (agent) and 240 s + 250 s + 90 s (ros).
 
 test_field_test.py [--junit FILE] [unittest args, e.g. FieldTestRos]"""
 import json
@@ -205,17 +206,23 @@ class FieldTest(FieldTestBase):
         key, mission, log = self.out / "team.key", self.out / "mission", self.out / "robot0.lcmlog"
         subprocess.run(run + ["unik_keygen", "team", str(key)], check=True, stdout=subprocess.DEVNULL)
         subprocess.run(run + ["unik_keygen", "mission", str(mission)], check=True, stdout=subprocess.DEVNULL)
+        robot_keys, roster = [self.out / f"robot_{i}.key" for i in range(2)], self.out / "roster"
+        for k in robot_keys:
+            subprocess.run(run + ["unik_keygen", "robot", str(k)], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(run + ["unik_keygen", "roster", str(roster), "--key", str(key), "--mission", str(mission)] +
+                       [f"{i}={k}.pub" for i, k in enumerate(robot_keys)], check=True, stdout=subprocess.DEVNULL)
+        signed = ["--key", str(key), "--mission", str(mission), "--roster", str(roster)]
         url = "udpm://239.255.76.68:7668?ttl=0"
         listener_dir = self.out / "listener"
         listener_dir.mkdir()
         with unik_netns.Network(log=lambda m: None) as net:
             net.add_host("player")
-            writer = net.spawn("player", run + ["unik_lcm_tool", "agent", "--robot", "0", "--team", "1", "--key",
-                                                str(key), "--mission", str(mission), "--url", url, "--count", "30", "--rate", "30",
+            writer = net.spawn("player", run + ["unik_lcm_tool", "agent", "--robot", "0", "--team", "1"] + signed +
+                                               ["--robot-key", str(robot_keys[0]), "--url", url, "--count", "30", "--rate", "30",
                                                 "--seconds", "1.5", "--log", str(log)], self.out / "writer.txt")
             self.assertEqual(writer.wait(timeout=30), 0, (self.out / "writer.txt").read_text())
-            listener = net.spawn("player", run + ["unik_lcm_tool", "agent", "--robot", "1", "--team", "2", "--key",
-                                                  str(key), "--mission", str(mission), "--url", url, "--count", "0", "--seconds", "5",
+            listener = net.spawn("player", run + ["unik_lcm_tool", "agent", "--robot", "1", "--team", "2"] + signed +
+                                                 ["--robot-key", str(robot_keys[1]), "--url", url, "--count", "0", "--seconds", "5",
                                                   "--out", str(listener_dir)], self.out / "listener.txt")
             time.sleep(1.0)
             player = net.spawn("player", [str(ROOT / ".deps" / "lcm" / "bin" / "lcm-logplayer"), "-s", "4", "-l",
@@ -224,8 +231,7 @@ class FieldTest(FieldTestBase):
             self.assertEqual(listener.wait(timeout=30), 0, (self.out / "listener.txt").read_text())
         listened = json.loads((listener_dir / "summary.json").read_text())
         self.assertEqual(listened["measurements_from_peers"], 30)
-        replay = subprocess.run(run + ["unik_replay", "--log", str(log), "--key", str(key), "--mission", str(mission),
-                                       "--out", str(self.out / "replay")],
+        replay = subprocess.run(run + ["unik_replay", "--log", str(log)] + signed + ["--out", str(self.out / "replay")],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         self.assertEqual(replay.returncode, 0, replay.stdout)
         expected = (self.out / "replay" / "belief_final.csv").read_text().splitlines()[1:]
@@ -299,6 +305,30 @@ class FieldTestRos(FieldTestBase):
             self.assertTrue({5, 17, 40} & set(entry["unreachable_cells"]) or entry["goals_aborted"] > 0, entry)
             aborted += entry["goals_aborted"]
         self.assertGreater(aborted, 0, "10% aborts and blocked cells abort some goals")
+
+    def test_operator_pauses_a_robot_marks_no_go_cells_and_rejects_a_cell_under_loss(self):
+        # Issue 12: an operator in one more namespace, 30% loss on every
+        # robot. Robot 1 paused then resumed; the 2x2 block 44,45,54,55 made
+        # no-go; cell 0 rejected (a corner cell: the assertion is that it ends
+        # below the support threshold on every robot and that every robot
+        # logged the operator observation, i.e. the command reached each one
+        # despite the loss, first-hand or re-sent by a teammate).
+        script = self.out / "operator.txt"
+        script.write_text("at 6 no-go add 44,45,54,55\nat 8 pause 1\nat 10 reject 0\nat 20 resume 1\n")
+        summary, output = self.field_test("--robots", "3", "--executive", "--loss", "0.3", "--measurements", "25",
+                                          "--operator-script", str(script), expect_rc=None, timeout=150)
+        self.assertIn("operator pause 1 at", output)
+        operator = summary["operator"]
+        self.assertTrue(all(c["sent"] for c in operator["commands"]), operator)
+        for r in range(3):
+            entry = operator["robots"][str(r)]
+            self.assertEqual(entry["measurements_in_no_go_cells"], 0, f"robot {r}: {entry}")
+            self.assertEqual(entry["operator_observations_logged"], 1, f"robot {r}: {entry}")
+            self.assertTrue(entry["honoured"], f"robot {r}: {entry}")
+        self.assertLessEqual(operator["robots"]["1"]["measurements_while_paused"], 1, operator)
+        self.assertTrue(operator["honoured"], operator)
+        self.assert_team_converged(summary, range(3), recovered=False)
+        self.assertEqual(summary["robots"]["1"]["measurements_own"], 25)
 
     def test_three_robots_thirty_percent_loss_converge(self):
         # Recovery is asserted by the agent backend's twin, where the actions
@@ -402,13 +432,21 @@ class FieldTestRos(FieldTestBase):
         self.assertEqual(count, 60)
         listener = self.out / "listener"
         listener.mkdir()
+        # Robot 2 joins the mission: its own key, and a roster that lists it too.
+        run = [str(ROOT / "scripts" / "run")]
+        subprocess.run(run + ["unik_keygen", "robot", str(listener / "robot_2.key")], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(run + ["unik_keygen", "roster", str(listener / "roster"), "--key", str(self.out / "team.key"),
+                              "--mission", str(self.out / "mission"), f"0={self.out / 'robot_0' / 'robot.key.pub'}",
+                              f"1={self.out / 'robot_1' / 'robot.key.pub'}", f"2={listener / 'robot_2.key.pub'}"],
+                       check=True, stdout=subprocess.DEVNULL)
         url = "udpm://239.255.76.68:7668?ttl=0"
         env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:11399", ROS_IP="127.0.0.1",
                    ROS_HOME=str(listener / "ros_home"), ROSCONSOLE_STDOUT_LINE_BUFFERED="1")
         env.pop("ROS_HOSTNAME", None)
         launch = (f"source {ROOT / 'scripts' / 'common.sh'} && unik_env && exec roslaunch -p 11399 --screen "
                   f"unik_search robot.launch id:=2 team_size:=3 grid_width:=10 grid_height:=10 bridge:=true "
-                  f"lcm_url:='{url}' team_key:={self.out / 'team.key'} durable_log:={listener / 'log.lcmlog'} "
+                  f"lcm_url:='{url}' team_key:={self.out / 'team.key'} robot_key:={listener / 'robot_2.key'} "
+                  f"roster:={listener / 'roster'} durable_log:={listener / 'log.lcmlog'} "
                   f"final_belief:={listener / 'belief_final.csv'} output:=screen")
         with unik_netns.Network(log=lambda m: None) as net:
             net.add_host("player")

@@ -44,10 +44,16 @@ TEST(LcmPacket, MeasurementSizeFormulaMatchesLcmEncoding) {
             measurementPacketSize(unik_lcm::measurement_t::MAX_ROWS));
 }
 
+// [bytes] the largest team packet that LCM (udpm, short message: an 8-byte
+// header and the channel name with its NUL) sends in one UDP datagram that
+// fits a 1500-byte Ethernet frame unfragmented (IPv4 20 + UDP 8 bytes of
+// headers), with the default channel names.
+constexpr size_t kOneFrame = 1500 - 20 - 8 - 8 - sizeof("UNIK_TEAM_HEARTBEAT");
+
 TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
-  EXPECT_LE(maxPacketSize(PacketKind::kMeasurement), 1400u);
-  EXPECT_LE(maxPacketSize(PacketKind::kHeartbeat), 1400u);
-  EXPECT_LE(maxPacketSize(PacketKind::kRequest), 1400u);
+  EXPECT_LE(maxPacketSize(PacketKind::kMeasurement), kOneFrame);
+  EXPECT_LE(maxPacketSize(PacketKind::kHeartbeat), kOneFrame);
+  EXPECT_LE(maxPacketSize(PacketKind::kRequest), kOneFrame);
   unik_lcm::heartbeat_t hb{};
   hb.num_sources = unik_lcm::heartbeat_t::MAX_SOURCES;
   hb.sources.resize(static_cast<size_t>(hb.num_sources));
@@ -59,7 +65,7 @@ TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
 }
 
 // The paper's sensor (90 deg, 5 cells) and a longer one: the largest field of
-// view of a 16x16 grid, sensed for real, encodes to <= 1,400 bytes.
+// view of a 16x16 grid, sensed for real, encodes to one frame's datagram.
 TEST(LcmPacket, LargestFieldOfViewEncodesToOneDatagram) {
   for (double range : {5.0, 7.0}) {
     GridGeometry grid;  // 16 x 16
@@ -76,10 +82,10 @@ TEST(LcmPacket, LargestFieldOfViewEncodesToOneDatagram) {
     const SimulatedSensor sensor(World::fromTargets(grid, {5}), model);
     Rng rng(3);
     TeamMeasurement tm{sensor.sense(SensingAction::fromId(largest), 2, 9, rng), 77, 88};
-    const Authenticator auth(testing::testKey(), testing::testMission());
+    const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
     const std::vector<uint8_t> bytes = testing::signedMeasurement(tm, auth);
     EXPECT_EQ(bytes.size(), measurementPacketSize(actions.maxFovSize()));
-    EXPECT_LE(bytes.size(), 1400u) << actions.maxFovSize() << " rows";
+    EXPECT_LE(bytes.size(), kOneFrame) << actions.maxFovSize() << " rows";
   }
 }
 
@@ -150,6 +156,27 @@ TEST(LcmPacket, RefusesVersionOnePacketsAsOldFormat) {
     EXPECT_EQ(reason, RejectReason::kOldFormat) << toString(c.kind);
     EXPECT_NE(detail.find("version 1"), std::string::npos) << detail;
   }
+}
+
+// Heartbeat version 3 adds the pose, mission state and counts: a version 2
+// heartbeat (fingerprint of the v2 schema, 85 + 18 n bytes) is old_format too.
+TEST(LcmPacket, RefusesVersionTwoHeartbeatsAsOldFormat) {
+  const int64_t v2_fingerprint = -796550959194421765;
+  ASSERT_NE(v2_fingerprint, unik_lcm::heartbeat_t::getHash());
+  for (size_t sources : {0, 3}) {
+    std::vector<uint8_t> v2(85 + 18 * sources, 0);
+    for (int i = 0; i < 8; ++i) v2[i] = static_cast<uint8_t>(static_cast<uint64_t>(v2_fingerprint) >> (56 - 8 * i));
+    RejectReason reason;
+    std::string detail;
+    EXPECT_FALSE(checkPacket(PacketKind::kHeartbeat, v2.data(), v2.size(), &reason, &detail));
+    EXPECT_EQ(reason, RejectReason::kOldFormat);
+    EXPECT_NE(detail.find("version 2"), std::string::npos) << detail;
+    EXPECT_NE(detail.find("version 3"), std::string::npos) << detail;
+  }
+  // The v3 header: 51 bytes as before plus 38 of status, 32 of tag, 2 of count.
+  unik_lcm::heartbeat_t hb{};
+  EXPECT_EQ(hb.getEncodedSize(), 123);
+  EXPECT_EQ(minPacketSize(PacketKind::kHeartbeat), 123u);
 }
 
 TEST(LcmPacket, RejectsBadStringLengthsInConfig) {

@@ -12,6 +12,7 @@
 namespace unik_lcm {
 class measurement_t;
 class estimator_config_t;
+class heartbeat_t;
 }  // namespace unik_lcm
 
 namespace unik {
@@ -27,6 +28,10 @@ struct TeamMeasurement {
   // node does not number its runs (its sequences must then never repeat).
   int64_t boot_epoch = 0;
   int64_t sender_utime = 0;  // [us since 1970] when it was taken
+  // The packet it arrived in, as its robot signed it (teammates' measurements
+  // from TeamLink, durable logs); empty otherwise. Kept so that logs and
+  // re-offers carry the original signature.
+  std::vector<uint8_t> packet{};
 };
 
 // Fails (with a message) when the measurement cannot be represented on the
@@ -37,10 +42,41 @@ bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string*
 // Content is checked by validateMeasurement afterwards.
 bool fromLcm(const unik_lcm::measurement_t& in, TeamMeasurement* out, std::string* error);
 
-// Encodes and signs with `auth`, under its mission (mission id and tag left
-// zero when auth is null).
+// Encodes and signs with `auth` (the robot's signature, then the tag),
+// under its mission (mission id, signature and tag left zero when auth is
+// null). Fails when auth holds no secret key of the measurement's robot.
 bool encodeMeasurement(const TeamMeasurement& in, const std::string& channel,
                        const Authenticator* auth, std::vector<uint8_t>* bytes, std::string* error);
+
+// What a robot says of itself in its heartbeats (heartbeat_t version 3).
+struct RobotStatus {
+  bool pose_valid = false;  // false: x, y, yaw unknown (sent as 0)
+  double x = 0.0;           // [m] map frame
+  double y = 0.0;           // [m]
+  double yaw = 0.0;         // [rad] from the map's x axis, counter-clockwise
+  // heartbeat_t mission_state: kMissionStateUnknown .. kMissionStateFailed.
+  int mission_state = 0;
+  int64_t measurements_own = 0;   // own sequence numbers issued (held)
+  int64_t operator_sequence = 0;  // highest operator command applied (0: none)
+};
+// heartbeat_t mission_state values: executive_node's MissionState + 1, 0 when
+// there is no executive.
+constexpr int kMissionStateUnknown = 0;
+constexpr int kMissionStateIdle = 1;
+constexpr int kMissionStateDriving = 2;
+constexpr int kMissionStateSensing = 3;
+constexpr int kMissionStatePaused = 4;
+constexpr int kMissionStateDone = 5;
+constexpr int kMissionStateFailed = 6;
+// "unknown", "idle", ... "failed"; "invalid" outside the range.
+const char* missionStateName(int mission_state);
+
+// Writes the status fields of a heartbeat (a pose only when valid and
+// finite; counts clamped to the field types).
+void toLcm(const RobotStatus& in, unik_lcm::heartbeat_t* out);
+// Fails with a message on a mission state out of range, a valid pose that is
+// not finite, or a negative count.
+bool fromLcm(const unik_lcm::heartbeat_t& in, RobotStatus* out, std::string* error);
 
 // What a durable log needs to rebuild a robot's estimator with core
 // makeEstimator(inference, grid, params).

@@ -23,6 +23,10 @@ constexpr const char* kIntegratedLog = "integrated_log";
 constexpr const char* kAction = "action";
 // geometry_msgs/PoseStamped: the pose that action implies, for a navigation stack.
 constexpr const char* kGoal = "goal";
+// unik_search/OperatorCommand: operator commands the robot's lcm_bridge_node accepted.
+constexpr const char* kOperatorCommands = "operator_commands";
+// unik_search/Measurement: operator observations (confirm/reject) for the estimator.
+constexpr const char* kOperatorObservations = "operator_observations";
 // unik_search/RobotState: the robot's progress (world_node in simulation).
 constexpr const char* kRobotState = "robot_state";
 // unik_search/GroundTruth (world_node, latched): targets and start cells.
@@ -31,6 +35,14 @@ constexpr const char* kGroundTruth = "ground_truth";
 constexpr const char* kGroundTruthMarkers = "ground_truth_markers";
 // visualization_msgs/MarkerArray (world_node): robots, their paths and FOVs.
 constexpr const char* kRobotMarkers = "robot_markers";
+// unik_search/TeamStatus (lcm_bridge_node, 1 Hz): what the bridge knows of each teammate.
+constexpr const char* kTeamStatus = "team_status";
+// visualization_msgs/MarkerArray (team_view_node, ground station): robots from
+// heartbeats and measurements, likely targets with their probability.
+constexpr const char* kTeamMarkers = "team_markers";
+// nav_msgs/OccupancyGrid (team_view_node): the team belief on the full colour
+// ramp of RViz's costmap scheme (1 = blue: 0, 98 = red: 1).
+constexpr const char* kTeamHeatmap = "team_heatmap";
 // Camera (RealSense names; world_node's camera mode publishes them, detector_node reads them):
 // sensor_msgs/Image, rectified colour (bgr8, rgb8, bgra8, rgba8 or mono8).
 constexpr const char* kCameraImage = "camera/color/image_raw";

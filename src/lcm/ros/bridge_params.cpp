@@ -22,7 +22,8 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   reader.require("team_size", &p.team_size);
   reader.checkRange("team_size", p.team_size, 1, 1024);
   reader.require("robot_id", &p.robot_id);
-  reader.checkRange("robot_id", p.robot_id, 0, p.team_size - 1);
+  // -1: an observer (the ground station) that receives everything and sends nothing.
+  reader.checkRange("robot_id", p.robot_id, -1, p.team_size - 1);
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);
   const int max_rows = unik::ActionSet(p.grid, p.sensor.fov).maxFovSize();
@@ -51,12 +52,45 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   if (!unik::team::Mission::load(p.mission_file, &p.mission, &error)) {
     reader.fail("mission_file", "is unusable: " + error);
   }
+  // Per-robot signatures are required: this robot signs with its own key,
+  // teammates' packets verify only under the roster's key of their robot.
+  // An observer (robot_id -1) sends nothing and so holds no robot key.
+  const bool observer = p.robot_id < 0;
+  reader.get("robot_key_file", &p.robot_key_file);
+  if (observer && !p.robot_key_file.empty()) {
+    reader.fail("robot_key_file", "is set, but an observer (robot_id -1) signs nothing: leave it empty");
+  }
+  if (!observer && p.robot_key_file.empty()) {
+    reader.fail("robot_key_file", "is required: this robot's own secret key (scripts/run unik_keygen robot FILE)");
+  }
+  if (!observer && !unik::team::RobotKey::load(p.robot_key_file, &p.robot_key, &error)) {
+    reader.fail("robot_key_file", "is unusable: " + error);
+  }
+  reader.get("roster_file", &p.roster_file);
+  if (p.roster_file.empty()) {
+    reader.fail("roster_file", "is required: the mission's roster of robot public keys (scripts/run unik_keygen "
+                               "roster FILE --key TEAM_KEY --mission MISSION ID=FILE.pub...)");
+  }
+  if (!unik::team::Roster::load(p.roster_file, p.team_key, p.mission, &p.roster, &error)) {
+    reader.fail("roster_file", "is unusable: " + error);
+  }
+  const unik::team::PublicKey* listed = observer ? nullptr : p.roster.find(p.robot_id);
+  if (!observer && !listed) {
+    reader.fail("roster_file", p.roster_file + " lists no public key of robot " + std::to_string(p.robot_id) +
+                                   " (not in this mission's team, or revoked)");
+  }
+  if (!observer && *listed != p.robot_key.publicKey()) {
+    reader.fail("robot_key_file", p.robot_key_file + " is not the key the roster " + p.roster_file +
+                                      " lists for robot " + std::to_string(p.robot_id) + " (another robot's key?)");
+  }
   reader.get("bridge/boot_counter_file", &p.boot_counter_file);
   if (p.boot_counter_file.empty()) {
     const char* ros_home = std::getenv("ROS_HOME");
     const char* home = std::getenv("HOME");
     const std::string base = ros_home ? ros_home : std::string(home ? home : "/tmp") + "/.ros";
-    p.boot_counter_file = base + "/unik_search/robot_" + std::to_string(p.robot_id) + "_boot_counter";
+    p.boot_counter_file = base + "/unik_search/" +
+                          (p.robot_id < 0 ? std::string("observer") : "robot_" + std::to_string(p.robot_id)) +
+                          "_boot_counter";
   }
 
   reader.getInRange("bridge/receive_buffer_bytes", &p.receive_buffer_bytes, 65536, 1 << 30);
@@ -84,12 +118,22 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   reader.getInRange("bridge/max_epochs_per_robot", &p.max_epochs_per_robot, 1, 100000);
   reader.getInRange("bridge/source_expiry", &p.source_expiry_s, 1.0, 86400.0);
   reader.get("bridge/durable_log", &p.durable_log);
+  if (p.robot_id < 0 && !p.durable_log.empty()) {
+    reader.fail("bridge/durable_log", "is set, but an observer (robot_id -1) keeps no durable log");
+  }
   reader.get("bridge/stats_file", &p.stats_file);
   reader.getAtLeast("bridge/warn_period", &p.warn_period_s, 0.0);
   reader.getAtLeast("bridge/no_publisher_warning", &p.no_publisher_warning_s, 0.0);
   p.measurements = readTopic(reader, "bridge/subscribers/measurements", p.measurements);
   p.integrated = readTopic(reader, "bridge/subscribers/integrated_measurements", p.integrated);
   p.team_measurements = readTopic(reader, "bridge/publishers/team_measurements", p.team_measurements);
+  p.team_status = readTopic(reader, "bridge/publishers/team_status", p.team_status);
+  p.robot_state = readTopic(reader, "bridge/subscribers/robot_state", p.robot_state);
+  p.mission_state = readTopic(reader, "bridge/subscribers/mission_state", p.mission_state);
+  p.operator_commands = readTopic(reader, "bridge/publishers/operator_commands", p.operator_commands);
+  p.operator_observations = readTopic(reader, "bridge/publishers/operator_observations", p.operator_observations);
+  reader.getInRange("bridge/operator_max_age", &p.operator_max_age_s, 1.0, 86400.0);
+  reader.getInRange("bridge/operator_max_skew", &p.operator_max_skew_s, 0.0, 3600.0);
   reader.getNonEmpty("bridge/services/integrated_log", &p.integrated_log_service);
 
   const std::string invalid = teamLinkParams(p, 1).validate();
@@ -120,6 +164,8 @@ unik::team::TeamLinkParams teamLinkParams(const BridgeParams& p, int64_t boot_ep
   link.reoffer_suppress_s = p.reoffer_suppress_s;
   link.max_epochs_per_robot = p.max_epochs_per_robot;
   link.source_expiry_s = p.source_expiry_s;
+  link.operator_max_age_s = p.operator_max_age_s;
+  link.operator_max_skew_s = p.operator_max_skew_s;
   return link;
 }
 

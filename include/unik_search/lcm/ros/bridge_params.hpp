@@ -16,7 +16,7 @@ namespace unik_ros {
 constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=1";
 
 struct BridgeParams {
-  int robot_id = 0;
+  int robot_id = 0;  // -1: an observer (ground station): receives everything, sends nothing
   int team_size = 1;
   unik::GridGeometry grid;
   unik::SensorModel sensor;  // its field of view bounds the rows of a measurement
@@ -25,6 +25,10 @@ struct BridgeParams {
   unik::team::TeamKey team_key;          // read from team_key_file by the loader
   std::string mission_file;              // ~mission_file (required): unik_keygen mission FILE
   unik::team::Mission mission;           // read from mission_file by the loader
+  std::string robot_key_file;            // ~robot_key_file (required; chmod 600): unik_keygen robot FILE
+  unik::team::RobotKey robot_key;        // read from robot_key_file by the loader
+  std::string roster_file;               // ~roster_file (required): unik_keygen roster FILE ...
+  unik::team::Roster roster;             // read from roster_file and verified by the loader
   // ~bridge/boot_counter_file: persisted start counter of the boot epoch
   // ("": $ROS_HOME/unik_search/robot_<id>_boot_counter).
   std::string boot_counter_file;
@@ -52,9 +56,21 @@ struct BridgeParams {
   TopicParams measurements{topics::kMeasurements, 100, false};
   TopicParams integrated{topics::kIntegratedMeasurements, 1000, false};
   TopicParams team_measurements{topics::kTeamMeasurements, 1000, false};
+  TopicParams team_status{topics::kTeamStatus, 1, true};  // unik_search/TeamStatus at 1 Hz
+  // The heartbeat's status (v3): pose from robot_state (world_node or
+  // executive_node), state from executive_node's mission_state (0 without one).
+  TopicParams robot_state{topics::kRobotState, 10, false};
+  TopicParams mission_state{"mission_state", 10, false};
+  // Accepted operator commands (executive_node, planner_node) and the
+  // operator observations confirm/reject become (estimator_node).
+  TopicParams operator_commands{topics::kOperatorCommands, 100, false};
+  TopicParams operator_observations{topics::kOperatorObservations, 100, false};
+  double operator_max_age_s = 60.0;   // [s] older operator commands are refused (stale_command)
+  double operator_max_skew_s = 5.0;   // [s] so are commands this far ahead of the robot's clock
   std::string integrated_log_service = topics::kIntegratedLog;
 };
-// robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, mission_file, bridge/*.
+// robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, mission_file, robot_key_file,
+// roster_file, bridge/*.
 BridgeParams loadBridgeParams(ParamReader& reader);
 const std::vector<std::string>& bridgeGroups();
 
