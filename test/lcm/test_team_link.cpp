@@ -776,7 +776,9 @@ TEST_F(TeamLinkTest, EstimatesLinkLossFromHeartbeatCounters) {
     ASSERT_EQ(sink.packets.size(), 1u);
     if (k == 2 || k == 5 || k == 6) continue;
     receive(sink.packets[0].second, sink.packets[0].first);
-    if (k == 0) EXPECT_EQ(link.stats().peers.at(1).heartbeat_loss.loss(), -1.0) << "one heartbeat: unknown";
+    if (k == 0) {
+      EXPECT_EQ(link.stats().peers.at(1).heartbeat_loss.loss(), -1.0) << "one heartbeat: unknown";
+    }
   }
   const HeartbeatLoss& loss = link.stats().peers.at(1).heartbeat_loss;
   EXPECT_EQ(loss.heard, 7u);
