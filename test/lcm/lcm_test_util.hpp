@@ -128,13 +128,24 @@ inline std::vector<uint8_t> signedMeasurement(const TeamMeasurement& m, const Au
   return bytes;
 }
 
-// A hand-made team packet of this mission, signed by `auth`.
+// A hand-made team packet of this mission, signed (robot signature and tag) by `auth`.
 template <typename T>
 std::vector<uint8_t> signedPacket(T msg, const std::string& channel, const Authenticator& auth) {
   std::copy(auth.mission().id.begin(), auth.mission().id.end(), std::begin(msg.mission_id));
   std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
   auth.signTeamPacket(channel, bytes.data(), bytes.size());
+  return bytes;
+}
+
+// The same with only the mission key's tag (no robot signature): how an
+// operator command is authenticated.
+template <typename T>
+std::vector<uint8_t> taggedPacket(T msg, const std::string& channel, const Authenticator& auth) {
+  std::copy(auth.mission().id.begin(), auth.mission().id.end(), std::begin(msg.mission_id));
+  std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
+  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  auth.sign(channel, bytes.data(), bytes.size());
   return bytes;
 }
 

@@ -100,7 +100,7 @@ class OperatorLinkTest : public ::testing::Test {
     return n;
   }
 
-  Authenticator auth{testing::testKey(), testing::testMission()};
+  Authenticator auth{testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys()};
   TeamLink link{testing::linkParams(0, 3), auth};  // a 10x10 grid, 3 robots
 };
 
@@ -172,7 +172,7 @@ TEST_F(OperatorLinkTest, RefusesBadCommandsWithANamedReason) {
   unknown.sequence = 1;
   unknown.sender_utime = kNow;
   unknown.command = 9;
-  receive(testing::signedPacket(unknown, "UNIK_TEAM_OPERATOR", auth));
+  receive(testing::taggedPacket(unknown, "UNIK_TEAM_OPERATOR", auth));
   EXPECT_EQ(rejected("unknown_command"), 1u);
   const auto good = sign(command(Kind::kPause, 1, {}, 1), auth);
   receive(std::vector<uint8_t>(good.begin(), good.end() - 1));
@@ -299,7 +299,7 @@ TEST(UnikOperatorCli, SendsOneSignedCommandOrNothing) {
   // What the robots receive: three copies of each, one applied.
   TeamKey key;
   ASSERT_TRUE(TeamKey::load(dir + "/team.key", &key, &error)) << error;
-  const Authenticator robot_auth(key, mission);
+  const Authenticator robot_auth(key, mission, testing::testRoster(mission), testing::testRobotKeys());
   TeamLink robot(testing::linkParams(2, 3), robot_auth);
   int events = 0;
   for (const char* log_name : {"/sent.lcmlog", "/sent2.lcmlog"}) {

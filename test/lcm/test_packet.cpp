@@ -173,10 +173,11 @@ TEST(LcmPacket, RefusesVersionTwoHeartbeatsAsOldFormat) {
     EXPECT_NE(detail.find("version 2"), std::string::npos) << detail;
     EXPECT_NE(detail.find("version 3"), std::string::npos) << detail;
   }
-  // The v3 header: 51 bytes as before plus 38 of status, 32 of tag, 2 of count.
+  // The v3 header: 51 bytes as before plus 38 of status, 2 of count, 64 of
+  // the robot's signature, 32 of tag.
   unik_lcm::heartbeat_t hb{};
-  EXPECT_EQ(hb.getEncodedSize(), 123);
-  EXPECT_EQ(minPacketSize(PacketKind::kHeartbeat), 123u);
+  EXPECT_EQ(hb.getEncodedSize(), 187);
+  EXPECT_EQ(minPacketSize(PacketKind::kHeartbeat), 187u);
 }
 
 TEST(LcmPacket, RejectsBadStringLengthsInConfig) {
