@@ -57,14 +57,17 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   // An observer (robot_id -1) sends nothing and so holds no robot key.
   const bool observer = p.robot_id < 0;
   reader.get("robot_key_file", &p.robot_key_file);
-  if (observer && !p.robot_key_file.empty()) {
-    reader.fail("robot_key_file", "is set, but an observer (robot_id -1) signs nothing: leave it empty");
-  }
-  if (!observer && p.robot_key_file.empty()) {
-    reader.fail("robot_key_file", "is required: this robot's own secret key (scripts/run unik_keygen robot FILE)");
-  }
-  if (!observer && !unik::team::RobotKey::load(p.robot_key_file, &p.robot_key, &error)) {
-    reader.fail("robot_key_file", "is unusable: " + error);
+  if (observer) {
+    if (!p.robot_key_file.empty()) {
+      reader.fail("robot_key_file", "is set, but an observer (robot_id -1) signs nothing: leave it empty");
+    }
+  } else {
+    if (p.robot_key_file.empty()) {
+      reader.fail("robot_key_file", "is required: this robot's own secret key (scripts/run unik_keygen robot FILE)");
+    }
+    if (!unik::team::RobotKey::load(p.robot_key_file, &p.robot_key, &error)) {
+      reader.fail("robot_key_file", "is unusable: " + error);
+    }
   }
   reader.get("roster_file", &p.roster_file);
   if (p.roster_file.empty()) {
@@ -74,14 +77,16 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   if (!unik::team::Roster::load(p.roster_file, p.team_key, p.mission, &p.roster, &error)) {
     reader.fail("roster_file", "is unusable: " + error);
   }
-  const unik::team::PublicKey* listed = observer ? nullptr : p.roster.find(p.robot_id);
-  if (!observer && !listed) {
-    reader.fail("roster_file", p.roster_file + " lists no public key of robot " + std::to_string(p.robot_id) +
-                                   " (not in this mission's team, or revoked)");
-  }
-  if (!observer && *listed != p.robot_key.publicKey()) {
-    reader.fail("robot_key_file", p.robot_key_file + " is not the key the roster " + p.roster_file +
-                                      " lists for robot " + std::to_string(p.robot_id) + " (another robot's key?)");
+  if (!observer) {
+    const unik::team::PublicKey* listed = p.roster.find(p.robot_id);
+    if (!listed) {
+      reader.fail("roster_file", p.roster_file + " lists no public key of robot " + std::to_string(p.robot_id) +
+                                     " (not in this mission's team, or revoked)");
+    }
+    if (*listed != p.robot_key.publicKey()) {
+      reader.fail("robot_key_file", p.robot_key_file + " is not the key the roster " + p.roster_file +
+                                        " lists for robot " + std::to_string(p.robot_id) + " (another robot's key?)");
+    }
   }
   reader.get("bridge/boot_counter_file", &p.boot_counter_file);
   if (p.boot_counter_file.empty()) {
@@ -89,7 +94,7 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
     const char* home = std::getenv("HOME");
     const std::string base = ros_home ? ros_home : std::string(home ? home : "/tmp") + "/.ros";
     p.boot_counter_file = base + "/unik_search/" +
-                          (p.robot_id < 0 ? std::string("observer") : "robot_" + std::to_string(p.robot_id)) +
+                          (observer ? std::string("observer") : "robot_" + std::to_string(p.robot_id)) +
                           "_boot_counter";
   }
 
