@@ -1,6 +1,9 @@
 #include "unik_search/core/estimator.hpp"
 
 #include <algorithm>
+#include <tuple>
+
+#include "unik_search/core/operator_observation.hpp"
 
 namespace unik {
 
@@ -30,5 +33,16 @@ bool fullRecovery(const Eigen::VectorXd& mean, const std::vector<int>& true_targ
 bool fullRecovery(const Estimator& estimator, const std::vector<int>& true_targets) {
   return supportMatches(estimator.support(), true_targets);
 }
+
+bool CanonicalKey::operator<(const CanonicalKey& other) const {
+  return std::make_tuple(sequence, agent_id, operator_observation) <
+         std::make_tuple(other.sequence, other.agent_id, other.operator_observation);
+}
+
+CanonicalKey canonicalKey(const Measurement& measurement) {
+  return {measurement.sequence, measurement.agent_id, isOperatorObservation(measurement)};
+}
+
+bool canonicallyBefore(const Measurement& a, const Measurement& b) { return canonicalKey(a) < canonicalKey(b); }
 
 }  // namespace unik

@@ -271,13 +271,13 @@ void OccupancyFilter::computeIncrements(const Measurement& m, std::vector<double
   }
 }
 
-void OccupancyFilter::integrate(const Measurement& measurement) {
+void OccupancyFilter::apply(const Measurement& measurement, HeldRow* rows) {
+  for (size_t r = 0; r < measurement.cells.size(); ++r) rows[r].overwritten = log_odds_[measurement.cells[r]];
   if (isOperatorObservation(measurement)) {
     // The operator's report about this one cell: likelihood ratio c / (1 - c).
     const int cell = measurement.cells[0];
     log_odds_[cell] =
         std::clamp(log_odds_[cell] + operatorLogLikelihoodRatio(measurement), -kMaxLogOdds, kMaxLogOdds);
-    ++integrated_;
     return;
   }
   computeIncrements(measurement, &increment_scratch_);
@@ -286,6 +286,49 @@ void OccupancyFilter::integrate(const Measurement& measurement) {
     const int cell = measurement.cells[r];
     log_odds_[cell] = std::clamp(log_odds_[cell] + increments[r], -kMaxLogOdds, kMaxLogOdds);
   }
+}
+
+Measurement& OccupancyFilter::heldMeasurement(const Held& held) {
+  Measurement& m = replay_scratch_;
+  m.sequence = held.key.sequence;
+  m.agent_id = held.key.agent_id;
+  m.action = held.action;
+  m.cells.resize(held.rows);
+  m.y.resize(held.rows);
+  m.ranges.resize(held.rows);
+  for (int r = 0; r < held.rows; ++r) {
+    const HeldRow& row = held_rows_[held.first_row + r];
+    m.cells[r] = row.cell;
+    m.y[r] = row.y;
+    m.ranges[r] = row.range;
+  }
+  return m;
+}
+
+void OccupancyFilter::integrate(const Measurement& measurement) {
+  const CanonicalKey key = canonicalKey(measurement);
+  // After every measurement that does not sort after it (equal keys: arrival order).
+  const auto later = std::upper_bound(held_.begin(), held_.end(), key,
+                                      [](const CanonicalKey& k, const Held& held) { return k < held.key; });
+  const size_t position = static_cast<size_t>(later - held_.begin());
+  // Roll back the later ones, newest first: each restores what it overwrote.
+  for (size_t i = held_.size(); i > position; --i) {
+    const Held& undone = held_[i - 1];
+    for (int r = undone.rows; r > 0; --r) {
+      const HeldRow& row = held_rows_[undone.first_row + r - 1];
+      log_odds_[row.cell] = row.overwritten;
+    }
+  }
+  const Held added{key, measurement.action, held_rows_.size(), static_cast<int>(measurement.cells.size())};
+  for (size_t r = 0; r < measurement.cells.size(); ++r) {
+    held_rows_.push_back({measurement.cells[r], measurement.y[r], measurement.ranges[r], 0.0});
+  }
+  held_.insert(held_.begin() + static_cast<std::ptrdiff_t>(position), added);
+  apply(measurement, &held_rows_[added.first_row]);
+  for (size_t i = position + 1; i < held_.size(); ++i) {
+    apply(heldMeasurement(held_[i]), &held_rows_[held_[i].first_row]);
+  }
+  reintegrated_ += static_cast<long long>(held_.size() - position - 1);
   ++integrated_;
 }
 

@@ -138,15 +138,55 @@ OccupancyFilter warmOccupancy(const Scenario& s, Rng& rng) {
 void BM_OccupancyUpdate(benchmark::State& state) {
   const Scenario s(static_cast<int>(state.range(0)), 5, 11);
   Rng rng(12);
-  OccupancyFilter filter = warmOccupancy(s, rng);
-  const Measurement m = s.fullMeasurement(rng);
+  const OccupancyFilter warm = warmOccupancy(s, rng);
+  OccupancyFilter filter = warm;
+  Measurement m = s.fullMeasurement(rng);
+  m.sequence = 1000;  // after the warm-up's: in canonical order, as on a robot
+  int since_reset = 0;
   for (auto _ : state) {
     filter.integrate(m);
     benchmark::DoNotOptimize(filter.logOdds().data());
+    if (++since_reset == 4096) {  // the filter holds what it integrated: bound it
+      state.PauseTiming();
+      filter = warm;
+      since_reset = 0;
+      state.ResumeTiming();
+    }
   }
   state.counters["rows"] = static_cast<double>(m.cells.size());
 }
 BENCHMARK(BM_OccupancyUpdate)->Arg(16)->Arg(256)->Unit(benchmark::kMicrosecond);
+
+// A measurement that arrives after `range(1)` measurements that sort after it
+// (a repaired packet): they are rolled back and integrated again. A team of 3
+// holding 450 measurements; the time per reintegrated measurement is the
+// total over the `reintegrated` counter.
+void BM_OccupancyLateArrival(benchmark::State& state) {
+  const Scenario s(static_cast<int>(state.range(0)), 5, 15);
+  Rng rng(16);
+  const int later = static_cast<int>(state.range(1));
+  OccupancyFilter held(s.grid, OccupancyParams{});
+  Measurement late;
+  const int total = 450;
+  for (int t = 0; t < total; ++t) {
+    const int agent = t % 3;
+    Measurement m = s.sensor.sense(randomAction(s.actions, rng), agent, static_cast<uint64_t>(t / 3), rng);
+    if (t == total - 1 - later) {
+      late = m;  // held back: arrives last
+    } else {
+      held.integrate(m);
+    }
+  }
+  for (auto _ : state) {
+    state.PauseTiming();
+    OccupancyFilter filter = held;
+    state.ResumeTiming();
+    filter.integrate(late);
+    benchmark::DoNotOptimize(filter.logOdds().data());
+  }
+  state.counters["reintegrated"] = later;
+}
+BENCHMARK(BM_OccupancyLateArrival)->Args({16, 1})->Args({16, 100})->Args({16, 449})->Unit(benchmark::kMicrosecond);
 
 void BM_OccupancyDecision(benchmark::State& state) {
   const Scenario s(static_cast<int>(state.range(0)), 5, 13);

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
 #include "unik_search/core/calibration.hpp"
 #include "unik_search/core/occupancy_planner.hpp"
+#include "unik_search/core/operator_observation.hpp"
 #include "unik_search/core/team_sim.hpp"
 
 namespace unik {
@@ -315,6 +317,70 @@ TEST(OccupancyFilter, SeveralMeasurementsNearExactBayes) {
 }
 
 // --- calibration ---
+
+// Three robots' measurements and an operator observation, in canonical order
+// and shuffled: the same log-odds bit for bit, and a late arrival is rolled
+// back to exactly what the filter held before it.
+TEST(OccupancyFilter, AnyArrivalOrderGivesTheSameLogOdds) {
+  const GridGeometry grid{10, 10, 15.0};
+  Rng world_rng(3);
+  const World world = World::random(grid, 3, world_rng);
+  SensorModel sensor_model;
+  sensor_model.location.radial_sigma_cells = 0.5;  // couples cells: the order matters
+  const SimulatedSensor sensor(world, sensor_model);
+  const ActionSet actions(grid, sensor_model.fov);
+  OccupancyParams params;
+  params.location.radial_sigma_cells = 0.5;
+  Rng rng(4);
+  std::vector<Measurement> canonical;
+  for (uint64_t seq = 0; seq < 15; ++seq) {
+    for (int agent = 0; agent < 3; ++agent) canonical.push_back(sensor.sense(randomAction(actions, rng), agent, seq, rng));
+    if (seq == 6) canonical.push_back(operatorObservation(1, 6, world.targets[0], true, 0.95));
+  }
+  std::sort(canonical.begin(), canonical.end(), canonicallyBefore);  // the operator's between robots 1 and 2
+
+  OccupancyFilter in_order(grid, params);
+  for (const Measurement& m : canonical) in_order.integrate(m);
+  EXPECT_EQ(in_order.measurementsReintegrated(), 0);
+
+  double unordered_difference = 0.0;
+  for (uint64_t shuffle_seed = 1; shuffle_seed <= 4; ++shuffle_seed) {
+    std::vector<Measurement> shuffled = canonical;
+    Rng shuffle_rng(shuffle_seed);
+    for (size_t i = shuffled.size() - 1; i > 0; --i) {
+      std::swap(shuffled[i], shuffled[shuffle_rng.uniformInt(i + 1)]);
+    }
+    OccupancyFilter filter(grid, params);
+    for (const Measurement& m : shuffled) filter.integrate(m);
+    EXPECT_GT(filter.measurementsReintegrated(), 0) << "shuffle " << shuffle_seed;
+    EXPECT_EQ(filter.measurementsIntegrated(), static_cast<int>(canonical.size()));
+    for (int i = 0; i < grid.cellCount(); ++i) {
+      ASSERT_EQ(filter.logOdds()[i], in_order.logOdds()[i]) << "shuffle " << shuffle_seed << ", cell " << i;
+    }
+    // What the filter gave before the canonical order: the measurements in
+    // arrival order (relabelled so that arrival order is canonical).
+    OccupancyFilter arrival_order(grid, params);
+    for (size_t i = 0; i < shuffled.size(); ++i) {
+      Measurement m = shuffled[i];
+      m.sequence = i;  // sorts in arrival order
+      m.agent_id = 0;
+      arrival_order.integrate(m);
+    }
+    unordered_difference = std::max(unordered_difference, (arrival_order.mean() - in_order.mean()).cwiseAbs().maxCoeff());
+  }
+  // Measured 2.5e-4 in probability: far beyond the 1e-12 that robots holding
+  // the same measurements may differ by (test_field_test.py).
+  EXPECT_GT(unordered_difference, 1e-6) << "the order matters for this filter, so the test can fail";
+
+  // One early measurement arriving last: rolled back and redone exactly.
+  OccupancyFilter late(grid, params);
+  for (size_t i = 0; i < canonical.size(); ++i) {
+    if (i != 2) late.integrate(canonical[i]);
+  }
+  late.integrate(canonical[2]);
+  EXPECT_EQ(late.measurementsReintegrated(), static_cast<long long>(canonical.size() - 3));
+  for (int i = 0; i < grid.cellCount(); ++i) ASSERT_EQ(late.logOdds()[i], in_order.logOdds()[i]) << "cell " << i;
+}
 
 TEST(OccupancyFilter, CalibratedOverManyTrials) {
   ReliabilitySpec spec;

@@ -39,4 +39,19 @@ bool supportMatches(const std::vector<int>& support, const std::vector<int>& tru
 // Full recovery by the estimator's own support rule (Estimator::support()).
 bool fullRecovery(const Estimator& estimator, const std::vector<int>& true_targets);
 
+// The canonical order of measurements: by sequence, then agent id, then a
+// robot's measurements before its operator observations. An estimator whose
+// result depends on the order (the occupancy filter) integrates in this order
+// whatever the arrival order, so robots, the planner's replica and unik_replay
+// that hold the same measurements hold the same belief. Sequence first: the
+// robots' counters advance together, so a fresh measurement sorts near the end.
+struct CanonicalKey {
+  uint64_t sequence = 0;
+  int agent_id = 0;
+  bool operator_observation = false;
+  bool operator<(const CanonicalKey& other) const;
+};
+CanonicalKey canonicalKey(const Measurement& measurement);
+bool canonicallyBefore(const Measurement& a, const Measurement& b);
+
 }  // namespace unik

@@ -75,7 +75,16 @@ class OccupancyFilter : public Estimator {
   // their current marginals and the rows' occupancies from them treated as
   // independent (noisy-OR); then the posterior is projected back onto
   // independent cells. O(Q * landing rows) per measurement.
+  //
+  // The projection makes the result depend on the order, so measurements are
+  // integrated in canonical order (canonicallyBefore): one that sorts before
+  // measurements already integrated rolls them back (exactly: each keeps the
+  // log-odds it overwrote) and integrates them again after it. Any arrival
+  // order of the same measurements then gives the same log-odds, bit for bit.
+  // Holds every measurement integrated (its rows and Q log-odds).
   void integrate(const Measurement& measurement) override;
+  // Integrations redone because a measurement arrived out of canonical order.
+  long long measurementsReintegrated() const { return reintegrated_; }
   // p = logistic(log-odds), computed on demand: only log-odds are stored.
   Eigen::VectorXd mean() const override;
   Eigen::VectorXd varianceDiagonal() const override;
@@ -99,6 +108,29 @@ class OccupancyFilter : public Estimator {
   static constexpr int kCacheReach = 32;
   const std::vector<Landing>& landing(int dx, int dy) const;
   void computeIncrements(const Measurement& measurement, std::vector<double>* increments) const;
+  // A measurement integrated: its key, action and rows (in held_rows_).
+  struct Held {
+    CanonicalKey key;
+    SensingAction action;
+    size_t first_row = 0;
+    int rows = 0;
+  };
+  // One row of a held measurement and the log-odds of its cell before the
+  // measurement was integrated (what a roll-back restores).
+  struct HeldRow {
+    int cell = 0;
+    double y = 0.0;
+    double range = 0.0;
+    double overwritten = 0.0;
+  };
+  // Adds one measurement's evidence; stores the log-odds it overwrote in rows[r].overwritten.
+  void apply(const Measurement& measurement, HeldRow* rows);
+  Measurement& heldMeasurement(const Held& held);
+
+  std::vector<Held> held_;         // in canonical order
+  std::vector<HeldRow> held_rows_; // in arrival order
+  Measurement replay_scratch_;
+  long long reintegrated_ = 0;
 
   GridGeometry grid_;
   OccupancyParams params_;
