@@ -1,5 +1,7 @@
 # One robot's estimator_node, planner_node and (on real robots)
-# lcm_bridge_node: UnIK inference, TS-UnIK planning with a travel penalty.
+# lcm_bridge_node: the occupancy filter (per-cell probability of a target with
+# the sensor's own likelihood, docs/occupancy.md) and its Thompson planner
+# with a travel penalty. robot/unik.yaml runs the paper's UnIK / TS-UnIK.
 # robot.launch loads the sensor file, then this file, into each node's
 # private namespace (each reads the groups it uses); robot_id, team_size and
 # seed come from the launch arguments.
@@ -12,7 +14,7 @@ grid:
   cell_size: 15.0    # [m] side of one cell (cell (0,0) spans [0, 15) m in x and y)
 
 inference:
-  method: unik                       # unik | lu | nats | occupancy (robot/occupancy.yaml; why not the default: docs/results.md)
+  method: occupancy                  # occupancy | unik | lu | nats (why occupancy: docs/results.md, the robots' default method)
   occupancy:
     prior_probability: 0.02          # each cell's prior chance of a target (k/M: 5 targets on 16x16)
   unik:

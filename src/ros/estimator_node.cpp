@@ -198,6 +198,8 @@ void EstimatorNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
     status.add(std::string("rejected ") + unik::toString(reason), ledger.rejected(reason));
   }
   status.add("method", std::string(unik::toString(params_.inference.method)));
+  // How often measurements arrived out of canonical order (each costs a redo).
+  status.add("reintegrated", tracker_.estimator().measurementsReintegrated());
   if (journal_) {
     if (journal_->failures() > 0) {
       status.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "durable log writes failed");

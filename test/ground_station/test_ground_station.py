@@ -127,7 +127,7 @@ class GroundStationView(unittest.TestCase):
             self.assertRegex(board, rf"(?m)^{robot} +(idle|driving|sensing|done) ", board)
         self.assertRegex(board, r"(?m)^2 .*STALE$", board)
         self.assertRegex(board, r"(?m)^[01] .* ok$", board)
-        self.assertIn("team belief (unik", board)
+        self.assertIn("team belief (occupancy", board)  # the robots' default method
 
 
 if __name__ == "__main__":

@@ -24,6 +24,9 @@ class Estimator {
   virtual std::string name() const = 0;
   virtual std::unique_ptr<Estimator> clone() const = 0;
   int measurementsIntegrated() const { return integrated_; }
+  // Integrations redone because a measurement arrived out of canonical order
+  // (order-dependent estimators only; see canonicalKey).
+  virtual long long measurementsReintegrated() const { return 0; }
 
  protected:
   int integrated_ = 0;

@@ -83,8 +83,7 @@ class OccupancyFilter : public Estimator {
   // order of the same measurements then gives the same log-odds, bit for bit.
   // Holds every measurement integrated (its rows and Q log-odds).
   void integrate(const Measurement& measurement) override;
-  // Integrations redone because a measurement arrived out of canonical order.
-  long long measurementsReintegrated() const { return reintegrated_; }
+  long long measurementsReintegrated() const override { return reintegrated_; }
   // p = logistic(log-odds), computed on demand: only log-odds are stored.
   Eigen::VectorXd mean() const override;
   Eigen::VectorXd varianceDiagonal() const override;

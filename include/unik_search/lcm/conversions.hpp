@@ -86,7 +86,7 @@ struct EstimatorConfig {
   InferenceMethod inference = InferenceMethod::kUnik;
   int max_rows = 0;  // [cells] largest field of view; 0 skips the check
   GridGeometry grid;
-  MethodParams params;  // only params.unik and params.nats matter to an estimator
+  MethodParams params;  // params.unik, .nats or .occupancy: the one of `inference`
   int64_t created_utime = 0;  // [us since 1970]
 
   std::string validate() const;

@@ -85,7 +85,8 @@ unik::SensorModel readSensor(ParamReader& reader);
 // What estimators and planner replicas run: inference/method and its
 // parameters. The filters model the noise as `sensor` describes it.
 struct InferenceParams {
-  unik::InferenceMethod method = unik::InferenceMethod::kUnik;
+  // The robots' default (config/robot/default.yaml): fewest measurements under the camera.
+  unik::InferenceMethod method = unik::InferenceMethod::kOccupancy;
   unik::MethodParams params;
 };
 InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sensor);
