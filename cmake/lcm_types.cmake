@@ -1,13 +1,14 @@
 # Generates C++ headers from lcmtypes/*.lcm with lcm-gen at build time.
 # Included by cmake/lcm.cmake and by the fuzzer's own configuration.
 set(UNIK_LCM_TYPE_FILES
+  ${CMAKE_CURRENT_LIST_DIR}/../lcmtypes/unik_receiver_mac_t.lcm
   ${CMAKE_CURRENT_LIST_DIR}/../lcmtypes/unik_measurement_t.lcm
   ${CMAKE_CURRENT_LIST_DIR}/../lcmtypes/unik_heartbeat_t.lcm
   ${CMAKE_CURRENT_LIST_DIR}/../lcmtypes/unik_request_t.lcm
   ${CMAKE_CURRENT_LIST_DIR}/../lcmtypes/unik_estimator_config_t.lcm
   ${CMAKE_CURRENT_LIST_DIR}/../lcmtypes/unik_operator_command_t.lcm)
 # Headers lcm-gen writes for those files (package unik_lcm).
-set(UNIK_LCM_TYPE_NAMES measurement_t heartbeat_t source_count_t request_t seq_range_t estimator_config_t operator_command_t)
+set(UNIK_LCM_TYPE_NAMES receiver_mac_t measurement_t heartbeat_t source_count_t request_t seq_range_t estimator_config_t operator_command_t)
 
 # unik_lcm_generate(<lcm-gen executable> <output dir> <target name>): an
 # INTERFACE target whose include directory holds unik_lcm/<type>.hpp.

@@ -25,6 +25,7 @@ static_assert(TeamKey::kBytes >= crypto_generichash_KEYBYTES_MIN, "team key as B
 static_assert(kSignatureBytes == crypto_sign_BYTES, "signature size");
 static_assert(RobotKey::kSeedBytes == crypto_sign_SEEDBYTES, "robot key seed size");
 static_assert(sizeof(PublicKey) == crypto_sign_PUBLICKEYBYTES, "public key size");
+static_assert(kReceiverMacBytes >= crypto_generichash_BYTES_MIN, "receiver MAC as BLAKE2b output");
 
 namespace {
 // Domain separation: a tag made for this protocol means nothing elsewhere.
@@ -35,6 +36,8 @@ constexpr char kSignatureDomain[] = "unik_search.robot_signature.v1";
 constexpr char kRosterKeyDomain[] = "unik_search.roster_key.v1";
 constexpr char kRosterMagic[] = "unik-roster-v1";
 constexpr char kPublicKeyMagic[] = "unik-robot-public-key-v1";
+constexpr char kPairKeyDomain[] = "unik_search.pair_key.v1";
+constexpr char kReceiverMacDomain[] = "unik_search.receiver_mac.v1";
 constexpr size_t kMaxRosterBytes = 1 << 20;
 
 int hexValue(char c) {
@@ -356,6 +359,35 @@ void RobotKey::sign(const uint8_t* message, size_t size, uint8_t* out) const {
   crypto_sign_detached(out, nullptr, message, size, secret_.data());
 }
 
+bool RobotKey::pairKey(int me, int other, const PublicKey& other_public, const uint8_t* mission_id,
+                       size_t mission_bytes, std::array<uint8_t, 32>* out) const {
+  uint8_t own_curve[crypto_scalarmult_curve25519_BYTES], other_curve[crypto_scalarmult_curve25519_BYTES];
+  uint8_t shared[crypto_scalarmult_BYTES];
+  bool ok = crypto_sign_ed25519_pk_to_curve25519(other_curve, other_public.data()) == 0 &&
+            crypto_sign_ed25519_sk_to_curve25519(own_curve, secret_.data()) == 0 &&
+            crypto_scalarmult(shared, own_curve, other_curve) == 0;  // -1: a low-order point
+  if (ok) {
+    // Both (id, roster key) in id order: the two robots hash the same bytes.
+    const bool me_first = me < other;
+    const int ids[2] = {me_first ? me : other, me_first ? other : me};
+    const PublicKey* keys[2] = {me_first ? &public_ : &other_public, me_first ? &other_public : &public_};
+    crypto_generichash_state state;
+    crypto_generichash_init(&state, shared, sizeof shared, out->size());
+    crypto_generichash_update(&state, reinterpret_cast<const unsigned char*>(kPairKeyDomain), sizeof kPairKeyDomain);
+    crypto_generichash_update(&state, mission_id, mission_bytes);
+    for (int k = 0; k < 2; ++k) {
+      const uint8_t id[2] = {static_cast<uint8_t>(static_cast<uint16_t>(ids[k]) >> 8), static_cast<uint8_t>(ids[k])};
+      crypto_generichash_update(&state, id, sizeof id);
+      crypto_generichash_update(&state, keys[k]->data(), keys[k]->size());
+    }
+    crypto_generichash_final(&state, out->data(), out->size());
+    sodium_memzero(&state, sizeof state);
+  }
+  sodium_memzero(own_curve, sizeof own_curve);
+  sodium_memzero(shared, sizeof shared);
+  return ok;
+}
+
 namespace {
 // The roster's MAC key: BLAKE2b-256 keyed with the team key over a domain
 // string and the mission id, so a roster of another mission never verifies.
@@ -531,12 +563,31 @@ Authenticator::Authenticator(const TeamKey& team_key, const Mission& mission, co
                                   " is not the one the roster lists for it (another robot's key file?)");
     }
   }
+  if (!own_keys.empty() && roster.keys.size() > static_cast<size_t>(kMaxReceivers) + 1) {
+    throw std::invalid_argument("the roster lists " + std::to_string(roster.keys.size()) +
+                                " robots; a packet carries receiver MACs for at most " +
+                                std::to_string(kMaxReceivers) + " teammates (a roster of at most " +
+                                std::to_string(kMaxReceivers + 1) + ")");
+  }
   has_roster_ = true;
   roster_ = roster;
   own_keys_ = own_keys;
+  for (const auto& [me, key] : own_keys_) {
+    for (const auto& [other, other_public] : roster_.keys) {
+      if (other == me) continue;
+      std::array<uint8_t, 32> pair{};
+      if (key.pairKey(me, other, other_public, mission.id.data(), mission.id.size(), &pair)) {
+        pair_keys_[{me, other}] = pair;
+      }
+      sodium_memzero(pair.data(), pair.size());
+    }
+  }
 }
 
-Authenticator::~Authenticator() { sodium_memzero(mission_key_.data(), mission_key_.size()); }
+Authenticator::~Authenticator() {
+  sodium_memzero(mission_key_.data(), mission_key_.size());
+  for (auto& entry : pair_keys_) sodium_memzero(entry.second.data(), entry.second.size());
+}
 
 void Authenticator::mac(const std::string& channel, const uint8_t* data, size_t size,
                         uint8_t* out) const {
@@ -566,62 +617,147 @@ bool Authenticator::verify(const std::string& channel, const uint8_t* data, size
   return ok;
 }
 
-namespace {
-int robotIdOf(const uint8_t* data) {
-  return static_cast<int16_t>(static_cast<uint16_t>((data[kRobotIdOffset] << 8) | data[kRobotIdOffset + 1]));
+std::string senderCheckFailure(RejectReason reason) {
+  switch (reason) {
+    case RejectReason::kBadMac: return "the tag does not verify with this mission's key";
+    case RejectReason::kBadLength: return "its receiver MACs do not fit its size";
+    case RejectReason::kBadReceiverMac:
+      return "this robot's receiver MAC does not verify (not made by the robot it names)";
+    case RejectReason::kNotInRoster: return "the robot it names has no public key in the roster";
+    default: break;
+  }
+  return "not signed by the roster's key of the robot it names";
 }
-}  // namespace
 
-void Authenticator::signedMessage(const std::string& channel, const uint8_t* data, size_t size,
+void Authenticator::signedMessage(const std::string& channel, const uint8_t* data, size_t signature_offset,
                                   std::vector<uint8_t>* out) const {
-  const size_t body = size - kSignatureBytes - kTagBytes;
   out->clear();
-  out->reserve(sizeof kSignatureDomain + mission_.id.size() + channel.size() + 1 + body);
+  out->reserve(sizeof kSignatureDomain + mission_.id.size() + channel.size() + 1 + signature_offset);
   out->insert(out->end(), kSignatureDomain, kSignatureDomain + sizeof kSignatureDomain);  // with its NUL
   out->insert(out->end(), mission_.id.begin(), mission_.id.end());
   out->insert(out->end(), channel.c_str(), channel.c_str() + channel.size() + 1);
-  out->insert(out->end(), data, data + body);
+  out->insert(out->end(), data, data + signature_offset);
+}
+
+const std::array<uint8_t, 32>* Authenticator::pairKey(int a, int b) const {
+  auto it = pair_keys_.find({a, b});
+  if (it == pair_keys_.end()) it = pair_keys_.find({b, a});
+  return it == pair_keys_.end() ? nullptr : &it->second;
+}
+
+std::vector<int> Authenticator::receiversOf(int sender) const {
+  std::vector<int> out;
+  if (!own_keys_.count(sender)) return out;
+  for (const auto& entry : pair_keys_) {
+    if (entry.first.first == sender) out.push_back(entry.first.second);  // map order: by id
+  }
+  return out;
+}
+
+bool Authenticator::receiverMac(const std::string& channel, const uint8_t* data, size_t size, int sender,
+                                int receiver, uint8_t out[kReceiverMacBytes]) const {
+  const std::array<uint8_t, 32>* key = pairKey(sender, receiver);
+  TeamTrailer trailer;
+  if (!key || sender == receiver || !teamTrailer(data, size, &trailer)) return false;
+  // Hash once, then a short MAC per receiver: a sender with 15 teammates
+  // hashes its packet once, not 15 times.
+  uint8_t digest[crypto_generichash_BYTES];
+  crypto_generichash_state state;
+  crypto_generichash_init(&state, nullptr, 0, sizeof digest);
+  crypto_generichash_update(&state, reinterpret_cast<const unsigned char*>(kReceiverMacDomain),
+                            sizeof kReceiverMacDomain);  // with its NUL
+  crypto_generichash_update(&state, mission_.id.data(), mission_.id.size());
+  crypto_generichash_update(&state, reinterpret_cast<const unsigned char*>(channel.c_str()), channel.size() + 1);
+  crypto_generichash_update(&state, data, trailer.receivers);
+  crypto_generichash_final(&state, digest, sizeof digest);
+  const uint8_t ids[4] = {static_cast<uint8_t>(static_cast<uint16_t>(sender) >> 8),
+                          static_cast<uint8_t>(sender), static_cast<uint8_t>(static_cast<uint16_t>(receiver) >> 8),
+                          static_cast<uint8_t>(receiver)};
+  crypto_generichash_init(&state, key->data(), key->size(), kReceiverMacBytes);
+  crypto_generichash_update(&state, ids, sizeof ids);
+  crypto_generichash_update(&state, digest, sizeof digest);
+  crypto_generichash_final(&state, out, kReceiverMacBytes);
+  sodium_memzero(&state, sizeof state);
+  return true;
 }
 
 void Authenticator::signTeamPacket(const std::string& channel, uint8_t* data, size_t size) const {
-  if (size < kRobotIdOffset + 2 + kSignatureBytes + kTagBytes) {
-    throw std::invalid_argument("team packet shorter than its header, signature and tag");
+  TeamTrailer trailer;
+  if (!teamTrailer(data, size, &trailer)) {
+    throw std::invalid_argument("team packet too short for its header, signature, receiver MACs and tag");
   }
-  const int robot = robotIdOf(data);
+  const int robot = packetRobotId(data);
   auto key = own_keys_.find(robot);
   if (key == own_keys_.end()) {
     throw std::invalid_argument("cannot sign as robot " + std::to_string(robot) + ": no secret key of it here");
   }
   std::vector<uint8_t> message;
-  signedMessage(channel, data, size, &message);
-  key->second.sign(message.data(), message.size(), data + size - kSignatureBytes - kTagBytes);
+  signedMessage(channel, data, trailer.signature, &message);
+  key->second.sign(message.data(), message.size(), data + trailer.signature);
+  for (int i = 0; i < trailer.count; ++i) {
+    uint8_t* entry = data + trailer.receivers + kReceiverEntryBytes * static_cast<size_t>(i);
+    const int receiver = static_cast<int16_t>(static_cast<uint16_t>(readBigEndian(entry, 2)));
+    if (!receiverMac(channel, data, size, robot, receiver, entry + 2)) {
+      throw std::invalid_argument("cannot write robot " + std::to_string(robot) + "'s receiver MAC for robot " +
+                                  std::to_string(receiver) + ": no pairwise key of the two (not in the roster?)");
+    }
+  }
   sign(channel, data, size);
 }
 
 bool Authenticator::verifyTeamPacket(const std::string& channel, const uint8_t* data, size_t size,
-                                     RejectReason* reason) const {
-  if (size < kRobotIdOffset + 2 + kSignatureBytes + kTagBytes || !verify(channel, data, size)) {
+                                     RejectReason* reason, int receiver) const {
+  if (size < kMinTeamPacketBytes || !verify(channel, data, size)) {
     *reason = RejectReason::kBadMac;
     return false;
   }
-  return verifySignature(channel, data, size, reason);
+  return verifySender(channel, data, size, receiver, reason);
+}
+
+bool Authenticator::verifySender(const std::string& channel, const uint8_t* data, size_t size, int receiver,
+                                 RejectReason* reason, SenderCheck* how) const {
+  TeamTrailer trailer;
+  if (!teamTrailer(data, size, &trailer)) {
+    *reason = RejectReason::kBadLength;
+    return false;
+  }
+  const int sender = packetRobotId(data);
+  if (receiver != sender && own_keys_.count(receiver) && pairKey(sender, receiver)) {
+    for (int i = 0; i < trailer.count; ++i) {
+      const uint8_t* entry = data + trailer.receivers + kReceiverEntryBytes * static_cast<size_t>(i);
+      if (static_cast<int16_t>(static_cast<uint16_t>(readBigEndian(entry, 2))) != receiver) continue;
+      uint8_t expected[kReceiverMacBytes];
+      receiverMac(channel, data, size, sender, receiver, expected);
+      const bool ok = crypto_verify_16(expected, entry + 2) == 0;
+      sodium_memzero(expected, sizeof expected);
+      if (!ok) {
+        *reason = RejectReason::kBadReceiverMac;
+        return false;
+      }
+      if (how) *how = SenderCheck::kReceiverMac;
+      return true;
+    }
+  }
+  if (!verifySignature(channel, data, size, reason)) return false;
+  if (how) *how = SenderCheck::kSignature;
+  return true;
 }
 
 bool Authenticator::verifySignature(const std::string& channel, const uint8_t* data, size_t size,
                                     RejectReason* reason) const {
-  if (size < kRobotIdOffset + 2 + kSignatureBytes + kTagBytes) {
-    *reason = RejectReason::kTooShort;
+  TeamTrailer trailer;
+  if (!teamTrailer(data, size, &trailer)) {
+    *reason = RejectReason::kBadLength;
     return false;
   }
-  const PublicKey* key = has_roster_ ? roster_.find(robotIdOf(data)) : nullptr;
+  const PublicKey* key = has_roster_ ? roster_.find(packetRobotId(data)) : nullptr;
   if (!key) {
     *reason = RejectReason::kNotInRoster;
     return false;
   }
   thread_local std::vector<uint8_t> message;  // no allocation per packet on the network thread
-  signedMessage(channel, data, size, &message);
-  if (crypto_sign_verify_detached(data + size - kSignatureBytes - kTagBytes, message.data(), message.size(),
-                                  key->data()) != 0) {
+  signedMessage(channel, data, trailer.signature, &message);
+  if (crypto_sign_verify_detached(data + trailer.signature, message.data(), message.size(), key->data()) != 0) {
     *reason = RejectReason::kBadSignature;
     return false;
   }

@@ -8,11 +8,29 @@
 #include <unik_lcm/estimator_config_t.hpp>
 #include <unik_lcm/heartbeat_t.hpp>
 #include <unik_lcm/measurement_t.hpp>
+#include <unik_lcm/request_t.hpp>
 
 #include "unik_search/lcm/auth.hpp"
 
 namespace unik {
 namespace team {
+
+namespace {
+template <typename TeamType>
+void listReceivers(const Authenticator& auth, TeamType* msg) {
+  msg->receivers.clear();
+  for (int receiver : auth.receiversOf(msg->robot_id)) {
+    typename decltype(msg->receivers)::value_type entry{};
+    entry.robot_id = static_cast<int16_t>(receiver);
+    msg->receivers.push_back(entry);
+  }
+  msg->num_receivers = static_cast<int16_t>(msg->receivers.size());
+}
+}  // namespace
+
+void setReceivers(const Authenticator& auth, unik_lcm::measurement_t* msg) { listReceivers(auth, msg); }
+void setReceivers(const Authenticator& auth, unik_lcm::heartbeat_t* msg) { listReceivers(auth, msg); }
+void setReceivers(const Authenticator& auth, unik_lcm::request_t* msg) { listReceivers(auth, msg); }
 
 const char* missionStateName(int mission_state) {
   switch (mission_state) {
@@ -98,6 +116,8 @@ bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string*
   out->cells.assign(m.cells.begin(), m.cells.end());
   out->y = m.y;
   out->ranges = m.ranges;
+  out->num_receivers = 0;
+  out->receivers.clear();
   std::fill(std::begin(out->mission_id), std::end(out->mission_id), 0);
   std::fill(std::begin(out->signature), std::end(out->signature), 0);
   std::fill(std::begin(out->tag), std::end(out->tag), 0);
@@ -136,7 +156,10 @@ bool encodeMeasurement(const TeamMeasurement& in, const std::string& channel,
                        const Authenticator* auth, std::vector<uint8_t>* bytes, std::string* error) {
   unik_lcm::measurement_t msg;
   if (!toLcm(in, &msg, error)) return false;
-  if (auth) std::copy(auth->mission().id.begin(), auth->mission().id.end(), std::begin(msg.mission_id));
+  if (auth) {
+    std::copy(auth->mission().id.begin(), auth->mission().id.end(), std::begin(msg.mission_id));
+    setReceivers(*auth, &msg);
+  }
   bytes->resize(static_cast<size_t>(msg.getEncodedSize()));
   if (msg.encode(bytes->data(), 0, static_cast<int>(bytes->size())) != static_cast<int>(bytes->size())) {
     *error = "LCM encode failed";

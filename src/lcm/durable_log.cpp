@@ -329,10 +329,10 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
       skip("wrong_mission: the measurement belongs to another mission");
       continue;
     }
-    if (auth && !auth->verifyTeamPacket(event.channel, data, size, &reason)) {
-      skip(std::string(toString(reason)) + (reason == RejectReason::kBadMac
-                                                ? ": the tag does not verify with the key"
-                                                : ": not signed by the roster's key of the robot it names"));
+    // As the log's robot: its own receiver MAC when it holds its key (the
+    // bridge restoring its log), else the signature (unik_replay).
+    if (auth && !auth->verifyTeamPacket(event.channel, data, size, &reason, out->config.robot_id)) {
+      skip(std::string(toString(reason)) + ": " + senderCheckFailure(reason));
       continue;
     }
     unik_lcm::measurement_t msg;
@@ -383,8 +383,8 @@ std::unique_ptr<Estimator> rebuildEstimator(const LogContents& log, int64_t unti
 }
 
 DurableLogWriter::DurableLogWriter(std::string path, lcm_eventlog_t* log, std::string channel,
-                                   const Authenticator* auth, bool sync)
-    : path_(std::move(path)), log_(log), channel_(std::move(channel)), auth_(auth), sync_(sync) {}
+                                   const Authenticator* auth, bool sync, int robot_id)
+    : path_(std::move(path)), log_(log), channel_(std::move(channel)), auth_(auth), sync_(sync), robot_id_(robot_id) {}
 
 DurableLogWriter::~DurableLogWriter() { lcm_eventlog_destroy(log_); }
 
@@ -405,7 +405,7 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::create(const std::string& pa
     return nullptr;
   }
   std::unique_ptr<DurableLogWriter> writer(
-      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync));
+      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync, config.robot_id));
   unik_lcm::estimator_config_t msg;
   toLcm(config, &msg);
   if (auth) std::copy(auth->mission().id.begin(), auth->mission().id.end(), std::begin(msg.mission_id));
@@ -498,7 +498,7 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
   }
   log->eventcount = contents.events;  // continue the event numbering
   std::unique_ptr<DurableLogWriter> writer(
-      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync));
+      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync, config.robot_id));
   writer->chain_index_ = contents.chain_index;
   writer->chain_hash_ = contents.chain_hash;
   if (existing) *existing = std::move(contents);
@@ -546,7 +546,7 @@ bool DurableLogWriter::appendSigned(const std::vector<uint8_t>& packet, int64_t 
     *error = "not a measurement packet: " + std::string(toString(reason)) + ": " + detail;
     return false;
   }
-  if (auth_ && !auth_->verifyTeamPacket(channel_, packet.data(), packet.size(), &reason)) {
+  if (auth_ && !auth_->verifyTeamPacket(channel_, packet.data(), packet.size(), &reason, robot_id_)) {
     *error = "the packet does not verify (" + std::string(toString(reason)) + "): not logged";
     return false;
   }

@@ -7,12 +7,16 @@
 #include <unik_lcm/heartbeat_t.hpp>
 #include <unik_lcm/measurement_t.hpp>
 #include <unik_lcm/operator_command_t.hpp>
+#include <unik_lcm/receiver_mac_t.hpp>
 #include <unik_lcm/request_t.hpp>
 
 #include "unik_search/core/measurement.hpp"
 
 namespace unik {
 namespace team {
+
+static_assert(kMaxReceivers == unik_lcm::receiver_mac_t::MAX_PER_PACKET, "receiver_mac_t.MAX_PER_PACKET");
+static_assert(kReceiverMacBytes == sizeof(unik_lcm::receiver_mac_t::mac), "receiver_mac_t.mac");
 
 const char* toString(PacketKind kind) {
   switch (kind) {
@@ -54,6 +58,7 @@ const char* toString(RejectReason reason) {
     case RejectReason::kOperatorRelayed: return "operator_observation_relayed";
     case RejectReason::kNotInRoster: return "not_in_roster";
     case RejectReason::kBadSignature: return "bad_signature";
+    case RejectReason::kBadReceiverMac: return "bad_receiver_mac";
   }
   return "unknown_reason";
 }
@@ -66,6 +71,9 @@ struct Step {
   int a = 0;  // kFixed: bytes; kCount16: minimum; kArray: bytes per element; kString: max chars
   int b = 0;  // kCount16: maximum
   const char* field = "";
+  // kCount16 stores its count in this slot, kArray reads it: a count need not
+  // precede its array directly (num_receivers sits in the header).
+  int slot = 0;
 };
 
 // The same type in an older wire format: recognized by its fingerprint.
@@ -82,35 +90,52 @@ struct Layout {
 };
 
 constexpr OldFormat kNoMissionId(int64_t fingerprint) { return {fingerprint, "version 1 (no mission id)"}; }
+constexpr OldFormat kNoReceiverMacs(int64_t fingerprint, const char* what) { return {fingerprint, what}; }
+
+// The end of the team types: the receivers' count is in the header (slot
+// 1); after the body the robot's signature, the receiver MACs, the tag.
+const Step kReceiverCount{Step::kCount16, 0, kMaxReceivers, "num_receivers", 1};
+const Step kReceiverEntries{Step::kArray, static_cast<int>(kReceiverEntryBytes), 0, "receivers", 1};
+const Step kSignature{Step::kFixed, static_cast<int>(kSignatureBytes), 0, "signature"};
+const Step kTag{Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"};
 
 // Byte counts follow the .lcm files in lcmtypes/ (big-endian, 8-byte
 // fingerprint first); test_lcm_packet checks them against getEncodedSize().
 const Layout& layoutOf(PacketKind kind) {
   static const Layout measurement{
-      unik_lcm::measurement_t::getHash(), {kNoMissionId(5912117660151755164)},
-      {{Step::kFixed, 56, 0, "header"},
+      unik_lcm::measurement_t::getHash(),
+      {kNoMissionId(5912117660151755164),
+       kNoReceiverMacs(2416811579100223506, "version 2 (no receiver MACs)")},
+      // 51 bytes up to sender_utime, num_receivers, action cell and heading.
+      {{Step::kFixed, 51, 0, "header"},
+       kReceiverCount,
+       {Step::kFixed, 5, 0, "action"},
        {Step::kCount16, 1, unik_lcm::measurement_t::MAX_ROWS, "num_rows"},
        {Step::kArray, 4 + 8 + 8, 0, "cells/y/ranges"},
-       {Step::kFixed, static_cast<int>(kSignatureBytes), 0, "signature"},
-       {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
+       kSignature, kReceiverEntries, kTag},
+      "version 3"};
   static const Layout heartbeat{
       unik_lcm::heartbeat_t::getHash(),
-      {kNoMissionId(2913392742639398467), {-796550959194421765, "version 2 (no pose or mission state)"}},
-      // 51 bytes up to sender_utime, then pose_valid, x, y, yaw, mission_state,
-      // measurements_own, operator_sequence (version 3).
-      {{Step::kFixed, 51 + 1 + 3 * 8 + 1 + 4 + 8, 0, "header"},
+      {kNoMissionId(2913392742639398467), {-796550959194421765, "version 2 (no pose or mission state)"},
+       kNoReceiverMacs(5025301725106237357, "version 3 (no receiver MACs)")},
+      // 51 bytes up to sender_utime, num_receivers, then pose_valid, x, y,
+      // yaw, mission_state, measurements_own, operator_sequence.
+      {{Step::kFixed, 51, 0, "header"},
+       kReceiverCount,
+       {Step::kFixed, 1 + 3 * 8 + 1 + 4 + 8, 0, "status"},
        {Step::kCount16, 0, unik_lcm::heartbeat_t::MAX_SOURCES, "num_sources"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "sources"},
-       {Step::kFixed, static_cast<int>(kSignatureBytes), 0, "signature"},
-       {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}},
-      "version 3"};
+       kSignature, kReceiverEntries, kTag},
+      "version 4"};
   static const Layout request{
-      unik_lcm::request_t::getHash(), {kNoMissionId(4374324068070705063)},
+      unik_lcm::request_t::getHash(),
+      {kNoMissionId(4374324068070705063), kNoReceiverMacs(-5091606276058845483, "version 2 (no receiver MACs)")},
       {{Step::kFixed, 51, 0, "header"},
+       kReceiverCount,
        {Step::kCount16, 1, unik_lcm::request_t::MAX_RANGES, "num_ranges"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "ranges"},
-       {Step::kFixed, static_cast<int>(kSignatureBytes), 0, "signature"},
-       {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
+       kSignature, kReceiverEntries, kTag},
+      "version 3"};
   static const Layout config{unik_lcm::estimator_config_t::getHash(), {},
                              {{Step::kFixed, 37, 0, "header"},
                               {Step::kString, 32, 0, "inference"},
@@ -141,33 +166,24 @@ const Layout& layoutOf(PacketKind kind) {
 
 size_t boundSize(PacketKind kind, bool largest) {
   size_t size = 0;
-  int count = 0;
+  std::array<int, 2> counts{};
   for (const Step& step : layoutOf(kind).steps) {
     switch (step.op) {
       case Step::kFixed: size += static_cast<size_t>(step.a); break;
       case Step::kCount16:
         size += 2;
-        count = largest ? step.b : step.a;
+        counts.at(static_cast<size_t>(step.slot)) = largest ? step.b : step.a;
         break;
-      case Step::kArray: size += static_cast<size_t>(step.a) * static_cast<size_t>(count); break;
+      case Step::kArray:
+        size += static_cast<size_t>(step.a) * static_cast<size_t>(counts.at(static_cast<size_t>(step.slot)));
+        break;
       case Step::kString: size += 4 + (largest ? static_cast<size_t>(step.a) + 1 : 2); break;
     }
   }
   return size;
 }
 
-int32_t readBigEndian(const uint8_t* p, int bytes) {
-  uint32_t value = 0;
-  for (int i = 0; i < bytes; ++i) value = (value << 8) | p[i];
-  if (bytes == 2) return static_cast<int16_t>(static_cast<uint16_t>(value));
-  return static_cast<int32_t>(value);
-}
-
-int64_t readFingerprint(const uint8_t* data) {
-  uint64_t fingerprint = 0;
-  for (int i = 0; i < 8; ++i) fingerprint = (fingerprint << 8) | data[i];
-  return static_cast<int64_t>(fingerprint);
-}
+int64_t readFingerprint(const uint8_t* data) { return static_cast<int64_t>(readBigEndian(data, 8)); }
 
 bool reject(RejectReason why, std::string text, RejectReason* reason, std::string* detail) {
   if (reason) *reason = why;
@@ -176,6 +192,18 @@ bool reject(RejectReason why, std::string text, RejectReason* reason, std::strin
 }
 
 }  // namespace
+
+bool teamTrailer(const uint8_t* data, size_t size, TeamTrailer* out) {
+  if (size < kMinTeamPacketBytes) return false;
+  const int count = static_cast<int16_t>(static_cast<uint16_t>(readBigEndian(data + kReceiverCountOffset, 2)));
+  if (count < 0 || count > kMaxReceivers) return false;
+  const size_t entries = kReceiverEntryBytes * static_cast<size_t>(count);
+  if (size - kMinTeamPacketBytes < entries) return false;
+  out->count = count;
+  out->receivers = size - kTagBytes - entries;
+  out->signature = out->receivers - kSignatureBytes;
+  return true;
+}
 
 size_t minPacketSize(PacketKind kind) { return boundSize(kind, false); }
 size_t maxPacketSize(PacketKind kind) { return boundSize(kind, true); }
@@ -210,16 +238,17 @@ bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason
   }
   // The first step's bytes include the fingerprint.
   size_t pos = 0;
-  int count = 0;
+  std::array<int, 2> counts{};
   for (const Step& step : layout.steps) {
     const std::string ends_inside =
         type + " packet of " + std::to_string(size) + " bytes ends inside " + step.field;
     size_t need = 0;
     switch (step.op) {
       case Step::kFixed: need = static_cast<size_t>(step.a); break;
-      case Step::kCount16:
+      case Step::kCount16: {
         if (size - pos < 2) return reject(RejectReason::kBadLength, ends_inside, reason, detail);
-        count = readBigEndian(data + pos, 2);
+        const int count = static_cast<int16_t>(static_cast<uint16_t>(readBigEndian(data + pos, 2)));
+        counts.at(static_cast<size_t>(step.slot)) = count;
         if (count < step.a || count > step.b) {
           return reject(RejectReason::kBadLength,
                         type + " " + step.field + " = " + std::to_string(count) +
@@ -229,10 +258,13 @@ bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason
         }
         need = 2;
         break;
-      case Step::kArray: need = static_cast<size_t>(step.a) * static_cast<size_t>(count); break;
+      }
+      case Step::kArray:
+        need = static_cast<size_t>(step.a) * static_cast<size_t>(counts.at(static_cast<size_t>(step.slot)));
+        break;
       case Step::kString: {
         if (size - pos < 4) return reject(RejectReason::kBadLength, ends_inside, reason, detail);
-        const int32_t length = readBigEndian(data + pos, 4);  // includes the NUL
+        const auto length = static_cast<int32_t>(readBigEndian(data + pos, 4));  // includes the NUL
         if (length < 1 || length > step.a + 1 || size - pos - 4 < static_cast<size_t>(length) ||
             data[pos + 4 + static_cast<size_t>(length) - 1] != 0) {
           return reject(RejectReason::kBadLength,

@@ -262,10 +262,8 @@ bool TeamLink::restore(const std::vector<uint8_t>& bytes, std::string* error) {
     *error = std::string(toString(RejectReason::kWrongMission)) + ": the packet belongs to another mission";
     return false;
   }
-  if (!auth_.verifyTeamPacket(meas_channel_, bytes.data(), bytes.size(), &reason)) {
-    *error = std::string(toString(reason)) + (reason == RejectReason::kBadMac
-                                                  ? ": the tag does not verify with this mission's key"
-                                                  : ": not signed by the roster's key of the robot it names");
+  if (!auth_.verifyTeamPacket(meas_channel_, bytes.data(), bytes.size(), &reason, params_.robot_id)) {
+    *error = std::string(toString(reason)) + ": " + senderCheckFailure(reason);
     return false;
   }
   unik_lcm::measurement_t msg;
@@ -333,11 +331,18 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
   // A copy of a measurement already held (or an echo) is dropped before the
   // costly signature check: it changes nothing but its counter.
   if (ok && kind == PacketKind::kMeasurement && droppedAsCopy(data)) return;
-  if (ok) ok = auth_.verifySignature(channel, data, size, &reason);
-  if (!ok) {
+  // This robot's receiver MAC when the packet has one (an observer has no
+  // pairwise keys), else the sender's signature.
+  Authenticator::SenderCheck how = Authenticator::SenderCheck::kSignature;
+  if (ok) ok = auth_.verifySender(channel, data, size, params_.robot_id, &reason, &how);
+  {
     std::lock_guard<std::mutex> lock(mutex_);
-    ++stats_.rejected_unauthenticated[toString(reason)];
-    return;
+    if (!ok) {
+      ++stats_.rejected_unauthenticated[toString(reason)];
+      return;
+    }
+    ++(how == Authenticator::SenderCheck::kReceiverMac ? stats_.verified_by_receiver_mac
+                                                      : stats_.verified_by_signature);
   }
   switch (kind) {
     case PacketKind::kMeasurement: handleMeasurement(std::vector<uint8_t>(data, data + size), now_us); break;
@@ -438,14 +443,9 @@ bool TeamLink::authenticated(PacketKind kind, const std::string& channel, const 
 }
 
 bool TeamLink::droppedAsCopy(const uint8_t* data) {
-  auto big_endian = [data](size_t offset, int bytes) {
-    uint64_t value = 0;
-    for (int i = 0; i < bytes; ++i) value = (value << 8) | data[offset + static_cast<size_t>(i)];
-    return value;
-  };
-  const int robot = static_cast<int16_t>(big_endian(kRobotIdOffset, 2));
-  const auto epoch = static_cast<int64_t>(big_endian(kMeasurementEpochOffset, 8));
-  const auto seq = static_cast<int64_t>(big_endian(kMeasurementSequenceOffset, 8));
+  const int robot = packetRobotId(data);
+  const auto epoch = static_cast<int64_t>(readBigEndian(data + kMeasurementEpochOffset, 8));
+  const auto seq = static_cast<int64_t>(readBigEndian(data + kMeasurementSequenceOffset, 8));
   std::lock_guard<std::mutex> lock(mutex_);
   if (robot == params_.robot_id) {
     ++stats_.own_echoes;
@@ -649,10 +649,17 @@ std::vector<uint8_t> TeamLink::encodeSigned(T& msg, const std::string& channel) 
   std::fill(std::begin(msg.signature), std::end(msg.signature), 0);
   std::fill(std::begin(msg.tag), std::end(msg.tag), 0);
   std::copy(auth_.mission().id.begin(), auth_.mission().id.end(), std::begin(msg.mission_id));
+  setReceivers(auth_, &msg);
   std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
   auth_.signTeamPacket(channel, bytes.data(), bytes.size());
   return bytes;
+}
+
+size_t TeamLink::maxListed(int max_entries) const {
+  // Receiver MACs (18 bytes) take the room of sources and ranges (18 bytes each).
+  const int receivers = static_cast<int>(auth_.receiversOf(params_.robot_id).size());
+  return static_cast<size_t>(std::max(1, max_entries - receivers));
 }
 
 std::vector<uint8_t> TeamLink::makeHeartbeat(int64_t now_us) {
@@ -671,8 +678,10 @@ std::vector<uint8_t> TeamLink::makeHeartbeat(int64_t now_us) {
     if (entry.second.held.size() > 0) held.push_back(&entry);
   }
   toLcm(status, &msg);
-  // More sources than fit: list a rotating window of them.
-  const size_t count = std::min<size_t>(held.size(), unik_lcm::heartbeat_t::MAX_SOURCES);
+  // More sources than fit: list a rotating window of them. One source fewer
+  // per receiver MAC keeps the heartbeat at most as long as 64 sources
+  // without MACs (1341 bytes: one datagram).
+  const size_t count = std::min<size_t>(held.size(), maxListed(unik_lcm::heartbeat_t::MAX_SOURCES));
   for (size_t i = 0; i < count; ++i) {
     const auto& [key, source] = *held[(rotation_ + i) % held.size()];
     unik_lcm::source_count_t s;
@@ -701,7 +710,7 @@ std::vector<uint8_t> TeamLink::makeRequest(int64_t now_us) {
   }
   for (size_t i = 0; i < wanting.size(); ++i) {
     const auto& [key, source] = *wanting[(request_rotation_ + i) % wanting.size()];
-    const size_t room = std::min<size_t>(unik_lcm::request_t::MAX_RANGES - msg.ranges.size(),
+    const size_t room = std::min<size_t>(maxListed(unik_lcm::request_t::MAX_RANGES) - msg.ranges.size(),
                                          static_cast<size_t>(params_.request_ranges_per_source));
     if (room == 0) break;
     for (const auto& [first, count] :

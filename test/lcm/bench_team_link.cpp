@@ -1,7 +1,9 @@
-// Receive -> size/length checks -> MAC -> Ed25519 signature of the robot ->
-// decode -> validate -> dedupe -> hand-off to the estimator's queue, per
-// measurement, on one core; and the sending side (encode + sign + tag). Counters: measurements/s and bytes on the
-// wire per measurement.
+// Receive -> size/length checks -> MAC -> this robot's receiver MAC (or, for
+// an observer, the Ed25519 signature of the robot) -> decode -> validate ->
+// dedupe -> hand-off to the estimator's queue, per measurement, on one core;
+// and the sending side (encode + sign + receiver MACs + tag). Counters:
+// measurements/s and bytes on the wire per measurement. Packets come from
+// robot 1 of the 8-robot test roster: 7 receiver MACs each.
 #include <benchmark/benchmark.h>
 #include <sodium.h>
 #include <unik_lcm/request_t.hpp>
@@ -34,10 +36,11 @@ std::vector<std::vector<uint8_t>> packets(int rows, int count, const Authenticat
   return out;
 }
 
-void BM_ReceiveToHandOff(benchmark::State& state) {
+// As robot `receiver` (0: its receiver MAC; -1: an observer, the signature).
+void receiveToHandOff(benchmark::State& state, int receiver) {
   const int rows = static_cast<int>(state.range(0));
   const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
-  TeamLinkParams params = testing::linkParams(0, 3);
+  TeamLinkParams params = testing::linkParams(receiver, 3);
   params.grid = GridGeometry();
   params.max_rows = 64;
   const int count = 4096;
@@ -59,9 +62,15 @@ void BM_ReceiveToHandOff(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["wire_bytes_per_measurement"] = static_cast<double>(wire[0].size());
+  const LinkStats s = link->stats();
+  if ((receiver >= 0 ? s.verified_by_signature : s.verified_by_receiver_mac) > 0) state.SkipWithError("other path");
 }
+void BM_ReceiveToHandOff(benchmark::State& state) { receiveToHandOff(state, 0); }
 // 20 rows: the paper's 90 deg, 5-cell field of view; 64: the most a packet holds.
 BENCHMARK(BM_ReceiveToHandOff)->Arg(20)->Arg(64);
+// The same for a receiver without an entry (an observer): the signature.
+void BM_ReceiveToHandOffBySignature(benchmark::State& state) { receiveToHandOff(state, -1); }
+BENCHMARK(BM_ReceiveToHandOffBySignature)->Arg(20);
 
 // Offers `wire` round and round to `link`, one packet per iteration.
 void receiveRepeatedly(benchmark::State& state, TeamLink& link, const std::vector<std::vector<uint8_t>>& wire) {
@@ -101,17 +110,21 @@ void BM_RejectForged(benchmark::State& state) {
 BENCHMARK(BM_RejectForged);
 
 // An insider's forgery: the tag verifies (it holds the team key), the
-// signature is not the named robot's. Costs the full signature check.
-void BM_RejectBadSignature(benchmark::State& state) {
+// receiver MAC (robot 0) or the signature (an observer) is not the named
+// robot's. The observer pays the full signature check.
+void rejectInsiderForgery(benchmark::State& state, int receiver, const char* reason) {
   const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   Roster forged = testing::testRoster();
   forged.keys[1] = testing::testRobotKey(2).publicKey();
   forged.keys[2] = testing::testRobotKey(2, 99).publicKey();
   const Authenticator thief(testing::testKey(), testing::testMission(), forged, {{1, testing::testRobotKey(2)}});
-  TeamLink link(testing::linkParams(0, 3), auth);
+  TeamLink link(testing::linkParams(receiver, 3), auth);
   receiveRepeatedly(state, link, packets(20, 64, thief));
-  if (link.stats().rejected_unauthenticated.count("bad_signature") == 0) state.SkipWithError("not rejected");
+  if (link.stats().rejected_unauthenticated.count(reason) == 0) state.SkipWithError("not rejected");
 }
+void BM_RejectBadReceiverMac(benchmark::State& state) { rejectInsiderForgery(state, 0, "bad_receiver_mac"); }
+BENCHMARK(BM_RejectBadReceiverMac);
+void BM_RejectBadSignature(benchmark::State& state) { rejectInsiderForgery(state, -1, "bad_signature"); }
 BENCHMARK(BM_RejectBadSignature);
 
 void BM_EncodeAndSign(benchmark::State& state) {
@@ -168,7 +181,7 @@ void BM_Ed25519VerifyOnly(benchmark::State& state) {
   if (sodium_init() < 0) state.SkipWithError("libsodium");
   unsigned char pk[crypto_sign_PUBLICKEYBYTES], sk[crypto_sign_SECRETKEYBYTES], sig[crypto_sign_BYTES];
   crypto_sign_keypair(pk, sk);
-  std::vector<unsigned char> message(measurementPacketSize(20), 0x5a);
+  std::vector<unsigned char> message(measurementPacketSize(20, testing::kTestRosterRobots - 1), 0x5a);
   crypto_sign_detached(sig, nullptr, message.data(), message.size(), sk);
   for (auto _ : state) {
     if (crypto_sign_verify_detached(sig, message.data(), message.size(), pk) != 0) state.SkipWithError("verify");

@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,9 @@
 #include "unik_search/core/team_sim.hpp"
 #include "unik_search/core/world.hpp"
 #include "unik_search/lcm/team_link.hpp"
+
+#include <unik_lcm/heartbeat_t.hpp>
+#include <unik_lcm/request_t.hpp>
 
 namespace unik {
 namespace team {
@@ -128,14 +132,51 @@ inline std::vector<uint8_t> signedMeasurement(const TeamMeasurement& m, const Au
   return bytes;
 }
 
-// A hand-made team packet of this mission, signed (robot signature and tag) by `auth`.
+// A hand-made team packet of this mission, signed by `auth` (robot
+// signature, a receiver MAC for every roster member but the sender, tag).
 template <typename T>
 std::vector<uint8_t> signedPacket(T msg, const std::string& channel, const Authenticator& auth) {
   std::copy(auth.mission().id.begin(), auth.mission().id.end(), std::begin(msg.mission_id));
+  setReceivers(auth, &msg);
   std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
   auth.signTeamPacket(channel, bytes.data(), bytes.size());
   return bytes;
+}
+
+// A heartbeat of robot `robot` in `epoch` (status unknown, no sources), as the wire carries it.
+inline unik_lcm::heartbeat_t heartbeatOf(int robot, int64_t epoch, int64_t counter, int64_t sender_utime,
+                                         std::vector<unik_lcm::source_count_t> sources = {}) {
+  unik_lcm::heartbeat_t hb{};
+  hb.version = unik_lcm::heartbeat_t::VERSION;
+  hb.robot_id = static_cast<int16_t>(robot);
+  hb.boot_epoch = epoch;
+  hb.counter = counter;
+  hb.sender_utime = sender_utime;
+  hb.sources = std::move(sources);
+  hb.num_sources = static_cast<int16_t>(hb.sources.size());
+  return hb;
+}
+
+// A request of robot `robot` in `epoch` for `ranges`, as the wire carries it.
+inline unik_lcm::request_t requestOf(int robot, int64_t sender_utime, std::vector<unik_lcm::seq_range_t> ranges,
+                                     int64_t epoch = 5, int64_t counter = 0) {
+  unik_lcm::request_t req{};
+  req.version = unik_lcm::request_t::VERSION;
+  req.robot_id = static_cast<int16_t>(robot);
+  req.boot_epoch = epoch;
+  req.counter = counter;
+  req.sender_utime = sender_utime;
+  req.ranges = std::move(ranges);
+  req.num_ranges = static_cast<int16_t>(req.ranges.size());
+  return req;
+}
+
+// Offsets of a signed team packet's signature and receiver MACs.
+inline TeamTrailer trailerOf(const std::vector<uint8_t>& packet) {
+  TeamTrailer trailer;
+  if (!teamTrailer(packet.data(), packet.size(), &trailer)) throw std::runtime_error("not a team packet");
+  return trailer;
 }
 
 // The same with only the mission key's tag (no robot signature): how an

@@ -285,6 +285,7 @@ TEST(Authenticator, TeamPacketsVerifyOnlyUnderTheirRobotsKey) {
   std::vector<uint8_t> packet(200, 7);
   packet[kRobotIdOffset] = 0;
   packet[kRobotIdOffset + 1] = 3;
+  packet[kReceiverCountOffset] = packet[kReceiverCountOffset + 1] = 0;  // no receiver MACs: the signature decides
   signer.signTeamPacket("UNIK_TEAM_MEAS", packet.data(), packet.size());
   RejectReason reason = RejectReason::kTooShort;
   EXPECT_TRUE(signer.verifyTeamPacket("UNIK_TEAM_MEAS", packet.data(), packet.size(), &reason));
@@ -294,7 +295,8 @@ TEST(Authenticator, TeamPacketsVerifyOnlyUnderTheirRobotsKey) {
     tampered[i] ^= 1;
     signer.sign("UNIK_TEAM_MEAS", tampered.data(), tampered.size());  // an insider re-tags it
     EXPECT_FALSE(signer.verifyTeamPacket("UNIK_TEAM_MEAS", tampered.data(), tampered.size(), &reason)) << i;
-    EXPECT_TRUE(reason == RejectReason::kBadSignature || reason == RejectReason::kNotInRoster)
+    EXPECT_TRUE(reason == RejectReason::kBadSignature || reason == RejectReason::kNotInRoster ||
+                reason == RejectReason::kBadLength)  // num_receivers changed
         << i << " " << toString(reason);
   }
   EXPECT_FALSE(signer.verifyTeamPacket("UNIK_TEAM_REQUEST", packet.data(), packet.size(), &reason));
@@ -304,6 +306,104 @@ TEST(Authenticator, TeamPacketsVerifyOnlyUnderTheirRobotsKey) {
   EXPECT_FALSE(mac_only.verifyTeamPacket("UNIK_TEAM_MEAS", packet.data(), packet.size(), &reason));
   EXPECT_EQ(reason, RejectReason::kNotInRoster);
   EXPECT_THROW(mac_only.signTeamPacket("UNIK_TEAM_MEAS", packet.data(), packet.size()), std::invalid_argument);
+}
+
+// A team packet of robot 3 with receiver MACs for robots 1 and 5: each
+// checks its own entry with its own key (k_31 == k_13), which covers every
+// byte before the MACs (signature included); the entry is bound to the
+// direction, the mission and the roster's keys; robot 0 can make neither.
+TEST(Authenticator, ReceiverMacsVerifyUnderThePairwiseKeyOfSenderAndReceiver) {
+  const auto own = [](int robot, const Mission& mission, const Roster& roster) {
+    return std::make_unique<Authenticator>(testing::testKey(), mission, roster,
+                                           std::map<int, RobotKey>{{robot, testing::testRobotKey(robot)}});
+  };
+  const Mission mission = testing::testMission();
+  const auto a3 = own(3, mission, testing::testRoster()), a1 = own(1, mission, testing::testRoster()),
+             a5 = own(5, mission, testing::testRoster()), a0 = own(0, mission, testing::testRoster());
+  EXPECT_EQ(a3->receiversOf(3), (std::vector<int>{0, 1, 2, 4, 5, 6, 7}));
+  EXPECT_TRUE(a3->receiversOf(1).empty()) << "robot 3 cannot send as robot 1";
+  std::vector<uint8_t> packet(200 + 2 * kReceiverEntryBytes, 7);
+  packet[kRobotIdOffset] = 0;
+  packet[kRobotIdOffset + 1] = 3;
+  packet[kReceiverCountOffset] = 0;
+  packet[kReceiverCountOffset + 1] = 2;
+  TeamTrailer trailer;
+  ASSERT_TRUE(teamTrailer(packet.data(), packet.size(), &trailer));
+  const size_t entry1 = trailer.receivers, entry5 = trailer.receivers + kReceiverEntryBytes;
+  packet[entry1] = 0;
+  packet[entry1 + 1] = 1;
+  packet[entry5] = 0;
+  packet[entry5 + 1] = 5;
+  a3->signTeamPacket("UNIK_TEAM_MEAS", packet.data(), packet.size());
+  RejectReason reason = RejectReason::kTooShort;
+  Authenticator::SenderCheck how = Authenticator::SenderCheck::kSignature;
+  for (const auto& [auth, robot] : {std::make_pair(a1.get(), 1), std::make_pair(a5.get(), 5)}) {
+    EXPECT_TRUE(auth->verifyTeamPacket("UNIK_TEAM_MEAS", packet.data(), packet.size(), &reason, robot)) << robot;
+    EXPECT_TRUE(auth->verifySender("UNIK_TEAM_MEAS", packet.data(), packet.size(), robot, &reason, &how));
+    EXPECT_EQ(how, Authenticator::SenderCheck::kReceiverMac) << robot;
+  }
+  // Robot 0 has no entry: the signature. As nobody (-1): the signature too.
+  EXPECT_TRUE(a0->verifySender("UNIK_TEAM_MEAS", packet.data(), packet.size(), 0, &reason, &how));
+  EXPECT_EQ(how, Authenticator::SenderCheck::kSignature);
+  EXPECT_TRUE(a1->verifySender("UNIK_TEAM_MEAS", packet.data(), packet.size(), -1, &reason, &how));
+  EXPECT_EQ(how, Authenticator::SenderCheck::kSignature);
+  uint8_t mac[kReceiverMacBytes], reverse[kReceiverMacBytes];
+  EXPECT_FALSE(a0->receiverMac("UNIK_TEAM_MEAS", packet.data(), packet.size(), 3, 1, mac)) << "k_13 is not robot 0's";
+  ASSERT_TRUE(a1->receiverMac("UNIK_TEAM_MEAS", packet.data(), packet.size(), 3, 1, mac));
+  EXPECT_EQ(std::memcmp(mac, &packet[entry1 + 2], sizeof mac), 0) << "robot 1 derives robot 3's k_31";
+  ASSERT_TRUE(a1->receiverMac("UNIK_TEAM_MEAS", packet.data(), packet.size(), 1, 3, reverse));
+  EXPECT_NE(std::memcmp(mac, reverse, sizeof mac), 0) << "the entry names its direction";
+  // Every byte before the MACs (signature included) is covered; a change of
+  // robot 5's entry concerns robot 5 only; re-tagged, as an insider would.
+  const Authenticator mac_only(testing::testKey(), mission);
+  for (size_t i = 0; i < trailer.receivers; ++i) {
+    if (i == kRobotIdOffset || i == kRobotIdOffset + 1 || i == kReceiverCountOffset ||
+        i == kReceiverCountOffset + 1) {
+      continue;  // another sender or count: checked below and in test_packet
+    }
+    auto tampered = packet;
+    tampered[i] ^= 1;
+    mac_only.sign("UNIK_TEAM_MEAS", tampered.data(), tampered.size());
+    EXPECT_FALSE(a1->verifyTeamPacket("UNIK_TEAM_MEAS", tampered.data(), tampered.size(), &reason, 1)) << i;
+    EXPECT_EQ(reason, RejectReason::kBadReceiverMac) << i;
+  }
+  auto other_entry = packet;
+  other_entry[entry5 + 9] ^= 1;
+  mac_only.sign("UNIK_TEAM_MEAS", other_entry.data(), other_entry.size());
+  EXPECT_TRUE(a1->verifyTeamPacket("UNIK_TEAM_MEAS", other_entry.data(), other_entry.size(), &reason, 1));
+  EXPECT_FALSE(a5->verifyTeamPacket("UNIK_TEAM_MEAS", other_entry.data(), other_entry.size(), &reason, 5));
+  EXPECT_EQ(reason, RejectReason::kBadReceiverMac);
+  // Bound to the roster's keys: robot 1 with a roster that lists another key for robot 3.
+  Roster other_key = testing::testRoster();
+  other_key.keys[3] = testing::testRobotKey(3, 50).publicKey();
+  EXPECT_FALSE(own(1, mission, other_key)->verifySender("UNIK_TEAM_MEAS", packet.data(), packet.size(), 1, &reason));
+  EXPECT_EQ(reason, RejectReason::kBadReceiverMac);
+  // ... and to the mission: the same robots and keys in another mission.
+  const Mission other_mission = testing::testMission(7);
+  EXPECT_FALSE(own(1, other_mission, testing::testRoster(other_mission))
+                   ->verifySender("UNIK_TEAM_MEAS", packet.data(), packet.size(), 1, &reason));
+  EXPECT_EQ(reason, RejectReason::kBadReceiverMac);
+  // A listed receiver without a pairwise key (not in the roster) cannot be signed for.
+  auto stranger = packet;
+  stranger[entry5 + 1] = 99;
+  EXPECT_THROW(a3->signTeamPacket("UNIK_TEAM_MEAS", stranger.data(), stranger.size()), std::invalid_argument);
+}
+
+// The pairwise key of the mission-bound derivation, from both ends: k_ij == k_ji, and a
+// robot outside the pair gets another.
+TEST(RobotKey, PairKeysAgreeFromBothEndsAndDifferForAnotherPair) {
+  const Mission mission = testing::testMission();
+  const RobotKey k1 = testing::testRobotKey(1), k2 = testing::testRobotKey(2), k4 = testing::testRobotKey(4);
+  std::array<uint8_t, 32> k12{}, k21{}, k14{};
+  ASSERT_TRUE(k1.pairKey(1, 2, k2.publicKey(), mission.id.data(), mission.id.size(), &k12));
+  ASSERT_TRUE(k2.pairKey(2, 1, k1.publicKey(), mission.id.data(), mission.id.size(), &k21));
+  ASSERT_TRUE(k1.pairKey(1, 4, k4.publicKey(), mission.id.data(), mission.id.size(), &k14));
+  EXPECT_EQ(k12, k21);
+  EXPECT_NE(k12, k14);
+  PublicKey low_order{};  // the identity point: refused, no key
+  low_order[0] = 1;
+  std::array<uint8_t, 32> none{};
+  EXPECT_FALSE(k1.pairKey(1, 9, low_order, mission.id.data(), mission.id.size(), &none));
 }
 
 TEST(Authenticator, PacketsOfAnotherMissionDoNotVerify) {

@@ -22,6 +22,7 @@ unik_lcm::measurement_t measurementWithRows(int rows) {
   m.robot_id = 1;
   m.boot_epoch = 5;
   m.num_rows = static_cast<int16_t>(rows);
+  m.num_receivers = 0;
   m.cells.assign(rows, 3);
   m.y.assign(rows, 0.25);
   m.ranges.assign(rows, 2.0);
@@ -37,11 +38,16 @@ std::vector<uint8_t> encode(const T& msg) {
 
 TEST(LcmPacket, MeasurementSizeFormulaMatchesLcmEncoding) {
   for (int rows = 0; rows <= unik_lcm::measurement_t::MAX_ROWS; ++rows) {
-    EXPECT_EQ(static_cast<size_t>(measurementWithRows(rows).getEncodedSize()), measurementPacketSize(rows));
+    for (int receivers : {0, 3, kMaxReceivers}) {
+      unik_lcm::measurement_t m = measurementWithRows(rows);
+      m.receivers.resize(static_cast<size_t>(receivers));
+      m.num_receivers = static_cast<int16_t>(receivers);
+      EXPECT_EQ(static_cast<size_t>(m.getEncodedSize()), measurementPacketSize(rows, receivers));
+    }
   }
-  EXPECT_EQ(minPacketSize(PacketKind::kMeasurement), measurementPacketSize(1));
+  EXPECT_EQ(minPacketSize(PacketKind::kMeasurement), measurementPacketSize(1, 0));
   EXPECT_EQ(maxPacketSize(PacketKind::kMeasurement),
-            measurementPacketSize(unik_lcm::measurement_t::MAX_ROWS));
+            measurementPacketSize(unik_lcm::measurement_t::MAX_ROWS, kMaxReceivers));
 }
 
 // [bytes] the largest team packet that LCM (udpm, short message: an 8-byte
@@ -50,22 +56,44 @@ TEST(LcmPacket, MeasurementSizeFormulaMatchesLcmEncoding) {
 // headers), with the default channel names.
 constexpr size_t kOneFrame = 1500 - 20 - 8 - 8 - sizeof("UNIK_TEAM_HEARTBEAT");
 
+// Receiver MACs (18 bytes each) take the room of heartbeat sources and
+// request ranges (18 bytes each; TeamLink lists one fewer per MAC), so those
+// stay one datagram in any team; a measurement does while 20 * rows + 18 *
+// receivers <= 1288 (the paper's 20 rows: a team of up to 50).
 TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
-  EXPECT_LE(maxPacketSize(PacketKind::kMeasurement), kOneFrame);
-  EXPECT_LE(maxPacketSize(PacketKind::kHeartbeat), kOneFrame);
-  EXPECT_LE(maxPacketSize(PacketKind::kRequest), kOneFrame);
+  for (int receivers : {0, 7, kMaxReceivers}) {
+    unik_lcm::heartbeat_t hb{};
+    hb.num_sources = static_cast<int16_t>(unik_lcm::heartbeat_t::MAX_SOURCES - receivers);
+    hb.sources.resize(static_cast<size_t>(hb.num_sources));
+    hb.num_receivers = static_cast<int16_t>(receivers);
+    hb.receivers.resize(static_cast<size_t>(receivers));
+    EXPECT_LE(static_cast<size_t>(hb.getEncodedSize()), kOneFrame) << receivers;
+    unik_lcm::request_t rq{};
+    rq.num_ranges = static_cast<int16_t>(unik_lcm::request_t::MAX_RANGES - receivers);
+    rq.ranges.resize(static_cast<size_t>(rq.num_ranges));
+    rq.num_receivers = static_cast<int16_t>(receivers);
+    rq.receivers.resize(static_cast<size_t>(receivers));
+    EXPECT_LE(static_cast<size_t>(rq.getEncodedSize()), kOneFrame) << receivers;
+  }
+  EXPECT_LE(measurementPacketSize(20, 49), kOneFrame);
+  EXPECT_GT(measurementPacketSize(20, 50), kOneFrame);
   unik_lcm::heartbeat_t hb{};
   hb.num_sources = unik_lcm::heartbeat_t::MAX_SOURCES;
   hb.sources.resize(static_cast<size_t>(hb.num_sources));
+  hb.num_receivers = kMaxReceivers;
+  hb.receivers.resize(kMaxReceivers);
   EXPECT_EQ(static_cast<size_t>(hb.getEncodedSize()), maxPacketSize(PacketKind::kHeartbeat));
   unik_lcm::request_t rq{};
   rq.num_ranges = unik_lcm::request_t::MAX_RANGES;
   rq.ranges.resize(static_cast<size_t>(rq.num_ranges));
+  rq.num_receivers = kMaxReceivers;
+  rq.receivers.resize(kMaxReceivers);
   EXPECT_EQ(static_cast<size_t>(rq.getEncodedSize()), maxPacketSize(PacketKind::kRequest));
 }
 
 // The paper's sensor (90 deg, 5 cells) and a longer one: the largest field of
-// view of a 16x16 grid, sensed for real, encodes to one frame's datagram.
+// view of a 16x16 grid, sensed for real, in a team of 8 (7 receiver MACs),
+// encodes to one frame's datagram.
 TEST(LcmPacket, LargestFieldOfViewEncodesToOneDatagram) {
   for (double range : {5.0, 7.0}) {
     GridGeometry grid;  // 16 x 16
@@ -84,7 +112,7 @@ TEST(LcmPacket, LargestFieldOfViewEncodesToOneDatagram) {
     TeamMeasurement tm{sensor.sense(SensingAction::fromId(largest), 2, 9, rng), 77, 88};
     const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
     const std::vector<uint8_t> bytes = testing::signedMeasurement(tm, auth);
-    EXPECT_EQ(bytes.size(), measurementPacketSize(actions.maxFovSize()));
+    EXPECT_EQ(bytes.size(), measurementPacketSize(actions.maxFovSize(), testing::kTestRosterRobots - 1));
     EXPECT_LE(bytes.size(), kOneFrame) << actions.maxFovSize() << " rows";
   }
 }
@@ -116,19 +144,31 @@ TEST(LcmPacket, RejectsEachMalformationWithItsReason) {
     return reason;
   };
   EXPECT_EQ(check({good.begin(), good.begin() + 20}), RejectReason::kTooShort);
-  std::vector<uint8_t> huge(2000, 0);
+  std::vector<uint8_t> huge(maxPacketSize(PacketKind::kMeasurement) + 1, 0);
   EXPECT_EQ(check(huge), RejectReason::kTooLong);
   auto foreign = good;
   foreign[0] ^= 1;
   EXPECT_EQ(check(foreign), RejectReason::kBadFingerprint);
-  auto negative = good;  // num_rows at bytes 56-57 (after the 56-byte header)
-  negative[56] = 0xff;
-  negative[57] = 0xff;
+  auto negative = good;  // num_rows at bytes 58-59 (after the 58-byte header)
+  negative[58] = 0xff;
+  negative[59] = 0xff;
   EXPECT_EQ(check(negative), RejectReason::kBadLength);
   EXPECT_NE(detail.find("num_rows = -1"), std::string::npos) << detail;
   auto more_rows = good;
-  more_rows[57] = 5;  // says 5 rows, carries 4
+  more_rows[59] = 5;  // says 5 rows, carries 4
   EXPECT_EQ(check(more_rows), RejectReason::kBadLength);
+  // num_receivers at bytes 51-52: negative, over the maximum, or more than the packet carries.
+  auto negative_receivers = good;
+  negative_receivers[kReceiverCountOffset] = 0xff;
+  EXPECT_EQ(check(negative_receivers), RejectReason::kBadLength);
+  EXPECT_NE(detail.find("num_receivers = -"), std::string::npos) << detail;
+  auto too_many = good;
+  too_many[kReceiverCountOffset + 1] = kMaxReceivers + 1;
+  EXPECT_EQ(check(too_many), RejectReason::kBadLength);
+  EXPECT_NE(detail.find("num_receivers = 64 is outside [0, 63]"), std::string::npos) << detail;
+  auto missing_entry = good;
+  missing_entry[kReceiverCountOffset + 1] = 1;  // says one entry, carries none
+  EXPECT_EQ(check(missing_entry), RejectReason::kBadLength);
   auto trailing = good;
   trailing.push_back(0);
   EXPECT_EQ(check(trailing), RejectReason::kBadLength);
@@ -158,6 +198,32 @@ TEST(LcmPacket, RefusesVersionOnePacketsAsOldFormat) {
   }
 }
 
+// Receiver MACs (measurement and request version 3, heartbeat version 4):
+// a packet of the signature-only format, of any size, is refused by its
+// fingerprint as old_format.
+TEST(LcmPacket, RefusesPacketsWithoutReceiverMacsAsOldFormat) {
+  const struct {
+    PacketKind kind;
+    int64_t fingerprint;
+    size_t size;
+    const char* old_version;
+  } cases[] = {{PacketKind::kMeasurement, 2416811579100223506, 154 + 20 * 4, "version 2"},
+               {PacketKind::kHeartbeat, 5025301725106237357, 187, "version 3"},
+               {PacketKind::kRequest, -5091606276058845483, 149 + 18, "version 2"}};
+  for (const auto& c : cases) {
+    std::vector<uint8_t> old(c.size, 0);
+    for (int i = 0; i < 8; ++i) old[i] = static_cast<uint8_t>(static_cast<uint64_t>(c.fingerprint) >> (56 - 8 * i));
+    RejectReason reason;
+    std::string detail;
+    EXPECT_FALSE(checkPacket(c.kind, old.data(), old.size(), &reason, &detail));
+    EXPECT_EQ(reason, RejectReason::kOldFormat) << toString(c.kind);
+    EXPECT_NE(detail.find(std::string(c.old_version) + " (no receiver MACs)"), std::string::npos) << detail;
+  }
+  EXPECT_EQ(unik_lcm::measurement_t::VERSION, 3);
+  EXPECT_EQ(unik_lcm::heartbeat_t::VERSION, 4);
+  EXPECT_EQ(unik_lcm::request_t::VERSION, 3);
+}
+
 // Heartbeat version 3 adds the pose, mission state and counts: a version 2
 // heartbeat (fingerprint of the v2 schema, 85 + 18 n bytes) is old_format too.
 TEST(LcmPacket, RefusesVersionTwoHeartbeatsAsOldFormat) {
@@ -171,13 +237,13 @@ TEST(LcmPacket, RefusesVersionTwoHeartbeatsAsOldFormat) {
     EXPECT_FALSE(checkPacket(PacketKind::kHeartbeat, v2.data(), v2.size(), &reason, &detail));
     EXPECT_EQ(reason, RejectReason::kOldFormat);
     EXPECT_NE(detail.find("version 2"), std::string::npos) << detail;
-    EXPECT_NE(detail.find("version 3"), std::string::npos) << detail;
+    EXPECT_NE(detail.find("version 4"), std::string::npos) << detail;
   }
-  // The v3 header: 51 bytes as before plus 38 of status, 2 of count, 64 of
-  // the robot's signature, 32 of tag.
+  // The v4 header: 51 bytes as before plus 2 of receiver count, 38 of
+  // status, 2 of source count, 64 of the robot's signature, 32 of tag.
   unik_lcm::heartbeat_t hb{};
-  EXPECT_EQ(hb.getEncodedSize(), 187);
-  EXPECT_EQ(minPacketSize(PacketKind::kHeartbeat), 187u);
+  EXPECT_EQ(hb.getEncodedSize(), 189);
+  EXPECT_EQ(minPacketSize(PacketKind::kHeartbeat), 189u);
 }
 
 TEST(LcmPacket, RejectsBadStringLengthsInConfig) {

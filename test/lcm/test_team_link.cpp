@@ -20,6 +20,8 @@ using testing::Scene;
 using testing::SimTeam;
 
 using testing::CollectingSink;
+using testing::heartbeatOf;
+using testing::requestOf;
 
 class TeamLinkTest : public ::testing::Test {
  protected:
@@ -158,7 +160,7 @@ TEST_F(TeamLinkTest, CountsEveryRejectedPacketByReason) {
   receive(foreign);
   EXPECT_EQ(unauthenticated("bad_fingerprint"), 1u);
   auto absurd = good;
-  absurd[56] = 0x80;  // num_rows = -32768 + ...
+  absurd[58] = 0x80;  // num_rows = -32768 + ...
   receive(absurd);
   EXPECT_EQ(unauthenticated("bad_length"), 1u);
   const Authenticator forger(testing::testKey(9), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
@@ -193,11 +195,11 @@ TEST_F(TeamLinkTest, CountsEveryRejectedPacketByReason) {
   far.measurement.sequence = uint64_t{1} << 30;
   receive(testing::signedMeasurement(far, auth));
   EXPECT_EQ(peerRejected(1, "out_of_window"), 1u);
-  unik_lcm::measurement_t v3;
+  unik_lcm::measurement_t newer;
   std::string error;
-  ASSERT_TRUE(toLcm(peerMeasurement(1, 5), &v3, &error));
-  v3.version = 3;
-  receive(testing::signedPacket(v3, "UNIK_TEAM_MEAS", auth));
+  ASSERT_TRUE(toLcm(peerMeasurement(1, 5), &newer, &error));
+  newer.version = unik_lcm::measurement_t::VERSION + 1;
+  receive(testing::signedPacket(newer, "UNIK_TEAM_MEAS", auth));
   EXPECT_EQ(peerRejected(1, "bad_version"), 1u);
 
   TeamMeasurement out;
@@ -261,16 +263,7 @@ TEST_F(TeamLinkTest, HeartbeatsCarryThePeersStatus) {
 // A heartbeat whose status fields are out of range is refused, counted
 // bad_status, and changes nothing (not even the peer's last heard time).
 TEST_F(TeamLinkTest, RefusesHeartbeatsWithABadStatus) {
-  auto heartbeat = [](int64_t counter) {
-    unik_lcm::heartbeat_t hb{};
-    hb.version = unik_lcm::heartbeat_t::VERSION;
-    hb.robot_id = 1;
-    hb.boot_epoch = 5;
-    hb.counter = counter;
-    hb.sender_utime = 1000;
-    return hb;
-  };
-  std::vector<unik_lcm::heartbeat_t> bad(4, heartbeat(0));
+  std::vector<unik_lcm::heartbeat_t> bad(4, heartbeatOf(1, 5, 0, 1000));
   bad[0].mission_state = 7;
   bad[1].pose_valid = 1;
   bad[1].x = std::numeric_limits<double>::quiet_NaN();
@@ -281,7 +274,7 @@ TEST_F(TeamLinkTest, RefusesHeartbeatsWithABadStatus) {
   EXPECT_EQ(link.stats().peers.at(1).heartbeats, 0u);
   EXPECT_FALSE(link.stats().peers.at(1).has_status);
   // The same counter with a good status is still accepted: nothing was consumed.
-  receive(testing::signedPacket(heartbeat(0), "UNIK_TEAM_HEARTBEAT", auth), "UNIK_TEAM_HEARTBEAT");
+  receive(testing::signedPacket(heartbeatOf(1, 5, 0, 1000), "UNIK_TEAM_HEARTBEAT", auth), "UNIK_TEAM_HEARTBEAT");
   EXPECT_EQ(link.stats().peers.at(1).heartbeats, 1u);
   EXPECT_EQ(link.stats().peers.at(1).status.mission_state, kMissionStateUnknown);
   EXPECT_FALSE(link.stats().peers.at(1).status.pose_valid);
@@ -328,18 +321,8 @@ TEST_F(TeamLinkTest, ReoffersStayWithinTheBandwidthBudget) {
   for (uint64_t q = 0; q < 200; ++q) ASSERT_TRUE(holder.offerOwn(scene.sense(1, q, rng), 1, nullptr, &error));
   CollectingSink first;
   holder.tick(1, first);  // own publishes are never held back
-  unik_lcm::request_t req{};
-  req.version = unik_lcm::request_t::VERSION;
-  req.robot_id = 0;
-  req.boot_epoch = 1000;
-  req.counter = 0;
-  req.num_ranges = 1;
-  req.ranges.resize(1);
-  req.ranges[0].robot_id = 1;
-  req.ranges[0].boot_epoch = params.boot_epoch;
-  req.ranges[0].first = 0;
-  req.ranges[0].count = 200;
-  const std::vector<uint8_t> bytes = testing::signedPacket(req, "UNIK_TEAM_REQUEST", auth);
+  const std::vector<uint8_t> bytes =
+      testing::signedPacket(requestOf(0, 0, {{1, params.boot_epoch, 0, 200}}, 1000), "UNIK_TEAM_REQUEST", auth);
   holder.onPacket("UNIK_TEAM_REQUEST", bytes.data(), bytes.size(), 2000000);
   size_t reoffered_bytes = 0, bytes_in_first_10s = 0;
   for (int64_t t = 2000000; t <= 32000000; t += 20000) {  // 30 s
@@ -355,8 +338,9 @@ TEST_F(TeamLinkTest, ReoffersStayWithinTheBandwidthBudget) {
   EXPECT_EQ(s.reoffers_sent, 200u);
   EXPECT_EQ(s.budget_bytes_sent, reoffered_bytes);
   // 10 s at 5 kB/s, one second of burst, one packet of overdraft.
-  EXPECT_LE(bytes_in_first_10s, 5000u * 10 + 5000 + measurementPacketSize(64));
-  EXPECT_GE(bytes_in_first_10s, 5000u * 10 - measurementPacketSize(64));
+  const size_t largest = measurementPacketSize(64, testing::kTestRosterRobots - 1);
+  EXPECT_LE(bytes_in_first_10s, 5000u * 10 + 5000 + largest);
+  EXPECT_GE(bytes_in_first_10s, 5000u * 10 - largest);
 }
 
 TEST_F(TeamLinkTest, CountsFailedPublishes) {
@@ -445,18 +429,6 @@ TEST_F(TeamLinkTest, EvictsTheLeastRecentlyActiveEpochInsteadOfRefusingANewOne) 
   EXPECT_EQ(epochs, (std::set<int64_t>{1, 3, 4, 99}));  // epoch 2 was the least recently active
 }
 
-// A request of robot `robot` (epoch 5) for `ranges`, as the wire carries it.
-unik_lcm::request_t requestOf(int robot, int64_t sender_utime, std::vector<unik_lcm::seq_range_t> ranges) {
-  unik_lcm::request_t req{};
-  req.version = unik_lcm::request_t::VERSION;
-  req.robot_id = static_cast<int16_t>(robot);
-  req.boot_epoch = 5;
-  req.sender_utime = sender_utime;
-  req.ranges = std::move(ranges);
-  req.num_ranges = static_cast<int16_t>(req.ranges.size());
-  return req;
-}
-
 // Finding 3: a replayed duplicate never suppresses the re-offer a teammate asked for.
 TEST_F(TeamLinkTest, AReplayedDuplicateDoesNotSuppressAGenuineReoffer) {
   const auto bytes = testing::signedMeasurement(peerMeasurement(1, 0), auth);
@@ -504,19 +476,7 @@ TEST_F(TeamLinkTest, RequestsAreFairAcrossSources) {
 
 // Finding 3: a source nobody advertises any more is no longer requested.
 TEST_F(TeamLinkTest, SourcesNobodyAdvertisesExpire) {
-  unik_lcm::heartbeat_t hb{};
-  hb.version = unik_lcm::heartbeat_t::VERSION;
-  hb.robot_id = 2;
-  hb.boot_epoch = 5;
-  hb.counter = 0;
-  hb.sender_utime = 1000;
-  hb.num_sources = 1;
-  hb.sources.resize(1);
-  hb.sources[0].robot_id = 1;
-  hb.sources[0].boot_epoch = 77;
-  hb.sources[0].contiguous = 10;
-  hb.sources[0].next = 10;
-  const auto bytes = testing::signedPacket(hb, "UNIK_TEAM_HEARTBEAT", auth);
+  const auto bytes = testing::signedPacket(heartbeatOf(2, 5, 0, 1000, {{1, 77, 10, 10}}), "UNIK_TEAM_HEARTBEAT", auth);
   link.onPacket("UNIK_TEAM_HEARTBEAT", bytes.data(), bytes.size(), 1000);
   CollectingSink soon, later;
   link.tick(2000000, soon);
@@ -535,15 +495,8 @@ TEST_F(TeamLinkTest, AnAdvertisedSourceWithAGapStaysRequested) {
   }
   const int64_t expiry_us = static_cast<int64_t>(TeamLinkParams().source_expiry_s * 1e6);
   for (int64_t k = 1; k <= 4; ++k) {
-    unik_lcm::heartbeat_t hb{};
-    hb.version = unik_lcm::heartbeat_t::VERSION;
-    hb.robot_id = 2;
-    hb.boot_epoch = 5;
-    hb.counter = k;
-    hb.sender_utime = k * expiry_us / 2;
-    hb.sources.push_back({1, 1001, 10, 10});
-    hb.num_sources = 1;
-    const auto bytes = testing::signedPacket(hb, "UNIK_TEAM_HEARTBEAT", auth);
+    const auto bytes =
+        testing::signedPacket(heartbeatOf(2, 5, k, k * expiry_us / 2, {{1, 1001, 10, 10}}), "UNIK_TEAM_HEARTBEAT", auth);
     link.onPacket("UNIK_TEAM_HEARTBEAT", bytes.data(), bytes.size(), k * expiry_us / 2);
   }
   CollectingSink sink;
@@ -848,27 +801,23 @@ TEST_F(TeamLinkTest, AStolenKeyOfRobotTwoCannotGetAMeasurementAcceptedAsRobotOne
   const Authenticator as_itself(testing::testKey(), testing::testMission(), testing::testRoster(),
                                 {{2, testing::testRobotKey(2)}});
 
-  receive(testing::signedMeasurement(peerMeasurement(1, 0), thief));
-  EXPECT_EQ(unauthenticated("bad_signature"), 1u);
+  // This robot (0) checks its receiver MAC: the thief's pairwise key with
+  // robot 0 is not robot 1's. An observer (no pairwise keys) checks the
+  // signature: not robot 1's either.
+  TeamLink observer(testing::linkParams(-1, 3), auth);
+  const auto both = [&](const std::vector<uint8_t>& bytes, const std::string& channel) {
+    receive(bytes, channel);
+    observer.onPacket(channel, bytes.data(), bytes.size(), 10);
+  };
+  both(testing::signedMeasurement(peerMeasurement(1, 0), thief), "UNIK_TEAM_MEAS");
+  EXPECT_EQ(unauthenticated("bad_receiver_mac"), 1u);
   EXPECT_EQ(unauthenticated("bad_mac"), 0u) << "the thief holds the team key: the tag verifies";
   // Heartbeats and requests naming robot 1: refused the same way, not counted as robot 1's.
-  unik_lcm::heartbeat_t hb{};
-  hb.version = unik_lcm::heartbeat_t::VERSION;
-  hb.robot_id = 1;
-  hb.boot_epoch = 1001;
-  hb.counter = 1;
-  hb.sender_utime = 5;
-  receive(testing::signedPacket(hb, "UNIK_TEAM_HEARTBEAT", thief), "UNIK_TEAM_HEARTBEAT");
-  unik_lcm::request_t rq{};
-  rq.version = unik_lcm::request_t::VERSION;
-  rq.robot_id = 1;
-  rq.boot_epoch = 1001;
-  rq.counter = 1;
-  rq.sender_utime = 5;
-  rq.num_ranges = 1;
-  rq.ranges.push_back({0, 1000, 0, 10});
-  receive(testing::signedPacket(rq, "UNIK_TEAM_REQUEST", thief), "UNIK_TEAM_REQUEST");
-  EXPECT_EQ(unauthenticated("bad_signature"), 3u);
+  both(testing::signedPacket(heartbeatOf(1, 1001, 1, 5), "UNIK_TEAM_HEARTBEAT", thief), "UNIK_TEAM_HEARTBEAT");
+  both(testing::signedPacket(requestOf(1, 5, {{0, 1000, 0, 10}}, 1001, 1), "UNIK_TEAM_REQUEST", thief),
+       "UNIK_TEAM_REQUEST");
+  EXPECT_EQ(unauthenticated("bad_receiver_mac"), 3u);
+  EXPECT_EQ(observer.stats().rejected_unauthenticated.at("bad_signature"), 3u);
   TeamMeasurement out;
   EXPECT_FALSE(link.popPeerMeasurement(&out)) << "nothing signed by the wrong robot reaches the estimator";
   const LinkStats s = link.stats();
@@ -928,18 +877,25 @@ TEST(TeamLinkRoster, ALinkWithoutRosterOrOwnKeyIsRefused) {
 
 // A teammate (holding the team key) that changes a signed packet and re-tags
 // it: the tag verifies, the signature does not. Without re-tagging: bad_mac.
+// This robot checks its receiver MAC (it covers the signature too); an
+// observer, without pairwise keys, the signature.
 TEST_F(TeamLinkTest, ATamperedSignatureOrBodyIsRejectedAndCounted) {
   const auto good = testing::signedMeasurement(peerMeasurement(1, 0), auth);
+  const TeamTrailer trailer = testing::trailerOf(good);
   const Authenticator mac_only(testing::testKey(), testing::testMission());
+  TeamLink observer(testing::linkParams(-1, 3), auth);
   auto flipped_signature = good;
-  flipped_signature[good.size() - kTagBytes - 10] ^= 1;
+  flipped_signature[trailer.signature + 10] ^= 1;
   mac_only.sign("UNIK_TEAM_MEAS", flipped_signature.data(), flipped_signature.size());
-  receive(flipped_signature);
   auto changed_y = good;
-  changed_y[good.size() - kSignatureBytes - kTagBytes - 3] ^= 0x10;  // inside the last range
+  changed_y[trailer.signature - 3] ^= 0x10;  // inside the last range
   mac_only.sign("UNIK_TEAM_MEAS", changed_y.data(), changed_y.size());
-  receive(changed_y);
-  EXPECT_EQ(unauthenticated("bad_signature"), 2u);
+  for (const auto& bytes : {flipped_signature, changed_y}) {
+    receive(bytes);
+    observer.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 10);
+  }
+  EXPECT_EQ(unauthenticated("bad_receiver_mac"), 2u);
+  EXPECT_EQ(observer.stats().rejected_unauthenticated.at("bad_signature"), 2u);
   auto untagged = good;
   untagged[good.size() - kTagBytes - 1] ^= 1;
   receive(untagged);
@@ -957,12 +913,14 @@ TEST_F(TeamLinkTest, ACopyOfAHeldMeasurementIsDroppedBeforeItsSignatureIsChecked
   const auto good = testing::signedMeasurement(peerMeasurement(1, 0), auth);
   receive(good);
   auto copy = good;
-  copy[good.size() - kTagBytes - 10] ^= 1;  // a broken signature, re-tagged by a teammate
+  copy[testing::trailerOf(good).signature + 10] ^= 1;  // a broken signature, re-tagged by a teammate
   Authenticator(testing::testKey(), testing::testMission()).sign("UNIK_TEAM_MEAS", copy.data(), copy.size());
   receive(copy);
   receive(good);
   EXPECT_EQ(link.stats().peers.at(1).duplicates, 2u);
   EXPECT_EQ(unauthenticated("bad_signature"), 0u);
+  EXPECT_EQ(unauthenticated("bad_receiver_mac"), 0u);
+  EXPECT_EQ(link.stats().verified_by_receiver_mac + link.stats().verified_by_signature, 1u) << "the original only";
   TeamMeasurement out;
   ASSERT_TRUE(link.popPeerMeasurement(&out));
   EXPECT_EQ(out.packet, good);
@@ -1008,6 +966,90 @@ TEST(TeamLinkRoster, ReoffersCarryTheOriginalSignersSignature) {
   ASSERT_TRUE(r2.popPeerMeasurement(&got));
   EXPECT_EQ(got.measurement.agent_id, 1);
   EXPECT_TRUE(r2.stats().rejectedAll().empty());
+  // Robot 1's entry for robot 2 travelled with the re-offer: robot 2 checked
+  // it, never a signature (robot 0's heartbeats and requests too).
+  EXPECT_GE(r2.stats().verified_by_receiver_mac, 2u);
+  EXPECT_EQ(r2.stats().verified_by_signature, 0u);
+}
+
+// Pairwise keys: robot 2 (holding only its own keys, the team key and the
+// roster) makes a packet that claims to be robot 1's, with a correct receiver
+// MAC for itself (it shares k_12 with robot 1) and its best guess for robot 0
+// (it lacks k_01). Robot 0 rejects it as bad_receiver_mac before anything is
+// decoded or charged to robot 1; an observer, checking the signature, as
+// bad_signature; only robot 2 itself is fooled.
+TEST(TeamLinkPairwise, ATeammateCannotForgeAnotherRobotsPacketForAThirdRobot) {
+  const Scene scene;
+  Rng rng(8);
+  const auto own = [](int robot) {
+    return std::make_unique<Authenticator>(testing::testKey(), testing::testMission(), testing::testRoster(),
+                                           std::map<int, RobotKey>{{robot, testing::testRobotKey(robot)}});
+  };
+  const auto a0 = own(0), a1 = own(1), a2 = own(2);
+  const std::string channel = "UNIK_TEAM_MEAS";
+
+  // Robot 2 builds "robot 1's" measurement: receivers as robot 1 lists them.
+  unik_lcm::measurement_t msg;
+  std::string error;
+  ASSERT_TRUE(toLcm(TeamMeasurement{scene.sense(1, 0, rng), 1001, 5}, &msg, &error)) << error;
+  std::copy(a2->mission().id.begin(), a2->mission().id.end(), std::begin(msg.mission_id));
+  for (int r : a1->receiversOf(1)) msg.receivers.push_back({static_cast<int16_t>(r), {}});
+  msg.num_receivers = static_cast<int16_t>(msg.receivers.size());
+  ASSERT_EQ(msg.num_receivers, testing::kTestRosterRobots - 1);
+  EXPECT_TRUE(a2->receiversOf(1).empty()) << "robot 2 cannot list receivers as robot 1";
+  std::vector<uint8_t> forged(static_cast<size_t>(msg.getEncodedSize()));
+  msg.encode(forged.data(), 0, static_cast<int>(forged.size()));
+  const TeamTrailer trailer = testing::trailerOf(forged);
+  uint8_t* entry_for_0 = forged.data() + trailer.receivers;  // receivers in id order: 0, 2, 3, ...
+  uint8_t* entry_for_2 = entry_for_0 + kReceiverEntryBytes;
+  ASSERT_EQ(readBigEndian(entry_for_2, 2), 2u);
+  // A signature with its own key in robot 1's slot (it can make no other), then the MACs.
+  std::vector<uint8_t> body(forged.begin(), forged.begin() + static_cast<long>(trailer.signature));
+  testing::testRobotKey(2).sign(body.data(), body.size(), forged.data() + trailer.signature);
+  ASSERT_TRUE(a2->receiverMac(channel, forged.data(), forged.size(), 1, 2, entry_for_2 + 2)) << "k_12 is robot 2's";
+  EXPECT_FALSE(a2->receiverMac(channel, forged.data(), forged.size(), 1, 0, entry_for_0 + 2)) << "k_01 is not";
+  // Its best guess for robot 0: the MAC under the key it does share with robot 0.
+  ASSERT_TRUE(a2->receiverMac(channel, forged.data(), forged.size(), 2, 0, entry_for_0 + 2));
+  Authenticator(testing::testKey(), testing::testMission()).sign(channel, forged.data(), forged.size());
+
+  TeamLink r0(testing::linkParams(0, 3), *a0), r2(testing::linkParams(2, 3), *a2), observer(testing::linkParams(-1, 3), *a0);
+  for (TeamLink* link : {&r0, &r2, &observer}) link->onPacket(channel, forged.data(), forged.size(), 10);
+  TeamMeasurement out;
+  EXPECT_FALSE(r0.popPeerMeasurement(&out)) << "robot 0 took robot 2's forgery as robot 1's";
+  EXPECT_EQ(r0.stats().rejected_unauthenticated.at("bad_receiver_mac"), 1u);
+  EXPECT_TRUE(r0.stats().peers.at(1).rejected.empty()) << "nothing is charged to robot 1";
+  EXPECT_EQ(r0.stats().verified_by_signature, 0u) << "a wrong entry is never retried with the signature";
+  EXPECT_FALSE(observer.popPeerMeasurement(&out));
+  EXPECT_EQ(observer.stats().rejected_unauthenticated.at("bad_signature"), 1u);
+  EXPECT_TRUE(r2.popPeerMeasurement(&out)) << "robot 2 fools only itself";
+
+  // Robot 1's genuine packet: robot 0 checks its entry, the observer the signature.
+  const auto genuine = testing::signedMeasurement(TeamMeasurement{scene.sense(1, 0, rng), 1001, 5}, *a1);
+  for (TeamLink* link : {&r0, &observer}) link->onPacket(channel, genuine.data(), genuine.size(), 20);
+  EXPECT_TRUE(r0.popPeerMeasurement(&out));
+  EXPECT_EQ(r0.stats().verified_by_receiver_mac, 1u);
+  EXPECT_TRUE(observer.popPeerMeasurement(&out));
+  EXPECT_EQ(observer.stats().verified_by_signature, 1u);
+  EXPECT_EQ(observer.stats().verified_by_receiver_mac, 0u);
+}
+
+// A packet without an entry for this robot (its sender's roster does not list
+// it, e.g. while a new roster is handed out) is checked by its signature.
+TEST(TeamLinkPairwise, APacketWithoutThisRobotsEntryIsCheckedByItsSignature) {
+  const Scene scene;
+  Rng rng(9);
+  Roster without_0 = testing::testRoster();
+  without_0.keys.erase(0);
+  const Authenticator a1(testing::testKey(), testing::testMission(), without_0, {{1, testing::testRobotKey(1)}});
+  const Authenticator a0(testing::testKey(), testing::testMission(), testing::testRoster(), {{0, testing::testRobotKey(0)}});
+  const auto bytes = testing::signedMeasurement(TeamMeasurement{scene.sense(1, 0, rng), 1001, 5}, a1);
+  EXPECT_EQ(testing::trailerOf(bytes).count, testing::kTestRosterRobots - 2);
+  TeamLink r0(testing::linkParams(0, 3), a0);
+  r0.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 10);
+  TeamMeasurement out;
+  EXPECT_TRUE(r0.popPeerMeasurement(&out));
+  EXPECT_EQ(r0.stats().verified_by_signature, 1u);
+  EXPECT_EQ(r0.stats().verified_by_receiver_mac, 0u);
 }
 
 }  // namespace

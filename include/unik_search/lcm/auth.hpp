@@ -14,11 +14,22 @@
 // mission; a team packet (measurement, heartbeat, request) carries its
 // robot's signature before the tag, and verifies only under the key the
 // roster lists for the robot id it names (signTeamPacket/verifyTeamPacket).
+//
+// Pairwise keys: a robot holding its own secret key derives, once, a key
+// k_ij with every roster member j (X25519 of its secret and j's roster key,
+// hashed with a domain string, the mission id and both robots' ids and
+// roster keys; k_ij == k_ji). Each team packet carries, after the
+// signature, one 16-byte MAC per roster member other than its sender, each
+// under k_sender,member; a receiver that finds its own entry checks it
+// (about a microsecond) instead of the Ed25519 signature (about 60 us).
+// Nobody but i and j can compute k_ij: robot j cannot make robot i's entry
+// for robot k. docs/security.md has the threat model.
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "unik_search/lcm/packet.hpp"
@@ -121,6 +132,14 @@ class RobotKey {
   const PublicKey& publicKey() const { return public_; }
   // Ed25519 signature of `message` into out[0, kSignatureBytes).
   void sign(const uint8_t* message, size_t size, uint8_t* out) const;
+  // The pairwise key of this robot (id `me`) and robot `other` with roster
+  // key other_public, for a mission: BLAKE2b-256 keyed with the X25519
+  // shared secret of the two (Ed25519 keys converted to Curve25519) over a
+  // domain string, the mission id and both (id, roster key) in id order, so
+  // k(me, other) == k(other, me). False when other_public is not a usable
+  // key (not a curve point, or a low-order one).
+  bool pairKey(int me, int other, const PublicKey& other_public, const uint8_t* mission_id, size_t mission_bytes,
+               std::array<uint8_t, 32>* out) const;
 
  private:
   std::array<uint8_t, 64> secret_{};  // libsodium's secret key: seed || public key
@@ -151,6 +170,10 @@ struct Roster {
                        const Mission& mission, std::string* error);
 };
 
+// What a verifyTeamPacket failure with `reason` means, for messages ("the
+// tag does not verify with this mission's key", ...).
+std::string senderCheckFailure(RejectReason reason);
+
 class Authenticator {
  public:
   // Derives the mission key: BLAKE2b-256 keyed with the team key over a
@@ -162,9 +185,12 @@ class Authenticator {
   // (a robot: its own one; by robot id). Throws std::invalid_argument when
   // the roster is of another mission or a key is not the roster's key of
   // its robot (naming it).
+  // Derives the pairwise keys of every own key with every other roster
+  // member; also throws when the roster lists more than kMaxReceivers + 1
+  // robots (a packet carries at most kMaxReceivers receiver MACs).
   Authenticator(const TeamKey& team_key, const Mission& mission, const Roster& roster,
                 const std::map<int, RobotKey>& own_keys);
-  ~Authenticator();  // wipes the mission key
+  ~Authenticator();  // wipes the mission key and the pairwise keys
   Authenticator(const Authenticator&) = delete;
   Authenticator& operator=(const Authenticator&) = delete;
 
@@ -177,30 +203,57 @@ class Authenticator {
   // Constant-time check of the tag in the last kTagBytes of data.
   bool verify(const std::string& channel, const uint8_t* data, size_t size) const;
 
-  // A team packet (robot id at kRobotIdOffset, then ... signature, tag):
-  // signs it with the key of the robot it names, then tags it. Throws
-  // std::invalid_argument when this process holds no key of that robot.
+  // How a team packet's sender was checked.
+  enum class SenderCheck { kReceiverMac, kSignature };
+
+  // The robots a team packet of `sender` carries receiver MACs for, in id
+  // order: every roster member but the sender with a valid public key
+  // (empty without a roster). The encoder lists them in receivers[].
+  std::vector<int> receiversOf(int sender) const;
+  // The receiver MAC of `receiver` in a team packet of `sender` (ids as the
+  // packet names them; size checked): BLAKE2b-128 keyed with k_sender,receiver
+  // over both ids and a digest of the packet before its receiver MACs.
+  // False (out untouched) when this process holds no secret key of either robot.
+  bool receiverMac(const std::string& channel, const uint8_t* data, size_t size, int sender, int receiver,
+                   uint8_t out[kReceiverMacBytes]) const;
+
+  // A team packet (robot id at kRobotIdOffset, num_receivers at
+  // kReceiverCountOffset, ... signature, receiver MACs, tag; the receivers'
+  // ids filled in): signs it with the key of the robot it names, writes
+  // every receiver's MAC, then tags it. Throws std::invalid_argument when
+  // this process holds no key of that robot, or a listed receiver has no
+  // pairwise key with it.
   void signTeamPacket(const std::string& channel, uint8_t* data, size_t size) const;
-  // The cheap tag first (kBadMac: outsiders), then the Ed25519 signature
-  // under the roster's key of the robot the packet names (kNotInRoster: no
-  // key listed, e.g. revoked; kBadSignature: another signer or tampered).
-  // Reads nothing of the packet but the robot id; size must be checked.
-  bool verifyTeamPacket(const std::string& channel, const uint8_t* data, size_t size,
-                        RejectReason* reason) const;
-  // The second half of verifyTeamPacket alone (the tag already verified).
+  // The cheap tag first (kBadMac: outsiders), then verifySender.
+  // Reads nothing of the packet but the robot id and the trailer; size must be checked.
+  bool verifyTeamPacket(const std::string& channel, const uint8_t* data, size_t size, RejectReason* reason,
+                        int receiver = -1) const;
+  // The second half of verifyTeamPacket alone (the tag already verified),
+  // as robot `receiver` (-1: none, e.g. an observer): when this process
+  // holds receiver's secret key and the packet has an entry for receiver,
+  // that entry alone decides (kBadReceiverMac when it does not verify: the
+  // signature is not tried); otherwise the Ed25519 signature under the
+  // roster's key of the robot the packet names (kNotInRoster; kBadSignature).
+  bool verifySender(const std::string& channel, const uint8_t* data, size_t size, int receiver,
+                    RejectReason* reason, SenderCheck* how = nullptr) const;
+  // The signature check of verifySender alone.
   bool verifySignature(const std::string& channel, const uint8_t* data, size_t size,
                        RejectReason* reason) const;
 
  private:
   void mac(const std::string& channel, const uint8_t* data, size_t size, uint8_t* out) const;
   // What a robot signs: domain, mission id, channel, the bytes before the signature.
-  void signedMessage(const std::string& channel, const uint8_t* data, size_t size,
+  void signedMessage(const std::string& channel, const uint8_t* data, size_t signature_offset,
                      std::vector<uint8_t>* out) const;
+  // The pairwise key of robots a and b when this process holds the secret key of either; null otherwise.
+  const std::array<uint8_t, 32>* pairKey(int a, int b) const;
   Mission mission_;
   std::array<uint8_t, TeamKey::kBytes> mission_key_{};
   bool has_roster_ = false;
   Roster roster_;
   std::map<int, RobotKey> own_keys_;
+  // k_ij by (own robot, other roster member).
+  std::map<std::pair<int, int>, std::array<uint8_t, 32>> pair_keys_;
 };
 
 }  // namespace team

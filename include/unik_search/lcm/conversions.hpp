@@ -13,6 +13,7 @@ namespace unik_lcm {
 class measurement_t;
 class estimator_config_t;
 class heartbeat_t;
+class request_t;
 }  // namespace unik_lcm
 
 namespace unik {
@@ -42,13 +43,20 @@ bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string*
 // Content is checked by validateMeasurement afterwards.
 bool fromLcm(const unik_lcm::measurement_t& in, TeamMeasurement* out, std::string* error);
 
-// Encodes and signs with `auth` (the robot's signature, then the tag),
-// under its mission (mission id, signature and tag left zero when auth is
-// null). Fails when auth holds no secret key of the measurement's robot.
+// Encodes and signs with `auth` (the robot's signature, the receiver MACs,
+// then the tag), under its mission (mission id, signature and tag left zero
+// and no receiver MACs when auth is null). Fails when auth holds no secret
+// key of the measurement's robot.
 bool encodeMeasurement(const TeamMeasurement& in, const std::string& channel,
                        const Authenticator* auth, std::vector<uint8_t>* bytes, std::string* error);
 
-// What a robot says of itself in its heartbeats (heartbeat_t version 3).
+// Lists in msg->receivers the robots auth.receiversOf(msg->robot_id) names
+// (MACs zero: signTeamPacket writes them) and sets num_receivers.
+void setReceivers(const Authenticator& auth, unik_lcm::measurement_t* msg);
+void setReceivers(const Authenticator& auth, unik_lcm::heartbeat_t* msg);
+void setReceivers(const Authenticator& auth, unik_lcm::request_t* msg);
+
+// What a robot says of itself in its heartbeats (heartbeat_t, since version 3).
 struct RobotStatus {
   bool pose_valid = false;  // false: x, y, yaw unknown (sent as 0)
   double x = 0.0;           // [m] map frame

@@ -93,14 +93,15 @@ class DurableLogWriter {
   // key it must be this robot's own (signed with its robot key).
   bool append(const TeamMeasurement& m, int64_t now_us, std::string* error);
   // Appends a teammate's measurement as the very packet its robot signed
-  // (with a key: verified first), so the log and re-offers keep the
-  // original signature.
+  // (with a key: verified first, by this robot's receiver MAC in it when the
+  // Authenticator holds this robot's key), so the log and re-offers keep the
+  // original signature and receiver MACs.
   bool appendSigned(const std::vector<uint8_t>& packet, int64_t now_us, std::string* error);
   const std::string& path() const { return path_; }
 
  private:
   DurableLogWriter(std::string path, _lcm_eventlog_t* log, std::string channel,
-                   const Authenticator* auth, bool sync);
+                   const Authenticator* auth, bool sync, int robot_id);
   // Creates a new log at `path` holding the config event (and `packets`).
   static std::unique_ptr<DurableLogWriter> create(const std::string& path, const EstimatorConfig& config,
                                                   const Authenticator* auth, bool sync,
@@ -117,6 +118,7 @@ class DurableLogWriter {
   std::string channel_;
   const Authenticator* auth_;
   bool sync_;
+  int robot_id_;  // the log's robot: teammates' packets are checked by its receiver MAC when auth holds its key
   int64_t chain_index_ = 0;
   std::array<uint8_t, kChainHashBytes> chain_hash_{};
 };

@@ -46,6 +46,7 @@ enum class RejectReason {
   kOperatorRelayed, // an operator observation in a teammate's measurement (never shared)
   kNotInRoster,     // the robot id it names has no public key in the mission's roster
   kBadSignature,    // its signature does not verify under that robot's key (another signer, tampered)
+  kBadReceiverMac,  // this receiver's entry does not verify under its pairwise key with the robot named
 };
 const char* toString(RejectReason reason);
 
@@ -53,23 +54,58 @@ const char* toString(RejectReason reason);
 size_t minPacketSize(PacketKind kind);
 size_t maxPacketSize(PacketKind kind);
 
-// Encoded size of a measurement with `rows` rows [bytes].
-constexpr size_t measurementPacketSize(int rows) { return 154 + 20 * static_cast<size_t>(rows); }
+// Big-endian (LCM's byte order) unsigned value of the `bytes` bytes at p, bytes in [1, 8].
+inline uint64_t readBigEndian(const uint8_t* p, int bytes) {
+  uint64_t value = 0;
+  for (int i = 0; i < bytes; ++i) value = (value << 8) | p[i];
+  return value;
+}
+
 // Bytes of the authentication tag, the last field of every signed type.
 constexpr size_t kTagBytes = 32;
 // Bytes of the robot's Ed25519 signature, right before the tag in the team
 // types (measurement, heartbeat, request; not the log config).
 constexpr size_t kSignatureBytes = 64;
+// Offset [bytes] of mission_id in every team type and the config: after the
+// 8-byte fingerprint and the 1-byte version.
+constexpr size_t kMissionIdOffset = 9;
 // Offset [bytes] of robot_id (int16) in the team types and the config:
 // after the fingerprint (8), the version (1) and the mission id (16).
 constexpr size_t kRobotIdOffset = 25;
 // Offsets [bytes] of boot_epoch and sequence (int64) in a measurement.
 constexpr size_t kMeasurementEpochOffset = 27;
 constexpr size_t kMeasurementSequenceOffset = 35;
+// Offset [bytes] of num_receivers (int16) in every team type: after robot_id,
+// boot_epoch, sequence/counter and sender_utime.
+constexpr size_t kReceiverCountOffset = 51;
+// One receiver_mac_t entry: robot id (2) and a MAC of kReceiverMacBytes.
+constexpr size_t kReceiverMacBytes = 16;
+constexpr size_t kReceiverEntryBytes = 2 + kReceiverMacBytes;
+// The most entries a team packet carries (receiver_mac_t.MAX_PER_PACKET).
+constexpr int kMaxReceivers = 63;
+// The fewest bytes a team packet has: header through num_receivers, signature, tag.
+constexpr size_t kMinTeamPacketBytes = kReceiverCountOffset + 2 + kSignatureBytes + kTagBytes;
 
-// Offset [bytes] of mission_id in every team type and the config: after the
-// 8-byte fingerprint and the 1-byte version.
-constexpr size_t kMissionIdOffset = 9;
+// The robot id a team packet (or the config) names, at kRobotIdOffset.
+inline int packetRobotId(const uint8_t* data) {
+  return static_cast<int16_t>(static_cast<uint16_t>(readBigEndian(data + kRobotIdOffset, 2)));
+}
+
+// Where the robot's signature and the receiver MACs of a team packet lie.
+struct TeamTrailer {
+  size_t signature = 0;  // offset [bytes] of signature[64]
+  size_t receivers = 0;  // offset [bytes] of the first receiver_mac_t entry (right after the signature)
+  int count = 0;         // entries (num_receivers)
+};
+// Reads num_receivers; false when it is outside [0, kMaxReceivers] or the
+// size cannot hold the header, the signature, that many entries and the tag.
+bool teamTrailer(const uint8_t* data, size_t size, TeamTrailer* out);
+
+// Encoded size of a measurement with `rows` rows and `receivers` receiver
+// MACs (the roster's robots but its sender) [bytes].
+constexpr size_t measurementPacketSize(int rows, int receivers) {
+  return 156 + 20 * static_cast<size_t>(rows) + kReceiverEntryBytes * static_cast<size_t>(receivers);
+}
 
 // True when `data` is a well-formed encoding of `kind`: the size lies in the
 // type's bounds, the fingerprint matches and every length field is in its

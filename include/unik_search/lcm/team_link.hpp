@@ -120,6 +120,11 @@ struct LinkStats {
   uint64_t budget_bytes_sent = 0;  // [bytes] requests and re-offers
   uint64_t stored = 0;
   uint64_t epochs_evicted = 0;      // idle sources dropped to make room for a new epoch
+  // Team packets whose sender was checked by this robot's receiver MAC (the
+  // fast path) or by the sender's Ed25519 signature (no entry for this robot,
+  // or an observer); copies of held measurements are in neither.
+  uint64_t verified_by_receiver_mac = 0;
+  uint64_t verified_by_signature = 0;
   uint64_t operator_accepted = 0;    // operator commands accepted (each once)
   uint64_t operator_duplicates = 0;  // further copies of accepted ones (re-sends), dropped
   uint64_t operator_resent = 0;      // commands re-sent to teammates that lacked them
@@ -245,6 +250,9 @@ class TeamLink {
   void handleOperator(const uint8_t* data, size_t size, int64_t now_us);
   // Queues held commands newer than a teammate's operator_sequence (under mutex_).
   void queueOperatorResends(int64_t peer_sequence, int64_t now_us);
+  // Sources a heartbeat (ranges a request) lists at most: max_entries less
+  // one per receiver MAC, at least 1, so the packet stays one datagram.
+  size_t maxListed(int max_entries) const;
   std::vector<uint8_t> makeHeartbeat(int64_t now_us);
   std::vector<uint8_t> makeRequest(int64_t now_us);
   template <typename T>

@@ -393,6 +393,8 @@ void LcmBridgeNode::diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& st
   status.add("heartbeats sent", s.heartbeats_sent);
   status.add("requests sent", s.requests_sent);
   status.add("re-offers sent", s.reoffers_sent);
+  status.add("senders checked by receiver MAC", s.verified_by_receiver_mac);
+  status.add("senders checked by signature", s.verified_by_signature);
   status.add("budget bytes sent", s.budget_bytes_sent);
   status.add("measurements stored", s.stored);
   status.add("handed to the estimator", handed_over_.load());
@@ -509,6 +511,8 @@ std::string LcmBridgeNode::statsJson() const {
          ", \"heartbeats_sent\": " + std::to_string(s.heartbeats_sent) +
          ", \"requests_sent\": " + std::to_string(s.requests_sent) +
          ", \"reoffers_sent\": " + std::to_string(s.reoffers_sent) +
+         ", \"verified_by_receiver_mac\": " + std::to_string(s.verified_by_receiver_mac) +
+         ", \"verified_by_signature\": " + std::to_string(s.verified_by_signature) +
          ", \"budget_bytes_sent\": " + std::to_string(s.budget_bytes_sent) +
          ", \"handed_to_estimator\": " + std::to_string(handed_over_.load()) +
          ", \"handed_over_again\": " + std::to_string(handed_again_.load()) +

@@ -259,6 +259,8 @@ int agent(int argc, char** argv) {
       ", \"duplicates_dropped\": " + std::to_string(stats.duplicates()) +
       ", \"own_echoes\": " + std::to_string(stats.own_echoes) +
       ", \"reoffers_sent\": " + std::to_string(stats.reoffers_sent) +
+      ", \"verified_by_receiver_mac\": " + std::to_string(stats.verified_by_receiver_mac) +
+      ", \"verified_by_signature\": " + std::to_string(stats.verified_by_signature) +
       ", \"requests_sent\": " + std::to_string(stats.requests_sent) +
       ", \"publish_failed\": " + std::to_string(stats.publish_failed) +
       ", \"rejected\": " + unik::team::countsJson(stats.rejectedAll()) + "}\n";
@@ -308,8 +310,8 @@ class Flooder {
       }
       case 3: {  // absurd (negative) row count with the right fingerprint
         std::vector<uint8_t> b = encode(m, meas, &forged_);
-        b[56] = 0xff;  // num_rows after the 56-byte header
-        b[57] = 0xfe;
+        b[58] = 0xff;  // num_rows after the 58-byte header
+        b[59] = 0xfe;
         return {meas, b};
       }
       case 4: m.y[0] = std::nan(""); return {meas, encode(m, meas, &forged_)};
@@ -356,6 +358,7 @@ class Flooder {
     m.cells = {1, 2, 3};
     m.y = {1.0, 1.0, 1.0};  // "targets everywhere": would change any belief
     m.ranges = {1.0, 2.0, 3.0};
+    m.num_receivers = 0;  // an outsider knows no pairwise key
     std::fill(std::begin(m.signature), std::end(m.signature), 0);
     std::fill(std::begin(m.tag), std::end(m.tag), 0);
     return m;

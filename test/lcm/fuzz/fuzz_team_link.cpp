@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <set>
+#include <stdexcept>
 #include <tuple>
 
 #include <unik_lcm/heartbeat_t.hpp>
@@ -65,13 +66,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (sign && bytes.size() >= kTagBytes + kMissionIdOffset + Mission::kIdBytes) {
       std::copy(auth.mission().id.begin(), auth.mission().id.end(), bytes.begin() + kMissionIdOffset);
     }
-    const bool team_packet = bytes.size() >= kRobotIdOffset + 2 + kSignatureBytes + kTagBytes;
-    const int robot = team_packet ? static_cast<int16_t>((bytes[kRobotIdOffset] << 8) | bytes[kRobotIdOffset + 1]) : -1;
-    if (sign && team_packet && auth.canSignAs(robot)) {
-      auth.signTeamPacket(channel, bytes.data(), bytes.size());
-    } else if (sign && bytes.size() >= kTagBytes) {
-      auth.sign(channel, bytes.data(), bytes.size());
+    TeamTrailer trailer;
+    const bool team_packet = teamTrailer(bytes.data(), bytes.size(), &trailer);
+    bool signed_as_robot = false;
+    if (sign && team_packet && auth.canSignAs(packetRobotId(bytes.data()))) {
+      try {
+        auth.signTeamPacket(channel, bytes.data(), bytes.size());
+        signed_as_robot = true;
+      } catch (const std::invalid_argument&) {
+        // It lists a receiver the robot has no pairwise key with: tag only.
+      }
     }
+    if (sign && !signed_as_robot && bytes.size() >= kTagBytes) auth.sign(channel, bytes.data(), bytes.size());
 
     RejectReason reason;
     for (PacketKind kind : {PacketKind::kMeasurement, PacketKind::kHeartbeat, PacketKind::kRequest,

@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   const SimulatedSensor sensor(world, model);
   const ActionSet actions(params.grid, model.fov);
   Rng rng(1);
+  // Packets list their receivers (receiver MACs), as robots send them.
+  const Authenticator auth(fuzz::fuzzKey(), fuzz::fuzzMission(), fuzz::fuzzRoster(), fuzz::fuzzRobotKeys());
   std::vector<std::vector<uint8_t>> measurements;
   for (int i = 0; i < 6; ++i) {
     const int id = actions.feasibleIds()[rng.uniformInt(actions.feasibleIds().size())];
@@ -49,7 +51,7 @@ int main(int argc, char** argv) {
                        1001 + i % 3, 5};
     std::vector<uint8_t> bytes;
     std::string error;
-    if (!encodeMeasurement(tm, params.measurementChannel(), nullptr, &bytes, &error)) {
+    if (!encodeMeasurement(tm, params.measurementChannel(), &auth, &bytes, &error)) {
       std::cerr << error << "\n";
       return 1;
     }
@@ -64,6 +66,7 @@ int main(int argc, char** argv) {
   hb.sources.resize(2);
   hb.sources[0] = {1, 1001, 2, 5};
   hb.sources[1] = {3, 1003, 0, 9};
+  setReceivers(auth, &hb);
   unik_lcm::request_t rq{};
   rq.version = unik_lcm::request_t::VERSION;
   rq.robot_id = 3;
@@ -72,6 +75,7 @@ int main(int argc, char** argv) {
   rq.num_ranges = 1;
   rq.ranges.resize(1);
   rq.ranges[0] = {1, 1001, 0, 4};
+  setReceivers(auth, &rq);
 
   // Operator commands stamped at the harness's clock (1 us, then 0.4 s per
   // record), so that they pass the staleness check: no-go, pause, reject.
