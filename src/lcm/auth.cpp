@@ -654,30 +654,44 @@ std::vector<int> Authenticator::receiversOf(int sender) const {
   return out;
 }
 
+namespace {
+// D: BLAKE2b-256 of the domain, the mission id, the channel and every byte
+// before the receiver MACs (the signature included).
+void receiverDigest(const std::string& channel, const uint8_t* mission_id, size_t mission_bytes,
+                    const uint8_t* data, size_t receivers_offset, uint8_t digest[crypto_generichash_BYTES]) {
+  crypto_generichash_state state;
+  crypto_generichash_init(&state, nullptr, 0, crypto_generichash_BYTES);
+  crypto_generichash_update(&state, reinterpret_cast<const unsigned char*>(kReceiverMacDomain),
+                            sizeof kReceiverMacDomain);  // with its NUL
+  crypto_generichash_update(&state, mission_id, mission_bytes);
+  crypto_generichash_update(&state, reinterpret_cast<const unsigned char*>(channel.c_str()), channel.size() + 1);
+  crypto_generichash_update(&state, data, receivers_offset);
+  crypto_generichash_final(&state, digest, crypto_generichash_BYTES);
+}
+
+// One entry: BLAKE2b-128 keyed with the pairwise key over both ids and D.
+void macOfDigest(const std::array<uint8_t, 32>& key, int sender, int receiver,
+                 const uint8_t digest[crypto_generichash_BYTES], uint8_t out[kReceiverMacBytes]) {
+  const uint8_t ids[4] = {static_cast<uint8_t>(static_cast<uint16_t>(sender) >> 8), static_cast<uint8_t>(sender),
+                          static_cast<uint8_t>(static_cast<uint16_t>(receiver) >> 8),
+                          static_cast<uint8_t>(receiver)};
+  crypto_generichash_state state;
+  crypto_generichash_init(&state, key.data(), key.size(), kReceiverMacBytes);
+  crypto_generichash_update(&state, ids, sizeof ids);
+  crypto_generichash_update(&state, digest, crypto_generichash_BYTES);
+  crypto_generichash_final(&state, out, kReceiverMacBytes);
+  sodium_memzero(&state, sizeof state);
+}
+}  // namespace
+
 bool Authenticator::receiverMac(const std::string& channel, const uint8_t* data, size_t size, int sender,
                                 int receiver, uint8_t out[kReceiverMacBytes]) const {
   const std::array<uint8_t, 32>* key = pairKey(sender, receiver);
   TeamTrailer trailer;
   if (!key || sender == receiver || !teamTrailer(data, size, &trailer)) return false;
-  // Hash once, then a short MAC per receiver: a sender with 15 teammates
-  // hashes its packet once, not 15 times.
   uint8_t digest[crypto_generichash_BYTES];
-  crypto_generichash_state state;
-  crypto_generichash_init(&state, nullptr, 0, sizeof digest);
-  crypto_generichash_update(&state, reinterpret_cast<const unsigned char*>(kReceiverMacDomain),
-                            sizeof kReceiverMacDomain);  // with its NUL
-  crypto_generichash_update(&state, mission_.id.data(), mission_.id.size());
-  crypto_generichash_update(&state, reinterpret_cast<const unsigned char*>(channel.c_str()), channel.size() + 1);
-  crypto_generichash_update(&state, data, trailer.receivers);
-  crypto_generichash_final(&state, digest, sizeof digest);
-  const uint8_t ids[4] = {static_cast<uint8_t>(static_cast<uint16_t>(sender) >> 8),
-                          static_cast<uint8_t>(sender), static_cast<uint8_t>(static_cast<uint16_t>(receiver) >> 8),
-                          static_cast<uint8_t>(receiver)};
-  crypto_generichash_init(&state, key->data(), key->size(), kReceiverMacBytes);
-  crypto_generichash_update(&state, ids, sizeof ids);
-  crypto_generichash_update(&state, digest, sizeof digest);
-  crypto_generichash_final(&state, out, kReceiverMacBytes);
-  sodium_memzero(&state, sizeof state);
+  receiverDigest(channel, mission_.id.data(), mission_.id.size(), data, trailer.receivers, digest);
+  macOfDigest(*key, sender, receiver, digest, out);
   return true;
 }
 
@@ -694,13 +708,19 @@ void Authenticator::signTeamPacket(const std::string& channel, uint8_t* data, si
   std::vector<uint8_t> message;
   signedMessage(channel, data, trailer.signature, &message);
   key->second.sign(message.data(), message.size(), data + trailer.signature);
+  // Hash once, then a short MAC per receiver: a sender with 15 teammates
+  // hashes its packet once, not 15 times.
+  uint8_t digest[crypto_generichash_BYTES];
+  receiverDigest(channel, mission_.id.data(), mission_.id.size(), data, trailer.receivers, digest);
   for (int i = 0; i < trailer.count; ++i) {
     uint8_t* entry = data + trailer.receivers + kReceiverEntryBytes * static_cast<size_t>(i);
     const int receiver = static_cast<int16_t>(static_cast<uint16_t>(readBigEndian(entry, 2)));
-    if (!receiverMac(channel, data, size, robot, receiver, entry + 2)) {
+    const std::array<uint8_t, 32>* pair = receiver != robot ? pairKey(robot, receiver) : nullptr;
+    if (!pair) {
       throw std::invalid_argument("cannot write robot " + std::to_string(robot) + "'s receiver MAC for robot " +
                                   std::to_string(receiver) + ": no pairwise key of the two (not in the roster?)");
     }
+    macOfDigest(*pair, robot, receiver, digest, entry + 2);
   }
   sign(channel, data, size);
 }

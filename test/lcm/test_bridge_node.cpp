@@ -96,7 +96,7 @@ void writeTeamLog(const std::string& path, const TeamKey& key, const Authenticat
   write("UNIK_TEAM_MEAS", std::vector<uint8_t>(50, 0xab));  // garbage
   // Issue 14, finding 7: a thief with a teammate's (robot 2's) stolen key and
   // the team key signs a measurement as robot 1: the tag verifies, robot 1's
-  // signature does not.
+  // receiver MAC for this robot (pairwise key k_01) does not.
   Roster forged = util::testRoster(auth.mission());
   forged.keys[1] = util::testRobotKey(2).publicKey();
   forged.keys[2] = util::testRobotKey(2, 99).publicKey();
@@ -288,7 +288,9 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
       << link.values.at("LCM");
   EXPECT_NE(link.values.at("LCM").find("liblcm"), std::string::npos) << "the library file loaded";
   EXPECT_EQ(link.number("rejected unauthenticated bad_mac"), 1);
-  EXPECT_EQ(link.number("rejected unauthenticated bad_signature"), 1);
+  EXPECT_EQ(link.number("rejected unauthenticated bad_receiver_mac"), 1);
+  EXPECT_GE(link.number("senders checked by receiver MAC"), kPeerMeasurements);
+  EXPECT_EQ(link.number("senders checked by signature"), 0);
   EXPECT_EQ(link.number("rejected unauthenticated too_short"), 1);
   EXPECT_EQ(link.number("rejected unauthenticated wrong_mission"), 2);
   EXPECT_EQ(link.number("rejected outside the team unknown_robot"), 1);

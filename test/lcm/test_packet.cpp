@@ -177,6 +177,15 @@ TEST(LcmPacket, RejectsEachMalformationWithItsReason) {
   EXPECT_THROW(decoded.decode(negative.data(), 0, static_cast<int>(negative.size())), std::length_error);
 }
 
+// What checkPacket says of `size` zero bytes under `fingerprint` (an older wire format's).
+RejectReason checkWithFingerprint(PacketKind kind, int64_t fingerprint, size_t size, std::string* detail) {
+  std::vector<uint8_t> bytes(size, 0);
+  for (int i = 0; i < 8; ++i) bytes[i] = static_cast<uint8_t>(static_cast<uint64_t>(fingerprint) >> (56 - 8 * i));
+  RejectReason reason = RejectReason::kDecodeFailed;
+  EXPECT_FALSE(checkPacket(kind, bytes.data(), bytes.size(), &reason, detail));
+  return reason;
+}
+
 // Wire format change (version 2 adds mission_id): a version 1 packet, of
 // any size, is refused by its fingerprint as old_format, not misread.
 TEST(LcmPacket, RefusesVersionOnePacketsAsOldFormat) {
@@ -188,12 +197,9 @@ TEST(LcmPacket, RefusesVersionOnePacketsAsOldFormat) {
                {PacketKind::kHeartbeat, 2913392742639398467, 69},
                {PacketKind::kRequest, 4374324068070705063, 69 + 18}};
   for (const auto& c : cases) {
-    std::vector<uint8_t> v1(c.v1_size, 0);
-    for (int i = 0; i < 8; ++i) v1[i] = static_cast<uint8_t>(static_cast<uint64_t>(c.v1_fingerprint) >> (56 - 8 * i));
-    RejectReason reason;
     std::string detail;
-    EXPECT_FALSE(checkPacket(c.kind, v1.data(), v1.size(), &reason, &detail));
-    EXPECT_EQ(reason, RejectReason::kOldFormat) << toString(c.kind);
+    EXPECT_EQ(checkWithFingerprint(c.kind, c.v1_fingerprint, c.v1_size, &detail), RejectReason::kOldFormat)
+        << toString(c.kind);
     EXPECT_NE(detail.find("version 1"), std::string::npos) << detail;
   }
 }
@@ -211,12 +217,9 @@ TEST(LcmPacket, RefusesPacketsWithoutReceiverMacsAsOldFormat) {
                {PacketKind::kHeartbeat, 5025301725106237357, 187, "version 3"},
                {PacketKind::kRequest, -5091606276058845483, 149 + 18, "version 2"}};
   for (const auto& c : cases) {
-    std::vector<uint8_t> old(c.size, 0);
-    for (int i = 0; i < 8; ++i) old[i] = static_cast<uint8_t>(static_cast<uint64_t>(c.fingerprint) >> (56 - 8 * i));
-    RejectReason reason;
     std::string detail;
-    EXPECT_FALSE(checkPacket(c.kind, old.data(), old.size(), &reason, &detail));
-    EXPECT_EQ(reason, RejectReason::kOldFormat) << toString(c.kind);
+    EXPECT_EQ(checkWithFingerprint(c.kind, c.fingerprint, c.size, &detail), RejectReason::kOldFormat)
+        << toString(c.kind);
     EXPECT_NE(detail.find(std::string(c.old_version) + " (no receiver MACs)"), std::string::npos) << detail;
   }
   EXPECT_EQ(unik_lcm::measurement_t::VERSION, 3);
@@ -230,12 +233,9 @@ TEST(LcmPacket, RefusesVersionTwoHeartbeatsAsOldFormat) {
   const int64_t v2_fingerprint = -796550959194421765;
   ASSERT_NE(v2_fingerprint, unik_lcm::heartbeat_t::getHash());
   for (size_t sources : {0, 3}) {
-    std::vector<uint8_t> v2(85 + 18 * sources, 0);
-    for (int i = 0; i < 8; ++i) v2[i] = static_cast<uint8_t>(static_cast<uint64_t>(v2_fingerprint) >> (56 - 8 * i));
-    RejectReason reason;
     std::string detail;
-    EXPECT_FALSE(checkPacket(PacketKind::kHeartbeat, v2.data(), v2.size(), &reason, &detail));
-    EXPECT_EQ(reason, RejectReason::kOldFormat);
+    EXPECT_EQ(checkWithFingerprint(PacketKind::kHeartbeat, v2_fingerprint, 85 + 18 * sources, &detail),
+              RejectReason::kOldFormat);
     EXPECT_NE(detail.find("version 2"), std::string::npos) << detail;
     EXPECT_NE(detail.find("version 4"), std::string::npos) << detail;
   }
