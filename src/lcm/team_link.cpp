@@ -708,9 +708,10 @@ std::vector<uint8_t> TeamLink::makeRequest(int64_t now_us) {
     if (now_us - source.last_active_us > expiry_us) continue;  // nobody advertises it any more
     wanting.push_back(&entry);
   }
+  const size_t max_ranges = maxListed(unik_lcm::request_t::MAX_RANGES);
   for (size_t i = 0; i < wanting.size(); ++i) {
     const auto& [key, source] = *wanting[(request_rotation_ + i) % wanting.size()];
-    const size_t room = std::min<size_t>(maxListed(unik_lcm::request_t::MAX_RANGES) - msg.ranges.size(),
+    const size_t room = std::min<size_t>(max_ranges - msg.ranges.size(),
                                          static_cast<size_t>(params_.request_ranges_per_source));
     if (room == 0) break;
     for (const auto& [first, count] :

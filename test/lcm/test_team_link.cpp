@@ -1052,6 +1052,25 @@ TEST(TeamLinkPairwise, APacketWithoutThisRobotsEntryIsCheckedByItsSignature) {
   EXPECT_EQ(r0.stats().verified_by_receiver_mac, 0u);
 }
 
+// Receiver MACs take the room of heartbeat sources: with 7 teammates' MACs
+// a heartbeat lists at most 64 - 7 sources and stays one datagram (1,341
+// bytes at most), whatever it holds.
+TEST_F(TeamLinkTest, AHeartbeatListsOneSourceFewerPerReceiverMac) {
+  for (int epoch = 1; epoch <= 40; ++epoch) {
+    for (int robot : {1, 2}) receive(testing::signedMeasurement(TeamMeasurement{scene.sense(robot, 0, rng), epoch, 5}, auth));
+  }
+  ASSERT_EQ(link.sources().size(), 80u);
+  CollectingSink sink;
+  link.tick(100, sink);
+  ASSERT_EQ(sink.packets.size(), 1u);
+  const auto& bytes = sink.packets[0].second;
+  unik_lcm::heartbeat_t hb;
+  ASSERT_EQ(hb.decode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+  EXPECT_EQ(hb.num_receivers, testing::kTestRosterRobots - 1);
+  EXPECT_EQ(hb.num_sources, unik_lcm::heartbeat_t::MAX_SOURCES - (testing::kTestRosterRobots - 1));
+  EXPECT_LE(bytes.size(), 1341u);
+}
+
 }  // namespace
 }  // namespace team
 }  // namespace unik
