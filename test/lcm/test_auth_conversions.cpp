@@ -389,6 +389,23 @@ TEST(Authenticator, ReceiverMacsVerifyUnderThePairwiseKeyOfSenderAndReceiver) {
   EXPECT_THROW(a3->signTeamPacket("UNIK_TEAM_MEAS", stranger.data(), stranger.size()), std::invalid_argument);
 }
 
+// A packet carries at most 63 receiver MACs: a robot refuses a roster of
+// more than 64 robots (naming the limit); a verifier without robot keys
+// (unik_replay) takes any roster.
+TEST(Authenticator, ARobotRefusesARosterLargerThanAPacketsReceiverMacs) {
+  Roster big = testing::testRoster();
+  for (int r = 0; r <= kMaxReceivers; ++r) big.keys[r] = testing::testRobotKey(r).publicKey();
+  EXPECT_NO_THROW(Authenticator(testing::testKey(), testing::testMission(), big, {{0, testing::testRobotKey(0)}}));
+  big.keys[kMaxReceivers + 1] = testing::testRobotKey(kMaxReceivers + 1).publicKey();
+  try {
+    Authenticator(testing::testKey(), testing::testMission(), big, {{0, testing::testRobotKey(0)}});
+    ADD_FAILURE() << "a roster of 65 robots";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 63 teammates"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(Authenticator(testing::testKey(), testing::testMission(), big, {}));
+}
+
 // The pairwise key of the mission-bound derivation, from both ends: k_ij == k_ji, and a
 // robot outside the pair gets another.
 TEST(RobotKey, PairKeysAgreeFromBothEndsAndDifferForAnotherPair) {
