@@ -44,19 +44,13 @@ struct Event {
   size_t datalen = 0;
 };
 
-uint64_t readBig(const uint8_t* p, int bytes) {
-  uint64_t v = 0;
-  for (int i = 0; i < bytes; ++i) v = (v << 8) | p[i];
-  return v;
-}
-
 // The event starting at `pos`, when its header is sane and it fits.
 bool parseEvent(const std::vector<uint8_t>& file, size_t pos, Event* event) {
   if (file.size() - pos < kEventHeaderBytes) return false;
   const uint8_t* p = file.data() + pos;
-  if (readBig(p, 4) != kEventMagic) return false;
-  const uint64_t channellen = readBig(p + 20, 4);
-  const uint64_t datalen = readBig(p + 24, 4);
+  if (readBigEndian(p, 4) != kEventMagic) return false;
+  const uint64_t channellen = readBigEndian(p + 20, 4);
+  const uint64_t datalen = readBigEndian(p + 24, 4);
   if (channellen < 1 || channellen > kMaxChannelBytes || datalen > kMaxEventDataBytes) return false;
   if (file.size() - pos - kEventHeaderBytes < channellen + datalen) return false;
   const uint8_t* channel = p + kEventHeaderBytes;
@@ -276,8 +270,7 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
                    (well_formed ? "not signed with the key (forged)" : "malformed") + "; ignored");
         continue;
       }
-      int64_t record_index = 0;
-      for (int i = 0; i < 8; ++i) record_index = static_cast<int64_t>((static_cast<uint64_t>(record_index) << 8) | data[8 + i]);
+      const auto record_index = static_cast<int64_t>(readBigEndian(data + 8, 8));
       ChainHash record_hash;
       std::copy(data + 16, data + 16 + kChainHashBytes, record_hash.begin());
       if (!pending.active) {

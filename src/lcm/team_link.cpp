@@ -329,8 +329,15 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
   RejectReason reason;
   bool ok = authenticated(kind, channel, data, size, &reason);
   // A copy of a measurement already held (or an echo) is dropped before the
-  // costly signature check: it changes nothing but its counter.
+  // sender check: it changes nothing but its counter. So is an echo of an
+  // own heartbeat or request (multicast loops back; this robot has no entry
+  // in its own packets, so it would cost a signature check).
   if (ok && kind == PacketKind::kMeasurement && droppedAsCopy(data)) return;
+  if (ok && !params_.observer() && packetRobotId(data) == params_.robot_id) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.own_echoes;
+    return;
+  }
   // This robot's receiver MAC when the packet has one (an observer has no
   // pairwise keys), else the sender's signature.
   Authenticator::SenderCheck how = Authenticator::SenderCheck::kSignature;
