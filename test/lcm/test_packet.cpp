@@ -67,28 +67,21 @@ TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
     hb.sources.resize(static_cast<size_t>(hb.num_sources));
     hb.num_receivers = static_cast<int16_t>(receivers);
     hb.receivers.resize(static_cast<size_t>(receivers));
+    EXPECT_EQ(hb.getEncodedSize(), 189 + 18 * hb.num_sources + 18 * receivers);
     EXPECT_LE(static_cast<size_t>(hb.getEncodedSize()), kOneFrame) << receivers;
     unik_lcm::request_t rq{};
     rq.num_ranges = static_cast<int16_t>(unik_lcm::request_t::MAX_RANGES - receivers);
     rq.ranges.resize(static_cast<size_t>(rq.num_ranges));
     rq.num_receivers = static_cast<int16_t>(receivers);
     rq.receivers.resize(static_cast<size_t>(receivers));
+    EXPECT_EQ(rq.getEncodedSize(), 151 + 18 * rq.num_ranges + 18 * receivers);
     EXPECT_LE(static_cast<size_t>(rq.getEncodedSize()), kOneFrame) << receivers;
   }
   EXPECT_LE(measurementPacketSize(20, 49), kOneFrame);
   EXPECT_GT(measurementPacketSize(20, 50), kOneFrame);
-  unik_lcm::heartbeat_t hb{};
-  hb.num_sources = unik_lcm::heartbeat_t::MAX_SOURCES;
-  hb.sources.resize(static_cast<size_t>(hb.num_sources));
-  hb.num_receivers = kMaxReceivers;
-  hb.receivers.resize(kMaxReceivers);
-  EXPECT_EQ(static_cast<size_t>(hb.getEncodedSize()), maxPacketSize(PacketKind::kHeartbeat));
-  unik_lcm::request_t rq{};
-  rq.num_ranges = unik_lcm::request_t::MAX_RANGES;
-  rq.ranges.resize(static_cast<size_t>(rq.num_ranges));
-  rq.num_receivers = kMaxReceivers;
-  rq.receivers.resize(kMaxReceivers);
-  EXPECT_EQ(static_cast<size_t>(rq.getEncodedSize()), maxPacketSize(PacketKind::kRequest));
+  // The bounds checkPacket uses: every count at its maximum (the .lcm sizes).
+  EXPECT_EQ(maxPacketSize(PacketKind::kHeartbeat), 189u + 18 * unik_lcm::heartbeat_t::MAX_SOURCES + 18 * kMaxReceivers);
+  EXPECT_EQ(maxPacketSize(PacketKind::kRequest), 151u + 18 * unik_lcm::request_t::MAX_RANGES + 18 * kMaxReceivers);
 }
 
 // The paper's sensor (90 deg, 5 cells) and a longer one: the largest field of
