@@ -44,19 +44,13 @@ struct Event {
   size_t datalen = 0;
 };
 
-uint64_t readBig(const uint8_t* p, int bytes) {
-  uint64_t v = 0;
-  for (int i = 0; i < bytes; ++i) v = (v << 8) | p[i];
-  return v;
-}
-
 // The event starting at `pos`, when its header is sane and it fits.
 bool parseEvent(const std::vector<uint8_t>& file, size_t pos, Event* event) {
   if (file.size() - pos < kEventHeaderBytes) return false;
   const uint8_t* p = file.data() + pos;
-  if (readBig(p, 4) != kEventMagic) return false;
-  const uint64_t channellen = readBig(p + 20, 4);
-  const uint64_t datalen = readBig(p + 24, 4);
+  if (readBigEndian(p, 4) != kEventMagic) return false;
+  const uint64_t channellen = readBigEndian(p + 20, 4);
+  const uint64_t datalen = readBigEndian(p + 24, 4);
   if (channellen < 1 || channellen > kMaxChannelBytes || datalen > kMaxEventDataBytes) return false;
   if (file.size() - pos - kEventHeaderBytes < channellen + datalen) return false;
   const uint8_t* channel = p + kEventHeaderBytes;
@@ -276,8 +270,7 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
                    (well_formed ? "not signed with the key (forged)" : "malformed") + "; ignored");
         continue;
       }
-      int64_t record_index = 0;
-      for (int i = 0; i < 8; ++i) record_index = static_cast<int64_t>((static_cast<uint64_t>(record_index) << 8) | data[8 + i]);
+      const auto record_index = static_cast<int64_t>(readBigEndian(data + 8, 8));
       ChainHash record_hash;
       std::copy(data + 16, data + 16 + kChainHashBytes, record_hash.begin());
       if (!pending.active) {
@@ -329,10 +322,10 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
       skip("wrong_mission: the measurement belongs to another mission");
       continue;
     }
-    if (auth && !auth->verifyTeamPacket(event.channel, data, size, &reason)) {
-      skip(std::string(toString(reason)) + (reason == RejectReason::kBadMac
-                                                ? ": the tag does not verify with the key"
-                                                : ": not signed by the roster's key of the robot it names"));
+    // As the log's robot: its own receiver MAC when it holds its key (the
+    // bridge restoring its log), else the signature (unik_replay).
+    if (auth && !auth->verifyTeamPacket(event.channel, data, size, &reason, out->config.robot_id)) {
+      skip(std::string(toString(reason)) + ": " + senderCheckFailure(reason));
       continue;
     }
     unik_lcm::measurement_t msg;
@@ -383,8 +376,8 @@ std::unique_ptr<Estimator> rebuildEstimator(const LogContents& log, int64_t unti
 }
 
 DurableLogWriter::DurableLogWriter(std::string path, lcm_eventlog_t* log, std::string channel,
-                                   const Authenticator* auth, bool sync)
-    : path_(std::move(path)), log_(log), channel_(std::move(channel)), auth_(auth), sync_(sync) {}
+                                   const Authenticator* auth, bool sync, int robot_id)
+    : path_(std::move(path)), log_(log), channel_(std::move(channel)), auth_(auth), sync_(sync), robot_id_(robot_id) {}
 
 DurableLogWriter::~DurableLogWriter() { lcm_eventlog_destroy(log_); }
 
@@ -405,7 +398,7 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::create(const std::string& pa
     return nullptr;
   }
   std::unique_ptr<DurableLogWriter> writer(
-      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync));
+      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync, config.robot_id));
   unik_lcm::estimator_config_t msg;
   toLcm(config, &msg);
   if (auth) std::copy(auth->mission().id.begin(), auth->mission().id.end(), std::begin(msg.mission_id));
@@ -498,7 +491,7 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
   }
   log->eventcount = contents.events;  // continue the event numbering
   std::unique_ptr<DurableLogWriter> writer(
-      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync));
+      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync, config.robot_id));
   writer->chain_index_ = contents.chain_index;
   writer->chain_hash_ = contents.chain_hash;
   if (existing) *existing = std::move(contents);
@@ -546,7 +539,7 @@ bool DurableLogWriter::appendSigned(const std::vector<uint8_t>& packet, int64_t 
     *error = "not a measurement packet: " + std::string(toString(reason)) + ": " + detail;
     return false;
   }
-  if (auth_ && !auth_->verifyTeamPacket(channel_, packet.data(), packet.size(), &reason)) {
+  if (auth_ && !auth_->verifyTeamPacket(channel_, packet.data(), packet.size(), &reason, robot_id_)) {
     *error = "the packet does not verify (" + std::string(toString(reason)) + "): not logged";
     return false;
   }
