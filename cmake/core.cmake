@@ -7,7 +7,9 @@ set(UNIK_CORE_SOURCES
   src/core/covariance_band.cpp
   src/core/estimator.cpp
   src/core/experiment.cpp
+  src/core/geo.cpp
   src/core/grid.cpp
+  src/core/map_blocking.cpp
   src/core/measurement.cpp
   src/core/mission_executive.cpp
   src/core/nats.cpp

@@ -30,6 +30,14 @@ catkin_add_gtest(unik_executive_tests
 target_link_libraries(unik_executive_tests unik_core)
 unik_target_options(unik_executive_tests)
 
+# Maps and the Earth: search cells an occupancy grid blocks, UTM <-> WGS84.
+catkin_add_gtest(unik_core_map_tests
+  test/core/test_map_blocking.cpp
+  test/core/test_geo.cpp
+  test/test_main.cpp)
+target_link_libraries(unik_core_map_tests unik_core)
+unik_target_options(unik_core_map_tests)
+
 # scripts/belief_geojson.py: WGS84 corners, yaw, selection, paths, bad input.
 add_test(NAME belief_geojson
   COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
