@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -204,6 +205,28 @@ bool toOccupancyGrid(const BeliefState& belief, nav_msgs::OccupancyGrid* msg, in
     const double clipped = std::isfinite(m) ? std::clamp(m, 0.0, 1.0) : 0.0;
     msg->data[i] = static_cast<int8_t>(lo + std::lround((hi - lo) * clipped));
   }
+  return true;
+}
+
+bool fromMessage(const nav_msgs::OccupancyGrid& msg, unik::OccupancyMap* map, std::string* error) {
+  const auto& q = msg.info.origin.orientation;
+  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+  if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-3 || std::abs(q.x) > 1e-3 || std::abs(q.y) > 1e-3) {
+    *error = "the occupancy grid's origin orientation is not a unit quaternion about z";
+    return false;
+  }
+  if (msg.info.width > static_cast<uint32_t>(std::numeric_limits<int>::max()) ||
+      msg.info.height > static_cast<uint32_t>(std::numeric_limits<int>::max())) {
+    *error = "the occupancy grid is too large";
+    return false;
+  }
+  map->width = static_cast<int>(msg.info.width);
+  map->height = static_cast<int>(msg.info.height);
+  map->resolution_m = msg.info.resolution;
+  map->origin_x_m = msg.info.origin.position.x;
+  map->origin_y_m = msg.info.origin.position.y;
+  map->origin_yaw_rad = yawOf(msg.info.origin);
+  map->data = msg.data;
   return true;
 }
 

@@ -31,7 +31,9 @@ std::string SimBaseParams::validate(const unik::GridGeometry& grid) const {
 SimBase::SimBase(const unik::GridGeometry& grid, const SimBaseParams& params, const unik::PlanarPose& start)
     : grid_(grid), params_(params), rng_(params.seed), pose_(start) {}
 
-bool SimBase::blocked(int cell) const { return contains(params_.blocked_cells, cell); }
+bool SimBase::blocked(int cell) const {
+  return contains(params_.blocked_cells, cell) || contains(map_blocked_, cell);
+}
 
 std::string SimBase::setGoal(const unik::PlanarPose& goal, double now_s) {
   now_s_ = std::max(now_s_, now_s);
@@ -72,7 +74,9 @@ BaseEvent SimBase::advance(double now_s, std::string* why) {
   if (abort_at_s_ >= 0.0) {
     if (now_s_ < abort_at_s_) return BaseEvent::kNone;
     cancel();
-    *why = "no path to cell " + std::to_string(grid_.cellAtMeters({goal_.x_m, goal_.y_m})) + ": it is blocked";
+    const int cell = grid_.cellAtMeters({goal_.x_m, goal_.y_m});
+    *why = "no path to cell " + std::to_string(cell) + ": it is blocked" +
+           (contains(params_.blocked_cells, cell) ? "" : " in the map");
     return BaseEvent::kAborted;
   }
   const double dx = goal_.x_m - pose_.x_m;

@@ -21,6 +21,7 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr int kBadGoalKey = 1;
 constexpr int kBadRequestKey = 2;
+constexpr int kBadMapKey = 3;
 // The base's stream of random aborts (the sensor uses world_node's stream 1).
 constexpr uint64_t kAbortStream = 0x62617365;  // "base"
 
@@ -92,6 +93,9 @@ SimBaseNodeParams loadSimBaseParams(ParamReader& reader) {
   p.odometry = readTopic(reader, "base/publishers/odom", p.odometry);
   p.ground_truth = readTopic(reader, "base/publishers/ground_truth", p.ground_truth);
   p.measure_request = readTopic(reader, "base/subscribers/measure_request", p.measure_request);
+  p.map = readTopic(reader, "base/subscribers/map", p.map);
+  reader.getInRange("base/map/occupied_threshold", &p.map_blocking.occupied_threshold, 1, 100);
+  reader.get("base/map/unknown_is_blocked", &p.map_blocking.unknown_blocks);
   p.base.seed = unik::deriveSeed(static_cast<uint64_t>(p.seed), kAbortStream, static_cast<uint64_t>(p.robot_id));
   const std::string error = p.base.validate(p.grid);
   if (!error.empty()) reader.fail("base", error);
@@ -130,6 +134,7 @@ SimBaseNode::SimBaseNode(ros::NodeHandle& private_nh)
   request_sub_ = nh_.subscribe(params_.measure_request.topic,
                                static_cast<uint32_t>(params_.measure_request.queue_size), &SimBaseNode::onRequest,
                                this, ros::TransportHints().tcpNoDelay());
+  map_sub_ = nh_.subscribe(params_.map.topic, static_cast<uint32_t>(params_.map.queue_size), &SimBaseNode::onMap, this);
   if (params_.publish_ground_truth) {
     truth_pub_ = advertise<unik_search::GroundTruth>(nh_, params_.ground_truth);
     unik_search::GroundTruth truth;
@@ -208,20 +213,49 @@ void SimBaseNode::onRequest(const unik_search::MeasureRequest::ConstPtr& msg) {
     }
     return;
   }
-  pending_.push_back({*msg, simNow() + params_.sensing_duration_s});
+  pending_.push_back({*msg, simNow() + params_.sensing_duration_s, tf_pose_, tf_stamp_, base_->active()});
 }
 
-void SimBaseNode::sense(const unik_search::MeasureRequest& request, const ros::Time& stamp) {
+void SimBaseNode::onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
+  unik::OccupancyMap map;
+  std::string why;
+  if (msg->header.frame_id != params_.map_frame && msg->header.frame_id != "/" + params_.map_frame) {
+    why = "frame '" + msg->header.frame_id + "' is not the map frame '" + params_.map_frame + "'";
+  } else if (fromMessage(*msg, &map, &why)) {
+    why = map.validate();
+  }
+  if (!why.empty()) {
+    uint64_t suppressed = 0;
+    if (limiter_.allow(kBadMapKey, ros::WallTime::now().toSec(), &suppressed)) {
+      ROS_WARN("sim base %d: ignored the occupancy grid on %s (the previous one stays): %s", params_.robot_id,
+               map_sub_.getTopic().c_str(), why.c_str());
+    }
+    return;
+  }
+  std::vector<int> cells = unik::blockedSearchCells(params_.grid, map, params_.map_blocking);
+  std::string list;
+  for (int c : cells) list += (list.empty() ? "" : ",") + std::to_string(c);
+  ROS_INFO("sim base %d: occupancy grid %ux%u at %.3g m: %zu cells blocked [%s]", params_.robot_id, msg->info.width,
+           msg->info.height, msg->info.resolution, cells.size(), list.c_str());
+  const int here = params_.grid.cellAtMeters({base_->pose().x_m, base_->pose().y_m});
+  if (here >= 0 && std::find(cells.begin(), cells.end(), here) != cells.end()) {
+    ROS_WARN("sim base %d: the occupancy grid blocks cell %d, where the base stands", params_.robot_id, here);
+  }
+  base_->setMapBlocked(std::move(cells));
+}
+
+void SimBaseNode::sense(const PendingRequest& pending) {
+  const unik_search::MeasureRequest& request = pending.request;
   unik::SensingAction wanted;
   if (!fromMessage(request.action, &wanted) || !params_.grid.containsIndex(wanted.cell)) {
     reply(request, false, "the requested action is not on the grid", 0);
     return;
   }
-  if (base_->active()) {
-    reply(request, false, "the base is driving: no measurement while moving", 0);
+  if (pending.driving) {
+    reply(request, false, "the base was driving when asked: no measurement while moving", 0);
     return;
   }
-  const unik::PlanarPose pose = base_->pose();
+  const unik::PlanarPose& pose = pending.pose;
   const unik::SensingAction here = actionAtPose(params_.grid, pose);
   std::string off;
   if (!unik::poseMatchesAction(params_.grid, pose, wanted, request.position_tolerance, request.yaw_tolerance, &off) ||
@@ -229,12 +263,13 @@ void SimBaseNode::sense(const unik_search::MeasureRequest& request, const ros::T
     reply(request, false, "the base stands " + (off.empty() ? "in another cell" : off), 0);
     return;
   }
-  // Senses what the base's pose sees (= the requested action, checked above).
+  // Senses what the base's pose at the request sees (= the requested action,
+  // checked above), stamped with that pose's tf stamp.
   const unik::Measurement m = sensor_.sense(here, params_.robot_id, next_sequence_++, sensor_rng_);
   unik_search::Measurement msg;
   toMessage(m, params_.grid, &msg);
   msg.boot_epoch = boot_epoch_;
-  msg.header.stamp = stamp;
+  msg.header.stamp = pending.stamp;
   msg.header.frame_id = params_.base_frame;
   measurement_pub_.publish(msg);
   reply(request, true, "", m.sequence);
@@ -258,8 +293,9 @@ void SimBaseNode::step() {
   const double now = simNow();
   std::string why;
   const BaseEvent event = base_->advance(now, &why);
-  // The pose first: a client checks it on the result; a measurement below
-  // carries this stamp, so tf at its stamp is the pose it was taken from.
+  // The pose first: a client checks it on the result; a measurement carries
+  // the stamp of the tf pose it was captured at, so tf at its stamp is the
+  // pose it was taken from.
   const ros::Time stamp = ros::Time::now();
   publishPose(stamp);
   if (has_goal_) {
@@ -278,9 +314,9 @@ void SimBaseNode::step() {
     }
   }
   while (!pending_.empty() && pending_.front().due_s <= now) {
-    const unik_search::MeasureRequest request = pending_.front().request;
+    const PendingRequest pending = pending_.front();
     pending_.pop_front();
-    sense(request, stamp);
+    sense(pending);
   }
 }
 
@@ -295,6 +331,8 @@ void SimBaseNode::publishPose(const ros::Time& stamp) {
   t.transform.translation.y = p.position.y;
   t.transform.rotation = p.orientation;
   tf_.sendTransform(t);
+  tf_pose_ = pose;
+  tf_stamp_ = stamp;
   nav_msgs::Odometry odom;
   odom.header = t.header;
   odom.child_frame_id = params_.base_frame;

@@ -292,4 +292,32 @@ TEST(HeatMap, AValueRangeMapsZeroToLoAndOneToHi) {
   EXPECT_FALSE(unik_ros::toOccupancyGrid(b, &msg, -1, 50));
   EXPECT_FALSE(unik_ros::toOccupancyGrid(b, &msg, 0, 101));
 }
+
+// A nav_msgs/OccupancyGrid as the sim base reads it: sizes, resolution,
+// origin and yaw copied; a tilted or non-unit origin quaternion refused.
+TEST(NavigationMap, CopiesTheMapAndRefusesANonPlanarOrigin) {
+  nav_msgs::OccupancyGrid msg;
+  msg.info.width = 3;
+  msg.info.height = 2;
+  msg.info.resolution = 0.5f;
+  msg.info.origin = unik_ros::planarPose(-2.0, 7.5, M_PI / 2);
+  msg.data = {0, 100, -1, 65, 0, 0};
+  unik::OccupancyMap map;
+  std::string error;
+  ASSERT_TRUE(unik_ros::fromMessage(msg, &map, &error)) << error;
+  EXPECT_EQ(map.width, 3);
+  EXPECT_EQ(map.height, 2);
+  EXPECT_DOUBLE_EQ(map.resolution_m, 0.5);
+  EXPECT_DOUBLE_EQ(map.origin_x_m, -2.0);
+  EXPECT_DOUBLE_EQ(map.origin_y_m, 7.5);
+  EXPECT_NEAR(map.origin_yaw_rad, M_PI / 2, 1e-12);
+  EXPECT_EQ(map.data, (std::vector<int8_t>{0, 100, -1, 65, 0, 0}));
+  EXPECT_EQ(map.validate(), "");
+  msg.info.origin.orientation.x = 0.3;  // tilted
+  EXPECT_FALSE(unik_ros::fromMessage(msg, &map, &error));
+  EXPECT_NE(error.find("quaternion about z"), std::string::npos) << error;
+  msg.info.origin.orientation = geometry_msgs::Quaternion();  // all zero
+  EXPECT_FALSE(unik_ros::fromMessage(msg, &map, &error));
+}
+
 }  // namespace

@@ -19,10 +19,12 @@
 
 #include <gtest/gtest.h>
 #include <move_base_msgs/MoveBaseActionResult.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <unik_search/MeasureReply.h>
 #include <unik_search/MeasureRequest.h>
 #include <unik_search/Measurement.h>
 #include <unik_search/MissionState.h>
@@ -313,6 +315,110 @@ TEST(Executive, SensorThatNeverAnswersFailsWithAReasonAndTheRobotGoesOn) {
   EXPECT_GE(timeouts, 1) << "the failure's reason names the timeout";
 }
 
+// A cell blocked only by the navigation map (nav_msgs/OccupancyGrid on
+// robot_3/map, 2 m cells from (1, 0) m, its own resolution and origin):
+// the goal into it is aborted and the cell marked unreachable; a free
+// neighbour is reached and sensed.
+TEST(Executive, ACellTheOccupancyGridBlocksIsAbortedAndMarkedUnreachable) {
+  ros::NodeHandle nh;
+  unik_search::MissionState::ConstPtr mission;
+  std::vector<std::string> aborted;
+  ros::Subscriber mission_sub = nh.subscribe<unik_search::MissionState>(
+      "/robot_3/mission_state", 10, [&](const auto& msg) { mission = msg; });
+  ros::Subscriber result_sub = nh.subscribe<move_base_msgs::MoveBaseActionResult>(
+      "/robot_3/move_base/result", 10, [&](const auto& msg) {
+        if (msg->status.status == actionlib_msgs::GoalStatus::ABORTED) aborted.push_back(msg->status.text);
+      });
+  ros::Publisher map_pub = nh.advertise<nav_msgs::OccupancyGrid>("/robot_3/map", 1, true);
+  ros::Publisher action_pub = nh.advertise<unik_search::SensingAction>("/robot_3/action", 10);
+  ASSERT_TRUE(unik_test::waitForSubscribers(map_pub, 1, 10.0)) << "sim base on /robot_3/map";
+  ASSERT_TRUE(unik_test::waitForSubscribers(action_pub, 1, 10.0)) << "executive on /robot_3/action";
+  nav_msgs::OccupancyGrid map;
+  map.header.frame_id = "map";
+  map.info.resolution = 2.0f;
+  map.info.width = 12;
+  map.info.height = 10;
+  map.info.origin = unik_ros::planarPose(1.0, 0.0, 0.0);
+  map.data.assign(120, 0);
+  map.data[6 * 12 + 7] = 100;  // x [15, 17), y [12, 14) m: inside cell 15 = (3, 2) only
+  map.data[0] = -1;            // unknown: not blocking by default (cell 0, where the base starts)
+  map_pub.publish(map);
+  ASSERT_TRUE(waitFor([&] { return mission && mission->state == unik_search::MissionState::IDLE; }, 10.0))
+      << (mission ? mission->reason : "no mission_state");
+  waitFor([] { return false; }, 0.5);  // the map reaches the base before the goals
+  auto send = [&](int cell) {
+    unik_search::SensingAction a;
+    ASSERT_TRUE(unik_ros::toMessage(unik::SensingAction{cell, unik::Heading::kEast}, kGrid, &a));
+    action_pub.publish(a);
+  };
+  send(14);  // (2, 2): free, its east edge touches the occupied map cell
+  ASSERT_TRUE(waitFor([&] { return mission->measurements >= 1 && mission->state == unik_search::MissionState::IDLE; },
+                      20.0))
+      << mission->reason;
+  EXPECT_TRUE(mission->unreachable_cells.empty());
+  send(15);
+  ASSERT_TRUE(waitFor([&] { return !mission->unreachable_cells.empty(); }, 20.0)) << mission->reason;
+  EXPECT_EQ(std::vector<int>(mission->unreachable_cells.begin(), mission->unreachable_cells.end()),
+            std::vector<int>{15});
+  EXPECT_EQ(mission->measurements, 1u) << "nothing sensed from the blocked cell";
+  ASSERT_FALSE(aborted.empty());
+  EXPECT_NE(aborted.back().find("no path to cell 15: it is blocked in the map"), std::string::npos) << aborted.back();
+}
+
+// The simulated sensor measures from the pose tf gave when the request came,
+// like a camera frame taken then: a goal that starts while the measurement
+// is being made (sensing takes 1 s) changes neither its action nor its stamp.
+TEST(Executive, TheSimulatedSensorMeasuresAtThePoseOfTheRequest) {
+  ros::NodeHandle nh;
+  tf2_ros::Buffer tf(ros::Duration(60.0));
+  tf2_ros::TransformListener listener(tf);
+  unik_search::MissionState::ConstPtr mission;
+  unik_search::MeasureReply::ConstPtr reply;
+  std::vector<unik_search::Measurement> measurements;
+  ros::Subscriber mission_sub = nh.subscribe<unik_search::MissionState>(
+      "/robot_3/mission_state", 10, [&](const auto& msg) { mission = msg; });
+  ros::Subscriber reply_sub = nh.subscribe<unik_search::MeasureReply>("/robot_3/measure_reply", 10, [&](const auto& msg) {
+    if (msg->request_id == 9999) reply = msg;
+  });
+  ros::Subscriber measurement_sub = nh.subscribe<unik_search::Measurement>(
+      "/robot_3/measurements", 10, [&](const auto& msg) { measurements.push_back(*msg); });
+  ros::Publisher request_pub = nh.advertise<unik_search::MeasureRequest>("/robot_3/measure_request", 10);
+  ros::Publisher action_pub = nh.advertise<unik_search::SensingAction>("/robot_3/action", 10);
+  ASSERT_TRUE(unik_test::waitForSubscribers(request_pub, 1, 10.0));
+  ASSERT_TRUE(unik_test::waitForSubscribers(action_pub, 1, 10.0));
+  ASSERT_TRUE(waitFor([&] { return mission && mission->state == unik_search::MissionState::IDLE; }, 10.0));
+  ASSERT_TRUE(waitFor([&] { return measurement_sub.getNumPublishers() > 0 && reply_sub.getNumPublishers() > 0; }, 10.0));
+  const unik::SensingAction here{14, unik::Heading::kEast};  // where the previous test left the base
+  unik_search::MeasureRequest request;
+  request.header.stamp = ros::Time::now();
+  request.header.frame_id = "map";
+  request.robot_id = 0;
+  request.request_id = 9999;
+  ASSERT_TRUE(unik_ros::toMessage(here, kGrid, &request.action));
+  request.position_tolerance = 0.5;
+  request.yaw_tolerance = 0.2;
+  request.timeout = 5.0;
+  request_pub.publish(request);
+  unik_search::SensingAction away;
+  ASSERT_TRUE(unik_ros::toMessage(unik::SensingAction{20, unik::Heading::kNorth}, kGrid, &away));
+  action_pub.publish(away);
+  const ros::Time asked = ros::Time::now();
+  ASSERT_TRUE(waitFor([&] { return reply != nullptr; }, 5.0));
+  EXPECT_TRUE(reply->success) << reply->reason;
+  const Eigen::Vector2d centre = kGrid.cellCenterMeters(here.cell);
+  const geometry_msgs::TransformStamped now_tf = tf.lookupTransform("map", "robot_3/base_link", ros::Time(0));
+  EXPECT_GT(std::hypot(now_tf.transform.translation.x - centre.x(), now_tf.transform.translation.y - centre.y()), 1.0)
+      << "the base left while the measurement was made";
+  ASSERT_FALSE(measurements.empty());
+  const unik_search::Measurement& m = measurements.back();
+  EXPECT_EQ(m.sequence, reply->sequence);
+  EXPECT_EQ(m.action.cell, here.cell);
+  EXPECT_EQ(m.action.heading, static_cast<uint8_t>(here.heading));
+  EXPECT_LE(m.header.stamp, asked) << "stamped at the capture, not when the measurement went out";
+  const geometry_msgs::TransformStamped then = tf.lookupTransform("map", "robot_3/base_link", m.header.stamp);
+  EXPECT_LT(std::hypot(then.transform.translation.x - centre.x(), then.transform.translation.y - centre.y()), 1e-6);
+}
+
 std::string runNode(const std::string& command, int* exit_code) {
   std::string output;
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");
@@ -333,6 +439,7 @@ TEST(Executive, ParametersOutOfRangeStopTheNodesNamingTheParameter) {
       {"sim_base_node", "_robot_id:=0 _base/abort_probability:=1.5", "base/abort_probability"},
       {"sim_base_node", "_robot_id:=0 _base/blocked_cells:=4,x", "base/blocked_cells"},
       {"sim_base_node", "_robot_id:=0 _base/blocked_cells:=400", "off the 16x16 grid"},
+      {"sim_base_node", "_robot_id:=0 _base/map/occupied_threshold:=0", "base/map/occupied_threshold"},
   };
   int index = 0;
   for (const auto& [node, args, expected] : cases) {

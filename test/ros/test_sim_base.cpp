@@ -83,6 +83,27 @@ TEST(SimBase, BlockedCellsAbortAfterThePlanDelayRejectedCellsAtOnce) {
   EXPECT_NE(p.validate(kGrid).find("abort_probability"), std::string::npos);
 }
 
+TEST(SimBase, CellsTheMapBlocksAbortLikeBlockedCellsAndANewMapReplacesThem) {
+  SimBaseParams p;
+  p.blocked_cells = {5};
+  p.plan_delay_s = 0.5;
+  SimBase base(kGrid, p, {5.0, 5.0, 0.0});
+  base.setMapBlocked({9});
+  EXPECT_TRUE(base.blocked(5));
+  EXPECT_TRUE(base.blocked(9));
+  std::string why;
+  ASSERT_EQ(base.setGoal({15.0, 25.0, 0.0}, 0.0), "");  // cell 9
+  EXPECT_EQ(base.advance(0.6, &why), BaseEvent::kAborted);
+  EXPECT_NE(why.find("no path to cell 9: it is blocked in the map"), std::string::npos) << why;
+  EXPECT_NEAR(base.pose().x_m, 5.0, 1e-12) << "never drove";
+  base.setMapBlocked({});  // the new map frees it; blocked_cells stay
+  EXPECT_FALSE(base.blocked(9));
+  EXPECT_TRUE(base.blocked(5));
+  ASSERT_EQ(base.setGoal({15.0, 25.0, 0.0}, 1.0), "");
+  double now = 1.0;
+  EXPECT_EQ(runUntilDone(base, &now, 0.1, &why), BaseEvent::kSucceeded);
+}
+
 // Random aborts: over 4000 goals the aborted share is p within 4 standard
 // errors; the same seed aborts the same goals.
 TEST(SimBase, RandomAbortsHappenAtTheSetRate) {

@@ -18,6 +18,7 @@
 
 #include "unik_search/core/action.hpp"
 #include "unik_search/core/grid.hpp"
+#include "unik_search/core/map_blocking.hpp"
 #include "unik_search/core/measurement.hpp"
 #include "unik_search/core/world.hpp"
 
@@ -81,5 +82,11 @@ bool fromMessage(const unik_search::GroundTruth& msg, unik::World* world,
 // match the grid or not 0 <= lo < hi <= 100. The ground station uses 1..98,
 // the full blue-to-red ramp of RViz's costmap scheme (0 is drawn transparent).
 bool toOccupancyGrid(const BeliefState& belief, nav_msgs::OccupancyGrid* msg, int lo = 0, int hi = 100);
+
+// A navigation map (nav_msgs/OccupancyGrid, e.g. map_server's) as plain
+// data; fails with *error when its origin is not a planar rotation (a unit
+// quaternion about z) or its size does not fit an int. Its content is judged
+// by OccupancyMap::validate().
+bool fromMessage(const nav_msgs::OccupancyGrid& msg, unik::OccupancyMap* map, std::string* error);
 
 }  // namespace unik_ros

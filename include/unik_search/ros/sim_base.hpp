@@ -7,6 +7,7 @@
 // part of the way with a set probability. Time is simulated [s].
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "unik_search/core/grid.hpp"
@@ -43,12 +44,18 @@ class SimBase {
   const unik::PlanarPose& pose() const { return pose_; }
   double linearSpeed() const { return moving_ ? params_.speed_mps : 0.0; }  // [m/s] at the last step
   double angularSpeed() const { return angular_; }                          // [rad/s] at the last step
+  // Blocked by blocked_cells or by the latest map (setMapBlocked).
   bool blocked(int cell) const;
+  // The cells the navigation map blocks (replaces the previous map's); goals
+  // sent from now on into them are ABORTED like blocked_cells.
+  void setMapBlocked(std::vector<int> cells) { map_blocked_ = std::move(cells); }
+  const std::vector<int>& mapBlocked() const { return map_blocked_; }
   uint64_t goals() const { return goals_; }
 
  private:
   unik::GridGeometry grid_;
   SimBaseParams params_;
+  std::vector<int> map_blocked_;
   unik::Rng rng_;
   unik::PlanarPose pose_;
   unik::PlanarPose goal_;

@@ -15,10 +15,12 @@
 
 #include <actionlib/server/action_server.h>
 #include <move_base_msgs/MoveBaseAction.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <unik_search/MeasureRequest.h>
 
+#include "unik_search/core/map_blocking.hpp"
 #include "unik_search/core/rng.hpp"
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/ros/measurement_ledger.hpp"
@@ -35,6 +37,8 @@ struct SimBaseNodeParams {
   unik::GridGeometry grid;
   unik::SensorModel sensor;
   SimBaseParams base;
+  // A nav_msgs/OccupancyGrid on `map` also blocks cells (base/map/*).
+  unik::MapBlockingParams map_blocking;
   double time_scale = 1.0;          // simulated s per wall s
   double rate_hz = 20.0;            // [Hz] motion steps, tf, odometry, feedback
   double sensing_duration_s = 0.5;  // [s] simulated, from request to measurement
@@ -50,6 +54,7 @@ struct SimBaseNodeParams {
   TopicParams measurements{"measurements", 100, false};
   TopicParams measure_reply{"measure_reply", 10, false};
   TopicParams measure_request{"measure_request", 10, false};
+  TopicParams map{"map", 1, false};
   TopicParams odometry{"odom", 10, false};
   TopicParams ground_truth{"ground_truth", 1, true};
 };
@@ -66,12 +71,23 @@ class SimBaseNode {
 
  private:
   using Server = actionlib::ActionServer<move_base_msgs::MoveBaseAction>;
+  // A request captures the pose the base last broadcast on tf when it
+  // arrives (what a camera frame right after the request would see); the
+  // measurement of that capture goes out sensing_duration later.
+  struct PendingRequest {
+    unik_search::MeasureRequest request;
+    double due_s;  // simulated
+    unik::PlanarPose pose;
+    ros::Time stamp;  // of that tf pose: the measurement's stamp
+    bool driving = false;
+  };
 
   void onGoal(Server::GoalHandle handle);
   void onCancel(Server::GoalHandle handle);
   void onRequest(const unik_search::MeasureRequest::ConstPtr& msg);
+  void onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg);
   void step();
-  void sense(const unik_search::MeasureRequest& request, const ros::Time& stamp);
+  void sense(const PendingRequest& pending);
   void reply(const unik_search::MeasureRequest& request, bool success, const std::string& reason,
              uint64_t sequence);
   void publishPose(const ros::Time& stamp);
@@ -86,11 +102,9 @@ class SimBaseNode {
   uint64_t boot_epoch_;
   uint64_t next_sequence_ = 0;
   ros::WallTime start_wall_;
-  struct PendingRequest {
-    unik_search::MeasureRequest request;
-    double due_s;  // simulated
-  };
   std::deque<PendingRequest> pending_;
+  unik::PlanarPose tf_pose_;  // last broadcast map -> base_link
+  ros::Time tf_stamp_;
   bool has_goal_ = false;
   Server::GoalHandle goal_;
   RateLimiter limiter_;
@@ -101,6 +115,7 @@ class SimBaseNode {
   ros::Publisher odom_pub_;
   ros::Publisher truth_pub_;
   ros::Subscriber request_sub_;
+  ros::Subscriber map_sub_;
   ros::WallTimer timer_;
 };
 
