@@ -44,6 +44,10 @@ add_test(NAME belief_geojson
     ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/tools-belief_geojson.xml tools belief_geojson --timeout 120 --
     ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/tools/test_belief_geojson.py)
 
+# scripts/belief_geojson.py --topic on a live Belief (rostest, python test node).
+find_package(rostest REQUIRED)
+add_rostest(test/tools/belief_geojson_live.test DEPENDENCIES unik_geo ${PROJECT_NAME}_generate_messages_py)
+
 # --- build: the unik_core include guard rejects ROS, OpenCV and LCM ---
 add_test(NAME core_include_guard
   COMMAND ${PROJECT_SOURCE_DIR}/test/build/core_include_guard_test.sh

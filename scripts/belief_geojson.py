@@ -2,26 +2,34 @@
 """Geo-referenced search results: a belief as GeoJSON (RFC 7946, WGS84 lon/lat).
 
 Input: a demo's final_state.json (grid, posterior mean, robots' sensing
-actions) or a belief_final.csv (cell,mean,variance; then --grid WxH and
---cell-size are required). The grid's map frame (cell (0,0) spans
+actions), a belief_final.csv (cell,mean,variance; then --grid WxH and
+--cell-size are required), or a live unik_search/Belief on --topic (the
+first one, or the latest after --duration seconds; needs a ROS master and
+`source build/devel/setup.bash`; no robot paths). The grid's map frame (cell (0,0) spans
 [0, cell_size)^2, x along the grid's x axis, y 90 deg counter-clockwise from
 it) is placed on the Earth by its origin (the map frame's (0, 0) corner) at
 --origin LAT,LON and the yaw of the grid's x axis from east (counter-clockwise
 positive, degrees), on a local tangent plane (error below 1 cm per km of
-grid on WGS84; grids of a few km).
+grid on WGS84; grids of a few km). --utm ZONE{N|S},EASTING,NORTHING[,YAW_DEG]
+gives the origin in UTM instead, YAW from UTM grid east; unik_geo (unik_core's
+UTM projection) turns it into the latitude, longitude and true yaw.
 
 Output: one Polygon per cell whose posterior mean is at least --threshold (or
 in the belief's support), with properties cell, x, y, mean, variance; one
 LineString per robot through the centres of the cells it sensed from, in
 order (final_state.json only); loads as is in QGIS or ATAK.
 
-usage: belief_geojson.py INPUT OUT.geojson --origin LAT,LON[,YAW_DEG]
+usage: belief_geojson.py INPUT OUT.geojson (--origin LAT,LON[,YAW_DEG] | --utm ZONE{N|S},E,N[,YAW_DEG])
                          [--threshold 0.5] [--grid WxH --cell-size M]
+       belief_geojson.py OUT.geojson --topic /team/belief [--duration S] [--timeout S] (--origin ... | --utm ...)
 """
 import argparse
 import csv
+import time
 import json
 import math
+import os
+import subprocess
 import sys
 
 # WGS84 metres per degree at latitude phi (series of the meridian and
@@ -82,6 +90,67 @@ def load(path, grid, cell_size):
     return width, height, float(cell_size), mean, variance, set(), []
 
 
+def from_belief_message(msg):
+    """A unik_search/Belief (any object with its fields) as load() returns a belief."""
+    width, height, size = int(msg.grid.width), int(msg.grid.height), float(msg.grid.cell_size)
+    if width < 1 or height < 1 or not size > 0.0 or not math.isfinite(size):
+        raise ValueError(f"the Belief's grid {width}x{height} of {size} m cells is not a grid")
+    mean, variance = [float(v) for v in msg.mean], [float(v) for v in msg.variance]
+    if len(variance) not in (0, len(mean)):
+        raise ValueError(f"the Belief has {len(mean)} means but {len(variance)} variances")
+    support = {int(c) for c in msg.support}
+    if any(not 0 <= c < width * height for c in support):
+        raise ValueError(f"the Belief's support has a cell off the {width}x{height} grid")
+    return width, height, size, mean, variance, support, []
+
+
+def receive_belief(topic, duration_s, timeout_s):
+    """The first Belief on `topic` (duration 0), or the latest after duration_s."""
+    try:
+        import rosgraph
+        import rospy
+        from unik_search.msg import Belief
+    except ImportError as e:
+        raise ValueError(f"--topic needs rospy and unik_search's messages ({e}): source build/devel/setup.bash")
+    if not rosgraph.is_master_online():
+        raise ValueError(f"--topic: no ROS master answers at {rosgraph.get_master_uri()}")
+    rospy.init_node("belief_geojson", anonymous=True, disable_signals=True)
+    latest = []
+    sub = rospy.Subscriber(topic, Belief, lambda m: latest.append(m), queue_size=10)
+    start = time.monotonic()
+    while not rospy.is_shutdown():
+        elapsed = time.monotonic() - start
+        if latest and elapsed >= duration_s:
+            break
+        if not latest and elapsed >= max(timeout_s, duration_s):
+            publishers = sub.get_num_connections()
+            sub.unregister()
+            raise ValueError(f"no Belief on {topic} within {max(timeout_s, duration_s):g} s "
+                             f"({publishers} publishers connected)")
+        time.sleep(0.02)
+    sub.unregister()
+    return from_belief_message(latest[-1])
+
+
+def unik_geo_path():
+    if os.environ.get("UNIK_GEO"):
+        return os.environ["UNIK_GEO"]
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+    build = os.environ.get("UNIK_BUILD", os.path.join(root, "build"))
+    return os.path.join(build, "devel", "lib", "unik_search", "unik_geo")
+
+
+def origin_from_utm(text):
+    """LAT, LON, YAW_DEG (from true east) of a UTM origin, by unik_geo."""
+    exe = unik_geo_path()
+    if not os.access(exe, os.X_OK):
+        raise ValueError(f"--utm needs unik_geo, not found at {exe}: run scripts/build or set UNIK_GEO")
+    run = subprocess.run([exe, "--utm", text], capture_output=True, text=True)
+    if run.returncode != 0:
+        raise ValueError(run.stderr.splitlines()[0] if run.stderr else f"unik_geo failed ({run.returncode})")
+    return [float(v) for v in run.stdout.strip().split(",")]
+
+
 def to_geojson(width, height, size, mean, variance, support, robots, frame, threshold):
     if len(mean) != width * height:
         raise ValueError(f"the belief has {len(mean)} cells, the grid {width}x{height} = {width * height}")
@@ -112,28 +181,43 @@ def to_geojson(width, height, size, mean, variance, support, robots, frame, thre
 
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("input")
-    parser.add_argument("output")
-    parser.add_argument("--origin", required=True, help="LAT,LON[,YAW_DEG] of the map frame's (0, 0) corner")
+    parser.add_argument("paths", nargs="+", metavar="INPUT OUT.geojson", help="INPUT and OUT (with --topic: OUT)")
+    where = parser.add_mutually_exclusive_group(required=True)
+    where.add_argument("--origin", help="LAT,LON[,YAW_DEG] of the map frame's (0, 0) corner")
+    where.add_argument("--utm", help="ZONE{N|S},EASTING,NORTHING[,YAW_DEG from UTM grid east] of that corner")
     parser.add_argument("--threshold", type=float, default=0.5, help="cells with a posterior mean at least this")
     parser.add_argument("--grid", help="WxH (CSV input)")
     parser.add_argument("--cell-size", type=float, help="[m] (CSV input)")
+    parser.add_argument("--topic", help="a live unik_search/Belief topic instead of INPUT")
+    parser.add_argument("--duration", type=float, default=0.0, help="[s] --topic: keep the latest for this long")
+    parser.add_argument("--timeout", type=float, default=10.0, help="[s] --topic: wait this long for the first")
     args = parser.parse_args(argv)
-    try:
-        parts = [float(v) for v in args.origin.split(",")]
-        if len(parts) not in (2, 3) or not all(math.isfinite(p) for p in parts):
-            raise ValueError
-    except ValueError:
-        print(f"belief_geojson.py: --origin '{args.origin}' is not LAT,LON[,YAW_DEG]", file=sys.stderr)
+    if len(args.paths) != (1 if args.topic else 2):
+        print("belief_geojson.py: give INPUT OUT.geojson, or OUT.geojson with --topic", file=sys.stderr)
+        return 2
+    if not (math.isfinite(args.duration) and math.isfinite(args.timeout)) or args.duration < 0 or args.timeout <= 0:
+        print("belief_geojson.py: --duration must be >= 0 and --timeout > 0 [s]", file=sys.stderr)
         return 2
     try:
+        if args.utm:
+            parts = origin_from_utm(args.utm)
+        else:
+            try:
+                parts = [float(v) for v in args.origin.split(",")]
+                if len(parts) not in (2, 3) or not all(math.isfinite(p) for p in parts):
+                    raise ValueError
+            except ValueError:
+                raise ValueError(f"--origin '{args.origin}' is not LAT,LON[,YAW_DEG]")
         frame = GeoFrame(parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0)
-        width, height, size, mean, variance, support, robots = load(args.input, args.grid, args.cell_size)
-        collection = to_geojson(width, height, size, mean, variance, support, robots, frame, args.threshold)
+        if args.topic:
+            belief = receive_belief(args.topic, args.duration, args.timeout)
+        else:
+            belief = load(args.paths[0], args.grid, args.cell_size)
+        collection = to_geojson(*belief, frame, args.threshold)
     except (OSError, ValueError, KeyError) as e:
         print(f"belief_geojson.py: {e}", file=sys.stderr)
         return 2
-    with open(args.output, "w") as f:
+    with open(args.paths[-1], "w") as f:
         json.dump(collection, f)
     return 0
 
