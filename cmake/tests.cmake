@@ -217,5 +217,8 @@ target_compile_definitions(unik_perception_ros_tests PRIVATE UNIK_SOURCE_DIR="${
 unik_target_options(unik_perception_ros_tests)
 unik_add_rostest(unik_detector_rostest test/perception/detector_node.test test/perception/test_detector_node.cpp)
 unik_add_rostest(unik_world_camera_rostest test/perception/world_camera.test test/perception/test_world_camera.cpp)
+# sim_base_node's camera sensor (renders at the base's tf pose on a capture
+# request) with a triggered detector_node.
+unik_add_rostest(unik_sim_base_camera_rostest test/perception/sim_base_camera.test test/perception/test_sim_base_camera.cpp)
 # scripts/demo --sensor camera (test/ros/test_demo.cpp) checks for the model and vtest.avi.
 target_link_libraries(unik_demo_tests unik_perception)

@@ -476,22 +476,26 @@ WorldParams loadWorldParams(ParamReader& reader) {
   p.robot_markers = readTopic(reader, "world/publishers/robot_markers", p.robot_markers);
   reader.get("world/sensor", &p.sensor_mode);
   reader.checkOneOf("world/sensor", p.sensor_mode, {"simulated", "camera"});
-  reader.get("world/camera/width", &p.camera.width_px);
-  reader.get("world/camera/height", &p.camera.height_px);
-  reader.get("world/camera/hfov", &p.camera.hfov_deg);
-  reader.get("world/camera/video", &p.camera.video);
-  reader.get("world/camera/model_dir", &p.camera.model_dir);
-  reader.get("world/camera/check_sprites", &p.camera.check_sprites);
-  reader.getInRange("world/camera/trees", &p.camera.trees_per_ha, 0.0, 2000.0);
-  reader.getInRange("world/camera/lighting_variation", &p.camera.lighting_variation, 0.0, 1.0);
-  reader.checkRange("world/camera/width", p.camera.width_px, 32, 8192);
-  reader.checkRange("world/camera/height", p.camera.height_px, 32, 8192);
-  reader.checkRange("world/camera/hfov", p.camera.hfov_deg, 1.5, 169.5);
+  readSimCamera(reader, "world", &p.camera);
   if (p.sensor_mode == "camera") reader.checkRange("world/camera/z", p.camera_z_m, 0.01, 99.0);
-  p.camera.image = readTopic(reader, "world/publishers/camera_image", p.camera.image);
-  p.camera.depth = readTopic(reader, "world/publishers/camera_depth", p.camera.depth);
-  p.camera.info = readTopic(reader, "world/publishers/camera_info", p.camera.info);
   return p;
+}
+
+void readSimCamera(ParamReader& reader, const std::string& ns, SimCameraParams* camera) {
+  reader.get(ns + "/camera/width", &camera->width_px);
+  reader.get(ns + "/camera/height", &camera->height_px);
+  reader.get(ns + "/camera/hfov", &camera->hfov_deg);
+  reader.get(ns + "/camera/video", &camera->video);
+  reader.get(ns + "/camera/model_dir", &camera->model_dir);
+  reader.get(ns + "/camera/check_sprites", &camera->check_sprites);
+  reader.getInRange(ns + "/camera/trees", &camera->trees_per_ha, 0.0, 2000.0);
+  reader.getInRange(ns + "/camera/lighting_variation", &camera->lighting_variation, 0.0, 1.0);
+  reader.checkRange(ns + "/camera/width", camera->width_px, 32, 8192);
+  reader.checkRange(ns + "/camera/height", camera->height_px, 32, 8192);
+  reader.checkRange(ns + "/camera/hfov", camera->hfov_deg, 1.5, 169.5);
+  camera->image = readTopic(reader, ns + "/publishers/camera_image", camera->image);
+  camera->depth = readTopic(reader, ns + "/publishers/camera_depth", camera->depth);
+  camera->info = readTopic(reader, ns + "/publishers/camera_info", camera->info);
 }
 
 const std::vector<std::string>& estimatorGroups() {

@@ -10,6 +10,7 @@
 #include <unik_search/MeasureReply.h>
 #include <unik_search/Measurement.h>
 
+#include "unik_search/perception/ros/camera_world.hpp"
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/sim_world.hpp"
@@ -96,6 +97,17 @@ SimBaseNodeParams loadSimBaseParams(ParamReader& reader) {
   p.map = readTopic(reader, "base/subscribers/map", p.map);
   reader.getInRange("base/map/occupied_threshold", &p.map_blocking.occupied_threshold, 1, 100);
   reader.get("base/map/unknown_is_blocked", &p.map_blocking.unknown_blocks);
+  reader.get("base/sensor", &p.sensor_mode);
+  reader.checkOneOf("base/sensor", p.sensor_mode, {"simulated", "camera"});
+  readSimCamera(reader, "base", &p.camera);
+  reader.get("base/camera/x", &p.camera_x_m);
+  reader.checkRange("base/camera/x", p.camera_x_m, -10.0, 10.0);
+  reader.get("base/camera/z", &p.camera_z_m);
+  reader.checkRange("base/camera/z", p.camera_z_m, 0.01, 99.0);
+  reader.getInRange("base/camera/rate", &p.camera_rate_hz, 0.1, 100.0);
+  reader.getNonEmpty("base/frames/camera", &p.camera_frame);
+  reader.getNonEmpty("base/frames/camera_optical", &p.camera_optical_frame);
+  p.detector_reply = readTopic(reader, "base/subscribers/measure_reply", p.detector_reply);
   p.base.seed = unik::deriveSeed(static_cast<uint64_t>(p.seed), kAbortStream, static_cast<uint64_t>(p.robot_id));
   const std::string error = p.base.validate(p.grid);
   if (!error.empty()) reader.fail("base", error);
@@ -128,8 +140,21 @@ SimBaseNode::SimBaseNode(ros::NodeHandle& private_nh)
     start = {centre.x(), centre.y(), params_.start_yaw_rad};
   }
   base_ = std::make_unique<SimBase>(params_.grid, params_.base, start);
-  measurement_pub_ = advertise<unik_search::Measurement>(nh_, params_.measurements);
-  reply_pub_ = advertise<unik_search::MeasureReply>(nh_, params_.measure_reply);
+  if (params_.sensor_mode == "camera") {
+    // Throws ParamError naming base/camera/* (main exits with status 2).
+    camera_ = std::make_unique<CameraWorld>(nh_, private_nh_, params_.camera, params_.grid,
+                                            static_cast<uint64_t>(params_.seed), params_.camera_x_m,
+                                            params_.camera_z_m, std::vector<std::string>{""}, "base");
+    static_tf_.sendTransform(cameraMountTransforms(ros::Time::now(), params_.base_frame, params_.camera_frame,
+                                                   params_.camera_optical_frame, params_.camera_x_m,
+                                                   params_.camera_z_m));
+    detector_reply_sub_ = nh_.subscribe(params_.detector_reply.topic,
+                                        static_cast<uint32_t>(params_.detector_reply.queue_size),
+                                        &SimBaseNode::onDetectorReply, this);
+  } else {
+    measurement_pub_ = advertise<unik_search::Measurement>(nh_, params_.measurements);
+    reply_pub_ = advertise<unik_search::MeasureReply>(nh_, params_.measure_reply);
+  }
   odom_pub_ = advertise<nav_msgs::Odometry>(nh_, params_.odometry);
   request_sub_ = nh_.subscribe(params_.measure_request.topic,
                                static_cast<uint32_t>(params_.measure_request.queue_size), &SimBaseNode::onRequest,
@@ -160,6 +185,8 @@ SimBaseNode::SimBaseNode(ros::NodeHandle& private_nh)
            params_.robot_id, start.x_m, start.y_m, params_.base.speed_mps, params_.time_scale,
            params_.base.abort_probability, blocked.c_str(), nh_.resolveName(params_.action_name).c_str());
 }
+
+SimBaseNode::~SimBaseNode() = default;
 
 double SimBaseNode::simNow() const { return (ros::WallTime::now() - start_wall_).toSec() * params_.time_scale; }
 
@@ -213,7 +240,35 @@ void SimBaseNode::onRequest(const unik_search::MeasureRequest::ConstPtr& msg) {
     }
     return;
   }
+  if (camera_) {
+    // The first frame now, at the pose the base has; more until the detector answers.
+    const ros::WallTime now = ros::WallTime::now();
+    capture_ = Capture{msg->request_id, now + ros::WallDuration(msg->timeout > 0.0 ? msg->timeout : 5.0), now};
+    const ros::Time stamp = ros::Time::now();
+    publishPose(stamp);
+    capture(stamp);
+    return;
+  }
   pending_.push_back({*msg, simNow() + params_.sensing_duration_s, tf_pose_, tf_stamp_, base_->active()});
+}
+
+void SimBaseNode::onDetectorReply(const unik_search::MeasureReply::ConstPtr& msg) {
+  if (capture_ && msg->robot_id == params_.robot_id && msg->request_id == capture_->request_id) capture_.reset();
+}
+
+void SimBaseNode::capture(const ros::Time& stamp) {
+  const ros::WallTime now = ros::WallTime::now();
+  if (!capture_ || now < capture_->next_frame) return;
+  if (now > capture_->until) {
+    capture_.reset();
+    return;
+  }
+  capture_->next_frame = now + ros::WallDuration(1.0 / params_.camera_rate_hz);
+  // tf holds this pose at `stamp` (published just before): the detector
+  // finds the camera where the frame was rendered.
+  const unik::PlanarPose& pose = tf_pose_;
+  camera_->publishFrame(0, Pose2D{pose.x_m, pose.y_m, pose.yaw_rad}, sensor_.world().targets, stamp,
+                        params_.camera_optical_frame);
 }
 
 void SimBaseNode::onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
@@ -318,6 +373,7 @@ void SimBaseNode::step() {
     pending_.pop_front();
     sense(pending);
   }
+  if (camera_) capture(stamp);
 }
 
 void SimBaseNode::publishPose(const ros::Time& stamp) {

@@ -339,24 +339,11 @@ void WorldNode::publishStaticTransforms() {
   const ros::Time stamp = ros::Time::now();
   for (int j = 0; j < params_.agents; ++j) {
     if (!sim_.serves(j)) continue;
-    geometry_msgs::TransformStamped camera;
-    camera.header.stamp = stamp;
-    camera.header.frame_id = robotFrame(j, params_.base_frame);
-    camera.child_frame_id = robotFrame(j, params_.camera_frame);
-    camera.transform.translation.x = params_.camera_x_m;
-    camera.transform.translation.z = params_.camera_z_m;
-    camera.transform.rotation.w = 1.0;
-    transforms.push_back(camera);
-    // REP-103 optical frame: z forward, x right, y down.
-    geometry_msgs::TransformStamped optical;
-    optical.header.stamp = stamp;
-    optical.header.frame_id = camera.child_frame_id;
-    optical.child_frame_id = robotFrame(j, params_.camera_optical_frame);
-    optical.transform.rotation.x = -0.5;
-    optical.transform.rotation.y = 0.5;
-    optical.transform.rotation.z = -0.5;
-    optical.transform.rotation.w = 0.5;
-    transforms.push_back(optical);
+    for (const geometry_msgs::TransformStamped& t :
+         cameraMountTransforms(stamp, robotFrame(j, params_.base_frame), robotFrame(j, params_.camera_frame),
+                               robotFrame(j, params_.camera_optical_frame), params_.camera_x_m, params_.camera_z_m)) {
+      transforms.push_back(t);
+    }
   }
   static_tf_.sendTransform(transforms);
 }

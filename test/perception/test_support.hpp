@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "unik_search/core/action.hpp"
+#include "unik_search/core/grid.hpp"
 #include "unik_search/perception/detector.hpp"
 #include "unik_search/perception/renderer.hpp"
 
@@ -28,6 +30,23 @@ inline std::string ue4Dir() { return std::string(UNIK_SOURCE_DIR) + "/../shared/
 inline std::string ue4File(const std::string& name) { return ue4Dir() + "/" + name; }
 inline std::string sourceFile(const std::string& relative) { return std::string(UNIK_SOURCE_DIR) + "/" + relative; }
 inline DetectorParams defaultDetectorParams() { return DetectorParams::yoloV3Tiny(defaultModelDir()); }
+
+// An action standing next to `target` (one cell away along a heading) that
+// sees it, or none.
+inline bool actionNextTo(const unik::GridGeometry& grid, int target, unik::SensingAction* action) {
+  const int tx = target % grid.width, ty = target / grid.width;
+  const struct {
+    int dx, dy;
+    unik::Heading heading;
+  } options[] = {{0, -1, unik::Heading::kNorth}, {-1, 0, unik::Heading::kEast}, {0, 1, unik::Heading::kSouth},
+                 {1, 0, unik::Heading::kWest}};
+  for (const auto& o : options) {
+    if (!grid.contains(tx + o.dx, ty + o.dy)) continue;
+    *action = unik::SensingAction{grid.index(tx + o.dx, ty + o.dy), o.heading};
+    return true;
+  }
+  return false;
+}
 
 }  // namespace unik::perception::test
 

@@ -30,22 +30,7 @@ namespace {
 
 using unik_test::waitFor;
 
-// An action standing next to `target` (one cell away along a heading) that
-// sees it, or none.
-bool actionNextTo(const unik::GridGeometry& grid, int target, unik::SensingAction* action) {
-  const int tx = target % grid.width, ty = target / grid.width;
-  const struct {
-    int dx, dy;
-    unik::Heading heading;
-  } options[] = {{0, -1, unik::Heading::kNorth}, {-1, 0, unik::Heading::kEast}, {0, 1, unik::Heading::kSouth},
-                 {1, 0, unik::Heading::kWest}};
-  for (const auto& o : options) {
-    if (!grid.contains(tx + o.dx, ty + o.dy)) continue;
-    *action = unik::SensingAction{grid.index(tx + o.dx, ty + o.dy), o.heading};
-    return true;
-  }
-  return false;
-}
+using unik::perception::test::actionNextTo;
 
 TEST(WorldCamera, RendersTheRobotsViewForItsDetector) {
   UNIK_REQUIRE_VIDEO();

@@ -389,16 +389,9 @@ TEST(Executive, TheSimulatedSensorMeasuresAtThePoseOfTheRequest) {
   ASSERT_TRUE(waitFor([&] { return mission && mission->state == unik_search::MissionState::IDLE; }, 10.0));
   ASSERT_TRUE(waitFor([&] { return measurement_sub.getNumPublishers() > 0 && reply_sub.getNumPublishers() > 0; }, 10.0));
   const unik::SensingAction here{14, unik::Heading::kEast};  // where the previous test left the base
-  unik_search::MeasureRequest request;
-  request.header.stamp = ros::Time::now();
-  request.header.frame_id = "map";
-  request.robot_id = 0;
-  request.request_id = 9999;
-  ASSERT_TRUE(unik_ros::toMessage(here, kGrid, &request.action));
-  request.position_tolerance = 0.5;
-  request.yaw_tolerance = 0.2;
-  request.timeout = 5.0;
-  request_pub.publish(request);
+  unik_search::SensingAction here_msg;
+  ASSERT_TRUE(unik_ros::toMessage(here, kGrid, &here_msg));
+  request_pub.publish(unik_test::measureRequest(0, 9999, here_msg, 0.5, 0.2, 5.0));
   unik_search::SensingAction away;
   ASSERT_TRUE(unik_ros::toMessage(unik::SensingAction{20, unik::Heading::kNorth}, kGrid, &away));
   action_pub.publish(away);

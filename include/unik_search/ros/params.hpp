@@ -145,6 +145,25 @@ struct PlannerParams {
 // robot_id, team_size, seed, grid/*, sensor/*, inference/*, planner/*.
 PlannerParams loadPlannerParams(ParamReader& reader);
 
+// The rendered camera world (world_node's camera mode, sim_base_node's
+// camera sensor): the image, the people and the scenery, and its topics.
+struct SimCameraParams {
+  int width_px = 1280;        // [px]
+  int height_px = 720;        // [px]
+  double hfov_deg = 90.0;     // [deg] horizontal field of view (AirSim's default)
+  std::string video;          // pedestrian video to cut people from; "": opencv-doc's vtest.avi
+  std::string model_dir;      // YOLO files for check_sprites; "": the build's .deps/models
+  bool check_sprites = true;  // keep only the cut-outs YOLO sees as a person at 15 m
+  double trees_per_ha = 0.0;  // scenery (trees, bushes, rocks, posts) placed by the world's seed; 0: bare lawn
+  double lighting_variation = 0.0;  // 0: fixed light; 1: brightness 0.8-1.2 and tint by the seed
+  TopicParams image{topics::kCameraImage, 1, false};
+  TopicParams depth{topics::kCameraDepth, 1, false};
+  TopicParams info{topics::kCameraInfo, 1, false};
+};
+// NS/camera/{width,height,hfov,video,model_dir,check_sprites,trees,
+// lighting_variation} and NS/publishers/camera_{image,depth,info}, checked.
+void readSimCamera(ParamReader& reader, const std::string& ns, SimCameraParams* camera);
+
 struct WorldParams {
   int agents = 1;
   // -1: simulate all `agents` robots. Else only robot robot_id of the team
@@ -186,19 +205,7 @@ struct WorldParams {
   // publishes the measurement; "camera" renders each robot's RGB-D view at
   // the action cell for its detector_node, which publishes the measurement.
   std::string sensor_mode = "simulated";
-  struct Camera {
-    int width_px = 1280;        // [px]
-    int height_px = 720;        // [px]
-    double hfov_deg = 90.0;     // [deg] horizontal field of view (AirSim's default)
-    std::string video;          // pedestrian video to cut people from; "": opencv-doc's vtest.avi
-    std::string model_dir;      // YOLO files for check_sprites; "": the build's .deps/models
-    bool check_sprites = true;  // keep only the cut-outs YOLO sees as a person at 15 m
-    double trees_per_ha = 0.0;  // scenery (trees, bushes, rocks, posts) placed by the world's seed; 0: bare lawn
-    double lighting_variation = 0.0;  // 0: fixed light; 1: brightness 0.8-1.2 and tint by the seed
-    TopicParams image{topics::kCameraImage, 1, false};
-    TopicParams depth{topics::kCameraDepth, 1, false};
-    TopicParams info{topics::kCameraInfo, 1, false};
-  } camera;
+  SimCameraParams camera;  // world/camera/*, world/publishers/camera_*
 };
 // agents, seed, grid/*, sensor/*, world/*.
 WorldParams loadWorldParams(ParamReader& reader);

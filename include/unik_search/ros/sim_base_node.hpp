@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,9 @@
 #include <move_base_msgs/MoveBaseAction.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
+#include <unik_search/MeasureReply.h>
 #include <unik_search/MeasureRequest.h>
 
 #include "unik_search/core/map_blocking.hpp"
@@ -28,6 +31,8 @@
 #include "unik_search/ros/sim_base.hpp"
 
 namespace unik_ros {
+
+class CameraWorld;
 
 struct SimBaseNodeParams {
   int robot_id = 0;
@@ -48,6 +53,17 @@ struct SimBaseNodeParams {
   double start_y_m = 0.0;
   double start_yaw_rad = 0.0;
   bool publish_ground_truth = false;  // one base of a team publishes it (latched)
+  // "simulated": answer measure_request with unik_core's SimulatedSensor;
+  // "camera": on a request, render the camera's RGB-D view at the base's
+  // current pose (camera_rate frames per second until the robot's
+  // triggered detector_node replies or the request times out).
+  std::string sensor_mode = "simulated";
+  SimCameraParams camera;
+  double camera_x_m = 0.2;      // [m] camera ahead of base_link
+  double camera_z_m = 1.5;      // [m] camera above base_link
+  double camera_rate_hz = 5.0;  // [Hz] wall, frames while a capture is open
+  std::string camera_frame = "camera_link";
+  std::string camera_optical_frame = "camera_optical_frame";
   std::string action_name = "move_base";
   std::string map_frame = "map";
   std::string base_frame = "base_link";
@@ -55,6 +71,7 @@ struct SimBaseNodeParams {
   TopicParams measure_reply{"measure_reply", 10, false};
   TopicParams measure_request{"measure_request", 10, false};
   TopicParams map{"map", 1, false};
+  TopicParams detector_reply{"measure_reply", 10, false};  // camera mode: the detector's replies
   TopicParams odometry{"odom", 10, false};
   TopicParams ground_truth{"ground_truth", 1, true};
 };
@@ -68,6 +85,7 @@ int simBaseStartCell(const unik::GridGeometry& grid, int team_size, int robot_id
 class SimBaseNode {
  public:
   explicit SimBaseNode(ros::NodeHandle& private_nh);
+  ~SimBaseNode();
 
  private:
   using Server = actionlib::ActionServer<move_base_msgs::MoveBaseAction>;
@@ -86,6 +104,8 @@ class SimBaseNode {
   void onCancel(Server::GoalHandle handle);
   void onRequest(const unik_search::MeasureRequest::ConstPtr& msg);
   void onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg);
+  void onDetectorReply(const unik_search::MeasureReply::ConstPtr& msg);
+  void capture(const ros::Time& stamp);
   void step();
   void sense(const PendingRequest& pending);
   void reply(const unik_search::MeasureRequest& request, bool success, const std::string& reason,
@@ -116,6 +136,16 @@ class SimBaseNode {
   ros::Publisher truth_pub_;
   ros::Subscriber request_sub_;
   ros::Subscriber map_sub_;
+  // Camera mode: the renderer, and the open capture request.
+  std::unique_ptr<CameraWorld> camera_;
+  struct Capture {
+    uint32_t request_id = 0;
+    ros::WallTime until;
+    ros::WallTime next_frame;
+  };
+  std::optional<Capture> capture_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
+  ros::Subscriber detector_reply_sub_;
   ros::WallTimer timer_;
 };
 

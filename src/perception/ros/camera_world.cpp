@@ -24,54 +24,81 @@ constexpr double kSpriteCheckConfidence = 0.5;
 
 }  // namespace
 
+std::vector<geometry_msgs::TransformStamped> cameraMountTransforms(const ros::Time& stamp, const std::string& base_frame,
+                                                                  const std::string& camera_frame,
+                                                                  const std::string& optical_frame, double camera_x_m,
+                                                                  double camera_z_m) {
+  geometry_msgs::TransformStamped camera;
+  camera.header.stamp = stamp;
+  camera.header.frame_id = base_frame;
+  camera.child_frame_id = camera_frame;
+  camera.transform.translation.x = camera_x_m;
+  camera.transform.translation.z = camera_z_m;
+  camera.transform.rotation.w = 1.0;
+  geometry_msgs::TransformStamped optical;
+  optical.header.stamp = stamp;
+  optical.header.frame_id = camera_frame;
+  optical.child_frame_id = optical_frame;
+  optical.transform.rotation.x = -0.5;
+  optical.transform.rotation.y = 0.5;
+  optical.transform.rotation.z = -0.5;
+  optical.transform.rotation.w = 0.5;
+  return {camera, optical};
+}
+
 CameraWorld::CameraWorld(ros::NodeHandle& nh, const ros::NodeHandle& private_nh, const WorldParams& params,
                          const std::vector<std::string>& robot_namespaces)
-    : params_(params) {
-  RendererParams render;
-  render.width = params.camera.width_px;
-  render.height = params.camera.height_px;
-  render.hfov_deg = params.camera.hfov_deg;
-  render.camera_height_m = params.camera_z_m;
-  render.tree_density_per_ha = params.camera.trees_per_ha;
-  render.lighting_variation = params.camera.lighting_variation;
-  render.world_seed = static_cast<uint64_t>(params.seed);
-  if (const std::string e = render.validate(); !e.empty()) failParam(private_nh, "world/camera", e);
+    : CameraWorld(nh, private_nh, params.camera, params.grid, static_cast<uint64_t>(params.seed), params.camera_x_m,
+                  params.camera_z_m, robot_namespaces, "world") {}
 
-  const std::string video = params.camera.video.empty() ? SpriteLibrary::findDefaultVideo() : params.camera.video;
+CameraWorld::CameraWorld(ros::NodeHandle& nh, const ros::NodeHandle& private_nh, const SimCameraParams& camera,
+                         const unik::GridGeometry& grid, uint64_t seed, double camera_x_m, double camera_z_m,
+                         const std::vector<std::string>& robot_namespaces, const std::string& param_ns)
+    : grid_(grid), camera_x_m_(camera_x_m) {
+  const SimCameraParams& c = camera;
+  RendererParams render;
+  render.width = c.width_px;
+  render.height = c.height_px;
+  render.hfov_deg = c.hfov_deg;
+  render.camera_height_m = camera_z_m;
+  render.tree_density_per_ha = c.trees_per_ha;
+  render.lighting_variation = c.lighting_variation;
+  render.world_seed = seed;
+  if (const std::string e = render.validate(); !e.empty()) failParam(private_nh, param_ns + "/camera", e);
+
+  const std::string video = c.video.empty() ? SpriteLibrary::findDefaultVideo() : c.video;
   std::unique_ptr<SpriteLibrary> people;
   try {
     people = std::make_unique<SpriteLibrary>(SpriteLibrary::fromVideo(video));
   } catch (const PerceptionError& e) {
-    failParam(private_nh, "world/camera/video", e.what());
+    failParam(private_nh, param_ns + "/camera/video", e.what());
   }
   const size_t cut = people->size();
-  if (params.camera.check_sprites) {
-    const std::string model_dir = params.camera.model_dir.empty() ? defaultModelDir() : params.camera.model_dir;
+  if (c.check_sprites) {
+    const std::string model_dir = c.model_dir.empty() ? defaultModelDir() : c.model_dir;
     try {
       YoloDetector detector(DetectorParams::yoloV3Tiny(model_dir));
       people = std::make_unique<SpriteLibrary>(
           detectableSprites(*people, detector, render, kSpriteCheckDistanceM, kSpriteCheckConfidence));
     } catch (const PerceptionError& e) {
-      failParam(private_nh, "world/camera/model_dir", std::string(e.what()) +
+      failParam(private_nh, param_ns + "/camera/model_dir", std::string(e.what()) +
                                                           " (or set world/camera/check_sprites: false)");
     }
   }
   renderer_ = std::make_unique<CameraRenderer>(render, std::move(*people));
   for (const std::string& ns : robot_namespaces) {
+    const std::string prefix = ns.empty() ? "" : ns + "/";
     Publishers p;
-    p.image = advertise<sensor_msgs::Image>(nh, {ns + "/" + params.camera.image.topic, params.camera.image.queue_size,
-                                                 params.camera.image.latch});
-    p.depth = advertise<sensor_msgs::Image>(nh, {ns + "/" + params.camera.depth.topic, params.camera.depth.queue_size,
-                                                 params.camera.depth.latch});
-    p.info = advertise<sensor_msgs::CameraInfo>(nh, {ns + "/" + params.camera.info.topic,
-                                                     params.camera.info.queue_size, params.camera.info.latch});
+    p.image = advertise<sensor_msgs::Image>(nh, {prefix + c.image.topic, c.image.queue_size, c.image.latch});
+    p.depth = advertise<sensor_msgs::Image>(nh, {prefix + c.depth.topic, c.depth.queue_size, c.depth.latch});
+    p.info = advertise<sensor_msgs::CameraInfo>(nh, {prefix + c.info.topic, c.info.queue_size, c.info.latch});
     publishers_.push_back(p);
   }
   ROS_INFO("world camera: %dx%d px, %.0f deg, %.2f m high, %.0f trees/ha, lighting variation %.2f; %zu of the %zu "
            "people cut from %s%s",
            render.width, render.height, render.hfov_deg, render.camera_height_m, render.tree_density_per_ha,
            render.lighting_variation, renderer_->sprites().size(), cut, video.c_str(),
-           params.camera.check_sprites ? " pass the detector check" : "");
+           c.check_sprites ? " pass the detector check" : "");
 }
 
 CameraWorld::~CameraWorld() = default;
@@ -96,8 +123,8 @@ void CameraWorld::publishFrame(int robot, const Pose2D& base, const std::vector<
   CameraPose2D camera;
   camera.yaw_rad = base.yaw_rad;
   camera.position_m = Eigen::Vector2d(base.x_m, base.y_m) +
-                      params_.camera_x_m * Eigen::Vector2d(std::cos(base.yaw_rad), std::sin(base.yaw_rad));
-  const RgbdFrame frame = renderer_->render(params_.grid, target_cells, camera);
+                      camera_x_m_ * Eigen::Vector2d(std::cos(base.yaw_rad), std::sin(base.yaw_rad));
+  const RgbdFrame frame = renderer_->render(grid_, target_cells, camera);
   std_msgs::Header header;
   header.stamp = stamp;
   header.frame_id = optical_frame;

@@ -7,10 +7,12 @@
 // robot_<i>/camera/... in the robot's optical frame, so that the robot's
 // detector_node measures what the world shows. The world then publishes no
 // measurement of its own.
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <geometry_msgs/TransformStamped.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
@@ -24,14 +26,28 @@ class CameraRenderer;
 
 namespace unik_ros {
 
+// The static transforms base_frame -> camera_frame (camera_x_m ahead,
+// camera_z_m up) -> optical_frame (REP-103 optical: z forward, x right,
+// y down) of a camera mount.
+std::vector<geometry_msgs::TransformStamped> cameraMountTransforms(const ros::Time& stamp, const std::string& base_frame,
+                                                                  const std::string& camera_frame,
+                                                                  const std::string& optical_frame, double camera_x_m,
+                                                                  double camera_z_m);
+
 class CameraWorld {
  public:
-  // Cuts the people out of world/camera/video (with check_sprites, keeps the
-  // cut-outs YOLO sees as a person 15 m away) and advertises each robot's
-  // camera topics under robot_namespaces[i]. Throws ParamError naming the
-  // world/camera parameter at fault (video or model files missing, ...).
+  // The camera of world_node's robots (world/camera/*).
   CameraWorld(ros::NodeHandle& nh, const ros::NodeHandle& private_nh, const WorldParams& params,
               const std::vector<std::string>& robot_namespaces);
+  // Cuts the people out of camera.video (with check_sprites, keeps the
+  // cut-outs YOLO sees as a person 15 m away) and advertises each robot's
+  // camera topics under robot_namespaces[i] ("": relative to nh). The
+  // camera is mounted camera_x_m ahead of and camera_z_m above base_link;
+  // the scenery is placed by `seed`. Throws ParamError naming the
+  // param_ns/camera parameter at fault (video or model files missing, ...).
+  CameraWorld(ros::NodeHandle& nh, const ros::NodeHandle& private_nh, const SimCameraParams& camera,
+              const unik::GridGeometry& grid, uint64_t seed, double camera_x_m, double camera_z_m,
+              const std::vector<std::string>& robot_namespaces, const std::string& param_ns);
   ~CameraWorld();
 
   // Whether every robot's camera topics have a subscriber (its detector);
@@ -57,7 +73,8 @@ class CameraWorld {
     ros::Publisher depth;
     ros::Publisher info;
   };
-  WorldParams params_;
+  unik::GridGeometry grid_;
+  double camera_x_m_;
   std::unique_ptr<unik::perception::CameraRenderer> renderer_;
   std::vector<Publishers> publishers_;
   int last_robot_ = -1;
