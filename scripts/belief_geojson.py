@@ -5,7 +5,8 @@ Input: a demo's final_state.json (grid, posterior mean, robots' sensing
 actions), a belief_final.csv (cell,mean,variance; then --grid WxH and
 --cell-size are required), or a live unik_search/Belief on --topic (the
 first one, or the latest after --duration seconds; needs a ROS master and
-`source build/devel/setup.bash`; no robot paths). The grid's map frame (cell (0,0) spans
+`source build/devel/setup.bash`; robot paths from the executives'
+MissionState topics given to --paths). The grid's map frame (cell (0,0) spans
 [0, cell_size)^2, x along the grid's x axis, y 90 deg counter-clockwise from
 it) is placed on the Earth by its origin (the map frame's (0, 0) corner) at
 --origin LAT,LON and the yaw of the grid's x axis from east (counter-clockwise
@@ -21,7 +22,8 @@ order (final_state.json only); loads as is in QGIS or ATAK.
 
 usage: belief_geojson.py INPUT OUT.geojson (--origin LAT,LON[,YAW_DEG] | --utm ZONE{N|S},E,N[,YAW_DEG])
                          [--threshold 0.5] [--grid WxH --cell-size M]
-       belief_geojson.py OUT.geojson --topic /team/belief [--duration S] [--timeout S] (--origin ... | --utm ...)
+       belief_geojson.py OUT.geojson --topic /team/belief [--paths /robot_0/mission_state,...]
+                         [--duration S] [--timeout S] (--origin ... | --utm ...)
 """
 import argparse
 import csv
@@ -104,23 +106,37 @@ def from_belief_message(msg):
     return width, height, size, mean, variance, support, []
 
 
-def receive_belief(topic, duration_s, timeout_s):
-    """The first Belief on `topic` (duration 0), or the latest after duration_s."""
+def path_from_mission_state(msg):
+    """A unik_search/MissionState's sensed actions as a robot path of to_geojson."""
+    return {"id": int(msg.robot_id), "start_cell": -1, "actions": [{"cell": int(a.cell)} for a in msg.sensed]}
+
+
+def receive_belief(topic, duration_s, timeout_s, path_topics=()):
+    """The first Belief on `topic` (duration 0), or the latest after
+    duration_s, with the robots' paths from the latest MissionState on each
+    of path_topics (waited for up to 2 s more; one that sent none is left
+    out with a warning)."""
     try:
         import rosgraph
         import rospy
-        from unik_search.msg import Belief
+        from unik_search.msg import Belief, MissionState
     except ImportError as e:
         raise ValueError(f"--topic needs rospy and unik_search's messages ({e}): source build/devel/setup.bash")
     if not rosgraph.is_master_online():
         raise ValueError(f"--topic: no ROS master answers at {rosgraph.get_master_uri()}")
     rospy.init_node("belief_geojson", anonymous=True, disable_signals=True)
     latest = []
+    states = {}
     sub = rospy.Subscriber(topic, Belief, lambda m: latest.append(m), queue_size=10)
+    path_subs = [rospy.Subscriber(t, MissionState, lambda m, t=t: states.__setitem__(t, m), queue_size=10)
+                 for t in path_topics]
     start = time.monotonic()
+    first = None
     while not rospy.is_shutdown():
         elapsed = time.monotonic() - start
-        if latest and elapsed >= duration_s:
+        if latest and first is None:
+            first = elapsed
+        if latest and elapsed >= duration_s and (len(states) == len(path_topics) or elapsed >= first + 2.0):
             break
         if not latest and elapsed >= max(timeout_s, duration_s):
             publishers = sub.get_num_connections()
@@ -128,8 +144,14 @@ def receive_belief(topic, duration_s, timeout_s):
             raise ValueError(f"no Belief on {topic} within {max(timeout_s, duration_s):g} s "
                              f"({publishers} publishers connected)")
         time.sleep(0.02)
-    sub.unregister()
-    return from_belief_message(latest[-1])
+    for s in [sub] + path_subs:
+        s.unregister()
+    for t in path_topics:
+        if t not in states:
+            print(f"belief_geojson.py: warning: no MissionState on {t}: its robot's path is left out", file=sys.stderr)
+    width, height, size, mean, variance, support, _ = from_belief_message(latest[-1])
+    robots = [path_from_mission_state(states[t]) for t in path_topics if t in states]
+    return width, height, size, mean, variance, support, robots
 
 
 def unik_geo_path():
@@ -189,11 +211,15 @@ def main(argv):
     parser.add_argument("--grid", help="WxH (CSV input)")
     parser.add_argument("--cell-size", type=float, help="[m] (CSV input)")
     parser.add_argument("--topic", help="a live unik_search/Belief topic instead of INPUT")
+    parser.add_argument("--paths", dest="path_topics", help="--topic: comma-separated MissionState topics (executive_node's) for the paths")
     parser.add_argument("--duration", type=float, default=0.0, help="[s] --topic: keep the latest for this long")
     parser.add_argument("--timeout", type=float, default=10.0, help="[s] --topic: wait this long for the first")
     args = parser.parse_args(argv)
     if len(args.paths) != (1 if args.topic else 2):
         print("belief_geojson.py: give INPUT OUT.geojson, or OUT.geojson with --topic", file=sys.stderr)
+        return 2
+    if args.path_topics and not args.topic:
+        print("belief_geojson.py: --paths needs --topic (a file brings its own paths)", file=sys.stderr)
         return 2
     if not (math.isfinite(args.duration) and math.isfinite(args.timeout)) or args.duration < 0 or args.timeout <= 0:
         print("belief_geojson.py: --duration must be >= 0 and --timeout > 0 [s]", file=sys.stderr)
@@ -210,7 +236,8 @@ def main(argv):
                 raise ValueError(f"--origin '{args.origin}' is not LAT,LON[,YAW_DEG]")
         frame = GeoFrame(parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0)
         if args.topic:
-            belief = receive_belief(args.topic, args.duration, args.timeout)
+            path_topics = [t for t in (args.path_topics or "").split(",") if t]
+            belief = receive_belief(args.topic, args.duration, args.timeout, path_topics)
         else:
             belief = load(args.paths[0], args.grid, args.cell_size)
         collection = to_geojson(*belief, frame, args.threshold)

@@ -11,6 +11,7 @@ base:
   abort_probability: 0.0          # any goal aborted part of the way with this probability
   blocked_cells: []               # goals into these cells are ABORTED (no path)
   rejected_cells: []              # goals into these cells are REJECTED
+  sensor: simulated               # or camera: render the RGB-D view for a triggered detector_node (camera/*)
   map:                            # a nav_msgs/OccupancyGrid on subscribers/map blocks cells too
     occupied_threshold: 65        # a map cell >= this (of 100) is occupied
     unknown_is_blocked: false     # whether unknown (-1) map cells count as occupied

@@ -13,7 +13,7 @@ import unittest
 
 import rospy
 import rostest
-from unik_search.msg import Belief
+from unik_search.msg import Belief, MissionState, SensingAction
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 
@@ -63,6 +63,27 @@ class LiveBelief(unittest.TestCase):
         self.assertEqual(rc, 0, err)
         self.assertGreaterEqual(time.monotonic() - started, 2.0)
         self.assertEqual(cells(gj), [2])
+
+    def test_paths_from_the_executives_mission_states(self):
+        belief_pub = rospy.Publisher("/paths/belief", Belief, queue_size=1, latch=True)
+        state_pub = rospy.Publisher("/robot_4/mission_state", MissionState, queue_size=1, latch=True)
+        state = MissionState()
+        state.robot_id = 4
+        state.sensed = [SensingAction(cell=c) for c in (0, 4, 5)]
+        state_pub.publish(state)
+        belief_pub.publish(belief([0.0, 0.9, 0.0, 0.0, 0.0, 0.0], [1]))
+        rc, err, gj = run_tool("--topic", "/paths/belief", "--paths", "/robot_4/mission_state,/robot_9/mission_state",
+                               "--origin", "0,0")
+        self.assertEqual(rc, 0, err)
+        self.assertIn("no MissionState on /robot_9/mission_state", err)
+        paths = [f for f in gj["features"] if f["properties"]["kind"] == "path"]
+        self.assertEqual(len(paths), 1)
+        self.assertEqual(paths[0]["properties"]["robot"], 4)
+        self.assertEqual(paths[0]["properties"]["actions"], 3)
+        coords = paths[0]["geometry"]["coordinates"]  # cell centres (5, 5), (15, 15), (25, 15) m
+        self.assertLess(coords[0][0], coords[1][0])
+        self.assertLess(coords[0][1], coords[1][1])
+        self.assertAlmostEqual(coords[1][1], coords[2][1], places=12)
 
     def test_a_topic_nobody_publishes_is_named(self):
         rc, err, _ = run_tool("--topic", "/nobody/belief", "--timeout", "1", "--origin", "0,0")
