@@ -23,6 +23,8 @@
   <arg name="blocked" default="" doc="comma-separated cells the sim base cannot reach"/>
   <arg name="abort_probability" default="0.0"/>
   <arg name="publish_ground_truth" default="false"/>
+  <arg name="base_sensor" default="simulated"
+       doc="sim base: simulated (SimulatedSensor) or camera (renders RGB-D frames for a triggered detector_node)"/>
   <arg name="output" default="log"/>
 
   <group ns="robot_$(arg id)">
@@ -60,6 +62,11 @@
       <param name="base/frames/base_link" value="$(arg base_frame)"/>
       <param name="base/publish_ground_truth" value="$(arg publish_ground_truth)"/>
       <param name="base/publishers/ground_truth/topic" value="/ground_truth"/>
+      <param name="base/sensor" value="$(arg base_sensor)"/>
+      <!-- The detector calibration's camera height (config/world/camera.yaml). -->
+      <param name="base/camera/z" type="double" value="1.8"/>
+      <param name="base/frames/camera" value="robot_$(arg id)/camera_link"/>
+      <param name="base/frames/camera_optical" value="robot_$(arg id)/camera_optical_frame"/>
     </node>
   </group>
 </launch>

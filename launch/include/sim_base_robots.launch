@@ -18,6 +18,9 @@
   <arg name="abort_probability"/>
   <arg name="max_measurements"/>
   <arg name="output"/>
+  <arg name="camera" default="false"/>
+  <arg name="detector_input" default=""/>
+  <arg name="detection_noise" default=""/>
 
   <include file="$(find unik_search)/launch/robot.launch">
     <arg name="id" value="$(arg index)"/>
@@ -30,6 +33,9 @@
     <arg name="cell_size" value="$(arg cell_size)"/>
     <arg name="team_topic" value="$(arg team_topic)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="detector" value="$(arg camera)"/>
+    <arg name="detector_input" value="$(arg detector_input)"/>
+    <arg name="detection_noise" value="$(arg detection_noise)"/>
   </include>
   <include file="$(find unik_search)/launch/include/executive.launch">
     <arg name="id" value="$(arg index)"/>
@@ -52,6 +58,7 @@
     <arg name="abort_probability" value="$(arg abort_probability)"/>
     <arg name="publish_ground_truth" value="$(eval arg('index') == 0)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="base_sensor" value="$(eval 'camera' if camera else 'simulated')"/>
   </include>
 
   <include if="$(eval index + 1 &lt; agents)" file="$(dirname)/sim_base_robots.launch">
@@ -71,5 +78,8 @@
     <arg name="abort_probability" value="$(arg abort_probability)"/>
     <arg name="max_measurements" value="$(arg max_measurements)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="detector_input" value="$(arg detector_input)"/>
+    <arg name="detection_noise" value="$(arg detection_noise)"/>
   </include>
 </launch>
