@@ -318,7 +318,8 @@ TEST(Executive, SensorThatNeverAnswersFailsWithAReasonAndTheRobotGoesOn) {
 // A cell blocked only by the navigation map (nav_msgs/OccupancyGrid on
 // robot_3/map, 2 m cells from (1, 0) m, its own resolution and origin):
 // the goal into it is aborted and the cell marked unreachable; a free
-// neighbour is reached and sensed.
+// neighbour is reached and sensed; maps in another frame or with bad values
+// are ignored.
 TEST(Executive, ACellTheOccupancyGridBlocksIsAbortedAndMarkedUnreachable) {
   ros::NodeHandle nh;
   unik_search::MissionState::ConstPtr mission;
@@ -363,6 +364,22 @@ TEST(Executive, ACellTheOccupancyGridBlocksIsAbortedAndMarkedUnreachable) {
   EXPECT_EQ(mission->measurements, 1u) << "nothing sensed from the blocked cell";
   ASSERT_FALSE(aborted.empty());
   EXPECT_NE(aborted.back().find("no path to cell 15: it is blocked in the map"), std::string::npos) << aborted.back();
+  // Maps the base must refuse (another frame; values outside -1..100) change
+  // nothing: cell 21, which both would block, is still reached and sensed.
+  nav_msgs::OccupancyGrid other_frame = map;
+  other_frame.header.frame_id = "odom";
+  other_frame.data.assign(120, 100);
+  map_pub.publish(other_frame);
+  nav_msgs::OccupancyGrid bad_values = map;
+  bad_values.data.assign(120, 101);
+  map_pub.publish(bad_values);
+  waitFor([] { return false; }, 0.5);
+  const size_t aborts = aborted.size();
+  send(21);
+  ASSERT_TRUE(waitFor([&] { return mission->measurements >= 2 && mission->state == unik_search::MissionState::IDLE; },
+                      20.0))
+      << mission->reason;
+  EXPECT_EQ(aborted.size(), aborts) << aborted.back();
 }
 
 // The simulated sensor measures from the pose tf gave when the request came,
@@ -388,7 +405,7 @@ TEST(Executive, TheSimulatedSensorMeasuresAtThePoseOfTheRequest) {
   ASSERT_TRUE(unik_test::waitForSubscribers(action_pub, 1, 10.0));
   ASSERT_TRUE(waitFor([&] { return mission && mission->state == unik_search::MissionState::IDLE; }, 10.0));
   ASSERT_TRUE(waitFor([&] { return measurement_sub.getNumPublishers() > 0 && reply_sub.getNumPublishers() > 0; }, 10.0));
-  const unik::SensingAction here{14, unik::Heading::kEast};  // where the previous test left the base
+  const unik::SensingAction here{21, unik::Heading::kEast};  // where the previous test left the base
   unik_search::SensingAction here_msg;
   ASSERT_TRUE(unik_ros::toMessage(here, kGrid, &here_msg));
   request_pub.publish(unik_test::measureRequest(0, 9999, here_msg, 0.5, 0.2, 5.0));
