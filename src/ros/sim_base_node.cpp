@@ -282,8 +282,9 @@ void SimBaseNode::onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
   if (!why.empty()) {
     uint64_t suppressed = 0;
     if (limiter_.allow(kBadMapKey, ros::WallTime::now().toSec(), &suppressed)) {
-      ROS_WARN("sim base %d: ignored the occupancy grid on %s (the previous one stays): %s", params_.robot_id,
-               map_sub_.getTopic().c_str(), why.c_str());
+      ROS_WARN("sim base %d: ignored the occupancy grid on %s (the previous one stays): %s [%lu more ignored since "
+               "the last warning]",
+               params_.robot_id, map_sub_.getTopic().c_str(), why.c_str(), static_cast<unsigned long>(suppressed));
     }
     return;
   }

@@ -370,6 +370,7 @@ TEST(Executive, ACellTheOccupancyGridBlocksIsAbortedAndMarkedUnreachable) {
   other_frame.header.frame_id = "odom";
   other_frame.data.assign(120, 100);
   map_pub.publish(other_frame);
+  waitFor([] { return false; }, 0.5);  // the base's map queue holds one message
   nav_msgs::OccupancyGrid bad_values = map;
   bad_values.data.assign(120, 101);
   map_pub.publish(bad_values);
