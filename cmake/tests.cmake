@@ -30,11 +30,23 @@ catkin_add_gtest(unik_executive_tests
 target_link_libraries(unik_executive_tests unik_core)
 unik_target_options(unik_executive_tests)
 
+# Maps and the Earth: search cells an occupancy grid blocks, UTM <-> WGS84.
+catkin_add_gtest(unik_core_map_tests
+  test/core/test_map_blocking.cpp
+  test/core/test_geo.cpp
+  test/test_main.cpp)
+target_link_libraries(unik_core_map_tests unik_core)
+unik_target_options(unik_core_map_tests)
+
 # scripts/belief_geojson.py: WGS84 corners, yaw, selection, paths, bad input.
 add_test(NAME belief_geojson
   COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
     ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/tools-belief_geojson.xml tools belief_geojson --timeout 120 --
     ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/tools/test_belief_geojson.py)
+
+# scripts/belief_geojson.py --topic on a live Belief (rostest, python test node).
+find_package(rostest REQUIRED)
+add_rostest(test/tools/belief_geojson_live.test DEPENDENCIES unik_geo ${PROJECT_NAME}_generate_messages_py)
 
 # --- build: the unik_core include guard rejects ROS, OpenCV and LCM ---
 add_test(NAME core_include_guard
@@ -205,5 +217,8 @@ target_compile_definitions(unik_perception_ros_tests PRIVATE UNIK_SOURCE_DIR="${
 unik_target_options(unik_perception_ros_tests)
 unik_add_rostest(unik_detector_rostest test/perception/detector_node.test test/perception/test_detector_node.cpp)
 unik_add_rostest(unik_world_camera_rostest test/perception/world_camera.test test/perception/test_world_camera.cpp)
+# sim_base_node's camera sensor (renders at the base's tf pose on a capture
+# request) with a triggered detector_node.
+unik_add_rostest(unik_sim_base_camera_rostest test/perception/sim_base_camera.test test/perception/test_sim_base_camera.cpp)
 # scripts/demo --sensor camera (test/ros/test_demo.cpp) checks for the model and vtest.avi.
 target_link_libraries(unik_demo_tests unik_perception)
