@@ -42,7 +42,8 @@ int exitStatus(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 12
 
 // Starts the demo in its own process group (as a shell's foreground job
 // would be) with output to `log`; returns its pid.
-pid_t startDemo(const std::vector<std::string>& args, const fs::path& log, int port) {
+pid_t startDemo(const std::vector<std::string>& args, const fs::path& log, int port,
+                const std::vector<std::pair<std::string, std::string>>& environment = {}) {
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
@@ -51,6 +52,7 @@ pid_t startDemo(const std::vector<std::string>& args, const fs::path& log, int p
     dup2(fileno(stdout), STDERR_FILENO);
     setenv("UNIK_DEMO_PORT", std::to_string(port).c_str(), 1);
     setenv("UNIK_BUILD", UNIK_BUILD_DIR, 1);
+    for (const auto& [name, value] : environment) setenv(name.c_str(), value.c_str(), 1);
     std::vector<char*> argv{const_cast<char*>("bash"), const_cast<char*>(kDemo.c_str())};
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -263,13 +265,14 @@ TEST_F(Demo, CameraTeamRecoversWithTheDetectorInTheLoop) {
 TEST_F(Demo, CtrlCStopsEverythingAndExitsOne) {
   const int port = freePort();
   const fs::path log = out_.string() + ".log";
-  // A search that takes minutes (1024 cells, 30 targets: hundreds of
-  // measurements even for the occupancy filter, which recovered 20x20 with 12
-  // targets before the first progress report on a loaded machine),
-  // interrupted as soon as it reports progress.
+  // A search that takes minutes, interrupted as soon as it reports progress:
+  // UnIK / TS-UnIK on 1024 cells with 30 targets (the robots' default, the
+  // occupancy filter, recovered that in 342 measurements, 0.3 s after the
+  // first progress report).
+  const fs::path unik_config = fs::path(UNIK_SOURCE_DIR) / "config" / "robot" / "unik.yaml";
   const pid_t pid = startDemo({"--grid", "32x32", "--targets", "30", "--max-measurements", "1000000", "--out",
                                out_.string()},
-                              log, port);
+                              log, port, {{"UNIK_DEMO_ROBOT_CONFIG", unik_config.string()}});
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (readFile(log).find("measurements ") == std::string::npos && std::chrono::steady_clock::now() < end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
