@@ -4,7 +4,11 @@
        receives and checks everything, sends nothing), the team estimator
        (robot_id -1, the robots' method from the same config), team_view_node
        (markers and heat map) and RViz with launch/rviz/ground_station.rviz.
-         roslaunch unik_search ground_station.launch team_size:=3 team_key:=team.key mission:=mission grid:=16x16
+         roslaunch unik_search ground_station.launch team_size:=3 team_key:=team.key mission:=mission grid:=16x16 \
+           observer_key:=observer.key
+       observer_key: the station's own key (unik_keygen observer FILE), listed in the roster
+       (unik_keygen roster with the option observer FILE.pub): the bridge checks its receiver MAC in each
+       packet (~80,000/s) instead of each robot's signature (~10,000/s); '' : signatures.
        The status board in a terminal (also over ssh): scripts/run unik_status.
        docs/ground_station.md -->
   <arg name="team_size" doc="number of robots in the team"/>
@@ -15,6 +19,8 @@
   <arg name="roster" default="" doc="the mission's roster of robot public keys, the robots' one ('' : 'roster' next to team_key)"/>
   <arg name="roster_file"
        value="$(eval arg('roster') or ((arg('team_key').rsplit('/', 1)[0] + '/roster') if '/' in arg('team_key') else 'roster'))"/>
+  <arg name="observer_key" default="" doc="the ground station's observer key (chmod 600; '' : none, signatures are checked)"/>
+  <arg name="bridge_stats" default="" doc="file the bridge writes its counts to when it stops ('' : none)"/>
   <arg name="config" default="$(find unik_search)/config/robot/default.yaml" doc="the robots' config"/>
   <arg name="sensor" default="$(find unik_search)/config/sensor/paper.yaml" doc="the robots' sensor file"/>
   <arg name="view_config" default="$(find unik_search)/config/ground_station/view.yaml"/>
@@ -45,6 +51,8 @@
       <param name="team_key_file" value="$(arg team_key)"/>
       <param name="mission_file" value="$(arg mission_file)"/>
       <param name="roster_file" value="$(arg roster_file)"/>
+      <param name="observer_key_file" value="$(arg observer_key)"/>
+      <param name="bridge/stats_file" value="$(arg bridge_stats)"/>
       <param name="bridge/durable_log" value=""/>
     </node>
     <node pkg="unik_search" type="estimator_node" name="estimator" output="$(arg output)" required="true">

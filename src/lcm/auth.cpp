@@ -35,7 +35,10 @@ constexpr char kMissionMagic[] = "unik-mission-v1";
 constexpr char kSignatureDomain[] = "unik_search.robot_signature.v1";
 constexpr char kRosterKeyDomain[] = "unik_search.roster_key.v1";
 constexpr char kRosterMagic[] = "unik-roster-v1";
+// v2: the roster lists observers too (earlier builds refuse it by its first line).
+constexpr char kRosterMagicObservers[] = "unik-roster-v2";
 constexpr char kPublicKeyMagic[] = "unik-robot-public-key-v1";
+constexpr char kObserverPublicKeyMagic[] = "unik-observer-public-key-v1";
 constexpr char kPairKeyDomain[] = "unik_search.pair_key.v1";
 constexpr char kReceiverMacDomain[] = "unik_search.receiver_mac.v1";
 constexpr size_t kMaxRosterBytes = 1 << 20;
@@ -200,6 +203,12 @@ bool loadHexKey(const std::string& path, const std::string& what, bool secret, c
 namespace {
 constexpr char kTeamKeyHint[] = "create one with: scripts/run unik_keygen team FILE";
 constexpr char kRobotKeyHint[] = "create one with: scripts/run unik_keygen robot FILE";
+constexpr char kObserverKeyHint[] = "create one with: scripts/run unik_keygen observer FILE";
+
+const char* roleName(KeyRole role) { return role == KeyRole::kRobot ? "robot" : "observer"; }
+const char* publicKeyMagic(KeyRole role) {
+  return role == KeyRole::kRobot ? kPublicKeyMagic : kObserverPublicKeyMagic;
+}
 }  // namespace
 
 bool TeamKey::parse(const std::string& text, const std::string& where, TeamKey* key, std::string* error) {
@@ -314,31 +323,43 @@ RobotKey RobotKey::fromSeed(const std::array<uint8_t, kSeedBytes>& seed) {
   return key;
 }
 
-bool RobotKey::load(const std::string& path, RobotKey* key, std::string* error) {
+bool RobotKey::load(const std::string& path, RobotKey* key, std::string* error, KeyRole role) {
   std::array<uint8_t, kSeedBytes> seed{};
-  if (!loadHexKey(path, "robot key file", true, kRobotKeyHint, &seed, error)) return false;
+  if (!loadHexKey(path, std::string(roleName(role)) + " key file", true,
+                  role == KeyRole::kRobot ? kRobotKeyHint : kObserverKeyHint, &seed, error)) {
+    return false;
+  }
   *key = fromSeed(seed);
   sodium_memzero(seed.data(), seed.size());
   return true;
 }
 
-bool RobotKey::loadPublic(const std::string& path, PublicKey* key, std::string* error) {
+bool RobotKey::loadPublic(const std::string& path, PublicKey* key, std::string* error, KeyRole role) {
+  const std::string what = std::string(roleName(role)) + " public key file";
+  const std::string hint = std::string("the FILE.pub that scripts/run unik_keygen ") + roleName(role) + " FILE writes";
   std::string text;
-  if (!readCheckedFile(path, "robot public key file", 4096, false, &text, error)) return false;
+  if (!readCheckedFile(path, what, 4096, false, &text, error)) return false;
   // Its own header: a secret key file (64 bare hex digits) given by mistake
-  // is refused, never copied into a roster that every robot receives.
-  const std::string magic = std::string(kPublicKeyMagic) + " ";
+  // is refused, never copied into a roster that every robot receives; so is
+  // the public key of the other role (a robot is never listed as an observer).
+  const std::string magic = std::string(publicKeyMagic(role)) + " ";
   if (text.compare(0, magic.size(), magic) != 0) {
+    const KeyRole other = role == KeyRole::kRobot ? KeyRole::kObserver : KeyRole::kRobot;
+    const std::string other_magic = std::string(publicKeyMagic(other)) + " ";
+    const bool other_role = text.compare(0, other_magic.size(), other_magic) == 0;
     sodium_memzero(&text[0], text.size());
-    *error = "robot public key file " + path + " does not start with '" + magic +
-             "' (is it the secret key? give the FILE.pub that scripts/run unik_keygen robot FILE writes)";
+    *error = what + " " + path +
+             (other_role ? std::string(" is the public key of ") + (other == KeyRole::kRobot ? "a robot" : "an observer") +
+                               " ('" + other_magic + "...'), not of " + (role == KeyRole::kRobot ? "a robot" : "an observer") +
+                               " (give " + hint + ")"
+                         : " does not start with '" + magic + "' (is it the secret key? give " + hint + ")");
     return false;
   }
-  return parseHexKey(text.substr(magic.size()), "robot public key file", path,
-                     "the FILE.pub that scripts/run unik_keygen robot FILE writes", key, error);
+  return parseHexKey(text.substr(magic.size()), what, path, hint, key, error);
 }
 
-bool RobotKey::generate(const std::string& secret_path, const std::string& public_path, std::string* error) {
+bool RobotKey::generate(const std::string& secret_path, const std::string& public_path, std::string* error,
+                        KeyRole role) {
   initSodium();
   std::array<uint8_t, kSeedBytes> seed{};
   randombytes_buf(seed.data(), seed.size());
@@ -347,11 +368,11 @@ bool RobotKey::generate(const std::string& secret_path, const std::string& publi
   sodium_memzero(seed.data(), seed.size());
   const bool ok = writeNewPrivateFile(secret_path, hex, error) &&
                   writeNewPrivateFile(public_path,
-                                      std::string(kPublicKeyMagic) + " " +
+                                      std::string(publicKeyMagic(role)) + " " +
                                           toHex(key.public_.data(), key.public_.size()) + "\n",
                                       error);
   sodium_memzero(&hex[0], hex.size());
-  if (!ok) *error = "robot key: " + *error;
+  if (!ok) *error = std::string(roleName(role)) + " key: " + *error;
   return ok;
 }
 
@@ -404,10 +425,14 @@ void rosterTag(const TeamKey& team_key, const Mission& mission, const std::strin
   sodium_memzero(&state, sizeof state);
 }
 
-std::string rosterBody(const Mission& mission, const std::map<int, PublicKey>& keys) {
-  std::string body = std::string(kRosterMagic) + " " + mission.idHex() + "\n";
-  for (const auto& [robot, key] : keys) {
+std::string rosterBody(const Mission& mission, const Roster& roster) {
+  std::string body = std::string(roster.observers.empty() ? kRosterMagic : kRosterMagicObservers) + " " +
+                     mission.idHex() + "\n";
+  for (const auto& [robot, key] : roster.keys) {
     body += "robot " + std::to_string(robot) + " " + toHex(key.data(), key.size()) + "\n";
+  }
+  for (const auto& [n, key] : roster.observers) {
+    body += "observer " + std::to_string(n) + " " + toHex(key.data(), key.size()) + "\n";
   }
   return body;
 }
@@ -418,8 +443,18 @@ const PublicKey* Roster::find(int robot) const {
   return it == keys.end() ? nullptr : &it->second;
 }
 
+bool Roster::holderOf(const PublicKey& key, int* id) const {
+  for (const auto& [robot, k] : keys) {
+    if (k == key) return *id = robot, true;
+  }
+  for (const auto& [n, k] : observers) {
+    if (k == key) return *id = observerReceiverId(n), true;
+  }
+  return false;
+}
+
 std::string Roster::text(const TeamKey& team_key, const Mission& mission) const {
-  const std::string body = rosterBody(mission, keys);
+  const std::string body = rosterBody(mission, *this);
   uint8_t tag[crypto_auth_hmacsha512256_BYTES];
   rosterTag(team_key, mission, body, tag);
   return body + "tag " + toHex(tag, sizeof tag) + "\n";
@@ -428,7 +463,9 @@ std::string Roster::text(const TeamKey& team_key, const Mission& mission) const 
 bool Roster::parse(const std::string& text, const std::string& where, const TeamKey& team_key,
                    const Mission& mission, Roster* roster, std::string* error) {
   const std::string format = std::string("; the format is a line '") + kRosterMagic +
-                             " <mission id>', one line 'robot <id> <64 hex digits>' per robot and a last "
+                             " <mission id>' (" + kRosterMagicObservers +
+                             " when it lists observers), one line 'robot <id> <64 hex digits>' per robot, "
+                             "one line 'observer <n> <64 hex digits>' per observer (v2 only) and a last "
                              "line 'tag <64 hex digits>' (create one with: scripts/run unik_keygen roster ...)";
   const std::string name = "roster file " + where;
   std::vector<std::string> lines;
@@ -448,7 +485,7 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
   }
   std::istringstream head(lines.front());
   std::string magic, hex, extra;
-  if (!(head >> magic >> hex) || (head >> extra) || magic != kRosterMagic) {
+  if (!(head >> magic >> hex) || (head >> extra) || (magic != kRosterMagic && magic != kRosterMagicObservers)) {
     *error = name + " is not a roster" + format;
     return false;
   }
@@ -464,36 +501,52 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
              "; refusing it (make one for this mission: scripts/run unik_keygen roster ...)";
     return false;
   }
-  std::map<PublicKey, int> seen_keys;
+  const bool with_observers = magic == kRosterMagicObservers;
+  std::map<PublicKey, std::string> seen_keys;  // key -> "robot 2" / "observer 1"
   for (size_t i = 1; i + 1 < lines.size(); ++i) {
     std::istringstream in(lines[i]);
     std::string word, key_hex;
-    long long robot = -1;
+    long long id = -1;
     const std::string line = name + " line " + std::to_string(i + 1);
-    if (!(in >> word >> robot >> key_hex) || (in >> extra) || word != "robot") {
-      *error = line + " is not 'robot <id> <64 hex digits>'" + format;
+    const bool observer = lines[i].compare(0, 9, "observer ") == 0;
+    if (observer && !with_observers) {
+      *error = line + " lists an observer, but the roster's first line says " + kRosterMagic +
+               " (a roster with observers starts with " + kRosterMagicObservers + ")" + format;
       return false;
     }
-    if (robot < 0 || robot > 32767) {
-      *error = line + ": robot id " + std::to_string(robot) + " is outside [0, 32767]";
+    if (!(in >> word >> id >> key_hex) || (in >> extra) || (word != "robot" && word != "observer")) {
+      *error = line + " is not 'robot <id> <64 hex digits>'" +
+               (with_observers ? " nor 'observer <n> <64 hex digits>'" : "") + format;
       return false;
     }
+    const long long lowest = observer ? 1 : 0, highest = observer ? kMaxReceivers : 32767;
+    if (id < lowest || id > highest) {
+      *error = line + ": " + word + (observer ? " number " : " id ") + std::to_string(id) + " is outside [" +
+               std::to_string(lowest) + ", " + std::to_string(highest) + "]";
+      return false;
+    }
+    const std::string holder = word + " " + std::to_string(id);
     PublicKey key{};
-    if (!parseHexKey(key_hex, "public key of robot " + std::to_string(robot), "in " + line,
-                     "the FILE.pub of scripts/run unik_keygen robot FILE", &key, error)) {
+    if (!parseHexKey(key_hex, "public key of " + holder, "in " + line,
+                     std::string("the FILE.pub of scripts/run unik_keygen ") + word + " FILE", &key, error)) {
       return false;
     }
-    if (parsed.keys.count(static_cast<int>(robot))) {
-      *error = line + ": robot " + std::to_string(robot) + " is listed twice";
+    std::map<int, PublicKey>& role = observer ? parsed.observers : parsed.keys;
+    if (role.count(static_cast<int>(id))) {
+      *error = line + ": " + holder + " is listed twice";
       return false;
     }
     if (seen_keys.count(key)) {
-      *error = line + ": robot " + std::to_string(robot) + " has the public key of robot " +
-               std::to_string(seen_keys[key]) + " (every robot needs its own key)";
+      *error = line + ": " + holder + " has the public key of " + seen_keys[key] +
+               " (every robot needs its own key, and so does every observer)";
       return false;
     }
-    seen_keys[key] = static_cast<int>(robot);
-    parsed.keys[static_cast<int>(robot)] = key;
+    seen_keys[key] = holder;
+    role[static_cast<int>(id)] = key;
+  }
+  if (with_observers && parsed.observers.empty()) {
+    *error = name + " starts with " + kRosterMagicObservers + " but lists no observer" + format;
+    return false;
   }
   std::istringstream tail(lines.back());
   std::string tag_hex;
@@ -547,7 +600,7 @@ Authenticator::Authenticator(const TeamKey& team_key, const Mission& mission) : 
 }
 
 Authenticator::Authenticator(const TeamKey& team_key, const Mission& mission, const Roster& roster,
-                             const std::map<int, RobotKey>& own_keys)
+                             const std::map<int, RobotKey>& own_keys, const RobotKey* observer_key)
     : Authenticator(team_key, mission) {
   if (roster.mission_id != mission.id) {
     throw std::invalid_argument("the roster belongs to another mission than " + mission.idHex());
@@ -559,29 +612,53 @@ Authenticator::Authenticator(const TeamKey& team_key, const Mission& mission, co
                                   "this mission's team, or revoked)");
     }
     if (*listed != key.publicKey()) {
+      int holder = 0;
+      const bool observer = roster.holderOf(key.publicKey(), &holder) && holder < 0;
       throw std::invalid_argument("the robot key given for robot " + std::to_string(robot) +
-                                  " is not the one the roster lists for it (another robot's key file?)");
+                                  " is not the one the roster lists for it (" +
+                                  (observer ? "it is observer " + std::to_string(-holder) + "'s key" :
+                                              std::string("another robot's key file?")) + ")");
     }
   }
-  if (!own_keys.empty() && roster.keys.size() > static_cast<size_t>(kMaxReceivers) + 1) {
-    throw std::invalid_argument("the roster lists " + std::to_string(roster.keys.size()) +
-                                " robots; a packet carries receiver MACs for at most " +
-                                std::to_string(kMaxReceivers) + " teammates (a roster of at most " +
-                                std::to_string(kMaxReceivers + 1) + ")");
+  if (observer_key) {
+    int holder = 0;
+    if (!roster.holderOf(observer_key->publicKey(), &holder)) {
+      throw std::invalid_argument("the observer key given is not listed in the roster (add its .pub: "
+                                  "unik_keygen roster ... --observer FILE.pub)");
+    }
+    if (holder >= 0) {
+      throw std::invalid_argument("the observer key given is robot " + std::to_string(holder) +
+                                  "'s key in the roster; an observer needs its own (unik_keygen observer FILE)");
+    }
+    observer_id_ = holder;
+  }
+  const size_t receivers = roster.keys.size() - (roster.keys.empty() ? 0 : 1) + roster.observers.size();
+  if ((!own_keys.empty() || observer_key) && receivers > static_cast<size_t>(kMaxReceivers)) {
+    throw std::invalid_argument("the roster lists " + std::to_string(roster.keys.size()) + " robots and " +
+                                std::to_string(roster.observers.size()) +
+                                " observers; a packet carries receiver MACs for at most " +
+                                std::to_string(kMaxReceivers) + " teammates and observers (robots - 1 + observers)");
   }
   has_roster_ = true;
   roster_ = roster;
   own_keys_ = own_keys;
-  for (const auto& [me, key] : own_keys_) {
-    for (const auto& [other, other_public] : roster_.keys) {
-      if (other == me) continue;
+  // Receiver ids and keys: observers (-n) first, then robots (the map order of receiversOf).
+  std::map<int, PublicKey> members;
+  for (const auto& [n, key] : roster_.observers) members[observerReceiverId(n)] = key;
+  for (const auto& [robot, key] : roster_.keys) members[robot] = key;
+  auto derive = [&](int me, const RobotKey& key, bool robots_only) {
+    for (const auto& [other, other_public] : members) {
+      if (other == me || (robots_only && other < 0)) continue;
       std::array<uint8_t, 32> pair{};
       if (key.pairKey(me, other, other_public, mission.id.data(), mission.id.size(), &pair)) {
         pair_keys_[{me, other}] = pair;
       }
       sodium_memzero(pair.data(), pair.size());
     }
-  }
+  };
+  for (const auto& [me, key] : own_keys_) derive(me, key, false);
+  // An observer shares a key with robots only: observers never send.
+  if (observer_key) derive(observer_id_, *observer_key, true);
 }
 
 Authenticator::~Authenticator() {
@@ -742,7 +819,13 @@ bool Authenticator::verifySender(const std::string& channel, const uint8_t* data
     return false;
   }
   const int sender = packetRobotId(data);
-  if (receiver != sender && own_keys_.count(receiver) && pairKey(sender, receiver)) {
+  // Only a roster robot sends: an observer (receiver id -n), which shares
+  // pairwise keys with every robot, never gets its packets accepted.
+  if (!has_roster_ || !roster_.find(sender)) {
+    *reason = RejectReason::kNotInRoster;
+    return false;
+  }
+  if (receiver != sender && holdsKeyOf(receiver) && pairKey(sender, receiver)) {
     for (int i = 0; i < trailer.count; ++i) {
       const uint8_t* entry = data + trailer.receivers + kReceiverEntryBytes * static_cast<size_t>(i);
       if (static_cast<int16_t>(static_cast<uint16_t>(readBigEndian(entry, 2))) != receiver) continue;

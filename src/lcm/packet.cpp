@@ -59,6 +59,7 @@ const char* toString(RejectReason reason) {
     case RejectReason::kNotInRoster: return "not_in_roster";
     case RejectReason::kBadSignature: return "bad_signature";
     case RejectReason::kBadReceiverMac: return "bad_receiver_mac";
+    case RejectReason::kBadReceivers: return "bad_receivers";
   }
   return "unknown_reason";
 }
@@ -285,6 +286,28 @@ bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason
                       " bytes after its last field (length fields say " + std::to_string(pos) +
                       " bytes)",
                   reason, detail);
+  }
+  TeamTrailer trailer;
+  if (kind == PacketKind::kMeasurement || kind == PacketKind::kHeartbeat || kind == PacketKind::kRequest) {
+    // The walk above checked num_receivers against the size.
+    if (!teamTrailer(data, size, &trailer)) {
+      return reject(RejectReason::kBadLength, type + " packet's receiver MACs do not fit its size", reason, detail);
+    }
+    const int sender = packetRobotId(data);
+    int previous = 0;
+    for (int i = 0; i < trailer.count; ++i) {
+      const int id = static_cast<int16_t>(static_cast<uint16_t>(
+          readBigEndian(data + trailer.receivers + kReceiverEntryBytes * static_cast<size_t>(i), 2)));
+      if (id == sender || (i > 0 && id <= previous)) {
+        return reject(RejectReason::kBadReceivers,
+                      type + " receivers[" + std::to_string(i) + "] names " + std::to_string(id) +
+                          (id == sender ? ", its own sender"
+                                        : " after " + std::to_string(previous) +
+                                              " (entries are in increasing receiver id order, each once)"),
+                      reason, detail);
+      }
+      previous = id;
+    }
   }
   return true;
 }

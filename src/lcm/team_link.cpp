@@ -111,6 +111,10 @@ const TeamLinkParams& validated(const TeamLinkParams& params, const Authenticato
     throw std::invalid_argument("team link: no robot key of robot " + std::to_string(params.robot_id) +
                                 " (its own Ed25519 secret key) was given");
   }
+  if (!params.observer() && auth.observerId() != kNoReceiver) {
+    throw std::invalid_argument("team link: robot " + std::to_string(params.robot_id) +
+                                " was given an observer key (only the ground station's observer holds one)");
+  }
   return params;
 }
 }  // namespace
@@ -128,6 +132,7 @@ std::string countsJson(const Counts& counts) {
 TeamLink::TeamLink(const TeamLinkParams& params, const Authenticator& auth)
     : params_(validated(params, auth)),
       auth_(auth),
+      receiver_(params_.observer() ? auth.observerId() : params_.robot_id),
       meas_channel_(params.measurementChannel()),
       heartbeat_channel_(params.heartbeatChannel()),
       request_channel_(params.requestChannel()),
@@ -262,7 +267,7 @@ bool TeamLink::restore(const std::vector<uint8_t>& bytes, std::string* error) {
     *error = std::string(toString(RejectReason::kWrongMission)) + ": the packet belongs to another mission";
     return false;
   }
-  if (!auth_.verifyTeamPacket(meas_channel_, bytes.data(), bytes.size(), &reason, params_.robot_id)) {
+  if (!auth_.verifyTeamPacket(meas_channel_, bytes.data(), bytes.size(), &reason, receiver_)) {
     *error = std::string(toString(reason)) + ": " + senderCheckFailure(reason);
     return false;
   }
@@ -338,10 +343,10 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
     ++stats_.own_echoes;
     return;
   }
-  // This robot's receiver MAC when the packet has one (an observer has no
-  // pairwise keys), else the sender's signature.
+  // This robot's (observer's) receiver MAC when the packet has one (an
+  // observer without a key has no pairwise keys), else the sender's signature.
   Authenticator::SenderCheck how = Authenticator::SenderCheck::kSignature;
-  if (ok) ok = auth_.verifySender(channel, data, size, params_.robot_id, &reason, &how);
+  if (ok) ok = auth_.verifySender(channel, data, size, receiver_, &reason, &how);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!ok) {

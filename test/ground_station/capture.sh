@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Run by test_ground_station.py as scripts/field_test's extra namespace
 # (--adversary): the ground station as a person at a laptop would run it.
-# capture.sh OUT TEAM_KEY MISSION TEAM_SIZE GRID SHOT_AFTER_S
+# capture.sh OUT TEAM_KEY MISSION TEAM_SIZE GRID SHOT_AFTER_S OBSERVER_KEY
+# (OBSERVER_KEY: the station's key, listed in the field test's roster; the
+# bridge writes its counts to OUT/bridge.json when it stops)
 # Starts its own ROS master, ground_station.launch (RViz on an Xvfb screen
 # of 1400x900) and unik_status in a tmux pane; after SHOT_AFTER_S it writes
 # OUT/screenshot.png (import -window root) and OUT/board.txt (tmux
 # capture-pane), then stops everything it started.
 set -u
-out="$1" key="$2" mission="$3" team_size="$4" grid="$5" shot_after="$6"
+out="$1" key="$2" mission="$3" team_size="$4" grid="$5" shot_after="$6" observer_key="$7"
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 mkdir -p "$out"
 # shellcheck disable=SC1091
@@ -17,9 +19,10 @@ export ROS_MASTER_URI=http://127.0.0.1:11390 ROS_IP=127.0.0.1 ROS_HOME="$out/ros
 export ROSCONSOLE_STDOUT_LINE_BUFFERED=1
 unset ROS_HOSTNAME
 
-if [ "${7:-}" = "--inner" ]; then  # on the Xvfb display (xvfb-run runs sh: no exported functions)
+if [ "${8:-}" = "--inner" ]; then  # on the Xvfb display (xvfb-run runs sh: no exported functions)
   roslaunch -p 11390 --screen unik_search ground_station.launch team_size:="$team_size" team_key:="$key" \
-    mission:="$mission" grid:="$grid" peer_stale_after:=3 > "$out/launch.txt" 2>&1 &
+    mission:="$mission" grid:="$grid" peer_stale_after:=3 observer_key:="$observer_key" \
+    bridge_stats:="$out/bridge.json" > "$out/launch.txt" 2>&1 &
   launch=$!
   sock="$out/tmux.sock"
   tmux -S "$sock" new-session -d -x 110 -y 24 "$root/scripts/run unik_status; sleep 60"

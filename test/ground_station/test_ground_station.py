@@ -10,6 +10,7 @@ robot 2's colour absent), that RViz logged no error, and that the board
 shows every robot and its state. About 40 s.
 
 test_ground_station.py [unittest args]"""
+import json
 import os
 import shutil
 import subprocess
@@ -90,7 +91,7 @@ class GroundStationView(unittest.TestCase):
     def test_rviz_and_status_board_show_the_team(self):
         gs = self.out / "gs"
         capture = (f"{ROOT / 'test' / 'ground_station' / 'capture.sh'} {gs} {self.out / 'team.key'} "
-                   f"{self.out / 'mission'} 3 {GRID_CELLS}x{GRID_CELLS} {SHOT_AFTER_S}")
+                   f"{self.out / 'mission'} 3 {GRID_CELLS}x{GRID_CELLS} {SHOT_AFTER_S} {self.out / 'observer.key'}")
         proc = subprocess.run([str(ROOT / "scripts" / "field_test"), "--robots", "3", "--grid", "16x16",
                                "--targets", "3", *FIELD_ARGS, "--settle", "5", "--kill-robot", "2",
                                "--adversary", capture, "--out", str(self.out)],
@@ -128,6 +129,13 @@ class GroundStationView(unittest.TestCase):
         self.assertRegex(board, r"(?m)^2 .*STALE$", board)
         self.assertRegex(board, r"(?m)^[01] .* ok$", board)
         self.assertIn("team belief (occupancy", board)  # the robots' default method
+
+        # The station's bridge held its observer key (in the field test's
+        # roster): it checked the robots by its receiver MAC, never by a signature.
+        stats = json.loads((gs / "bridge.json").read_text())
+        self.assertGreater(stats["verified_by_receiver_mac"], 0, stats)
+        self.assertEqual(stats["verified_by_signature"], 0, stats)
+        self.assertIn("observer 1 of the roster", launch)
 
 
 if __name__ == "__main__":

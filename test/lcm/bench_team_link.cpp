@@ -36,10 +36,14 @@ std::vector<std::vector<uint8_t>> packets(int rows, int count, const Authenticat
   return out;
 }
 
-// As robot `receiver` (0: its receiver MAC; -1: an observer, the signature).
-void receiveToHandOff(benchmark::State& state, int receiver) {
+// As robot `receiver` (0: its receiver MAC; -1: an observer, the signature;
+// with observer_key: an observer listed in the roster, its receiver MAC).
+void receiveToHandOff(benchmark::State& state, int receiver, bool observer_key = false) {
   const int rows = static_cast<int>(state.range(0));
-  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  const RobotKey observer = testing::testObserverKey();
+  const Authenticator auth(testing::testKey(), testing::testMission(),
+                           observer_key ? testing::testRosterWithObserver() : testing::testRoster(),
+                           testing::testRobotKeys(), observer_key ? &observer : nullptr);
   TeamLinkParams params = testing::linkParams(receiver, 3);
   params.grid = GridGeometry();
   params.max_rows = 64;
@@ -63,7 +67,9 @@ void receiveToHandOff(benchmark::State& state, int receiver) {
   state.SetItemsProcessed(state.iterations());
   state.counters["wire_bytes_per_measurement"] = static_cast<double>(wire[0].size());
   const LinkStats s = link->stats();
-  if ((receiver >= 0 ? s.verified_by_signature : s.verified_by_receiver_mac) > 0) state.SkipWithError("other path");
+  if ((receiver >= 0 || observer_key ? s.verified_by_signature : s.verified_by_receiver_mac) > 0) {
+    state.SkipWithError("other path");
+  }
 }
 void BM_ReceiveToHandOff(benchmark::State& state) { receiveToHandOff(state, 0); }
 // 20 rows: the paper's 90 deg, 5-cell field of view; 64: the most a packet holds.
@@ -71,6 +77,10 @@ BENCHMARK(BM_ReceiveToHandOff)->Arg(20)->Arg(64);
 // The same for a receiver without an entry (an observer): the signature.
 void BM_ReceiveToHandOffBySignature(benchmark::State& state) { receiveToHandOff(state, -1); }
 BENCHMARK(BM_ReceiveToHandOffBySignature)->Arg(20);
+// An observer with its key in the roster (the ground station with
+// observer_key_file): its receiver MAC (packets carry 8 entries).
+void BM_ReceiveToHandOffAsObserverWithKey(benchmark::State& state) { receiveToHandOff(state, -1, true); }
+BENCHMARK(BM_ReceiveToHandOffAsObserverWithKey)->Arg(20);
 
 // Offers `wire` round and round to `link`, one packet per iteration.
 void receiveRepeatedly(benchmark::State& state, TeamLink& link, const std::vector<std::vector<uint8_t>>& wire) {

@@ -69,6 +69,17 @@ inline std::map<int, RobotKey> testRobotKeys() {
   return keys;
 }
 
+// The ground station's fixed observer key (not a robot's: another seed range).
+inline RobotKey testObserverKey(uint8_t salt = 0) { return testRobotKey(100, salt); }
+
+// testRoster() with testObserverKey() listed as observer 1 (receiver id -1):
+// every robot's packets carry a receiver MAC for it.
+inline Roster testRosterWithObserver(const Mission& mission = testMission()) {
+  Roster roster = testRoster(mission);
+  roster.observers[1] = testObserverKey().publicKey();
+  return roster;
+}
+
 inline GridGeometry testGrid() {
   GridGeometry grid;
   grid.width = 10;

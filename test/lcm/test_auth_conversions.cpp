@@ -406,6 +406,94 @@ TEST(Authenticator, ARobotRefusesARosterLargerThanAPacketsReceiverMacs) {
   EXPECT_NO_THROW(Authenticator(testing::testKey(), testing::testMission(), big, {}));
 }
 
+// Observer keys: their own public key header (a robot's .pub is refused as
+// an observer's and back), their own role in the roster (v2; a roster
+// without observers stays v1, as earlier builds wrote it), never sharing a
+// key with a robot.
+TEST(RosterFile, ListsObserversInTheirOwnRoleAndWritesOldRostersAsBefore) {
+  TempDir dir;
+  std::string error;
+  ASSERT_TRUE(RobotKey::generate(dir.file("gs.key"), dir.file("gs.key.pub"), &error, KeyRole::kObserver)) << error;
+  ASSERT_TRUE(RobotKey::generate(dir.file("r.key"), dir.file("r.key.pub"), &error)) << error;
+  PublicKey pub{};
+  RobotKey key;
+  ASSERT_TRUE(RobotKey::loadPublic(dir.file("gs.key.pub"), &pub, &error, KeyRole::kObserver)) << error;
+  ASSERT_TRUE(RobotKey::load(dir.file("gs.key"), &key, &error, KeyRole::kObserver)) << error;
+  EXPECT_EQ(key.publicKey(), pub);
+  EXPECT_FALSE(RobotKey::loadPublic(dir.file("gs.key.pub"), &pub, &error));
+  EXPECT_NE(error.find("is the public key of an observer"), std::string::npos) << error;
+  EXPECT_FALSE(RobotKey::loadPublic(dir.file("r.key.pub"), &pub, &error, KeyRole::kObserver));
+  EXPECT_NE(error.find("is the public key of a robot"), std::string::npos) << error;
+  EXPECT_FALSE(RobotKey::load(dir.file("missing"), &key, &error, KeyRole::kObserver));
+  EXPECT_NE(error.find("unik_keygen observer FILE"), std::string::npos) << error;
+
+  const Mission mission = testing::testMission();
+  const std::string old_text = testing::testRoster().text(testing::testKey(), mission);
+  EXPECT_EQ(old_text.compare(0, 15, "unik-roster-v1 "), 0) << old_text;
+  EXPECT_EQ(old_text.find("observer"), std::string::npos);
+  const Roster with_observer = testing::testRosterWithObserver();
+  const std::string text = with_observer.text(testing::testKey(), mission);
+  EXPECT_EQ(text.compare(0, 15, "unik-roster-v2 "), 0) << text;
+  Roster loaded;
+  ASSERT_TRUE(Roster::parse(text, "v2", testing::testKey(), mission, &loaded, &error)) << error;
+  EXPECT_EQ(loaded.observers, with_observer.observers);
+  EXPECT_EQ(loaded.keys, with_observer.keys);
+  int holder = 0;
+  ASSERT_TRUE(loaded.holderOf(testing::testObserverKey().publicKey(), &holder));
+  EXPECT_EQ(holder, -1);
+  EXPECT_EQ(loaded.find(-1), nullptr) << "an observer is no robot";
+
+  // An observer line under the v1 header (re-tagged: the format, not the tag, refuses it).
+  std::string forged = text;
+  forged.replace(0, 14, "unik-roster-v1");
+  forged = forged.substr(0, forged.rfind("tag "));
+  EXPECT_FALSE(Roster::parse(forged + "tag " + std::string(64, '0') + "\n", "v1", testing::testKey(), mission, &loaded,
+                             &error));
+  EXPECT_NE(error.find("lists an observer"), std::string::npos) << error;
+  // A robot's key as an observer's: refused in either order.
+  Roster shared = testing::testRoster();
+  shared.observers[1] = testing::testRobotKey(3).publicKey();
+  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission), "shared", testing::testKey(), mission, &loaded,
+                             &error));
+  EXPECT_NE(error.find("observer 1 has the public key of robot 3"), std::string::npos) << error;
+  Roster zero = testing::testRoster();
+  zero.observers[0] = testing::testObserverKey().publicKey();
+  EXPECT_FALSE(Roster::parse(zero.text(testing::testKey(), mission), "zero", testing::testKey(), mission, &loaded,
+                             &error));
+  EXPECT_NE(error.find("observer number 0 is outside [1, 63]"), std::string::npos) << error;
+}
+
+// The observer key given to an Authenticator must be the roster's observer
+// key: a robot's key (named) or an unlisted key is refused; the observer's
+// key as a robot's is named too.
+TEST(Authenticator, AnObserverKeyMustBeTheRostersObserverKey) {
+  const Roster roster = testing::testRosterWithObserver();
+  const RobotKey robot2 = testing::testRobotKey(2), stranger = testing::testObserverKey(9);
+  const auto message = [&](const RobotKey* observer, std::map<int, RobotKey> own = {}) {
+    try {
+      Authenticator(testing::testKey(), testing::testMission(), roster, own, observer);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message(&robot2).find("is robot 2's key in the roster"), std::string::npos) << message(&robot2);
+  EXPECT_NE(message(&stranger).find("not listed in the roster"), std::string::npos) << message(&stranger);
+  const std::string as_robot = message(nullptr, {{0, testing::testObserverKey()}});
+  EXPECT_NE(as_robot.find("it is observer 1's key"), std::string::npos) << as_robot;
+  // The room for receiver MACs counts observers too: 63 robots and 2 observers do not fit.
+  Roster big = roster;
+  for (int r = 0; r < kMaxReceivers; ++r) big.keys[r] = testing::testRobotKey(r).publicKey();
+  big.observers[2] = testing::testObserverKey(5).publicKey();
+  const RobotKey observer = testing::testObserverKey();
+  try {
+    Authenticator(testing::testKey(), testing::testMission(), big, {}, &observer);
+    ADD_FAILURE() << "63 robots and 2 observers";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 63 teammates and observers"), std::string::npos) << e.what();
+  }
+}
+
 // The pairwise key of the mission-bound derivation, from both ends: k_ij == k_ji, and a
 // robot outside the pair gets another.
 TEST(RobotKey, PairKeysAgreeFromBothEndsAndDifferForAnotherPair) {

@@ -170,6 +170,36 @@ TEST(LcmPacket, RejectsEachMalformationWithItsReason) {
   EXPECT_THROW(decoded.decode(negative.data(), 0, static_cast<int>(negative.size())), std::length_error);
 }
 
+// Receiver MAC entries name each receiver once, in increasing id order
+// (observers' negative ids first), never the sender: anything else is
+// counted as bad_receivers before the tag is checked.
+TEST(LcmPacket, RefusesMalformedReceiverEntries) {
+  auto withReceivers = [](std::vector<int> ids) {
+    unik_lcm::measurement_t m = measurementWithRows(3);  // robot 1's
+    for (int id : ids) m.receivers.push_back({static_cast<int16_t>(id), {}});
+    m.num_receivers = static_cast<int16_t>(ids.size());
+    return encode(m);
+  };
+  RejectReason reason = RejectReason::kDecodeFailed;
+  std::string detail;
+  for (const auto& ids : std::vector<std::vector<int>>{{-2, -1, 0, 2, 3}, {}, {0}, {-1}}) {
+    const auto bytes = withReceivers(ids);
+    EXPECT_TRUE(checkPacket(PacketKind::kMeasurement, bytes.data(), bytes.size(), &reason, &detail)) << detail;
+  }
+  const std::vector<std::pair<std::vector<int>, std::string>> bad{
+      {{0, 0}, "receivers[1] names 0 after 0"},
+      {{2, 0}, "receivers[1] names 0 after 2"},
+      {{0, -1}, "receivers[1] names -1 after 0"},
+      {{-1, 1, 2}, "receivers[1] names 1, its own sender"}};
+  for (const auto& [ids, expected] : bad) {
+    const auto bytes = withReceivers(ids);
+    EXPECT_FALSE(checkPacket(PacketKind::kMeasurement, bytes.data(), bytes.size(), &reason, &detail)) << expected;
+    EXPECT_EQ(reason, RejectReason::kBadReceivers) << expected;
+    EXPECT_NE(detail.find(expected), std::string::npos) << detail;
+  }
+  EXPECT_STREQ(toString(RejectReason::kBadReceivers), "bad_receivers");
+}
+
 // What checkPacket says of `size` zero bytes under `fingerprint` (an older wire format's).
 RejectReason checkWithFingerprint(PacketKind kind, int64_t fingerprint, size_t size, std::string* detail) {
   std::vector<uint8_t> bytes(size, 0);

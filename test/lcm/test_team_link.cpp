@@ -1071,6 +1071,177 @@ TEST_F(TeamLinkTest, AHeartbeatListsOneSourceFewerPerReceiverMac) {
   EXPECT_LE(bytes.size(), 1341u);
 }
 
+// An observer (the ground station) with its key in the roster: robots add a
+// receiver MAC for it (receiver id -1), and it checks that entry instead of
+// the signature, for measurements and heartbeats alike. Without its key, or
+// for a packet whose sender's roster does not list it, the signature.
+TEST(TeamLinkObserver, AnObserverWithItsKeyChecksItsReceiverMac) {
+  const Scene scene;
+  Rng rng(10);
+  const Roster roster = testing::testRosterWithObserver();
+  const Authenticator a1(testing::testKey(), testing::testMission(), roster, {{1, testing::testRobotKey(1)}});
+  EXPECT_EQ(a1.receiversOf(1).front(), observerReceiverId(1)) << "observers first, in id order";
+  EXPECT_EQ(a1.receiversOf(1).size(), static_cast<size_t>(testing::kTestRosterRobots));
+  const RobotKey observer_key = testing::testObserverKey();
+  const Authenticator with_key(testing::testKey(), testing::testMission(), roster, {}, &observer_key);
+  const Authenticator without_key(testing::testKey(), testing::testMission(), roster, {});
+  EXPECT_EQ(with_key.observerId(), -1);
+  EXPECT_FALSE(with_key.canSignAs(-1)) << "an observer signs nothing";
+  TeamLink keyed(testing::linkParams(-1, 3), with_key), plain(testing::linkParams(-1, 3), without_key);
+
+  const auto measurement = testing::signedMeasurement(TeamMeasurement{scene.sense(1, 0, rng), 1001, 5}, a1);
+  const auto heartbeat = testing::signedPacket(testing::heartbeatOf(1, 1001, 0, 5), "UNIK_TEAM_HEARTBEAT", a1);
+  for (TeamLink* link : {&keyed, &plain}) {
+    link->onPacket("UNIK_TEAM_MEAS", measurement.data(), measurement.size(), 10);
+    link->onPacket("UNIK_TEAM_HEARTBEAT", heartbeat.data(), heartbeat.size(), 10);
+    TeamMeasurement out;
+    EXPECT_TRUE(link->popPeerMeasurement(&out));
+    EXPECT_EQ(link->stats().peers.at(1).heartbeats, 1u);
+  }
+  EXPECT_EQ(keyed.stats().verified_by_receiver_mac, 2u);
+  EXPECT_EQ(keyed.stats().verified_by_signature, 0u);
+  EXPECT_EQ(plain.stats().verified_by_signature, 2u);
+  EXPECT_EQ(plain.stats().verified_by_receiver_mac, 0u);
+
+  // Robot 2 still on the old roster (no observer): no entry, so the signature.
+  const Authenticator a2_old(testing::testKey(), testing::testMission(), testing::testRoster(),
+                             {{2, testing::testRobotKey(2)}});
+  const auto old = testing::signedMeasurement(TeamMeasurement{scene.sense(2, 0, rng), 1002, 5}, a2_old);
+  keyed.onPacket("UNIK_TEAM_MEAS", old.data(), old.size(), 20);
+  TeamMeasurement out;
+  EXPECT_TRUE(keyed.popPeerMeasurement(&out));
+  EXPECT_EQ(keyed.stats().verified_by_signature, 1u);
+
+  // A damaged observer entry is refused, never retried with the signature.
+  auto damaged = testing::signedMeasurement(TeamMeasurement{scene.sense(1, 1, rng), 1001, 5}, a1);
+  damaged[testing::trailerOf(damaged).receivers + 2] ^= 1;  // the first entry: the observer's
+  Authenticator(testing::testKey(), testing::testMission()).sign("UNIK_TEAM_MEAS", damaged.data(), damaged.size());
+  keyed.onPacket("UNIK_TEAM_MEAS", damaged.data(), damaged.size(), 30);
+  EXPECT_FALSE(keyed.popPeerMeasurement(&out));
+  EXPECT_EQ(keyed.stats().rejected_unauthenticated.at("bad_receiver_mac"), 1u);
+  EXPECT_EQ(keyed.stats().verified_by_signature, 1u);
+  // Robot 0's entry renamed to the observer's: two entries for -1, counted as malformed.
+  auto twice = testing::signedMeasurement(TeamMeasurement{scene.sense(1, 2, rng), 1001, 5}, a1);
+  uint8_t* second = twice.data() + testing::trailerOf(twice).receivers + kReceiverEntryBytes;
+  ASSERT_EQ(readBigEndian(second, 2), 0u);
+  second[0] = second[1] = 0xff;
+  Authenticator(testing::testKey(), testing::testMission()).sign("UNIK_TEAM_MEAS", twice.data(), twice.size());
+  keyed.onPacket("UNIK_TEAM_MEAS", twice.data(), twice.size(), 40);
+  EXPECT_FALSE(keyed.popPeerMeasurement(&out));
+  EXPECT_EQ(keyed.stats().rejected_unauthenticated.at("bad_receivers"), 1u);
+}
+
+// Robot 2 (its own key, the team key, the roster) forges "robot 1's" packet
+// for the observer: k_{1,obs} comes from X25519 of robot 1's and the
+// observer's keys, so robot 2's best guess (its own k_{2,obs}) fails; the
+// observer refuses it as bad_receiver_mac, with no signature fallback.
+TEST(TeamLinkObserver, ARobotCannotForgeAnotherRobotsPacketForTheObserver) {
+  const Scene scene;
+  Rng rng(11);
+  const Roster roster = testing::testRosterWithObserver();
+  const Authenticator a1(testing::testKey(), testing::testMission(), roster, {{1, testing::testRobotKey(1)}});
+  const Authenticator a2(testing::testKey(), testing::testMission(), roster, {{2, testing::testRobotKey(2)}});
+  const RobotKey observer_key = testing::testObserverKey();
+  const Authenticator obs(testing::testKey(), testing::testMission(), roster, {}, &observer_key);
+  const std::string channel = "UNIK_TEAM_MEAS";
+
+  unik_lcm::measurement_t msg;
+  std::string error;
+  ASSERT_TRUE(toLcm(TeamMeasurement{scene.sense(1, 0, rng), 1001, 5}, &msg, &error)) << error;
+  std::copy(a2.mission().id.begin(), a2.mission().id.end(), std::begin(msg.mission_id));
+  for (int r : a1.receiversOf(1)) msg.receivers.push_back({static_cast<int16_t>(r), {}});
+  msg.num_receivers = static_cast<int16_t>(msg.receivers.size());
+  std::vector<uint8_t> forged(static_cast<size_t>(msg.getEncodedSize()));
+  msg.encode(forged.data(), 0, static_cast<int>(forged.size()));
+  const TeamTrailer trailer = testing::trailerOf(forged);
+  uint8_t* entry_for_observer = forged.data() + trailer.receivers;  // id -1 comes first
+  ASSERT_EQ(static_cast<int16_t>(readBigEndian(entry_for_observer, 2)), -1);
+  std::vector<uint8_t> body(forged.begin(), forged.begin() + static_cast<long>(trailer.signature));
+  testing::testRobotKey(2).sign(body.data(), body.size(), forged.data() + trailer.signature);
+  EXPECT_FALSE(a2.receiverMac(channel, forged.data(), forged.size(), 1, -1, entry_for_observer + 2))
+      << "robot 2 holds no k_{1,obs}";
+  ASSERT_TRUE(a2.receiverMac(channel, forged.data(), forged.size(), 2, -1, entry_for_observer + 2));
+  Authenticator(testing::testKey(), testing::testMission()).sign(channel, forged.data(), forged.size());
+
+  TeamLink observer(testing::linkParams(-1, 3), obs);
+  observer.onPacket(channel, forged.data(), forged.size(), 10);
+  TeamMeasurement out;
+  EXPECT_FALSE(observer.popPeerMeasurement(&out)) << "the observer took robot 2's forgery as robot 1's";
+  EXPECT_EQ(observer.stats().rejected_unauthenticated.at("bad_receiver_mac"), 1u);
+  EXPECT_EQ(observer.stats().verified_by_signature, 0u) << "a wrong entry is never retried with the signature";
+  EXPECT_TRUE(observer.stats().peers.at(1).rejected.empty()) << "nothing is charged to robot 1";
+  // The genuine one passes by the observer's entry.
+  const auto genuine = testing::signedMeasurement(TeamMeasurement{scene.sense(1, 0, rng), 1001, 5}, a1);
+  observer.onPacket(channel, genuine.data(), genuine.size(), 20);
+  EXPECT_TRUE(observer.popPeerMeasurement(&out));
+  EXPECT_EQ(observer.stats().verified_by_receiver_mac, 1u);
+}
+
+// The observer shares a pairwise key with every robot, but it is no sender:
+// a measurement, heartbeat or request naming the observer's id (-1) with a
+// correct receiver MAC for robot 0 is refused as not_in_roster (nothing
+// handed on, no re-offer); its entry for robot 0 in a packet naming robot 1
+// fails (it lacks k_01); it cannot sign at all.
+TEST(TeamLinkObserver, AnObserverCannotActAsARobot) {
+  const Scene scene;
+  Rng rng(12);
+  const Roster roster = testing::testRosterWithObserver();
+  const RobotKey observer_key = testing::testObserverKey();
+  const Authenticator obs(testing::testKey(), testing::testMission(), roster, {}, &observer_key);
+  const Authenticator a0(testing::testKey(), testing::testMission(), roster, {{0, testing::testRobotKey(0)}});
+  const Authenticator a1(testing::testKey(), testing::testMission(), roster, {{1, testing::testRobotKey(1)}});
+  EXPECT_TRUE(obs.receiversOf(-1).empty());
+  EXPECT_THROW(testing::signedPacket(testing::heartbeatOf(-1, 1001, 0, 5), "UNIK_TEAM_HEARTBEAT", obs),
+               std::invalid_argument);
+  TeamLink r0(testing::linkParams(0, 3), a0);
+  // Robot 0 holds a measurement of robot 1: a request for it would cause a re-offer.
+  const auto held = testing::signedMeasurement(TeamMeasurement{scene.sense(1, 0, rng), 1001, 5}, a1);
+  r0.onPacket("UNIK_TEAM_MEAS", held.data(), held.size(), 1);
+  TeamMeasurement out;
+  ASSERT_TRUE(r0.popPeerMeasurement(&out));
+
+  // Hand-made packets as `sender`, with an entry for robot 0 made with the
+  // observer's k_{obs,0} (or, naming robot 1, its best guess), then tagged.
+  const auto asObserver = [&](auto msg, const std::string& channel, int sender) {
+    std::copy(obs.mission().id.begin(), obs.mission().id.end(), std::begin(msg.mission_id));
+    msg.robot_id = static_cast<int16_t>(sender);
+    msg.receivers = {{0, {}}};
+    msg.num_receivers = 1;
+    std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
+    msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+    const TeamTrailer trailer = testing::trailerOf(bytes);
+    EXPECT_TRUE(obs.receiverMac(channel, bytes.data(), bytes.size(), -1, 0, bytes.data() + trailer.receivers + 2));
+    obs.sign(channel, bytes.data(), bytes.size());
+    return bytes;
+  };
+  unik_lcm::measurement_t meas;
+  std::string error;
+  ASSERT_TRUE(toLcm(TeamMeasurement{scene.sense(0, 0, rng), 1001, 5}, &meas, &error)) << error;
+  meas.sequence = 7;
+  const auto m = asObserver(meas, "UNIK_TEAM_MEAS", -1);
+  const auto hb = asObserver(testing::heartbeatOf(0, 1001, 0, 5), "UNIK_TEAM_HEARTBEAT", -1);
+  const auto req = asObserver(testing::requestOf(0, 5, {{1, 1001, 0, 1}}), "UNIK_TEAM_REQUEST", -1);
+  const auto as_robot_1 = asObserver(testing::heartbeatOf(0, 1001, 1, 5), "UNIK_TEAM_HEARTBEAT", 1);
+  r0.onPacket("UNIK_TEAM_MEAS", m.data(), m.size(), 10);
+  r0.onPacket("UNIK_TEAM_HEARTBEAT", hb.data(), hb.size(), 10);
+  r0.onPacket("UNIK_TEAM_REQUEST", req.data(), req.size(), 10);
+  r0.onPacket("UNIK_TEAM_HEARTBEAT", as_robot_1.data(), as_robot_1.size(), 10);
+  EXPECT_FALSE(r0.popPeerMeasurement(&out));
+  const LinkStats s = r0.stats();
+  EXPECT_EQ(s.rejected_unauthenticated.at("not_in_roster"), 3u);
+  EXPECT_EQ(s.rejected_unauthenticated.at("bad_receiver_mac"), 1u);
+  EXPECT_EQ(s.verified_by_receiver_mac, 1u) << "only robot 1's genuine measurement";
+  EXPECT_EQ(s.peers.at(1).heartbeats, 0u);
+  CollectingSink sink;
+  r0.tick(2000000, sink);
+  for (const auto& [channel, bytes] : sink.packets) EXPECT_NE(channel, "UNIK_TEAM_MEAS") << "a re-offer was caused";
+  // An observer key in a robot's link is refused.
+  EXPECT_THROW(TeamLink(testing::linkParams(0, 3),
+                        Authenticator(testing::testKey(), testing::testMission(), roster,
+                                      {{0, testing::testRobotKey(0)}}, &observer_key)),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace team
 }  // namespace unik

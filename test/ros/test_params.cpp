@@ -328,6 +328,15 @@ std::vector<BadParameter> badParameters() {
       // An observer sends nothing, so it holds no robot key (a key given is a mistake).
       {"bridge_observer_with_robot_key", "lcm_bridge_node", withKey({{"robot_id", "-1"}, {"team_size", "2"}}), "", "",
        "an observer (robot_id -1) signs nothing"},
+      // The ground station's observer key (optional): an observer's own, listed in the roster.
+      {"bridge_observer_key_is_a_robot_key", "lcm_bridge_node",
+       without(withKey({{"robot_id", "-1"}, {"team_size", "2"}}), "robot_key_file"), "observer_key_file",
+       robotKeyFile(), "is robot 0's key in the roster"},
+      {"bridge_observer_key_not_in_roster", "lcm_bridge_node",
+       without(withKey({{"robot_id", "-1"}, {"team_size", "2"}}), "robot_key_file"), "observer_key_file",
+       otherTeamKeyFile(), "is not an observer key the roster"},
+      {"bridge_robot_with_observer_key", "lcm_bridge_node", withKey(kRobot), "observer_key_file", otherTeamKeyFile(),
+       "is set, but robot 0 is no observer"},
       {"team_view_missing_team_size", "team_view_node", {}, "", "", "team_size is required"},
       {"team_view_zero_period", "team_view_node", {{"team_size", "2"}}, "view/period", "0.0", "view/period"},
       {"team_view_zero_path", "team_view_node", {{"team_size", "2"}}, "view/max_path", "0", "view/max_path"},

@@ -24,6 +24,13 @@
 // (about a microsecond) instead of the Ed25519 signature (about 60 us).
 // Nobody but i and j can compute k_ij: robot j cannot make robot i's entry
 // for robot k. docs/security.md has the threat model.
+//
+// Observers (ground stations): the roster may list observer public keys in
+// a role of their own (observer n, receiver id -n on the wire, never a
+// robot id). Robots add a receiver MAC for each; an observer holding its
+// key checks its entry like a robot does, but it is no sender: it signs
+// nothing, and a packet naming anything but a roster robot as its sender is
+// refused on every path.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -109,11 +116,17 @@ struct Mission {
 
 using PublicKey = std::array<uint8_t, 32>;  // Ed25519 public key
 
-// A robot's own Ed25519 key pair (libsodium crypto_sign). The secret key
-// file holds the 32-byte seed in the team key's format (64 hex digits and
-// an optional newline, mode 0600, same checks); the public key file one
-// line "unik-robot-public-key-v1 <64 hex digits>" and an optional newline
-// (not secret; the header keeps a secret key file out of rosters).
+// Whose key pair a key file holds: a robot's (it signs its packets) or an
+// observer's (a ground station: it only checks its receiver MACs).
+enum class KeyRole { kRobot, kObserver };
+
+// A robot's (or an observer's) own Ed25519 key pair (libsodium crypto_sign).
+// The secret key file holds the 32-byte seed in the team key's format (64
+// hex digits and an optional newline, mode 0600, same checks); the public
+// key file one line "unik-robot-public-key-v1 <64 hex digits>" (an
+// observer's: "unik-observer-public-key-v1 ...") and an optional newline
+// (not secret; the header keeps a secret key file out of rosters, and a
+// robot's key out of the observer role and back).
 class RobotKey {
  public:
   static constexpr size_t kSeedBytes = 32;
@@ -122,11 +135,14 @@ class RobotKey {
   RobotKey& operator=(const RobotKey& other) = default;
   ~RobotKey();  // wipes the secret key
 
-  static bool load(const std::string& path, RobotKey* key, std::string* error);
-  static bool loadPublic(const std::string& path, PublicKey* key, std::string* error);
+  static bool load(const std::string& path, RobotKey* key, std::string* error, KeyRole role = KeyRole::kRobot);
+  // Refuses a public key file of the other role (naming it).
+  static bool loadPublic(const std::string& path, PublicKey* key, std::string* error,
+                         KeyRole role = KeyRole::kRobot);
   // Writes a fresh key pair: the seed to secret_path (0600) and the public
   // key to public_path; refuses to overwrite either.
-  static bool generate(const std::string& secret_path, const std::string& public_path, std::string* error);
+  static bool generate(const std::string& secret_path, const std::string& public_path, std::string* error,
+                       KeyRole role = KeyRole::kRobot);
   static RobotKey fromSeed(const std::array<uint8_t, kSeedBytes>& seed);
 
   const PublicKey& publicKey() const { return public_; }
@@ -146,22 +162,36 @@ class RobotKey {
   PublicKey public_{};
 };
 
+// The receiver id (receiver_mac_t.robot_id) of the roster's observer n
+// (n >= 1): -n, never a robot id.
+constexpr int observerReceiverId(int observer) { return -observer; }
+// No receiver: verifySender checks the signature.
+constexpr int kNoReceiver = -32769;
+
 // The mission's roster: robot id -> public key, MAC'd with a key derived
 // from the team key and the mission id. File format (text, not secret, only
 // its owner may write it):
-//   unik-roster-v1 <mission id, 32 hex digits>
+//   unik-roster-v1 <mission id, 32 hex digits>   (unik-roster-v2 when it lists observers)
 //   robot <id> <public key, 64 hex digits>      (one line per robot)
+//   observer <n> <public key, 64 hex digits>    (v2 only: one line per observer, n in [1, 63])
 //   tag <HMAC-SHA-512-256 of every byte before this line, 64 hex digits>
+// A roster without observers is written as v1, byte for byte what earlier
+// builds wrote and read.
 struct Roster {
   std::array<uint8_t, 16> mission_id{};
-  std::map<int, PublicKey> keys;
+  std::map<int, PublicKey> keys;       // robots by id
+  std::map<int, PublicKey> observers;  // observers by number n (receiver id -n); never senders
 
   const PublicKey* find(int robot) const;
+  // The robot (>= 0) or observer receiver id (-n) whose roster key is
+  // `key`; false when it lists no such key.
+  bool holderOf(const PublicKey& key, int* id) const;
   // The file's text, tagged with team_key for `mission` (sets mission_id).
   std::string text(const TeamKey& team_key, const Mission& mission) const;
   // Refuses (naming the file) anything but the format above, a roster of
   // another mission, a tag that does not verify with team_key for mission
-  // (another team key, an edited file), a repeated id or public key.
+  // (another team key, an edited file), a repeated id or public key (also
+  // across the two roles), more observers than a packet has room for.
   static bool parse(const std::string& text, const std::string& where, const TeamKey& team_key,
                     const Mission& mission, Roster* roster, std::string* error);
   static bool load(const std::string& path, const TeamKey& team_key, const Mission& mission,
@@ -186,10 +216,14 @@ class Authenticator {
   // the roster is of another mission or a key is not the roster's key of
   // its robot (naming it).
   // Derives the pairwise keys of every own key with every other roster
-  // member; also throws when the roster lists more than kMaxReceivers + 1
-  // robots (a packet carries at most kMaxReceivers receiver MACs).
+  // member (observers too); also throws when a packet would need more than
+  // kMaxReceivers receiver MACs (robots - 1 + observers).
+  // observer_key: an observer's (a ground station's) secret key, the one
+  // the roster lists for its observer n: pairwise keys with every roster
+  // robot, to check its own entry; it signs nothing. Throws when the roster
+  // lists it as no observer (a robot's key: naming the robot).
   Authenticator(const TeamKey& team_key, const Mission& mission, const Roster& roster,
-                const std::map<int, RobotKey>& own_keys);
+                const std::map<int, RobotKey>& own_keys, const RobotKey* observer_key = nullptr);
   ~Authenticator();  // wipes the mission key and the pairwise keys
   Authenticator(const Authenticator&) = delete;
   Authenticator& operator=(const Authenticator&) = delete;
@@ -198,6 +232,9 @@ class Authenticator {
   bool hasRoster() const { return has_roster_; }
   const Roster& roster() const { return roster_; }
   bool canSignAs(int robot) const { return own_keys_.count(robot) > 0; }
+  // The receiver id of the observer key given (observerReceiverId(n)), or
+  // kNoReceiver without one.
+  int observerId() const { return observer_id_; }
   // Writes the tag into the last kTagBytes of data (size >= kTagBytes).
   void sign(const std::string& channel, uint8_t* data, size_t size) const;
   // Constant-time check of the tag in the last kTagBytes of data.
@@ -206,9 +243,10 @@ class Authenticator {
   // How a team packet's sender was checked.
   enum class SenderCheck { kReceiverMac, kSignature };
 
-  // The robots a team packet of `sender` carries receiver MACs for, in id
-  // order: every roster member but the sender with a valid public key
-  // (empty without a roster). The encoder lists them in receivers[].
+  // The receivers a team packet of `sender` carries MACs for, in id order:
+  // the roster's observers (-n) and every roster robot but the sender with
+  // a valid public key (empty without a roster or sender key). The encoder
+  // lists them in receivers[].
   std::vector<int> receiversOf(int sender) const;
   // The receiver MAC of `receiver` in a team packet of `sender` (ids as the
   // packet names them; size checked): BLAKE2b-128 keyed with k_sender,receiver
@@ -227,13 +265,15 @@ class Authenticator {
   // The cheap tag first (kBadMac: outsiders), then verifySender.
   // Reads nothing of the packet but the robot id and the trailer; size must be checked.
   bool verifyTeamPacket(const std::string& channel, const uint8_t* data, size_t size, RejectReason* reason,
-                        int receiver = -1) const;
+                        int receiver = kNoReceiver) const;
   // The second half of verifyTeamPacket alone (the tag already verified),
-  // as robot `receiver` (-1: none, e.g. an observer): when this process
-  // holds receiver's secret key and the packet has an entry for receiver,
-  // that entry alone decides (kBadReceiverMac when it does not verify: the
-  // signature is not tried); otherwise the Ed25519 signature under the
-  // roster's key of the robot the packet names (kNotInRoster; kBadSignature).
+  // as receiver `receiver` (a robot id, observerId(), or kNoReceiver): a
+  // sender that is no roster robot is refused (kNotInRoster; an observer
+  // is never a sender); when this process holds receiver's secret key and
+  // the packet has an entry for receiver, that entry alone decides
+  // (kBadReceiverMac when it does not verify: the signature is not tried);
+  // otherwise the Ed25519 signature under the roster's key of the robot
+  // the packet names (kBadSignature).
   bool verifySender(const std::string& channel, const uint8_t* data, size_t size, int receiver,
                     RejectReason* reason, SenderCheck* how = nullptr) const;
   // The signature check of verifySender alone.
@@ -245,14 +285,19 @@ class Authenticator {
   // What a robot signs: domain, mission id, channel, the bytes before the signature.
   void signedMessage(const std::string& channel, const uint8_t* data, size_t signature_offset,
                      std::vector<uint8_t>* out) const;
-  // The pairwise key of robots a and b when this process holds the secret key of either; null otherwise.
+  // The pairwise key of receivers a and b when this process holds the secret key of either; null otherwise.
   const std::array<uint8_t, 32>* pairKey(int a, int b) const;
+  // This process holds the secret key of receiver id `receiver` (an own robot's or the observer's).
+  bool holdsKeyOf(int receiver) const { 
+    return own_keys_.count(receiver) > 0 || (observer_id_ != kNoReceiver && receiver == observer_id_);
+  }
   Mission mission_;
   std::array<uint8_t, TeamKey::kBytes> mission_key_{};
   bool has_roster_ = false;
   Roster roster_;
   std::map<int, RobotKey> own_keys_;
-  // k_ij by (own robot, other roster member).
+  int observer_id_ = kNoReceiver;
+  // k_ij by (own robot or the observer, other roster member).
   std::map<std::pair<int, int>, std::array<uint8_t, 32>> pair_keys_;
 };
 

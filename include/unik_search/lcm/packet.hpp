@@ -47,6 +47,7 @@ enum class RejectReason {
   kNotInRoster,     // the robot id it names has no public key in the mission's roster
   kBadSignature,    // its signature does not verify under that robot's key (another signer, tampered)
   kBadReceiverMac,  // this receiver's entry does not verify under its pairwise key with the robot named
+  kBadReceivers,    // receiver MAC entries out of increasing id order, repeated, or naming the sender
 };
 const char* toString(RejectReason reason);
 
@@ -109,8 +110,10 @@ constexpr size_t measurementPacketSize(int rows, int receivers) {
 
 // True when `data` is a well-formed encoding of `kind`: the size lies in the
 // type's bounds, the fingerprint matches and every length field is in its
-// range and agrees exactly with the byte count. Then the generated decode()
-// cannot fail. Otherwise sets *reason and *detail (naming the field).
+// range and agrees exactly with the byte count; a team packet's receiver
+// MAC entries name receivers in strictly increasing id order (observers'
+// negative ids first), none the sender (kBadReceivers). Then the generated
+// decode() cannot fail. Otherwise sets *reason and *detail (naming the field).
 bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason* reason,
                  std::string* detail);
 

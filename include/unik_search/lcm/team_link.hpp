@@ -27,6 +27,8 @@ namespace team {
 struct TeamLinkParams {
   // -1: an observer (a ground station): it receives and checks everything and
   // sends nothing (no heartbeats, requests or re-offers; no own measurements).
+  // With an observer key (Authenticator's observer_key) it checks its own
+  // receiver MAC in each packet, else every sender's signature.
   int robot_id = 0;
   int team_size = 1;
   // > 0: numbers this robot's heartbeats and requests; later boots must have
@@ -120,9 +122,10 @@ struct LinkStats {
   uint64_t budget_bytes_sent = 0;  // [bytes] requests and re-offers
   uint64_t stored = 0;
   uint64_t epochs_evicted = 0;      // idle sources dropped to make room for a new epoch
-  // Team packets whose sender was checked by this robot's receiver MAC (the
-  // fast path) or by the sender's Ed25519 signature (no entry for this robot,
-  // or an observer); copies of held measurements are in neither.
+  // Team packets whose sender was checked by this robot's (or observer's)
+  // receiver MAC (the fast path) or by the sender's Ed25519 signature (no
+  // entry for it, or an observer without a key); copies of held
+  // measurements are in neither.
   uint64_t verified_by_receiver_mac = 0;
   uint64_t verified_by_signature = 0;
   uint64_t operator_accepted = 0;    // operator commands accepted (each once)
@@ -260,6 +263,9 @@ class TeamLink {
 
   const TeamLinkParams params_;
   const Authenticator& auth_;
+  // Whose receiver MAC this link checks: its robot id; an observer's
+  // roster id (auth.observerId()), kNoReceiver without an observer key.
+  const int receiver_;
   const std::string meas_channel_, heartbeat_channel_, request_channel_;
 
   mutable std::mutex mutex_;

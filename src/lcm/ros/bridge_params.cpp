@@ -77,6 +77,29 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   if (!unik::team::Roster::load(p.roster_file, p.team_key, p.mission, &p.roster, &error)) {
     reader.fail("roster_file", "is unusable: " + error);
   }
+  // The ground station's own key (optional): listed in the roster as an
+  // observer, it lets the bridge check its receiver MAC instead of every
+  // signature; a robot's key (or one the roster lacks) is refused.
+  reader.get("observer_key_file", &p.observer_key_file);
+  if (!observer && !p.observer_key_file.empty()) {
+    reader.fail("observer_key_file", "is set, but robot " + std::to_string(p.robot_id) +
+                                         " is no observer: only the ground station's bridge (robot_id -1) holds one");
+  }
+  if (observer && !p.observer_key_file.empty()) {
+    if (!unik::team::RobotKey::load(p.observer_key_file, &p.observer_key, &error, unik::team::KeyRole::kObserver)) {
+      reader.fail("observer_key_file", "is unusable: " + error);
+    }
+    if (!p.roster.holderOf(p.observer_key.publicKey(), &p.observer_id)) {
+      reader.fail("observer_key_file", p.observer_key_file + " is not an observer key the roster " + p.roster_file +
+                                           " lists (add its .pub: scripts/run unik_keygen roster ... --observer "
+                                           "FILE.pub; or leave observer_key_file empty to check signatures)");
+    }
+    if (p.observer_id >= 0) {
+      reader.fail("observer_key_file", p.observer_key_file + " is robot " + std::to_string(p.observer_id) +
+                                           "'s key in the roster " + p.roster_file +
+                                           ", not an observer's (make one: scripts/run unik_keygen observer FILE)");
+    }
+  }
   if (!observer) {
     const unik::team::PublicKey* listed = p.roster.find(p.robot_id);
     if (!listed) {

@@ -67,7 +67,8 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
       url_(unik::team::withReceiveBuffer(params_.lcm_url, params_.receive_buffer_bytes)),
       auth_(params_.team_key, params_.mission, params_.roster,
             params_.robot_id < 0 ? std::map<int, unik::team::RobotKey>{}  // an observer signs nothing
-                                 : std::map<int, unik::team::RobotKey>{{params_.robot_id, params_.robot_key}}),
+                                 : std::map<int, unik::team::RobotKey>{{params_.robot_id, params_.robot_key}},
+            params_.observer_key_file.empty() ? nullptr : &params_.observer_key),
       link_(teamLinkParams(params_, boot_epoch_), auth_),
       limiter_(params_.warn_period_s),
       own_ledger_(params_.grid, params_.team_size, largestFov(params_)),
@@ -127,6 +128,13 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
   delivery_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &delivery_queue_);
   delivery_spinner_->start();
   if (observer) ROS_INFO("observer bridge (robot_id -1): receives the whole team, sends nothing");
+  if (observer && params_.observer_key_file.empty()) {
+    ROS_INFO("no observer_key_file: every team packet is checked by its Ed25519 signature (give the ground station "
+             "a key listed in the roster, unik_keygen observer, to check receiver MACs instead)");
+  } else if (observer) {
+    ROS_INFO("observer %d of the roster (key %s): checks its receiver MAC in each team packet (the signature where "
+             "a packet has none for it)", -params_.observer_id, params_.observer_key_file.c_str());
+  }
   ROS_INFO("lcm bridge for robot %d of %d on %s (LCM %s), mission %s, boot epoch %ld, budget %.0f bytes/s",
            params_.robot_id, params_.team_size, url_.c_str(), unik::team::lcmVersionInfo().c_str(),
            params_.mission.idHex().c_str(),

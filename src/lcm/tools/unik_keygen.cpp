@@ -1,11 +1,12 @@
-// unik_keygen team FILE | mission FILE [--hours H] [--id HEX] | robot FILE
-//           | roster FILE --key TEAM_KEY --mission MISSION ID=PUBLIC_KEY_FILE...
+// unik_keygen team FILE | mission FILE [--hours H] [--id HEX] | robot FILE | observer FILE
+//           | roster FILE --key TEAM_KEY --mission MISSION ID=PUBLIC_KEY_FILE... [--observer FILE.pub]...
 // Creates the files a team needs (docs/security.md): the long-lived team
 // key (64 hex digits, mode 0600), one mission file per mission (its
 // random 128-bit id and time window, mode 0600; not secret, but only its
-// owner may change it), each robot's own Ed25519 key pair and the
-// mission's roster of robot public keys, tagged with the team key for the
-// mission. Never overwrites a file.
+// owner may change it), each robot's own Ed25519 key pair, the ground
+// station's observer key pair, and the mission's roster of robot (and
+// observer) public keys, tagged with the team key for the mission. Never
+// overwrites a file.
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -19,15 +20,20 @@ const char kUsage[] =
     "usage: unik_keygen team FILE\n"
     "       unik_keygen mission FILE [--hours H] [--id HEX]\n"
     "       unik_keygen robot FILE\n"
+    "       unik_keygen observer FILE\n"
     "       unik_keygen roster FILE --key TEAM_KEY --mission MISSION ID=PUBLIC_KEY_FILE...\n"
+    "                          [--observer OBSERVER_PUBLIC_KEY_FILE]...\n"
     "  team     a fresh random team key: 64 hex digits and a newline, mode 0600\n"
     "  mission  a fresh random mission id valid from 1 h before now for H hours\n"
     "           (default 24, at most 8760); --id: 32 hex digits instead of a random id\n"
     "  robot    a robot's own Ed25519 key pair: FILE (secret, mode 0600, stays on the\n"
     "           robot) and FILE.pub (its public key, for the roster)\n"
+    "  observer the ground station's key pair (the same files as robot, FILE.pub marked\n"
+    "           as an observer's): with it listed, its bridge checks receiver MACs\n"
     "  roster   the mission's roster: robot ID -> the public key in PUBLIC_KEY_FILE, one\n"
-    "           ID=FILE per robot, tagged with the team key for the mission; give the\n"
-    "           same file to every robot (a lost robot: a new roster without it)\n";
+    "           ID=FILE per robot, and observers 1, 2, ... in the order of --observer,\n"
+    "           tagged with the team key for the mission; give the same file to every\n"
+    "           robot and ground station (a lost robot: a new roster without it)\n";
 
 int usage(const std::string& message) {
   std::cerr << "unik_keygen: " << message << "\n" << kUsage;
@@ -42,6 +48,17 @@ int roster(const std::string& path, int argc, char** argv) {
     if (arg == "--key" || arg == "--mission") {
       if (i + 1 >= argc) return usage("option " + arg + " needs a value");
       (arg == "--key" ? key_path : mission_path) = argv[++i];
+      continue;
+    }
+    if (arg == "--observer") {
+      if (i + 1 >= argc) return usage("option --observer needs an observer's FILE.pub");
+      unik::team::PublicKey key{};
+      if (!unik::team::RobotKey::loadPublic(argv[++i], &key, &error, unik::team::KeyRole::kObserver)) {
+        std::cerr << "unik_keygen: " << error << "\n";
+        return 1;
+      }
+      const int n = static_cast<int>(roster.observers.size()) + 1;
+      roster.observers[n] = key;
       continue;
     }
     const size_t eq = arg.find('=');
@@ -72,8 +89,9 @@ int roster(const std::string& path, int argc, char** argv) {
     std::cerr << "unik_keygen: " << error << "\n";
     return 1;
   }
-  std::cout << "wrote the roster of mission " << mission.idHex() << " (" << roster.keys.size() << " robots) to "
-            << path << ": give the same file to every robot of this mission\n";
+  std::cout << "wrote the roster of mission " << mission.idHex() << " (" << roster.keys.size() << " robots";
+  if (!roster.observers.empty()) std::cout << ", " << roster.observers.size() << " observers";
+  std::cout << ") to " << path << ": give the same file to every robot of this mission\n";
   return 0;
 }
 
@@ -97,14 +115,17 @@ int main(int argc, char** argv) {
     std::cout << "wrote team key " << path << " (mode 0600): copy it to every robot over a secure channel\n";
     return 0;
   }
-  if (command == "robot") {
-    if (argc != 3) return usage("robot takes exactly one FILE");
-    if (!unik::team::RobotKey::generate(path, path + ".pub", &error)) {
+  if (command == "robot" || command == "observer") {
+    const bool robot = command == "robot";
+    if (argc != 3) return usage(command + " takes exactly one FILE");
+    if (!unik::team::RobotKey::generate(path, path + ".pub", &error,
+                                        robot ? unik::team::KeyRole::kRobot : unik::team::KeyRole::kObserver)) {
       std::cerr << "unik_keygen: " << error << "\n";
       return 1;
     }
-    std::cout << "wrote robot key " << path << " (mode 0600, keep it on its robot) and its public key " << path
-              << ".pub (for: unik_keygen roster)\n";
+    std::cout << "wrote " << command << " key " << path << " (mode 0600, keep it on its "
+              << (robot ? "robot" : "ground station") << ") and its public key " << path
+              << (robot ? ".pub (for: unik_keygen roster)\n" : ".pub (for: unik_keygen roster ... --observer)\n");
     return 0;
   }
   if (command == "roster") return roster(path, argc, argv);

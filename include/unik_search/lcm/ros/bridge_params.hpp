@@ -27,6 +27,11 @@ struct BridgeParams {
   unik::team::Mission mission;           // read from mission_file by the loader
   std::string robot_key_file;            // ~robot_key_file (required; chmod 600): unik_keygen robot FILE
   unik::team::RobotKey robot_key;        // read from robot_key_file by the loader
+  // ~observer_key_file (an observer only; "" : none, every packet checked by
+  // its signature; chmod 600): unik_keygen observer FILE, listed in the roster
+  std::string observer_key_file;
+  unik::team::RobotKey observer_key;     // read from observer_key_file by the loader
+  int observer_id = 0;                   // its receiver id in the roster (-n), when observer_key_file is set
   std::string roster_file;               // ~roster_file (required): unik_keygen roster FILE ...
   unik::team::Roster roster;             // read from roster_file and verified by the loader
   // ~bridge/boot_counter_file: persisted start counter of the boot epoch
@@ -69,7 +74,7 @@ struct BridgeParams {
   double operator_max_skew_s = 5.0;   // [s] so are commands this far ahead of the robot's clock
   std::string integrated_log_service = topics::kIntegratedLog;
 };
-// robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, mission_file, robot_key_file,
+// robot_id, team_size, grid/*, sensor/*, lcm_url, team_key_file, mission_file, robot_key_file, observer_key_file,
 // roster_file, bridge/*.
 BridgeParams loadBridgeParams(ParamReader& reader);
 const std::vector<std::string>& bridgeGroups();
