@@ -90,8 +90,10 @@ int roster(const std::string& path, int argc, char** argv) {
     return 1;
   }
   std::cout << "wrote the roster of mission " << mission.idHex() << " (" << roster.keys.size() << " robots";
-  if (!roster.observers.empty()) std::cout << ", " << roster.observers.size() << " observers";
-  std::cout << ") to " << path << ": give the same file to every robot of this mission\n";
+  const size_t observers = roster.observers.size();
+  if (observers > 0) std::cout << ", " << observers << (observers == 1 ? " observer" : " observers");
+  std::cout << ") to " << path << ": give the same file to every robot"
+            << (observers > 0 ? " and ground station" : "") << " of this mission\n";
   return 0;
 }
 
