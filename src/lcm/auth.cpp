@@ -348,10 +348,10 @@ bool RobotKey::loadPublic(const std::string& path, PublicKey* key, std::string* 
     const std::string other_magic = std::string(publicKeyMagic(other)) + " ";
     const bool other_role = text.compare(0, other_magic.size(), other_magic) == 0;
     sodium_memzero(&text[0], text.size());
+    const auto article = [](KeyRole r) { return r == KeyRole::kRobot ? "a robot" : "an observer"; };
     *error = what + " " + path +
-             (other_role ? std::string(" is the public key of ") + (other == KeyRole::kRobot ? "a robot" : "an observer") +
-                               " ('" + other_magic + "...'), not of " + (role == KeyRole::kRobot ? "a robot" : "an observer") +
-                               " (give " + hint + ")"
+             (other_role ? std::string(" is the public key of ") + article(other) + " ('" + other_magic +
+                               "...'), not of " + article(role) + " (give " + hint + ")"
                          : " does not start with '" + magic + "' (is it the secret key? give " + hint + ")");
     return false;
   }
@@ -445,10 +445,14 @@ const PublicKey* Roster::find(int robot) const {
 
 bool Roster::holderOf(const PublicKey& key, int* id) const {
   for (const auto& [robot, k] : keys) {
-    if (k == key) return *id = robot, true;
+    if (k != key) continue;
+    *id = robot;
+    return true;
   }
   for (const auto& [n, k] : observers) {
-    if (k == key) return *id = observerReceiverId(n), true;
+    if (k != key) continue;
+    *id = observerReceiverId(n);
+    return true;
   }
   return false;
 }
