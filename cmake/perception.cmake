@@ -16,6 +16,7 @@ set(UNIK_PERCEPTION_SOURCES
   src/perception/pfm.cpp
   src/perception/pipeline.cpp
   src/perception/renderer.cpp
+  src/perception/terrain.cpp
   src/perception/tiling.cpp)
 
 add_library(unik_perception ${UNIK_PERCEPTION_SOURCES})

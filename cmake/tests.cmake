@@ -117,6 +117,7 @@ catkin_add_gtest(unik_perception_tests
   test/perception/test_geometry.cpp
   test/perception/test_pfm.cpp
   test/perception/test_renderer.cpp
+  test/perception/test_terrain.cpp
   test/perception/test_tiling.cpp
   test/test_main.cpp)
 target_link_libraries(unik_perception_tests unik_perception)

@@ -20,6 +20,8 @@
             filters then assume config/perception/detection_noise_camera_WxH_44deg_tiled.yaml"/>
   <arg name="trees" default="0"
        doc="sensor:=camera: trees per hectare in the rendered world (and bushes, rocks, posts), by the seed"/>
+  <arg name="terrain" default="0"
+       doc="sensor:=camera: [m] amplitude of the rendered ground's undulation, by the seed; 0: flat"/>
   <arg name="robot_config" default="$(find unik_search)/config/robot/default.yaml"/>
   <arg name="world_config" default="$(find unik_search)/config/world/sim.yaml"/>
   <arg name="time_scale" default="0.0" doc="simulated s per wall s; 0: as fast as the team computes"/>
@@ -48,6 +50,7 @@
     <param name="world/time_scale" type="double" value="$(arg time_scale)"/>
     <param name="world/start_delay" type="double" value="$(arg start_delay)"/>
     <param if="$(arg camera)" name="world/camera/trees" type="double" value="$(arg trees)"/>
+    <param if="$(arg camera)" name="world/camera/terrain" type="double" value="$(arg terrain)"/>
   </node>
 
   <include file="$(find unik_search)/launch/include/team.launch">

@@ -17,6 +17,8 @@ world:
     trees: 0.0                 # [trees per hectare] and as many bushes, half as many rocks, a tenth as many posts,
                                # placed by the world's seed; they hide people in colour and depth. 0: a bare lawn
     lighting_variation: 0.0    # 0: fixed light; 1: brightness 0.8-1.2 and colour tint +-6 % by the world's seed
+    terrain: 0.0               # [m] gently undulating ground, heights within +-terrain (wavelengths 20-80 m) by the
+                               # world's seed; people, scenery and the robots stand on it (0.5: a rough field). 0: flat
   publishers:
     camera_image: {topic: camera/color/image_raw, queue_size: 1, latch: false}
     camera_depth: {topic: camera/aligned_depth_to_color/image_raw, queue_size: 1, latch: false}

@@ -21,6 +21,8 @@ std::string parseSceneryOption(const std::string& option, const std::string& val
     params->tree_density_per_ha = x;
   } else if (option == "--lighting") {
     params->lighting_variation = x;
+  } else if (option == "--terrain") {
+    params->terrain_amplitude_m = x;
   } else {
     return "unknown scenery option " + option;
   }

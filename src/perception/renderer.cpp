@@ -176,18 +176,21 @@ void drawCylinder(const Projected& c, double r, double h0, double h1, const cv::
 }
 
 // An ellipsoid (crown, bush, rock) centred at height hc, semi-axes a
-// (horizontal) and b (vertical), drawn above the ground only; `gaps` in
-// [0, 1] opens holes between leaves, more towards the rim.
+// (horizontal) and b (vertical), drawn above `floor_m` only (the ground at
+// its base, lower on a slope); `gaps` in [0, 1] opens holes between leaves,
+// more towards the rim. Heights are from the object's base, as
+// camera_height_m.
 void drawEllipsoid(const Projected& c, double hc, double a, double b, const cv::Vec3d& colour, double gaps,
-                   uint64_t seed, const CameraIntrinsics& k, double camera_height_m, RgbdFrame* frame) {
+                   uint64_t seed, const CameraIntrinsics& k, double camera_height_m, double floor_m,
+                   RgbdFrame* frame) {
   const int u0 = std::max(0, static_cast<int>(std::floor(k.cx + k.fx * (c.x - a) / c.z)));
   const int u1 = std::min(k.width - 1, static_cast<int>(std::ceil(k.cx + k.fx * (c.x + a) / c.z)));
   const int v0 = std::max(0, static_cast<int>(std::floor(k.cy + k.fy * (camera_height_m - hc - b) / c.z)));
   const int v1 = std::min(k.height - 1,
-                          static_cast<int>(std::ceil(k.cy + k.fy * (camera_height_m - std::max(0.0, hc - b)) / c.z)));
+                          static_cast<int>(std::ceil(k.cy + k.fy * (camera_height_m - std::max(floor_m, hc - b)) / c.z)));
   for (int v = v0; v <= v1; ++v) {
     const double dh = camera_height_m - (v - k.cy) * c.z / k.fy - hc;
-    if (hc + dh < 0.0) continue;
+    if (hc + dh < floor_m) continue;
     for (int u = u0; u <= u1; ++u) {
       const double dx = (u - k.cx) * c.z / k.fx - c.x;
       const double q = (dx / a) * (dx / a) + (dh / b) * (dh / b);
@@ -202,27 +205,33 @@ void drawEllipsoid(const Projected& c, double hc, double a, double b, const cv::
   }
 }
 
+// The object stands on the ground at its base: `eye_above_base_m` is the
+// camera's height above that ground. On a slope it reaches down to where the
+// ground is lowest under it, and the ground hides what is below the surface
+// in front.
 void drawObject(const SceneryObject& o, const CameraPose2D& camera, const CameraIntrinsics& k,
-                double camera_height_m, RgbdFrame* frame) {
+                double eye_above_base_m, const TerrainHeightField& terrain, RgbdFrame* frame) {
   const Projected c = toCamera(o.position_m, camera);
   const double extent = std::max(o.radius_m, o.crown_radius_m);
   if (c.z < 0.5 + extent) return;  // behind or around the camera
+  const double floor_m = 0.0 - o.radius_m * terrain.gradient(o.position_m).norm();  // [m] 0 on flat ground
   switch (o.kind) {
     case SceneryObject::Kind::kTree:
-      drawCylinder(c, o.radius_m, 0.0, o.height_m + 0.3 * o.crown_height_m, o.colour, o.texture_seed, k,
-                   camera_height_m, frame);
+      drawCylinder(c, o.radius_m, floor_m, o.height_m + 0.3 * o.crown_height_m, o.colour, o.texture_seed, k,
+                   eye_above_base_m, frame);
       drawEllipsoid(c, o.height_m + 0.6 * o.crown_height_m, o.crown_radius_m, o.crown_height_m, o.crown_colour, 0.6,
-                    o.texture_seed, k, camera_height_m, frame);
+                    o.texture_seed, k, eye_above_base_m, floor_m, frame);
       break;
     case SceneryObject::Kind::kBush:
       drawEllipsoid(c, 0.5 * o.height_m, o.radius_m, 0.5 * o.height_m, o.crown_colour, 0.3, o.texture_seed, k,
-                    camera_height_m, frame);
+                    eye_above_base_m, floor_m, frame);
       break;
     case SceneryObject::Kind::kRock:
-      drawEllipsoid(c, 0.0, o.radius_m, o.height_m, o.colour, 0.0, o.texture_seed, k, camera_height_m, frame);
+      drawEllipsoid(c, 0.0, o.radius_m, o.height_m, o.colour, 0.0, o.texture_seed, k, eye_above_base_m, floor_m,
+                    frame);
       break;
     case SceneryObject::Kind::kPost:
-      drawCylinder(c, o.radius_m, 0.0, o.height_m, o.colour, o.texture_seed, k, camera_height_m, frame);
+      drawCylinder(c, o.radius_m, floor_m, o.height_m, o.colour, o.texture_seed, k, eye_above_base_m, frame);
       break;
   }
 }
@@ -230,7 +239,8 @@ void drawObject(const SceneryObject& o, const CameraPose2D& camera, const Camera
 // Shadows of trees and bushes on the grass: ellipses displaced away from
 // the sun, darkening the ground only (drawn before the scenery).
 void drawShadows(const std::vector<SceneryObject>& objects, const CameraPose2D& camera, const CameraIntrinsics& k,
-                 double camera_height_m, double sun_azimuth, double shadow_per_height, RgbdFrame* frame) {
+                 double eye_height_m, const TerrainHeightField& terrain, double sun_azimuth, double shadow_per_height,
+                 RgbdFrame* frame) {
   cv::Mat mask(frame->bgr.size(), CV_8UC1, cv::Scalar(0));
   const Eigen::Vector2d away(std::cos(sun_azimuth), std::sin(sun_azimuth));
   const Eigen::Vector2d side(-away.y(), away.x());
@@ -245,10 +255,11 @@ void drawShadows(const std::vector<SceneryObject>& objects, const CameraPose2D& 
     bool in_front = true;
     for (int i = 0; i < 24 && in_front; ++i) {
       const double t = 2.0 * M_PI * i / 24.0;
-      const Projected p = toCamera(centre + away * (length * std::cos(t)) + side * (r * std::sin(t)), camera);
+      const Eigen::Vector2d q = centre + away * (length * std::cos(t)) + side * (r * std::sin(t));
+      const Projected p = toCamera(q, camera);
       in_front = p.z > 1.0;
       outline.emplace_back(static_cast<int>(std::lround(k.cx + k.fx * p.x / p.z)),
-                           static_cast<int>(std::lround(k.cy + k.fy * camera_height_m / p.z)));
+                           static_cast<int>(std::lround(k.cy + k.fy * (eye_height_m - terrain.height(q)) / p.z)));
     }
     if (!in_front) continue;
     cv::fillConvexPoly(mask, outline, cv::Scalar(255));
@@ -400,6 +411,7 @@ SpriteLibrary detectableSprites(const SpriteLibrary& library, YoloDetector& dete
   flat.position_jitter_cells = 0.0;
   flat.tree_density_per_ha = 0.0;  // the check is of the cut-outs, not of what may stand in front
   flat.lighting_variation = 0.0;
+  flat.terrain_amplitude_m = 0.0;
   const CameraRenderer renderer(flat, library);
   const CameraIntrinsics& k = renderer.intrinsics();
   // Several people a frame, side by side `distance_m` ahead, one detector
@@ -448,6 +460,14 @@ std::string RendererParams::validate() const {
   if (!(lighting_variation >= 0.0 && lighting_variation <= 1.0)) {
     return "lighting_variation must be in [0, 1], got " + std::to_string(lighting_variation);
   }
+  // The eye (camera_height_m above ground at most `amplitude` low) must see
+  // over every crest (at most `amplitude` high).
+  if (!(terrain_amplitude_m >= 0.0 && terrain_amplitude_m <= kMaxTerrainAmplitudeM &&
+        2.0 * terrain_amplitude_m < camera_height_m)) {
+    return "terrain_amplitude_m must be in [0, " + std::to_string(kMaxTerrainAmplitudeM).substr(0, 3) +
+           "] m and below half camera_height_m (the camera sees over every crest), got " +
+           std::to_string(terrain_amplitude_m);
+  }
   if (!(position_jitter_cells >= 0.0 && position_jitter_cells < 0.5)) {
     return "position_jitter_cells must be in [0, 0.5) so people stay in their cells, got " +
            std::to_string(position_jitter_cells);
@@ -456,7 +476,7 @@ std::string RendererParams::validate() const {
 }
 
 CameraRenderer::CameraRenderer(const RendererParams& params, SpriteLibrary sprites)
-    : params_(params), sprites_(std::move(sprites)) {
+    : params_(params), sprites_(std::move(sprites)), terrain_(params.terrain_amplitude_m, params.world_seed) {
   if (const std::string e = params.validate(); !e.empty()) throw PerceptionError(e);
   if (sprites_.size() == 0) throw PerceptionError("renderer: the sprite library is empty");
   intrinsics_ = CameraIntrinsics::fromHorizontalFov(params.width, params.height, params.hfov_deg);
@@ -552,38 +572,9 @@ RgbdFrame CameraRenderer::renderScene(const std::vector<PersonPlacement>& people
   const cv::Vec3d grass(38, 96, 82), haze(200, 190, 180);
   const float infinity = std::numeric_limits<float>::infinity();
   const uint64_t speckle_seed = params_.texture_seed ^ 0x9e3779b97f4a7c15ULL;
-
-  for (int v = 0; v < params_.height; ++v) {
-    cv::Vec3b* rgb = frame.bgr.ptr<cv::Vec3b>(v);
-    float* depth = frame.depth_m.ptr<float>(v);
-    const double below = v - k.cy;  // [px] below the horizon
-    if (below < 0.5) {
-      const double t = std::clamp(-below / k.cy, 0.0, 1.0);
-      const cv::Vec3d c = sky_horizon * (1.0 - t) + sky_top * t;
-      for (int u = 0; u < params_.width; ++u) {
-        rgb[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(c[0]), cv::saturate_cast<uint8_t>(c[1]),
-                           cv::saturate_cast<uint8_t>(c[2]));
-        depth[u] = infinity;
-      }
-      continue;
-    }
-    const double z = k.fy * params_.camera_height_m / below;  // planar depth of the ground [m]
-    const double fade = 1.0 - std::exp(-z / params_.haze_distance_m);
-    for (int u = 0; u < params_.width; ++u) {
-      const double lateral = z * (u - k.cx) / k.fx;
-      const Eigen::Vector2d p = camera.position_m + z * forward + lateral * right;
-      double shade = 1.0;
-      for (const Eigen::Vector4d& w : grass_waves_) shade += w[3] * std::sin(w[0] * p.x() + w[1] * p.y() + w[2]);
-      // Tufts of grass: 6 cm noise, averaged away with distance as a real
-      // camera's pixels do.
-      const double speckle = valueNoise(p.x() / 0.06, p.y() / 0.06, speckle_seed);
-      shade += 0.18 * speckle / (1.0 + z / 8.0);
-      const cv::Vec3d c = grass * shade * (1.0 - fade) + haze * fade;
-      rgb[u] = cv::Vec3b(cv::saturate_cast<uint8_t>(c[0]), cv::saturate_cast<uint8_t>(c[1]),
-                         cv::saturate_cast<uint8_t>(c[2]));
-      depth[u] = static_cast<float>(z);
-    }
-  }
+  // The camera rides the ground: its optical centre is camera_height_m above
+  // the ground under it (level: the mount keeps the optical axis horizontal).
+  const double eye_m = terrain_.height(camera.position_m) + params_.camera_height_m;
 
   // Lighting of this world: sun brightness and tint, and the direction
   // shadows fall (from world_seed, so a world keeps its light).
@@ -594,6 +585,89 @@ RgbdFrame CameraRenderer::renderScene(const std::vector<PersonPlacement>& people
   const double sun_azimuth = 2.0 * M_PI * light.uniform();
   const double shadow_per_height = 0.4 + 0.8 * light.uniform();  // tan of the sun's zenith angle
 
+  // Grass at map point p, z [m] ahead, `sun` the slope's light relative to
+  // flat ground.
+  auto grassColour = [&](const Eigen::Vector2d& p, double z, double fade, double sun) {
+    double shade = 1.0;
+    for (const Eigen::Vector4d& w : grass_waves_) shade += w[3] * std::sin(w[0] * p.x() + w[1] * p.y() + w[2]);
+    // Tufts of grass: 6 cm noise, averaged away with distance as a real
+    // camera's pixels do.
+    const double speckle = valueNoise(p.x() / 0.06, p.y() / 0.06, speckle_seed);
+    shade += 0.18 * speckle / (1.0 + z / 8.0);
+    const cv::Vec3d c = grass * (shade * sun) * (1.0 - fade) + haze * fade;
+    return cv::Vec3b(cv::saturate_cast<uint8_t>(c[0]), cv::saturate_cast<uint8_t>(c[1]),
+                     cv::saturate_cast<uint8_t>(c[2]));
+  };
+  auto skyColour = [&](int v) {
+    const double t = std::clamp(-(v - k.cy) / k.cy, 0.0, 1.0);
+    const cv::Vec3d c = sky_horizon * (1.0 - t) + sky_top * t;
+    return cv::Vec3b(cv::saturate_cast<uint8_t>(c[0]), cv::saturate_cast<uint8_t>(c[1]),
+                     cv::saturate_cast<uint8_t>(c[2]));
+  };
+
+  if (terrain_.flat()) {
+    for (int v = 0; v < params_.height; ++v) {
+      cv::Vec3b* rgb = frame.bgr.ptr<cv::Vec3b>(v);
+      float* depth = frame.depth_m.ptr<float>(v);
+      const double below = v - k.cy;  // [px] below the horizon
+      if (below < 0.5) {
+        const cv::Vec3b c = skyColour(v);
+        for (int u = 0; u < params_.width; ++u) {
+          rgb[u] = c;
+          depth[u] = infinity;
+        }
+        continue;
+      }
+      const double z = k.fy * params_.camera_height_m / below;  // planar depth of the ground [m]
+      const double fade = 1.0 - std::exp(-z / params_.haze_distance_m);
+      for (int u = 0; u < params_.width; ++u) {
+        const double lateral = z * (u - k.cx) / k.fx;
+        rgb[u] = grassColour(camera.position_m + z * forward + lateral * right, z, fade, 1.0);
+        depth[u] = static_cast<float>(z);
+      }
+    }
+  } else {
+    // Column by column, where each row's ray first meets the height field
+    // (bottom row first), and how the slope there faces the sun: the light
+    // relative to flat ground, n . s / cos(zenith) = (1 - grad h . tan(zenith)
+    // s_xy) / |(-grad h, 1)| with s_xy the horizontal direction to the sun.
+    std::vector<double> drop(static_cast<size_t>(params_.height));
+    for (int i = 0; i < params_.height; ++i) drop[static_cast<size_t>(i)] = (params_.height - 1 - i - k.cy) / k.fy;
+    const Eigen::Vector2d toward_sun = -shadow_per_height * Eigen::Vector2d(std::cos(sun_azimuth), std::sin(sun_azimuth));
+    // Columns as rows, bottom row first, then turned into the image.
+    cv::Mat column_depth(params_.width, params_.height, CV_32FC1), column_sun(params_.width, params_.height, CV_32FC1);
+    std::vector<GroundHit> hits;
+    for (int u = 0; u < params_.width; ++u) {
+      intersectColumn(terrain_, camera.position_m, eye_m, forward + ((u - k.cx) / k.fx) * right, drop, &hits);
+      float* depth = column_depth.ptr<float>(u);
+      float* lit = column_sun.ptr<float>(u);
+      for (size_t i = 0; i < hits.size(); ++i) {
+        const GroundHit& hit = hits[i];
+        depth[i] = static_cast<float>(hit.depth_m);
+        lit[i] = static_cast<float>(
+            std::max(0.0, (1.0 - hit.gradient.dot(toward_sun)) / std::sqrt(1.0 + hit.gradient.squaredNorm())));
+      }
+    }
+    cv::Mat sun;
+    cv::flip(column_depth.t(), frame.depth_m, 0);
+    cv::flip(column_sun.t(), sun, 0);
+    for (int v = 0; v < params_.height; ++v) {
+      cv::Vec3b* rgb = frame.bgr.ptr<cv::Vec3b>(v);
+      const float* depth = frame.depth_m.ptr<float>(v);
+      const float* lit = sun.ptr<float>(v);
+      const cv::Vec3b sky = skyColour(v);
+      for (int u = 0; u < params_.width; ++u) {
+        const double z = depth[u];
+        if (!std::isfinite(z)) {
+          rgb[u] = sky;
+          continue;
+        }
+        const Eigen::Vector2d p = camera.position_m + z * (forward + ((u - k.cx) / k.fx) * right);
+        rgb[u] = grassColour(p, z, 1.0 - std::exp(-z / params_.haze_distance_m), lit[u]);
+      }
+    }
+  }
+
   // Scenery in front of the camera, clear of it (it cannot stand in a tree).
   std::vector<SceneryObject> in_view;
   for (const SceneryObject& o : scenery) {
@@ -601,13 +675,14 @@ RgbdFrame CameraRenderer::renderScene(const std::vector<PersonPlacement>& people
     if (d.norm() < 3.0 + o.radius_m + o.crown_radius_m) continue;
     in_view.push_back(o);
   }
-  drawShadows(in_view, camera, k, params_.camera_height_m, sun_azimuth, shadow_per_height, &frame);
-  for (const SceneryObject& o : in_view) drawObject(o, camera, k, params_.camera_height_m, &frame);
+  drawShadows(in_view, camera, k, eye_m, terrain_, sun_azimuth, shadow_per_height, &frame);
+  for (const SceneryObject& o : in_view) drawObject(o, camera, k, eye_m - terrain_.height(o.position_m), terrain_, &frame);
 
   struct Visible {
     double z, x;
     int sprite;
     int index;  // into `people`
+    double eye_above_feet_m;  // [m] the camera above the ground the person stands on
   };
   std::vector<Visible> visible;
   const int sprite_count = static_cast<int>(sprites_.size());
@@ -617,7 +692,7 @@ RgbdFrame CameraRenderer::renderScene(const std::vector<PersonPlacement>& people
     const double z = d.dot(forward);
     if (z < 0.3) continue;  // behind or at the camera
     visible.push_back({z, d.dot(right), ((person.sprite % sprite_count) + sprite_count) % sprite_count,
-                       static_cast<int>(i)});
+                       static_cast<int>(i), eye_m - terrain_.height(person.position_m)});
   }
   // Which person each pixel's depth belongs to (-1: ground or scenery), for
   // the ground truth of how much of each person is seen.
@@ -632,7 +707,7 @@ RgbdFrame CameraRenderer::renderScene(const std::vector<PersonPlacement>& people
     const double width_px = height_px * sprite.bgr.cols / sprite.bgr.rows;
     if (height_px < 2.0 || width_px < 1.0) continue;
     const double u_centre = k.cx + k.fx * person.x / person.z;
-    const double v_feet = k.cy + k.fy * params_.camera_height_m / person.z;
+    const double v_feet = k.cy + k.fy * person.eye_above_feet_m / person.z;
     const cv::Rect target(static_cast<int>(std::lround(u_centre - 0.5 * width_px)),
                           static_cast<int>(std::lround(v_feet - height_px)),
                           std::max(1, static_cast<int>(std::lround(width_px))),

@@ -8,6 +8,8 @@
 
 #include <ros/param.h>
 
+#include "unik_search/perception/terrain.hpp"
+
 namespace unik_ros {
 
 namespace {
@@ -490,6 +492,7 @@ void readSimCamera(ParamReader& reader, const std::string& ns, SimCameraParams* 
   reader.get(ns + "/camera/check_sprites", &camera->check_sprites);
   reader.getInRange(ns + "/camera/trees", &camera->trees_per_ha, 0.0, 2000.0);
   reader.getInRange(ns + "/camera/lighting_variation", &camera->lighting_variation, 0.0, 1.0);
+  reader.getInRange(ns + "/camera/terrain", &camera->terrain_m, 0.0, unik::perception::kMaxTerrainAmplitudeM);
   reader.checkRange(ns + "/camera/width", camera->width_px, 32, 8192);
   reader.checkRange(ns + "/camera/height", camera->height_px, 32, 8192);
   reader.checkRange(ns + "/camera/hfov", camera->hfov_deg, 1.5, 169.5);

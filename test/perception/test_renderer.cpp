@@ -153,6 +153,37 @@ TEST_F(RendererTest, RenderedPersonAtAKnownCellIsMeasuredInThatCell) {
   for (double y : out.result.measurement.y) EXPECT_EQ(y, 0.0);
 }
 
+// The same on an undulating field (terrain +-0.5 m): the person stands on
+// the ground a little above or below the camera's, the depth places them.
+TEST_F(RendererTest, RenderedPersonOnTerrainIsMeasuredInItsCell) {
+  UNIK_REQUIRE_VIDEO();
+  UNIK_REQUIRE_MODEL();
+  RendererParams params = renderer_->params();
+  params.terrain_amplitude_m = 0.5;
+  params.world_seed = 3;
+  const CameraRenderer renderer(params, renderer_->sprites());
+  const struct {
+    SensingAction action;
+    int target;
+  } views[] = {{{grid.index(5, 4), Heading::kNorth}, grid.index(5, 5)},
+               {{grid.index(9, 9), Heading::kEast}, grid.index(10, 9)}};
+  for (const auto& view : views) {
+    const CameraPose2D pose = cameraPoseForAction(grid, view.action);
+    const RgbdFrame frame = renderer.render(grid, {view.target}, pose);
+    const PipelineOutput out = pipeline_->process(frame.bgr, frame.depth_m, frame.intrinsics, grid, view.action, pose,
+                                                  0, 0, nullptr);
+    const Measurement& m = out.result.measurement;
+    ASSERT_TRUE(validateMeasurement(m, grid, 4).ok());
+    for (size_t q = 0; q < m.cells.size(); ++q) {
+      if (m.cells[q] == view.target) {
+        EXPECT_GE(m.y[q], pipeline_->params().detector.confidence_threshold) << "target cell " << view.target;
+      } else {
+        EXPECT_EQ(m.y[q], 0.0) << "cell " << m.cells[q] << " with the target in " << view.target;
+      }
+    }
+  }
+}
+
 // Far sight end to end: a person 3 and 4 cells ahead standing in the
 // overlap of two band tiles is seen whole by both tiles (and maybe the full
 // frame) and reported once.

@@ -363,6 +363,8 @@ std::vector<BadParameter> badParameters() {
        "detector/tiles/scale"},
       {"world_camera_negative_trees", "world_node", {{"agents", "1"}, {"world/sensor", "camera"}},
        "world/camera/trees", "-5.0", "world/camera/trees"},
+      {"world_camera_terrain_above_the_camera", "world_node", {{"agents", "1"}, {"world/sensor", "camera"}},
+       "world/camera/terrain", "1.2", "world/camera/terrain"},
       // A missing model file: the message names the file and how to get it.
       {"detector_missing_model", "detector_node", {{"robot_id", "0"}, {"detector/model_dir", "/nonexistent"}},
        "detector/names", "coco.names",

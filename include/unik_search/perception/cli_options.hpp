@@ -11,7 +11,8 @@ namespace unik::perception {
 // --tiles on|off. Empty when parsed, else the message naming the option.
 std::string parseTilesOption(const std::string& value, TilingParams* tiling);
 
-// --trees D (trees per hectare) and --lighting X (0-1). `option` is the
+// --trees D (trees per hectare), --lighting X (0-1) and --terrain A (the
+// ground's undulation amplitude [m]). `option` is the
 // flag as typed; empty when parsed and valid, else the message.
 std::string parseSceneryOption(const std::string& option, const std::string& value, RendererParams* params);
 

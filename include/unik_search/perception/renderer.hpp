@@ -1,7 +1,8 @@
 #pragma once
 // A camera renderer for the simulated world: for a robot's pose it draws an
-// RGB-D pair of a flat grass field under a sky with the targets as people
-// standing at their cells' centres, perspective-scaled and occluded by depth.
+// RGB-D pair of a grass field (flat, or gently undulating) under a sky with
+// the targets as people standing at their cells' centres, perspective-scaled
+// and occluded by depth.
 // The people are real pedestrians cut out of a video at run time, so the real
 // detector runs on them; far people come out small, and the detector's
 // confidence falls with distance as on real images.
@@ -16,6 +17,7 @@
 #include "unik_search/perception/camera.hpp"
 #include "unik_search/perception/detector.hpp"
 #include "unik_search/perception/measurement_builder.hpp"
+#include "unik_search/perception/terrain.hpp"
 
 namespace unik::perception {
 
@@ -92,6 +94,10 @@ struct RendererParams {
   // Sun brightness and tint drawn from world_seed: 0 = fixed light, 1 =
   // brightness 0.8-1.2 and +-6 % per colour channel.
   double lighting_variation = 0.0;
+  // [m] gentle undulation of the ground (TerrainHeightField of world_seed,
+  // wavelengths 20-80 m): heights within +-amplitude; people, scenery and
+  // the camera stand on the local ground. 0: the flat lawn, as before.
+  double terrain_amplitude_m = 0.0;
   std::string validate() const;
 };
 
@@ -148,10 +154,12 @@ class CameraRenderer {
   const RendererParams& params() const { return params_; }
   const CameraIntrinsics& intrinsics() const { return intrinsics_; }
   const SpriteLibrary& sprites() const { return sprites_; }
+  const TerrainHeightField& terrain() const { return terrain_; }
 
  private:
   RendererParams params_;
   SpriteLibrary sprites_;
+  TerrainHeightField terrain_;
   CameraIntrinsics intrinsics_;
   std::vector<Eigen::Vector4d> grass_waves_;  // direction x, y [1/m], phase, amplitude
 };

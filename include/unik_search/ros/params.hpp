@@ -157,12 +157,14 @@ struct SimCameraParams {
   bool check_sprites = true;  // keep only the cut-outs YOLO sees as a person at 15 m
   double trees_per_ha = 0.0;  // scenery (trees, bushes, rocks, posts) placed by the world's seed; 0: bare lawn
   double lighting_variation = 0.0;  // 0: fixed light; 1: brightness 0.8-1.2 and tint by the seed
+  double terrain_m = 0.0;  // [m] ground undulation amplitude by the world's seed (below half the camera's z); 0: flat
   TopicParams image{topics::kCameraImage, 1, false};
   TopicParams depth{topics::kCameraDepth, 1, false};
   TopicParams info{topics::kCameraInfo, 1, false};
 };
 // NS/camera/{width,height,hfov,video,model_dir,check_sprites,trees,
-// lighting_variation} and NS/publishers/camera_{image,depth,info}, checked.
+// lighting_variation,terrain} and NS/publishers/camera_{image,depth,info},
+// checked.
 void readSimCamera(ParamReader& reader, const std::string& ns, SimCameraParams* camera);
 
 struct WorldParams {

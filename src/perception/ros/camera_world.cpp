@@ -63,7 +63,13 @@ CameraWorld::CameraWorld(ros::NodeHandle& nh, const ros::NodeHandle& private_nh,
   render.camera_height_m = camera_z_m;
   render.tree_density_per_ha = c.trees_per_ha;
   render.lighting_variation = c.lighting_variation;
+  render.terrain_amplitude_m = c.terrain_m;
   render.world_seed = seed;
+  if (!(2.0 * c.terrain_m < camera_z_m)) {
+    failParam(private_nh, param_ns + "/camera/terrain",
+              "must be below half the camera's height " + std::to_string(camera_z_m) +
+                  " m (the camera rides the ground and must see over every crest), got " + std::to_string(c.terrain_m));
+  }
   if (const std::string e = render.validate(); !e.empty()) failParam(private_nh, param_ns + "/camera", e);
 
   const std::string video = c.video.empty() ? SpriteLibrary::findDefaultVideo() : c.video;
@@ -94,10 +100,10 @@ CameraWorld::CameraWorld(ros::NodeHandle& nh, const ros::NodeHandle& private_nh,
     p.info = advertise<sensor_msgs::CameraInfo>(nh, {prefix + c.info.topic, c.info.queue_size, c.info.latch});
     publishers_.push_back(p);
   }
-  ROS_INFO("world camera: %dx%d px, %.0f deg, %.2f m high, %.0f trees/ha, lighting variation %.2f; %zu of the %zu "
-           "people cut from %s%s",
+  ROS_INFO("world camera: %dx%d px, %.0f deg, %.2f m high, %.0f trees/ha, lighting variation %.2f, terrain +-%.2f m; "
+           "%zu of the %zu people cut from %s%s",
            render.width, render.height, render.hfov_deg, render.camera_height_m, render.tree_density_per_ha,
-           render.lighting_variation, renderer_->sprites().size(), cut, video.c_str(),
+           render.lighting_variation, render.terrain_amplitude_m, renderer_->sprites().size(), cut, video.c_str(),
            c.check_sprites ? " pass the detector check" : "");
 }
 

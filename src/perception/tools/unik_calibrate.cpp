@@ -41,6 +41,7 @@ const char* const kUsage =
     "usage: unik_calibrate [--out-dir DIR] [--views N] [--seed S] [--input-size N|WxH] [--confidence X]\n"
     "                      [--hfov DEG] [--fov-half-angle DEG] [--fit targets|all] [--ue4-dir DIR]\n"
     "                      [--no-ue4] [--no-plot] [--tiles on|off] [--trees D] [--lighting X]\n"
+    "                      [--terrain A]\n"
     "Measures detector confidence against distance and fits sigma^2(l) = coefficient * l^exponent\n"
     "(paper eq. 1, l in cells) for the estimator. Writes DIR/detection_noise.yaml (load it into the\n"
     "estimator's namespace: it sets sensor/detection_coefficient and sensor/detection_exponent),\n"
@@ -68,7 +69,8 @@ const char* const kUsage =
     "                    targets and the false alarms of empty rows go to stdout and DIR/bands.md\n"
     "  --trees D         rendered world with D trees per hectare (and bushes, rocks, posts) placed by\n"
     "                    the seed; targets less than half visible count as occluded (default 0)\n"
-    "  --lighting X      lighting varied by the seed, 0 to 1 (default 0)\n";
+    "  --lighting X      lighting varied by the seed, 0 to 1 (default 0)\n"
+    "  --terrain A       undulating ground, heights within +-A metres by the seed (default 0: flat)\n";
 
 int usageError(const std::string& message) {
   std::cerr << "unik_calibrate: " << message << "\n" << kUsage;
@@ -237,7 +239,7 @@ int main(int argc, char** argv) {
       targets_only = value == "targets";
     } else if (arg == "--ue4-dir") {
       ue4_dir = value;
-    } else if (arg == "--trees" || arg == "--lighting") {
+    } else if (arg == "--trees" || arg == "--lighting" || arg == "--terrain") {
       if (const std::string e = parseSceneryOption(arg, value, &render_params); !e.empty()) return usageError(e);
     } else if (arg == "--tiles") {
       if (const std::string e = parseTilesOption(value, &params.tiling); !e.empty()) return usageError(e);
@@ -281,6 +283,7 @@ int main(int argc, char** argv) {
             std::to_string(params.measurement.fov.half_angle_deg).substr(0, 4) + " deg" +
             (params.tiling.enabled ? ", full frame plus the horizon band's tiles" : ", full frame only") +
             (render_params.tree_density_per_ha > 0 ? ", " + std::to_string(render_params.tree_density_per_ha).substr(0, 5) + " trees/ha" : "") +
+            (render_params.terrain_amplitude_m > 0 ? ", terrain +-" + std::to_string(render_params.terrain_amplitude_m).substr(0, 4) + " m" : "") +
             ") fitted by unik_calibrate",
         "to paper eq. 1, sigma^2(l) = coefficient * l^exponent, l in cells of " +
             std::to_string(grid.cell_size_m).substr(0, 4) + " m, by maximum likelihood",
@@ -329,10 +332,10 @@ int main(int argc, char** argv) {
     }
     for (size_t i = 3; i < 6; ++i) std::cout << comment[i] << "\n";
     {
-      std::ostringstream trees;
-      trees << render_params.tree_density_per_ha;
-      const std::string mode = std::string(params.tiling.enabled ? "tiled" : "full frame") + ", " + trees.str() +
-                               " trees/ha";
+      std::ostringstream world;
+      world << render_params.tree_density_per_ha << " trees/ha";
+      if (render_params.terrain_amplitude_m > 0) world << ", terrain +-" << render_params.terrain_amplitude_m << " m";
+      const std::string mode = std::string(params.tiling.enabled ? "tiled" : "full frame") + ", " + world.str();
       std::ostringstream bands;
       bands << formatBandCounts("Rendered views (" + std::to_string(views) + ", seed " + std::to_string(seed) + "), " +
                                     mode + ", " + std::to_string(params.detector.input_width) + "x" +

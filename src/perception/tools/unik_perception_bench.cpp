@@ -128,8 +128,12 @@ void BM_LocateAndBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_LocateAndBuild)->Unit(benchmark::kMicrosecond);
 
+// Argument: terrain amplitude [cm] (0: the flat lawn).
 void BM_RenderView(benchmark::State& state) {
-  static const CameraRenderer renderer(RendererParams{}, SpriteLibrary::fromVideo(SpriteLibrary::findDefaultVideo()));
+  static const SpriteLibrary people = SpriteLibrary::fromVideo(SpriteLibrary::findDefaultVideo());
+  RendererParams params;
+  params.terrain_amplitude_m = 0.01 * static_cast<double>(state.range(0));
+  const CameraRenderer renderer(params, people);
   const GridGeometry grid;
   const SensingAction action{grid.index(8, 2), Heading::kNorth};
   const CameraPose2D pose = cameraPoseForAction(grid, action);
@@ -138,7 +142,7 @@ void BM_RenderView(benchmark::State& state) {
     benchmark::DoNotOptimize(f.bgr.data);
   }
 }
-BENCHMARK(BM_RenderView)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderView)->Arg(0)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

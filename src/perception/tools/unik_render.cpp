@@ -23,7 +23,7 @@ using namespace unik::perception;
 const char* const kUsage =
     "usage: unik_render --targets C1,C2,... --cell C --heading north|east|south|west --out VIEW.png\n"
     "                   [--depth-out VIEW.pfm] [--grid WxH] [--cell-size M] [--detect [--tiles on|off]]\n"
-    "                   [--trees D] [--world-seed S] [--lighting X] [--video PATH]\n"
+    "                   [--trees D] [--terrain A] [--world-seed S] [--lighting X] [--video PATH]\n"
     "Renders what a robot standing in cell C sees along the heading, people standing in the target\n"
     "cells (row-major indices). --detect runs the detector and prints the action's Measurement.\n"
     "  --grid WxH        grid size in cells (default 16x16)\n"
@@ -32,7 +32,10 @@ const char* const kUsage =
     "  --video PATH      pedestrian video for the people (default Debian's opencv-doc vtest.avi)\n"
     "  --trees D         trees per hectare, as many bushes, half as many rocks, a tenth as many\n"
     "                    posts, placed by the world seed (default 0: a bare lawn)\n"
-    "  --world-seed S    seed of the scenery and the lighting (default 1)\n"
+    "  --terrain A       gently undulating ground, heights within +-A metres (wavelengths 20-80 m)\n"
+    "                    by the world seed; people, scenery and the camera stand on it (default 0:\n"
+    "                    flat; 0.5 is a rough field a ground robot crosses; A < half the camera height)\n"
+    "  --world-seed S    seed of the scenery, the terrain and the lighting (default 1)\n"
     "  --lighting X      lighting varied by the world seed, 0 (fixed) to 1 (default 0)\n"
     "  --tiles on|off    with --detect: far sight, enlarged tiles of the horizon band besides the\n"
     "                    full frame (default: detector_node's, on)\n";
@@ -94,7 +97,7 @@ int main(int argc, char** argv) {
       if (end != value.c_str() + value.size()) return usageError("--cell-size must be a number, got '" + value + "'");
     } else if (arg == "--video") {
       video = value;
-    } else if (arg == "--trees" || arg == "--lighting") {
+    } else if (arg == "--trees" || arg == "--lighting" || arg == "--terrain") {
       if (const std::string e = parseSceneryOption(arg, value, &render_params); !e.empty()) return usageError(e);
     } else if (arg == "--world-seed") {
       if (value.empty() || value.size() > 18 || value.find_first_not_of("0123456789") != std::string::npos) {
