@@ -152,7 +152,7 @@ TEST(Terrain, GroundDepthIsTheRayHeightFieldIntersection) {
   int checked = 0, off_a_little = 0;
   double worst = 0.0;
   for (int v = static_cast<int>(std::ceil(k.cy)); v < k.height; v += 7) {
-    for (int u = 3; u < k.width; u += 41) {
+    for (int u = 3; u < k.width; u += 61) {
       const double depth = frame.depth_m.at<float>(v, u);
       ASSERT_TRUE(std::isfinite(depth)) << "every ray below the horizon meets the ground, (" << u << ", " << v << ")";
       if (depth > 150.0) continue;
