@@ -109,9 +109,7 @@ class FieldTestBase(unittest.TestCase):
         # that came up late on a loaded machine).
         logplayer = f"{ROOT / '.deps' / 'lcm' / 'bin' / 'lcm-logplayer'} -s 4 {a_out / 'team.lcmlog'}"
         if delay_s is None:
-            started = f"cat {b_out}/robot_*/log.txt 2>/dev/null | grep -c 'lcm bridge for robot'"
-            player = (f"for i in $(seq 1200); do [ \"$({started})\" -ge {robots} ] && break; sleep 0.1; done; "
-                      f"sleep 1 && {logplayer}")
+            player = self.once_bridges_listen(logplayer, b_out, robots)
         else:
             player = f"sleep {delay_s} && {logplayer}"
         b, _ = self.field_test("--robots", str(robots), "--seed", "7", "--key", str(a_out / "team.key"),
@@ -134,6 +132,15 @@ class FieldTestBase(unittest.TestCase):
                 # Up to the integration order (measured: ~1e-15); one
                 # measurement more or less moves a belief far more.
                 self.assertLess(diff, 1e-4, f"robot {r}")
+
+    @staticmethod
+    def once_bridges_listen(command, out, robots):
+        """`command`, run once every robot's lcm bridge in `out` has logged its
+        start, plus a second for its subscriptions (ROS backend: on a loaded
+        machine the bridges come up seconds after the namespaces)."""
+        started = f"cat {out}/robot_*/log.txt 2>/dev/null | grep -c 'lcm bridge for robot'"
+        return (f"for i in $(seq 1200); do [ \"$({started})\" -ge {robots} ] && break; sleep 0.1; done; "
+                f"sleep 1 && {command}")
 
     def assert_team_converged(self, summary, robots, recovered=True):
         self.assertTrue(summary["same_measurements"], summary)
@@ -384,7 +391,10 @@ class FieldTestRos(FieldTestBase):
     def test_an_adversary_changes_no_belief(self):
         flood = (f"{ROOT / 'scripts' / 'run'} unik_lcm_tool flood --seconds 10 --rate 300 --seed 5 "
                  f"--mission {self.out / 'mission'}")  # the mission id is public
-        summary, _ = self.field_test("--robots", "3", "--adversary", flood, "--seed", "5", expect_rc=None)
+        # Flooded once the bridges listen: started with the namespaces, the
+        # 10 s flood was over before the bridges were up on a loaded machine.
+        summary, _ = self.field_test("--robots", "3", "--adversary", self.once_bridges_listen(flood, self.out, 3),
+                                     "--seed", "5", expect_rc=None)
         # Only the robots' own measurements reached any log, and each belief
         # is exactly what its log rebuilds.
         self.assert_team_converged(summary, range(3), recovered=False)
