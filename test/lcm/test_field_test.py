@@ -293,11 +293,11 @@ class FieldTestRos(FieldTestBase):
     def test_executive_with_blocked_cells_and_aborted_goals(self):
         # The real-robot path per namespace: executive + sim base, free-running,
         # 3 blocked cells and 10% of goals aborted on the way. Recovery is not
-        # asserted: seed 1 ended with the support one cell too large at 3 x 150
-        # measurements (27, beside the target in blocked cell 17) and two too
-        # large at 3 x 100, while 3 x 150 without blocked cells and aborts
-        # recovers (see
-        # /work/notes/executive.md). Asserted: the loop itself.
+        # asserted: free-running, it depends on timing. With UnIK seed 1 ended
+        # with the support one cell too large (27, beside the target in blocked
+        # cell 17); with the occupancy filter (the robots' default) seeds 1-3
+        # recovered in measured runs (docs/ros_executive.md). Asserted: the
+        # loop itself.
         summary, output = self.field_test("--robots", "3", "--executive", "--blocked", "5,17,40",
                                           "--abort-probability", "0.1", expect_rc=None, timeout=480)
         self.assert_team_converged(summary, range(3), recovered=False)
