@@ -39,6 +39,9 @@ ORDER_TOLERANCE = 1e-12
 # A belief against unik_replay of the robot's durable log (the same
 # measurements, the same order, the core estimator).
 REPLAY_TOLERANCE = 1e-9
+# Measurements per robot in the --executive case (travel-dominated: about
+# 0.4-0.6 measurements/s per robot, so about 140-200 s).
+EXECUTIVE_BUDGET = 80
 
 
 def team_log_events(path):
@@ -297,16 +300,19 @@ class FieldTestRos(FieldTestBase):
         # with the support one cell too large (27, beside the target in blocked
         # cell 17); with the occupancy filter (the robots' default) seeds 1-3
         # recovered in measured runs (docs/ros_executive.md). Asserted: the
-        # loop itself.
+        # loop itself, on a budget of 80 measurements each with 240 s to spare:
+        # with 150 and the default 60 s a CI run stopped robot 0 at 142
+        # (0.39 measurements/s under load, the limit at 364 s came first).
         summary, output = self.field_test("--robots", "3", "--executive", "--blocked", "5,17,40",
-                                          "--abort-probability", "0.1", expect_rc=None, timeout=480)
+                                          "--abort-probability", "0.1", "--measurements", str(EXECUTIVE_BUDGET),
+                                          "--settle", "240", expect_rc=None, timeout=480)
         self.assert_team_converged(summary, range(3), recovered=False)
         self.assert_durable(summary, range(3))
         aborted = 0
         for r in range(3):
             entry = summary["robots"][str(r)]
             self.assertEqual(entry["mission_state"], "done", entry)
-            self.assertEqual(entry["measurements_own"], 150, entry)
+            self.assertEqual(entry["measurements_own"], EXECUTIVE_BUDGET, entry)
             self.assertEqual(entry["executive_measurements"], entry["measurements_own"], entry)
             self.assertEqual(entry["arrivals"], entry["executive_measurements"], "one measurement per arrival")
             self.assertTrue({5, 17, 40} & set(entry["unreachable_cells"]) or entry["goals_aborted"] > 0, entry)
