@@ -329,7 +329,8 @@ class FieldTestRos(FieldTestBase):
         script = self.out / "operator.txt"
         script.write_text("at 6 no-go add 44,45,54,55\nat 8 pause 1\nat 10 reject 0\nat 20 resume 1\n")
         summary, output = self.field_test("--robots", "3", "--executive", "--loss", "0.3", "--measurements", "25",
-                                          "--operator-script", str(script), expect_rc=None, timeout=150)
+                                          "--operator-script", str(script), "--settle", "120", expect_rc=None,
+                                          timeout=260)
         self.assertIn("operator pause 1 at", output)
         operator = summary["operator"]
         self.assertTrue(all(c["sent"] for c in operator["commands"]), operator)
