@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "unik_search/perception/error.hpp"
 
@@ -42,6 +43,9 @@ std::string TilingParams::validate() const {
            std::to_string(far_cells);
   }
   if (!(person_height_m > 0.0 && person_height_m < 10.0)) return "tiles: person_height_m must be in (0, 10) m";
+  if (!(ground_relief_m >= 0.0 && std::isfinite(ground_relief_m))) {
+    return "tiles: ground_relief_m must be a finite number >= 0 m, got " + std::to_string(ground_relief_m);
+  }
   if (margin_px < 0 || margin_px > 1000) return "tiles: margin_px must be in [0, 1000]";
   if (tile_width_px < 32 || tile_width_px > 4096) return "tiles: tile_width_px must be in [32, 4096]";
   if (overlap_px < 0 || overlap_px >= tile_width_px) return "tiles: overlap_px must be in [0, tile_width_px)";
@@ -50,6 +54,17 @@ std::string TilingParams::validate() const {
     return "tiles: containment_threshold must be in (0, 1]";
   }
   if (edge_margin_px < 0 || edge_margin_px > overlap_px) return "tiles: edge_margin_px must be in [0, overlap_px]";
+  return {};
+}
+
+std::string TilingParams::validate(const CameraMount& mount) const {
+  if (std::string e = validate(); !e.empty()) return e;
+  if (!(ground_relief_m < mount.height_m)) {
+    std::ostringstream e;
+    e << "tiles: ground_relief_m (" << ground_relief_m << " m) must be below the camera height (" << mount.height_m
+      << " m)";
+    return e.str();
+  }
   return {};
 }
 
@@ -65,17 +80,19 @@ double groundRow(const CameraIntrinsics& k, const CameraMount& mount, double for
 }
 
 cv::Rect horizonBand(const CameraIntrinsics& k, const CameraMount& mount, double near_m, double far_m,
-                     double person_height_m, int margin_px) {
+                     double person_height_m, int margin_px, double ground_relief_m) {
   // A person at ground range r and bearing b stands r cos(b) ahead: the
   // nearest forward distance is at the image's widest bearing.
   const double half_fov = std::max(std::atan2(k.cx, k.fx), std::atan2(k.width - 1 - k.cx, k.fx));
   const double forwards[] = {std::max(near_m * std::cos(half_fov), 0.1), std::max(far_m, 0.1)};
   double top = std::numeric_limits<double>::infinity(), bottom = -top;
-  // Along a vertical segment of fixed forward distance the row is monotone,
-  // and along the ground it is monotone in the distance: the extremes are
-  // at the ends.
+  // A point `height` above ground raised by `relief` is `height + relief`
+  // above the camera's ground. Along a vertical segment of fixed forward
+  // distance the row is monotone, and along the ground it is monotone in
+  // the distance: the extremes are at the ends, the feet on the lowest
+  // ground and the head on the highest.
   for (double f : forwards) {
-    for (double h : {0.0, person_height_m}) {
+    for (double h : {-ground_relief_m, person_height_m + ground_relief_m}) {
       const double v = groundRow(k, mount, f, h);
       if (std::isnan(v)) continue;
       top = std::min(top, v);
@@ -131,7 +148,7 @@ std::vector<Detection> mergeTiledDetections(const std::vector<Detection>& full_f
 
 TiledRun detectTiled(YoloDetector& detector, const cv::Mat& image, const CameraIntrinsics& k,
                      const CameraMount& mount, double cell_size_m, const TilingParams& params) {
-  if (const std::string e = params.validate(); !e.empty()) throw PerceptionError(e);
+  if (const std::string e = params.validate(mount); !e.empty()) throw PerceptionError(e);
   if (image.cols != k.width || image.rows != k.height) {
     throw PerceptionError("tiled detection: the image is " + std::to_string(image.cols) + "x" +
                           std::to_string(image.rows) + " but the intrinsics are for " + std::to_string(k.width) +
@@ -140,7 +157,7 @@ TiledRun detectTiled(YoloDetector& detector, const cv::Mat& image, const CameraI
   TiledRun run;
   const std::vector<Detection> full = detector.detect(image);
   run.band = horizonBand(k, mount, params.near_cells * cell_size_m, params.far_cells * cell_size_m,
-                         params.person_height_m, params.margin_px);
+                         params.person_height_m, params.margin_px, params.ground_relief_m);
   run.tiles = bandTiles(run.band, params.tile_width_px, params.overlap_px);
   // All tiles have the band's height and, but for a band narrower than a
   // tile, the same width: one batch, one network plan.

@@ -196,7 +196,7 @@ TEST_F(RendererTest, TiledDetectionReportsAPersonOnATileBorderOnce) {
   const CameraMount mount{p.camera_height_m, 0.0};
   const TilingParams tiling;
   const cv::Rect band = horizonBand(k, mount, tiling.near_cells * grid.cell_size_m, tiling.far_cells * grid.cell_size_m,
-                                    tiling.person_height_m, tiling.margin_px);
+                                    tiling.person_height_m, tiling.margin_px, tiling.ground_relief_m);
   const std::vector<cv::Rect> tiles = bandTiles(band, tiling.tile_width_px, tiling.overlap_px);
   ASSERT_GE(tiles.size(), 3u);
   // The middle of the overlap of tiles 1 and 2.

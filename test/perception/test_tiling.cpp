@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "unik_search/perception/error.hpp"
 #include "unik_search/perception/tiling.hpp"
@@ -53,7 +54,7 @@ TEST(Tiling, GroundRowOfAPitchedCameraIsTheAngleBelowTheAxis) {
 TEST(Tiling, BandSpansTheFarHeadToTheNearFeetAtTheImageEdge) {
   const CameraIntrinsics k = camera1280();
   const double near_m = 30.0, far_m = 75.0;
-  const cv::Rect band = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 0);
+  const cv::Rect band = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 0, 0.0);
   // Head of the farthest person (5 cells, straight ahead) at the top; feet
   // of the nearest (2 cells at the 45 deg edge: 21.2 m ahead) at the bottom.
   const double top = 359.5 + 640.0 * 0.05 / 75.0;
@@ -63,7 +64,7 @@ TEST(Tiling, BandSpansTheFarHeadToTheNearFeetAtTheImageEdge) {
   EXPECT_EQ(band.x, 0);
   EXPECT_EQ(band.width, 1280);
   // The margin widens it on both sides.
-  const cv::Rect wide = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 6);
+  const cv::Rect wide = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 6, 0.0);
   EXPECT_EQ(wide.y, band.y - 6);
   EXPECT_EQ(wide.height, band.height + 12);
 }
@@ -74,7 +75,7 @@ TEST(Tiling, BandFollowsCameraHeightAndPitch) {
   for (const double height : {1.0, 1.8, 2.5}) {
     for (const double pitch_deg : {-5.0, 0.0, 3.0, 8.0}) {
       const double p = pitch_deg * kDeg;
-      const cv::Rect band = horizonBand(k, CameraMount{height, p}, near_m, far_m, 1.75, 0);
+      const cv::Rect band = horizonBand(k, CameraMount{height, p}, near_m, far_m, 1.75, 0, 0.0);
       // Feet of the nearest person: the lowest row; the head row that is
       // highest (far person for a camera above the head, near otherwise).
       const double bottom = k.cy + k.fy * std::tan(std::atan2(height, near_forward) - p);
@@ -87,17 +88,58 @@ TEST(Tiling, BandFollowsCameraHeightAndPitch) {
   }
   // Pitching down moves the band up the image by about fy * tan(pitch); a
   // higher camera sees the near feet lower in the image.
-  const cv::Rect level = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 0);
-  const cv::Rect down = horizonBand(k, CameraMount{1.8, 5.0 * kDeg}, near_m, far_m, 1.75, 0);
+  const cv::Rect level = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 0, 0.0);
+  const cv::Rect down = horizonBand(k, CameraMount{1.8, 5.0 * kDeg}, near_m, far_m, 1.75, 0, 0.0);
   EXPECT_NEAR(level.y - down.y, k.fy * std::tan(5.0 * kDeg), 3.0);
-  const cv::Rect high = horizonBand(k, CameraMount{3.0, 0.0}, near_m, far_m, 1.75, 0);
+  const cv::Rect high = horizonBand(k, CameraMount{3.0, 0.0}, near_m, far_m, 1.75, 0, 0.0);
   EXPECT_GT(high.y + high.height, level.y + level.height + 30);
+}
+
+// The camera world's band (1.8 m, level, 2-5 cells of 15 m, margin 6): rows
+// 353-420, as before ground relief existed (docs/perception/far_sight.md).
+TEST(Tiling, BandWithoutReliefIsTheFlatGroundBand) {
+  const CameraIntrinsics k = camera1280();
+  EXPECT_EQ(horizonBand(k, CameraMount{1.8, 0.0}, 30.0, 75.0, 1.75, 6, 0.0), cv::Rect(0, 353, 1280, 68));
+}
+
+// A point `h` above ground raised by R is a point h + R above flat ground,
+// i.e. h above flat ground for a camera R lower: the band with relief R holds
+// the far head on ground R higher and the near feet on ground R lower, and
+// is no taller than those rows.
+TEST(Tiling, BandWithReliefHoldsPeopleOnRaisedAndLoweredGround) {
+  const CameraIntrinsics k = camera1280();
+  const double near_m = 30.0, far_m = 75.0, near_forward = 30.0 * std::cos(std::atan2(k.cx, k.fx));
+  for (const double height : {1.0, 1.8, 2.5}) {
+    for (const double pitch_deg : {-5.0, 0.0, 3.0, 8.0}) {
+      const double p = pitch_deg * kDeg;
+      const cv::Rect flat = horizonBand(k, CameraMount{height, p}, near_m, far_m, 1.75, 0, 0.0);
+      for (const double relief : {0.25, 0.5, 0.9}) {
+        const std::string what = std::to_string(height) + " m, " + std::to_string(pitch_deg) + " deg, relief " +
+                                 std::to_string(relief) + " m";
+        const cv::Rect band = horizonBand(k, CameraMount{height, p}, near_m, far_m, 1.75, 0, relief);
+        EXPECT_EQ(band & flat, flat) << what;
+        const CameraMount raised{height - relief, p}, lowered{height + relief, p};
+        for (const double row : {groundRow(k, raised, far_m, 1.75), groundRow(k, raised, near_forward, 1.75),
+                                 groundRow(k, lowered, near_forward, 0.0), groundRow(k, lowered, far_m, 0.0)}) {
+          EXPECT_GE(row, band.y) << what;
+          EXPECT_LT(row, band.y + band.height) << what;
+        }
+        // Tight: the highest head on raised ground and the nearest feet on
+        // lowered ground are its edges.
+        const double top = std::min(k.cy + k.fy * std::tan(std::atan2(height - relief - 1.75, far_m) - p),
+                                    k.cy + k.fy * std::tan(std::atan2(height - relief - 1.75, near_forward) - p));
+        const double bottom = k.cy + k.fy * std::tan(std::atan2(height + relief, near_forward) - p);
+        EXPECT_EQ(band.y, std::max(0, static_cast<int>(std::floor(top)))) << what;
+        EXPECT_EQ(band.y + band.height, std::min(720, static_cast<int>(std::ceil(bottom)) + 1)) << what;
+      }
+    }
+  }
 }
 
 TEST(Tiling, BandIsEmptyWhenTheGroundIsOutOfView) {
   const CameraIntrinsics k = camera1280();  // vertical half field of view 29.3 deg
   // Looking 40 deg up: the horizon is below the image's bottom row.
-  EXPECT_TRUE(horizonBand(k, CameraMount{1.8, -40.0 * kDeg}, 30.0, 75.0, 1.75, 6).empty());
+  EXPECT_TRUE(horizonBand(k, CameraMount{1.8, -40.0 * kDeg}, 30.0, 75.0, 1.75, 6, 0.0).empty());
   EXPECT_TRUE(bandTiles(cv::Rect(), 320, 48).empty());
 }
 
@@ -167,6 +209,22 @@ TEST(Tiling, ParametersAreValidated) {
   p = TilingParams{};
   p.scale = 0.5;
   EXPECT_NE(p.validate().find("scale"), std::string::npos);
+  for (const double bad : {-0.1, std::nan(""), HUGE_VAL}) {
+    p = TilingParams{};
+    p.ground_relief_m = bad;
+    EXPECT_NE(p.validate().find("ground_relief_m"), std::string::npos) << bad;
+  }
+  // The relief must be below the camera: ground raised that much is level
+  // with the optical centre.
+  p = TilingParams{};
+  p.ground_relief_m = 1.7;
+  EXPECT_EQ(p.validate(CameraMount{1.8, 0.0}), "");
+  p.ground_relief_m = 1.8;
+  EXPECT_EQ(p.validate(), "");
+  EXPECT_NE(p.validate(CameraMount{1.8, 0.0}).find("ground_relief_m"), std::string::npos);
+  EXPECT_NE(p.validate(CameraMount{1.8, 0.0}).find("camera height"), std::string::npos);
+  p.scale = 0.5;
+  EXPECT_NE(p.validate(CameraMount{1.8, 0.0}).find("scale"), std::string::npos);
 }
 
 }  // namespace

@@ -32,6 +32,9 @@ struct TilingParams {
   double near_cells = 2.0;        // [cells] band from people this far ...
   double far_cells = 5.0;         // [cells] ... to this far (ground range)
   double person_height_m = 1.75;  // [m] the head row of the band's far edge
+  // [m] people stand on ground up to this much above or below the camera's
+  // (undulating terrain); the band grows to hold them. 0: flat ground.
+  double ground_relief_m = 0.0;
   int margin_px = 6;              // [px] added above and below the band
   int tile_width_px = 320;        // [px] of the source image (the last tiles may overlap more)
   int overlap_px = 48;            // [px] at least this wide; wider than a person in the band
@@ -45,6 +48,9 @@ struct TilingParams {
   // neighbouring tile, so the cut box is dropped.
   int edge_margin_px = 2;
   std::string validate() const;
+  // validate() and what depends on the camera: ground_relief_m below its
+  // height (ground raised that much would be level with the optical centre).
+  std::string validate(const CameraMount& mount) const;
 };
 
 // Row of the image where a point at `height_m` above the ground and
@@ -54,10 +60,12 @@ struct TilingParams {
 double groundRow(const CameraIntrinsics& k, const CameraMount& mount, double forward_m, double height_m);
 
 // The rows [y, y + height) where people whose feet are `near_m` to `far_m`
-// away (ground range, anywhere in the horizontal field of view) are seen,
-// plus the margin, clipped to the image; empty when none of it is in view.
+// away (ground range, anywhere in the horizontal field of view) are seen
+// when they stand on ground up to `ground_relief_m` [m] above or below the
+// camera's (0: flat; in [0, mount.height_m)), plus the margin, clipped to
+// the image; empty when none of it is in view.
 cv::Rect horizonBand(const CameraIntrinsics& k, const CameraMount& mount, double near_m, double far_m,
-                     double person_height_m, int margin_px);
+                     double person_height_m, int margin_px, double ground_relief_m);
 
 // Tiles covering the band's width with at least `overlap_px` between
 // neighbours, spread evenly so the first starts at the band's left and the
