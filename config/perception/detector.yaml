@@ -16,6 +16,7 @@ detector:
     near_cells: 2.0              # [cells] the band holds people from this ground range ...
     far_cells: 5.0               # [cells] ... to this one; its rows follow the camera's height and pitch (tf)
     person_height: 1.75          # [m] the far people's head row
+    ground_relief: 0.0           # [m] people stand on ground up to this much above or below the camera's (terrain); 0: flat
     margin: 6                    # [px] added above and below the band
     tile_width: 320              # [px] of the image; tiles span the band's height
     overlap: 48                  # [px] between neighbouring tiles, wider than a far person

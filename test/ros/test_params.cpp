@@ -370,6 +370,8 @@ std::vector<BadParameter> badParameters() {
        "detector/tiles/overlap"},
       {"detector_tiles_scale_too_large", "detector_node", {{"robot_id", "0"}}, "detector/tiles/scale", "20.0",
        "detector/tiles/scale"},
+      {"detector_tiles_negative_ground_relief", "detector_node", {{"robot_id", "0"}}, "detector/tiles/ground_relief",
+       "-0.5", "detector/tiles/ground_relief"},
       {"world_camera_negative_trees", "world_node", {{"agents", "1"}, {"world/sensor", "camera"}},
        "world/camera/trees", "-5.0", "world/camera/trees"},
       {"world_camera_terrain_above_the_camera", "world_node", {{"agents", "1"}, {"world/sensor", "camera"}},

@@ -106,6 +106,8 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
   reader.getInRange("detector/tiles/near_cells", &tiles.near_cells, 0.0, 1000.0);
   reader.getInRange("detector/tiles/far_cells", &tiles.far_cells, 0.0, 1000.0);
   reader.getInRange("detector/tiles/person_height", &tiles.person_height_m, 0.1, 10.0);
+  // Below the camera's height too: checked per frame, the height is tf's.
+  reader.getAtLeast("detector/tiles/ground_relief", &tiles.ground_relief_m, 0.0);
   reader.getInRange("detector/tiles/margin", &tiles.margin_px, 0, 1000);
   reader.getInRange("detector/tiles/tile_width", &tiles.tile_width_px, 32, 4096);
   reader.getInRange("detector/tiles/overlap", &tiles.overlap_px, 0, 4095);
