@@ -11,6 +11,25 @@ std::string parseTilesOption(const std::string& value, TilingParams* tiling) {
   return {};
 }
 
+std::string parseGroundReliefOption(const std::string& value, TilingParams* tiling) {
+  char* end = nullptr;
+  const double x = std::strtod(value.c_str(), &end);
+  if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(x) || x < 0.0) {
+    return "--ground-relief must be a number of metres >= 0, got '" + value + "'";
+  }
+  tiling->ground_relief_m = x;
+  return {};
+}
+
+double renderedGroundRelief(const RendererParams& params) { return params.terrain_amplitude_m; }
+
+std::string describeBand(const cv::Rect& band, const std::vector<cv::Rect>& tiles) {
+  if (band.empty()) return "no band in view";
+  return "band rows " + std::to_string(band.y) + ".." + std::to_string(band.y + band.height - 1) + ", " +
+         std::to_string(tiles.size()) + " tiles of " + std::to_string(tiles.empty() ? 0 : tiles[0].width) + "x" +
+         std::to_string(band.height) + " px";
+}
+
 std::string parseSceneryOption(const std::string& option, const std::string& value, RendererParams* params) {
   char* end = nullptr;
   const double x = std::strtod(value.c_str(), &end);

@@ -16,6 +16,7 @@
 #include "unik_search/core/grid.hpp"
 #include "unik_search/perception/renderer.hpp"
 #include "unik_search/perception/terrain.hpp"
+#include "unik_search/perception/tiling.hpp"
 
 namespace unik::perception {
 namespace {
@@ -239,6 +240,48 @@ TEST(Terrain, PeopleAndSceneryStandOnTheLocalGround) {
     if (std::abs(with_post.depth_m.at<float>(v, u) - (distance - post.radius_m)) < 1e-3) post_bottom = v;
   }
   EXPECT_NEAR(post_bottom, k.cy + k.fy * eye_above_feet / distance, 2.0);
+}
+
+// Far sight on terrain: a person 2 cells away at the image's side, on
+// ground 0.35-0.5 m above the camera's, shows its head above the band for
+// flat ground (whose tiles would cut it) and stands inside the band for the
+// world's relief (unik_render's and unik_calibrate's default).
+TEST(Terrain, PersonOnRaisedGroundIsInsideTheReliefBand) {
+  const CameraRenderer renderer(terrainParams(), syntheticPeople());
+  const TerrainHeightField& field = renderer.terrain();
+  const CameraIntrinsics& k = renderer.intrinsics();
+  const TilingParams tiling;
+  const double cell_m = 15.0, relief = renderedGroundRelief(renderer.params());
+  const CameraMount mount{renderer.params().camera_height_m, 0.0};
+  auto band = [&](double r) {
+    return horizonBand(k, mount, tiling.near_cells * cell_m, tiling.far_cells * cell_m, tiling.person_height_m,
+                       tiling.margin_px, r);
+  };
+  const cv::Rect flat = band(0.0), relief_band = band(relief);
+  // Looking east (map y to the left): 2 cells away, 40 deg to the left.
+  const Eigen::Vector2d offset = 2.0 * cell_m * Eigen::Vector2d(std::cos(40.0 * M_PI / 180.0), std::sin(40.0 * M_PI / 180.0));
+  CameraPose2D camera;
+  double rise = 0.0;
+  for (double y = 0.0; y < 5000.0; y += 1.0) {
+    camera.position_m = {0.0, y};
+    rise = field.height(camera.position_m + offset) - field.height(camera.position_m);
+    if (rise >= 0.35 && rise <= relief) break;
+  }
+  ASSERT_GE(rise, 0.35);
+  ASSERT_LE(rise, relief);
+  const RgbdFrame frame = renderer.renderPeople({{camera.position_m + offset, 0}}, camera);
+  const int u = static_cast<int>(std::lround(k.cx - k.fx * offset.y() / offset.x()));
+  int top = -1, bottom = -1;
+  for (int v = 0; v < k.height; ++v) {
+    if (frame.depth_m.at<float>(v, u) == static_cast<float>(offset.x())) {
+      if (top < 0) top = v;
+      bottom = v;
+    }
+  }
+  ASSERT_GE(top, 0) << "the person is seen";
+  EXPECT_LT(top, flat.y) << "rise " << rise;
+  EXPECT_GE(top, relief_band.y) << "rise " << rise;
+  EXPECT_LT(bottom, relief_band.y + relief_band.height) << "rise " << rise;
 }
 
 TEST(Terrain, CommandLineAmplitudeIsChecked) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "unik_search/perception/cli_options.hpp"
 #include "unik_search/perception/error.hpp"
 #include "unik_search/perception/tiling.hpp"
 
@@ -225,6 +226,22 @@ TEST(Tiling, ParametersAreValidated) {
   EXPECT_NE(p.validate(CameraMount{1.8, 0.0}).find("camera height"), std::string::npos);
   p.scale = 0.5;
   EXPECT_NE(p.validate(CameraMount{1.8, 0.0}).find("scale"), std::string::npos);
+}
+
+TEST(Tiling, CommandLineGroundReliefIsCheckedAndDefaultsToTheTerrain) {
+  TilingParams tiling;
+  EXPECT_EQ(parseGroundReliefOption("0.5", &tiling), "");
+  EXPECT_EQ(tiling.ground_relief_m, 0.5);
+  for (const char* bad : {"", "abc", "-0.5", "nan", "inf", "0.5m"}) {
+    TilingParams t;
+    const std::string e = parseGroundReliefOption(bad, &t);
+    EXPECT_NE(e.find("--ground-relief"), std::string::npos) << bad << ": " << e;
+    EXPECT_EQ(t.ground_relief_m, 0.0) << bad;
+  }
+  RendererParams world;
+  EXPECT_EQ(renderedGroundRelief(world), 0.0);
+  world.terrain_amplitude_m = 0.5;
+  EXPECT_EQ(renderedGroundRelief(world), 0.5);
 }
 
 }  // namespace

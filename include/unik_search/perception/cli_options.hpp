@@ -2,6 +2,9 @@
 // Command-line options the perception tools (unik_detect, unik_render,
 // unik_calibrate) share, parsed once.
 #include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "unik_search/perception/renderer.hpp"
 #include "unik_search/perception/tiling.hpp"
@@ -10,6 +13,21 @@ namespace unik::perception {
 
 // --tiles on|off. Empty when parsed, else the message naming the option.
 std::string parseTilesOption(const std::string& value, TilingParams* tiling);
+
+// --ground-relief M: the band holds people on ground up to M metres above or
+// below the camera's (TilingParams::ground_relief_m). Empty when parsed.
+std::string parseGroundReliefOption(const std::string& value, TilingParams* tiling);
+
+// The ground relief of a rendered world, the band's default in unik_render
+// and unik_calibrate when --ground-relief is not given: the terrain's
+// amplitude [m]. Heights lie within +-amplitude, so two points may differ by
+// twice it, but the ground 2-5 cells from a camera is within one amplitude
+// of the camera's nearly everywhere (docs/perception/far_sight.md).
+double renderedGroundRelief(const RendererParams& params);
+
+// "band rows 353..420, 5 tiles of 320x68 px" (the tools' report of the
+// tiled detection's band), "no band in view" when it is empty.
+std::string describeBand(const cv::Rect& band, const std::vector<cv::Rect>& tiles);
 
 // --trees D (trees per hectare), --lighting X (0-1) and --terrain A (the
 // ground's undulation amplitude [m]). `option` is the

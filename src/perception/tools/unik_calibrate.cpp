@@ -41,7 +41,7 @@ const char* const kUsage =
     "usage: unik_calibrate [--out-dir DIR] [--views N] [--seed S] [--input-size N|WxH] [--confidence X]\n"
     "                      [--hfov DEG] [--fov-half-angle DEG] [--fit targets|all] [--ue4-dir DIR]\n"
     "                      [--no-ue4] [--no-plot] [--tiles on|off] [--trees D] [--lighting X]\n"
-    "                      [--terrain A]\n"
+    "                      [--terrain A] [--ground-relief M]\n"
     "Measures detector confidence against distance and fits sigma^2(l) = coefficient * l^exponent\n"
     "(paper eq. 1, l in cells) for the estimator. Writes DIR/detection_noise.yaml (load it into the\n"
     "estimator's namespace: it sets sensor/detection_coefficient and sensor/detection_exponent),\n"
@@ -70,7 +70,9 @@ const char* const kUsage =
     "  --trees D         rendered world with D trees per hectare (and bushes, rocks, posts) placed by\n"
     "                    the seed; targets less than half visible count as occluded (default 0)\n"
     "  --lighting X      lighting varied by the seed, 0 to 1 (default 0)\n"
-    "  --terrain A       undulating ground, heights within +-A metres by the seed (default 0: flat)\n";
+    "  --terrain A       undulating ground, heights within +-A metres by the seed (default 0: flat)\n"
+    "  --ground-relief M the band of the rendered views holds people on ground up to M metres above\n"
+    "                    or below the camera's (default: the --terrain amplitude; the UE4 images: 0)\n";
 
 int usageError(const std::string& message) {
   std::cerr << "unik_calibrate: " << message << "\n" << kUsage;
@@ -93,7 +95,7 @@ bool isDirectory(const std::string& path) {
 // sample (target or empty) with the Measurement's y.
 std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, const CameraRenderer& renderer,
                                                const GridGeometry& grid, int views, uint64_t seed,
-                                               double* pipeline_seconds) {
+                                               double* pipeline_seconds, std::string* band) {
   const ActionSet actions(grid, pipeline.params().measurement.fov);
   Rng rng(seed);
   std::vector<CalibrationSample> samples;
@@ -114,6 +116,7 @@ std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, cons
     const PipelineOutput out =
         pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action, pose, mount, 0, 0, nullptr);
     *pipeline_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    *band = describeBand(out.band, out.tiles);  // the same in every view: a level camera, one height
     const Measurement& m = out.result.measurement;
     for (size_t q = 0; q < m.cells.size(); ++q) {
       const bool target = std::find(targets.begin(), targets.end(), m.cells[q]) != targets.end();
@@ -184,7 +187,7 @@ std::string describe(const NoiseFit& fit) {
 int main(int argc, char** argv) {
   std::string out_dir = "results/calibration", ue4_dir = std::string(UNIK_SOURCE_DIR) + "/../shared/data/ue4_airsim";
   long views = 160, seed = 1;
-  bool use_ue4 = true, plot = true, targets_only = true;
+  bool use_ue4 = true, plot = true, targets_only = true, relief_given = false;
   PipelineParams params;
   params.tiling.enabled = kDetectorNodeTiles;
   RendererParams render_params;
@@ -243,11 +246,21 @@ int main(int argc, char** argv) {
       if (const std::string e = parseSceneryOption(arg, value, &render_params); !e.empty()) return usageError(e);
     } else if (arg == "--tiles") {
       if (const std::string e = parseTilesOption(value, &params.tiling); !e.empty()) return usageError(e);
+    } else if (arg == "--ground-relief") {
+      if (const std::string e = parseGroundReliefOption(value, &params.tiling); !e.empty()) return usageError(e);
+      relief_given = true;
     } else {
       return usageError("unknown option '" + arg + "'");
     }
   }
   if (const std::string e = params.validate(); !e.empty()) return usageError(e);
+  if (!relief_given) params.tiling.ground_relief_m = renderedGroundRelief(render_params);
+  if (const std::string e = params.tiling.validate(CameraMount{render_params.camera_height_m, 0.0}); !e.empty()) {
+    return usageError("--ground-relief: " + e);
+  }
+  // The UE4 field's relief is not the rendered world's: flat unless given.
+  TilingParams ue4_tiling = params.tiling;
+  if (!relief_given) ue4_tiling.ground_relief_m = 0.0;
 
   try {
     if (!isDirectory(out_dir) && std::system(("mkdir -p '" + out_dir + "'").c_str()) != 0) {
@@ -261,8 +274,9 @@ int main(int argc, char** argv) {
     render_params.world_seed = static_cast<uint64_t>(seed);
     const CameraRenderer renderer(render_params, sprites);
     double pipeline_s = 0.0;
-    std::vector<CalibrationSample> samples =
-        renderedSamples(pipeline, renderer, grid, static_cast<int>(views), static_cast<uint64_t>(seed), &pipeline_s);
+    std::string band;
+    std::vector<CalibrationSample> samples = renderedSamples(pipeline, renderer, grid, static_cast<int>(views),
+                                                             static_cast<uint64_t>(seed), &pipeline_s, &band);
     const double threshold = params.detector.confidence_threshold;
     auto rows_of = [](const std::vector<CalibrationSample>& all, bool target) {
       std::vector<CalibrationSample> t;
@@ -305,7 +319,7 @@ int main(int argc, char** argv) {
       if (!isDirectory(ue4_dir)) {
         std::cerr << "unik_calibrate: no UE4 images at " << ue4_dir << "; rendered views only (--no-ue4 to silence)\n";
       } else {
-        real = ue4Samples(pipeline.detector(), ue4_dir, grid.cell_size_m, params.tiling);
+        real = ue4Samples(pipeline.detector(), ue4_dir, grid.cell_size_m, ue4_tiling);
         int found = 0;
         for (const CalibrationSample& s : real) found += s.y > 0.0;
         const NoiseFit real_fit = fitDetectionNoise(real, threshold);
@@ -336,9 +350,11 @@ int main(int argc, char** argv) {
       world << render_params.tree_density_per_ha << " trees/ha";
       if (render_params.terrain_amplitude_m > 0) world << ", terrain +-" << render_params.terrain_amplitude_m << " m";
       const std::string mode = std::string(params.tiling.enabled ? "tiled" : "full frame") + ", " + world.str();
+      std::ostringstream tiled;
+      if (params.tiling.enabled) tiled << " (" << band << ", ground relief " << params.tiling.ground_relief_m << " m)";
       std::ostringstream bands;
       bands << formatBandCounts("Rendered views (" + std::to_string(views) + ", seed " + std::to_string(seed) + "), " +
-                                    mode + ", " + std::to_string(params.detector.input_width) + "x" +
+                                    mode + tiled.str() + ", " + std::to_string(params.detector.input_width) + "x" +
                                     std::to_string(params.detector.input_height) + "; image -> Measurement " +
                                     std::to_string(static_cast<int>(std::lround(1000.0 * pipeline_s / views))) +
                                     " ms per frame (mean):",

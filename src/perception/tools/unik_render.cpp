@@ -24,6 +24,7 @@ const char* const kUsage =
     "usage: unik_render --targets C1,C2,... --cell C --heading north|east|south|west --out VIEW.png\n"
     "                   [--depth-out VIEW.pfm] [--grid WxH] [--cell-size M] [--detect [--tiles on|off]]\n"
     "                   [--trees D] [--terrain A] [--world-seed S] [--lighting X] [--video PATH]\n"
+    "                   [--ground-relief M]\n"
     "Renders what a robot standing in cell C sees along the heading, people standing in the target\n"
     "cells (row-major indices). --detect runs the detector and prints the action's Measurement.\n"
     "  --grid WxH        grid size in cells (default 16x16)\n"
@@ -38,7 +39,9 @@ const char* const kUsage =
     "  --world-seed S    seed of the scenery, the terrain and the lighting (default 1)\n"
     "  --lighting X      lighting varied by the world seed, 0 (fixed) to 1 (default 0)\n"
     "  --tiles on|off    with --detect: far sight, enlarged tiles of the horizon band besides the\n"
-    "                    full frame (default: detector_node's, on)\n";
+    "                    full frame (default: detector_node's, on)\n"
+    "  --ground-relief M with --detect: the band holds people on ground up to M metres above or\n"
+    "                    below the camera's (default: the --terrain amplitude, 0 on flat ground)\n";
 
 int usageError(const std::string& message) {
   std::cerr << "unik_render: " << message << "\n" << kUsage;
@@ -61,7 +64,7 @@ int main(int argc, char** argv) {
   std::vector<int> targets;
   int cell = -1;
   std::string heading_text, out_path, depth_out, video = SpriteLibrary::findDefaultVideo();
-  bool detect = false;
+  bool detect = false, relief_given = false;
   PipelineParams params;
   params.tiling.enabled = kDetectorNodeTiles;
   RendererParams render_params;
@@ -106,11 +109,17 @@ int main(int argc, char** argv) {
       render_params.world_seed = std::strtoull(value.c_str(), nullptr, 10);
     } else if (arg == "--tiles") {
       if (const std::string e = parseTilesOption(value, &params.tiling); !e.empty()) return usageError(e);
+    } else if (arg == "--ground-relief") {
+      if (const std::string e = parseGroundReliefOption(value, &params.tiling); !e.empty()) return usageError(e);
+      relief_given = true;
     } else {
       return usageError("unknown option '" + arg + "'");
     }
   }
   if (const std::string e = grid.validate(); !e.empty()) return usageError(e);
+  if (!relief_given) params.tiling.ground_relief_m = renderedGroundRelief(render_params);
+  const CameraMount mount{render_params.camera_height_m, 0.0};
+  if (const std::string e = params.tiling.validate(mount); !e.empty()) return usageError("--ground-relief: " + e);
   if (out_path.empty()) return usageError("--out is required");
   if (!grid.containsIndex(cell)) return usageError("--cell must be a cell of the grid (0.." + std::to_string(grid.cellCount() - 1) + ")");
   Heading heading = Heading::kNorth;
@@ -141,13 +150,11 @@ int main(int argc, char** argv) {
     }
     if (detect) {
       DetectionPipeline pipeline(params);
-      const CameraMount mount{render_params.camera_height_m, 0.0};
       const PipelineOutput out = pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action,
                                                   pose, mount, 0, 0, nullptr);
       if (params.tiling.enabled) {
-        std::cout << "tiles: band rows " << out.band.y << ".." << out.band.y + out.band.height - 1 << ", "
-                  << out.tiles.size() << " tiles of " << (out.tiles.empty() ? 0 : out.tiles[0].width) << "x"
-                  << out.band.height << " px\n";
+        std::cout << "tiles: " << describeBand(out.band, out.tiles) << " (ground relief "
+                  << params.tiling.ground_relief_m << " m)\n";
       }
       for (const PlacedDetection& p : out.result.placed) {
         std::cout << "  " << p.located.detection.class_name << " confidence " << p.located.detection.confidence
