@@ -284,6 +284,38 @@ TEST(Terrain, PersonOnRaisedGroundIsInsideTheReliefBand) {
   EXPECT_LT(bottom, relief_band.y + relief_band.height) << "rise " << rise;
 }
 
+// Why unik_render's and unik_calibrate's band relief is the amplitude A and
+// not the bound 2A: the ground 2-5 cells from a camera at a cell centre
+// (16x16 cells of 15 m, each heading, +-45 deg) is within A of the camera's
+// ground for all but a few per cent of the points (97.4-98.4 % at seeds 1-3),
+// and never more than 2A off.
+TEST(Terrain, GroundTwoToFiveCellsAwayIsMostlyWithinTheAmplitudeOfTheCamera) {
+  for (const uint64_t seed : {1u, 2u, 3u}) {
+    const TerrainHeightField field(0.5, seed);
+    int within = 0, points = 0;
+    double largest = 0.0;
+    for (int cx = 0; cx < 16; ++cx) {
+      for (int cy = 0; cy < 16; ++cy) {
+        const Eigen::Vector2d camera(7.5 + 15.0 * cx, 7.5 + 15.0 * cy);
+        const double ground = field.height(camera);
+        for (int heading = 0; heading < 4; ++heading) {
+          for (int bearing_deg = -45; bearing_deg <= 45; bearing_deg += 5) {
+            const double a = heading * M_PI / 2.0 + bearing_deg * M_PI / 180.0;
+            for (double range = 30.0; range <= 75.0; range += 3.0) {
+              const double d = std::abs(field.height(camera + range * Eigen::Vector2d(std::cos(a), std::sin(a))) - ground);
+              within += d <= 0.5;
+              ++points;
+              largest = std::max(largest, d);
+            }
+          }
+        }
+      }
+    }
+    EXPECT_GT(static_cast<double>(within) / points, 0.95) << "seed " << seed;
+    EXPECT_LE(largest, 1.0) << "seed " << seed;
+  }
+}
+
 TEST(Terrain, CommandLineAmplitudeIsChecked) {
   RendererParams params;
   EXPECT_EQ(parseSceneryOption("--terrain", "0.5", &params), "");
