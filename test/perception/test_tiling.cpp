@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "unik_search/perception/cli_options.hpp"
 #include "unik_search/perception/error.hpp"
@@ -25,6 +26,33 @@ Detection person(int x, int y, int w, int h, double confidence) {
   d.confidence = confidence;
   d.box = cv::Rect(x, y, w, h);
   return d;
+}
+
+// The band of a 1280x720 camera `height` [m] up, pitched `pitch` [rad], by
+// the tangent formula (not groundRow), margin 0: from the highest head (far
+// or near: far for a camera above the heads) on ground `relief` higher to
+// the nearest feet on ground `relief` lower.
+cv::Rect analyticBand(const CameraIntrinsics& k, double height, double pitch, double near_forward, double far_m,
+                      double relief) {
+  auto row = [&](double drop, double forward) { return k.cy + k.fy * std::tan(std::atan2(drop, forward) - pitch); };
+  const double top = std::min(row(height - relief - 1.75, far_m), row(height - relief - 1.75, near_forward));
+  const double bottom = row(height + relief, near_forward);
+  const int y0 = std::max(0, static_cast<int>(std::floor(top)));
+  const int y1 = std::min(k.height, static_cast<int>(std::ceil(bottom)) + 1);
+  return cv::Rect(0, y0, k.width, y1 - y0);
+}
+
+// The camera heights (1-2.5 m) and pitches (-5 to 8 deg) the band tests sweep.
+std::vector<CameraMount> sweptMounts() {
+  std::vector<CameraMount> mounts;
+  for (const double height : {1.0, 1.8, 2.5}) {
+    for (const double pitch_deg : {-5.0, 0.0, 3.0, 8.0}) mounts.push_back({height, pitch_deg * kDeg});
+  }
+  return mounts;
+}
+
+std::string describe(const CameraMount& m) {
+  return std::to_string(m.height_m) + " m, " + std::to_string(m.pitch_rad / kDeg) + " deg";
 }
 
 TEST(Tiling, GroundRowOfALevelCameraIsFocalTimesDropOverDistance) {
@@ -73,19 +101,10 @@ TEST(Tiling, BandSpansTheFarHeadToTheNearFeetAtTheImageEdge) {
 TEST(Tiling, BandFollowsCameraHeightAndPitch) {
   const CameraIntrinsics k = camera1280();
   const double near_m = 30.0, far_m = 75.0, near_forward = 30.0 * std::cos(std::atan2(k.cx, k.fx));
-  for (const double height : {1.0, 1.8, 2.5}) {
-    for (const double pitch_deg : {-5.0, 0.0, 3.0, 8.0}) {
-      const double p = pitch_deg * kDeg;
-      const cv::Rect band = horizonBand(k, CameraMount{height, p}, near_m, far_m, 1.75, 0, 0.0);
-      // Feet of the nearest person: the lowest row; the head row that is
-      // highest (far person for a camera above the head, near otherwise).
-      const double bottom = k.cy + k.fy * std::tan(std::atan2(height, near_forward) - p);
-      const double top = std::min(k.cy + k.fy * std::tan(std::atan2(height - 1.75, far_m) - p),
-                                  k.cy + k.fy * std::tan(std::atan2(height - 1.75, near_forward) - p));
-      EXPECT_EQ(band.y, std::max(0, static_cast<int>(std::floor(top)))) << height << " m, " << pitch_deg << " deg";
-      EXPECT_EQ(band.y + band.height, std::min(720, static_cast<int>(std::ceil(bottom)) + 1))
-          << height << " m, " << pitch_deg << " deg";
-    }
+  for (const CameraMount& m : sweptMounts()) {
+    EXPECT_EQ(horizonBand(k, m, near_m, far_m, 1.75, 0, 0.0),
+              analyticBand(k, m.height_m, m.pitch_rad, near_forward, far_m, 0.0))
+        << describe(m);
   }
   // Pitching down moves the band up the image by about fy * tan(pitch); a
   // higher camera sees the near feet lower in the image.
@@ -110,29 +129,21 @@ TEST(Tiling, BandWithoutReliefIsTheFlatGroundBand) {
 TEST(Tiling, BandWithReliefHoldsPeopleOnRaisedAndLoweredGround) {
   const CameraIntrinsics k = camera1280();
   const double near_m = 30.0, far_m = 75.0, near_forward = 30.0 * std::cos(std::atan2(k.cx, k.fx));
-  for (const double height : {1.0, 1.8, 2.5}) {
-    for (const double pitch_deg : {-5.0, 0.0, 3.0, 8.0}) {
-      const double p = pitch_deg * kDeg;
-      const cv::Rect flat = horizonBand(k, CameraMount{height, p}, near_m, far_m, 1.75, 0, 0.0);
-      for (const double relief : {0.25, 0.5, 0.9}) {
-        const std::string what = std::to_string(height) + " m, " + std::to_string(pitch_deg) + " deg, relief " +
-                                 std::to_string(relief) + " m";
-        const cv::Rect band = horizonBand(k, CameraMount{height, p}, near_m, far_m, 1.75, 0, relief);
-        EXPECT_EQ(band & flat, flat) << what;
-        const CameraMount raised{height - relief, p}, lowered{height + relief, p};
-        for (const double row : {groundRow(k, raised, far_m, 1.75), groundRow(k, raised, near_forward, 1.75),
-                                 groundRow(k, lowered, near_forward, 0.0), groundRow(k, lowered, far_m, 0.0)}) {
-          EXPECT_GE(row, band.y) << what;
-          EXPECT_LT(row, band.y + band.height) << what;
-        }
-        // Tight: the highest head on raised ground and the nearest feet on
-        // lowered ground are its edges.
-        const double top = std::min(k.cy + k.fy * std::tan(std::atan2(height - relief - 1.75, far_m) - p),
-                                    k.cy + k.fy * std::tan(std::atan2(height - relief - 1.75, near_forward) - p));
-        const double bottom = k.cy + k.fy * std::tan(std::atan2(height + relief, near_forward) - p);
-        EXPECT_EQ(band.y, std::max(0, static_cast<int>(std::floor(top)))) << what;
-        EXPECT_EQ(band.y + band.height, std::min(720, static_cast<int>(std::ceil(bottom)) + 1)) << what;
+  for (const CameraMount& m : sweptMounts()) {
+    const cv::Rect flat = horizonBand(k, m, near_m, far_m, 1.75, 0, 0.0);
+    for (const double relief : {0.25, 0.5, 0.9}) {
+      const std::string what = describe(m) + ", relief " + std::to_string(relief) + " m";
+      const cv::Rect band = horizonBand(k, m, near_m, far_m, 1.75, 0, relief);
+      EXPECT_EQ(band & flat, flat) << what;
+      const CameraMount raised{m.height_m - relief, m.pitch_rad}, lowered{m.height_m + relief, m.pitch_rad};
+      for (const double row : {groundRow(k, raised, far_m, 1.75), groundRow(k, raised, near_forward, 1.75),
+                               groundRow(k, lowered, near_forward, 0.0), groundRow(k, lowered, far_m, 0.0)}) {
+        EXPECT_GE(row, band.y) << what;
+        EXPECT_LT(row, band.y + band.height) << what;
       }
+      // Tight: the highest head on raised ground and the nearest feet on
+      // lowered ground are its edges.
+      EXPECT_EQ(band, analyticBand(k, m.height_m, m.pitch_rad, near_forward, far_m, relief)) << what;
     }
   }
 }
