@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
+#include "unik_search/perception/cli_options.hpp"
 #include "unik_search/perception/error.hpp"
 #include "unik_search/perception/tiling.hpp"
 
@@ -23,6 +26,33 @@ Detection person(int x, int y, int w, int h, double confidence) {
   d.confidence = confidence;
   d.box = cv::Rect(x, y, w, h);
   return d;
+}
+
+// The band of a 1280x720 camera `height` [m] up, pitched `pitch` [rad], by
+// the tangent formula (not groundRow), margin 0: from the highest head (far
+// or near: far for a camera above the heads) on ground `relief` higher to
+// the nearest feet on ground `relief` lower.
+cv::Rect analyticBand(const CameraIntrinsics& k, double height, double pitch, double near_forward, double far_m,
+                      double relief) {
+  auto row = [&](double drop, double forward) { return k.cy + k.fy * std::tan(std::atan2(drop, forward) - pitch); };
+  const double top = std::min(row(height - relief - 1.75, far_m), row(height - relief - 1.75, near_forward));
+  const double bottom = row(height + relief, near_forward);
+  const int y0 = std::max(0, static_cast<int>(std::floor(top)));
+  const int y1 = std::min(k.height, static_cast<int>(std::ceil(bottom)) + 1);
+  return cv::Rect(0, y0, k.width, y1 - y0);
+}
+
+// The camera heights (1-2.5 m) and pitches (-5 to 8 deg) the band tests sweep.
+std::vector<CameraMount> sweptMounts() {
+  std::vector<CameraMount> mounts;
+  for (const double height : {1.0, 1.8, 2.5}) {
+    for (const double pitch_deg : {-5.0, 0.0, 3.0, 8.0}) mounts.push_back({height, pitch_deg * kDeg});
+  }
+  return mounts;
+}
+
+std::string describe(const CameraMount& m) {
+  return std::to_string(m.height_m) + " m, " + std::to_string(m.pitch_rad / kDeg) + " deg";
 }
 
 TEST(Tiling, GroundRowOfALevelCameraIsFocalTimesDropOverDistance) {
@@ -53,7 +83,7 @@ TEST(Tiling, GroundRowOfAPitchedCameraIsTheAngleBelowTheAxis) {
 TEST(Tiling, BandSpansTheFarHeadToTheNearFeetAtTheImageEdge) {
   const CameraIntrinsics k = camera1280();
   const double near_m = 30.0, far_m = 75.0;
-  const cv::Rect band = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 0);
+  const cv::Rect band = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 0, 0.0);
   // Head of the farthest person (5 cells, straight ahead) at the top; feet
   // of the nearest (2 cells at the 45 deg edge: 21.2 m ahead) at the bottom.
   const double top = 359.5 + 640.0 * 0.05 / 75.0;
@@ -63,7 +93,7 @@ TEST(Tiling, BandSpansTheFarHeadToTheNearFeetAtTheImageEdge) {
   EXPECT_EQ(band.x, 0);
   EXPECT_EQ(band.width, 1280);
   // The margin widens it on both sides.
-  const cv::Rect wide = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 6);
+  const cv::Rect wide = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 6, 0.0);
   EXPECT_EQ(wide.y, band.y - 6);
   EXPECT_EQ(wide.height, band.height + 12);
 }
@@ -71,33 +101,57 @@ TEST(Tiling, BandSpansTheFarHeadToTheNearFeetAtTheImageEdge) {
 TEST(Tiling, BandFollowsCameraHeightAndPitch) {
   const CameraIntrinsics k = camera1280();
   const double near_m = 30.0, far_m = 75.0, near_forward = 30.0 * std::cos(std::atan2(k.cx, k.fx));
-  for (const double height : {1.0, 1.8, 2.5}) {
-    for (const double pitch_deg : {-5.0, 0.0, 3.0, 8.0}) {
-      const double p = pitch_deg * kDeg;
-      const cv::Rect band = horizonBand(k, CameraMount{height, p}, near_m, far_m, 1.75, 0);
-      // Feet of the nearest person: the lowest row; the head row that is
-      // highest (far person for a camera above the head, near otherwise).
-      const double bottom = k.cy + k.fy * std::tan(std::atan2(height, near_forward) - p);
-      const double top = std::min(k.cy + k.fy * std::tan(std::atan2(height - 1.75, far_m) - p),
-                                  k.cy + k.fy * std::tan(std::atan2(height - 1.75, near_forward) - p));
-      EXPECT_EQ(band.y, std::max(0, static_cast<int>(std::floor(top)))) << height << " m, " << pitch_deg << " deg";
-      EXPECT_EQ(band.y + band.height, std::min(720, static_cast<int>(std::ceil(bottom)) + 1))
-          << height << " m, " << pitch_deg << " deg";
-    }
+  for (const CameraMount& m : sweptMounts()) {
+    EXPECT_EQ(horizonBand(k, m, near_m, far_m, 1.75, 0, 0.0),
+              analyticBand(k, m.height_m, m.pitch_rad, near_forward, far_m, 0.0))
+        << describe(m);
   }
   // Pitching down moves the band up the image by about fy * tan(pitch); a
   // higher camera sees the near feet lower in the image.
-  const cv::Rect level = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 0);
-  const cv::Rect down = horizonBand(k, CameraMount{1.8, 5.0 * kDeg}, near_m, far_m, 1.75, 0);
+  const cv::Rect level = horizonBand(k, CameraMount{1.8, 0.0}, near_m, far_m, 1.75, 0, 0.0);
+  const cv::Rect down = horizonBand(k, CameraMount{1.8, 5.0 * kDeg}, near_m, far_m, 1.75, 0, 0.0);
   EXPECT_NEAR(level.y - down.y, k.fy * std::tan(5.0 * kDeg), 3.0);
-  const cv::Rect high = horizonBand(k, CameraMount{3.0, 0.0}, near_m, far_m, 1.75, 0);
+  const cv::Rect high = horizonBand(k, CameraMount{3.0, 0.0}, near_m, far_m, 1.75, 0, 0.0);
   EXPECT_GT(high.y + high.height, level.y + level.height + 30);
+}
+
+// The camera world's band (1.8 m, level, 2-5 cells of 15 m, margin 6): rows
+// 353-420, as before ground relief existed (docs/perception/far_sight.md).
+TEST(Tiling, BandWithoutReliefIsTheFlatGroundBand) {
+  const CameraIntrinsics k = camera1280();
+  EXPECT_EQ(horizonBand(k, CameraMount{1.8, 0.0}, 30.0, 75.0, 1.75, 6, 0.0), cv::Rect(0, 353, 1280, 68));
+}
+
+// A point `h` above ground raised by R is a point h + R above flat ground,
+// i.e. h above flat ground for a camera R lower: the band with relief R holds
+// the far head on ground R higher and the near feet on ground R lower, and
+// is no taller than those rows.
+TEST(Tiling, BandWithReliefHoldsPeopleOnRaisedAndLoweredGround) {
+  const CameraIntrinsics k = camera1280();
+  const double near_m = 30.0, far_m = 75.0, near_forward = 30.0 * std::cos(std::atan2(k.cx, k.fx));
+  for (const CameraMount& m : sweptMounts()) {
+    const cv::Rect flat = horizonBand(k, m, near_m, far_m, 1.75, 0, 0.0);
+    for (const double relief : {0.25, 0.5, 0.9}) {
+      const std::string what = describe(m) + ", relief " + std::to_string(relief) + " m";
+      const cv::Rect band = horizonBand(k, m, near_m, far_m, 1.75, 0, relief);
+      EXPECT_EQ(band & flat, flat) << what;
+      const CameraMount raised{m.height_m - relief, m.pitch_rad}, lowered{m.height_m + relief, m.pitch_rad};
+      for (const double row : {groundRow(k, raised, far_m, 1.75), groundRow(k, raised, near_forward, 1.75),
+                               groundRow(k, lowered, near_forward, 0.0), groundRow(k, lowered, far_m, 0.0)}) {
+        EXPECT_GE(row, band.y) << what;
+        EXPECT_LT(row, band.y + band.height) << what;
+      }
+      // Tight: the highest head on raised ground and the nearest feet on
+      // lowered ground are its edges.
+      EXPECT_EQ(band, analyticBand(k, m.height_m, m.pitch_rad, near_forward, far_m, relief)) << what;
+    }
+  }
 }
 
 TEST(Tiling, BandIsEmptyWhenTheGroundIsOutOfView) {
   const CameraIntrinsics k = camera1280();  // vertical half field of view 29.3 deg
   // Looking 40 deg up: the horizon is below the image's bottom row.
-  EXPECT_TRUE(horizonBand(k, CameraMount{1.8, -40.0 * kDeg}, 30.0, 75.0, 1.75, 6).empty());
+  EXPECT_TRUE(horizonBand(k, CameraMount{1.8, -40.0 * kDeg}, 30.0, 75.0, 1.75, 6, 0.0).empty());
   EXPECT_TRUE(bandTiles(cv::Rect(), 320, 48).empty());
 }
 
@@ -167,6 +221,38 @@ TEST(Tiling, ParametersAreValidated) {
   p = TilingParams{};
   p.scale = 0.5;
   EXPECT_NE(p.validate().find("scale"), std::string::npos);
+  for (const double bad : {-0.1, std::nan(""), HUGE_VAL}) {
+    p = TilingParams{};
+    p.ground_relief_m = bad;
+    EXPECT_NE(p.validate().find("ground_relief_m"), std::string::npos) << bad;
+  }
+  // The relief must be below the camera: ground raised that much is level
+  // with the optical centre.
+  p = TilingParams{};
+  p.ground_relief_m = 1.7;
+  EXPECT_EQ(p.validate(CameraMount{1.8, 0.0}), "");
+  p.ground_relief_m = 1.8;
+  EXPECT_EQ(p.validate(), "");
+  EXPECT_NE(p.validate(CameraMount{1.8, 0.0}).find("ground_relief_m"), std::string::npos);
+  EXPECT_NE(p.validate(CameraMount{1.8, 0.0}).find("camera height"), std::string::npos);
+  p.scale = 0.5;
+  EXPECT_NE(p.validate(CameraMount{1.8, 0.0}).find("scale"), std::string::npos);
+}
+
+TEST(Tiling, CommandLineGroundReliefIsCheckedAndDefaultsToTheTerrain) {
+  TilingParams tiling;
+  EXPECT_EQ(parseGroundReliefOption("0.5", &tiling), "");
+  EXPECT_EQ(tiling.ground_relief_m, 0.5);
+  for (const char* bad : {"", "abc", "-0.5", "nan", "inf", "0.5m"}) {
+    TilingParams t;
+    const std::string e = parseGroundReliefOption(bad, &t);
+    EXPECT_NE(e.find("--ground-relief"), std::string::npos) << bad << ": " << e;
+    EXPECT_EQ(t.ground_relief_m, 0.0) << bad;
+  }
+  RendererParams world;
+  EXPECT_EQ(renderedGroundRelief(world), 0.0);
+  world.terrain_amplitude_m = 0.5;
+  EXPECT_EQ(renderedGroundRelief(world), 0.5);
 }
 
 }  // namespace
