@@ -23,6 +23,8 @@
        doc="detector_node parameters"/>
   <arg name="detector_input" default="" doc="WxH: overrides the detector's network input size"/>
   <arg name="detector_tiles" default="" doc="true|false: overrides detector/tiles/enabled (far sight on the horizon band)"/>
+  <arg name="detector_ground_relief" default=""
+       doc="[m] overrides detector/tiles/ground_relief (the band also holds people on ground this much above or below the camera's)"/>
   <arg name="detector_max_frame_age" default=""
        doc="[s] overrides detector/max_frame_age (0: no age check, as in the lockstep simulation)"/>
   <arg name="detector_mode" default="triggered"
@@ -137,6 +139,8 @@
              value="$(eval int(str(arg('detector_input')).split('x')[1]))"/>
       <param if="$(eval arg('detector_tiles') != '')" name="detector/tiles/enabled" type="bool"
              value="$(arg detector_tiles)"/>
+      <param if="$(eval arg('detector_ground_relief') != '')" name="detector/tiles/ground_relief" type="double"
+             value="$(arg detector_ground_relief)"/>
       <param if="$(eval arg('detector_max_frame_age') != '')" name="detector/max_frame_age" type="double"
              value="$(arg detector_max_frame_age)"/>
       <param name="detector/mode" value="$(arg detector_mode)"/>

@@ -71,6 +71,8 @@
          and a frame the world sends again keeps its stamp. -->
     <arg name="detector_max_frame_age" value="$(eval '0.0' if camera else '')"/>
     <arg name="detector_tiles" value="$(eval detector_tiles if camera else '')"/>
+    <!-- The world's terrain amplitude is the band's relief, as unik_render and unik_calibrate default it. -->
+    <arg name="detector_ground_relief" value="$(eval terrain if camera else '')"/>
   </include>
 
   <group ns="team">

@@ -16,6 +16,7 @@
   <arg name="detection_noise" default=""/>
   <arg name="detector_max_frame_age" default=""/>
   <arg name="detector_tiles" default=""/>
+  <arg name="detector_ground_relief" default=""/>
 
   <include file="$(find unik_search)/launch/robot.launch">
     <arg name="id" value="$(arg index)"/>
@@ -35,6 +36,7 @@
     <!-- world_node's camera mode hands the detector one frame per action. -->
     <arg name="detector_mode" value="continuous"/>
     <arg name="detector_tiles" value="$(arg detector_tiles)"/>
+    <arg name="detector_ground_relief" value="$(arg detector_ground_relief)"/>
   </include>
 
   <include if="$(eval index + 1 &lt; agents)" file="$(dirname)/team.launch">
@@ -53,5 +55,6 @@
     <arg name="detection_noise" value="$(arg detection_noise)"/>
     <arg name="detector_max_frame_age" value="$(arg detector_max_frame_age)"/>
     <arg name="detector_tiles" value="$(arg detector_tiles)"/>
+    <arg name="detector_ground_relief" value="$(arg detector_ground_relief)"/>
   </include>
 </launch>
