@@ -13,6 +13,7 @@ set(UNIK_PERCEPTION_SOURCES
   src/perception/depth.cpp
   src/perception/detector.cpp
   src/perception/measurement_builder.cpp
+  src/perception/person_check.cpp
   src/perception/pfm.cpp
   src/perception/pipeline.cpp
   src/perception/renderer.cpp

@@ -115,6 +115,7 @@ catkin_add_gtest(unik_perception_tests
   test/perception/test_cli.cpp
   test/perception/test_detector.cpp
   test/perception/test_geometry.cpp
+  test/perception/test_person_check.cpp
   test/perception/test_pfm.cpp
   test/perception/test_renderer.cpp
   test/perception/test_terrain.cpp

@@ -14,6 +14,7 @@ std::string PipelineParams::validate() const {
   if (std::string e = box_depth.validate(); !e.empty()) return "box depth: " + e;
   if (std::string e = measurement.validate(); !e.empty()) return "measurement: " + e;
   if (std::string e = tiling.validate(); !e.empty()) return e;
+  if (std::string e = person_check.validate(); !e.empty()) return e;
   return {};
 }
 
@@ -56,9 +57,19 @@ PipelineOutput DetectionPipeline::process(const cv::Mat& bgr, const cv::Mat& dep
   } else {
     out.detections = detector_.detect(bgr);
   }
-  const std::vector<LocatedDetection> located =
-      locateDetections(out.detections, depth_m, intrinsics, params_.depth_kind, params_.box_depth);
-  out.result = buildMeasurement(grid, action, camera, located, params_.measurement, agent_id, sequence, rng);
+  std::vector<LocatedDetection> kept;
+  for (LocatedDetection& l :
+       locateDetections(out.detections, depth_m, intrinsics, params_.depth_kind, params_.box_depth)) {
+    const PersonShape shape = measurePersonShape(l, intrinsics, params_.depth_kind, mount);
+    const PersonVerdict verdict = judgePersonShape(shape, params_.person_check);
+    if (params_.person_check.enabled && verdict != PersonVerdict::kPerson) {
+      out.refused.push_back({std::move(l), shape, verdict});
+    } else {
+      kept.push_back(std::move(l));
+      out.shapes.push_back(shape);
+    }
+  }
+  out.result = buildMeasurement(grid, action, camera, kept, params_.measurement, agent_id, sequence, rng);
   return out;
 }
 

@@ -11,6 +11,7 @@
 #include "unik_search/perception/depth.hpp"
 #include "unik_search/perception/detector.hpp"
 #include "unik_search/perception/measurement_builder.hpp"
+#include "unik_search/perception/person_check.hpp"
 #include "unik_search/perception/tiling.hpp"
 
 namespace unik::perception {
@@ -23,14 +24,25 @@ struct PipelineParams {
   // Far sight (tiling.hpp): the full frame plus enlarged tiles of the
   // horizon band; off: the full frame only.
   TilingParams tiling;
+  // Detections (full frame and tiles) whose box is no standing person's
+  // size and place at its depth are left out of the measurement.
+  PersonCheckParams person_check;
   std::string validate() const;
 };
 
+struct RefusedDetection {
+  LocatedDetection located;
+  PersonShape shape;
+  PersonVerdict verdict = PersonVerdict::kPerson;
+};
+
 struct PipelineOutput {
-  std::vector<Detection> detections;
+  std::vector<Detection> detections;  // the network's (merged), before the person check
   cv::Rect band;                // the tiled horizon band; empty without tiling
   std::vector<cv::Rect> tiles;  // [px]
   MeasurementResult result;  // measurement + where each detection landed
+  std::vector<PersonShape> shapes;  // of each result.placed entry, same order
+  std::vector<RefusedDetection> refused;  // by the person check; not in result
 };
 
 class DetectionPipeline {
