@@ -11,6 +11,12 @@ std::string parseTilesOption(const std::string& value, TilingParams* tiling) {
   return {};
 }
 
+std::string parsePersonCheckOption(const std::string& value, PersonCheckParams* check) {
+  if (value != "on" && value != "off") return "--person-check must be on or off, got '" + value + "'";
+  check->enabled = value == "on";
+  return {};
+}
+
 std::string parseSceneryOption(const std::string& option, const std::string& value, RendererParams* params) {
   char* end = nullptr;
   const double x = std::strtod(value.c_str(), &end);

@@ -41,7 +41,7 @@ const char* const kUsage =
     "usage: unik_calibrate [--out-dir DIR] [--views N] [--seed S] [--input-size N|WxH] [--confidence X]\n"
     "                      [--hfov DEG] [--fov-half-angle DEG] [--fit targets|all] [--ue4-dir DIR]\n"
     "                      [--no-ue4] [--no-plot] [--tiles on|off] [--trees D] [--lighting X]\n"
-    "                      [--terrain A]\n"
+    "                      [--terrain A] [--person-check on|off]\n"
     "Measures detector confidence against distance and fits sigma^2(l) = coefficient * l^exponent\n"
     "(paper eq. 1, l in cells) for the estimator. Writes DIR/detection_noise.yaml (load it into the\n"
     "estimator's namespace: it sets sensor/detection_coefficient and sensor/detection_exponent),\n"
@@ -70,7 +70,10 @@ const char* const kUsage =
     "  --trees D         rendered world with D trees per hectare (and bushes, rocks, posts) placed by\n"
     "                    the seed; targets less than half visible count as occluded (default 0)\n"
     "  --lighting X      lighting varied by the seed, 0 to 1 (default 0)\n"
-    "  --terrain A       undulating ground, heights within +-A metres by the seed (default 0: flat)\n";
+    "  --terrain A       undulating ground, heights within +-A metres by the seed (default 0: flat)\n"
+    "  --person-check on|off  leave out detections whose box at its depth is no standing person's\n"
+    "                    height or does not stand on the ground (default off). Every detection of the\n"
+    "                    rendered views, with its metric height and place, goes to DIR/detections.csv\n";
 
 int usageError(const std::string& message) {
   std::cerr << "unik_calibrate: " << message << "\n" << kUsage;
@@ -91,9 +94,34 @@ bool isDirectory(const std::string& path) {
 // Rendered views: a random feasible action of the 16x16 grid with people in
 // three random cells of its field of view; every field-of-view row is a
 // sample (target or empty) with the Measurement's y.
+// One line of DIR/detections.csv per detection: what the person check
+// measured and where the detection landed (a target's cell, an empty cell,
+// or none: outside the field of view, no depth, refused by the check).
+void writeDetectionRows(std::ostream& csv, int view, const PipelineOutput& out, const std::vector<int>& targets,
+                        const std::vector<int>& hidden, double cell_size_m) {
+  auto row = [&](const LocatedDetection& l, const PersonShape& shape, PersonVerdict verdict, int cell,
+                 const char* placement) {
+    const bool target = std::find(targets.begin(), targets.end(), cell) != targets.end();
+    const bool occluded = std::find(hidden.begin(), hidden.end(), cell) != hidden.end();
+    auto opt = [](const std::optional<double>& x) { return x ? std::to_string(*x) : std::string(); };
+    const cv::Rect& b = l.detection.box;
+    csv << view << "," << l.detection.confidence << "," << b.x << "," << b.y << "," << b.width << "," << b.height
+        << "," << opt(l.depth_m) << "," << (l.range_m ? std::to_string(*l.range_m / cell_size_m) : "") << ","
+        << opt(shape.height_m) << "," << opt(shape.bottom_height_m) << "," << toString(verdict) << "," << placement
+        << "," << cell << "," << (cell < 0 ? "none" : target ? (occluded ? "occluded_target" : "target") : "empty")
+        << "\n";
+  };
+  for (size_t i = 0; i < out.result.placed.size(); ++i) {
+    const PlacedDetection& p = out.result.placed[i];
+    row(p.located, out.shapes[i], PersonVerdict::kPerson, p.placement == Placement::kInView ? p.cell : -1,
+        toString(p.placement));
+  }
+  for (const RefusedDetection& r : out.refused) row(r.located, r.shape, r.verdict, -1, "refused");
+}
+
 std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, const CameraRenderer& renderer,
                                                const GridGeometry& grid, int views, uint64_t seed,
-                                               double* pipeline_seconds) {
+                                               double* pipeline_seconds, std::ostream& detections_csv) {
   const ActionSet actions(grid, pipeline.params().measurement.fov);
   Rng rng(seed);
   std::vector<CalibrationSample> samples;
@@ -114,6 +142,7 @@ std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, cons
     const PipelineOutput out =
         pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action, pose, mount, 0, 0, nullptr);
     *pipeline_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    writeDetectionRows(detections_csv, view, out, targets, frame.occluded_cells, grid.cell_size_m);
     const Measurement& m = out.result.measurement;
     for (size_t q = 0; q < m.cells.size(); ++q) {
       const bool target = std::find(targets.begin(), targets.end(), m.cells[q]) != targets.end();
@@ -241,6 +270,8 @@ int main(int argc, char** argv) {
       ue4_dir = value;
     } else if (arg == "--trees" || arg == "--lighting" || arg == "--terrain") {
       if (const std::string e = parseSceneryOption(arg, value, &render_params); !e.empty()) return usageError(e);
+    } else if (arg == "--person-check") {
+      if (const std::string e = parsePersonCheckOption(value, &params.person_check); !e.empty()) return usageError(e);
     } else if (arg == "--tiles") {
       if (const std::string e = parseTilesOption(value, &params.tiling); !e.empty()) return usageError(e);
     } else {
@@ -261,8 +292,12 @@ int main(int argc, char** argv) {
     render_params.world_seed = static_cast<uint64_t>(seed);
     const CameraRenderer renderer(render_params, sprites);
     double pipeline_s = 0.0;
-    std::vector<CalibrationSample> samples =
-        renderedSamples(pipeline, renderer, grid, static_cast<int>(views), static_cast<uint64_t>(seed), &pipeline_s);
+    std::ofstream detections_csv(out_dir + "/detections.csv");
+    detections_csv << "view,confidence,x,y,width,height,depth_m,range_cells,height_m,bottom_height_m,verdict,"
+                      "placement,cell,row\n";
+    std::vector<CalibrationSample> samples = renderedSamples(pipeline, renderer, grid, static_cast<int>(views),
+                                                             static_cast<uint64_t>(seed), &pipeline_s, detections_csv);
+    if (!detections_csv) throw PerceptionError("cannot write " + out_dir + "/detections.csv");
     const double threshold = params.detector.confidence_threshold;
     auto rows_of = [](const std::vector<CalibrationSample>& all, bool target) {
       std::vector<CalibrationSample> t;
@@ -282,6 +317,7 @@ int main(int argc, char** argv) {
             std::to_string(render_params.hfov_deg).substr(0, 5) + " deg, grid field of view +-" +
             std::to_string(params.measurement.fov.half_angle_deg).substr(0, 4) + " deg" +
             (params.tiling.enabled ? ", full frame plus the horizon band's tiles" : ", full frame only") +
+            (params.person_check.enabled ? ", person check" : "") +
             (render_params.tree_density_per_ha > 0 ? ", " + std::to_string(render_params.tree_density_per_ha).substr(0, 5) + " trees/ha" : "") +
             (render_params.terrain_amplitude_m > 0 ? ", terrain +-" + std::to_string(render_params.terrain_amplitude_m).substr(0, 4) + " m" : "") +
             ") fitted by unik_calibrate",
@@ -335,7 +371,8 @@ int main(int argc, char** argv) {
       std::ostringstream world;
       world << render_params.tree_density_per_ha << " trees/ha";
       if (render_params.terrain_amplitude_m > 0) world << ", terrain +-" << render_params.terrain_amplitude_m << " m";
-      const std::string mode = std::string(params.tiling.enabled ? "tiled" : "full frame") + ", " + world.str();
+      const std::string mode = std::string(params.tiling.enabled ? "tiled" : "full frame") +
+                               (params.person_check.enabled ? ", person check" : "") + ", " + world.str();
       std::ostringstream bands;
       bands << formatBandCounts("Rendered views (" + std::to_string(views) + ", seed " + std::to_string(seed) + "), " +
                                     mode + ", " + std::to_string(params.detector.input_width) + "x" +
