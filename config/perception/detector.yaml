@@ -21,6 +21,12 @@ detector:
     overlap: 48                  # [px] between neighbouring tiles, wider than a far person
     scale: 3.0                   # tiles are enlarged this much for the network (sides rounded up to 32)
     containment_threshold: 0.5   # a box this much inside a stronger one is the same person
+  person_check:                  # drop detections (full frame and tiles) that at their depth are no standing person
+    enabled: false               # docs/perception/far_sight.md (With trees)
+    min_height: 0.0              # [m] box height x depth / fy below this: too short (YOLOv3-tiny often boxes only the torso)
+    max_height: 2.6              # [m] above this: too tall (a trunk, a post)
+    min_top_height: 0.8          # [m] the box's top lower above the camera's flat ground: no head there (a rock, a bush)
+    max_ground_gap: 1.5          # [m] the box's bottom further above or below the camera's flat ground: not standing on it
   depth_kind: planar             # planar (REP 118, AirSim DepthPlanar) | euclidean (distance from the optical centre)
   add_range_noise: false         # paper eq. 2, r_u = sensor/location_sigma_cells: for a perfect simulated depth map
   boot_epoch: -1                 # -1: the wall clock at start [us since 1970] (a restarted detector's measurements are new)

@@ -9,6 +9,9 @@ std::string PersonCheckParams::validate() const {
     return "person check: need 0 <= min_height_m < max_height_m (finite), got " + std::to_string(min_height_m) +
            " and " + std::to_string(max_height_m) + " m";
   }
+  if (!(min_top_height_m >= 0.0 && min_top_height_m < 100.0)) {
+    return "person check: min_top_height_m must be in [0, 100) m, got " + std::to_string(min_top_height_m);
+  }
   if (!(max_ground_gap_m > 0.0)) {
     return "person check: max_ground_gap_m must be > 0 (inf: no ground test), got " +
            std::to_string(max_ground_gap_m) + " m";
@@ -48,6 +51,7 @@ const char* toString(PersonVerdict verdict) {
     case PersonVerdict::kPerson: return "person";
     case PersonVerdict::kTooShort: return "too_short";
     case PersonVerdict::kTooTall: return "too_tall";
+    case PersonVerdict::kTooLow: return "too_low";
     case PersonVerdict::kOffGround: return "off_ground";
   }
   return "invalid";
@@ -56,6 +60,9 @@ const char* toString(PersonVerdict verdict) {
 PersonVerdict judgePersonShape(const PersonShape& shape, const PersonCheckParams& params) {
   if (shape.height_m && *shape.height_m < params.min_height_m) return PersonVerdict::kTooShort;
   if (shape.height_m && *shape.height_m > params.max_height_m) return PersonVerdict::kTooTall;
+  if (shape.height_m && *shape.bottom_height_m + *shape.height_m < params.min_top_height_m) {
+    return PersonVerdict::kTooLow;
+  }
   if (shape.bottom_height_m && std::abs(*shape.bottom_height_m) > params.max_ground_gap_m) {
     return PersonVerdict::kOffGround;
   }

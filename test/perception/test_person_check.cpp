@@ -48,13 +48,26 @@ TEST(PersonCheck, PersonAt64MetresPassesAndTheSamePixelBoxAt15MetresIsRefused) {
   EXPECT_NEAR(*far.bottom_height_m, 0.0, 1e-9);
   EXPECT_EQ(judgePersonShape(far, PersonCheckParams{}), PersonVerdict::kPerson);
 
-  // The same pixels on something 15 m away: 0.47 m tall, and its bottom
-  // 1.8 - 15 * 18 / 640 = 1.38 m above the ground.
-  const PersonShape near = shapeOnDepth(d, depthWithObject(d.box, 15.0f), mount);
-  ASSERT_TRUE(near.height_m && near.bottom_height_m);
-  EXPECT_NEAR(*near.height_m, 20.0 * 15.0 / 640.0, 1e-9);
-  EXPECT_NEAR(*near.bottom_height_m, 1.8 - 15.0 * 18.0 / 640.0, 1e-9);
-  EXPECT_EQ(judgePersonShape(near, PersonCheckParams{}), PersonVerdict::kTooShort);
+  // A box of the same pixel size on the ground 15 m ahead (bottom edge on
+  // the feet row 359.5 + 640 * 1.8 / 15 = 436.3): a 0.47 m object whose top
+  // is no person's head height, a rock or a bush.
+  const Detection rock = box(600, 417, 8, 20);
+  const PersonShape low = shapeOnDepth(rock, depthWithObject(rock.box, 15.0f), mount);
+  ASSERT_TRUE(low.height_m && low.bottom_height_m);
+  EXPECT_NEAR(*low.height_m, 20.0 * 15.0 / 640.0, 1e-9);
+  EXPECT_NEAR(*low.bottom_height_m, 1.8 - 15.0 * 77.0 / 640.0, 1e-9);
+  EXPECT_EQ(judgePersonShape(low, PersonCheckParams{}), PersonVerdict::kTooLow);
+
+  // The first box's rows at 15 m: 0.47 m tall, from 1.38 to 1.85 m above the
+  // ground, the head and shoulders of a person hidden below them: kept by
+  // default, too short for a whole person's box.
+  const PersonShape head = shapeOnDepth(d, depthWithObject(d.box, 15.0f), mount);
+  ASSERT_TRUE(head.height_m && head.bottom_height_m);
+  EXPECT_NEAR(*head.bottom_height_m, 1.8 - 15.0 * 18.0 / 640.0, 1e-9);
+  EXPECT_EQ(judgePersonShape(head, PersonCheckParams{}), PersonVerdict::kPerson);
+  PersonCheckParams whole;
+  whole.min_height_m = 1.0;
+  EXPECT_EQ(judgePersonShape(head, whole), PersonVerdict::kTooShort);
 
   // ... and at 120 m: 3.75 m tall, a trunk rather than a person.
   const PersonShape deep = shapeOnDepth(d, depthWithObject(d.box, 120.0f), mount);
@@ -78,7 +91,9 @@ TEST(PersonCheck, ThePersonsDepthIsTheNearSurfaceNotTheBackground) {
 }
 
 TEST(PersonCheck, LimitsAreInclusiveAndTheGroundGapIsTwoSided) {
-  const PersonCheckParams p;  // [1.0, 2.6] m, 1.5 m off the ground
+  PersonCheckParams p;  // heights [1.0, 2.6] m, top at least 0.75 m up, 1.5 m off the ground
+  p.min_height_m = 1.0;
+  p.min_top_height_m = 0.75;
   auto shape = [](double height, double bottom) {
     PersonShape s;
     s.forward_m = 30.0;
@@ -90,10 +105,15 @@ TEST(PersonCheck, LimitsAreInclusiveAndTheGroundGapIsTwoSided) {
   EXPECT_EQ(judgePersonShape(shape(2.6, 0.0), p), PersonVerdict::kPerson);
   EXPECT_EQ(judgePersonShape(shape(std::nextafter(1.0, 0.0), 0.0), p), PersonVerdict::kTooShort);
   EXPECT_EQ(judgePersonShape(shape(std::nextafter(2.6, 3.0), 0.0), p), PersonVerdict::kTooTall);
+  // The top: 1.0 - 0.25 = 0.75 m is enough, a hair lower is not.
+  EXPECT_EQ(judgePersonShape(shape(1.0, -0.25), p), PersonVerdict::kPerson);
+  PersonCheckParams any_height = p;
+  any_height.min_height_m = 0.0;
+  EXPECT_EQ(judgePersonShape(shape(std::nextafter(1.0, 0.0), -0.25), any_height), PersonVerdict::kTooLow);
   EXPECT_EQ(judgePersonShape(shape(1.7, 1.5), p), PersonVerdict::kPerson);
-  EXPECT_EQ(judgePersonShape(shape(1.7, -1.5), p), PersonVerdict::kPerson);
+  EXPECT_EQ(judgePersonShape(shape(2.5, -1.5), p), PersonVerdict::kPerson);
   EXPECT_EQ(judgePersonShape(shape(1.7, 1.51), p), PersonVerdict::kOffGround);
-  EXPECT_EQ(judgePersonShape(shape(1.7, -1.51), p), PersonVerdict::kOffGround);
+  EXPECT_EQ(judgePersonShape(shape(2.5, -1.51), p), PersonVerdict::kOffGround);
   // No depth: nothing to judge by, kept (it cannot be placed anyway).
   EXPECT_EQ(judgePersonShape(PersonShape{}, p), PersonVerdict::kPerson);
 }
@@ -161,6 +181,9 @@ TEST(PersonCheck, ParametersAreValidatedByName) {
   p = PersonCheckParams{};
   p.max_height_m = std::numeric_limits<double>::infinity();
   EXPECT_NE(p.validate().find("max_height_m"), std::string::npos) << p.validate();
+  p = PersonCheckParams{};
+  p.min_top_height_m = -0.1;
+  EXPECT_NE(p.validate().find("min_top_height_m"), std::string::npos) << p.validate();
   p = PersonCheckParams{};
   p.max_ground_gap_m = 0.0;
   EXPECT_NE(p.validate().find("max_ground_gap_m"), std::string::npos) << p.validate();

@@ -1,10 +1,11 @@
 #pragma once
 // Is a detection the size and place of a standing person? The depth image
 // gives the detected object's distance; with the camera's intrinsics and
-// mount that turns the box into metres: how tall the object is and how far
-// its bottom is above the (flat) ground the camera stands on. A box of a
-// person's pixel size on a trunk 15 m away is 5 m tall; a "person" on a
-// tree's crown floats metres above the ground. Neither needs the image.
+// mount that turns the box into metres: how tall the object is, and how far
+// its top and bottom are above the (flat) ground the camera stands on. A
+// "person" on a rock or bush ends well below a person's head; a box of a
+// person's pixel size on something 120 m away is 4 m tall; one on a
+// tree's crown floats metres above the ground. None of it needs the image.
 #include <optional>
 #include <string>
 
@@ -14,17 +15,27 @@
 
 namespace unik::perception {
 
+// detector_node's default, and so unik_render's and unik_calibrate's
+// (docs/perception/far_sight.md); the library's default stays off.
+constexpr bool kDetectorNodePersonCheck = false;
+
 struct PersonCheckParams {
   bool enabled = false;
   // [m] a box's metric height outside [min, max] is no standing person.
-  // People are 1.5-2.0 m (children less); YOLO's boxes are within about
-  // 10 % of the person; a person hidden below the waist gives a shorter box.
-  double min_height_m = 1.0;
+  // YOLOv3-tiny boxes only the torso of many small people (0.2-1.7 m
+  // measured on 1.75 m people 1-5 cells away, median 0.8 m; the UE4 images
+  // alike), so there is no lower bound by default; nobody is 2.6 m tall.
+  double min_height_m = 0.0;
   double max_height_m = 2.6;
+  // [m] the box's top at least this above the camera's flat ground: a
+  // standing person's head or shoulders are 1.2-1.9 m high (measured box
+  // tops: 1.0-1.6 m for 90 % of the people), rocks and bushes 0.4-1.2 m.
+  // A person hidden below the waist keeps its top. On undulating ground a
+  // person stands up to twice the amplitude below the camera's plane.
+  double min_top_height_m = 0.8;
   // [m] the box's bottom more than this above or below the camera's flat
-  // ground at the object's distance is not standing on it. Undulating
-  // ground moves people up to twice its amplitude against that plane, and a
-  // person hidden behind a bush shows only its upper part.
+  // ground at the object's distance is not standing on it (a torso box ends
+  // about 0.5 m up, a person behind a bush at the bush's top).
   double max_ground_gap_m = 1.5;
   std::string validate() const;
 };
@@ -48,6 +59,7 @@ enum class PersonVerdict {
   kPerson,    // within every limit, or no depth to judge by (kept)
   kTooShort,  // height_m < min_height_m
   kTooTall,   // height_m > max_height_m
+  kTooLow,    // bottom_height_m + height_m < min_top_height_m: no head up there
   kOffGround, // |bottom_height_m| > max_ground_gap_m
 };
 const char* toString(PersonVerdict verdict);

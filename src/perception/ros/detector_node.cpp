@@ -122,6 +122,18 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
                                               std::to_string(tiles.tile_width_px));
   }
   if (tiles.edge_margin_px > tiles.overlap_px) tiles.edge_margin_px = tiles.overlap_px;
+  unik::perception::PersonCheckParams& check = p.pipeline.person_check;
+  check.enabled = unik::perception::kDetectorNodePersonCheck;
+  reader.get("detector/person_check/enabled", &check.enabled);
+  reader.getInRange("detector/person_check/min_height", &check.min_height_m, 0.0, 100.0);
+  reader.getInRange("detector/person_check/max_height", &check.max_height_m, 0.0, 100.0);
+  reader.getInRange("detector/person_check/min_top_height", &check.min_top_height_m, 0.0, 99.0);
+  reader.getInRange("detector/person_check/max_ground_gap", &check.max_ground_gap_m, 1e-6, 1000.0);
+  if (check.max_height_m <= check.min_height_m) {
+    reader.fail("detector/person_check/max_height", "= " + std::to_string(check.max_height_m) +
+                                                        " must be more than detector/person_check/min_height = " +
+                                                        std::to_string(check.min_height_m));
+  }
   p.pipeline.measurement.fov = p.sensor.fov;
   p.pipeline.measurement.range_noise = p.sensor.location;
 

@@ -72,7 +72,7 @@ const char* const kUsage =
     "  --lighting X      lighting varied by the seed, 0 to 1 (default 0)\n"
     "  --terrain A       undulating ground, heights within +-A metres by the seed (default 0: flat)\n"
     "  --person-check on|off  leave out detections whose box at its depth is no standing person's\n"
-    "                    height or does not stand on the ground (default off). Every detection of the\n"
+    "                    height or does not stand on the ground (default: detector_node's). Every detection of the\n"
     "                    rendered views, with its metric height and place, goes to DIR/detections.csv\n";
 
 int usageError(const std::string& message) {
@@ -216,6 +216,7 @@ int main(int argc, char** argv) {
   bool use_ue4 = true, plot = true, targets_only = true;
   PipelineParams params;
   params.tiling.enabled = kDetectorNodeTiles;
+  params.person_check.enabled = kDetectorNodePersonCheck;
   RendererParams render_params;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];

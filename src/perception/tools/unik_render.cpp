@@ -22,8 +22,9 @@ using namespace unik::perception;
 
 const char* const kUsage =
     "usage: unik_render --targets C1,C2,... --cell C --heading north|east|south|west --out VIEW.png\n"
-    "                   [--depth-out VIEW.pfm] [--grid WxH] [--cell-size M] [--detect [--tiles on|off]]\n"
-    "                   [--trees D] [--terrain A] [--world-seed S] [--lighting X] [--video PATH]\n"
+    "                   [--depth-out VIEW.pfm] [--grid WxH] [--cell-size M] [--detect [--tiles on|off]\n"
+    "                   [--person-check on|off]] [--trees D] [--terrain A] [--world-seed S]\n"
+    "                   [--lighting X] [--video PATH]\n"
     "Renders what a robot standing in cell C sees along the heading, people standing in the target\n"
     "cells (row-major indices). --detect runs the detector and prints the action's Measurement.\n"
     "  --grid WxH        grid size in cells (default 16x16)\n"
@@ -38,7 +39,10 @@ const char* const kUsage =
     "  --world-seed S    seed of the scenery, the terrain and the lighting (default 1)\n"
     "  --lighting X      lighting varied by the world seed, 0 (fixed) to 1 (default 0)\n"
     "  --tiles on|off    with --detect: far sight, enlarged tiles of the horizon band besides the\n"
-    "                    full frame (default: detector_node's, on)\n";
+    "                    full frame (default: detector_node's, on)\n"
+    "  --person-check on|off  with --detect: leave out detections whose box at its depth is no\n"
+    "                    standing person's height or place (default: detector_node's); each\n"
+    "                    detection's metric height and ground gap is printed\n";
 
 int usageError(const std::string& message) {
   std::cerr << "unik_render: " << message << "\n" << kUsage;
@@ -64,6 +68,7 @@ int main(int argc, char** argv) {
   bool detect = false;
   PipelineParams params;
   params.tiling.enabled = kDetectorNodeTiles;
+  params.person_check.enabled = kDetectorNodePersonCheck;
   RendererParams render_params;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -106,6 +111,8 @@ int main(int argc, char** argv) {
       render_params.world_seed = std::strtoull(value.c_str(), nullptr, 10);
     } else if (arg == "--tiles") {
       if (const std::string e = parseTilesOption(value, &params.tiling); !e.empty()) return usageError(e);
+    } else if (arg == "--person-check") {
+      if (const std::string e = parsePersonCheckOption(value, &params.person_check); !e.empty()) return usageError(e);
     } else {
       return usageError("unknown option '" + arg + "'");
     }
@@ -149,11 +156,22 @@ int main(int argc, char** argv) {
                   << out.tiles.size() << " tiles of " << (out.tiles.empty() ? 0 : out.tiles[0].width) << "x"
                   << out.band.height << " px\n";
       }
-      for (const PlacedDetection& p : out.result.placed) {
+      auto shape_text = [](const PersonShape& shape) {
+        return shape.height_m ? " height_m " + std::to_string(*shape.height_m) + " above_ground_m " +
+                                    std::to_string(*shape.bottom_height_m)
+                              : std::string(" height_m -");
+      };
+      for (size_t i = 0; i < out.result.placed.size(); ++i) {
+        const PlacedDetection& p = out.result.placed[i];
         std::cout << "  " << p.located.detection.class_name << " confidence " << p.located.detection.confidence
                   << " range_m " << (p.located.range_m ? std::to_string(*p.located.range_m) : "-")
-                  << " bearing_deg " << p.located.bearing_rad * 180.0 / M_PI << " -> cell " << p.cell << " ("
-                  << toString(p.placement) << ")\n";
+                  << " bearing_deg " << p.located.bearing_rad * 180.0 / M_PI << shape_text(out.shapes[i])
+                  << " -> cell " << p.cell << " (" << toString(p.placement) << ")\n";
+      }
+      for (const RefusedDetection& r : out.refused) {
+        std::cout << "  " << r.located.detection.class_name << " confidence " << r.located.detection.confidence
+                  << " range_m " << (r.located.range_m ? std::to_string(*r.located.range_m) : "-")
+                  << shape_text(r.shape) << " -> refused (" << toString(r.verdict) << ")\n";
       }
       const Measurement& m = out.result.measurement;
       std::cout << "measurement: " << m.cells.size() << " rows\n";
