@@ -22,7 +22,7 @@ detector:
     scale: 3.0                   # tiles are enlarged this much for the network (sides rounded up to 32)
     containment_threshold: 0.5   # a box this much inside a stronger one is the same person
   person_check:                  # drop detections (full frame and tiles) that at their depth are no standing person
-    enabled: false               # docs/perception/far_sight.md (With trees)
+    enabled: true                # measured better with trees, the same without: docs/perception/far_sight.md
     min_height: 0.0              # [m] box height x depth / fy below this: too short (YOLOv3-tiny often boxes only the torso)
     max_height: 2.6              # [m] above this: too tall (a trunk, a post)
     min_top_height: 0.8          # [m] the box's top lower above the camera's flat ground: no head there (a rock, a bush)

@@ -15,9 +15,10 @@
 
 namespace unik::perception {
 
-// detector_node's default, and so unik_render's and unik_calibrate's
+// detector_node's default, and so unik_render's and unik_calibrate's: on,
+// measured better with trees and the same on the bare lawn
 // (docs/perception/far_sight.md); the library's default stays off.
-constexpr bool kDetectorNodePersonCheck = false;
+constexpr bool kDetectorNodePersonCheck = true;
 
 struct PersonCheckParams {
   bool enabled = false;
