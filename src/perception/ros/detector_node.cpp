@@ -30,6 +30,14 @@ void checkInputSize(ParamReader& reader, const std::string& key, int value) {
   }
 }
 
+// Fails naming `key` unless its value is more than `other_key`'s.
+void checkMoreThan(ParamReader& reader, const std::string& key, double value, const std::string& other_key,
+                   double other) {
+  if (!(value > other)) {
+    reader.fail(key, "= " + std::to_string(value) + " must be more than " + other_key + " = " + std::to_string(other));
+  }
+}
+
 std::string resolveModelPath(const std::string& model_dir, const std::string& path) {
   if (path.empty() || path.front() == '/') return path;
   return model_dir + "/" + path;
@@ -111,11 +119,7 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
   reader.getInRange("detector/tiles/overlap", &tiles.overlap_px, 0, 4095);
   reader.getInRange("detector/tiles/scale", &tiles.scale, 1.0, 8.0);
   reader.getInRange("detector/tiles/containment_threshold", &tiles.containment_threshold, 1e-6, 1.0);
-  if (tiles.far_cells <= tiles.near_cells) {
-    reader.fail("detector/tiles/far_cells", "= " + std::to_string(tiles.far_cells) +
-                                                " must be more than detector/tiles/near_cells = " +
-                                                std::to_string(tiles.near_cells));
-  }
+  checkMoreThan(reader, "detector/tiles/far_cells", tiles.far_cells, "detector/tiles/near_cells", tiles.near_cells);
   if (tiles.overlap_px >= tiles.tile_width_px) {
     reader.fail("detector/tiles/overlap", "= " + std::to_string(tiles.overlap_px) +
                                               " must be less than detector/tiles/tile_width = " +
@@ -129,11 +133,8 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
   reader.getInRange("detector/person_check/max_height", &check.max_height_m, 0.0, 100.0);
   reader.getInRange("detector/person_check/min_top_height", &check.min_top_height_m, 0.0, 99.0);
   reader.getInRange("detector/person_check/max_ground_gap", &check.max_ground_gap_m, 1e-6, 1000.0);
-  if (check.max_height_m <= check.min_height_m) {
-    reader.fail("detector/person_check/max_height", "= " + std::to_string(check.max_height_m) +
-                                                        " must be more than detector/person_check/min_height = " +
-                                                        std::to_string(check.min_height_m));
-  }
+  checkMoreThan(reader, "detector/person_check/max_height", check.max_height_m, "detector/person_check/min_height",
+                check.min_height_m);
   p.pipeline.measurement.fov = p.sensor.fov;
   p.pipeline.measurement.range_noise = p.sensor.location;
 
