@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "unik_search/perception/cli_options.hpp"
 #include "unik_search/perception/person_check.hpp"
 #include "unik_search/perception/pipeline.hpp"
 
@@ -192,6 +193,16 @@ TEST(PersonCheck, ParametersAreValidatedByName) {
   PipelineParams pipeline;
   pipeline.person_check.min_height_m = -1.0;
   EXPECT_NE(pipeline.validate().find("person check"), std::string::npos) << pipeline.validate();
+}
+
+TEST(PersonCheck, CommandLineOptionIsOnOrOff) {
+  PersonCheckParams p;
+  EXPECT_EQ(parsePersonCheckOption("on", &p), "");
+  EXPECT_TRUE(p.enabled);
+  EXPECT_EQ(parsePersonCheckOption("off", &p), "");
+  EXPECT_FALSE(p.enabled);
+  EXPECT_NE(parsePersonCheckOption("yes", &p).find("--person-check"), std::string::npos);
+  EXPECT_FALSE(p.enabled);
 }
 
 }  // namespace

@@ -232,6 +232,49 @@ TEST_F(RendererTest, TiledDetectionReportsAPersonOnATileBorderOnce) {
   }
 }
 
+// The person check end to end: rendered 1.75 m people 1 and 4 cells ahead
+// (full frame and tiles) stand on the ground with their boxes' tops at head
+// or shoulder height, so none is refused; demanding a top 2.5 m up refuses
+// them all and the measurement reads 0.
+TEST_F(RendererTest, PersonCheckKeepsRenderedPeopleOnTheGround) {
+  UNIK_REQUIRE_VIDEO();
+  UNIK_REQUIRE_MODEL();
+  PipelineParams params;
+  params.tiling.enabled = true;
+  params.person_check.enabled = true;
+  DetectionPipeline checked(params);
+  params.person_check.min_top_height_m = 2.5;
+  DetectionPipeline strict(params);
+  const SensingAction action{grid.index(3, 5), Heading::kEast};
+  const std::vector<int> targets = {grid.index(4, 5), grid.index(7, 5)};
+  const CameraPose2D pose = cameraPoseForAction(grid, action);
+  const RgbdFrame frame = renderer_->render(grid, targets, pose);
+  const CameraMount mount{renderer_->params().camera_height_m, 0.0};
+  const PipelineOutput out =
+      checked.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action, pose, mount, 0, 0, nullptr);
+  EXPECT_TRUE(out.refused.empty()) << out.refused.size() << " refused, the first " << toString(out.refused[0].verdict);
+  ASSERT_EQ(out.shapes.size(), out.result.placed.size());
+  for (const PersonShape& shape : out.shapes) {
+    ASSERT_TRUE(shape.height_m && shape.bottom_height_m);
+    const double top = *shape.height_m + *shape.bottom_height_m;
+    EXPECT_GE(top, 0.8) << "box top [m] above the ground, " << *shape.forward_m << " m ahead";
+    EXPECT_LE(top, 2.2) << "box top [m] above the ground, " << *shape.forward_m << " m ahead";
+    EXPECT_LE(std::abs(*shape.bottom_height_m), 1.2) << *shape.forward_m << " m ahead";
+  }
+  const Measurement& m = out.result.measurement;
+  for (size_t q = 0; q < m.cells.size(); ++q) {
+    const bool target = std::find(targets.begin(), targets.end(), m.cells[q]) != targets.end();
+    if (target) {
+      EXPECT_GE(m.y[q], params.detector.confidence_threshold) << "target cell " << m.cells[q];
+    }
+  }
+  const PipelineOutput none =
+      strict.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action, pose, mount, 0, 0, nullptr);
+  EXPECT_EQ(none.refused.size(), out.result.placed.size());
+  for (const RefusedDetection& r : none.refused) EXPECT_EQ(r.verdict, PersonVerdict::kTooLow);
+  for (double y : none.result.measurement.y) EXPECT_EQ(y, 0.0);
+}
+
 // A person fully behind a trunk is absent from both the colour image and the
 // depth map (the frame is the tree's alone, pixel for pixel), and the trunk's
 // depth is its near surface, as a depth camera returns it.
