@@ -277,9 +277,15 @@ DetectorNode::DetectorNode(ros::NodeHandle& private_nh)
                       " of the band of " + std::to_string(t.near_cells).substr(0, 4) + "-" +
                       std::to_string(t.far_cells).substr(0, 4) + " cells"
                 : "";
-  ROS_INFO("detector for robot %d: %s at %dx%d input%s (%s, confidence >= %.2f) on %dx%d cells of %.3g m; "
+  const unik::perception::PersonCheckParams& c = params_.pipeline.person_check;
+  const std::string check = c.enabled ? ", person check (box top >= " + std::to_string(c.min_top_height_m).substr(0, 4) +
+                                            " m above the ground, height <= " +
+                                            std::to_string(c.max_height_m).substr(0, 4) + " m)"
+                                      : "";
+  ROS_INFO("detector for robot %d: %s at %dx%d input%s%s (%s, confidence >= %.2f) on %dx%d cells of %.3g m; "
            "frames from %s, %s, %s; measurements on %s",
-           params_.robot_id, d.cfg_path.c_str(), d.input_width, d.input_height, tiling.c_str(), classes.c_str(),
+           params_.robot_id, d.cfg_path.c_str(), d.input_width, d.input_height, tiling.c_str(), check.c_str(),
+           classes.c_str(),
            d.confidence_threshold, params_.grid.width, params_.grid.height, params_.grid.cell_size_m,
            image_sub_.getTopic().c_str(), depth_sub_.getTopic().c_str(), info_sub_.getTopic().c_str(),
            measurement_pub_.getTopic().c_str());
