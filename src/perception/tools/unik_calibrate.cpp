@@ -97,8 +97,22 @@ bool isDirectory(const std::string& path) {
 // One line of DIR/detections.csv per detection: what the person check
 // measured and where the detection landed (a target's cell, an empty cell,
 // or none: outside the field of view, no depth, refused by the check).
+// The share of a box's pixels with a depth return within the box-depth
+// cluster tolerance of `depth_m` (a person's box holds its body and farther
+// background; a trunk before a bush two near surfaces).
+double depthShare(const cv::Mat& depth, const cv::Rect& box, double depth_m, const BoxDepthParams& params) {
+  const cv::Rect r = box & cv::Rect(0, 0, depth.cols, depth.rows);
+  const double tolerance = std::max(params.cluster_tolerance_m, params.cluster_tolerance_relative * depth_m);
+  int near = 0;
+  for (int v = r.y; v < r.y + r.height; ++v) {
+    for (int u = r.x; u < r.x + r.width; ++u) near += std::abs(depth.at<float>(v, u) - depth_m) <= tolerance;
+  }
+  return r.area() > 0 ? static_cast<double>(near) / r.area() : 0.0;
+}
+
 void writeDetectionRows(std::ostream& csv, int view, const PipelineOutput& out, const std::vector<int>& targets,
-                        const std::vector<int>& hidden, double cell_size_m) {
+                        const std::vector<int>& hidden, double cell_size_m, const cv::Mat& depth,
+                        const BoxDepthParams& box_depth) {
   auto row = [&](const LocatedDetection& l, const PersonShape& shape, PersonVerdict verdict, int cell,
                  const char* placement) {
     const bool target = std::find(targets.begin(), targets.end(), cell) != targets.end();
@@ -109,7 +123,7 @@ void writeDetectionRows(std::ostream& csv, int view, const PipelineOutput& out, 
         << "," << opt(l.depth_m) << "," << (l.range_m ? std::to_string(*l.range_m / cell_size_m) : "") << ","
         << opt(shape.height_m) << "," << opt(shape.bottom_height_m) << "," << toString(verdict) << "," << placement
         << "," << cell << "," << (cell < 0 ? "none" : target ? (occluded ? "occluded_target" : "target") : "empty")
-        << "\n";
+        << "," << (l.depth_m ? std::to_string(depthShare(depth, b, *l.depth_m, box_depth)) : "") << "\n";
   };
   for (size_t i = 0; i < out.result.placed.size(); ++i) {
     const PlacedDetection& p = out.result.placed[i];
@@ -142,7 +156,8 @@ std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, cons
     const PipelineOutput out =
         pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action, pose, mount, 0, 0, nullptr);
     *pipeline_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    writeDetectionRows(detections_csv, view, out, targets, frame.occluded_cells, grid.cell_size_m);
+    writeDetectionRows(detections_csv, view, out, targets, frame.occluded_cells, grid.cell_size_m, frame.depth_m,
+                       pipeline.params().box_depth);
     const Measurement& m = out.result.measurement;
     for (size_t q = 0; q < m.cells.size(); ++q) {
       const bool target = std::find(targets.begin(), targets.end(), m.cells[q]) != targets.end();
@@ -295,7 +310,7 @@ int main(int argc, char** argv) {
     double pipeline_s = 0.0;
     std::ofstream detections_csv(out_dir + "/detections.csv");
     detections_csv << "view,confidence,x,y,width,height,depth_m,range_cells,height_m,bottom_height_m,verdict,"
-                      "placement,cell,row\n";
+                      "placement,cell,row,depth_share\n";
     std::vector<CalibrationSample> samples = renderedSamples(pipeline, renderer, grid, static_cast<int>(views),
                                                              static_cast<uint64_t>(seed), &pipeline_s, detections_csv);
     if (!detections_csv) throw PerceptionError("cannot write " + out_dir + "/detections.csv");
