@@ -30,6 +30,12 @@ std::string describeBand(const cv::Rect& band, const std::vector<cv::Rect>& tile
          std::to_string(band.height) + " px";
 }
 
+std::string parsePersonCheckOption(const std::string& value, PersonCheckParams* check) {
+  if (value != "on" && value != "off") return "--person-check must be on or off, got '" + value + "'";
+  check->enabled = value == "on";
+  return {};
+}
+
 std::string parseSceneryOption(const std::string& option, const std::string& value, RendererParams* params) {
   char* end = nullptr;
   const double x = std::strtod(value.c_str(), &end);

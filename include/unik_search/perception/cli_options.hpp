@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "unik_search/perception/person_check.hpp"
 #include "unik_search/perception/renderer.hpp"
 #include "unik_search/perception/tiling.hpp"
 
@@ -28,6 +29,8 @@ double renderedGroundRelief(const RendererParams& params);
 // "band rows 353..420, 5 tiles of 320x68 px" (the tools' report of the
 // tiled detection's band), "no band in view" when it is empty.
 std::string describeBand(const cv::Rect& band, const std::vector<cv::Rect>& tiles);
+// --person-check on|off (person_check.hpp). Empty when parsed, else the message.
+std::string parsePersonCheckOption(const std::string& value, PersonCheckParams* check);
 
 // --trees D (trees per hectare), --lighting X (0-1) and --terrain A (the
 // ground's undulation amplitude [m]). `option` is the

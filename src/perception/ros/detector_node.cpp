@@ -30,6 +30,14 @@ void checkInputSize(ParamReader& reader, const std::string& key, int value) {
   }
 }
 
+// Fails naming `key` unless its value is more than `other_key`'s.
+void checkMoreThan(ParamReader& reader, const std::string& key, double value, const std::string& other_key,
+                   double other) {
+  if (!(value > other)) {
+    reader.fail(key, "= " + std::to_string(value) + " must be more than " + other_key + " = " + std::to_string(other));
+  }
+}
+
 std::string resolveModelPath(const std::string& model_dir, const std::string& path) {
   if (path.empty() || path.front() == '/') return path;
   return model_dir + "/" + path;
@@ -113,17 +121,22 @@ DetectorNodeParams loadDetectorNodeParams(ParamReader& reader) {
   reader.getInRange("detector/tiles/overlap", &tiles.overlap_px, 0, 4095);
   reader.getInRange("detector/tiles/scale", &tiles.scale, 1.0, 8.0);
   reader.getInRange("detector/tiles/containment_threshold", &tiles.containment_threshold, 1e-6, 1.0);
-  if (tiles.far_cells <= tiles.near_cells) {
-    reader.fail("detector/tiles/far_cells", "= " + std::to_string(tiles.far_cells) +
-                                                " must be more than detector/tiles/near_cells = " +
-                                                std::to_string(tiles.near_cells));
-  }
+  checkMoreThan(reader, "detector/tiles/far_cells", tiles.far_cells, "detector/tiles/near_cells", tiles.near_cells);
   if (tiles.overlap_px >= tiles.tile_width_px) {
     reader.fail("detector/tiles/overlap", "= " + std::to_string(tiles.overlap_px) +
                                               " must be less than detector/tiles/tile_width = " +
                                               std::to_string(tiles.tile_width_px));
   }
   if (tiles.edge_margin_px > tiles.overlap_px) tiles.edge_margin_px = tiles.overlap_px;
+  unik::perception::PersonCheckParams& check = p.pipeline.person_check;
+  check.enabled = unik::perception::kDetectorNodePersonCheck;
+  reader.get("detector/person_check/enabled", &check.enabled);
+  reader.getInRange("detector/person_check/min_height", &check.min_height_m, 0.0, 100.0);
+  reader.getInRange("detector/person_check/max_height", &check.max_height_m, 0.0, 100.0);
+  reader.getInRange("detector/person_check/min_top_height", &check.min_top_height_m, 0.0, 99.0);
+  reader.getInRange("detector/person_check/max_ground_gap", &check.max_ground_gap_m, 1e-6, 1000.0);
+  checkMoreThan(reader, "detector/person_check/max_height", check.max_height_m, "detector/person_check/min_height",
+                check.min_height_m);
   p.pipeline.measurement.fov = p.sensor.fov;
   p.pipeline.measurement.range_noise = p.sensor.location;
 
@@ -266,9 +279,15 @@ DetectorNode::DetectorNode(ros::NodeHandle& private_nh)
                       " of the band of " + std::to_string(t.near_cells).substr(0, 4) + "-" +
                       std::to_string(t.far_cells).substr(0, 4) + " cells"
                 : "";
-  ROS_INFO("detector for robot %d: %s at %dx%d input%s (%s, confidence >= %.2f) on %dx%d cells of %.3g m; "
+  const unik::perception::PersonCheckParams& c = params_.pipeline.person_check;
+  const std::string check = c.enabled ? ", person check (box top >= " + std::to_string(c.min_top_height_m).substr(0, 4) +
+                                            " m above the ground, height <= " +
+                                            std::to_string(c.max_height_m).substr(0, 4) + " m)"
+                                      : "";
+  ROS_INFO("detector for robot %d: %s at %dx%d input%s%s (%s, confidence >= %.2f) on %dx%d cells of %.3g m; "
            "frames from %s, %s, %s; measurements on %s",
-           params_.robot_id, d.cfg_path.c_str(), d.input_width, d.input_height, tiling.c_str(), classes.c_str(),
+           params_.robot_id, d.cfg_path.c_str(), d.input_width, d.input_height, tiling.c_str(), check.c_str(),
+           classes.c_str(),
            d.confidence_threshold, params_.grid.width, params_.grid.height, params_.grid.cell_size_m,
            image_sub_.getTopic().c_str(), depth_sub_.getTopic().c_str(), info_sub_.getTopic().c_str(),
            measurement_pub_.getTopic().c_str());

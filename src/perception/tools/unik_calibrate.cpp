@@ -41,7 +41,7 @@ const char* const kUsage =
     "usage: unik_calibrate [--out-dir DIR] [--views N] [--seed S] [--input-size N|WxH] [--confidence X]\n"
     "                      [--hfov DEG] [--fov-half-angle DEG] [--fit targets|all] [--ue4-dir DIR]\n"
     "                      [--no-ue4] [--no-plot] [--tiles on|off] [--trees D] [--lighting X]\n"
-    "                      [--terrain A] [--ground-relief M]\n"
+    "                      [--terrain A] [--ground-relief M] [--person-check on|off]\n"
     "Measures detector confidence against distance and fits sigma^2(l) = coefficient * l^exponent\n"
     "(paper eq. 1, l in cells) for the estimator. Writes DIR/detection_noise.yaml (load it into the\n"
     "estimator's namespace: it sets sensor/detection_coefficient and sensor/detection_exponent),\n"
@@ -72,7 +72,10 @@ const char* const kUsage =
     "  --lighting X      lighting varied by the seed, 0 to 1 (default 0)\n"
     "  --terrain A       undulating ground, heights within +-A metres by the seed (default 0: flat)\n"
     "  --ground-relief M the band of the rendered views holds people on ground up to M metres above\n"
-    "                    or below the camera's (default: the --terrain amplitude; the UE4 images: 0)\n";
+    "                    or below the camera's (default: the --terrain amplitude; the UE4 images: 0)\n"
+    "  --person-check on|off  leave out detections whose box at its depth is no standing person's\n"
+    "                    height or does not stand on the ground (default: detector_node's). Every detection of the\n"
+    "                    rendered views, with its metric height and place, goes to DIR/detections.csv\n";
 
 int usageError(const std::string& message) {
   std::cerr << "unik_calibrate: " << message << "\n" << kUsage;
@@ -93,9 +96,49 @@ bool isDirectory(const std::string& path) {
 // Rendered views: a random feasible action of the 16x16 grid with people in
 // three random cells of its field of view; every field-of-view row is a
 // sample (target or empty) with the Measurement's y.
+// One line of DIR/detections.csv per detection: what the person check
+// measured and where the detection landed (a target's cell, an empty cell,
+// or none: outside the field of view, no depth, refused by the check).
+// The share of a box's pixels with a depth return within the box-depth
+// cluster tolerance of `depth_m` (a person's box holds its body and farther
+// background; a trunk before a bush two near surfaces).
+double depthShare(const cv::Mat& depth, const cv::Rect& box, double depth_m, const BoxDepthParams& params) {
+  const cv::Rect r = box & cv::Rect(0, 0, depth.cols, depth.rows);
+  const double tolerance = std::max(params.cluster_tolerance_m, params.cluster_tolerance_relative * depth_m);
+  int near = 0;
+  for (int v = r.y; v < r.y + r.height; ++v) {
+    for (int u = r.x; u < r.x + r.width; ++u) near += std::abs(depth.at<float>(v, u) - depth_m) <= tolerance;
+  }
+  return r.area() > 0 ? static_cast<double>(near) / r.area() : 0.0;
+}
+
+void writeDetectionRows(std::ostream& csv, int view, const PipelineOutput& out, const std::vector<int>& targets,
+                        const std::vector<int>& hidden, double cell_size_m, const cv::Mat& depth,
+                        const BoxDepthParams& box_depth) {
+  auto row = [&](const LocatedDetection& l, const PersonShape& shape, PersonVerdict verdict, int cell,
+                 const char* placement) {
+    const bool target = std::find(targets.begin(), targets.end(), cell) != targets.end();
+    const bool occluded = std::find(hidden.begin(), hidden.end(), cell) != hidden.end();
+    auto opt = [](const std::optional<double>& x) { return x ? std::to_string(*x) : std::string(); };
+    const cv::Rect& b = l.detection.box;
+    csv << view << "," << l.detection.confidence << "," << b.x << "," << b.y << "," << b.width << "," << b.height
+        << "," << opt(l.depth_m) << "," << (l.range_m ? std::to_string(*l.range_m / cell_size_m) : "") << ","
+        << opt(shape.height_m) << "," << opt(shape.bottom_height_m) << "," << toString(verdict) << "," << placement
+        << "," << cell << "," << (cell < 0 ? "none" : target ? (occluded ? "occluded_target" : "target") : "empty")
+        << "," << (l.depth_m ? std::to_string(depthShare(depth, b, *l.depth_m, box_depth)) : "") << "\n";
+  };
+  for (size_t i = 0; i < out.result.placed.size(); ++i) {
+    const PlacedDetection& p = out.result.placed[i];
+    row(p.located, out.shapes[i], PersonVerdict::kPerson, p.placement == Placement::kInView ? p.cell : -1,
+        toString(p.placement));
+  }
+  for (const RefusedDetection& r : out.refused) row(r.located, r.shape, r.verdict, -1, "refused");
+}
+
 std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, const CameraRenderer& renderer,
                                                const GridGeometry& grid, int views, uint64_t seed,
-                                               double* pipeline_seconds, std::string* band) {
+                                               double* pipeline_seconds, std::string* band,
+                                               std::ostream& detections_csv) {
   const ActionSet actions(grid, pipeline.params().measurement.fov);
   Rng rng(seed);
   std::vector<CalibrationSample> samples;
@@ -117,6 +160,8 @@ std::vector<CalibrationSample> renderedSamples(DetectionPipeline& pipeline, cons
         pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action, pose, mount, 0, 0, nullptr);
     *pipeline_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     *band = describeBand(out.band, out.tiles);  // the same in every view: a level camera, one height
+    writeDetectionRows(detections_csv, view, out, targets, frame.occluded_cells, grid.cell_size_m, frame.depth_m,
+                       pipeline.params().box_depth);
     const Measurement& m = out.result.measurement;
     for (size_t q = 0; q < m.cells.size(); ++q) {
       const bool target = std::find(targets.begin(), targets.end(), m.cells[q]) != targets.end();
@@ -190,6 +235,7 @@ int main(int argc, char** argv) {
   bool use_ue4 = true, plot = true, targets_only = true, relief_given = false;
   PipelineParams params;
   params.tiling.enabled = kDetectorNodeTiles;
+  params.person_check.enabled = kDetectorNodePersonCheck;
   RendererParams render_params;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -244,6 +290,8 @@ int main(int argc, char** argv) {
       ue4_dir = value;
     } else if (arg == "--trees" || arg == "--lighting" || arg == "--terrain") {
       if (const std::string e = parseSceneryOption(arg, value, &render_params); !e.empty()) return usageError(e);
+    } else if (arg == "--person-check") {
+      if (const std::string e = parsePersonCheckOption(value, &params.person_check); !e.empty()) return usageError(e);
     } else if (arg == "--tiles") {
       if (const std::string e = parseTilesOption(value, &params.tiling); !e.empty()) return usageError(e);
     } else if (arg == "--ground-relief") {
@@ -275,8 +323,13 @@ int main(int argc, char** argv) {
     const CameraRenderer renderer(render_params, sprites);
     double pipeline_s = 0.0;
     std::string band;
+    std::ofstream detections_csv(out_dir + "/detections.csv");
+    detections_csv << "view,confidence,x,y,width,height,depth_m,range_cells,height_m,bottom_height_m,verdict,"
+                      "placement,cell,row,depth_share\n";
     std::vector<CalibrationSample> samples = renderedSamples(pipeline, renderer, grid, static_cast<int>(views),
-                                                             static_cast<uint64_t>(seed), &pipeline_s, &band);
+                                                             static_cast<uint64_t>(seed), &pipeline_s, &band,
+                                                             detections_csv);
+    if (!detections_csv) throw PerceptionError("cannot write " + out_dir + "/detections.csv");
     const double threshold = params.detector.confidence_threshold;
     auto rows_of = [](const std::vector<CalibrationSample>& all, bool target) {
       std::vector<CalibrationSample> t;
@@ -296,6 +349,7 @@ int main(int argc, char** argv) {
             std::to_string(render_params.hfov_deg).substr(0, 5) + " deg, grid field of view +-" +
             std::to_string(params.measurement.fov.half_angle_deg).substr(0, 4) + " deg" +
             (params.tiling.enabled ? ", full frame plus the horizon band's tiles" : ", full frame only") +
+            (params.person_check.enabled ? ", person check" : "") +
             (render_params.tree_density_per_ha > 0 ? ", " + std::to_string(render_params.tree_density_per_ha).substr(0, 5) + " trees/ha" : "") +
             (render_params.terrain_amplitude_m > 0 ? ", terrain +-" + std::to_string(render_params.terrain_amplitude_m).substr(0, 4) + " m" : "") +
             ") fitted by unik_calibrate",
@@ -349,7 +403,8 @@ int main(int argc, char** argv) {
       std::ostringstream world;
       world << render_params.tree_density_per_ha << " trees/ha";
       if (render_params.terrain_amplitude_m > 0) world << ", terrain +-" << render_params.terrain_amplitude_m << " m";
-      const std::string mode = std::string(params.tiling.enabled ? "tiled" : "full frame") + ", " + world.str();
+      const std::string mode = std::string(params.tiling.enabled ? "tiled" : "full frame") +
+                               (params.person_check.enabled ? ", person check" : "") + ", " + world.str();
       std::ostringstream tiled;
       if (params.tiling.enabled) tiled << " (" << band << ", ground relief " << params.tiling.ground_relief_m << " m)";
       std::ostringstream bands;
