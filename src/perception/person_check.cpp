@@ -57,13 +57,13 @@ const char* toString(PersonVerdict verdict) {
   return "invalid";
 }
 
-PersonVerdict judgePersonShape(const PersonShape& shape, const PersonCheckParams& params) {
+PersonVerdict judgePersonShape(const PersonShape& shape, const PersonCheckParams& params, double ground_relief_m) {
   if (shape.height_m && *shape.height_m < params.min_height_m) return PersonVerdict::kTooShort;
   if (shape.height_m && *shape.height_m > params.max_height_m) return PersonVerdict::kTooTall;
-  if (shape.height_m && *shape.bottom_height_m + *shape.height_m < params.min_top_height_m) {
+  if (shape.height_m && *shape.bottom_height_m + *shape.height_m < params.min_top_height_m - ground_relief_m) {
     return PersonVerdict::kTooLow;
   }
-  if (shape.bottom_height_m && std::abs(*shape.bottom_height_m) > params.max_ground_gap_m) {
+  if (shape.bottom_height_m && std::abs(*shape.bottom_height_m) > params.max_ground_gap_m + ground_relief_m) {
     return PersonVerdict::kOffGround;
   }
   return PersonVerdict::kPerson;

@@ -61,7 +61,7 @@ PipelineOutput DetectionPipeline::process(const cv::Mat& bgr, const cv::Mat& dep
   for (LocatedDetection& l :
        locateDetections(out.detections, depth_m, intrinsics, params_.depth_kind, params_.box_depth)) {
     const PersonShape shape = measurePersonShape(l, intrinsics, params_.depth_kind, mount);
-    const PersonVerdict verdict = judgePersonShape(shape, params_.person_check);
+    const PersonVerdict verdict = judgePersonShape(shape, params_.person_check, params_.tiling.ground_relief_m);
     if (params_.person_check.enabled && verdict != PersonVerdict::kPerson) {
       out.refused.push_back({std::move(l), shape, verdict});
     } else {

@@ -119,6 +119,25 @@ TEST(PersonCheck, LimitsAreInclusiveAndTheGroundGapIsTwoSided) {
   EXPECT_EQ(judgePersonShape(PersonShape{}, p), PersonVerdict::kPerson);
 }
 
+TEST(PersonCheck, GroundReliefLowersTheTopLimitAndWidensTheGroundGap) {
+  // On ground up to 0.5 m below the camera's plane a person whose torso box
+  // tops out 0.6 m above that plane is kept; on the flat it is too low.
+  PersonCheckParams p;  // top at least 0.8 m up, bottom within 1.5 m of the ground
+  PersonShape torso;
+  torso.forward_m = 45.0;
+  torso.height_m = 0.9;
+  torso.bottom_height_m = -0.3;
+  EXPECT_EQ(judgePersonShape(torso, p), PersonVerdict::kTooLow);
+  EXPECT_EQ(judgePersonShape(torso, p, 0.5), PersonVerdict::kPerson);
+  EXPECT_EQ(judgePersonShape(torso, p, 0.2), PersonVerdict::kPerson);  // 0.6 >= 0.8 - 0.2 exactly
+  EXPECT_EQ(judgePersonShape(torso, p, 0.19), PersonVerdict::kTooLow);
+  PersonShape raised = torso;
+  raised.height_m = 1.7;
+  raised.bottom_height_m = 1.8;  // 1.8 m up: off the flat ground, on ground 0.5 m higher within the gap
+  EXPECT_EQ(judgePersonShape(raised, p), PersonVerdict::kOffGround);
+  EXPECT_EQ(judgePersonShape(raised, p, 0.5), PersonVerdict::kPerson);
+}
+
 TEST(PersonCheck, PersonOnACrownFloats) {
   // A person-sized box (1.75 m at 50 m) whose bottom is 3 m above the ground.
   const CameraMount mount{1.8, 0.0};

@@ -32,7 +32,8 @@ struct PersonCheckParams {
   // standing person's head or shoulders are 1.2-1.9 m high (measured box
   // tops: 1.0-1.6 m for 90 % of the people), rocks and bushes 0.4-1.2 m.
   // A person hidden below the waist keeps its top. On undulating ground a
-  // person stands up to twice the amplitude below the camera's plane.
+  // person stands below the camera's plane: judgePersonShape lowers this by
+  // the ground relief.
   double min_top_height_m = 0.8;
   // [m] the box's bottom more than this above or below the camera's flat
   // ground at the object's distance is not standing on it (a torso box ends
@@ -65,7 +66,10 @@ enum class PersonVerdict {
 };
 const char* toString(PersonVerdict verdict);
 
-// The verdict of `shape` by the limits (whether or not params.enabled).
-PersonVerdict judgePersonShape(const PersonShape& shape, const PersonCheckParams& params);
+// The verdict of `shape` by the limits (whether or not params.enabled). The
+// person's ground may lie up to `ground_relief_m` [m] above or below the
+// camera's plane (TilingParams::ground_relief_m, the terrain's relief): the
+// top limit drops and the ground gap widens by as much.
+PersonVerdict judgePersonShape(const PersonShape& shape, const PersonCheckParams& params, double ground_relief_m = 0.0);
 
 }  // namespace unik::perception
