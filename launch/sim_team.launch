@@ -15,9 +15,10 @@
   <arg name="detector_input" default="1280x736"
        doc="sensor:=camera: YOLO input WxH (960x544 or 1280x736, the calibrated sizes); the filters
             assume config/perception/detection_noise_camera_WxH_44deg.yaml"/>
-  <arg name="detector_tiles" default="false"
+  <arg name="detector_tiles" default="true"
        doc="sensor:=camera: far sight, the detectors also run on enlarged tiles of the horizon band; the
-            filters then assume config/perception/detection_noise_camera_WxH_44deg_tiled.yaml"/>
+            filters then assume config/perception/detection_noise_camera_WxH_44deg_tiled.yaml (false: the
+            full frame alone and the _44deg file; measured over 8 seeds in docs/perception/far_sight.md)"/>
   <arg name="trees" default="0"
        doc="sensor:=camera: trees per hectare in the rendered world (and bushes, rocks, posts), by the seed"/>
   <arg name="terrain" default="0"

@@ -234,7 +234,8 @@ TEST_F(Demo, SimBaseTeamRecoversAroundBlockedCells) {
 
 // The camera world with each robot's detector_node in the loop (needs the
 // YOLO files of scripts/setup and opencv-doc's vtest.avi). Budget and seed
-// from runs: seed 4 recovers all 3 targets after 7 measurements (12 s).
+// from runs: with far sight (the camera demo's default) seed 4 recovers all 3
+// targets after 4 measurements (16 s), with --tiles off after 10.
 TEST_F(Demo, CameraTeamRecoversWithTheDetectorInTheLoop) {
   UNIK_REQUIRE_MODEL();
   UNIK_REQUIRE_VIDEO();
@@ -246,7 +247,7 @@ TEST_F(Demo, CameraTeamRecoversWithTheDetectorInTheLoop) {
   const int rc = waitDemo(pid, 300.0);
   const std::string output = readFile(log);
   EXPECT_EQ(rc, 0) << output;
-  EXPECT_NE(output.find("sensor camera (YOLO input 1280x736)"), std::string::npos) << output;
+  EXPECT_NE(output.find("sensor camera (YOLO input 1280x736), far sight on"), std::string::npos) << output;
   EXPECT_NE(output.find("targets recovered 3/3"), std::string::npos) << output;
   EXPECT_TRUE(rosProcessesOn(port).empty()) << rosProcessesOn(port).front();
   EXPECT_NE(readFile(out_ / "summary.json").find("\"recovered\": true"), std::string::npos);
