@@ -23,6 +23,14 @@ std::string parseGroundReliefOption(const std::string& value, TilingParams* tili
 
 double renderedGroundRelief(const RendererParams& params) { return params.terrain_amplitude_m; }
 
+std::string settleRenderedGroundRelief(bool given, const RendererParams& params, TilingParams* tiling) {
+  if (!given) tiling->ground_relief_m = renderedGroundRelief(params);
+  if (std::string e = tiling->validate(CameraMount{params.camera_height_m, 0.0}); !e.empty()) {
+    return "--ground-relief: " + e;
+  }
+  return {};
+}
+
 std::string describeBand(const cv::Rect& band, const std::vector<cv::Rect>& tiles) {
   if (band.empty()) return "no band in view";
   return "band rows " + std::to_string(band.y) + ".." + std::to_string(band.y + band.height - 1) + ", " +

@@ -253,6 +253,18 @@ TEST(Tiling, CommandLineGroundReliefIsCheckedAndDefaultsToTheTerrain) {
   EXPECT_EQ(renderedGroundRelief(world), 0.0);
   world.terrain_amplitude_m = 0.5;
   EXPECT_EQ(renderedGroundRelief(world), 0.5);
+  // What the tools do with it: the terrain's amplitude unless given, then
+  // checked against the rendered camera's height (1.8 m by default).
+  TilingParams defaulted, given;
+  EXPECT_EQ(settleRenderedGroundRelief(false, world, &defaulted), "");
+  EXPECT_EQ(defaulted.ground_relief_m, 0.5);
+  given.ground_relief_m = 1.0;
+  EXPECT_EQ(settleRenderedGroundRelief(true, world, &given), "");
+  EXPECT_EQ(given.ground_relief_m, 1.0);
+  given.ground_relief_m = 1.8;
+  const std::string e = settleRenderedGroundRelief(true, world, &given);
+  EXPECT_EQ(e.rfind("--ground-relief: ", 0), 0u) << e;
+  EXPECT_NE(e.find("camera height"), std::string::npos) << e;
 }
 
 }  // namespace

@@ -26,6 +26,12 @@ std::string parseGroundReliefOption(const std::string& value, TilingParams* tili
 // of the camera's nearly everywhere (docs/perception/far_sight.md).
 double renderedGroundRelief(const RendererParams& params);
 
+// The tools' band relief for a rendered world: renderedGroundRelief unless
+// --ground-relief gave one (`given`), then checked against the rendered
+// camera's height (TilingParams::validate(mount)). Empty when valid, else
+// the message naming --ground-relief.
+std::string settleRenderedGroundRelief(bool given, const RendererParams& params, TilingParams* tiling);
+
 // "band rows 353..420, 5 tiles of 320x68 px" (the tools' report of the
 // tiled detection's band), "no band in view" when it is empty.
 std::string describeBand(const cv::Rect& band, const std::vector<cv::Rect>& tiles);

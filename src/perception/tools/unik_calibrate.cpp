@@ -302,9 +302,8 @@ int main(int argc, char** argv) {
     }
   }
   if (const std::string e = params.validate(); !e.empty()) return usageError(e);
-  if (!relief_given) params.tiling.ground_relief_m = renderedGroundRelief(render_params);
-  if (const std::string e = params.tiling.validate(CameraMount{render_params.camera_height_m, 0.0}); !e.empty()) {
-    return usageError("--ground-relief: " + e);
+  if (const std::string e = settleRenderedGroundRelief(relief_given, render_params, &params.tiling); !e.empty()) {
+    return usageError(e);
   }
   // The UE4 field's relief is not the rendered world's: flat unless given.
   TilingParams ue4_tiling = params.tiling;

@@ -123,9 +123,9 @@ int main(int argc, char** argv) {
     }
   }
   if (const std::string e = grid.validate(); !e.empty()) return usageError(e);
-  if (!relief_given) params.tiling.ground_relief_m = renderedGroundRelief(render_params);
-  const CameraMount mount{render_params.camera_height_m, 0.0};
-  if (const std::string e = params.tiling.validate(mount); !e.empty()) return usageError("--ground-relief: " + e);
+  if (const std::string e = settleRenderedGroundRelief(relief_given, render_params, &params.tiling); !e.empty()) {
+    return usageError(e);
+  }
   if (out_path.empty()) return usageError("--out is required");
   if (!grid.containsIndex(cell)) return usageError("--cell must be a cell of the grid (0.." + std::to_string(grid.cellCount() - 1) + ")");
   Heading heading = Heading::kNorth;
@@ -156,6 +156,7 @@ int main(int argc, char** argv) {
     }
     if (detect) {
       DetectionPipeline pipeline(params);
+      const CameraMount mount{render_params.camera_height_m, 0.0};
       const PipelineOutput out = pipeline.process(frame.bgr, frame.depth_m, frame.intrinsics, grid, action,
                                                   pose, mount, 0, 0, nullptr);
       if (params.tiling.enabled) {
