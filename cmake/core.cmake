@@ -19,8 +19,10 @@ set(UNIK_CORE_SOURCES
   src/core/operator_observation.cpp
   src/core/planner.cpp
   src/core/rng.cpp
+  src/core/robot_planner.cpp
   src/core/sensor.cpp
   src/core/sensor_file.cpp
+  src/core/search_method.cpp
   src/core/team_sim.cpp
   src/core/team_view.cpp
   src/core/unik.cpp

@@ -13,7 +13,6 @@ add_library(unik_ros
   src/ros/node_util.cpp
   src/ros/params.cpp
   src/ros/planner_node.cpp
-  src/ros/robot_planner.cpp
   src/ros/sim_base.cpp
   src/ros/sim_base_node.cpp
   src/ros/sim_world.cpp

@@ -24,7 +24,7 @@ inference:
     field_radial_cells: 1.0          # [cells] location field along the line of sight, +-r_u
     field_angular_deg: 15.0          # [deg] location field across it, +-theta_u
     swap_weighting: radial_gaussian  # radial_gaussian | uniform (Table I swap probabilities)
-    keep_square_root: false          # keep P = A A^T (cheaper samples on large grids)
+    # keep_square_root: unset, true from 2048 cells as in unik_sim (keep P = A A^T: cheaper samples on large grids)
   lu:
     constant_variance: 0.005         # LU's detection variance on every row
   nats:

@@ -6,72 +6,6 @@
 
 namespace unik {
 
-const std::vector<InferenceMethod>& allInferenceMethods() {
-  static const std::vector<InferenceMethod> methods = {InferenceMethod::kUnik, InferenceMethod::kNats,
-                                                       InferenceMethod::kLu, InferenceMethod::kOccupancy};
-  return methods;
-}
-
-const char* toString(Policy policy) { return policy == Policy::kRandom ? "random" : "ts"; }
-
-const char* toString(InferenceMethod method) {
-  switch (method) {
-    case InferenceMethod::kUnik: return "unik";
-    case InferenceMethod::kNats: return "nats";
-    case InferenceMethod::kLu: return "lu";
-    case InferenceMethod::kOccupancy: return "occupancy";
-  }
-  return "invalid";
-}
-
-bool parsePolicy(const std::string& text, Policy* out) {
-  if (text == "random") {
-    *out = Policy::kRandom;
-  } else if (text == "ts") {
-    *out = Policy::kThompson;
-  } else {
-    return false;
-  }
-  return true;
-}
-
-bool parseInferenceMethod(const std::string& text, InferenceMethod* out) {
-  if (text == "unik") {
-    *out = InferenceMethod::kUnik;
-  } else if (text == "nats") {
-    *out = InferenceMethod::kNats;
-  } else if (text == "lu") {
-    *out = InferenceMethod::kLu;
-  } else if (text == "occupancy") {
-    *out = InferenceMethod::kOccupancy;
-  } else {
-    return false;
-  }
-  return true;
-}
-
-std::string MethodParams::validate() const {
-  for (const std::string& e : {unik.validate(), nats.validate(), ts_unik.validate(),
-                               nats_ts.planning.validate(), occupancy.validate(), occupancy_ts.validate(),
-                               fov.validate()}) {
-    if (!e.empty()) return e;
-  }
-  return {};
-}
-
-MethodParams methodParamsForSensor(const SensorModel& agent_sensor, MethodParams base) {
-  base.fov = agent_sensor.fov;
-  base.unik.detection = agent_sensor.target_detection;
-  base.unik.field_radial_cells = agent_sensor.location.radial_sigma_cells;
-  base.unik.swap_radial_sigma_cells = agent_sensor.location.radial_sigma_cells;
-  base.nats.detection = agent_sensor.target_detection;
-  base.occupancy.target_detection = agent_sensor.target_detection;
-  base.occupancy.empty_detection = agent_sensor.empty_detection;
-  base.occupancy.location = agent_sensor.location;
-  base.occupancy.report_threshold = agent_sensor.report_threshold;
-  return base;
-}
-
 std::string TeamParams::validate() const {
   if (agents < 1 || agents > 1024) return "agents must be in [1, 1024]";
   if (!(comm_loss >= 0.0 && comm_loss <= 1.0)) return "comm loss must be in [0, 1]";
@@ -88,17 +22,6 @@ int TrialTrace::firstRecovery() const {
     if (recovered[t]) return static_cast<int>(t + 1);
   }
   return -1;
-}
-
-std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeometry& grid,
-                                         const MethodParams& params) {
-  switch (method) {
-    case InferenceMethod::kUnik: return std::make_unique<UnikFilter>(grid, params.unik, "unik");
-    case InferenceMethod::kLu: return std::make_unique<UnikFilter>(grid, luParams(params.unik), "lu");
-    case InferenceMethod::kNats: return std::make_unique<NatsEstimator>(grid, params.nats);
-    case InferenceMethod::kOccupancy: return std::make_unique<OccupancyFilter>(grid, params.occupancy);
-  }
-  throw std::invalid_argument("unknown inference method");
 }
 
 std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorModel& sensor_model,
@@ -167,17 +90,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
   const ActionSet actions(world.grid, params.fov);
   const SimulatedSensor sensor(world, sensor_model);
   // Only the method's own planner: TS-UnIK's band alone is O(M Q^2).
-  std::unique_ptr<const TsUnikPlanner> ts_unik;
-  std::unique_ptr<const NatsTsPlanner> nats_ts;
-  std::unique_ptr<const OccupancyThompsonPlanner> occupancy_ts;
-  switch (method) {
-    case InferenceMethod::kUnik:
-    case InferenceMethod::kLu: ts_unik = std::make_unique<TsUnikPlanner>(actions, params.ts_unik); break;
-    case InferenceMethod::kNats: nats_ts = std::make_unique<NatsTsPlanner>(actions, params.nats_ts); break;
-    case InferenceMethod::kOccupancy:
-      occupancy_ts = std::make_unique<OccupancyThompsonPlanner>(actions, params.occupancy, params.occupancy_ts);
-      break;
-  }
+  const std::unique_ptr<Planner> planner = makePlanner(method, Policy::kThompson, actions, params);
   Rng sensor_rng(deriveSeed(seed, 1));
   Rng comm_rng(deriveSeed(seed, 2));
 
@@ -189,16 +102,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
 
   std::vector<Agent> agents(team.agents);
   auto decide = [&](Agent& agent) {
-    if (nats_ts) {
-      agent.pending = nats_ts->decide(static_cast<const NatsEstimator&>(*agent.estimator), agent.cell,
-                                      agent.rng).action;
-    } else if (occupancy_ts) {
-      agent.pending = occupancy_ts->decide(static_cast<const OccupancyFilter&>(*agent.estimator), agent.cell,
-                                           agent.rng).action;
-    } else {
-      agent.pending = ts_unik->decide(static_cast<const UnikFilter&>(*agent.estimator), agent.cell,
-                                      agent.rng).action;
-    }
+    agent.pending = planner->decide(*agent.estimator, agent.cell, agent.rng).action;
   };
   auto duration = [&](Agent& agent) {
     return team.duration_min + (team.duration_max - team.duration_min) * agent.rng.uniform();
@@ -206,12 +110,10 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
 
   std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue;
   uint64_t order = 0;
-  // Large grids: each filter keeps the band of P^2 that TS-UnIK reads.
-  const bool keep_band = ts_unik && world.grid.cellCount() >= kSquaredBandMinCells;
   for (int j = 0; j < team.agents; ++j) {
     Agent& agent = agents[j];
     agent.estimator = makeEstimator(method, world.grid, params);
-    if (keep_band) static_cast<UnikFilter&>(*agent.estimator).maintainSquaredBand(ts_unik->band());
+    planner->attach(*agent.estimator);  // large grids: the band of P^2 that TS-UnIK reads
     agent.rng = Rng(deriveSeed(seed, 3, static_cast<uint64_t>(j)));
     agent.cell = static_cast<int>(agent.rng.uniformInt(world.grid.cellCount()));
     decide(agent);

@@ -17,7 +17,7 @@
 #include <unik_lcm/estimator_config_t.hpp>
 #include <unik_lcm/measurement_t.hpp>
 
-#include "unik_search/core/team_sim.hpp"
+#include "unik_search/core/search_method.hpp"
 #include "unik_search/lcm/auth.hpp"
 #include "unik_search/lcm/packet.hpp"
 #include "unik_search/lcm/team_link.hpp"

@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "unik_search/core/estimator.hpp"
+#include "unik_search/core/robot_planner.hpp"
 #include "unik_search/ros/belief_tracker.hpp"
-#include "unik_search/ros/robot_planner.hpp"
 #include "unik_search/ros/sim_world.hpp"
 
 namespace unik_ros {
@@ -22,12 +22,13 @@ LockstepTeamResult runLockstepTeam(const LockstepTeamConfig& config) {
   // A planner's replica equals its estimator's belief, so one tracker per
   // robot stands for both; the observer is the team's belief.
   std::vector<std::unique_ptr<BeliefTracker>> beliefs;
-  std::vector<std::unique_ptr<RobotPlanner>> planners;
+  std::vector<std::unique_ptr<unik::RobotPlanner>> planners;
   for (int j = 0; j < config.agents; ++j) {
     beliefs.push_back(std::make_unique<BeliefTracker>(j, config.agents, config.grid, config.sensor.fov,
                                                       config.inference));
-    planners.push_back(std::make_unique<RobotPlanner>(j, config.seed, config.grid, config.sensor.fov,
-                                                      config.inference, config.policy));
+    planners.push_back(std::make_unique<unik::RobotPlanner>(j, config.seed, config.grid, config.sensor.fov,
+                                                            config.inference, config.policy));
+    beliefs.back()->attachPlanner(*planners.back());
   }
   BeliefTracker observer(-1, config.agents, config.grid, config.sensor.fov, config.inference);
 

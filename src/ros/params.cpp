@@ -270,12 +270,15 @@ unik::SensorModel readSensor(ParamReader& reader) {
   return sensor;
 }
 
-InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sensor) {
+InferenceParams readInference(ParamReader& reader, const unik::GridGeometry& grid, const unik::SensorModel& sensor) {
   InferenceParams out;
   std::string method = unik::toString(out.method);
   reader.get("inference/method", &method);
-  reader.checkOneOf("inference/method", method, {"unik", "lu", "nats", "occupancy"});
-  unik::parseInferenceMethod(method, &out.method);
+  if (!unik::parseInferenceMethod(method, &out.method)) {
+    std::vector<std::string> names;
+    for (unik::InferenceMethod m : unik::allInferenceMethods()) names.push_back(unik::toString(m));
+    reader.checkOneOf("inference/method", method, names);
+  }
 
   // The filters model the robot's sensor (the location field keeps its own parameter).
   const double field_radial_cells = out.params.unik.field_radial_cells;
@@ -289,6 +292,7 @@ InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sens
   reader.get("inference/unik/field_angular_deg", &unik.field_angular_deg);
   std::string swap = unik::toString(unik.swap_weighting);
   reader.get("inference/unik/swap_weighting", &swap);
+  unik.keep_square_root = unik::keepSquareRootByDefault(grid);
   reader.get("inference/unik/keep_square_root", &unik.keep_square_root);
   reader.get("inference/lu/constant_variance", &unik.constant_variance);
   reader.checkPositive("inference/unik/prior_variance", unik.prior_variance);
@@ -346,7 +350,7 @@ EstimatorParams loadEstimatorParams(ParamReader& reader) {
   readRobotInTeam(reader, &p.robot_id, &p.team_size, -1, true);
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);
-  p.inference = readInference(reader, p.sensor);
+  p.inference = readInference(reader, p.grid, p.sensor);
   reader.get("estimator/frame_id", &p.frame_id);
   reader.get("estimator/warn_period", &p.warn_period_s);
   reader.get("estimator/no_publisher_warning", &p.no_publisher_warning_s);
@@ -392,20 +396,17 @@ PlannerParams loadPlannerParams(ParamReader& reader) {
   reader.getInRange("seed", &p.seed, 0, std::numeric_limits<int>::max());
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);
-  p.inference = readInference(reader, p.sensor);
+  p.inference = readInference(reader, p.grid, p.sensor);
   std::string algorithm = "ts";
   reader.get("planner/algorithm", &algorithm);
   reader.checkOneOf("planner/algorithm", algorithm, {"ts", "random"});
   unik::parsePolicy(algorithm, &p.policy);
-  unik::PlanningParams planning;
+  unik::PlanningParams& planning = p.inference.params.planning;
   planning.travel_penalty = 0.01;
   reader.get("planner/travel_penalty", &planning.travel_penalty);
   reader.get("planner/max_travel_cells", &planning.max_travel_cells);
   reader.checkAtLeast("planner/travel_penalty", planning.travel_penalty, 0.0);
   reader.checkAtLeast("planner/max_travel_cells", planning.max_travel_cells, 0.0);
-  p.inference.params.ts_unik.planning = planning;
-  p.inference.params.nats_ts.planning = planning;
-  p.inference.params.occupancy_ts.planning = planning;
   std::string lookahead = unik::toString(p.inference.params.ts_unik.lookahead);
   reader.get("planner/lookahead", &lookahead);
   if (!unik::parseLookaheadNoise(lookahead, &p.inference.params.ts_unik.lookahead)) {

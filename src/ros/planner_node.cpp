@@ -57,12 +57,13 @@ PlannerNode::PlannerNode(ros::NodeHandle& private_nh)
                                            [this](const ros::WallTimerEvent&) { diagnostics_.update(); });
   ROS_INFO("planner for robot %d: %s over %s, travel penalty %.3g, %zu feasible actions",
            params_.robot_id, planner_.algorithm(), unik::toString(params_.inference.method),
-           params_.inference.params.ts_unik.planning.travel_penalty, planner_.actions().feasibleIds().size());
+           params_.inference.params.planning.travel_penalty, planner_.actions().feasibleIds().size());
 }
 
 void PlannerNode::resetReplica(uint64_t epoch) {
   replica_ = std::make_unique<BeliefTracker>(params_.robot_id, params_.team_size, params_.grid,
                                              params_.sensor.fov, params_.inference);
+  replica_->attachPlanner(planner_);
   epoch_ = epoch;
   next_index_ = 0;
 }

@@ -374,17 +374,13 @@ ExperimentSetting baseSetting(const Options& o) {
   s.team.comm_delay = o.comm_delay;
   s.team.max_measurements = o.max_measurements;
   s.team.stop_at_recovery = o.stop_at_recovery;
-  s.method_params.ts_unik.planning.travel_penalty = o.travel_penalty;
-  s.method_params.occupancy_ts.planning.travel_penalty = o.travel_penalty;
+  s.method_params.planning.travel_penalty = o.travel_penalty;
   s.method_params.occupancy.prior_probability = o.occupancy_prior;
   s.method_params.occupancy.support_rule = o.support_rule;
-  s.method_params.nats_ts.planning.travel_penalty = o.travel_penalty;
   s.method_params.ts_unik.lookahead = o.lookahead;
   s.method_params.unik.swap_weighting = o.swap_weighting;
   s.method_params.unik.model_location = o.location_model;
-  // Large grids: keep P = A A^T so each Thompson sample costs O(M^2), not an
-  // O(M^3) factorization (it doubles the memory per agent).
-  s.method_params.unik.keep_square_root = o.grid.cellCount() >= 2048;
+  s.method_params.unik.keep_square_root = keepSquareRootByDefault(o.grid);
   return s;
 }
 

@@ -205,7 +205,7 @@ unik_ros::LockstepTeamConfig smallTeam(uint64_t seed) {
   c.targets = 2;
   c.seed = seed;
   c.max_measurements = 400;
-  c.inference.params.ts_unik.planning.travel_penalty = 0.01;
+  c.inference.params.planning.travel_penalty = 0.01;
   return c;
 }
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "unik_search/core/measurement.hpp"
-#include "unik_search/core/team_sim.hpp"
+#include "unik_search/core/search_method.hpp"
 
 namespace unik_lcm {
 class measurement_t;

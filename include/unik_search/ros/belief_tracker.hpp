@@ -8,6 +8,7 @@
 
 #include "unik_search/core/action.hpp"
 #include "unik_search/core/estimator.hpp"
+#include "unik_search/core/robot_planner.hpp"
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/measurement_ledger.hpp"
 #include "unik_search/ros/params.hpp"
@@ -23,6 +24,10 @@ class BeliefTracker {
 
   // Validates and de-duplicates; integrates exactly when accepted.
   Admission offer(const unik::Measurement& m, uint64_t boot_epoch);
+
+  // Readies the belief for `planner`'s decisions (RobotPlanner::attach);
+  // before the first offer.
+  void attachPlanner(const unik::RobotPlanner& planner) { planner.attach(*estimator_); }
 
   BeliefState state() const;
   const unik::Estimator& estimator() const { return *estimator_; }

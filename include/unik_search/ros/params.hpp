@@ -11,7 +11,7 @@
 
 #include "unik_search/core/grid.hpp"
 #include "unik_search/core/sensor.hpp"
-#include "unik_search/core/team_sim.hpp"
+#include "unik_search/core/search_method.hpp"
 #include "unik_search/ros/topics.hpp"
 
 namespace unik_ros {
@@ -84,12 +84,9 @@ unik::SensorModel readSensor(ParamReader& reader);
 
 // What estimators and planner replicas run: inference/method and its
 // parameters. The filters model the noise as `sensor` describes it.
-struct InferenceParams {
-  // The robots' default (config/robot/default.yaml): fewest measurements under the camera.
-  unik::InferenceMethod method = unik::InferenceMethod::kOccupancy;
-  unik::MethodParams params;
-};
-InferenceParams readInference(ParamReader& reader, const unik::SensorModel& sensor);
+using unik::InferenceParams;
+// keep_square_root defaults to keepSquareRootByDefault(grid), as in unik_sim.
+InferenceParams readInference(ParamReader& reader, const unik::GridGeometry& grid, const unik::SensorModel& sensor);
 
 struct EstimatorParams {
   int robot_id = -1;  // -1: an observer that only listens to the team

@@ -23,7 +23,7 @@
 #include "unik_search/ros/belief_tracker.hpp"
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/params.hpp"
-#include "unik_search/ros/robot_planner.hpp"
+#include "unik_search/core/robot_planner.hpp"
 
 namespace unik_ros {
 
@@ -51,7 +51,7 @@ class PlannerNode {
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
   PlannerParams params_;
-  RobotPlanner planner_;
+  unik::RobotPlanner planner_;
   std::unique_ptr<BeliefTracker> replica_;
   bool have_epoch_ = false;
   uint64_t epoch_ = 0;

@@ -27,7 +27,7 @@
 #include <unik_lcm/request_t.hpp>
 
 #include "unik_search/core/sensor.hpp"
-#include "unik_search/core/team_sim.hpp"
+#include "unik_search/core/search_method.hpp"
 #include "unik_search/core/world.hpp"
 #include "unik_search/lcm/durable_log.hpp"
 #include "unik_search/lcm/lcm_transport.hpp"

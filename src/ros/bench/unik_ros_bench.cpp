@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 #include <ros/serialization.h>
 
+#include "unik_search/core/robot_planner.hpp"
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/ros/belief_tracker.hpp"
 #include "unik_search/ros/conversions.hpp"
@@ -22,8 +23,7 @@ unik_ros::LockstepTeamConfig demoConfig(int agents, int side, int targets, int s
   c.seed = static_cast<uint64_t>(seed);
   c.max_measurements = 800;
   // config/robot/default.yaml
-  c.inference.params.ts_unik.planning.travel_penalty = 0.01;
-  c.inference.params.nats_ts.planning.travel_penalty = 0.01;
+  c.inference.params.planning.travel_penalty = 0.01;
   return c;
 }
 
@@ -53,6 +53,38 @@ void roundTrip(const Message& msg, Message* out) {
   ros::serialization::IStream istream(buffer.data(), size);
   ros::serialization::deserialize(istream, *out);
 }
+
+// planner_node's decision: its replica (BeliefTracker) and RobotPlanner,
+// TS-UnIK over UnIK on SIDE x SIDE after 20 measurements. Args: side, path:
+// 0 the ROS path before the method registry (no P^2 band, no square root,
+// as planner_node ran until 2026-12-22), 1 today's (RobotPlanner::attach:
+// the band from 2048 cells, keep_square_root from 2048 cells, as unik_sim).
+void BM_PlannerNodeDecision(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  const bool registry_path = state.range(1) != 0;
+  const unik::GridGeometry grid{side, side, 15.0};
+  unik_ros::InferenceParams inference;
+  inference.method = unik::InferenceMethod::kUnik;
+  inference.params = unik::methodParamsForSensor(unik::SensorModel{});
+  inference.params.planning.travel_penalty = 0.01;
+  inference.params.unik.keep_square_root = registry_path && unik::keepSquareRootByDefault(grid);
+  unik_ros::BeliefTracker replica(0, 1, grid, inference.params.fov, inference);
+  unik::RobotPlanner planner(0, 7, grid, inference.params.fov, inference, unik::Policy::kThompson);
+  if (registry_path) replica.attachPlanner(planner);
+  unik::Rng rng(3);
+  const unik::World world = unik::World::random(grid, 5, rng);
+  const unik::SimulatedSensor sensor(world, unik::SensorModel{});
+  for (uint64_t t = 0; t < 20; ++t) {
+    replica.offer(sensor.sense(unik::randomAction(planner.actions(), rng), 0, t, rng), 0);
+  }
+  int cell = 0;
+  for (auto _ : state) {
+    cell = planner.decide(replica.estimator(), cell).cell;
+    benchmark::DoNotOptimize(cell);
+  }
+}
+BENCHMARK(BM_PlannerNodeDecision)->Args({64, 0})->Args({64, 1})->Args({16, 0})->Args({16, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // A 16x16 belief: core -> message -> bytes -> message -> core.
 void BM_BeliefMessage(benchmark::State& state) {

@@ -1,0 +1,225 @@
+#include "unik_search/core/search_method.hpp"
+
+#include <stdexcept>
+
+namespace unik {
+
+namespace {
+
+struct MethodEntry {
+  InferenceMethod method;
+  const char* name;
+};
+// The registry, in the order figures list the methods.
+constexpr MethodEntry kMethods[] = {
+    {InferenceMethod::kUnik, "unik"},
+    {InferenceMethod::kNats, "nats"},
+    {InferenceMethod::kLu, "lu"},
+    {InferenceMethod::kOccupancy, "occupancy"},
+};
+
+}  // namespace
+
+const std::vector<InferenceMethod>& allInferenceMethods() {
+  static const std::vector<InferenceMethod> methods = [] {
+    std::vector<InferenceMethod> all;
+    for (const MethodEntry& entry : kMethods) all.push_back(entry.method);
+    return all;
+  }();
+  return methods;
+}
+
+const char* toString(Policy policy) { return policy == Policy::kRandom ? "random" : "ts"; }
+
+const char* toString(InferenceMethod method) {
+  for (const MethodEntry& entry : kMethods) {
+    if (entry.method == method) return entry.name;
+  }
+  return "invalid";
+}
+
+bool parsePolicy(const std::string& text, Policy* out) {
+  if (text == "random") {
+    *out = Policy::kRandom;
+  } else if (text == "ts") {
+    *out = Policy::kThompson;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool parseInferenceMethod(const std::string& text, InferenceMethod* out) {
+  for (const MethodEntry& entry : kMethods) {
+    if (text == entry.name) {
+      *out = entry.method;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string inferenceMethodNames() {
+  std::string names;
+  for (const MethodEntry& entry : kMethods) {
+    if (!names.empty()) names += ", ";
+    names += entry.name;
+  }
+  return names;
+}
+
+bool keepSquareRootByDefault(const GridGeometry& grid) { return grid.cellCount() >= kSquareRootMinCells; }
+
+std::string MethodParams::validate() const {
+  for (const std::string& e : {unik.validate(), nats.validate(), planning.validate(), ts_unik.validate(),
+                               occupancy.validate(), occupancy_ts.validate(), fov.validate()}) {
+    if (!e.empty()) return e;
+  }
+  return {};
+}
+
+MethodParams methodParamsForSensor(const SensorModel& agent_sensor, MethodParams base) {
+  base.fov = agent_sensor.fov;
+  base.unik.detection = agent_sensor.target_detection;
+  base.unik.field_radial_cells = agent_sensor.location.radial_sigma_cells;
+  base.unik.swap_radial_sigma_cells = agent_sensor.location.radial_sigma_cells;
+  base.nats.detection = agent_sensor.target_detection;
+  base.occupancy.target_detection = agent_sensor.target_detection;
+  base.occupancy.empty_detection = agent_sensor.empty_detection;
+  base.occupancy.location = agent_sensor.location;
+  base.occupancy.report_threshold = agent_sensor.report_threshold;
+  return base;
+}
+
+std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeometry& grid,
+                                         const MethodParams& params) {
+  switch (method) {
+    case InferenceMethod::kUnik: return std::make_unique<UnikFilter>(grid, params.unik, "unik");
+    case InferenceMethod::kLu: return std::make_unique<UnikFilter>(grid, luParams(params.unik), "lu");
+    case InferenceMethod::kNats: return std::make_unique<NatsEstimator>(grid, params.nats);
+    case InferenceMethod::kOccupancy: return std::make_unique<OccupancyFilter>(grid, params.occupancy);
+  }
+  throw std::invalid_argument("unknown inference method");
+}
+
+namespace {
+
+// The one type check between a planner and the belief it is handed.
+template <class Belief>
+const Belief& beliefOf(const Estimator& belief, const char* planner, const char* wanted) {
+  const auto* typed = dynamic_cast<const Belief*>(&belief);
+  if (typed == nullptr) {
+    throw std::invalid_argument(std::string(planner) + " decides over a " + wanted + " belief, not over '" +
+                                belief.name() + "'");
+  }
+  return *typed;
+}
+
+class TsUnikMethodPlanner final : public Planner {
+ public:
+  TsUnikMethodPlanner(const ActionSet& actions, TsUnikParams params) : planner_(actions, params), actions_(actions) {}
+  Decision decide(const Estimator& belief, int current_cell, Rng& rng) const override {
+    return planner_.decide(beliefOf<UnikFilter>(belief, name(), "UnIK or LU"), current_cell, rng);
+  }
+  void setExcludedCells(std::vector<bool> excluded) override { planner_.setExcludedCells(std::move(excluded)); }
+  void attach(Estimator& belief) const override {
+    beliefOf<UnikFilter>(belief, name(), "UnIK or LU");
+    if (actions_.grid().cellCount() >= kSquaredBandMinCells) {
+      static_cast<UnikFilter&>(belief).maintainSquaredBand(planner_.band());
+    }
+  }
+  const char* name() const override { return "TS-UnIK"; }
+  const ActionSet& actions() const override { return actions_; }
+
+ private:
+  TsUnikPlanner planner_;
+  const ActionSet& actions_;
+};
+
+class NatsTsMethodPlanner final : public Planner {
+ public:
+  NatsTsMethodPlanner(const ActionSet& actions, NatsTsParams params) : planner_(actions, params), actions_(actions) {}
+  Decision decide(const Estimator& belief, int current_cell, Rng& rng) const override {
+    return planner_.decide(beliefOf<NatsEstimator>(belief, name(), "NATS"), current_cell, rng);
+  }
+  void setExcludedCells(std::vector<bool> excluded) override { planner_.setExcludedCells(std::move(excluded)); }
+  void attach(Estimator& belief) const override { beliefOf<NatsEstimator>(belief, name(), "NATS"); }
+  const char* name() const override { return "NATS-TS"; }
+  const ActionSet& actions() const override { return actions_; }
+
+ private:
+  NatsTsPlanner planner_;
+  const ActionSet& actions_;
+};
+
+class OccupancyTsMethodPlanner final : public Planner {
+ public:
+  OccupancyTsMethodPlanner(const ActionSet& actions, const OccupancyParams& model, OccupancyTsParams params)
+      : planner_(actions, model, params), actions_(actions) {}
+  Decision decide(const Estimator& belief, int current_cell, Rng& rng) const override {
+    return planner_.decide(beliefOf<OccupancyFilter>(belief, name(), "occupancy"), current_cell, rng);
+  }
+  void setExcludedCells(std::vector<bool> excluded) override { planner_.setExcludedCells(std::move(excluded)); }
+  void attach(Estimator& belief) const override { beliefOf<OccupancyFilter>(belief, name(), "occupancy"); }
+  const char* name() const override { return "TS-occupancy"; }
+  const ActionSet& actions() const override { return actions_; }
+
+ private:
+  OccupancyThompsonPlanner planner_;
+  const ActionSet& actions_;
+};
+
+// Uniformly random feasible actions; any belief will do.
+class RandomPlanner final : public Planner {
+ public:
+  RandomPlanner(const ActionSet& actions, PlanningParams params) : actions_(actions), params_(std::move(params)) {}
+  Decision decide(const Estimator&, int, Rng& rng) const override {
+    Decision decision;
+    decision.action = randomAction(actions_, params_, rng);
+    decision.candidates = static_cast<int>(actions_.feasibleIds().size());
+    return decision;
+  }
+  void setExcludedCells(std::vector<bool> excluded) override { params_.excluded_cells = std::move(excluded); }
+  void attach(Estimator&) const override {}
+  const char* name() const override { return "random"; }
+  const ActionSet& actions() const override { return actions_; }
+
+ private:
+  const ActionSet& actions_;
+  PlanningParams params_;
+};
+
+}  // namespace
+
+std::unique_ptr<Planner> makePlanner(InferenceMethod method, Policy policy, const ActionSet& actions,
+                                     const MethodParams& params) {
+  if (policy == Policy::kRandom) return std::make_unique<RandomPlanner>(actions, params.planning);
+  switch (method) {
+    case InferenceMethod::kUnik:
+    case InferenceMethod::kLu: {
+      TsUnikParams ts = params.ts_unik;
+      ts.planning = params.planning;
+      return std::make_unique<TsUnikMethodPlanner>(actions, ts);
+    }
+    case InferenceMethod::kNats: {
+      NatsTsParams ts = params.nats_ts;
+      ts.planning = params.planning;
+      return std::make_unique<NatsTsMethodPlanner>(actions, ts);
+    }
+    case InferenceMethod::kOccupancy: {
+      OccupancyTsParams ts = params.occupancy_ts;
+      ts.planning = params.planning;
+      return std::make_unique<OccupancyTsMethodPlanner>(actions, params.occupancy, ts);
+    }
+  }
+  throw std::invalid_argument("unknown inference method");
+}
+
+std::unique_ptr<Planner> makePlanner(InferenceMethod method, Policy policy, const ActionSet& actions,
+                                     const MethodParams& params, Estimator& belief) {
+  std::unique_ptr<Planner> planner = makePlanner(method, policy, actions, params);
+  planner->attach(belief);
+  return planner;
+}
+
+}  // namespace unik
