@@ -27,7 +27,10 @@ import unik_netns  # noqa: E402
 
 GRID_CELLS = 16      # 16x16 cells of 15 m: 240 m, the view ground_station.rviz centres
 VIEW_SCALE = 3.1     # [px/m] of ground_station.rviz
-SHOT_AFTER_S = 21    # robot 2 dies at about 8-16 s, is stale 3 s later
+# capture.sh shoots once the board shows robot 2 STALE and the others ok
+# (robot 2 dies at about 8-16 s on an idle machine, is stale 3 s later);
+# this bounds the wait, at about 5x the idle time.
+EVENT_WAIT_S = 100
 # The real-robot path (executive + sim base per robot: mission states idle,
 # driving, sensing), free-running; robot 2 is killed after it integrated 3
 # teammate measurements.
@@ -91,11 +94,15 @@ class GroundStationView(unittest.TestCase):
     def test_rviz_and_status_board_show_the_team(self):
         gs = self.out / "gs"
         capture = (f"{ROOT / 'test' / 'ground_station' / 'capture.sh'} {gs} {self.out / 'team.key'} "
-                   f"{self.out / 'mission'} 3 {GRID_CELLS}x{GRID_CELLS} {SHOT_AFTER_S} {self.out / 'observer.key'}")
+                   f"{self.out / 'mission'} 3 {GRID_CELLS}x{GRID_CELLS} {EVENT_WAIT_S} {self.out / 'observer.key'}")
+        # The field test runs until the capture has exited (--wait-adversary),
+        # at most --settle after its last planned event.
         proc = subprocess.run([str(ROOT / "scripts" / "field_test"), "--robots", "3", "--grid", "16x16",
-                               "--targets", "3", *FIELD_ARGS, "--settle", "5", "--kill-robot", "2",
-                               "--adversary", capture, "--out", str(self.out)],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=85)
+                               "--targets", "3", *FIELD_ARGS, "--settle", str(EVENT_WAIT_S + 30),
+                               "--kill-robot", "2", "--adversary", capture, "--wait-adversary",
+                               "--allow-unconverged", "--out", str(self.out)],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                              timeout=EVENT_WAIT_S + 200)
         field_output = proc.stdout[-3000:]
         launch = (gs / "launch.txt").read_text(errors="replace") if (gs / "launch.txt").exists() else ""
         self.assertTrue((gs / "screenshot.png").exists(),

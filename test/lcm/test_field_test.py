@@ -8,9 +8,11 @@ posterior; lcm-logplayer into a running team member; the harness cleans up
 when killed. FieldTestRos (ROS backend: a master, field_robot.launch and
 lcm_bridge_node per robot) also kills an estimator mid-run and checks the
 respawned one continues with the same belief, and runs the real-robot path
-(--executive: executive + sim base, blocked cells, 10% aborted goals) and an
+(--executive: executive + sim base, blocked cells, aborted goals) and an
 operator's commands (pause/resume, no-go cells, reject) under 30% loss.
-About 150 s (agent) and 240 s + 250 s + 90 s (ros).
+About 160 s (agent) and 330 s (ros) on an idle machine; cmake/tests.cmake
+runs them in groups of about 80 s (test_field_groups.py checks that the
+groups hold every case once).
 
 test_field_test.py [--junit FILE] [unittest args, e.g. FieldTestRos]"""
 import json
@@ -40,8 +42,11 @@ ORDER_TOLERANCE = 1e-12
 # measurements, the same order, the core estimator).
 REPLAY_TOLERANCE = 1e-9
 # Measurements per robot in the --executive case (travel-dominated: about
-# 0.4-0.6 measurements/s per robot, so about 140-200 s).
-EXECUTIVE_BUDGET = 80
+# 0.4-0.6 measurements/s per robot, so about 50-75 s), and the share of goals
+# aborted on the way: with 30 goals a robot sees no abort with probability
+# 0.75^30 = 1.8e-4, so the per-robot abort assertion cannot fail by chance.
+EXECUTIVE_BUDGET = 30
+EXECUTIVE_ABORT_PROBABILITY = 0.25
 
 
 def team_log_events(path):
@@ -89,6 +94,7 @@ class FieldTestBase(unittest.TestCase):
             output, _ = proc.communicate(timeout=30)
             self.fail(f"field_test ran over {timeout} s:\n{output[-3000:]}")
         if expect_rc is None:
+            # 3: the team did not converge within --settle (the event it did not reach is in the output).
             self.assertIn(proc.returncode, (0, 1), output[-3000:])
         else:
             self.assertEqual(proc.returncode, expect_rc, output[-3000:])
@@ -295,17 +301,17 @@ class FieldTestRos(FieldTestBase):
 
     def test_executive_with_blocked_cells_and_aborted_goals(self):
         # The real-robot path per namespace: executive + sim base, free-running,
-        # 3 blocked cells and 10% of goals aborted on the way. Recovery is not
-        # asserted: free-running, it depends on timing. With UnIK seed 1 ended
-        # with the support one cell too large (27, beside the target in blocked
-        # cell 17); with the occupancy filter (the robots' default) seeds 1-3
-        # recovered in measured runs (docs/ros_executive.md). Asserted: the
-        # loop itself, on a budget of 80 measurements each with 240 s to spare:
-        # with 150 and the default 60 s a CI run stopped robot 0 at 142
-        # (0.39 measurements/s under load, the limit at 364 s came first).
+        # 3 blocked cells and a quarter of goals aborted on the way. Recovery
+        # is not asserted: free-running, it depends on timing (seeds 1-3
+        # recovered with the occupancy filter at 150 measurements each,
+        # docs/ros_executive.md). Asserted: the loop itself. --settle bounds
+        # the wait for every robot's full set at about 5x the idle run; a
+        # run that misses it fails naming the robots' counts (exit 3), not
+        # on a budget a loaded machine misses.
         summary, output = self.field_test("--robots", "3", "--executive", "--blocked", "5,17,40",
-                                          "--abort-probability", "0.1", "--measurements", str(EXECUTIVE_BUDGET),
-                                          "--settle", "240", expect_rc=None, timeout=480)
+                                          "--abort-probability", str(EXECUTIVE_ABORT_PROBABILITY),
+                                          "--measurements", str(EXECUTIVE_BUDGET),
+                                          "--settle", "300", expect_rc=None, timeout=600)
         self.assert_team_converged(summary, range(3), recovered=False)
         self.assert_durable(summary, range(3))
         aborted = 0
@@ -317,7 +323,7 @@ class FieldTestRos(FieldTestBase):
             self.assertEqual(entry["arrivals"], entry["executive_measurements"], "one measurement per arrival")
             self.assertTrue({5, 17, 40} & set(entry["unreachable_cells"]) or entry["goals_aborted"] > 0, entry)
             aborted += entry["goals_aborted"]
-        self.assertGreater(aborted, 0, "10% aborts and blocked cells abort some goals")
+        self.assertGreater(aborted, 0, "aborts and blocked cells abort some goals")
 
     def test_operator_pauses_a_robot_marks_no_go_cells_and_rejects_a_cell_under_loss(self):
         # Issue 12: an operator in one more namespace, 30% loss on every
