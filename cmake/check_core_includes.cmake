@@ -1,7 +1,13 @@
 # Fails when any file of unik_core (src/core, include/unik_search/core) pulls
 # in, directly or through other headers, anything but its own headers, Eigen
 # and the C/C++ system headers. Run by the build before unik_core compiles.
-file(GLOB core_files ${SOURCE_DIR}/src/core/*.cpp ${SOURCE_DIR}/include/unik_search/core/*.hpp)
+# FILES (a ;-list) checks only those files of the tree (the guard's own test
+# checks its rejections on the one offending file).
+if(DEFINED FILES)
+  set(core_files ${FILES})
+else()
+  file(GLOB core_files ${SOURCE_DIR}/src/core/*.cpp ${SOURCE_DIR}/include/unik_search/core/*.hpp)
+endif()
 # System include directories that may appear (libc, libstdc++, compiler).
 set(allowed_system_dirs c++ x86_64-linux-gnu aarch64-linux-gnu arm-linux-gnueabihf bits sys
     linux asm asm-generic gnu net netinet arpa)

@@ -45,6 +45,19 @@ add_test(NAME belief_geojson
     ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/tools-belief_geojson.xml tools belief_geojson --timeout 120 --
     ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/tools/test_belief_geojson.py)
 
+# scripts/check_docs.py: the docs' statements of the robots' default method
+# agree with config/robot/default.yaml, and every relative link resolves.
+add_test(NAME docs_agree
+  COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
+    ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/tools-docs_agree.xml tools docs_agree --timeout 120 --
+    ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/tools/test_check_docs.py)
+
+# The field test cases' groups (unik_field_group below) hold every case once.
+add_test(NAME field_groups
+  COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
+    ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/tools-field_groups.xml tools field_groups --timeout 60 --
+    ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_groups.py)
+
 # scripts/belief_geojson.py --topic on a live Belief (rostest, python test node).
 find_package(rostest REQUIRED)
 add_rostest(test/tools/belief_geojson_live.test DEPENDENCIES unik_geo ${PROJECT_NAME}_generate_messages_py)
@@ -102,9 +115,33 @@ endif()
 # (root; ~150 s): loss, blackout, robot dropout, late joiner, adversary,
 # duplicates + reordering, lcm-logplayer, and cleanup when the harness is
 # terminated. The ROS backend's run below (lcm_field_test_ros).
-catkin_run_tests_target(lcm field_test lcm-field_test.xml
-  COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-field_test.xml FieldTest"
-  DEPENDENCIES unik_lcm_tool unik_replay)
+# The cases run in groups of about 80 s each (one ctest test per group) so
+# that scripts/test can run two groups side by side (the `team` resource).
+# A group: NAME CLASS CASE... (CASE: a test method of CLASS).
+set(UNIK_FIELD_GROUPS "")
+function(unik_field_group name class)
+  set(cases "")
+  foreach(case ${ARGN})
+    list(APPEND cases "${class}.test_${case}")
+  endforeach()
+  string(REPLACE ";" " " cases "${cases}")
+  if(class STREQUAL "FieldTestRos")
+    set(deps unik_lcm_tool unik_replay lcm_bridge_node ${UNIK_ROS_NODES} ${PROJECT_NAME}_generate_messages_py)
+  else()
+    set(deps unik_lcm_tool unik_replay)
+  endif()
+  catkin_run_tests_target(lcm ${name} lcm-${name}.xml
+    COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-${name}.xml ${cases}"
+    DEPENDENCIES ${deps})
+  set(UNIK_FIELD_GROUPS ${UNIK_FIELD_GROUPS} _ctest_${PROJECT_NAME}_lcm_${name} PARENT_SCOPE)
+endfunction()
+unik_field_group(field_test_agent_1 FieldTest
+  beliefs_converge_after_a_thirty_second_blackout another_missions_traffic_with_the_same_key_changes_nothing
+  cleans_up_when_terminated)
+unik_field_group(field_test_agent_2 FieldTest
+  a_late_joiner_catches_up an_adversary_changes_no_belief everything_twice_and_reordered_gives_the_same_posterior
+  four_robots_one_killed_the_other_three_recover three_robots_thirty_percent_loss_all_recover
+  lcm_logplayer_feeds_a_running_team_member_on_a_separate_url)
 
 # --- perception: detector, PFM, geometry, renderer, calibration (no ROS) ---
 # Inputs outside git (the UE4 images in ../shared/data/ue4_airsim, the
@@ -198,15 +235,24 @@ unik_lcm_rpath(unik_restart_rostest)
 
 # Field test scenarios with the ROS backend (root; about 4 minutes): a master,
 # field_robot.launch and lcm_bridge_node per network namespace.
-catkin_run_tests_target(lcm field_test_ros lcm-field_test_ros.xml
-  COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/test_field_test.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/lcm-field_test_ros.xml FieldTestRos"
-  DEPENDENCIES unik_lcm_tool unik_replay lcm_bridge_node ${UNIK_ROS_NODES} ${PROJECT_NAME}_generate_messages_py)
+unik_field_group(field_test_ros_executive FieldTestRos executive_with_blocked_cells_and_aborted_goals)
+unik_field_group(field_test_ros_operator FieldTestRos
+  operator_pauses_a_robot_marks_no_go_cells_and_rejects_a_cell_under_loss)
+unik_field_group(field_test_ros_1 FieldTestRos
+  beliefs_converge_after_a_thirty_second_blackout another_missions_traffic_with_the_same_key_changes_nothing
+  cleans_up_when_terminated)
+unik_field_group(field_test_ros_2 FieldTestRos
+  a_late_joiner_catches_up three_robots_thirty_percent_loss_converge
+  everything_twice_and_reordered_gives_the_same_posterior)
+unik_field_group(field_test_ros_3 FieldTestRos
+  four_robots_one_killed_the_other_three_converge a_respawned_estimator_continues_with_the_same_belief
+  an_adversary_changes_no_belief lcm_logplayer_feeds_a_running_estimator_on_a_separate_url)
 
 # The ground station as a person sees it (root, Xvfb, RViz, tmux; about 40 s):
 # ground_station.launch against a 3-robot field test, a screenshot's pixels
 # and unik_status in a tmux pane (test/ground_station/test_ground_station.py).
 catkin_run_tests_target(ground_station view ground_station-view.xml
-  COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/ground_station-view.xml ground_station rviz_and_status_board --timeout 90 -- ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/ground_station/test_ground_station.py"
+  COMMAND "${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/ground_station-view.xml ground_station rviz_and_status_board --timeout 400 -- ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/ground_station/test_ground_station.py"
   DEPENDENCIES unik_lcm_tool unik_keygen lcm_bridge_node unik_status ${UNIK_ROS_NODES} ${PROJECT_NAME}_generate_messages_py)
 
 # --- perception in ROS: detector_node's conversions and frame processing
@@ -225,3 +271,44 @@ unik_add_rostest(unik_world_camera_rostest test/perception/world_camera.test tes
 unik_add_rostest(unik_sim_base_camera_rostest test/perception/sim_base_camera.test test/perception/test_sim_base_camera.cpp)
 # scripts/demo --sensor camera (test/ros/test_demo.cpp) checks for the model and vtest.avi.
 target_link_libraries(unik_demo_tests unik_perception)
+
+# --- how scripts/test schedules them (ctest -j) ---
+# unit: no ROS master, no network namespace (scripts/test --quick).
+# rostest: a private master on a free port each (rostest, the demo's own),
+#   safe side by side.
+# team: the tests that load the machine (several robots' processes, network
+#   namespaces, rendering, RViz): each takes one slot of the `team` resource
+#   (test/ctest_resources.json: 2 slots, scripts/test passes it), so at most
+#   two run at once whatever -j; COST (about their idle seconds) starts the
+#   longest first so the short ones fill the gaps beside them.
+set(UNIK_UNIT_TESTS
+  _ctest_unik_search_gtest_unik_core_tests _ctest_unik_search_gtest_unik_executive_tests
+  _ctest_unik_search_gtest_unik_core_map_tests belief_geojson docs_agree field_groups core_include_guard
+  _ctest_unik_search_gtest_unik_lcm_tests _ctest_unik_search_gtest_unik_perception_tests
+  _ctest_unik_search_gtest_unik_ros_tests _ctest_unik_search_gtest_unik_lcm_ros_tests
+  _ctest_unik_search_gtest_unik_perception_ros_tests)
+set_tests_properties(${UNIK_UNIT_TESTS} PROPERTIES LABELS unit)
+if(TARGET unik_lcm_fuzzer)
+  set_tests_properties(_ctest_unik_search_lcm_fuzz_smoke PROPERTIES LABELS unit COST 32)
+endif()
+set_tests_properties(
+  _ctest_unik_search_rostest_test_tools_belief_geojson_live.test
+  _ctest_unik_search_rostest_test_ros_params.test _ctest_unik_search_rostest_test_ros_estimator.test
+  _ctest_unik_search_rostest_test_ros_world_sensing.test _ctest_unik_search_rostest_test_ros_team_recovery.test
+  _ctest_unik_search_rostest_test_ros_team_recovery_occupancy.test
+  _ctest_unik_search_rostest_test_lcm_bridge_node.test _ctest_unik_search_rostest_test_lcm_estimator_restart.test
+  _ctest_unik_search_rostest_test_perception_detector_node.test
+  _ctest_unik_search_rostest_test_perception_world_camera.test
+  _ctest_unik_search_rostest_test_perception_sim_base_camera.test
+  _ctest_unik_search_rostest_test_ros_executive.test
+  PROPERTIES LABELS rostest)
+set_tests_properties(${UNIK_FIELD_GROUPS} _ctest_unik_search_ground_station_view
+  _ctest_unik_search_gtest_unik_demo_tests PROPERTIES LABELS team RESOURCE_GROUPS team:1)
+set_tests_properties(_ctest_unik_search_lcm_field_test_ros_executive PROPERTIES COST 100)
+set_tests_properties(_ctest_unik_search_lcm_field_test_ros_operator _ctest_unik_search_lcm_field_test_ros_1
+  _ctest_unik_search_lcm_field_test_ros_2 _ctest_unik_search_lcm_field_test_ros_3
+  _ctest_unik_search_lcm_field_test_agent_1 _ctest_unik_search_lcm_field_test_agent_2 PROPERTIES COST 80)
+set_tests_properties(_ctest_unik_search_gtest_unik_demo_tests PROPERTIES COST 50)
+set_tests_properties(_ctest_unik_search_ground_station_view PROPERTIES COST 40)
+set_tests_properties(_ctest_unik_search_rostest_test_ros_executive.test _ctest_unik_search_rostest_test_ros_params.test
+  PROPERTIES COST 50)

@@ -12,10 +12,12 @@ trap 'rm -rf "$work"' EXIT
 cases=()
 failures=0
 
-check() {  # name, source_dir, expect(0 ok / 1 reject)
+check() {  # name, source_dir, expect(0 ok / 1 reject)[, the one file to check]
   local name="$1" dir="$2" expect="$3" log rc
+  local only=()
+  [ $# -ge 4 ] && only=(-DFILES="$dir/$4")
   log="$(cmake -DCOMPILER="$compiler" -DSOURCE_DIR="$dir" -DEIGEN_INCLUDE="$eigen" \
-    -DSTAMP="$work/stamp" -P "$root/cmake/check_core_includes.cmake" 2>&1)"
+    -DSTAMP="$work/stamp" "${only[@]}" -P "$root/cmake/check_core_includes.cmake" 2>&1)"
   rc=$?
   local verdict=0
   [ "$rc" -eq 0 ] || verdict=1
@@ -45,10 +47,16 @@ make_case() {  # name, include line, where (src|header)
   fi
   echo "$dir"
 }
-check RosIncludeInSourceIsRejected "$(make_case ros '#include <ros/ros.h>' src)" 1
-check OpenCvIncludeInHeaderIsRejected "$(make_case cv '#include <opencv2/core.hpp>' header)" 1
-check LcmIncludeIsRejected "$(make_case lcm '#include <lcm/lcm-cpp.hpp>' src)" 1
-check MessageHeaderIsRejected "$(make_case msg '#include <std_msgs/Header.h>' src)" 1
+# Each rejection on the offending file alone (the whole tree takes ~9 s a
+# pass), and through another header: a core source that includes grid.hpp.
+check RosIncludeInSourceIsRejected "$(make_case ros '#include <ros/ros.h>' src)" 1 src/core/bad.cpp
+check OpenCvIncludeInHeaderIsRejected "$(make_case cv '#include <opencv2/core.hpp>' header)" 1 \
+  include/unik_search/core/grid.hpp
+check OpenCvIncludeThroughAnotherHeaderIsRejected "$work/cv" 1 src/core/grid.cpp
+check LcmIncludeIsRejected "$(make_case lcm '#include <lcm/lcm-cpp.hpp>' src)" 1 src/core/bad.cpp
+check MessageHeaderIsRejected "$(make_case msg '#include <std_msgs/Header.h>' src)" 1 src/core/bad.cpp
+# The same file clean is accepted alone too (the rejections are the include's doing).
+check OneCleanFileIsAccepted "$work/real" 0 src/core/grid.cpp
 
 mkdir -p "$(dirname "$out")"
 {
