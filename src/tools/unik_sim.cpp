@@ -237,7 +237,7 @@ Options parseArgs(int argc, char** argv) {
       o.methods.clear();
       for (const std::string& name : splitList(value(a))) {
         InferenceMethod m;
-        if (!parseInferenceMethod(name, &m)) usageError("--inference: '" + name + "' is not unik, nats, lu or occupancy");
+        if (!parseInferenceMethod(name, &m)) usageError("--inference: '" + name + "' is not one of " + inferenceMethodNames());
         if (std::find(o.methods.begin(), o.methods.end(), m) != o.methods.end()) {
           usageError("--inference: '" + name + "' listed twice");
         }
@@ -418,7 +418,8 @@ ExperimentSpec figureSpec(const std::string& figure, const Options& o) {
   ExperimentSpec spec;
   ExperimentSetting s = figureBase(o, &spec);
   setLocationNoise(&s, o.location_noise, o);
-  // The paper's methods, then the occupancy filter as an extra curve (issue 10).
+  // The paper's methods, then the occupancy filter as an extra curve (issue 10);
+  // the published figures' set, not every registered method.
   const std::vector<InferenceMethod> all4 = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu,
                                              InferenceMethod::kOccupancy};
   if (figure == "fig2a" || figure == "fig2b") {
