@@ -31,6 +31,7 @@ pkg_check_modules(UNIK_SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
 include(${CMAKE_CURRENT_LIST_DIR}/lcm_types.cmake)
 unik_lcm_generate(${UNIK_LCM_GEN} ${CMAKE_CURRENT_BINARY_DIR}/lcmtypes unik_lcm_types)
+unik_lcm_generate_python(${UNIK_LCM_GEN} ${CMAKE_CURRENT_BINARY_DIR}/lcmtypes/python unik_lcm_python_types)
 
 # Binaries find liblcm in .deps/lcm/lib without LD_LIBRARY_PATH (Debian's
 # liblcm.so.1 has the same soname and must not be picked up instead).

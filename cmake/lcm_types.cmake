@@ -29,3 +29,21 @@ function(unik_lcm_generate lcm_gen out_dir target)
   add_dependencies(${target} ${target}_gen)
   target_include_directories(${target} SYSTEM INTERFACE ${out_dir})
 endfunction()
+
+# unik_lcm_generate_python(<lcm-gen executable> <output dir> <target name>):
+# the same types as Python modules (<output dir>/unik_lcm/<type>.py) for the
+# scripts' harness (scripts/unik_harness/lcm_logs.py), built with ALL.
+function(unik_lcm_generate_python lcm_gen out_dir target)
+  set(modules ${out_dir}/unik_lcm/__init__.py)
+  foreach(name ${UNIK_LCM_TYPE_NAMES})
+    list(APPEND modules ${out_dir}/unik_lcm/${name}.py)
+  endforeach()
+  add_custom_command(
+    OUTPUT ${modules}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${out_dir}
+    COMMAND ${lcm_gen} --python --ppath ${out_dir} ${UNIK_LCM_TYPE_FILES}
+    DEPENDS ${UNIK_LCM_TYPE_FILES}
+    COMMENT "Generating Python LCM types from lcmtypes/"
+    VERBATIM)
+  add_custom_target(${target} ALL DEPENDS ${modules})
+endfunction()

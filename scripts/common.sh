@@ -22,6 +22,10 @@ unik_env() {
     export PATH="$UNIK_DEPS/lcm/bin:$PATH"
     export LD_LIBRARY_PATH="$UNIK_DEPS/lcm/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
   fi
+  # Upstream's lcm module and the build's lcm-gen --python types (unik_lcm).
+  local python_path="$UNIK_BUILD/lcmtypes/python"
+  [ -d "$UNIK_DEPS/lcm/python" ] && python_path="$UNIK_DEPS/lcm/python:$python_path"
+  export PYTHONPATH="$python_path${PYTHONPATH:+:$PYTHONPATH}"
   export UNIK_MODELS="${UNIK_MODELS:-$UNIK_DEPS/models}"
   export PYTHONUNBUFFERED=1
 }

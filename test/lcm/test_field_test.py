@@ -19,7 +19,6 @@ import json
 import os
 import re
 import signal
-import struct
 import subprocess
 import sys
 import tempfile
@@ -31,6 +30,7 @@ from xml.sax.saxutils import escape, quoteattr
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "scripts"))
 import unik_netns  # noqa: E402
+from unik_harness import lcm_logs  # noqa: E402
 
 FIELD_TEST = ROOT / "scripts" / "field_test"
 # Robots integrate the same measurements in different orders; with UnIK's
@@ -51,14 +51,7 @@ EXECUTIVE_ABORT_PROBABILITY = 0.25
 
 def team_log_events(path):
     """Channels of the events on the team's channels in an LCM log."""
-    data = Path(path).read_bytes()
-    pos = 0
-    while pos + 28 <= len(data):
-        _, _, _, chan_len, data_len = struct.unpack(">IqqiI", data[pos:pos + 28])
-        channel = data[pos + 28:pos + 28 + chan_len].decode(errors="replace")
-        pos += 28 + chan_len + data_len
-        if channel.startswith("UNIK_TEAM_"):
-            yield channel
+    return lcm_logs.channels(path, "UNIK_TEAM_")
 
 
 def namespaces_of(pid):
