@@ -52,9 +52,21 @@ set(UNIK_LCM_PURE_SOURCES
   src/lcm/packet.cpp
   src/lcm/sequence_set.cpp
   src/lcm/team_link.cpp)
+# The build refuses unik_lcm sources that include a higher layer (cmake/check_layer_includes.cmake).
+file(GLOB UNIK_LCM_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/unik_search/lcm/*.hpp)
+set(UNIK_LCM_CHECK_STAMP ${CMAKE_CURRENT_BINARY_DIR}/unik_lcm_includes.stamp)
+add_custom_command(
+  OUTPUT ${UNIK_LCM_CHECK_STAMP}
+  COMMAND ${CMAKE_COMMAND} -DLAYER=lcm -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DSTAMP=${UNIK_LCM_CHECK_STAMP}
+    -P ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake
+  DEPENDS ${UNIK_LCM_PURE_SOURCES} src/lcm/durable_log.cpp src/lcm/lcm_transport.cpp ${UNIK_LCM_HEADERS} ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  COMMENT "Checking that unik_lcm includes no higher layer")
+add_custom_target(unik_lcm_include_check DEPENDS ${UNIK_LCM_CHECK_STAMP})
 add_library(unik_lcm ${UNIK_LCM_PURE_SOURCES}
   src/lcm/durable_log.cpp
   src/lcm/lcm_transport.cpp)
+add_dependencies(unik_lcm unik_lcm_include_check)
 target_include_directories(unik_lcm PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(unik_lcm PUBLIC unik_core unik_lcm_types ${UNIK_LCM_LIBRARY}
                                PRIVATE PkgConfig::UNIK_SODIUM ${CMAKE_DL_LIBS})
@@ -92,15 +104,20 @@ unik_target_options(unik_lcm_bench)
 unik_lcm_rpath(unik_lcm_bench)
 
 # The ROS side of the team channel: lcm_bridge_node (node class, parameters,
-# the hand-off bookkeeping). unik_ros provides messages, parameter reading
-# and the estimator's durable log.
+# the hand-off bookkeeping) and the estimator's durable log
+# (DurableLogJournal); unik_ros provides messages and parameter reading.
 add_library(unik_lcm_ros
   src/lcm/ros/bridge_params.cpp
   src/lcm/ros/delivery_tracker.cpp
-  src/lcm/ros/lcm_bridge_node.cpp)
+  src/lcm/ros/lcm_bridge_node.cpp
+  src/lcm/ros/durable_log_journal.cpp)
 target_link_libraries(unik_lcm_ros PUBLIC unik_ros unik_lcm)
 unik_target_options(unik_lcm_ros)
 unik_lcm_rpath(unik_lcm_ros)
+
+# estimator_node (cmake/ros.cmake) gets its durable log from here.
+target_link_libraries(estimator_node unik_lcm_ros)
+unik_lcm_rpath(estimator_node)
 
 add_executable(lcm_bridge_node src/nodes/lcm_bridge_node.cpp)
 target_link_libraries(lcm_bridge_node unik_lcm_ros)

@@ -8,7 +8,6 @@ add_library(unik_ros
   src/ros/executive_node.cpp
   src/ros/lockstep_sim.cpp
   src/ros/markers.cpp
-  src/ros/measurement_journal.cpp
   src/ros/measurement_ledger.cpp
   src/ros/node_util.cpp
   src/ros/params.cpp
@@ -22,8 +21,9 @@ add_library(unik_ros
   src/ros/world_node.cpp)
 target_include_directories(unik_ros PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(unik_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${CATKIN_DEVEL_PREFIX}/include)
-# unik_lcm: the estimator's durable measurement log (measurement_journal.cpp).
-target_link_libraries(unik_ros PUBLIC unik_core unik_lcm ${catkin_LIBRARIES})
+# No LCM here: estimator_node's durable log is the LCM layer's
+# (lcm/ros/durable_log_journal.cpp in unik_lcm_ros), joined in the executable.
+target_link_libraries(unik_ros PUBLIC unik_core ${catkin_LIBRARIES})
 add_dependencies(unik_ros ${PROJECT_NAME}_generate_messages_cpp)
 unik_target_options(unik_ros)
 

@@ -238,6 +238,7 @@ unik_lcm_rpath(unik_bridge_rostest)
 
 # A respawned estimator continues with the same belief (no LCM, no root).
 unik_add_rostest(unik_restart_rostest test/lcm/estimator_restart.test test/lcm/test_estimator_restart.cpp)
+target_link_libraries(unik_restart_rostest unik_lcm)  # reads the durable log it checks
 unik_lcm_rpath(unik_restart_rostest)
 
 # Field test scenarios with the ROS backend (root; about 4 minutes): a master,

@@ -201,9 +201,26 @@ def to_geojson(width, height, size, mean, variance, support, robots, frame, thre
     return {"type": "FeatureCollection", "features": features}
 
 
+def parse_origin(args):
+    """LAT, LON, YAW_DEG of --origin or --utm (ValueError naming what is wrong)."""
+    if args.utm:
+        parts = origin_from_utm(args.utm)
+    else:
+        try:
+            parts = [float(v) for v in args.origin.split(",")]
+            if len(parts) not in (2, 3) or not all(math.isfinite(p) for p in parts):
+                raise ValueError
+        except ValueError:
+            raise ValueError(f"--origin '{args.origin}' is not LAT,LON[,YAW_DEG]")
+    return parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0
+
+
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("paths", nargs="+", metavar="INPUT OUT.geojson", help="INPUT and OUT (with --topic: OUT)")
+    parser.add_argument("paths", nargs="*", metavar="INPUT OUT.geojson", help="INPUT and OUT (with --topic: OUT)")
+    parser.add_argument("--check-origin", action="store_true",
+                        help="only check --origin / --utm and print LAT,LON,YAW_DEG (exit 0, or 2 naming the "
+                             "problem): scripts/demo checks its origin so before it starts anything")
     where = parser.add_mutually_exclusive_group(required=True)
     where.add_argument("--origin", help="LAT,LON[,YAW_DEG] of the map frame's (0, 0) corner")
     where.add_argument("--utm", help="ZONE{N|S},EASTING,NORTHING[,YAW_DEG from UTM grid east] of that corner")
@@ -215,6 +232,15 @@ def main(argv):
     parser.add_argument("--duration", type=float, default=0.0, help="[s] --topic: keep the latest for this long")
     parser.add_argument("--timeout", type=float, default=10.0, help="[s] --topic: wait this long for the first")
     args = parser.parse_args(argv)
+    if args.check_origin:
+        try:
+            lat, lon, yaw = parse_origin(args)
+            GeoFrame(lat, lon, yaw)
+        except ValueError as e:
+            print(f"belief_geojson.py: {e}", file=sys.stderr)
+            return 2
+        print(f"{lat:.9f},{lon:.9f},{yaw:.6f}")
+        return 0
     if len(args.paths) != (1 if args.topic else 2):
         print("belief_geojson.py: give INPUT OUT.geojson, or OUT.geojson with --topic", file=sys.stderr)
         return 2
@@ -225,16 +251,7 @@ def main(argv):
         print("belief_geojson.py: --duration must be >= 0 and --timeout > 0 [s]", file=sys.stderr)
         return 2
     try:
-        if args.utm:
-            parts = origin_from_utm(args.utm)
-        else:
-            try:
-                parts = [float(v) for v in args.origin.split(",")]
-                if len(parts) not in (2, 3) or not all(math.isfinite(p) for p in parts):
-                    raise ValueError
-            except ValueError:
-                raise ValueError(f"--origin '{args.origin}' is not LAT,LON[,YAW_DEG]")
-        frame = GeoFrame(parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0)
+        frame = GeoFrame(*parse_origin(args))
         if args.topic:
             path_topics = [t for t in (args.path_topics or "").split(",") if t]
             belief = receive_belief(args.topic, args.duration, args.timeout, path_topics)

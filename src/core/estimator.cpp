@@ -1,5 +1,7 @@
 #include "unik_search/core/estimator.hpp"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <tuple>
 
@@ -44,5 +46,17 @@ CanonicalKey canonicalKey(const Measurement& measurement) {
 }
 
 bool canonicallyBefore(const Measurement& a, const Measurement& b) { return canonicalKey(a) < canonicalKey(b); }
+
+bool writeBeliefCsv(const std::string& path, const Estimator& estimator) {
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return false;
+  const Eigen::VectorXd mean = estimator.mean();
+  const Eigen::VectorXd variance = estimator.varianceDiagonal();
+  std::fprintf(f, "cell,mean,variance\n");
+  for (Eigen::Index i = 0; i < mean.size(); ++i) {
+    std::fprintf(f, "%ld,%.17g,%.17g\n", static_cast<long>(i), mean[i], variance[i]);
+  }
+  return std::fclose(f) == 0;
+}
 
 }  // namespace unik

@@ -354,18 +354,6 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
   return true;
 }
 
-bool writeBeliefCsv(const std::string& path, const Estimator& estimator) {
-  FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
-  const Eigen::VectorXd mean = estimator.mean();
-  const Eigen::VectorXd variance = estimator.varianceDiagonal();
-  std::fprintf(f, "cell,mean,variance\n");
-  for (Eigen::Index i = 0; i < mean.size(); ++i) {
-    std::fprintf(f, "%ld,%.17g,%.17g\n", static_cast<long>(i), mean[i], variance[i]);
-  }
-  return std::fclose(f) == 0;
-}
-
 std::unique_ptr<Estimator> rebuildEstimator(const LogContents& log, int64_t until) {
   std::unique_ptr<Estimator> estimator =
       makeEstimator(log.config.inference, log.config.grid, log.config.params);

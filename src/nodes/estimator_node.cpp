@@ -1,11 +1,13 @@
-// estimator_node: see include/unik_search/ros/estimator_node.hpp.
+// estimator_node: see include/unik_search/ros/estimator_node.hpp. The
+// executable joins the layers: the ROS node with the LCM layer's durable log.
 #include <ros/ros.h>
 
-#include "unik_search/ros/node_util.hpp"
+#include "unik_search/lcm/ros/durable_log_journal.hpp"
 #include "unik_search/ros/estimator_node.hpp"
+#include "unik_search/ros/node_util.hpp"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "estimator");
   ros::NodeHandle private_nh("~");
-  return unik_ros::runNode<unik_ros::EstimatorNode>(private_nh);
+  return unik_ros::runNode<unik_ros::EstimatorNode>(private_nh, unik_ros::JournalOpener(unik_ros::openDurableLogJournal));
 }

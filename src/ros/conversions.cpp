@@ -230,4 +230,21 @@ bool fromMessage(const nav_msgs::OccupancyGrid& msg, unik::OccupancyMap* map, st
   return true;
 }
 
+unik::MeasurementRecord toRecord(const unik_search::Measurement& msg) {
+  unik::MeasurementRecord record;
+  fromMessage(msg, &record.measurement);
+  record.boot_epoch = static_cast<int64_t>(msg.boot_epoch);
+  record.sender_utime = static_cast<int64_t>(msg.header.stamp.toNSec() / 1000);
+  record.packet = msg.signed_packet;
+  return record;
+}
+
+bool toMessage(const unik::MeasurementRecord& record, const unik::GridGeometry& grid,
+               unik_search::Measurement* msg) {
+  if (!toMessage(record.measurement, grid, msg)) return false;
+  msg->boot_epoch = static_cast<uint64_t>(record.boot_epoch);
+  if (record.sender_utime > 0) msg->header.stamp.fromNSec(static_cast<uint64_t>(record.sender_utime) * 1000);
+  return true;
+}
+
 }  // namespace unik_ros

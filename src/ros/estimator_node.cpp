@@ -20,13 +20,14 @@ constexpr int kJournalKey = 1001;   // durable log write failures
 
 }  // namespace
 
-EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh)
+EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh, JournalOpener open_journal)
     : private_nh_(private_nh),
       params_(load(private_nh)),
       tracker_(params_.robot_id, params_.team_size, params_.grid, params_.sensor.fov,
                params_.inference),
       epoch_(static_cast<uint64_t>(ros::WallTime::now().toNSec())),
       limiter_(params_.warn_period_s),
+      open_journal_(std::move(open_journal)),
       diagnostics_(nh_, private_nh_),
       watch_(nh_, params_.no_publisher_warning_s) {
   if (!params_.durable_log.empty()) openJournal();
@@ -64,7 +65,7 @@ EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh)
 
 EstimatorNode::~EstimatorNode() {
   if (params_.final_belief_csv.empty()) return;
-  if (unik::team::writeBeliefCsv(params_.final_belief_csv, tracker_.estimator())) {
+  if (unik::writeBeliefCsv(params_.final_belief_csv, tracker_.estimator())) {
     ROS_INFO("wrote the final belief (%u measurements) to %s", tracker_.integrated(),
              params_.final_belief_csv.c_str());
   } else {
@@ -73,10 +74,14 @@ EstimatorNode::~EstimatorNode() {
 }
 
 void EstimatorNode::openJournal() {
-  std::vector<unik::team::TeamMeasurement> existing;
+  std::vector<unik::MeasurementRecord> existing;
   std::vector<std::string> warnings;
+  if (!open_journal_) {
+    throw ParamError("parameter " + private_nh_.resolveName("estimator/durable_log") +
+                     " is set, but this program was built without a durable log (run estimator_node)");
+  }
   try {
-    journal_ = std::make_unique<MeasurementJournal>(params_, &existing, &warnings);
+    journal_ = open_journal_(params_, &existing, &warnings);
   } catch (const ParamError&) {
     throw;
   } catch (const std::exception& e) {
@@ -86,7 +91,7 @@ void EstimatorNode::openJournal() {
   // The log holds what this estimator integrated, in order: integrating it
   // again rebuilds the same belief, and the integration history (the
   // integrated_log service) that planner replicas rebuild from.
-  for (const unik::team::TeamMeasurement& m : existing) {
+  for (const unik::MeasurementRecord& m : existing) {
     unik_search::Measurement msg;
     if (!toMessage(m, params_.grid, &msg)) continue;
     const Admission admission = tracker_.offer(m.measurement, msg.boot_epoch);
@@ -113,7 +118,7 @@ void EstimatorNode::onMeasurement(const unik_search::Measurement::ConstPtr& msg,
     case Verdict::kAccepted: {
       // Durable before anyone hears of it: a crash after this line loses nothing.
       std::string error;
-      if (journal_ && !journal_->append(*msg, &error) && limiter_.allow(kJournalKey, now, &suppressed)) {
+      if (journal_ && !journal_->append(toRecord(*msg), &error) && limiter_.allow(kJournalKey, now, &suppressed)) {
         ROS_ERROR("durable log: %s (the belief keeps the measurement) [%lu suppressed, %lu failures]",
                   error.c_str(), static_cast<unsigned long>(suppressed),
                   static_cast<unsigned long>(journal_->failures()));

@@ -58,6 +58,35 @@ check MessageHeaderIsRejected "$(make_case msg '#include <std_msgs/Header.h>' sr
 # The same file clean is accepted alone too (the rejections are the include's doing).
 check OneCleanFileIsAccepted "$work/real" 0 src/core/grid.cpp
 
+# The layers above the core (cmake/check_layer_includes.cmake): the real
+# lcm and perception layers pass; a file of each that includes a layer it
+# must not see is refused.
+layer_check() {  # name, layer, source_dir, expect
+  local name="$1" layer="$2" dir="$3" expect="$4" log rc verdict=0
+  log="$(cmake -DLAYER="$layer" -DSOURCE_DIR="$dir" -DSTAMP="$work/layer_stamp" \
+    -P "$root/cmake/check_layer_includes.cmake" 2>&1)"
+  rc=$?
+  [ "$rc" -eq 0 ] || verdict=1
+  if [ "$verdict" -eq "$expect" ]; then
+    cases+=("<testcase classname=\"LayerIncludeGuard\" name=\"$name\"/>")
+  else
+    failures=$((failures + 1))
+    local msg
+    msg="$(printf '%s' "$log" | head -c 2000 | sed 's/&/\&amp;/g; s/</\&lt;/g; s/>/\&gt;/g')"
+    cases+=("<testcase classname=\"LayerIncludeGuard\" name=\"$name\"><failure message=\"rc=$rc\">$msg</failure></testcase>")
+  fi
+}
+layer_check LcmLayerIsAccepted lcm "$root" 0
+layer_check PerceptionLayerIsAccepted perception "$root" 0
+mkdir -p "$work/layers/src/lcm" "$work/layers/src/perception"
+printf '#include "unik_search/core/grid.hpp"\n#include <ros/ros.h>\n' > "$work/layers/src/lcm/bad.cpp"
+layer_check LcmFileIncludingRosIsRejected lcm "$work/layers" 1
+printf '#include <opencv2/core.hpp>\n#include "unik_search/lcm/auth.hpp"\n' > "$work/layers/src/perception/bad.cpp"
+layer_check PerceptionFileIncludingLcmIsRejected perception "$work/layers" 1
+mkdir -p "$work/adapter/src/lcm"
+printf '#include "unik_search/lcm/ros/bridge_params.hpp"\n' > "$work/adapter/src/lcm/bad.cpp"
+layer_check LcmFileIncludingItsRosAdapterIsRejected lcm "$work/adapter" 1
+
 mkdir -p "$(dirname "$out")"
 {
   echo '<?xml version="1.0" encoding="UTF-8"?>'

@@ -33,7 +33,7 @@
 #include "unik_search/lcm/conversions.hpp"
 #include "unik_search/lcm/team_link.hpp"
 #include "unik_search/ros/conversions.hpp"
-#include "unik_search/ros/measurement_journal.hpp"
+#include "unik_search/lcm/ros/durable_log_journal.hpp"
 
 extern char** environ;
 

@@ -11,7 +11,7 @@
 #include "lcm_test_util.hpp"
 #include "unik_search/lcm/ros/delivery_tracker.hpp"
 #include "unik_search/ros/conversions.hpp"
-#include "unik_search/ros/measurement_journal.hpp"
+#include "unik_search/lcm/ros/durable_log_journal.hpp"
 
 namespace unik_ros {
 namespace {
@@ -46,7 +46,7 @@ class JournalTest : public ::testing::Test {
 TEST(TeamConversions, RoundTripKeepsTheTeamIdentityAndTime) {
   unik_search::Measurement msg = message(2, 1797000000123456ULL, 41);
   msg.header.stamp.fromNSec(1797000000987654000ULL);
-  const TeamMeasurement tm = toTeamMeasurement(msg);
+  const TeamMeasurement tm = toRecord(msg);
   EXPECT_EQ(tm.measurement.agent_id, 2);
   EXPECT_EQ(tm.boot_epoch, 1797000000123456);
   EXPECT_EQ(tm.measurement.sequence, 41u);
@@ -64,11 +64,11 @@ TEST(TeamConversions, RoundTripKeepsTheTeamIdentityAndTime) {
   EXPECT_EQ(back.action.cell, 3);
   EXPECT_DOUBLE_EQ(back.action.pose.position.x, 3.5 * grid.cell_size_m);  // the cell's centre
   // An unstamped message (epoch 0, no time) stays unstamped.
-  const TeamMeasurement unstamped = toTeamMeasurement(message(1, 0, 0));
+  const TeamMeasurement unstamped = toRecord(message(1, 0, 0));
   EXPECT_EQ(unstamped.boot_epoch, 0);
   EXPECT_EQ(unstamped.sender_utime, 0);
   // An epoch beyond int64 becomes negative: the team link refuses it by name.
-  EXPECT_LT(toTeamMeasurement(message(1, ~0ULL, 0)).boot_epoch, 0);
+  EXPECT_LT(toRecord(message(1, ~0ULL, 0)).boot_epoch, 0);
   // An action off the grid cannot become a message.
   TeamMeasurement off = tm;
   off.measurement.action.cell = 64;
@@ -156,7 +156,7 @@ TEST_F(JournalTest, JournalReloadsWhatItAppendedInOrder) {
   {
     std::vector<TeamMeasurement> existing;
     std::vector<std::string> warnings;
-    MeasurementJournal journal(params, &existing, &warnings);  // creates the folders
+    DurableLogJournal journal(params, &existing, &warnings);  // creates the folders
     EXPECT_TRUE(existing.empty());
     for (int i = 0; i < 6; ++i) {
       const int robot = i % 3;
@@ -165,7 +165,7 @@ TEST_F(JournalTest, JournalReloadsWhatItAppendedInOrder) {
       msg.boot_epoch = robot == 0 ? 0 : 1000 + static_cast<uint64_t>(robot);
       msg.header.stamp.fromNSec(1797000000000000000ULL + static_cast<uint64_t>(i) * 1000);
       std::string error;
-      ASSERT_TRUE(journal.append(msg, &error)) << error;
+      ASSERT_TRUE(journal.append(toRecord(msg), &error)) << error;
       written.push_back(msg);
     }
     EXPECT_EQ(journal.appended(), 6u);
@@ -173,7 +173,7 @@ TEST_F(JournalTest, JournalReloadsWhatItAppendedInOrder) {
   }
   std::vector<TeamMeasurement> existing;
   std::vector<std::string> warnings;
-  MeasurementJournal reopened(params, &existing, &warnings);
+  DurableLogJournal reopened(params, &existing, &warnings);
   EXPECT_TRUE(warnings.empty());
   ASSERT_EQ(existing.size(), written.size());
   for (size_t i = 0; i < written.size(); ++i) {
@@ -211,25 +211,25 @@ TEST_F(JournalTest, ASignedJournalKeepsTeammatesOriginalSignedPackets) {
   {
     std::vector<TeamMeasurement> existing;
     std::vector<std::string> warnings;
-    MeasurementJournal journal(params, &existing, &warnings);
+    DurableLogJournal journal(params, &existing, &warnings);
     ASSERT_TRUE(journal.signedLog());
     for (uint64_t seq = 0; seq < 2; ++seq) {
       unik_search::Measurement own, teammate;
       ASSERT_TRUE(unik_ros::toMessage(scene.sense(1, seq, rng), params.grid, &own));
       own.header.stamp.fromNSec(1797000000000000000ULL);
-      ASSERT_TRUE(journal.append(own, &error)) << error;
+      ASSERT_TRUE(journal.append(toRecord(own), &error)) << error;
       const TeamMeasurement tm{scene.sense(0, seq, rng), 1000, 1797000000000000};
       ASSERT_TRUE(unik_ros::toMessage(tm, params.grid, &teammate));
-      EXPECT_FALSE(journal.append(teammate, &error)) << "a teammate's measurement without its signed packet";
+      EXPECT_FALSE(journal.append(toRecord(teammate), &error)) << "a teammate's measurement without its signed packet";
       EXPECT_NE(error.find("without its signed packet"), std::string::npos) << error;
       teammate.signed_packet = unik::team::testing::signedMeasurement(tm, robot0);
       if (seq == 1) {  // the packet of the previous measurement: refused
         unik_search::Measurement mismatched = teammate;
         mismatched.signed_packet = teammates_packets.back();
-        EXPECT_FALSE(journal.append(mismatched, &error));
+        EXPECT_FALSE(journal.append(toRecord(mismatched), &error));
         EXPECT_NE(error.find("signed packet of another measurement"), std::string::npos) << error;
       }
-      ASSERT_TRUE(journal.append(teammate, &error)) << error;
+      ASSERT_TRUE(journal.append(toRecord(teammate), &error)) << error;
       teammates_packets.push_back(teammate.signed_packet);
     }
     EXPECT_EQ(journal.appended(), 4u);
@@ -246,7 +246,7 @@ TEST_F(JournalTest, ASignedJournalKeepsTeammatesOriginalSignedPackets) {
   EXPECT_EQ(log.packets[3], teammates_packets[1]);
   std::vector<TeamMeasurement> existing;
   std::vector<std::string> warnings;
-  MeasurementJournal reopened(params, &existing, &warnings);
+  DurableLogJournal reopened(params, &existing, &warnings);
   EXPECT_EQ(existing.size(), 4u);
   EXPECT_TRUE(warnings.empty()) << warnings.front();
 }
@@ -255,11 +255,11 @@ TEST_F(JournalTest, JournalRefusesAnotherConfigurationsLogAndALooseKey) {
   const fs::path log = dir_ / "robot_1.lcmlog";
   std::vector<TeamMeasurement> existing;
   std::vector<std::string> warnings;
-  { MeasurementJournal journal(estimatorParams(log), &existing, &warnings); }
+  { DurableLogJournal journal(estimatorParams(log), &existing, &warnings); }
   EstimatorParams other = estimatorParams(log);
   other.grid.width = 12;
   try {
-    MeasurementJournal journal(other, &existing, &warnings);
+    DurableLogJournal journal(other, &existing, &warnings);
     ADD_FAILURE() << "opened a log of a 10x10 estimator for a 12x10 one";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("grid_width"), std::string::npos) << e.what();
@@ -276,13 +276,13 @@ TEST_F(JournalTest, JournalRefusesAnotherConfigurationsLogAndALooseKey) {
   writeRobotKeyAndRoster(key, fresh, &keyed);
   ::chmod(key.c_str(), 0644);
   try {
-    MeasurementJournal journal(keyed, &existing, &warnings);
+    DurableLogJournal journal(keyed, &existing, &warnings);
     ADD_FAILURE() << "accepted a world-readable key";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("key_file"), std::string::npos) << e.what();
   }
   ::chmod(key.c_str(), 0600);
-  MeasurementJournal journal(keyed, &existing, &warnings);
+  DurableLogJournal journal(keyed, &existing, &warnings);
   EXPECT_TRUE(journal.signedLog());
 }
 

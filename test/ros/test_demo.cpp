@@ -146,6 +146,10 @@ TEST_F(Demo, BadArgumentsExitTwoWithTheUsage) {
       {{"--base", "sim", "--grid", "4x4", "--blocked", "16"}, "--blocked"},
       {{"--base", "sim", "--abort-probability", "1.5"}, "--abort-probability"},
       {{"--origin", "north"}, "--origin"},
+      // Well formed but off the Earth: refused before anything starts (it
+      // used to run the whole demo, then warn).
+      {{"--origin", "100,0"}, "--origin 100,0: origin 100.0,0.0 is not a latitude"},
+      {{"--utm", "61N,500000,0"}, "--utm 61N,500000,0"},
   };
   for (const auto& [args, flag] : cases) {
     const fs::path log = out_.string() + ".log";

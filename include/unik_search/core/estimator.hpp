@@ -42,6 +42,10 @@ bool supportMatches(const std::vector<int>& support, const std::vector<int>& tru
 // Full recovery by the estimator's own support rule (Estimator::support()).
 bool fullRecovery(const Estimator& estimator, const std::vector<int>& true_targets);
 
+// Writes "cell,mean,variance" rows of the estimator's belief (%.17g: the
+// doubles exactly); false when the file cannot be written.
+bool writeBeliefCsv(const std::string& path, const Estimator& estimator);
+
 // The canonical order of measurements: by sequence, then agent id, then a
 // robot's measurements before its operator observations. An estimator whose
 // result depends on the order (the occupancy filter) integrates in this order

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "unik_search/core/measurement.hpp"
+#include "unik_search/core/measurement_journal.hpp"
 #include "unik_search/core/search_method.hpp"
 
 namespace unik_lcm {
@@ -21,19 +22,8 @@ namespace team {
 
 class Authenticator;
 
-// A measurement with the identity it has on the team channel:
-// (measurement.agent_id, boot_epoch, measurement.sequence).
-struct TeamMeasurement {
-  Measurement measurement;
-  // [us since 1970] start of the robot's sequence counter; 0: the sensing
-  // node does not number its runs (its sequences must then never repeat).
-  int64_t boot_epoch = 0;
-  int64_t sender_utime = 0;  // [us since 1970] when it was taken
-  // The packet it arrived in, as its robot signed it (teammates' measurements
-  // from TeamLink, durable logs); empty otherwise. Kept so that logs and
-  // re-offers carry the original signature.
-  std::vector<uint8_t> packet{};
-};
+// The team channel's name for a measurement record (core/measurement_journal.hpp).
+using TeamMeasurement = MeasurementRecord;
 
 // Fails (with a message) when the measurement cannot be represented on the
 // wire: more than measurement_t::MAX_ROWS rows, ids or cells out of the

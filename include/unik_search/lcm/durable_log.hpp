@@ -123,10 +123,6 @@ class DurableLogWriter {
   std::array<uint8_t, kChainHashBytes> chain_hash_{};
 };
 
-// Writes `cell,mean,variance` rows (17 significant digits) of an estimator's
-// posterior; false when the file cannot be written.
-bool writeBeliefCsv(const std::string& path, const Estimator& estimator);
-
 // The team measurement channel a log's measurements use (default prefix).
 std::string defaultMeasurementChannel();
 

@@ -20,6 +20,7 @@
 #include "unik_search/core/grid.hpp"
 #include "unik_search/core/map_blocking.hpp"
 #include "unik_search/core/measurement.hpp"
+#include "unik_search/core/measurement_journal.hpp"
 #include "unik_search/core/world.hpp"
 
 namespace unik_ros {
@@ -62,6 +63,13 @@ bool toMessage(const unik::Measurement& measurement, const unik::GridGeometry& g
                unik_search::Measurement* msg);
 // Lossless copy of every field but header and boot_epoch. Never fails.
 bool fromMessage(const unik_search::Measurement& msg, unik::Measurement* measurement);
+// The message with its team identity and signed packet; sender_utime from
+// header.stamp [us]. Never fails (content is judged by validateMeasurement later).
+unik::MeasurementRecord toRecord(const unik_search::Measurement& msg);
+// Back to a message (header.stamp from sender_utime, no packet); fails only
+// when the action cannot be converted (see toMessage(Measurement)).
+bool toMessage(const unik::MeasurementRecord& record, const unik::GridGeometry& grid,
+               unik_search::Measurement* msg);
 
 // Belief: toMessage fails when mean/variance do not have one entry per cell
 // or the grid is invalid; fromMessage also fails on an inconsistent message

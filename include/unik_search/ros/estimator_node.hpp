@@ -5,8 +5,11 @@
 // belief, a heat map and the integration stream that planner replicas follow.
 // With estimator/durable_log/path it appends every integrated measurement to
 // a durable log first and, started again (respawn), reloads it: the belief
-// continues as if the node had never stopped.
+// continues as if the node had never stopped. The log itself is the LCM
+// layer's (lcm/ros/durable_log_journal.hpp), handed in by the executable as a
+// JournalOpener: this library links no LCM.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,17 +20,25 @@
 #include <unik_search/Measurement.h>
 
 #include "unik_search/ros/belief_tracker.hpp"
-#include "unik_search/ros/measurement_journal.hpp"
+#include "unik_search/core/measurement_journal.hpp"
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/params.hpp"
 
 namespace unik_ros {
 
+// Opens the durable log of `params` (estimator/durable_log/*), handing back
+// what it already holds, in log order, and its warnings; throws
+// std::runtime_error (or ParamError) naming what is wrong.
+using JournalOpener = std::function<std::unique_ptr<unik::MeasurementJournal>(
+    const EstimatorParams& params, std::vector<unik::MeasurementRecord>* existing,
+    std::vector<std::string>* warnings)>;
+
 class EstimatorNode {
  public:
   // Reads its parameters from private_nh (throws ParamError); topics are
-  // relative to the node's namespace.
-  explicit EstimatorNode(ros::NodeHandle& private_nh);
+  // relative to the node's namespace. Without an opener a durable log
+  // parameter is refused (ParamError naming it).
+  explicit EstimatorNode(ros::NodeHandle& private_nh, JournalOpener open_journal = {});
   // Writes estimator/final_belief when set.
   ~EstimatorNode();
 
@@ -50,7 +61,8 @@ class EstimatorNode {
   uint64_t epoch_;  // identifies this run to replicas
   RateLimiter limiter_;
   std::vector<unik_search::Measurement> log_;  // integrated, in order
-  std::unique_ptr<MeasurementJournal> journal_;  // null: no durable log
+  JournalOpener open_journal_;
+  std::unique_ptr<unik::MeasurementJournal> journal_;  // null: no durable log
   uint64_t reloaded_ = 0;                        // measurements taken from the durable log at start
   ros::Publisher belief_pub_;
   ros::Publisher heatmap_pub_;

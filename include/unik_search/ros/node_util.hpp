@@ -4,6 +4,7 @@
 // ParamError into ROS_FATAL and a non-zero exit.
 #include <exception>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <ros/ros.h>
@@ -40,12 +41,13 @@ class PublisherWatch {
 // Logs parameters set in the node's own groups that it never read (typos).
 void warnUnreadParameters(const ParamReader& reader, const std::vector<std::string>& groups);
 
-// Constructs Node from the private handle and spins; a ParamError stops the
-// node with ROS_FATAL naming the parameter and kExitBadParameter.
-template <class Node>
-int runNode(ros::NodeHandle& private_nh) {
+// Constructs Node from the private handle (and `args`) and spins; a
+// ParamError stops the node with ROS_FATAL naming the parameter and
+// kExitBadParameter.
+template <class Node, class... Args>
+int runNode(ros::NodeHandle& private_nh, Args&&... args) {
   try {
-    Node node(private_nh);
+    Node node(private_nh, std::forward<Args>(args)...);
     ros::spin();
   } catch (const ParamError& e) {
     ROS_FATAL("%s: %s", ros::this_node::getName().c_str(), e.what());

@@ -98,7 +98,7 @@ struct EstimatorParams {
   double warn_period_s = 5.0;          // [s] at most one warning per rejection reason per period
   double no_publisher_warning_s = 5.0; // [s] after start, warn for inputs without publisher
   bool publish_heatmap = true;
-  // Durable measurement log (LCM log format; see measurement_journal.hpp):
+  // Durable measurement log (LCM log format; see lcm/ros/durable_log_journal.hpp):
   // "" keeps none. A respawned estimator reloads it and continues.
   std::string durable_log;
   bool durable_log_sync = true;      // fdatasync each measurement (off: flushed only)

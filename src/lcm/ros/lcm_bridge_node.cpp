@@ -14,7 +14,7 @@
 #include "unik_search/lcm/boot_epoch.hpp"
 #include "unik_search/lcm/durable_log.hpp"
 #include "unik_search/ros/conversions.hpp"
-#include "unik_search/ros/measurement_journal.hpp"
+#include "unik_search/lcm/ros/durable_log_journal.hpp"
 
 namespace unik_ros {
 
@@ -260,7 +260,7 @@ void LcmBridgeNode::shareOwn(const unik_search::Measurement& msg, const char* so
     case Verdict::kAccepted:
       break;
   }
-  const unik::team::TeamMeasurement tm = toTeamMeasurement(msg);
+  const unik::team::TeamMeasurement tm = toRecord(msg);
   std::string error;
   if (!link_.offerOwn(m, tm.boot_epoch, tm.sender_utime > 0 ? tm.sender_utime : unik::team::nowMicros(),
                       nullptr, &error)) {

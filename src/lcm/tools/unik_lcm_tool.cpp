@@ -268,7 +268,7 @@ int agent(int argc, char** argv) {
   if (args.has("--out")) {
     const std::string dir = args.get("--out", "");
     std::ofstream(dir + "/summary.json") << json;
-    if (!unik::team::writeBeliefCsv(dir + "/belief_final.csv", *estimator)) {
+    if (!unik::writeBeliefCsv(dir + "/belief_final.csv", *estimator)) {
       std::cerr << "unik_lcm_tool: cannot write " << dir << "/belief_final.csv\n";
       return 1;
     }

@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
   const Eigen::VectorXd variance = estimator->varianceDiagonal();
   const std::string csv = out_dir + "/belief_final.csv";
   const std::string png = out_dir + "/belief.png";
-  if (!unik::team::writeBeliefCsv(csv, *estimator)) {
+  if (!unik::writeBeliefCsv(csv, *estimator)) {
     std::cerr << "unik_replay: cannot write " << csv << "\n";
     return 1;
   }

@@ -1,4 +1,4 @@
-#include "unik_search/ros/measurement_journal.hpp"
+#include "unik_search/lcm/ros/durable_log_journal.hpp"
 
 #include <filesystem>
 #include <map>
@@ -12,22 +12,6 @@
 #include "unik_search/ros/conversions.hpp"
 
 namespace unik_ros {
-
-unik::team::TeamMeasurement toTeamMeasurement(const unik_search::Measurement& msg) {
-  unik::team::TeamMeasurement m;
-  fromMessage(msg, &m.measurement);
-  m.boot_epoch = static_cast<int64_t>(msg.boot_epoch);
-  m.sender_utime = static_cast<int64_t>(msg.header.stamp.toNSec() / 1000);
-  return m;
-}
-
-bool toMessage(const unik::team::TeamMeasurement& m, const unik::GridGeometry& grid,
-               unik_search::Measurement* msg) {
-  if (!toMessage(m.measurement, grid, msg)) return false;
-  msg->boot_epoch = static_cast<uint64_t>(m.boot_epoch);
-  if (m.sender_utime > 0) msg->header.stamp.fromNSec(static_cast<uint64_t>(m.sender_utime) * 1000);
-  return true;
-}
 
 unik::team::EstimatorConfig estimatorConfig(const EstimatorParams& params) {
   if (params.robot_id < 0) {
@@ -44,9 +28,8 @@ unik::team::EstimatorConfig estimatorConfig(const EstimatorParams& params) {
   return config;
 }
 
-MeasurementJournal::MeasurementJournal(const EstimatorParams& params,
-                                       std::vector<unik::team::TeamMeasurement>* existing,
-                                       std::vector<std::string>* warnings)
+DurableLogJournal::DurableLogJournal(const EstimatorParams& params, std::vector<unik::MeasurementRecord>* existing,
+                                     std::vector<std::string>* warnings)
     : path_(params.durable_log) {
   const unik::team::EstimatorConfig config = estimatorConfig(params);
   std::string error;
@@ -88,43 +71,58 @@ MeasurementJournal::MeasurementJournal(const EstimatorParams& params,
 }
 
 namespace {
-// The packet names the message's (robot, boot epoch, sequence): the bytes
+// The packet names the record's (robot, boot epoch, sequence): the bytes
 // logged are the measurement integrated (their signature is checked when written).
-bool samePacketIdentity(const unik_search::Measurement& msg) {
-  const std::vector<uint8_t>& p = msg.signed_packet;
+bool samePacketIdentity(const unik::MeasurementRecord& record) {
+  const std::vector<uint8_t>& p = record.packet;
   unik::team::RejectReason reason;
   unik_lcm::measurement_t m;
   return unik::team::checkPacket(unik::team::PacketKind::kMeasurement, p.data(), p.size(), &reason, nullptr) &&
          m.decode(p.data(), 0, static_cast<int>(p.size())) == static_cast<int>(p.size()) &&
-         m.robot_id == msg.robot_id && static_cast<uint64_t>(m.boot_epoch) == msg.boot_epoch &&
-         static_cast<uint64_t>(m.sequence) == msg.sequence;
+         m.robot_id == record.measurement.agent_id && m.boot_epoch == record.boot_epoch &&
+         static_cast<uint64_t>(m.sequence) == record.measurement.sequence;
 }
 }  // namespace
 
-bool MeasurementJournal::append(const unik_search::Measurement& msg, std::string* error) {
+bool DurableLogJournal::append(const unik::MeasurementRecord& record, std::string* error) {
   // A signed log holds teammates' measurements only as their robots signed
   // them (the bridge hands the packet over): this robot cannot sign for them.
-  const bool teammate = auth_ && msg.robot_id != robot_id_;
-  if (teammate && msg.signed_packet.empty()) {
-    *error = "robot " + std::to_string(msg.robot_id) + "'s measurement " + std::to_string(msg.sequence) +
+  const int robot = record.measurement.agent_id;
+  const bool teammate = auth_ && robot != robot_id_;
+  if (teammate && record.packet.empty()) {
+    *error = "robot " + std::to_string(robot) + "'s measurement " + std::to_string(record.measurement.sequence) +
              " came without its signed packet (not from the LCM bridge?): not logged";
     ++failures_;
     return false;
   }
-  if (teammate && !samePacketIdentity(msg)) {
-    *error = "robot " + std::to_string(msg.robot_id) + "'s measurement " + std::to_string(msg.sequence) +
+  if (teammate && !samePacketIdentity(record)) {
+    *error = "robot " + std::to_string(robot) + "'s measurement " + std::to_string(record.measurement.sequence) +
              " came with the signed packet of another measurement: not logged";
     ++failures_;
     return false;
   }
-  const bool ok = teammate ? writer_->appendSigned(msg.signed_packet, unik::team::nowMicros(), error)
-                           : writer_->append(toTeamMeasurement(msg), unik::team::nowMicros(), error);
+  bool ok = false;
+  if (teammate) {
+    ok = writer_->appendSigned(record.packet, unik::team::nowMicros(), error);
+  } else {
+    // Own measurements: this robot signs them as it writes (the packet, if
+    // any, is not its signature over this log's bytes).
+    unik::MeasurementRecord own = record;
+    own.packet.clear();
+    ok = writer_->append(own, unik::team::nowMicros(), error);
+  }
   if (!ok) {
     ++failures_;
     return false;
   }
   ++appended_;
   return true;
+}
+
+std::unique_ptr<unik::MeasurementJournal> openDurableLogJournal(const EstimatorParams& params,
+                                                                std::vector<unik::MeasurementRecord>* existing,
+                                                                std::vector<std::string>* warnings) {
+  return std::make_unique<DurableLogJournal>(params, existing, warnings);
 }
 
 }  // namespace unik_ros
