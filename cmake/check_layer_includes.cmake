@@ -4,7 +4,7 @@
 # they live (the core by check_core_includes.cmake, every layer by this), so
 # checking direct includes covers what they pull in. Run by the build before
 # the layer's library compiles; test/build/core_include_guard_test.sh tests it.
-#   -DLAYER=lcm|perception -DSOURCE_DIR=<tree> -DSTAMP=<file> [-DFILES=<a;b>]
+#   -DLAYER=lcm|perception|ros -DSOURCE_DIR=<tree> -DSTAMP=<file> [-DFILES=<a;b>]
 if(LAYER STREQUAL "lcm")
   # core, its own headers (not its ROS adapter's), LCM, the generated types, libsodium.
   set(allowed "^(unik_search/core/|unik_search/lcm/[^/]+$|lcm/|unik_lcm/|Eigen/|sodium\\.h$|sys/|[^/]+$)")
@@ -12,8 +12,12 @@ if(LAYER STREQUAL "lcm")
 elseif(LAYER STREQUAL "perception")
   set(allowed "^(unik_search/core/|unik_search/perception/[^/]+$|opencv2/|Eigen/|zlib\\.h$|sys/|[^/]+$)")
   set(what "unik_perception may include the core, OpenCV and zlib (no ROS or LCM)")
+elseif(LAYER STREQUAL "ros")
+  # ROS's own packages are many: here the layers it must not see are refused.
+  set(forbidden "^(unik_search/lcm/|unik_search/perception/|lcm/|unik_lcm/|opencv2?/|sodium\\.h$)")
+  set(what "unik_ros may include the core, ROS and its messages (no LCM, libsodium, OpenCV or perception)")
 else()
-  message(FATAL_ERROR "check_layer_includes.cmake: LAYER must be lcm or perception, got '${LAYER}'")
+  message(FATAL_ERROR "check_layer_includes.cmake: LAYER must be lcm, perception or ros, got '${LAYER}'")
 endif()
 if(DEFINED FILES)
   set(layer_files ${FILES})
@@ -28,7 +32,7 @@ foreach(file ${layer_files})
       continue()
     endif()
     set(header "${CMAKE_MATCH_1}")
-    if(NOT header MATCHES "${allowed}")
+    if((DEFINED allowed AND NOT header MATCHES "${allowed}") OR (DEFINED forbidden AND header MATCHES "${forbidden}"))
       string(APPEND errors "\n  ${file} includes ${header}")
     endif()
   endforeach()

@@ -64,22 +64,29 @@ target_link_libraries(unik_perception_bench unik_perception benchmark::benchmark
 target_compile_definitions(unik_perception_bench PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 unik_target_options(unik_perception_bench)
 
-# The ROS side of perception: image conversions, world_node's camera mode and
-# detector_node's class. They are part of unik_ros (world_node renders with
-# them; ROS-free unik_perception stays below it), so unik_ros links OpenCV.
-target_sources(unik_ros PRIVATE
+# The ROS side of perception, the adapter that joins the two: image
+# conversions, detector_node's class, the rendered camera world and the
+# simulated world and base nodes that render it (world_node, sim_base_node).
+# Only their nodes (and the tests of them) link OpenCV; unik_ros does not.
+add_library(unik_perception_ros
   src/perception/ros/camera_world.cpp
   src/perception/ros/detector_node.cpp
-  src/perception/ros/image_conversions.cpp)
-target_link_libraries(unik_ros PUBLIC unik_perception)
+  src/perception/ros/image_conversions.cpp
+  src/perception/ros/sim_base_node.cpp
+  src/perception/ros/world_node.cpp)
+target_link_libraries(unik_perception_ros PUBLIC unik_ros unik_perception)
+add_dependencies(unik_perception_ros ${PROJECT_NAME}_generate_messages_cpp)
+unik_target_options(unik_perception_ros)
+target_link_libraries(world_node unik_perception_ros)
+target_link_libraries(sim_base_node unik_perception_ros)
 
 # detector_node: RGB-D frames + tf -> this robot's measurements.
 add_executable(detector_node src/nodes/detector_node.cpp)
-target_link_libraries(detector_node unik_ros)
+target_link_libraries(detector_node unik_perception_ros)
 unik_target_options(detector_node)
 list(APPEND UNIK_ROS_NODES detector_node)
 
 # scripts/run unik_detector_bench: detector_node's image -> Measurement latency
 add_executable(unik_detector_bench src/perception/tools/unik_detector_bench.cpp)
-target_link_libraries(unik_detector_bench unik_ros benchmark::benchmark)
+target_link_libraries(unik_detector_bench unik_perception_ros benchmark::benchmark)
 unik_target_options(unik_detector_bench)

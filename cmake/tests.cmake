@@ -226,7 +226,7 @@ unik_lcm_rpath(unik_lcm_ros_tests)
 
 # The params rostest also loads the bridge's parameters and starts
 # lcm_bridge_node with bad ones.
-target_link_libraries(unik_params_rostest unik_lcm_ros)
+target_link_libraries(unik_params_rostest unik_lcm_ros unik_perception_ros)
 add_dependencies(unik_params_rostest lcm_bridge_node)
 unik_lcm_rpath(unik_params_rostest)
 
@@ -269,14 +269,17 @@ catkin_add_gtest(unik_perception_ros_tests
   test/perception/test_ros_conversions.cpp
   test/perception/test_frame_processor.cpp
   test/test_main.cpp)
-target_link_libraries(unik_perception_ros_tests unik_ros)
+target_link_libraries(unik_perception_ros_tests unik_perception_ros)
 target_compile_definitions(unik_perception_ros_tests PRIVATE UNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 unik_target_options(unik_perception_ros_tests)
 unik_add_rostest(unik_detector_rostest test/perception/detector_node.test test/perception/test_detector_node.cpp)
+target_link_libraries(unik_detector_rostest unik_perception_ros)
 unik_add_rostest(unik_world_camera_rostest test/perception/world_camera.test test/perception/test_world_camera.cpp)
+target_link_libraries(unik_world_camera_rostest unik_perception_ros)
 # sim_base_node's camera sensor (renders at the base's tf pose on a capture
 # request) with a triggered detector_node.
 unik_add_rostest(unik_sim_base_camera_rostest test/perception/sim_base_camera.test test/perception/test_sim_base_camera.cpp)
+target_link_libraries(unik_sim_base_camera_rostest unik_perception_ros)
 # scripts/demo --sensor camera (test/ros/test_demo.cpp) checks for the model and vtest.avi.
 target_link_libraries(unik_demo_tests unik_perception)
 

@@ -1,7 +1,7 @@
-// sim_base_node: see include/unik_search/ros/sim_base_node.hpp.
+// sim_base_node: see include/unik_search/perception/ros/sim_base_node.hpp.
 #include <ros/ros.h>
 
-#include "unik_search/ros/sim_base_node.hpp"
+#include "unik_search/perception/ros/sim_base_node.hpp"
 #include "unik_search/ros/node_util.hpp"
 
 int main(int argc, char** argv) {

@@ -1,8 +1,8 @@
-// world_node: see include/unik_search/ros/world_node.hpp.
+// world_node: see include/unik_search/perception/ros/world_node.hpp.
 #include <ros/ros.h>
 
 #include "unik_search/ros/node_util.hpp"
-#include "unik_search/ros/world_node.hpp"
+#include "unik_search/perception/ros/world_node.hpp"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "world");

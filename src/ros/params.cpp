@@ -8,7 +8,7 @@
 
 #include <ros/param.h>
 
-#include "unik_search/perception/terrain.hpp"
+#include "unik_search/core/terrain_limits.hpp"
 
 namespace unik_ros {
 
@@ -493,7 +493,7 @@ void readSimCamera(ParamReader& reader, const std::string& ns, SimCameraParams* 
   reader.get(ns + "/camera/check_sprites", &camera->check_sprites);
   reader.getInRange(ns + "/camera/trees", &camera->trees_per_ha, 0.0, 2000.0);
   reader.getInRange(ns + "/camera/lighting_variation", &camera->lighting_variation, 0.0, 1.0);
-  reader.getInRange(ns + "/camera/terrain", &camera->terrain_m, 0.0, unik::perception::kMaxTerrainAmplitudeM);
+  reader.getInRange(ns + "/camera/terrain", &camera->terrain_m, 0.0, unik::kMaxTerrainAmplitudeM);
   reader.checkRange(ns + "/camera/width", camera->width_px, 32, 8192);
   reader.checkRange(ns + "/camera/height", camera->height_px, 32, 8192);
   reader.checkRange(ns + "/camera/hfov", camera->hfov_deg, 1.5, 169.5);

@@ -59,8 +59,8 @@ check MessageHeaderIsRejected "$(make_case msg '#include <std_msgs/Header.h>' sr
 check OneCleanFileIsAccepted "$work/real" 0 src/core/grid.cpp
 
 # The layers above the core (cmake/check_layer_includes.cmake): the real
-# lcm and perception layers pass; a file of each that includes a layer it
-# must not see is refused.
+# lcm, perception and ros layers pass; a file of each that includes a layer
+# it must not see is refused.
 layer_check() {  # name, layer, source_dir, expect
   local name="$1" layer="$2" dir="$3" expect="$4" log rc verdict=0
   log="$(cmake -DLAYER="$layer" -DSOURCE_DIR="$dir" -DSTAMP="$work/layer_stamp" \
@@ -83,6 +83,13 @@ printf '#include "unik_search/core/grid.hpp"\n#include <ros/ros.h>\n' > "$work/l
 layer_check LcmFileIncludingRosIsRejected lcm "$work/layers" 1
 printf '#include <opencv2/core.hpp>\n#include "unik_search/lcm/auth.hpp"\n' > "$work/layers/src/perception/bad.cpp"
 layer_check PerceptionFileIncludingLcmIsRejected perception "$work/layers" 1
+layer_check RosLayerIsAccepted ros "$root" 0
+mkdir -p "$work/layers/src/ros"
+printf '#include <ros/ros.h>\n#include "unik_search/lcm/durable_log.hpp"\n' > "$work/layers/src/ros/bad.cpp"
+layer_check RosFileIncludingLcmIsRejected ros "$work/layers" 1
+mkdir -p "$work/cvros/include/unik_search/ros"
+printf '#include <opencv2/core.hpp>\n' > "$work/cvros/include/unik_search/ros/bad.hpp"
+layer_check RosHeaderIncludingOpenCvIsRejected ros "$work/cvros" 1
 mkdir -p "$work/adapter/src/lcm"
 printf '#include "unik_search/lcm/ros/bridge_params.hpp"\n' > "$work/adapter/src/lcm/bad.cpp"
 layer_check LcmFileIncludingItsRosAdapterIsRejected lcm "$work/adapter" 1

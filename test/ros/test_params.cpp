@@ -23,7 +23,7 @@
 #include "unik_search/ros/demo_monitor.hpp"
 #include "unik_search/ros/executive_node.hpp"
 #include "unik_search/ros/params.hpp"
-#include "unik_search/ros/sim_base_node.hpp"
+#include "unik_search/perception/ros/sim_base_node.hpp"
 #include "unik_search/ros/team_relay.hpp"
 #include "unik_search/ros/team_view.hpp"
 

@@ -8,9 +8,11 @@
 
 #include <Eigen/Core>
 
+#include "unik_search/core/terrain_limits.hpp"
+
 namespace unik::perception {
 
-constexpr double kMaxTerrainAmplitudeM = 2.0;  // [m] the largest amplitude renderers accept
+using unik::kMaxTerrainAmplitudeM;
 
 class TerrainHeightField {
  public:

@@ -1,4 +1,4 @@
-#include "unik_search/ros/sim_base_node.hpp"
+#include "unik_search/perception/ros/sim_base_node.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "unik_search/ros/world_node.hpp"
+#include "unik_search/perception/ros/world_node.hpp"
 
 #include <algorithm>
 #include <cmath>
