@@ -30,6 +30,7 @@
   <arg name="peer_stale_after" default="" doc="[s] overrides bridge/peer_stale_after: robots not heard this long are greyed"/>
   <arg name="rviz" default="true" doc="start RViz"/>
   <arg name="rviz_config" default="$(find unik_search)/launch/rviz/ground_station.rviz"/>
+  <arg name="rviz_required" default="false" doc="closing RViz stops the station (scripts/ground_station_view)"/>
   <arg name="output" default="log" doc="log or screen"/>
 
   <arg name="grid_width" value="$(eval str(arg('grid')).split('x')[0] if arg('grid') else '')"/>
@@ -76,5 +77,5 @@
     </node>
   </group>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" output="$(arg output)"
-        args="-d $(arg rviz_config)"/>
+        args="-d $(arg rviz_config)" required="$(arg rviz_required)"/>
 </launch>

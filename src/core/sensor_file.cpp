@@ -1,8 +1,10 @@
 #include "unik_search/core/sensor_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <filesystem>
 #include <map>
 
 namespace unik {
@@ -106,6 +108,32 @@ std::string applySensorFile(const std::string& path, SensorModel* model, std::ve
   std::ifstream in(path);
   if (!in) return "cannot open sensor file '" + path + "'";
   return applySensorYaml(in, path, model, keys);
+}
+
+bool resolveSensorFile(const std::string& name_or_path, const std::string& sensor_dir, std::string* path,
+                       std::string* error) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool plain_name = !name_or_path.empty() && name_or_path.find('/') == std::string::npos &&
+                          name_or_path.find('.') == std::string::npos;
+  if (plain_name && fs::is_regular_file(fs::path(sensor_dir) / (name_or_path + ".yaml"), ec)) {
+    *path = (fs::path(sensor_dir) / (name_or_path + ".yaml")).string();
+    return true;
+  }
+  if (!plain_name && fs::is_regular_file(name_or_path, ec)) {
+    *path = name_or_path;
+    return true;
+  }
+  std::vector<std::string> names;
+  for (const fs::directory_entry& entry : fs::directory_iterator(sensor_dir, ec)) {
+    if (entry.path().extension() == ".yaml") names.push_back(entry.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  std::string known;
+  for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+  *error = "'" + name_or_path + "' is neither a sensor name (" + (known.empty() ? "none in " + sensor_dir : known) +
+           ": " + sensor_dir + "/NAME.yaml) nor a sensor file";
+  return false;
 }
 
 }  // namespace unik

@@ -39,7 +39,7 @@ figures: fig2a fig2b fig3a fig3b fig4a fig4b regime all (all: the paper's six, o
           sigma^2 coefficient 0.0025..0.04 l^2 x r_u 0..1.5 plus the calibrated sensors
 
 options (defaults in brackets):
-  --grid WxH               grid size in cells [16x16]
+  --grid WxH               grid size in cells, W, H >= 1, at most 2^20 cells [16x16]
   --cell-size M            cell side in metres [15]
   --targets K              number of targets (unknown to the agents) [5]
   --agents J               team size [1]
@@ -53,10 +53,12 @@ options (defaults in brackets):
   --comm-loss P            probability that a send to one teammate is lost [0]
   --comm-delay D           delivery delay, in mean action durations [0]
   --travel-penalty A       travel cost weight alpha [0]
-  --sensor FILE            ground-truth sensor: the sensor: group of config/sensor/*.yaml or a
-                           calibration config/perception/detection_noise_*.yaml (keys it lacks
+  --sensor NAME|FILE       ground-truth sensor: a name (paper, precise, camera:
+                           config/sensor/NAME.yaml, as scripts/demo names them), the sensor: group
+                           of any such file, or a calibration
+                           config/perception/detection_noise_*.yaml (keys it lacks
                            keep the paper's values) [the paper's sensor]
-  --agent-sensor FILE      the sensor the agents' filters and planners model, read the same way
+  --agent-sensor NAME|FILE the sensor the agents' filters and planners model, read the same way
                            from the paper's values (model mismatch) [the ground-truth sensor]
   --detection-coefficient C, --detection-exponent P
                            ground truth sigma^2(l) = C l^P for targets and empty cells [0.005, 2]
@@ -171,7 +173,10 @@ struct Options {
 const std::vector<std::string> kFigures = {"fig2a", "fig2b", "fig3a", "fig3b", "fig4a", "fig4b"};
 const std::vector<std::string> kExtraFigures = {"regime"};
 
-SensorModel readSensorFlag(const std::string& flag, const std::string& path) {
+SensorModel readSensorFlag(const std::string& flag, const std::string& name_or_path) {
+  std::string path;
+  std::string error;
+  if (!resolveSensorFile(name_or_path, UNIK_SOURCE_DIR "/config/sensor", &path, &error)) usageError(flag + ": " + error);
   SensorModel model;
   if (const std::string e = applySensorFile(path, &model); !e.empty()) usageError(flag + ": " + e);
   return model;

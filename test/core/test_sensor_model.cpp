@@ -429,3 +429,28 @@ TEST_F(UnikSimSensor, RegimeFigureWritesEveryCell) {
 
 }  // namespace
 }  // namespace unik
+
+namespace unik {
+namespace {
+
+// Every tool names a sensor the same way: a name of config/sensor or a file.
+TEST(ResolveSensorFile, ANameIsTheConfigFileAPathIsItselfAndAnythingElseListsTheNames) {
+  const std::string dir = UNIK_SOURCE_DIR "/config/sensor";
+  std::string path;
+  std::string error;
+  ASSERT_TRUE(resolveSensorFile("precise", dir, &path, &error)) << error;
+  EXPECT_EQ(path, dir + "/precise.yaml");
+  const std::string file = UNIK_SOURCE_DIR "/config/perception/detection_noise_camera_960x544.yaml";
+  ASSERT_TRUE(resolveSensorFile(file, dir, &path, &error)) << error;
+  EXPECT_EQ(path, file);
+  EXPECT_FALSE(resolveSensorFile("lidar", dir, &path, &error));
+  EXPECT_EQ(error, "'lidar' is neither a sensor name (camera, paper, precise: " + dir +
+                       "/NAME.yaml) nor a sensor file");
+  EXPECT_FALSE(resolveSensorFile("no/such.yaml", dir, &path, &error));
+  EXPECT_NE(error.find("'no/such.yaml' is neither"), std::string::npos) << error;
+  // A name is never looked up as a file of the working directory.
+  EXPECT_FALSE(resolveSensorFile("", dir, &path, &error));
+}
+
+}  // namespace
+}  // namespace unik

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """ground_station.launch as a person sees it, against a running 3-robot field
-test (scripts/field_test, ROS backend, network namespaces): the ground station
-runs in the field test's extra namespace (test/ground_station/capture.sh;
-robots on the real-robot path: executive + simulated base)
+test (scripts/field_test --ground-station, ROS backend, network namespaces):
+the ground station runs in the field test's extra namespace
+(scripts/ground_station_view; robots on the real-robot path: executive +
+simulated base)
 with RViz on Xvfb and unik_status in a tmux pane. Robot 2 is killed early,
 so the station must draw it greyed. Checks the screenshot's pixels (the heat
 map's colour ramp covers the grid's square; robots 0 and 1 in their colours;
@@ -27,7 +28,7 @@ import unik_netns  # noqa: E402
 
 GRID_CELLS = 16      # 16x16 cells of 15 m: 240 m, the view ground_station.rviz centres
 VIEW_SCALE = 3.1     # [px/m] of ground_station.rviz
-# capture.sh shoots once the board shows robot 2 STALE and the others ok
+# ground_station_view shoots once the board shows robot 2 STALE and the others ok
 # (robot 2 dies at about 8-16 s on an idle machine, is stale 3 s later);
 # this bounds the wait, at about 5x the idle time.
 EVENT_WAIT_S = 100
@@ -92,14 +93,13 @@ class GroundStationView(unittest.TestCase):
             self.tmp.cleanup()
 
     def test_rviz_and_status_board_show_the_team(self):
-        gs = self.out / "gs"
-        capture = (f"{ROOT / 'test' / 'ground_station' / 'capture.sh'} {gs} {self.out / 'team.key'} "
-                   f"{self.out / 'mission'} 3 {GRID_CELLS}x{GRID_CELLS} {EVENT_WAIT_S} {self.out / 'observer.key'}")
-        # The field test runs until the capture has exited (--wait-adversary),
-        # at most --settle after its last planned event.
+        gs = self.out / "station"
+        # The newcomer's one command (README): the field test with its ground
+        # station; the screenshot once the board shows robot 2 STALE and the
+        # others ok. The run waits for the station, --settle bounds it.
         proc = subprocess.run([str(ROOT / "scripts" / "field_test"), "--robots", "3", "--grid", "16x16",
-                               "--targets", "3", *FIELD_ARGS, "--settle", str(EVENT_WAIT_S + 30),
-                               "--kill-robot", "2", "--adversary", capture, "--wait-adversary",
+                               "--targets", "3", *FIELD_ARGS, "--settle", str(EVENT_WAIT_S), "--kill-robot", "2",
+                               "--ground-station", "--screenshot", str(gs / "screenshot.png"),
                                "--allow-unconverged", "--out", str(self.out)],
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                               timeout=EVENT_WAIT_S + 200)

@@ -11,6 +11,13 @@
 
 namespace unik {
 
+// A sensor named as every tool names it: NAME (a file NAME.yaml in
+// sensor_dir, e.g. config/sensor: paper, precise, camera) or a path to a
+// file. *path gets the file; false with *error naming the known names when
+// `name_or_path` is neither.
+bool resolveSensorFile(const std::string& name_or_path, const std::string& sensor_dir, std::string* path,
+                       std::string* error);
+
 // Keys of the `sensor:` group (units as in config/sensor/paper.yaml):
 //   fov_half_angle_deg, max_range_cells, location_sigma_cells,
 //   detection_coefficient, detection_exponent     (targets and empty cells),
