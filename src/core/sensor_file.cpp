@@ -113,6 +113,10 @@ std::string applySensorFile(const std::string& path, SensorModel* model, std::ve
 bool resolveSensorFile(const std::string& name_or_path, const std::string& sensor_dir, std::string* path,
                        std::string* error) {
   namespace fs = std::filesystem;
+  if (name_or_path.empty()) {
+    *error = "an empty sensor name (a name of " + sensor_dir + " or a file)";
+    return false;
+  }
   std::error_code ec;
   const bool plain_name = !name_or_path.empty() && name_or_path.find('/') == std::string::npos &&
                           name_or_path.find('.') == std::string::npos;
@@ -120,7 +124,7 @@ bool resolveSensorFile(const std::string& name_or_path, const std::string& senso
     *path = (fs::path(sensor_dir) / (name_or_path + ".yaml")).string();
     return true;
   }
-  if (!plain_name && fs::is_regular_file(name_or_path, ec)) {
+  if (!plain_name) {  // a path: applySensorFile names what is wrong with it
     *path = name_or_path;
     return true;
   }

@@ -368,6 +368,7 @@ TEST_F(UnikSimSensor, BadSensorArgumentsAreUsageErrors) {
   const std::vector<std::pair<std::string, std::string>> bad = {
       {"--sensor " + bad_file, "unknown key sensor/detection_coeficient"},
       {"--agent-sensor /nonexistent.yaml", "cannot open sensor file '/nonexistent.yaml'"},
+      {"--sensor lidar", "--sensor: 'lidar' is neither a sensor name (camera, paper, precise"},
       {"--detection-coefficient 0", "--detection-coefficient: 0 is outside"},
       {"--detection-noise clip", "--detection-noise: 'clip' is not clipped or truncated"},
       {"--fov-half-angle 190", "--fov-half-angle: 190 is outside"},
@@ -446,8 +447,9 @@ TEST(ResolveSensorFile, ANameIsTheConfigFileAPathIsItselfAndAnythingElseListsThe
   EXPECT_FALSE(resolveSensorFile("lidar", dir, &path, &error));
   EXPECT_EQ(error, "'lidar' is neither a sensor name (camera, paper, precise: " + dir +
                        "/NAME.yaml) nor a sensor file");
-  EXPECT_FALSE(resolveSensorFile("no/such.yaml", dir, &path, &error));
-  EXPECT_NE(error.find("'no/such.yaml' is neither"), std::string::npos) << error;
+  // A path is handed on as it is: opening it names what is wrong with it.
+  ASSERT_TRUE(resolveSensorFile("no/such.yaml", dir, &path, &error));
+  EXPECT_EQ(path, "no/such.yaml");
   // A name is never looked up as a file of the working directory.
   EXPECT_FALSE(resolveSensorFile("", dir, &path, &error));
 }

@@ -11,10 +11,10 @@
 
 namespace unik {
 
-// A sensor named as every tool names it: NAME (a file NAME.yaml in
-// sensor_dir, e.g. config/sensor: paper, precise, camera) or a path to a
-// file. *path gets the file; false with *error naming the known names when
-// `name_or_path` is neither.
+// A sensor named as every tool names it: NAME (no '/' or '.': the file
+// NAME.yaml in sensor_dir, e.g. config/sensor: paper, precise, camera) or a
+// path to a file (returned as it is; applySensorFile names what is wrong
+// with it). False with *error naming the known names for an unknown NAME.
 bool resolveSensorFile(const std::string& name_or_path, const std::string& sensor_dir, std::string* path,
                        std::string* error);
 
