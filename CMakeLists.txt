@@ -45,6 +45,24 @@ function(unik_target_options target)
   target_compile_options(${target} PRIVATE ${UNIK_WARNINGS} ${UNIK_ARCH_FLAGS})
 endfunction()
 
+# Before <target> (the library of src/<layer>) compiles, the build refuses
+# any of the layer's files that includes a layer it must not see
+# (cmake/check_layer_includes.cmake; docs/architecture.md, Layers).
+function(unik_layer_include_check layer target)
+  file(GLOB checked CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${layer}/*.cpp
+    ${PROJECT_SOURCE_DIR}/include/unik_search/${layer}/*.hpp)
+  set(stamp ${CMAKE_CURRENT_BINARY_DIR}/${target}_includes.stamp)
+  add_custom_command(
+    OUTPUT ${stamp}
+    COMMAND ${CMAKE_COMMAND} -DLAYER=${layer} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DSTAMP=${stamp}
+      -P ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake
+    DEPENDS ${checked} ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    COMMENT "Checking that ${target} includes no layer it must not see")
+  add_custom_target(${target}_include_check DEPENDS ${stamp})
+  add_dependencies(${target} ${target}_include_check)
+endfunction()
+
 include(cmake/core.cmake)
 include(cmake/ros.cmake)
 include(cmake/lcm.cmake)

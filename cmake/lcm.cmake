@@ -52,21 +52,10 @@ set(UNIK_LCM_PURE_SOURCES
   src/lcm/packet.cpp
   src/lcm/sequence_set.cpp
   src/lcm/team_link.cpp)
-# The build refuses unik_lcm sources that include a higher layer (cmake/check_layer_includes.cmake).
-file(GLOB UNIK_LCM_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/unik_search/lcm/*.hpp)
-set(UNIK_LCM_CHECK_STAMP ${CMAKE_CURRENT_BINARY_DIR}/unik_lcm_includes.stamp)
-add_custom_command(
-  OUTPUT ${UNIK_LCM_CHECK_STAMP}
-  COMMAND ${CMAKE_COMMAND} -DLAYER=lcm -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DSTAMP=${UNIK_LCM_CHECK_STAMP}
-    -P ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake
-  DEPENDS ${UNIK_LCM_PURE_SOURCES} src/lcm/durable_log.cpp src/lcm/lcm_transport.cpp ${UNIK_LCM_HEADERS} ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  COMMENT "Checking that unik_lcm includes no higher layer")
-add_custom_target(unik_lcm_include_check DEPENDS ${UNIK_LCM_CHECK_STAMP})
 add_library(unik_lcm ${UNIK_LCM_PURE_SOURCES}
   src/lcm/durable_log.cpp
   src/lcm/lcm_transport.cpp)
-add_dependencies(unik_lcm unik_lcm_include_check)
+unik_layer_include_check(lcm unik_lcm)
 target_include_directories(unik_lcm PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(unik_lcm PUBLIC unik_core unik_lcm_types ${UNIK_LCM_LIBRARY}
                                PRIVATE PkgConfig::UNIK_SODIUM ${CMAKE_DL_LIBS})

@@ -20,19 +20,8 @@ set(UNIK_PERCEPTION_SOURCES
   src/perception/terrain.cpp
   src/perception/tiling.cpp)
 
-# The build refuses unik_perception sources that include a higher layer (cmake/check_layer_includes.cmake).
-file(GLOB UNIK_PERCEPTION_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/unik_search/perception/*.hpp)
-set(UNIK_PERCEPTION_CHECK_STAMP ${CMAKE_CURRENT_BINARY_DIR}/unik_perception_includes.stamp)
-add_custom_command(
-  OUTPUT ${UNIK_PERCEPTION_CHECK_STAMP}
-  COMMAND ${CMAKE_COMMAND} -DLAYER=perception -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DSTAMP=${UNIK_PERCEPTION_CHECK_STAMP}
-    -P ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake
-  DEPENDS ${UNIK_PERCEPTION_SOURCES} ${UNIK_PERCEPTION_HEADERS} ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  COMMENT "Checking that unik_perception includes no higher layer")
-add_custom_target(unik_perception_include_check DEPENDS ${UNIK_PERCEPTION_CHECK_STAMP})
 add_library(unik_perception ${UNIK_PERCEPTION_SOURCES})
-add_dependencies(unik_perception unik_perception_include_check)
+unik_layer_include_check(perception unik_perception)
 target_include_directories(unik_perception PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(unik_perception SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(unik_perception PUBLIC unik_core ${OpenCV_LIBS} PRIVATE ZLIB::ZLIB)

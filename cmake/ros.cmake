@@ -1,19 +1,5 @@
 # ROS nodes and their library (conversions, parameters, node classes).
 # unik_ros sees catkin's headers; unik_core never does.
-# The build refuses unik_ros sources that include LCM, OpenCV or perception
-# (cmake/check_layer_includes.cmake).
-file(GLOB UNIK_ROS_SOURCES_CHECKED CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/ros/*.cpp
-  ${PROJECT_SOURCE_DIR}/include/unik_search/ros/*.hpp)
-set(UNIK_ROS_CHECK_STAMP ${CMAKE_CURRENT_BINARY_DIR}/unik_ros_includes.stamp)
-add_custom_command(
-  OUTPUT ${UNIK_ROS_CHECK_STAMP}
-  COMMAND ${CMAKE_COMMAND} -DLAYER=ros -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DSTAMP=${UNIK_ROS_CHECK_STAMP}
-    -P ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake
-  DEPENDS ${UNIK_ROS_SOURCES_CHECKED} ${PROJECT_SOURCE_DIR}/cmake/check_layer_includes.cmake
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  COMMENT "Checking that unik_ros includes no LCM, OpenCV or perception")
-add_custom_target(unik_ros_include_check DEPENDS ${UNIK_ROS_CHECK_STAMP})
-
 add_library(unik_ros
   src/ros/belief_tracker.cpp
   src/ros/conversions.cpp
@@ -36,7 +22,8 @@ target_include_directories(unik_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${CATKI
 # No LCM here: estimator_node's durable log is the LCM layer's
 # (lcm/ros/durable_log_journal.cpp in unik_lcm_ros), joined in the executable.
 target_link_libraries(unik_ros PUBLIC unik_core ${catkin_LIBRARIES})
-add_dependencies(unik_ros ${PROJECT_NAME}_generate_messages_cpp unik_ros_include_check)
+add_dependencies(unik_ros ${PROJECT_NAME}_generate_messages_cpp)
+unik_layer_include_check(ros unik_ros)
 unik_target_options(unik_ros)
 
 set(UNIK_ROS_NODES world_node estimator_node planner_node team_relay_node demo_monitor_node

@@ -115,57 +115,54 @@ const Belief& beliefOf(const Estimator& belief, const char* planner, const char*
   return *typed;
 }
 
-class TsUnikMethodPlanner final : public Planner {
+// What each concrete planner brings to the Planner interface: the belief
+// type it decides over (checked once, in beliefOf) and how a belief is
+// readied for it.
+struct TsUnikTraits {
+  using Concrete = TsUnikPlanner;
+  using Belief = UnikFilter;
+  static constexpr const char* kName = "TS-UnIK";
+  static constexpr const char* kBelief = "UnIK or LU";
+  // Large grids: the band of P^2 the decisions read, kept by the filter.
+  static void ready(const TsUnikPlanner& planner, const ActionSet& actions, UnikFilter& belief) {
+    if (actions.grid().cellCount() >= kSquaredBandMinCells) belief.maintainSquaredBand(planner.band());
+  }
+};
+struct NatsTsTraits {
+  using Concrete = NatsTsPlanner;
+  using Belief = NatsEstimator;
+  static constexpr const char* kName = "NATS-TS";
+  static constexpr const char* kBelief = "NATS";
+  static void ready(const NatsTsPlanner&, const ActionSet&, NatsEstimator&) {}
+};
+struct OccupancyTsTraits {
+  using Concrete = OccupancyThompsonPlanner;
+  using Belief = OccupancyFilter;
+  static constexpr const char* kName = "TS-occupancy";
+  static constexpr const char* kBelief = "occupancy";
+  static void ready(const OccupancyThompsonPlanner&, const ActionSet&, OccupancyFilter&) {}
+};
+
+template <class Traits>
+class MethodPlanner final : public Planner {
  public:
-  TsUnikMethodPlanner(const ActionSet& actions, TsUnikParams params) : planner_(actions, params), actions_(actions) {}
+  template <class... Args>
+  explicit MethodPlanner(const ActionSet& actions, const Args&... args)
+      : planner_(actions, args...), actions_(actions) {}
   Decision decide(const Estimator& belief, int current_cell, Rng& rng) const override {
-    return planner_.decide(beliefOf<UnikFilter>(belief, name(), "UnIK or LU"), current_cell, rng);
+    return planner_.decide(beliefOf<typename Traits::Belief>(belief, Traits::kName, Traits::kBelief), current_cell,
+                           rng);
   }
   void setExcludedCells(std::vector<bool> excluded) override { planner_.setExcludedCells(std::move(excluded)); }
   void attach(Estimator& belief) const override {
-    beliefOf<UnikFilter>(belief, name(), "UnIK or LU");
-    if (actions_.grid().cellCount() >= kSquaredBandMinCells) {
-      static_cast<UnikFilter&>(belief).maintainSquaredBand(planner_.band());
-    }
+    beliefOf<typename Traits::Belief>(belief, Traits::kName, Traits::kBelief);
+    Traits::ready(planner_, actions_, static_cast<typename Traits::Belief&>(belief));
   }
-  const char* name() const override { return "TS-UnIK"; }
+  const char* name() const override { return Traits::kName; }
   const ActionSet& actions() const override { return actions_; }
 
  private:
-  TsUnikPlanner planner_;
-  const ActionSet& actions_;
-};
-
-class NatsTsMethodPlanner final : public Planner {
- public:
-  NatsTsMethodPlanner(const ActionSet& actions, NatsTsParams params) : planner_(actions, params), actions_(actions) {}
-  Decision decide(const Estimator& belief, int current_cell, Rng& rng) const override {
-    return planner_.decide(beliefOf<NatsEstimator>(belief, name(), "NATS"), current_cell, rng);
-  }
-  void setExcludedCells(std::vector<bool> excluded) override { planner_.setExcludedCells(std::move(excluded)); }
-  void attach(Estimator& belief) const override { beliefOf<NatsEstimator>(belief, name(), "NATS"); }
-  const char* name() const override { return "NATS-TS"; }
-  const ActionSet& actions() const override { return actions_; }
-
- private:
-  NatsTsPlanner planner_;
-  const ActionSet& actions_;
-};
-
-class OccupancyTsMethodPlanner final : public Planner {
- public:
-  OccupancyTsMethodPlanner(const ActionSet& actions, const OccupancyParams& model, OccupancyTsParams params)
-      : planner_(actions, model, params), actions_(actions) {}
-  Decision decide(const Estimator& belief, int current_cell, Rng& rng) const override {
-    return planner_.decide(beliefOf<OccupancyFilter>(belief, name(), "occupancy"), current_cell, rng);
-  }
-  void setExcludedCells(std::vector<bool> excluded) override { planner_.setExcludedCells(std::move(excluded)); }
-  void attach(Estimator& belief) const override { beliefOf<OccupancyFilter>(belief, name(), "occupancy"); }
-  const char* name() const override { return "TS-occupancy"; }
-  const ActionSet& actions() const override { return actions_; }
-
- private:
-  OccupancyThompsonPlanner planner_;
+  typename Traits::Concrete planner_;
   const ActionSet& actions_;
 };
 
@@ -199,17 +196,17 @@ std::unique_ptr<Planner> makePlanner(InferenceMethod method, Policy policy, cons
     case InferenceMethod::kLu: {
       TsUnikParams ts = params.ts_unik;
       ts.planning = params.planning;
-      return std::make_unique<TsUnikMethodPlanner>(actions, ts);
+      return std::make_unique<MethodPlanner<TsUnikTraits>>(actions, ts);
     }
     case InferenceMethod::kNats: {
       NatsTsParams ts = params.nats_ts;
       ts.planning = params.planning;
-      return std::make_unique<NatsTsMethodPlanner>(actions, ts);
+      return std::make_unique<MethodPlanner<NatsTsTraits>>(actions, ts);
     }
     case InferenceMethod::kOccupancy: {
       OccupancyTsParams ts = params.occupancy_ts;
       ts.planning = params.planning;
-      return std::make_unique<OccupancyTsMethodPlanner>(actions, params.occupancy, ts);
+      return std::make_unique<MethodPlanner<OccupancyTsTraits>>(actions, params.occupancy, ts);
     }
   }
   throw std::invalid_argument("unknown inference method");

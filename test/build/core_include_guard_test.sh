@@ -12,6 +12,19 @@ trap 'rm -rf "$work"' EXIT
 cases=()
 failures=0
 
+record() {  # classname, name, expect (0 accept / 1 reject), rc, log: one JUnit case
+  local classname="$1" name="$2" expect="$3" rc="$4" log="$5" verdict=0
+  [ "$rc" -eq 0 ] || verdict=1
+  if [ "$verdict" -eq "$expect" ]; then
+    cases+=("<testcase classname=\"$classname\" name=\"$name\"/>")
+  else
+    failures=$((failures + 1))
+    local msg
+    msg="$(printf '%s' "$log" | head -c 2000 | sed 's/&/\&amp;/g; s/</\&lt;/g; s/>/\&gt;/g')"
+    cases+=("<testcase classname=\"$classname\" name=\"$name\"><failure message=\"expected $( [ "$expect" -eq 0 ] && echo accept || echo reject ), got rc=$rc\">$msg</failure></testcase>")
+  fi
+}
+
 check() {  # name, source_dir, expect(0 ok / 1 reject)[, the one file to check]
   local name="$1" dir="$2" expect="$3" log rc
   local only=()
@@ -19,16 +32,7 @@ check() {  # name, source_dir, expect(0 ok / 1 reject)[, the one file to check]
   log="$(cmake -DCOMPILER="$compiler" -DSOURCE_DIR="$dir" -DEIGEN_INCLUDE="$eigen" \
     -DSTAMP="$work/stamp" "${only[@]}" -P "$root/cmake/check_core_includes.cmake" 2>&1)"
   rc=$?
-  local verdict=0
-  [ "$rc" -eq 0 ] || verdict=1
-  if [ "$verdict" -eq "$expect" ]; then
-    cases+=("<testcase classname=\"CoreIncludeGuard\" name=\"$name\"/>")
-  else
-    failures=$((failures + 1))
-    local msg
-    msg="$(printf '%s' "$log" | head -c 2000 | sed 's/&/\&amp;/g; s/</\&lt;/g; s/>/\&gt;/g')"
-    cases+=("<testcase classname=\"CoreIncludeGuard\" name=\"$name\"><failure message=\"expected $( [ "$expect" -eq 0 ] && echo accept || echo reject ), got rc=$rc\">$msg</failure></testcase>")
-  fi
+  record CoreIncludeGuard "$name" "$expect" "$rc" "$log"
 }
 
 # A copy of the real core tree passes.
@@ -62,19 +66,11 @@ check OneCleanFileIsAccepted "$work/real" 0 src/core/grid.cpp
 # lcm, perception and ros layers pass; a file of each that includes a layer
 # it must not see is refused.
 layer_check() {  # name, layer, source_dir, expect
-  local name="$1" layer="$2" dir="$3" expect="$4" log rc verdict=0
+  local name="$1" layer="$2" dir="$3" expect="$4" log rc
   log="$(cmake -DLAYER="$layer" -DSOURCE_DIR="$dir" -DSTAMP="$work/layer_stamp" \
     -P "$root/cmake/check_layer_includes.cmake" 2>&1)"
   rc=$?
-  [ "$rc" -eq 0 ] || verdict=1
-  if [ "$verdict" -eq "$expect" ]; then
-    cases+=("<testcase classname=\"LayerIncludeGuard\" name=\"$name\"/>")
-  else
-    failures=$((failures + 1))
-    local msg
-    msg="$(printf '%s' "$log" | head -c 2000 | sed 's/&/\&amp;/g; s/</\&lt;/g; s/>/\&gt;/g')"
-    cases+=("<testcase classname=\"LayerIncludeGuard\" name=\"$name\"><failure message=\"rc=$rc\">$msg</failure></testcase>")
-  fi
+  record LayerIncludeGuard "$name" "$expect" "$rc" "$log"
 }
 layer_check LcmLayerIsAccepted lcm "$root" 0
 layer_check PerceptionLayerIsAccepted perception "$root" 0
