@@ -12,10 +12,13 @@ std_msgs::ColorRGBA color(double r, double g, double b, double a) {
 }
 
 std_msgs::ColorRGBA robotColor(int robot, double alpha) {
-  static const double palette[][3] = {{0.12, 0.47, 0.71}, {1.0, 0.5, 0.05}, {0.17, 0.63, 0.17},
-                                      {0.58, 0.4, 0.74},  {0.55, 0.34, 0.29}, {0.89, 0.47, 0.76},
-                                      {0.5, 0.5, 0.5},    {0.74, 0.74, 0.13}};
-  const double* c = palette[robot % 8];
+  // Every colour has green >= 0.5: the heat map (RViz's costmap ramp, dark
+  // blue 0 through magenta to red 1) has none, so a robot stands out on any
+  // cell; none is the targets' yellow or the stale robots' grey.
+  static const double palette[kRobotColors][3] = {{0.0, 0.85, 0.95}, {1.0, 0.5, 0.05}, {0.17, 0.8, 0.17},
+                                                  {0.95, 0.95, 0.95}, {0.6, 1.0, 0.3}, {1.0, 0.55, 0.75},
+                                                  {0.55, 0.8, 1.0}, {0.9, 0.75, 0.45}};
+  const double* c = palette[((robot % kRobotColors) + kRobotColors) % kRobotColors];
   return color(c[0], c[1], c[2], alpha);
 }
 

@@ -61,7 +61,8 @@ std::string robotLabel(const RobotView& r) {
   if (!r.heard) {
     std::snprintf(text, sizeof(text), "robot %d: never heard", r.robot_id);
   } else if (r.stale) {
-    std::snprintf(text, sizeof(text), "robot %d: not heard for %.0f s", r.robot_id, r.heard_ago_s);
+    // Its own line, so the longer stale label keeps the width of a live one.
+    std::snprintf(text, sizeof(text), "robot %d:\nnot heard for %.0f s", r.robot_id, r.heard_ago_s);
   } else {
     std::snprintf(text, sizeof(text), "robot %d: %s, %lu meas", r.robot_id, r.state.c_str(),
                   static_cast<unsigned long>(r.track.measurements));

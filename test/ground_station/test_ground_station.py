@@ -66,9 +66,9 @@ def classify(img):
     box = [int(xs.min()) + left, int(ys.min()), int(xs.max()) + left, int(ys.max())] if len(xs) else [0, 0, -1, -1]
     return {
         "ramp": int(ramp.sum()), "box": box,
-        "robot0": int(((b > 120) & (g > 70) & (r < 90) & (b > g + 30)).sum()),     # (0.12, 0.47, 0.71)
+        "robot0": int(((g > 170) & (b > 170) & (r < 80)).sum()),                  # (0.0, 0.85, 0.95)
         "robot1": int(((r > 170) & (g > 60) & (g < 170) & (b < 70)).sum()),        # (1.0, 0.5, 0.05)
-        "robot2": int(((g > 110) & (r < 100) & (b < 100) & (g > r + 50)).sum()),   # (0.17, 0.63, 0.17)
+        "robot2": int(((g > 110) & (r < 100) & (b < 100) & (g > r + 50)).sum()),   # (0.17, 0.8, 0.17)
     }
 
 

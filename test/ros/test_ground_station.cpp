@@ -1,5 +1,7 @@
 // The ground station's pieces without a master: team_view_node's markers and
 // unik_status's board.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "unik_search/ros/markers.hpp"
@@ -72,7 +74,27 @@ TEST(TeamMarkers, DrawsEachRobotInItsColourAndStaleOnesGreyWithTheTimeSince) {
   ASSERT_TRUE(grey);
   EXPECT_FLOAT_EQ(grey->color.r, grey->color.g) << "grey";
   EXPECT_FLOAT_EQ(grey->color.g, grey->color.b);
-  EXPECT_EQ(find(markers, "labels", 1)->text, "robot 1: not heard for 12 s");
+  EXPECT_EQ(find(markers, "labels", 1)->text, "robot 1:\nnot heard for 12 s");
+}
+
+// The heat map ramps from dark blue through magenta to red with no green
+// (RViz's costmap palette): every robot colour has green >= 0.5, and none
+// is near the targets' yellow, the stale grey or another robot's colour.
+TEST(TeamMarkers, RobotColoursStandOutOnTheHeatMapAndFromEachOther) {
+  auto distance = [](const std_msgs::ColorRGBA& a, double r, double g, double b) {
+    return std::sqrt((a.r - r) * (a.r - r) + (a.g - g) * (a.g - g) + (a.b - b) * (a.b - b));
+  };
+  for (int i = 0; i < kRobotColors; ++i) {
+    const std_msgs::ColorRGBA c = robotColor(i, 1.0);
+    EXPECT_GE(c.g, 0.5f) << "robot " << i;
+    EXPECT_GE(distance(c, 1.0, 1.0, 0.2), 0.3) << "robot " << i << " vs the targets' yellow";
+    EXPECT_GE(distance(c, 0.62, 0.62, 0.62), 0.3) << "robot " << i << " vs the stale grey";
+    for (int j = 0; j < i; ++j) {
+      const std_msgs::ColorRGBA d = robotColor(j, 1.0);
+      EXPECT_GE(distance(c, d.r, d.g, d.b), 0.3) << "robots " << i << " and " << j;
+    }
+  }
+  EXPECT_FLOAT_EQ(robotColor(kRobotColors + 2, 1.0).r, robotColor(2, 1.0).r) << "the palette repeats";
 }
 
 TEST(TeamMarkers, ARobotWithoutPoseOrPathDrawsNothingAndTargetsCarryTheirProbability) {

@@ -13,6 +13,8 @@ namespace unik_ros {
 
 std_msgs::ColorRGBA color(double r, double g, double b, double a);
 // Robot j's colour (a palette of 8, repeating), with alpha.
+// Robot i's colour (the palette repeats after kRobotColors robots).
+constexpr int kRobotColors = 8;
 std_msgs::ColorRGBA robotColor(int robot, double alpha);
 // A map-frame point: xy [m] at height z [m].
 geometry_msgs::Point point(const Eigen::Vector2d& xy, double z);
