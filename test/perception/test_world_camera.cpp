@@ -92,7 +92,9 @@ TEST(WorldCamera, RendersTheRobotsViewForItsDetector) {
     action_pub.publish(msg);
     ASSERT_TRUE(waitFor([&] { return measurements.size() > before; }, 60.0)) << "no measurement for cell " << target;
     const unik_search::Measurement m = measurements[before];
-    ASSERT_TRUE(image && depth && info) << "no camera frame";
+    // The frame comes on its own connections: under load the detector's
+    // measurement of it can reach this node first.
+    ASSERT_TRUE(waitFor([&] { return image && depth && info; }, 30.0)) << "no camera frame";
     // The frame: robot_0's optical frame, one stamp, colour + registered depth.
     EXPECT_EQ(image->header.frame_id, "robot_0/camera_optical_frame");
     EXPECT_EQ(image->header.stamp, m.header.stamp);
