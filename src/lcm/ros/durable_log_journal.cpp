@@ -101,16 +101,10 @@ bool DurableLogJournal::append(const unik::MeasurementRecord& record, std::strin
     ++failures_;
     return false;
   }
-  bool ok = false;
-  if (teammate) {
-    ok = writer_->appendSigned(record.packet, unik::team::nowMicros(), error);
-  } else {
-    // Own measurements: this robot signs them as it writes (the packet, if
-    // any, is not its signature over this log's bytes).
-    unik::MeasurementRecord own = record;
-    own.packet.clear();
-    ok = writer_->append(own, unik::team::nowMicros(), error);
-  }
+  // Own measurements: append encodes and signs the fields (it never reads
+  // the record's packet).
+  const bool ok = teammate ? writer_->appendSigned(record.packet, unik::team::nowMicros(), error)
+                           : writer_->append(record, unik::team::nowMicros(), error);
   if (!ok) {
     ++failures_;
     return false;
