@@ -159,7 +159,6 @@ class MethodPlanner final : public Planner {
     Traits::ready(planner_, actions_, static_cast<typename Traits::Belief&>(belief));
   }
   const char* name() const override { return Traits::kName; }
-  const ActionSet& actions() const override { return actions_; }
 
  private:
   typename Traits::Concrete planner_;
@@ -179,7 +178,6 @@ class RandomPlanner final : public Planner {
   void setExcludedCells(std::vector<bool> excluded) override { params_.excluded_cells = std::move(excluded); }
   void attach(Estimator&) const override {}
   const char* name() const override { return "random"; }
-  const ActionSet& actions() const override { return actions_; }
 
  private:
   const ActionSet& actions_;

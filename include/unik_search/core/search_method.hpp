@@ -103,7 +103,6 @@ class Planner {
   // replica after a restart, is attached again).
   virtual void attach(Estimator& belief) const = 0;
   virtual const char* name() const = 0;  // "TS-UnIK", "NATS-TS", "TS-occupancy" or "random"
-  virtual const ActionSet& actions() const = 0;
 };
 
 // The planner of `policy` over `method`'s belief: TS-UnIK for unik and lu,
