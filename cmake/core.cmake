@@ -3,14 +3,17 @@
 # header it pulls in from ROS, OpenCV or LCM.
 set(UNIK_CORE_SOURCES
   src/core/action.cpp
+  src/core/belief_tracker.cpp
   src/core/calibration.cpp
   src/core/covariance_band.cpp
   src/core/estimator.cpp
   src/core/experiment.cpp
   src/core/geo.cpp
   src/core/grid.cpp
+  src/core/lockstep_sim.cpp
   src/core/map_blocking.cpp
   src/core/measurement.cpp
+  src/core/measurement_ledger.cpp
   src/core/mission_executive.cpp
   src/core/nats.cpp
   src/core/noise.cpp
@@ -20,9 +23,11 @@ set(UNIK_CORE_SOURCES
   src/core/planner.cpp
   src/core/rng.cpp
   src/core/robot_planner.cpp
+  src/core/search_method.cpp
   src/core/sensor.cpp
   src/core/sensor_file.cpp
-  src/core/search_method.cpp
+  src/core/sim_base.cpp
+  src/core/sim_world.cpp
   src/core/team_sim.cpp
   src/core/team_view.cpp
   src/core/unik.cpp

@@ -1,19 +1,14 @@
 # ROS nodes and their library (conversions, parameters, node classes).
 # unik_ros sees catkin's headers; unik_core never does.
 add_library(unik_ros
-  src/ros/belief_tracker.cpp
   src/ros/conversions.cpp
   src/ros/demo_monitor.cpp
   src/ros/estimator_node.cpp
   src/ros/executive_node.cpp
-  src/ros/lockstep_sim.cpp
   src/ros/markers.cpp
-  src/ros/measurement_ledger.cpp
   src/ros/node_util.cpp
   src/ros/params.cpp
   src/ros/planner_node.cpp
-  src/ros/sim_base.cpp
-  src/ros/sim_world.cpp
   src/ros/status_board.cpp
   src/ros/team_relay.cpp
   src/ros/team_view.cpp)

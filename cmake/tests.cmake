@@ -15,6 +15,9 @@ catkin_add_gtest(unik_core_tests
   test/core/test_experiment.cpp
   test/core/test_sensor_model.cpp
   test/core/test_operator_observation.cpp
+  test/core/test_intake.cpp
+  test/core/test_sim_base.cpp
+  test/core/test_sim_world.cpp
   test/test_main.cpp)
 target_link_libraries(unik_core_tests unik_core)
 target_compile_definitions(unik_core_tests PRIVATE
@@ -52,6 +55,12 @@ add_test(NAME docs_agree
     ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/tools-docs_agree.xml tools docs_agree --timeout 120 --
     ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/tools/test_check_docs.py)
 
+# scripts/plot_belief.py: belief.png's legend, blocked and unreachable cells, paths.
+add_test(NAME plot_belief
+  COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
+    ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/tools-plot_belief.xml tools plot_belief --timeout 120 --
+    ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/tools/test_plot_belief.py)
+
 # scripts/unik_harness: LCM logs read through the generated Python types.
 add_test(NAME harness_lcm_logs
   COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
@@ -74,6 +83,12 @@ add_test(NAME core_include_guard
   COMMAND ${PROJECT_SOURCE_DIR}/test/build/core_include_guard_test.sh
     ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/core_include_guard.xml
     ${CMAKE_CXX_COMPILER} ${UNIK_EIGEN_INCLUDE})
+
+# --- build: make install into a scratch prefix gives a runnable ROS package ---
+add_test(NAME install_tree
+  COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
+    ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/build-install_tree.xml build install_tree --timeout 300 --
+    ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/build/test_install_tree.py ${CMAKE_BINARY_DIR})
 
 # --- LCM (cmake/lcm.cmake): unit tests with memq:// only ---
 catkin_add_gtest(unik_lcm_tests
@@ -173,13 +188,10 @@ unik_target_options(unik_perception_tests)
 add_dependencies(unik_perception_tests unik_detect)
 
 # --- ROS stack (unik_ros, nodes, launch files, scripts/demo) ---
-# Master-free unit tests: conversions, admission, the simulated world.
+# Master-free unit tests: message conversions and the ground station's views.
 catkin_add_gtest(unik_ros_tests
   test/ros/test_conversions.cpp
   test/ros/test_ground_station.cpp
-  test/ros/test_intake.cpp
-  test/ros/test_sim_base.cpp
-  test/ros/test_sim_world.cpp
   test/test_main.cpp)
 target_link_libraries(unik_ros_tests unik_ros)
 unik_target_options(unik_ros_tests)
@@ -294,7 +306,7 @@ target_link_libraries(unik_demo_tests unik_perception)
 #   longest first so the short ones fill the gaps beside them.
 set(UNIK_UNIT_TESTS
   _ctest_unik_search_gtest_unik_core_tests _ctest_unik_search_gtest_unik_executive_tests
-  _ctest_unik_search_gtest_unik_core_map_tests belief_geojson docs_agree field_groups harness_lcm_logs core_include_guard
+  _ctest_unik_search_gtest_unik_core_map_tests belief_geojson docs_agree field_groups harness_lcm_logs core_include_guard install_tree plot_belief
   _ctest_unik_search_gtest_unik_lcm_tests _ctest_unik_search_gtest_unik_perception_tests
   _ctest_unik_search_gtest_unik_ros_tests _ctest_unik_search_gtest_unik_lcm_ros_tests
   _ctest_unik_search_gtest_unik_perception_ros_tests)

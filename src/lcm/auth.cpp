@@ -16,8 +16,7 @@
 
 #include "unik_search/lcm/packet.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 static_assert(TeamKey::kBytes == crypto_auth_hmacsha512256_KEYBYTES, "team key size");
 static_assert(kTagBytes == crypto_auth_hmacsha512256_BYTES, "tag size");
@@ -871,5 +870,4 @@ bool Authenticator::verifySignature(const std::string& channel, const uint8_t* d
   return true;
 }
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -12,8 +12,7 @@
 
 #include "unik_search/lcm/auth.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 namespace {
 constexpr char kMagic[] = "unik-boot-counter-v1";
@@ -57,5 +56,4 @@ bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string*
   return true;
 }
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

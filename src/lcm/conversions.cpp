@@ -12,8 +12,7 @@
 
 #include "unik_search/lcm/auth.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 namespace {
 template <typename TeamType>
@@ -359,5 +358,4 @@ bool fromLcm(const unik_lcm::estimator_config_t& in, EstimatorConfig* out, std::
   return true;
 }
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -22,8 +22,7 @@
 #include "unik_search/lcm/packet.hpp"
 #include "unik_search/lcm/team_link.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 std::string defaultMeasurementChannel() { return TeamLinkParams().measurementChannel(); }
 
@@ -534,5 +533,4 @@ bool DurableLogWriter::appendSigned(const std::vector<uint8_t>& packet, int64_t 
   return writeChained(channel_, packet, now_us, error);
 }
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -7,8 +7,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 std::string lcmVersionInfo() {
 #ifdef LCM_VERSION_MAJOR
@@ -87,5 +86,4 @@ void LcmTransport::run(double tick_period_s) {
   }
 }
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -13,8 +13,7 @@
 #include "unik_search/core/operator_observation.hpp"
 #include "unik_search/lcm/auth.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 using Kind = OperatorCommand::Kind;
 
@@ -236,5 +235,4 @@ bool encodeOperatorCommand(const OperatorCommand& in, const std::string& channel
   return true;
 }
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -12,8 +12,7 @@
 
 #include "unik_search/core/measurement.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 static_assert(kMaxReceivers == unik_lcm::receiver_mac_t::MAX_PER_PACKET, "receiver_mac_t.MAX_PER_PACKET");
 static_assert(kReceiverMacBytes == sizeof(unik_lcm::receiver_mac_t::mac), "receiver_mac_t.mac");
@@ -312,5 +311,4 @@ bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason
   return true;
 }
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

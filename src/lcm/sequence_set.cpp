@@ -2,8 +2,7 @@
 
 #include <algorithm>
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 bool SequenceSet::insert(int64_t seq) {
   if (seq < contiguous_) return false;
@@ -48,5 +47,4 @@ std::vector<std::pair<int64_t, int64_t>> SequenceSet::missing(int64_t limit, siz
   return ranges;
 }
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

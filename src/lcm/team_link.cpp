@@ -12,8 +12,7 @@
 
 #include "unik_search/core/operator_observation.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 int64_t nowMicros() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
@@ -841,5 +840,4 @@ std::vector<TeamLink::SourceSummary> TeamLink::sources() const {
   return out;
 }
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -9,16 +9,16 @@
 int main(int argc, char** argv) {
   // Its own handler: on Ctrl-C it still needs ROS to fetch the team's log.
   ros::init(argc, argv, "demo_monitor", ros::init_options::NoSigintHandler);
-  std::signal(SIGINT, [](int) { unik_ros::DemoMonitor::requestInterrupt(); });
-  std::signal(SIGTERM, [](int) { unik_ros::DemoMonitor::requestInterrupt(); });
+  std::signal(SIGINT, [](int) { unik::node::DemoMonitor::requestInterrupt(); });
+  std::signal(SIGTERM, [](int) { unik::node::DemoMonitor::requestInterrupt(); });
   ros::NodeHandle private_nh("~");
   try {
-    unik_ros::DemoMonitor monitor(private_nh);
+    unik::node::DemoMonitor monitor(private_nh);
     ros::spin();
     monitor.finalize();
     return monitor.exitCode();
-  } catch (const unik_ros::ParamError& e) {
+  } catch (const unik::node::ParamError& e) {
     ROS_FATAL("%s: %s", ros::this_node::getName().c_str(), e.what());
-    return unik_ros::kExitBadParameter;
+    return unik::node::kExitBadParameter;
   }
 }

@@ -7,5 +7,5 @@
 int main(int argc, char** argv) {
   ros::init(argc, argv, "detector");
   ros::NodeHandle private_nh("~");
-  return unik_ros::runNode<unik_ros::DetectorNode>(private_nh);
+  return unik::node::runNode<unik::node::DetectorNode>(private_nh);
 }

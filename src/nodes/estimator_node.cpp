@@ -9,5 +9,5 @@
 int main(int argc, char** argv) {
   ros::init(argc, argv, "estimator");
   ros::NodeHandle private_nh("~");
-  return unik_ros::runNode<unik_ros::EstimatorNode>(private_nh, unik_ros::JournalOpener(unik_ros::openDurableLogJournal));
+  return unik::node::runNode<unik::node::EstimatorNode>(private_nh, unik::node::JournalOpener(unik::node::openDurableLogJournal));
 }

@@ -7,5 +7,5 @@
 int main(int argc, char** argv) {
   ros::init(argc, argv, "executive");
   ros::NodeHandle private_nh("~");
-  return unik_ros::runNode<unik_ros::ExecutiveNode>(private_nh);
+  return unik::node::runNode<unik::node::ExecutiveNode>(private_nh);
 }

@@ -7,5 +7,5 @@
 int main(int argc, char** argv) {
   ros::init(argc, argv, "lcm_bridge");
   ros::NodeHandle private_nh("~");
-  return unik_ros::runNode<unik_ros::LcmBridgeNode>(private_nh);
+  return unik::node::runNode<unik::node::LcmBridgeNode>(private_nh);
 }

@@ -7,5 +7,5 @@
 int main(int argc, char** argv) {
   ros::init(argc, argv, "planner");
   ros::NodeHandle private_nh("~");
-  return unik_ros::runNode<unik_ros::PlannerNode>(private_nh);
+  return unik::node::runNode<unik::node::PlannerNode>(private_nh);
 }

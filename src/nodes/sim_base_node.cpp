@@ -7,5 +7,5 @@
 int main(int argc, char** argv) {
   ros::init(argc, argv, "sim_base");
   ros::NodeHandle private_nh("~");
-  return unik_ros::runNode<unik_ros::SimBaseNode>(private_nh);
+  return unik::node::runNode<unik::node::SimBaseNode>(private_nh);
 }

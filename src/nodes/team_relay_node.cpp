@@ -7,5 +7,5 @@
 int main(int argc, char** argv) {
   ros::init(argc, argv, "team_relay");
   ros::NodeHandle private_nh("~");
-  return unik_ros::runNode<unik_ros::TeamRelayNode>(private_nh);
+  return unik::node::runNode<unik::node::TeamRelayNode>(private_nh);
 }

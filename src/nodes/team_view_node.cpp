@@ -7,5 +7,5 @@
 int main(int argc, char** argv) {
   ros::init(argc, argv, "team_view");
   ros::NodeHandle private_nh("~");
-  return unik_ros::runNode<unik_ros::TeamViewNode>(private_nh);
+  return unik::node::runNode<unik::node::TeamViewNode>(private_nh);
 }

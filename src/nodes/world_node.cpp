@@ -7,5 +7,5 @@
 int main(int argc, char** argv) {
   ros::init(argc, argv, "world");
   ros::NodeHandle private_nh("~");
-  return unik_ros::runNode<unik_ros::WorldNode>(private_nh);
+  return unik::node::runNode<unik::node::WorldNode>(private_nh);
 }

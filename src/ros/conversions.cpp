@@ -6,17 +6,7 @@
 #include <numeric>
 #include <stdexcept>
 
-namespace unik_ros {
-
-uint32_t BeliefState::measurementsIntegrated() const {
-  return std::accumulate(measurements_per_robot.begin(), measurements_per_robot.end(), uint32_t{0});
-}
-
-uint32_t BeliefState::robotsHeard() const {
-  return static_cast<uint32_t>(std::count_if(measurements_per_robot.begin(),
-                                             measurements_per_robot.end(),
-                                             [](uint32_t n) { return n > 0; }));
-}
+namespace unik::node {
 
 geometry_msgs::Pose planarPose(double x_m, double y_m, double yaw_rad) {
   geometry_msgs::Pose pose;
@@ -247,4 +237,4 @@ bool toMessage(const unik::MeasurementRecord& record, const unik::GridGeometry& 
   return true;
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -11,9 +11,9 @@
 #include <unik_search/GetIntegrated.h>
 
 #include "unik_search/core/estimator.hpp"
-#include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/core/belief_tracker.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 MonitorParams loadMonitorParams(ParamReader& reader) {
   MonitorParams p;
@@ -329,4 +329,4 @@ bool DemoMonitor::writeOutputs(bool recovered) const {
   return true;
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

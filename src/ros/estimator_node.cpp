@@ -4,7 +4,9 @@
 #include <unik_search/Belief.h>
 #include <unik_search/IntegratedMeasurement.h>
 
-namespace unik_ros {
+#include "unik_search/ros/conversions.hpp"
+
+namespace unik::node {
 
 namespace {
 
@@ -34,7 +36,8 @@ EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh, JournalOpener open_jou
   belief_pub_ = advertise<unik_search::Belief>(nh_, params_.belief);
   if (params_.publish_heatmap) heatmap_pub_ = advertise<nav_msgs::OccupancyGrid>(nh_, params_.heatmap);
   integrated_pub_ = advertise<unik_search::IntegratedMeasurement>(nh_, params_.integrated);
-  log_service_ = nh_.advertiseService(params_.integrated_log_service, &EstimatorNode::onIntegratedLog, this);
+  integrated_log_service_ =
+      nh_.advertiseService(params_.integrated_log_service, &EstimatorNode::onIntegratedLog, this);
   own_sub_ = nh_.subscribe<unik_search::Measurement>(
       params_.measurements.topic, static_cast<uint32_t>(params_.measurements.queue_size),
       [this](const unik_search::Measurement::ConstPtr& msg) { onMeasurement(msg, "own"); },
@@ -101,7 +104,7 @@ void EstimatorNode::openJournal() {
                toString(admission.verdict), admission.validation.detail.c_str());
       continue;
     }
-    log_.push_back(msg);
+    integrated_log_.push_back(msg);
     ++reloaded_;
   }
   ROS_INFO("durable log %s: %lu measurements reloaded%s", journal_->path().c_str(),
@@ -123,7 +126,7 @@ void EstimatorNode::onMeasurement(const unik_search::Measurement::ConstPtr& msg,
                   error.c_str(), static_cast<unsigned long>(suppressed),
                   static_cast<unsigned long>(journal_->failures()));
       }
-      log_.push_back(*msg);
+      integrated_log_.push_back(*msg);
       unik_search::IntegratedMeasurement out;
       out.estimator_epoch = epoch_;
       out.index = tracker_.integrated() - 1;
@@ -163,11 +166,11 @@ void EstimatorNode::onMeasurement(const unik_search::Measurement::ConstPtr& msg,
 bool EstimatorNode::onIntegratedLog(unik_search::GetIntegrated::Request& request,
                                     unik_search::GetIntegrated::Response& response) {
   response.estimator_epoch = epoch_;
-  response.total = static_cast<uint32_t>(log_.size());
+  response.total = static_cast<uint32_t>(integrated_log_.size());
   response.first_index = std::min<uint32_t>(request.from_index, response.total);
   uint32_t end = response.total;
   if (request.max_count > 0) end = std::min<uint32_t>(end, response.first_index + request.max_count);
-  response.measurements.assign(log_.begin() + response.first_index, log_.begin() + end);
+  response.measurements.assign(integrated_log_.begin() + response.first_index, integrated_log_.begin() + end);
   return true;
 }
 
@@ -216,4 +219,4 @@ void EstimatorNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   }
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

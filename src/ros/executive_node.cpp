@@ -10,7 +10,7 @@
 
 #include "unik_search/ros/conversions.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 namespace {
 
@@ -451,4 +451,4 @@ void ExecutiveNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("move_base feedback messages", feedback_count_);
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

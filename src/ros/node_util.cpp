@@ -1,6 +1,6 @@
 #include "unik_search/ros/node_util.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 PublisherWatch::PublisherWatch(ros::NodeHandle& nh, double delay_s) {
   if (delay_s > 0.0) {
@@ -28,4 +28,4 @@ void warnUnreadParameters(const ParamReader& reader, const std::vector<std::stri
   }
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -10,7 +10,7 @@
 
 #include "unik_search/core/terrain_limits.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 namespace {
 
@@ -517,4 +517,4 @@ const std::vector<std::string>& worldGroups() {
   return groups;
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -4,8 +4,10 @@
 #include <unik_search/GetIntegrated.h>
 #include <unik_search/SensingAction.h>
 
+#include "unik_search/ros/conversions.hpp"
 
-namespace unik_ros {
+
+namespace unik::node {
 
 namespace {
 
@@ -233,4 +235,4 @@ void PlannerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) 
   status.add("no-go cells", no_go_.cells().size());
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

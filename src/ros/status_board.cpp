@@ -8,7 +8,7 @@
 
 #include "unik_search/core/team_view.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 namespace {
 
@@ -87,4 +87,4 @@ std::string renderStatusBoard(const StatusBoardInput& in) {
   return out;
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -1,6 +1,6 @@
 #include "unik_search/ros/team_relay.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 RelayParams loadRelayParams(ParamReader& reader) {
   RelayParams p;
@@ -33,4 +33,4 @@ TeamRelayNode::TeamRelayNode(ros::NodeHandle& private_nh)
   ROS_INFO("relaying %s to %s", sub_.getTopic().c_str(), pub_.getTopic().c_str());
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -170,13 +170,29 @@ struct Options {
   bool location_model = true;
 };
 
+// A file of the package by its path in the source tree ("config/...",
+// "scripts/..."): from the install space when this unik_sim runs from one
+// (catkin puts scripts beside it in lib/unik_search and configuration in
+// share/unik_search), else from the source tree it was built from.
+std::string packageFile(const std::string& source_relative) {
+  std::error_code error;
+  const fs::path exe_dir = fs::read_symlink("/proc/self/exe", error).parent_path();
+  if (!error) {
+    const bool script = source_relative.rfind("scripts/", 0) == 0;
+    const fs::path installed = script ? exe_dir / fs::path(source_relative).filename()
+                                      : exe_dir / "../../share/unik_search" / source_relative;
+    if (fs::exists(installed, error)) return installed.lexically_normal().string();
+  }
+  return std::string(UNIK_SOURCE_DIR) + "/" + source_relative;
+}
+
 const std::vector<std::string> kFigures = {"fig2a", "fig2b", "fig3a", "fig3b", "fig4a", "fig4b"};
 const std::vector<std::string> kExtraFigures = {"regime"};
 
 SensorModel readSensorFlag(const std::string& flag, const std::string& name_or_path) {
   std::string path;
   std::string error;
-  if (!resolveSensorFile(name_or_path, UNIK_SOURCE_DIR "/config/sensor", &path, &error)) usageError(flag + ": " + error);
+  if (!resolveSensorFile(name_or_path, packageFile("config/sensor"), &path, &error)) usageError(flag + ": " + error);
   SensorModel model;
   if (const std::string e = applySensorFile(path, &model); !e.empty()) usageError(flag + ": " + e);
   return model;
@@ -503,7 +519,7 @@ std::vector<RegimeColumn> regimeColumns(const Options& o) {
     c.sensor.target_detection.coefficient = c.sensor.empty_detection.coefficient = coefficient;
     columns.push_back(c);
   }
-  const std::string config = UNIK_SOURCE_DIR "/config/";
+  const std::string config = packageFile("config") + "/";
   const std::vector<std::pair<std::string, std::vector<std::string>>> calibrated = {
       {"camera_1280x736", {"sensor/camera.yaml", "perception/detection_noise_camera_1280x736_44deg.yaml"}},
       {"camera_960x544", {"sensor/camera.yaml", "perception/detection_noise_camera_960x544_44deg.yaml"}},
@@ -610,7 +626,7 @@ void writeCsvFile(const fs::path& path, const std::vector<CsvRow>& rows) {
 
 int plot(const std::string& figure, const fs::path& csv, const fs::path& png) {
   const char* override_script = std::getenv("UNIK_PLOT_SCRIPT");
-  const std::string script = override_script ? override_script : UNIK_SOURCE_DIR "/scripts/plot_figures.py";
+  const std::string script = override_script ? override_script : packageFile("scripts/plot_figures.py");
   const std::string command = "/usr/bin/python3 '" + script + "' " + figure + " '" + csv.string() + "' '" + png.string() + "'";
   const int status = std::system(command.c_str());
   if (status != 0) {
@@ -658,7 +674,7 @@ int runReliability(const Options& o) {
   std::cerr << "unik_sim: wrote " << path.string() << "\n";
   if (!o.plot) return 0;
   const std::string png = fs::path(path).replace_extension(".png").string();
-  const std::string command = "/usr/bin/python3 '" UNIK_SOURCE_DIR "/scripts/plot_reliability.py' '" +
+  const std::string command = "/usr/bin/python3 '" + packageFile("scripts/plot_reliability.py") + "' '" +
                               path.string() + "' '" + png + "'";
   if (std::system(command.c_str()) != 0) {
     std::cerr << "unik_sim: plotting failed (" << command << ")\n";

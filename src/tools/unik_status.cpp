@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
     ros::WallDuration(0.5).sleep();
   }
   ros::NodeHandle nh;
-  unik_ros::StatusBoardInput input;
+  unik::node::StatusBoardInput input;
   input.source = ns;
   input.max_targets = static_cast<int>(targets);
   ros::WallTime status_at, belief_at;
@@ -107,9 +107,9 @@ int main(int argc, char** argv) {
         status_at = ros::WallTime::now();
       });
   auto belief_sub = nh.subscribe<unik_search::Belief>(ns + "/belief", 2, [&](const unik_search::Belief::ConstPtr& msg) {
-    unik_ros::BeliefState belief;
+    unik::BeliefState belief;
     std::string error;
-    if (unik_ros::fromMessage(*msg, &belief, &error)) {
+    if (unik::node::fromMessage(*msg, &belief, &error)) {
       input.belief = std::move(belief);
       belief_at = ros::WallTime::now();
     } else {
@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
     if (once || now >= next_draw) {
       input.status_age_s = input.status ? (now - status_at).toSec() : 0.0;
       input.belief_age_s = input.belief ? (now - belief_at).toSec() : 0.0;
-      const std::string board = unik_ros::renderStatusBoard(input);
+      const std::string board = unik::node::renderStatusBoard(input);
       // Home and clear, then the board: redrawn in place on a terminal, a
       // plain sequence of boards in a pipe or a log.
       std::fputs(terminal ? ("\x1b[H\x1b[2J" + board).c_str() : (board + "\n").c_str(), stdout);

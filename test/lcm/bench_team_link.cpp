@@ -10,8 +10,7 @@
 
 #include "lcm_test_util.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 namespace {
 
 // Distinct packets from robot 1 (so none is a duplicate) with `rows` rows.
@@ -201,7 +200,6 @@ void BM_Ed25519VerifyOnly(benchmark::State& state) {
 BENCHMARK(BM_Ed25519VerifyOnly);
 
 }  // namespace
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team
 
 BENCHMARK_MAIN();

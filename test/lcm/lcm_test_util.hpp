@@ -23,8 +23,7 @@
 #include <unik_lcm/heartbeat_t.hpp>
 #include <unik_lcm/request_t.hpp>
 
-namespace unik {
-namespace team {
+namespace unik::team {
 namespace testing {
 
 inline TeamKey testKey(uint8_t salt = 0) {
@@ -349,5 +348,4 @@ class SimTeam {
 };
 
 }  // namespace testing
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -16,8 +16,7 @@
 #include "unik_search/lcm/conversions.hpp"
 #include "unik_search/lcm/sequence_set.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 namespace {
 
 class TempDir {
@@ -708,5 +707,4 @@ TEST(SequenceSet, TracksPrefixGapsAndMissingRanges) {
 }
 
 }  // namespace
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

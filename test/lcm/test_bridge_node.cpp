@@ -251,9 +251,9 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   const util::Scene scene;
   unik::Rng rng(5);
   unik_search::Measurement own, stream_only, foreign;
-  ASSERT_TRUE(unik_ros::toMessage(scene.sense(0, 0, rng), scene.grid, &own));
-  ASSERT_TRUE(unik_ros::toMessage(scene.sense(0, 1, rng), scene.grid, &stream_only));
-  ASSERT_TRUE(unik_ros::toMessage(scene.sense(1, 77, rng), scene.grid, &foreign));
+  ASSERT_TRUE(unik::node::toMessage(scene.sense(0, 0, rng), scene.grid, &own));
+  ASSERT_TRUE(unik::node::toMessage(scene.sense(0, 1, rng), scene.grid, &stream_only));
+  ASSERT_TRUE(unik::node::toMessage(scene.sense(1, 77, rng), scene.grid, &foreign));
   ASSERT_TRUE(unik_test::waitForSubscribers(own_pub, 1, 10.0));
   own_pub.publish(own);
   own_pub.publish(own);      // a resend

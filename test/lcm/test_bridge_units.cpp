@@ -13,7 +13,7 @@
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/lcm/ros/durable_log_journal.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 namespace {
 
 namespace fs = std::filesystem;
@@ -161,7 +161,7 @@ TEST_F(JournalTest, JournalReloadsWhatItAppendedInOrder) {
     for (int i = 0; i < 6; ++i) {
       const int robot = i % 3;
       unik_search::Measurement msg;
-      ASSERT_TRUE(unik_ros::toMessage(scene.sense(robot, static_cast<uint64_t>(i / 3), rng), params.grid, &msg));
+      ASSERT_TRUE(unik::node::toMessage(scene.sense(robot, static_cast<uint64_t>(i / 3), rng), params.grid, &msg));
       msg.boot_epoch = robot == 0 ? 0 : 1000 + static_cast<uint64_t>(robot);
       msg.header.stamp.fromNSec(1797000000000000000ULL + static_cast<uint64_t>(i) * 1000);
       std::string error;
@@ -215,11 +215,11 @@ TEST_F(JournalTest, ASignedJournalKeepsTeammatesOriginalSignedPackets) {
     ASSERT_TRUE(journal.signedLog());
     for (uint64_t seq = 0; seq < 2; ++seq) {
       unik_search::Measurement own, teammate;
-      ASSERT_TRUE(unik_ros::toMessage(scene.sense(1, seq, rng), params.grid, &own));
+      ASSERT_TRUE(unik::node::toMessage(scene.sense(1, seq, rng), params.grid, &own));
       own.header.stamp.fromNSec(1797000000000000000ULL);
       ASSERT_TRUE(journal.append(toRecord(own), &error)) << error;
       const TeamMeasurement tm{scene.sense(0, seq, rng), 1000, 1797000000000000};
-      ASSERT_TRUE(unik_ros::toMessage(tm, params.grid, &teammate));
+      ASSERT_TRUE(unik::node::toMessage(tm, params.grid, &teammate));
       EXPECT_FALSE(journal.append(toRecord(teammate), &error)) << "a teammate's measurement without its signed packet";
       EXPECT_NE(error.find("without its signed packet"), std::string::npos) << error;
       teammate.signed_packet = unik::team::testing::signedMeasurement(tm, robot0);
@@ -287,4 +287,4 @@ TEST_F(JournalTest, JournalRefusesAnotherConfigurationsLogAndALooseKey) {
 }
 
 }  // namespace
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -22,8 +22,7 @@
 #include "unik_search/lcm/operator_command.hpp"
 #include "unik_search/core/operator_observation.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 namespace {
 
 class LogTest : public ::testing::Test {
@@ -609,5 +608,4 @@ TEST(LcmTransport, CarriesPacketsOverMemq) {
 }
 
 }  // namespace
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

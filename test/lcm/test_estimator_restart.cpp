@@ -24,7 +24,7 @@
 
 #include "../ros/ros_test_helpers.hpp"
 #include "unik_search/lcm/durable_log.hpp"
-#include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/core/belief_tracker.hpp"
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/params.hpp"
 
@@ -67,9 +67,9 @@ TEST(EstimatorRestart, ContinuesWithTheSameBelief) {
   std::string log_path;
   ASSERT_TRUE(private_nh.getParam("budget", budget));
   ASSERT_TRUE(private_nh.getParam("durable_log", log_path));
-  unik_ros::ParamReader reader(ros::NodeHandle("/robot_0/estimator"));
+  unik::node::ParamReader reader(ros::NodeHandle("/robot_0/estimator"));
   ASSERT_TRUE(waitFor([&] { return nh.hasParam("/robot_0/estimator/team_size"); }, 20.0));
-  const unik_ros::EstimatorParams params = unik_ros::loadEstimatorParams(reader);
+  const unik::node::EstimatorParams params = unik::node::loadEstimatorParams(reader);
   ASSERT_EQ(params.durable_log, log_path);
 
   unik_search::Belief::ConstPtr belief;
@@ -128,12 +128,12 @@ TEST(EstimatorRestart, ContinuesWithTheSameBelief) {
   }
 
   // The final belief is the reference's: the history integrated in order.
-  unik_ros::BeliefTracker reference(params.robot_id, params.team_size, params.grid, params.sensor.fov,
+  unik::BeliefTracker reference(params.robot_id, params.team_size, params.grid, params.sensor.fov,
                                     params.inference);
   for (const auto& msg : after.response.measurements) {
     unik::Measurement m;
-    unik_ros::fromMessage(msg, &m);
-    ASSERT_EQ(reference.offer(m, msg.boot_epoch).verdict, unik_ros::Verdict::kAccepted);
+    unik::node::fromMessage(msg, &m);
+    ASSERT_EQ(reference.offer(m, msg.boot_epoch).verdict, unik::Verdict::kAccepted);
   }
   ASSERT_TRUE(waitFor([&] { return belief->measurements_integrated == static_cast<uint32_t>(budget); }, 5.0));
   expectSameBelief(reference.estimator().mean(), reference.estimator().varianceDiagonal(), *belief,

@@ -14,8 +14,7 @@
 #include "unik_search/core/operator_observation.hpp"
 #include "unik_search/lcm/operator_command.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 namespace {
 
 using Kind = OperatorCommand::Kind;
@@ -331,5 +330,4 @@ TEST(UnikOperatorCli, SendsOneSignedCommandOrNothing) {
 }
 
 }  // namespace
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

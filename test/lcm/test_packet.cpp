@@ -12,8 +12,7 @@
 #include "lcm_test_util.hpp"
 #include "unik_search/lcm/packet.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 namespace {
 
 unik_lcm::measurement_t measurementWithRows(int rows) {
@@ -310,5 +309,4 @@ TEST(LcmPacket, CheckedPacketsAlwaysDecode) {
 }
 
 }  // namespace
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

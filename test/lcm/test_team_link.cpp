@@ -12,8 +12,7 @@
 
 #include "lcm_test_util.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 namespace {
 
 using testing::Scene;
@@ -781,11 +780,9 @@ TEST_F(TeamLinkTest, AnObserverReceivesEverythingAndSendsNothing) {
 }
 
 }  // namespace
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team
 
-namespace unik {
-namespace team {
+namespace unik::team {
 namespace {
 
 // Finding 7: a thief holding everything robot 2 holds (team key, mission,
@@ -1243,5 +1240,4 @@ TEST(TeamLinkObserver, AnObserverCannotActAsARobot) {
 }
 
 }  // namespace
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

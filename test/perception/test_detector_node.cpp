@@ -45,9 +45,9 @@ class DetectorNodeTest : public ::testing::Test {
         RendererParams{}, detectableSprites(SpriteLibrary::fromVideo(SpriteLibrary::findDefaultVideo()), detector,
                                             RendererParams{}, 15.0, 0.5));
     const std::string ns = std::string("/") + robotNamespace() + "/";
-    image_pub_ = nh_.advertise<sensor_msgs::Image>(ns + unik_ros::topics::kCameraImage, 1);
-    depth_pub_ = nh_.advertise<sensor_msgs::Image>(ns + unik_ros::topics::kCameraDepth, 1);
-    info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>(ns + unik_ros::topics::kCameraInfo, 1);
+    image_pub_ = nh_.advertise<sensor_msgs::Image>(ns + unik::node::topics::kCameraImage, 1);
+    depth_pub_ = nh_.advertise<sensor_msgs::Image>(ns + unik::node::topics::kCameraDepth, 1);
+    info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>(ns + unik::node::topics::kCameraInfo, 1);
     tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 10);
     measurement_sub_ = nh_.subscribe<unik_search::Measurement>(
         ns + "measurements", 10, [this](const unik_search::Measurement::ConstPtr& m) { received_.push_back(*m); });
@@ -80,9 +80,9 @@ class DetectorNodeTest : public ::testing::Test {
     const RgbdFrame frame = renderer_->render(grid_, targets, pose);
     Sent s{boost::make_shared<sensor_msgs::Image>(), boost::make_shared<sensor_msgs::Image>(),
            boost::make_shared<sensor_msgs::CameraInfo>()};
-    unik_ros::toColorMessage(frame.bgr, s.color.get());
-    unik_ros::toDepthMessage(frame.depth_m, s.depth.get());
-    unik_ros::toCameraInfo(frame.intrinsics, s.info.get());
+    unik::node::toColorMessage(frame.bgr, s.color.get());
+    unik::node::toDepthMessage(frame.depth_m, s.depth.get());
+    unik::node::toCameraInfo(frame.intrinsics, s.info.get());
     s.color->header.stamp = stamp;
     s.color->header.frame_id = kOpticalFrame;
     s.depth->header = s.info->header = s.color->header;
@@ -95,7 +95,7 @@ class DetectorNodeTest : public ::testing::Test {
     t.header.stamp = stamp;
     t.header.frame_id = "map";
     t.child_frame_id = kOpticalFrame;
-    t.transform = unik_ros::opticalTransform(pose, renderer_->params().camera_height_m);
+    t.transform = unik::node::opticalTransform(pose, renderer_->params().camera_height_m);
     tf.transforms.push_back(t);
     tf_pub_.publish(tf);
   }
@@ -207,7 +207,7 @@ TEST_F(DetectorNodeTest, MeasuresRenderedPeopleAtTheirCellsAndSurvivesBadFrames)
   Sent nan = send(north, {north_target}, ros::Time::now());
   const cv::Mat nan_depth(static_cast<int>(nan.depth->height), static_cast<int>(nan.depth->width), CV_32FC1,
                           cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
-  unik_ros::toDepthMessage(nan_depth, nan.depth.get());
+  unik::node::toDepthMessage(nan_depth, nan.depth.get());
   publish(nan);
   const unik_search::Measurement m4 = next();
   EXPECT_EQ(m4.header.stamp, nan.color->header.stamp);

@@ -19,7 +19,7 @@
 #include "unik_search/perception/ros/detector_node.hpp"
 #include "unik_search/ros/conversions.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 namespace {
 
 using namespace unik::perception;
@@ -248,4 +248,4 @@ TEST(FrameProcessor, TruncatedWeightsNameTheFile) {
 }
 
 }  // namespace
-}  // namespace unik_ros
+}  // namespace unik::node

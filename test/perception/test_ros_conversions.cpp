@@ -13,7 +13,7 @@
 #include "unik_search/perception/frame_matcher.hpp"
 #include "unik_search/perception/ros/image_conversions.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 namespace {
 
 using unik::perception::CameraIntrinsics;
@@ -304,4 +304,4 @@ TEST(FrameErrors, HaveStableNames) {
 }
 
 }  // namespace
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -65,7 +65,7 @@ TEST(SimBaseCamera, RendersAtTheBasesPoseAndTheDetectorMeasuresOnArrival) {
       << "no camera or no detector_node (see their logs)";
   unik::World world;
   std::vector<int> starts;
-  ASSERT_TRUE(unik_ros::fromMessage(*truth, &world, &starts));
+  ASSERT_TRUE(unik::node::fromMessage(*truth, &world, &starts));
   const unik::GridGeometry& grid = world.grid;
   // The action next to a target farthest from the start (cell 0), so the base drives a while.
   unik::SensingAction action;
@@ -84,11 +84,11 @@ TEST(SimBaseCamera, RendersAtTheBasesPoseAndTheDetectorMeasuresOnArrival) {
   move_base_msgs::MoveBaseGoal goal;
   goal.target_pose.header.frame_id = "map";
   goal.target_pose.header.stamp = ros::Time::now();
-  goal.target_pose.pose = unik_ros::planarPose(goal_pose.x_m, goal_pose.y_m, goal_pose.yaw_rad);
+  goal.target_pose.pose = unik::node::planarPose(goal_pose.x_m, goal_pose.y_m, goal_pose.yaw_rad);
   move_base.sendGoal(goal);
   waitFor([] { return false; }, 0.5);  // driving
   unik_search::SensingAction wanted;
-  ASSERT_TRUE(unik_ros::toMessage(action, grid, &wanted));
+  ASSERT_TRUE(unik::node::toMessage(action, grid, &wanted));
   const unik_search::MeasureRequest request = unik_test::measureRequest(0, 7, wanted, 0.5, 0.2, 60.0);
   request_pub.publish(request);
   ASSERT_TRUE(move_base.waitForResult(ros::Duration(60.0)));
@@ -113,7 +113,7 @@ TEST(SimBaseCamera, RendersAtTheBasesPoseAndTheDetectorMeasuresOnArrival) {
     ASSERT_NO_THROW(optical = tf.lookupTransform("map", "robot_0/camera_optical_frame", stamp, ros::Duration(1.0)));
     geometry_msgs::Pose p;
     p.orientation = base.transform.rotation;
-    const double yaw = unik_ros::yawOf(p);
+    const double yaw = unik::node::yawOf(p);
     EXPECT_NEAR(optical.transform.translation.x, base.transform.translation.x + kCameraX * std::cos(yaw), 1e-6);
     EXPECT_NEAR(optical.transform.translation.y, base.transform.translation.y + kCameraX * std::sin(yaw), 1e-6);
     EXPECT_NEAR(optical.transform.translation.z, 1.8, 1e-9);

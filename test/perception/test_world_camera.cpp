@@ -37,8 +37,8 @@ TEST(WorldCamera, RendersTheRobotsViewForItsDetector) {
   UNIK_REQUIRE_MODEL();
   ros::NodeHandle nh;
   ASSERT_TRUE(waitFor([&] { return nh.hasParam("/world/agents"); }, 10.0));
-  unik_ros::ParamReader reader(ros::NodeHandle("/world"));
-  const unik_ros::WorldParams params = unik_ros::loadWorldParams(reader);
+  unik::node::ParamReader reader(ros::NodeHandle("/world"));
+  const unik::node::WorldParams params = unik::node::loadWorldParams(reader);
   ASSERT_EQ(params.sensor_mode, "camera");
   ASSERT_FALSE(params.lockstep);
 
@@ -77,7 +77,7 @@ TEST(WorldCamera, RendersTheRobotsViewForItsDetector) {
 
   unik::World world;
   std::vector<int> starts;
-  ASSERT_TRUE(unik_ros::fromMessage(*truth, &world, &starts));
+  ASSERT_TRUE(unik::node::fromMessage(*truth, &world, &starts));
   const unik::GridGeometry& grid = world.grid;
   ASSERT_FALSE(world.targets.empty());
 
@@ -88,7 +88,7 @@ TEST(WorldCamera, RendersTheRobotsViewForItsDetector) {
     const size_t before = measurements.size();
     image.reset();
     unik_search::SensingAction msg;
-    ASSERT_TRUE(unik_ros::toMessage(action, grid, &msg));
+    ASSERT_TRUE(unik::node::toMessage(action, grid, &msg));
     action_pub.publish(msg);
     ASSERT_TRUE(waitFor([&] { return measurements.size() > before; }, 60.0)) << "no measurement for cell " << target;
     const unik_search::Measurement m = measurements[before];
@@ -111,7 +111,7 @@ TEST(WorldCamera, RendersTheRobotsViewForItsDetector) {
                                                   ros::Duration(2.0)));
     unik::perception::CameraPose2D pose;
     std::string detail;
-    ASSERT_EQ(unik_ros::cameraPoseFromTransform(t.transform, &pose, &detail), unik_ros::FrameError::kNone);
+    ASSERT_EQ(unik::node::cameraPoseFromTransform(t.transform, &pose, &detail), unik::node::FrameError::kNone);
     const double yaw = unik::headingYaw(action.heading);
     const Eigen::Vector2d expected = grid.cellCenterMeters(action.cell) +
                                      params.camera_x_m * Eigen::Vector2d(std::cos(yaw), std::sin(yaw));

@@ -14,9 +14,9 @@
 
 namespace {
 
-using unik_ros::BeliefState;
-using unik_ros::fromMessage;
-using unik_ros::toMessage;
+using unik::BeliefState;
+using unik::node::fromMessage;
+using unik::node::toMessage;
 
 unik::GridGeometry grid(int w, int h, double cell = 15.0) {
   unik::GridGeometry g;
@@ -87,7 +87,7 @@ TEST(ActionConversion, PoseIsTheCellCentreFacingTheHeading) {
     EXPECT_DOUBLE_EQ(msg.pose.position.z, 0.0);
     const auto& q = msg.pose.orientation;
     EXPECT_NEAR(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w, 1.0, 1e-12);
-    EXPECT_NEAR(std::remainder(unik_ros::yawOf(msg.pose) - yaw, 2 * M_PI), 0.0, 1e-12) << unik::toString(heading);
+    EXPECT_NEAR(std::remainder(unik::node::yawOf(msg.pose) - yaw, 2 * M_PI), 0.0, 1e-12) << unik::toString(heading);
     unik::SensingAction back;
     ASSERT_TRUE(fromMessage(msg, &back));
     EXPECT_EQ(back, (unik::SensingAction{17, heading}));
@@ -268,7 +268,7 @@ TEST(HeatMap, ScalesTheClippedMeanToPercentRowMajorFromTheOrigin) {
   b.mean << 0.0, 0.5, 1.0, 2.0, -1.0, 0.004, 0.006, 0.999, std::numeric_limits<double>::quiet_NaN(), 0.25,
       0.75, 0.1;
   nav_msgs::OccupancyGrid msg;
-  ASSERT_TRUE(unik_ros::toOccupancyGrid(b, &msg));
+  ASSERT_TRUE(unik::node::toOccupancyGrid(b, &msg));
   EXPECT_EQ(msg.info.width, 4u);
   EXPECT_EQ(msg.info.height, 3u);
   EXPECT_FLOAT_EQ(msg.info.resolution, 7.5f);
@@ -284,13 +284,13 @@ TEST(HeatMap, AValueRangeMapsZeroToLoAndOneToHi) {
   b.mean << 0.0, 0.5, 1.0, 2.0, -1.0, 0.004, 0.006, 0.999, std::numeric_limits<double>::quiet_NaN(), 0.25,
       0.75, 0.1;
   nav_msgs::OccupancyGrid msg;
-  ASSERT_TRUE(unik_ros::toOccupancyGrid(b, &msg, 1, 98));
+  ASSERT_TRUE(unik::node::toOccupancyGrid(b, &msg, 1, 98));
   // 1 + round(97 m), m clipped to [0, 1] (NaN: 0).
   const std::vector<int8_t> expected{1, 50, 98, 98, 1, 1, 2, 98, 1, 25, 74, 11};
   EXPECT_EQ(msg.data, expected);
-  EXPECT_FALSE(unik_ros::toOccupancyGrid(b, &msg, 5, 5));
-  EXPECT_FALSE(unik_ros::toOccupancyGrid(b, &msg, -1, 50));
-  EXPECT_FALSE(unik_ros::toOccupancyGrid(b, &msg, 0, 101));
+  EXPECT_FALSE(unik::node::toOccupancyGrid(b, &msg, 5, 5));
+  EXPECT_FALSE(unik::node::toOccupancyGrid(b, &msg, -1, 50));
+  EXPECT_FALSE(unik::node::toOccupancyGrid(b, &msg, 0, 101));
 }
 
 // A nav_msgs/OccupancyGrid as the sim base reads it: sizes, resolution,
@@ -300,11 +300,11 @@ TEST(NavigationMap, CopiesTheMapAndRefusesANonPlanarOrigin) {
   msg.info.width = 3;
   msg.info.height = 2;
   msg.info.resolution = 0.5f;
-  msg.info.origin = unik_ros::planarPose(-2.0, 7.5, M_PI / 2);
+  msg.info.origin = unik::node::planarPose(-2.0, 7.5, M_PI / 2);
   msg.data = {0, 100, -1, 65, 0, 0};
   unik::OccupancyMap map;
   std::string error;
-  ASSERT_TRUE(unik_ros::fromMessage(msg, &map, &error)) << error;
+  ASSERT_TRUE(unik::node::fromMessage(msg, &map, &error)) << error;
   EXPECT_EQ(map.width, 3);
   EXPECT_EQ(map.height, 2);
   EXPECT_DOUBLE_EQ(map.resolution_m, 0.5);
@@ -314,10 +314,10 @@ TEST(NavigationMap, CopiesTheMapAndRefusesANonPlanarOrigin) {
   EXPECT_EQ(map.data, (std::vector<int8_t>{0, 100, -1, 65, 0, 0}));
   EXPECT_EQ(map.validate(), "");
   msg.info.origin.orientation.x = 0.3;  // tilted
-  EXPECT_FALSE(unik_ros::fromMessage(msg, &map, &error));
+  EXPECT_FALSE(unik::node::fromMessage(msg, &map, &error));
   EXPECT_NE(error.find("quaternion about z"), std::string::npos) << error;
   msg.info.origin.orientation = geometry_msgs::Quaternion();  // all zero
-  EXPECT_FALSE(unik_ros::fromMessage(msg, &map, &error));
+  EXPECT_FALSE(unik::node::fromMessage(msg, &map, &error));
 }
 
 }  // namespace

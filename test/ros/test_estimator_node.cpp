@@ -19,7 +19,7 @@
 #include "ros_test_helpers.hpp"
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/core/team_sim.hpp"
-#include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/core/belief_tracker.hpp"
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/params.hpp"
 
@@ -32,9 +32,9 @@ constexpr int kTeam = 3;
 class EstimatorIntake : public ::testing::Test {
  protected:
   void SetUp() override {
-    unik_ros::ParamReader reader(ros::NodeHandle("/robot_0/estimator"));
+    unik::node::ParamReader reader(ros::NodeHandle("/robot_0/estimator"));
     ASSERT_TRUE(waitFor([&] { return ros::NodeHandle().hasParam("/robot_0/estimator/team_size"); }, 10.0));
-    params_ = unik_ros::loadEstimatorParams(reader);
+    params_ = unik::node::loadEstimatorParams(reader);
     ASSERT_EQ(params_.team_size, kTeam);
     own_ = nh_.advertise<unik_search::Measurement>("/robot_0/measurements", 1000);
     team_ = nh_.advertise<unik_search::Measurement>("/robot_0/team_measurements", 1000);
@@ -64,13 +64,13 @@ class EstimatorIntake : public ::testing::Test {
 
   unik_search::Measurement message(const unik::Measurement& m) {
     unik_search::Measurement msg;
-    EXPECT_TRUE(unik_ros::toMessage(m, params_.grid, &msg));
+    EXPECT_TRUE(unik::node::toMessage(m, params_.grid, &msg));
     msg.header.stamp = ros::Time::now();
     return msg;
   }
 
   ros::NodeHandle nh_;
-  unik_ros::EstimatorParams params_;
+  unik::node::EstimatorParams params_;
   ros::Publisher own_;
   ros::Publisher team_;
   ros::Subscriber belief_sub_;
@@ -169,11 +169,11 @@ TEST_F(EstimatorIntake, IntegratesEachMeasurementOnceAndSurvivesMalformedOnes) {
   }
 
   // The belief is exactly that of the 15 in the order the node integrated them.
-  unik_ros::BeliefTracker reference(0, kTeam, params_.grid, params_.sensor.fov, params_.inference);
+  unik::BeliefTracker reference(0, kTeam, params_.grid, params_.sensor.fov, params_.inference);
   for (const auto& entry : stream_) {
     unik::Measurement m;
-    unik_ros::fromMessage(entry.measurement, &m);
-    ASSERT_EQ(reference.offer(m, 0).verdict, unik_ros::Verdict::kAccepted);
+    unik::node::fromMessage(entry.measurement, &m);
+    ASSERT_EQ(reference.offer(m, 0).verdict, unik::Verdict::kAccepted);
   }
   const Eigen::VectorXd mean = reference.estimator().mean();
   ASSERT_EQ(belief_->mean.size(), static_cast<size_t>(mean.size()));

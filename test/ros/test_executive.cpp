@@ -80,7 +80,7 @@ class Robot0 {
       p.orientation = t.transform.rotation;
       *x = t.transform.translation.x;
       *y = t.transform.translation.y;
-      *yaw = unik_ros::yawOf(p);
+      *yaw = unik::node::yawOf(p);
       return true;
     } catch (const tf2::TransformException&) {
       return false;
@@ -339,7 +339,7 @@ TEST(Executive, ACellTheOccupancyGridBlocksIsAbortedAndMarkedUnreachable) {
   map.info.resolution = 2.0f;
   map.info.width = 12;
   map.info.height = 10;
-  map.info.origin = unik_ros::planarPose(1.0, 0.0, 0.0);
+  map.info.origin = unik::node::planarPose(1.0, 0.0, 0.0);
   map.data.assign(120, 0);
   map.data[6 * 12 + 7] = 100;  // x [15, 17), y [12, 14) m: inside cell 15 = (3, 2) only
   map.data[0] = -1;            // unknown: not blocking by default (cell 0, where the base starts)
@@ -349,7 +349,7 @@ TEST(Executive, ACellTheOccupancyGridBlocksIsAbortedAndMarkedUnreachable) {
   waitFor([] { return false; }, 0.5);  // the map reaches the base before the goals
   auto send = [&](int cell) {
     unik_search::SensingAction a;
-    ASSERT_TRUE(unik_ros::toMessage(unik::SensingAction{cell, unik::Heading::kEast}, kGrid, &a));
+    ASSERT_TRUE(unik::node::toMessage(unik::SensingAction{cell, unik::Heading::kEast}, kGrid, &a));
     action_pub.publish(a);
   };
   send(14);  // (2, 2): free, its east edge touches the occupied map cell
@@ -408,10 +408,10 @@ TEST(Executive, TheSimulatedSensorMeasuresAtThePoseOfTheRequest) {
   ASSERT_TRUE(waitFor([&] { return measurement_sub.getNumPublishers() > 0 && reply_sub.getNumPublishers() > 0; }, 10.0));
   const unik::SensingAction here{21, unik::Heading::kEast};  // where the previous test left the base
   unik_search::SensingAction here_msg;
-  ASSERT_TRUE(unik_ros::toMessage(here, kGrid, &here_msg));
+  ASSERT_TRUE(unik::node::toMessage(here, kGrid, &here_msg));
   request_pub.publish(unik_test::measureRequest(0, 9999, here_msg, 0.5, 0.2, 5.0));
   unik_search::SensingAction away;
-  ASSERT_TRUE(unik_ros::toMessage(unik::SensingAction{20, unik::Heading::kNorth}, kGrid, &away));
+  ASSERT_TRUE(unik::node::toMessage(unik::SensingAction{20, unik::Heading::kNorth}, kGrid, &away));
   action_pub.publish(away);
   const ros::Time asked = ros::Time::now();
   ASSERT_TRUE(waitFor([&] { return reply != nullptr; }, 5.0));

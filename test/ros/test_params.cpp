@@ -191,56 +191,56 @@ TEST_P(ConfigFile, LoadsAndValidates) {
   auto within = [&](const std::set<std::string>& allowed) {
     return std::all_of(groups.begin(), groups.end(), [&](const std::string& g) { return allowed.count(g) > 0; });
   };
-  auto expectAllRead = [&](const unik_ros::ParamReader& reader, const std::vector<std::string>& node_groups) {
+  auto expectAllRead = [&](const unik::node::ParamReader& reader, const std::vector<std::string>& node_groups) {
     const std::vector<std::string> unread = reader.unreadParameters(node_groups);
     EXPECT_TRUE(unread.empty()) << file << " sets parameters no node reads (typos?), first: "
                                 << (unread.empty() ? "" : unread.front());
   };
   try {
     if (groups.count("world") && within({"grid", "sensor", "world"})) {
-      unik_ros::ParamReader world(nh);
-      const unik_ros::WorldParams w = unik_ros::loadWorldParams(world);
+      unik::node::ParamReader world(nh);
+      const unik::node::WorldParams w = unik::node::loadWorldParams(world);
       EXPECT_EQ(w.agents, 2);
-      expectAllRead(world, unik_ros::worldGroups());
+      expectAllRead(world, unik::node::worldGroups());
     } else if (groups.count("detector") && within({"grid", "sensor", "detector"})) {
       // Model files are checked when the node loads them, not here.
-      unik_ros::ParamReader detector(nh);
-      const unik_ros::DetectorNodeParams d = unik_ros::loadDetectorNodeParams(detector);
+      unik::node::ParamReader detector(nh);
+      const unik::node::DetectorNodeParams d = unik::node::loadDetectorNodeParams(detector);
       EXPECT_EQ(d.robot_id, 0);
-      expectAllRead(detector, unik_ros::detectorGroups());
+      expectAllRead(detector, unik::node::detectorGroups());
     } else if (groups.count("executive") && within({"grid", "executive"})) {
-      unik_ros::ParamReader executive(nh);
-      const unik_ros::ExecutiveNodeParams x = unik_ros::loadExecutiveParams(executive);
+      unik::node::ParamReader executive(nh);
+      const unik::node::ExecutiveNodeParams x = unik::node::loadExecutiveParams(executive);
       EXPECT_TRUE(x.mission.validate().empty());
-      expectAllRead(executive, unik_ros::executiveGroups());
+      expectAllRead(executive, unik::node::executiveGroups());
     } else if (groups.count("base") && within({"grid", "sensor", "base"})) {
-      unik_ros::ParamReader base(nh);
-      const unik_ros::SimBaseNodeParams b = unik_ros::loadSimBaseParams(base);
+      unik::node::ParamReader base(nh);
+      const unik::node::SimBaseNodeParams b = unik::node::loadSimBaseParams(base);
       EXPECT_EQ(b.robot_id, 0);
-      expectAllRead(base, unik_ros::simBaseGroups());
+      expectAllRead(base, unik::node::simBaseGroups());
     } else if (groups.count("view") && within({"grid", "sensor", "view", "subscribers", "publishers"})) {
-      unik_ros::ParamReader view(nh);
-      const unik_ros::TeamViewParams v = unik_ros::loadTeamViewParams(view);
+      unik::node::ParamReader view(nh);
+      const unik::node::TeamViewParams v = unik::node::loadTeamViewParams(view);
       EXPECT_EQ(v.team_size, 2);
-      expectAllRead(view, unik_ros::teamViewGroups());
+      expectAllRead(view, unik::node::teamViewGroups());
     } else if (!groups.empty() && within({"grid", "sensor", "inference", "estimator", "planner", "bridge"})) {
-      unik_ros::ParamReader estimator(nh);
-      const unik_ros::EstimatorParams e = unik_ros::loadEstimatorParams(estimator);
+      unik::node::ParamReader estimator(nh);
+      const unik::node::EstimatorParams e = unik::node::loadEstimatorParams(estimator);
       EXPECT_EQ(e.robot_id, 0);
-      unik_ros::ParamReader planner(nh);
-      const unik_ros::PlannerParams p = unik_ros::loadPlannerParams(planner);
+      unik::node::ParamReader planner(nh);
+      const unik::node::PlannerParams p = unik::node::loadPlannerParams(planner);
       EXPECT_EQ(p.team_size, 2);
       EXPECT_TRUE(p.inference.params.validate().empty());
       // Both nodes must run the same inference for the planner's replica.
       EXPECT_EQ(e.inference.method, p.inference.method);
-      expectAllRead(estimator, unik_ros::estimatorGroups());
-      expectAllRead(planner, unik_ros::plannerGroups());
+      expectAllRead(estimator, unik::node::estimatorGroups());
+      expectAllRead(planner, unik::node::plannerGroups());
       if (groups.count("bridge")) {
-        unik_ros::ParamReader bridge(nh);
-        const unik_ros::BridgeParams b = unik_ros::loadBridgeParams(bridge);
-        EXPECT_EQ(b.lcm_url, unik_ros::kDefaultLcmUrl);
+        unik::node::ParamReader bridge(nh);
+        const unik::node::BridgeParams b = unik::node::loadBridgeParams(bridge);
+        EXPECT_EQ(b.lcm_url, unik::node::kDefaultLcmUrl);
         EXPECT_EQ(b.grid.cellCount(), e.grid.cellCount()) << "the bridge and the estimator read one grid";
-        expectAllRead(bridge, unik_ros::bridgeGroups());
+        expectAllRead(bridge, unik::node::bridgeGroups());
       }
     } else {
       std::string list;
@@ -248,7 +248,7 @@ TEST_P(ConfigFile, LoadsAndValidates) {
       ADD_FAILURE() << file << ": no node reads the groups {" << list
                     << " } (add a loader to this test when adding a kind of config)";
     }
-  } catch (const unik_ros::ParamError& e) {
+  } catch (const unik::node::ParamError& e) {
     ADD_FAILURE() << file << ": " << e.what();
   }
 }

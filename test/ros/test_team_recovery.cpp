@@ -16,9 +16,9 @@
 
 #include "ros_test_helpers.hpp"
 #include "unik_search/core/estimator.hpp"
-#include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/core/belief_tracker.hpp"
 #include "unik_search/ros/conversions.hpp"
-#include "unik_search/ros/lockstep_sim.hpp"
+#include "unik_search/core/lockstep_sim.hpp"
 #include "unik_search/ros/params.hpp"
 
 namespace {
@@ -78,9 +78,9 @@ TEST(TeamRecovery, TwoRobotsRecoverTwoTargetsOnEightByEight) {
   const uint32_t seen = team_latest->measurements_integrated;
 
   // The first recovery, exactly: replay the team's integration log.
-  const unik_ros::EstimatorParams team_params = [] {
-    unik_ros::ParamReader reader(ros::NodeHandle("/team/estimator"));
-    return unik_ros::loadEstimatorParams(reader);
+  const unik::node::EstimatorParams team_params = [] {
+    unik::node::ParamReader reader(ros::NodeHandle("/team/estimator"));
+    return unik::node::loadEstimatorParams(reader);
   }();
   // The method the launch file asked for is the one the nodes run.
   std::string method = unik::toString(team_params.inference.method);
@@ -88,13 +88,13 @@ TEST(TeamRecovery, TwoRobotsRecoverTwoTargetsOnEightByEight) {
   EXPECT_EQ(unik::toString(team_params.inference.method), method);
   const std::vector<unik_search::Measurement> team_log = integrationLog(nh, "/team", seen);
   ASSERT_EQ(team_log.size(), seen);
-  unik_ros::BeliefTracker replay(-1, team_params.team_size, team_params.grid, team_params.sensor.fov,
+  unik::BeliefTracker replay(-1, team_params.team_size, team_params.grid, team_params.sensor.fov,
                                  team_params.inference);
   uint32_t recovered_at = 0;
   for (const auto& msg : team_log) {
     unik::Measurement m;
-    unik_ros::fromMessage(msg, &m);
-    ASSERT_EQ(replay.offer(m, msg.boot_epoch).verdict, unik_ros::Verdict::kAccepted);
+    unik::node::fromMessage(msg, &m);
+    ASSERT_EQ(replay.offer(m, msg.boot_epoch).verdict, unik::Verdict::kAccepted);
     if (unik::fullRecovery(replay.estimator(), targets)) {
       recovered_at = replay.integrated();
       break;
@@ -104,11 +104,11 @@ TEST(TeamRecovery, TwoRobotsRecoverTwoTargetsOnEightByEight) {
   EXPECT_LE(recovered_at, static_cast<uint32_t>(budget));
 
   // The same run in one process, from the parameters the nodes were given.
-  unik_ros::ParamReader world_reader(ros::NodeHandle("/world"));
-  const unik_ros::WorldParams world = unik_ros::loadWorldParams(world_reader);
-  unik_ros::ParamReader planner_reader(ros::NodeHandle("/robot_0/planner"));
-  const unik_ros::PlannerParams planner = unik_ros::loadPlannerParams(planner_reader);
-  unik_ros::LockstepTeamConfig config;
+  unik::node::ParamReader world_reader(ros::NodeHandle("/world"));
+  const unik::node::WorldParams world = unik::node::loadWorldParams(world_reader);
+  unik::node::ParamReader planner_reader(ros::NodeHandle("/robot_0/planner"));
+  const unik::node::PlannerParams planner = unik::node::loadPlannerParams(planner_reader);
+  unik::LockstepTeamConfig config;
   config.grid = world.grid;
   config.sensor = world.sensor;
   config.agents = world.agents;
@@ -120,7 +120,7 @@ TEST(TeamRecovery, TwoRobotsRecoverTwoTargetsOnEightByEight) {
   config.inference = planner.inference;
   config.policy = planner.policy;
   ASSERT_EQ(planner.sensor.fov.max_range_cells, world.sensor.fov.max_range_cells);
-  const unik_ros::LockstepTeamResult reference = unik_ros::runLockstepTeam(config);
+  const unik::LockstepTeamResult reference = unik::runLockstepTeam(config);
   ASSERT_TRUE(reference.recovered);
   EXPECT_EQ(recovered_at, reference.measurements) << "the ROS team and the in-process reference of the same seed differ";
   EXPECT_EQ(replay.measurementsPerRobot(), reference.measurements_per_robot);

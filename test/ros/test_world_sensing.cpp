@@ -22,7 +22,7 @@
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/params.hpp"
-#include "unik_search/ros/sim_world.hpp"
+#include "unik_search/core/sim_world.hpp"
 
 namespace {
 
@@ -30,9 +30,9 @@ using unik_test::waitFor;
 
 TEST(WorldSensing, AgreesWithTheCoreModelForEveryHeadingAtTheEdges) {
   ros::NodeHandle nh;
-  unik_ros::ParamReader reader(ros::NodeHandle("/world"));
+  unik::node::ParamReader reader(ros::NodeHandle("/world"));
   ASSERT_TRUE(waitFor([&] { return nh.hasParam("/world/agents"); }, 10.0));
-  const unik_ros::WorldParams params = unik_ros::loadWorldParams(reader);
+  const unik::node::WorldParams params = unik::node::loadWorldParams(reader);
   ASSERT_EQ(params.agents, 1);
   ASSERT_FALSE(params.lockstep);
 
@@ -59,11 +59,11 @@ TEST(WorldSensing, AgreesWithTheCoreModelForEveryHeadingAtTheEdges) {
 
   unik::World world;
   std::vector<int> starts;
-  ASSERT_TRUE(unik_ros::fromMessage(*truth, &world, &starts));
+  ASSERT_TRUE(unik::node::fromMessage(*truth, &world, &starts));
   const unik::GridGeometry& grid = world.grid;
   EXPECT_EQ(grid, params.grid);
-  EXPECT_EQ(world.targets, unik_ros::SimWorld::worldFromSeed(params.grid, params.targets, params.seed).targets);
-  EXPECT_EQ(starts, unik_ros::SimWorld::startCells(params.grid, 1, params.seed));
+  EXPECT_EQ(world.targets, unik::SimWorld::worldFromSeed(params.grid, params.targets, params.seed).targets);
+  EXPECT_EQ(starts, unik::SimWorld::startCells(params.grid, 1, params.seed));
   EXPECT_EQ(state->cell, starts[0]);
   EXPECT_EQ(state->state, unik_search::RobotState::IDLE);
 
@@ -96,7 +96,7 @@ TEST(WorldSensing, AgreesWithTheCoreModelForEveryHeadingAtTheEdges) {
       if (unik::fieldOfView(grid, action, params.sensor.fov).empty()) continue;
       const uint32_t done = state->actions_completed;
       unik_search::SensingAction msg;
-      ASSERT_TRUE(unik_ros::toMessage(action, grid, &msg));
+      ASSERT_TRUE(unik::node::toMessage(action, grid, &msg));
       action_pub.publish(msg);
       ASSERT_TRUE(waitFor([&] { return measurements.size() == sequence + 1; }, 10.0))
           << "no measurement for cell " << cell << " heading " << h;
@@ -107,7 +107,7 @@ TEST(WorldSensing, AgreesWithTheCoreModelForEveryHeadingAtTheEdges) {
       const unik_search::Measurement& got = measurements.back();
       const unik::Measurement expected = reference.sense(action, 0, sequence, reference_rng);
       unik::Measurement m;
-      unik_ros::fromMessage(got, &m);
+      unik::node::fromMessage(got, &m);
       EXPECT_EQ(m.agent_id, 0);
       EXPECT_EQ(m.sequence, sequence);
       EXPECT_EQ(m.action, action);
@@ -132,7 +132,7 @@ TEST(WorldSensing, AgreesWithTheCoreModelForEveryHeadingAtTheEdges) {
           // The same cell may have been sensed just before with another heading.
           return std::abs(t.transform.translation.x - centre.x()) < 1e-9 &&
                  std::abs(t.transform.translation.y - centre.y()) < 1e-9 &&
-                 std::abs(std::remainder(unik_ros::yawOf(p) - unik::headingYaw(action.heading), 2 * M_PI)) < 1e-9;
+                 std::abs(std::remainder(unik::node::yawOf(p) - unik::headingYaw(action.heading), 2 * M_PI)) < 1e-9;
         } catch (const tf2::TransformException&) {
           return false;
         }

@@ -1,7 +1,7 @@
 #pragma once
 // One robot's action selection: the method's planner (makePlanner) with the
 // robot's own random stream of the team seed and its excluded cells.
-// planner_node and the in-process lockstep team (ros/lockstep_sim.hpp) both
+// planner_node and the in-process lockstep team (core/lockstep_sim.hpp) both
 // decide through it, so a ROS run and the in-process run of one seed take
 // the same actions.
 #include <cstdint>

@@ -41,8 +41,7 @@
 
 #include "unik_search/lcm/packet.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 // Reads a small file once: opened with O_NOFOLLOW (a symlink is refused),
 // then checked on the open descriptor (fstat: a regular file owned by this
@@ -301,5 +300,4 @@ class Authenticator {
   std::map<std::pair<int, int>, std::array<uint8_t, 32>> pair_keys_;
 };
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -7,8 +7,7 @@
 #include <cstdint>
 #include <string>
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 constexpr int kBootNonceBits = 24;
 
@@ -19,5 +18,4 @@ constexpr int kBootNonceBits = 24;
 // file when it cannot be read, parsed or written.
 bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string* error);
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -17,8 +17,7 @@ class heartbeat_t;
 class request_t;
 }  // namespace unik_lcm
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 class Authenticator;
 
@@ -100,5 +99,4 @@ std::string configDifference(const EstimatorConfig& a, const EstimatorConfig& b)
 void toLcm(const EstimatorConfig& in, unik_lcm::estimator_config_t* out);
 bool fromLcm(const unik_lcm::estimator_config_t& in, EstimatorConfig* out, std::string* error);
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

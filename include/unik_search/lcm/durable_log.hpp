@@ -19,8 +19,7 @@
 
 struct _lcm_eventlog_t;
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 class Authenticator;
 
@@ -131,5 +130,4 @@ std::string defaultMeasurementChannel();
 // that lets group or others in is narrowed to 0600 (noted in *warning).
 bool checkOwnFile(const std::string& path, bool narrow_mode, std::string* warning, std::string* error);
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -15,8 +15,7 @@ class LCM;
 class ReceiveBuffer;
 }  // namespace lcm
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 // "1.5.3 (liblcm from /path/liblcm.so.1)": the LCM version compiled against
 // and the library file actually loaded.
@@ -49,5 +48,4 @@ class LcmTransport : public PacketSink {
   std::thread thread_;
 };
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -14,8 +14,7 @@ namespace unik_lcm {
 class operator_command_t;
 }  // namespace unik_lcm
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 class Authenticator;
 
@@ -74,5 +73,4 @@ bool fromLcm(const unik_lcm::operator_command_t& in, OperatorCommand* out, std::
 bool encodeOperatorCommand(const OperatorCommand& in, const std::string& channel, const Authenticator& auth,
                            std::vector<uint8_t>* bytes, std::string* error);
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -7,8 +7,7 @@
 #include <cstdint>
 #include <string>
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 enum class PacketKind { kMeasurement, kHeartbeat, kRequest, kEstimatorConfig, kOperatorCommand };
 const char* toString(PacketKind kind);
@@ -117,5 +116,4 @@ constexpr size_t measurementPacketSize(int rows, int receivers) {
 bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason* reason,
                  std::string* detail);
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

@@ -7,8 +7,7 @@
 #include <utility>
 #include <vector>
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 class SequenceSet {
  public:
@@ -32,5 +31,4 @@ class SequenceSet {
   std::set<int64_t> above_;  // all > contiguous_
 };
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

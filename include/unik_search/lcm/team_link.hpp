@@ -21,8 +21,7 @@
 #include "unik_search/lcm/packet.hpp"
 #include "unik_search/lcm/sequence_set.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 
 struct TeamLinkParams {
   // -1: an observer (a ground station): it receives and checks everything and
@@ -299,5 +298,4 @@ class TeamLink {
 // Current time [us since 1970].
 int64_t nowMicros();
 
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

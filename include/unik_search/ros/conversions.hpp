@@ -17,27 +17,14 @@
 #include <unik_search/SensingAction.h>
 
 #include "unik_search/core/action.hpp"
+#include "unik_search/core/belief_tracker.hpp"
 #include "unik_search/core/grid.hpp"
 #include "unik_search/core/map_blocking.hpp"
 #include "unik_search/core/measurement.hpp"
 #include "unik_search/core/measurement_journal.hpp"
 #include "unik_search/core/world.hpp"
 
-namespace unik_ros {
-
-// A posterior as the ROS layer exchanges it (ROS-free, so tests and tools can
-// build one without messages).
-struct BeliefState {
-  int robot_id = -1;  // -1: an observer of the whole team
-  std::string method;
-  unik::GridGeometry grid;
-  Eigen::VectorXd mean;
-  Eigen::VectorXd variance;
-  std::vector<int> support;                      // sorted cell indices
-  std::vector<uint32_t> measurements_per_robot;  // per robot id
-  uint32_t measurementsIntegrated() const;
-  uint32_t robotsHeard() const;
-};
+namespace unik::node {
 
 // Planar pose in the map frame: position [m] at z = 0, yaw [rad] about +z
 // (REP-103: 0 = east, counter-clockwise positive).
@@ -97,4 +84,4 @@ bool toOccupancyGrid(const BeliefState& belief, nav_msgs::OccupancyGrid* msg, in
 // by OccupancyMap::validate().
 bool fromMessage(const nav_msgs::OccupancyGrid& msg, unik::OccupancyMap* map, std::string* error);
 
-}  // namespace unik_ros
+}  // namespace unik::node

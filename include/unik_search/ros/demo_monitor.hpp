@@ -23,7 +23,7 @@
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/params.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 struct MonitorParams {
   int agents = 1;
@@ -108,4 +108,4 @@ class DemoMonitor {
   ros::WallTimer interrupt_timer_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -19,12 +19,12 @@
 #include <unik_search/GetIntegrated.h>
 #include <unik_search/Measurement.h>
 
-#include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/core/belief_tracker.hpp"
 #include "unik_search/core/measurement_journal.hpp"
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/params.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 // Opens the durable log of `params` (estimator/durable_log/*), handing back
 // what it already holds, in log order, and its warnings; throws
@@ -60,7 +60,7 @@ class EstimatorNode {
   BeliefTracker tracker_;
   uint64_t epoch_;  // identifies this run to replicas
   RateLimiter limiter_;
-  std::vector<unik_search::Measurement> log_;  // integrated, in order
+  std::vector<unik_search::Measurement> integrated_log_;  // in integration order
   JournalOpener open_journal_;
   std::unique_ptr<unik::MeasurementJournal> journal_;  // null: no durable log
   uint64_t reloaded_ = 0;                        // measurements taken from the durable log at start
@@ -70,10 +70,10 @@ class EstimatorNode {
   ros::Subscriber own_sub_;
   ros::Subscriber team_sub_;
   ros::Subscriber operator_sub_;
-  ros::ServiceServer log_service_;
+  ros::ServiceServer integrated_log_service_;
   diagnostic_updater::Updater diagnostics_;
   ros::WallTimer diagnostics_timer_;
   PublisherWatch watch_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -28,11 +28,11 @@
 #include <unik_search/SensingAction.h>
 
 #include "unik_search/core/mission_executive.hpp"
-#include "unik_search/ros/measurement_ledger.hpp"
+#include "unik_search/core/measurement_ledger.hpp"
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/params.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 struct ExecutiveNodeParams {
   int robot_id = 0;
@@ -122,4 +122,4 @@ class ExecutiveNode {
   ros::WallTimer diagnostics_timer_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -11,7 +11,7 @@
 
 #include "unik_search/ros/params.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 // Exit status of a node stopped by a bad parameter.
 constexpr int kExitBadParameter = 2;
@@ -61,4 +61,4 @@ int runNode(ros::NodeHandle& private_nh, Args&&... args) {
   return 0;
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

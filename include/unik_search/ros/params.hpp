@@ -14,7 +14,7 @@
 #include "unik_search/core/search_method.hpp"
 #include "unik_search/ros/topics.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 class ParamError : public std::runtime_error {
  public:
@@ -215,4 +215,4 @@ const std::vector<std::string>& estimatorGroups();
 const std::vector<std::string>& plannerGroups();
 const std::vector<std::string>& worldGroups();
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -20,12 +20,12 @@
 #include <unik_search/RobotState.h>
 
 #include "unik_search/core/operator_observation.hpp"
-#include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/core/belief_tracker.hpp"
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/params.hpp"
 #include "unik_search/core/robot_planner.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 class PlannerNode {
  public:
@@ -77,4 +77,4 @@ class PlannerNode {
   PublisherWatch watch_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -11,7 +11,7 @@
 
 #include "unik_search/ros/conversions.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 struct StatusBoardInput {
   std::optional<unik_search::TeamStatus> status;  // latest team_status
@@ -29,4 +29,4 @@ struct StatusBoardInput {
 // Lines end with '\n'.
 std::string renderStatusBoard(const StatusBoardInput& input);
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -11,7 +11,7 @@
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/params.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 struct RelayParams {
   TopicParams input{topics::kMeasurements, 100, false};
@@ -35,4 +35,4 @@ class TeamRelayNode {
   PublisherWatch watch_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

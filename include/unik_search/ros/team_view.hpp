@@ -19,11 +19,11 @@
 
 #include "unik_search/core/action.hpp"
 #include "unik_search/core/team_view.hpp"
-#include "unik_search/ros/measurement_ledger.hpp"
+#include "unik_search/core/measurement_ledger.hpp"
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/params.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 struct TeamViewParams {
   int team_size = 1;
@@ -90,4 +90,4 @@ class TeamViewNode {
   PublisherWatch watch_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

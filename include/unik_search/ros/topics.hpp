@@ -2,7 +2,7 @@
 // Default names of every topic and service of the ROS stack. All are relative,
 // so a robot's launch file can put its nodes under <group ns="robot_1">; each
 // is a parameter of the node that uses it (see config/), these are defaults.
-namespace unik_ros {
+namespace unik::node {
 namespace topics {
 
 // unik_search/Measurement: this robot's own measurements (world_node in
@@ -52,4 +52,4 @@ constexpr const char* kCameraDepth = "camera/aligned_depth_to_color/image_raw";
 constexpr const char* kCameraInfo = "camera/color/camera_info";
 
 }  // namespace topics
-}  // namespace unik_ros
+}  // namespace unik::node

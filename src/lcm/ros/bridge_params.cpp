@@ -6,7 +6,7 @@
 
 #include "unik_search/core/action.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 namespace {
 
@@ -197,4 +197,4 @@ unik::team::TeamLinkParams teamLinkParams(const BridgeParams& p, int64_t boot_ep
   return link;
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <tuple>
 
-namespace unik_ros {
+namespace unik::node {
 
 MeasurementKey keyOf(const unik_search::Measurement& msg) {
   return MeasurementKey{msg.robot_id, msg.boot_epoch, msg.sequence};
@@ -49,4 +49,4 @@ std::vector<unik_search::Measurement> DeliveryTracker::due(double now_s, double 
   return out;
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -11,7 +11,7 @@
 #include "unik_search/lcm/team_link.hpp"
 #include "unik_search/ros/conversions.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 unik::team::EstimatorConfig estimatorConfig(const EstimatorParams& params) {
   if (params.robot_id < 0) {
@@ -119,4 +119,4 @@ std::unique_ptr<unik::MeasurementJournal> openDurableLogJournal(const EstimatorP
   return std::make_unique<DurableLogJournal>(params, existing, warnings);
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -16,7 +16,7 @@
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/lcm/ros/durable_log_journal.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 namespace {
 
@@ -535,4 +535,4 @@ std::string LcmBridgeNode::statsJson() const {
          ", \"rejected\": " + unik::team::countsJson(s.rejectedAll()) + ", \"peers\": " + peers + "}\n";
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -8,7 +8,7 @@
 #include "unik_search/perception/ros/image_conversions.hpp"
 #include "unik_search/ros/node_util.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 using namespace unik::perception;
 
@@ -156,4 +156,4 @@ void CameraWorld::resendLast() {
   p.image.publish(last_image_);
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

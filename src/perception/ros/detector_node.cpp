@@ -11,7 +11,7 @@
 #include "unik_search/perception/error.hpp"
 #include "unik_search/ros/conversions.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 using unik::perception::CameraPose2D;
 using unik::perception::DetectionPipeline;
@@ -467,4 +467,4 @@ void DetectorNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   status.add("mean processing time [s]", processed_ > 0 ? processing_s_ / static_cast<double>(processed_) : 0.0);
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

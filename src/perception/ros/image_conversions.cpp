@@ -10,7 +10,7 @@
 
 #include "unik_search/perception/depth.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 namespace enc = sensor_msgs::image_encodings;
 using unik::perception::CameraIntrinsics;
@@ -257,4 +257,4 @@ geometry_msgs::Transform opticalTransform(const CameraPose2D& pose, double heigh
   return t;
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -13,9 +13,9 @@
 #include "unik_search/perception/ros/camera_world.hpp"
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/node_util.hpp"
-#include "unik_search/ros/sim_world.hpp"
+#include "unik_search/core/sim_world.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 namespace {
 
@@ -400,4 +400,4 @@ void SimBaseNode::publishPose(const ros::Time& stamp) {
   odom_pub_.publish(odom);
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -15,7 +15,7 @@
 #include "unik_search/ros/markers.hpp"
 #include "unik_search/ros/node_util.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 namespace {
 
@@ -430,4 +430,4 @@ void WorldNode::publishRobotMarkers() {
   robot_markers_pub_.publish(markers);
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -36,9 +36,9 @@ struct Messages {
 
 Messages frameMessages(const RgbdFrame& frame) {
   Messages m;
-  unik_ros::toColorMessage(frame.bgr, &m.color);
-  unik_ros::toDepthMessage(frame.depth_m, &m.depth);
-  unik_ros::toCameraInfo(frame.intrinsics, &m.info);
+  unik::node::toColorMessage(frame.bgr, &m.color);
+  unik::node::toDepthMessage(frame.depth_m, &m.depth);
+  unik::node::toCameraInfo(frame.intrinsics, &m.info);
   m.color.header.frame_id = "robot_0/camera_optical_frame";
   m.depth.header = m.info.header = m.color.header;
   return m;
@@ -51,16 +51,16 @@ const Messages& benchFrame() {
 }
 
 void BM_FrameToMeasurement(benchmark::State& state) {
-  unik_ros::DetectorNodeParams params;
+  unik::node::DetectorNodeParams params;
   params.pipeline.detector.input_width = static_cast<int>(state.range(0));
   params.pipeline.detector.input_height = static_cast<int>(state.range(1));
-  unik_ros::FrameProcessor processor(params);
+  unik::node::FrameProcessor processor(params);
   const Messages& m = benchFrame();
   const CameraPose2D pose = cameraPoseForAction(kGrid, kAction);
   processor.process(m.color, m.depth, m.info, pose);  // the first run allocates
   double detected = 0;
   for (auto _ : state) {
-    const unik_ros::FrameProcessor::Result r = processor.process(m.color, m.depth, m.info, pose);
+    const unik::node::FrameProcessor::Result r = processor.process(m.color, m.depth, m.info, pose);
     detected = 0;
     for (double y : r.measurement.y) detected += y > 0.0;
     benchmark::DoNotOptimize(r.measurement.y.data());
@@ -76,9 +76,9 @@ void BM_FrameMessagesToMats(benchmark::State& state) {
     cv::Mat bgr, depth;
     CameraIntrinsics k;
     std::string detail;
-    unik_ros::colorFromMessage(m.color, &bgr, &detail);
-    unik_ros::depthFromMessage(m.depth, &depth, &detail);
-    unik_ros::intrinsicsFromMessage(m.info, &k, &detail);
+    unik::node::colorFromMessage(m.color, &bgr, &detail);
+    unik::node::depthFromMessage(m.depth, &depth, &detail);
+    unik::node::intrinsicsFromMessage(m.info, &k, &detail);
     benchmark::DoNotOptimize(bgr.data);
     benchmark::DoNotOptimize(depth.data);
   }

@@ -8,14 +8,14 @@
 
 #include "unik_search/core/robot_planner.hpp"
 #include "unik_search/core/sensor.hpp"
-#include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/core/belief_tracker.hpp"
 #include "unik_search/ros/conversions.hpp"
-#include "unik_search/ros/lockstep_sim.hpp"
+#include "unik_search/core/lockstep_sim.hpp"
 
 namespace {
 
-unik_ros::LockstepTeamConfig demoConfig(int agents, int side, int targets, int seed) {
-  unik_ros::LockstepTeamConfig c;
+unik::LockstepTeamConfig demoConfig(int agents, int side, int targets, int seed) {
+  unik::LockstepTeamConfig c;
   c.grid.width = side;
   c.grid.height = side;
   c.agents = agents;
@@ -31,10 +31,10 @@ unik_ros::LockstepTeamConfig demoConfig(int agents, int side, int targets, int s
 void BM_LockstepTeam(benchmark::State& state) {
   const auto config = demoConfig(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
                                  static_cast<int>(state.range(2)), static_cast<int>(state.range(3)));
-  unik_ros::LockstepTeamResult result;
+  unik::LockstepTeamResult result;
   uint64_t decisions = 0;
   for (auto _ : state) {
-    result = unik_ros::runLockstepTeam(config);
+    result = unik::runLockstepTeam(config);
     decisions += result.decisions;
   }
   state.counters["measurements"] = result.measurements;
@@ -63,12 +63,12 @@ void BM_PlannerNodeDecision(benchmark::State& state) {
   const int side = static_cast<int>(state.range(0));
   const bool registry_path = state.range(1) != 0;
   const unik::GridGeometry grid{side, side, 15.0};
-  unik_ros::InferenceParams inference;
+  unik::InferenceParams inference;
   inference.method = unik::InferenceMethod::kUnik;
   inference.params = unik::methodParamsForSensor(unik::SensorModel{});
   inference.params.planning.travel_penalty = 0.01;
   inference.params.unik.keep_square_root = registry_path && unik::keepSquareRootByDefault(grid);
-  unik_ros::BeliefTracker replica(0, 1, grid, inference.params.fov, inference);
+  unik::BeliefTracker replica(0, 1, grid, inference.params.fov, inference);
   unik::RobotPlanner planner(0, 7, grid, inference.params.fov, inference, unik::Policy::kThompson);
   if (registry_path) replica.attachPlanner(planner);
   unik::Rng rng(3);
@@ -89,15 +89,15 @@ BENCHMARK(BM_PlannerNodeDecision)->Args({64, 0})->Args({64, 1})->Args({16, 0})->
 // A 16x16 belief: core -> message -> bytes -> message -> core.
 void BM_BeliefMessage(benchmark::State& state) {
   unik::GridGeometry grid;
-  unik_ros::BeliefTracker tracker(0, 4, grid, unik::FovParams{}, unik_ros::InferenceParams{});
+  unik::BeliefTracker tracker(0, 4, grid, unik::FovParams{}, unik::InferenceParams{});
   for (auto _ : state) {
-    const unik_ros::BeliefState belief = tracker.state();
+    const unik::BeliefState belief = tracker.state();
     unik_search::Belief msg;
-    unik_ros::toMessage(belief, &msg);
+    unik::node::toMessage(belief, &msg);
     unik_search::Belief received;
     roundTrip(msg, &received);
-    unik_ros::BeliefState back;
-    benchmark::DoNotOptimize(unik_ros::fromMessage(received, &back));
+    unik::BeliefState back;
+    benchmark::DoNotOptimize(unik::node::fromMessage(received, &back));
   }
 }
 BENCHMARK(BM_BeliefMessage)->Unit(benchmark::kMicrosecond);
@@ -111,11 +111,11 @@ void BM_MeasurementMessage(benchmark::State& state) {
   const unik::Measurement m = sensor.sense({8 * 16 + 8, unik::Heading::kNorth}, 1, 7, rng);
   for (auto _ : state) {
     unik_search::Measurement msg;
-    unik_ros::toMessage(m, grid, &msg);
+    unik::node::toMessage(m, grid, &msg);
     unik_search::Measurement received;
     roundTrip(msg, &received);
     unik::Measurement back;
-    benchmark::DoNotOptimize(unik_ros::fromMessage(received, &back));
+    benchmark::DoNotOptimize(unik::node::fromMessage(received, &back));
   }
 }
 BENCHMARK(BM_MeasurementMessage)->Unit(benchmark::kMicrosecond);

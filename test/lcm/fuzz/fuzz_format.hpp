@@ -14,8 +14,7 @@
 #include "unik_search/lcm/auth.hpp"
 #include "unik_search/lcm/team_link.hpp"
 
-namespace unik {
-namespace team {
+namespace unik::team {
 namespace fuzz {
 
 inline TeamKey fuzzKey() {
@@ -87,5 +86,4 @@ inline void appendRecord(std::vector<uint8_t>* input, bool sign, uint8_t channel
 }
 
 }  // namespace fuzz
-}  // namespace team
-}  // namespace unik
+}  // namespace unik::team

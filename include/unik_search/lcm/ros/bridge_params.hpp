@@ -11,7 +11,7 @@
 #include "unik_search/lcm/team_link.hpp"
 #include "unik_search/ros/params.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=1";
 
@@ -83,4 +83,4 @@ const std::vector<std::string>& bridgeGroups();
 // heartbeats and requests.
 unik::team::TeamLinkParams teamLinkParams(const BridgeParams& params, int64_t boot_epoch);
 
-}  // namespace unik_ros
+}  // namespace unik::node

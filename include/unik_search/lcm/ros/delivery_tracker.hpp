@@ -11,9 +11,9 @@
 
 #include <unik_search/Measurement.h>
 
-#include "unik_search/ros/measurement_ledger.hpp"
+#include "unik_search/core/measurement_ledger.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 MeasurementKey keyOf(const unik_search::Measurement& msg);
 
@@ -47,4 +47,4 @@ class DeliveryTracker {
   uint64_t handed_again_ = 0;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

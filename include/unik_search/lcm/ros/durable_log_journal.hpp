@@ -18,7 +18,7 @@
 #include "unik_search/lcm/durable_log.hpp"
 #include "unik_search/ros/params.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 // What a durable log records about the estimator (core makeEstimator inputs).
 // Throws ParamError when the estimator cannot keep a log (an observer).
@@ -56,4 +56,4 @@ std::unique_ptr<unik::MeasurementJournal> openDurableLogJournal(const EstimatorP
                                                                 std::vector<unik::MeasurementRecord>* existing,
                                                                 std::vector<std::string>* warnings);
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -40,10 +40,10 @@
 #include "unik_search/lcm/ros/bridge_params.hpp"
 #include "unik_search/lcm/ros/delivery_tracker.hpp"
 #include "unik_search/lcm/team_link.hpp"
-#include "unik_search/ros/measurement_ledger.hpp"
+#include "unik_search/core/measurement_ledger.hpp"
 #include "unik_search/ros/node_util.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 class LcmBridgeNode {
  public:
@@ -128,4 +128,4 @@ class LcmBridgeNode {
   PublisherWatch watch_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

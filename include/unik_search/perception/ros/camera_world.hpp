@@ -18,13 +18,13 @@
 #include <sensor_msgs/Image.h>
 
 #include "unik_search/ros/params.hpp"
-#include "unik_search/ros/sim_world.hpp"
+#include "unik_search/core/sim_world.hpp"
 
 namespace unik::perception {
 class CameraRenderer;
 }
 
-namespace unik_ros {
+namespace unik::node {
 
 // The static transforms base_frame -> camera_frame (camera_x_m ahead,
 // camera_z_m up) -> optical_frame (REP-103 optical: z forward, x right,
@@ -85,4 +85,4 @@ class CameraWorld {
   double render_s_ = 0.0;  // [s] wall time rendering and converting
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -28,11 +28,11 @@
 #include "unik_search/perception/frame_matcher.hpp"
 #include "unik_search/perception/pipeline.hpp"
 #include "unik_search/perception/ros/image_conversions.hpp"
-#include "unik_search/ros/measurement_ledger.hpp"
+#include "unik_search/core/measurement_ledger.hpp"
 #include "unik_search/ros/node_util.hpp"
 #include "unik_search/ros/params.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 struct DetectorNodeParams {
   int robot_id = 0;  // required: the robot this camera is on
@@ -157,4 +157,4 @@ class DetectorNode {
   PublisherWatch watch_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

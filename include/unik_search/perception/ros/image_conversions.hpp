@@ -13,7 +13,7 @@
 #include "unik_search/perception/measurement_builder.hpp"
 #include "unik_search/perception/tiling.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 // Why a frame was not turned into a measurement. The names are the
 // detector's counters (warnings and diagnostics).
@@ -72,4 +72,4 @@ void toCameraInfo(const unik::perception::CameraIntrinsics& k, sensor_msgs::Came
 // cameraPoseFromTransform; for tests and the simulated camera).
 geometry_msgs::Transform opticalTransform(const unik::perception::CameraPose2D& pose, double height_m);
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -26,11 +26,11 @@
 #include "unik_search/core/map_blocking.hpp"
 #include "unik_search/core/rng.hpp"
 #include "unik_search/core/sensor.hpp"
-#include "unik_search/ros/measurement_ledger.hpp"
+#include "unik_search/core/measurement_ledger.hpp"
 #include "unik_search/ros/params.hpp"
-#include "unik_search/ros/sim_base.hpp"
+#include "unik_search/core/sim_base.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 class CameraWorld;
 
@@ -149,4 +149,4 @@ class SimBaseNode {
   ros::WallTimer timer_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

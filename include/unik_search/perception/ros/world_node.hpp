@@ -28,11 +28,11 @@
 #include <unik_search/Measurement.h>
 #include <unik_search/SensingAction.h>
 
-#include "unik_search/ros/measurement_ledger.hpp"
+#include "unik_search/core/measurement_ledger.hpp"
 #include "unik_search/ros/params.hpp"
-#include "unik_search/ros/sim_world.hpp"
+#include "unik_search/core/sim_world.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 class CameraWorld;
 
@@ -98,4 +98,4 @@ class WorldNode {
   ros::WallTimer marker_timer_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik::node

@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "unik_search/ros/sim_base.hpp"
+#include "unik_search/core/sim_base.hpp"
 
-namespace unik_ros {
+namespace unik {
 namespace {
 
 const unik::GridGeometry kGrid{4, 4, 10.0};
@@ -139,4 +139,4 @@ TEST(SimBase, RandomAbortsHappenAtTheSetRate) {
 }
 
 }  // namespace
-}  // namespace unik_ros
+}  // namespace unik

@@ -1,9 +1,9 @@
-#include "unik_search/ros/sim_base.hpp"
+#include "unik_search/core/sim_base.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace unik_ros {
+namespace unik {
 
 namespace {
 bool contains(const std::vector<int>& cells, int cell) {
@@ -11,7 +11,7 @@ bool contains(const std::vector<int>& cells, int cell) {
 }
 }  // namespace
 
-std::string SimBaseParams::validate(const unik::GridGeometry& grid) const {
+std::string SimBaseParams::validate(const GridGeometry& grid) const {
   if (!(speed_mps > 0.0) || !std::isfinite(speed_mps)) return "speed must be > 0 [m/s]";
   if (!(turn_rate_rad_s > 0.0) || !std::isfinite(turn_rate_rad_s)) return "turn_rate must be > 0 [rad/s]";
   if (!(abort_probability >= 0.0 && abort_probability <= 1.0)) return "abort_probability must be in [0, 1]";
@@ -28,14 +28,14 @@ std::string SimBaseParams::validate(const unik::GridGeometry& grid) const {
   return {};
 }
 
-SimBase::SimBase(const unik::GridGeometry& grid, const SimBaseParams& params, const unik::PlanarPose& start)
+SimBase::SimBase(const GridGeometry& grid, const SimBaseParams& params, const PlanarPose& start)
     : grid_(grid), params_(params), rng_(params.seed), pose_(start) {}
 
 bool SimBase::blocked(int cell) const {
   return contains(params_.blocked_cells, cell) || contains(map_blocked_, cell);
 }
 
-std::string SimBase::setGoal(const unik::PlanarPose& goal, double now_s) {
+std::string SimBase::setGoal(const PlanarPose& goal, double now_s) {
   now_s_ = std::max(now_s_, now_s);
   ++goals_;
   const int cell = grid_.cellAtMeters({goal.x_m, goal.y_m});
@@ -110,4 +110,4 @@ BaseEvent SimBase::advance(double now_s, std::string* why) {
   return BaseEvent::kSucceeded;
 }
 
-}  // namespace unik_ros
+}  // namespace unik

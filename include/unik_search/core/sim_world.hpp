@@ -12,14 +12,14 @@
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/core/world.hpp"
 
-namespace unik_ros {
+namespace unik {
 
 enum class RobotPhase { kIdle, kMoving, kDone };
 
 struct SimRobot {
   RobotPhase phase = RobotPhase::kIdle;
   int cell = 0;       // where it is, or (moving) the cell it left
-  unik::SensingAction action;   // the pending action, or the last one
+  SensingAction action;   // the pending action, or the last one
   bool has_acted = false;       // `action` is set
   double start_s = 0.0;   // [s] when the pending action started
   double arrive_s = 0.0;  // [s] when it reaches the action's cell
@@ -51,23 +51,23 @@ class SimWorld {
  public:
   // The world of `seed` as unik_sim builds trial 0 of it:
   // World::random(grid, targets, Rng(worldSeed(seed, targets, 0))).
-  static unik::World worldFromSeed(const unik::GridGeometry& grid, int targets, uint64_t seed);
+  static World worldFromSeed(const GridGeometry& grid, int targets, uint64_t seed);
   // Start cell of each robot, uniform on the grid from stream (seed, 3, robot)
   // as in unik_core's team simulation.
-  static std::vector<int> startCells(const unik::GridGeometry& grid, int agents, uint64_t seed);
+  static std::vector<int> startCells(const GridGeometry& grid, int agents, uint64_t seed);
 
-  SimWorld(const unik::World& world, const unik::SensorModel& sensor, const SimWorldParams& params);
+  SimWorld(const World& world, const SensorModel& sensor, const SimWorldParams& params);
 
   // Starts `robot` on `action` at time now_s. Empty on success, else why it
   // was refused (robot busy or done, action off the grid or infeasible).
-  std::string command(int robot, const unik::SensingAction& action, double now_s);
+  std::string command(int robot, const SensingAction& action, double now_s);
 
   // The moving robot that finishes first (ties: lowest id), or -1.
   int nextRobot() const;
   double nextTime() const;  // its done_s; +inf when none
   // Finishes nextRobot()'s action: it stands in the action's cell, senses,
   // and becomes idle (or every robot becomes done once the budget is spent).
-  unik::Measurement completeNext();
+  Measurement completeNext();
 
   // No simulated robot waits for an action (each is moving or done).
   bool allCommanded() const;
@@ -78,21 +78,21 @@ class SimWorld {
   const std::vector<uint32_t>& measurementsPerRobot() const { return per_robot_; }
   Pose2D poseAt(int robot, double now_s) const;
 
-  const unik::World& world() const { return sensor_.world(); }
-  const unik::ActionSet& actions() const { return actions_; }
+  const World& world() const { return sensor_.world(); }
+  const ActionSet& actions() const { return actions_; }
   const std::vector<SimRobot>& robots() const { return robots_; }
   const std::vector<int>& startCellList() const { return start_cells_; }
   const SimWorldParams& params() const { return params_; }
 
  private:
   SimWorldParams params_;
-  unik::SimulatedSensor sensor_;
-  unik::ActionSet actions_;
-  unik::Rng sensor_rng_;
+  SimulatedSensor sensor_;
+  ActionSet actions_;
+  Rng sensor_rng_;
   std::vector<SimRobot> robots_;
   std::vector<int> start_cells_;
   std::vector<uint32_t> per_robot_;
   uint32_t taken_ = 0;
 };
 
-}  // namespace unik_ros
+}  // namespace unik

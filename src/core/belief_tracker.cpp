@@ -1,38 +1,51 @@
-#include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/core/belief_tracker.hpp"
+
+#include <algorithm>
+#include <numeric>
 
 #include "unik_search/core/operator_observation.hpp"
 
-namespace unik_ros {
+namespace unik {
+
+uint32_t BeliefState::measurementsIntegrated() const {
+  return std::accumulate(measurements_per_robot.begin(), measurements_per_robot.end(), uint32_t{0});
+}
+
+uint32_t BeliefState::robotsHeard() const {
+  return static_cast<uint32_t>(std::count_if(measurements_per_robot.begin(),
+                                             measurements_per_robot.end(),
+                                             [](uint32_t n) { return n > 0; }));
+}
 
 namespace {
-int largestFov(const unik::GridGeometry& grid, const unik::FovParams& fov) {
-  return unik::ActionSet(grid, fov).maxFovSize();
+int largestFov(const GridGeometry& grid, const FovParams& fov) {
+  return ActionSet(grid, fov).maxFovSize();
 }
 }  // namespace
 
-BeliefTracker::BeliefTracker(int robot_id, int team_size, const unik::GridGeometry& grid,
-                             const unik::FovParams& fov, const InferenceParams& inference)
+BeliefTracker::BeliefTracker(int robot_id, int team_size, const GridGeometry& grid,
+                             const FovParams& fov, const InferenceParams& inference)
     : robot_id_(robot_id),
       grid_(grid),
       method_(inference.method),
-      estimator_(unik::makeEstimator(inference.method, grid, inference.params)),
+      estimator_(makeEstimator(inference.method, grid, inference.params)),
       ledger_(grid, team_size, largestFov(grid, fov)),
       per_robot_(static_cast<size_t>(team_size), 0) {}
 
-Admission BeliefTracker::offer(const unik::Measurement& m, uint64_t boot_epoch) {
+Admission BeliefTracker::offer(const Measurement& m, uint64_t boot_epoch) {
   Admission admission = ledger_.admit(m, boot_epoch);
   if (admission.verdict != Verdict::kAccepted) return admission;
   estimator_->integrate(m);
   // Counts what robots sensed (the lockstep's and executive's requirements):
   // an operator observation is not one.
-  if (!unik::isOperatorObservation(m)) ++per_robot_[static_cast<size_t>(m.agent_id)];
+  if (!isOperatorObservation(m)) ++per_robot_[static_cast<size_t>(m.agent_id)];
   return admission;
 }
 
 BeliefState BeliefTracker::state() const {
   BeliefState s;
   s.robot_id = robot_id_;
-  s.method = unik::toString(method_);
+  s.method = toString(method_);
   s.grid = grid_;
   s.mean = estimator_->mean();
   s.variance = estimator_->varianceDiagonal();
@@ -53,4 +66,4 @@ int BeliefTracker::firstMissing(const std::vector<uint32_t>& required) const {
   return -1;
 }
 
-}  // namespace unik_ros
+}  // namespace unik

@@ -1,9 +1,9 @@
-#include "unik_search/ros/measurement_ledger.hpp"
+#include "unik_search/core/measurement_ledger.hpp"
 
 #include <cstring>
 #include <numeric>
 
-namespace unik_ros {
+namespace unik {
 
 namespace {
 // FNV-1a over raw bytes.
@@ -29,7 +29,7 @@ size_t MeasurementKeyHash::operator()(const MeasurementKey& key) const {
   return static_cast<size_t>(f.h);
 }
 
-uint64_t contentHash(const unik::Measurement& m) {
+uint64_t contentHash(const Measurement& m) {
   Fnv f;
   f.value(m.action.cell);
   f.value(static_cast<int>(m.action.heading));
@@ -52,12 +52,12 @@ const char* toString(Verdict verdict) {
   return "invalid";
 }
 
-MeasurementLedger::MeasurementLedger(const unik::GridGeometry& grid, int team_size, int max_rows)
+MeasurementLedger::MeasurementLedger(const GridGeometry& grid, int team_size, int max_rows)
     : grid_(grid), team_size_(team_size), max_rows_(max_rows) {}
 
-Admission MeasurementLedger::admit(const unik::Measurement& m, uint64_t boot_epoch) {
+Admission MeasurementLedger::admit(const Measurement& m, uint64_t boot_epoch) {
   Admission out;
-  out.validation = unik::validateMeasurement(m, grid_, team_size_, max_rows_);
+  out.validation = validateMeasurement(m, grid_, team_size_, max_rows_);
   if (!out.validation.ok()) {
     ++rejected_[static_cast<size_t>(out.validation.error)];
     out.verdict = Verdict::kRejected;
@@ -96,4 +96,4 @@ bool RateLimiter::allow(int key, double now_s, uint64_t* suppressed) {
   return true;
 }
 
-}  // namespace unik_ros
+}  // namespace unik

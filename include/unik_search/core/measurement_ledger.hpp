@@ -10,7 +10,7 @@
 #include "unik_search/core/grid.hpp"
 #include "unik_search/core/measurement.hpp"
 
-namespace unik_ros {
+namespace unik {
 
 // Identity of a measurement across the team. boot_epoch separates the runs
 // of a robot whose sequence restarts after a reboot (the LCM layer sets it).
@@ -28,7 +28,7 @@ struct MeasurementKeyHash {
 };
 
 // Order-sensitive hash of a measurement's content (action, cells, y, ranges).
-uint64_t contentHash(const unik::Measurement& m);
+uint64_t contentHash(const Measurement& m);
 
 enum class Verdict {
   kAccepted,   // new and valid: integrate it
@@ -40,34 +40,34 @@ const char* toString(Verdict verdict);
 
 struct Admission {
   Verdict verdict = Verdict::kRejected;
-  unik::ValidationResult validation;  // set when kRejected
+  ValidationResult validation;  // set when kRejected
 };
 
 class MeasurementLedger {
  public:
   // team_size <= 0 skips the robot id check; max_rows <= 0 the row count check.
-  MeasurementLedger(const unik::GridGeometry& grid, int team_size, int max_rows);
+  MeasurementLedger(const GridGeometry& grid, int team_size, int max_rows);
 
   // Decides about one measurement and records it when accepted.
-  Admission admit(const unik::Measurement& m, uint64_t boot_epoch);
+  Admission admit(const Measurement& m, uint64_t boot_epoch);
 
   uint64_t accepted() const { return accepted_; }
   uint64_t duplicates() const { return duplicates_; }
   uint64_t conflicts() const { return conflicts_; }
   uint64_t rejected() const;
-  uint64_t rejected(unik::MeasurementError reason) const {
+  uint64_t rejected(MeasurementError reason) const {
     return rejected_[static_cast<size_t>(reason)];
   }
 
  private:
-  unik::GridGeometry grid_;
+  GridGeometry grid_;
   int team_size_;
   int max_rows_;
   std::unordered_map<MeasurementKey, uint64_t, MeasurementKeyHash> seen_;  // key -> content hash
   uint64_t accepted_ = 0;
   uint64_t duplicates_ = 0;
   uint64_t conflicts_ = 0;
-  std::array<uint64_t, unik::kMeasurementErrorCount> rejected_{};
+  std::array<uint64_t, kMeasurementErrorCount> rejected_{};
 };
 
 // At most one message per key per period, with the number suppressed since
@@ -89,4 +89,4 @@ class RateLimiter {
   std::unordered_map<int, Entry> entries_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik

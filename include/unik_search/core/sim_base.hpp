@@ -14,7 +14,7 @@
 #include "unik_search/core/mission_executive.hpp"
 #include "unik_search/core/rng.hpp"
 
-namespace unik_ros {
+namespace unik {
 
 struct SimBaseParams {
   double speed_mps = 1.0;               // [m/s]
@@ -24,24 +24,24 @@ struct SimBaseParams {
   std::vector<int> blocked_cells;       // goals into these are ABORTED ("no path")
   std::vector<int> rejected_cells;      // goals into these are REJECTED at once
   uint64_t seed = 0;                    // stream of the random aborts
-  std::string validate(const unik::GridGeometry& grid) const;
+  std::string validate(const GridGeometry& grid) const;
 };
 
 enum class BaseEvent { kNone, kSucceeded, kAborted };
 
 class SimBase {
  public:
-  SimBase(const unik::GridGeometry& grid, const SimBaseParams& params, const unik::PlanarPose& start);
+  SimBase(const GridGeometry& grid, const SimBaseParams& params, const PlanarPose& start);
 
   // A new goal at now_s (preempts the active one). Empty: accepted; else
   // why it is rejected (the robot then stops).
-  std::string setGoal(const unik::PlanarPose& goal, double now_s);
+  std::string setGoal(const PlanarPose& goal, double now_s);
   void cancel();  // stop where it is
   // Moves to now_s; returns how the active goal ended, if it did, with *why.
   BaseEvent advance(double now_s, std::string* why);
 
   bool active() const { return active_; }
-  const unik::PlanarPose& pose() const { return pose_; }
+  const PlanarPose& pose() const { return pose_; }
   double linearSpeed() const { return moving_ ? params_.speed_mps : 0.0; }  // [m/s] at the last step
   double angularSpeed() const { return angular_; }                          // [rad/s] at the last step
   // Blocked by blocked_cells or by the latest map (setMapBlocked).
@@ -53,12 +53,12 @@ class SimBase {
   uint64_t goals() const { return goals_; }
 
  private:
-  unik::GridGeometry grid_;
+  GridGeometry grid_;
   SimBaseParams params_;
   std::vector<int> map_blocked_;
-  unik::Rng rng_;
-  unik::PlanarPose pose_;
-  unik::PlanarPose goal_;
+  Rng rng_;
+  PlanarPose pose_;
+  PlanarPose goal_;
   bool active_ = false;
   bool moving_ = false;
   double angular_ = 0.0;
@@ -68,4 +68,4 @@ class SimBase {
   uint64_t goals_ = 0;
 };
 
-}  // namespace unik_ros
+}  // namespace unik

@@ -1,13 +1,13 @@
-#include "unik_search/ros/lockstep_sim.hpp"
+#include "unik_search/core/lockstep_sim.hpp"
 
 #include <memory>
 
 #include "unik_search/core/estimator.hpp"
 #include "unik_search/core/robot_planner.hpp"
-#include "unik_search/ros/belief_tracker.hpp"
-#include "unik_search/ros/sim_world.hpp"
+#include "unik_search/core/belief_tracker.hpp"
+#include "unik_search/core/sim_world.hpp"
 
-namespace unik_ros {
+namespace unik {
 
 LockstepTeamResult runLockstepTeam(const LockstepTeamConfig& config) {
   SimWorldParams world_params;
@@ -22,11 +22,11 @@ LockstepTeamResult runLockstepTeam(const LockstepTeamConfig& config) {
   // A planner's replica equals its estimator's belief, so one tracker per
   // robot stands for both; the observer is the team's belief.
   std::vector<std::unique_ptr<BeliefTracker>> beliefs;
-  std::vector<std::unique_ptr<unik::RobotPlanner>> planners;
+  std::vector<std::unique_ptr<RobotPlanner>> planners;
   for (int j = 0; j < config.agents; ++j) {
     beliefs.push_back(std::make_unique<BeliefTracker>(j, config.agents, config.grid, config.sensor.fov,
                                                       config.inference));
-    planners.push_back(std::make_unique<unik::RobotPlanner>(j, config.seed, config.grid, config.sensor.fov,
+    planners.push_back(std::make_unique<RobotPlanner>(j, config.seed, config.grid, config.sensor.fov,
                                                             config.inference, config.policy));
     beliefs.back()->attachPlanner(*planners.back());
   }
@@ -35,7 +35,7 @@ LockstepTeamResult runLockstepTeam(const LockstepTeamConfig& config) {
   LockstepTeamResult result;
   auto act = [&](int j, double now_s) {
     const int from = world.robots()[j].cell;
-    const unik::SensingAction action = planners[j]->decide(beliefs[j]->estimator(), from);
+    const SensingAction action = planners[j]->decide(beliefs[j]->estimator(), from);
     world.command(j, action, now_s);
     result.travel_m +=
         (config.grid.cellCenterMeters(action.cell) - config.grid.cellCenterMeters(from)).norm();
@@ -46,10 +46,10 @@ LockstepTeamResult runLockstepTeam(const LockstepTeamConfig& config) {
     const int j = world.nextRobot();
     if (j < 0) break;
     result.sim_time_s = world.nextTime();
-    const unik::Measurement m = world.completeNext();
+    const Measurement m = world.completeNext();
     for (auto& belief : beliefs) belief->offer(m, 0);
     observer.offer(m, 0);
-    if (unik::fullRecovery(observer.estimator(), world.world().targets)) {
+    if (fullRecovery(observer.estimator(), world.world().targets)) {
       result.recovered = true;
       if (config.stop_at_recovery) break;
     }
@@ -60,4 +60,4 @@ LockstepTeamResult runLockstepTeam(const LockstepTeamConfig& config) {
   return result;
 }
 
-}  // namespace unik_ros
+}  // namespace unik

@@ -10,15 +10,15 @@
 #include "unik_search/core/rng.hpp"
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/core/team_sim.hpp"
-#include "unik_search/ros/belief_tracker.hpp"
+#include "unik_search/core/belief_tracker.hpp"
 
 namespace {
 
-using unik_ros::Admission;
-using unik_ros::BeliefTracker;
-using unik_ros::MeasurementLedger;
-using unik_ros::RateLimiter;
-using unik_ros::Verdict;
+using unik::Admission;
+using unik::BeliefTracker;
+using unik::MeasurementLedger;
+using unik::RateLimiter;
+using unik::Verdict;
 
 unik::GridGeometry grid8() {
   unik::GridGeometry g;
@@ -137,8 +137,8 @@ TEST(RateLimiter, OneMessagePerKeyPerPeriodWithTheSuppressedCount) {
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(always.allow(1, 1.0, &suppressed));
 }
 
-unik_ros::InferenceParams inference(unik::InferenceMethod method) {
-  unik_ros::InferenceParams p;
+unik::InferenceParams inference(unik::InferenceMethod method) {
+  unik::InferenceParams p;
   p.method = method;
   return p;
 }
@@ -192,7 +192,7 @@ TEST_P(TrackerDelivery, IntegratesEachMeasurementOnceWhateverTheDelivery) {
   EXPECT_EQ(tracker.estimator().mean(), reference->mean());
   EXPECT_EQ(tracker.estimator().varianceDiagonal(), reference->varianceDiagonal());
 
-  const unik_ros::BeliefState state = tracker.state();
+  const unik::BeliefState state = tracker.state();
   EXPECT_EQ(state.measurementsIntegrated(), 30u);
   EXPECT_EQ(state.robotsHeard(), 3u);
   EXPECT_EQ(state.support, reference->support());  // the method's own rule

@@ -4,34 +4,50 @@
 // the planner's replica wrap it.
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "unik_search/core/action.hpp"
 #include "unik_search/core/estimator.hpp"
 #include "unik_search/core/robot_planner.hpp"
-#include "unik_search/ros/conversions.hpp"
-#include "unik_search/ros/measurement_ledger.hpp"
-#include "unik_search/ros/params.hpp"
+#include "unik_search/core/measurement_ledger.hpp"
+#include "unik_search/core/search_method.hpp"
 
-namespace unik_ros {
+namespace unik {
+
+// A posterior as the nodes exchange it (a snapshot of one BeliefTracker; the
+// ROS layer converts it to unik_search/Belief).
+struct BeliefState {
+  int robot_id = -1;  // -1: an observer of the whole team
+  std::string method;
+  GridGeometry grid;
+  Eigen::VectorXd mean;
+  Eigen::VectorXd variance;
+  std::vector<int> support;                      // sorted cell indices
+  std::vector<uint32_t> measurements_per_robot;  // per robot id
+  uint32_t measurementsIntegrated() const;
+  uint32_t robotsHeard() const;
+};
 
 class BeliefTracker {
  public:
   // robot_id -1: an observer. The row limit of validation is the largest
   // field of view of `fov` on `grid`.
-  BeliefTracker(int robot_id, int team_size, const unik::GridGeometry& grid,
-                const unik::FovParams& fov, const InferenceParams& inference);
+  BeliefTracker(int robot_id, int team_size, const GridGeometry& grid,
+                const FovParams& fov, const InferenceParams& inference);
 
   // Validates and de-duplicates; integrates exactly when accepted.
-  Admission offer(const unik::Measurement& m, uint64_t boot_epoch);
+  Admission offer(const Measurement& m, uint64_t boot_epoch);
 
   // Readies the belief for `planner`'s decisions (RobotPlanner::attach);
   // before the first offer.
-  void attachPlanner(const unik::RobotPlanner& planner) { planner.attach(*estimator_); }
+  void attachPlanner(const RobotPlanner& planner) { planner.attach(*estimator_); }
 
   BeliefState state() const;
-  const unik::Estimator& estimator() const { return *estimator_; }
-  unik::InferenceMethod method() const { return method_; }
+  const Estimator& estimator() const { return *estimator_; }
+  InferenceMethod method() const { return method_; }
   const MeasurementLedger& ledger() const { return ledger_; }
   const std::vector<uint32_t>& measurementsPerRobot() const { return per_robot_; }
   uint32_t integrated() const { return static_cast<uint32_t>(ledger_.accepted()); }
@@ -43,11 +59,11 @@ class BeliefTracker {
 
  private:
   int robot_id_;
-  unik::GridGeometry grid_;
-  unik::InferenceMethod method_;
-  std::unique_ptr<unik::Estimator> estimator_;
+  GridGeometry grid_;
+  InferenceMethod method_;
+  std::unique_ptr<Estimator> estimator_;
   MeasurementLedger ledger_;
   std::vector<uint32_t> per_robot_;
 };
 
-}  // namespace unik_ros
+}  // namespace unik

@@ -9,13 +9,13 @@
 
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/core/team_sim.hpp"
-#include "unik_search/ros/params.hpp"
+#include "unik_search/core/search_method.hpp"
 
-namespace unik_ros {
+namespace unik {
 
 struct LockstepTeamConfig {
-  unik::GridGeometry grid;
-  unik::SensorModel sensor;
+  GridGeometry grid;
+  SensorModel sensor;
   int agents = 4;
   int targets = 5;
   uint64_t seed = 0;
@@ -23,7 +23,7 @@ struct LockstepTeamConfig {
   double sensing_duration_s = 1.0;  // [s]
   int max_measurements = 800;
   InferenceParams inference;  // with the planners' parameters
-  unik::Policy policy = unik::Policy::kThompson;
+  Policy policy = Policy::kThompson;
   bool stop_at_recovery = true;
 };
 
@@ -38,4 +38,4 @@ struct LockstepTeamResult {
 
 LockstepTeamResult runLockstepTeam(const LockstepTeamConfig& config);
 
-}  // namespace unik_ros
+}  // namespace unik

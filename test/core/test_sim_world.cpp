@@ -7,14 +7,14 @@
 
 #include "unik_search/core/rng.hpp"
 #include "unik_search/core/sensor.hpp"
-#include "unik_search/ros/lockstep_sim.hpp"
-#include "unik_search/ros/sim_world.hpp"
+#include "unik_search/core/lockstep_sim.hpp"
+#include "unik_search/core/sim_world.hpp"
 
 namespace {
 
-using unik_ros::RobotPhase;
-using unik_ros::SimWorld;
-using unik_ros::SimWorldParams;
+using unik::RobotPhase;
+using unik::SimWorld;
+using unik::SimWorldParams;
 
 unik::GridGeometry grid(int w, int h, double cell = 10.0) {
   unik::GridGeometry g;
@@ -129,7 +129,7 @@ TEST(SimWorld, ActionsTakeTravelPlusSensingTimeAndFinishInOrder) {
 
   // Half way, robot 0 is half way and faces its travel direction.
   if (travel0 > 0.0) {
-    const unik_ros::Pose2D mid = sim.poseAt(0, 10.0 + travel0 / 2);
+    const unik::Pose2D mid = sim.poseAt(0, 10.0 + travel0 / 2);
     const Eigen::Vector2d a = g.cellCenterMeters(starts[0]);
     const Eigen::Vector2d b = g.cellCenterMeters(cell0);
     EXPECT_NEAR(mid.x_m, (a.x() + b.x()) / 2, 1e-9);
@@ -137,7 +137,7 @@ TEST(SimWorld, ActionsTakeTravelPlusSensingTimeAndFinishInOrder) {
     EXPECT_NEAR(mid.yaw_rad, std::atan2(b.y() - a.y(), b.x() - a.x()), 1e-12);
   }
   // Arrived but sensing: at the cell, facing the action's heading.
-  const unik_ros::Pose2D sensing = sim.poseAt(0, 10.0 + travel0 + 0.5);
+  const unik::Pose2D sensing = sim.poseAt(0, 10.0 + travel0 + 0.5);
   EXPECT_NEAR(sensing.x_m, g.cellCenterMeters(cell0).x(), 1e-9);
   EXPECT_NEAR(sensing.yaw_rad, unik::headingYaw(inward(cell0)), 1e-12);
 
@@ -198,8 +198,8 @@ TEST(SimWorld, TheBudgetEndsTheRun) {
   EXPECT_TRUE(std::isinf(sim.nextTime()));
 }
 
-unik_ros::LockstepTeamConfig smallTeam(uint64_t seed) {
-  unik_ros::LockstepTeamConfig c;
+unik::LockstepTeamConfig smallTeam(uint64_t seed) {
+  unik::LockstepTeamConfig c;
   c.grid = grid(8, 8, 15.0);
   c.agents = 2;
   c.targets = 2;
@@ -210,8 +210,8 @@ unik_ros::LockstepTeamConfig smallTeam(uint64_t seed) {
 }
 
 TEST(LockstepTeam, IsDeterministicAndItsCountsAddUp) {
-  const auto a = unik_ros::runLockstepTeam(smallTeam(5));
-  const auto b = unik_ros::runLockstepTeam(smallTeam(5));
+  const auto a = unik::runLockstepTeam(smallTeam(5));
+  const auto b = unik::runLockstepTeam(smallTeam(5));
   EXPECT_EQ(a.recovered, b.recovered);
   EXPECT_EQ(a.measurements, b.measurements);
   EXPECT_EQ(a.measurements_per_robot, b.measurements_per_robot);
@@ -229,7 +229,7 @@ TEST(LockstepTeam, IsDeterministicAndItsCountsAddUp) {
 TEST(LockstepTeam, TwoRobotsRecoverTwoTargetsOnEightByEight) {
   int recovered = 0;
   for (uint64_t seed = 0; seed < 5; ++seed) {
-    const auto r = unik_ros::runLockstepTeam(smallTeam(seed));
+    const auto r = unik::runLockstepTeam(smallTeam(seed));
     recovered += r.recovered ? 1 : 0;
     if (r.recovered) {
       EXPECT_LE(r.measurements, 400u) << "seed " << seed;
