@@ -1,6 +1,9 @@
 #include "unik_search/ros/markers.hpp"
 
-namespace unik_ros {
+#include <algorithm>
+#include <cmath>
+
+namespace unik::node {
 
 std_msgs::ColorRGBA color(double r, double g, double b, double a) {
   std_msgs::ColorRGBA c;
@@ -51,4 +54,44 @@ visualization_msgs::Marker gridLinesMarker(const unik::GridGeometry& grid, const
   return lines;
 }
 
-}  // namespace unik_ros
+bool LabelBox::overlaps(const LabelBox& other) const {
+  return std::abs(centre.x() - other.centre.x()) < 0.5 * (width_m + other.width_m) &&
+         std::abs(centre.y() - other.centre.y()) < 0.5 * (height_m + other.height_m);
+}
+
+LabelBox textBox(const std::string& text, const Eigen::Vector2d& centre, double line_height_m) {
+  size_t lines = 1, longest = 0, current = 0;
+  for (char c : text) {
+    if (c == '\n') {
+      ++lines;
+      current = 0;
+    } else {
+      longest = std::max(longest, ++current);
+    }
+  }
+  constexpr double kGlyphWidth = 0.62;  // of a line height
+  constexpr double kLineSpacing = 1.2;  // line pitch over text height
+  return {centre, kGlyphWidth * line_height_m * static_cast<double>(longest),
+          kLineSpacing * line_height_m * static_cast<double>(lines)};
+}
+
+std::vector<LabelBox> placeLabels(const std::vector<LabelBox>& wanted) {
+  std::vector<LabelBox> placed;
+  placed.reserve(wanted.size());
+  for (LabelBox box : wanted) {
+    // Each move goes strictly up past one placed label, so at most
+    // placed.size() moves are needed.
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (const LabelBox& other : placed) {
+        if (!box.overlaps(other)) continue;
+        box.centre.y() = other.centre.y() + 0.5 * (other.height_m + box.height_m) + 1e-6;
+        moved = true;
+      }
+    }
+    placed.push_back(box);
+  }
+  return placed;
+}
+
+}  // namespace unik::node

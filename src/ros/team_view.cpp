@@ -8,7 +8,7 @@
 #include "unik_search/ros/conversions.hpp"
 #include "unik_search/ros/markers.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 
 TeamViewParams loadTeamViewParams(ParamReader& reader) {
   TeamViewParams p;
@@ -95,13 +95,6 @@ visualization_msgs::MarkerArray teamMarkers(const unik::GridGeometry& grid, cons
       arrow.color = solid;
       out.markers.push_back(arrow);
 
-      visualization_msgs::Marker label =
-          marker(header, "labels", r.robot_id, visualization_msgs::Marker::TEXT_VIEW_FACING);
-      label.pose.position = point({r.pose->x_m, r.pose->y_m + 0.6 * cell}, 0.6 * cell);
-      label.scale.z = 0.45 * cell;
-      label.color = r.stale ? kStaleGrey : color(1.0, 1.0, 1.0, 1.0);
-      label.text = robotLabel(r);
-      out.markers.push_back(label);
     }
     if (!r.track.path.empty()) {
       visualization_msgs::Marker path = marker(header, "paths", r.robot_id, visualization_msgs::Marker::LINE_STRIP);
@@ -120,6 +113,40 @@ visualization_msgs::MarkerArray teamMarkers(const unik::GridGeometry& grid, cons
       fov.color = c;
       for (int f : r.fov) fov.points.push_back(point(grid.cellCenterMeters(f), 0.1 * cell));
       out.markers.push_back(fov);
+    }
+  }
+
+  // Labels above their robots, moved up where they would overlap another
+  // (robots in one cell or side by side), with a leader line to the robot.
+  const double line_height = 0.45 * cell;  // [m]
+  std::vector<const RobotView*> labelled;
+  std::vector<LabelBox> wanted;
+  for (const RobotView& r : robots) {
+    if (!r.pose) continue;
+    labelled.push_back(&r);
+    const std::string text = robotLabel(r);
+    LabelBox box = textBox(text, {r.pose->x_m, 0.0}, line_height);
+    box.centre.y() = r.pose->y_m + 0.4 * cell + 0.5 * box.height_m;
+    wanted.push_back(box);
+  }
+  const std::vector<LabelBox> placed = placeLabels(wanted);
+  for (size_t i = 0; i < labelled.size(); ++i) {
+    const RobotView& r = *labelled[i];
+    using visualization_msgs::Marker;
+    Marker label = marker(header, "labels", r.robot_id, Marker::TEXT_VIEW_FACING);
+    label.pose.position = point(placed[i].centre, 0.6 * cell);
+    label.scale.z = line_height;
+    label.color = r.stale ? kStaleGrey : color(1.0, 1.0, 1.0, 1.0);
+    label.text = robotLabel(r);
+    out.markers.push_back(label);
+    if (placed[i].centre.y() != wanted[i].centre.y()) {
+      Marker leader = marker(header, "label_leaders", r.robot_id, Marker::LINE_LIST);
+      leader.scale.x = 0.04 * cell;
+      leader.color = r.stale ? kStaleGrey : robotColor(r.robot_id, 0.8);
+      leader.points.push_back(point({r.pose->x_m, r.pose->y_m}, 0.55 * cell));
+      const Eigen::Vector2d label_bottom{placed[i].centre.x(), placed[i].centre.y() - 0.5 * placed[i].height_m};
+      leader.points.push_back(point(label_bottom, 0.55 * cell));
+      out.markers.push_back(leader);
     }
   }
 
@@ -256,4 +283,4 @@ void TeamViewNode::publishMarkers() {
   markers_pub_.publish(teamMarkers(params_.grid, header, robots, targets_, method_));
 }
 
-}  // namespace unik_ros
+}  // namespace unik::node

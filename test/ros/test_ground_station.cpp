@@ -1,6 +1,8 @@
 // The ground station's pieces without a master: team_view_node's markers and
 // unik_status's board.
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -8,7 +10,7 @@
 #include "unik_search/ros/status_board.hpp"
 #include "unik_search/ros/team_view.hpp"
 
-namespace unik_ros {
+namespace unik::node {
 namespace {
 
 unik::GridGeometry grid4x3() {
@@ -127,6 +129,63 @@ unik_search::PeerStatus peer(int id, bool heard, double ago, bool stale, double 
   return p;
 }
 
+TEST(LabelLayout, LabelsInOneSpotStackUpwardsAndTheFirstKeepsItsPlace) {
+  const LabelBox a = textBox("robot 0: sensing, 3 meas", {25.0, 20.0}, 4.5);
+  EXPECT_NEAR(a.width_m, 0.62 * 4.5 * 24, 1e-9);  // 24 characters
+  EXPECT_NEAR(a.height_m, 1.2 * 4.5, 1e-9);
+  const LabelBox stale = textBox("robot 1:\nnot heard for 12 s", {25.0, 20.0}, 4.5);
+  EXPECT_NEAR(stale.height_m, 2 * 1.2 * 4.5, 1e-9);  // two lines
+  EXPECT_NEAR(stale.width_m, 0.62 * 4.5 * 18, 1e-9);  // the longer line
+  const std::vector<LabelBox> placed = placeLabels({a, stale, a});
+  ASSERT_EQ(placed.size(), 3u);
+  EXPECT_EQ(placed[0].centre, a.centre);
+  // Each just above the one below it: 20 + (5.4 + 10.8) / 2, then + (10.8 + 5.4) / 2.
+  EXPECT_NEAR(placed[1].centre.y(), 28.1, 1e-5);
+  EXPECT_NEAR(placed[2].centre.y(), 36.2, 1e-5);
+  EXPECT_DOUBLE_EQ(placed[2].centre.x(), 25.0);
+}
+
+TEST(LabelLayout, RobotLabelsNeverOverlapWhereverTheRobotsAre) {
+  // 500 arrangements of 6 robots (some stale: two-line labels) on a 4x3 grid
+  // of 10 m cells, robots often in one cell or side by side.
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> cell(0, 11);
+  int moved = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    std::vector<RobotView> robots;
+    for (int id = 0; id < 6; ++id) {
+      RobotView r = liveRobot(id);
+      const int c = cell(rng);
+      r.pose = unik::PlanarPose{(c % 4 + 0.5) * 10.0, (c / 4 + 0.5) * 10.0, 0.0};
+      r.stale = (trial + id) % 3 == 0;
+      r.heard_ago_s = 12.0;
+      robots.push_back(r);
+    }
+    std_msgs::Header header;
+    const auto markers = teamMarkers(grid4x3(), header, robots, {}, "occupancy");
+    std::vector<LabelBox> boxes;
+    for (const auto& m : markers.markers) {
+      if (m.ns != "labels") continue;
+      boxes.push_back(textBox(m.text, {m.pose.position.x, m.pose.position.y}, m.scale.z));
+      // A label moved off its robot has a leader line from the robot to it.
+      const auto* leader = find(markers, "label_leaders", m.id);
+      if (leader) {
+        ++moved;
+        ASSERT_EQ(leader->points.size(), 2u);
+        EXPECT_DOUBLE_EQ(leader->points[0].x, robots[m.id].pose->x_m);
+        EXPECT_DOUBLE_EQ(leader->points[0].y, robots[m.id].pose->y_m);
+      }
+    }
+    ASSERT_EQ(boxes.size(), 6u);
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      for (size_t j = i + 1; j < boxes.size(); ++j) {
+        ASSERT_FALSE(boxes[i].overlaps(boxes[j])) << "trial " << trial << ": labels " << i << " and " << j;
+      }
+    }
+  }
+  EXPECT_GT(moved, 500) << "the arrangements put robots close enough to move labels";
+}
+
 TEST(StatusBoard, ShowsEveryRobotItsStateAndTheTeamsRecoveryEstimate) {
   StatusBoardInput in;
   in.source = "/team";
@@ -171,4 +230,4 @@ TEST(StatusBoard, SaysWhatIsMissingBeforeAnythingArrived) {
 }
 
 }  // namespace
-}  // namespace unik_ros
+}  // namespace unik::node
