@@ -17,7 +17,18 @@ unik_env() {
   # shellcheck disable=SC1091
   source "$UNIK_BUILD/devel/setup.bash"
   set -u
-  export ROS_PACKAGE_PATH="$UNIK_ROOT${ROS_PACKAGE_PATH:+:$ROS_PACKAGE_PATH}"
+  # This checkout's package first; a build shared with another checkout (a
+  # git worktree using UNIK_BUILD) lists that checkout's copy too, which
+  # roslaunch would refuse as a second unik_search: left out.
+  local entry package_path="$UNIK_ROOT"
+  local IFS=:
+  for entry in ${ROS_PACKAGE_PATH:-}; do
+    [ "$entry" != "$UNIK_ROOT" ] || continue
+    grep -qs "<name>unik_search</name>" "$entry/package.xml" && continue
+    package_path+=":$entry"
+  done
+  unset IFS
+  export ROS_PACKAGE_PATH="$package_path"
   if [ -d "$UNIK_DEPS/lcm/bin" ]; then
     export PATH="$UNIK_DEPS/lcm/bin:$PATH"
     export LD_LIBRARY_PATH="$UNIK_DEPS/lcm/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
