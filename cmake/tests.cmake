@@ -59,6 +59,13 @@ add_test(NAME harness_lcm_logs
     ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/unik_harness/test_lcm_logs.py)
 set_tests_properties(harness_lcm_logs PROPERTIES ENVIRONMENT "UNIK_BUILD=${CMAKE_BINARY_DIR}")
 
+# scripts/unik_harness: flag parsers, process supervision, scenario events and
+# key setup, with no root, network or build (small shell commands, synthetic state).
+add_test(NAME harness_units
+  COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
+    ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/tools-harness_units.xml tools harness_units --timeout 120 --
+    ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/unik_harness/test_harness.py)
+
 # The field test cases' groups (unik_field_group below) hold every case once.
 add_test(NAME field_groups
   COMMAND ${PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/test/lcm/junit_run.py
@@ -294,7 +301,8 @@ target_link_libraries(unik_demo_tests unik_perception)
 #   longest first so the short ones fill the gaps beside them.
 set(UNIK_UNIT_TESTS
   _ctest_unik_search_gtest_unik_core_tests _ctest_unik_search_gtest_unik_executive_tests
-  _ctest_unik_search_gtest_unik_core_map_tests belief_geojson docs_agree field_groups harness_lcm_logs core_include_guard
+  _ctest_unik_search_gtest_unik_core_map_tests belief_geojson docs_agree field_groups harness_lcm_logs harness_units
+  core_include_guard
   _ctest_unik_search_gtest_unik_lcm_tests _ctest_unik_search_gtest_unik_perception_tests
   _ctest_unik_search_gtest_unik_ros_tests _ctest_unik_search_gtest_unik_lcm_ros_tests
   _ctest_unik_search_gtest_unik_perception_ros_tests)

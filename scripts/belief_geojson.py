@@ -34,6 +34,10 @@ import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from unik_harness import flags  # noqa: E402
+from unik_harness.flags import unik_geo_path  # noqa: E402,F401 (the tests find unik_geo by it)
+
 # WGS84 metres per degree at latitude phi (series of the meridian and
 # parallel arc lengths; error < 1e-3 relative).
 def metres_per_degree(lat_deg):
@@ -47,8 +51,7 @@ class GeoFrame:
     """map frame [m] -> (lon, lat) [deg]."""
 
     def __init__(self, lat_deg, lon_deg, yaw_deg):
-        if not (-90.0 < lat_deg < 90.0) or not (-180.0 <= lon_deg <= 180.0):
-            raise ValueError(f"origin {lat_deg},{lon_deg} is not a latitude in (-90, 90) and longitude in [-180, 180]")
+        flags.check_lat_lon(lat_deg, lon_deg)
         self.lat, self.lon = lat_deg, lon_deg
         self.cos, self.sin = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
         self.per_lat, self.per_lon = metres_per_degree(lat_deg)
@@ -154,25 +157,6 @@ def receive_belief(topic, duration_s, timeout_s, path_topics=()):
     return width, height, size, mean, variance, support, robots
 
 
-def unik_geo_path():
-    if os.environ.get("UNIK_GEO"):
-        return os.environ["UNIK_GEO"]
-    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
-    build = os.environ.get("UNIK_BUILD", os.path.join(root, "build"))
-    return os.path.join(build, "devel", "lib", "unik_search", "unik_geo")
-
-
-def origin_from_utm(text):
-    """LAT, LON, YAW_DEG (from true east) of a UTM origin, by unik_geo."""
-    exe = unik_geo_path()
-    if not os.access(exe, os.X_OK):
-        raise ValueError(f"--utm needs unik_geo, not found at {exe}: run scripts/build or set UNIK_GEO")
-    run = subprocess.run([exe, "--utm", text], capture_output=True, text=True)
-    if run.returncode != 0:
-        raise ValueError(run.stderr.splitlines()[0] if run.stderr else f"unik_geo failed ({run.returncode})")
-    return [float(v) for v in run.stdout.strip().split(",")]
-
-
 def to_geojson(width, height, size, mean, variance, support, robots, frame, threshold):
     if len(mean) != width * height:
         raise ValueError(f"the belief has {len(mean)} cells, the grid {width}x{height} = {width * height}")
@@ -203,16 +187,7 @@ def to_geojson(width, height, size, mean, variance, support, robots, frame, thre
 
 def parse_origin(args):
     """LAT, LON, YAW_DEG of --origin or --utm (ValueError naming what is wrong)."""
-    if args.utm:
-        parts = origin_from_utm(args.utm)
-    else:
-        try:
-            parts = [float(v) for v in args.origin.split(",")]
-            if len(parts) not in (2, 3) or not all(math.isfinite(p) for p in parts):
-                raise ValueError
-        except ValueError:
-            raise ValueError(f"--origin '{args.origin}' is not LAT,LON[,YAW_DEG]")
-    return parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0
+    return flags.utm_origin(args.utm) if args.utm else flags.origin(args.origin)
 
 
 def main(argv):

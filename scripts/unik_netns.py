@@ -9,15 +9,16 @@ host: loss and the blackout are nftables bridge rules, duplication an
 nftables netdev `dup`, reordering an HTB class with a slow rate that a random
 share of packets is steered into. (The kernels this runs on may lack tc
 netem, so netem is not used.) Every process started here runs in a process
-group of its own; cleanup() kills them and any other process left in the
-namespaces, then deletes the namespaces. It runs on every exit path: normal
-return, exception, SIGINT, SIGTERM, SIGHUP.
+group of its own (unik_harness.supervise); cleanup() stops them and any
+other process left in the namespaces, then deletes the namespaces. It runs
+on every exit path: normal return, exception, SIGINT, SIGTERM, SIGHUP.
 """
 import atexit
 import os
 import signal
 import subprocess
-import time
+
+from unik_harness import supervise
 
 PREFIX = "unik-"
 
@@ -80,16 +81,16 @@ class Network:
         self.tag = _base36(os.getpid())
         self.hub = f"{PREFIX}{os.getpid()}-hub"
         self.hosts = {}  # name -> (namespace, hub-side interface, address)
-        self.processes = []
+        self.processes = []  # (supervise.Process, host name)
+        self.supervisor = supervise.Supervisor(log=lambda m: log(f"field test: {m}"), raise_on_signal=True)
         self._closed = False
-        self._old_handlers = {}
 
     # -- lifetime --
     def __enter__(self):
         remove_stale()
         atexit.register(self.cleanup)
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-            self._old_handlers[sig] = signal.signal(sig, self._on_signal)
+        # A signal raises supervise.Interrupted (SystemExit 128 + signal): __exit__ cleans up.
+        self.supervisor.__enter__()
         _run(["ip", "netns", "add", self.hub])
         self._ns(self.hub, "ip", "link", "set", "lo", "up")
         self._ns(self.hub, "ip", "link", "add", "br0", "type", "bridge", "mcast_snooping", "0")
@@ -105,39 +106,16 @@ class Network:
         self.cleanup()
         return False
 
-    def _on_signal(self, signum, frame):
-        self.log(f"field test: signal {signum}, cleaning up")
-        self.cleanup()
-        raise SystemExit(128 + signum)
-
     def cleanup(self):
         if self._closed:
             return
         self._closed = True
-        for proc, _ in self.processes:
-            if proc.poll() is None:
-                try:
-                    os.killpg(proc.pid, signal.SIGTERM)
-                except ProcessLookupError:
-                    pass
-        deadline = time.monotonic() + 5.0
-        for proc, _ in self.processes:
-            try:
-                proc.wait(timeout=max(0.0, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                pass
-        for proc, _ in self.processes:
-            if proc.poll() is None:
-                try:
-                    os.killpg(proc.pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
-                proc.wait()
+        self.supervisor.stopping = True  # a second signal must not cut the cleanup short
+        self.supervisor.stop_together([p for p, _ in self.processes], signals=(signal.SIGTERM, signal.SIGKILL))
         for ns in [h[0] for h in self.hosts.values()] + [self.hub]:
             self._kill_namespace_processes(ns)
             _run(["ip", "netns", "del", ns], check=False)
-        for sig, handler in self._old_handlers.items():
-            signal.signal(sig, handler)
+        self.supervisor.close()
 
     @staticmethod
     def _kill_namespace_processes(ns):
@@ -212,21 +190,20 @@ class Network:
 
     # -- processes --
     def spawn(self, name, argv, log_path, env=None):
-        """Starts argv in host `name`'s namespace, output to log_path."""
-        ns = self.namespace(name)
-        log_file = open(log_path, "ab")
-        proc = subprocess.Popen(["ip", "netns", "exec", ns, *argv], stdout=log_file, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, env=env, start_new_session=True)
-        log_file.close()
-        self.processes.append((proc, name))
-        return proc
+        """Starts argv in host `name`'s namespace, output to log_path; its subprocess.Popen."""
+        process = self.start(name, argv, log_path, env)
+        return process.popen
+
+    def start(self, name, argv, log_path, env=None):
+        """spawn() that returns the supervise.Process."""
+        process = self.supervisor.start(f"{name}: {argv[0]}", ["ip", "netns", "exec", self.namespace(name), *argv],
+                                        log_path, env)
+        self.processes.append((process, name))
+        return process
 
     def kill_host(self, name):
         """Kills every process of host `name` at once (SIGKILL), as a crash."""
-        for proc, host in self.processes:
-            if host == name and proc.poll() is None:
-                try:
-                    os.killpg(proc.pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
+        for process, host in self.processes:
+            if host == name and process.running():
+                process.signal_group(signal.SIGKILL)
         self._kill_namespace_processes(self.namespace(name))

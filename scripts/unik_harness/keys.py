@@ -1,0 +1,50 @@
+"""A mission's key material, made the way robots in the field get theirs
+(scripts/run unik_keygen, docs/security.md): the team key (or a given one),
+the mission file (a fresh id or a given one), a key pair per robot, the
+ground station's observer key pair, and the mission's roster of their
+public keys tagged with the team key."""
+import subprocess
+from collections import namedtuple
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+Keys = namedtuple("Keys", "team mission robots observer roster")
+
+
+def keygen(*args, run=subprocess.run):
+    """scripts/run unik_keygen ARGS (CalledProcessError on failure)."""
+    run([str(ROOT / "scripts" / "run"), "unik_keygen", *[str(a) for a in args]], check=True,
+        stdout=subprocess.DEVNULL)
+
+
+def _fresh(path, *suffixes):
+    for suffix in ("",) + suffixes:
+        Path(f"{path}{suffix}").unlink(missing_ok=True)
+    return path
+
+
+def make_mission_keys(out, robots, team_key=None, mission_id=None, keygen=keygen):
+    """Writes into `out`: team.key (unless team_key names one), mission (id
+    mission_id: 32 hex digits, or a fresh one), robot_<i>/robot.key{,.pub}
+    for i < robots, observer.key{,.pub} and roster. Returns Keys of their paths."""
+    out = Path(out)
+    if team_key is not None:
+        team = Path(team_key).resolve()
+    else:
+        team = _fresh(out / "team.key")
+        keygen("team", team)
+    mission = _fresh(out / "mission")
+    keygen("mission", mission, *(["--id", mission_id] if mission_id else []))
+    robot_keys = []
+    for i in range(robots):
+        (out / f"robot_{i}").mkdir(parents=True, exist_ok=True)
+        robot_keys.append(_fresh(out / f"robot_{i}" / "robot.key", ".pub"))
+        keygen("robot", robot_keys[-1])
+    # Every robot adds a receiver MAC for the ground station's observer key.
+    observer = _fresh(out / "observer.key", ".pub")
+    keygen("observer", observer)
+    roster = _fresh(out / "roster")
+    keygen("roster", roster, "--key", team, "--mission", mission,
+           *[f"{i}={key}.pub" for i, key in enumerate(robot_keys)], "--observer", f"{observer}.pub")
+    return Keys(team, mission, robot_keys, observer, roster)
