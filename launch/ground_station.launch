@@ -66,16 +66,18 @@
       <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
       <param name="estimator/durable_log/path" value=""/>
     </node>
-    <node pkg="unik_search" type="team_view_node" name="view" output="$(arg output)" required="true">
-      <rosparam command="load" file="$(arg sensor)"/>
-      <rosparam command="load" file="$(arg config)"/>
-      <rosparam command="load" file="$(arg view_config)"/>
-      <param name="team_size" value="$(arg team_size)"/>
-      <param if="$(eval arg('grid_width') != '')" name="grid/width" value="$(arg grid_width)"/>
-      <param if="$(eval arg('grid_height') != '')" name="grid/height" value="$(arg grid_height)"/>
-      <param if="$(eval arg('cell_size') != '')" name="grid/cell_size" type="double" value="$(arg cell_size)"/>
-    </node>
   </group>
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" output="$(arg output)"
-        args="-d $(arg rviz_config)" required="$(arg rviz_required)"/>
+  <include file="$(find unik_search)/launch/include/team_view.launch">
+    <arg name="team_size" value="$(arg team_size)"/>
+    <arg name="config" value="$(arg config)"/>
+    <arg name="sensor" value="$(arg sensor)"/>
+    <arg name="view_config" value="$(arg view_config)"/>
+    <arg name="grid_width" value="$(arg grid_width)"/>
+    <arg name="grid_height" value="$(arg grid_height)"/>
+    <arg name="cell_size" value="$(arg cell_size)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="rviz_config" value="$(arg rviz_config)"/>
+    <arg name="rviz_required" value="$(arg rviz_required)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
 </launch>
