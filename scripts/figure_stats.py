@@ -11,7 +11,8 @@ from pathlib import Path
 
 NAMES = {("unik", "random"): "UnIK (R)", ("nats", "random"): "NATS (R)", ("lu", "random"): "LU (R)",
          ("unik", "ts"): "TS-UnIK", ("nats", "ts"): "NATS-TS", ("lu", "ts"): "TS-LU",
-          ("occupancy", "random"): "Occupancy (R)", ("occupancy", "ts"): "Occupancy-TS"}
+          ("occupancy", "random"): "Occupancy (R)", ("occupancy", "ts"): "Occupancy-TS",
+          ("exact", "random"): "Exact Bayes (R)"}
 
 
 def rows_of(path):
@@ -37,6 +38,23 @@ def first_recovery(rows):
     return {k: [first[k].get(t) for t in sorted(last[k])] for k in last}
 
 
+def held_recovery(rows, key=lambda r: (r["inference"], r["policy"], int(r["agents"]), int(r["targets"]))):
+    """{key: [held recovery or None (not recovered at T) per trial]} in trial
+    order, or None for a key where any trial's held recovery is unknown (it
+    stopped at recovery before its budget, or the CSV predates the column)."""
+    held, last, unknown = defaultdict(dict), defaultdict(dict), set()
+    for r in rows:
+        k = key(r)
+        t, m = int(r["trial"]), int(float(r["measurements"]))
+        last[k][t] = max(last[k].get(t, 0), m)
+        value = int(float(r.get("held_recovery", -1)))
+        if value < 0:
+            unknown.add(k)
+        elif value == 1:
+            held[k][t] = min(held[k].get(t, m), m)
+    return {k: None if k in unknown else [held[k].get(t) for t in sorted(last[k])] for k in last}
+
+
 def rate_at(rows, x):
     out = defaultdict(list)
     for r in rows:
@@ -46,14 +64,23 @@ def rate_at(rows, x):
 
 
 def recovery_table(rows, budget, per_agent):
-    print("| method | J | k | recovered | mean T%s to first full recovery (never = budget %d) |" %
-          ("/J" if per_agent else "", budget))
-    print("|---|---|---|---|---|")
+    per = "/J" if per_agent else ""
+    print(f"| method | J | k | recovered | mean T{per} to first full recovery (never = budget {budget}) "
+          f"| held | mean T{per} to held recovery (never = budget) |")
+    print("|---|---|---|---|---|---|---|")
+    helds = held_recovery(rows)
     for (inf, pol, j, k), firsts in sorted(first_recovery(rows).items(), key=lambda e: (e[0][3], e[0][2], e[0][1], e[0][0])):
-        vals = [(f if f is not None else budget) / (j if per_agent else 1) for f in firsts]
-        m, se = mean_se(vals)
+        scale = j if per_agent else 1
+        m, se = mean_se([(f if f is not None else budget) / scale for f in firsts])
         ok = sum(f is not None for f in firsts)
-        print(f"| {NAMES[(inf, pol)]} | {j} | {k} | {ok}/{len(firsts)} | {m:.0f} ± {se:.0f} |")
+        held = helds.get((inf, pol, j, k))
+        if held is None:
+            held_cells = "n/a | n/a (trials stop at recovery)"
+        else:
+            hm, hse = mean_se([(h if h is not None else budget) / scale for h in held])
+            held_cells = f"{sum(h is not None for h in held)}/{len(held)} | {hm:.0f} ± {hse:.0f}"
+        print(f"| {NAMES.get((inf, pol), f'{inf} ({pol})')} | {j} | {k} | {ok}/{len(firsts)} | {m:.0f} ± {se:.0f} "
+              f"| {held_cells} |")
 
 
 def main():

@@ -2,8 +2,12 @@
 """Plots a unik_sim figure CSV in the style of the paper (Figs. 2-4).
 
 usage: plot_figures.py FIGURE CSV PNG
-CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery[,location_noise][,sensor]
+CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery[,location_noise][,sensor]
 regime: PNG names the stem; writes STEM_k<k>.png per k and STEM_summary.csv beside it.
+Held recovery (the measurement after which full recovery never drops again
+within T) is drawn beside first recovery wherever the trials ran to their
+budget: dotted rate curves, hollow-diamond points; figures whose trials stop at
+first recovery say that it is unknown.
 """
 import csv
 import math
@@ -12,13 +16,17 @@ from collections import defaultdict
 
 import matplotlib
 
+from figure_stats import held_recovery
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 LABELS = {("unik", "random"): "UnIK (R)", ("nats", "random"): "NATS (R)", ("lu", "random"): "LU (R)",
           ("unik", "ts"): "TS-UnIK", ("nats", "ts"): "NATS-TS", ("lu", "ts"): "TS-LU",
           ("occupancy", "random"): "Occupancy (R)", ("occupancy", "ts"): "Occupancy-TS"}
-COLORS = {"unik": "tab:red", "nats": "tab:blue", "lu": "tab:green", "occupancy": "tab:purple"}
+LABELS[("exact", "random")] = "Exact Bayes (R)"
+COLORS = {"unik": "tab:red", "nats": "tab:blue", "lu": "tab:green", "occupancy": "tab:purple", "exact": "black"}
+HELD_UNKNOWN = "held recovery unknown: trials stop at first recovery"
 
 
 def load(path):
@@ -40,12 +48,19 @@ def mean_se(values):
     return m, math.sqrt(var / n)
 
 
-def recovery_curves(rows, key):
+def recovery_curves(rows, key, column="full_recovery"):
     """key(row) -> series; returns {series: (x list, mean list, se list)} of the
-    full-recovery rate at each checkpoint shared by all trials."""
+    rate of `column` (full_recovery or held_recovery) at each checkpoint shared
+    by all trials. Series with an unknown (-1) value are left out."""
     by = defaultdict(lambda: defaultdict(dict))
+    unknown = set()
     for r in rows:
-        by[key(r)][int(r["trial"])][int(r["measurements"])] = r["full_recovery"]
+        value = r.get(column, -1)
+        if value < 0:
+            unknown.add(key(r))
+        by[key(r)][int(r["trial"])][int(r["measurements"])] = value
+    for series in unknown:
+        del by[series]
     out = {}
     for series, trials in by.items():
         common = set.intersection(*(set(t) for t in trials.values()))
@@ -84,13 +99,21 @@ def band(ax, xs, means, ses, label, color, style="-"):
 
 
 def fig_rate(rows, ax, per_agent=False):
-    curves = recovery_curves(rows, lambda r: (r["inference"], r["policy"], int(r["agents"])))
+    key = lambda r: (r["inference"], r["policy"], int(r["agents"]))
+    curves = recovery_curves(rows, key)
+    held = recovery_curves(rows, key, "held_recovery")
     agents = sorted({s[2] for s in curves})
     styles = ["-", "--", ":", "-."]
     for (inf, pol, j), (xs, m, se) in sorted(curves.items()):
         label = LABELS[(inf, pol)] + (f"-{j}" if len(agents) > 1 else "")
         x = [v / j for v in xs] if per_agent else xs
         band(ax, x, m, se, label, COLORS[inf], styles[agents.index(j) % len(styles)])
+        if (inf, pol, j) in held:
+            hx, hm, _ = held[(inf, pol, j)]
+            ax.plot([v / j for v in hx] if per_agent else hx, hm, ":", color=COLORS[inf], lw=1.2,
+                    label=label + " held")
+    if len(held) < len(curves):
+        ax.text(0.99, 0.01, HELD_UNKNOWN, transform=ax.transAxes, fontsize=6, va="bottom", ha="right")
     ax.set_xlabel("measurements per agent (T/J)" if per_agent else "number of measurements (T)")
     ax.set_ylabel("full recovery rate")
     ax.set_ylim(-0.02, 1.02)
@@ -122,12 +145,32 @@ def fig_to_recovery(rows, ax, x_field, budget_of):
             if p[3]:  # trials that never recovered within the budget
                 ax.annotate(str(p[3]), (p[0], p[1]), fontsize=6, color=color, textcoords="offset points",
                             xytext=(3, -9))
+    held_points(rows, ax, key, budget_of, lambda inf, pol, j, k: (j if x_field == "agents" else k, j))
     ax.set_xlabel("number of agents (J)" if x_field == "agents" else "number of targets (k)")
     ax.set_ylabel("measurements per agent to full recovery (T/J)")
-    ax.text(0.99, 0.01, "small numbers: trials not recovered within the budget (counted at the budget)",
-            transform=ax.transAxes, fontsize=6, va="bottom", ha="right")
+    note = "small numbers: trials not recovered within the budget (counted at the budget)"
+    if not any(v is not None for v in held_recovery(rows, key).values()):
+        note += "; " + HELD_UNKNOWN
+    ax.text(0.99, 0.01, note, transform=ax.transAxes, fontsize=6, va="bottom", ha="right")
     if x_field == "agents":
         ax.set_xscale("log", base=2)
+
+
+def held_points(rows, ax, key, budget_of, place):
+    """Mean measurements to held recovery (never = the budget) as hollow
+    diamonds, dotted, per series whose trials all ran to their budget.
+    place(*series key) -> (x, divisor of the measurements)."""
+    series = defaultdict(list)
+    for s, held in held_recovery(rows, key).items():
+        if held is None:
+            continue
+        x, divisor = place(*s)
+        m, se = mean_se([(h if h is not None else budget_of(s)) / divisor for h in held])
+        series[s[:2]].append((x, m, se))
+    for (inf, pol), pts in sorted(series.items()):
+        pts.sort()
+        ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], fmt=":D",
+                    color=COLORS[inf], markerfacecolor="none", capsize=2, label=LABELS[(inf, pol)] + " held")
 
 
 def regime_cells(rows):
@@ -176,11 +219,19 @@ def plot_regime(rows, png):
     import os
     trials, budget = regime_cells(rows)
     summary = regime_summary(trials, budget)
+    helds = held_recovery(rows, lambda r: (r["sensor"], r["location_noise"], int(r["targets"]), r["inference"]))
     stem = os.path.splitext(png)[0]
     with open(stem + "_summary.csv", "w") as f:
-        f.write("sensor,location_noise,targets,inference,trials,never_recovered,mean_censored,se,winner,clear\n")
+        # held, mean_held_censored: trials that held recovery and the mean
+        # measurements to it (never = T); empty where trials stop at recovery.
+        f.write("sensor,location_noise,targets,inference,trials,never_recovered,mean_censored,se,winner,clear,"
+                "held,mean_held_censored\n")
         for (sensor, ru, k), inf, (n, never, m, se), winner, clear in summary:
-            f.write(f"{sensor},{ru:g},{k},{inf},{n},{never},{m:.1f},{se:.1f},{winner},{int(clear)}\n")
+            held = helds.get((sensor, ru, k, inf))
+            held_cells = ("," if held is None else
+                          f"{sum(h is not None for h in held)},"
+                          f"{sum(h if h is not None else budget for h in held) / len(held):.1f}")
+            f.write(f"{sensor},{ru:g},{k},{inf},{n},{never},{m:.1f},{se:.1f},{winner},{int(clear)},{held_cells}\n")
     print(f"plot_figures.py: wrote {stem}_summary.csv")
     # Columns: the paper's sensor by sigma^2 coefficient, then the calibrated ones.
     sensors = sorted({c[0] for c in trials}, key=lambda s: (not s.startswith("sigma2_"),
@@ -220,9 +271,10 @@ def plot_regime(rows, png):
         ax.axvline(sum(1 for s in sensors if s.startswith("sigma2_")) - 0.5, color="k", lw=1.5)
         n = max(st[0] for c in by_cell.values() for key, st in c.items() if key != "_winner")
         legend = ", ".join(f"{letter[m]} = {m}" for m in methods)
+        held_note = "; " + HELD_UNKNOWN if any(v is None for v in helds.values()) else ""
         ax.set_title(f"k={k}, J=1, 16x16, random actions, {n} trials: mean measurements to first full recovery ± SE\n"
                      f"({legend}; (n) trials never recovered, counted at T={budget}; * and colour: lowest mean, "
-                     f"pale when within 2 SE of the runner-up, paired)", fontsize=7.5)
+                     f"pale when within 2 SE of the runner-up, paired{held_note})", fontsize=7.5)
         fig.tight_layout()
         out = f"{stem}_k{k}.png"
         fig.savefig(out)
@@ -269,6 +321,10 @@ def main():
                 if p[3]:
                     ax.annotate(str(p[3]), (p[0], p[1]), fontsize=6, color=COLORS[inf],
                                 textcoords="offset points", xytext=(3, -9))
+        sweep_key = lambda r: (r["inference"], r["policy"], r["location_noise"])
+        held_points(rows, ax, sweep_key, lambda s: budget, lambda inf, pol, ru: (ru, 1))
+        if not any(v is not None for v in held_recovery(rows, sweep_key).values()):
+            ax.text(0.99, 0.01, HELD_UNKNOWN, transform=ax.transAxes, fontsize=6, va="bottom", ha="right")
         ax.set_xlabel("ground-truth location noise r_u [cells]")
         ax.set_ylabel(f"measurements to full recovery (never: {int(budget)})")
         ax.set_title(f"k={int(rows[0]['targets'])}, J={int(rows[0]['agents'])}: recovery vs location noise")

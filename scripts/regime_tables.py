@@ -9,7 +9,10 @@ One table per k: rows r_u, columns sensors; each cell the methods' mean
 measurements to first full recovery (never-recovered trials in parentheses)
 in the order unik / nats / lu / occupancy, then the winner's letter: capital
 when it leads the runner-up by more than 2 paired SE, lower case when not,
-"=" when the two best are equal.
+"=" when the two best are equal. Where the summary holds held recovery (trials
+run to their budget), each mean is followed by [h mean to held recovery, never
+= T (trials that did not hold)]; the regime map's trials stop at first
+recovery, so there it is unknown and the tables say so.
 """
 import csv
 import sys
@@ -30,6 +33,7 @@ def main():
     if len(sys.argv) == 3:
         check(cells)
         return
+    any_held = [False]
     for k in sorted({c[0] for c in cells}):
         print(f"#### k = {k}\n")
         print("| r_u | " + " | ".join(s.replace("sigma2_", "σ² ") for s in sensors) + " |")
@@ -43,13 +47,20 @@ def main():
                     if m in methods:
                         r = methods[m]
                         never = int(r["never_recovered"])
-                        parts.append(f"{float(r['mean_censored']):.0f}" + (f"({never})" if never else ""))
+                        part = f"{float(r['mean_censored']):.0f}" + (f"({never})" if never else "")
+                        if r.get("mean_held_censored"):
+                            missed = int(r["trials"]) - int(r["held"])
+                            part += f"[h{float(r['mean_held_censored']):.0f}" + (f"({missed})" if missed else "") + "]"
+                            any_held[0] = True
+                        parts.append(part)
                 any_row = next(iter(methods.values()))
                 winner, clear = any_row["winner"], any_row["clear"] == "1"
                 letter = "=" if winner == "tie" else (winner[0].upper() if clear else winner[0].lower())
                 out.append(" / ".join(parts) + f" **{letter}**")
             print(f"| {ru:g} | " + " | ".join(out) + " |")
         print()
+    if not any_held[0]:
+        print("Held recovery: unknown (the trials stop at first recovery).\n")
 
 
 def check(cells):

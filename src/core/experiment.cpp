@@ -31,8 +31,10 @@ std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, 
   std::vector<CsvRow> rows;
   const int length = static_cast<int>(trace.recovered.size());
   const int first = trace.firstRecovery();
+  const bool held_known = trace.heldRecoveryKnown();
+  const int held = held_known ? trace.heldRecovery() : -1;
   for (int t = 1; t <= length; ++t) {
-    if (t % every != 0 && t != first && t != length) continue;
+    if (t % every != 0 && t != first && t != held && t != length) continue;
     CsvRow row;
     row.inference = toString(trace.method);
     row.policy = toString(trace.policy);
@@ -41,6 +43,7 @@ std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, 
     row.trial = trial;
     row.measurements = t;
     row.full_recovery = trace.recovered[t - 1] ? 1 : 0;
+    row.held_recovery = !held_known ? -1 : (held > 0 && t >= held ? 1 : 0);
     row.location_noise = location_noise;
     row.sensor = sensor_label;
     rows.push_back(std::move(row));
@@ -114,14 +117,14 @@ std::vector<CsvRow> runExperiment(const ExperimentSpec& spec, const ProgressCall
 void writeCsv(std::ostream& out, const std::vector<CsvRow>& rows) {
   const bool with_noise = !rows.empty() && rows.front().location_noise >= 0.0;
   const bool with_sensor = !rows.empty() && !rows.front().sensor.empty();
-  out << "inference,policy,agents,targets,trial,measurements,full_recovery";
+  out << "inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery";
   if (with_noise) out << ",location_noise";
   if (with_sensor) out << ",sensor";
   out << "\n";
   char noise[32];
   for (const CsvRow& r : rows) {
     out << r.inference << ',' << r.policy << ',' << r.agents << ',' << r.targets << ',' << r.trial
-        << ',' << r.measurements << ',' << r.full_recovery;
+        << ',' << r.measurements << ',' << r.full_recovery << ',' << r.held_recovery;
     if (with_noise) {
       std::snprintf(noise, sizeof(noise), "%g", r.location_noise);
       out << ',' << noise;
@@ -150,7 +153,10 @@ bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error) {
     *error = "empty file (no header)";
     return false;
   }
-  const std::string base = "inference,policy,agents,targets,trial,measurements,full_recovery";
+  // Files written before the held_recovery column read as held unknown (-1).
+  const std::string old_base = "inference,policy,agents,targets,trial,measurements,full_recovery";
+  const bool with_held = line.rfind(old_base + ",held_recovery", 0) == 0;
+  const std::string base = old_base + (with_held ? ",held_recovery" : "");
   const bool with_noise = line.rfind(base + ",location_noise", 0) == 0;
   const std::string noise_part = with_noise ? ",location_noise" : "";
   const bool with_sensor = line == base + noise_part + ",sensor";
@@ -166,7 +172,8 @@ bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error) {
     std::stringstream ss(line);
     std::string field;
     while (std::getline(ss, field, ',')) fields.push_back(field);
-    const size_t expected = 7 + (with_noise ? 1 : 0) + (with_sensor ? 1 : 0);
+    const size_t held_fields = with_held ? 1 : 0;
+    const size_t expected = 7 + held_fields + (with_noise ? 1 : 0) + (with_sensor ? 1 : 0);
     CsvRow row;
     bool ok = fields.size() == expected;
     if (ok) {
@@ -175,12 +182,15 @@ bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error) {
       ok = parseInt(fields[2], &row.agents) && parseInt(fields[3], &row.targets) &&
            parseInt(fields[4], &row.trial) && parseInt(fields[5], &row.measurements) &&
            parseInt(fields[6], &row.full_recovery) && (row.full_recovery == 0 || row.full_recovery == 1);
+      if (ok && with_held) {
+        ok = parseInt(fields[7], &row.held_recovery) && row.held_recovery >= -1 && row.held_recovery <= 1;
+      }
       InferenceMethod method;
       Policy policy;
       ok = ok && parseInferenceMethod(row.inference, &method) && parsePolicy(row.policy, &policy);
       if (ok && with_noise) {
         char* end = nullptr;
-        row.location_noise = std::strtod(fields[7].c_str(), &end);
+        row.location_noise = std::strtod(fields[7 + held_fields].c_str(), &end);
         ok = end && *end == '\0' && std::isfinite(row.location_noise) && row.location_noise >= 0.0;
       }
       if (ok && with_sensor) {

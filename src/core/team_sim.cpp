@@ -24,6 +24,14 @@ int TrialTrace::firstRecovery() const {
   return -1;
 }
 
+int TrialTrace::heldRecovery() const {
+  if (!heldRecoveryKnown()) throw std::logic_error("held recovery of a trial that stopped before its budget");
+  int t = static_cast<int>(recovered.size());
+  if (t == 0 || !recovered[t - 1]) return -1;
+  while (t > 1 && recovered[t - 2]) --t;
+  return t;
+}
+
 std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorModel& sensor_model,
                                              const std::vector<InferenceMethod>& methods,
                                              const MethodParams& params, const TeamParams& team,
@@ -37,6 +45,7 @@ std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorMod
     estimators.push_back(makeEstimator(methods[i], world.grid, params));
     traces[i].method = methods[i];
     traces[i].policy = Policy::kRandom;
+    traces[i].budget = team.max_measurements;
     traces[i].measurements_per_agent.assign(team.agents, 0);
   }
   std::vector<uint64_t> sequence(team.agents, 0);
@@ -97,6 +106,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
   TrialTrace trace;
   trace.method = method;
   trace.policy = Policy::kThompson;
+  trace.budget = team.max_measurements;
   trace.measurements_per_agent.assign(team.agents, 0);
   std::unique_ptr<Estimator> evaluator = makeEstimator(method, world.grid, params);
 

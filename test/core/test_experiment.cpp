@@ -4,9 +4,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
 
 #include "test_helpers.hpp"
 #include "unik_search/core/experiment.hpp"
@@ -90,6 +92,100 @@ TEST(Experiment, RowsMarkFirstRecoveryAndLastMeasurement) {
   EXPECT_EQ(rows[2].measurements, 7);
 }
 
+// A hand-made trace that recovers at 4, drops at 6, recovers again at 7 and
+// holds to its budget T = 9: first recovery 4, held recovery 7, and a row at
+// each (every 5: rows 4, 5, 7, 9). held_recovery is 0 before 7, 1 from it.
+TEST(Experiment, HeldRecoveryIsTheMeasurementAfterWhichRecoveryNeverDrops) {
+  TrialTrace trace;
+  trace.method = InferenceMethod::kOccupancy;
+  trace.budget = 9;
+  trace.recovered = {0, 0, 0, 1, 1, 0, 1, 1, 1};
+  ASSERT_TRUE(trace.heldRecoveryKnown());
+  EXPECT_EQ(trace.firstRecovery(), 4);
+  EXPECT_EQ(trace.heldRecovery(), 7);
+  const auto rows = traceRows(trace, 1, 5, 0, 5, -1.0);
+  ASSERT_EQ(rows.size(), 4u);
+  const int measurements[] = {4, 5, 7, 9};
+  const int full[] = {1, 1, 1, 1};
+  const int held[] = {0, 0, 1, 1};
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].measurements, measurements[i]) << i;
+    EXPECT_EQ(rows[i].full_recovery, full[i]) << i;
+    EXPECT_EQ(rows[i].held_recovery, held[i]) << i;
+  }
+  // Recovered only at the very end: held from T. Not recovered at T: never held.
+  trace.recovered = {1, 1, 0, 0, 0, 0, 0, 0, 1};
+  EXPECT_EQ(trace.heldRecovery(), 9);
+  trace.recovered = {1, 1, 1, 1, 1, 1, 1, 1, 0};
+  EXPECT_EQ(trace.heldRecovery(), -1);
+  for (const CsvRow& row : traceRows(trace, 1, 5, 0, 5, -1.0)) EXPECT_EQ(row.held_recovery, 0) << row.measurements;
+  // Recovered throughout: held from the first measurement.
+  trace.recovered.assign(9, 1);
+  EXPECT_EQ(trace.heldRecovery(), 1);
+  // Stopped at recovery before the budget: held recovery is unknown (-1 in every row).
+  trace.recovered = {0, 0, 1};
+  EXPECT_FALSE(trace.heldRecoveryKnown());
+  EXPECT_THROW(trace.heldRecovery(), std::logic_error);
+  for (const CsvRow& row : traceRows(trace, 1, 5, 0, 5, -1.0)) EXPECT_EQ(row.held_recovery, -1);
+}
+
+// The trials of runExperiment know their budget: a run to T reports held
+// recovery in 0/1 rows consistent with full_recovery (1 from the held
+// measurement on, every row after it recovered); a stop-at-recovery run that
+// stopped early reports it unknown. Both survive the CSV round trip.
+TEST(Experiment, TrialsRunToTheBudgetReportHeldRecoveryAndStoppedOnesDoNot) {
+  for (bool stop : {false, true}) {
+    ExperimentSpec spec = smallSpec();
+    for (ExperimentSetting& s : spec.settings) s.team.stop_at_recovery = stop;
+    std::istringstream in(csvText(runExperiment(spec)));
+    std::vector<CsvRow> rows;
+    std::string error;
+    ASSERT_TRUE(readCsv(in, &rows, &error)) << error;
+    std::map<std::tuple<std::string, std::string, int>, std::vector<CsvRow>> trials;
+    for (const CsvRow& r : rows) trials[{r.inference, r.policy, r.trial}].push_back(r);
+    int held_somewhere = 0;
+    for (const auto& [key, trial] : trials) {
+      const int budget = trial.front().policy == "random" ? 30 : 20;
+      const bool ran_to_budget = trial.back().measurements == budget;
+      int previous_held = 0;
+      for (const CsvRow& r : trial) {
+        if (!ran_to_budget) {
+          EXPECT_EQ(r.held_recovery, -1);
+          continue;
+        }
+        ASSERT_TRUE(r.held_recovery == 0 || r.held_recovery == 1);
+        EXPECT_GE(r.held_recovery, previous_held) << "held is sticky";
+        if (r.held_recovery == 1) {
+          EXPECT_EQ(r.full_recovery, 1);
+        }
+        previous_held = r.held_recovery;
+      }
+      if (ran_to_budget) {
+        EXPECT_EQ(trial.back().held_recovery, trial.back().full_recovery);
+        held_somewhere += trial.back().held_recovery;
+      }
+    }
+    if (!stop) {
+      EXPECT_GT(held_somewhere, 0);
+    }
+  }
+}
+
+TEST(Experiment, CsvReaderReadsFilesWrittenBeforeTheHeldColumn) {
+  std::istringstream old(
+      "inference,policy,agents,targets,trial,measurements,full_recovery,location_noise\nunik,ts,1,5,0,10,1,0.5\n");
+  std::vector<CsvRow> rows;
+  std::string error;
+  ASSERT_TRUE(readCsv(old, &rows, &error)) << error;
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].held_recovery, -1);
+  EXPECT_EQ(rows[0].location_noise, 0.5);
+  std::istringstream bad("inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery\n"
+                         "unik,ts,1,5,0,10,1,2\n");
+  EXPECT_FALSE(readCsv(bad, &rows, &error));
+  EXPECT_NE(error.find("line 2"), std::string::npos);
+}
+
 TEST(Experiment, CsvReaderNamesTheBadLine) {
   std::vector<CsvRow> rows;
   std::string error;
@@ -143,7 +239,16 @@ TEST_F(UnikSimCli, RunsASmallExperimentAndWritesTheCsv) {
   std::string error;
   ASSERT_TRUE(readCsv(in, &rows, &error)) << error;
   EXPECT_GE(rows.size(), 8u);
+  // Every trial ran to its budget: held recovery known in every row, and at
+  // the last measurement it equals full recovery (held iff recovered at T).
+  for (const CsvRow& r : rows) {
+    EXPECT_TRUE(r.held_recovery == 0 || r.held_recovery == 1) << r.measurements;
+    if (r.measurements == 20) {
+      EXPECT_EQ(r.held_recovery, r.full_recovery);
+    }
+  }
   EXPECT_EQ(run("--help"), 0);
+  EXPECT_NE(output_.find("held_recovery"), std::string::npos);
   EXPECT_NE(output_.find("--inference"), std::string::npos);
 }
 

@@ -31,11 +31,20 @@ struct TrialTrace {
   InferenceMethod method = InferenceMethod::kUnik;
   Policy policy = Policy::kRandom;
   std::vector<unsigned char> recovered;  // [t-1]: full recovery after t measurements
+  // T the trial ran under (TeamParams::max_measurements); 0: not stated.
+  int budget = 0;
   std::vector<int> measurements_per_agent;
   // Measurements each agent's own estimator had integrated at the end, own
   // and received (Thompson trials only).
   std::vector<int> integrated_per_agent;
   int firstRecovery() const;  // measurements at first full recovery, -1 if never
+  // Held recovery: the measurement from which full recovery never drops
+  // again up to the budget T (the first t with recovered after every t' in
+  // [t, T]); -1 when not recovered at T. Known only for a trial that ran to
+  // its budget: one that stopped at recovery (stop_at_recovery) cannot tell
+  // whether recovery would have held.
+  bool heldRecoveryKnown() const { return budget > 0 && static_cast<int>(recovered.size()) == budget; }
+  int heldRecovery() const;  // requires heldRecoveryKnown()
 };
 
 // Random policy: one stream of actions and observations; every method in
