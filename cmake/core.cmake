@@ -6,6 +6,7 @@ set(UNIK_CORE_SOURCES
   src/core/calibration.cpp
   src/core/covariance_band.cpp
   src/core/estimator.cpp
+  src/core/exact_posterior.cpp
   src/core/experiment.cpp
   src/core/geo.cpp
   src/core/grid.cpp

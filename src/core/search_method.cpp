@@ -9,13 +9,15 @@ namespace {
 struct MethodEntry {
   InferenceMethod method;
   const char* name;
+  bool thompson;  // has a Thompson planner (robots can run it)
 };
 // The registry, in the order figures list the methods.
 constexpr MethodEntry kMethods[] = {
-    {InferenceMethod::kUnik, "unik"},
-    {InferenceMethod::kNats, "nats"},
-    {InferenceMethod::kLu, "lu"},
-    {InferenceMethod::kOccupancy, "occupancy"},
+    {InferenceMethod::kUnik, "unik", true},
+    {InferenceMethod::kNats, "nats", true},
+    {InferenceMethod::kLu, "lu", true},
+    {InferenceMethod::kOccupancy, "occupancy", true},
+    {InferenceMethod::kExact, "exact", false},
 };
 
 }  // namespace
@@ -27,6 +29,24 @@ const std::vector<InferenceMethod>& allInferenceMethods() {
     return all;
   }();
   return methods;
+}
+
+const std::vector<InferenceMethod>& thompsonInferenceMethods() {
+  static const std::vector<InferenceMethod> methods = [] {
+    std::vector<InferenceMethod> with_planner;
+    for (const MethodEntry& entry : kMethods) {
+      if (entry.thompson) with_planner.push_back(entry.method);
+    }
+    return with_planner;
+  }();
+  return methods;
+}
+
+bool hasThompsonPlanner(InferenceMethod method) {
+  for (const MethodEntry& entry : kMethods) {
+    if (entry.method == method) return entry.thompson;
+  }
+  return false;
 }
 
 const char* toString(Policy policy) { return policy == Policy::kRandom ? "random" : "ts"; }
@@ -72,7 +92,7 @@ bool keepSquareRootByDefault(const GridGeometry& grid) { return grid.cellCount()
 
 std::string MethodParams::validate() const {
   for (const std::string& e : {unik.validate(), nats.validate(), planning.validate(), ts_unik.validate(),
-                               occupancy.validate(), occupancy_ts.validate(), fov.validate()}) {
+                               occupancy.validate(), exact.validate(), occupancy_ts.validate(), fov.validate()}) {
     if (!e.empty()) return e;
   }
   return {};
@@ -88,6 +108,7 @@ MethodParams methodParamsForSensor(const SensorModel& agent_sensor, MethodParams
   base.occupancy.empty_detection = agent_sensor.empty_detection;
   base.occupancy.location = agent_sensor.location;
   base.occupancy.report_threshold = agent_sensor.report_threshold;
+  base.exact.noise_shape = agent_sensor.noise_shape;
   return base;
 }
 
@@ -98,6 +119,7 @@ std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeome
     case InferenceMethod::kLu: return std::make_unique<UnikFilter>(grid, luParams(params.unik), "lu");
     case InferenceMethod::kNats: return std::make_unique<NatsEstimator>(grid, params.nats);
     case InferenceMethod::kOccupancy: return std::make_unique<OccupancyFilter>(grid, params.occupancy);
+    case InferenceMethod::kExact: return std::make_unique<ExactPosterior>(grid, params.occupancy, params.exact);
   }
   throw std::invalid_argument("unknown inference method");
 }
@@ -206,6 +228,8 @@ std::unique_ptr<Planner> makePlanner(InferenceMethod method, Policy policy, cons
       ts.planning = params.planning;
       return std::make_unique<MethodPlanner<OccupancyTsTraits>>(actions, params.occupancy, ts);
     }
+    case InferenceMethod::kExact:
+      throw std::invalid_argument("the exact posterior has no Thompson planner: run it with --policy random");
   }
   throw std::invalid_argument("unknown inference method");
 }

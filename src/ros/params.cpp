@@ -274,9 +274,10 @@ InferenceParams readInference(ParamReader& reader, const unik::GridGeometry& gri
   InferenceParams out;
   std::string method = unik::toString(out.method);
   reader.get("inference/method", &method);
-  if (!unik::parseInferenceMethod(method, &out.method)) {
+  // Robots plan by Thompson sampling: only methods with a Thompson planner (not exact).
+  if (!unik::parseInferenceMethod(method, &out.method) || !unik::hasThompsonPlanner(out.method)) {
     std::vector<std::string> names;
-    for (unik::InferenceMethod m : unik::allInferenceMethods()) names.push_back(unik::toString(m));
+    for (unik::InferenceMethod m : unik::thompsonInferenceMethods()) names.push_back(unik::toString(m));
     reader.checkOneOf("inference/method", method, names);
   }
 

@@ -44,7 +44,10 @@ options (defaults in brackets):
   --targets K              number of targets (unknown to the agents) [5]
   --agents J               team size [1]
   --policy random|ts       action selection [random]
-  --inference LIST         comma-separated: unik,nats,lu,occupancy [unik]
+  --inference LIST         comma-separated: unik,nats,lu,occupancy,exact [unik]
+                           exact: the exact Bayes posterior over target sets of at most
+                           --exact-max-targets cells (small grids, --policy random only)
+  --exact-max-targets K    the exact posterior's K_max, 1..4 (more targets: prior 0) [2]
   --trials N               trials [50]
   --max-measurements T     team measurement budget per trial [500]
   --every E                a CSV row every E team measurements [10]
@@ -74,7 +77,8 @@ options (defaults in brackets):
                            drawn from the half-normal truncated to [0, 1] [clipped]
   --sweep-location-noise L comma-separated r_u values; adds a location_noise column
                            and plots measurements to recovery vs r_u (FILE.png)
-  --stop-at-recovery       end a trial at the team's first full recovery
+  --stop-at-recovery       end a trial at the team's first full recovery (held recovery is
+                           then unknown: held_recovery -1 unless the trial ran to T)
   --lookahead MODE         TS-UnIK look-ahead Sigma_z: detection_only|sample_detections [detection_only]
   --swap-weighting MODE    UnIK swap probabilities: radial_gaussian|uniform [radial_gaussian]
   --location-model on|off  UnIK/LU location-uncertainty terms in Sigma_z (off: a plain Kalman
@@ -85,8 +89,11 @@ options (defaults in brackets):
   --help                   this text
 
 Flags override --sensor; without --agent-sensor the agents model the overridden sensor.
-CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery
+CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery
              [,location_noise] [,sensor]
+  rows every E measurements, at the first and the held recovery and at the last;
+  held_recovery: 1 from the measurement after which full recovery never drops again
+  within T, else 0; -1 (unknown) in a trial that stopped at recovery before T
 )";
 
 struct UsageError {
@@ -153,6 +160,7 @@ struct Options {
   bool stop_at_recovery = false;
   SupportRule support_rule = SupportRule::kProbability;
   double occupancy_prior = 0.02;
+  int exact_max_targets = 2;
   bool reliability = false;
   LookaheadNoise lookahead = LookaheadNoise::kDetectionOnly;
   SwapWeighting swap_weighting = SwapWeighting::kRadialGaussian;
@@ -289,6 +297,8 @@ Options parseArgs(int argc, char** argv) {
       if (!parseSupportRule(v, &o.support_rule)) usageError("--support-rule: '" + v + "' is not probability or max_half");
     } else if (a == "--occupancy-prior") {
       o.occupancy_prior = parseReal(a, value(a), 1e-9, 1.0 - 1e-9);
+    } else if (a == "--exact-max-targets") {
+      o.exact_max_targets = static_cast<int>(parseInteger(a, value(a), 1, 4));
     } else if (a == "--reliability") {
       o.reliability = true;
     } else if (a == "--stop-at-recovery") {
@@ -361,6 +371,12 @@ Options parseArgs(int argc, char** argv) {
       if (o.given.count(fixed)) usageError(std::string(fixed) + " cannot be combined with --figure regime (it sweeps the sensor)");
     }
   }
+  if (std::find(o.methods.begin(), o.methods.end(), InferenceMethod::kExact) != o.methods.end() && !o.merge) {
+    if (o.policy != Policy::kRandom) usageError("--inference exact: the exact posterior has no Thompson planner; use --policy random");
+    ExactPosteriorParams exact;
+    exact.max_targets = o.exact_max_targets;
+    if (const std::string e = exactPosteriorFits(o.grid, exact); !e.empty()) usageError("--inference exact: " + e);
+  }
   if (!o.sweep.empty() && o.figure.empty() && o.given.count("--location-noise")) {
     usageError("--location-noise and --sweep-location-noise exclude each other");
   }
@@ -382,6 +398,7 @@ ExperimentSetting baseSetting(const Options& o) {
   s.method_params.planning.travel_penalty = o.travel_penalty;
   s.method_params.occupancy.prior_probability = o.occupancy_prior;
   s.method_params.occupancy.support_rule = o.support_rule;
+  s.method_params.exact.max_targets = o.exact_max_targets;
   s.method_params.ts_unik.lookahead = o.lookahead;
   s.method_params.unik.swap_weighting = o.swap_weighting;
   s.method_params.unik.model_location = o.location_model;
@@ -527,7 +544,7 @@ ExperimentSpec regimeSpec(const Options& o) {
   ExperimentSpec spec;
   ExperimentSetting s = figureBase(o, &spec);
   s.policy = Policy::kRandom;
-  s.methods = allInferenceMethods();
+  s.methods = thompsonInferenceMethods();  // the exact posterior does not fit 16x16 with k = 5
   s.team.agents = 1;
   s.team.max_measurements = o.given.count("--max-measurements") ? o.max_measurements : 1500;
   s.team.stop_at_recovery = true;

@@ -25,8 +25,12 @@ TEST(MethodRegistry, EveryMethodsNameRoundTripsAndUnknownNamesAreRefused) {
     EXPECT_EQ(parsed, method);
     names.insert(toString(method));
   }
-  EXPECT_EQ(names, (std::set<std::string>{"unik", "nats", "lu", "occupancy"}));
-  EXPECT_EQ(inferenceMethodNames(), "unik, nats, lu, occupancy");
+  EXPECT_EQ(names, (std::set<std::string>{"unik", "nats", "lu", "occupancy", "exact"}));
+  EXPECT_EQ(inferenceMethodNames(), "unik, nats, lu, occupancy, exact");
+  // Robots plan by Thompson sampling: every method but the exact posterior.
+  EXPECT_EQ(thompsonInferenceMethods(), (std::vector<InferenceMethod>{InferenceMethod::kUnik, InferenceMethod::kNats,
+                                                                       InferenceMethod::kLu, InferenceMethod::kOccupancy}));
+  EXPECT_FALSE(hasThompsonPlanner(InferenceMethod::kExact));
   InferenceMethod untouched = InferenceMethod::kNats;
   EXPECT_FALSE(parseInferenceMethod("Occupancy", &untouched));
   EXPECT_FALSE(parseInferenceMethod("", &untouched));
@@ -162,7 +166,7 @@ TEST_P(EveryMethod, ABeliefOfAnotherMethodIsRefusedNamingBoth) {
   EXPECT_NO_THROW(random->decide(*wrong, 0, rng));
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, EveryMethod, ::testing::ValuesIn(allInferenceMethods()),
+INSTANTIATE_TEST_SUITE_P(Methods, EveryMethod, ::testing::ValuesIn(thompsonInferenceMethods()),
                          [](const ::testing::TestParamInfo<InferenceMethod>& info) {
                            return std::string(toString(info.param));
                          });
@@ -177,6 +181,14 @@ TEST(MakePlanner, NamesThePlannerOfEachMethod) {
   EXPECT_STREQ(makePlanner(InferenceMethod::kOccupancy, Policy::kThompson, actions, params)->name(),
                "TS-occupancy");
   EXPECT_STREQ(makePlanner(InferenceMethod::kUnik, Policy::kRandom, actions, params)->name(), "random");
+  // The exact posterior: random actions only, a Thompson planner is refused by name.
+  EXPECT_STREQ(makePlanner(InferenceMethod::kExact, Policy::kRandom, actions, params)->name(), "random");
+  try {
+    makePlanner(InferenceMethod::kExact, Policy::kThompson, actions, params);
+    FAIL() << "a Thompson planner for the exact posterior";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("exact posterior"), std::string::npos) << e.what();
+  }
 }
 
 // The band of P^2 is the planner's layout on the belief; the ROS planner

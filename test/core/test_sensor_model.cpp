@@ -389,7 +389,8 @@ TEST_F(UnikSimSensor, RegimeFigureWritesEveryCell) {
   std::ifstream in(dir_ / "regime.csv");
   std::string header;
   std::getline(in, header);
-  EXPECT_EQ(header, "inference,policy,agents,targets,trial,measurements,full_recovery,location_noise,sensor");
+  EXPECT_EQ(header,
+            "inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery,location_noise,sensor");
   in.seekg(0);
   std::vector<CsvRow> rows;
   std::string error;
@@ -406,7 +407,7 @@ TEST_F(UnikSimSensor, RegimeFigureWritesEveryCell) {
     m = std::max(m, r.measurements);
   }
   // 8 sensors x 4 r_u x 3 k x 3 methods x 2 trials.
-  EXPECT_EQ(last.size(), 8u * 4 * 3 * allInferenceMethods().size() * 2);
+  EXPECT_EQ(last.size(), 8u * 4 * 3 * thompsonInferenceMethods().size() * 2);
   std::set<double> r_us;
   std::set<int> ks;
   for (const auto& [cell, m] : last) {

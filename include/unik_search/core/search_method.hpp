@@ -11,6 +11,7 @@
 
 #include "unik_search/core/action.hpp"
 #include "unik_search/core/estimator.hpp"
+#include "unik_search/core/exact_posterior.hpp"
 #include "unik_search/core/nats.hpp"
 #include "unik_search/core/occupancy.hpp"
 #include "unik_search/core/occupancy_planner.hpp"
@@ -22,15 +23,19 @@
 namespace unik {
 
 enum class Policy { kRandom, kThompson };
-enum class InferenceMethod { kUnik, kNats, kLu, kOccupancy };
+enum class InferenceMethod { kUnik, kNats, kLu, kOccupancy, kExact };
 
 // Every inference method, in the order figures list them.
 const std::vector<InferenceMethod>& allInferenceMethods();
+// The methods with a Thompson planner, which robots can run (all but exact,
+// the exact posterior: a yardstick for small problems under random actions).
+const std::vector<InferenceMethod>& thompsonInferenceMethods();
+bool hasThompsonPlanner(InferenceMethod method);
 const char* toString(Policy policy);
 const char* toString(InferenceMethod method);
 bool parsePolicy(const std::string& text, Policy* out);
 bool parseInferenceMethod(const std::string& text, InferenceMethod* out);
-// "unik, nats, lu, occupancy": for help texts and error messages.
+// "unik, nats, lu, occupancy, exact": for help texts and error messages.
 std::string inferenceMethodNames();
 
 // From this many cells on, a TS-UnIK belief keeps the band of P^2 current at
@@ -48,6 +53,9 @@ struct MethodParams {
   UnikParams unik;
   NatsParams nats;
   OccupancyParams occupancy;
+  // The exact posterior's own options; its prior, sensor model and support
+  // rule are the occupancy filter's (`occupancy` above).
+  ExactPosteriorParams exact;
   // The options every planner shares (travel penalty, reach, excluded
   // cells): one copy, handed to whichever planner the method uses.
   PlanningParams planning;
@@ -107,7 +115,10 @@ class Planner {
 
 // The planner of `policy` over `method`'s belief: TS-UnIK for unik and lu,
 // NATS-TS for nats, the occupancy Thompson planner for occupancy; uniformly
-// random actions for Policy::kRandom whatever the method. `actions` must
+// random actions for Policy::kRandom whatever the method. The exact
+// posterior has only the random planner: Thompson throws std::invalid_argument
+// (the occupancy planner reads the filter's log-odds and its gain table, not
+// a posterior over configurations). `actions` must
 // outlive the planner. The second form also attaches `belief`.
 std::unique_ptr<Planner> makePlanner(InferenceMethod method, Policy policy, const ActionSet& actions,
                                      const MethodParams& params);
