@@ -9,6 +9,7 @@
 #include <cmath>
 #include <map>
 
+#include "test_helpers.hpp"
 #include "unik_search/core/exact_posterior.hpp"
 #include "unik_search/core/operator_observation.hpp"
 #include "unik_search/core/planner.hpp"
@@ -20,19 +21,7 @@ namespace {
 
 double phi(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
 
-Measurement rowsMeasurement(const GridGeometry& grid, SensingAction action, const std::vector<int>& cells,
-                            const std::vector<double>& y) {
-  Measurement m;
-  m.action = action;
-  m.cells = cells;
-  m.y = y;
-  const CellCoord o = grid.coord(action.cell);
-  for (int cell : cells) {
-    const CellCoord c = grid.coord(cell);
-    m.ranges.push_back(std::hypot(double(c.x - o.x), double(c.y - o.y)));
-  }
-  return m;
-}
+using test::rowsMeasurement;
 
 // The model of the tiny cases: sigma^2(l) = 0.04 l^2 on targets, 0.01 l^2
 // on empty cells, prior 0.1 per cell.

@@ -5,12 +5,16 @@
 #include <sys/wait.h>
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "unik_search/core/measurement.hpp"
 
 namespace unik::test {
 
@@ -27,6 +31,22 @@ inline ::testing::AssertionResult matricesNear(const Eigen::MatrixXd& actual,
       << actual << "\nexpected:\n"
       << expected;
   return ::testing::AssertionFailure() << out.str();
+}
+
+// A measurement of `cells` read as `y` from `action`, ranges from the cell
+// centres (what fieldOfView gives), for hand-made cases.
+inline Measurement rowsMeasurement(const GridGeometry& grid, SensingAction action, const std::vector<int>& cells,
+                                   const std::vector<double>& y) {
+  Measurement m;
+  m.action = action;
+  m.cells = cells;
+  m.y = y;
+  const CellCoord o = grid.coord(action.cell);
+  for (int cell : cells) {
+    const CellCoord c = grid.coord(cell);
+    m.ranges.push_back(std::hypot(double(c.x - o.x), double(c.y - o.y)));
+  }
+  return m;
 }
 
 // Runs a command line tool with stdout and stderr captured in output_; a fresh
