@@ -422,7 +422,8 @@ def write_outputs(args, env, out, geo_args):
             (f", camera {args.detector_input}" if args.sensor.name == "camera" else "")
         for what, command, log_name in (
                 ("belief.png", [str(ROOT / "scripts" / "plot_belief.py"), str(out / "final_state.json"),
-                                str(out / "belief.png"), "--title", title], "plot.log"),
+                                str(out / "belief.png"), "--title", title,
+                                "--blocked", ",".join(str(c) for c in args.blocked or [])], "plot.log"),
                 ("belief.geojson", [str(ROOT / "scripts" / "belief_geojson.py"), str(out / "final_state.json"),
                                     str(out / "belief.geojson"), *geo_args], "geojson.log")):
             with open(logs / log_name, "w") as err:
