@@ -1,6 +1,8 @@
 #include "unik_search/ros/team_view.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 
 #include <nav_msgs/OccupancyGrid.h>
@@ -20,6 +22,7 @@ TeamViewParams loadTeamViewParams(ParamReader& reader) {
   reader.getInRange("view/max_path", &p.max_path, 1, 1000000);
   reader.getInRange("view/max_targets", &p.max_targets, 0, 10000);
   reader.getInRange("view/period", &p.period_s, 0.05, 60.0);
+  reader.getInRange("view/stale_after", &p.stale_without_status_s, 0.1, 86400.0);
   reader.getAtLeast("no_publisher_warning", &p.no_publisher_warning_s, 0.0);
   p.belief = readTopic(reader, "subscribers/belief", p.belief);
   p.integrated = readTopic(reader, "subscribers/integrated_measurements", p.integrated);
@@ -71,6 +74,12 @@ std::string robotLabel(const RobotView& r) {
 }
 
 }  // namespace
+
+void markHeardByMeasurements(double last_measurement_s, double now_s, double stale_after_s, RobotView* robot) {
+  robot->heard = std::isfinite(last_measurement_s);
+  robot->heard_ago_s = robot->heard ? std::max(0.0, now_s - last_measurement_s) : 0.0;
+  robot->stale = !robot->heard || robot->heard_ago_s > stale_after_s;
+}
 
 visualization_msgs::MarkerArray teamMarkers(const unik::GridGeometry& grid, const std_msgs::Header& header,
                                             const std::vector<RobotView>& robots,
@@ -178,6 +187,7 @@ TeamViewNode::TeamViewNode(ros::NodeHandle& private_nh)
     : params_(load(private_nh)),
       actions_(params_.grid, params_.fov),
       tracks_(params_.grid, params_.team_size, static_cast<size_t>(params_.max_path)),
+      last_measurement_s_(static_cast<size_t>(params_.team_size), std::numeric_limits<double>::quiet_NaN()),
       limiter_(5.0),
       watch_(nh_, params_.no_publisher_warning_s) {
   markers_pub_ = advertise<visualization_msgs::MarkerArray>(nh_, params_.markers);
@@ -232,11 +242,16 @@ void TeamViewNode::onIntegrated(const unik_search::IntegratedMeasurement::ConstP
   fromMessage(m.action, &action);
   std::string error;
   uint64_t suppressed = 0;
-  if (!tracks_.add(m.robot_id, m.boot_epoch, m.sequence, action, &error) &&
-      limiter_.allow(2, ros::WallTime::now().toSec(), &suppressed)) {
-    ROS_WARN("not drawing a measurement on %s: %s [%lu suppressed]", integrated_sub_.getTopic().c_str(),
-             error.c_str(), static_cast<unsigned long>(suppressed));
+  const double now_s = ros::WallTime::now().toSec();
+  if (!tracks_.add(m.robot_id, m.boot_epoch, m.sequence, action, &error)) {
+    if (limiter_.allow(2, now_s, &suppressed)) {
+      ROS_WARN("not drawing a measurement on %s: %s [%lu suppressed]", integrated_sub_.getTopic().c_str(),
+               error.c_str(), static_cast<unsigned long>(suppressed));
+    }
+    return;
   }
+  // tracks_ accepted it, so robot_id is one of the team's.
+  last_measurement_s_[static_cast<size_t>(m.robot_id)] = now_s;
 }
 
 void TeamViewNode::onStatus(const unik_search::TeamStatus::ConstPtr& msg) {
@@ -258,7 +273,10 @@ void TeamViewNode::publishMarkers() {
     r.robot_id = j;
     r.track = tracks_.track(j);
     std::optional<unik::PlanarPose> reported;
-    if (status_) {
+    if (!status_) {
+      markHeardByMeasurements(last_measurement_s_[static_cast<size_t>(j)], ros::WallTime::now().toSec(),
+                              params_.stale_without_status_s, &r);
+    } else {
       for (const unik_search::PeerStatus& p : status_->peers) {
         if (p.robot_id != j) continue;
         r.heard = p.heard;

@@ -1,6 +1,7 @@
 // The ground station's pieces without a master: team_view_node's markers and
 // unik_status's board.
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -127,6 +128,28 @@ unik_search::PeerStatus peer(int id, bool heard, double ago, bool stale, double 
   p.measurements_own = heard ? 9 : -1;
   p.gaps = 2;
   return p;
+}
+
+TEST(TeamMarkers, WithoutTeamStatusARobotIsHeardByItsMeasurements) {
+  RobotView never;
+  markHeardByMeasurements(std::numeric_limits<double>::quiet_NaN(), 100.0, 30.0, &never);
+  EXPECT_FALSE(never.heard);
+  EXPECT_TRUE(never.stale);
+  RobotView recent;
+  markHeardByMeasurements(95.0, 100.0, 30.0, &recent);
+  EXPECT_TRUE(recent.heard);
+  EXPECT_FALSE(recent.stale);
+  EXPECT_DOUBLE_EQ(recent.heard_ago_s, 5.0);
+  EXPECT_EQ(recent.state, "unknown");
+  RobotView old;
+  markHeardByMeasurements(60.0, 100.0, 30.0, &old);
+  EXPECT_TRUE(old.heard);
+  EXPECT_TRUE(old.stale);
+  EXPECT_DOUBLE_EQ(old.heard_ago_s, 40.0);
+  RobotView clock_step;  // the wall clock stepped back: heard just now, not -3 s ago
+  markHeardByMeasurements(103.0, 100.0, 30.0, &clock_step);
+  EXPECT_DOUBLE_EQ(clock_step.heard_ago_s, 0.0);
+  EXPECT_FALSE(clock_step.stale);
 }
 
 TEST(LabelLayout, LabelsInOneSpotStackUpwardsAndTheFirstKeepsItsPlace) {

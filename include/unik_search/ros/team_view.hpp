@@ -33,6 +33,9 @@ struct TeamViewParams {
   int max_path = 30;                // view/max_path: actions drawn per robot (its latest)
   int max_targets = 10;             // view/max_targets: likely targets labelled
   double period_s = 1.0;            // [s] view/period: markers republished (the "not heard" ages)
+  // [s] view/stale_after: with no team_status (no bridge, as in scripts/demo
+  // --rviz), a robot whose last integrated measurement is older is stale.
+  double stale_without_status_s = 30.0;
   double no_publisher_warning_s = 5.0;  // [s]
   TopicParams belief{topics::kBelief, 2, false};
   TopicParams integrated{topics::kIntegratedMeasurements, 1000, false};
@@ -58,9 +61,14 @@ struct RobotView {
   std::vector<int> fov;        // cells of its last action's field of view
 };
 
+// With no team_status, what the integrated measurements say of a robot:
+// heard once one arrived (last_measurement_s finite), stale when the last is
+// older than stale_after_s [s]; its mission state stays unknown.
+void markHeardByMeasurements(double last_measurement_s, double now_s, double stale_after_s, RobotView* robot);
+
 // The whole marker set, starting with a DELETEALL so that markers of
 // targets no longer likely disappear. Namespaces: grid, robots, paths, fov,
-// labels, targets, target_labels.
+// labels, label_leaders, targets, target_labels.
 visualization_msgs::MarkerArray teamMarkers(const unik::GridGeometry& grid, const std_msgs::Header& header,
                                             const std::vector<RobotView>& robots,
                                             const std::vector<unik::LikelyTarget>& targets,
@@ -82,6 +90,7 @@ class TeamViewNode {
   unik::TeamTracks tracks_;
   RateLimiter limiter_;
   std::optional<unik_search::TeamStatus> status_;
+  std::vector<double> last_measurement_s_;  // [s] wall time, per robot; NaN: none yet
   std::vector<unik::LikelyTarget> targets_;
   std::string method_;
   ros::Publisher markers_pub_, heatmap_pub_;
