@@ -14,9 +14,12 @@ grid:
   cell_size: 15.0    # [m] side of one cell (cell (0,0) spans [0, 15) m in x and y)
 
 inference:
-  method: occupancy                  # occupancy | unik | lu | nats (why occupancy: docs/results.md, the robots' default method)
+  method: occupancy                  # occupancy | robust | unik | lu | nats (why occupancy: docs/results.md, the robots' default method)
   occupancy:
     prior_probability: 0.02          # each cell's prior chance of a target (k/M: 5 targets on 16x16)
+  robust:                            # method robust: occupancy's parameters and these (docs/occupancy.md, the robust filter)
+    false_alarm: 0.05                # share of empty rows its likelihood reads as clutter, uniform on [threshold, 1)
+    miss: 0.05                       # share of targets' rows it reads as if empty (bounds one reading's evidence)
   unik:
     prior_variance: 1.0              # sigma_0^2: P_0 = sigma_0^2 I
     regularization: 0.0              # lambda_t added to the innovation covariance (0: order-independent posterior)

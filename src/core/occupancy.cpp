@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "unik_search/core/operator_observation.hpp"
 
@@ -54,29 +55,74 @@ std::string OccupancyParams::validate() const {
   if (!(report_threshold >= 0.0 && report_threshold < 1.0)) {
     return "occupancy report threshold must be in [0, 1), got " + std::to_string(report_threshold);
   }
+  return robustness.validate();
+}
+
+std::string RowRobustness::validate() const {
+  if (!(false_alarm >= 0.0 && false_alarm <= 0.5)) {
+    return "robust false-alarm probability must be in [0, 0.5], got " + std::to_string(false_alarm);
+  }
+  if (!(miss >= 0.0 && miss <= 0.5)) return "robust miss probability must be in [0, 0.5], got " + std::to_string(miss);
   return {};
+}
+
+double logAddExp(double a, double b) {
+  const double hi = std::max(a, b);
+  if (hi == kNegInf) return hi;
+  return hi + std::log1p(std::exp(std::min(a, b) - hi));
 }
 
 double halfNormalLogDensity(double distance, double variance) {
   return std::log(2.0 / std::sqrt(2.0 * M_PI * variance)) - distance * distance / (2.0 * variance);
 }
 
-double rowLogLikelihoodRatio(double y, double range_cells, const OccupancyParams& params) {
-  const double target_variance = params.target_detection.variance(range_cells);
-  const double empty_variance = params.empty_detection.variance(range_cells);
-  const double c = params.report_threshold;
+namespace {
+
+// log p(y | xi = 1) and log p(y | xi = 0) of the calibrated sensor model:
+// half-normal densities, or below the report threshold c the censored
+// probabilities P(y < c | label).
+struct CalibratedRow {
+  double log_target = 0.0;
+  double log_empty = 0.0;
+  bool censored = false;
+};
+
+CalibratedRow calibratedRow(double y, double target_variance, double empty_variance, double c) {
   if (y < c) {
     // Censored: both labels' probability of reading below c. erfc keeps
     // precision in the far tail where a near target almost never misses.
     const double below_if_target = std::erfc((1.0 - c) / std::sqrt(2.0 * target_variance));
     const double below_if_empty = std::erf(c / std::sqrt(2.0 * empty_variance));
-    return std::log(below_if_target) - std::log(below_if_empty);
+    return {std::log(below_if_target), std::log(below_if_empty), true};
   }
-  if (target_variance == empty_variance) {
+  return {halfNormalLogDensity(1.0 - y, target_variance), halfNormalLogDensity(y, empty_variance), false};
+}
+
+// The robust mixture of rowLogLikelihoodRatio (see there). Both components
+// in log space: a close reading's calibrated log p(y | 0) can be -100 nats.
+double robustRowLogLikelihoodRatio(const CalibratedRow& row, const RowRobustness& robustness, double c) {
+  // Clutter is uniform on [c, 1]: density 1 / (1 - c) above c, none below.
+  const double log_clutter = row.censored ? kNegInf : -std::log1p(-c);
+  const double log_empty = logAddExp(std::log1p(-robustness.false_alarm) + row.log_empty,
+                                     std::log(robustness.false_alarm) + log_clutter);
+  return logAddExp(std::log(robustness.miss), std::log1p(-robustness.miss) + row.log_target - log_empty);
+}
+
+}  // namespace
+
+double rowLogLikelihoodRatio(double y, double range_cells, const OccupancyParams& params) {
+  const double target_variance = params.target_detection.variance(range_cells);
+  const double empty_variance = params.empty_detection.variance(range_cells);
+  const double c = params.report_threshold;
+  if (params.robustness.enabled()) {
+    return robustRowLogLikelihoodRatio(calibratedRow(y, target_variance, empty_variance, c), params.robustness, c);
+  }
+  if (y >= c && target_variance == empty_variance) {
     // Same sigma^2: the normalizers cancel, ((2y - 1) / (2 sigma^2)) exactly.
     return (2.0 * y - 1.0) / (2.0 * target_variance);
   }
-  return halfNormalLogDensity(1.0 - y, target_variance) - halfNormalLogDensity(y, empty_variance);
+  const CalibratedRow row = calibratedRow(y, target_variance, empty_variance, c);
+  return row.log_target - row.log_empty;
 }
 
 std::vector<Landing> radialLanding(int dx, int dy, double radial_sigma_cells) {
@@ -125,8 +171,8 @@ std::vector<Landing> radialLanding(int dx, int dy, double radial_sigma_cells) {
   return out;
 }
 
-OccupancyFilter::OccupancyFilter(const GridGeometry& grid, const OccupancyParams& params)
-    : grid_(grid), params_(params) {
+OccupancyFilter::OccupancyFilter(const GridGeometry& grid, const OccupancyParams& params, std::string name)
+    : name_(std::move(name)), grid_(grid), params_(params) {
   const std::string error = params.validate();
   if (!error.empty()) throw std::invalid_argument(error);
   const double prior_log_odds = std::log(params.prior_probability / (1.0 - params.prior_probability));
@@ -306,6 +352,14 @@ Measurement& OccupancyFilter::heldMeasurement(const Held& held) {
 }
 
 void OccupancyFilter::integrate(const Measurement& measurement) {
+  if (params_.robustness.enabled()) {
+    const ValidationResult valid = validateMeasurement(measurement, grid_, 0);
+    if (!valid.ok()) {
+      ++refused_;
+      ++refused_by_reason_[static_cast<int>(valid.error)];
+      return;
+    }
+  }
   const CanonicalKey key = canonicalKey(measurement);
   // After every measurement that does not sort after it (equal keys: arrival order).
   const auto later = std::upper_bound(held_.begin(), held_.end(), key,

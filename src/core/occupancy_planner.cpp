@@ -11,13 +11,6 @@ namespace {
 // log of the logistic function, stable for any x.
 double logLogistic(double x) { return x > 0.0 ? -std::log1p(std::exp(-x)) : x - std::log1p(std::exp(x)); }
 
-// log(exp(a) + exp(b)).
-double logAddExp(double a, double b) {
-  const double hi = std::max(a, b);
-  if (hi == -INFINITY) return hi;
-  return hi + std::log1p(std::exp(std::min(a, b) - hi));
-}
-
 // Half-normal quadrature: |z|, z ~ N(0, 1), by the midpoint rule on [0, 8]
 // (weights normalized; error < 1e-6 for the smooth integrands here).
 constexpr int kNodes = 96;

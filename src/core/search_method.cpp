@@ -16,6 +16,7 @@ constexpr MethodEntry kMethods[] = {
     {InferenceMethod::kNats, "nats"},
     {InferenceMethod::kLu, "lu"},
     {InferenceMethod::kOccupancy, "occupancy"},
+    {InferenceMethod::kRobust, "robust"},
 };
 
 }  // namespace
@@ -72,7 +73,7 @@ bool keepSquareRootByDefault(const GridGeometry& grid) { return grid.cellCount()
 
 std::string MethodParams::validate() const {
   for (const std::string& e : {unik.validate(), nats.validate(), planning.validate(), ts_unik.validate(),
-                               occupancy.validate(), occupancy_ts.validate(), fov.validate()}) {
+                               occupancy.validate(), robust.validate(), occupancy_ts.validate(), fov.validate()}) {
     if (!e.empty()) return e;
   }
   return {};
@@ -91,6 +92,12 @@ MethodParams methodParamsForSensor(const SensorModel& agent_sensor, MethodParams
   return base;
 }
 
+OccupancyParams robustOccupancyParams(const MethodParams& params) {
+  OccupancyParams robust = params.occupancy;
+  robust.robustness = params.robust;
+  return robust;
+}
+
 std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeometry& grid,
                                          const MethodParams& params) {
   switch (method) {
@@ -98,6 +105,8 @@ std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeome
     case InferenceMethod::kLu: return std::make_unique<UnikFilter>(grid, luParams(params.unik), "lu");
     case InferenceMethod::kNats: return std::make_unique<NatsEstimator>(grid, params.nats);
     case InferenceMethod::kOccupancy: return std::make_unique<OccupancyFilter>(grid, params.occupancy);
+    case InferenceMethod::kRobust:
+      return std::make_unique<OccupancyFilter>(grid, robustOccupancyParams(params), "robust");
   }
   throw std::invalid_argument("unknown inference method");
 }
@@ -139,7 +148,7 @@ struct OccupancyTsTraits {
   using Concrete = OccupancyThompsonPlanner;
   using Belief = OccupancyFilter;
   static constexpr const char* kName = "TS-occupancy";
-  static constexpr const char* kBelief = "occupancy";
+  static constexpr const char* kBelief = "occupancy or robust";
   static void ready(const OccupancyThompsonPlanner&, const ActionSet&, OccupancyFilter&) {}
 };
 
@@ -201,10 +210,13 @@ std::unique_ptr<Planner> makePlanner(InferenceMethod method, Policy policy, cons
       ts.planning = params.planning;
       return std::make_unique<MethodPlanner<NatsTsTraits>>(actions, ts);
     }
-    case InferenceMethod::kOccupancy: {
+    case InferenceMethod::kOccupancy:
+    case InferenceMethod::kRobust: {
       OccupancyTsParams ts = params.occupancy_ts;
       ts.planning = params.planning;
-      return std::make_unique<MethodPlanner<OccupancyTsTraits>>(actions, params.occupancy, ts);
+      const OccupancyParams model =
+          method == InferenceMethod::kRobust ? robustOccupancyParams(params) : params.occupancy;
+      return std::make_unique<MethodPlanner<OccupancyTsTraits>>(actions, model, ts);
     }
   }
   throw std::invalid_argument("unknown inference method");

@@ -58,6 +58,12 @@ std::string SensorModel::validate() const {
   if (!(report_threshold >= 0.0 && report_threshold < 1.0)) {
     return "report threshold must be in [0, 1), got " + std::to_string(report_threshold);
   }
+  if (!(confidence_gamma > 0.0 && std::isfinite(confidence_gamma))) {
+    return "confidence gamma must be positive and finite, got " + std::to_string(confidence_gamma);
+  }
+  if (!(false_alarm_rate >= 0.0 && false_alarm_rate <= 1.0)) {
+    return "false-alarm rate must be in [0, 1], got " + std::to_string(false_alarm_rate);
+  }
   return {};
 }
 
@@ -90,6 +96,16 @@ double noisyDetection(double xi, double range_cells, const DetectionNoiseModel& 
   return std::clamp(y, 0.0, 1.0);
 }
 
+double reportedReading(double xi, double confidence, const SensorModel& model, Rng& rng) {
+  const double c = model.report_threshold;
+  double y = model.confidence_gamma == 1.0 ? confidence : std::pow(confidence, model.confidence_gamma);
+  if (y < c) y = 0.0;  // below the threshold nothing is reported
+  if (model.false_alarm_rate > 0.0 && xi <= 0.5 && rng.uniform() < model.false_alarm_rate) {
+    y = c + (1.0 - c) * rng.uniform();
+  }
+  return y;
+}
+
 SimulatedSensor::SimulatedSensor(const World& world, const SensorModel& model)
     : world_(world), model_(model) {
   if (const std::string e = model.validate(); !e.empty()) throw std::invalid_argument("sensor model: " + e);
@@ -109,8 +125,9 @@ Measurement SimulatedSensor::sense(const SensingAction& action, int agent_id, ui
   for (size_t q = 0; q < fov.size(); ++q) {
     m.cells.push_back(fov[q].cell);
     m.ranges.push_back(fov[q].range_cells);
-    const double y = noisyDetection(xi[q], fov[q].range_cells, model_.detectionFor(xi[q]), rng, model_.noise_shape);
-    m.y.push_back(y < model_.report_threshold ? 0.0 : y);  // below the threshold nothing is reported
+    const double confidence =
+        noisyDetection(xi[q], fov[q].range_cells, model_.detectionFor(xi[q]), rng, model_.noise_shape);
+    m.y.push_back(reportedReading(xi[q], confidence, model_, rng));
   }
   return m;
 }

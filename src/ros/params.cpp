@@ -311,6 +311,12 @@ InferenceParams readInference(ParamReader& reader, const unik::GridGeometry& gri
   unik::OccupancyParams& occupancy = out.params.occupancy;
   reader.get("inference/occupancy/prior_probability", &occupancy.prior_probability);
   reader.checkRange("inference/occupancy/prior_probability", occupancy.prior_probability, 1e-9, 1.0 - 1e-9);
+  // robust: occupancy's parameters with a clutter share and a miss floor.
+  unik::RowRobustness& robust = out.params.robust;
+  reader.get("inference/robust/false_alarm", &robust.false_alarm);
+  reader.get("inference/robust/miss", &robust.miss);
+  reader.checkRange("inference/robust/false_alarm", robust.false_alarm, 0.0, 0.5);
+  reader.checkRange("inference/robust/miss", robust.miss, 0.0, 0.5);
 
   unik::NatsParams& nats = out.params.nats;
   reader.get("inference/nats/a", &nats.a);

@@ -44,7 +44,8 @@ options (defaults in brackets):
   --targets K              number of targets (unknown to the agents) [5]
   --agents J               team size [1]
   --policy random|ts       action selection [random]
-  --inference LIST         comma-separated: unik,nats,lu,occupancy [unik]
+  --inference LIST         comma-separated: unik,nats,lu,occupancy,robust [unik]
+                           (robust: occupancy with clutter and a miss floor in its likelihood)
   --trials N               trials [50]
   --max-measurements T     team measurement budget per trial [500]
   --every E                a CSV row every E team measurements [10]
@@ -67,9 +68,15 @@ options (defaults in brackets):
   --fov-half-angle DEG     ground-truth field of view half-angle [45]
   --fov-range CELLS        ground-truth field of view range [5]
   --location-noise R       ground-truth radial location noise r_u [cells] [1]
+  --confidence-gamma G     the world's detector reports y^G instead of y (before its report
+                           threshold); the agents' model is not told [1: off]
+  --false-alarm-rate P     the world's clutter: a share P of empty rows reads a value drawn
+                           uniformly from [threshold, 1); the agents' model is not told [0: off]
   --support-rule RULE      occupancy's reported support: probability (p >= 0.5) or
                            max_half (> max / 2, the other methods' rule) [probability]
-  --occupancy-prior P      occupancy's prior probability per cell [0.02]
+  --occupancy-prior P      occupancy's (and robust's) prior probability per cell [0.02]
+  --robust-false-alarm E   robust's clutter share of empty rows in its likelihood [0.05]
+  --robust-miss E          robust's miss floor of targets in its likelihood [0.05]
   --detection-noise MODE   clipped|truncated: one-sided noise clipped to [0, 1] (the paper's) or
                            drawn from the half-normal truncated to [0, 1] [clipped]
   --sweep-location-noise L comma-separated r_u values; adds a location_noise column
@@ -84,7 +91,8 @@ options (defaults in brackets):
   --print-sensor           print the ground-truth sensor and the agents' model of it, then exit
   --help                   this text
 
-Flags override --sensor; without --agent-sensor the agents model the overridden sensor.
+Flags override --sensor; without --agent-sensor the agents model the overridden sensor
+(all but --confidence-gamma and --false-alarm-rate: the world's alone).
 CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery
              [,location_noise] [,sensor]
 )";
@@ -153,6 +161,7 @@ struct Options {
   bool stop_at_recovery = false;
   SupportRule support_rule = SupportRule::kProbability;
   double occupancy_prior = 0.02;
+  RowRobustness robust{kRobustFalseAlarm, kRobustMiss};
   bool reliability = false;
   LookaheadNoise lookahead = LookaheadNoise::kDetectionOnly;
   SwapWeighting swap_weighting = SwapWeighting::kRadialGaussian;
@@ -197,6 +206,9 @@ void applySensorFlags(Options* o) {
   if (has("--empty-detection-exponent")) s.empty_detection.exponent = o->overrides.at("--empty-detection-exponent");
   if (has("--fov-half-angle")) s.fov.half_angle_deg = o->overrides.at("--fov-half-angle");
   if (has("--fov-range")) s.fov.max_range_cells = o->overrides.at("--fov-range");
+  // The world's detector alone: an --agent-sensor keeps its own (off).
+  if (has("--confidence-gamma")) s.confidence_gamma = o->overrides.at("--confidence-gamma");
+  if (has("--false-alarm-rate")) s.false_alarm_rate = o->overrides.at("--false-alarm-rate");
   if (o->given.count("--location-noise")) {
     s.location.radial_sigma_cells = o->location_noise;
   } else {
@@ -278,6 +290,10 @@ Options parseArgs(int argc, char** argv) {
       o.overrides[a] = parseReal(a, value(a), 1e-3, 180.0);
     } else if (a == "--fov-range") {
       o.overrides[a] = parseReal(a, value(a), 1e-3, 1000.0);
+    } else if (a == "--confidence-gamma") {
+      o.overrides[a] = parseReal(a, value(a), 1e-3, 1e3);
+    } else if (a == "--false-alarm-rate") {
+      o.overrides[a] = parseReal(a, value(a), 0.0, 1.0);
     } else if (a == "--detection-noise") {
       const std::string v = value(a);
       if (!parseDetectionNoiseShape(v, &o.sensor_shape)) usageError("--detection-noise: '" + v + "' is not clipped or truncated");
@@ -289,6 +305,10 @@ Options parseArgs(int argc, char** argv) {
       if (!parseSupportRule(v, &o.support_rule)) usageError("--support-rule: '" + v + "' is not probability or max_half");
     } else if (a == "--occupancy-prior") {
       o.occupancy_prior = parseReal(a, value(a), 1e-9, 1.0 - 1e-9);
+    } else if (a == "--robust-false-alarm") {
+      o.robust.false_alarm = parseReal(a, value(a), 0.0, 0.5);
+    } else if (a == "--robust-miss") {
+      o.robust.miss = parseReal(a, value(a), 0.0, 0.5);
     } else if (a == "--reliability") {
       o.reliability = true;
     } else if (a == "--stop-at-recovery") {
@@ -357,7 +377,7 @@ Options parseArgs(int argc, char** argv) {
   if (o.figure == "regime" && !o.merge) {
     for (const char* fixed : {"--sensor", "--agent-sensor", "--detection-coefficient", "--detection-exponent",
                               "--empty-detection-coefficient", "--empty-detection-exponent", "--fov-half-angle",
-                              "--fov-range", "--location-noise"}) {
+                              "--fov-range", "--location-noise", "--confidence-gamma", "--false-alarm-rate"}) {
       if (o.given.count(fixed)) usageError(std::string(fixed) + " cannot be combined with --figure regime (it sweeps the sensor)");
     }
   }
@@ -382,6 +402,7 @@ ExperimentSetting baseSetting(const Options& o) {
   s.method_params.planning.travel_penalty = o.travel_penalty;
   s.method_params.occupancy.prior_probability = o.occupancy_prior;
   s.method_params.occupancy.support_rule = o.support_rule;
+  s.method_params.robust = o.robust;
   s.method_params.ts_unik.lookahead = o.lookahead;
   s.method_params.unik.swap_weighting = o.swap_weighting;
   s.method_params.unik.model_location = o.location_model;
@@ -527,7 +548,9 @@ ExperimentSpec regimeSpec(const Options& o) {
   ExperimentSpec spec;
   ExperimentSetting s = figureBase(o, &spec);
   s.policy = Policy::kRandom;
-  s.methods = allInferenceMethods();
+  // The published map's methods (issue 10's four), not every registered one:
+  // a trial ends when all have recovered, so another would change its rows.
+  s.methods = {InferenceMethod::kUnik, InferenceMethod::kNats, InferenceMethod::kLu, InferenceMethod::kOccupancy};
   s.team.agents = 1;
   s.team.max_measurements = o.given.count("--max-measurements") ? o.max_measurements : 1500;
   s.team.stop_at_recovery = true;
@@ -707,10 +730,10 @@ int runMerge(const Options& o) {
 void printSensor(const char* who, const SensorModel& m) {
   std::printf("%s: fov_half_angle_deg %.9g max_range_cells %.9g detection_coefficient %.9g detection_exponent %.9g "
               "empty_detection_coefficient %.9g empty_detection_exponent %.9g location_sigma_cells %.9g "
-              "detection_noise %s\n",
+              "detection_noise %s confidence_gamma %.9g false_alarm_rate %.9g\n",
               who, m.fov.half_angle_deg, m.fov.max_range_cells, m.target_detection.coefficient,
               m.target_detection.exponent, m.empty_detection.coefficient, m.empty_detection.exponent,
-              m.location.radial_sigma_cells, toString(m.noise_shape));
+              m.location.radial_sigma_cells, toString(m.noise_shape), m.confidence_gamma, m.false_alarm_rate);
 }
 
 int main(int argc, char** argv) {
@@ -724,7 +747,11 @@ int main(int argc, char** argv) {
   try {
     if (options.print_sensor) {
       printSensor("truth", options.sensor);
-      printSensor("agents", options.agent_sensor ? *options.agent_sensor : options.sensor);
+      // The agents' model never holds the world's distortion or clutter (methodParamsForSensor).
+      SensorModel agents = options.agent_sensor ? *options.agent_sensor : options.sensor;
+      agents.confidence_gamma = SensorModel{}.confidence_gamma;
+      agents.false_alarm_rate = SensorModel{}.false_alarm_rate;
+      printSensor("agents", agents);
       return 0;
     }
     if (options.merge) return runMerge(options);

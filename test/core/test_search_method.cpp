@@ -25,8 +25,8 @@ TEST(MethodRegistry, EveryMethodsNameRoundTripsAndUnknownNamesAreRefused) {
     EXPECT_EQ(parsed, method);
     names.insert(toString(method));
   }
-  EXPECT_EQ(names, (std::set<std::string>{"unik", "nats", "lu", "occupancy"}));
-  EXPECT_EQ(inferenceMethodNames(), "unik, nats, lu, occupancy");
+  EXPECT_EQ(names, (std::set<std::string>{"unik", "nats", "lu", "occupancy", "robust"}));
+  EXPECT_EQ(inferenceMethodNames(), "unik, nats, lu, occupancy, robust");
   InferenceMethod untouched = InferenceMethod::kNats;
   EXPECT_FALSE(parseInferenceMethod("Occupancy", &untouched));
   EXPECT_FALSE(parseInferenceMethod("", &untouched));
@@ -70,11 +70,13 @@ std::vector<int> referenceDecisions(InferenceMethod method, const ActionSet& act
       NatsTsParams ts = params.nats_ts;
       ts.planning = params.planning;
       decision = NatsTsPlanner(actions, ts).decide(dynamic_cast<const NatsEstimator&>(belief), cell, rng);
-    } else if (method == InferenceMethod::kOccupancy) {
+    } else if (method == InferenceMethod::kOccupancy || method == InferenceMethod::kRobust) {
       OccupancyTsParams ts = params.occupancy_ts;
       ts.planning = params.planning;
-      decision = OccupancyThompsonPlanner(actions, params.occupancy, ts)
-                     .decide(dynamic_cast<const OccupancyFilter&>(belief), cell, rng);
+      // robust: the occupancy planner over the robust likelihood.
+      OccupancyParams model = params.occupancy;
+      if (method == InferenceMethod::kRobust) model.robustness = params.robust;
+      decision = OccupancyThompsonPlanner(actions, model, ts).decide(dynamic_cast<const OccupancyFilter&>(belief), cell, rng);
     } else {
       TsUnikParams ts = params.ts_unik;
       ts.planning = params.planning;
@@ -144,8 +146,9 @@ TEST_P(EveryMethod, ABeliefOfAnotherMethodIsRefusedNamingBoth) {
   const MethodParams params = paramsWithTravel(0.0, 0.0);
   const ActionSet actions(grid, params.fov);
   const std::unique_ptr<Planner> planner = makePlanner(GetParam(), Policy::kThompson, actions, params);
-  const InferenceMethod other =
-      GetParam() == InferenceMethod::kOccupancy ? InferenceMethod::kNats : InferenceMethod::kOccupancy;
+  // occupancy and robust share the filter class and its planner (as unik and lu do).
+  const bool occupancy_filter = GetParam() == InferenceMethod::kOccupancy || GetParam() == InferenceMethod::kRobust;
+  const InferenceMethod other = occupancy_filter ? InferenceMethod::kNats : InferenceMethod::kOccupancy;
   std::unique_ptr<Estimator> wrong = makeEstimator(other, grid, params);
   Rng rng(1);
   try {
@@ -176,6 +179,7 @@ TEST(MakePlanner, NamesThePlannerOfEachMethod) {
   EXPECT_STREQ(makePlanner(InferenceMethod::kNats, Policy::kThompson, actions, params)->name(), "NATS-TS");
   EXPECT_STREQ(makePlanner(InferenceMethod::kOccupancy, Policy::kThompson, actions, params)->name(),
                "TS-occupancy");
+  EXPECT_STREQ(makePlanner(InferenceMethod::kRobust, Policy::kThompson, actions, params)->name(), "TS-occupancy");
   EXPECT_STREQ(makePlanner(InferenceMethod::kUnik, Policy::kRandom, actions, params)->name(), "random");
 }
 

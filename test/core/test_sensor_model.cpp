@@ -405,8 +405,8 @@ TEST_F(UnikSimSensor, RegimeFigureWritesEveryCell) {
     int& m = last[{r.sensor, r.location_noise, r.targets, r.inference, r.trial}];
     m = std::max(m, r.measurements);
   }
-  // 8 sensors x 4 r_u x 3 k x 3 methods x 2 trials.
-  EXPECT_EQ(last.size(), 8u * 4 * 3 * allInferenceMethods().size() * 2);
+  // 8 sensors x 4 r_u x 3 k x the published map's 4 methods (robust is not on it) x 2 trials.
+  EXPECT_EQ(last.size(), 8u * 4 * 3 * 4 * 2);
   std::set<double> r_us;
   std::set<int> ks;
   for (const auto& [cell, m] : last) {

@@ -24,6 +24,23 @@ enum class SupportRule {
 const char* toString(SupportRule rule);
 bool parseSupportRule(const std::string& text, SupportRule* out);
 
+// What the `robust` method adds to the row likelihood (docs/occupancy.md,
+// "The robust filter"): a reading can always be an outlier. Both 0: the
+// calibrated likelihood alone, the `occupancy` method's, bit for bit.
+struct RowRobustness {
+  // Probability that an empty row's reading is clutter: drawn from the
+  // uniform density on [c, 1] (c = report_threshold: a detector reports
+  // nothing below it) instead of the empty cells' half-normal. Bounds one
+  // reading's evidence for a target by log((1 - miss) f_1max / (false_alarm /
+  // (1 - c))), f_1max = 2 / sqrt(2 pi sigma_1^2(l)) (the density at y = 1).
+  double false_alarm = 0.0;
+  // Probability that a target's row reads as an empty row would (clutter
+  // included): bounds one reading's evidence against a target by log(miss).
+  double miss = 0.0;
+  bool enabled() const { return false_alarm > 0.0 || miss > 0.0; }
+  std::string validate() const;  // each in [0, 0.5]
+};
+
 struct OccupancyParams {
   // Prior probability that a cell holds a target. 0.02 is k / M of the
   // paper's 16x16, k = 5 setting (5 / 256 = 0.0195); the filter is calibrated
@@ -39,8 +56,12 @@ struct OccupancyParams {
   // P(y < c | label) instead of a density (docs/occupancy.md). 0: no censoring.
   double report_threshold = 0.0;
   SupportRule support_rule = SupportRule::kProbability;
+  RowRobustness robustness;  // off: the occupancy method
   std::string validate() const;
 };
+
+// log(exp(a) + exp(b)) without overflow; -inf when both are.
+double logAddExp(double a, double b);
 
 // log of the half-normal density of `distance` >= 0 with variance `variance`:
 // log(2 / sqrt(2 pi variance)) - distance^2 / (2 variance).
@@ -51,6 +72,13 @@ double halfNormalLogDensity(double distance, double variance);
 // like any other (no point mass). y below params.report_threshold c is
 // censored: log P(|n_1| > 1 - c) - log P(|n_0| < c), i.e.
 // log erfc((1 - c) / (sigma_1 sqrt 2)) - log erf(c / (sigma_0 sqrt 2)).
+//
+// With params.robustness enabled: log p~(y | 1) - log p~(y | 0) of the
+// robust model, p~(y | 0) = (1 - e_fa) p(y | 0) + e_fa u(y), u uniform on
+// [c, 1] (mass 0 below c), and p~(y | 1) = (1 - e_miss) p(y | 1) + e_miss
+// p~(y | 0); it lies in [log e_miss, log(e_miss + (1 - e_miss) (1 - c)
+// f_1max / e_fa)] (RowRobustness), and tends to the calibrated ratio as both
+// tend to 0.
 double rowLogLikelihoodRatio(double y, double range_cells, const OccupancyParams& params);
 
 // Where a target at cell offset (dx, dy) from the robot's cell is perceived:
@@ -68,7 +96,9 @@ std::vector<Landing> radialLanding(int dx, int dy, double radial_sigma_cells);
 
 class OccupancyFilter : public Estimator {
  public:
-  OccupancyFilter(const GridGeometry& grid, const OccupancyParams& params);
+  // `name`: what name() reports ("occupancy", or "robust" for the robust
+  // method: the same filter with params.robustness on).
+  OccupancyFilter(const GridGeometry& grid, const OccupancyParams& params, std::string name = "occupancy");
 
   // Assumed-density filtering: for each row's cell c, the exact posterior
   // odds ratio p(y | beta_c = 1) / p(y | beta_c = 0) with the other cells at
@@ -82,13 +112,21 @@ class OccupancyFilter : public Estimator {
   // log-odds it overwrote) and integrates them again after it. Any arrival
   // order of the same measurements then gives the same log-odds, bit for bit.
   // Holds every measurement integrated (its rows and Q log-odds).
+  //
+  // With params.robustness enabled the filter guards itself: a measurement
+  // that validateMeasurement() refuses (a NaN reading or range, y outside
+  // [0, 1], a cell off the grid, ...) is counted by reason and not
+  // integrated. Without it (the occupancy method) callers validate, as before.
   void integrate(const Measurement& measurement) override;
+  // Measurements refused by the guard above, in total and per reason.
+  long long measurementsRefused() const { return refused_; }
+  long long measurementsRefused(MeasurementError reason) const { return refused_by_reason_[static_cast<int>(reason)]; }
   long long measurementsReintegrated() const override { return reintegrated_; }
   // p = logistic(log-odds), computed on demand: only log-odds are stored.
   Eigen::VectorXd mean() const override;
   Eigen::VectorXd varianceDiagonal() const override;
   std::vector<int> support() const override;
-  std::string name() const override { return "occupancy"; }
+  std::string name() const override { return name_; }
   std::unique_ptr<Estimator> clone() const override;
 
   // log p(y | beta_c = 1, others) - log p(y | beta_c = 0, others) per row of
@@ -130,6 +168,9 @@ class OccupancyFilter : public Estimator {
   std::vector<HeldRow> held_rows_; // in arrival order
   Measurement replay_scratch_;
   long long reintegrated_ = 0;
+  long long refused_ = 0;
+  long long refused_by_reason_[kMeasurementErrorCount] = {};
+  std::string name_;
 
   GridGeometry grid_;
   OccupancyParams params_;

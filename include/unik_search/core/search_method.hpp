@@ -22,7 +22,9 @@
 namespace unik {
 
 enum class Policy { kRandom, kThompson };
-enum class InferenceMethod { kUnik, kNats, kLu, kOccupancy };
+// kRobust: the occupancy filter with a robust row likelihood (clutter and a
+// miss floor, MethodParams::robust) and its planner.
+enum class InferenceMethod { kUnik, kNats, kLu, kOccupancy, kRobust };
 
 // Every inference method, in the order figures list them.
 const std::vector<InferenceMethod>& allInferenceMethods();
@@ -30,7 +32,7 @@ const char* toString(Policy policy);
 const char* toString(InferenceMethod method);
 bool parsePolicy(const std::string& text, Policy* out);
 bool parseInferenceMethod(const std::string& text, InferenceMethod* out);
-// "unik, nats, lu, occupancy": for help texts and error messages.
+// "unik, nats, lu, occupancy, robust": for help texts and error messages.
 std::string inferenceMethodNames();
 
 // From this many cells on, a TS-UnIK belief keeps the band of P^2 current at
@@ -43,11 +45,20 @@ constexpr int kSquaredBandMinCells = 2048;
 constexpr int kSquareRootMinCells = 2048;
 bool keepSquareRootByDefault(const GridGeometry& grid);
 
+// The robust method's default clutter share of empty rows and miss floor of
+// targets (rosparams inference/robust/false_alarm and inference/robust/miss).
+constexpr double kRobustFalseAlarm = 0.05;
+constexpr double kRobustMiss = 0.05;
+
 // Everything an agent's inference and planning need.
 struct MethodParams {
   UnikParams unik;
   NatsParams nats;
   OccupancyParams occupancy;
+  // The robust method: `occupancy` (prior, sensor model, support rule) with
+  // this robustness (occupancy's own stays off). Defaults: docs/occupancy.md,
+  // "The robust filter" (how they were chosen).
+  RowRobustness robust{kRobustFalseAlarm, kRobustMiss};
   // The options every planner shares (travel penalty, reach, excluded
   // cells): one copy, handed to whichever planner the method uses.
   PlanningParams planning;
@@ -79,6 +90,9 @@ struct InferenceParams {
 // docs/sensor_model.md). LU's constant variance is its own parameter. A
 // filter with a per-label likelihood takes both models here.
 MethodParams methodParamsForSensor(const SensorModel& agent_sensor, MethodParams base = {});
+// What the robust method's filter and planner run: params.occupancy with
+// params.robust as its robustness.
+OccupancyParams robustOccupancyParams(const MethodParams& params);
 
 std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeometry& grid,
                                          const MethodParams& params);
@@ -106,7 +120,8 @@ class Planner {
 };
 
 // The planner of `policy` over `method`'s belief: TS-UnIK for unik and lu,
-// NATS-TS for nats, the occupancy Thompson planner for occupancy; uniformly
+// NATS-TS for nats, the occupancy Thompson planner for occupancy and robust
+// (over the robust likelihood for robust); uniformly
 // random actions for Policy::kRandom whatever the method. `actions` must
 // outlive the planner. The second form also attaches `belief`.
 std::unique_ptr<Planner> makePlanner(InferenceMethod method, Policy policy, const ActionSet& actions,

@@ -31,6 +31,18 @@ struct SensorModel {
   // the camera): a reading below it is reported as y = 0, whatever the noise
   // drew. 0: every reading is reported (the paper's sensor).
   double report_threshold = 0.0;
+  // The simulated world's own departures from any calibration (unik_sim
+  // --confidence-gamma, --false-alarm-rate; docs/sensor_model.md). Only
+  // SimulatedSensor reads them: the filters' model of a sensor
+  // (methodParamsForSensor) ignores them. Defaults: off, and then no random
+  // number is drawn for them.
+  // The detector's confidence is distorted, y -> y^confidence_gamma, before
+  // the report threshold applies.
+  double confidence_gamma = 1.0;
+  // Clutter: after the threshold, each row whose perceived label is 0 reads,
+  // with this probability, a value drawn uniformly from [c, 1) (c the report
+  // threshold) instead.
+  double false_alarm_rate = 0.0;
   const DetectionNoiseModel& detectionFor(double xi) const {
     return xi > 0.5 ? target_detection : empty_detection;
   }
@@ -56,6 +68,13 @@ double noisyDetection(double xi, double range_cells, const DetectionNoiseModel& 
 double truncatedHalfNormal(double sigma, Rng& rng);
 // E[|n|] of that distribution: sigma sqrt(2/pi) (1 - exp(-1/(2 sigma^2))) / erf(1/(sigma sqrt 2)).
 double truncatedHalfNormalMean(double sigma);
+
+// What the world's detector reports for a row of perceived label xi whose
+// noisy confidence is `confidence` (noisyDetection): y = confidence^gamma,
+// 0 below the report threshold, and for xi = 0, with probability
+// false_alarm_rate, clutter from U[c, 1). Draws from `rng` only when
+// false_alarm_rate > 0 and xi = 0.
+double reportedReading(double xi, double confidence, const SensorModel& model, Rng& rng);
 
 class SimulatedSensor {
  public:
