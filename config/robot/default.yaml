@@ -18,7 +18,7 @@ inference:
   occupancy:
     prior_probability: 0.02          # each cell's prior chance of a target (k/M: 5 targets on 16x16)
   robust:                            # method robust: occupancy's parameters and these (docs/occupancy.md, the robust filter)
-    false_alarm: 0.05                # share of empty rows its likelihood reads as clutter, uniform on [threshold, 1)
+    false_alarm: 0.1                 # share of empty rows its likelihood reads as clutter, uniform on [threshold, 1)
     miss: 0.05                       # share of targets' rows it reads as if empty (bounds one reading's evidence)
   unik:
     prior_variance: 1.0              # sigma_0^2: P_0 = sigma_0^2 I

@@ -75,7 +75,7 @@ options (defaults in brackets):
   --support-rule RULE      occupancy's reported support: probability (p >= 0.5) or
                            max_half (> max / 2, the other methods' rule) [probability]
   --occupancy-prior P      occupancy's (and robust's) prior probability per cell [0.02]
-  --robust-false-alarm E   robust's clutter share of empty rows in its likelihood [0.05]
+  --robust-false-alarm E   robust's clutter share of empty rows in its likelihood [0.1]
   --robust-miss E          robust's miss floor of targets in its likelihood [0.05]
   --detection-noise MODE   clipped|truncated: one-sided noise clipped to [0, 1] (the paper's) or
                            drawn from the half-normal truncated to [0, 1] [clipped]

@@ -47,7 +47,7 @@ bool keepSquareRootByDefault(const GridGeometry& grid);
 
 // The robust method's default clutter share of empty rows and miss floor of
 // targets (rosparams inference/robust/false_alarm and inference/robust/miss).
-constexpr double kRobustFalseAlarm = 0.05;
+constexpr double kRobustFalseAlarm = 0.1;
 constexpr double kRobustMiss = 0.05;
 
 // Everything an agent's inference and planning need.
