@@ -362,6 +362,31 @@ TEST_F(UnikSimSensor, AgentSensorIsItsOwnModel) {
   EXPECT_TRUE(fs::exists(out));
 }
 
+// The world's clutter and confidence distortion reach the ground truth
+// alone: the agents' model (with or without --agent-sensor) is not told.
+TEST_F(UnikSimSensor, ClutterAndGammaAreTheWorldsAlone) {
+  for (const std::string& agent : {std::string(), " --agent-sensor " + config("sensor/paper.yaml")}) {
+    ASSERT_EQ(run("--print-sensor --sensor " + config("sensor/camera.yaml") +
+                  " --false-alarm-rate 0.07 --confidence-gamma 2" + agent),
+              0)
+        << output_;
+    EXPECT_EQ(printed("truth", "false_alarm_rate"), 0.07);
+    EXPECT_EQ(printed("truth", "confidence_gamma"), 2.0);
+    EXPECT_EQ(printed("agents", "false_alarm_rate"), 0.0);
+    EXPECT_EQ(printed("agents", "confidence_gamma"), 1.0);
+  }
+  // They change the measurements: occupancy's recoveries under camera clutter differ.
+  const std::string plain = (dir_ / "plain.csv").string(), clutter = (dir_ / "clutter.csv").string();
+  const std::string common = "--sensor " + config("sensor/camera.yaml") +
+                             " --inference occupancy,robust --trials 2 --max-measurements 200 --out ";
+  ASSERT_EQ(run(common + plain), 0) << output_;
+  ASSERT_EQ(run(common + clutter + " --false-alarm-rate 0.07"), 0) << output_;
+  std::ifstream a(plain), b(clutter);
+  const std::string text_a((std::istreambuf_iterator<char>(a)), {}), text_b((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_NE(text_a.find("robust,random"), std::string::npos);
+  EXPECT_NE(text_a, text_b);
+}
+
 TEST_F(UnikSimSensor, BadSensorArgumentsAreUsageErrors) {
   const std::string bad_file = (dir_ / "bad.yaml").string();
   std::ofstream(bad_file) << "sensor:\n  detection_coeficient: 0.1\n";
@@ -374,6 +399,13 @@ TEST_F(UnikSimSensor, BadSensorArgumentsAreUsageErrors) {
       {"--fov-half-angle 190", "--fov-half-angle: 190 is outside"},
       {"--figure regime --location-noise 1", "--location-noise cannot be combined with --figure regime"},
       {"--figure regime --sensor " + config("sensor/paper.yaml"), "--sensor cannot be combined with --figure regime"},
+      {"--confidence-gamma 0", "--confidence-gamma: 0 is outside"},
+      {"--confidence-gamma nan", "--confidence-gamma: 'nan' is not a number"},
+      {"--false-alarm-rate 1.5", "--false-alarm-rate: 1.5 is outside"},
+      {"--false-alarm-rate -0.1", "--false-alarm-rate: -0.1 is outside"},
+      {"--robust-miss 0.7", "--robust-miss: 0.7 is outside"},
+      {"--robust-false-alarm x", "--robust-false-alarm: 'x' is not a number"},
+      {"--figure regime --false-alarm-rate 0.07", "--false-alarm-rate cannot be combined with --figure regime"},
   };
   for (const auto& [args, message] : bad) {
     EXPECT_EQ(run(args + " --out " + (dir_ / "out").string()), 2) << args << "\n" << output_;
