@@ -8,23 +8,12 @@
 #include "unik_search/core/occupancy_planner.hpp"
 #include "unik_search/core/operator_observation.hpp"
 #include "unik_search/core/team_sim.hpp"
+#include "test_measurements.hpp"
 
 namespace unik {
 namespace {
 
-Measurement rowsMeasurement(const GridGeometry& grid, SensingAction action, const std::vector<int>& cells,
-                            const std::vector<double>& y) {
-  Measurement m;
-  m.action = action;
-  m.cells = cells;
-  m.y = y;
-  const CellCoord o = grid.coord(action.cell);
-  for (int cell : cells) {
-    const CellCoord c = grid.coord(cell);
-    m.ranges.push_back(std::hypot(double(c.x - o.x), double(c.y - o.y)));
-  }
-  return m;
-}
+using test::rowsMeasurement;
 
 // --- likelihood golden values (hand-computed) ---
 

@@ -15,6 +15,7 @@
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/core/team_sim.hpp"
 #include "unik_search/core/world.hpp"
+#include "test_measurements.hpp"
 
 namespace unik {
 namespace {
@@ -52,19 +53,7 @@ double upperBound(const OccupancyParams& p, double range) {
   return std::log(miss + (1.0 - miss) * f1max * (1.0 - c) / p.robustness.false_alarm);
 }
 
-Measurement rowsMeasurement(const GridGeometry& grid, SensingAction action, const std::vector<int>& cells,
-                            const std::vector<double>& y) {
-  Measurement m;
-  m.action = action;
-  m.cells = cells;
-  m.y = y;
-  const CellCoord o = grid.coord(action.cell);
-  for (int cell : cells) {
-    const CellCoord c = grid.coord(cell);
-    m.ranges.push_back(std::hypot(double(c.x - o.x), double(c.y - o.y)));
-  }
-  return m;
-}
+using test::rowsMeasurement;
 
 // --- the row likelihood ---
 
