@@ -23,7 +23,10 @@
 namespace unik {
 
 enum class Policy { kRandom, kThompson };
-enum class InferenceMethod { kUnik, kNats, kLu, kOccupancy, kExact };
+// kRobust: the occupancy filter with a robust row likelihood (clutter and a
+// miss floor, MethodParams::robust) and its planner. kExact: the exact
+// posterior over target sets (small problems, random actions only).
+enum class InferenceMethod { kUnik, kNats, kLu, kOccupancy, kRobust, kExact };
 
 // Every inference method, in the order figures list them.
 const std::vector<InferenceMethod>& allInferenceMethods();
@@ -35,7 +38,7 @@ const char* toString(Policy policy);
 const char* toString(InferenceMethod method);
 bool parsePolicy(const std::string& text, Policy* out);
 bool parseInferenceMethod(const std::string& text, InferenceMethod* out);
-// "unik, nats, lu, occupancy, exact": for help texts and error messages.
+// "unik, nats, lu, occupancy, robust, exact": for help texts and error messages.
 std::string inferenceMethodNames();
 
 // From this many cells on, a TS-UnIK belief keeps the band of P^2 current at
@@ -48,6 +51,11 @@ constexpr int kSquaredBandMinCells = 2048;
 constexpr int kSquareRootMinCells = 2048;
 bool keepSquareRootByDefault(const GridGeometry& grid);
 
+// The robust method's default clutter share of empty rows and miss floor of
+// targets (rosparams inference/robust/false_alarm and inference/robust/miss).
+constexpr double kRobustFalseAlarm = 0.1;
+constexpr double kRobustMiss = 0.05;
+
 // Everything an agent's inference and planning need.
 struct MethodParams {
   UnikParams unik;
@@ -56,6 +64,10 @@ struct MethodParams {
   // The exact posterior's own options; its prior, sensor model and support
   // rule are the occupancy filter's (`occupancy` above).
   ExactPosteriorParams exact;
+  // The robust method: `occupancy` (prior, sensor model, support rule) with
+  // this robustness (occupancy's own stays off). Defaults: docs/occupancy.md,
+  // "The robust filter" (how they were chosen).
+  RowRobustness robust{kRobustFalseAlarm, kRobustMiss};
   // The options every planner shares (travel penalty, reach, excluded
   // cells): one copy, handed to whichever planner the method uses.
   PlanningParams planning;
@@ -87,6 +99,9 @@ struct InferenceParams {
 // docs/sensor_model.md). LU's constant variance is its own parameter. A
 // filter with a per-label likelihood takes both models here.
 MethodParams methodParamsForSensor(const SensorModel& agent_sensor, MethodParams base = {});
+// What the robust method's filter and planner run: params.occupancy with
+// params.robust as its robustness.
+OccupancyParams robustOccupancyParams(const MethodParams& params);
 
 std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeometry& grid,
                                          const MethodParams& params);
@@ -114,7 +129,8 @@ class Planner {
 };
 
 // The planner of `policy` over `method`'s belief: TS-UnIK for unik and lu,
-// NATS-TS for nats, the occupancy Thompson planner for occupancy; uniformly
+// NATS-TS for nats, the occupancy Thompson planner for occupancy and robust
+// (over the robust likelihood for robust); uniformly
 // random actions for Policy::kRandom whatever the method. The exact
 // posterior has only the random planner: Thompson throws std::invalid_argument
 // (the occupancy planner reads the filter's log-odds and its gain table, not
