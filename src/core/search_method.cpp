@@ -71,6 +71,10 @@ bool parsePolicy(const std::string& text, Policy* out) {
 }
 
 bool parseInferenceMethod(const std::string& text, InferenceMethod* out) {
+  if (text == "default") {
+    *out = kDefaultInferenceMethod;
+    return true;
+  }
   for (const MethodEntry& entry : kMethods) {
     if (text == entry.name) {
       *out = entry.method;

@@ -235,7 +235,11 @@ std::vector<std::pair<std::string, std::string>> configFields(const EstimatorCon
           {"occupancy_empty_detection_exponent", text(o.empty_detection.exponent)},
           {"occupancy_location_sigma_cells", text(o.location.radial_sigma_cells)},
           {"occupancy_report_threshold", text(o.report_threshold)},
-          {"occupancy_support_rule", toString(o.support_rule)}};
+          {"occupancy_support_rule", toString(o.support_rule)},
+          {"occupancy_false_alarm", text(o.robustness.false_alarm)},
+          {"occupancy_miss", text(o.robustness.miss)},
+          {"robust_false_alarm", text(c.params.robust.false_alarm)},
+          {"robust_miss", text(c.params.robust.miss)}};
 }
 
 std::string configDifference(const EstimatorConfig& a, const EstimatorConfig& b) {
@@ -292,6 +296,10 @@ void toLcm(const EstimatorConfig& c, unik_lcm::estimator_config_t* out) {
   out->occupancy_location_sigma_cells = o.location.radial_sigma_cells;
   out->occupancy_report_threshold = o.report_threshold;
   out->occupancy_support_rule = toString(o.support_rule);
+  out->occupancy_false_alarm = o.robustness.false_alarm;
+  out->occupancy_miss = o.robustness.miss;
+  out->robust_false_alarm = c.params.robust.false_alarm;
+  out->robust_miss = c.params.robust.miss;
 }
 
 bool fromLcm(const unik_lcm::estimator_config_t& in, EstimatorConfig* out, std::string* error) {
@@ -349,6 +357,8 @@ bool fromLcm(const unik_lcm::estimator_config_t& in, EstimatorConfig* out, std::
   o.empty_detection.exponent = in.occupancy_empty_detection_exponent;
   o.location.radial_sigma_cells = in.occupancy_location_sigma_cells;
   o.report_threshold = in.occupancy_report_threshold;
+  o.robustness = {in.occupancy_false_alarm, in.occupancy_miss};
+  c.params.robust = {in.robust_false_alarm, in.robust_miss};
   const std::string invalid = c.validate();
   if (!invalid.empty()) {
     *error = "estimator config: " + invalid;

@@ -136,7 +136,8 @@ const Layout& layoutOf(PacketKind kind) {
        {Step::kArray, 2 + 8 + 4 + 4, 0, "ranges"},
        kSignature, kReceiverEntries, kTag},
       "version 3"};
-  static const Layout config{unik_lcm::estimator_config_t::getHash(), {},
+  static const Layout config{unik_lcm::estimator_config_t::getHash(),
+                             {{7406080558236851289, "version 2 (no row robustness)"}},
                              {{Step::kFixed, 37, 0, "header"},
                               {Step::kString, 32, 0, "inference"},
                               {Step::kFixed, 60, 0, "grid and filter parameters"},
@@ -144,7 +145,9 @@ const Layout& layoutOf(PacketKind kind) {
                               {Step::kFixed, 80, 0, "filter and NATS parameters"},
                               {Step::kFixed, 56, 0, "occupancy parameters"},
                               {Step::kString, 32, 0, "occupancy_support_rule"},
-                              {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}}};
+                              {Step::kFixed, 32, 0, "row robustness"},
+                              {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}},
+                             "version 3"};
   // 54 bytes: fingerprint, version, mission_id, sender_id, sequence,
   // sender_utime, command, robot_id, confidence.
   static const Layout command{unik_lcm::operator_command_t::getHash(), {},

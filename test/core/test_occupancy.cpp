@@ -9,7 +9,6 @@
 #include "unik_search/core/occupancy_planner.hpp"
 #include "unik_search/core/operator_observation.hpp"
 #include "unik_search/core/team_sim.hpp"
-#include "test_measurements.hpp"
 
 namespace unik {
 namespace {

@@ -15,7 +15,7 @@
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/core/team_sim.hpp"
 #include "unik_search/core/world.hpp"
-#include "test_measurements.hpp"
+#include "test_helpers.hpp"
 
 namespace unik {
 namespace {

@@ -6,8 +6,11 @@
 // beliefs keep the P^2 band from kSquaredBandMinCells cells on.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <regex>
 #include <set>
 #include <stdexcept>
+#include <string>
 
 #include "unik_search/core/robot_planner.hpp"
 #include "unik_search/core/search_method.hpp"
@@ -36,6 +39,21 @@ TEST(MethodRegistry, EveryMethodsNameRoundTripsAndUnknownNamesAreRefused) {
   EXPECT_FALSE(parseInferenceMethod("Occupancy", &untouched));
   EXPECT_FALSE(parseInferenceMethod("", &untouched));
   EXPECT_EQ(untouched, InferenceMethod::kNats);
+}
+
+TEST(MethodRegistry, DefaultNamesTheRobotsDefaultMethod) {
+  InferenceMethod parsed = InferenceMethod::kUnik;
+  ASSERT_TRUE(parseInferenceMethod("default", &parsed));
+  EXPECT_EQ(parsed, kDefaultInferenceMethod);
+  EXPECT_EQ(InferenceParams{}.method, kDefaultInferenceMethod);
+  // config/robot/default.yaml's inference/method is the same method.
+  std::ifstream yaml(UNIK_SOURCE_DIR "/config/robot/default.yaml");
+  ASSERT_TRUE(yaml) << "config/robot/default.yaml";
+  const std::string text((std::istreambuf_iterator<char>(yaml)), std::istreambuf_iterator<char>());
+  std::smatch match;
+  ASSERT_TRUE(std::regex_search(text, match, std::regex(R"(\ninference:\s*\n(?:[ \t]+.*\n|\s*\n)*?[ \t]+method:[ \t]*([a-z_]+))")))
+      << "no inference/method in config/robot/default.yaml";
+  EXPECT_EQ(match[1].str(), toString(kDefaultInferenceMethod));
 }
 
 TEST(MethodRegistry, SquareRootIsKeptFrom2048Cells) {

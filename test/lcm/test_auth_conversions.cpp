@@ -615,6 +615,8 @@ EstimatorConfig unusualConfig() {
   o.location.radial_sigma_cells = 0.6;
   o.report_threshold = 0.2;
   o.support_rule = SupportRule::kMaxHalf;
+  o.robustness = {0.03, 0.02};
+  c.params.robust = {0.15, 0.08};
   return c;
 }
 
@@ -647,7 +649,35 @@ TEST(Conversions, EstimatorConfigRoundTripsEveryField) {
 
 // Every OccupancyParams field travels in estimator_config_t (configFields):
 // a new field needs one there too.
-static_assert(sizeof(OccupancyParams) == 64, "OccupancyParams changed: update estimator_config_t and configFields");
+static_assert(sizeof(OccupancyParams) == 80, "OccupancyParams changed: update estimator_config_t and configFields");
+static_assert(sizeof(RowRobustness) == 16, "RowRobustness changed: update estimator_config_t and configFields");
+
+TEST(Conversions, RobustConfigRebuildsTheSameFilterModel) {
+  EstimatorConfig in = unusualConfig();
+  in.inference = InferenceMethod::kRobust;
+  unik_lcm::estimator_config_t msg;
+  toLcm(in, &msg);
+  EXPECT_EQ(msg.version, 3);
+  EXPECT_EQ(msg.inference, "robust");
+  EXPECT_EQ(msg.robust_false_alarm, 0.15);
+  EXPECT_EQ(msg.robust_miss, 0.08);
+  EstimatorConfig out;
+  std::string error;
+  ASSERT_TRUE(fromLcm(msg, &out, &error)) << error;
+  EXPECT_EQ(out.inference, InferenceMethod::kRobust);
+  EXPECT_EQ(out.params.robust.false_alarm, 0.15);
+  EXPECT_EQ(out.params.robust.miss, 0.08);
+  EXPECT_EQ(out.params.occupancy.robustness.false_alarm, 0.03);
+  EXPECT_EQ(out.params.occupancy.robustness.miss, 0.02);
+  EXPECT_EQ(configDifference(in, out), "");
+  msg.robust_miss = 0.7;  // outside [0, 0.5]: refused by name, not rebuilt
+  EXPECT_FALSE(fromLcm(msg, &out, &error));
+  EXPECT_NE(error.find("miss"), std::string::npos) << error;
+  msg.robust_miss = 0.08;
+  msg.version = 2;  // a log of the layout before the robustness fields
+  EXPECT_FALSE(fromLcm(msg, &out, &error));
+  EXPECT_NE(error.find("version 2"), std::string::npos) << error;
+}
 
 TEST(Conversions, OccupancyConfigRebuildsTheSameFilterModel) {
   EstimatorConfig in = unusualConfig();

@@ -249,6 +249,17 @@ TEST(LcmPacket, RefusesPacketsWithoutReceiverMacsAsOldFormat) {
   EXPECT_EQ(unik_lcm::request_t::VERSION, 3);
 }
 
+// Estimator config version 3 adds the row robustness (issue 18's robust
+// method): a version 2 config (its fingerprint, computed by lcm-gen from the
+// type before the change) is refused as old_format, naming the version.
+TEST(LcmPacket, RefusesVersionTwoEstimatorConfigsAsOldFormat) {
+  std::string detail;
+  EXPECT_EQ(checkWithFingerprint(PacketKind::kEstimatorConfig, 7406080558236851289, 400, &detail),
+            RejectReason::kOldFormat);
+  EXPECT_NE(detail.find("version 2 (no row robustness)"), std::string::npos) << detail;
+  EXPECT_EQ(unik_lcm::estimator_config_t::VERSION, 3);
+}
+
 // Heartbeat version 3 adds the pose, mission state and counts: a version 2
 // heartbeat (fingerprint of the v2 schema, 85 + 18 n bytes) is old_format too.
 TEST(LcmPacket, RefusesVersionTwoHeartbeatsAsOldFormat) {

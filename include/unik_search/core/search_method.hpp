@@ -37,6 +37,10 @@ bool hasThompsonPlanner(InferenceMethod method);
 const char* toString(Policy policy);
 const char* toString(InferenceMethod method);
 bool parsePolicy(const std::string& text, Policy* out);
+// The robots' default method (config/robot/default.yaml says the same, a test
+// checks it): why this one, docs/results.md "The robots' default method".
+constexpr InferenceMethod kDefaultInferenceMethod = InferenceMethod::kOccupancy;
+// A method's name, or "default" for kDefaultInferenceMethod.
 bool parseInferenceMethod(const std::string& text, InferenceMethod* out);
 // "unik, nats, lu, occupancy, robust, exact": for help texts and error messages.
 std::string inferenceMethodNames();
@@ -85,7 +89,7 @@ struct MethodParams {
 // What an estimator and its planner run: the method and its parameters.
 struct InferenceParams {
   // The robots' default (config/robot/default.yaml): fewest measurements under the camera.
-  InferenceMethod method = InferenceMethod::kOccupancy;
+  InferenceMethod method = kDefaultInferenceMethod;
   MethodParams params;
 };
 
