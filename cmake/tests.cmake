@@ -9,6 +9,7 @@ catkin_add_gtest(unik_core_tests
   test/core/test_nats.cpp
   test/core/test_occupancy.cpp
   test/core/test_exact_posterior.cpp
+  test/core/test_declaration.cpp
   test/core/test_planner.cpp
   test/core/test_search_method.cpp
   test/core/test_team_sim.cpp

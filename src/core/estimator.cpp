@@ -3,6 +3,8 @@
 #include <cstdio>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <tuple>
 
 #include "unik_search/core/operator_observation.hpp"
@@ -21,6 +23,33 @@ std::vector<int> estimatedSupport(const Eigen::VectorXd& mean) {
 }
 
 std::vector<int> Estimator::support() const { return estimatedSupport(mean()); }
+
+double Estimator::probabilityDone() const { return std::numeric_limits<double>::quiet_NaN(); }
+
+namespace {
+// log P(N(0, 1) <= z), accurate in the lower tail (erfc, not 1 - erf).
+double logStandardNormalCdf(double z) { return std::log(0.5 * std::erfc(-z / std::sqrt(2.0))); }
+}  // namespace
+
+double gaussianProbabilityDone(const Eigen::VectorXd& mean, const Eigen::VectorXd& variance,
+                               const std::vector<int>& support) {
+  if (mean.size() == 0) return 1.0;
+  const double threshold = mean.maxCoeff() / 2.0;
+  std::vector<unsigned char> reported(static_cast<size_t>(mean.size()), 0);
+  for (int cell : support) reported[static_cast<size_t>(cell)] = 1;
+  double log_done = 0.0;
+  for (Eigen::Index i = 0; i < mean.size(); ++i) {
+    // z: how many SDs the cell's value lies on the reported side of the threshold.
+    const double margin = reported[static_cast<size_t>(i)] ? mean[i] - threshold : threshold - mean[i];
+    const double sd = std::sqrt(std::max(variance[i], 0.0));
+    if (sd == 0.0) {
+      if (!(margin > 0.0 || (margin == 0.0 && !reported[static_cast<size_t>(i)]))) return 0.0;
+      continue;
+    }
+    log_done += logStandardNormalCdf(margin / sd);
+  }
+  return std::exp(log_done);
+}
 
 bool supportMatches(const std::vector<int>& support, const std::vector<int>& true_targets) {
   std::vector<int> truth = true_targets;

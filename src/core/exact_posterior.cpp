@@ -454,6 +454,23 @@ std::vector<int> ExactPosterior::support() const {
   return out;
 }
 
+double ExactPosterior::probabilityDone() const {
+  const std::vector<int> reported = support();  // sorted, as each hypothesis's cells
+  const int k_max = params_.max_targets;
+  const std::vector<int>& cells = *cells_;
+  double total = 0.0;
+  double done = 0.0;
+  for (size_t h = 0; h < log_weight_.size(); ++h) {
+    const double w = std::exp(log_weight_[h]);
+    total += w;
+    const int* s = &cells[h * k_max];
+    int size = 0;
+    while (size < k_max && s[size] >= 0) ++size;
+    if (size == static_cast<int>(reported.size()) && std::equal(s, s + size, reported.begin())) done += w;
+  }
+  return done / total;
+}
+
 std::vector<int> ExactPosterior::hypothesisCells(int64_t h) const {
   std::vector<int> out;
   const int k_max = params_.max_targets;

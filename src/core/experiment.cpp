@@ -33,8 +33,10 @@ std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, 
   const int first = trace.firstRecovery();
   const bool held_known = trace.heldRecoveryKnown();
   const int held = held_known ? trace.heldRecovery() : -1;
+  const bool declaration_known = trace.declarationKnown();
+  const int declared = trace.declared_at;
   for (int t = 1; t <= length; ++t) {
-    if (t % every != 0 && t != first && t != held && t != length) continue;
+    if (t % every != 0 && t != first && t != held && t != declared && t != length) continue;
     CsvRow row;
     row.inference = toString(trace.method);
     row.policy = toString(trace.policy);
@@ -44,6 +46,7 @@ std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, 
     row.measurements = t;
     row.full_recovery = trace.recovered[t - 1] ? 1 : 0;
     row.held_recovery = !held_known ? -1 : (held > 0 && t >= held ? 1 : 0);
+    row.declared = !declaration_known ? -1 : (declared > 0 && t >= declared ? 1 : 0);
     row.location_noise = location_noise;
     row.sensor = sensor_label;
     rows.push_back(std::move(row));
@@ -117,14 +120,14 @@ std::vector<CsvRow> runExperiment(const ExperimentSpec& spec, const ProgressCall
 void writeCsv(std::ostream& out, const std::vector<CsvRow>& rows) {
   const bool with_noise = !rows.empty() && rows.front().location_noise >= 0.0;
   const bool with_sensor = !rows.empty() && !rows.front().sensor.empty();
-  out << "inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery";
+  out << "inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery,declared";
   if (with_noise) out << ",location_noise";
   if (with_sensor) out << ",sensor";
   out << "\n";
   char noise[32];
   for (const CsvRow& r : rows) {
     out << r.inference << ',' << r.policy << ',' << r.agents << ',' << r.targets << ',' << r.trial
-        << ',' << r.measurements << ',' << r.full_recovery << ',' << r.held_recovery;
+        << ',' << r.measurements << ',' << r.full_recovery << ',' << r.held_recovery << ',' << r.declared;
     if (with_noise) {
       std::snprintf(noise, sizeof(noise), "%g", r.location_noise);
       out << ',' << noise;
@@ -153,10 +156,12 @@ bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error) {
     *error = "empty file (no header)";
     return false;
   }
-  // Files written before the held_recovery column read as held unknown (-1).
+  // Files written before the held_recovery or the declared column read -1 there (unknown).
   const std::string old_base = "inference,policy,agents,targets,trial,measurements,full_recovery";
   const bool with_held = line.rfind(old_base + ",held_recovery", 0) == 0;
-  const std::string base = old_base + (with_held ? ",held_recovery" : "");
+  const std::string held_base = old_base + (with_held ? ",held_recovery" : "");
+  const bool with_declared = with_held && line.rfind(held_base + ",declared", 0) == 0;
+  const std::string base = held_base + (with_declared ? ",declared" : "");
   const bool with_noise = line.rfind(base + ",location_noise", 0) == 0;
   const std::string noise_part = with_noise ? ",location_noise" : "";
   const bool with_sensor = line == base + noise_part + ",sensor";
@@ -172,7 +177,7 @@ bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error) {
     std::stringstream ss(line);
     std::string field;
     while (std::getline(ss, field, ',')) fields.push_back(field);
-    const size_t held_fields = with_held ? 1 : 0;
+    const size_t held_fields = (with_held ? 1 : 0) + (with_declared ? 1 : 0);
     const size_t expected = 7 + held_fields + (with_noise ? 1 : 0) + (with_sensor ? 1 : 0);
     CsvRow row;
     bool ok = fields.size() == expected;
@@ -184,6 +189,9 @@ bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error) {
            parseInt(fields[6], &row.full_recovery) && (row.full_recovery == 0 || row.full_recovery == 1);
       if (ok && with_held) {
         ok = parseInt(fields[7], &row.held_recovery) && row.held_recovery >= -1 && row.held_recovery <= 1;
+      }
+      if (ok && with_declared) {
+        ok = parseInt(fields[8], &row.declared) && row.declared >= -1 && row.declared <= 1;
       }
       InferenceMethod method;
       Policy policy;

@@ -81,4 +81,8 @@ NatsPosterior NatsEstimator::computePosterior() const {
   return {mean, variance, used_gamma};
 }
 
+double NatsEstimator::probabilityDone() const {
+  return gaussianProbabilityDone(mean(), varianceDiagonal(), support());
+}
+
 }  // namespace unik

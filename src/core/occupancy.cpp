@@ -156,6 +156,19 @@ std::vector<int> OccupancyFilter::support() const {
   return cells;
 }
 
+double OccupancyFilter::probabilityDone() const {
+  const std::vector<int> reported = support();
+  std::vector<unsigned char> is_reported(static_cast<size_t>(log_odds_.size()), 0);
+  for (int cell : reported) is_reported[static_cast<size_t>(cell)] = 1;
+  // log p = -log(1 + e^-l), log(1 - p) = -log(1 + e^l): no 1 - p rounding.
+  double log_done = 0.0;
+  for (Eigen::Index i = 0; i < log_odds_.size(); ++i) {
+    const double l = is_reported[static_cast<size_t>(i)] ? log_odds_[i] : -log_odds_[i];
+    log_done -= l > 0.0 ? std::log1p(std::exp(-l)) : -l + std::log1p(std::exp(l));
+  }
+  return std::exp(log_done);
+}
+
 const std::vector<Landing>& OccupancyFilter::landing(int dx, int dy) const {
   if (std::abs(dx) > kCacheReach || std::abs(dy) > kCacheReach) {
     landing_scratch_ = radialLanding(dx, dy, params_.location.radial_sigma_cells);

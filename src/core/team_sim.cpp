@@ -14,6 +14,7 @@ std::string TeamParams::validate() const {
     return "action durations need 0 < min <= max";
   }
   if (max_measurements < 1) return "max measurements must be >= 1";
+  if (!(declare_delta > 0.0 && declare_delta < 0.5)) return "declare delta must be in (0, 0.5)";
   return {};
 }
 
@@ -30,6 +31,10 @@ int TrialTrace::heldRecovery() const {
   if (t == 0 || !recovered[t - 1]) return -1;
   while (t > 1 && recovered[t - 2]) --t;
   return t;
+}
+
+bool declaresDone(const Estimator& estimator, double declare_delta) {
+  return estimator.probabilityDone() >= 1.0 - declare_delta;  // false for NaN
 }
 
 std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorModel& sensor_model,
@@ -58,6 +63,11 @@ std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorMod
       const bool ok = fullRecovery(*estimators[i], world.targets);
       traces[i].recovered.push_back(ok);
       traces[i].measurements_per_agent[agent]++;
+      // Every agent would hold this one belief: one check for the team.
+      if (traces[i].declared_at < 0 && declaresDone(*estimators[i], team.declare_delta)) {
+        traces[i].declared_at = t + 1;
+        traces[i].declaring_agent = agent;
+      }
       all_recovered = all_recovered && ok;
     }
     if (team.stop_at_recovery && all_recovered) break;
@@ -111,6 +121,14 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
   std::unique_ptr<Estimator> evaluator = makeEstimator(method, world.grid, params);
 
   std::vector<Agent> agents(team.agents);
+  // The first agent whose own belief declares, after each integration (its
+  // own measurement or a teammate's), at the team's count of measurements.
+  auto checkDeclaration = [&](int j, int taken_so_far) {
+    if (trace.declared_at < 0 && declaresDone(*agents[j].estimator, team.declare_delta)) {
+      trace.declared_at = taken_so_far;
+      trace.declaring_agent = j;
+    }
+  };
   auto decide = [&](Agent& agent) {
     agent.pending = planner->decide(*agent.estimator, agent.cell, agent.rng).action;
   };
@@ -137,6 +155,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
     queue.pop();
     if (event.kind == 0) {
       agents[event.agent].estimator->integrate(sent[event.message]);
+      checkDeclaration(event.agent, taken);
       continue;
     }
     Agent& agent = agents[event.agent];
@@ -144,6 +163,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
     ++taken;
     trace.measurements_per_agent[event.agent]++;
     agent.estimator->integrate(m);
+    checkDeclaration(event.agent, taken);
     evaluator->integrate(m);
     const bool recovered = fullRecovery(*evaluator, world.targets);
     trace.recovered.push_back(recovered);
@@ -155,6 +175,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
       if (team.comm_loss > 0.0 && comm_rng.uniform() < team.comm_loss) continue;
       if (team.comm_delay <= 0.0) {
         agents[k].estimator->integrate(sent[message]);
+        checkDeclaration(k, taken);
       } else {
         queue.push({event.time + team.comm_delay, 0, order++, k, message});
       }

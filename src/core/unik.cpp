@@ -339,4 +339,8 @@ void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,
   }
 }
 
+double UnikFilter::probabilityDone() const {
+  return gaussianProbabilityDone(mean(), varianceDiagonal(), support());
+}
+
 }  // namespace unik

@@ -79,6 +79,8 @@ options (defaults in brackets):
                            and plots measurements to recovery vs r_u (FILE.png)
   --stop-at-recovery       end a trial at the team's first full recovery (held recovery is
                            then unknown: held_recovery -1 unless the trial ran to T)
+  --declare-delta D        the team declares the search done the first time a robot's belief
+                           gives P(done) >= 1 - D (docs/declaration.md); 0 < D < 0.5 [0.05]
   --lookahead MODE         TS-UnIK look-ahead Sigma_z: detection_only|sample_detections [detection_only]
   --swap-weighting MODE    UnIK swap probabilities: radial_gaussian|uniform [radial_gaussian]
   --location-model on|off  UnIK/LU location-uncertainty terms in Sigma_z (off: a plain Kalman
@@ -89,11 +91,14 @@ options (defaults in brackets):
   --help                   this text
 
 Flags override --sensor; without --agent-sensor the agents model the overridden sensor.
-CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery
-             [,location_noise] [,sensor]
-  rows every E measurements, at the first and the held recovery and at the last;
+CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery,
+             declared [,location_noise] [,sensor]
+  rows every E measurements, at the first and the held recovery, at the declaration and
+  at the last;
   held_recovery: 1 from the measurement after which full recovery never drops again
   within T, else 0; -1 (unknown) in a trial that stopped at recovery before T
+  declared: 1 from the measurement at which the team declared the search done, else 0;
+  -1 (unknown) in a trial that stopped at recovery before T without declaring
 )";
 
 struct UsageError {
@@ -158,6 +163,7 @@ struct Options {
   std::optional<SensorModel> agent_sensor;  // --agent-sensor
   std::vector<double> sweep;
   bool stop_at_recovery = false;
+  double declare_delta = 0.05;
   SupportRule support_rule = SupportRule::kProbability;
   double occupancy_prior = 0.02;
   int exact_max_targets = 2;
@@ -319,6 +325,10 @@ Options parseArgs(int argc, char** argv) {
       o.reliability = true;
     } else if (a == "--stop-at-recovery") {
       o.stop_at_recovery = true;
+    } else if (a == "--declare-delta") {
+      const std::string v = value(a);
+      o.declare_delta = parseReal(a, v, 0.0, 0.5);
+      if (!(o.declare_delta > 0.0 && o.declare_delta < 0.5)) usageError(a + ": " + v + " is outside (0, 0.5)");
     } else if (a == "--lookahead") {
       const std::string v = value(a);
       if (!parseLookaheadNoise(v, &o.lookahead)) usageError("--lookahead: '" + v + "' is not detection_only or sample_detections");
@@ -411,6 +421,7 @@ ExperimentSetting baseSetting(const Options& o) {
   s.team.comm_delay = o.comm_delay;
   s.team.max_measurements = o.max_measurements;
   s.team.stop_at_recovery = o.stop_at_recovery;
+  s.team.declare_delta = o.declare_delta;
   s.method_params.planning.travel_penalty = o.travel_penalty;
   s.method_params.occupancy.prior_probability = o.occupancy_prior;
   s.method_params.occupancy.support_rule = o.support_rule;

@@ -171,6 +171,89 @@ TEST(Experiment, TrialsRunToTheBudgetReportHeldRecoveryAndStoppedOnesDoNot) {
   }
 }
 
+// A hand-made trace (T = 9) that recovers at 4, drops at 6 and holds from
+// 7, and whose team declared at 6 (a wrong declaration: not recovered at 6).
+// Rows every 5 plus 4 (first), 6 (declared), 7 (held), 9 (last); declared is
+// sticky: 0 before 6, 1 from it.
+TEST(Experiment, DeclaredColumnIsStickyFromTheDeclarationMeasurement) {
+  TrialTrace trace;
+  trace.method = InferenceMethod::kOccupancy;
+  trace.budget = 9;
+  trace.recovered = {0, 0, 0, 1, 1, 0, 1, 1, 1};
+  trace.declared_at = 6;
+  ASSERT_TRUE(trace.declarationKnown());
+  const auto rows = traceRows(trace, 1, 5, 0, 5, -1.0);
+  ASSERT_EQ(rows.size(), 5u);
+  const int measurements[] = {4, 5, 6, 7, 9};
+  const int full[] = {1, 1, 0, 1, 1};
+  const int declared[] = {0, 0, 1, 1, 1};
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].measurements, measurements[i]) << i;
+    EXPECT_EQ(rows[i].full_recovery, full[i]) << i;
+    EXPECT_EQ(rows[i].declared, declared[i]) << i;
+  }
+  // Ran to T without declaring: 0 throughout.
+  trace.declared_at = -1;
+  for (const CsvRow& row : traceRows(trace, 1, 5, 0, 5, -1.0)) EXPECT_EQ(row.declared, 0) << row.measurements;
+  // Stopped at recovery (3 of 9) without declaring: unknown; having declared at 2: known.
+  trace.recovered = {0, 0, 1};
+  EXPECT_FALSE(trace.declarationKnown());
+  for (const CsvRow& row : traceRows(trace, 1, 5, 0, 5, -1.0)) EXPECT_EQ(row.declared, -1);
+  trace.declared_at = 2;
+  const auto stopped = traceRows(trace, 1, 5, 0, 5, -1.0);
+  ASSERT_EQ(stopped.size(), 2u);  // the declaration (2) and the first recovery, also the last (3)
+  EXPECT_EQ(stopped[0].measurements, 2);
+  EXPECT_EQ(stopped[0].declared, 1);
+  EXPECT_EQ(stopped[1].declared, 1);
+  EXPECT_EQ(stopped[1].held_recovery, -1);
+}
+
+// runExperiment's trials declare by the rule: the declared column is sticky,
+// it round-trips through the CSV, and a trial declares where its method's
+// belief reached 1 - delta (here: occupancy on a 6x6 grid with 2 targets
+// declares in some trials within 30 measurements, and UnIK's Gaussian rule too or not:
+// only stickiness is asserted for it).
+TEST(Experiment, DeclarationsRoundTripAndStaySticky) {
+  ExperimentSpec spec = smallSpec();
+  spec.settings[0].methods = {InferenceMethod::kUnik, InferenceMethod::kOccupancy};
+  spec.settings[0].team.max_measurements = 60;
+  std::istringstream in(csvText(runExperiment(spec)));
+  std::vector<CsvRow> rows;
+  std::string error;
+  ASSERT_TRUE(readCsv(in, &rows, &error)) << error;
+  std::map<std::tuple<std::string, std::string, int>, int> last_declared;
+  int occupancy_declared = 0;
+  for (const CsvRow& r : rows) {
+    ASSERT_TRUE(r.declared == 0 || r.declared == 1) << "every trial ran to its budget";
+    const auto key = std::make_tuple(r.inference, r.policy, r.trial);
+    if (last_declared.count(key)) {
+      EXPECT_GE(r.declared, last_declared[key]) << "declared is sticky";
+    }
+    last_declared[key] = r.declared;
+  }
+  for (const auto& [key, declared] : last_declared) {
+    if (std::get<0>(key) == "occupancy") occupancy_declared += declared;
+  }
+  EXPECT_GT(occupancy_declared, 0);
+}
+
+TEST(Experiment, CsvReaderReadsFilesWrittenBeforeTheDeclaredColumn) {
+  std::istringstream old(
+      "inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery,sensor\n"
+      "unik,ts,1,5,0,10,1,1,paper\n");
+  std::vector<CsvRow> rows;
+  std::string error;
+  ASSERT_TRUE(readCsv(old, &rows, &error)) << error;
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].held_recovery, 1);
+  EXPECT_EQ(rows[0].declared, -1);
+  EXPECT_EQ(rows[0].sensor, "paper");
+  std::istringstream bad("inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery,declared\n"
+                         "unik,ts,1,5,0,10,1,1,2\n");
+  EXPECT_FALSE(readCsv(bad, &rows, &error));
+  EXPECT_NE(error.find("line 2"), std::string::npos);
+}
+
 TEST(Experiment, CsvReaderReadsFilesWrittenBeforeTheHeldColumn) {
   std::istringstream old(
       "inference,policy,agents,targets,trial,measurements,full_recovery,location_noise\nunik,ts,1,5,0,10,1,0.5\n");
@@ -220,11 +303,17 @@ TEST_F(UnikSimCli, RejectsBadArgumentsWithoutWritingAnything) {
       "--trials",                        "--figure fig9 --out " + dir_.string(),
       "--every 0 --out " + out,          "--seed -3 --out " + out,
       "--sweep-location-noise 0,-1 --out " + out, "--max-measurements 10abc --out " + out,
+      "--declare-delta 0 --out " + out,  "--declare-delta 0.5 --out " + out,
+      "--declare-delta -1 --out " + out, "--declare-delta nan --out " + out,
+      "--declare-delta x --out " + out,  "--declare-delta --out " + out,
       ""};
   for (const std::string& args : bad) {
     EXPECT_EQ(run(args), 2) << args << "\n" << output_;
     EXPECT_NE(output_.find("usage"), std::string::npos) << args << "\n" << output_;
     EXPECT_TRUE(std::filesystem::is_empty(dir_)) << args;
+    if (args.rfind("--declare-delta", 0) == 0) {
+      EXPECT_NE(output_.find("--declare-delta"), std::string::npos) << args << "\n" << output_;
+    }
   }
 }
 

@@ -21,6 +21,11 @@ class Estimator {
   virtual Eigen::VectorXd varianceDiagonal() const = 0;
   // Cells reported as holding a target; sorted. Default: estimatedSupport(mean()).
   virtual std::vector<int> support() const;
+  // P(done): the probability, under this estimator's own belief, that
+  // support() is exactly the set of targets (every target reported, every
+  // reported cell a target); what the team's stopping rule compares with
+  // 1 - delta (docs/declaration.md). NaN: the method cannot say (the default).
+  virtual double probabilityDone() const;
   virtual std::string name() const = 0;
   virtual std::unique_ptr<Estimator> clone() const = 0;
   int measurementsIntegrated() const { return integrated_; }
@@ -35,6 +40,14 @@ class Estimator {
 // Estimated support {i : beta_hat_i > max(beta_hat) / 2} (the reference
 // codes' rule), sorted. Empty when every entry is <= 0.
 std::vector<int> estimatedSupport(const Eigen::VectorXd& mean);
+// P(done) from independent Gaussian marginals beta_i ~ N(mean_i, variance_i):
+// prod over reported cells of P(beta_i > tau) times prod over the others of
+// P(beta_i <= tau), tau = max(mean) / 2 taken as fixed (the support rule's
+// threshold), summed in log space. The P(done) of UnIK, NATS and LU, whose
+// beliefs are over an intensity, not an occupancy: not calibrated
+// (docs/declaration.md measures how far off it is).
+double gaussianProbabilityDone(const Eigen::VectorXd& mean, const Eigen::VectorXd& variance,
+                               const std::vector<int>& support);
 // Full recovery: the estimated support equals the true support exactly.
 bool fullRecovery(const Eigen::VectorXd& mean, const std::vector<int>& true_targets);
 // Whether a sorted support equals the true support (any order).

@@ -96,6 +96,9 @@ class ExactPosterior : public Estimator {
   Eigen::VectorXd varianceDiagonal() const override;
   // As the occupancy filter's rule: P >= 0.5 (probability) or > max / 2.
   std::vector<int> support() const override;
+  // The posterior mass of the one hypothesis equal to support() (0 when no
+  // hypothesis is: more than max_targets cells reported).
+  double probabilityDone() const override;
   std::string name() const override { return "exact"; }
   std::unique_ptr<Estimator> clone() const override;
 

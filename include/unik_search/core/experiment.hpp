@@ -28,7 +28,7 @@ struct ExperimentSetting {
 struct ExperimentSpec {
   std::vector<ExperimentSetting> settings;
   int trials = 50;
-  int every = 10;  // a row every `every` team measurements (plus first and held recovery, and last)
+  int every = 10;  // a row every `every` team measurements (plus first and held recovery, declaration, last)
   uint64_t seed = 7;
   int threads = 1;
   int shard_index = 0;  // runs trials with trial % shard_count == shard_index
@@ -48,6 +48,11 @@ struct CsvRow {
   // a trial that stopped at recovery before its budget, and in CSVs written
   // before the column existed.
   int held_recovery = -1;
+  // Sticky: 1 from the measurement at which the team declared the search done
+  // (TrialTrace::declared_at), 0 before it and in a trial that never declared
+  // within its budget; -1 (unknown) in a trial that stopped at recovery
+  // before its budget without declaring, and in CSVs written before the column.
+  int declared = -1;
   double location_noise = -1.0;  // < 0: column absent
   std::string sensor;            // empty: column absent (no commas: a name like sigma2_0.005)
 };
@@ -63,16 +68,17 @@ using ProgressCallback = std::function<void(int done, int total)>;
 std::vector<CsvRow> runExperiment(const ExperimentSpec& spec, const ProgressCallback& progress = {});
 
 // Rows for one trace: every `every` measurements, at the first full
-// recovery, at the held recovery (when known), and at the last measurement.
+// recovery, at the held recovery (when known), at the declaration, and at the
+// last measurement.
 std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, int trial, int every,
                               double location_noise, const std::string& sensor_label = {});
 
 uint64_t worldSeed(uint64_t seed, int targets, int trial);
 
 void writeCsv(std::ostream& out, const std::vector<CsvRow>& rows);
-// Parses a CSV written by writeCsv (or by a build before the held_recovery
-// column: those rows read held_recovery -1); returns false with a message
-// naming the line on malformed input.
+// Parses a CSV written by writeCsv (or by a build before the held_recovery or
+// the declared column: those rows read -1 there); returns false with a
+// message naming the line on malformed input.
 bool readCsv(std::istream& in, std::vector<CsvRow>* rows, std::string* error);
 // Joins shard outputs; fails on duplicated (method, setting, trial, measurements) rows.
 bool mergeRows(std::vector<std::vector<CsvRow>> shards, std::vector<CsvRow>* merged,

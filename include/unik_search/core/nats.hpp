@@ -35,6 +35,8 @@ class NatsEstimator : public Estimator {
   void integrate(const Measurement& measurement) override;
   Eigen::VectorXd mean() const override { return posterior().mean; }
   Eigen::VectorXd varianceDiagonal() const override { return posterior().variance; }
+  // gaussianProbabilityDone of the posterior's marginals (not calibrated).
+  double probabilityDone() const override;
   std::string name() const override { return "nats"; }
   std::unique_ptr<Estimator> clone() const override;
 

@@ -88,6 +88,9 @@ class OccupancyFilter : public Estimator {
   Eigen::VectorXd mean() const override;
   Eigen::VectorXd varianceDiagonal() const override;
   std::vector<int> support() const override;
+  // prod over reported cells of p_c times prod over the others of 1 - p_c
+  // (the filter's cells are independent), from the log-odds in log space.
+  double probabilityDone() const override;
   std::string name() const override { return "occupancy"; }
   std::unique_ptr<Estimator> clone() const override;
 

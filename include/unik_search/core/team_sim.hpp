@@ -20,6 +20,10 @@ struct TeamParams {
   double duration_max = 1.5;
   int max_measurements = 500;  // T, the team's total
   bool stop_at_recovery = false;
+  // The stopping rule: the team declares the search done the first time one
+  // agent's belief gives P(done) >= 1 - declare_delta
+  // (Estimator::probabilityDone). In (0, 0.5).
+  double declare_delta = 0.05;
   std::string validate() const;
 };
 
@@ -45,7 +49,17 @@ struct TrialTrace {
   // whether recovery would have held.
   bool heldRecoveryKnown() const { return budget > 0 && static_cast<int>(recovered.size()) == budget; }
   int heldRecovery() const;  // requires heldRecoveryKnown()
+  // The team's declaration: measurements the team had taken when an agent
+  // first had P(done) >= 1 - delta; -1 when none did in the measurements
+  // run. Known when it declared or the trial ran to its budget.
+  int declared_at = -1;
+  int declaring_agent = -1;
+  bool declarationKnown() const { return declared_at > 0 || heldRecoveryKnown(); }
 };
+
+// Whether a belief declares the search done: P(done) >= 1 - delta (NaN, a
+// method that cannot say, never declares).
+bool declaresDone(const Estimator& estimator, double declare_delta);
 
 // Random policy: one stream of actions and observations; every method in
 // `methods` integrates exactly the same measurements (the paper's paired

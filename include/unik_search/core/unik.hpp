@@ -85,6 +85,8 @@ class UnikFilter : public Estimator {
   void integrate(const Measurement& measurement) override;
   Eigen::VectorXd mean() const override { return mean_; }
   Eigen::VectorXd varianceDiagonal() const override { return covariance_.diagonal(); }
+  // gaussianProbabilityDone of the posterior's marginals (not calibrated).
+  double probabilityDone() const override;
   std::string name() const override { return name_; }
   std::unique_ptr<Estimator> clone() const override;
 
