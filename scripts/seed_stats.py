@@ -3,7 +3,12 @@
 mean and the spread across seeds of the per-seed statistics (trials ever
 recovered, mean T to first full recovery with never = the budget, trials
 that held recovery and mean T to held recovery with never = the budget
-(n/a where trials stopped at recovery), the full recovery rate at checkpoints).
+(n/a where trials stopped at recovery), the full recovery rate at checkpoints),
+then the team's declarations pooled over every seed's trials: trials that
+declared, the share of declarations that were wrong (not full recovery at the
+declaration measurement, by the ground truth) with its 95% Wilson interval
+and its range across seeds, and the median T to declaration vs to held
+recovery.
 
 usage: seed_stats.py [--marks 200,300,400,500] SEED_CSV...   (one CSV per seed)
 """
@@ -11,7 +16,8 @@ import math
 import sys
 from collections import defaultdict
 
-from figure_stats import NAMES, first_recovery, held_recovery, rate_at, rows_of
+from figure_stats import (DECLARATION_HEADER, NAMES, declaration_cells, declaration_summary, declarations,
+                          first_recovery, held_recovery, rate_at, rows_of)
 
 
 def spread(values):
@@ -31,11 +37,25 @@ def main(argv):
         sys.exit(__doc__)
     per_seed = defaultdict(lambda: defaultdict(list))  # key -> statistic -> [value per seed]
     trials = set()
+    pooled = defaultdict(lambda: {"decl": [], "held": [], "known": True, "wrong_share": []})
+    budgets = set()
     for path in paths:
         rows = rows_of(path)
         budget = max(int(r["measurements"]) for r in rows)
+        budgets.add(budget)
         rates = {c: rate_at(rows, c) for c in marks}
         helds = held_recovery(rows)
+        if rows and "declared" in rows[0]:
+            for key, decl in declarations(rows).items():
+                p = pooled[key]
+                if decl is None or helds.get(key) is None:
+                    p["known"] = False
+                    continue
+                p["decl"] += decl
+                p["held"] += helds[key]
+                made = [ok for m, ok in decl if m is not None]
+                if made:
+                    p["wrong_share"].append(sum(not ok for ok in made) / len(made))
         for key, firsts in first_recovery(rows).items():
             trials.add(len(firsts))
             per_seed[key]["recovered"].append(sum(f is not None for f in firsts))
@@ -67,6 +87,19 @@ def main(argv):
             cells.append(f"{r[0]:.2f} ± {r[1]:.2f}")
         name = NAMES.get((inf, pol), f"{inf} ({pol})") + (f", J={j}" if j != 1 else "")
         print(f"| {name} | {k} | " + " | ".join(cells) + " |")
+    known = {key: p for key, p in pooled.items() if p["known"] and p["decl"]}
+    if known:
+        print("\nDeclarations, pooled over the seeds' trials (wrong: not full recovery at the declaration):\n")
+        print("| method | k " + DECLARATION_HEADER + " wrong share per seed [min-max] |")
+        print("|---|---|---|---|---|---|---|---|")
+        for key in sorted(known, key=lambda k: (k[3], k[2], k[1], k[0])):
+            inf, pol, j, k = key
+            p = known[key]
+            cells = declaration_cells(*declaration_summary(p["decl"], p["held"], max(budgets)))
+            shares = p["wrong_share"]
+            cells.append(f"{min(shares):.3f}-{max(shares):.3f}" if shares else "n/a")
+            name = NAMES.get((inf, pol), f"{inf} ({pol})") + (f", J={j}" if j != 1 else "")
+            print(f"| {name} | {k} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
