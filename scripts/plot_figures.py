@@ -2,7 +2,7 @@
 """Plots a unik_sim figure CSV in the style of the paper (Figs. 2-4).
 
 usage: plot_figures.py FIGURE CSV PNG
-CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery[,location_noise][,sensor]
+CSV columns: inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery,declared[,location_noise][,sensor]
 regime: PNG names the stem; writes STEM_k<k>.png per k and STEM_summary.csv beside it.
 Held recovery (the measurement after which full recovery never drops again
 within T) is drawn beside first recovery wherever the trials ran to their

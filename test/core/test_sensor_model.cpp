@@ -390,7 +390,7 @@ TEST_F(UnikSimSensor, RegimeFigureWritesEveryCell) {
   std::string header;
   std::getline(in, header);
   EXPECT_EQ(header,
-            "inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery,location_noise,sensor");
+            "inference,policy,agents,targets,trial,measurements,full_recovery,held_recovery,declared,location_noise,sensor");
   in.seekg(0);
   std::vector<CsvRow> rows;
   std::string error;
