@@ -15,6 +15,7 @@ std::string TeamParams::validate() const {
   }
   if (max_measurements < 1) return "max measurements must be >= 1";
   if (!(declare_delta > 0.0 && declare_delta < 0.5)) return "declare delta must be in (0, 0.5)";
+  if (declare_persist < 1) return "declare persist must be >= 1";
   return {};
 }
 
@@ -37,6 +38,19 @@ bool declaresDone(const Estimator& estimator, double declare_delta) {
   return estimator.probabilityDone() >= 1.0 - declare_delta;  // false for NaN
 }
 
+bool DeclarationRule::check(const Estimator& estimator) {
+  if (declared_) return true;
+  if (!declaresDone(estimator, delta_)) {
+    streak_ = 0;
+    return false;
+  }
+  std::vector<int> support = estimator.support();
+  streak_ = streak_ > 0 && support == streak_support_ ? streak_ + 1 : 1;
+  streak_support_ = std::move(support);
+  declared_ = streak_ >= persist_;
+  return declared_;
+}
+
 std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorModel& sensor_model,
                                              const std::vector<InferenceMethod>& methods,
                                              const MethodParams& params, const TeamParams& team,
@@ -46,6 +60,7 @@ std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorMod
   Rng rng(seed);
   std::vector<std::unique_ptr<Estimator>> estimators;
   std::vector<TrialTrace> traces(methods.size());
+  std::vector<DeclarationRule> rules(methods.size(), DeclarationRule(team.declare_delta, team.declare_persist));
   for (size_t i = 0; i < methods.size(); ++i) {
     estimators.push_back(makeEstimator(methods[i], world.grid, params));
     traces[i].method = methods[i];
@@ -64,7 +79,7 @@ std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorMod
       traces[i].recovered.push_back(ok);
       traces[i].measurements_per_agent[agent]++;
       // Every agent would hold this one belief: one check for the team.
-      if (traces[i].declared_at < 0 && declaresDone(*estimators[i], team.declare_delta)) {
+      if (traces[i].declared_at < 0 && rules[i].check(*estimators[i])) {
         traces[i].declared_at = t + 1;
         traces[i].declaring_agent = agent;
       }
@@ -121,10 +136,11 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
   std::unique_ptr<Estimator> evaluator = makeEstimator(method, world.grid, params);
 
   std::vector<Agent> agents(team.agents);
+  std::vector<DeclarationRule> rules(team.agents, DeclarationRule(team.declare_delta, team.declare_persist));
   // The first agent whose own belief declares, after each integration (its
   // own measurement or a teammate's), at the team's count of measurements.
   auto checkDeclaration = [&](int j, int taken_so_far) {
-    if (trace.declared_at < 0 && declaresDone(*agents[j].estimator, team.declare_delta)) {
+    if (trace.declared_at < 0 && rules[j].check(*agents[j].estimator)) {
       trace.declared_at = taken_so_far;
       trace.declaring_agent = j;
     }

@@ -81,6 +81,8 @@ options (defaults in brackets):
                            then unknown: held_recovery -1 unless the trial ran to T)
   --declare-delta D        the team declares the search done the first time a robot's belief
                            gives P(done) >= 1 - D (docs/declaration.md); 0 < D < 0.5 [0.05]
+  --declare-persist N      declare only once that holds at N consecutive integrations with the
+                           same reported targets, 1..100000 (more conservative) [1]
   --lookahead MODE         TS-UnIK look-ahead Sigma_z: detection_only|sample_detections [detection_only]
   --swap-weighting MODE    UnIK swap probabilities: radial_gaussian|uniform [radial_gaussian]
   --location-model on|off  UnIK/LU location-uncertainty terms in Sigma_z (off: a plain Kalman
@@ -164,6 +166,7 @@ struct Options {
   std::vector<double> sweep;
   bool stop_at_recovery = false;
   double declare_delta = 0.05;
+  int declare_persist = 1;
   SupportRule support_rule = SupportRule::kProbability;
   double occupancy_prior = 0.02;
   int exact_max_targets = 2;
@@ -329,6 +332,8 @@ Options parseArgs(int argc, char** argv) {
       const std::string v = value(a);
       o.declare_delta = parseReal(a, v, 0.0, 0.5);
       if (!(o.declare_delta > 0.0 && o.declare_delta < 0.5)) usageError(a + ": " + v + " is outside (0, 0.5)");
+    } else if (a == "--declare-persist") {
+      o.declare_persist = static_cast<int>(parseInteger(a, value(a), 1, 100000));
     } else if (a == "--lookahead") {
       const std::string v = value(a);
       if (!parseLookaheadNoise(v, &o.lookahead)) usageError("--lookahead: '" + v + "' is not detection_only or sample_detections");
@@ -422,6 +427,7 @@ ExperimentSetting baseSetting(const Options& o) {
   s.team.max_measurements = o.max_measurements;
   s.team.stop_at_recovery = o.stop_at_recovery;
   s.team.declare_delta = o.declare_delta;
+  s.team.declare_persist = o.declare_persist;
   s.method_params.planning.travel_penalty = o.travel_penalty;
   s.method_params.occupancy.prior_probability = o.occupancy_prior;
   s.method_params.occupancy.support_rule = o.support_rule;

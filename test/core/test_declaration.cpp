@@ -180,6 +180,45 @@ TEST(ProbabilityDone, AMethodThatCannotSayNeverDeclares) {
   EXPECT_FALSE(declaresDone(Silent(), 0.49));
 }
 
+// The persistent rule on a scripted belief (P(done), reported set) per check,
+// delta 0.05, persist 3: checks 1-2 meet it with {1}, 3 does not (streak
+// broken), 4 meets it with {1}, 5-7 with {2} (a new set restarts the
+// streak): declared at check 7. Persist 1 declares at check 1.
+TEST(DeclareRule, PersistenceNeedsConsecutiveChecksWithTheSameReport) {
+  class Scripted : public Estimator {
+   public:
+    void integrate(const Measurement&) override {}
+    Eigen::VectorXd mean() const override { return Eigen::VectorXd::Zero(3); }
+    Eigen::VectorXd varianceDiagonal() const override { return Eigen::VectorXd::Zero(3); }
+    std::vector<int> support() const override { return reported; }
+    double probabilityDone() const override { return p; }
+    std::string name() const override { return "scripted"; }
+    std::unique_ptr<Estimator> clone() const override { return std::make_unique<Scripted>(*this); }
+    double p = 0.0;
+    std::vector<int> reported;
+  };
+  const std::vector<std::pair<double, std::vector<int>>> script = {
+      {0.96, {1}}, {0.97, {1}}, {0.5, {1}}, {0.96, {1}}, {0.96, {2}}, {0.96, {2}}, {0.99, {2}}, {0.1, {}}};
+  for (int persist : {1, 3}) {
+    DeclarationRule rule(0.05, persist);
+    Scripted belief;
+    int declared_at = -1;
+    for (size_t i = 0; i < script.size(); ++i) {
+      belief.p = script[i].first;
+      belief.reported = script[i].second;
+      const bool declared = rule.check(belief);
+      if (declared && declared_at < 0) declared_at = static_cast<int>(i + 1);
+      if (declared_at > 0) {
+        EXPECT_TRUE(declared) << "sticky, check " << i + 1;
+      }
+    }
+    EXPECT_EQ(declared_at, persist == 1 ? 1 : 7) << persist;
+  }
+  TeamParams team;
+  team.declare_persist = 0;
+  EXPECT_NE(team.validate().find("declare persist"), std::string::npos);
+}
+
 TEST(DeclareDelta, TeamParamsRefuseDeltaOutsideTheOpenInterval) {
   TeamParams team;
   EXPECT_EQ(team.validate(), "");

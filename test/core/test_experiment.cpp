@@ -306,6 +306,7 @@ TEST_F(UnikSimCli, RejectsBadArgumentsWithoutWritingAnything) {
       "--declare-delta 0 --out " + out,  "--declare-delta 0.5 --out " + out,
       "--declare-delta -1 --out " + out, "--declare-delta nan --out " + out,
       "--declare-delta x --out " + out,  "--declare-delta --out " + out,
+      "--declare-persist 0 --out " + out,
       ""};
   for (const std::string& args : bad) {
     EXPECT_EQ(run(args), 2) << args << "\n" << output_;

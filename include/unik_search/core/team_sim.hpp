@@ -24,6 +24,10 @@ struct TeamParams {
   // agent's belief gives P(done) >= 1 - declare_delta
   // (Estimator::probabilityDone). In (0, 0.5).
   double declare_delta = 0.05;
+  // A more conservative rule: the agent declares only once its belief has
+  // met the threshold at declare_persist consecutive checks (integrations)
+  // with the same reported set. 1: the first time (the rule above).
+  int declare_persist = 1;
   std::string validate() const;
 };
 
@@ -60,6 +64,22 @@ struct TrialTrace {
 // Whether a belief declares the search done: P(done) >= 1 - delta (NaN, a
 // method that cannot say, never declares).
 bool declaresDone(const Estimator& estimator, double declare_delta);
+
+// One agent's stopping rule over time: declaresDone at `persist`
+// consecutive checks with the same reported set.
+class DeclarationRule {
+ public:
+  DeclarationRule(double delta, int persist) : delta_(delta), persist_(persist) {}
+  // Checks the belief after an integration; true once the rule is met (and from then on).
+  bool check(const Estimator& estimator);
+
+ private:
+  double delta_;
+  int persist_;
+  int streak_ = 0;
+  bool declared_ = false;
+  std::vector<int> streak_support_;
+};
 
 // Random policy: one stream of actions and observations; every method in
 // `methods` integrates exactly the same measurements (the paper's paired
