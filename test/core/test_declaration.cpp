@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "test_helpers.hpp"
+#include "tiny_models.hpp"
 #include "unik_search/core/exact_posterior.hpp"
 #include "unik_search/core/occupancy.hpp"
 #include "unik_search/core/operator_observation.hpp"
@@ -18,25 +19,11 @@
 namespace unik {
 namespace {
 
+using test::exactParams;
 using test::rowsMeasurement;
+using test::tinyModel;
 
 double phi(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
-
-OccupancyParams tinyModel(double r_u) {
-  OccupancyParams model;
-  model.prior_probability = 0.1;
-  model.target_detection = {0.04, 2.0};
-  model.empty_detection = {0.01, 2.0};
-  model.location.radial_sigma_cells = r_u;
-  return model;
-}
-
-ExactPosteriorParams exactParams(int max_targets, DetectionNoiseShape shape) {
-  ExactPosteriorParams p;
-  p.max_targets = max_targets;
-  p.noise_shape = shape;
-  return p;
-}
 
 // Occupancy, 2x1 grid, prior 0.1: the operator confirms cell 0 at 0.99 (odds
 // 1/9 * 99 = 11, p0 = 11/12) and denies cell 1 at 0.9 (odds 1/9 / 9 = 1/81,

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "test_helpers.hpp"
+#include "tiny_models.hpp"
 #include "unik_search/core/exact_posterior.hpp"
 #include "unik_search/core/operator_observation.hpp"
 #include "unik_search/core/planner.hpp"
@@ -22,25 +23,8 @@ namespace {
 double phi(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
 
 using test::rowsMeasurement;
-
-// The model of the tiny cases: sigma^2(l) = 0.04 l^2 on targets, 0.01 l^2
-// on empty cells, prior 0.1 per cell.
-OccupancyParams tinyModel(double r_u, double report_threshold = 0.0) {
-  OccupancyParams model;
-  model.prior_probability = 0.1;
-  model.target_detection = {0.04, 2.0};
-  model.empty_detection = {0.01, 2.0};
-  model.location.radial_sigma_cells = r_u;
-  model.report_threshold = report_threshold;
-  return model;
-}
-
-ExactPosteriorParams exactParams(int max_targets, DetectionNoiseShape shape) {
-  ExactPosteriorParams p;
-  p.max_targets = max_targets;
-  p.noise_shape = shape;
-  return p;
-}
+using test::exactParams;
+using test::tinyModel;
 
 // --- parts ---
 
