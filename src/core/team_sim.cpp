@@ -14,6 +14,8 @@ std::string TeamParams::validate() const {
     return "action durations need 0 < min <= max";
   }
   if (max_measurements < 1) return "max measurements must be >= 1";
+  if (!(declare_delta > 0.0 && declare_delta < 0.5)) return "declare delta must be in (0, 0.5)";
+  if (declare_persist < 1) return "declare persist must be >= 1";
   return {};
 }
 
@@ -32,6 +34,23 @@ int TrialTrace::heldRecovery() const {
   return t;
 }
 
+bool declaresDone(const Estimator& estimator, double declare_delta) {
+  return estimator.probabilityDone() >= 1.0 - declare_delta;  // false for NaN
+}
+
+bool DeclarationRule::check(const Estimator& estimator) {
+  if (declared_) return true;
+  if (!declaresDone(estimator, delta_)) {
+    streak_ = 0;
+    return false;
+  }
+  std::vector<int> support = estimator.support();
+  streak_ = streak_ > 0 && support == streak_support_ ? streak_ + 1 : 1;
+  streak_support_ = std::move(support);
+  declared_ = streak_ >= persist_;
+  return declared_;
+}
+
 std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorModel& sensor_model,
                                              const std::vector<InferenceMethod>& methods,
                                              const MethodParams& params, const TeamParams& team,
@@ -41,6 +60,7 @@ std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorMod
   Rng rng(seed);
   std::vector<std::unique_ptr<Estimator>> estimators;
   std::vector<TrialTrace> traces(methods.size());
+  std::vector<DeclarationRule> rules(methods.size(), DeclarationRule(team.declare_delta, team.declare_persist));
   for (size_t i = 0; i < methods.size(); ++i) {
     estimators.push_back(makeEstimator(methods[i], world.grid, params));
     traces[i].method = methods[i];
@@ -58,6 +78,11 @@ std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorMod
       const bool ok = fullRecovery(*estimators[i], world.targets);
       traces[i].recovered.push_back(ok);
       traces[i].measurements_per_agent[agent]++;
+      // Every agent would hold this one belief: one check for the team.
+      if (traces[i].declared_at < 0 && rules[i].check(*estimators[i])) {
+        traces[i].declared_at = t + 1;
+        traces[i].declaring_agent = agent;
+      }
       all_recovered = all_recovered && ok;
     }
     if (team.stop_at_recovery && all_recovered) break;
@@ -111,6 +136,15 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
   std::unique_ptr<Estimator> evaluator = makeEstimator(method, world.grid, params);
 
   std::vector<Agent> agents(team.agents);
+  std::vector<DeclarationRule> rules(team.agents, DeclarationRule(team.declare_delta, team.declare_persist));
+  // The first agent whose own belief declares, after each integration (its
+  // own measurement or a teammate's), at the team's count of measurements.
+  auto checkDeclaration = [&](int j, int taken_so_far) {
+    if (trace.declared_at < 0 && rules[j].check(*agents[j].estimator)) {
+      trace.declared_at = taken_so_far;
+      trace.declaring_agent = j;
+    }
+  };
   auto decide = [&](Agent& agent) {
     agent.pending = planner->decide(*agent.estimator, agent.cell, agent.rng).action;
   };
@@ -137,6 +171,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
     queue.pop();
     if (event.kind == 0) {
       agents[event.agent].estimator->integrate(sent[event.message]);
+      checkDeclaration(event.agent, taken);
       continue;
     }
     Agent& agent = agents[event.agent];
@@ -144,6 +179,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
     ++taken;
     trace.measurements_per_agent[event.agent]++;
     agent.estimator->integrate(m);
+    checkDeclaration(event.agent, taken);
     evaluator->integrate(m);
     const bool recovered = fullRecovery(*evaluator, world.targets);
     trace.recovered.push_back(recovered);
@@ -155,6 +191,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
       if (team.comm_loss > 0.0 && comm_rng.uniform() < team.comm_loss) continue;
       if (team.comm_delay <= 0.0) {
         agents[k].estimator->integrate(sent[message]);
+        checkDeclaration(k, taken);
       } else {
         queue.push({event.time + team.comm_delay, 0, order++, k, message});
       }

@@ -20,6 +20,14 @@ struct TeamParams {
   double duration_max = 1.5;
   int max_measurements = 500;  // T, the team's total
   bool stop_at_recovery = false;
+  // The stopping rule: the team declares the search done the first time one
+  // agent's belief gives P(done) >= 1 - declare_delta
+  // (Estimator::probabilityDone). In (0, 0.5).
+  double declare_delta = 0.05;
+  // A more conservative rule: the agent declares only once its belief has
+  // met the threshold at declare_persist consecutive checks (integrations)
+  // with the same reported set. 1: the first time (the rule above).
+  int declare_persist = 1;
   std::string validate() const;
 };
 
@@ -45,6 +53,32 @@ struct TrialTrace {
   // whether recovery would have held.
   bool heldRecoveryKnown() const { return budget > 0 && static_cast<int>(recovered.size()) == budget; }
   int heldRecovery() const;  // requires heldRecoveryKnown()
+  // The team's declaration: measurements the team had taken when an agent
+  // first had P(done) >= 1 - delta; -1 when none did in the measurements
+  // run. Known when it declared or the trial ran to its budget.
+  int declared_at = -1;
+  int declaring_agent = -1;
+  bool declarationKnown() const { return declared_at > 0 || heldRecoveryKnown(); }
+};
+
+// Whether a belief declares the search done: P(done) >= 1 - delta (NaN, a
+// method that cannot say, never declares).
+bool declaresDone(const Estimator& estimator, double declare_delta);
+
+// One agent's stopping rule over time: declaresDone at `persist`
+// consecutive checks with the same reported set.
+class DeclarationRule {
+ public:
+  DeclarationRule(double delta, int persist) : delta_(delta), persist_(persist) {}
+  // Checks the belief after an integration; true once the rule is met (and from then on).
+  bool check(const Estimator& estimator);
+
+ private:
+  double delta_;
+  int persist_;
+  int streak_ = 0;
+  bool declared_ = false;
+  std::vector<int> streak_support_;
 };
 
 // Random policy: one stream of actions and observations; every method in
