@@ -4,6 +4,7 @@
 set(UNIK_CORE_SOURCES
   src/core/action.cpp
   src/core/belief_tracker.cpp
+  src/core/calibrated_occupancy.cpp
   src/core/calibration.cpp
   src/core/covariance_band.cpp
   src/core/estimator.cpp

@@ -10,6 +10,7 @@ catkin_add_gtest(unik_core_tests
   test/core/test_occupancy.cpp
   test/core/test_exact_posterior.cpp
   test/core/test_robust.cpp
+  test/core/test_calibrated.cpp
   test/core/test_planner.cpp
   test/core/test_search_method.cpp
   test/core/test_team_sim.cpp

@@ -76,17 +76,6 @@ double halfNormalLogDensity(double distance, double variance) {
   return std::log(2.0 / std::sqrt(2.0 * M_PI * variance)) - distance * distance / (2.0 * variance);
 }
 
-namespace {
-
-// log p(y | xi = 1) and log p(y | xi = 0) of the calibrated sensor model:
-// half-normal densities, or below the report threshold c the censored
-// probabilities P(y < c | label).
-struct CalibratedRow {
-  double log_target = 0.0;
-  double log_empty = 0.0;
-  bool censored = false;
-};
-
 CalibratedRow calibratedRow(double y, double target_variance, double empty_variance, double c) {
   if (y < c) {
     // Censored: both labels' probability of reading below c. erfc keeps
@@ -97,6 +86,8 @@ CalibratedRow calibratedRow(double y, double target_variance, double empty_varia
   }
   return {halfNormalLogDensity(1.0 - y, target_variance), halfNormalLogDensity(y, empty_variance), false};
 }
+
+namespace {
 
 // The robust mixture of rowLogLikelihoodRatio (see there). Both components
 // in log space: a close reading's calibrated log p(y | 0) can be -100 nats.
@@ -221,7 +212,7 @@ std::vector<double> OccupancyFilter::logOddsIncrements(const Measurement& m) con
   return increments;
 }
 
-void OccupancyFilter::computeIncrements(const Measurement& m, std::vector<double>* out) const {
+void OccupancyFilter::prepareRows(const Measurement& m) const {
   const int q = static_cast<int>(m.cells.size());
   const CellCoord origin = grid_.coord(m.action.cell);
   int reach = 0;
@@ -255,9 +246,32 @@ void OccupancyFilter::computeIncrements(const Measurement& m, std::vector<double
       entries_.push_back({row, l.probability});
       empty_product_[row] *= 1.0 - p * l.probability;
     }
-    row_log_ratio_[r] = rowLogLikelihoodRatio(m.y[r], m.ranges[r], params_);
   }
   entry_start_[q] = static_cast<int>(entries_.size());
+}
+
+OccupancyFilter::RowCoupling OccupancyFilter::rowCoupling(const Measurement& m) const {
+  prepareRows(m);
+  RowCoupling coupling;
+  coupling.cell_probability = row_probability_;
+  coupling.entry_start = entry_start_;
+  coupling.entries.reserve(entries_.size());
+  for (const RowLanding& entry : entries_) coupling.entries.emplace_back(entry.row, entry.probability);
+  return coupling;
+}
+
+const OccupancyParams& OccupancyFilter::rowModel(int agent_id) const {
+  for (const auto& [agent, model] : agent_row_models_) {
+    if (agent == agent_id) return model;
+  }
+  return params_;
+}
+
+void OccupancyFilter::computeIncrements(const Measurement& m, std::vector<double>* out) const {
+  const int q = static_cast<int>(m.cells.size());
+  prepareRows(m);
+  const OccupancyParams& row_model = rowModel(m.agent_id);
+  for (int r = 0; r < q; ++r) row_log_ratio_[r] = rowLogLikelihoodRatio(m.y[r], m.ranges[r], row_model);
 
   std::vector<double>& increments = *out;
   increments.assign(q, 0.0);
@@ -332,6 +346,32 @@ void OccupancyFilter::apply(const Measurement& measurement, HeldRow* rows) {
     const int cell = measurement.cells[r];
     log_odds_[cell] = std::clamp(log_odds_[cell] + increments[r], -kMaxLogOdds, kMaxLogOdds);
   }
+}
+
+Measurement OccupancyFilter::heldMeasurementAt(size_t index) const {
+  const Held& held = held_[index];
+  Measurement m;
+  m.sequence = held.key.sequence;
+  m.agent_id = held.key.agent_id;
+  m.action = held.action;
+  for (int r = 0; r < held.rows; ++r) {
+    const HeldRow& row = held_rows_[held.first_row + r];
+    m.cells.push_back(row.cell);
+    m.y.push_back(row.y);
+    m.ranges.push_back(row.range);
+  }
+  return m;
+}
+
+void OccupancyFilter::setAgentRowModels(const std::vector<std::pair<int, OccupancyParams>>& models) {
+  for (const auto& entry : models) {
+    const std::string error = entry.second.validate();
+    if (!error.empty()) throw std::invalid_argument(error);
+  }
+  agent_row_models_ = models;
+  const double prior_log_odds = std::log(params_.prior_probability / (1.0 - params_.prior_probability));
+  log_odds_.setConstant(prior_log_odds);
+  for (const Held& held : held_) apply(heldMeasurement(held), &held_rows_[held.first_row]);
 }
 
 Measurement& OccupancyFilter::heldMeasurement(const Held& held) {

@@ -18,6 +18,7 @@ constexpr MethodEntry kMethods[] = {
     {InferenceMethod::kLu, "lu", true},
     {InferenceMethod::kOccupancy, "occupancy", true},
     {InferenceMethod::kRobust, "robust", true},
+    {InferenceMethod::kCalibrated, "calibrated", true},
     {InferenceMethod::kExact, "exact", false},
 };
 
@@ -93,7 +94,7 @@ bool keepSquareRootByDefault(const GridGeometry& grid) { return grid.cellCount()
 
 std::string MethodParams::validate() const {
   for (const std::string& e : {unik.validate(), nats.validate(), planning.validate(), ts_unik.validate(),
-                               occupancy.validate(), robust.validate(), exact.validate(), occupancy_ts.validate(),
+                               occupancy.validate(), robust.validate(), calibration.validate(), exact.validate(), occupancy_ts.validate(),
                                fov.validate()}) {
     if (!e.empty()) return e;
   }
@@ -129,6 +130,8 @@ std::unique_ptr<Estimator> makeEstimator(InferenceMethod method, const GridGeome
     case InferenceMethod::kOccupancy: return std::make_unique<OccupancyFilter>(grid, params.occupancy);
     case InferenceMethod::kRobust:
       return std::make_unique<OccupancyFilter>(grid, robustOccupancyParams(params), "robust");
+    case InferenceMethod::kCalibrated:
+      return std::make_unique<CalibratedOccupancyFilter>(grid, robustOccupancyParams(params), params.calibration);
     case InferenceMethod::kExact: return std::make_unique<ExactPosterior>(grid, params.occupancy, params.exact);
   }
   throw std::invalid_argument("unknown inference method");
@@ -171,7 +174,7 @@ struct OccupancyTsTraits {
   using Concrete = OccupancyThompsonPlanner;
   using Belief = OccupancyFilter;
   static constexpr const char* kName = "TS-occupancy";
-  static constexpr const char* kBelief = "occupancy or robust";
+  static constexpr const char* kBelief = "occupancy, robust or calibrated";
   static void ready(const OccupancyThompsonPlanner&, const ActionSet&, OccupancyFilter&) {}
 };
 
@@ -234,11 +237,12 @@ std::unique_ptr<Planner> makePlanner(InferenceMethod method, Policy policy, cons
       return std::make_unique<MethodPlanner<NatsTsTraits>>(actions, ts);
     }
     case InferenceMethod::kOccupancy:
-    case InferenceMethod::kRobust: {
+    case InferenceMethod::kRobust:
+    case InferenceMethod::kCalibrated: {
       OccupancyTsParams ts = params.occupancy_ts;
       ts.planning = params.planning;
       const OccupancyParams model =
-          method == InferenceMethod::kRobust ? robustOccupancyParams(params) : params.occupancy;
+          method == InferenceMethod::kOccupancy ? params.occupancy : robustOccupancyParams(params);
       return std::make_unique<MethodPlanner<OccupancyTsTraits>>(actions, model, ts);
     }
     case InferenceMethod::kExact:

@@ -1,10 +1,12 @@
 // unik_bench: Google Benchmark suite for the performance targets in the
 // README (UnIK update, TS-UnIK and NATS-TS decisions, NATS posterior,
-// occupancy update and decision).
+// occupancy update and decision, the occupancy, robust and calibrated
+// filters over a whole mission).
 #include <benchmark/benchmark.h>
 
 #include "unik_search/core/occupancy_planner.hpp"
 #include "unik_search/core/planner.hpp"
+#include "unik_search/core/search_method.hpp"
 #include "unik_search/core/sensor.hpp"
 
 namespace {
@@ -200,6 +202,36 @@ void BM_OccupancyDecision(benchmark::State& state) {
   state.counters["actions"] = static_cast<double>(s.actions.feasibleIds().size());
 }
 BENCHMARK(BM_OccupancyDecision)->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMicrosecond);
+
+// A mission's worth of updates: range(1) random measurements of one robot
+// (paper sensor, k = 5) integrated into a fresh filter of method range(0)
+// (0 occupancy, 1 robust, 2 calibrated: its re-estimations every 50
+// measurements included, each an EM step and a re-integration of all held
+// measurements). The per_measurement counter is the mean time per
+// measurement over the mission.
+void BM_FilterMission(benchmark::State& state) {
+  const InferenceMethod methods[] = {InferenceMethod::kOccupancy, InferenceMethod::kRobust,
+                                     InferenceMethod::kCalibrated};
+  const InferenceMethod method = methods[state.range(0)];
+  const int count = static_cast<int>(state.range(1));
+  const Scenario s(16, 5, 17);
+  Rng rng(18);
+  std::vector<Measurement> mission;
+  for (int t = 0; t < count; ++t) mission.push_back(s.sensor.sense(randomAction(s.actions, rng), 0, t, rng));
+  const MethodParams params = methodParamsForSensor(SensorModel{});
+  for (auto _ : state) {
+    std::unique_ptr<Estimator> filter = makeEstimator(method, s.grid, params);
+    for (const Measurement& m : mission) filter->integrate(m);
+    benchmark::DoNotOptimize(filter->mean().data());
+  }
+  state.SetLabel(toString(method));
+  state.counters["per_measurement"] =
+      benchmark::Counter(count, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_FilterMission)
+    ->Args({0, 300})->Args({1, 300})->Args({2, 300})
+    ->Args({0, 1500})->Args({1, 1500})->Args({2, 1500})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -44,7 +44,7 @@ options (defaults in brackets):
   --targets K              number of targets (unknown to the agents) [5]
   --agents J               team size [1]
   --policy random|ts       action selection [random]
-  --inference LIST         comma-separated: unik,nats,lu,occupancy,robust,exact [unik]
+  --inference LIST         comma-separated: unik,nats,lu,occupancy,robust,calibrated,exact [unik]
                            (robust: occupancy with clutter and a miss floor in its likelihood;
                            exact: the exact Bayes posterior over target sets of at most
                            --exact-max-targets cells, small grids, --policy random only)

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "unik_search/core/measurement.hpp"
+#include "test_measurements.hpp"
 
 namespace unik::test {
 
@@ -33,21 +34,7 @@ inline ::testing::AssertionResult matricesNear(const Eigen::MatrixXd& actual,
   return ::testing::AssertionFailure() << out.str();
 }
 
-// A measurement of `cells` read as `y` from `action`, ranges from the cell
-// centres (what fieldOfView gives), for hand-made cases.
-inline Measurement rowsMeasurement(const GridGeometry& grid, SensingAction action, const std::vector<int>& cells,
-                                   const std::vector<double>& y) {
-  Measurement m;
-  m.action = action;
-  m.cells = cells;
-  m.y = y;
-  const CellCoord o = grid.coord(action.cell);
-  for (int cell : cells) {
-    const CellCoord c = grid.coord(cell);
-    m.ranges.push_back(std::hypot(double(c.x - o.x), double(c.y - o.y)));
-  }
-  return m;
-}
+// rowsMeasurement: test_measurements.hpp (one copy).
 
 // Runs a command line tool with stdout and stderr captured in output_; a fresh
 // scratch directory dir_ per test.

@@ -25,12 +25,13 @@ TEST(MethodRegistry, EveryMethodsNameRoundTripsAndUnknownNamesAreRefused) {
     EXPECT_EQ(parsed, method);
     names.insert(toString(method));
   }
-  EXPECT_EQ(names, (std::set<std::string>{"unik", "nats", "lu", "occupancy", "robust", "exact"}));
-  EXPECT_EQ(inferenceMethodNames(), "unik, nats, lu, occupancy, robust, exact");
+  EXPECT_EQ(names, (std::set<std::string>{"unik", "nats", "lu", "occupancy", "robust", "calibrated", "exact"}));
+  EXPECT_EQ(inferenceMethodNames(), "unik, nats, lu, occupancy, robust, calibrated, exact");
   // Robots plan by Thompson sampling: every method but the exact posterior.
   EXPECT_EQ(thompsonInferenceMethods(), (std::vector<InferenceMethod>{InferenceMethod::kUnik, InferenceMethod::kNats,
                                                                        InferenceMethod::kLu, InferenceMethod::kOccupancy,
-                                                                       InferenceMethod::kRobust}));
+                                                                       InferenceMethod::kRobust,
+                                                                       InferenceMethod::kCalibrated}));
   EXPECT_FALSE(hasThompsonPlanner(InferenceMethod::kExact));
   InferenceMethod untouched = InferenceMethod::kNats;
   EXPECT_FALSE(parseInferenceMethod("Occupancy", &untouched));
@@ -151,8 +152,9 @@ TEST_P(EveryMethod, ABeliefOfAnotherMethodIsRefusedNamingBoth) {
   const MethodParams params = paramsWithTravel(0.0, 0.0);
   const ActionSet actions(grid, params.fov);
   const std::unique_ptr<Planner> planner = makePlanner(GetParam(), Policy::kThompson, actions, params);
-  // occupancy and robust share the filter class and its planner (as unik and lu do).
-  const bool occupancy_filter = GetParam() == InferenceMethod::kOccupancy || GetParam() == InferenceMethod::kRobust;
+  // occupancy, robust and calibrated share the filter class and its planner (as unik and lu do).
+  const bool occupancy_filter = GetParam() == InferenceMethod::kOccupancy || GetParam() == InferenceMethod::kRobust ||
+                                GetParam() == InferenceMethod::kCalibrated;
   const InferenceMethod other = occupancy_filter ? InferenceMethod::kNats : InferenceMethod::kOccupancy;
   std::unique_ptr<Estimator> wrong = makeEstimator(other, grid, params);
   Rng rng(1);
@@ -185,6 +187,8 @@ TEST(MakePlanner, NamesThePlannerOfEachMethod) {
   EXPECT_STREQ(makePlanner(InferenceMethod::kOccupancy, Policy::kThompson, actions, params)->name(),
                "TS-occupancy");
   EXPECT_STREQ(makePlanner(InferenceMethod::kRobust, Policy::kThompson, actions, params)->name(), "TS-occupancy");
+  EXPECT_STREQ(makePlanner(InferenceMethod::kCalibrated, Policy::kThompson, actions, params)->name(),
+               "TS-occupancy");
   EXPECT_STREQ(makePlanner(InferenceMethod::kUnik, Policy::kRandom, actions, params)->name(), "random");
   // The exact posterior: random actions only, a Thompson planner is refused by name.
   EXPECT_STREQ(makePlanner(InferenceMethod::kExact, Policy::kRandom, actions, params)->name(), "random");

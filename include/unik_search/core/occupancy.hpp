@@ -60,6 +60,16 @@ struct OccupancyParams {
   std::string validate() const;
 };
 
+// log p(y | xi = 1) and log p(y | xi = 0) of the calibrated (not robust)
+// sensor model at variances sigma_1^2, sigma_0^2: half-normal densities, or
+// below the report threshold c the censored probabilities P(y < c | label).
+struct CalibratedRow {
+  double log_target = 0.0;
+  double log_empty = 0.0;
+  bool censored = false;
+};
+CalibratedRow calibratedRow(double y, double target_variance, double empty_variance, double c);
+
 // log(exp(a) + exp(b)) without overflow; -inf when both are.
 double logAddExp(double a, double b);
 
@@ -136,6 +146,30 @@ class OccupancyFilter : public Estimator {
   const OccupancyParams& params() const { return params_; }
   const GridGeometry& grid() const { return grid_; }
 
+  // How the update couples a measurement's rows: each row cell c's current
+  // marginal p_c and where a target in it would be perceived, the rows j
+  // with L(c -> j) (radialLanding, FOV rows only; the rest is missed).
+  struct RowCoupling {
+    std::vector<double> cell_probability;  // p_c per row
+    std::vector<int> entry_start;          // row c's landings: entries[entry_start[c] .. entry_start[c + 1])
+    std::vector<std::pair<int, double>> entries;  // (row j, L(c -> j))
+  };
+  RowCoupling rowCoupling(const Measurement& measurement) const;
+  // The measurements integrated, in canonical order (operator observations included).
+  size_t heldCount() const { return held_.size(); }
+  const CanonicalKey& heldKey(size_t index) const { return held_[index].key; }
+  Measurement heldMeasurementAt(size_t index) const;
+  // The row likelihood the filter applies to `agent_id`'s measurements:
+  // params() unless setAgentRowModel gave that agent its own.
+  const OccupancyParams& rowModel(int agent_id) const;
+  // Gives `agent_id`'s rows their own sensor model (target_detection,
+  // empty_detection, report_threshold, robustness of `model`; its prior,
+  // location noise and support rule are ignored) and re-integrates every
+  // held measurement from the prior in canonical order: the log-odds are
+  // then bit for bit those of a fresh filter with these models fed the same
+  // measurements. Throws std::invalid_argument when `model` is invalid.
+  void setAgentRowModels(const std::vector<std::pair<int, OccupancyParams>>& models);
+
   // |log-odds| is kept below this so that no cell becomes certain: a wrong
   // detection can still be undone by later measurements (p in [1e-15, 1 - 1e-15]).
   static constexpr double kMaxLogOdds = 34.5;
@@ -145,6 +179,10 @@ class OccupancyFilter : public Estimator {
   static constexpr int kCacheReach = 32;
   const std::vector<Landing>& landing(int dx, int dy) const;
   void computeIncrements(const Measurement& measurement, std::vector<double>* increments) const;
+  // Fills local_rows_, entries_, entry_start_, empty_product_ and
+  // row_probability_ for `measurement` (what both the update and
+  // rowTargetProbabilities read).
+  void prepareRows(const Measurement& measurement) const;
   // A measurement integrated: its key, action and rows (in held_rows_).
   struct Held {
     CanonicalKey key;
@@ -171,6 +209,8 @@ class OccupancyFilter : public Estimator {
   long long refused_ = 0;
   long long refused_by_reason_[kMeasurementErrorCount] = {};
   std::string name_;
+  // Per-agent row models (setAgentRowModels), by agent id; absent: params_.
+  std::vector<std::pair<int, OccupancyParams>> agent_row_models_;
 
   GridGeometry grid_;
   OccupancyParams params_;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "unik_search/core/action.hpp"
+#include "unik_search/core/calibrated_occupancy.hpp"
 #include "unik_search/core/estimator.hpp"
 #include "unik_search/core/exact_posterior.hpp"
 #include "unik_search/core/nats.hpp"
@@ -26,7 +27,9 @@ enum class Policy { kRandom, kThompson };
 // kRobust: the occupancy filter with a robust row likelihood (clutter and a
 // miss floor, MethodParams::robust) and its planner. kExact: the exact
 // posterior over target sets (small problems, random actions only).
-enum class InferenceMethod { kUnik, kNats, kLu, kOccupancy, kRobust, kExact };
+// kCalibrated: the robust filter estimating its sensor per robot as it
+// searches (MethodParams::calibration; docs/occupancy.md, "Self-calibration").
+enum class InferenceMethod { kUnik, kNats, kLu, kOccupancy, kRobust, kCalibrated, kExact };
 
 // Every inference method, in the order figures list them.
 const std::vector<InferenceMethod>& allInferenceMethods();
@@ -38,7 +41,7 @@ const char* toString(Policy policy);
 const char* toString(InferenceMethod method);
 bool parsePolicy(const std::string& text, Policy* out);
 bool parseInferenceMethod(const std::string& text, InferenceMethod* out);
-// "unik, nats, lu, occupancy, robust, exact": for help texts and error messages.
+// "unik, nats, lu, occupancy, robust, calibrated, exact": for help texts and error messages.
 std::string inferenceMethodNames();
 
 // From this many cells on, a TS-UnIK belief keeps the band of P^2 current at
@@ -68,6 +71,9 @@ struct MethodParams {
   // this robustness (occupancy's own stays off). Defaults: docs/occupancy.md,
   // "The robust filter" (how they were chosen).
   RowRobustness robust{kRobustFalseAlarm, kRobustMiss};
+  // The calibrated method: the robust filter (`occupancy` with `robust`,
+  // whose e_fa is the prior clutter share) re-estimating its sensor thus.
+  SelfCalibrationParams calibration;
   // The options every planner shares (travel penalty, reach, excluded
   // cells): one copy, handed to whichever planner the method uses.
   PlanningParams planning;
@@ -129,8 +135,10 @@ class Planner {
 };
 
 // The planner of `policy` over `method`'s belief: TS-UnIK for unik and lu,
-// NATS-TS for nats, the occupancy Thompson planner for occupancy and robust
-// (over the robust likelihood for robust); uniformly
+// NATS-TS for nats, the occupancy Thompson planner for occupancy, robust and
+// calibrated (over the robust likelihood for robust and calibrated: the
+// calibrated planner predicts with the calibration's sensor, not the
+// current estimate); uniformly
 // random actions for Policy::kRandom whatever the method. The exact
 // posterior has only the random planner: Thompson throws std::invalid_argument
 // (the occupancy planner reads the filter's log-odds and its gain table, not
