@@ -22,9 +22,9 @@ import re
 import subprocess
 import sys
 
-METHODS = ("occupancy", "robust", "unik", "lu", "nats")
+METHODS = ("occupancy", "robust", "calibrated", "unik", "lu", "nats")
 # The names docs use for each method.
-SPELLINGS = {"occupancy": ("occupancy",), "robust": ("robust",), "unik": ("unik", "ts-unik"), "lu": ("lu",), "nats": ("nats", "nats-ts")}
+SPELLINGS = {"occupancy": ("occupancy",), "robust": ("robust",), "calibrated": ("calibrated",), "unik": ("unik", "ts-unik"), "lu": ("lu",), "nats": ("nats", "nats-ts")}
 
 
 def default_method(root):
