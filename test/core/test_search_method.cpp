@@ -76,12 +76,13 @@ std::vector<int> referenceDecisions(InferenceMethod method, const ActionSet& act
       NatsTsParams ts = params.nats_ts;
       ts.planning = params.planning;
       decision = NatsTsPlanner(actions, ts).decide(dynamic_cast<const NatsEstimator&>(belief), cell, rng);
-    } else if (method == InferenceMethod::kOccupancy || method == InferenceMethod::kRobust) {
+    } else if (method == InferenceMethod::kOccupancy || method == InferenceMethod::kRobust ||
+               method == InferenceMethod::kCalibrated) {
       OccupancyTsParams ts = params.occupancy_ts;
       ts.planning = params.planning;
-      // robust: the occupancy planner over the robust likelihood.
+      // robust and calibrated: the occupancy planner over the robust likelihood.
       OccupancyParams model = params.occupancy;
-      if (method == InferenceMethod::kRobust) model.robustness = params.robust;
+      if (method != InferenceMethod::kOccupancy) model.robustness = params.robust;
       decision = OccupancyThompsonPlanner(actions, model, ts).decide(dynamic_cast<const OccupancyFilter&>(belief), cell, rng);
     } else {
       TsUnikParams ts = params.ts_unik;
