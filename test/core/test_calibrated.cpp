@@ -50,6 +50,18 @@ const AgentSensorEstimate& estimateOf(const CalibratedOccupancyFilter& filter, i
   throw std::runtime_error("no estimate for agent " + std::to_string(agent));
 }
 
+// One robot's estimate after 300 measurements on a 16x16 world of 5 targets
+// drawn from deriveSeed(seed, trial), its rows drawn by `world_sensor`, the
+// filter believing the paper sensor.
+AgentSensorEstimate estimateAfter300(const SensorModel& world_sensor, uint64_t seed, uint64_t trial) {
+  const GridGeometry grid{16, 16, 15.0};
+  Rng world_rng(deriveSeed(seed, trial));
+  const World world = World::random(grid, 5, world_rng);
+  auto filter = calibratedFilter(grid, paperParams());
+  for (const Measurement& m : simulate(world, {world_sensor}, 300, deriveSeed(seed + 1, trial))) filter->integrate(m);
+  return estimateOf(*filter, 0);
+}
+
 // After 300 measurements of one robot on 16x16, k = 5, the coefficient of
 // sigma^2(l) = a l^2 against the world's when the world's is 0.5x, 1x or 2x
 // the calibration's (prior 0.005), 6 worlds each (seeds 1..6, not chosen).
@@ -59,8 +71,6 @@ const AgentSensorEstimate& estimateOf(const CalibratedOccupancyFilter& filter, i
 // occupancy.md, "Self-calibration": low target readings that look empty)
 // and one world of six ends at 0.70x.
 TEST(SelfCalibration, CoefficientWithin30PercentOfTheTruthAfter300Measurements) {
-  const GridGeometry grid{16, 16, 15.0};
-  const MethodParams params = paperParams();
   for (double factor : {0.5, 1.0, 2.0}) {
     SensorModel world_sensor = kPaper;
     world_sensor.target_detection.coefficient = kPaper.target_detection.coefficient * factor;
@@ -68,11 +78,7 @@ TEST(SelfCalibration, CoefficientWithin30PercentOfTheTruthAfter300Measurements) 
     int within = 0;
     double ratio_sum = 0.0;
     for (uint64_t trial = 1; trial <= 6; ++trial) {
-      Rng world_rng(deriveSeed(1800, trial));
-      const World world = World::random(grid, 5, world_rng);
-      auto filter = calibratedFilter(grid, params);
-      for (const Measurement& m : simulate(world, {world_sensor}, 300, deriveSeed(1801, trial))) filter->integrate(m);
-      const AgentSensorEstimate& e = estimateOf(*filter, 0);
+      const AgentSensorEstimate e = estimateAfter300(world_sensor, 1800, trial);
       std::printf("truth %.4f (%.1fx prior), trial %d: a = %.5f (%.2fx truth), e_fa %.4f, target rows %.1f\n", truth,
                   factor, static_cast<int>(trial), e.coefficient, e.coefficient / truth, e.false_alarm, e.target_rows);
       EXPECT_EQ(e.measurements, 300);
@@ -89,17 +95,11 @@ TEST(SelfCalibration, CoefficientWithin30PercentOfTheTruthAfter300Measurements) 
 // 0.02 of P for P = 0, 0.07, 0.16 (prior 0.1; ~5,000 empty rows, the
 // binomial SE alone is ~0.005). 4 worlds each.
 TEST(SelfCalibration, FalseAlarmShareWithinTwoPointsOfTheWorldsClutter) {
-  const GridGeometry grid{16, 16, 15.0};
-  const MethodParams params = paperParams();
   for (double rate : {0.0, 0.07, 0.16}) {
     SensorModel world_sensor = kPaper;
     world_sensor.false_alarm_rate = rate;
     for (uint64_t trial = 1; trial <= 4; ++trial) {
-      Rng world_rng(deriveSeed(1810, trial));
-      const World world = World::random(grid, 5, world_rng);
-      auto filter = calibratedFilter(grid, params);
-      for (const Measurement& m : simulate(world, {world_sensor}, 300, deriveSeed(1811, trial))) filter->integrate(m);
-      const AgentSensorEstimate& e = estimateOf(*filter, 0);
+      const AgentSensorEstimate e = estimateAfter300(world_sensor, 1810, trial);
       std::printf("clutter %.2f, trial %d: e_fa %.4f, a = %.5f\n", rate, static_cast<int>(trial), e.false_alarm,
                   e.coefficient);
       EXPECT_NEAR(e.false_alarm, rate, 0.02) << "clutter " << rate << " trial " << trial;
