@@ -28,12 +28,13 @@ TEST(MethodRegistry, EveryMethodsNameRoundTripsAndUnknownNamesAreRefused) {
     EXPECT_EQ(parsed, method);
     names.insert(toString(method));
   }
-  EXPECT_EQ(names, (std::set<std::string>{"unik", "nats", "lu", "occupancy", "robust", "exact"}));
-  EXPECT_EQ(inferenceMethodNames(), "unik, nats, lu, occupancy, robust, exact");
+  EXPECT_EQ(names, (std::set<std::string>{"unik", "nats", "lu", "occupancy", "robust", "calibrated", "exact"}));
+  EXPECT_EQ(inferenceMethodNames(), "unik, nats, lu, occupancy, robust, calibrated, exact");
   // Robots plan by Thompson sampling: every method but the exact posterior.
   EXPECT_EQ(thompsonInferenceMethods(), (std::vector<InferenceMethod>{InferenceMethod::kUnik, InferenceMethod::kNats,
                                                                        InferenceMethod::kLu, InferenceMethod::kOccupancy,
-                                                                       InferenceMethod::kRobust}));
+                                                                       InferenceMethod::kRobust,
+                                                                       InferenceMethod::kCalibrated}));
   EXPECT_FALSE(hasThompsonPlanner(InferenceMethod::kExact));
   InferenceMethod untouched = InferenceMethod::kNats;
   EXPECT_FALSE(parseInferenceMethod("Occupancy", &untouched));
@@ -93,12 +94,13 @@ std::vector<int> referenceDecisions(InferenceMethod method, const ActionSet& act
       NatsTsParams ts = params.nats_ts;
       ts.planning = params.planning;
       decision = NatsTsPlanner(actions, ts).decide(dynamic_cast<const NatsEstimator&>(belief), cell, rng);
-    } else if (method == InferenceMethod::kOccupancy || method == InferenceMethod::kRobust) {
+    } else if (method == InferenceMethod::kOccupancy || method == InferenceMethod::kRobust ||
+               method == InferenceMethod::kCalibrated) {
       OccupancyTsParams ts = params.occupancy_ts;
       ts.planning = params.planning;
-      // robust: the occupancy planner over the robust likelihood.
+      // robust and calibrated: the occupancy planner over the robust likelihood.
       OccupancyParams model = params.occupancy;
-      if (method == InferenceMethod::kRobust) model.robustness = params.robust;
+      if (method != InferenceMethod::kOccupancy) model.robustness = params.robust;
       decision = OccupancyThompsonPlanner(actions, model, ts).decide(dynamic_cast<const OccupancyFilter&>(belief), cell, rng);
     } else {
       TsUnikParams ts = params.ts_unik;
@@ -169,8 +171,9 @@ TEST_P(EveryMethod, ABeliefOfAnotherMethodIsRefusedNamingBoth) {
   const MethodParams params = paramsWithTravel(0.0, 0.0);
   const ActionSet actions(grid, params.fov);
   const std::unique_ptr<Planner> planner = makePlanner(GetParam(), Policy::kThompson, actions, params);
-  // occupancy and robust share the filter class and its planner (as unik and lu do).
-  const bool occupancy_filter = GetParam() == InferenceMethod::kOccupancy || GetParam() == InferenceMethod::kRobust;
+  // occupancy, robust and calibrated share the filter class and its planner (as unik and lu do).
+  const bool occupancy_filter = GetParam() == InferenceMethod::kOccupancy || GetParam() == InferenceMethod::kRobust ||
+                                GetParam() == InferenceMethod::kCalibrated;
   const InferenceMethod other = occupancy_filter ? InferenceMethod::kNats : InferenceMethod::kOccupancy;
   std::unique_ptr<Estimator> wrong = makeEstimator(other, grid, params);
   Rng rng(1);
@@ -203,6 +206,8 @@ TEST(MakePlanner, NamesThePlannerOfEachMethod) {
   EXPECT_STREQ(makePlanner(InferenceMethod::kOccupancy, Policy::kThompson, actions, params)->name(),
                "TS-occupancy");
   EXPECT_STREQ(makePlanner(InferenceMethod::kRobust, Policy::kThompson, actions, params)->name(), "TS-occupancy");
+  EXPECT_STREQ(makePlanner(InferenceMethod::kCalibrated, Policy::kThompson, actions, params)->name(),
+               "TS-occupancy");
   EXPECT_STREQ(makePlanner(InferenceMethod::kUnik, Policy::kRandom, actions, params)->name(), "random");
   // The exact posterior: random actions only, a Thompson planner is refused by name.
   EXPECT_STREQ(makePlanner(InferenceMethod::kExact, Policy::kRandom, actions, params)->name(), "random");
