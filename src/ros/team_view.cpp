@@ -187,8 +187,8 @@ TeamViewNode::TeamViewNode(ros::NodeHandle& private_nh)
     : params_(load(private_nh)),
       actions_(params_.grid, params_.fov),
       tracks_(params_.grid, params_.team_size, static_cast<size_t>(params_.max_path)),
-      last_measurement_s_(static_cast<size_t>(params_.team_size), std::numeric_limits<double>::quiet_NaN()),
       limiter_(5.0),
+      last_measurement_s_(static_cast<size_t>(params_.team_size), std::numeric_limits<double>::quiet_NaN()),
       watch_(nh_, params_.no_publisher_warning_s) {
   markers_pub_ = advertise<visualization_msgs::MarkerArray>(nh_, params_.markers);
   heatmap_pub_ = advertise<nav_msgs::OccupancyGrid>(nh_, params_.heatmap);
