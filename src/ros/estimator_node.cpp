@@ -10,13 +10,6 @@ namespace unik::node {
 
 namespace {
 
-EstimatorParams load(const ros::NodeHandle& private_nh) {
-  ParamReader reader(private_nh);
-  EstimatorParams params = loadEstimatorParams(reader);
-  warnUnreadParameters(reader, estimatorGroups());
-  return params;
-}
-
 constexpr int kConflictKey = 1000;  // rate-limiter keys: conflicting duplicates,
 constexpr int kJournalKey = 1001;   // durable log write failures
 
@@ -24,7 +17,7 @@ constexpr int kJournalKey = 1001;   // durable log write failures
 
 EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh, JournalOpener open_journal)
     : private_nh_(private_nh),
-      params_(load(private_nh)),
+      params_(loadNodeParams(private_nh, loadEstimatorParams, estimatorGroups())),
       tracker_(params_.robot_id, params_.team_size, params_.grid, params_.sensor.fov,
                params_.inference),
       epoch_(static_cast<uint64_t>(ros::WallTime::now().toNSec())),

@@ -21,13 +21,6 @@ constexpr int kNoTfKey = 2;
 constexpr int kNoServerKey = 3;
 constexpr int kBadReplyKey = 4;
 
-ExecutiveNodeParams load(const ros::NodeHandle& private_nh) {
-  ParamReader reader(private_nh);
-  ExecutiveNodeParams params = loadExecutiveParams(reader);
-  warnUnreadParameters(reader, executiveGroups());
-  return params;
-}
-
 uint8_t toMessageState(unik::MissionState s) {
   switch (s) {
     case unik::MissionState::kIdle: return unik_search::MissionState::IDLE;
@@ -89,7 +82,7 @@ ExecutiveNodeParams loadExecutiveParams(ParamReader& reader) {
 
 ExecutiveNode::ExecutiveNode(ros::NodeHandle& private_nh)
     : private_nh_(private_nh),
-      params_(load(private_nh)),
+      params_(loadNodeParams(private_nh, loadExecutiveParams, executiveGroups())),
       mission_(params_.grid, params_.mission),
       t0_(std::chrono::steady_clock::now()),
       limiter_(params_.warn_period_s),

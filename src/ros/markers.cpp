@@ -33,14 +33,20 @@ geometry_msgs::Point point(const Eigen::Vector2d& xy, double z) {
   return p;
 }
 
+visualization_msgs::Marker marker(const std_msgs::Header& header, const char* ns, int id, int type) {
+  visualization_msgs::Marker m;
+  m.header = header;
+  m.ns = ns;
+  m.id = id;
+  m.type = type;
+  m.action = visualization_msgs::Marker::ADD;
+  m.pose.orientation.w = 1.0;
+  return m;
+}
+
 visualization_msgs::Marker gridLinesMarker(const unik::GridGeometry& grid, const std_msgs::Header& header) {
   const double cell = grid.cell_size_m;
-  visualization_msgs::Marker lines;
-  lines.header = header;
-  lines.ns = "grid";
-  lines.type = visualization_msgs::Marker::LINE_LIST;
-  lines.action = visualization_msgs::Marker::ADD;
-  lines.pose.orientation.w = 1.0;
+  visualization_msgs::Marker lines = marker(header, "grid", 0, visualization_msgs::Marker::LINE_LIST);
   lines.scale.x = 0.02 * cell;
   lines.color = color(0.6, 0.6, 0.6, 0.6);
   for (int x = 0; x <= grid.width; ++x) {

@@ -11,13 +11,6 @@ namespace unik::node {
 
 namespace {
 
-PlannerParams load(const ros::NodeHandle& private_nh) {
-  ParamReader reader(private_nh);
-  PlannerParams params = loadPlannerParams(reader);
-  warnUnreadParameters(reader, plannerGroups());
-  return params;
-}
-
 constexpr int kReplicaRejectKey = 1;
 constexpr int kWrongRobotKey = 2;
 constexpr int kCatchUpKey = 3;
@@ -27,7 +20,7 @@ constexpr int kNoActionKey = 4;
 
 PlannerNode::PlannerNode(ros::NodeHandle& private_nh)
     : private_nh_(private_nh),
-      params_(load(private_nh)),
+      params_(loadNodeParams(private_nh, loadPlannerParams, plannerGroups())),
       planner_(params_.robot_id, static_cast<uint64_t>(params_.seed), params_.grid, params_.sensor.fov,
                params_.inference, params_.policy),
       limiter_(5.0),

@@ -10,17 +10,9 @@ RelayParams loadRelayParams(ParamReader& reader) {
   return p;
 }
 
-namespace {
-RelayParams load(const ros::NodeHandle& private_nh) {
-  ParamReader reader(private_nh);
-  RelayParams params = loadRelayParams(reader);
-  warnUnreadParameters(reader, {"subscribers", "publishers"});
-  return params;
-}
-}  // namespace
-
 TeamRelayNode::TeamRelayNode(ros::NodeHandle& private_nh)
-    : params_(load(private_nh)), watch_(nh_, params_.no_publisher_warning_s) {
+    : params_(loadNodeParams(private_nh, loadRelayParams, {"subscribers", "publishers"})),
+      watch_(nh_, params_.no_publisher_warning_s) {
   pub_ = advertise<unik_search::Measurement>(nh_, params_.output);
   sub_ = nh_.subscribe<unik_search::Measurement>(
       params_.input.topic, static_cast<uint32_t>(params_.input.queue_size),

@@ -39,25 +39,7 @@ const std::vector<std::string>& teamViewGroups() {
 
 namespace {
 
-TeamViewParams load(const ros::NodeHandle& private_nh) {
-  ParamReader reader(private_nh);
-  TeamViewParams params = loadTeamViewParams(reader);
-  warnUnreadParameters(reader, teamViewGroups());
-  return params;
-}
-
 const std_msgs::ColorRGBA kStaleGrey = color(0.62, 0.62, 0.62, 0.7);
-
-visualization_msgs::Marker marker(const std_msgs::Header& header, const char* ns, int id, int type) {
-  visualization_msgs::Marker m;
-  m.header = header;
-  m.ns = ns;
-  m.id = id;
-  m.type = type;
-  m.action = visualization_msgs::Marker::ADD;
-  m.pose.orientation.w = 1.0;
-  return m;
-}
 
 std::string robotLabel(const RobotView& r) {
   char text[160];
@@ -184,7 +166,7 @@ visualization_msgs::MarkerArray teamMarkers(const unik::GridGeometry& grid, cons
 }
 
 TeamViewNode::TeamViewNode(ros::NodeHandle& private_nh)
-    : params_(load(private_nh)),
+    : params_(loadNodeParams(private_nh, loadTeamViewParams, teamViewGroups())),
       actions_(params_.grid, params_.fov),
       tracks_(params_.grid, params_.team_size, static_cast<size_t>(params_.max_path)),
       limiter_(5.0),

@@ -20,6 +20,8 @@ constexpr int kRobotColors = 8;
 std_msgs::ColorRGBA robotColor(int robot, double alpha);
 // A map-frame point: xy [m] at height z [m].
 geometry_msgs::Point point(const Eigen::Vector2d& xy, double z);
+// A marker to add: header, namespace, id, type, identity orientation.
+visualization_msgs::Marker marker(const std_msgs::Header& header, const char* ns, int id, int type);
 // The grid's cell borders as one LINE_LIST (namespace "grid", id 0).
 visualization_msgs::Marker gridLinesMarker(const unik::GridGeometry& grid, const std_msgs::Header& header);
 

@@ -41,6 +41,16 @@ class PublisherWatch {
 // Logs parameters set in the node's own groups that it never read (typos).
 void warnUnreadParameters(const ParamReader& reader, const std::vector<std::string>& groups);
 
+// A node's parameters: `read(reader)` over its private namespace, then the
+// warning for parameters under `groups` that nothing read.
+template <class Read>
+auto loadNodeParams(const ros::NodeHandle& private_nh, Read read, const std::vector<std::string>& groups) {
+  ParamReader reader(private_nh);
+  auto params = read(reader);
+  warnUnreadParameters(reader, groups);
+  return params;
+}
+
 // Constructs Node from the private handle (and `args`) and spins; a
 // ParamError stops the node with ROS_FATAL naming the parameter and
 // kExitBadParameter.

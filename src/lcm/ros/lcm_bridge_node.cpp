@@ -20,13 +20,6 @@ namespace unik::node {
 
 namespace {
 
-BridgeParams load(const ros::NodeHandle& private_nh) {
-  ParamReader reader(private_nh);
-  BridgeParams params = loadBridgeParams(reader);
-  warnUnreadParameters(reader, bridgeGroups());
-  return params;
-}
-
 int64_t bootEpoch(const BridgeParams& p) {
   std::error_code ec;
   const std::filesystem::path folder = std::filesystem::path(p.boot_counter_file).parent_path();
@@ -62,7 +55,7 @@ void addCounts(diagnostic_updater::DiagnosticStatusWrapper& status, const std::s
 
 LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
     : private_nh_(private_nh),
-      params_(load(private_nh)),
+      params_(loadNodeParams(private_nh, loadBridgeParams, bridgeGroups())),
       boot_epoch_(bootEpoch(params_)),
       url_(unik::team::withReceiveBuffer(params_.lcm_url, params_.receive_buffer_bytes)),
       auth_(params_.team_key, params_.mission, params_.roster,

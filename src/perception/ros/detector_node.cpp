@@ -43,13 +43,6 @@ std::string resolveModelPath(const std::string& model_dir, const std::string& pa
   return model_dir + "/" + path;
 }
 
-DetectorNodeParams load(const ros::NodeHandle& private_nh) {
-  ParamReader reader(private_nh);
-  DetectorNodeParams params = loadDetectorNodeParams(reader);
-  warnUnreadParameters(reader, detectorGroups());
-  return params;
-}
-
 DetectionPipeline loadPipeline(const DetectorNodeParams& params) {
   const DetectorParams& d = params.pipeline.detector;
   try {
@@ -228,7 +221,7 @@ FrameProcessor::Result FrameProcessor::process(const sensor_msgs::Image& color, 
 
 DetectorNode::DetectorNode(ros::NodeHandle& private_nh)
     : private_nh_(private_nh),
-      params_(load(private_nh)),
+      params_(loadNodeParams(private_nh, loadDetectorNodeParams, detectorGroups())),
       processor_(params_),
       tf_listener_(tf_buffer_),
       limiter_(params_.warn_period_s),

@@ -26,13 +26,6 @@ constexpr int kBadMapKey = 3;
 // The base's stream of random aborts (the sensor uses world_node's stream 1).
 constexpr uint64_t kAbortStream = 0x62617365;  // "base"
 
-SimBaseNodeParams load(const ros::NodeHandle& private_nh) {
-  ParamReader reader(private_nh);
-  SimBaseNodeParams params = loadSimBaseParams(reader);
-  warnUnreadParameters(reader, simBaseGroups());
-  return params;
-}
-
 unik::SensingAction actionAtPose(const unik::GridGeometry& grid, const unik::PlanarPose& pose) {
   unik::SensingAction a;
   a.cell = grid.cellAtMeters({pose.x_m, pose.y_m});
@@ -124,7 +117,7 @@ SimBaseNodeParams loadSimBaseParams(ParamReader& reader) {
 
 SimBaseNode::SimBaseNode(ros::NodeHandle& private_nh)
     : private_nh_(private_nh),
-      params_(load(private_nh)),
+      params_(loadNodeParams(private_nh, loadSimBaseParams, simBaseGroups())),
       sensor_(SimWorld::worldFromSeed(params_.grid, params_.targets, static_cast<uint64_t>(params_.seed)),
               params_.sensor),
       // world_node's stream for a robot simulated on its own (SimWorldParams::only_robot).

@@ -19,13 +19,6 @@ namespace unik::node {
 
 namespace {
 
-WorldParams load(const ros::NodeHandle& private_nh) {
-  ParamReader reader(private_nh);
-  WorldParams params = loadWorldParams(reader);
-  warnUnreadParameters(reader, worldGroups());
-  return params;
-}
-
 SimWorldParams simParams(const WorldParams& p) {
   SimWorldParams s;
   s.agents = p.agents;
@@ -45,7 +38,7 @@ constexpr int kBeliefGridKey = 100001;
 
 WorldNode::WorldNode(ros::NodeHandle& private_nh)
     : private_nh_(private_nh),
-      params_(load(private_nh)),
+      params_(loadNodeParams(private_nh, loadWorldParams, worldGroups())),
       sim_(SimWorld::worldFromSeed(params_.grid, params_.targets, static_cast<uint64_t>(params_.seed)),
            params_.sensor, simParams(params_)),
       boot_epoch_(ros::WallTime::now().toNSec() / 1000),
@@ -358,12 +351,7 @@ void WorldNode::publishGroundTruth() {
   const unik::GridGeometry& grid = params_.grid;
   const double cell = grid.cell_size_m;
   visualization_msgs::MarkerArray markers;
-  visualization_msgs::Marker targets;
-  targets.header = truth.header;
-  targets.ns = "targets";
-  targets.type = visualization_msgs::Marker::SPHERE_LIST;
-  targets.action = visualization_msgs::Marker::ADD;
-  targets.pose.orientation.w = 1.0;
+  visualization_msgs::Marker targets = marker(truth.header, "targets", 0, visualization_msgs::Marker::SPHERE_LIST);
   targets.scale.x = targets.scale.y = targets.scale.z = 0.5 * cell;
   targets.color = color(0.85, 0.1, 0.1, 1.0);
   for (int t : sim_.world().targets) targets.points.push_back(point(grid.cellCenterMeters(t), 0.25 * cell));
@@ -385,38 +373,22 @@ void WorldNode::publishRobotMarkers() {
     if (!sim_.serves(j)) continue;
     const SimRobot& r = sim_.robots()[j];
     const Pose2D pose = sim_.poseAt(j, sim_time_s_);
-    visualization_msgs::Marker robot;
-    robot.header = header;
-    robot.ns = "robots";
-    robot.id = j;
-    robot.type = visualization_msgs::Marker::ARROW;
-    robot.action = visualization_msgs::Marker::ADD;
+    visualization_msgs::Marker robot = marker(header, "robots", j, visualization_msgs::Marker::ARROW);
     robot.pose = planarPose(pose.x_m, pose.y_m, pose.yaw_rad);
     robot.scale.x = 0.8 * cell;
     robot.scale.y = robot.scale.z = 0.25 * cell;
     robot.color = robotColor(j, 1.0);
     markers.markers.push_back(robot);
 
-    visualization_msgs::Marker path;
-    path.header = header;
-    path.ns = "paths";
-    path.id = j;
-    path.type = visualization_msgs::Marker::LINE_STRIP;
-    path.action = visualization_msgs::Marker::ADD;
-    path.pose.orientation.w = 1.0;
+    visualization_msgs::Marker path = marker(header, "paths", j, visualization_msgs::Marker::LINE_STRIP);
     path.scale.x = 0.05 * cell;
     path.color = robotColor(j, 0.8);
     for (int c : r.path) path.points.push_back(point(grid.cellCenterMeters(c), 0.05 * cell));
     if (path.points.size() == 1) path.points.push_back(path.points.front());
     markers.markers.push_back(path);
 
-    visualization_msgs::Marker fov;
-    fov.header = header;
-    fov.ns = "fov";
-    fov.id = j;
-    fov.type = visualization_msgs::Marker::CUBE_LIST;
+    visualization_msgs::Marker fov = marker(header, "fov", j, visualization_msgs::Marker::CUBE_LIST);
     fov.action = r.has_acted ? visualization_msgs::Marker::ADD : visualization_msgs::Marker::DELETE;
-    fov.pose.orientation.w = 1.0;
     fov.scale.x = fov.scale.y = 0.95 * cell;
     fov.scale.z = 0.02 * cell;
     fov.color = robotColor(j, 0.3);
