@@ -35,8 +35,9 @@ find_package(catkin REQUIRED COMPONENTS ${UNIK_CATKIN_DEPS} message_generation)
 
 include(cmake/messages.cmake)
 
+# Each layer's headers live beside its sources (docs/architecture.md, Layers).
 catkin_package(
-  INCLUDE_DIRS include
+  INCLUDE_DIRS src/core/include src/lcm/include src/perception/include src/ros/include
   LIBRARIES unik_core
   CATKIN_DEPENDS ${UNIK_CATKIN_DEPS} message_runtime)
 
@@ -50,7 +51,7 @@ endfunction()
 # (cmake/check_layer_includes.cmake; docs/architecture.md, Layers).
 function(unik_layer_include_check layer target)
   file(GLOB checked CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${layer}/*.cpp
-    ${PROJECT_SOURCE_DIR}/include/unik_search/${layer}/*.hpp)
+    ${PROJECT_SOURCE_DIR}/src/${layer}/include/unik_search/${layer}/*.hpp)
   set(stamp ${CMAKE_CURRENT_BINARY_DIR}/${target}_includes.stamp)
   add_custom_command(
     OUTPUT ${stamp}

@@ -35,7 +35,7 @@ set(UNIK_CORE_SOURCES
   src/core/unik.cpp
   src/core/world.cpp)
 
-file(GLOB UNIK_CORE_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/unik_search/core/*.hpp)
+file(GLOB UNIK_CORE_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/include/unik_search/core/*.hpp)
 get_target_property(UNIK_EIGEN_INCLUDE Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 set(UNIK_CORE_CHECK_STAMP ${CMAKE_CURRENT_BINARY_DIR}/unik_core_includes.stamp)
 add_custom_command(
@@ -53,7 +53,7 @@ add_custom_target(unik_core_include_check DEPENDS ${UNIK_CORE_CHECK_STAMP})
 
 add_library(unik_core ${UNIK_CORE_SOURCES})
 add_dependencies(unik_core unik_core_include_check)
-target_include_directories(unik_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(unik_core PUBLIC ${PROJECT_SOURCE_DIR}/src/core/include)
 target_link_libraries(unik_core PUBLIC Eigen3::Eigen Threads::Threads)
 set_target_properties(unik_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 unik_target_options(unik_core)

@@ -12,8 +12,12 @@ install(TARGETS ${UNIK_INSTALLED_LIBRARIES}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(TARGETS ${UNIK_INSTALLED_PROGRAMS} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY include/unik_search/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}
-  FILES_MATCHING PATTERN "*.hpp")
+# Each layer's headers live beside its sources (src/<layer>/include/unik_search/<layer>)
+# and install into the one catkin include tree, as a single header tree would.
+foreach(layer core lcm perception ros)
+  install(DIRECTORY src/${layer}/include/unik_search/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}
+    FILES_MATCHING PATTERN "*.hpp")
+endforeach()
 install(DIRECTORY launch config lcmtypes DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The Python tools a user runs beside the nodes (belief maps, GeoJSON, plots)
 # and the harness package they import.

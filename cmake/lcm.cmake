@@ -56,7 +56,7 @@ add_library(unik_lcm ${UNIK_LCM_PURE_SOURCES}
   src/lcm/durable_log.cpp
   src/lcm/lcm_transport.cpp)
 unik_layer_include_check(lcm unik_lcm)
-target_include_directories(unik_lcm PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(unik_lcm PUBLIC ${PROJECT_SOURCE_DIR}/src/lcm/include)
 target_link_libraries(unik_lcm PUBLIC unik_core unik_lcm_types ${UNIK_LCM_LIBRARY}
                                PRIVATE PkgConfig::UNIK_SODIUM ${CMAKE_DL_LIBS})
 set_target_properties(unik_lcm PROPERTIES POSITION_INDEPENDENT_CODE ON)

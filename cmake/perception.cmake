@@ -22,7 +22,7 @@ set(UNIK_PERCEPTION_SOURCES
 
 add_library(unik_perception ${UNIK_PERCEPTION_SOURCES})
 unik_layer_include_check(perception unik_perception)
-target_include_directories(unik_perception PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(unik_perception PUBLIC ${PROJECT_SOURCE_DIR}/src/perception/include)
 target_include_directories(unik_perception SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(unik_perception PUBLIC unik_core ${OpenCV_LIBS} PRIVATE ZLIB::ZLIB)
 target_compile_definitions(unik_perception PRIVATE

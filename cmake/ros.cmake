@@ -12,7 +12,7 @@ add_library(unik_ros
   src/ros/status_board.cpp
   src/ros/team_relay.cpp
   src/ros/team_view.cpp)
-target_include_directories(unik_ros PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(unik_ros PUBLIC ${PROJECT_SOURCE_DIR}/src/ros/include)
 target_include_directories(unik_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${CATKIN_DEVEL_PREFIX}/include)
 # No LCM here: estimator_node's durable log is the LCM layer's
 # (lcm/ros/durable_log_journal.cpp in unik_lcm_ros), joined in the executable.

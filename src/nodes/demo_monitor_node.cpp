@@ -1,4 +1,4 @@
-// demo_monitor_node: see include/unik_search/ros/demo_monitor.hpp.
+// demo_monitor_node: see src/ros/include/unik_search/ros/demo_monitor.hpp.
 #include <csignal>
 
 #include <ros/ros.h>

@@ -1,4 +1,4 @@
-// detector_node: see include/unik_search/perception/ros/detector_node.hpp.
+// detector_node: see src/perception/include/unik_search/perception/ros/detector_node.hpp.
 #include <ros/ros.h>
 
 #include "unik_search/perception/ros/detector_node.hpp"

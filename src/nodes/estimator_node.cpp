@@ -1,4 +1,4 @@
-// estimator_node: see include/unik_search/ros/estimator_node.hpp. The
+// estimator_node: see src/ros/include/unik_search/ros/estimator_node.hpp. The
 // executable joins the layers: the ROS node with the LCM layer's durable log.
 #include <ros/ros.h>
 

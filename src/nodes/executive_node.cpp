@@ -1,4 +1,4 @@
-// executive_node: see include/unik_search/ros/executive_node.hpp.
+// executive_node: see src/ros/include/unik_search/ros/executive_node.hpp.
 #include <ros/ros.h>
 
 #include "unik_search/ros/executive_node.hpp"

@@ -1,4 +1,4 @@
-// lcm_bridge_node: see include/unik_search/lcm/ros/lcm_bridge_node.hpp.
+// lcm_bridge_node: see src/lcm/include/unik_search/lcm/ros/lcm_bridge_node.hpp.
 #include <ros/ros.h>
 
 #include "unik_search/lcm/ros/lcm_bridge_node.hpp"

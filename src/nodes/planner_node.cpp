@@ -1,4 +1,4 @@
-// planner_node: see include/unik_search/ros/planner_node.hpp.
+// planner_node: see src/ros/include/unik_search/ros/planner_node.hpp.
 #include <ros/ros.h>
 
 #include "unik_search/ros/node_util.hpp"

@@ -1,4 +1,4 @@
-// sim_base_node: see include/unik_search/perception/ros/sim_base_node.hpp.
+// sim_base_node: see src/perception/include/unik_search/perception/ros/sim_base_node.hpp.
 #include <ros/ros.h>
 
 #include "unik_search/perception/ros/sim_base_node.hpp"

@@ -1,4 +1,4 @@
-// team_relay_node: see include/unik_search/ros/team_relay.hpp.
+// team_relay_node: see src/ros/include/unik_search/ros/team_relay.hpp.
 #include <ros/ros.h>
 
 #include "unik_search/ros/node_util.hpp"

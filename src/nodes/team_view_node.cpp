@@ -1,4 +1,4 @@
-// team_view_node: see include/unik_search/ros/team_view.hpp.
+// team_view_node: see src/ros/include/unik_search/ros/team_view.hpp.
 #include <ros/ros.h>
 
 #include "unik_search/ros/node_util.hpp"

@@ -1,4 +1,4 @@
-// world_node: see include/unik_search/perception/ros/world_node.hpp.
+// world_node: see src/perception/include/unik_search/perception/ros/world_node.hpp.
 #include <ros/ros.h>
 
 #include "unik_search/ros/node_util.hpp"

@@ -1,6 +1,6 @@
 // unik_geo: the grid's map origin given in UTM as the latitude, longitude and
 // yaw from true east that scripts/belief_geojson.py places a grid by (and the
-// reverse), with unik_core's UTM projection (include/unik_search/core/geo.hpp).
+// reverse), with unik_core's UTM projection (src/core/include/unik_search/core/geo.hpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

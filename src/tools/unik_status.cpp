@@ -1,5 +1,5 @@
 // unik_status: the ground station's status board in a terminal (works over
-// ssh, like rostopic or htop). See include/unik_search/ros/status_board.hpp.
+// ssh, like rostopic or htop). See src/ros/include/unik_search/ros/status_board.hpp.
 #include <unistd.h>
 
 #include <cstdio>

@@ -36,16 +36,15 @@ check() {  # name, source_dir, expect(0 ok / 1 reject)[, the one file to check]
 }
 
 # A copy of the real core tree passes.
-mkdir -p "$work/real/src" "$work/real/include/unik_search"
-cp -r "$root/src/core" "$work/real/src/"
-cp -r "$root/include/unik_search/core" "$work/real/include/unik_search/"
+mkdir -p "$work/real/src"
+cp -r "$root/src/core" "$work/real/src/"  # its headers too: src/core/include
 check RealCoreIsAccepted "$work/real" 0
 
 make_case() {  # name, include line, where (src|header)
   local dir="$work/$1"
   cp -r "$work/real" "$dir"
   if [ "$3" = header ]; then
-    sed -i "0,/#include/s|#include|$2\n#include|" "$dir/include/unik_search/core/grid.hpp"
+    sed -i "0,/#include/s|#include|$2\n#include|" "$dir/src/core/include/unik_search/core/grid.hpp"
   else
     printf '%s\nint unused_symbol_for_check = 0;\n' "$2" > "$dir/src/core/bad.cpp"
   fi
@@ -55,7 +54,7 @@ make_case() {  # name, include line, where (src|header)
 # pass), and through another header: a core source that includes grid.hpp.
 check RosIncludeInSourceIsRejected "$(make_case ros '#include <ros/ros.h>' src)" 1 src/core/bad.cpp
 check OpenCvIncludeInHeaderIsRejected "$(make_case cv '#include <opencv2/core.hpp>' header)" 1 \
-  include/unik_search/core/grid.hpp
+  src/core/include/unik_search/core/grid.hpp
 check OpenCvIncludeThroughAnotherHeaderIsRejected "$work/cv" 1 src/core/grid.cpp
 check LcmIncludeIsRejected "$(make_case lcm '#include <lcm/lcm-cpp.hpp>' src)" 1 src/core/bad.cpp
 check MessageHeaderIsRejected "$(make_case msg '#include <std_msgs/Header.h>' src)" 1 src/core/bad.cpp
@@ -83,8 +82,8 @@ layer_check RosLayerIsAccepted ros "$root" 0
 mkdir -p "$work/layers/src/ros"
 printf '#include <ros/ros.h>\n#include "unik_search/lcm/durable_log.hpp"\n' > "$work/layers/src/ros/bad.cpp"
 layer_check RosFileIncludingLcmIsRejected ros "$work/layers" 1
-mkdir -p "$work/cvros/include/unik_search/ros"
-printf '#include <opencv2/core.hpp>\n' > "$work/cvros/include/unik_search/ros/bad.hpp"
+mkdir -p "$work/cvros/src/ros/include/unik_search/ros"
+printf '#include <opencv2/core.hpp>\n' > "$work/cvros/src/ros/include/unik_search/ros/bad.hpp"
 layer_check RosHeaderIncludingOpenCvIsRejected ros "$work/cvros" 1
 mkdir -p "$work/adapter/src/lcm"
 printf '#include "unik_search/lcm/ros/bridge_params.hpp"\n' > "$work/adapter/src/lcm/bad.cpp"
