@@ -20,7 +20,7 @@ unik_lcm_generate(${UNIK_LCM_GEN} ${CMAKE_CURRENT_BINARY_DIR}/lcmtypes fuzz_lcm_
 string(REPLACE "|" ";" sources "${UNIK_SOURCES}")
 list(TRANSFORM sources PREPEND ${UNIK_ROOT}/)
 add_executable(unik_lcm_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_team_link.cpp ${sources})
-target_include_directories(unik_lcm_fuzz PRIVATE ${UNIK_ROOT}/include)
+target_include_directories(unik_lcm_fuzz PRIVATE ${UNIK_ROOT}/src/core/include ${UNIK_ROOT}/src/lcm/include)
 target_include_directories(unik_lcm_fuzz SYSTEM PRIVATE ${UNIK_LCM_INCLUDE})
 target_link_libraries(unik_lcm_fuzz PRIVATE fuzz_lcm_types Eigen3::Eigen PkgConfig::SODIUM)
 target_compile_options(unik_lcm_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
