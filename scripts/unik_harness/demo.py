@@ -9,7 +9,6 @@ view (team_view_node, launch/rviz/ground_station.rviz)."""
 import argparse
 import datetime
 import os
-import shutil
 import signal
 import socket
 import subprocess
@@ -20,6 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from unik_harness import flags  # noqa: E402
 from unik_harness.env import unik_env  # noqa: E402
 from unik_harness.supervise import DeadlineMissed, ProcessExited, Supervisor  # noqa: E402
+from unik_harness.view import RVIZ_START_S, Display  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 PYTHON = "/usr/bin/python3"  # catkin's interpreter (scripts/common.sh)
@@ -31,8 +31,6 @@ DEFAULTS = {"agents": 4, "targets": 5, "grid": flags.Grid(16, 16), "max_measurem
 CAMERA_DEFAULTS = {"agents": 2, "targets": 3, "grid": flags.Grid(8, 8), "max_measurements": 300,
                    "detector_input": "1280x736"}
 MASTER_START_S = 30.0  # [s] for roscore to answer, about 10x its start under load
-RVIZ_START_S = 60.0  # [s] for RViz's window to show (Xvfb, software rendering on a loaded machine)
-SCREEN = "1400x900x24"  # the virtual screen of --rviz without a display (as scripts/ground_station_view)
 
 EPILOG = """\
 Writes DIR/summary.json ({"recovered", "measurements", "measurements_per_robot",
@@ -229,32 +227,6 @@ def team_launch(args, config, start_delay):
     return ["roslaunch", str(ROOT / "launch" / "sim_team.launch"), *common, *world, *camera]
 
 
-class Display:
-    """Where --rviz draws: $DISPLAY, or a virtual screen (Xvfb) of our own."""
-
-    def __init__(self, sup, args, out):
-        self.sup, self.virtual = sup, args.screenshot is not None or not os.environ.get("DISPLAY")
-        self.name = os.environ.get("DISPLAY", "")
-        if self.virtual:
-            if shutil.which("Xvfb") is None:
-                raise RuntimeError("--rviz without a display needs Xvfb (scripts/setup installs xvfb)")
-            read_fd, write_fd = os.pipe()
-            self.xvfb = sup.start("Xvfb", ["Xvfb", "-displayfd", str(write_fd), "-screen", "0", SCREEN, "-nolisten",
-                                           "tcp"], out / "logs" / "xvfb.log", pass_fds=(write_fd,))
-            os.close(write_fd)
-            with os.fdopen(read_fd) as numbers:
-                number = numbers.readline().strip()  # Xvfb writes it once it listens
-            if not number.isdigit():
-                raise RuntimeError(f"Xvfb did not start (see {out / 'logs' / 'xvfb.log'})")
-            self.name = f":{number}"
-
-    def rviz_window(self, env):
-        """True when a window of RViz is on the screen."""
-        run = subprocess.run(["xwininfo", "-root", "-tree"], env=dict(env, DISPLAY=self.name), capture_output=True,
-                             text=True)
-        return run.returncode == 0 and "RViz" in run.stdout
-
-
 def view_launch(args, config):
     sensor = args.sensor.path  # the view reads the field of view from it (config/sensor/camera.yaml too)
     return ["roslaunch", str(ROOT / "launch" / "include" / "team_view.launch"), f"team_size:={args.agents}",
@@ -337,11 +309,11 @@ def run(args, sup, env, out, port, config, geo_args):
     display = view = None
     if args.rviz:
         try:
-            display = Display(sup, args, out)
+            display = Display(sup, out / "logs", virtual=args.screenshot is not None)
         except RuntimeError as e:
             log(f"error: {e}")
             return 1
-        view = sup.start("team view", view_launch(args, config), logs / "rviz.log", dict(env, DISPLAY=display.name))
+        view = sup.start("team view", view_launch(args, config), logs / "rviz.log", display.env(env))
         log(f"RViz on {display.name}{' (Xvfb)' if display.virtual else ''} with the ground station's view")
         start_delay = max(start_delay, 2.0)  # lets the view subscribe before the first measurement
 
@@ -392,23 +364,20 @@ def show(args, sup, env, display, view):
     try:
         sup.wait_until(lambda: display.rviz_window(env), "RViz's window on the virtual screen",
                        timeout_s=RVIZ_START_S, watch=[view], poll_s=0.5)
-        # RViz redraws at 1 Hz (team_view_node republishes every second): 3 s
-        # after the window shows, the last belief and markers are on it.
-        sup.wait_until(lambda: False, "RViz drawing the end of the search", timeout_s=3.0, poll_s=0.5)
     except DeadlineMissed as e:
-        if "drawing" not in e.what:
-            log(f"error: no screenshot: {e} (see {Path(view.log)})")
-            return False
+        log(f"error: no screenshot: {e} (see {Path(view.log)})")
+        return False
     except ProcessExited as e:
         log(f"error: no screenshot: {e}")
         return False
-    if sup.interrupted:
+    # RViz redraws at 1 Hz (team_view_node republishes every second): 3 s
+    # after the window shows, the last belief and markers are on it.
+    if not sup.pause(3.0):
         return False
     shot = Path(args.screenshot).resolve()
-    capture = subprocess.run(["import", "-window", "root", str(shot)], env=dict(env, DISPLAY=display.name),
-                             capture_output=True, text=True)
-    if capture.returncode != 0:
-        log(f"error: no screenshot ({capture.stderr.strip()})")
+    error = display.screenshot(env, shot)
+    if error:
+        log(f"error: no screenshot ({error})")
         return False
     log(f"wrote {shot}")
     return True

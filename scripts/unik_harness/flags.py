@@ -58,6 +58,13 @@ def number(lo, hi, hi_open=False, unit=""):
 probability = number(0.0, 1.0)
 
 
+def existing_file(text):
+    """A path to a file that exists (returned as given)."""
+    if not Path(text).is_file():
+        raise argparse.ArgumentTypeError(f"'{text}' is not a file")
+    return text
+
+
 def grid(max_side, max_cells=None):
     """WxH cells, each side 1..max_side (and at most max_cells in all)."""
     def parse(text):

@@ -173,6 +173,16 @@ class Supervisor:
                 raise DeadlineMissed(what, waited, detail() if detail else "")
             time.sleep(poll_s)
 
+    def pause(self, seconds, poll_s=0.25):
+        """Waits seconds (for what cannot be asked, as RViz drawing what it
+        received); False when a signal came first (raise_on_signal False)."""
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            if self.interrupted:
+                return False
+            time.sleep(min(poll_s, max(0.0, deadline - time.monotonic())))
+        return not self.interrupted
+
     def stop(self, process, signals=STOP_SIGNALS, grace_s=None):
         """Each signal in turn to the process's group until the group is gone,
         grace_s [s] after each; True when it is gone."""

@@ -7,6 +7,7 @@ newest first, waits that end on the event, on a watched process's exit or
 with the awaited event named at the deadline, signals), scenario events on
 synthetic state, and the key setup's unik_keygen calls (a stand-in keygen)."""
 import argparse
+import io
 import os
 import signal
 import stat
@@ -14,11 +15,12 @@ import sys
 import tempfile
 import time
 import unittest
+from contextlib import redirect_stderr
 from pathlib import Path
 from types import SimpleNamespace
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from unik_harness import flags, keys, supervise  # noqa: E402
+from unik_harness import flags, ground_station, keys, supervise  # noqa: E402
 from unik_harness.events import Event, EventMissed, Scenario  # noqa: E402
 
 # Waits in these tests are on events; the deadlines (10 s) only bound a hang.
@@ -251,6 +253,55 @@ class Supervise(unittest.TestCase):
             self.assertEqual(sup.interrupted, signal.SIGINT)
             self.assertTrue(p.running())
         self.assertFalse(group_alive(p.pid))
+
+    def test_pause_waits_its_time_and_ends_early_on_a_signal(self):
+        with supervise.Supervisor(raise_on_signal=False) as sup:
+            start = time.monotonic()
+            self.assertTrue(sup.pause(0.3, poll_s=0.05))
+            self.assertGreaterEqual(time.monotonic() - start, 0.3)
+            os.kill(os.getpid(), signal.SIGINT)
+            start = time.monotonic()
+            self.assertFalse(sup.pause(HANG_S, poll_s=0.02))
+            self.assertLess(time.monotonic() - start, HANG_S)
+
+
+class GroundStationView(unittest.TestCase):
+    # The board as unik_status draws it: a row per robot, its state last.
+    BOARD = ("team belief: p 0.91 max, 3 cells >= 0.5\n"
+             "robot  heard  state      own  pose        status\n"
+             "0      0.4 s  measuring  12   (3, 4)      ok\n"
+             "1      0.9 s  driving    11   (10, 2)     ok\n"
+             "2      7.8 s  sensing    6    (8, 8)      STALE\n")
+
+    def test_the_event_is_every_robot_ok_or_one_stale_and_the_others_ok(self):
+        shows = ground_station.board_shows
+        self.assertTrue(shows(self.BOARD, 3, when_stale=2))
+        self.assertFalse(shows(self.BOARD, 3, when_stale=1))  # robot 1 is ok, not STALE
+        self.assertFalse(shows(self.BOARD, 3, when_stale=None))  # robot 2 is not ok
+        self.assertTrue(shows(self.BOARD.replace("STALE", "ok"), 3, when_stale=None))
+        self.assertFalse(shows(self.BOARD.replace("STALE", "ok"), 4, when_stale=None))  # robot 3 not on the board
+        self.assertFalse(shows("", 1, when_stale=None))
+
+    def bad(self, argv, message):
+        with self.assertRaises(SystemExit) as caught, redirect_stderr(io.StringIO()) as err:
+            ground_station.parse_args(argv)
+        self.assertEqual(caught.exception.code, 2)
+        self.assertIn(message, err.getvalue())
+
+    def test_bad_arguments_name_the_flag_and_exit_2(self):
+        key = Path(tempfile.mkdtemp()) / "team.key"
+        key.write_text("k")
+        good = ["--out", "o", "--key", str(key), "--mission", str(key), "--team-size", "3", "--grid", "16x16"]
+        args = ground_station.parse_args(good + ["--screenshot", "s.png", "--when-stale", "2"])
+        self.assertEqual((args.team_size, args.grid, args.when_stale, args.wait, args.stale_after),
+                         (3, flags.Grid(16, 16), 2, 120, 3.0))
+        self.bad(good[:2] + ["--key", "/no/such/key"] + good[4:], "argument --key: '/no/such/key' is not a file")
+        self.bad(good[:-2] + ["--grid", "16"], "argument --grid: '16' is not WxH")
+        self.bad(good + ["--team-size", "0"], "argument --team-size: 0 is outside [1, 1024]")
+        self.bad(good + ["--when-stale", "1"], "--when-stale needs --screenshot")
+        self.bad(good + ["--screenshot", "s.png", "--when-stale", "3"],
+                 "--when-stale: 3 is not a robot of the team (0..2)")
+        self.bad(good + ["--stale-after", "-1"], "argument --stale-after: '-1' is not a number of seconds")
 
 
 def state(now, **values):

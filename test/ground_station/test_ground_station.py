@@ -75,7 +75,7 @@ def classify(img):
 class GroundStationView(unittest.TestCase):
     def setUp(self):
         problem = unik_netns.check_privileges()
-        for tool in ("xvfb-run", "import", "tmux", "rviz"):
+        for tool in ("Xvfb", "import", "tmux", "rviz"):
             if not problem and shutil.which(tool) is None:
                 problem = f"{tool} is not installed (scripts/setup installs xvfb, imagemagick, tmux, rviz)"
         if problem:
