@@ -30,7 +30,7 @@ from xml.sax.saxutils import escape, quoteattr
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "scripts"))
 import unik_netns  # noqa: E402
-from unik_harness import lcm_logs  # noqa: E402
+from unik_harness import keys, lcm_logs  # noqa: E402
 
 FIELD_TEST = ROOT / "scripts" / "field_test"
 # Robots integrate the same measurements in different orders; with UnIK's
@@ -212,15 +212,11 @@ class FieldTest(FieldTestBase):
         """A durable log played with lcm-logplayer on a ttl=0 URL into a
         running team member rebuilds the belief unik_replay computes."""
         run = [str(ROOT / "scripts" / "run")]
-        key, mission, log = self.out / "team.key", self.out / "mission", self.out / "robot0.lcmlog"
-        subprocess.run(run + ["unik_keygen", "team", str(key)], check=True, stdout=subprocess.DEVNULL)
-        subprocess.run(run + ["unik_keygen", "mission", str(mission)], check=True, stdout=subprocess.DEVNULL)
-        robot_keys, roster = [self.out / f"robot_{i}.key" for i in range(2)], self.out / "roster"
-        for k in robot_keys:
-            subprocess.run(run + ["unik_keygen", "robot", str(k)], check=True, stdout=subprocess.DEVNULL)
-        subprocess.run(run + ["unik_keygen", "roster", str(roster), "--key", str(key), "--mission", str(mission)] +
-                       [f"{i}={k}.pub" for i, k in enumerate(robot_keys)], check=True, stdout=subprocess.DEVNULL)
-        signed = ["--key", str(key), "--mission", str(mission), "--roster", str(roster)]
+        log = self.out / "robot0.lcmlog"
+        mission_keys = keys.make_mission_keys(self.out, 2)
+        robot_keys = mission_keys.robots
+        signed = ["--key", str(mission_keys.team), "--mission", str(mission_keys.mission),
+                  "--roster", str(mission_keys.roster)]
         url = "udpm://239.255.76.68:7668?ttl=0"
         listener_dir = self.out / "listener"
         listener_dir.mkdir()
@@ -454,11 +450,10 @@ class FieldTestRos(FieldTestBase):
         listener.mkdir()
         # Robot 2 joins the mission: its own key, and a roster that lists it too.
         run = [str(ROOT / "scripts" / "run")]
-        subprocess.run(run + ["unik_keygen", "robot", str(listener / "robot_2.key")], check=True, stdout=subprocess.DEVNULL)
-        subprocess.run(run + ["unik_keygen", "roster", str(listener / "roster"), "--key", str(self.out / "team.key"),
-                              "--mission", str(self.out / "mission"), f"0={self.out / 'robot_0' / 'robot.key.pub'}",
-                              f"1={self.out / 'robot_1' / 'robot.key.pub'}", f"2={listener / 'robot_2.key.pub'}"],
-                       check=True, stdout=subprocess.DEVNULL)
+        keys.keygen("robot", listener / "robot_2.key")
+        keys.keygen("roster", listener / "roster", "--key", self.out / "team.key", "--mission", self.out / "mission",
+                    f"0={self.out / 'robot_0' / 'robot.key.pub'}", f"1={self.out / 'robot_1' / 'robot.key.pub'}",
+                    f"2={listener / 'robot_2.key.pub'}")
         url = "udpm://239.255.76.68:7668?ttl=0"
         env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:11399", ROS_IP="127.0.0.1",
                    ROS_HOME=str(listener / "ros_home"), ROSCONSOLE_STDOUT_LINE_BUFFERED="1")
