@@ -1,8 +1,11 @@
 // unik_bench: Google Benchmark suite for the performance targets in the
 // README (UnIK update, TS-UnIK and NATS-TS decisions, NATS posterior,
 // occupancy update and decision, the occupancy, robust and calibrated
-// filters over a whole mission).
+// filters over a whole mission, update and decision of each method side by
+// side) and GEMM256, the machine's own yardstick.
 #include <benchmark/benchmark.h>
+
+#include <Eigen/Dense>
 
 #include "unik_search/core/occupancy_planner.hpp"
 #include "unik_search/core/planner.hpp"
@@ -232,6 +235,79 @@ BENCHMARK(BM_FilterMission)
     ->Args({0, 300})->Args({1, 300})->Args({2, 300})
     ->Args({0, 1500})->Args({1, 1500})->Args({2, 1500})
     ->Unit(benchmark::kMillisecond);
+
+// One update and one Thompson decision of each filter method on 16x16 after
+// 30 random measurements (paper sensor, k = 5), in the same run: range(0) 0
+// occupancy, 1 robust, 2 calibrated. The calibrated update is a plain
+// integration between its re-estimations (every 50 measurements; their cost
+// is in BM_FilterMission).
+const InferenceMethod kFilterMethods[] = {InferenceMethod::kOccupancy, InferenceMethod::kRobust,
+                                          InferenceMethod::kCalibrated};
+
+std::unique_ptr<Estimator> warmMethod(InferenceMethod method, const Scenario& s, const MethodParams& params,
+                                      uint64_t seed) {
+  std::unique_ptr<Estimator> filter = makeEstimator(method, s.grid, params);
+  Rng rng(seed);
+  s.warm(*filter, 30, rng);
+  return filter;
+}
+
+void BM_MethodUpdate(benchmark::State& state) {
+  const InferenceMethod method = kFilterMethods[state.range(0)];
+  const Scenario s(16, 5, 11);
+  const MethodParams params = methodParamsForSensor(SensorModel{});
+  std::unique_ptr<Estimator> filter = warmMethod(method, s, params, 12);
+  Rng rng(13);
+  Measurement m = s.fullMeasurement(rng);
+  m.sequence = 1000;  // after the warm-up's: in canonical order, as on a robot
+  int since_reset = 0;
+  for (auto _ : state) {
+    filter->integrate(m);
+    benchmark::DoNotOptimize(filter->mean().data());
+    if (++since_reset == 40) {  // below the calibrated method's next re-estimation at 50
+      state.PauseTiming();
+      filter = warmMethod(method, s, params, 12);
+      since_reset = 0;
+      state.ResumeTiming();
+    }
+  }
+  state.SetLabel(toString(method));
+}
+BENCHMARK(BM_MethodUpdate)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+void BM_MethodDecision(benchmark::State& state) {
+  const InferenceMethod method = kFilterMethods[state.range(0)];
+  const Scenario s(16, 5, 13);
+  const MethodParams params = methodParamsForSensor(SensorModel{});
+  const std::unique_ptr<Estimator> filter = warmMethod(method, s, params, 14);
+  Rng rng(15);
+  const std::unique_ptr<Planner> planner = makePlanner(method, Policy::kThompson, s.actions, params, *filter);
+  for (auto _ : state) {
+    const Decision d = planner->decide(*filter, s.grid.index(1, 1), rng);
+    benchmark::DoNotOptimize(d.score);
+  }
+  state.SetLabel(toString(method));
+}
+BENCHMARK(BM_MethodDecision)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+// GEMM256: one 256x256x256 double matrix product with Eigen on one core, the
+// unit the decision budgets are stated in (this machine's speed
+// drifts: compare figures against the GEMM256 of the same run).
+void BM_Gemm256(benchmark::State& state) {
+  Eigen::setNbThreads(1);
+  Rng rng(19);
+  Eigen::MatrixXd a(256, 256), b(256, 256), c(256, 256);
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    a.data()[i] = rng.uniform();
+    b.data()[i] = rng.uniform();
+  }
+  for (auto _ : state) {
+    c.noalias() = a * b;
+    benchmark::DoNotOptimize(c.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_Gemm256)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
