@@ -849,6 +849,21 @@ bool Authenticator::verifySender(const std::string& channel, const uint8_t* data
   return true;
 }
 
+bool Authenticator::lacksExpectedEntry(const uint8_t* data, size_t size, int receiver) const {
+  TeamTrailer trailer;
+  if (!teamTrailer(data, size, &trailer)) return false;  // verifySender refuses it cheaply
+  const int sender = packetRobotId(data);
+  if (receiver == sender || !holdsKeyOf(receiver) || !has_roster_ || !roster_.find(sender) ||
+      !pairKey(sender, receiver)) {
+    return false;
+  }
+  for (int i = 0; i < trailer.count; ++i) {
+    const uint8_t* entry = data + trailer.receivers + kReceiverEntryBytes * static_cast<size_t>(i);
+    if (static_cast<int16_t>(static_cast<uint16_t>(readBigEndian(entry, 2))) == receiver) return false;
+  }
+  return true;
+}
+
 bool Authenticator::verifySignature(const std::string& channel, const uint8_t* data, size_t size,
                                     RejectReason* reason) const {
   TeamTrailer trailer;

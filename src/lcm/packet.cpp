@@ -59,6 +59,8 @@ const char* toString(RejectReason reason) {
     case RejectReason::kBadSignature: return "bad_signature";
     case RejectReason::kBadReceiverMac: return "bad_receiver_mac";
     case RejectReason::kBadReceivers: return "bad_receivers";
+    case RejectReason::kRequestedHeld: return "requested_held";
+    case RejectReason::kSignatureRateLimited: return "signature_rate_limited";
   }
   return "unknown_reason";
 }

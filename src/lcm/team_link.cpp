@@ -63,6 +63,10 @@ std::string TeamLinkParams::validate() const {
   if (operator_store_capacity < 1 || operator_resend_per_heartbeat < 0) {
     return "operator_store_capacity must be >= 1 and operator_resend_per_heartbeat >= 0";
   }
+  if (!(signature_checks_per_s >= 0.0) || !(signature_burst >= 1.0) || signature_checks_per_s > 1e6 ||
+      signature_burst > 1e6) {
+    return "signature_checks_per_s must be in [0, 1e6] and signature_burst in [1, 1e6]";
+  }
   return {};
 }
 
@@ -154,42 +158,95 @@ void TeamLink::countRejected(int robot, RejectReason reason) { countRejected(rob
 
 bool TeamLink::insideMission(int64_t utime) const { return auth_.mission().contains(utime); }
 
-void TeamLink::evictLeastRecentlyActive(int robot) {
+bool TeamLink::evictLeastRecentlyActive(int robot, bool adopted_too) {
+  // Hearsay first: a teammate's claims never push out what the robot itself signed.
   auto victim = sources_.end();
   for (auto it = sources_.lower_bound(SourceKey{robot, std::numeric_limits<int64_t>::min()});
        it != sources_.end() && it->first.robot == robot; ++it) {
-    if (victim == sources_.end() || it->second.last_active_us < victim->second.last_active_us) victim = it;
+    if (victim == sources_.end() || (victim->second.adopted && !it->second.adopted) ||
+        (victim->second.adopted == it->second.adopted &&
+         it->second.last_active_us < victim->second.last_active_us)) {
+      victim = it;
+    }
   }
-  if (victim == sources_.end()) return;
+  if (victim == sources_.end() || (victim->second.adopted && !adopted_too)) return false;
   const SourceKey key = victim->first;
   stored_total_ -= victim->second.stored.size();
   stats_.stored = stored_total_;
-  reoffers_.erase(std::remove_if(reoffers_.begin(), reoffers_.end(),
-                                 [&](const Reoffer& r) { return !(r.key < key) && !(key < r.key); }),
-                  reoffers_.end());
+  for (auto peer = reoffers_.begin(); peer != reoffers_.end();) {
+    PeerReoffers& q = peer->second;
+    q.pending.erase(std::remove_if(q.pending.begin(), q.pending.end(),
+                                   [&](const Reoffer& r) { return !(r.key < key) && !(key < r.key); }),
+                    q.pending.end());
+    q.queued.erase(q.queued.lower_bound(Reoffer{key, std::numeric_limits<int64_t>::min()}),
+                   q.queued.upper_bound(Reoffer{key, std::numeric_limits<int64_t>::max()}));
+    peer = q.pending.empty() ? reoffers_.erase(peer) : std::next(peer);
+  }
   sources_.erase(victim);
   --epochs_per_robot_[robot];
   ++stats_.epochs_evicted;
+  return true;
 }
 
-TeamLink::Source* TeamLink::sourceFor(int robot, int64_t epoch, int64_t now_us) {
+TeamLink::Source* TeamLink::sourceFor(int robot, int64_t epoch, int64_t now_us, bool adopt) {
   const SourceKey key{robot, epoch};
   auto it = sources_.find(key);
   if (it == sources_.end()) {
-    if (epochs_per_robot_[robot] >= params_.max_epochs_per_robot) evictLeastRecentlyActive(robot);
+    if (!adopt) {
+      for (auto s = sources_.lower_bound(SourceKey{robot, std::numeric_limits<int64_t>::min()});
+           s != sources_.end() && s->first.robot == robot; ++s) {
+        if (s->second.adopted) return nullptr;  // the robot speaks for itself
+      }
+    }
+    if (epochs_per_robot_[robot] >= params_.max_epochs_per_robot && !evictLeastRecentlyActive(robot, adopt)) {
+      return nullptr;
+    }
     ++epochs_per_robot_[robot];
     it = sources_.emplace(key, Source()).first;
   }
+  it->second.adopted = it->second.adopted || adopt;
   it->second.last_active_us = std::max(it->second.last_active_us, now_us);
   return &it->second;
 }
 
-bool TeamLink::newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch,
-                            int64_t counter) {
+bool TeamLink::newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch, int64_t counter,
+                            int64_t sender_utime) {
   Counter& c = last[robot];
-  if (epoch < c.epoch || (epoch == c.epoch && counter <= c.counter)) return false;
-  c.epoch = epoch;
-  c.counter = counter;
+  auto known = c.highest.find(epoch);
+  if (known != c.highest.end() && counter <= known->second) return false;  // accepted before (or older)
+  if (epoch != c.epoch) {
+    // Another epoch than the current one: a later boot when numbered higher
+    // (and never heard), or sent after everything accepted from this robot
+    // (its counter file was lost: epochs start at 1 again).
+    const bool fresh = sender_utime > c.newest_utime;
+    if (!fresh && (known != c.highest.end() || epoch < c.epoch)) return false;
+    if (known == c.highest.end()) {
+      c.adopted_order.push_back(epoch);
+      if (c.adopted_order.size() > static_cast<size_t>(params_.max_epochs_per_robot)) {
+        c.highest.erase(c.adopted_order.front());
+        c.adopted_order.pop_front();
+      }
+    }
+    c.epoch = epoch;
+  }
+  c.highest[epoch] = counter;
+  c.newest_utime = std::max(c.newest_utime, sender_utime);
+  return true;
+}
+
+bool TeamLink::spendSignatureCheck(int sender, int64_t now_us) {
+  auto it = signature_budgets_.find(sender);
+  if (it == signature_budgets_.end()) {
+    it = signature_budgets_.emplace(sender, SignatureBudget{params_.signature_burst, now_us}).first;
+  }
+  SignatureBudget& b = it->second;
+  if (now_us > b.last_us) {
+    b.tokens = std::min(params_.signature_burst,
+                        b.tokens + params_.signature_checks_per_s * 1e-6 * static_cast<double>(now_us - b.last_us));
+    b.last_us = now_us;
+  }
+  if (b.tokens < 1.0) return false;
+  b.tokens -= 1.0;
   return true;
 }
 
@@ -344,6 +401,16 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
   }
   // This robot's (observer's) receiver MAC when the packet has one (an
   // observer without a key has no pairwise keys), else the sender's signature.
+  // Without this robot's entry from a sender that has one (an insider
+  // forcing signature checks): within the sender's budget only, before any
+  // of the ~100 us is spent.
+  if (ok && auth_.lacksExpectedEntry(data, size, receiver_)) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!spendSignatureCheck(packetRobotId(data), now_us)) {
+      ++stats_.rejected_unauthenticated[toString(RejectReason::kSignatureRateLimited)];
+      return;
+    }
+  }
   Authenticator::SenderCheck how = Authenticator::SenderCheck::kSignature;
   if (ok) ok = auth_.verifySender(channel, data, size, receiver_, &reason, &how);
   {
@@ -590,7 +657,7 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
     countRejected(robot, RejectReason::kBadStatus);
     return;
   }
-  if (!newerCounter(heartbeat_counters_, robot, msg.boot_epoch, msg.counter)) {
+  if (!newerCounter(heartbeat_counters_, robot, msg.boot_epoch, msg.counter, msg.sender_utime)) {
     countRejected(robot, RejectReason::kReplayed);
     return;
   }
@@ -603,17 +670,38 @@ void TeamLink::handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us)
   peer.status_utime = msg.sender_utime;
   if (status.operator_sequence < stats_.operator_sequence) queueOperatorResends(status.operator_sequence, now_us);
   for (const unik_lcm::source_count_t& s : msg.sources) {
+    auto known = sources_.find(SourceKey{s.robot_id, s.boot_epoch});
+    // What it holds, to refuse its requests for that (own sources too).
+    if (known != sources_.end()) known->second.announced[robot] = Announced{msg.boot_epoch, s.contiguous};
     // Own measurements never come back from the network (echoes are dropped).
     if (s.robot_id == params_.robot_id) continue;
-    auto known = sources_.find(SourceKey{s.robot_id, s.boot_epoch});
     // Listing a source keeps it active only when it says there is more to
     // fetch: it holds up to s.next and this robot lacks `contiguous`.
     const bool more = known == sources_.end() || s.next > known->second.held.contiguous();
     if (!more) continue;
-    Source* source = sourceFor(s.robot_id, s.boot_epoch, now_us);
+    // Its own sources the robot signs for; another robot's only as hearsay
+    // (sourceFor refuses it while that robot has an adopted source here).
+    Source* source = sourceFor(s.robot_id, s.boot_epoch, now_us, s.robot_id == robot);
+    if (!source) continue;
     const int64_t bound = source->held.contiguous() + params_.sequence_window;
     source->known_next = std::max(source->known_next, std::min<int64_t>(s.next, bound));
   }
+  dropAnnouncedReoffers(robot, msg.boot_epoch);
+}
+
+void TeamLink::dropAnnouncedReoffers(int robot, int64_t epoch) {
+  auto peer = reoffers_.find(robot);
+  if (peer == reoffers_.end()) return;
+  PeerReoffers& queue = peer->second;
+  auto held = [&](const Reoffer& r) {
+    const auto& announced = sources_.at(r.key).announced;
+    auto it = announced.find(robot);
+    return it != announced.end() && it->second.epoch == epoch && r.seq < it->second.contiguous;
+  };
+  queue.pending.erase(std::remove_if(queue.pending.begin(), queue.pending.end(),
+                                     [&](const Reoffer& r) { return held(r) && queue.queued.erase(r) > 0; }),
+                      queue.pending.end());
+  if (queue.pending.empty()) reoffers_.erase(peer);
 }
 
 void TeamLink::handleRequest(const uint8_t* data, size_t size, int64_t now_us) {
@@ -631,7 +719,7 @@ void TeamLink::handleRequest(const uint8_t* data, size_t size, int64_t now_us) {
       return;
     }
   }
-  if (!newerCounter(request_counters_, robot, msg.boot_epoch, msg.counter)) {
+  if (!newerCounter(request_counters_, robot, msg.boot_epoch, msg.counter, msg.sender_utime)) {
     countRejected(robot, RejectReason::kReplayed);
     return;
   }
@@ -642,16 +730,27 @@ void TeamLink::handleRequest(const uint8_t* data, size_t size, int64_t now_us) {
     auto it = sources_.find(SourceKey{r.robot_id, r.boot_epoch});
     if (it == sources_.end()) continue;
     Source& source = it->second;
-    // Walks what is stored in the range, not the range: the work is bounded
-    // by the re-offer queue, whatever count a request names.
     const int64_t end = int64_t{r.first} + r.count;
-    for (auto stored = source.stored.lower_bound(r.first);
-         stored != source.stored.end() && stored->first < end && reoffers_.size() < params_.reoffer_capacity;
-         ++stored) {
-      if (stored->second.queued) continue;
-      stored->second.queued = true;
-      reoffers_.push_back(Reoffer{it->first, stored->first});
+    int64_t first = r.first;
+    // Not what its latest heartbeat in this epoch said it holds.
+    auto announced = source.announced.find(robot);
+    if (announced != source.announced.end() && announced->second.epoch == msg.boot_epoch) {
+      first = std::max(first, announced->second.contiguous);
+      if (first >= end) {
+        countRejected(robot, RejectReason::kRequestedHeld);
+        continue;
+      }
     }
+    // Walks what is stored in the range, not the range: the work is bounded
+    // by the requester's re-offer queue, whatever count a request names.
+    PeerReoffers& queue = reoffers_[robot];
+    for (auto stored = source.stored.lower_bound(first);
+         stored != source.stored.end() && stored->first < end && queue.pending.size() < params_.reoffer_capacity;
+         ++stored) {
+      const Reoffer reoffer{it->first, stored->first};
+      if (queue.queued.insert(reoffer).second) queue.pending.push_back(reoffer);
+    }
+    if (queue.pending.empty()) reoffers_.erase(robot);
   }
 }
 
@@ -789,11 +888,17 @@ void TeamLink::tick(int64_t now_us, PacketSink& sink) {
       next_request_us_ = now_us + static_cast<int64_t>(params_.request_period_s * 1e6);
     }
     const int64_t suppress_us = static_cast<int64_t>(params_.reoffer_suppress_s * 1e6);
+    // One re-offer per requester in turn (round robin by robot id).
     while (!reoffers_.empty() && tokens_ > 0.0) {
-      const Reoffer r = reoffers_.front();
-      reoffers_.pop_front();
+      auto peer = reoffers_.lower_bound(next_reoffer_peer_);
+      if (peer == reoffers_.end()) peer = reoffers_.begin();
+      next_reoffer_peer_ = peer->first + 1;
+      PeerReoffers& queue = peer->second;
+      const Reoffer r = queue.pending.front();
+      queue.pending.pop_front();
+      queue.queued.erase(r);
+      if (queue.pending.empty()) reoffers_.erase(peer);
       Stored& stored = sources_.at(r.key).stored.at(r.seq);
-      stored.queued = false;
       if (stored.last_sent_us > 0 && now_us - stored.last_sent_us < suppress_us) continue;
       stored.last_sent_us = now_us;
       tokens_ -= static_cast<double>(stored.bytes.size());

@@ -1239,5 +1239,289 @@ TEST(TeamLinkObserver, AnObserverCannotActAsARobot) {
                std::invalid_argument);
 }
 
+
+// ---- Issue 19: what one insider may cost the others ----
+
+// Delivers every packet `from` published to each of `to` at now_us.
+void deliverAll(const CollectingSink& from, const std::vector<TeamLink*>& to, int64_t now_us) {
+  for (const auto& [channel, bytes] : from.packets) {
+    for (TeamLink* link : to) link->onPacket(channel, bytes.data(), bytes.size(), now_us);
+  }
+}
+
+// Finding 2: two heartbeats of robot 2 (an insider) listing 60 invented
+// epochs of robot 0 each. Robot 1 keeps robot 0's real source (a robot's
+// epochs are adopted from its own signed packets only; a teammate's listing
+// never evicts one) and requests none of them; a late robot 3, after robot
+// 0 left, still gets all 300 of robot 0's measurements from robot 1.
+TEST(TeamLinkInsider, InventedEpochsOfAnotherRobotEvictNothingAndAreNeverRequested) {
+  const Scene scene;
+  Rng rng(5);
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  TeamLink holder(testing::linkParams(1, 4), auth);
+  const int64_t epoch0 = 1000;
+  TeamMeasurement out;
+  for (uint64_t seq = 0; seq < 300; ++seq) {
+    const auto bytes = testing::signedMeasurement(TeamMeasurement{scene.sense(0, seq, rng), epoch0, 1000}, auth);
+    holder.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 1000);
+    ASSERT_TRUE(holder.popPeerMeasurement(&out));
+  }
+  for (int64_t k = 0; k < 2; ++k) {
+    std::vector<unik_lcm::source_count_t> invented;
+    for (int i = 0; i < 60; ++i) invented.push_back({0, 5000 + 60 * k + i, 0, 10});
+    const int64_t t = 2000000 + k * 1000000;
+    const auto bytes = testing::signedPacket(heartbeatOf(2, 1002, k, t, invented), "UNIK_TEAM_HEARTBEAT", auth);
+    holder.onPacket("UNIK_TEAM_HEARTBEAT", bytes.data(), bytes.size(), t);
+  }
+  ASSERT_EQ(holder.stats().peers.at(2).heartbeats, 2u) << "the insider's heartbeats are accepted";
+  TeamLink late(testing::linkParams(3, 4), auth);
+  std::set<uint64_t> got;
+  size_t phantom_ranges = 0, ranges = 0;
+  int64_t done_us = -1;
+  for (int64_t t = 4000000; t < 60000000 && (done_us < 0 || t < done_us + 5000000); t += 10000) {
+    CollectingSink from_holder, from_late;
+    holder.tick(t, from_holder);
+    deliverAll(from_holder, {&late}, t);
+    late.tick(t, from_late);
+    deliverAll(from_late, {&holder}, t);
+    for (const CollectingSink* sink : {&from_holder, &from_late}) {
+      for (const auto& [robot, epoch, first, count] : requestedRanges(*sink)) {
+        ++ranges;
+        phantom_ranges += robot == 0 && epoch != epoch0;
+      }
+    }
+    while (late.popPeerMeasurement(&out)) {
+      EXPECT_EQ(out.measurement.agent_id, 0);
+      EXPECT_EQ(out.boot_epoch, epoch0);
+      got.insert(out.measurement.sequence);
+    }
+    if (got.size() == 300 && done_us < 0) done_us = t;
+  }
+  EXPECT_EQ(got.size(), 300u);
+  EXPECT_GT(ranges, 0u);
+  EXPECT_EQ(phantom_ranges, 0u);
+  EXPECT_EQ(holder.stats().epochs_evicted, 0u);
+  for (const auto& source : holder.sources()) EXPECT_EQ(source.boot_epoch, epoch0) << "robot " << source.robot_id;
+}
+
+// One team of 4 for the flooding runs: robot 0 took 4,596 measurements
+// (then left); robot 1 holds them all, robot 2 lacks the last 500 (a real
+// gap), robot 3 (an insider) holds them all too.
+struct FloodRun {
+  double seconds = -1.0;  // [s] until robot 2 held all 4,596 (-1: not within 120 s)
+  int64_t gap_filled = 0;
+  uint64_t requested_held = 0;  // robot 3's ranges refused by robot 1
+  uint64_t reoffers_sent = 0;   // by robot 1
+  uint64_t budget_bytes = 0;    // [bytes] robot 1 sent of its re-offer budget
+};
+
+const std::vector<std::vector<uint8_t>>& robotZeroPackets(const Authenticator& auth) {
+  static const std::vector<std::vector<uint8_t>> packets = [&] {
+    const Scene scene;
+    Rng rng(8);
+    std::vector<std::vector<uint8_t>> out;
+    for (uint64_t seq = 0; seq < 4596; ++seq) {
+      out.push_back(testing::signedMeasurement(TeamMeasurement{scene.sense(0, seq, rng), 1000, 1000}, auth));
+    }
+    return out;
+  }();
+  return packets;
+}
+
+// attacker: robot 3 asks robot 1 ten times a second for the first 4,096
+// measurements of robot 0 (which it holds); announces: its heartbeats
+// (once a second) say it holds them. Simulated time, 10 ms steps.
+FloodRun fillGapOf500(bool attacker, bool announces) {
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  const auto& packets = robotZeroPackets(auth);
+  TeamLink holder(testing::linkParams(1, 4), auth), honest(testing::linkParams(2, 4), auth);
+  std::string error;
+  for (size_t i = 0; i < packets.size(); ++i) {
+    if (!holder.restore(packets[i], &error)) throw std::runtime_error(error);
+    if (i < 4096 && !honest.restore(packets[i], &error)) throw std::runtime_error(error);
+  }
+  FloodRun run;
+  int64_t counter = 0;
+  const int64_t start = 1000000;
+  for (int64_t t = start; t < start + 120000000; t += 10000) {
+    if (attacker && (t - start) % 100000 == 0) {
+      const auto request = testing::signedPacket(requestOf(3, t, {{0, 1000, 0, 4096}}, 1003, counter++),
+                                                 "UNIK_TEAM_REQUEST", auth);
+      holder.onPacket("UNIK_TEAM_REQUEST", request.data(), request.size(), t);
+    }
+    if (attacker && announces && (t - start) % 1000000 == 0) {
+      const auto heartbeat = testing::signedPacket(heartbeatOf(3, 1003, (t - start) / 1000000, t, {{0, 1000, 4596, 4596}}),
+                                                   "UNIK_TEAM_HEARTBEAT", auth);
+      holder.onPacket("UNIK_TEAM_HEARTBEAT", heartbeat.data(), heartbeat.size(), t);
+    }
+    CollectingSink from_holder, from_honest;
+    holder.tick(t, from_holder);
+    deliverAll(from_holder, {&honest}, t);
+    honest.tick(t, from_honest);
+    deliverAll(from_honest, {&holder}, t);
+    TeamMeasurement out;
+    while (honest.popPeerMeasurement(&out)) ++run.gap_filled;
+    if (run.gap_filled == 500) {
+      run.seconds = 1e-6 * static_cast<double>(t - start);
+      break;
+    }
+  }
+  const Counts& rejected = holder.stats().peers.at(3).rejected;
+  run.requested_held = rejected.count("requested_held") ? rejected.at("requested_held") : 0;
+  run.reoffers_sent = holder.stats().reoffers_sent;
+  run.budget_bytes = holder.stats().budget_bytes_sent;
+  return run;
+}
+
+// Finding 2: ten requests a second for 4,096 measurements everyone holds do
+// not delay a real gap of 500: the requester's heartbeat said it holds
+// them, so its requests are refused (and counted); robot 1 serves
+// requesters in turn, so even one that lies about what it holds takes at
+// most half of robot 1's re-offer budget.
+TEST(TeamLinkInsider, AFloodingRequesterDoesNotStarveARealGap) {
+  const FloodRun alone = fillGapOf500(false, false);
+  ASSERT_GT(alone.seconds, 0.0);
+  EXPECT_EQ(alone.gap_filled, 500);
+  const FloodRun flooded = fillGapOf500(true, true);
+  EXPECT_EQ(flooded.gap_filled, 500);
+  EXPECT_GT(flooded.seconds, 0.0);
+  EXPECT_LE(flooded.seconds, 1.2 * alone.seconds) << "without the attacker: " << alone.seconds << " s";
+  EXPECT_GE(flooded.requested_held, static_cast<uint64_t>(10 * flooded.seconds) - 10);
+  // A requester whose heartbeats do not say what it holds is served in
+  // turn with robot 2: one re-offer each, after the first second's burst
+  // (its request came first) — about twice the time (measured 11.9 s vs 5.0 s).
+  const FloodRun lying = fillGapOf500(true, false);
+  EXPECT_EQ(lying.gap_filled, 500);
+  EXPECT_GT(lying.seconds, 0.0);
+  EXPECT_EQ(lying.requested_held, 0u);
+  const double packet_bytes = static_cast<double>(alone.budget_bytes) / static_cast<double>(alone.reoffers_sent);
+  const double burst = TeamLinkParams().budget_bytes_per_s / packet_bytes;
+  EXPECT_LE(static_cast<double>(lying.reoffers_sent - 500), 500 + burst + 1)
+      << "robot 3 got more than its turns";
+  RecordProperty("seconds_alone", std::to_string(alone.seconds));
+  RecordProperty("seconds_flooded", std::to_string(flooded.seconds));
+  RecordProperty("seconds_lying_flooder", std::to_string(lying.seconds));
+  RecordProperty("reoffers", std::to_string(alone.reoffers_sent) + " " + std::to_string(flooded.reoffers_sent) + " " +
+                                 std::to_string(lying.reoffers_sent));
+  RecordProperty("bytes", std::to_string(alone.budget_bytes) + " " + std::to_string(flooded.budget_bytes) + " " +
+                              std::to_string(lying.budget_bytes));
+}
+
+// Finding 3: robot 1's counter file is lost, so its next boot's epoch
+// ((1 << 24) | nonce) is below the last one's ((7 << 24) | nonce). Robot 0
+// accepts its heartbeats and requests (its own key signed them, sent after
+// everything before), so it catches up the 5 measurements robot 0 took
+// while it was down; replays of either boot's packets are still refused.
+TEST(TeamLinkEpochs, ARobotThatLostItsCounterFileIsAcceptedAndCatchesUp) {
+  const Scene scene;
+  Rng rng(4);
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  TeamLink holder(testing::linkParams(0, 2), auth);
+  TeamLinkParams first_boot = testing::linkParams(1, 2);
+  first_boot.boot_epoch = (int64_t{7} << 24) | 0x1234;
+  TeamLink before(first_boot, auth);
+  CollectingSink old_heartbeat;
+  before.tick(1000000, old_heartbeat);
+  deliverAll(old_heartbeat, {&holder}, 1000000);
+  const auto old_request = testing::signedPacket(requestOf(1, 1500000, {{0, 1000, 0, 1}}, first_boot.boot_epoch, 0),
+                                                 "UNIK_TEAM_REQUEST", auth);
+  holder.onPacket("UNIK_TEAM_REQUEST", old_request.data(), old_request.size(), 1500000);
+  ASSERT_EQ(holder.stats().peers.at(1).heartbeats, 1u);
+  ASSERT_EQ(holder.stats().peers.at(1).requests, 1u);
+  std::string error;
+  CollectingSink lost;  // robot 1 is down: nobody hears these
+  for (uint64_t seq = 0; seq < 5; ++seq) {
+    ASSERT_TRUE(holder.offerOwn(scene.sense(0, seq, rng), 2000000, nullptr, &error)) << error;
+  }
+  holder.tick(2000000, lost);
+  TeamLinkParams second_boot = first_boot;
+  second_boot.boot_epoch = (int64_t{1} << 24) | 0x777;
+  TeamLink after(second_boot, auth);
+  std::set<uint64_t> got;
+  CollectingSink new_heartbeats;
+  for (int64_t t = 5000000; t < 30000000 && got.size() < 5; t += 10000) {
+    CollectingSink from_holder, from_after;
+    holder.tick(t, from_holder);
+    deliverAll(from_holder, {&after}, t);
+    after.tick(t, from_after);
+    deliverAll(from_after, {&holder}, t);
+    for (const auto& packet : from_after.packets) {
+      if (packet.first == "UNIK_TEAM_HEARTBEAT") new_heartbeats.packets.push_back(packet);
+    }
+    TeamMeasurement out;
+    while (after.popPeerMeasurement(&out)) got.insert(out.measurement.sequence);
+  }
+  EXPECT_EQ(got, (std::set<uint64_t>{0, 1, 2, 3, 4}));
+  LinkStats s = holder.stats();
+  EXPECT_EQ(s.peers.at(1).rejected.count("replayed"), 0u);
+  EXPECT_GE(s.peers.at(1).heartbeats, 2u);
+  EXPECT_GE(s.peers.at(1).requests, 2u);
+  // Replays: the first boot's heartbeat and request, and the new boot's first heartbeat.
+  ASSERT_FALSE(new_heartbeats.packets.empty());
+  deliverAll(old_heartbeat, {&holder}, 31000000);
+  holder.onPacket("UNIK_TEAM_REQUEST", old_request.data(), old_request.size(), 31000000);
+  const auto& replay = new_heartbeats.packets.front().second;
+  holder.onPacket("UNIK_TEAM_HEARTBEAT", replay.data(), replay.size(), 31000000);
+  s = holder.stats();
+  EXPECT_EQ(s.peers.at(1).rejected.at("replayed"), 3u);
+}
+
+// Finding 5: packets without this robot's entry from a robot that shares a
+// pairwise key with it (honest packets always carry it) are checked by
+// their Ed25519 signature only within a per-sender budget (20 a second,
+// bursts of 20): beyond, dropped before verification and counted. The
+// clock is the receive time onPacket is given.
+TEST(TeamLinkPairwise, PacketsWithoutThisRobotsEntryAreSignatureCheckedOnlyWithinTheSendersBudget) {
+  const Scene scene;
+  Rng rng(9);
+  Roster without_0 = testing::testRoster();
+  without_0.keys.erase(0);
+  const Authenticator a1(testing::testKey(), testing::testMission(), without_0,
+                         {{1, testing::testRobotKey(1)}, {2, testing::testRobotKey(2)}});
+  const Authenticator full(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  TeamLink r0(testing::linkParams(0, 3), full);
+  const TeamLinkParams defaults;
+  ASSERT_EQ(defaults.signature_checks_per_s, 20.0);
+  ASSERT_EQ(defaults.signature_burst, 20.0);
+  uint64_t seq = 0;
+  auto noEntry = [&](int robot, bool forged_signature) {
+    auto bytes = testing::signedMeasurement(TeamMeasurement{scene.sense(robot, seq++, rng), 1001, 5}, a1);
+    if (forged_signature) {
+      bytes[testing::trailerOf(bytes).signature] ^= 1;
+      a1.sign("UNIK_TEAM_MEAS", bytes.data(), bytes.size());  // an insider re-tags it
+    }
+    return bytes;
+  };
+  auto count = [&](const char* reason) {
+    const Counts& c = r0.stats().rejected_unauthenticated;
+    return c.count(reason) ? c.at(reason) : 0;
+  };
+  // 100 forged ones at one instant: 20 checked (bad_signature), 80 never.
+  for (int i = 0; i < 100; ++i) {
+    const auto bytes = noEntry(1, true);
+    r0.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 1000000);
+  }
+  EXPECT_EQ(count("bad_signature"), 20u);
+  EXPECT_EQ(count("signature_rate_limited"), 80u);
+  // The same sender's packets with the entry are unaffected; another sender has its own budget.
+  const auto with_entry = testing::signedMeasurement(TeamMeasurement{scene.sense(1, seq++, rng), 1001, 5}, full);
+  r0.onPacket("UNIK_TEAM_MEAS", with_entry.data(), with_entry.size(), 1000000);
+  const auto of_2 = noEntry(2, false);
+  r0.onPacket("UNIK_TEAM_MEAS", of_2.data(), of_2.size(), 1000000);
+  EXPECT_EQ(r0.stats().verified_by_receiver_mac, 1u);
+  EXPECT_EQ(r0.stats().verified_by_signature, 1u);
+  // 0.5 s later robot 1 has 10 checks again: 10 of 20 genuine ones pass.
+  for (int i = 0; i < 20; ++i) {
+    const auto bytes = noEntry(1, false);
+    r0.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 1500000);
+  }
+  EXPECT_EQ(r0.stats().verified_by_signature, 11u);
+  EXPECT_EQ(count("signature_rate_limited"), 90u);
+  TeamMeasurement out;
+  int handed = 0;
+  while (r0.popPeerMeasurement(&out)) ++handed;
+  EXPECT_EQ(handed, 12);
+}
+
 }  // namespace
 }  // namespace unik::team

@@ -275,6 +275,13 @@ class Authenticator {
   // the packet names (kBadSignature).
   bool verifySender(const std::string& channel, const uint8_t* data, size_t size, int receiver,
                     RejectReason* reason, SenderCheck* how = nullptr) const;
+  // True when verifySender would check the Ed25519 signature although this
+  // process shares a pairwise key with the sender (a roster robot) as
+  // `receiver`: the packet carries no entry for receiver. Honest packets
+  // always carry it, so these are the ones an insider can send to force
+  // ~100 us of work each (TeamLink rate-limits them per sender). Reads only
+  // the robot id and the receiver list; size must be checked.
+  bool lacksExpectedEntry(const uint8_t* data, size_t size, int receiver) const;
   // The signature check of verifySender alone.
   bool verifySignature(const std::string& channel, const uint8_t* data, size_t size,
                        RejectReason* reason) const;

@@ -47,6 +47,9 @@ enum class RejectReason {
   kBadSignature,    // its signature does not verify under that robot's key (another signer, tampered)
   kBadReceiverMac,  // this receiver's entry does not verify under its pairwise key with the robot named
   kBadReceivers,    // receiver MAC entries out of increasing id order, repeated, or naming the sender
+  // Per-source limits (issue 19): what one insider may cost the others.
+  kRequestedHeld,         // a request range the requester's own heartbeat says it holds
+  kSignatureRateLimited,  // no entry for this receiver from a sender that has one, beyond the signature budget
 };
 const char* toString(RejectReason reason);
 

@@ -7,9 +7,11 @@
 // waits for the network, only for a short critical section.
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -30,15 +32,19 @@ struct TeamLinkParams {
   // receiver MAC in each packet, else every sender's signature.
   int robot_id = 0;
   int team_size = 1;
-  // > 0: numbers this robot's heartbeats and requests; later boots must have
-  // larger ones (boot_epoch.hpp: a persisted counter and a random nonce).
+  // > 0: numbers this robot's heartbeats and requests (boot_epoch.hpp: a
+  // persisted counter and a random nonce). Teammates adopt a new epoch when
+  // it is larger or sent after everything they accepted of this robot, so a
+  // lost counter file (epochs start low again) does not lock it out.
   int64_t boot_epoch = 0;
   GridGeometry grid;
   int max_rows = 0;  // [cells] largest field of view; 0 skips the check
   std::string channel_prefix = "UNIK_TEAM";  // channels <prefix>_MEAS, _HEARTBEAT, _REQUEST
   size_t inbound_capacity = 4096;  // peers' measurements waiting for the estimator
   size_t outbound_capacity = 256;  // own measurements waiting to be published
-  size_t reoffer_capacity = 4096;  // re-offers waiting for budget
+  // Re-offers waiting for budget, per requester: requesters are served in
+  // turn (round robin), so one that asks for everything cannot starve others.
+  size_t reoffer_capacity = 4096;
   size_t store_capacity = 200000;  // measurements kept to answer requests
   double heartbeat_period_s = 1.0;
   double request_period_s = 1.0;
@@ -48,13 +54,25 @@ struct TeamLinkParams {
   // [s] a measurement this robot sent this recently is not re-offered again
   // (copies heard from others never suppress: anyone can replay them).
   double reoffer_suppress_s = 0.5;
-  // Epochs tracked per robot; beyond, the least recently active one is evicted.
+  // Epochs tracked per robot; beyond, the least recently active one is
+  // evicted (one only heard of from teammates first). A robot's epochs are
+  // adopted only from its own signed packets; a teammate's heartbeat may
+  // introduce them only while none of that robot is held (a robot this one
+  // never heard), never evicting an adopted one. Also: the epochs of a
+  // robot remembered for replay checks of its heartbeats and requests.
   int max_epochs_per_robot = 64;
   // [s] a source neither advertised nor heard of this long is no longer requested.
   double source_expiry_s = 60.0;
   // Ranges one request asks of one source (fairness across sources).
   int request_ranges_per_source = 8;
   int64_t sequence_window = int64_t{1} << 20;  // accepted: seq < contiguous + window
+  // [checks/s] and [checks] per sender: packets without this robot's entry
+  // from a roster robot it shares a pairwise key with (honest packets carry
+  // it) are checked by their Ed25519 signature (~100 us) at most at this
+  // rate, bursts up to signature_burst; beyond, dropped unverified
+  // (signature_rate_limited). Only when the link has pairwise keys.
+  double signature_checks_per_s = 20.0;
+  double signature_burst = 20.0;
   // Operator commands (channel <prefix>_OPERATOR): refused as stale when sent
   // longer ago than max_age or further ahead of this clock than max_skew [s].
   double operator_max_age_s = 60.0;
@@ -207,32 +225,69 @@ class TeamLink {
   struct Stored {
     std::vector<uint8_t> bytes;
     int64_t last_sent_us = 0;  // last sent by this robot (0: never)
-    bool queued = false;       // waiting in reoffers_
+  };
+  // What a teammate's latest heartbeat in its epoch said it holds of a source.
+  struct Announced {
+    int64_t epoch = 0;       // the teammate's boot epoch then
+    int64_t contiguous = 0;  // it holds every sequence below
   };
   struct Source {
     SequenceSet held;
     int64_t known_next = 0;      // sequences below exist (heard of)
     int64_t last_active_us = 0;  // last advertised, received or created
+    // Its robot's own signed packet (a measurement, its heartbeat) named
+    // it; false: only a teammate's heartbeat did (hearsay).
+    bool adopted = false;
     // Ordered: a request's range is answered from what is stored in it.
     std::map<int64_t, Stored> stored;
+    std::map<int, Announced> announced;  // by teammate
   };
+  // Replay state of one robot's heartbeats (or requests).
   struct Counter {
-    int64_t epoch = 0;
-    int64_t counter = -1;
+    int64_t epoch = 0;  // the epoch adopted last
+    // [us since 1970] the newest sender_utime accepted, any epoch
+    int64_t newest_utime = std::numeric_limits<int64_t>::min();
+    // Highest counter accepted per epoch (max_epochs_per_robot remembered;
+    // the epoch adopted longest ago is forgotten first).
+    std::map<int64_t, int64_t> highest;
+    std::deque<int64_t> adopted_order;
   };
   struct Reoffer {
     SourceKey key;
     int64_t seq;
+    bool operator<(const Reoffer& o) const { return key < o.key || (!(o.key < key) && seq < o.seq); }
+  };
+  // One requester's re-offers waiting for budget, in request order.
+  struct PeerReoffers {
+    std::deque<Reoffer> pending;
+    std::set<Reoffer> queued;  // the same, to queue each at most once
+  };
+  // Sender signature budget (a token bucket on the time onPacket is given).
+  struct SignatureBudget {
+    double tokens = 0.0;  // [checks]
+    int64_t last_us = 0;
   };
 
   void countRejected(int robot, RejectReason reason);
   void countRejected(int robot, const std::string& reason);
   // The source, created when new (evicting the robot's least recently
-  // active one when it has max_epochs_per_robot); marked active at now_us.
-  Source* sourceFor(int robot, int64_t epoch, int64_t now_us);
-  void evictLeastRecentlyActive(int robot);
+  // active one when it has max_epochs_per_robot, one not adopted first);
+  // marked active at now_us. adopt: named by its robot's own signed packet.
+  // Without adopt (a teammate's hearsay) null when the robot has an adopted
+  // source (it speaks for itself) or no room is left without evicting one.
+  Source* sourceFor(int robot, int64_t epoch, int64_t now_us, bool adopt = true);
+  // False when every source of the robot is adopted and !adopted_too.
+  bool evictLeastRecentlyActive(int robot, bool adopted_too);
   bool insideMission(int64_t utime) const;
-  bool newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch, int64_t counter);
+  // A heartbeat's (request's) (epoch, counter) not accepted before, in an
+  // epoch of the robot's that is current, or new: numbered higher or sent
+  // after everything accepted from the robot (its own key signed it, so
+  // either shows a later boot). Refuses a replay of an accepted packet and
+  // a packet of an epoch it left, unless sent after everything since.
+  bool newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch, int64_t counter,
+                    int64_t sender_utime);
+  // Spends one signature check of sender's budget at now_us; false when none is left.
+  bool spendSignatureCheck(int sender, int64_t now_us);
   void storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t sent_us);
   // Stateless checks of a packet on `channel`: well formed, this mission's,
   // its tag verifies. Sets *reason to the first that fails.
@@ -249,6 +304,9 @@ class TeamLink {
                            int64_t sender_utime);
   void handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us);
   void handleRequest(const uint8_t* data, size_t size, int64_t now_us);
+  // Drops the requester's queued re-offers that its heartbeat (of `epoch`)
+  // now says it holds (it asked before it said so).
+  void dropAnnouncedReoffers(int robot, int64_t epoch);
   void handleOperator(const uint8_t* data, size_t size, int64_t now_us);
   // Queues held commands newer than a teammate's operator_sequence (under mutex_).
   void queueOperatorResends(int64_t peer_sequence, int64_t now_us);
@@ -273,7 +331,9 @@ class TeamLink {
   std::map<int, Counter> heartbeat_counters_, request_counters_;
   std::deque<TeamMeasurement> inbound_;
   std::deque<std::vector<uint8_t>> outbound_;
-  std::deque<Reoffer> reoffers_;
+  std::map<int, PeerReoffers> reoffers_;  // by requester
+  int next_reoffer_peer_ = 0;             // the requester served next (round robin)
+  std::map<int, SignatureBudget> signature_budgets_;  // by sender
   struct HeldCommand {
     std::vector<uint8_t> bytes;  // as received (the operator's signature)
     int64_t sender_utime = 0;
