@@ -136,6 +136,93 @@ BENCHMARK(BM_RejectBadReceiverMac);
 void BM_RejectBadSignature(benchmark::State& state) { rejectInsiderForgery(state, -1, "bad_signature"); }
 BENCHMARK(BM_RejectBadSignature);
 
+// Issue 19, finding 5: packets of robot 1 without robot 0's entry (its
+// sender's roster lacks robot 0, or an insider left it out) at robot 0,
+// which shares a pairwise key with robot 1. All arrive at one instant, so
+// after the first signature_burst (20) every one is dropped before Ed25519
+// (signature_rate_limited); forged: the signature does not verify either.
+void rejectWithoutEntry(benchmark::State& state, bool forged) {
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  Roster without_0 = testing::testRoster();
+  without_0.keys.erase(0);
+  const Authenticator sender(testing::testKey(), testing::testMission(), without_0, {{1, testing::testRobotKey(1)}});
+  TeamLinkParams params = testing::linkParams(0, 3);
+  params.grid = GridGeometry();
+  params.max_rows = 64;
+  TeamLink link(params, auth);
+  auto wire = packets(20, 64 + static_cast<int>(params.signature_burst), sender);
+  if (forged) {
+    for (auto& p : wire) {
+      p[testing::trailerOf(p).signature] ^= 1;
+      sender.sign("UNIK_TEAM_MEAS", p.data(), p.size());
+    }
+  }
+  // The burst spent first (checked, accepted or bad_signature), so the
+  // packets timed are all beyond it (and none a copy of one held).
+  const auto timed = wire.begin() + static_cast<long>(params.signature_burst);
+  for (auto p = wire.begin(); p != timed; ++p) link.onPacket("UNIK_TEAM_MEAS", p->data(), p->size(), 1);
+  receiveRepeatedly(state, link, {timed, wire.end()});
+  if (link.stats().rejected_unauthenticated.count("signature_rate_limited") == 0) {
+    state.SkipWithError(("not limited: " + countsJson(link.stats().rejectedAll())).c_str());
+  }
+}
+void BM_RejectNoEntryForgedSignature(benchmark::State& state) { rejectWithoutEntry(state, true); }
+BENCHMARK(BM_RejectNoEntryForgedSignature);
+void BM_RejectNoEntryGenuineSignature(benchmark::State& state) { rejectWithoutEntry(state, false); }
+BENCHMARK(BM_RejectNoEntryGenuineSignature);
+
+// Same team key, another mission: refused on the mission id in clear, before any MAC.
+void BM_RejectOtherMission(benchmark::State& state) {
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  const Authenticator other(testing::testKey(), testing::testMission(5), testing::testRoster(testing::testMission(5)),
+                            testing::testRobotKeys());
+  TeamLink link(testing::linkParams(0, 3), auth);
+  receiveRepeatedly(state, link, packets(20, 64, other));
+  if (link.stats().rejected_unauthenticated.count("wrong_mission") == 0) state.SkipWithError("not rejected");
+}
+BENCHMARK(BM_RejectOtherMission);
+
+// Malformed: a measurement cut short (size checks only).
+void BM_RejectTruncated(benchmark::State& state) {
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  TeamLink link(testing::linkParams(0, 3), auth);
+  auto wire = packets(20, 64, auth);
+  for (auto& p : wire) p.resize(p.size() - 1);
+  receiveRepeatedly(state, link, wire);
+}
+BENCHMARK(BM_RejectTruncated);
+
+// An insider's request for 4,096 measurements its own heartbeat said it
+// holds: receiver MAC, decode, refused per range (requested_held), nothing queued.
+void BM_RejectRequestedHeld(benchmark::State& state) {
+  const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
+  TeamLinkParams params = testing::linkParams(0, 3);
+  params.grid = GridGeometry();
+  params.max_rows = 64;
+  TeamLink link(params, auth);
+  const auto wire = packets(20, 64, auth);
+  for (const auto& p : wire) link.onPacket("UNIK_TEAM_MEAS", p.data(), p.size(), 1);
+  unik_lcm::heartbeat_t hb = testing::heartbeatOf(2, 5, 0, 1, {{1, 1001, 4096, 4096}});
+  const auto heartbeat = testing::signedPacket(hb, "UNIK_TEAM_HEARTBEAT", auth);
+  link.onPacket("UNIK_TEAM_HEARTBEAT", heartbeat.data(), heartbeat.size(), 1);
+  std::vector<std::vector<uint8_t>> requests;
+  for (int64_t counter = 0; counter < 4096; ++counter) {
+    requests.push_back(testing::signedPacket(testing::requestOf(2, 1, {{1, 1001, 0, 4096}}, 5, counter),
+                                             "UNIK_TEAM_REQUEST", auth));
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    if (i == requests.size()) state.SkipWithError("out of fresh requests");
+    const auto& p = requests[i++];
+    link.onPacket("UNIK_TEAM_REQUEST", p.data(), p.size(), 1);
+  }
+  state.SetItemsProcessed(state.iterations());
+  if (link.stats().peers.at(2).rejected.count("requested_held") == 0) {
+    state.SkipWithError(("not refused: " + countsJson(link.stats().rejectedAll())).c_str());
+  }
+}
+BENCHMARK(BM_RejectRequestedHeld)->Iterations(4000);
+
 void BM_EncodeAndSign(benchmark::State& state) {
   const Authenticator auth(testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   const testing::Scene scene;
