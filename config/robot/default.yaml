@@ -103,7 +103,7 @@ bridge:
   queues:                        # capacities [measurements]
     inbound: 4096                # received, waiting for the hand-off
     outbound: 256                # own, waiting to be published (beyond: re-offered on request)
-    reoffer: 4096                # requested, waiting for budget
+    reoffer: 4096                # requested, waiting for budget (per requester, served in turn)
     store: 200000                # kept to answer teammates' requests
     pending: 200000              # handed to the estimator, not yet seen integrated
   durable_log: ''                # the estimator's log, restored at start (robot.launch sets it)
