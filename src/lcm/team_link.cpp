@@ -403,8 +403,9 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
   // observer without a key has no pairwise keys), else the sender's signature.
   // Without this robot's entry from a sender that has one (an insider
   // forcing signature checks): within the sender's budget only, before any
-  // of the ~100 us is spent.
-  if (ok && auth_.lacksExpectedEntry(data, size, receiver_)) {
+  // of the ~100 us is spent. A robot asks again for what it drops; an
+  // observer asks for nothing, so it checks them all.
+  if (ok && !params_.observer() && auth_.lacksExpectedEntry(data, size, receiver_)) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!spendSignatureCheck(packetRobotId(data), now_us)) {
       ++stats_.rejected_unauthenticated[toString(RejectReason::kSignatureRateLimited)];

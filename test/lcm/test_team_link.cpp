@@ -1521,6 +1521,18 @@ TEST(TeamLinkPairwise, PacketsWithoutThisRobotsEntryAreSignatureCheckedOnlyWithi
   int handed = 0;
   while (r0.popPeerMeasurement(&out)) ++handed;
   EXPECT_EQ(handed, 12);
+  // An observer asks for nothing again, so it checks every one (its roster
+  // lists it; robot 1's, an older one, does not).
+  const RobotKey observer_key = testing::testObserverKey();
+  const Authenticator station(testing::testKey(), testing::testMission(), testing::testRosterWithObserver(), {},
+                              &observer_key);
+  TeamLink observer(testing::linkParams(-1, 3), station);
+  for (int i = 0; i < 30; ++i) {
+    const auto bytes = noEntry(1, false);
+    observer.onPacket("UNIK_TEAM_MEAS", bytes.data(), bytes.size(), 1000000);
+  }
+  EXPECT_EQ(observer.stats().verified_by_signature, 30u);
+  EXPECT_TRUE(observer.stats().rejectedAll().empty());
 }
 
 }  // namespace

@@ -70,7 +70,8 @@ struct TeamLinkParams {
   // from a roster robot it shares a pairwise key with (honest packets carry
   // it) are checked by their Ed25519 signature (~100 us) at most at this
   // rate, bursts up to signature_burst; beyond, dropped unverified
-  // (signature_rate_limited). Only when the link has pairwise keys.
+  // (signature_rate_limited), and fetched again by request. A robot only:
+  // an observer requests nothing, so it checks every one.
   double signature_checks_per_s = 20.0;
   double signature_burst = 20.0;
   // Operator commands (channel <prefix>_OPERATOR): refused as stale when sent
