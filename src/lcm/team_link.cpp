@@ -399,8 +399,6 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
     ++stats_.own_echoes;
     return;
   }
-  // This robot's (observer's) receiver MAC when the packet has one (an
-  // observer without a key has no pairwise keys), else the sender's signature.
   // Without this robot's entry from a sender that has one (an insider
   // forcing signature checks): within the sender's budget only, before any
   // of the ~100 us is spent. A robot asks again for what it drops; an
@@ -412,6 +410,8 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
       return;
     }
   }
+  // This robot's (observer's) receiver MAC when the packet has one (an
+  // observer without a key has no pairwise keys), else the sender's signature.
   Authenticator::SenderCheck how = Authenticator::SenderCheck::kSignature;
   if (ok) ok = auth_.verifySender(channel, data, size, receiver_, &reason, &how);
   {
@@ -699,9 +699,15 @@ void TeamLink::dropAnnouncedReoffers(int robot, int64_t epoch) {
     auto it = announced.find(robot);
     return it != announced.end() && it->second.epoch == epoch && r.seq < it->second.contiguous;
   };
-  queue.pending.erase(std::remove_if(queue.pending.begin(), queue.pending.end(),
-                                     [&](const Reoffer& r) { return held(r) && queue.queued.erase(r) > 0; }),
-                      queue.pending.end());
+  std::deque<Reoffer> kept;
+  for (const Reoffer& r : queue.pending) {
+    if (held(r)) {
+      queue.queued.erase(r);
+    } else {
+      kept.push_back(r);
+    }
+  }
+  queue.pending.swap(kept);
   if (queue.pending.empty()) reoffers_.erase(peer);
 }
 
