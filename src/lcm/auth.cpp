@@ -781,13 +781,7 @@ void Authenticator::signTeamPacket(const std::string& channel, uint8_t* data, si
     throw std::invalid_argument("team packet too short for its header, signature, receiver MACs and tag");
   }
   const int robot = packetRobotId(data);
-  auto key = own_keys_.find(robot);
-  if (key == own_keys_.end()) {
-    throw std::invalid_argument("cannot sign as robot " + std::to_string(robot) + ": no secret key of it here");
-  }
-  std::vector<uint8_t> message;
-  signedMessage(channel, data, trailer.signature, &message);
-  key->second.sign(message.data(), message.size(), data + trailer.signature);
+  signAs(robot, channel, data, trailer.signature, data + trailer.signature);
   // Hash once, then a short MAC per receiver: a sender with 15 teammates
   // hashes its packet once, not 15 times.
   uint8_t digest[crypto_generichash_BYTES];
@@ -856,14 +850,30 @@ bool Authenticator::verifySignature(const std::string& channel, const uint8_t* d
     *reason = RejectReason::kBadLength;
     return false;
   }
-  const PublicKey* key = has_roster_ ? roster_.find(packetRobotId(data)) : nullptr;
+  return verifySignatureOf(packetRobotId(data), channel, data, trailer.signature, data + trailer.signature, reason);
+}
+
+void Authenticator::signAs(int robot, const std::string& channel, const uint8_t* data, size_t signed_bytes,
+                           uint8_t* signature) const {
+  auto key = own_keys_.find(robot);
+  if (key == own_keys_.end()) {
+    throw std::invalid_argument("cannot sign as robot " + std::to_string(robot) + ": no secret key of it here");
+  }
+  std::vector<uint8_t> message;
+  signedMessage(channel, data, signed_bytes, &message);
+  key->second.sign(message.data(), message.size(), signature);
+}
+
+bool Authenticator::verifySignatureOf(int robot, const std::string& channel, const uint8_t* data,
+                                      size_t signed_bytes, const uint8_t* signature, RejectReason* reason) const {
+  const PublicKey* key = has_roster_ ? roster_.find(robot) : nullptr;
   if (!key) {
     *reason = RejectReason::kNotInRoster;
     return false;
   }
   thread_local std::vector<uint8_t> message;  // no allocation per packet on the network thread
-  signedMessage(channel, data, trailer.signature, &message);
-  if (crypto_sign_verify_detached(data + trailer.signature, message.data(), message.size(), key->data()) != 0) {
+  signedMessage(channel, data, signed_bytes, &message);
+  if (crypto_sign_verify_detached(signature, message.data(), message.size(), key->data()) != 0) {
     *reason = RejectReason::kBadSignature;
     return false;
   }

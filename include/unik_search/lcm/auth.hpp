@@ -279,6 +279,18 @@ class Authenticator {
   bool verifySignature(const std::string& channel, const uint8_t* data, size_t size,
                        RejectReason* reason) const;
 
+  // The one robot signature, for team packets and for any record a robot
+  // vouches for (its durable log's config, checkpoints and end record):
+  // Ed25519 with robot's own key over the domain, the mission id, the
+  // channel and data[0, signed_bytes), into signature[0, kSignatureBytes).
+  // Throws std::invalid_argument when this process holds no key of robot.
+  void signAs(int robot, const std::string& channel, const uint8_t* data, size_t signed_bytes,
+              uint8_t* signature) const;
+  // Checks such a signature under the roster's key of robot (kNotInRoster
+  // without a roster or an entry, kBadSignature).
+  bool verifySignatureOf(int robot, const std::string& channel, const uint8_t* data, size_t signed_bytes,
+                         const uint8_t* signature, RejectReason* reason) const;
+
  private:
   void mac(const std::string& channel, const uint8_t* data, size_t size, uint8_t* out) const;
   // What a robot signs: domain, mission id, channel, the bytes before the signature.
