@@ -258,6 +258,7 @@ void toLcm(const EstimatorConfig& c, unik_lcm::estimator_config_t* out) {
   const NatsParams& n = c.params.nats;
   out->version = unik_lcm::estimator_config_t::VERSION;
   std::fill(std::begin(out->mission_id), std::end(out->mission_id), 0);
+  std::fill(std::begin(out->signature), std::end(out->signature), 0);
   std::fill(std::begin(out->tag), std::end(out->tag), 0);
   out->robot_id = static_cast<int16_t>(c.robot_id);
   out->team_size = static_cast<int16_t>(c.team_size);

@@ -137,7 +137,8 @@ const Layout& layoutOf(PacketKind kind) {
        kSignature, kReceiverEntries, kTag},
       "version 3"};
   static const Layout config{unik_lcm::estimator_config_t::getHash(),
-                             {{7406080558236851289, "version 2 (no row robustness)"}},
+                             {{7406080558236851289, "version 2 (no row robustness)"},
+                              {5473084404113090861, "version 3 (no robot signature)"}},
                              {{Step::kFixed, 37, 0, "header"},
                               {Step::kString, 32, 0, "inference"},
                               {Step::kFixed, 60, 0, "grid and filter parameters"},
@@ -146,8 +147,9 @@ const Layout& layoutOf(PacketKind kind) {
                               {Step::kFixed, 56, 0, "occupancy parameters"},
                               {Step::kString, 32, 0, "occupancy_support_rule"},
                               {Step::kFixed, 32, 0, "row robustness"},
-                              {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}},
-                             "version 3"};
+                              kSignature,
+                              kTag},
+                             "version 4"};
   // 54 bytes: fingerprint, version, mission_id, sender_id, sequence,
   // sender_utime, command, robot_id, confidence.
   static const Layout command{unik_lcm::operator_command_t::getHash(), {},

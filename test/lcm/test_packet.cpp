@@ -252,12 +252,19 @@ TEST(LcmPacket, RefusesPacketsWithoutReceiverMacsAsOldFormat) {
 // Estimator config version 3 adds the row robustness (issue 18's robust
 // method): a version 2 config (its fingerprint, computed by lcm-gen from the
 // type before the change) is refused as old_format, naming the version.
-TEST(LcmPacket, RefusesVersionTwoEstimatorConfigsAsOldFormat) {
+// Version 4 adds the writing robot's signature (issue 19): a version 3
+// config (fingerprint printed by the build before the change) is refused too.
+TEST(LcmPacket, RefusesVersionTwoAndThreeEstimatorConfigsAsOldFormat) {
   std::string detail;
   EXPECT_EQ(checkWithFingerprint(PacketKind::kEstimatorConfig, 7406080558236851289, 400, &detail),
             RejectReason::kOldFormat);
   EXPECT_NE(detail.find("version 2 (no row robustness)"), std::string::npos) << detail;
-  EXPECT_EQ(unik_lcm::estimator_config_t::VERSION, 3);
+  ASSERT_NE(unik_lcm::estimator_config_t::getHash(), 5473084404113090861);
+  EXPECT_EQ(checkWithFingerprint(PacketKind::kEstimatorConfig, 5473084404113090861, 400, &detail),
+            RejectReason::kOldFormat);
+  EXPECT_NE(detail.find("version 3 (no robot signature)"), std::string::npos) << detail;
+  EXPECT_NE(detail.find("version 4"), std::string::npos) << detail;
+  EXPECT_EQ(unik_lcm::estimator_config_t::VERSION, 4);
 }
 
 // Heartbeat version 3 adds the pose, mission state and counts: a version 2
