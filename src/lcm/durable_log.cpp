@@ -123,20 +123,83 @@ ChainHash chainHash(const ChainHash& previous, const std::string& channel, const
   return out;
 }
 
+// Big-endian `bytes` bytes of value at p.
+void putBigEndian(uint64_t value, int bytes, uint8_t* p) {
+  for (int i = 0; i < bytes; ++i) p[i] = static_cast<uint8_t>(value >> (8 * (bytes - 1 - i)));
+}
+
 std::vector<uint8_t> chainRecord(int64_t index, const ChainHash& hash, const Authenticator* auth) {
   std::vector<uint8_t> record(kChainRecordBytes, 0);
   std::copy(std::begin(kChainMagic), std::end(kChainMagic), record.begin());
-  for (int i = 0; i < 8; ++i) record[8 + i] = static_cast<uint8_t>(static_cast<uint64_t>(index) >> (56 - 8 * i));
+  putBigEndian(static_cast<uint64_t>(index), 8, record.data() + 8);
   std::copy(hash.begin(), hash.end(), record.begin() + 16);
   if (auth) auth->sign(kChainChannel, record.data(), record.size());
   return record;
 }
 
-bool decodeConfig(const Event& event, const Authenticator* auth, EstimatorConfig* config, std::string* error) {
+// Checkpoint and end records (durable_log.hpp kCheckpointChannel).
+constexpr char kCheckpointMagic[8] = {'U', 'N', 'I', 'K', 'C', 'K', 'P', '1'};
+constexpr uint8_t kCheckpointKind = 1, kEndKind = 2;
+constexpr size_t kCheckpointWriterOffset = 9, kCheckpointIndexOffset = 11, kCheckpointHashOffset = 19;
+constexpr size_t kCheckpointSignedBytes = kCheckpointHashOffset + kChainHashBytes;
+constexpr size_t kCheckpointRecordBytes = kCheckpointSignedBytes + kSignatureBytes + kTagBytes;
+static_assert(kCheckpointRecordBytes == 147, "durable_log.hpp states the checkpoint size");
+
+// Signed by `writer` with auth (unsigned: signature and tag zero).
+std::vector<uint8_t> checkpointRecord(bool end, int writer, int64_t chain_index, const ChainHash& hash,
+                                      const Authenticator* auth) {
+  std::vector<uint8_t> record(kCheckpointRecordBytes, 0);
+  std::copy(std::begin(kCheckpointMagic), std::end(kCheckpointMagic), record.begin());
+  record[8] = end ? kEndKind : kCheckpointKind;
+  putBigEndian(static_cast<uint16_t>(writer), 2, record.data() + kCheckpointWriterOffset);
+  putBigEndian(static_cast<uint64_t>(chain_index), 8, record.data() + kCheckpointIndexOffset);
+  std::copy(hash.begin(), hash.end(), record.begin() + kCheckpointHashOffset);
+  if (auth) {
+    auth->signAs(writer, kCheckpointChannel, record.data(), kCheckpointSignedBytes,
+                 record.data() + kCheckpointSignedBytes);
+    auth->sign(kCheckpointChannel, record.data(), record.size());
+  }
+  return record;
+}
+
+// The writer's signature at data[signed_bytes] of a record that passed the
+// mission tag: one that another roster robot's key made is named (only
+// tried when the writer's key fails).
+bool verifyWriter(const Authenticator& auth, int writer, const std::string& channel, const uint8_t* data,
+                  size_t signed_bytes, const std::string& what, std::string* error) {
   RejectReason reason;
+  if (auth.verifySignatureOf(writer, channel, data, signed_bytes, data + signed_bytes, &reason)) return true;
+  const std::string claimed = "robot " + std::to_string(writer);
+  if (reason == RejectReason::kNotInRoster) {
+    *error = what + " names " + claimed + " as the log's writer, which the roster does not list: refused";
+    return false;
+  }
+  for (const auto& entry : auth.roster().keys) {
+    RejectReason ignored;
+    if (entry.first != writer &&
+        auth.verifySignatureOf(entry.first, channel, data, signed_bytes, data + signed_bytes, &ignored)) {
+      *error = what + " is signed by robot " + std::to_string(entry.first) + "'s key, not by " + claimed +
+               "'s, whose log it claims to be (rewritten by another robot holding the mission key): refused";
+      return false;
+    }
+  }
+  *error = what + " carries the mission tag but not " + claimed +
+           "'s signature (written by another holder of the mission key, or altered before its tag): refused";
+  return false;
+}
+
+bool decodeConfig(const Event& event, const Authenticator* auth, EstimatorConfig* config, std::string* error) {
+  RejectReason reason = RejectReason::kDecodeFailed;
   std::string detail;
   if (event.channel != kConfigChannel ||
       !checkPacket(PacketKind::kEstimatorConfig, event.data, event.datalen, &reason, &detail)) {
+    if (event.channel == kConfigChannel && reason == RejectReason::kOldFormat) {
+      *error = "a log of an earlier build (" + detail +
+               "), which this build does not read: its writer's signatures, checkpoints and end record "
+               "cannot be checked. Move it aside (the robot then starts a new log, with an empty belief), "
+               "or replay it with the build that wrote it";
+      return false;
+    }
     *error = "the first event is not an estimator config on " + std::string(kConfigChannel) +
              (detail.empty() ? "" : " (" + detail + ")");
     return false;
@@ -148,6 +211,10 @@ bool decodeConfig(const Event& event, const Authenticator* auth, EstimatorConfig
     }
     if (!auth->verify(kConfigChannel, event.data, event.datalen)) {
       *error = "the estimator config event does not verify with the key (forged, damaged or unsigned)";
+      return false;
+    }
+    if (!verifyWriter(*auth, packetRobotId(event.data), kConfigChannel, event.data,
+                      event.datalen - kTagBytes - kSignatureBytes, "the estimator config event", error)) {
       return false;
     }
   }
@@ -262,6 +329,54 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
     out->events = index + 1;
     const uint8_t* data = event.data;
     const size_t size = event.datalen;
+    if (out->ended) {
+      // The writer cuts its end record before appending again: not a clean end.
+      out->ended = false;
+      out->warnings.push_back(path + ": " + eventName(index) + " follows the end record (" +
+                              eventName(out->end_event) + "): appended after the log was closed");
+    }
+    if (event.channel == kCheckpointChannel) {
+      const bool well_formed = size == kCheckpointRecordBytes &&
+                               std::equal(std::begin(kCheckpointMagic), std::end(kCheckpointMagic), data) &&
+                               (data[8] == kCheckpointKind || data[8] == kEndKind);
+      if (!well_formed || (auth && !auth->verify(kCheckpointChannel, data, size))) {
+        chainBreak(eventName(index) + ": a checkpoint that is " +
+                   (well_formed ? "not signed with the key (forged or damaged)" : "malformed") + "; ignored");
+        continue;
+      }
+      const bool end = data[8] == kEndKind;
+      const int writer = static_cast<int16_t>(static_cast<uint16_t>(readBigEndian(data + kCheckpointWriterOffset, 2)));
+      const auto covered = static_cast<int64_t>(readBigEndian(data + kCheckpointIndexOffset, 8));
+      const std::string what = path + " " + eventName(index) + " (" + (end ? "end record" : "checkpoint") + ")";
+      if (writer != out->config.robot_id) {
+        *error = what + " is robot " + std::to_string(writer) + "'s, in a log whose config names robot " +
+                 std::to_string(out->config.robot_id) + " as its writer (events of another robot's log): refused";
+        return false;
+      }
+      if (auth && !verifyWriter(*auth, writer, kCheckpointChannel, data, kCheckpointSignedBytes, what, error)) {
+        return false;
+      }
+      if (pending.active || covered != out->chain_index - 1 ||
+          !std::equal(out->chain_hash.begin(), out->chain_hash.end(), data + kCheckpointHashOffset)) {
+        chainBreak(eventName(index) + ": a " + (end ? "end record" : "checkpoint") + " for chain record " +
+                   std::to_string(covered) + " where the chain is at record " + std::to_string(out->chain_index - 1) +
+                   ": events were deleted, reordered or inserted before it");
+        continue;
+      }
+      ++out->checkpoints;
+      out->checkpoint_chain_index = out->chain_index;
+      if (auth && out->chain_breaks == 0) {
+        out->verified_measurements = static_cast<int64_t>(out->measurements.size());
+        out->last_checkpoint_event = index;
+      }
+      if (end) {
+        out->ended = true;
+        out->end_event = index;
+      } else {
+        out->valid_bytes = static_cast<int64_t>(pos);
+      }
+      continue;
+    }
     if (event.channel == kChainChannel) {
       const bool well_formed = size == kChainRecordBytes && std::equal(std::begin(kChainMagic), std::end(kChainMagic), data);
       if (!well_formed || (auth && !auth->verify(kChainChannel, data, size))) {
@@ -341,6 +456,7 @@ bool readDurableLog(const std::string& path, const Authenticator* auth, LogConte
     }
     pending.usable = true;
   }
+  if (tail_damaged) out->ended = false;  // bytes after the end record
   if (pending.active && pending.index > 0 && !tail_damaged) {
     // Written, its chain record not (a crash in between): a partial final event.
     out->warnings.push_back(path + ": the final " + eventName(pending.index) +
@@ -363,15 +479,26 @@ std::unique_ptr<Estimator> rebuildEstimator(const LogContents& log, int64_t unti
 }
 
 DurableLogWriter::DurableLogWriter(std::string path, lcm_eventlog_t* log, std::string channel,
-                                   const Authenticator* auth, bool sync, int robot_id)
-    : path_(std::move(path)), log_(log), channel_(std::move(channel)), auth_(auth), sync_(sync), robot_id_(robot_id) {}
+                                   const Authenticator* auth, bool sync, int robot_id, int checkpoint_every)
+    : path_(std::move(path)),
+      log_(log),
+      channel_(std::move(channel)),
+      auth_(auth),
+      sync_(sync),
+      robot_id_(robot_id),
+      checkpoint_every_(checkpoint_every) {}
 
 DurableLogWriter::~DurableLogWriter() { lcm_eventlog_destroy(log_); }
 
 std::unique_ptr<DurableLogWriter> DurableLogWriter::create(const std::string& path, const EstimatorConfig& config,
                                                            const Authenticator* auth, bool sync,
                                                            const std::vector<std::vector<uint8_t>>& packets,
-                                                           std::string* error) {
+                                                           int checkpoint_every, std::string* error) {
+  if (auth && !auth->canSignAs(config.robot_id)) {
+    *error = "cannot sign the log " + path + " as robot " + std::to_string(config.robot_id) +
+             ", the robot it is for: no secret key of it here (the robot key file)";
+    return nullptr;
+  }
   // 0600 from the start: lcm_eventlog_create would create it 0666 & ~umask.
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
   if (fd < 0) {
@@ -385,14 +512,19 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::create(const std::string& pa
     return nullptr;
   }
   std::unique_ptr<DurableLogWriter> writer(
-      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync, config.robot_id));
+      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync, config.robot_id, checkpoint_every));
   unik_lcm::estimator_config_t msg;
   toLcm(config, &msg);
   if (auth) std::copy(auth->mission().id.begin(), auth->mission().id.end(), std::begin(msg.mission_id));
   std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
   msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  if (auth) auth->sign(kConfigChannel, bytes.data(), bytes.size());
+  if (auth) {
+    const size_t signature = bytes.size() - kTagBytes - kSignatureBytes;
+    auth->signAs(config.robot_id, kConfigChannel, bytes.data(), signature, bytes.data() + signature);
+    auth->sign(kConfigChannel, bytes.data(), bytes.size());
+  }
   if (!writer->writeChained(kConfigChannel, bytes, config.created_utime, error)) return nullptr;
+  writer->checkpointed_index_ = writer->chain_index_;  // the config carries its own signature
   for (const std::vector<uint8_t>& packet : packets) {
     if (!writer->writeChained(writer->channel_, packet, nowMicros(), error)) return nullptr;
   }
@@ -403,7 +535,11 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
                                                          const EstimatorConfig& config,
                                                          const Authenticator* auth, bool sync,
                                                          LogContents* existing,
-                                                         std::string* error) {
+                                                         std::string* error, int checkpoint_every) {
+  if (checkpoint_every < 1) {
+    *error = "checkpoint_every must be at least 1 chain record, got " + std::to_string(checkpoint_every);
+    return nullptr;
+  }
   const std::string invalid = config.validate();
   if (!invalid.empty()) {
     *error = "estimator config: " + invalid;
@@ -416,7 +552,7 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
     if (exists) ::unlink(path.c_str());  // an empty file holds nothing to keep
     EstimatorConfig stamped = config;
     stamped.created_utime = config.created_utime > 0 ? config.created_utime : nowMicros();
-    std::unique_ptr<DurableLogWriter> writer = create(path, stamped, auth, sync, {}, error);
+    std::unique_ptr<DurableLogWriter> writer = create(path, stamped, auth, sync, {}, checkpoint_every, error);
     if (writer && existing) {
       *existing = LogContents();
       existing->config = stamped;
@@ -441,7 +577,7 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
     ::unlink(path.c_str());
     EstimatorConfig stamped = config;
     stamped.created_utime = config.created_utime > 0 ? config.created_utime : nowMicros();
-    std::unique_ptr<DurableLogWriter> writer = create(path, stamped, auth, sync, {}, error);
+    std::unique_ptr<DurableLogWriter> writer = create(path, stamped, auth, sync, {}, checkpoint_every, error);
     if (writer && existing) {
       *existing = LogContents();
       existing->config = stamped;
@@ -456,7 +592,7 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
       *error = "log " + path + " is damaged inside and cannot be moved aside: " + std::strerror(errno);
       return nullptr;
     }
-    std::unique_ptr<DurableLogWriter> writer = create(path, contents.config, auth, sync, contents.packets, error);
+    std::unique_ptr<DurableLogWriter> writer = create(path, contents.config, auth, sync, contents.packets, checkpoint_every, error);
     if (!writer) return nullptr;
     contents.warnings.push_back(path + " was damaged inside (" + std::to_string(contents.damaged_bytes) +
                                 " bytes unreadable, " + std::to_string(contents.skipped) +
@@ -467,8 +603,11 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
     if (existing) *existing = std::move(contents);
     return writer;
   }
+  // Cuts a partly written final event, and the end record of a log that
+  // ended cleanly (it is open again: a crash from now on leaves no end).
   if (contents.valid_bytes < st.st_size && truncate(path.c_str(), contents.valid_bytes) != 0) {
-    *error = "cannot cut the partly written final event of " + path + ": " + std::strerror(errno);
+    *error = "cannot cut the " + std::string(contents.ended ? "end record" : "partly written final event") + " of " +
+             path + ": " + std::strerror(errno);
     return nullptr;
   }
   lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "a");
@@ -476,11 +615,12 @@ std::unique_ptr<DurableLogWriter> DurableLogWriter::open(const std::string& path
     *error = "cannot open log " + path + " for writing: " + std::strerror(errno);
     return nullptr;
   }
-  log->eventcount = contents.events;  // continue the event numbering
+  log->eventcount = contents.events - (contents.ended ? 1 : 0);  // continue the event numbering (the end record cut)
   std::unique_ptr<DurableLogWriter> writer(
-      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync, config.robot_id));
+      new DurableLogWriter(path, log, defaultMeasurementChannel(), auth, sync, config.robot_id, checkpoint_every));
   writer->chain_index_ = contents.chain_index;
   writer->chain_hash_ = contents.chain_hash;
+  writer->checkpointed_index_ = std::max<int64_t>(1, contents.checkpoint_chain_index);
   if (existing) *existing = std::move(contents);
   return writer;
 }
@@ -503,6 +643,10 @@ bool DurableLogWriter::writeEvent(const std::string& channel, const std::vector<
 
 bool DurableLogWriter::writeChained(const std::string& channel, const std::vector<uint8_t>& bytes,
                                     int64_t now_us, std::string* error) {
+  if (closed_) {
+    *error = "log " + path_ + " is closed";
+    return false;
+  }
   const ChainHash hash = chainHash(chain_hash_, channel, bytes.data(), bytes.size());
   if (!writeEvent(channel, bytes, now_us, error) ||
       !writeEvent(kChainChannel, chainRecord(chain_index_, hash, auth_), now_us, error)) {
@@ -510,6 +654,26 @@ bool DurableLogWriter::writeChained(const std::string& channel, const std::vecto
   }
   chain_hash_ = hash;
   ++chain_index_;
+  if (auth_ && chain_index_ - checkpointed_index_ >= checkpoint_every_ && !writeCheckpoint(false, now_us, error)) {
+    *error = "logged, but its checkpoint was not: " + *error;
+    return false;
+  }
+  return true;
+}
+
+bool DurableLogWriter::writeCheckpoint(bool end, int64_t now_us, std::string* error) {
+  if (!writeEvent(kCheckpointChannel, checkpointRecord(end, robot_id_, chain_index_ - 1, chain_hash_, auth_), now_us,
+                  error)) {
+    return false;
+  }
+  checkpointed_index_ = chain_index_;
+  return true;
+}
+
+bool DurableLogWriter::close(int64_t now_us, std::string* error) {
+  if (closed_) return true;
+  if (!writeCheckpoint(true, now_us, error)) return false;
+  closed_ = true;
   return true;
 }
 

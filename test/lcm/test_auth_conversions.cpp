@@ -657,7 +657,7 @@ TEST(Conversions, RobustConfigRebuildsTheSameFilterModel) {
   in.inference = InferenceMethod::kRobust;
   unik_lcm::estimator_config_t msg;
   toLcm(in, &msg);
-  EXPECT_EQ(msg.version, 3);
+  EXPECT_EQ(msg.version, 4);  // issue 19: the writer's signature
   EXPECT_EQ(msg.inference, "robust");
   EXPECT_EQ(msg.robust_false_alarm, 0.15);
   EXPECT_EQ(msg.robust_miss, 0.08);

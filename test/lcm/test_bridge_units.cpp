@@ -251,6 +251,56 @@ TEST_F(JournalTest, ASignedJournalKeepsTeammatesOriginalSignedPackets) {
   EXPECT_TRUE(warnings.empty()) << warnings.front();
 }
 
+// Issue 19: the estimator's journal writes the log's signed end record when
+// it is destroyed (the node stopping cleanly); a copy taken before, the
+// log as a crash leaves it, has none, and a restarted estimator's journal
+// takes it all the same (unik_replay would refuse it without
+// --allow-truncated).
+TEST_F(JournalTest, ASignedJournalEndsAtShutdownAndARestartTakesItWithoutEnd) {
+  std::string error;
+  fs::create_directories(dir_);
+  const fs::path key = dir_ / "team.key";
+  ASSERT_TRUE(unik::team::TeamKey::generate(key.string(), &error)) << error;
+  unik::team::TeamKey team_key;
+  ASSERT_TRUE(unik::team::TeamKey::load(key.string(), &team_key, &error)) << error;
+  const unik::team::Mission mission = unik::team::Mission::fresh(1797000000000000, 3600.0);
+  ASSERT_TRUE(unik::team::Mission::generate((dir_ / "mission").string(), mission, &error)) << error;
+  EstimatorParams params = estimatorParams(dir_ / "robot_1.lcmlog");
+  params.durable_log_key_file = key.string();
+  params.durable_log_mission_file = (dir_ / "mission").string();
+  writeRobotKeyAndRoster(key, mission, &params);
+  const fs::path crashed = dir_ / "crashed.lcmlog";
+  const unik::team::testing::Scene scene;
+  unik::Rng rng(8);
+  {
+    std::vector<TeamMeasurement> existing;
+    std::vector<std::string> warnings;
+    DurableLogJournal journal(params, &existing, &warnings);
+    for (uint64_t seq = 0; seq < 3; ++seq) {
+      unik_search::Measurement own;
+      ASSERT_TRUE(unik::node::toMessage(scene.sense(1, seq, rng), params.grid, &own));
+      own.header.stamp.fromNSec(1797000000000000000ULL);
+      ASSERT_TRUE(journal.append(toRecord(own), &error)) << error;
+    }
+    fs::copy_file(params.durable_log, crashed);  // what a SIGKILL now would leave
+  }
+  const unik::team::Authenticator robot1(team_key, mission, unik::team::testing::testRoster(mission),
+                                         {{1, unik::team::testing::testRobotKey(1)}});
+  unik::team::LogContents log;
+  ASSERT_TRUE(unik::team::readDurableLog(params.durable_log, &robot1, &log, &error)) << error;
+  EXPECT_TRUE(log.ended) << "the journal's destructor writes the end record";
+  EXPECT_EQ(log.verified_measurements, 3);
+  ASSERT_TRUE(unik::team::readDurableLog(crashed.string(), &robot1, &log, &error)) << error;
+  EXPECT_FALSE(log.ended);
+  EXPECT_EQ(log.verified_measurements, 0);
+  params.durable_log = crashed.string();
+  std::vector<TeamMeasurement> existing;
+  std::vector<std::string> warnings;
+  DurableLogJournal restarted(params, &existing, &warnings);
+  EXPECT_EQ(existing.size(), 3u);
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+}
+
 TEST_F(JournalTest, JournalRefusesAnotherConfigurationsLogAndALooseKey) {
   const fs::path log = dir_ / "robot_1.lcmlog";
   std::vector<TeamMeasurement> existing;

@@ -5,7 +5,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <iterator>
 #include <cstdio>
@@ -55,6 +57,22 @@ class LogTest : public ::testing::Test {
     auto writer = DurableLogWriter::open(path_, config_, &auth_, false, nullptr, &error);
     EXPECT_TRUE(writer) << error;
     return writer;
+  }
+
+  // " --key K --mission M --roster R" for unik_replay: the fixture's team
+  // key (or testKey(key_salt)), mission and roster, written to dir_.
+  std::string replayKeyArgs(uint8_t key_salt = 0) {
+    const std::string key = dir_ + "/team" + std::to_string(key_salt) + ".key", mission = dir_ + "/mission",
+                      roster = dir_ + "/roster";
+    const TeamKey team_key = testing::testKey(key_salt);
+    std::ofstream(key) << toHex(team_key.bytes().data(), 32) << "\n";
+    chmod(key.c_str(), 0600);
+    std::ofstream(mission) << "unik-mission-v1 " << toHex(testing::testMission().id.data(), 16) << " 1 2\n";
+    std::string error;
+    std::remove(roster.c_str());
+    EXPECT_TRUE(Roster::generate(roster, testing::testRoster(), testing::testKey(), testing::testMission(), &error))
+        << error;
+    return " --key " + key + " --mission " + mission + " --roster " + roster;
   }
 
   testing::Scene scene_;
@@ -162,12 +180,12 @@ using testing::run;
 std::vector<size_t> eventOffsets(const std::string& path);
 
 // Appends events as lcm-logger would, bypassing the writer (a forger's view).
-void appendRawEvents(const std::string& path, const std::vector<std::vector<uint8_t>>& packets) {
+void appendRawEvents(const std::string& path, const std::vector<std::vector<uint8_t>>& packets,
+                     std::string channel = defaultMeasurementChannel()) {
   lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "a");
   ASSERT_NE(log, nullptr);
   for (const auto& p : packets) {
     lcm_eventlog_event_t event{};
-    std::string channel = defaultMeasurementChannel();
     event.timestamp = 1;
     event.channellen = static_cast<int32_t>(channel.size());
     event.datalen = static_cast<int32_t>(p.size());
@@ -362,32 +380,16 @@ TEST_F(LogTest, UnikReplayExitsNonZeroWhenEventsAreSkipped) {
   }
   const Authenticator forger(testing::testKey(3), testing::testMission(), testing::testRoster(), testing::testRobotKeys());
   appendRawEvents(path_, {testing::signedMeasurement(measurements(1)[0], forger)});
-  auto hexOf = [](const uint8_t* p, size_t n) {
-    std::string h;
-    char b[3];
-    for (size_t i = 0; i < n; ++i) {
-      std::snprintf(b, sizeof b, "%02x", p[i]);
-      h += b;
-    }
-    return h;
-  };
-  const std::string key = dir_ + "/team.key", other_key = dir_ + "/other.key", mission = dir_ + "/mission";
-  const TeamKey right = testing::testKey(), wrong = testing::testKey(1);
-  std::ofstream(key) << hexOf(right.bytes().data(), 32) << "\n";
-  std::ofstream(other_key) << hexOf(wrong.bytes().data(), 32) << "\n";
-  chmod(key.c_str(), 0600);
-  chmod(other_key.c_str(), 0600);
-  std::ofstream(mission) << "unik-mission-v1 " << hexOf(testing::testMission().id.data(), 16) << " 1 2\n";
-  const std::string roster = dir_ + "/roster";
-  ASSERT_TRUE(Roster::generate(roster, testing::testRoster(), right, testing::testMission(), &error)) << error;
   int status = 0;
-  std::string output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r --key " + key +
-                               " --mission " + mission + " --roster " + roster, &status);
+  // No end record (the writer did not close): --allow-truncated, so that the
+  // skipped event decides the status.
+  std::string output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r" +
+                               replayKeyArgs() + " --allow-truncated", &status);
   EXPECT_EQ(status, 3) << output;
   EXPECT_NE(output.find("1 measurement events skipped"), std::string::npos) << output;
   EXPECT_NE(output.find("bad_mac"), std::string::npos) << output;
-  output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r --key " + other_key +
-                   " --mission " + mission + " --roster " + roster, &status);
+  output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r" + replayKeyArgs(1) +
+                   " --allow-truncated", &status);
   EXPECT_EQ(status, 1) << output;  // was "integrated 0 of 0", exit 0
   EXPECT_NE(output.find("does not verify"), std::string::npos) << output;
 }
@@ -446,6 +448,7 @@ TEST_F(LogTest, OperatorObservationsAreLoggedAndReplayed) {
       robot->integrate(m.measurement);
       ASSERT_TRUE(writer->append(m, 1, &error)) << error;
     }
+    ASSERT_TRUE(writer->close(1, &error)) << error;
     writer.reset();
     LogContents log;
     ASSERT_TRUE(readDurableLog(path_, &auth_, &log, &error)) << error;
@@ -481,6 +484,7 @@ TEST_F(LogTest, UnikReplayWritesTheBeliefOfTheLog) {
     ASSERT_TRUE(writer->append(all[i], 1, &error));
     if (i + 1 == 12) first12 = robot->clone();
   }
+  ASSERT_TRUE(writer->close(1, &error)) << error;
   writer.reset();
   for (const auto& [until, expected] : {std::make_pair(std::string(), robot.get()),
                                         std::make_pair(std::string(" --until 12"), first12.get())}) {
@@ -516,6 +520,289 @@ TEST_F(LogTest, UnikReplayWritesTheBeliefOfTheLog) {
   EXPECT_NE(bad.find("usage"), std::string::npos);
   run(std::string(UNIK_REPLAY_EXE) + " --log " + dir_ + "/nope --out " + dir_, &status);
   EXPECT_EQ(status, 1);
+}
+
+// ---- Issue 19 finding 4: logs that show their end and their writer ----
+
+bool fileExists(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0;
+}
+
+void copyPrefix(const std::string& from, const std::string& to, size_t bytes) {
+  std::ifstream in(from, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.resize(std::min(bytes, text.size()));
+  std::ofstream(to, std::ios::binary) << text;
+  chmod(to.c_str(), 0600);
+}
+
+// A log cut at an event boundary, or down to its config, has no end record:
+// unik_replay says after which event it may be truncated and exits 4
+// without writing anything, unless --allow-truncated (a warning, exit 0).
+// The complete log (closed by its writer) replays with exit 0.
+TEST_F(LogTest, UnikReplayRefusesALogWithoutItsEndRecord) {
+  const std::string replay = UNIK_REPLAY_EXE;
+  for (const bool signed_log : {true, false}) {
+    SCOPED_TRACE(signed_log ? "signed" : "unsigned");
+    std::string error;
+    std::remove(path_.c_str());
+    {
+      auto writer = DurableLogWriter::open(path_, config_, signed_log ? &auth_ : nullptr, true, nullptr, &error);
+      ASSERT_TRUE(writer) << error;
+      for (const auto& m : measurements(8)) ASSERT_TRUE(writer->append(m, 1, &error)) << error;
+      ASSERT_TRUE(writer->close(1, &error)) << error;
+      EXPECT_FALSE(writer->append(measurements(1)[0], 1, &error)) << "appended after close";
+    }
+    const std::string keys = signed_log ? replayKeyArgs() : "";
+    int status = 0;
+    std::string output = run(replay + " --log " + path_ + " --out " + dir_ + "/whole" + keys, &status);
+    EXPECT_EQ(status, 0) << output;
+    EXPECT_NE(output.find("integrated 8 of 8"), std::string::npos) << output;
+    if (signed_log) {
+      EXPECT_NE(output.find("8 of 8 measurements covered by robot 1's signed end record"), std::string::npos)
+          << output;
+    }
+    // Events: the config 0 and its chain record 1, then (measurement,
+    // chain record) pairs 2k + 2, 2k + 3, the end record 18.
+    const std::vector<size_t> at = eventOffsets(path_);
+    ASSERT_EQ(at.size(), 19u);
+    for (const auto& [kept_events, measurements_left] : {std::make_pair(14, 6), std::make_pair(2, 0)}) {
+      const std::string cut = dir_ + "/cut" + std::to_string(kept_events) + ".lcmlog";
+      copyPrefix(path_, cut, at[static_cast<size_t>(kept_events)]);
+      const std::string out = dir_ + "/r" + std::to_string(kept_events) + (signed_log ? "s" : "u");
+      const std::string message =
+          "no end record: the log may be truncated after event " + std::to_string(kept_events - 1);
+      output = run(replay + " --log " + cut + " --out " + out + keys, &status);
+      EXPECT_EQ(status, 4) << output;  // was "6 of 6" / "0 of 0", exit 0
+      EXPECT_NE(output.find(message), std::string::npos) << output;
+      EXPECT_FALSE(fileExists(out + "/belief_final.csv"));
+      output = run(replay + " --log " + cut + " --out " + out + keys + " --allow-truncated", &status);
+      EXPECT_EQ(status, 0) << output;
+      EXPECT_NE(output.find("warning: " + message), std::string::npos) << output;
+      const std::string n = std::to_string(measurements_left);
+      EXPECT_NE(output.find("integrated " + n + " of " + n + " measurements"), std::string::npos) << output;
+      if (signed_log && measurements_left > 0) {
+        EXPECT_NE(output.find(n + " after the last checkpoint are unverified"), std::string::npos) << output;
+      }
+      EXPECT_TRUE(fileExists(out + "/belief_final.csv"));
+    }
+  }
+}
+
+// A checkpoint every N chain records vouches for everything before it;
+// what follows the last one is unverified. The robot's own restore after a
+// crash takes its log without an end record; reopening a closed log cuts
+// its end record, so only a log's final end counts.
+TEST_F(LogTest, RecordsAfterTheLastCheckpointAreUnverified) {
+  constexpr int kEvery = 4;
+  std::string error;
+  const auto all = measurements(13);
+  {
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error, kEvery);
+    ASSERT_TRUE(writer) << error;
+    for (int i = 0; i < 10; ++i) ASSERT_TRUE(writer->append(all[i], 1, &error)) << error;
+  }  // a crash: no end record
+  LogContents log;
+  ASSERT_TRUE(readDurableLog(path_, &auth_, &log, &error)) << error;
+  EXPECT_EQ(log.measurements.size(), 10u);
+  EXPECT_EQ(log.checkpoints, 10 / kEvery);
+  EXPECT_EQ(log.verified_measurements, 10 / kEvery * kEvery);  // 8: the last 2 unverified
+  EXPECT_FALSE(log.ended);
+  EXPECT_TRUE(log.warnings.empty()) << log.warnings.front();
+  ASSERT_TRUE(readDurableLog(path_, nullptr, &log, &error)) << error;
+  EXPECT_EQ(log.verified_measurements, 0) << "nothing is verified without the key";
+  EXPECT_EQ(log.checkpoints, 2);
+  {
+    LogContents existing;
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, true, &existing, &error, kEvery);
+    ASSERT_TRUE(writer) << error;  // the estimator's restore: no end record needed
+    EXPECT_EQ(existing.measurements.size(), 10u);
+    EXPECT_TRUE(existing.warnings.empty()) << existing.warnings.front();
+    for (int i = 10; i < 12; ++i) ASSERT_TRUE(writer->append(all[i], 1, &error)) << error;
+    ASSERT_TRUE(writer->close(1, &error)) << error;
+  }
+  ASSERT_TRUE(readDurableLog(path_, &auth_, &log, &error)) << error;
+  EXPECT_EQ(log.measurements.size(), 12u);
+  EXPECT_TRUE(log.ended);
+  EXPECT_EQ(log.verified_measurements, 12);
+  EXPECT_EQ(log.checkpoints, 4);  // after 4, 8 and 12 measurements, and the end
+  {
+    LogContents existing;
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, true, &existing, &error, kEvery);
+    ASSERT_TRUE(writer) << error;
+    EXPECT_EQ(existing.measurements.size(), 12u);
+    ASSERT_TRUE(writer->append(all[12], 1, &error)) << error;
+  }  // a crash after reopening a closed log
+  ASSERT_TRUE(readDurableLog(path_, &auth_, &log, &error)) << error;
+  EXPECT_EQ(log.measurements.size(), 13u);
+  EXPECT_FALSE(log.ended) << "the earlier end record was cut when the log was reopened";
+  EXPECT_EQ(log.verified_measurements, 12);
+  EXPECT_EQ(log.checkpoints, 3);
+  EXPECT_TRUE(log.warnings.empty()) << log.warnings.front();
+  int status = 0;
+  const std::string output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r" +
+                                     replayKeyArgs() + " --allow-truncated", &status);
+  EXPECT_EQ(status, 0) << output;
+  EXPECT_NE(output.find("12 of 13 measurements covered by robot 1's signed checkpoint"), std::string::npos) << output;
+  EXPECT_NE(output.find("1 after the last checkpoint are unverified"), std::string::npos) << output;
+}
+
+// Robot 2, holding the mission key and its own key, rewrites robot 1's log
+// (prior variance x50, robot 1's measurements dropped): the mission tags
+// verify (as at fb3634e, where unik_replay --key took it with exit 0), but
+// the config and checkpoints are not robot 1's signatures: refused, by
+// unik_replay and by robot 1's own restore, naming robot 2.
+TEST_F(LogTest, ALogRewrittenByAnotherRobotIsRefused) {
+  std::string error;
+  const auto all = measurements(9);  // robots 0, 1, 2, ...
+  // Robot 2 signs as "robot 1" with its own key (a roster of its making,
+  // tagged with the team key, lists its key for robot 1).
+  Roster forged_roster = testing::testRoster();
+  forged_roster.keys[1] = testing::testRobotKey(2).publicKey();
+  const Authenticator robot2_as_1(testing::testKey(), testing::testMission(), forged_roster,
+                                  {{1, testing::testRobotKey(2)}, {2, testing::testRobotKey(2)}});
+  EstimatorConfig rewritten = config_;
+  rewritten.params.unik.prior_variance *= 50;
+  {
+    auto writer = DurableLogWriter::open(path_, rewritten, &robot2_as_1, true, nullptr, &error, 2);
+    ASSERT_TRUE(writer) << error;
+    for (const auto& m : all) {
+      if (m.measurement.agent_id == 2) {
+        ASSERT_TRUE(writer->append(m, 1, &error)) << error;
+      }
+    }
+    ASSERT_TRUE(writer->close(1, &error)) << error;
+  }
+  LogContents log;
+  ASSERT_TRUE(readDurableLog(path_, &robot2_as_1, &log, &error)) << "the forger's own view: " << error;
+  EXPECT_TRUE(log.ended);
+  EXPECT_FALSE(readDurableLog(path_, &auth_, &log, &error));
+  EXPECT_NE(error.find("is signed by robot 2's key, not by robot 1's"), std::string::npos) << error;
+  int status = 0;
+  const std::string output =
+      run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r" + replayKeyArgs(), &status);
+  EXPECT_EQ(status, 1) << output;
+  EXPECT_NE(output.find("signed by robot 2's key, not by robot 1's"), std::string::npos) << output;
+  EXPECT_FALSE(fileExists(dir_ + "/r/belief_final.csv"));
+  const Authenticator robot1(testing::testKey(), testing::testMission(), testing::testRoster(),
+                             {{1, testing::testRobotKey(1)}});
+  EXPECT_FALSE(DurableLogWriter::open(path_, rewritten, &robot1, true, nullptr, &error));
+  EXPECT_NE(error.find("signed by robot 2's key"), std::string::npos) << error;
+}
+
+// An end record as durable_log.hpp documents it (kind 2), written here from
+// that description, naming `writer` and chain record `index`, signed with
+// signer's key of robot signer_id.
+std::vector<uint8_t> handMadeEndRecord(int writer, int64_t index, const std::array<uint8_t, kChainHashBytes>& hash,
+                                       const Authenticator& signer, int signer_id) {
+  std::vector<uint8_t> r = {'U', 'N', 'I', 'K', 'C', 'K', 'P', '1', 2,
+                            static_cast<uint8_t>(writer >> 8), static_cast<uint8_t>(writer)};
+  for (int shift = 56; shift >= 0; shift -= 8) r.push_back(static_cast<uint8_t>(static_cast<uint64_t>(index) >> shift));
+  r.insert(r.end(), hash.begin(), hash.end());
+  const size_t signed_bytes = r.size();
+  r.resize(signed_bytes + kSignatureBytes + kTagBytes);
+  signer.signAs(signer_id, kCheckpointChannel, r.data(), signed_bytes, r.data() + signed_bytes);
+  signer.sign(kCheckpointChannel, r.data(), r.size());
+  return r;
+}
+
+// Cross-robot logs: an end record that robot 2 adds to robot 1's log (after
+// a crash, to make a cut log look complete), naming robot 1 or itself, is
+// refused; one that robot 1's key signed is taken (the record built here
+// is the documented format). --robot refuses another robot's whole log.
+TEST_F(LogTest, ACrossRobotLogIsRefused) {
+  std::string error;
+  {
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error);
+    ASSERT_TRUE(writer) << error;
+    for (const auto& m : measurements(5)) ASSERT_TRUE(writer->append(m, 1, &error)) << error;
+  }  // robot 1 crashed: no end record
+  LogContents crashed;
+  ASSERT_TRUE(readDurableLog(path_, &auth_, &crashed, &error)) << error;
+  ASSERT_EQ(crashed.chain_index, 6);
+  const Authenticator robot2(testing::testKey(), testing::testMission(), testing::testRoster(),
+                             {{2, testing::testRobotKey(2)}});
+  const std::string keys = replayKeyArgs();
+  const struct {
+    const char* name;
+    int writer;
+    const Authenticator* signer;
+    int signer_id;
+    int exit_status;
+    const char* says;
+  } cases[] = {
+      {"robot1", 1, &auth_, 1, 0, "covered by robot 1's signed end record"},
+      {"robot2_as_1", 1, &robot2, 2, 1, "is signed by robot 2's key, not by robot 1's"},
+      {"robot2", 2, &robot2, 2, 1, "is robot 2's, in a log whose config names robot 1"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string path = dir_ + "/" + c.name + ".lcmlog";
+    copyPrefix(path_, path, static_cast<size_t>(-1));
+    appendRawEvents(path, {handMadeEndRecord(c.writer, crashed.chain_index - 1, crashed.chain_hash, *c.signer,
+                                             c.signer_id)},
+                    kCheckpointChannel);
+    LogContents log;
+    EXPECT_EQ(readDurableLog(path, &auth_, &log, &error), c.exit_status == 0) << error;
+    if (c.exit_status == 0) {
+      EXPECT_TRUE(log.ended);
+    } else {
+      EXPECT_NE(error.find(c.says), std::string::npos) << error;
+    }
+    int status = 0;
+    const std::string output =
+        run(std::string(UNIK_REPLAY_EXE) + " --log " + path + " --out " + dir_ + "/r_" + c.name + keys, &status);
+    EXPECT_EQ(status, c.exit_status) << output;
+    EXPECT_NE(output.find(c.says), std::string::npos) << output;
+  }
+  int status = 0;
+  const std::string output = run(std::string(UNIK_REPLAY_EXE) + " --log " + dir_ + "/robot1.lcmlog --out " + dir_ +
+                                     "/r_other" + keys + " --robot 2", &status);
+  EXPECT_EQ(status, 1) << output;
+  EXPECT_NE(output.find("is robot 1's log"), std::string::npos) << output;
+  EXPECT_NE(output.find("not robot 2's: refused"), std::string::npos) << output;
+}
+
+// A log of the previous format (estimator_config_t version 3: no writer's
+// signature, no checkpoints or end record) is refused by unik_replay and
+// by the robot's own restore, saying how to go on; the file is left as it is.
+TEST_F(LogTest, ALogOfThePreviousFormatIsRefusedSayingWhatToDo) {
+  std::string error;
+  {
+    auto writer = DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error);
+    ASSERT_TRUE(writer) << error;
+    for (const auto& m : measurements(3)) ASSERT_TRUE(writer->append(m, 1, &error)) << error;
+    ASSERT_TRUE(writer->close(1, &error)) << error;
+  }
+  // The version 3 fingerprint (lcm-gen's hash of the type before issue 19)
+  // where the config's begins: the config data follows the 28-byte event
+  // header and the channel name.
+  const int64_t v3_fingerprint = 5473084404113090861;
+  {
+    std::fstream f(path_, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(28 + std::strlen(kConfigChannel)));
+    for (int shift = 56; shift >= 0; shift -= 8) f.put(static_cast<char>(static_cast<uint64_t>(v3_fingerprint) >> shift));
+  }
+  struct stat before {};
+  ASSERT_EQ(stat(path_.c_str(), &before), 0);
+  LogContents log;
+  for (const Authenticator* auth : {static_cast<const Authenticator*>(&auth_), static_cast<const Authenticator*>(nullptr)}) {
+    EXPECT_FALSE(readDurableLog(path_, auth, &log, &error));
+    EXPECT_NE(error.find("a log of an earlier build"), std::string::npos) << error;
+    EXPECT_NE(error.find("version 3 (no robot signature)"), std::string::npos) << error;
+    EXPECT_NE(error.find("Move it aside"), std::string::npos) << error;
+  }
+  int status = 0;
+  const std::string output =
+      run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r" + replayKeyArgs(), &status);
+  EXPECT_EQ(status, 1) << output;
+  EXPECT_NE(output.find("a log of an earlier build"), std::string::npos) << output;
+  EXPECT_FALSE(DurableLogWriter::open(path_, config_, &auth_, true, nullptr, &error)) << "never silently accepted";
+  EXPECT_NE(error.find("a log of an earlier build"), std::string::npos) << error;
+  struct stat after {};
+  ASSERT_EQ(stat(path_.c_str(), &after), 0);
+  EXPECT_EQ(after.st_size, before.st_size);
 }
 
 // ---- LcmTransport on memq:// (in-process; multicast loops back) ----

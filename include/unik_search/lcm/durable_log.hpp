@@ -6,8 +6,19 @@
 // channel (with a key: own ones signed by this robot's key, teammates' as
 // the packets their robots signed, so lcm-logplayer can feed it to a bridge). Each event is flushed (and by default fdatasync'ed)
 // before append() returns. With a key the config event is signed too (for
-// the mission of the key), and a reader with the key verifies every event.
+// the mission of the key, and by the writing robot's own key), and a reader
+// with the key verifies every event.
 // The file is created 0600; an existing one must belong to this user.
+//
+// The writer vouches for its log with its own robot key (issue 19: the
+// mission MAC alone lets any robot rewrite another's log): the config, a
+// checkpoint every checkpoint_every chain records and an end record at a
+// clean close() are signed by the robot the config names
+// (Authenticator::signAs). A reader with the key refuses a log whose config,
+// checkpoints or end record another key signed; what follows the last
+// checkpoint is reported unverified; a log without its end record may be
+// truncated (unik_replay refuses it unless --allow-truncated; the writer
+// reopening its own log after a crash accepts it).
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -31,6 +42,15 @@ constexpr char kConfigChannel[] = "UNIK_LOG_CONFIG";
 // tags too. Bridges never subscribe to it (lcm-logplayer plays it harmlessly).
 constexpr char kChainChannel[] = "UNIK_LOG_CHAIN";
 constexpr size_t kChainHashBytes = 32;
+// Checkpoints and the end record, each right after a chain record:
+// ("UNIKCKP1", uint8 kind: 1 checkpoint, 2 end, int16 writer robot id, int64
+// index of that chain record, its hash, the writer's Ed25519 signature of
+// the bytes before it, tag over kCheckpointChannel), 147 bytes. Not chained
+// themselves: each vouches for every event up to the record it names.
+constexpr char kCheckpointChannel[] = "UNIK_LOG_CHECKPOINT";
+// [chain records] between two checkpoints by default: one Ed25519
+// signature (~20 us) per 64 measurements, each of which is fdatasync'ed.
+constexpr int kLogCheckpointEvery = 64;
 
 // Grid cells above which a log's config is refused (a dense covariance of
 // n^2 doubles: 10000 cells are 800 MB), so a forged config cannot exhaust memory.
@@ -50,6 +70,17 @@ struct LogContents {
   std::array<uint8_t, kChainHashBytes> chain_hash{};  // hash of the last chain record
   bool damaged_inside = false;                // unreadable data followed by intact events
   bool verified = false;                      // read with a key: config and measurements verified
+  // Checkpoints and the end record (with a key: each signed by the writer).
+  bool ended = false;                         // the last event is an end record that covers the whole chain
+  int64_t end_event = -1;                     // its event index (-1: none)
+  int64_t checkpoints = 0;                    // checkpoints and end records that cover their chain record
+  // With a key and an unbroken chain: measurements that the last checkpoint
+  // (or the end record) covers; the others are unverified (not vouched for
+  // by the writer: appended, dropped or reordered by anyone with the
+  // mission key would not show). 0 without a key.
+  int64_t verified_measurements = 0;
+  int64_t last_checkpoint_event = -1;         // event index of that checkpoint (-1: none)
+  int64_t checkpoint_chain_index = 0;         // chain index after the last checkpoint read
 };
 
 // Reads a durable log. Fails (naming the file and event) when it cannot be
@@ -63,6 +94,14 @@ struct LogContents {
 // deleted, reordered or inserted; an event without its chain record is
 // skipped) is counted in chain_breaks with a warning and sets
 // damaged_inside; a final event without its record is a partial tail.
+// A checkpoint or end record that fails the mission tag, or names another
+// chain record than the last, is a chain break; one that passes the tag
+// but is not signed by the robot the config names (nor is the config), a
+// config or checkpoint of another robot, fails the read naming the robot
+// whose key did sign it (a log rewritten by another robot). A config of an
+// earlier build's format fails naming the version and what to do.
+// valid_bytes ends before a final end record (the writer cuts it when it
+// appends again).
 bool readDurableLog(const std::string& path, const Authenticator* auth, LogContents* out,
                     std::string* error);
 
@@ -80,10 +119,16 @@ class DurableLogWriter {
   // config and every intact (with a key: verified) measurement, with a
   // warning naming both files. Its measurements are returned in *existing;
   // a missing log is created (0600) with the config event.
+  // With a key, it signs as config.robot_id (auth must hold its key) and
+  // writes a checkpoint every checkpoint_every chain records; a log that
+  // ended cleanly loses its end record (it is open again). A log without
+  // an end record (a crash) is accepted as it is.
   static std::unique_ptr<DurableLogWriter> open(const std::string& path,
                                                 const EstimatorConfig& config,
                                                 const Authenticator* auth, bool sync,
-                                                LogContents* existing, std::string* error);
+                                                LogContents* existing, std::string* error,
+                                                int checkpoint_every = kLogCheckpointEvery);
+  // Destroyed without close(), the log is left as a crash leaves it: no end record.
   ~DurableLogWriter();
   DurableLogWriter(const DurableLogWriter&) = delete;
   DurableLogWriter& operator=(const DurableLogWriter&) = delete;
@@ -96,16 +141,21 @@ class DurableLogWriter {
   // Authenticator holds this robot's key), so the log and re-offers keep the
   // original signature and receiver MACs.
   bool appendSigned(const std::vector<uint8_t>& packet, int64_t now_us, std::string* error);
+  // A clean shutdown: writes the end record (signed with a key, fdatasync'ed
+  // when sync); appending afterwards fails. Closing twice does nothing.
+  bool close(int64_t now_us, std::string* error);
   const std::string& path() const { return path_; }
 
  private:
   DurableLogWriter(std::string path, _lcm_eventlog_t* log, std::string channel,
-                   const Authenticator* auth, bool sync, int robot_id);
+                   const Authenticator* auth, bool sync, int robot_id, int checkpoint_every);
   // Creates a new log at `path` holding the config event (and `packets`).
   static std::unique_ptr<DurableLogWriter> create(const std::string& path, const EstimatorConfig& config,
                                                   const Authenticator* auth, bool sync,
                                                   const std::vector<std::vector<uint8_t>>& packets,
-                                                  std::string* error);
+                                                  int checkpoint_every, std::string* error);
+  // A checkpoint (end: the end record) for the last chain record.
+  bool writeCheckpoint(bool end, int64_t now_us, std::string* error);
   bool writeEvent(const std::string& channel, const std::vector<uint8_t>& bytes, int64_t now_us,
                   std::string* error);
   // The event and its chain record.
@@ -118,8 +168,11 @@ class DurableLogWriter {
   const Authenticator* auth_;
   bool sync_;
   int robot_id_;  // the log's robot: teammates' packets are checked by its receiver MAC when auth holds its key
+  int checkpoint_every_;   // [chain records]
   int64_t chain_index_ = 0;
   std::array<uint8_t, kChainHashBytes> chain_hash_{};
+  int64_t checkpointed_index_ = 0;  // chain index after the last record the writer signed for
+  bool closed_ = false;
 };
 
 // The team measurement channel a log's measurements use (default prefix).

@@ -1,5 +1,6 @@
 #include "unik_search/lcm/ros/durable_log_journal.hpp"
 
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
@@ -68,6 +69,13 @@ DurableLogJournal::DurableLogJournal(const EstimatorParams& params, std::vector<
   if (!writer_) throw std::runtime_error(error);
   *existing = std::move(contents.measurements);
   *warnings = std::move(contents.warnings);
+}
+
+DurableLogJournal::~DurableLogJournal() {
+  std::string error;
+  if (writer_ && !writer_->close(unik::team::nowMicros(), &error)) {
+    std::fprintf(stderr, "durable log %s: no end record written: %s\n", path_.c_str(), error.c_str());
+  }
 }
 
 namespace {

@@ -249,6 +249,8 @@ int agent(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   transport->stop();
+  // A clean stop (time up, SIGINT or SIGTERM): the signed end record.
+  if (log && !log->close(nowMicros(), &error)) std::cerr << "unik_lcm_tool: " << error << "\n";
 
   const unik::team::LinkStats stats = link.stats();
   const bool recovered = unik::fullRecovery(estimator->mean(), world.targets);

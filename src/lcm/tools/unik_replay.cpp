@@ -1,4 +1,5 @@
-// unik_replay --log FILE [--until N] --out DIR [--key FILE --mission FILE --roster FILE] [--targets C1,C2,...]
+// unik_replay --log FILE [--until N] --out DIR [--key FILE --mission FILE --roster FILE] [--robot R]
+//             [--allow-truncated] [--targets C1,C2,...]
 // Rebuilds a robot's belief from its durable measurement log and writes
 // DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png; with the
 // true targets also DIR/recovery.json.
@@ -26,7 +27,8 @@
 namespace {
 
 const char kUsage[] =
-    "usage: unik_replay --log FILE [--until N] --out DIR [--key FILE --mission FILE --roster FILE] [--targets C1,C2,...]\n"
+    "usage: unik_replay --log FILE [--until N] --out DIR [--key FILE --mission FILE --roster FILE] [--robot R]\n"
+    "                   [--allow-truncated] [--targets C1,C2,...]\n"
     "  --log FILE   a robot's durable measurement log (LCM log format)\n"
     "  --until N    integrate only the first N measurements (default: all)\n"
     "  --out DIR    writes DIR/belief_final.csv (cell,mean,variance) and DIR/belief.png\n"
@@ -35,12 +37,23 @@ const char kUsage[] =
     "  --mission F  see --key\n"
     "  --roster F   with --key: the mission's roster (unik_keygen roster); every measurement\n"
     "               must carry the signature of the robot it names (refused when the roster\n"
-    "               is unsigned, of another team key or of another mission)\n"
+    "               is unsigned, of another team key or of another mission); the config, the\n"
+    "               checkpoints and the end record must be signed by the robot the config names\n"
+    "               (else the log is refused: rewritten by another robot); measurements after\n"
+    "               the last checkpoint are reported unverified\n"
+    "  --robot R    refuse a log that is not robot R's (its config names another writer)\n"
+    "  --allow-truncated  use a log without its end record (a robot that crashed or was\n"
+    "               killed, or a log cut short) with a warning instead of exit 4\n"
     "  --targets L  the true target cells (comma-separated, may be empty): also writes\n"
     "               DIR/recovery.json {\"recovered\", \"estimated_support\", \"targets\"}\n"
     "A config of more than 10000 grid cells is refused. Exit status: 0 every event was used,\n"
-    "1 error, 2 usage, 3 the belief was written but events were skipped, data damaged or the\n"
-    "event chain broken (each listed).\n";
+    "1 error or a refused log (unreadable, not verifying, written by another robot than it\n"
+    "claims or than --robot, an earlier build's format), 2 usage, 3 the belief was written but\n"
+    "events were skipped, data damaged or the event chain broken (each listed), 4 no end\n"
+    "record: the log may be truncated (nothing written; --allow-truncated uses it).\n";
+
+// Exit status of a log without its end record (kUsage).
+constexpr int kExitTruncated = 4;
 
 int usage(const std::string& message) {
   std::cerr << "unik_replay: " << message << "\n" << kUsage;
@@ -73,6 +86,8 @@ bool writePng(const std::string& path, const unik::GridGeometry& grid, const Eig
 int main(int argc, char** argv) {
   std::string log_path, out_dir, key_path, mission_path, roster_path;
   long long until = -1;
+  long long robot = -1;
+  bool allow_truncated = false;
   bool have_targets = false;
   std::vector<int> targets;
   for (int i = 1; i < argc; ++i) {
@@ -80,6 +95,10 @@ int main(int argc, char** argv) {
     if (arg == "--help" || arg == "-h") {
       std::cout << kUsage;
       return 0;
+    }
+    if (arg == "--allow-truncated") {
+      allow_truncated = true;
+      continue;
     }
     if (i + 1 >= argc) return usage("option " + arg + " needs a value");
     const std::string value = argv[++i];
@@ -105,6 +124,13 @@ int main(int argc, char** argv) {
           return usage("--targets needs cell indices >= 0 separated by commas, got '" + value + "'");
         }
         targets.push_back(static_cast<int>(cell));
+      }
+    } else if (arg == "--robot") {
+      char* end = nullptr;
+      errno = 0;
+      robot = std::strtoll(value.c_str(), &end, 10);
+      if (errno != 0 || end == value.c_str() || *end != '\0' || robot < 0 || robot > 32767) {
+        return usage("--robot needs a robot id in [0, 32767], got '" + value + "'");
       }
     } else if (arg == "--until") {
       char* end = nullptr;
@@ -149,6 +175,35 @@ int main(int argc, char** argv) {
     return 1;
   }
   for (const std::string& warning : log.warnings) std::cerr << "unik_replay: warning: " << warning << "\n";
+  if (robot >= 0 && log.config.robot_id != robot) {
+    std::cerr << "unik_replay: " << log_path << " is robot " << log.config.robot_id << "'s log (its config names "
+              << "robot " << log.config.robot_id << " as its writer), not robot " << robot << "'s: refused\n";
+    return 1;
+  }
+  const int64_t unverified = static_cast<int64_t>(log.measurements.size()) - log.verified_measurements;
+  if (auth) {
+    std::cerr << "unik_replay: " << log.verified_measurements << " of " << log.measurements.size()
+              << " measurements covered by "
+              << (log.ended ? "robot " + std::to_string(log.config.robot_id) + "'s signed end record"
+                  : log.last_checkpoint_event >= 0
+                      ? "robot " + std::to_string(log.config.robot_id) + "'s signed checkpoint at event " +
+                            std::to_string(log.last_checkpoint_event)
+                      : "a signed checkpoint of robot " + std::to_string(log.config.robot_id) +
+                            " (none: only its config is signed)")
+              << (unverified > 0 ? "; " + std::to_string(unverified) +
+                                       " after the last checkpoint are unverified (anyone with the mission key "
+                                       "could have appended, dropped or reordered them)"
+                                 : std::string())
+              << "\n";
+  }
+  if (!log.ended) {
+    std::cerr << "unik_replay: " << (allow_truncated ? "warning: " : "") << "no end record: the log may be truncated "
+              << "after event " << log.events - 1 << " (" << log.measurements.size()
+              << " measurements; a robot that stopped cleanly writes one)"
+              << (allow_truncated ? "; using it as --allow-truncated asks\n"
+                                  : ": nothing written; --allow-truncated uses it\n");
+    if (!allow_truncated) return kExitTruncated;
+  }
   if (until > static_cast<long long>(log.measurements.size())) {
     std::cerr << "unik_replay: warning: --until " << until << " but the log holds "
               << log.measurements.size() << " measurements; integrating all\n";

@@ -33,6 +33,9 @@ class DurableLogJournal final : public unik::MeasurementJournal {
   // skipped events) go to *warnings.
   DurableLogJournal(const EstimatorParams& params, std::vector<unik::MeasurementRecord>* existing,
                     std::vector<std::string>* warnings);
+  // A clean shutdown of the estimator: the log's signed end record (a crash
+  // leaves none; reopening accepts either).
+  ~DurableLogJournal() override;
 
   // A teammate's record in a signed log must carry its robot's signed packet
   // (the bridge hands it over): this robot cannot sign for it.
