@@ -17,7 +17,32 @@ namespace unik::team {
 namespace {
 constexpr char kMagic[] = "unik-boot-counter-v1";
 constexpr int64_t kMaxCounter = (int64_t{1} << (62 - kBootNonceBits)) - 1;
+// fsync of the folder holding `file`, so that a rename into it is durable.
+bool syncFolderOf(const std::string& file, std::string* error) {
+  const size_t slash = file.find_last_of('/');
+  const std::string folder = slash == std::string::npos ? "." : slash == 0 ? "/" : file.substr(0, slash);
+  const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  const bool ok = fd >= 0 && ::fsync(fd) == 0;
+  if (!ok) *error = "cannot fsync the folder " + folder + " of the boot counter file: " + std::strerror(errno);
+  if (fd >= 0) ::close(fd);
+  return ok;
+}
 }  // namespace
+
+bool defaultBootCounterFile(const char* ros_home, const char* home, const std::string& file_name,
+                            const std::string& parameter, std::string* path, std::string* error) {
+  if (ros_home && *ros_home) {
+    *path = std::string(ros_home) + "/unik_search/" + file_name;
+    return true;
+  }
+  if (home && *home) {
+    *path = std::string(home) + "/.ros/unik_search/" + file_name;
+    return true;
+  }
+  *error = parameter + " is not set, and neither $ROS_HOME nor $HOME is: the boot counter needs a file that "
+           "survives reboots (not /tmp); set the parameter to such a path, or $ROS_HOME or $HOME";
+  return false;
+}
 
 bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string* error) {
   int64_t counter = 0;
@@ -47,6 +72,7 @@ bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string*
     *error = "cannot replace boot counter file " + counter_file + ": " + std::strerror(errno);
     return false;
   }
+  if (!syncFolderOf(counter_file, error)) return false;
   if (sodium_init() < 0) {
     *error = "libsodium failed to initialize";
     return false;

@@ -169,6 +169,28 @@ TEST(BootEpoch, EveryStartIsNewerAndTwoStartsNeverShareAnEpoch) {
   EXPECT_EQ(listener.stats().peers.at(1).rejected.count("replayed"), 0u);
 }
 
+// Issue 19 finding 3: the default counter file lies under $ROS_HOME or
+// $HOME/.ros, never under /tmp (cleared at a reboot, so the counter would
+// restart at 1 and teammates refuse the robot as a replay); with neither
+// set, the bridge refuses to start naming the parameter.
+TEST(BootEpoch, TheDefaultCounterFileIsNeverUnderTmp) {
+  const std::string parameter = "parameter /robot_1/lcm_bridge/bridge/boot_counter_file";
+  std::string path, error;
+  ASSERT_TRUE(defaultBootCounterFile("/srv/ros", "/home/r", "robot_1_boot_counter", parameter, &path, &error));
+  EXPECT_EQ(path, "/srv/ros/unik_search/robot_1_boot_counter");
+  ASSERT_TRUE(defaultBootCounterFile(nullptr, "/home/r", "robot_1_boot_counter", parameter, &path, &error));
+  EXPECT_EQ(path, "/home/r/.ros/unik_search/robot_1_boot_counter");
+  ASSERT_TRUE(defaultBootCounterFile("", "/home/r", "observer_boot_counter", parameter, &path, &error));
+  EXPECT_EQ(path, "/home/r/.ros/unik_search/observer_boot_counter");
+  for (const char* home : {static_cast<const char*>(nullptr), ""}) {
+    path.clear();
+    EXPECT_FALSE(defaultBootCounterFile(nullptr, home, "robot_1_boot_counter", parameter, &path, &error));
+    EXPECT_EQ(path, "");
+    EXPECT_NE(error.find(parameter + " is not set"), std::string::npos) << error;
+    EXPECT_NE(error.find("$HOME"), std::string::npos) << error;
+  }
+}
+
 // Finding 1: a mission file has one exact format and a sane window.
 TEST(MissionFile, GeneratedMissionLoadsAndBadOnesAreRefused) {
   TempDir dir;

@@ -11,9 +11,18 @@ namespace unik::team {
 
 constexpr int kBootNonceBits = 24;
 
+// The default counter file <base>/unik_search/<file_name>, base $ROS_HOME
+// or else $HOME/.ros (ros_home, home: those variables, null when unset).
+// Never a folder under /tmp (lost at a reboot, so teammates would refuse the
+// robot's restarted counter): false with a message naming `parameter` (the
+// setting that gives the path) when neither variable is set or non-empty.
+bool defaultBootCounterFile(const char* ros_home, const char* home, const std::string& file_name,
+                            const std::string& parameter, std::string* path, std::string* error);
+
 // Reads the counter file (format: "unik-boot-counter-v1 <n>" and a newline;
 // a missing file counts as 0), writes n + 1 back (fsync'ed, then renamed
-// over the old file, mode 0600) and returns the epoch
+// over the old file, mode 0600, and the folder fsync'ed so that the rename
+// survives a power loss) and returns the epoch
 // ((n + 1) << kBootNonceBits) | nonce. False with a message naming the
 // file when it cannot be read, parsed or written.
 bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string* error);

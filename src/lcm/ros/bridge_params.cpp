@@ -5,6 +5,7 @@
 #include <unik_lcm/measurement_t.hpp>
 
 #include "unik_search/core/action.hpp"
+#include "unik_search/lcm/boot_epoch.hpp"
 
 namespace unik::node {
 
@@ -113,12 +114,14 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   }
   reader.get("bridge/boot_counter_file", &p.boot_counter_file);
   if (p.boot_counter_file.empty()) {
-    const char* ros_home = std::getenv("ROS_HOME");
-    const char* home = std::getenv("HOME");
-    const std::string base = ros_home ? ros_home : std::string(home ? home : "/tmp") + "/.ros";
-    p.boot_counter_file = base + "/unik_search/" +
-                          (observer ? std::string("observer") : "robot_" + std::to_string(p.robot_id)) +
-                          "_boot_counter";
+    const std::string name =
+        (observer ? std::string("observer") : "robot_" + std::to_string(p.robot_id)) + "_boot_counter";
+    std::string error;
+    if (!unik::team::defaultBootCounterFile(std::getenv("ROS_HOME"), std::getenv("HOME"), name,
+                                            "parameter " + reader.resolve("bridge/boot_counter_file"), &p.boot_counter_file,
+                                            &error)) {
+      throw ParamError(error);
+    }
   }
 
   reader.getInRange("bridge/receive_buffer_bytes", &p.receive_buffer_bytes, 65536, 1 << 30);
