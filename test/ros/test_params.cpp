@@ -263,6 +263,7 @@ struct BadParameter {
   std::string key;                                         // "" : leave `valid` as is
   std::string value;                                       // YAML
   std::string expect;                                      // in the node's output
+  std::string environment = "";                            // before the command ("env -u HOME ")
 };
 
 std::ostream& operator<<(std::ostream& out, const BadParameter& c) { return out << c.label; }
@@ -354,6 +355,12 @@ std::vector<BadParameter> badParameters() {
       {"bridge_negative_budget", "lcm_bridge_node", withKey(kRobot), "bridge/budget_bytes_per_s", "-1.0",
        "bridge/budget_bytes_per_s"},
       {"bridge_zero_queue", "lcm_bridge_node", withKey(kRobot), "bridge/queues/inbound", "0", "bridge/queues/inbound"},
+      // Issue 19: no boot counter file under /tmp; without $HOME and
+      // $ROS_HOME (and the parameter) the bridge does not start.
+      {"bridge_no_home_for_the_boot_counter", "lcm_bridge_node", withKey(kRobot), "", "",
+       "/bad_bridge_no_home_for_the_boot_counter/bridge/boot_counter_file is not set, and neither $ROS_HOME nor "
+       "$HOME is",
+       "env -u HOME -u ROS_HOME ROS_LOG_DIR=" + fs::temp_directory_path().string() + " "},
       {"bridge_not_a_url", "lcm_bridge_node", withKey(kRobot), "lcm_url", "239.255.76.67:7667", "lcm_url"},
       // LCM cannot start on it (good() is false): no socket is opened.
       {"bridge_unknown_provider", "lcm_bridge_node", withKey(kRobot), "lcm_url", "bogus://nowhere",
@@ -400,8 +407,8 @@ TEST_P(NodeWithBadParameter, ExitsNonZeroNamingIt) {
     ASSERT_EQ(run("rosparam set -- /" + name + "/" + c.key + " \"" + c.value + "\""), 0);
   }
   const std::string log = (fs::temp_directory_path() / (name + ".log")).string();
-  const int rc = run("timeout 30 " + std::string(UNIK_NODE_DIR) + "/" + c.node + " __name:=" + name + " > " + log +
-                     " 2>&1");
+  const int rc = run(c.environment + "timeout 30 " + std::string(UNIK_NODE_DIR) + "/" + c.node + " __name:=" + name +
+                     " > " + log + " 2>&1");
   const std::string output = readFile(log);
   EXPECT_NE(rc, 0) << output;
   EXPECT_NE(rc, 124) << c.node << " kept running with a bad parameter:\n" << output;
