@@ -33,11 +33,14 @@ constexpr char kMissionKeyDomain[] = "unik_search.mission_key.v2";
 constexpr char kMissionMagic[] = "unik-mission-v1";
 constexpr char kSignatureDomain[] = "unik_search.robot_signature.v1";
 constexpr char kRosterKeyDomain[] = "unik_search.roster_key.v1";
-constexpr char kRosterMagic[] = "unik-roster-v1";
-// v2: the roster lists observers too (earlier builds refuse it by its first line).
-constexpr char kRosterMagicObservers[] = "unik-roster-v2";
+// v1: robots; v2: observers too; v3: operators and a version. This build
+// reads v3 only (earlier ones refuse it by its first line).
+constexpr char kRosterMagicV1[] = "unik-roster-v1";
+constexpr char kRosterMagicV2[] = "unik-roster-v2";
+constexpr char kRosterMagic[] = "unik-roster-v3";
 constexpr char kPublicKeyMagic[] = "unik-robot-public-key-v1";
 constexpr char kObserverPublicKeyMagic[] = "unik-observer-public-key-v1";
+constexpr char kOperatorPublicKeyMagic[] = "unik-operator-public-key-v1";
 constexpr char kPairKeyDomain[] = "unik_search.pair_key.v1";
 constexpr char kReceiverMacDomain[] = "unik_search.receiver_mac.v1";
 constexpr size_t kMaxRosterBytes = 1 << 20;
@@ -203,10 +206,22 @@ namespace {
 constexpr char kTeamKeyHint[] = "create one with: scripts/run unik_keygen team FILE";
 constexpr char kRobotKeyHint[] = "create one with: scripts/run unik_keygen robot FILE";
 constexpr char kObserverKeyHint[] = "create one with: scripts/run unik_keygen observer FILE";
+constexpr char kOperatorKeyHint[] = "create one with: scripts/run unik_keygen operator FILE";
+constexpr KeyRole kRoles[] = {KeyRole::kRobot, KeyRole::kObserver, KeyRole::kOperator};
 
-const char* roleName(KeyRole role) { return role == KeyRole::kRobot ? "robot" : "observer"; }
+const char* roleName(KeyRole role) {
+  return role == KeyRole::kRobot ? "robot" : role == KeyRole::kObserver ? "observer" : "operator";
+}
+const char* roleArticle(KeyRole role) {
+  return role == KeyRole::kRobot ? "a robot" : role == KeyRole::kObserver ? "an observer" : "an operator";
+}
 const char* publicKeyMagic(KeyRole role) {
-  return role == KeyRole::kRobot ? kPublicKeyMagic : kObserverPublicKeyMagic;
+  return role == KeyRole::kRobot      ? kPublicKeyMagic
+         : role == KeyRole::kObserver ? kObserverPublicKeyMagic
+                                      : kOperatorPublicKeyMagic;
+}
+const char* keyHint(KeyRole role) {
+  return role == KeyRole::kRobot ? kRobotKeyHint : role == KeyRole::kObserver ? kObserverKeyHint : kOperatorKeyHint;
 }
 }  // namespace
 
@@ -324,8 +339,7 @@ RobotKey RobotKey::fromSeed(const std::array<uint8_t, kSeedBytes>& seed) {
 
 bool RobotKey::load(const std::string& path, RobotKey* key, std::string* error, KeyRole role) {
   std::array<uint8_t, kSeedBytes> seed{};
-  if (!loadHexKey(path, std::string(roleName(role)) + " key file", true,
-                  role == KeyRole::kRobot ? kRobotKeyHint : kObserverKeyHint, &seed, error)) {
+  if (!loadHexKey(path, std::string(roleName(role)) + " key file", true, keyHint(role), &seed, error)) {
     return false;
   }
   *key = fromSeed(seed);
@@ -340,18 +354,24 @@ bool RobotKey::loadPublic(const std::string& path, PublicKey* key, std::string* 
   if (!readCheckedFile(path, what, 4096, false, &text, error)) return false;
   // Its own header: a secret key file (64 bare hex digits) given by mistake
   // is refused, never copied into a roster that every robot receives; so is
-  // the public key of the other role (a robot is never listed as an observer).
+  // the public key of another role (a robot is never listed as an observer
+  // or an operator: a robot key never signs commands).
   const std::string magic = std::string(publicKeyMagic(role)) + " ";
   if (text.compare(0, magic.size(), magic) != 0) {
-    const KeyRole other = role == KeyRole::kRobot ? KeyRole::kObserver : KeyRole::kRobot;
-    const std::string other_magic = std::string(publicKeyMagic(other)) + " ";
-    const bool other_role = text.compare(0, other_magic.size(), other_magic) == 0;
+    std::string other_magic;
+    KeyRole other = role;
+    for (KeyRole r : kRoles) {
+      const std::string m = std::string(publicKeyMagic(r)) + " ";
+      if (r != role && text.compare(0, m.size(), m) == 0) {
+        other = r;
+        other_magic = m;
+      }
+    }
     sodium_memzero(&text[0], text.size());
-    const auto article = [](KeyRole r) { return r == KeyRole::kRobot ? "a robot" : "an observer"; };
     *error = what + " " + path +
-             (other_role ? std::string(" is the public key of ") + article(other) + " ('" + other_magic +
-                               "...'), not of " + article(role) + " (give " + hint + ")"
-                         : " does not start with '" + magic + "' (is it the secret key? give " + hint + ")");
+             (!other_magic.empty() ? std::string(" is the public key of ") + roleArticle(other) + " ('" +
+                                         other_magic + "...'), not of " + roleArticle(role) + " (give " + hint + ")"
+                                   : " does not start with '" + magic + "' (is it the secret key? give " + hint + ")");
     return false;
   }
   return parseHexKey(text.substr(magic.size()), what, path, hint, key, error);
@@ -425,13 +445,15 @@ void rosterTag(const TeamKey& team_key, const Mission& mission, const std::strin
 }
 
 std::string rosterBody(const Mission& mission, const Roster& roster) {
-  std::string body = std::string(roster.observers.empty() ? kRosterMagic : kRosterMagicObservers) + " " +
-                     mission.idHex() + "\n";
+  std::string body = std::string(kRosterMagic) + " " + mission.idHex() + " " + std::to_string(roster.version) + "\n";
   for (const auto& [robot, key] : roster.keys) {
     body += "robot " + std::to_string(robot) + " " + toHex(key.data(), key.size()) + "\n";
   }
   for (const auto& [n, key] : roster.observers) {
     body += "observer " + std::to_string(n) + " " + toHex(key.data(), key.size()) + "\n";
+  }
+  for (const auto& [n, key] : roster.operators) {
+    body += "operator " + std::to_string(n) + " " + toHex(key.data(), key.size()) + "\n";
   }
   return body;
 }
@@ -440,6 +462,20 @@ std::string rosterBody(const Mission& mission, const Roster& roster) {
 const PublicKey* Roster::find(int robot) const {
   auto it = keys.find(robot);
   return it == keys.end() ? nullptr : &it->second;
+}
+
+const PublicKey* Roster::findOperator(int n) const {
+  auto it = operators.find(n);
+  return it == operators.end() ? nullptr : &it->second;
+}
+
+bool Roster::operatorOf(const PublicKey& key, int* n) const {
+  for (const auto& [number, k] : operators) {
+    if (k != key) continue;
+    *n = number;
+    return true;
+  }
+  return false;
 }
 
 bool Roster::holderOf(const PublicKey& key, int* id) const {
@@ -465,11 +501,12 @@ std::string Roster::text(const TeamKey& team_key, const Mission& mission) const 
 
 bool Roster::parse(const std::string& text, const std::string& where, const TeamKey& team_key,
                    const Mission& mission, Roster* roster, std::string* error) {
+  const std::string make = "scripts/run unik_keygen roster FILE --key TEAM_KEY --mission MISSION ID=ROBOT.pub... "
+                           "--operator OPERATOR.pub [--observer OBSERVER.pub]";
   const std::string format = std::string("; the format is a line '") + kRosterMagic +
-                             " <mission id>' (" + kRosterMagicObservers +
-                             " when it lists observers), one line 'robot <id> <64 hex digits>' per robot, "
-                             "one line 'observer <n> <64 hex digits>' per observer (v2 only) and a last "
-                             "line 'tag <64 hex digits>' (create one with: scripts/run unik_keygen roster ...)";
+                             " <mission id> <version>', one line 'robot <id> <64 hex digits>' per robot, "
+                             "'observer <n> <64 hex digits>' per observer, 'operator <n> <64 hex digits>' per "
+                             "operator and a last line 'tag <64 hex digits>' (create one with: " + make + ")";
   const std::string name = "roster file " + where;
   std::vector<std::string> lines;
   size_t start = 0;
@@ -488,7 +525,14 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
   }
   std::istringstream head(lines.front());
   std::string magic, hex, extra;
-  if (!(head >> magic >> hex) || (head >> extra) || (magic != kRosterMagic && magic != kRosterMagicObservers)) {
+  long long version = 0;
+  head >> magic;
+  if (magic == kRosterMagicV1 || magic == kRosterMagicV2) {
+    *error = name + " is a " + magic + " roster of an earlier build (no operator keys: anyone holding the team "
+             "key could send operator commands); refusing it: make a " + kRosterMagic + " roster with: " + make;
+    return false;
+  }
+  if (magic != kRosterMagic || !(head >> hex >> version) || (head >> extra)) {
     *error = name + " is not a roster" + format;
     return false;
   }
@@ -501,30 +545,29 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
     Mission other;
     other.id = parsed.mission_id;
     *error = name + " is the roster of mission " + other.idHex() + ", not of this mission " + mission.idHex() +
-             "; refusing it (make one for this mission: scripts/run unik_keygen roster ...)";
+             "; refusing it (make one for this mission: " + make + ")";
     return false;
   }
-  const bool with_observers = magic == kRosterMagicObservers;
-  std::map<PublicKey, std::string> seen_keys;  // key -> "robot 2" / "observer 1"
+  if (version < 1) {
+    *error = name + ": version " + std::to_string(version) + " is not >= 1" + format;
+    return false;
+  }
+  parsed.version = version;
+  std::map<PublicKey, std::string> seen_keys;  // key -> "robot 2" / "observer 1" / "operator 1"
   for (size_t i = 1; i + 1 < lines.size(); ++i) {
     std::istringstream in(lines[i]);
     std::string word, key_hex;
     long long id = -1;
     const std::string line = name + " line " + std::to_string(i + 1);
-    const bool observer = lines[i].compare(0, 9, "observer ") == 0;
-    if (observer && !with_observers) {
-      *error = line + " lists an observer, but the roster's first line says " + kRosterMagic +
-               " (a roster with observers starts with " + kRosterMagicObservers + ")" + format;
+    if (!(in >> word >> id >> key_hex) || (in >> extra) ||
+        (word != "robot" && word != "observer" && word != "operator")) {
+      *error = line + " is not 'robot <id> <64 hex digits>', 'observer <n> ...' nor 'operator <n> ...'" + format;
       return false;
     }
-    if (!(in >> word >> id >> key_hex) || (in >> extra) || (word != "robot" && word != "observer")) {
-      *error = line + " is not 'robot <id> <64 hex digits>'" +
-               (with_observers ? " nor 'observer <n> <64 hex digits>'" : "") + format;
-      return false;
-    }
-    const long long lowest = observer ? 1 : 0, highest = observer ? kMaxReceivers : 32767;
+    const bool robot = word == "robot";
+    const long long lowest = robot ? 0 : 1, highest = robot ? 32767 : word == "observer" ? kMaxReceivers : kMaxOperators;
     if (id < lowest || id > highest) {
-      *error = line + ": " + word + (observer ? " number " : " id ") + std::to_string(id) + " is outside [" +
+      *error = line + ": " + word + (robot ? " id " : " number ") + std::to_string(id) + " is outside [" +
                std::to_string(lowest) + ", " + std::to_string(highest) + "]";
       return false;
     }
@@ -534,22 +577,19 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
                      std::string("the FILE.pub of scripts/run unik_keygen ") + word + " FILE", &key, error)) {
       return false;
     }
-    std::map<int, PublicKey>& role = observer ? parsed.observers : parsed.keys;
+    std::map<int, PublicKey>& role = robot ? parsed.keys : word == "observer" ? parsed.observers : parsed.operators;
     if (role.count(static_cast<int>(id))) {
       *error = line + ": " + holder + " is listed twice";
       return false;
     }
     if (seen_keys.count(key)) {
       *error = line + ": " + holder + " has the public key of " + seen_keys[key] +
-               " (every robot needs its own key, and so does every observer)";
+               " (every robot, observer and operator needs its own key: a robot or observer key never signs "
+               "operator commands)";
       return false;
     }
     seen_keys[key] = holder;
     role[static_cast<int>(id)] = key;
-  }
-  if (with_observers && parsed.observers.empty()) {
-    *error = name + " starts with " + kRosterMagicObservers + " but lists no observer" + format;
-    return false;
   }
   std::istringstream tail(lines.back());
   std::string tag_hex;

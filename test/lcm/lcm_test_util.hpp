@@ -52,11 +52,16 @@ inline RobotKey testRobotKey(int robot, uint8_t salt = 0) { return RobotKey::fro
 
 constexpr int kTestRosterRobots = 8;
 
-// The roster of robots [0, kTestRosterRobots) and their test keys for `mission`.
+// Operator n's fixed key (another seed range than robots' and the observer's).
+inline RobotKey testOperatorKey(int n = 1, uint8_t salt = 0) { return testRobotKey(200 + n, salt); }
+
+// The roster of robots [0, kTestRosterRobots) and their test keys for
+// `mission`, with testOperatorKey(1) as operator 1.
 inline Roster testRoster(const Mission& mission = testMission()) {
   Roster roster;
   roster.mission_id = mission.id;
   for (int r = 0; r < kTestRosterRobots; ++r) roster.keys[r] = testRobotKey(r).publicKey();
+  roster.operators[1] = testOperatorKey(1).publicKey();
   return roster;
 }
 

@@ -270,7 +270,7 @@ TEST(RosterFile, RefusesUnsignedOtherTeamKeysAndOtherMissionsRosters) {
   twice.keys[3] = twice.keys[4];
   EXPECT_FALSE(Roster::parse(twice.text(testing::testKey(), mission), "twice", testing::testKey(), mission,
                              &loaded, &error));
-  EXPECT_NE(error.find("every robot needs its own key"), std::string::npos) << error;
+  EXPECT_NE(error.find("needs its own key"), std::string::npos) << error;
   writeFile(dir.file("writable"), good, 0666);
   EXPECT_FALSE(Roster::load(dir.file("writable"), testing::testKey(), mission, &loaded, &error));
   EXPECT_NE(error.find("writable by group or others"), std::string::npos) << error;
@@ -406,10 +406,9 @@ TEST(Authenticator, ARobotRefusesARosterLargerThanAPacketsReceiverMacs) {
 }
 
 // Observer keys: their own public key header (a robot's .pub is refused as
-// an observer's and back), their own role in the roster (v2; a roster
-// without observers stays v1, as earlier builds wrote it), never sharing a
+// an observer's and back), their own role in the roster, never sharing a
 // key with a robot.
-TEST(RosterFile, ListsObserversInTheirOwnRoleAndWritesOldRostersAsBefore) {
+TEST(RosterFile, ListsObserversInTheirOwnRole) {
   TempDir dir;
   std::string error;
   ASSERT_TRUE(RobotKey::generate(dir.file("gs.key"), dir.file("gs.key.pub"), &error, KeyRole::kObserver)) << error;
@@ -427,28 +426,18 @@ TEST(RosterFile, ListsObserversInTheirOwnRoleAndWritesOldRostersAsBefore) {
   EXPECT_NE(error.find("unik_keygen observer FILE"), std::string::npos) << error;
 
   const Mission mission = testing::testMission();
-  const std::string old_text = testing::testRoster().text(testing::testKey(), mission);
-  EXPECT_EQ(old_text.compare(0, 15, "unik-roster-v1 "), 0) << old_text;
-  EXPECT_EQ(old_text.find("observer"), std::string::npos);
   const Roster with_observer = testing::testRosterWithObserver();
   const std::string text = with_observer.text(testing::testKey(), mission);
-  EXPECT_EQ(text.compare(0, 15, "unik-roster-v2 "), 0) << text;
+  EXPECT_EQ(text.compare(0, 15, "unik-roster-v3 "), 0) << text;
   Roster loaded;
-  ASSERT_TRUE(Roster::parse(text, "v2", testing::testKey(), mission, &loaded, &error)) << error;
+  ASSERT_TRUE(Roster::parse(text, "v3", testing::testKey(), mission, &loaded, &error)) << error;
   EXPECT_EQ(loaded.observers, with_observer.observers);
   EXPECT_EQ(loaded.keys, with_observer.keys);
+  EXPECT_EQ(loaded.operators, with_observer.operators);
   int holder = 0;
   ASSERT_TRUE(loaded.holderOf(testing::testObserverKey().publicKey(), &holder));
   EXPECT_EQ(holder, -1);
   EXPECT_EQ(loaded.find(-1), nullptr) << "an observer is no robot";
-
-  // An observer line under the v1 header (re-tagged: the format, not the tag, refuses it).
-  std::string forged = text;
-  forged.replace(0, 14, "unik-roster-v1");
-  forged = forged.substr(0, forged.rfind("tag "));
-  EXPECT_FALSE(Roster::parse(forged + "tag " + std::string(64, '0') + "\n", "v1", testing::testKey(), mission, &loaded,
-                             &error));
-  EXPECT_NE(error.find("lists an observer"), std::string::npos) << error;
   // A robot's key as an observer's: refused in either order.
   Roster shared = testing::testRoster();
   shared.observers[1] = testing::testRobotKey(3).publicKey();
@@ -460,6 +449,77 @@ TEST(RosterFile, ListsObserversInTheirOwnRoleAndWritesOldRostersAsBefore) {
   EXPECT_FALSE(Roster::parse(zero.text(testing::testKey(), mission), "zero", testing::testKey(), mission, &loaded,
                              &error));
   EXPECT_NE(error.find("observer number 0 is outside [1, 63]"), std::string::npos) << error;
+}
+
+// Operator keys (issue 19): their own public key header, their own role
+// and numbers in the v3 roster with its version; a robot's or observer's
+// key is never an operator's; v1 and v2 rosters of earlier builds are
+// refused, saying how to make a new one (never read as "no operators").
+TEST(RosterFile, ListsOperatorsWithAVersionAndRefusesEarlierRosters) {
+  TempDir dir;
+  std::string error;
+  ASSERT_TRUE(RobotKey::generate(dir.file("op.key"), dir.file("op.key.pub"), &error, KeyRole::kOperator)) << error;
+  ASSERT_TRUE(RobotKey::generate(dir.file("r.key"), dir.file("r.key.pub"), &error)) << error;
+  PublicKey pub{};
+  RobotKey key;
+  ASSERT_TRUE(RobotKey::loadPublic(dir.file("op.key.pub"), &pub, &error, KeyRole::kOperator)) << error;
+  ASSERT_TRUE(RobotKey::load(dir.file("op.key"), &key, &error, KeyRole::kOperator)) << error;
+  EXPECT_EQ(key.publicKey(), pub);
+  EXPECT_FALSE(RobotKey::loadPublic(dir.file("op.key.pub"), &pub, &error));
+  EXPECT_NE(error.find("is the public key of an operator"), std::string::npos) << error;
+  EXPECT_FALSE(RobotKey::loadPublic(dir.file("r.key.pub"), &pub, &error, KeyRole::kOperator));
+  EXPECT_NE(error.find("is the public key of a robot"), std::string::npos) << error;
+  EXPECT_FALSE(RobotKey::load(dir.file("missing"), &key, &error, KeyRole::kOperator));
+  EXPECT_NE(error.find("unik_keygen operator FILE"), std::string::npos) << error;
+
+  const Mission mission = testing::testMission();
+  Roster roster = testing::testRoster();
+  roster.version = 7;
+  roster.operators[2] = testing::testOperatorKey(2).publicKey();
+  const std::string text = roster.text(testing::testKey(), mission);
+  EXPECT_EQ(text.compare(0, 15 + 32 + 2, "unik-roster-v3 " + mission.idHex() + " 7"), 0) << text;
+  EXPECT_NE(text.find("\noperator 2 "), std::string::npos) << text;
+  Roster loaded;
+  ASSERT_TRUE(Roster::parse(text, "v3", testing::testKey(), mission, &loaded, &error)) << error;
+  EXPECT_EQ(loaded.version, 7);
+  EXPECT_EQ(loaded.operators, roster.operators);
+  int n = 0;
+  ASSERT_TRUE(loaded.operatorOf(testing::testOperatorKey(2).publicKey(), &n));
+  EXPECT_EQ(n, 2);
+  int holder = 0;
+  EXPECT_FALSE(loaded.holderOf(testing::testOperatorKey(2).publicKey(), &holder)) << "an operator is no receiver";
+  EXPECT_FALSE(loaded.operatorOf(testing::testRobotKey(2).publicKey(), &n));
+  // A robot's or the observer's key as an operator's: refused.
+  Roster shared = testing::testRosterWithObserver();
+  shared.operators[2] = testing::testRobotKey(3).publicKey();
+  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission), "shared", testing::testKey(), mission, &loaded,
+                             &error));
+  EXPECT_NE(error.find("operator 2 has the public key of robot 3"), std::string::npos) << error;
+  shared.operators[2] = testing::testObserverKey().publicKey();
+  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission), "shared", testing::testKey(), mission, &loaded,
+                             &error));
+  EXPECT_NE(error.find("operator 2 has the public key of observer 1"), std::string::npos) << error;
+  Roster far = testing::testRoster();
+  far.operators[kMaxOperators + 1] = testing::testOperatorKey(2).publicKey();
+  EXPECT_FALSE(Roster::parse(far.text(testing::testKey(), mission), "far", testing::testKey(), mission, &loaded,
+                             &error));
+  EXPECT_NE(error.find("operator number 64 is outside [1, 63]"), std::string::npos) << error;
+  Roster unversioned = testing::testRoster();
+  unversioned.version = 0;
+  EXPECT_FALSE(Roster::parse(unversioned.text(testing::testKey(), mission), "v0", testing::testKey(), mission,
+                             &loaded, &error));
+  EXPECT_NE(error.find("version 0 is not >= 1"), std::string::npos) << error;
+  // Earlier builds' rosters, with a tag that verifies: refused by their header.
+  for (const char* old : {"unik-roster-v1 ", "unik-roster-v2 "}) {
+    std::string body = std::string(old) + mission.idHex() + "\nrobot 0 " +
+                       toHex(testing::testRobotKey(0).publicKey().data(), 32) + "\n";
+    const std::string tagged = roster.text(testing::testKey(), mission);
+    EXPECT_FALSE(Roster::parse(body + tagged.substr(tagged.rfind("tag ")), "old", testing::testKey(), mission,
+                               &loaded, &error));
+    EXPECT_NE(error.find("of an earlier build"), std::string::npos) << error;
+    EXPECT_NE(error.find("unik_keygen roster"), std::string::npos) << error;
+    EXPECT_NE(error.find("--operator"), std::string::npos) << error;
+  }
 }
 
 // The observer key given to an Authenticator must be the roster's observer

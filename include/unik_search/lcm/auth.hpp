@@ -115,15 +115,17 @@ struct Mission {
 
 using PublicKey = std::array<uint8_t, 32>;  // Ed25519 public key
 
-// Whose key pair a key file holds: a robot's (it signs its packets) or an
-// observer's (a ground station: it only checks its receiver MACs).
-enum class KeyRole { kRobot, kObserver };
+// Whose key pair a key file holds: a robot's (it signs its packets), an
+// observer's (a ground station: it only checks its receiver MACs) or an
+// operator's (it signs operator commands, operator_command.hpp; nothing else).
+enum class KeyRole { kRobot, kObserver, kOperator };
 
 // A robot's (or an observer's) own Ed25519 key pair (libsodium crypto_sign).
 // The secret key file holds the 32-byte seed in the team key's format (64
 // hex digits and an optional newline, mode 0600, same checks); the public
 // key file one line "unik-robot-public-key-v1 <64 hex digits>" (an
-// observer's: "unik-observer-public-key-v1 ...") and an optional newline
+// observer's: "unik-observer-public-key-v1 ...", an operator's:
+// "unik-operator-public-key-v1 ...") and an optional newline
 // (not secret; the header keeps a secret key file out of rosters, and a
 // robot's key out of the observer role and back).
 class RobotKey {
@@ -170,27 +172,38 @@ constexpr int kNoReceiver = -32769;
 // The mission's roster: robot id -> public key, MAC'd with a key derived
 // from the team key and the mission id. File format (text, not secret, only
 // its owner may write it):
-//   unik-roster-v1 <mission id, 32 hex digits>   (unik-roster-v2 when it lists observers)
+//   unik-roster-v3 <mission id, 32 hex digits> <version, >= 1>
 //   robot <id> <public key, 64 hex digits>      (one line per robot)
-//   observer <n> <public key, 64 hex digits>    (v2 only: one line per observer, n in [1, 63])
+//   observer <n> <public key, 64 hex digits>    (one line per observer, n in [1, 63])
+//   operator <n> <public key, 64 hex digits>    (one line per operator, n in [1, kMaxOperators])
 //   tag <HMAC-SHA-512-256 of every byte before this line, 64 hex digits>
-// A roster without observers is written as v1, byte for byte what earlier
-// builds wrote and read.
+// v3 added operators and the version (a roster update replaces a roster of
+// a lower version); v1 and v2 rosters of earlier builds are refused, naming
+// how to make a new one.
+constexpr int kMaxOperators = 63;
 struct Roster {
   std::array<uint8_t, 16> mission_id{};
+  int64_t version = 1;                 // a later roster of the mission has a higher one
   std::map<int, PublicKey> keys;       // robots by id
   std::map<int, PublicKey> observers;  // observers by number n (receiver id -n); never senders
+  std::map<int, PublicKey> operators;  // operators by number n: they sign operator commands, nothing else
 
   const PublicKey* find(int robot) const;
+  // Operator n's key; null when it lists none (never listed, or revoked).
+  const PublicKey* findOperator(int n) const;
   // The robot (>= 0) or observer receiver id (-n) whose roster key is
-  // `key`; false when it lists no such key.
+  // `key`; false when it lists no such key (an operator's key included).
   bool holderOf(const PublicKey& key, int* id) const;
+  // The operator number whose key is `key`; false when none.
+  bool operatorOf(const PublicKey& key, int* n) const;
   // The file's text, tagged with team_key for `mission` (sets mission_id).
   std::string text(const TeamKey& team_key, const Mission& mission) const;
-  // Refuses (naming the file) anything but the format above, a roster of
-  // another mission, a tag that does not verify with team_key for mission
-  // (another team key, an edited file), a repeated id or public key (also
-  // across the two roles), more observers than a packet has room for.
+  // Refuses (naming the file) anything but the format above (v1 and v2
+  // rosters saying how to make a v3 one), a roster of another mission, a
+  // tag that does not verify with team_key for mission (another team key,
+  // an edited file), a repeated id or public key (also across the three
+  // roles: a robot or observer key never signs commands), more observers
+  // than a packet has room for.
   static bool parse(const std::string& text, const std::string& where, const TeamKey& team_key,
                     const Mission& mission, Roster* roster, std::string* error);
   static bool load(const std::string& path, const TeamKey& team_key, const Mission& mission,

@@ -1,14 +1,17 @@
-// unik_keygen team FILE | mission FILE [--hours H] [--id HEX] | robot FILE | observer FILE
-//           | roster FILE --key TEAM_KEY --mission MISSION ID=PUBLIC_KEY_FILE... [--observer FILE.pub]...
+// unik_keygen team FILE | mission FILE [--hours H] [--id HEX] | robot FILE | observer FILE | operator FILE
+//           | roster FILE --key TEAM_KEY --mission MISSION ID=PUBLIC_KEY_FILE... --operator FILE.pub...
+//             [--observer FILE.pub]... [--version K]
 // Creates the files a team needs (docs/security.md): the long-lived team
 // key (64 hex digits, mode 0600), one mission file per mission (its
 // random 128-bit id and time window, mode 0600; not secret, but only its
 // owner may change it), each robot's own Ed25519 key pair, the ground
-// station's observer key pair, and the mission's roster of robot (and
-// observer) public keys, tagged with the team key for the mission. Never
-// overwrites a file.
+// station's observer key pair, each operator's key pair (it signs operator
+// commands), and the mission's roster of robot, observer and operator
+// public keys, tagged with the team key for the mission. Never overwrites
+// a file.
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <string>
 
 #include "unik_search/lcm/auth.hpp"
@@ -21,8 +24,10 @@ const char kUsage[] =
     "       unik_keygen mission FILE [--hours H] [--id HEX]\n"
     "       unik_keygen robot FILE\n"
     "       unik_keygen observer FILE\n"
+    "       unik_keygen operator FILE\n"
     "       unik_keygen roster FILE --key TEAM_KEY --mission MISSION ID=PUBLIC_KEY_FILE...\n"
-    "                          [--observer OBSERVER_PUBLIC_KEY_FILE]...\n"
+    "                          --operator OPERATOR_PUBLIC_KEY_FILE... [--observer OBSERVER_PUBLIC_KEY_FILE]...\n"
+    "                          [--version K]\n"
     "  team     a fresh random team key: 64 hex digits and a newline, mode 0600\n"
     "  mission  a fresh random mission id valid from 1 h before now for H hours\n"
     "           (default 24, at most 8760); --id: 32 hex digits instead of a random id\n"
@@ -30,10 +35,16 @@ const char kUsage[] =
     "           robot) and FILE.pub (its public key, for the roster)\n"
     "  observer the ground station's key pair (the same files as robot, FILE.pub marked\n"
     "           as an observer's): with it listed, its bridge checks receiver MACs\n"
+    "  operator an operator's key pair (FILE secret, mode 0600, stays with the operator;\n"
+    "           FILE.pub for the roster): it signs every operator command (unik_operator\n"
+    "           --operator-key FILE); robot and observer keys never do\n"
     "  roster   the mission's roster: robot ID -> the public key in PUBLIC_KEY_FILE, one\n"
-    "           ID=FILE per robot, and observers 1, 2, ... in the order of --observer,\n"
-    "           tagged with the team key for the mission; give the same file to every\n"
-    "           robot and ground station (a lost robot: a new roster without it)\n";
+    "           ID=FILE per robot, observers 1, 2, ... in the order of --observer and\n"
+    "           operators 1, 2, ... in the order of --operator (none: every command is\n"
+    "           refused), tagged with the team key for the mission; give the same file to\n"
+    "           every robot, ground station and operator. --version K (default 1): a later\n"
+    "           roster of the mission (an operator revoked: one without it) has a higher K,\n"
+    "           and running bridges adopt its operators\n";
 
 int usage(const std::string& message) {
   std::cerr << "unik_keygen: " << message << "\n" << kUsage;
@@ -50,15 +61,26 @@ int roster(const std::string& path, int argc, char** argv) {
       (arg == "--key" ? key_path : mission_path) = argv[++i];
       continue;
     }
-    if (arg == "--observer") {
-      if (i + 1 >= argc) return usage("option --observer needs an observer's FILE.pub");
+    if (arg == "--version") {
+      char* end = nullptr;
+      const std::string value = i + 1 < argc ? argv[++i] : "";
+      roster.version = std::strtoll(value.c_str(), &end, 10);
+      if (value.empty() || *end != '\0' || roster.version < 1) {
+        return usage("--version must be an integer >= 1, got '" + value + "'");
+      }
+      continue;
+    }
+    if (arg == "--observer" || arg == "--operator") {
+      const bool observer = arg == "--observer";
+      if (i + 1 >= argc) return usage("option " + arg + " needs " + (observer ? "an observer's" : "an operator's") + " FILE.pub");
       unik::team::PublicKey key{};
-      if (!unik::team::RobotKey::loadPublic(argv[++i], &key, &error, unik::team::KeyRole::kObserver)) {
+      if (!unik::team::RobotKey::loadPublic(argv[++i], &key, &error,
+                                            observer ? unik::team::KeyRole::kObserver : unik::team::KeyRole::kOperator)) {
         std::cerr << "unik_keygen: " << error << "\n";
         return 1;
       }
-      const int n = static_cast<int>(roster.observers.size()) + 1;
-      roster.observers[n] = key;
+      std::map<int, unik::team::PublicKey>& role = observer ? roster.observers : roster.operators;
+      role[static_cast<int>(role.size()) + 1] = key;
       continue;
     }
     const size_t eq = arg.find('=');
@@ -90,10 +112,12 @@ int roster(const std::string& path, int argc, char** argv) {
     return 1;
   }
   std::cout << "wrote the roster of mission " << mission.idHex() << " (" << roster.keys.size() << " robots";
-  const size_t observers = roster.observers.size();
+  const size_t observers = roster.observers.size(), operators = roster.operators.size();
   if (observers > 0) std::cout << ", " << observers << (observers == 1 ? " observer" : " observers");
-  std::cout << ") to " << path << ": give the same file to every robot"
-            << (observers > 0 ? " and ground station" : "") << " of this mission\n";
+  std::cout << ", " << operators << (operators == 1 ? " operator" : " operators") << ", version " << roster.version
+            << ") to " << path << ": give the same file to every robot"
+            << (observers > 0 ? ", ground station" : "") << " and operator of this mission\n";
+  if (operators == 0) std::cerr << "unik_keygen: warning: no --operator: the robots refuse every operator command\n";
   return 0;
 }
 
@@ -117,17 +141,22 @@ int main(int argc, char** argv) {
     std::cout << "wrote team key " << path << " (mode 0600): copy it to every robot over a secure channel\n";
     return 0;
   }
-  if (command == "robot" || command == "observer") {
-    const bool robot = command == "robot";
+  if (command == "robot" || command == "observer" || command == "operator") {
+    const bool robot = command == "robot", observer = command == "observer";
     if (argc != 3) return usage(command + " takes exactly one FILE");
     if (!unik::team::RobotKey::generate(path, path + ".pub", &error,
-                                        robot ? unik::team::KeyRole::kRobot : unik::team::KeyRole::kObserver)) {
+                                        robot      ? unik::team::KeyRole::kRobot
+                                        : observer ? unik::team::KeyRole::kObserver
+                                                   : unik::team::KeyRole::kOperator)) {
       std::cerr << "unik_keygen: " << error << "\n";
       return 1;
     }
-    std::cout << "wrote " << command << " key " << path << " (mode 0600, keep it on its "
-              << (robot ? "robot" : "ground station") << ") and its public key " << path
-              << (robot ? ".pub (for: unik_keygen roster)\n" : ".pub (for: unik_keygen roster ... --observer)\n");
+    std::cout << "wrote " << command << " key " << path << " (mode 0600, keep it "
+              << (robot ? "on its robot" : observer ? "on its ground station" : "with its operator only")
+              << ") and its public key " << path
+              << (robot ? ".pub (for: unik_keygen roster)\n"
+                        : observer ? ".pub (for: unik_keygen roster ... --observer)\n"
+                                   : ".pub (for: unik_keygen roster ... --operator)\n");
     return 0;
   }
   if (command == "roster") return roster(path, argc, argv);
