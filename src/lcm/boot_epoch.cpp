@@ -19,7 +19,7 @@ constexpr char kMagic[] = "unik-boot-counter-v1";
 constexpr int64_t kMaxCounter = (int64_t{1} << (62 - kBootNonceBits)) - 1;
 }  // namespace
 
-bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string* error) {
+bool readBootCounter(const std::string& counter_file, int64_t* counter_out, std::string* error) {
   int64_t counter = 0;
   if (::access(counter_file.c_str(), F_OK) == 0 || errno != ENOENT) {
     std::string text;
@@ -35,7 +35,15 @@ bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string*
     }
     counter = value;
   }
-  ++counter;
+  *counter_out = counter;
+  return true;
+}
+
+bool writeBootCounter(const std::string& counter_file, int64_t counter, std::string* error) {
+  if (counter < 0 || counter >= kMaxCounter) {
+    *error = "boot counter " + std::to_string(counter) + " is outside [0, 2^38)";
+    return false;
+  }
   const std::string tmp = counter_file + ".tmp";
   const std::string text = std::string(kMagic) + " " + std::to_string(counter) + "\n";
   ::unlink(tmp.c_str());
@@ -45,6 +53,14 @@ bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string*
   }
   if (std::rename(tmp.c_str(), counter_file.c_str()) != 0) {
     *error = "cannot replace boot counter file " + counter_file + ": " + std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string* error) {
+  int64_t counter = 0;
+  if (!readBootCounter(counter_file, &counter, error) || !writeBootCounter(counter_file, ++counter, error)) {
     return false;
   }
   if (sodium_init() < 0) {

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include <sodium.h>
 #include <unik_lcm/operator_command_t.hpp>
 
 #include "unik_search/core/measurement.hpp"
@@ -134,11 +135,10 @@ bool checkOperatorCommand(const OperatorCommand& c, const GridGeometry& grid, in
     return fail(RejectReason::kUnknownCommand, "command " + std::to_string(static_cast<int>(c.kind)), reason,
                 detail);
   }
-  if (c.sequence < 1 || c.sequence > kMaxOperatorSequence || c.sender_id < 0 ||
-      c.sender_id > std::numeric_limits<int16_t>::max()) {
+  if (c.sequence < 1 || c.sequence > kMaxOperatorSequence || c.sender_id < 1 || c.sender_id > kMaxOperators) {
     return fail(RejectReason::kBadSequence,
-                "sender " + std::to_string(c.sender_id) + " sequence " + std::to_string(c.sequence) +
-                    " (sequences are in [1, 2^40), senders in [0, 32767])",
+                "operator " + std::to_string(c.sender_id) + " sequence " + std::to_string(c.sequence) +
+                    " (sequences are in [1, 2^40), operators in [1, " + std::to_string(kMaxOperators) + "])",
                 reason, detail);
   }
   if (c.robot_id != OperatorCommand::kAllRobots && (c.robot_id < 0 || c.robot_id >= team_size)) {
@@ -214,8 +214,33 @@ bool fromLcm(const unik_lcm::operator_command_t& in, OperatorCommand* out, std::
   return true;
 }
 
+namespace {
+constexpr char kOperatorSignatureDomain[] = "unik_search.operator_signature.v1";
+
+// What an operator signs: domain (with its NUL), mission id, channel (with
+// its NUL), the bytes before the signature.
+std::vector<uint8_t> operatorSignedMessage(const uint8_t* mission_id, const std::string& channel,
+                                           const uint8_t* data, size_t signature_offset) {
+  std::vector<uint8_t> message(kOperatorSignatureDomain, kOperatorSignatureDomain + sizeof kOperatorSignatureDomain);
+  message.insert(message.end(), mission_id, mission_id + Mission::kIdBytes);
+  message.insert(message.end(), channel.c_str(), channel.c_str() + channel.size() + 1);
+  message.insert(message.end(), data, data + signature_offset);
+  return message;
+}
+}  // namespace
+
+int operatorCommandSender(const uint8_t* data) { return packetRobotId(data); }
+
+bool verifyOperatorSignature(const PublicKey& operator_public, const uint8_t* mission_id, const std::string& channel,
+                             const uint8_t* data, size_t size) {
+  if (size < kSignatureBytes + kTagBytes) return false;
+  const size_t signature = size - kTagBytes - kSignatureBytes;
+  const std::vector<uint8_t> message = operatorSignedMessage(mission_id, channel, data, signature);
+  return crypto_sign_verify_detached(data + signature, message.data(), message.size(), operator_public.data()) == 0;
+}
+
 bool encodeOperatorCommand(const OperatorCommand& in, const std::string& channel, const Authenticator& auth,
-                           std::vector<uint8_t>* bytes, std::string* error) {
+                           const RobotKey& operator_key, std::vector<uint8_t>* bytes, std::string* error) {
   if (in.cells.size() > static_cast<size_t>(unik_lcm::operator_command_t::MAX_CELLS)) {
     *error = std::to_string(in.cells.size()) + " cells do not fit one command (at most " +
              std::to_string(unik_lcm::operator_command_t::MAX_CELLS) + ")";
@@ -223,7 +248,7 @@ bool encodeOperatorCommand(const OperatorCommand& in, const std::string& channel
   }
   if (in.sender_id < 0 || in.sender_id > std::numeric_limits<int16_t>::max() ||
       in.robot_id < std::numeric_limits<int16_t>::min() || in.robot_id > std::numeric_limits<int16_t>::max()) {
-    *error = "sender or robot id does not fit int16";
+    *error = "operator or robot id does not fit int16";
     return false;
   }
   unik_lcm::operator_command_t msg{};
@@ -231,6 +256,9 @@ bool encodeOperatorCommand(const OperatorCommand& in, const std::string& channel
   std::copy(auth.mission().id.begin(), auth.mission().id.end(), std::begin(msg.mission_id));
   bytes->assign(static_cast<size_t>(msg.getEncodedSize()), 0);
   msg.encode(bytes->data(), 0, static_cast<int>(bytes->size()));
+  const size_t signature = bytes->size() - kTagBytes - kSignatureBytes;
+  const std::vector<uint8_t> message = operatorSignedMessage(auth.mission().id.data(), channel, bytes->data(), signature);
+  operator_key.sign(message.data(), message.size(), bytes->data() + signature);
   auth.sign(channel, bytes->data(), bytes->size());
   return true;
 }

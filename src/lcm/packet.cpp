@@ -150,12 +150,15 @@ const Layout& layoutOf(PacketKind kind) {
                              "version 3"};
   // 54 bytes: fingerprint, version, mission_id, sender_id, sequence,
   // sender_utime, command, robot_id, confidence.
-  static const Layout command{unik_lcm::operator_command_t::getHash(), {},
+  static const Layout command{unik_lcm::operator_command_t::getHash(),
+                              {{5774685891934839058,
+                                "version 1 (the mission-key MAC only, no operator signature: send with this "
+                                "build's unik_operator --operator-key, an operator key listed in the roster)"}},
                               {{Step::kFixed, 54, 0, "header"},
                                {Step::kCount16, 0, unik_lcm::operator_command_t::MAX_CELLS, "num_cells"},
                                {Step::kArray, 4, 0, "cells"},
-                               {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}},
-                              "version 1"};
+                               kSignature, kTag},
+                              "version 2"};
   switch (kind) {
     case PacketKind::kMeasurement: return measurement;
     case PacketKind::kHeartbeat: return heartbeat;

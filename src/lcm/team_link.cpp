@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -62,6 +63,9 @@ std::string TeamLinkParams::validate() const {
   }
   if (operator_store_capacity < 1 || operator_resend_per_heartbeat < 0) {
     return "operator_store_capacity must be >= 1 and operator_resend_per_heartbeat >= 0";
+  }
+  if (operator_sequence_window < 1 || operator_sequence_window > kMaxOperatorSequence) {
+    return "operator_sequence_window must be in [1, 2^40)";
   }
   return {};
 }
@@ -140,6 +144,8 @@ TeamLink::TeamLink(const TeamLinkParams& params, const Authenticator& auth)
     if (id != params_.robot_id) stats_.peers[id];
   }
   tokens_ = params_.budget_bytes_per_s;
+  operators_ = auth.roster().operators;
+  stats_.roster_version = auth.roster().version;
 }
 
 void TeamLink::countRejected(int robot, const std::string& reason) {
@@ -365,11 +371,11 @@ void TeamLink::onPacket(const std::string& channel, const uint8_t* data, size_t 
 }
 
 void TeamLink::handleOperator(const uint8_t* data, size_t size, int64_t now_us) {
-  // Stateless checks outside the lock: packet, mission, tag, content, time.
+  // Stateless checks outside the lock: packet, mission, tag, content.
   RejectReason reason = RejectReason::kDecodeFailed;
   std::string detail;
   OperatorCommand command;
-  bool ok = authenticated(PacketKind::kOperatorCommand, operator_channel_, data, size, &reason);
+  bool ok = authenticated(PacketKind::kOperatorCommand, operator_channel_, data, size, &reason, &detail);
   if (ok) {
     unik_lcm::operator_command_t msg{};
     if (msg.decode(data, 0, static_cast<int>(size)) != static_cast<int>(size)) {
@@ -378,6 +384,8 @@ void TeamLink::handleOperator(const uint8_t* data, size_t size, int64_t now_us) 
     } else if (msg.version != unik_lcm::operator_command_t::VERSION) {
       ok = false;
       reason = RejectReason::kBadVersion;
+      detail = "version " + std::to_string(msg.version) + ", this build speaks " +
+               std::to_string(unik_lcm::operator_command_t::VERSION);
     } else if (!fromLcm(msg, &command, &detail)) {
       ok = false;
       reason = RejectReason::kUnknownCommand;
@@ -388,50 +396,157 @@ void TeamLink::handleOperator(const uint8_t* data, size_t size, int64_t now_us) 
     ok = false;
     reason = RejectReason::kOutsideMission;
   }
-  if (ok && (now_us - command.sender_utime > static_cast<int64_t>(params_.operator_max_age_s * 1e6) ||
-             command.sender_utime - now_us > static_cast<int64_t>(params_.operator_max_skew_s * 1e6))) {
-    ok = false;
-    reason = RejectReason::kStaleCommand;
-  }
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (!ok) {
-    ++stats_.operator_rejected[toString(reason)];
-    stats_.operator_last_rejected = std::string(toString(reason)) + (detail.empty() ? "" : ": " + detail);
-    return;
-  }
+  auto refuse = [&](RejectReason why, const std::string& text) {
+    ++stats_.operator_rejected[toString(why)];
+    stats_.operator_last_rejected = std::string(toString(why)) + (text.empty() ? "" : ": " + text);
+  };
+  const std::string who = "operator " + std::to_string(command.sender_id) + " sequence " +
+                          std::to_string(command.sequence);
   const auto key = std::make_pair(command.sequence, command.sender_id);
-  auto last = operator_last_.find(command.sender_id);
-  if (last != operator_last_.end() && command.sequence <= last->second) {
-    // A re-send of a command held here is expected; anything else is a replay
-    // (an old command, or one that came after a newer one and would undo it).
+  PublicKey operator_key{};
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!ok) {
+      refuse(reason, detail);
+      return;
+    }
+    // A re-send of a command held here (the very bytes verified before) is
+    // expected: dropped without a second signature check.
     auto held = held_commands_.find(key);
     if (held != held_commands_.end() && held->second.bytes.size() == size &&
         std::equal(held->second.bytes.begin(), held->second.bytes.end(), data)) {
       ++stats_.operator_duplicates;
-    } else {
-      ++stats_.operator_rejected[toString(RejectReason::kReplayed)];
-      stats_.operator_last_rejected = std::string(toString(RejectReason::kReplayed)) + ": sender " +
-                                      std::to_string(command.sender_id) + " sequence " +
-                                      std::to_string(command.sequence) + " after " + std::to_string(last->second);
+      return;
     }
+    auto listed = operators_.find(command.sender_id);
+    if (listed == operators_.end()) {
+      refuse(RejectReason::kNotInRoster, "operator " + std::to_string(command.sender_id) +
+                                             " is not in the roster (never listed, or revoked by roster version " +
+                                             std::to_string(stats_.roster_version) + ")");
+      return;
+    }
+    operator_key = listed->second;
+  }
+  // The operator's own signature (about 60 us) outside the lock: nobody but
+  // the holder of that operator key (not a robot, not the observer, not the
+  // team key) makes it, and a relaying teammate cannot rename or alter it.
+  if (!verifyOperatorSignature(operator_key, auth_.mission().id.data(), operator_channel_, data, size)) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    refuse(RejectReason::kBadSignature, who + " is not signed by that operator's roster key");
     return;
   }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!operators_.count(command.sender_id)) {  // revoked while it was checked
+    refuse(RejectReason::kNotInRoster, "operator " + std::to_string(command.sender_id) + " was revoked");
+    return;
+  }
+  // Freshness by this robot's receive time: its age corrected by how far
+  // this clock was seen behind the operator's (never ahead: an old command
+  // replayed to a robot with a correct clock stays old).
+  const int64_t receive_minus_send = now_us - command.sender_utime;
+  int64_t& lead = operator_clock_lead_us_[command.sender_id];
+  const int64_t age_us = receive_minus_send - std::min(lead, receive_minus_send);
+  if (age_us > static_cast<int64_t>(params_.operator_max_age_s * 1e6)) {
+    refuse(RejectReason::kStaleCommand, who + " was sent " + std::to_string(age_us / 1000000) +
+                                            " s ago by this robot's clock (operator_max_age " +
+                                            std::to_string(static_cast<int64_t>(params_.operator_max_age_s)) + " s)");
+    return;
+  }
+  auto last = operator_last_.find(command.sender_id);
+  const int64_t last_sequence = last == operator_last_.end() ? 0 : last->second;
+  if (command.sequence <= last_sequence) {
+    // An old command, or one that came after a newer one and would undo it.
+    refuse(RejectReason::kReplayed, who + " after " + std::to_string(last_sequence));
+    return;
+  }
+  if (command.sequence - last_sequence > params_.operator_sequence_window) {
+    refuse(RejectReason::kOutOfWindow, who + " is more than " + std::to_string(params_.operator_sequence_window) +
+                                           " past its last accepted one (" + std::to_string(last_sequence) +
+                                           "); refused, not adopted");
+    return;
+  }
+  lead = std::min(lead, receive_minus_send);
   operator_last_[command.sender_id] = command.sequence;
   if (held_commands_.size() >= params_.operator_store_capacity) held_commands_.erase(held_commands_.begin());
   held_commands_[key] = HeldCommand{std::vector<uint8_t>(data, data + size), command.sender_utime, 0};
-  stats_.operator_sequence = std::max(stats_.operator_sequence, command.sequence);
+  updateOperatorSequence();
   ++stats_.operator_accepted;
   operator_inbound_.push_back(std::move(command));
+}
+
+void TeamLink::updateOperatorSequence() {
+  stats_.operator_sequence = 0;
+  stats_.operator_sequences.clear();
+  for (const auto& [n, key] : operators_) {
+    auto last = operator_last_.find(n);
+    if (last == operator_last_.end()) continue;
+    stats_.operator_sequence += last->second;
+    stats_.operator_sequences[n] = last->second;
+  }
+  int64_t behind_us = 0;
+  for (const auto& [n, lead] : operator_clock_lead_us_) behind_us = std::max(behind_us, -lead);
+  stats_.clock_behind_operator_s = static_cast<double>(behind_us) * 1e-6;
+}
+
+void TeamLink::updateClockWarning(int64_t now_us) {
+  if (!auth_.mission().contains(now_us)) {
+    stats_.clock_warning = "this robot's clock (utime " + std::to_string(now_us) + ") is outside the mission window [" +
+                           std::to_string(auth_.mission().not_before_utime) + ", " +
+                           std::to_string(auth_.mission().not_after_utime) +
+                           "]: teammates refuse its packets (outside_mission); fix its clock";
+  } else if (stats_.clock_behind_operator_s > params_.operator_max_skew_s) {
+    char behind[32];
+    std::snprintf(behind, sizeof behind, "%.1f", stats_.clock_behind_operator_s);
+    stats_.clock_warning = std::string("this robot's clock is ") + behind +
+                           " s behind the operator's (its commands are still accepted): fix its clock";
+  } else {
+    stats_.clock_warning.clear();
+  }
+}
+
+bool TeamLink::adoptRoster(const Roster& update, std::string* error) {
+  const Roster& current = auth_.roster();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (update.mission_id != auth_.mission().id) {
+    *error = "roster update of another mission";
+    return false;
+  }
+  if (update.version <= stats_.roster_version) {
+    *error = "roster update version " + std::to_string(update.version) + " is not newer than version " +
+             std::to_string(stats_.roster_version);
+    return false;
+  }
+  if (update.keys != current.keys || update.observers != current.observers) {
+    *error = "roster update version " + std::to_string(update.version) +
+             " changes robots or observers; this build adopts operator changes only (restart the bridges with it)";
+    return false;
+  }
+  operators_ = update.operators;
+  for (auto it = held_commands_.begin(); it != held_commands_.end();) {
+    it = operators_.count(it->first.second) ? std::next(it) : held_commands_.erase(it);
+  }
+  stats_.roster_version = update.version;
+  ++stats_.roster_updates;
+  updateOperatorSequence();
+  return true;
 }
 
 void TeamLink::queueOperatorResends(int64_t peer_sequence, int64_t now_us) {
   const int64_t max_age_us = static_cast<int64_t>(params_.operator_max_age_s * 1e6);
   const int64_t suppress_us = static_cast<int64_t>(params_.operator_resend_suppress_s * 1e6);
+  // The peer's operator_sequence is a sum over operators: it lacks at most
+  // `behind` sequences of any one operator, so of each operator the
+  // commands past (its last - behind) are the ones it may lack (with one
+  // operator: exactly those past the peer's sequence).
+  const int64_t behind = stats_.operator_sequence - peer_sequence;
   int queued = 0;
-  for (auto it = held_commands_.upper_bound({peer_sequence, std::numeric_limits<int>::max()});
-       it != held_commands_.end() && queued < params_.operator_resend_per_heartbeat; ++it) {
+  for (auto it = held_commands_.begin(); it != held_commands_.end() && queued < params_.operator_resend_per_heartbeat;
+       ++it) {
+    const auto& [sequence, sender] = it->first;
+    if (sequence <= operator_last_[sender] - behind) continue;
     HeldCommand& held = it->second;
-    if (now_us - held.sender_utime > max_age_us) continue;  // the peer would refuse it as stale
+    const int64_t lead = operator_clock_lead_us_[sender];
+    if (now_us - held.sender_utime - lead > max_age_us) continue;  // the peer would refuse it as stale
     if (held.last_sent_us > 0 && now_us - held.last_sent_us < suppress_us) continue;
     held.last_sent_us = now_us;
     operator_resends_.push_back(held.bytes);
@@ -440,8 +555,8 @@ void TeamLink::queueOperatorResends(int64_t peer_sequence, int64_t now_us) {
 }
 
 bool TeamLink::authenticated(PacketKind kind, const std::string& channel, const uint8_t* data, size_t size,
-                             RejectReason* reason) const {
-  if (!checkPacket(kind, data, size, reason, nullptr)) return false;
+                             RejectReason* reason, std::string* detail) const {
+  if (!checkPacket(kind, data, size, reason, detail)) return false;
   if (!std::equal(auth_.mission().id.begin(), auth_.mission().id.end(), data + kMissionIdOffset)) {
     *reason = RejectReason::kWrongMission;
     return false;
@@ -761,6 +876,7 @@ void TeamLink::tick(int64_t now_us, PacketSink& sink) {
                                                  static_cast<double>(now_us - last_tick_us_));
     }
     last_tick_us_ = now_us;
+    updateClockWarning(now_us);
     // An observer sends nothing: it never queues own measurements and
     // answers no requests (the robots re-offer to each other, so it hears those too).
     if (params_.observer()) {

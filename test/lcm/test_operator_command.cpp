@@ -1,7 +1,10 @@
 // Operator commands: the command line's words, content checks, and the team
 // link's handling on the operator channel: every refusal counted under its
 // reason with nothing handed on, each command applied once and in order,
-// and re-sent to a teammate whose heartbeat shows it missed one.
+// and re-sent to a teammate whose heartbeat shows it missed one; only an
+// operator key of the roster makes one (issue 19: forged, renamed,
+// replayed and out-of-window commands, revoked operators, two operators,
+// a robot clock behind).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -70,7 +73,7 @@ class OperatorLinkTest : public ::testing::Test {
   OperatorCommand command(Kind kind, int64_t sequence, std::vector<int> cells = {}, int robot = -1) {
     OperatorCommand c;
     c.kind = kind;
-    c.sender_id = 0;
+    c.sender_id = 1;
     c.sequence = sequence;
     c.sender_utime = kNow - 1000;
     c.robot_id = robot;
@@ -78,11 +81,20 @@ class OperatorLinkTest : public ::testing::Test {
     c.cells = std::move(cells);
     return c;
   }
-  std::vector<uint8_t> sign(const OperatorCommand& c, const Authenticator& with) {
+  // Tagged with `with`'s mission key, signed by the roster key of operator
+  // c.sender_id (or by `signer`).
+  std::vector<uint8_t> sign(const OperatorCommand& c, const Authenticator& with, const RobotKey* signer = nullptr) {
     std::vector<uint8_t> bytes;
     std::string error;
-    EXPECT_TRUE(encodeOperatorCommand(c, "UNIK_TEAM_OPERATOR", with, &bytes, &error)) << error;
+    const RobotKey own = testing::testOperatorKey(c.sender_id);
+    EXPECT_TRUE(encodeOperatorCommand(c, "UNIK_TEAM_OPERATOR", with, signer ? *signer : own, &bytes, &error)) << error;
     return bytes;
+  }
+  // The mission's roster with operators 1 and 2.
+  static Roster twoOperators() {
+    Roster roster = testing::testRoster();
+    roster.operators[2] = testing::testOperatorKey(2).publicKey();
+    return roster;
   }
   void receive(const std::vector<uint8_t>& bytes, int64_t now = kNow) {
     link.onPacket("UNIK_TEAM_OPERATOR", bytes.data(), bytes.size(), now);
@@ -99,13 +111,13 @@ class OperatorLinkTest : public ::testing::Test {
     return n;
   }
 
-  Authenticator auth{testing::testKey(), testing::testMission(), testing::testRoster(), testing::testRobotKeys()};
+  Authenticator auth{testing::testKey(), testing::testMission(), twoOperators(), testing::testRobotKeys()};
   TeamLink link{testing::linkParams(0, 3), auth};  // a 10x10 grid, 3 robots
 };
 
 TEST_F(OperatorLinkTest, AcceptsAVerifiedCommandOnceAndReportsItsSequence) {
   const auto bytes = sign(command(Kind::kNoGoAdd, 5, {7, 8}), auth);
-  EXPECT_EQ(bytes.size(), 88u + 4u * 2u);
+  EXPECT_EQ(bytes.size(), 152u + 4u * 2u);
   EXPECT_EQ(bytes.size(), minPacketSize(PacketKind::kOperatorCommand) + 8u);
   receive(bytes);
   receive(bytes);  // a re-send: a duplicate, not a rejection
@@ -162,10 +174,7 @@ TEST_F(OperatorLinkTest, RefusesBadCommandsWithANamedReason) {
   OperatorCommand old = command(Kind::kPause, 1);
   old.sender_utime = kNow - 61 * 1000000;  // operator_max_age_s = 60
   receive(sign(old, auth));
-  OperatorCommand ahead = command(Kind::kPause, 1);
-  ahead.sender_utime = kNow + 6 * 1000000;  // operator_max_skew_s = 5
-  receive(sign(ahead, auth));
-  EXPECT_EQ(rejected("stale_command"), 2u);
+  EXPECT_EQ(rejected("stale_command"), 1u);
   unik_lcm::operator_command_t unknown{};
   unknown.version = unik_lcm::operator_command_t::VERSION;
   unknown.sequence = 1;
@@ -193,15 +202,16 @@ TEST_F(OperatorLinkTest, RefusesReplaysAndOutOfOrderCommands) {
   EXPECT_EQ(rejected("replayed"), 1u);
   EXPECT_EQ(link.stats().operator_duplicates, 0u);
   OperatorCommand other = command(Kind::kPause, 1, {}, 1);
-  other.sender_id = 7;
+  other.sender_id = 2;
   receive(sign(other, auth));
   OperatorCommand out;
   ASSERT_TRUE(link.popOperatorCommand(&out));
   EXPECT_EQ(out.kind, Kind::kResume);
   ASSERT_TRUE(link.popOperatorCommand(&out));
-  EXPECT_EQ(out.sender_id, 7);
+  EXPECT_EQ(out.sender_id, 2);
   EXPECT_FALSE(link.popOperatorCommand(&out));
-  EXPECT_EQ(link.stats().operator_sequence, 4);
+  EXPECT_EQ(link.stats().operator_sequence, 4 + 1);  // the sum over operators
+  EXPECT_EQ(link.stats().operator_sequences, (std::map<int, int64_t>{{1, 4}, {2, 1}}));
 }
 
 // A robot that missed commands gets them again, in order, from a teammate
@@ -269,6 +279,253 @@ TEST_F(OperatorLinkTest, OperatorObservationsAreNotShared) {
   EXPECT_NE(error.find("never shared"), std::string::npos) << error;
 }
 
+// Issue 19, finding 1: before, a command carried only the mission-key MAC,
+// so every robot and the ground station could make one under any operator
+// id and sequence. Now the roster's operator key signs it: a robot key, the
+// observer key, a key outside the roster or no signature (the team key
+// alone) is refused, and a forgery at sequence 2^40 - 1 locks nobody out.
+TEST_F(OperatorLinkTest, RefusesCommandsForgedWithoutTheOperatorKey) {
+  const RobotKey robot_key = testing::testRobotKey(2);
+  const RobotKey observer_key = testing::testObserverKey();
+  const RobotKey outsider = testing::testOperatorKey(9);  // an operator key no roster lists
+  OperatorCommand forged = command(Kind::kReject, kMaxOperatorSequence, {12});
+  receive(sign(forged, auth, &robot_key));
+  receive(sign(forged, auth, &observer_key));
+  receive(sign(forged, auth, &outsider));
+  // The team key alone: a correct tag, no signature at all.
+  auto unsigned_bytes = sign(forged, auth);
+  std::fill(unsigned_bytes.end() - static_cast<long>(kTagBytes + kSignatureBytes),
+            unsigned_bytes.end() - static_cast<long>(kTagBytes), 0);
+  auth.sign("UNIK_TEAM_OPERATOR", unsigned_bytes.data(), unsigned_bytes.size());
+  receive(unsigned_bytes);
+  OperatorCommand abort_all = command(Kind::kAbort, kMaxOperatorSequence);
+  receive(sign(abort_all, auth, &robot_key));
+  EXPECT_EQ(rejected("bad_signature"), 5u);
+  OperatorCommand unlisted = command(Kind::kAbort, 1);
+  unlisted.sender_id = 5;  // no operator 5 in the roster
+  receive(sign(unlisted, auth, &outsider));
+  EXPECT_EQ(rejected("not_in_roster"), 1u);
+  EXPECT_EQ(popAll(), 0u);
+  EXPECT_EQ(link.stats().operator_sequence, 0) << "a forgery moved the sequence";
+  // The real operator's first command still goes through.
+  receive(sign(command(Kind::kPause, 1, {}, 1), auth));
+  OperatorCommand out;
+  ASSERT_TRUE(link.popOperatorCommand(&out));
+  EXPECT_EQ(out.kind, Kind::kPause);
+  EXPECT_EQ(link.stats().operator_accepted, 1u);
+}
+
+// An insider relaying a genuine command cannot rename it (another operator
+// number) nor alter it (another cell), even re-tagging it with the team
+// key; relayed as it came, it is accepted by a robot that lacked it.
+TEST_F(OperatorLinkTest, RefusesRelayedCommandsRenamedOrAlteredByAnInsider) {
+  const auto genuine = sign(command(Kind::kConfirm, 1, {12}), auth);
+  auto renamed = genuine;
+  renamed[kRobotIdOffset + 1] = 2;  // sender_id 1 -> operator 2 (listed)
+  auth.sign("UNIK_TEAM_OPERATOR", renamed.data(), renamed.size());
+  auto altered = genuine;
+  const size_t cell = genuine.size() - kTagBytes - kSignatureBytes - 4;
+  altered[cell + 3] = 13;  // cell 12 -> 13
+  auth.sign("UNIK_TEAM_OPERATOR", altered.data(), altered.size());
+  auto kind_changed = genuine;
+  kind_changed[kRobotIdOffset + 2 + 8 + 8] = static_cast<uint8_t>(Kind::kReject);
+  auth.sign("UNIK_TEAM_OPERATOR", kind_changed.data(), kind_changed.size());
+  receive(renamed);
+  receive(altered);
+  receive(kind_changed);
+  EXPECT_EQ(rejected("bad_signature"), 3u);
+  EXPECT_EQ(popAll(), 0u);
+  receive(genuine);
+  OperatorCommand out;
+  ASSERT_TRUE(link.popOperatorCommand(&out));
+  EXPECT_EQ(out.kind, Kind::kConfirm);
+  EXPECT_EQ(out.cells, std::vector<int>{12});
+  EXPECT_EQ(out.sender_id, 1);
+}
+
+// Replays: the same bytes again are a duplicate (applied once); an older
+// command no longer held (operator_store_capacity 1) after a newer one is
+// refused; a recording replayed to a robot that never heard it, minutes
+// later, is stale by the robot's clock.
+TEST_F(OperatorLinkTest, RefusesReplayedCommands) {
+  TeamLinkParams params = testing::linkParams(0, 3);
+  params.operator_store_capacity = 1;
+  TeamLink robot(params, auth);
+  const auto pause = sign(command(Kind::kPause, 1, {}, 1), auth);
+  const auto resume = sign(command(Kind::kResume, 2, {}, 1), auth);
+  for (const auto* bytes : {&pause, &pause, &resume, &pause, &resume}) {
+    robot.onPacket("UNIK_TEAM_OPERATOR", bytes->data(), bytes->size(), kNow);
+  }
+  const LinkStats s = robot.stats();
+  EXPECT_EQ(s.operator_accepted, 2u);
+  EXPECT_EQ(s.operator_duplicates, 2u);
+  EXPECT_EQ(s.operator_rejected.at("replayed"), 1u);  // the pause after the resume: it would undo it
+  OperatorCommand out;
+  ASSERT_TRUE(robot.popOperatorCommand(&out));
+  EXPECT_EQ(out.kind, Kind::kPause);
+  ASSERT_TRUE(robot.popOperatorCommand(&out));
+  EXPECT_EQ(out.kind, Kind::kResume);
+  EXPECT_FALSE(robot.popOperatorCommand(&out));
+  TeamLink fresh(testing::linkParams(1, 3), auth);
+  const int64_t later = kNow + 10 * 60 * 1000000LL;
+  fresh.onPacket("UNIK_TEAM_OPERATOR", pause.data(), pause.size(), later);
+  EXPECT_FALSE(fresh.popOperatorCommand(&out));
+  EXPECT_EQ(fresh.stats().operator_rejected.at("stale_command"), 1u);
+}
+
+// A sequence more than operator_sequence_window past the last accepted one
+// is refused, not adopted: the operator's next command still goes through
+// (before, a forged 2^40 - 1 made every later command `replayed`).
+TEST_F(OperatorLinkTest, RefusesASequenceJumpBeyondTheWindow) {
+  const int64_t window = testing::linkParams(0, 3).operator_sequence_window;
+  ASSERT_EQ(window, 1024);
+  receive(sign(command(Kind::kPause, 1 + window + 1, {}, 1), auth));  // first: past [1, window]
+  receive(sign(command(Kind::kPause, kMaxOperatorSequence, {}, 1), auth));
+  EXPECT_EQ(rejected("out_of_window"), 2u);
+  receive(sign(command(Kind::kPause, 1, {}, 1), auth));
+  receive(sign(command(Kind::kResume, 1 + window, {}, 1), auth));  // exactly window past: accepted
+  receive(sign(command(Kind::kPause, 1 + 2 * window + 1, {}, 1), auth));
+  EXPECT_EQ(rejected("out_of_window"), 3u);
+  EXPECT_NE(link.stats().operator_last_rejected.find("refused, not adopted"), std::string::npos)
+      << link.stats().operator_last_rejected;
+  receive(sign(command(Kind::kAbort, 2 + window, {}, 1), auth));
+  OperatorCommand out;
+  std::vector<int64_t> accepted;
+  while (link.popOperatorCommand(&out)) accepted.push_back(out.sequence);
+  EXPECT_EQ(accepted, (std::vector<int64_t>{1, 1 + window, 2 + window}));
+}
+
+// An operator revoked by a roster update (a higher version without it) is
+// refused from then on, and its held commands are no longer re-sent; the
+// other operator goes on. Updates not newer, of another mission or
+// changing robots are refused.
+TEST_F(OperatorLinkTest, RefusesARevokedOperatorAfterTheRosterUpdate) {
+  OperatorCommand by_two = command(Kind::kNoGoAdd, 1, {4});
+  by_two.sender_id = 2;
+  receive(sign(by_two, auth));
+  EXPECT_EQ(popAll(), 1u);
+  EXPECT_EQ(link.stats().roster_version, 1);
+  Roster update = twoOperators();
+  update.version = 2;
+  update.operators.erase(2);
+  std::string error;
+  ASSERT_TRUE(link.adoptRoster(update, &error)) << error;
+  EXPECT_EQ(link.stats().roster_version, 2);
+  EXPECT_EQ(link.stats().roster_updates, 1u);
+  by_two.sequence = 2;
+  receive(sign(by_two, auth));
+  EXPECT_EQ(rejected("not_in_roster"), 1u);
+  EXPECT_NE(link.stats().operator_last_rejected.find("revoked by roster version 2"), std::string::npos)
+      << link.stats().operator_last_rejected;
+  receive(sign(command(Kind::kPause, 1, {}, 1), auth));
+  EXPECT_EQ(popAll(), 1u);
+  EXPECT_EQ(link.stats().operator_sequences, (std::map<int, int64_t>{{1, 1}}));
+  // A teammate that missed everything gets operator 1's command only.
+  TeamLink late(testing::linkParams(1, 3), auth);
+  CollectingSink from_late, from_link;
+  late.tick(kNow, from_late);
+  for (const auto& [ch, b] : from_late.packets) link.onPacket(ch, b.data(), b.size(), kNow);
+  link.tick(kNow, from_link);
+  size_t resent = 0;
+  for (const auto& [ch, b] : from_link.packets) resent += ch == "UNIK_TEAM_OPERATOR";
+  EXPECT_EQ(resent, 1u);
+  Roster same = update;
+  EXPECT_FALSE(link.adoptRoster(same, &error));
+  EXPECT_NE(error.find("not newer"), std::string::npos) << error;
+  Roster robots_changed = update;
+  robots_changed.version = 3;
+  robots_changed.keys.erase(2);
+  EXPECT_FALSE(link.adoptRoster(robots_changed, &error));
+  EXPECT_NE(error.find("robots or observers"), std::string::npos) << error;
+  Roster other_mission = update;
+  other_mission.version = 3;
+  other_mission.mission_id = testing::testMission(5).id;
+  EXPECT_FALSE(link.adoptRoster(other_mission, &error));
+  EXPECT_EQ(link.stats().roster_version, 2);
+}
+
+// Two operators sending at once: sequences are per operator, so their
+// commands interleave and every one is applied, in arrival order; a
+// teammate that missed them all gets all five again.
+TEST_F(OperatorLinkTest, AcceptsTwoOperatorsInterleaving) {
+  std::vector<std::pair<int, int64_t>> sent = {{1, 1}, {2, 1}, {2, 2}, {1, 2}, {1, 3}};
+  for (const auto& [op, seq] : sent) {
+    OperatorCommand c = command(Kind::kNoGoAdd, seq, {10 * op + static_cast<int>(seq)});
+    c.sender_id = op;
+    receive(sign(c, auth));
+  }
+  OperatorCommand out;
+  std::vector<std::pair<int, int64_t>> applied;
+  while (link.popOperatorCommand(&out)) applied.emplace_back(out.sender_id, out.sequence);
+  EXPECT_EQ(applied, sent);
+  EXPECT_TRUE(link.stats().operator_rejected.empty()) << countsJson(link.stats().operator_rejected);
+  EXPECT_EQ(link.stats().operator_sequence, 3 + 2);
+  TeamLink late(testing::linkParams(1, 3), auth);
+  for (int64_t t = kNow; late.stats().operator_accepted < sent.size() && t < kNow + 10 * 1000000; t += 1000000) {
+    CollectingSink from_late, from_link;
+    late.tick(t, from_late);
+    for (const auto& [ch, b] : from_late.packets) link.onPacket(ch, b.data(), b.size(), t);
+    link.tick(t, from_link);
+    for (const auto& [ch, b] : from_link.packets) late.onPacket(ch, b.data(), b.size(), t);
+  }
+  EXPECT_EQ(late.stats().operator_accepted, sent.size());
+  EXPECT_EQ(late.stats().operator_sequences, (std::map<int, int64_t>{{1, 3}, {2, 2}}));
+  EXPECT_TRUE(late.stats().operator_rejected.empty()) << countsJson(late.stats().operator_rejected);
+}
+
+// Finding 6: a robot whose clock is 10 s behind the operator's accepted no
+// command (each looked 10 s ahead, past operator_max_skew 5 s). Freshness
+// is now the robot's receive time corrected by the lag it observed: fresh
+// commands are accepted, and the robot says its clock is behind.
+TEST_F(OperatorLinkTest, AcceptsFreshCommandsOnARobotWhoseClockIsBehind) {
+  constexpr int64_t kBehind = 10 * 1000000;  // [us]
+  for (int64_t seq = 1; seq <= 3; ++seq) {
+    OperatorCommand c = command(Kind::kNoGoAdd, seq, {static_cast<int>(seq)});
+    c.sender_utime = kNow + seq * 1000000;             // the operator's clock
+    receive(sign(c, auth), c.sender_utime - kBehind + 2000);  // 2 ms on the way, by a clock 10 s behind
+  }
+  EXPECT_EQ(popAll(), 3u);
+  EXPECT_TRUE(link.stats().operator_rejected.empty()) << countsJson(link.stats().operator_rejected);
+  EXPECT_NEAR(link.stats().clock_behind_operator_s, 10.0, 0.01);
+  CollectingSink sink;
+  link.tick(kNow, sink);
+  EXPECT_NE(link.stats().clock_warning.find("10.0 s behind the operator's"), std::string::npos)
+      << link.stats().clock_warning;
+  // Still stale when really old: 61 s after it was sent, by the corrected clock.
+  OperatorCommand old = command(Kind::kPause, 4, {}, 1);
+  old.sender_utime = kNow + 4 * 1000000;
+  receive(sign(old, auth), old.sender_utime - kBehind + 61 * 1000000);
+  EXPECT_EQ(rejected("stale_command"), 1u);
+}
+
+// A robot whose clock left the mission window (reset to 2000-01-01) says so.
+TEST(OperatorClock, ARobotOutsideTheMissionWindowWarns) {
+  Mission mission = testing::testMission();
+  mission.not_before_utime = 1700000000000000;
+  mission.not_after_utime = 1800000000000000;
+  const Authenticator auth(testing::testKey(), mission, testing::testRoster(mission), testing::testRobotKeys());
+  TeamLink link(testing::linkParams(0, 3), auth);
+  CollectingSink sink;
+  link.tick(1750000000000000, sink);
+  EXPECT_TRUE(link.stats().clock_warning.empty()) << link.stats().clock_warning;
+  link.tick(946684800000000, sink);  // 2000-01-01
+  EXPECT_NE(link.stats().clock_warning.find("outside the mission window"), std::string::npos)
+      << link.stats().clock_warning;
+}
+
+// Commands of the previous wire format (version 1: the mission-key MAC
+// only) are refused as old_format, naming what to send them with.
+TEST_F(OperatorLinkTest, RefusesTheOldFormatSayingHowToSendANewOne) {
+  auto old = sign(command(Kind::kPause, 1, {}, 1), auth);
+  const uint64_t v1 = 5774685891934839058ULL;  // operator_command_t version 1's fingerprint
+  for (int i = 0; i < 8; ++i) old[i] = static_cast<uint8_t>(v1 >> (56 - 8 * i));
+  old.resize(old.size() - kSignatureBytes);
+  receive(old);
+  EXPECT_EQ(rejected("old_format"), 1u);
+  EXPECT_NE(link.stats().operator_last_rejected.find("--operator-key"), std::string::npos)
+      << link.stats().operator_last_rejected;
+}
+
 // unik_operator as a process: its LCM URL is a file:// log in write mode
 // (LCM's log provider records what is published), fed to a team link
 // afterwards. Bad arguments: exit 2, usage, nothing sent (no log written).
@@ -279,29 +536,55 @@ TEST(UnikOperatorCli, SendsOneSignedCommandOrNothing) {
   ASSERT_TRUE(TeamKey::generate(dir + "/team.key", &error)) << error;
   const Mission mission = Mission::fresh(nowMicros(), 3600.0);
   ASSERT_TRUE(Mission::generate(dir + "/mission", mission, &error)) << error;
+  ASSERT_TRUE(RobotKey::generate(dir + "/op.key", dir + "/op.key.pub", &error, KeyRole::kOperator)) << error;
+  ASSERT_TRUE(RobotKey::generate(dir + "/gs.key", dir + "/gs.key.pub", &error, KeyRole::kObserver)) << error;
+  ASSERT_TRUE(RobotKey::generate(dir + "/rogue.key", dir + "/rogue.key.pub", &error, KeyRole::kOperator)) << error;
+  TeamKey key;
+  ASSERT_TRUE(TeamKey::load(dir + "/team.key", &key, &error)) << error;
+  RobotKey op, gs;
+  ASSERT_TRUE(RobotKey::load(dir + "/op.key", &op, &error, KeyRole::kOperator)) << error;
+  ASSERT_TRUE(RobotKey::load(dir + "/gs.key", &gs, &error, KeyRole::kObserver)) << error;
+  Roster roster = testing::testRoster(mission);
+  roster.operators = {{3, op.publicKey()}};  // operator 3: commands go out under its number
+  roster.observers[1] = gs.publicKey();
+  ASSERT_TRUE(Roster::generate(dir + "/roster", roster, key, mission, &error)) << error;
   const std::string base = std::string(UNIK_OPERATOR_EXE) + " --key " + dir + "/team.key --sequence-file " + dir +
                            "/sequence --team 3 --grid 10x10 --lcm-url 'file://" + dir + "/";
+  const std::string as_operator = " --operator-key " + dir + "/op.key ";
   int status = 0;
-  std::string output = run(base + "sent.lcmlog?mode=w' no-go add 3,4", &status);
+  std::string output = run(base + "sent.lcmlog?mode=w'" + as_operator + "no-go add 3,4", &status);
   ASSERT_EQ(status, 0) << output;
-  EXPECT_NE(output.find("sent no-go add 3 4 (sender 0, sequence 1"), std::string::npos) << output;
-  output = run(base + "sent2.lcmlog?mode=w' --confidence 0.9 reject 17", &status);
+  EXPECT_NE(output.find("sent no-go add 3 4 (operator 3, sequence 1"), std::string::npos) << output;
+  output = run(base + "sent2.lcmlog?mode=w'" + as_operator + "--confidence 0.9 reject 17", &status);
   ASSERT_EQ(status, 0) << output;
   EXPECT_NE(output.find("sequence 2"), std::string::npos) << output;
-  for (const char* bad : {"pause 3", "pause", "no-go add 100", "halt 1", "reject 1,2", "--confidence 1.5 reject 1",
-                          "--repeat 0 pause 1", "--sender -1 pause 1"}) {
-    output = run(base + "bad.lcmlog?mode=w' " + bad, &status);
+  for (const std::string& bad :
+       {as_operator + "pause 3", as_operator + "pause", as_operator + "no-go add 100", as_operator + "halt 1",
+        as_operator + "reject 1,2", as_operator + "--confidence 1.5 reject 1", as_operator + "--repeat 0 pause 1",
+        as_operator + "--sender 1 pause 1", std::string(" pause 1"),  // no operator key
+        " --operator-key " + dir + "/gs.key pause 1",                   // the observer's key
+        " --operator-key " + dir + "/rogue.key pause 1",                // an operator key the roster lacks
+        as_operator + "--next-sequence 2 pause 1"}) {                   // back: the file is at 2
+    output = run(base + "bad.lcmlog?mode=w'" + bad, &status);
     EXPECT_EQ(status, 2) << bad << ": " << output;
     EXPECT_NE(output.find("usage: unik_operator"), std::string::npos) << bad;
     EXPECT_FALSE(std::filesystem::exists(dir + "/bad.lcmlog")) << bad << ": something was sent";
   }
+  output = run(base + "bad.lcmlog?mode=w' pause 1", &status);
+  EXPECT_NE(output.find("--operator-key is required"), std::string::npos) << output;
+  output = run(base + "bad.lcmlog?mode=w' --operator-key " + dir + "/gs.key pause 1", &status);
+  EXPECT_NE(output.find("is not an operator key"), std::string::npos) << output;
+  // A lost sequence file: --next-sequence continues where the robots are.
+  output = run(std::string(UNIK_OPERATOR_EXE) + " --key " + dir + "/team.key --sequence-file " + dir +
+                   "/lost --lcm-url 'file://" + dir + "/sent3.lcmlog?mode=w'" + as_operator + "--next-sequence 3 resume all",
+               &status);
+  ASSERT_EQ(status, 0) << output;
+  EXPECT_NE(output.find("(operator 3, sequence 3"), std::string::npos) << output;
   // What the robots receive: three copies of each, one applied.
-  TeamKey key;
-  ASSERT_TRUE(TeamKey::load(dir + "/team.key", &key, &error)) << error;
-  const Authenticator robot_auth(key, mission, testing::testRoster(mission), testing::testRobotKeys());
+  const Authenticator robot_auth(key, mission, roster, testing::testRobotKeys());
   TeamLink robot(testing::linkParams(2, 3), robot_auth);
   int events = 0;
-  for (const char* log_name : {"/sent.lcmlog", "/sent2.lcmlog"}) {
+  for (const char* log_name : {"/sent.lcmlog", "/sent2.lcmlog", "/sent3.lcmlog"}) {
     lcm_eventlog_t* log = lcm_eventlog_create((dir + log_name).c_str(), "r");
     ASSERT_NE(log, nullptr);
     while (lcm_eventlog_event_t* event = lcm_eventlog_read_next_event(log)) {
@@ -312,20 +595,24 @@ TEST(UnikOperatorCli, SendsOneSignedCommandOrNothing) {
     }
     lcm_eventlog_destroy(log);
   }
-  EXPECT_EQ(events, 6);
+  EXPECT_EQ(events, 9);
   const LinkStats s = robot.stats();
-  EXPECT_EQ(s.operator_accepted, 2u);
-  EXPECT_EQ(s.operator_duplicates, 4u);
+  EXPECT_EQ(s.operator_accepted, 3u);
+  EXPECT_EQ(s.operator_duplicates, 6u);
   EXPECT_TRUE(s.operator_rejected.empty()) << countsJson(s.operator_rejected);
   OperatorCommand got;
   ASSERT_TRUE(robot.popOperatorCommand(&got));
   EXPECT_EQ(got.kind, Kind::kNoGoAdd);
+  EXPECT_EQ(got.sender_id, 3);
   EXPECT_EQ(got.cells, (std::vector<int>{3, 4}));
   ASSERT_TRUE(robot.popOperatorCommand(&got));
   EXPECT_EQ(got.kind, Kind::kReject);
   EXPECT_EQ(got.cells, std::vector<int>{17});
   EXPECT_DOUBLE_EQ(got.confidence, 0.9);
   EXPECT_EQ(got.sequence, 2);
+  ASSERT_TRUE(robot.popOperatorCommand(&got));
+  EXPECT_EQ(got.kind, Kind::kResume);
+  EXPECT_EQ(got.sequence, 3);
   std::filesystem::remove_all(dir);
 }
 

@@ -17,5 +17,10 @@ constexpr int kBootNonceBits = 24;
 // ((n + 1) << kBootNonceBits) | nonce. False with a message naming the
 // file when it cannot be read, parsed or written.
 bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string* error);
+// The two halves of nextBootEpoch: the counter n the file holds (0 when
+// missing), and writing n (fsync'ed, renamed over the old file). unik_operator
+// uses them to restart a lost operator sequence file at a given sequence.
+bool readBootCounter(const std::string& counter_file, int64_t* counter, std::string* error);
+bool writeBootCounter(const std::string& counter_file, int64_t counter, std::string* error);
 
 }  // namespace unik::team

@@ -41,7 +41,7 @@ enum class RejectReason {
   kBadCells,        // a cell count the command does not allow, or a cell twice
   kCellOffGrid,     // a command's cell is off the grid (core's kCellOffGrid name)
   kBadConfidence,   // confirm/reject with a confidence outside (0.5, 0.9999]
-  kStaleCommand,    // sent longer ago than operator_max_age, or ahead of the clock
+  kStaleCommand,    // sent longer ago than operator_max_age (by the receiver's clock, corrected)
   kOperatorRelayed, // an operator observation in a teammate's measurement (never shared)
   kNotInRoster,     // the robot id it names has no public key in the mission's roster
   kBadSignature,    // its signature does not verify under that robot's key (another signer, tampered)

@@ -56,9 +56,17 @@ struct TeamLinkParams {
   int request_ranges_per_source = 8;
   int64_t sequence_window = int64_t{1} << 20;  // accepted: seq < contiguous + window
   // Operator commands (channel <prefix>_OPERATOR): refused as stale when sent
-  // longer ago than max_age or further ahead of this clock than max_skew [s].
+  // longer ago than max_age [s] by this robot's receive time, corrected by
+  // how far this clock was seen behind the operator's (the smallest
+  // receive-minus-send time of its commands, when negative): a robot whose
+  // clock is behind still accepts fresh commands. A clock seen more than
+  // max_skew [s] behind is reported (LinkStats::clock_warning), not refused.
   double operator_max_age_s = 60.0;
   double operator_max_skew_s = 5.0;
+  // A command whose sequence is more than this past its operator's last
+  // accepted one is refused (out_of_window), not adopted: one command can
+  // never lock the operator out of the rest of the sequence space.
+  int64_t operator_sequence_window = 1024;
   size_t operator_store_capacity = 256;  // accepted commands kept to re-send (oldest dropped)
   // A teammate whose heartbeat shows an older operator_sequence gets at most
   // this many newer commands again per heartbeat, each at most once per
@@ -130,7 +138,17 @@ struct LinkStats {
   uint64_t operator_accepted = 0;    // operator commands accepted (each once)
   uint64_t operator_duplicates = 0;  // further copies of accepted ones (re-sends), dropped
   uint64_t operator_resent = 0;      // commands re-sent to teammates that lacked them
-  int64_t operator_sequence = 0;     // highest operator sequence accepted (heartbeat field)
+  // The sum over the roster's operators of the highest sequence accepted
+  // from each (heartbeat field; with one operator: its highest sequence).
+  int64_t operator_sequence = 0;
+  std::map<int, int64_t> operator_sequences;  // per roster operator: the highest sequence accepted
+  int64_t roster_version = 0;        // the roster version whose operators are trusted now
+  uint64_t roster_updates = 0;       // roster updates adopted (adoptRoster)
+  // [s] how far this robot's clock was seen behind an operator's (the
+  // largest over operators; 0: not behind), and a warning when it is more
+  // than operator_max_skew_s behind or outside the mission window.
+  double clock_behind_operator_s = 0.0;
+  std::string clock_warning;
   Counts operator_rejected;          // operator packets refused, by reason (forgeries included)
   std::string operator_last_rejected;  // the latest refusal: "reason: what was wrong"
   uint64_t duplicates() const;
@@ -171,9 +189,17 @@ class TeamLink {
   // Next teammate measurement for the estimator, in arrival order.
   bool popPeerMeasurement(TeamMeasurement* out);
   // Next accepted operator command (any target robot), in acceptance order:
-  // verified, of this mission, fresh, content checked, each (sender,
-  // sequence) once and in increasing sequence per sender.
+  // tagged with the mission key, signed by its roster operator's key,
+  // fresh, content checked, each (operator, sequence) once and in
+  // increasing sequence per operator, within operator_sequence_window.
   bool popOperatorCommand(OperatorCommand* out);
+  // A roster update of this mission (a higher version, already verified by
+  // Roster::parse): its operators replace the trusted ones (a revoked
+  // operator's commands are refused as not_in_roster from now on, and no
+  // longer re-sent). This build adopts operator changes only: an update
+  // that adds or removes robots or observers is refused (false, *error
+  // names it; restart the bridges with the new roster file).
+  bool adoptRoster(const Roster& update, std::string* error);
 
   // What this robot's next heartbeats say of it (pose, mission state);
   // measurements_own (own sequences held) and operator_sequence (the highest
@@ -237,7 +263,7 @@ class TeamLink {
   // Stateless checks of a packet on `channel`: well formed, this mission's,
   // its tag verifies. Sets *reason to the first that fails.
   bool authenticated(PacketKind kind, const std::string& channel, const uint8_t* data, size_t size,
-                     RejectReason* reason) const;
+                     RejectReason* reason, std::string* detail = nullptr) const;
   // An echo of an own measurement or a copy of one held (its tag verified):
   // counted, and true, without the signature check or decoding.
   bool droppedAsCopy(const uint8_t* data);
@@ -281,7 +307,15 @@ class TeamLink {
   };
   // Accepted operator commands by (sequence, sender): re-sent in sequence order.
   std::map<std::pair<int64_t, int>, HeldCommand> held_commands_;
-  std::map<int, int64_t> operator_last_;  // per sender: the highest sequence accepted
+  std::map<int, int64_t> operator_last_;  // per operator: the highest sequence accepted
+  std::map<int, PublicKey> operators_;     // the trusted operators' keys (the roster's, then updates')
+  // Per operator: the smallest receive-minus-send time [us] of its commands
+  // when negative (this clock behind the operator's), else 0.
+  std::map<int, int64_t> operator_clock_lead_us_;
+  // The heartbeat's operator_sequence and per-operator stats (under mutex_).
+  void updateOperatorSequence();
+  // LinkStats::clock_warning from this clock at now_us (under mutex_).
+  void updateClockWarning(int64_t now_us);
   std::deque<OperatorCommand> operator_inbound_;
   std::deque<std::vector<uint8_t>> operator_resends_;
   const std::string operator_channel_;

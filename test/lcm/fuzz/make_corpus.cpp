@@ -78,12 +78,13 @@ int main(int argc, char** argv) {
   setReceivers(auth, &rq);
 
   // Operator commands stamped at the harness's clock (1 us, then 0.4 s per
-  // record), so that they pass the staleness check: no-go, pause, reject.
+  // record), so that they pass the staleness check: no-go, pause, reject
+  // (operator 1, unsigned: they pass every check up to the operator's signature).
   std::vector<std::vector<uint8_t>> commands;
   for (int k = 0; k < 3; ++k) {
     unik_lcm::operator_command_t c{};
     c.version = unik_lcm::operator_command_t::VERSION;
-    c.sender_id = 0;
+    c.sender_id = 1;
     c.sequence = k + 1;
     c.sender_utime = 1 + 400000 * k;
     c.command = k == 0 ? unik_lcm::operator_command_t::NOGO_ADD
