@@ -1,15 +1,16 @@
 """A mission's key material, made the way robots in the field get theirs
 (scripts/run unik_keygen, docs/security.md): the team key (or a given one),
 the mission file (a fresh id or a given one), a key pair per robot, the
-ground station's observer key pair, and the mission's roster of their
-public keys tagged with the team key."""
+ground station's observer key pair, the operator's key pair (it signs
+operator commands), and the mission's roster of their public keys tagged
+with the team key."""
 import subprocess
 from collections import namedtuple
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 
-Keys = namedtuple("Keys", "team mission robots observer roster")
+Keys = namedtuple("Keys", "team mission robots observer operator roster")
 
 
 def keygen(*args, run=subprocess.run):
@@ -27,7 +28,8 @@ def _fresh(path, *suffixes):
 def make_mission_keys(out, robots, team_key=None, mission_id=None, keygen=keygen):
     """Writes into `out`: team.key (unless team_key names one), mission (id
     mission_id: 32 hex digits, or a fresh one), robot_<i>/robot.key{,.pub}
-    for i < robots, observer.key{,.pub} and roster. Returns Keys of their paths."""
+    for i < robots, observer.key{,.pub}, operator.key{,.pub} (operator 1) and
+    roster. Returns Keys of their paths."""
     out = Path(out)
     if team_key is not None:
         team = Path(team_key).resolve()
@@ -44,7 +46,11 @@ def make_mission_keys(out, robots, team_key=None, mission_id=None, keygen=keygen
     # Every robot adds a receiver MAC for the ground station's observer key.
     observer = _fresh(out / "observer.key", ".pub")
     keygen("observer", observer)
+    # Only the operator's key signs operator commands (robots refuse any other).
+    operator = _fresh(out / "operator.key", ".pub")
+    keygen("operator", operator)
     roster = _fresh(out / "roster")
     keygen("roster", roster, "--key", team, "--mission", mission,
-           *[f"{i}={key}.pub" for i, key in enumerate(robot_keys)], "--observer", f"{observer}.pub")
-    return Keys(team, mission, robot_keys, observer, roster)
+           *[f"{i}={key}.pub" for i, key in enumerate(robot_keys)], "--observer", f"{observer}.pub",
+           "--operator", f"{operator}.pub")
+    return Keys(team, mission, robot_keys, observer, operator, roster)

@@ -334,25 +334,27 @@ class Keys(unittest.TestCase):
 
         with tempfile.TemporaryDirectory() as d:
             out = Path(d)
-            for stale in ("team.key", "mission", "observer.key", "observer.key.pub", "roster"):
+            for stale in ("team.key", "mission", "observer.key", "observer.key.pub", "operator.key", "roster"):
                 (out / stale).write_text("stale")
             made = keys.make_mission_keys(out, 2, mission_id="ab" * 16, keygen=keygen)
             self.assertEqual(calls, [
                 ["team", f"{d}/team.key"], ["mission", f"{d}/mission", "--id", "ab" * 16],
                 ["robot", f"{d}/robot_0/robot.key"], ["robot", f"{d}/robot_1/robot.key"],
-                ["observer", f"{d}/observer.key"],
+                ["observer", f"{d}/observer.key"], ["operator", f"{d}/operator.key"],
                 ["roster", f"{d}/roster", "--key", f"{d}/team.key", "--mission", f"{d}/mission",
                  f"0={d}/robot_0/robot.key.pub", f"1={d}/robot_1/robot.key.pub", "--observer",
-                 f"{d}/observer.key.pub"]])
+                 f"{d}/observer.key.pub", "--operator", f"{d}/operator.key.pub"]])
             self.assertFalse((out / "observer.key.pub").exists())
             self.assertEqual(made.team, out / "team.key")
             self.assertEqual(made.robots, [out / "robot_0" / "robot.key", out / "robot_1" / "robot.key"])
+            self.assertEqual(made.operator, out / "operator.key")
+            self.assertFalse((out / "operator.key").read_text() == "stale")
             # A given team key is used as it is, never made or removed.
             calls.clear()
             given = out / "field.key"
             given.write_text("the team's")
             made = keys.make_mission_keys(out, 1, team_key=given, keygen=keygen)
-            self.assertEqual([c[0] for c in calls], ["mission", "robot", "observer", "roster"])
+            self.assertEqual([c[0] for c in calls], ["mission", "robot", "observer", "operator", "roster"])
             self.assertEqual(calls[0], ["mission", f"{d}/mission"])
             self.assertEqual(made.team, given)
             self.assertEqual(given.read_text(), "the team's")

@@ -325,11 +325,17 @@ class FieldTestRos(FieldTestBase):
         # below the support threshold on every robot and that every robot
         # logged the operator observation, i.e. the command reached each one
         # despite the loss, first-hand or re-sent by a teammate).
+        # Issue 19: beside it a rogue holding only the team key (its own
+        # operator key in a roster it tagged itself, claiming operator 1)
+        # sends abort all, pause 0 and reject 12: none may take effect
+        # (before, a command carried only the team key's MAC: all would).
         script = self.out / "operator.txt"
         script.write_text("at 6 no-go add 44,45,54,55\nat 8 pause 1\nat 10 reject 0\nat 20 resume 1\n")
+        rogue = self.out / "rogue.txt"
+        rogue.write_text("at 7 abort all\nat 9 pause 0\nat 11 reject 12\n")
         summary, output = self.field_test("--robots", "3", "--executive", "--loss", "0.3", "--measurements", "25",
-                                          "--operator-script", str(script), "--settle", "120", expect_rc=None,
-                                          timeout=260)
+                                          "--operator-script", str(script), "--rogue-operator-script", str(rogue),
+                                          "--settle", "120", expect_rc=None, timeout=260)
         self.assertIn("operator pause 1 at", output)
         operator = summary["operator"]
         self.assertTrue(all(c["sent"] for c in operator["commands"]), operator)
@@ -340,6 +346,12 @@ class FieldTestRos(FieldTestBase):
             self.assertTrue(entry["honoured"], f"robot {r}: {entry}")
         self.assertLessEqual(operator["robots"]["1"]["measurements_while_paused"], 1, operator)
         self.assertTrue(operator["honoured"], operator)
+        self.assertIn("rogue operator abort all at", output)
+        rogue_report = summary["rogue_operator"]
+        self.assertTrue(all(c["sent"] for c in rogue_report["commands"]), rogue_report)
+        for r in range(3):
+            self.assertEqual(rogue_report["robots"][str(r)]["rogue_commands_applied"], [], rogue_report)
+        self.assertTrue(rogue_report["harmless"], rogue_report)
         self.assert_team_converged(summary, range(3), recovered=False)
         self.assertEqual(summary["robots"]["1"]["measurements_own"], 25)
 
