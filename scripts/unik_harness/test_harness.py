@@ -338,10 +338,12 @@ class Keys(unittest.TestCase):
                 (out / stale).write_text("stale")
             made = keys.make_mission_keys(out, 2, mission_id="ab" * 16, keygen=keygen)
             self.assertEqual(calls, [
-                ["team", f"{d}/team.key"], ["mission", f"{d}/mission", "--id", "ab" * 16],
+                ["team", f"{d}/team.key"], ["authority", f"{d}/authority.key"],
+                ["mission", f"{d}/mission", "--authority", f"{d}/authority.key.pub", "--id", "ab" * 16],
                 ["robot", f"{d}/robot_0/robot.key"], ["robot", f"{d}/robot_1/robot.key"],
                 ["observer", f"{d}/observer.key"], ["operator", f"{d}/operator.key"],
                 ["roster", f"{d}/roster", "--key", f"{d}/team.key", "--mission", f"{d}/mission",
+                 "--authority-key", f"{d}/authority.key",
                  f"0={d}/robot_0/robot.key.pub", f"1={d}/robot_1/robot.key.pub", "--observer",
                  f"{d}/observer.key.pub", "--operator", f"{d}/operator.key.pub"]])
             self.assertFalse((out / "observer.key.pub").exists())
@@ -354,8 +356,8 @@ class Keys(unittest.TestCase):
             given = out / "field.key"
             given.write_text("the team's")
             made = keys.make_mission_keys(out, 1, team_key=given, keygen=keygen)
-            self.assertEqual([c[0] for c in calls], ["mission", "robot", "observer", "operator", "roster"])
-            self.assertEqual(calls[0], ["mission", f"{d}/mission"])
+            self.assertEqual([c[0] for c in calls], ["authority", "mission", "robot", "observer", "operator", "roster"])
+            self.assertEqual(calls[1], ["mission", f"{d}/mission", "--authority", f"{d}/authority.key.pub"])
             self.assertEqual(made.team, given)
             self.assertEqual(given.read_text(), "the team's")
 

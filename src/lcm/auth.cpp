@@ -30,7 +30,10 @@ namespace {
 // Domain separation: a tag made for this protocol means nothing elsewhere.
 constexpr char kDomain[] = "unik_search.lcm.v2";
 constexpr char kMissionKeyDomain[] = "unik_search.mission_key.v2";
-constexpr char kMissionMagic[] = "unik-mission-v1";
+// v2: the mission authority's public key added (v1 is refused by name).
+constexpr char kMissionMagicV1[] = "unik-mission-v1";
+constexpr char kMissionMagic[] = "unik-mission-v2";
+constexpr char kRosterSignatureDomain[] = "unik_search.roster_signature.v1";
 constexpr char kSignatureDomain[] = "unik_search.robot_signature.v1";
 constexpr char kRosterKeyDomain[] = "unik_search.roster_key.v1";
 // v1: robots; v2: observers too; v3: operators and a version. This build
@@ -41,6 +44,7 @@ constexpr char kRosterMagic[] = "unik-roster-v3";
 constexpr char kPublicKeyMagic[] = "unik-robot-public-key-v1";
 constexpr char kObserverPublicKeyMagic[] = "unik-observer-public-key-v1";
 constexpr char kOperatorPublicKeyMagic[] = "unik-operator-public-key-v1";
+constexpr char kAuthorityPublicKeyMagic[] = "unik-authority-public-key-v1";
 constexpr char kPairKeyDomain[] = "unik_search.pair_key.v1";
 constexpr char kReceiverMacDomain[] = "unik_search.receiver_mac.v1";
 constexpr size_t kMaxRosterBytes = 1 << 20;
@@ -207,21 +211,44 @@ constexpr char kTeamKeyHint[] = "create one with: scripts/run unik_keygen team F
 constexpr char kRobotKeyHint[] = "create one with: scripts/run unik_keygen robot FILE";
 constexpr char kObserverKeyHint[] = "create one with: scripts/run unik_keygen observer FILE";
 constexpr char kOperatorKeyHint[] = "create one with: scripts/run unik_keygen operator FILE";
-constexpr KeyRole kRoles[] = {KeyRole::kRobot, KeyRole::kObserver, KeyRole::kOperator};
+constexpr char kAuthorityKeyHint[] = "create one with: scripts/run unik_keygen authority FILE";
+constexpr KeyRole kRoles[] = {KeyRole::kRobot, KeyRole::kObserver, KeyRole::kOperator, KeyRole::kAuthority};
 
 const char* roleName(KeyRole role) {
-  return role == KeyRole::kRobot ? "robot" : role == KeyRole::kObserver ? "observer" : "operator";
+  switch (role) {
+    case KeyRole::kRobot: return "robot";
+    case KeyRole::kObserver: return "observer";
+    case KeyRole::kOperator: return "operator";
+    case KeyRole::kAuthority: break;
+  }
+  return "authority";
 }
 const char* roleArticle(KeyRole role) {
-  return role == KeyRole::kRobot ? "a robot" : role == KeyRole::kObserver ? "an observer" : "an operator";
+  switch (role) {
+    case KeyRole::kRobot: return "a robot";
+    case KeyRole::kObserver: return "an observer";
+    case KeyRole::kOperator: return "an operator";
+    case KeyRole::kAuthority: break;
+  }
+  return "the mission authority";
 }
 const char* publicKeyMagic(KeyRole role) {
-  return role == KeyRole::kRobot      ? kPublicKeyMagic
-         : role == KeyRole::kObserver ? kObserverPublicKeyMagic
-                                      : kOperatorPublicKeyMagic;
+  switch (role) {
+    case KeyRole::kRobot: return kPublicKeyMagic;
+    case KeyRole::kObserver: return kObserverPublicKeyMagic;
+    case KeyRole::kOperator: return kOperatorPublicKeyMagic;
+    case KeyRole::kAuthority: break;
+  }
+  return kAuthorityPublicKeyMagic;
 }
 const char* keyHint(KeyRole role) {
-  return role == KeyRole::kRobot ? kRobotKeyHint : role == KeyRole::kObserver ? kObserverKeyHint : kOperatorKeyHint;
+  switch (role) {
+    case KeyRole::kRobot: return kRobotKeyHint;
+    case KeyRole::kObserver: return kObserverKeyHint;
+    case KeyRole::kOperator: return kOperatorKeyHint;
+    case KeyRole::kAuthority: break;
+  }
+  return kAuthorityKeyHint;
 }
 }  // namespace
 
@@ -254,7 +281,7 @@ std::string Mission::idHex() const { return toHex(id.data(), id.size()); }
 
 std::string Mission::text() const {
   return std::string(kMissionMagic) + " " + idHex() + " " + std::to_string(not_before_utime) + " " +
-         std::to_string(not_after_utime) + "\n";
+         std::to_string(not_after_utime) + " " + toHex(authority.data(), authority.size()) + "\n";
 }
 
 bool Mission::parseId(const std::string& hex, std::array<uint8_t, kIdBytes>* id, std::string* error) {
@@ -274,13 +301,20 @@ bool Mission::parse(const std::string& text, const std::string& where, Mission* 
   std::string body = text;
   if (!body.empty() && body.back() == '\n') body.pop_back();
   std::istringstream in(body);
-  std::string magic, hex, extra;
+  std::string magic, hex, authority_hex, extra;
   long long not_before = 0, not_after = 0;
+  const std::string make = "scripts/run unik_keygen authority AUTHORITY (kept offline), then scripts/run "
+                           "unik_keygen mission FILE --authority AUTHORITY.pub";
   const std::string format = std::string("; the format is one line: ") + kMissionMagic +
-                             " <32 hex digits> <not_before_utime> <not_after_utime> "
-                             "(create one with: scripts/run unik_keygen mission FILE)";
-  if (body.find('\n') != std::string::npos || !(in >> magic >> hex >> not_before >> not_after) || (in >> extra) ||
-      magic != kMissionMagic) {
+                             " <32 hex digits> <not_before_utime> <not_after_utime> <authority public key, 64 hex "
+                             "digits> (create one with: " + make + ")";
+  if (body.compare(0, sizeof kMissionMagicV1, std::string(kMissionMagicV1) + " ") == 0) {
+    *error = "mission file " + where + " is a " + kMissionMagicV1 + " mission of an earlier build (no mission "
+             "authority: anyone with the team key could make its rosters); refusing it: make a new one with: " + make;
+    return false;
+  }
+  if (body.find('\n') != std::string::npos || !(in >> magic >> hex >> not_before >> not_after >> authority_hex) ||
+      (in >> extra) || magic != kMissionMagic) {
     *error = "mission file " + where + " is not a mission" + format;
     return false;
   }
@@ -300,6 +334,10 @@ bool Mission::parse(const std::string& text, const std::string& where, Mission* 
   }
   parsed.not_before_utime = not_before;
   parsed.not_after_utime = not_after;
+  if (!parseHexKey(authority_hex, "mission file", where + " (its authority public key)", make, &parsed.authority,
+                   error)) {
+    return false;
+  }
   *mission = parsed;
   return true;
 }
@@ -310,9 +348,10 @@ bool Mission::load(const std::string& path, Mission* mission, std::string* error
   return parse(text, path, mission, error);
 }
 
-Mission Mission::fresh(int64_t now_us, double duration_s) {
+Mission Mission::fresh(int64_t now_us, double duration_s, const PublicKey& authority) {
   initSodium();
   Mission m;
+  m.authority = authority;
   randombytes_buf(m.id.data(), m.id.size());
   constexpr int64_t kClockSkewUs = int64_t{3600} * 1000000;  // robots' clocks may lag the operator's
   m.not_before_utime = std::max<int64_t>(1, now_us - kClockSkewUs);
@@ -492,21 +531,39 @@ bool Roster::holderOf(const PublicKey& key, int* id) const {
   return false;
 }
 
-std::string Roster::text(const TeamKey& team_key, const Mission& mission) const {
+namespace {
+// What the mission authority signs: domain (with its NUL), mission id, the
+// roster's text before its signature line.
+std::string rosterSignedMessage(const Mission& mission, const std::string& signed_text) {
+  return std::string(kRosterSignatureDomain, sizeof kRosterSignatureDomain) +
+         std::string(mission.id.begin(), mission.id.end()) + signed_text;
+}
+}  // namespace
+
+std::string Roster::text(const TeamKey& team_key, const Mission& mission, const RobotKey& authority) const {
+  if (authority.publicKey() != mission.authority) {
+    throw std::invalid_argument("the authority key given is not the mission's authority (" +
+                                toHex(mission.authority.data(), mission.authority.size()) + ")");
+  }
   const std::string body = rosterBody(mission, *this);
   uint8_t tag[crypto_auth_hmacsha512256_BYTES];
   rosterTag(team_key, mission, body, tag);
-  return body + "tag " + toHex(tag, sizeof tag) + "\n";
+  const std::string tagged = body + "tag " + toHex(tag, sizeof tag) + "\n";
+  const std::string message = rosterSignedMessage(mission, tagged);
+  uint8_t signature[kSignatureBytes];
+  authority.sign(reinterpret_cast<const uint8_t*>(message.data()), message.size(), signature);
+  return tagged + "signature " + toHex(signature, sizeof signature) + "\n";
 }
 
 bool Roster::parse(const std::string& text, const std::string& where, const TeamKey& team_key,
                    const Mission& mission, Roster* roster, std::string* error) {
-  const std::string make = "scripts/run unik_keygen roster FILE --key TEAM_KEY --mission MISSION ID=ROBOT.pub... "
-                           "--operator OPERATOR.pub [--observer OBSERVER.pub]";
+  const std::string make = "scripts/run unik_keygen roster FILE --key TEAM_KEY --mission MISSION --authority-key "
+                           "AUTHORITY ID=ROBOT.pub... --operator OPERATOR.pub [--observer OBSERVER.pub]";
   const std::string format = std::string("; the format is a line '") + kRosterMagic +
                              " <mission id> <version>', one line 'robot <id> <64 hex digits>' per robot, "
                              "'observer <n> <64 hex digits>' per observer, 'operator <n> <64 hex digits>' per "
-                             "operator and a last line 'tag <64 hex digits>' (create one with: " + make + ")";
+                             "operator, a line 'tag <64 hex digits>' and a last line 'signature <128 hex digits>' "
+                             "(create one with: " + make + ")";
   const std::string name = "roster file " + where;
   std::vector<std::string> lines;
   size_t start = 0;
@@ -522,6 +579,27 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
   if (lines.size() < 3) {
     *error = name + " is not a roster (" + std::to_string(lines.size()) + " lines)" + format;
     return false;
+  }
+  // The last line: the mission authority's signature of every byte before it.
+  std::string text_signed;
+  uint8_t signature[kSignatureBytes];
+  {
+    std::istringstream last(lines.back());
+    std::string word, signature_hex, more;
+    size_t bad_digit = 0;
+    const bool signed_line = (last >> word >> signature_hex) && !(last >> more) && word == "signature" &&
+                             signature_hex.size() == 2 * sizeof signature &&
+                             decodeHex(signature_hex.data(), sizeof signature, signature, &bad_digit);
+    const std::string first = lines.front().substr(0, lines.front().find(' '));
+    if (!signed_line && first == kRosterMagic) {
+      *error = name + " has no valid last line 'signature <128 hex digits>' (a roster not signed by the mission "
+               "authority is refused)" + format;
+      return false;
+    }
+    if (signed_line) {
+      text_signed = text.substr(0, text.size() - lines.back().size() - (text.back() == '\n' ? 1 : 0));
+      lines.pop_back();
+    }
   }
   std::istringstream head(lines.front());
   std::string magic, hex, extra;
@@ -600,8 +678,7 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
     *error = name + " has no valid last line 'tag <64 hex digits>' (unsigned roster refused)" + format;
     return false;
   }
-  const std::string body = text.substr(0, text.size() - lines.back().size() -
-                                              (text.back() == '\n' ? 1 : 0));
+  const std::string body = text_signed.substr(0, text_signed.size() - lines.back().size() - 1);
   uint8_t expected[crypto_auth_hmacsha512256_BYTES];
   rosterTag(team_key, mission, body, expected);
   const bool ok = crypto_verify_32(expected, tag) == 0;
@@ -609,6 +686,15 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
   if (!ok) {
     *error = name + ": its tag does not verify with this team key for mission " + mission.idHex() +
              " (made with another team key, or edited); refusing it";
+    return false;
+  }
+  const std::string message = rosterSignedMessage(mission, text_signed);
+  if (sodium_is_zero(mission.authority.data(), mission.authority.size()) ||
+      crypto_sign_verify_detached(signature, reinterpret_cast<const unsigned char*>(message.data()), message.size(),
+                                  mission.authority.data()) != 0) {
+    *error = name + ": its signature does not verify under the mission authority's key " +
+             toHex(mission.authority.data(), mission.authority.size()) +
+             " (made without the authority's secret key, e.g. with the team key alone, or edited); refusing it";
     return false;
   }
   *roster = parsed;
@@ -623,8 +709,12 @@ bool Roster::load(const std::string& path, const TeamKey& team_key, const Missio
 }
 
 bool Roster::generate(const std::string& path, const Roster& roster, const TeamKey& team_key,
-                      const Mission& mission, std::string* error) {
-  if (!writeNewPrivateFile(path, roster.text(team_key, mission), error)) {
+                      const Mission& mission, const RobotKey& authority, std::string* error) {
+  if (authority.publicKey() != mission.authority) {
+    *error = "roster: the authority key given is not the one mission " + mission.idHex() + " names";
+    return false;
+  }
+  if (!writeNewPrivateFile(path, roster.text(team_key, mission, authority), error)) {
     *error = "roster: " + *error;
     return false;
   }

@@ -32,9 +32,17 @@ inline TeamKey testKey(uint8_t salt = 0) {
   return TeamKey::fromBytes(bytes);
 }
 
-// A mission with a fixed id and a window that admits every test time.
+// The seed of robot `robot`'s fixed Ed25519 key (salt: another key of it).
+inline std::array<uint8_t, RobotKey::kSeedBytes> testRobotSeed(int robot, uint8_t salt = 0);
+
+// The mission authority's fixed key (it signs the test missions' rosters).
+inline RobotKey testAuthorityKey(uint8_t salt = 0) { return RobotKey::fromSeed(testRobotSeed(300, salt)); }
+
+// A mission with a fixed id, a window that admits every test time and
+// testAuthorityKey() as its authority.
 inline Mission testMission(uint8_t salt = 0) {
   Mission m;
+  m.authority = testAuthorityKey().publicKey();
   for (size_t i = 0; i < m.id.size(); ++i) m.id[i] = static_cast<uint8_t>(i * 11 + 3 + salt);
   m.not_before_utime = 0;
   m.not_after_utime = std::numeric_limits<int64_t>::max();
@@ -42,7 +50,7 @@ inline Mission testMission(uint8_t salt = 0) {
 }
 
 // The seed of robot `robot`'s fixed Ed25519 key (salt: another key of it).
-inline std::array<uint8_t, RobotKey::kSeedBytes> testRobotSeed(int robot, uint8_t salt = 0) {
+inline std::array<uint8_t, RobotKey::kSeedBytes> testRobotSeed(int robot, uint8_t salt) {
   std::array<uint8_t, RobotKey::kSeedBytes> seed{};
   for (size_t i = 0; i < seed.size(); ++i) seed[i] = static_cast<uint8_t>(i * 5 + 17 * robot + 1 + salt);
   return seed;

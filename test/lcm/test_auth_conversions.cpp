@@ -169,30 +169,39 @@ TEST(BootEpoch, EveryStartIsNewerAndTwoStartsNeverShareAnEpoch) {
   EXPECT_EQ(listener.stats().peers.at(1).rejected.count("replayed"), 0u);
 }
 
-// Finding 1: a mission file has one exact format and a sane window.
+// Finding 1: a mission file has one exact format and a sane window; issue
+// 19: it names the mission authority, and a v1 mission (none) is refused
+// saying how to make a new one.
 TEST(MissionFile, GeneratedMissionLoadsAndBadOnesAreRefused) {
   TempDir dir;
   std::string error;
-  const Mission fresh = Mission::fresh(1700000000000000, 3600.0);
+  const PublicKey authority = testing::testAuthorityKey().publicKey();
+  const Mission fresh = Mission::fresh(1700000000000000, 3600.0, authority);
   ASSERT_TRUE(Mission::generate(dir.file("m"), fresh, &error)) << error;
   EXPECT_FALSE(Mission::generate(dir.file("m"), fresh, &error));  // never overwritten
   Mission loaded;
   ASSERT_TRUE(Mission::load(dir.file("m"), &loaded, &error)) << error;
   EXPECT_EQ(loaded.id, fresh.id);
+  EXPECT_EQ(loaded.authority, authority);
   EXPECT_EQ(loaded.not_after_utime, 1700000000000000 + 3600 * 1000000LL);
   EXPECT_TRUE(loaded.contains(1700000000000000));
   EXPECT_FALSE(loaded.contains(1700000000000000 + 3601 * 1000000LL));
-  EXPECT_NE(Mission::fresh(1, 1.0).id, Mission::fresh(1, 1.0).id);  // random
-  const std::string id(32, 'a');
+  EXPECT_NE(Mission::fresh(1, 1.0, authority).id, Mission::fresh(1, 1.0, authority).id);  // random
+  const std::string id(32, 'a'), key = " " + toHex(authority.data(), authority.size());
   for (const std::string& text :
-       {"unik-mission-v1 " + id + " 10\n", "unik-mission-v1 " + id + " 10 5\n",
-        "unik-mission-v1 " + id.substr(1) + " 1 5\n", "unik-mission-v2 " + id + " 1 5\n",
-        "unik-mission-v1 " + std::string(32, '0') + " 1 5\n", "unik-mission-v1 " + id + " 1 5 7\n",
-        "unik-mission-v1 " + id + " 1 5\nmore\n"}) {
+       {"unik-mission-v2 " + id + " 10" + key + "\n", "unik-mission-v2 " + id + " 10 5" + key + "\n",
+        "unik-mission-v2 " + id.substr(1) + " 1 5" + key + "\n", "unik-mission-v3 " + id + " 1 5" + key + "\n",
+        "unik-mission-v2 " + std::string(32, '0') + " 1 5" + key + "\n", "unik-mission-v2 " + id + " 1 5" + key + " 7\n",
+        "unik-mission-v2 " + id + " 1 5" + key + "\nmore\n", "unik-mission-v2 " + id + " 1 5\n",
+        "unik-mission-v2 " + id + " 1 5 " + std::string(64, '0') + "\n"}) {
     writeFile(dir.file("bad"), text, 0600);
     EXPECT_FALSE(Mission::load(dir.file("bad"), &loaded, &error)) << text;
   }
-  writeFile(dir.file("writable"), "unik-mission-v1 " + id + " 1 5\n", 0666);
+  writeFile(dir.file("old"), "unik-mission-v1 " + id + " 1 5\n", 0600);
+  EXPECT_FALSE(Mission::load(dir.file("old"), &loaded, &error));
+  EXPECT_NE(error.find("of an earlier build"), std::string::npos) << error;
+  EXPECT_NE(error.find("unik_keygen mission FILE --authority"), std::string::npos) << error;
+  writeFile(dir.file("writable"), "unik-mission-v2 " + id + " 1 5" + key + "\n", 0666);
   EXPECT_FALSE(Mission::load(dir.file("writable"), &loaded, &error));
   EXPECT_NE(error.find("writable by group or others"), std::string::npos) << error;
 }
@@ -234,7 +243,7 @@ TEST(RosterFile, RefusesUnsignedOtherTeamKeysAndOtherMissionsRosters) {
   std::string error;
   const Roster roster = testing::testRoster();
   const Mission mission = testing::testMission();
-  ASSERT_TRUE(Roster::generate(dir.file("roster"), roster, testing::testKey(), mission, &error)) << error;
+  ASSERT_TRUE(Roster::generate(dir.file("roster"), roster, testing::testKey(), mission, testing::testAuthorityKey(), &error)) << error;
   Roster loaded;
   ASSERT_TRUE(Roster::load(dir.file("roster"), testing::testKey(), mission, &loaded, &error)) << error;
   EXPECT_EQ(loaded.keys, roster.keys);
@@ -244,18 +253,23 @@ TEST(RosterFile, RefusesUnsignedOtherTeamKeysAndOtherMissionsRosters) {
   EXPECT_NE(error.find("does not verify with this team key"), std::string::npos) << error;
   // Another mission's roster, made with the same team key.
   const Mission other = testing::testMission(3);
-  ASSERT_TRUE(Roster::generate(dir.file("other"), testing::testRoster(other), testing::testKey(), other, &error));
+  ASSERT_TRUE(Roster::generate(dir.file("other"), testing::testRoster(other), testing::testKey(), other, testing::testAuthorityKey(), &error));
   EXPECT_FALSE(Roster::load(dir.file("other"), testing::testKey(), mission, &loaded, &error));
   EXPECT_NE(error.find("roster of mission " + other.idHex()), std::string::npos) << error;
   // Its text with this mission's id put in: the tag is bound to the mission.
-  std::string text = testing::testRoster(other).text(testing::testKey(), other);
+  std::string text = testing::testRoster(other).text(testing::testKey(), other, testing::testAuthorityKey());
   text.replace(text.find(other.idHex()), 32, mission.idHex());
   EXPECT_FALSE(Roster::parse(text, "edited", testing::testKey(), mission, &loaded, &error));
   EXPECT_NE(error.find("does not verify"), std::string::npos) << error;
 
-  const std::string good = roster.text(testing::testKey(), mission);
+  const std::string good = roster.text(testing::testKey(), mission, testing::testAuthorityKey());
   const std::string unsigned_text = good.substr(0, good.rfind("tag "));
   EXPECT_FALSE(Roster::parse(unsigned_text, "unsigned", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("not signed by the mission authority"), std::string::npos) << error;
+  // Signed, but without the team key's tag line.
+  std::string untagged = good;
+  untagged.erase(good.rfind("tag "), good.rfind("signature ") - good.rfind("tag "));
+  EXPECT_FALSE(Roster::parse(untagged, "untagged", testing::testKey(), mission, &loaded, &error));
   EXPECT_NE(error.find("unsigned roster refused"), std::string::npos) << error;
   // One key swapped for another robot's: the tag no longer verifies.
   std::string swapped = good;
@@ -268,7 +282,7 @@ TEST(RosterFile, RefusesUnsignedOtherTeamKeysAndOtherMissionsRosters) {
   // A roster that lists one key twice is refused even when properly tagged.
   Roster twice = roster;
   twice.keys[3] = twice.keys[4];
-  EXPECT_FALSE(Roster::parse(twice.text(testing::testKey(), mission), "twice", testing::testKey(), mission,
+  EXPECT_FALSE(Roster::parse(twice.text(testing::testKey(), mission, testing::testAuthorityKey()), "twice", testing::testKey(), mission,
                              &loaded, &error));
   EXPECT_NE(error.find("needs its own key"), std::string::npos) << error;
   writeFile(dir.file("writable"), good, 0666);
@@ -427,7 +441,7 @@ TEST(RosterFile, ListsObserversInTheirOwnRole) {
 
   const Mission mission = testing::testMission();
   const Roster with_observer = testing::testRosterWithObserver();
-  const std::string text = with_observer.text(testing::testKey(), mission);
+  const std::string text = with_observer.text(testing::testKey(), mission, testing::testAuthorityKey());
   EXPECT_EQ(text.compare(0, 15, "unik-roster-v3 "), 0) << text;
   Roster loaded;
   ASSERT_TRUE(Roster::parse(text, "v3", testing::testKey(), mission, &loaded, &error)) << error;
@@ -441,12 +455,12 @@ TEST(RosterFile, ListsObserversInTheirOwnRole) {
   // A robot's key as an observer's: refused in either order.
   Roster shared = testing::testRoster();
   shared.observers[1] = testing::testRobotKey(3).publicKey();
-  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission), "shared", testing::testKey(), mission, &loaded,
+  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission, testing::testAuthorityKey()), "shared", testing::testKey(), mission, &loaded,
                              &error));
   EXPECT_NE(error.find("observer 1 has the public key of robot 3"), std::string::npos) << error;
   Roster zero = testing::testRoster();
   zero.observers[0] = testing::testObserverKey().publicKey();
-  EXPECT_FALSE(Roster::parse(zero.text(testing::testKey(), mission), "zero", testing::testKey(), mission, &loaded,
+  EXPECT_FALSE(Roster::parse(zero.text(testing::testKey(), mission, testing::testAuthorityKey()), "zero", testing::testKey(), mission, &loaded,
                              &error));
   EXPECT_NE(error.find("observer number 0 is outside [1, 63]"), std::string::npos) << error;
 }
@@ -476,7 +490,7 @@ TEST(RosterFile, ListsOperatorsWithAVersionAndRefusesEarlierRosters) {
   Roster roster = testing::testRoster();
   roster.version = 7;
   roster.operators[2] = testing::testOperatorKey(2).publicKey();
-  const std::string text = roster.text(testing::testKey(), mission);
+  const std::string text = roster.text(testing::testKey(), mission, testing::testAuthorityKey());
   EXPECT_EQ(text.compare(0, 15 + 32 + 2, "unik-roster-v3 " + mission.idHex() + " 7"), 0) << text;
   EXPECT_NE(text.find("\noperator 2 "), std::string::npos) << text;
   Roster loaded;
@@ -492,34 +506,72 @@ TEST(RosterFile, ListsOperatorsWithAVersionAndRefusesEarlierRosters) {
   // A robot's or the observer's key as an operator's: refused.
   Roster shared = testing::testRosterWithObserver();
   shared.operators[2] = testing::testRobotKey(3).publicKey();
-  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission), "shared", testing::testKey(), mission, &loaded,
+  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission, testing::testAuthorityKey()), "shared", testing::testKey(), mission, &loaded,
                              &error));
   EXPECT_NE(error.find("operator 2 has the public key of robot 3"), std::string::npos) << error;
   shared.operators[2] = testing::testObserverKey().publicKey();
-  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission), "shared", testing::testKey(), mission, &loaded,
+  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission, testing::testAuthorityKey()), "shared", testing::testKey(), mission, &loaded,
                              &error));
   EXPECT_NE(error.find("operator 2 has the public key of observer 1"), std::string::npos) << error;
   Roster far = testing::testRoster();
   far.operators[kMaxOperators + 1] = testing::testOperatorKey(2).publicKey();
-  EXPECT_FALSE(Roster::parse(far.text(testing::testKey(), mission), "far", testing::testKey(), mission, &loaded,
+  EXPECT_FALSE(Roster::parse(far.text(testing::testKey(), mission, testing::testAuthorityKey()), "far", testing::testKey(), mission, &loaded,
                              &error));
   EXPECT_NE(error.find("operator number 64 is outside [1, 63]"), std::string::npos) << error;
   Roster unversioned = testing::testRoster();
   unversioned.version = 0;
-  EXPECT_FALSE(Roster::parse(unversioned.text(testing::testKey(), mission), "v0", testing::testKey(), mission,
+  EXPECT_FALSE(Roster::parse(unversioned.text(testing::testKey(), mission, testing::testAuthorityKey()), "v0", testing::testKey(), mission,
                              &loaded, &error));
   EXPECT_NE(error.find("version 0 is not >= 1"), std::string::npos) << error;
   // Earlier builds' rosters, with a tag that verifies: refused by their header.
   for (const char* old : {"unik-roster-v1 ", "unik-roster-v2 "}) {
     std::string body = std::string(old) + mission.idHex() + "\nrobot 0 " +
                        toHex(testing::testRobotKey(0).publicKey().data(), 32) + "\n";
-    const std::string tagged = roster.text(testing::testKey(), mission);
+    const std::string tagged = roster.text(testing::testKey(), mission, testing::testAuthorityKey());
     EXPECT_FALSE(Roster::parse(body + tagged.substr(tagged.rfind("tag ")), "old", testing::testKey(), mission,
                                &loaded, &error));
     EXPECT_NE(error.find("of an earlier build"), std::string::npos) << error;
     EXPECT_NE(error.find("unik_keygen roster"), std::string::npos) << error;
     EXPECT_NE(error.find("--operator"), std::string::npos) << error;
   }
+}
+
+// Issue 19: a roster passes only with the mission authority's signature:
+// one made with the team key alone (a robot's files), signed by another
+// key, or edited after signing is refused; the authority of another
+// mission file does not verify it either.
+TEST(RosterFile, RefusesRostersNotSignedByTheMissionAuthority) {
+  const Mission mission = testing::testMission();
+  const Roster roster = testing::testRoster();
+  const std::string good = roster.text(testing::testKey(), mission, testing::testAuthorityKey());
+  Roster loaded;
+  std::string error;
+  ASSERT_TRUE(Roster::parse(good, "good", testing::testKey(), mission, &loaded, &error)) << error;
+  EXPECT_NE(good.rfind("\nsignature "), std::string::npos);
+  // A robot holding the team key tags a roster of its own and signs it with its robot key.
+  Roster forged = roster;
+  forged.operators[1] = testing::testOperatorKey(7).publicKey();  // the forger's own operator key
+  Mission claimed = mission;
+  claimed.authority = testing::testRobotKey(2).publicKey();
+  const std::string by_robot = forged.text(testing::testKey(), claimed, testing::testRobotKey(2));
+  EXPECT_FALSE(Roster::parse(by_robot, "by_robot", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("does not verify under the mission authority"), std::string::npos) << error;
+  // Without the signature line.
+  const std::string unsigned_text = good.substr(0, good.rfind("signature "));
+  EXPECT_FALSE(Roster::parse(unsigned_text, "unsigned", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("not signed by the mission authority"), std::string::npos) << error;
+  // Edited after signing and re-tagged with the team key: the tag passes, the signature does not.
+  Roster edited = roster;
+  edited.operators[1] = testing::testOperatorKey(7).publicKey();
+  std::string retagged = edited.text(testing::testKey(), mission, testing::testAuthorityKey());
+  retagged = retagged.substr(0, retagged.rfind("signature ")) + good.substr(good.rfind("signature "));
+  EXPECT_FALSE(Roster::parse(retagged, "edited", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("does not verify under the mission authority"), std::string::npos) << error;
+  // The right authority's roster under a mission file naming another authority.
+  Mission other_authority = mission;
+  other_authority.authority = testing::testAuthorityKey(9).publicKey();
+  EXPECT_FALSE(Roster::parse(good, "good", testing::testKey(), other_authority, &loaded, &error));
+  EXPECT_THROW(roster.text(testing::testKey(), mission, testing::testAuthorityKey(9)), std::invalid_argument);
 }
 
 // The observer key given to an Authenticator must be the roster's observer

@@ -166,7 +166,7 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   TeamKey key;
   ASSERT_TRUE(TeamKey::load(key_path, &key, &error)) << error;
   // The recording is dated (1797000000000000 us): a mission window around it.
-  Mission mission = Mission::fresh(1797000000000000, 3600.0);
+  Mission mission = Mission::fresh(1797000000000000, 3600.0, util::testAuthorityKey().publicKey());
   const std::string mission_path = (dir / "mission").string();
   ASSERT_TRUE(Mission::generate(mission_path, mission, &error)) << error;
   const Authenticator auth(key, mission, util::testRoster(mission), util::testRobotKeys());
@@ -186,7 +186,8 @@ TEST(BridgeNode, SharesHandsOverAndReportsWithoutANetwork) {
   const auto seed = util::testRobotSeed(0);
   ASSERT_TRUE(writeNewPrivateFile(robot_key_path, toHex(seed.data(), seed.size()) + "\n", &error)) << error;
   const std::string roster_path = (dir / "roster").string();
-  ASSERT_TRUE(Roster::generate(roster_path, util::testRoster(mission), key, mission, &error)) << error;
+  ASSERT_TRUE(Roster::generate(roster_path, util::testRoster(mission), key, mission, util::testAuthorityKey(), &error))
+      << error;
   nh.setParam(name + "/robot_key_file", robot_key_path);
   nh.setParam(name + "/roster_file", roster_path);
   nh.setParam(name + "/bridge/boot_counter_file", (dir / "boot_counter").string());

@@ -127,7 +127,7 @@ void writeRobotKeyAndRoster(const fs::path& team_key_path, const unik::team::Mis
   ASSERT_TRUE(unik::team::writeNewPrivateFile(
       robot_key.string(), unik::team::toHex(seed.data(), seed.size()) + "\n", &error)) << error;
   ASSERT_TRUE(unik::team::Roster::generate(roster.string(), unik::team::testing::testRoster(mission), team_key,
-                                           mission, &error)) << error;
+                                           mission, unik::team::testing::testAuthorityKey(), &error)) << error;
   p->durable_log_robot_key_file = robot_key.string();
   p->durable_log_roster_file = roster.string();
 }
@@ -196,7 +196,8 @@ TEST_F(JournalTest, ASignedJournalKeepsTeammatesOriginalSignedPackets) {
   ASSERT_TRUE(unik::team::TeamKey::generate(key.string(), &error)) << error;
   unik::team::TeamKey team_key;
   ASSERT_TRUE(unik::team::TeamKey::load(key.string(), &team_key, &error)) << error;
-  const unik::team::Mission mission = unik::team::Mission::fresh(1797000000000000, 3600.0);
+  const unik::team::Mission mission =
+      unik::team::Mission::fresh(1797000000000000, 3600.0, unik::team::testing::testAuthorityKey().publicKey());
   ASSERT_TRUE(unik::team::Mission::generate((dir_ / "mission").string(), mission, &error)) << error;
   EstimatorParams params = estimatorParams(dir_ / "robot_1.lcmlog");
   params.durable_log_key_file = key.string();
@@ -270,7 +271,8 @@ TEST_F(JournalTest, JournalRefusesAnotherConfigurationsLogAndALooseKey) {
   EstimatorParams keyed = estimatorParams(dir_ / "signed.lcmlog");
   keyed.durable_log_key_file = key.string();
   const fs::path mission = dir_ / "mission";
-  const unik::team::Mission fresh = unik::team::Mission::fresh(1700000000000000, 3600.0);
+  const unik::team::Mission fresh =
+      unik::team::Mission::fresh(1700000000000000, 3600.0, unik::team::testing::testAuthorityKey().publicKey());
   ASSERT_TRUE(unik::team::Mission::generate(mission.string(), fresh, &error)) << error;
   keyed.durable_log_mission_file = mission.string();
   writeRobotKeyAndRoster(key, fresh, &keyed);

@@ -377,9 +377,13 @@ TEST_F(LogTest, UnikReplayExitsNonZeroWhenEventsAreSkipped) {
   std::ofstream(other_key) << hexOf(wrong.bytes().data(), 32) << "\n";
   chmod(key.c_str(), 0600);
   chmod(other_key.c_str(), 0600);
-  std::ofstream(mission) << "unik-mission-v1 " << hexOf(testing::testMission().id.data(), 16) << " 1 2\n";
+  Mission mission_1_2 = testing::testMission();
+  mission_1_2.not_before_utime = 1;
+  mission_1_2.not_after_utime = 2;
+  std::ofstream(mission) << mission_1_2.text();
   const std::string roster = dir_ + "/roster";
-  ASSERT_TRUE(Roster::generate(roster, testing::testRoster(), right, testing::testMission(), &error)) << error;
+  ASSERT_TRUE(Roster::generate(roster, testing::testRoster(), right, testing::testMission(), testing::testAuthorityKey(),
+                               &error)) << error;
   int status = 0;
   std::string output = run(std::string(UNIK_REPLAY_EXE) + " --log " + path_ + " --out " + dir_ + "/r --key " + key +
                                " --mission " + mission + " --roster " + roster, &status);

@@ -213,12 +213,16 @@ class FieldTest(FieldTestBase):
         running team member rebuilds the belief unik_replay computes."""
         run = [str(ROOT / "scripts" / "run")]
         key, mission, log = self.out / "team.key", self.out / "mission", self.out / "robot0.lcmlog"
+        authority = self.out / "authority.key"
         subprocess.run(run + ["unik_keygen", "team", str(key)], check=True, stdout=subprocess.DEVNULL)
-        subprocess.run(run + ["unik_keygen", "mission", str(mission)], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(run + ["unik_keygen", "authority", str(authority)], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(run + ["unik_keygen", "mission", str(mission), "--authority", f"{authority}.pub"], check=True,
+                       stdout=subprocess.DEVNULL)
         robot_keys, roster = [self.out / f"robot_{i}.key" for i in range(2)], self.out / "roster"
         for k in robot_keys:
             subprocess.run(run + ["unik_keygen", "robot", str(k)], check=True, stdout=subprocess.DEVNULL)
-        subprocess.run(run + ["unik_keygen", "roster", str(roster), "--key", str(key), "--mission", str(mission)] +
+        subprocess.run(run + ["unik_keygen", "roster", str(roster), "--key", str(key), "--mission", str(mission),
+                              "--authority-key", str(authority)] +
                        [f"{i}={k}.pub" for i, k in enumerate(robot_keys)], check=True, stdout=subprocess.DEVNULL)
         signed = ["--key", str(key), "--mission", str(mission), "--roster", str(roster)]
         url = "udpm://239.255.76.68:7668?ttl=0"
@@ -468,7 +472,8 @@ class FieldTestRos(FieldTestBase):
         run = [str(ROOT / "scripts" / "run")]
         subprocess.run(run + ["unik_keygen", "robot", str(listener / "robot_2.key")], check=True, stdout=subprocess.DEVNULL)
         subprocess.run(run + ["unik_keygen", "roster", str(listener / "roster"), "--key", str(self.out / "team.key"),
-                              "--mission", str(self.out / "mission"), f"0={self.out / 'robot_0' / 'robot.key.pub'}",
+                              "--mission", str(self.out / "mission"), "--authority-key", str(self.out / "authority.key"),
+                              f"0={self.out / 'robot_0' / 'robot.key.pub'}",
                               f"1={self.out / 'robot_1' / 'robot.key.pub'}", f"2={listener / 'robot_2.key.pub'}"],
                        check=True, stdout=subprocess.DEVNULL)
         url = "udpm://239.255.76.68:7668?ttl=0"

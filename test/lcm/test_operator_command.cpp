@@ -534,7 +534,7 @@ TEST(UnikOperatorCli, SendsOneSignedCommandOrNothing) {
   const std::string dir = mkdtemp(name);
   std::string error;
   ASSERT_TRUE(TeamKey::generate(dir + "/team.key", &error)) << error;
-  const Mission mission = Mission::fresh(nowMicros(), 3600.0);
+  const Mission mission = Mission::fresh(nowMicros(), 3600.0, testing::testAuthorityKey().publicKey());
   ASSERT_TRUE(Mission::generate(dir + "/mission", mission, &error)) << error;
   ASSERT_TRUE(RobotKey::generate(dir + "/op.key", dir + "/op.key.pub", &error, KeyRole::kOperator)) << error;
   ASSERT_TRUE(RobotKey::generate(dir + "/gs.key", dir + "/gs.key.pub", &error, KeyRole::kObserver)) << error;
@@ -547,7 +547,7 @@ TEST(UnikOperatorCli, SendsOneSignedCommandOrNothing) {
   Roster roster = testing::testRoster(mission);
   roster.operators = {{3, op.publicKey()}};  // operator 3: commands go out under its number
   roster.observers[1] = gs.publicKey();
-  ASSERT_TRUE(Roster::generate(dir + "/roster", roster, key, mission, &error)) << error;
+  ASSERT_TRUE(Roster::generate(dir + "/roster", roster, key, mission, testing::testAuthorityKey(), &error)) << error;
   const std::string base = std::string(UNIK_OPERATOR_EXE) + " --key " + dir + "/team.key --sequence-file " + dir +
                            "/sequence --team 3 --grid 10x10 --lcm-url 'file://" + dir + "/";
   const std::string as_operator = " --operator-key " + dir + "/op.key ";

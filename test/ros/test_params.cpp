@@ -68,6 +68,13 @@ std::string teamKeyFile() {
   return key.path;
 }
 
+// The mission authority's key (a fixed seed): it signs the rosters below.
+unik::team::RobotKey authorityKey() {
+  std::array<uint8_t, unik::team::RobotKey::kSeedBytes> seed{};
+  seed.fill(0x22);
+  return unik::team::RobotKey::fromSeed(seed);
+}
+
 // A valid mission file for the bridge's parameters, removed at exit.
 std::string missionFile() {
   struct File {
@@ -75,7 +82,8 @@ std::string missionFile() {
     File() {
       std::string error;
       fs::remove(path);
-      if (!unik::team::Mission::generate(path, unik::team::Mission::fresh(unik::team::nowMicros(), 3600.0), &error)) {
+      if (!unik::team::Mission::generate(
+              path, unik::team::Mission::fresh(unik::team::nowMicros(), 3600.0, authorityKey().publicKey()), &error)) {
         ADD_FAILURE() << error;
       }
     }
@@ -127,7 +135,7 @@ std::string rosterFile(const std::string& team_key = "") {
       seed.fill(0x11);
       roster.keys[0] = robot0;
       roster.keys[1] = unik::team::RobotKey::fromSeed(seed).publicKey();
-      if (!unik::team::Roster::generate(path, roster, key, mission, &error)) ADD_FAILURE() << error;
+      if (!unik::team::Roster::generate(path, roster, key, mission, authorityKey(), &error)) ADD_FAILURE() << error;
     }
     ~File() { fs::remove(path); }
   };

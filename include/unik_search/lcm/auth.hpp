@@ -89,16 +89,22 @@ class TeamKey {
   std::array<uint8_t, kBytes> bytes_{};
 };
 
-// A mission: its random id and the time window [not_before, not_after] [us
-// since 1970] outside which teammates' timestamps are refused. File format,
-// one line: "unik-mission-v1 <32 hex digits> <not_before_utime> <not_after_utime>"
-// and an optional newline. Not secret (it travels in every packet), but
+using PublicKey = std::array<uint8_t, 32>;  // Ed25519 public key
+
+// A mission: its random id, the time window [not_before, not_after] [us
+// since 1970] outside which teammates' timestamps are refused, and the
+// public key of its mission authority (the offline key that signs its
+// rosters). File format, one line: "unik-mission-v2 <32 hex digits>
+// <not_before_utime> <not_after_utime> <authority public key, 64 hex digits>"
+// and an optional newline (v1, without the authority, is refused naming
+// how to make a v2 one). Not secret (its id travels in every packet), but
 // only its owner may write it.
 struct Mission {
   static constexpr size_t kIdBytes = 16;
   std::array<uint8_t, kIdBytes> id{};
   int64_t not_before_utime = 0;
   int64_t not_after_utime = 0;
+  PublicKey authority{};  // the mission authority's Ed25519 public key (all zero: none, refused by text/parse)
 
   std::string idHex() const;
   std::string text() const;  // the file format
@@ -108,17 +114,17 @@ struct Mission {
   // Parses 32 hex digits (a mission id given on a command line).
   static bool parseId(const std::string& hex, std::array<uint8_t, kIdBytes>* id, std::string* error);
   static bool load(const std::string& path, Mission* mission, std::string* error);
-  // A fresh random id valid from now_us - 1 h to now_us + duration_s.
-  static Mission fresh(int64_t now_us, double duration_s);
+  // A fresh random id valid from now_us - 1 h to now_us + duration_s,
+  // its rosters signed by `authority`'s secret key.
+  static Mission fresh(int64_t now_us, double duration_s, const PublicKey& authority);
   static bool generate(const std::string& path, const Mission& mission, std::string* error);
 };
 
-using PublicKey = std::array<uint8_t, 32>;  // Ed25519 public key
-
 // Whose key pair a key file holds: a robot's (it signs its packets), an
 // observer's (a ground station: it only checks its receiver MACs) or an
-// operator's (it signs operator commands, operator_command.hpp; nothing else).
-enum class KeyRole { kRobot, kObserver, kOperator };
+// operator's (it signs operator commands, operator_command.hpp; nothing
+// else) or the mission authority's (offline: it signs rosters, nothing else).
+enum class KeyRole { kRobot, kObserver, kOperator, kAuthority };
 
 // A robot's (or an observer's) own Ed25519 key pair (libsodium crypto_sign).
 // The secret key file holds the 32-byte seed in the team key's format (64
@@ -177,9 +183,13 @@ constexpr int kNoReceiver = -32769;
 //   observer <n> <public key, 64 hex digits>    (one line per observer, n in [1, 63])
 //   operator <n> <public key, 64 hex digits>    (one line per operator, n in [1, kMaxOperators])
 //   tag <HMAC-SHA-512-256 of every byte before this line, 64 hex digits>
-// v3 added operators and the version (a roster update replaces a roster of
-// a lower version); v1 and v2 rosters of earlier builds are refused, naming
-// how to make a new one.
+//   signature <Ed25519 by the mission authority, 128 hex digits>
+// The signature covers a domain string, the mission id and every byte
+// before the signature line, under the mission file's authority key: the
+// team key alone (every robot holds it) cannot make a roster that passes.
+// v3 added operators, the version (a roster update replaces a roster of a
+// lower version) and the signature; v1 and v2 rosters of earlier builds
+// are refused, naming how to make a new one.
 constexpr int kMaxOperators = 63;
 struct Roster {
   std::array<uint8_t, 16> mission_id{};
@@ -196,12 +206,15 @@ struct Roster {
   bool holderOf(const PublicKey& key, int* id) const;
   // The operator number whose key is `key`; false when none.
   bool operatorOf(const PublicKey& key, int* n) const;
-  // The file's text, tagged with team_key for `mission` (sets mission_id).
-  std::string text(const TeamKey& team_key, const Mission& mission) const;
+  // The file's text, tagged with team_key for `mission` and signed by the
+  // mission authority's secret key (its public key must be mission.authority;
+  // throws std::invalid_argument otherwise).
+  std::string text(const TeamKey& team_key, const Mission& mission, const RobotKey& authority) const;
   // Refuses (naming the file) anything but the format above (v1 and v2
   // rosters saying how to make a v3 one), a roster of another mission, a
   // tag that does not verify with team_key for mission (another team key,
-  // an edited file), a repeated id or public key (also across the three
+  // an edited file), a signature that does not verify under
+  // mission.authority (made without the authority's key), a repeated id or public key (also across the three
   // roles: a robot or observer key never signs commands), more observers
   // than a packet has room for.
   static bool parse(const std::string& text, const std::string& where, const TeamKey& team_key,
@@ -209,7 +222,7 @@ struct Roster {
   static bool load(const std::string& path, const TeamKey& team_key, const Mission& mission,
                    Roster* roster, std::string* error);
   static bool generate(const std::string& path, const Roster& roster, const TeamKey& team_key,
-                       const Mission& mission, std::string* error);
+                       const Mission& mission, const RobotKey& authority, std::string* error);
 };
 
 // What a verifyTeamPacket failure with `reason` means, for messages ("the

@@ -114,8 +114,10 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
     diagnostics_.add("lcm peer robot_" + std::to_string(j),
                      [this, j](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnosePeer(j, s); });
   }
-  diagnostics_timer_ = nh_.createWallTimer(ros::WallDuration(1.0),
-                                           [this](const ros::WallTimerEvent&) { diagnostics_.update(); });
+  diagnostics_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
+    adoptRosterUpdate();
+    diagnostics_.update();
+  });
 
   transport_->start(params_.tick_period_s);
   delivery_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &delivery_queue_);
@@ -132,6 +134,32 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
            params_.robot_id, params_.team_size, url_.c_str(), unik::team::lcmVersionInfo().c_str(),
            params_.mission.idHex().c_str(),
            static_cast<long>(boot_epoch_), params_.budget_bytes_per_s);
+}
+
+void LcmBridgeNode::adoptRosterUpdate() {
+  // A roster update is a new roster file of the mission with a higher
+  // version put in place of roster_file (its operators: an operator added
+  // or revoked mid-mission); checked at most once per change of the file.
+  struct stat st {};
+  if (::stat(params_.roster_file.c_str(), &st) != 0) return;
+  const int64_t changed = static_cast<int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+  if (roster_changed_ns_ == 0) roster_changed_ns_ = changed;  // the roster the bridge started with
+  if (changed == roster_changed_ns_) return;
+  roster_changed_ns_ = changed;
+  unik::team::Roster update;
+  std::string error;
+  if (!unik::team::Roster::load(params_.roster_file, params_.team_key, params_.mission, &update, &error)) {
+    ROS_ERROR("roster update refused: %s", error.c_str());
+    return;
+  }
+  if (!link_.adoptRoster(update, &error)) {
+    ROS_ERROR("roster update %s refused: %s", params_.roster_file.c_str(), error.c_str());
+    return;
+  }
+  std::string operators;
+  for (const auto& [n, key] : update.operators) operators += (operators.empty() ? "" : ", ") + std::to_string(n);
+  ROS_WARN("adopted roster version %ld of %s: operators now {%s}", static_cast<long>(update.version),
+           params_.roster_file.c_str(), operators.c_str());
 }
 
 LcmBridgeNode::~LcmBridgeNode() {
@@ -379,6 +407,7 @@ void LcmBridgeNode::diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& st
   } else {
     status.summary(diagnostic_msgs::DiagnosticStatus::OK, "sharing over LCM");
   }
+  if (!s.clock_warning.empty()) status.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, s.clock_warning);
   status.add("LCM", unik::team::lcmVersionInfo());
   status.add("url", url_);
   status.add("robot", params_.robot_id);
@@ -405,6 +434,13 @@ void LcmBridgeNode::diagnoseLink(diagnostic_updater::DiagnosticStatusWrapper& st
   status.add("duplicates dropped", s.duplicates());
   status.add("operator commands accepted", s.operator_accepted);
   status.add("operator sequence", s.operator_sequence);
+  for (const auto& [n, sequence] : s.operator_sequences) {
+    status.add("operator " + std::to_string(n) + " sequence", sequence);
+  }
+  status.add("roster version", s.roster_version);
+  status.add("roster updates adopted", s.roster_updates);
+  status.add("clock behind the operator's [s]", s.clock_behind_operator_s);
+  if (!s.clock_warning.empty()) status.add("clock warning", s.clock_warning);
   status.add("operator duplicates", s.operator_duplicates);
   status.add("operator commands re-sent", s.operator_resent);
   addCounts(status, "operator commands rejected", s.operator_rejected);

@@ -74,6 +74,9 @@ class LcmBridgeNode {
   // where it came from in warnings.
   void shareOwn(const unik_search::Measurement& msg, const char* source, bool from_stream);
   void restoreFromDurableLog();
+  // Re-reads roster_file when it changed and hands a newer version's
+  // operators to the link (logged; a refused update is logged too).
+  void adoptRosterUpdate();
   std::string statsJson() const;
   // Every teammate as the link knows it now (team_status).
   unik_search::TeamStatus teamStatus() const;
@@ -125,6 +128,7 @@ class LcmBridgeNode {
   unik::team::RobotStatus status_;  // guarded by status_mutex_
   diagnostic_updater::Updater diagnostics_;
   ros::WallTimer diagnostics_timer_;
+  int64_t roster_changed_ns_ = 0;  // [ns since 1970] roster_file's mtime when last checked
   PublisherWatch watch_;
 };
 
