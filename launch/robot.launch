@@ -38,7 +38,7 @@
   <arg name="lcm_url" default="udpm://239.255.76.67:7667?ttl=1" doc="the team's LCM URL (bridge)"/>
   <arg name="team_key" default="" doc="team key file, chmod 600 (bridge; unik_keygen team FILE)"/>
   <arg name="mission" default=""
-       doc="mission file (unik_keygen mission FILE), the same on every robot of a mission ('' : the
+       doc="mission file (unik_keygen mission FILE --authority AUTHORITY.pub), the same on every robot of a mission ('' : the
             file 'mission' next to team_key); docs/security.md"/>
   <arg name="mission_file"
        value="$(eval arg('mission') or ((arg('team_key').rsplit('/', 1)[0] + '/mission') if '/' in arg('team_key') else 'mission'))"/>
