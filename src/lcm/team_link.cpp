@@ -425,11 +425,18 @@ void TeamLink::handleOperator(const uint8_t* data, size_t size, int64_t now_us) 
                                              std::to_string(stats_.roster_version) + ")");
       return;
     }
+    // Stale, replayed and out-of-window commands are refused before the
+    // signature is checked: a forgery costs the signature check (~60 us)
+    // only when it would otherwise be applied.
+    if (!freshInSequence(command, now_us, &reason, &detail)) {
+      refuse(reason, detail);
+      return;
+    }
     operator_key = listed->second;
   }
-  // The operator's own signature (about 60 us) outside the lock: nobody but
-  // the holder of that operator key (not a robot, not the observer, not the
-  // team key) makes it, and a relaying teammate cannot rename or alter it.
+  // The operator's own signature outside the lock: nobody but the holder of
+  // that operator key (not a robot, not the observer, not the team key)
+  // makes it, and a relaying teammate cannot rename or alter it.
   if (!verifyOperatorSignature(operator_key, auth_.mission().id.data(), operator_channel_, data, size)) {
     std::lock_guard<std::mutex> lock(mutex_);
     refuse(RejectReason::kBadSignature, who + " is not signed by that operator's roster key");
@@ -440,31 +447,12 @@ void TeamLink::handleOperator(const uint8_t* data, size_t size, int64_t now_us) 
     refuse(RejectReason::kNotInRoster, "operator " + std::to_string(command.sender_id) + " was revoked");
     return;
   }
-  // Freshness by this robot's receive time: its age corrected by how far
-  // this clock was seen behind the operator's (never ahead: an old command
-  // replayed to a robot with a correct clock stays old).
+  if (!freshInSequence(command, now_us, &reason, &detail)) {  // another copy was accepted meanwhile
+    refuse(reason, detail);
+    return;
+  }
   const int64_t receive_minus_send = now_us - command.sender_utime;
   int64_t& lead = operator_clock_lead_us_[command.sender_id];
-  const int64_t age_us = receive_minus_send - std::min(lead, receive_minus_send);
-  if (age_us > static_cast<int64_t>(params_.operator_max_age_s * 1e6)) {
-    refuse(RejectReason::kStaleCommand, who + " was sent " + std::to_string(age_us / 1000000) +
-                                            " s ago by this robot's clock (operator_max_age " +
-                                            std::to_string(static_cast<int64_t>(params_.operator_max_age_s)) + " s)");
-    return;
-  }
-  auto last = operator_last_.find(command.sender_id);
-  const int64_t last_sequence = last == operator_last_.end() ? 0 : last->second;
-  if (command.sequence <= last_sequence) {
-    // An old command, or one that came after a newer one and would undo it.
-    refuse(RejectReason::kReplayed, who + " after " + std::to_string(last_sequence));
-    return;
-  }
-  if (command.sequence - last_sequence > params_.operator_sequence_window) {
-    refuse(RejectReason::kOutOfWindow, who + " is more than " + std::to_string(params_.operator_sequence_window) +
-                                           " past its last accepted one (" + std::to_string(last_sequence) +
-                                           "); refused, not adopted");
-    return;
-  }
   lead = std::min(lead, receive_minus_send);
   operator_last_[command.sender_id] = command.sequence;
   if (held_commands_.size() >= params_.operator_store_capacity) held_commands_.erase(held_commands_.begin());
@@ -472,6 +460,40 @@ void TeamLink::handleOperator(const uint8_t* data, size_t size, int64_t now_us) 
   updateOperatorSequence();
   ++stats_.operator_accepted;
   operator_inbound_.push_back(std::move(command));
+}
+
+bool TeamLink::freshInSequence(const OperatorCommand& command, int64_t now_us, RejectReason* reason,
+                               std::string* detail) const {
+  const std::string who = "operator " + std::to_string(command.sender_id) + " sequence " +
+                          std::to_string(command.sequence);
+  // Freshness by this robot's receive time: its age corrected by how far
+  // this clock was seen behind the operator's (never ahead: an old command
+  // replayed to a robot with a correct clock stays old).
+  const int64_t receive_minus_send = now_us - command.sender_utime;
+  auto seen = operator_clock_lead_us_.find(command.sender_id);
+  const int64_t lead = seen == operator_clock_lead_us_.end() ? 0 : seen->second;
+  const int64_t age_us = receive_minus_send - std::min(lead, receive_minus_send);
+  if (age_us > static_cast<int64_t>(params_.operator_max_age_s * 1e6)) {
+    *reason = RejectReason::kStaleCommand;
+    *detail = who + " was sent " + std::to_string(age_us / 1000000) + " s ago by this robot's clock (operator_max_age " +
+              std::to_string(static_cast<int64_t>(params_.operator_max_age_s)) + " s)";
+    return false;
+  }
+  auto last = operator_last_.find(command.sender_id);
+  const int64_t last_sequence = last == operator_last_.end() ? 0 : last->second;
+  if (command.sequence <= last_sequence) {
+    // An old command, or one that came after a newer one and would undo it.
+    *reason = RejectReason::kReplayed;
+    *detail = who + " after " + std::to_string(last_sequence);
+    return false;
+  }
+  if (command.sequence - last_sequence > params_.operator_sequence_window) {
+    *reason = RejectReason::kOutOfWindow;
+    *detail = who + " is more than " + std::to_string(params_.operator_sequence_window) +
+              " past its last accepted one (" + std::to_string(last_sequence) + "); refused, not adopted";
+    return false;
+  }
+  return true;
 }
 
 void TeamLink::updateOperatorSequence() {

@@ -288,7 +288,7 @@ TEST_F(OperatorLinkTest, RefusesCommandsForgedWithoutTheOperatorKey) {
   const RobotKey robot_key = testing::testRobotKey(2);
   const RobotKey observer_key = testing::testObserverKey();
   const RobotKey outsider = testing::testOperatorKey(9);  // an operator key no roster lists
-  OperatorCommand forged = command(Kind::kReject, kMaxOperatorSequence, {12});
+  OperatorCommand forged = command(Kind::kReject, 1, {12});
   receive(sign(forged, auth, &robot_key));
   receive(sign(forged, auth, &observer_key));
   receive(sign(forged, auth, &outsider));
@@ -298,9 +298,13 @@ TEST_F(OperatorLinkTest, RefusesCommandsForgedWithoutTheOperatorKey) {
             unsigned_bytes.end() - static_cast<long>(kTagBytes), 0);
   auth.sign("UNIK_TEAM_OPERATOR", unsigned_bytes.data(), unsigned_bytes.size());
   receive(unsigned_bytes);
-  OperatorCommand abort_all = command(Kind::kAbort, kMaxOperatorSequence);
+  OperatorCommand abort_all = command(Kind::kAbort, 2);
   receive(sign(abort_all, auth, &robot_key));
   EXPECT_EQ(rejected("bad_signature"), 5u);
+  // At 2^40 - 1 (before, it made every later command `replayed`): refused
+  // by the window before its signature is even checked.
+  receive(sign(command(Kind::kAbort, kMaxOperatorSequence), auth, &robot_key));
+  EXPECT_EQ(rejected("out_of_window"), 1u);
   OperatorCommand unlisted = command(Kind::kAbort, 1);
   unlisted.sender_id = 5;  // no operator 5 in the roster
   receive(sign(unlisted, auth, &outsider));

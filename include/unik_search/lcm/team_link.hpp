@@ -314,6 +314,11 @@ class TeamLink {
   std::map<int, int64_t> operator_clock_lead_us_;
   // The heartbeat's operator_sequence and per-operator stats (under mutex_).
   void updateOperatorSequence();
+  // A command of a listed operator that is fresh (operator_max_age by this
+  // clock, corrected), newer than its operator's last and within
+  // operator_sequence_window of it; else *reason and *detail (under mutex_).
+  bool freshInSequence(const OperatorCommand& command, int64_t now_us, RejectReason* reason,
+                       std::string* detail) const;
   // LinkStats::clock_warning from this clock at now_us (under mutex_).
   void updateClockWarning(int64_t now_us);
   std::deque<OperatorCommand> operator_inbound_;

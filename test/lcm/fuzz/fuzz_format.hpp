@@ -42,10 +42,18 @@ inline std::map<int, RobotKey> fuzzRobotKeys() {
   return keys;
 }
 
+// Operator 1's key: the corpus's operator commands carry its signature.
+inline RobotKey fuzzOperatorKey() {
+  std::array<uint8_t, RobotKey::kSeedBytes> seed{};
+  for (size_t i = 0; i < seed.size(); ++i) seed[i] = static_cast<uint8_t>(0xc3 ^ (i * 5));
+  return RobotKey::fromSeed(seed);
+}
+
 inline Roster fuzzRoster() {
   Roster roster;
   roster.mission_id = fuzzMission().id;
   for (const auto& [robot, key] : fuzzRobotKeys()) roster.keys[robot] = key.publicKey();
+  roster.operators[1] = fuzzOperatorKey().publicKey();
   return roster;
 }
 

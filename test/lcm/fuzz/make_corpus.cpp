@@ -8,7 +8,6 @@
 #include <iostream>
 
 #include <unik_lcm/heartbeat_t.hpp>
-#include <unik_lcm/operator_command_t.hpp>
 #include <unik_lcm/request_t.hpp>
 
 #include "fuzz_format.hpp"
@@ -78,23 +77,26 @@ int main(int argc, char** argv) {
   setReceivers(auth, &rq);
 
   // Operator commands stamped at the harness's clock (1 us, then 0.4 s per
-  // record), so that they pass the staleness check: no-go, pause, reject
-  // (operator 1, unsigned: they pass every check up to the operator's signature).
+  // record), so that they pass the staleness check: no-go, pause, reject,
+  // signed by operator 1 (the harness re-tags records; the signature stays).
   std::vector<std::vector<uint8_t>> commands;
   for (int k = 0; k < 3; ++k) {
-    unik_lcm::operator_command_t c{};
-    c.version = unik_lcm::operator_command_t::VERSION;
+    OperatorCommand c;
     c.sender_id = 1;
     c.sequence = k + 1;
     c.sender_utime = 1 + 400000 * k;
-    c.command = k == 0 ? unik_lcm::operator_command_t::NOGO_ADD
-              : k == 1 ? unik_lcm::operator_command_t::PAUSE
-                       : unik_lcm::operator_command_t::REJECT;
-    c.robot_id = k == 1 ? 2 : unik_lcm::operator_command_t::ALL_ROBOTS;
+    c.kind = k == 0 ? OperatorCommand::Kind::kNoGoAdd : k == 1 ? OperatorCommand::Kind::kPause
+                                                               : OperatorCommand::Kind::kReject;
+    c.robot_id = k == 1 ? 2 : OperatorCommand::kAllRobots;
     c.confidence = k == 2 ? 0.99 : 0.0;
-    c.cells = k == 0 ? std::vector<int32_t>{3, 4} : k == 2 ? std::vector<int32_t>{9} : std::vector<int32_t>{};
-    c.num_cells = static_cast<int16_t>(c.cells.size());
-    commands.push_back(encode(c));
+    c.cells = k == 0 ? std::vector<int>{3, 4} : k == 2 ? std::vector<int>{9} : std::vector<int>{};
+    std::vector<uint8_t> bytes;
+    std::string error;
+    if (!encodeOperatorCommand(c, params.operatorChannel(), auth, fuzz::fuzzOperatorKey(), &bytes, &error)) {
+      std::cerr << error << "\n";
+      return 1;
+    }
+    commands.push_back(bytes);
   }
 
   std::vector<std::vector<uint8_t>> inputs;
