@@ -44,7 +44,7 @@ bool defaultBootCounterFile(const char* ros_home, const char* home, const std::s
   return false;
 }
 
-bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string* error) {
+bool readBootCounter(const std::string& counter_file, int64_t* counter_out, std::string* error) {
   int64_t counter = 0;
   if (::access(counter_file.c_str(), F_OK) == 0 || errno != ENOENT) {
     std::string text;
@@ -54,13 +54,21 @@ bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string*
     long long value = -1;
     if (!(in >> magic >> value) || (in >> extra) || magic != kMagic || value < 0 || value >= kMaxCounter) {
       *error = "boot counter file " + counter_file + " is damaged (expected \"" + kMagic +
-               " <n>\"); the bridge refuses to guess its epoch: restore the file, or delete it only if "
-               "teammates also restart (they would refuse a smaller epoch as a replay)";
+               " <n>\"); the bridge refuses to guess its epoch: restore the file, or delete it (teammates "
+               "adopt the restarted, smaller epoch: it is sent after everything they accepted)";
       return false;
     }
     counter = value;
   }
-  ++counter;
+  *counter_out = counter;
+  return true;
+}
+
+bool writeBootCounter(const std::string& counter_file, int64_t counter, std::string* error) {
+  if (counter < 0 || counter >= kMaxCounter) {
+    *error = "boot counter " + std::to_string(counter) + " is outside [0, 2^38)";
+    return false;
+  }
   const std::string tmp = counter_file + ".tmp";
   const std::string text = std::string(kMagic) + " " + std::to_string(counter) + "\n";
   ::unlink(tmp.c_str());
@@ -73,6 +81,14 @@ bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string*
     return false;
   }
   if (!syncFolderOf(counter_file, error)) return false;
+  return true;
+}
+
+bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string* error) {
+  int64_t counter = 0;
+  if (!readBootCounter(counter_file, &counter, error) || !writeBootCounter(counter_file, ++counter, error)) {
+    return false;
+  }
   if (sodium_init() < 0) {
     *error = "libsodium failed to initialize";
     return false;

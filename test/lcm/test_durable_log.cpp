@@ -67,10 +67,14 @@ class LogTest : public ::testing::Test {
     const TeamKey team_key = testing::testKey(key_salt);
     std::ofstream(key) << toHex(team_key.bytes().data(), 32) << "\n";
     chmod(key.c_str(), 0600);
-    std::ofstream(mission) << "unik-mission-v1 " << toHex(testing::testMission().id.data(), 16) << " 1 2\n";
+    Mission mission_1_2 = testing::testMission();  // a window of 1-2 us: the log's times are 1
+    mission_1_2.not_before_utime = 1;
+    mission_1_2.not_after_utime = 2;
+    std::ofstream(mission) << mission_1_2.text();
     std::string error;
     std::remove(roster.c_str());
-    EXPECT_TRUE(Roster::generate(roster, testing::testRoster(), testing::testKey(), testing::testMission(), &error))
+    EXPECT_TRUE(Roster::generate(roster, testing::testRoster(), testing::testKey(), testing::testMission(),
+                                 testing::testAuthorityKey(), &error))
         << error;
     return " --key " + key + " --mission " + mission + " --roster " + roster;
   }

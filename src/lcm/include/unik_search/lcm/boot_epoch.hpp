@@ -3,8 +3,9 @@
 // adopt a new one when it is larger and never heard, or sent after
 // everything they accepted from the robot, so a lost file costs no
 // lock-out: TeamLink): a counter persisted in a file, incremented at every
-// start, in the high bits and a random nonce in the low 24 bits. Not the wall clock, so a robot whose clock stepped back
-// is not taken for a replay, and two starts never share an epoch.
+// start, in the high bits and a random nonce in the low 24 bits. Not the
+// wall clock, so a robot whose clock stepped back is not taken for a
+// replay, and two starts never share an epoch.
 #include <cstdint>
 #include <string>
 
@@ -27,5 +28,11 @@ bool defaultBootCounterFile(const char* ros_home, const char* home, const std::s
 // ((n + 1) << kBootNonceBits) | nonce. False with a message naming the
 // file when it cannot be read, parsed or written.
 bool nextBootEpoch(const std::string& counter_file, int64_t* epoch, std::string* error);
+// The two halves of nextBootEpoch: the counter n the file holds (0 when
+// missing), and writing n (fsync'ed, renamed over the old file, the folder
+// fsync'ed). unik_operator uses them to restart a lost operator sequence
+// file at a given sequence.
+bool readBootCounter(const std::string& counter_file, int64_t* counter, std::string* error);
+bool writeBootCounter(const std::string& counter_file, int64_t counter, std::string* error);
 
 }  // namespace unik::team
