@@ -30,14 +30,21 @@ namespace {
 // Domain separation: a tag made for this protocol means nothing elsewhere.
 constexpr char kDomain[] = "unik_search.lcm.v2";
 constexpr char kMissionKeyDomain[] = "unik_search.mission_key.v2";
-constexpr char kMissionMagic[] = "unik-mission-v1";
+// v2: the mission authority's public key added (v1 is refused by name).
+constexpr char kMissionMagicV1[] = "unik-mission-v1";
+constexpr char kMissionMagic[] = "unik-mission-v2";
+constexpr char kRosterSignatureDomain[] = "unik_search.roster_signature.v1";
 constexpr char kSignatureDomain[] = "unik_search.robot_signature.v1";
 constexpr char kRosterKeyDomain[] = "unik_search.roster_key.v1";
-constexpr char kRosterMagic[] = "unik-roster-v1";
-// v2: the roster lists observers too (earlier builds refuse it by its first line).
-constexpr char kRosterMagicObservers[] = "unik-roster-v2";
+// v1: robots; v2: observers too; v3: operators and a version. This build
+// reads v3 only (earlier ones refuse it by its first line).
+constexpr char kRosterMagicV1[] = "unik-roster-v1";
+constexpr char kRosterMagicV2[] = "unik-roster-v2";
+constexpr char kRosterMagic[] = "unik-roster-v3";
 constexpr char kPublicKeyMagic[] = "unik-robot-public-key-v1";
 constexpr char kObserverPublicKeyMagic[] = "unik-observer-public-key-v1";
+constexpr char kOperatorPublicKeyMagic[] = "unik-operator-public-key-v1";
+constexpr char kAuthorityPublicKeyMagic[] = "unik-authority-public-key-v1";
 constexpr char kPairKeyDomain[] = "unik_search.pair_key.v1";
 constexpr char kReceiverMacDomain[] = "unik_search.receiver_mac.v1";
 constexpr size_t kMaxRosterBytes = 1 << 20;
@@ -203,10 +210,45 @@ namespace {
 constexpr char kTeamKeyHint[] = "create one with: scripts/run unik_keygen team FILE";
 constexpr char kRobotKeyHint[] = "create one with: scripts/run unik_keygen robot FILE";
 constexpr char kObserverKeyHint[] = "create one with: scripts/run unik_keygen observer FILE";
+constexpr char kOperatorKeyHint[] = "create one with: scripts/run unik_keygen operator FILE";
+constexpr char kAuthorityKeyHint[] = "create one with: scripts/run unik_keygen authority FILE";
+constexpr KeyRole kRoles[] = {KeyRole::kRobot, KeyRole::kObserver, KeyRole::kOperator, KeyRole::kAuthority};
 
-const char* roleName(KeyRole role) { return role == KeyRole::kRobot ? "robot" : "observer"; }
+const char* roleName(KeyRole role) {
+  switch (role) {
+    case KeyRole::kRobot: return "robot";
+    case KeyRole::kObserver: return "observer";
+    case KeyRole::kOperator: return "operator";
+    case KeyRole::kAuthority: break;
+  }
+  return "authority";
+}
+const char* roleArticle(KeyRole role) {
+  switch (role) {
+    case KeyRole::kRobot: return "a robot";
+    case KeyRole::kObserver: return "an observer";
+    case KeyRole::kOperator: return "an operator";
+    case KeyRole::kAuthority: break;
+  }
+  return "the mission authority";
+}
 const char* publicKeyMagic(KeyRole role) {
-  return role == KeyRole::kRobot ? kPublicKeyMagic : kObserverPublicKeyMagic;
+  switch (role) {
+    case KeyRole::kRobot: return kPublicKeyMagic;
+    case KeyRole::kObserver: return kObserverPublicKeyMagic;
+    case KeyRole::kOperator: return kOperatorPublicKeyMagic;
+    case KeyRole::kAuthority: break;
+  }
+  return kAuthorityPublicKeyMagic;
+}
+const char* keyHint(KeyRole role) {
+  switch (role) {
+    case KeyRole::kRobot: return kRobotKeyHint;
+    case KeyRole::kObserver: return kObserverKeyHint;
+    case KeyRole::kOperator: return kOperatorKeyHint;
+    case KeyRole::kAuthority: break;
+  }
+  return kAuthorityKeyHint;
 }
 }  // namespace
 
@@ -239,7 +281,7 @@ std::string Mission::idHex() const { return toHex(id.data(), id.size()); }
 
 std::string Mission::text() const {
   return std::string(kMissionMagic) + " " + idHex() + " " + std::to_string(not_before_utime) + " " +
-         std::to_string(not_after_utime) + "\n";
+         std::to_string(not_after_utime) + " " + toHex(authority.data(), authority.size()) + "\n";
 }
 
 bool Mission::parseId(const std::string& hex, std::array<uint8_t, kIdBytes>* id, std::string* error) {
@@ -259,13 +301,20 @@ bool Mission::parse(const std::string& text, const std::string& where, Mission* 
   std::string body = text;
   if (!body.empty() && body.back() == '\n') body.pop_back();
   std::istringstream in(body);
-  std::string magic, hex, extra;
+  std::string magic, hex, authority_hex, extra;
   long long not_before = 0, not_after = 0;
+  const std::string make = "scripts/run unik_keygen authority AUTHORITY (kept offline), then scripts/run "
+                           "unik_keygen mission FILE --authority AUTHORITY.pub";
   const std::string format = std::string("; the format is one line: ") + kMissionMagic +
-                             " <32 hex digits> <not_before_utime> <not_after_utime> "
-                             "(create one with: scripts/run unik_keygen mission FILE)";
-  if (body.find('\n') != std::string::npos || !(in >> magic >> hex >> not_before >> not_after) || (in >> extra) ||
-      magic != kMissionMagic) {
+                             " <32 hex digits> <not_before_utime> <not_after_utime> <authority public key, 64 hex "
+                             "digits> (create one with: " + make + ")";
+  if (body.compare(0, sizeof kMissionMagicV1, std::string(kMissionMagicV1) + " ") == 0) {
+    *error = "mission file " + where + " is a " + kMissionMagicV1 + " mission of an earlier build (no mission "
+             "authority: anyone with the team key could make its rosters); refusing it: make a new one with: " + make;
+    return false;
+  }
+  if (body.find('\n') != std::string::npos || !(in >> magic >> hex >> not_before >> not_after >> authority_hex) ||
+      (in >> extra) || magic != kMissionMagic) {
     *error = "mission file " + where + " is not a mission" + format;
     return false;
   }
@@ -285,6 +334,10 @@ bool Mission::parse(const std::string& text, const std::string& where, Mission* 
   }
   parsed.not_before_utime = not_before;
   parsed.not_after_utime = not_after;
+  if (!parseHexKey(authority_hex, "mission file", where + " (its authority public key)", make, &parsed.authority,
+                   error)) {
+    return false;
+  }
   *mission = parsed;
   return true;
 }
@@ -295,9 +348,10 @@ bool Mission::load(const std::string& path, Mission* mission, std::string* error
   return parse(text, path, mission, error);
 }
 
-Mission Mission::fresh(int64_t now_us, double duration_s) {
+Mission Mission::fresh(int64_t now_us, double duration_s, const PublicKey& authority) {
   initSodium();
   Mission m;
+  m.authority = authority;
   randombytes_buf(m.id.data(), m.id.size());
   constexpr int64_t kClockSkewUs = int64_t{3600} * 1000000;  // robots' clocks may lag the operator's
   m.not_before_utime = std::max<int64_t>(1, now_us - kClockSkewUs);
@@ -324,8 +378,7 @@ RobotKey RobotKey::fromSeed(const std::array<uint8_t, kSeedBytes>& seed) {
 
 bool RobotKey::load(const std::string& path, RobotKey* key, std::string* error, KeyRole role) {
   std::array<uint8_t, kSeedBytes> seed{};
-  if (!loadHexKey(path, std::string(roleName(role)) + " key file", true,
-                  role == KeyRole::kRobot ? kRobotKeyHint : kObserverKeyHint, &seed, error)) {
+  if (!loadHexKey(path, std::string(roleName(role)) + " key file", true, keyHint(role), &seed, error)) {
     return false;
   }
   *key = fromSeed(seed);
@@ -340,18 +393,24 @@ bool RobotKey::loadPublic(const std::string& path, PublicKey* key, std::string* 
   if (!readCheckedFile(path, what, 4096, false, &text, error)) return false;
   // Its own header: a secret key file (64 bare hex digits) given by mistake
   // is refused, never copied into a roster that every robot receives; so is
-  // the public key of the other role (a robot is never listed as an observer).
+  // the public key of another role (a robot is never listed as an observer
+  // or an operator: a robot key never signs commands).
   const std::string magic = std::string(publicKeyMagic(role)) + " ";
   if (text.compare(0, magic.size(), magic) != 0) {
-    const KeyRole other = role == KeyRole::kRobot ? KeyRole::kObserver : KeyRole::kRobot;
-    const std::string other_magic = std::string(publicKeyMagic(other)) + " ";
-    const bool other_role = text.compare(0, other_magic.size(), other_magic) == 0;
+    std::string other_magic;
+    KeyRole other = role;
+    for (KeyRole r : kRoles) {
+      const std::string m = std::string(publicKeyMagic(r)) + " ";
+      if (r != role && text.compare(0, m.size(), m) == 0) {
+        other = r;
+        other_magic = m;
+      }
+    }
     sodium_memzero(&text[0], text.size());
-    const auto article = [](KeyRole r) { return r == KeyRole::kRobot ? "a robot" : "an observer"; };
     *error = what + " " + path +
-             (other_role ? std::string(" is the public key of ") + article(other) + " ('" + other_magic +
-                               "...'), not of " + article(role) + " (give " + hint + ")"
-                         : " does not start with '" + magic + "' (is it the secret key? give " + hint + ")");
+             (!other_magic.empty() ? std::string(" is the public key of ") + roleArticle(other) + " ('" +
+                                         other_magic + "...'), not of " + roleArticle(role) + " (give " + hint + ")"
+                                   : " does not start with '" + magic + "' (is it the secret key? give " + hint + ")");
     return false;
   }
   return parseHexKey(text.substr(magic.size()), what, path, hint, key, error);
@@ -425,13 +484,15 @@ void rosterTag(const TeamKey& team_key, const Mission& mission, const std::strin
 }
 
 std::string rosterBody(const Mission& mission, const Roster& roster) {
-  std::string body = std::string(roster.observers.empty() ? kRosterMagic : kRosterMagicObservers) + " " +
-                     mission.idHex() + "\n";
+  std::string body = std::string(kRosterMagic) + " " + mission.idHex() + " " + std::to_string(roster.version) + "\n";
   for (const auto& [robot, key] : roster.keys) {
     body += "robot " + std::to_string(robot) + " " + toHex(key.data(), key.size()) + "\n";
   }
   for (const auto& [n, key] : roster.observers) {
     body += "observer " + std::to_string(n) + " " + toHex(key.data(), key.size()) + "\n";
+  }
+  for (const auto& [n, key] : roster.operators) {
+    body += "operator " + std::to_string(n) + " " + toHex(key.data(), key.size()) + "\n";
   }
   return body;
 }
@@ -440,6 +501,20 @@ std::string rosterBody(const Mission& mission, const Roster& roster) {
 const PublicKey* Roster::find(int robot) const {
   auto it = keys.find(robot);
   return it == keys.end() ? nullptr : &it->second;
+}
+
+const PublicKey* Roster::findOperator(int n) const {
+  auto it = operators.find(n);
+  return it == operators.end() ? nullptr : &it->second;
+}
+
+bool Roster::operatorOf(const PublicKey& key, int* n) const {
+  for (const auto& [number, k] : operators) {
+    if (k != key) continue;
+    *n = number;
+    return true;
+  }
+  return false;
 }
 
 bool Roster::holderOf(const PublicKey& key, int* id) const {
@@ -456,20 +531,39 @@ bool Roster::holderOf(const PublicKey& key, int* id) const {
   return false;
 }
 
-std::string Roster::text(const TeamKey& team_key, const Mission& mission) const {
+namespace {
+// What the mission authority signs: domain (with its NUL), mission id, the
+// roster's text before its signature line.
+std::string rosterSignedMessage(const Mission& mission, const std::string& signed_text) {
+  return std::string(kRosterSignatureDomain, sizeof kRosterSignatureDomain) +
+         std::string(mission.id.begin(), mission.id.end()) + signed_text;
+}
+}  // namespace
+
+std::string Roster::text(const TeamKey& team_key, const Mission& mission, const RobotKey& authority) const {
+  if (authority.publicKey() != mission.authority) {
+    throw std::invalid_argument("the authority key given is not the mission's authority (" +
+                                toHex(mission.authority.data(), mission.authority.size()) + ")");
+  }
   const std::string body = rosterBody(mission, *this);
   uint8_t tag[crypto_auth_hmacsha512256_BYTES];
   rosterTag(team_key, mission, body, tag);
-  return body + "tag " + toHex(tag, sizeof tag) + "\n";
+  const std::string tagged = body + "tag " + toHex(tag, sizeof tag) + "\n";
+  const std::string message = rosterSignedMessage(mission, tagged);
+  uint8_t signature[kSignatureBytes];
+  authority.sign(reinterpret_cast<const uint8_t*>(message.data()), message.size(), signature);
+  return tagged + "signature " + toHex(signature, sizeof signature) + "\n";
 }
 
 bool Roster::parse(const std::string& text, const std::string& where, const TeamKey& team_key,
                    const Mission& mission, Roster* roster, std::string* error) {
+  const std::string make = "scripts/run unik_keygen roster FILE --key TEAM_KEY --mission MISSION --authority-key "
+                           "AUTHORITY ID=ROBOT.pub... --operator OPERATOR.pub [--observer OBSERVER.pub]";
   const std::string format = std::string("; the format is a line '") + kRosterMagic +
-                             " <mission id>' (" + kRosterMagicObservers +
-                             " when it lists observers), one line 'robot <id> <64 hex digits>' per robot, "
-                             "one line 'observer <n> <64 hex digits>' per observer (v2 only) and a last "
-                             "line 'tag <64 hex digits>' (create one with: scripts/run unik_keygen roster ...)";
+                             " <mission id> <version>', one line 'robot <id> <64 hex digits>' per robot, "
+                             "'observer <n> <64 hex digits>' per observer, 'operator <n> <64 hex digits>' per "
+                             "operator, a line 'tag <64 hex digits>' and a last line 'signature <128 hex digits>' "
+                             "(create one with: " + make + ")";
   const std::string name = "roster file " + where;
   std::vector<std::string> lines;
   size_t start = 0;
@@ -486,9 +580,37 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
     *error = name + " is not a roster (" + std::to_string(lines.size()) + " lines)" + format;
     return false;
   }
+  // The last line: the mission authority's signature of every byte before it.
+  std::string text_signed;
+  uint8_t signature[kSignatureBytes];
+  {
+    std::istringstream last(lines.back());
+    std::string word, signature_hex, more;
+    size_t bad_digit = 0;
+    const bool signed_line = (last >> word >> signature_hex) && !(last >> more) && word == "signature" &&
+                             signature_hex.size() == 2 * sizeof signature &&
+                             decodeHex(signature_hex.data(), sizeof signature, signature, &bad_digit);
+    const std::string first = lines.front().substr(0, lines.front().find(' '));
+    if (!signed_line && first == kRosterMagic) {
+      *error = name + " has no valid last line 'signature <128 hex digits>' (a roster not signed by the mission "
+               "authority is refused)" + format;
+      return false;
+    }
+    if (signed_line) {
+      text_signed = text.substr(0, text.size() - lines.back().size() - (text.back() == '\n' ? 1 : 0));
+      lines.pop_back();
+    }
+  }
   std::istringstream head(lines.front());
   std::string magic, hex, extra;
-  if (!(head >> magic >> hex) || (head >> extra) || (magic != kRosterMagic && magic != kRosterMagicObservers)) {
+  long long version = 0;
+  head >> magic;
+  if (magic == kRosterMagicV1 || magic == kRosterMagicV2) {
+    *error = name + " is a " + magic + " roster of an earlier build (no operator keys: anyone holding the team "
+             "key could send operator commands); refusing it: make a " + kRosterMagic + " roster with: " + make;
+    return false;
+  }
+  if (magic != kRosterMagic || !(head >> hex >> version) || (head >> extra)) {
     *error = name + " is not a roster" + format;
     return false;
   }
@@ -501,30 +623,29 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
     Mission other;
     other.id = parsed.mission_id;
     *error = name + " is the roster of mission " + other.idHex() + ", not of this mission " + mission.idHex() +
-             "; refusing it (make one for this mission: scripts/run unik_keygen roster ...)";
+             "; refusing it (make one for this mission: " + make + ")";
     return false;
   }
-  const bool with_observers = magic == kRosterMagicObservers;
-  std::map<PublicKey, std::string> seen_keys;  // key -> "robot 2" / "observer 1"
+  if (version < 1) {
+    *error = name + ": version " + std::to_string(version) + " is not >= 1" + format;
+    return false;
+  }
+  parsed.version = version;
+  std::map<PublicKey, std::string> seen_keys;  // key -> "robot 2" / "observer 1" / "operator 1"
   for (size_t i = 1; i + 1 < lines.size(); ++i) {
     std::istringstream in(lines[i]);
     std::string word, key_hex;
     long long id = -1;
     const std::string line = name + " line " + std::to_string(i + 1);
-    const bool observer = lines[i].compare(0, 9, "observer ") == 0;
-    if (observer && !with_observers) {
-      *error = line + " lists an observer, but the roster's first line says " + kRosterMagic +
-               " (a roster with observers starts with " + kRosterMagicObservers + ")" + format;
+    if (!(in >> word >> id >> key_hex) || (in >> extra) ||
+        (word != "robot" && word != "observer" && word != "operator")) {
+      *error = line + " is not 'robot <id> <64 hex digits>', 'observer <n> ...' nor 'operator <n> ...'" + format;
       return false;
     }
-    if (!(in >> word >> id >> key_hex) || (in >> extra) || (word != "robot" && word != "observer")) {
-      *error = line + " is not 'robot <id> <64 hex digits>'" +
-               (with_observers ? " nor 'observer <n> <64 hex digits>'" : "") + format;
-      return false;
-    }
-    const long long lowest = observer ? 1 : 0, highest = observer ? kMaxReceivers : 32767;
+    const bool robot = word == "robot";
+    const long long lowest = robot ? 0 : 1, highest = robot ? 32767 : word == "observer" ? kMaxReceivers : kMaxOperators;
     if (id < lowest || id > highest) {
-      *error = line + ": " + word + (observer ? " number " : " id ") + std::to_string(id) + " is outside [" +
+      *error = line + ": " + word + (robot ? " id " : " number ") + std::to_string(id) + " is outside [" +
                std::to_string(lowest) + ", " + std::to_string(highest) + "]";
       return false;
     }
@@ -534,22 +655,19 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
                      std::string("the FILE.pub of scripts/run unik_keygen ") + word + " FILE", &key, error)) {
       return false;
     }
-    std::map<int, PublicKey>& role = observer ? parsed.observers : parsed.keys;
+    std::map<int, PublicKey>& role = robot ? parsed.keys : word == "observer" ? parsed.observers : parsed.operators;
     if (role.count(static_cast<int>(id))) {
       *error = line + ": " + holder + " is listed twice";
       return false;
     }
     if (seen_keys.count(key)) {
       *error = line + ": " + holder + " has the public key of " + seen_keys[key] +
-               " (every robot needs its own key, and so does every observer)";
+               " (every robot, observer and operator needs its own key: a robot or observer key never signs "
+               "operator commands)";
       return false;
     }
     seen_keys[key] = holder;
     role[static_cast<int>(id)] = key;
-  }
-  if (with_observers && parsed.observers.empty()) {
-    *error = name + " starts with " + kRosterMagicObservers + " but lists no observer" + format;
-    return false;
   }
   std::istringstream tail(lines.back());
   std::string tag_hex;
@@ -560,8 +678,7 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
     *error = name + " has no valid last line 'tag <64 hex digits>' (unsigned roster refused)" + format;
     return false;
   }
-  const std::string body = text.substr(0, text.size() - lines.back().size() -
-                                              (text.back() == '\n' ? 1 : 0));
+  const std::string body = text_signed.substr(0, text_signed.size() - lines.back().size() - 1);
   uint8_t expected[crypto_auth_hmacsha512256_BYTES];
   rosterTag(team_key, mission, body, expected);
   const bool ok = crypto_verify_32(expected, tag) == 0;
@@ -569,6 +686,15 @@ bool Roster::parse(const std::string& text, const std::string& where, const Team
   if (!ok) {
     *error = name + ": its tag does not verify with this team key for mission " + mission.idHex() +
              " (made with another team key, or edited); refusing it";
+    return false;
+  }
+  const std::string message = rosterSignedMessage(mission, text_signed);
+  if (sodium_is_zero(mission.authority.data(), mission.authority.size()) ||
+      crypto_sign_verify_detached(signature, reinterpret_cast<const unsigned char*>(message.data()), message.size(),
+                                  mission.authority.data()) != 0) {
+    *error = name + ": its signature does not verify under the mission authority's key " +
+             toHex(mission.authority.data(), mission.authority.size()) +
+             " (made without the authority's secret key, e.g. with the team key alone, or edited); refusing it";
     return false;
   }
   *roster = parsed;
@@ -583,8 +709,12 @@ bool Roster::load(const std::string& path, const TeamKey& team_key, const Missio
 }
 
 bool Roster::generate(const std::string& path, const Roster& roster, const TeamKey& team_key,
-                      const Mission& mission, std::string* error) {
-  if (!writeNewPrivateFile(path, roster.text(team_key, mission), error)) {
+                      const Mission& mission, const RobotKey& authority, std::string* error) {
+  if (authority.publicKey() != mission.authority) {
+    *error = "roster: the authority key given is not the one mission " + mission.idHex() + " names";
+    return false;
+  }
+  if (!writeNewPrivateFile(path, roster.text(team_key, mission, authority), error)) {
     *error = "roster: " + *error;
     return false;
   }
@@ -781,13 +911,7 @@ void Authenticator::signTeamPacket(const std::string& channel, uint8_t* data, si
     throw std::invalid_argument("team packet too short for its header, signature, receiver MACs and tag");
   }
   const int robot = packetRobotId(data);
-  auto key = own_keys_.find(robot);
-  if (key == own_keys_.end()) {
-    throw std::invalid_argument("cannot sign as robot " + std::to_string(robot) + ": no secret key of it here");
-  }
-  std::vector<uint8_t> message;
-  signedMessage(channel, data, trailer.signature, &message);
-  key->second.sign(message.data(), message.size(), data + trailer.signature);
+  signAs(robot, channel, data, trailer.signature, data + trailer.signature);
   // Hash once, then a short MAC per receiver: a sender with 15 teammates
   // hashes its packet once, not 15 times.
   uint8_t digest[crypto_generichash_BYTES];
@@ -849,6 +973,21 @@ bool Authenticator::verifySender(const std::string& channel, const uint8_t* data
   return true;
 }
 
+bool Authenticator::lacksExpectedEntry(const uint8_t* data, size_t size, int receiver) const {
+  TeamTrailer trailer;
+  if (!teamTrailer(data, size, &trailer)) return false;  // verifySender refuses it cheaply
+  const int sender = packetRobotId(data);
+  if (receiver == sender || !holdsKeyOf(receiver) || !has_roster_ || !roster_.find(sender) ||
+      !pairKey(sender, receiver)) {
+    return false;
+  }
+  for (int i = 0; i < trailer.count; ++i) {
+    const uint8_t* entry = data + trailer.receivers + kReceiverEntryBytes * static_cast<size_t>(i);
+    if (static_cast<int16_t>(static_cast<uint16_t>(readBigEndian(entry, 2))) == receiver) return false;
+  }
+  return true;
+}
+
 bool Authenticator::verifySignature(const std::string& channel, const uint8_t* data, size_t size,
                                     RejectReason* reason) const {
   TeamTrailer trailer;
@@ -856,14 +995,30 @@ bool Authenticator::verifySignature(const std::string& channel, const uint8_t* d
     *reason = RejectReason::kBadLength;
     return false;
   }
-  const PublicKey* key = has_roster_ ? roster_.find(packetRobotId(data)) : nullptr;
+  return verifySignatureOf(packetRobotId(data), channel, data, trailer.signature, data + trailer.signature, reason);
+}
+
+void Authenticator::signAs(int robot, const std::string& channel, const uint8_t* data, size_t signed_bytes,
+                           uint8_t* signature) const {
+  auto key = own_keys_.find(robot);
+  if (key == own_keys_.end()) {
+    throw std::invalid_argument("cannot sign as robot " + std::to_string(robot) + ": no secret key of it here");
+  }
+  std::vector<uint8_t> message;
+  signedMessage(channel, data, signed_bytes, &message);
+  key->second.sign(message.data(), message.size(), signature);
+}
+
+bool Authenticator::verifySignatureOf(int robot, const std::string& channel, const uint8_t* data,
+                                      size_t signed_bytes, const uint8_t* signature, RejectReason* reason) const {
+  const PublicKey* key = has_roster_ ? roster_.find(robot) : nullptr;
   if (!key) {
     *reason = RejectReason::kNotInRoster;
     return false;
   }
   thread_local std::vector<uint8_t> message;  // no allocation per packet on the network thread
-  signedMessage(channel, data, trailer.signature, &message);
-  if (crypto_sign_verify_detached(data + trailer.signature, message.data(), message.size(), key->data()) != 0) {
+  signedMessage(channel, data, signed_bytes, &message);
+  if (crypto_sign_verify_detached(signature, message.data(), message.size(), key->data()) != 0) {
     *reason = RejectReason::kBadSignature;
     return false;
   }

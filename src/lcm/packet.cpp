@@ -59,6 +59,8 @@ const char* toString(RejectReason reason) {
     case RejectReason::kBadSignature: return "bad_signature";
     case RejectReason::kBadReceiverMac: return "bad_receiver_mac";
     case RejectReason::kBadReceivers: return "bad_receivers";
+    case RejectReason::kRequestedHeld: return "requested_held";
+    case RejectReason::kSignatureRateLimited: return "signature_rate_limited";
   }
   return "unknown_reason";
 }
@@ -137,7 +139,8 @@ const Layout& layoutOf(PacketKind kind) {
        kSignature, kReceiverEntries, kTag},
       "version 3"};
   static const Layout config{unik_lcm::estimator_config_t::getHash(),
-                             {{7406080558236851289, "version 2 (no row robustness)"}},
+                             {{7406080558236851289, "version 2 (no row robustness)"},
+                              {5473084404113090861, "version 3 (no robot signature)"}},
                              {{Step::kFixed, 37, 0, "header"},
                               {Step::kString, 32, 0, "inference"},
                               {Step::kFixed, 60, 0, "grid and filter parameters"},
@@ -146,16 +149,20 @@ const Layout& layoutOf(PacketKind kind) {
                               {Step::kFixed, 56, 0, "occupancy parameters"},
                               {Step::kString, 32, 0, "occupancy_support_rule"},
                               {Step::kFixed, 32, 0, "row robustness"},
-                              {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}},
-                             "version 3"};
+                              kSignature,
+                              kTag},
+                             "version 4"};
   // 54 bytes: fingerprint, version, mission_id, sender_id, sequence,
   // sender_utime, command, robot_id, confidence.
-  static const Layout command{unik_lcm::operator_command_t::getHash(), {},
+  static const Layout command{unik_lcm::operator_command_t::getHash(),
+                              {{5774685891934839058,
+                                "version 1 (the mission-key MAC only, no operator signature: send with this "
+                                "build's unik_operator --operator-key, an operator key listed in the roster)"}},
                               {{Step::kFixed, 54, 0, "header"},
                                {Step::kCount16, 0, unik_lcm::operator_command_t::MAX_CELLS, "num_cells"},
                                {Step::kArray, 4, 0, "cells"},
-                               {Step::kFixed, static_cast<int>(kTagBytes), 0, "tag"}},
-                              "version 1"};
+                               kSignature, kTag},
+                              "version 2"};
   switch (kind) {
     case PacketKind::kMeasurement: return measurement;
     case PacketKind::kHeartbeat: return heartbeat;

@@ -32,9 +32,17 @@ inline TeamKey testKey(uint8_t salt = 0) {
   return TeamKey::fromBytes(bytes);
 }
 
-// A mission with a fixed id and a window that admits every test time.
+// The seed of robot `robot`'s fixed Ed25519 key (salt: another key of it).
+inline std::array<uint8_t, RobotKey::kSeedBytes> testRobotSeed(int robot, uint8_t salt = 0);
+
+// The mission authority's fixed key (it signs the test missions' rosters).
+inline RobotKey testAuthorityKey(uint8_t salt = 0) { return RobotKey::fromSeed(testRobotSeed(300, salt)); }
+
+// A mission with a fixed id, a window that admits every test time and
+// testAuthorityKey() as its authority.
 inline Mission testMission(uint8_t salt = 0) {
   Mission m;
+  m.authority = testAuthorityKey().publicKey();
   for (size_t i = 0; i < m.id.size(); ++i) m.id[i] = static_cast<uint8_t>(i * 11 + 3 + salt);
   m.not_before_utime = 0;
   m.not_after_utime = std::numeric_limits<int64_t>::max();
@@ -42,7 +50,7 @@ inline Mission testMission(uint8_t salt = 0) {
 }
 
 // The seed of robot `robot`'s fixed Ed25519 key (salt: another key of it).
-inline std::array<uint8_t, RobotKey::kSeedBytes> testRobotSeed(int robot, uint8_t salt = 0) {
+inline std::array<uint8_t, RobotKey::kSeedBytes> testRobotSeed(int robot, uint8_t salt) {
   std::array<uint8_t, RobotKey::kSeedBytes> seed{};
   for (size_t i = 0; i < seed.size(); ++i) seed[i] = static_cast<uint8_t>(i * 5 + 17 * robot + 1 + salt);
   return seed;
@@ -52,11 +60,16 @@ inline RobotKey testRobotKey(int robot, uint8_t salt = 0) { return RobotKey::fro
 
 constexpr int kTestRosterRobots = 8;
 
-// The roster of robots [0, kTestRosterRobots) and their test keys for `mission`.
+// Operator n's fixed key (another seed range than robots' and the observer's).
+inline RobotKey testOperatorKey(int n = 1, uint8_t salt = 0) { return testRobotKey(200 + n, salt); }
+
+// The roster of robots [0, kTestRosterRobots) and their test keys for
+// `mission`, with testOperatorKey(1) as operator 1.
 inline Roster testRoster(const Mission& mission = testMission()) {
   Roster roster;
   roster.mission_id = mission.id;
   for (int r = 0; r < kTestRosterRobots; ++r) roster.keys[r] = testRobotKey(r).publicKey();
+  roster.operators[1] = testOperatorKey(1).publicKey();
   return roster;
 }
 

@@ -169,30 +169,61 @@ TEST(BootEpoch, EveryStartIsNewerAndTwoStartsNeverShareAnEpoch) {
   EXPECT_EQ(listener.stats().peers.at(1).rejected.count("replayed"), 0u);
 }
 
-// Finding 1: a mission file has one exact format and a sane window.
+// Issue 19 finding 3: the default counter file lies under $ROS_HOME or
+// $HOME/.ros, never under /tmp (cleared at a reboot, so the counter would
+// restart at 1 and teammates refuse the robot as a replay); with neither
+// set, the bridge refuses to start naming the parameter.
+TEST(BootEpoch, TheDefaultCounterFileIsNeverUnderTmp) {
+  const std::string parameter = "parameter /robot_1/lcm_bridge/bridge/boot_counter_file";
+  std::string path, error;
+  ASSERT_TRUE(defaultBootCounterFile("/srv/ros", "/home/r", "robot_1_boot_counter", parameter, &path, &error));
+  EXPECT_EQ(path, "/srv/ros/unik_search/robot_1_boot_counter");
+  ASSERT_TRUE(defaultBootCounterFile(nullptr, "/home/r", "robot_1_boot_counter", parameter, &path, &error));
+  EXPECT_EQ(path, "/home/r/.ros/unik_search/robot_1_boot_counter");
+  ASSERT_TRUE(defaultBootCounterFile("", "/home/r", "observer_boot_counter", parameter, &path, &error));
+  EXPECT_EQ(path, "/home/r/.ros/unik_search/observer_boot_counter");
+  for (const char* home : {static_cast<const char*>(nullptr), ""}) {
+    path.clear();
+    EXPECT_FALSE(defaultBootCounterFile(nullptr, home, "robot_1_boot_counter", parameter, &path, &error));
+    EXPECT_EQ(path, "");
+    EXPECT_NE(error.find(parameter + " is not set"), std::string::npos) << error;
+    EXPECT_NE(error.find("$HOME"), std::string::npos) << error;
+  }
+}
+
+// Finding 1: a mission file has one exact format and a sane window; issue
+// 19: it names the mission authority, and a v1 mission (none) is refused
+// saying how to make a new one.
 TEST(MissionFile, GeneratedMissionLoadsAndBadOnesAreRefused) {
   TempDir dir;
   std::string error;
-  const Mission fresh = Mission::fresh(1700000000000000, 3600.0);
+  const PublicKey authority = testing::testAuthorityKey().publicKey();
+  const Mission fresh = Mission::fresh(1700000000000000, 3600.0, authority);
   ASSERT_TRUE(Mission::generate(dir.file("m"), fresh, &error)) << error;
   EXPECT_FALSE(Mission::generate(dir.file("m"), fresh, &error));  // never overwritten
   Mission loaded;
   ASSERT_TRUE(Mission::load(dir.file("m"), &loaded, &error)) << error;
   EXPECT_EQ(loaded.id, fresh.id);
+  EXPECT_EQ(loaded.authority, authority);
   EXPECT_EQ(loaded.not_after_utime, 1700000000000000 + 3600 * 1000000LL);
   EXPECT_TRUE(loaded.contains(1700000000000000));
   EXPECT_FALSE(loaded.contains(1700000000000000 + 3601 * 1000000LL));
-  EXPECT_NE(Mission::fresh(1, 1.0).id, Mission::fresh(1, 1.0).id);  // random
-  const std::string id(32, 'a');
+  EXPECT_NE(Mission::fresh(1, 1.0, authority).id, Mission::fresh(1, 1.0, authority).id);  // random
+  const std::string id(32, 'a'), key = " " + toHex(authority.data(), authority.size());
   for (const std::string& text :
-       {"unik-mission-v1 " + id + " 10\n", "unik-mission-v1 " + id + " 10 5\n",
-        "unik-mission-v1 " + id.substr(1) + " 1 5\n", "unik-mission-v2 " + id + " 1 5\n",
-        "unik-mission-v1 " + std::string(32, '0') + " 1 5\n", "unik-mission-v1 " + id + " 1 5 7\n",
-        "unik-mission-v1 " + id + " 1 5\nmore\n"}) {
+       {"unik-mission-v2 " + id + " 10" + key + "\n", "unik-mission-v2 " + id + " 10 5" + key + "\n",
+        "unik-mission-v2 " + id.substr(1) + " 1 5" + key + "\n", "unik-mission-v3 " + id + " 1 5" + key + "\n",
+        "unik-mission-v2 " + std::string(32, '0') + " 1 5" + key + "\n", "unik-mission-v2 " + id + " 1 5" + key + " 7\n",
+        "unik-mission-v2 " + id + " 1 5" + key + "\nmore\n", "unik-mission-v2 " + id + " 1 5\n",
+        "unik-mission-v2 " + id + " 1 5 " + std::string(64, '0') + "\n"}) {
     writeFile(dir.file("bad"), text, 0600);
     EXPECT_FALSE(Mission::load(dir.file("bad"), &loaded, &error)) << text;
   }
-  writeFile(dir.file("writable"), "unik-mission-v1 " + id + " 1 5\n", 0666);
+  writeFile(dir.file("old"), "unik-mission-v1 " + id + " 1 5\n", 0600);
+  EXPECT_FALSE(Mission::load(dir.file("old"), &loaded, &error));
+  EXPECT_NE(error.find("of an earlier build"), std::string::npos) << error;
+  EXPECT_NE(error.find("unik_keygen mission FILE --authority"), std::string::npos) << error;
+  writeFile(dir.file("writable"), "unik-mission-v2 " + id + " 1 5" + key + "\n", 0666);
   EXPECT_FALSE(Mission::load(dir.file("writable"), &loaded, &error));
   EXPECT_NE(error.find("writable by group or others"), std::string::npos) << error;
 }
@@ -234,7 +265,7 @@ TEST(RosterFile, RefusesUnsignedOtherTeamKeysAndOtherMissionsRosters) {
   std::string error;
   const Roster roster = testing::testRoster();
   const Mission mission = testing::testMission();
-  ASSERT_TRUE(Roster::generate(dir.file("roster"), roster, testing::testKey(), mission, &error)) << error;
+  ASSERT_TRUE(Roster::generate(dir.file("roster"), roster, testing::testKey(), mission, testing::testAuthorityKey(), &error)) << error;
   Roster loaded;
   ASSERT_TRUE(Roster::load(dir.file("roster"), testing::testKey(), mission, &loaded, &error)) << error;
   EXPECT_EQ(loaded.keys, roster.keys);
@@ -244,18 +275,23 @@ TEST(RosterFile, RefusesUnsignedOtherTeamKeysAndOtherMissionsRosters) {
   EXPECT_NE(error.find("does not verify with this team key"), std::string::npos) << error;
   // Another mission's roster, made with the same team key.
   const Mission other = testing::testMission(3);
-  ASSERT_TRUE(Roster::generate(dir.file("other"), testing::testRoster(other), testing::testKey(), other, &error));
+  ASSERT_TRUE(Roster::generate(dir.file("other"), testing::testRoster(other), testing::testKey(), other, testing::testAuthorityKey(), &error));
   EXPECT_FALSE(Roster::load(dir.file("other"), testing::testKey(), mission, &loaded, &error));
   EXPECT_NE(error.find("roster of mission " + other.idHex()), std::string::npos) << error;
   // Its text with this mission's id put in: the tag is bound to the mission.
-  std::string text = testing::testRoster(other).text(testing::testKey(), other);
+  std::string text = testing::testRoster(other).text(testing::testKey(), other, testing::testAuthorityKey());
   text.replace(text.find(other.idHex()), 32, mission.idHex());
   EXPECT_FALSE(Roster::parse(text, "edited", testing::testKey(), mission, &loaded, &error));
   EXPECT_NE(error.find("does not verify"), std::string::npos) << error;
 
-  const std::string good = roster.text(testing::testKey(), mission);
+  const std::string good = roster.text(testing::testKey(), mission, testing::testAuthorityKey());
   const std::string unsigned_text = good.substr(0, good.rfind("tag "));
   EXPECT_FALSE(Roster::parse(unsigned_text, "unsigned", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("not signed by the mission authority"), std::string::npos) << error;
+  // Signed, but without the team key's tag line.
+  std::string untagged = good;
+  untagged.erase(good.rfind("tag "), good.rfind("signature ") - good.rfind("tag "));
+  EXPECT_FALSE(Roster::parse(untagged, "untagged", testing::testKey(), mission, &loaded, &error));
   EXPECT_NE(error.find("unsigned roster refused"), std::string::npos) << error;
   // One key swapped for another robot's: the tag no longer verifies.
   std::string swapped = good;
@@ -268,9 +304,9 @@ TEST(RosterFile, RefusesUnsignedOtherTeamKeysAndOtherMissionsRosters) {
   // A roster that lists one key twice is refused even when properly tagged.
   Roster twice = roster;
   twice.keys[3] = twice.keys[4];
-  EXPECT_FALSE(Roster::parse(twice.text(testing::testKey(), mission), "twice", testing::testKey(), mission,
+  EXPECT_FALSE(Roster::parse(twice.text(testing::testKey(), mission, testing::testAuthorityKey()), "twice", testing::testKey(), mission,
                              &loaded, &error));
-  EXPECT_NE(error.find("every robot needs its own key"), std::string::npos) << error;
+  EXPECT_NE(error.find("needs its own key"), std::string::npos) << error;
   writeFile(dir.file("writable"), good, 0666);
   EXPECT_FALSE(Roster::load(dir.file("writable"), testing::testKey(), mission, &loaded, &error));
   EXPECT_NE(error.find("writable by group or others"), std::string::npos) << error;
@@ -406,10 +442,9 @@ TEST(Authenticator, ARobotRefusesARosterLargerThanAPacketsReceiverMacs) {
 }
 
 // Observer keys: their own public key header (a robot's .pub is refused as
-// an observer's and back), their own role in the roster (v2; a roster
-// without observers stays v1, as earlier builds wrote it), never sharing a
+// an observer's and back), their own role in the roster, never sharing a
 // key with a robot.
-TEST(RosterFile, ListsObserversInTheirOwnRoleAndWritesOldRostersAsBefore) {
+TEST(RosterFile, ListsObserversInTheirOwnRole) {
   TempDir dir;
   std::string error;
   ASSERT_TRUE(RobotKey::generate(dir.file("gs.key"), dir.file("gs.key.pub"), &error, KeyRole::kObserver)) << error;
@@ -427,39 +462,138 @@ TEST(RosterFile, ListsObserversInTheirOwnRoleAndWritesOldRostersAsBefore) {
   EXPECT_NE(error.find("unik_keygen observer FILE"), std::string::npos) << error;
 
   const Mission mission = testing::testMission();
-  const std::string old_text = testing::testRoster().text(testing::testKey(), mission);
-  EXPECT_EQ(old_text.compare(0, 15, "unik-roster-v1 "), 0) << old_text;
-  EXPECT_EQ(old_text.find("observer"), std::string::npos);
   const Roster with_observer = testing::testRosterWithObserver();
-  const std::string text = with_observer.text(testing::testKey(), mission);
-  EXPECT_EQ(text.compare(0, 15, "unik-roster-v2 "), 0) << text;
+  const std::string text = with_observer.text(testing::testKey(), mission, testing::testAuthorityKey());
+  EXPECT_EQ(text.compare(0, 15, "unik-roster-v3 "), 0) << text;
   Roster loaded;
-  ASSERT_TRUE(Roster::parse(text, "v2", testing::testKey(), mission, &loaded, &error)) << error;
+  ASSERT_TRUE(Roster::parse(text, "v3", testing::testKey(), mission, &loaded, &error)) << error;
   EXPECT_EQ(loaded.observers, with_observer.observers);
   EXPECT_EQ(loaded.keys, with_observer.keys);
+  EXPECT_EQ(loaded.operators, with_observer.operators);
   int holder = 0;
   ASSERT_TRUE(loaded.holderOf(testing::testObserverKey().publicKey(), &holder));
   EXPECT_EQ(holder, -1);
   EXPECT_EQ(loaded.find(-1), nullptr) << "an observer is no robot";
-
-  // An observer line under the v1 header (re-tagged: the format, not the tag, refuses it).
-  std::string forged = text;
-  forged.replace(0, 14, "unik-roster-v1");
-  forged = forged.substr(0, forged.rfind("tag "));
-  EXPECT_FALSE(Roster::parse(forged + "tag " + std::string(64, '0') + "\n", "v1", testing::testKey(), mission, &loaded,
-                             &error));
-  EXPECT_NE(error.find("lists an observer"), std::string::npos) << error;
   // A robot's key as an observer's: refused in either order.
   Roster shared = testing::testRoster();
   shared.observers[1] = testing::testRobotKey(3).publicKey();
-  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission), "shared", testing::testKey(), mission, &loaded,
+  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission, testing::testAuthorityKey()), "shared", testing::testKey(), mission, &loaded,
                              &error));
   EXPECT_NE(error.find("observer 1 has the public key of robot 3"), std::string::npos) << error;
   Roster zero = testing::testRoster();
   zero.observers[0] = testing::testObserverKey().publicKey();
-  EXPECT_FALSE(Roster::parse(zero.text(testing::testKey(), mission), "zero", testing::testKey(), mission, &loaded,
+  EXPECT_FALSE(Roster::parse(zero.text(testing::testKey(), mission, testing::testAuthorityKey()), "zero", testing::testKey(), mission, &loaded,
                              &error));
   EXPECT_NE(error.find("observer number 0 is outside [1, 63]"), std::string::npos) << error;
+}
+
+// Operator keys (issue 19): their own public key header, their own role
+// and numbers in the v3 roster with its version; a robot's or observer's
+// key is never an operator's; v1 and v2 rosters of earlier builds are
+// refused, saying how to make a new one (never read as "no operators").
+TEST(RosterFile, ListsOperatorsWithAVersionAndRefusesEarlierRosters) {
+  TempDir dir;
+  std::string error;
+  ASSERT_TRUE(RobotKey::generate(dir.file("op.key"), dir.file("op.key.pub"), &error, KeyRole::kOperator)) << error;
+  ASSERT_TRUE(RobotKey::generate(dir.file("r.key"), dir.file("r.key.pub"), &error)) << error;
+  PublicKey pub{};
+  RobotKey key;
+  ASSERT_TRUE(RobotKey::loadPublic(dir.file("op.key.pub"), &pub, &error, KeyRole::kOperator)) << error;
+  ASSERT_TRUE(RobotKey::load(dir.file("op.key"), &key, &error, KeyRole::kOperator)) << error;
+  EXPECT_EQ(key.publicKey(), pub);
+  EXPECT_FALSE(RobotKey::loadPublic(dir.file("op.key.pub"), &pub, &error));
+  EXPECT_NE(error.find("is the public key of an operator"), std::string::npos) << error;
+  EXPECT_FALSE(RobotKey::loadPublic(dir.file("r.key.pub"), &pub, &error, KeyRole::kOperator));
+  EXPECT_NE(error.find("is the public key of a robot"), std::string::npos) << error;
+  EXPECT_FALSE(RobotKey::load(dir.file("missing"), &key, &error, KeyRole::kOperator));
+  EXPECT_NE(error.find("unik_keygen operator FILE"), std::string::npos) << error;
+
+  const Mission mission = testing::testMission();
+  Roster roster = testing::testRoster();
+  roster.version = 7;
+  roster.operators[2] = testing::testOperatorKey(2).publicKey();
+  const std::string text = roster.text(testing::testKey(), mission, testing::testAuthorityKey());
+  EXPECT_EQ(text.compare(0, 15 + 32 + 2, "unik-roster-v3 " + mission.idHex() + " 7"), 0) << text;
+  EXPECT_NE(text.find("\noperator 2 "), std::string::npos) << text;
+  Roster loaded;
+  ASSERT_TRUE(Roster::parse(text, "v3", testing::testKey(), mission, &loaded, &error)) << error;
+  EXPECT_EQ(loaded.version, 7);
+  EXPECT_EQ(loaded.operators, roster.operators);
+  int n = 0;
+  ASSERT_TRUE(loaded.operatorOf(testing::testOperatorKey(2).publicKey(), &n));
+  EXPECT_EQ(n, 2);
+  int holder = 0;
+  EXPECT_FALSE(loaded.holderOf(testing::testOperatorKey(2).publicKey(), &holder)) << "an operator is no receiver";
+  EXPECT_FALSE(loaded.operatorOf(testing::testRobotKey(2).publicKey(), &n));
+  // A robot's or the observer's key as an operator's: refused.
+  Roster shared = testing::testRosterWithObserver();
+  shared.operators[2] = testing::testRobotKey(3).publicKey();
+  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission, testing::testAuthorityKey()), "shared", testing::testKey(), mission, &loaded,
+                             &error));
+  EXPECT_NE(error.find("operator 2 has the public key of robot 3"), std::string::npos) << error;
+  shared.operators[2] = testing::testObserverKey().publicKey();
+  EXPECT_FALSE(Roster::parse(shared.text(testing::testKey(), mission, testing::testAuthorityKey()), "shared", testing::testKey(), mission, &loaded,
+                             &error));
+  EXPECT_NE(error.find("operator 2 has the public key of observer 1"), std::string::npos) << error;
+  Roster far = testing::testRoster();
+  far.operators[kMaxOperators + 1] = testing::testOperatorKey(2).publicKey();
+  EXPECT_FALSE(Roster::parse(far.text(testing::testKey(), mission, testing::testAuthorityKey()), "far", testing::testKey(), mission, &loaded,
+                             &error));
+  EXPECT_NE(error.find("operator number 64 is outside [1, 63]"), std::string::npos) << error;
+  Roster unversioned = testing::testRoster();
+  unversioned.version = 0;
+  EXPECT_FALSE(Roster::parse(unversioned.text(testing::testKey(), mission, testing::testAuthorityKey()), "v0", testing::testKey(), mission,
+                             &loaded, &error));
+  EXPECT_NE(error.find("version 0 is not >= 1"), std::string::npos) << error;
+  // Earlier builds' rosters, with a tag that verifies: refused by their header.
+  for (const char* old : {"unik-roster-v1 ", "unik-roster-v2 "}) {
+    std::string body = std::string(old) + mission.idHex() + "\nrobot 0 " +
+                       toHex(testing::testRobotKey(0).publicKey().data(), 32) + "\n";
+    const std::string tagged = roster.text(testing::testKey(), mission, testing::testAuthorityKey());
+    EXPECT_FALSE(Roster::parse(body + tagged.substr(tagged.rfind("tag ")), "old", testing::testKey(), mission,
+                               &loaded, &error));
+    EXPECT_NE(error.find("of an earlier build"), std::string::npos) << error;
+    EXPECT_NE(error.find("unik_keygen roster"), std::string::npos) << error;
+    EXPECT_NE(error.find("--operator"), std::string::npos) << error;
+  }
+}
+
+// Issue 19: a roster passes only with the mission authority's signature:
+// one made with the team key alone (a robot's files), signed by another
+// key, or edited after signing is refused; the authority of another
+// mission file does not verify it either.
+TEST(RosterFile, RefusesRostersNotSignedByTheMissionAuthority) {
+  const Mission mission = testing::testMission();
+  const Roster roster = testing::testRoster();
+  const std::string good = roster.text(testing::testKey(), mission, testing::testAuthorityKey());
+  Roster loaded;
+  std::string error;
+  ASSERT_TRUE(Roster::parse(good, "good", testing::testKey(), mission, &loaded, &error)) << error;
+  EXPECT_NE(good.rfind("\nsignature "), std::string::npos);
+  // A robot holding the team key tags a roster of its own and signs it with its robot key.
+  Roster forged = roster;
+  forged.operators[1] = testing::testOperatorKey(7).publicKey();  // the forger's own operator key
+  Mission claimed = mission;
+  claimed.authority = testing::testRobotKey(2).publicKey();
+  const std::string by_robot = forged.text(testing::testKey(), claimed, testing::testRobotKey(2));
+  EXPECT_FALSE(Roster::parse(by_robot, "by_robot", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("does not verify under the mission authority"), std::string::npos) << error;
+  // Without the signature line.
+  const std::string unsigned_text = good.substr(0, good.rfind("signature "));
+  EXPECT_FALSE(Roster::parse(unsigned_text, "unsigned", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("not signed by the mission authority"), std::string::npos) << error;
+  // Edited after signing and re-tagged with the team key: the tag passes, the signature does not.
+  Roster edited = roster;
+  edited.operators[1] = testing::testOperatorKey(7).publicKey();
+  std::string retagged = edited.text(testing::testKey(), mission, testing::testAuthorityKey());
+  retagged = retagged.substr(0, retagged.rfind("signature ")) + good.substr(good.rfind("signature "));
+  EXPECT_FALSE(Roster::parse(retagged, "edited", testing::testKey(), mission, &loaded, &error));
+  EXPECT_NE(error.find("does not verify under the mission authority"), std::string::npos) << error;
+  // The right authority's roster under a mission file naming another authority.
+  Mission other_authority = mission;
+  other_authority.authority = testing::testAuthorityKey(9).publicKey();
+  EXPECT_FALSE(Roster::parse(good, "good", testing::testKey(), other_authority, &loaded, &error));
+  EXPECT_THROW(roster.text(testing::testKey(), mission, testing::testAuthorityKey(9)), std::invalid_argument);
 }
 
 // The observer key given to an Authenticator must be the roster's observer
@@ -657,7 +791,7 @@ TEST(Conversions, RobustConfigRebuildsTheSameFilterModel) {
   in.inference = InferenceMethod::kRobust;
   unik_lcm::estimator_config_t msg;
   toLcm(in, &msg);
-  EXPECT_EQ(msg.version, 3);
+  EXPECT_EQ(msg.version, 4);  // issue 19: the writer's signature
   EXPECT_EQ(msg.inference, "robust");
   EXPECT_EQ(msg.robust_false_alarm, 0.15);
   EXPECT_EQ(msg.robust_miss, 0.08);

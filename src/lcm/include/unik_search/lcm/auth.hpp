@@ -89,16 +89,22 @@ class TeamKey {
   std::array<uint8_t, kBytes> bytes_{};
 };
 
-// A mission: its random id and the time window [not_before, not_after] [us
-// since 1970] outside which teammates' timestamps are refused. File format,
-// one line: "unik-mission-v1 <32 hex digits> <not_before_utime> <not_after_utime>"
-// and an optional newline. Not secret (it travels in every packet), but
+using PublicKey = std::array<uint8_t, 32>;  // Ed25519 public key
+
+// A mission: its random id, the time window [not_before, not_after] [us
+// since 1970] outside which teammates' timestamps are refused, and the
+// public key of its mission authority (the offline key that signs its
+// rosters). File format, one line: "unik-mission-v2 <32 hex digits>
+// <not_before_utime> <not_after_utime> <authority public key, 64 hex digits>"
+// and an optional newline (v1, without the authority, is refused naming
+// how to make a v2 one). Not secret (its id travels in every packet), but
 // only its owner may write it.
 struct Mission {
   static constexpr size_t kIdBytes = 16;
   std::array<uint8_t, kIdBytes> id{};
   int64_t not_before_utime = 0;
   int64_t not_after_utime = 0;
+  PublicKey authority{};  // the mission authority's Ed25519 public key (all zero: none, refused by text/parse)
 
   std::string idHex() const;
   std::string text() const;  // the file format
@@ -108,22 +114,24 @@ struct Mission {
   // Parses 32 hex digits (a mission id given on a command line).
   static bool parseId(const std::string& hex, std::array<uint8_t, kIdBytes>* id, std::string* error);
   static bool load(const std::string& path, Mission* mission, std::string* error);
-  // A fresh random id valid from now_us - 1 h to now_us + duration_s.
-  static Mission fresh(int64_t now_us, double duration_s);
+  // A fresh random id valid from now_us - 1 h to now_us + duration_s,
+  // its rosters signed by `authority`'s secret key.
+  static Mission fresh(int64_t now_us, double duration_s, const PublicKey& authority);
   static bool generate(const std::string& path, const Mission& mission, std::string* error);
 };
 
-using PublicKey = std::array<uint8_t, 32>;  // Ed25519 public key
-
-// Whose key pair a key file holds: a robot's (it signs its packets) or an
-// observer's (a ground station: it only checks its receiver MACs).
-enum class KeyRole { kRobot, kObserver };
+// Whose key pair a key file holds: a robot's (it signs its packets), an
+// observer's (a ground station: it only checks its receiver MACs) or an
+// operator's (it signs operator commands, operator_command.hpp; nothing
+// else) or the mission authority's (offline: it signs rosters, nothing else).
+enum class KeyRole { kRobot, kObserver, kOperator, kAuthority };
 
 // A robot's (or an observer's) own Ed25519 key pair (libsodium crypto_sign).
 // The secret key file holds the 32-byte seed in the team key's format (64
 // hex digits and an optional newline, mode 0600, same checks); the public
 // key file one line "unik-robot-public-key-v1 <64 hex digits>" (an
-// observer's: "unik-observer-public-key-v1 ...") and an optional newline
+// observer's: "unik-observer-public-key-v1 ...", an operator's:
+// "unik-operator-public-key-v1 ...") and an optional newline
 // (not secret; the header keeps a secret key file out of rosters, and a
 // robot's key out of the observer role and back).
 class RobotKey {
@@ -170,33 +178,51 @@ constexpr int kNoReceiver = -32769;
 // The mission's roster: robot id -> public key, MAC'd with a key derived
 // from the team key and the mission id. File format (text, not secret, only
 // its owner may write it):
-//   unik-roster-v1 <mission id, 32 hex digits>   (unik-roster-v2 when it lists observers)
+//   unik-roster-v3 <mission id, 32 hex digits> <version, >= 1>
 //   robot <id> <public key, 64 hex digits>      (one line per robot)
-//   observer <n> <public key, 64 hex digits>    (v2 only: one line per observer, n in [1, 63])
+//   observer <n> <public key, 64 hex digits>    (one line per observer, n in [1, 63])
+//   operator <n> <public key, 64 hex digits>    (one line per operator, n in [1, kMaxOperators])
 //   tag <HMAC-SHA-512-256 of every byte before this line, 64 hex digits>
-// A roster without observers is written as v1, byte for byte what earlier
-// builds wrote and read.
+//   signature <Ed25519 by the mission authority, 128 hex digits>
+// The signature covers a domain string, the mission id and every byte
+// before the signature line, under the mission file's authority key: the
+// team key alone (every robot holds it) cannot make a roster that passes.
+// v3 added operators, the version (a roster update replaces a roster of a
+// lower version) and the signature; v1 and v2 rosters of earlier builds
+// are refused, naming how to make a new one.
+constexpr int kMaxOperators = 63;
 struct Roster {
   std::array<uint8_t, 16> mission_id{};
+  int64_t version = 1;                 // a later roster of the mission has a higher one
   std::map<int, PublicKey> keys;       // robots by id
   std::map<int, PublicKey> observers;  // observers by number n (receiver id -n); never senders
+  std::map<int, PublicKey> operators;  // operators by number n: they sign operator commands, nothing else
 
   const PublicKey* find(int robot) const;
+  // Operator n's key; null when it lists none (never listed, or revoked).
+  const PublicKey* findOperator(int n) const;
   // The robot (>= 0) or observer receiver id (-n) whose roster key is
-  // `key`; false when it lists no such key.
+  // `key`; false when it lists no such key (an operator's key included).
   bool holderOf(const PublicKey& key, int* id) const;
-  // The file's text, tagged with team_key for `mission` (sets mission_id).
-  std::string text(const TeamKey& team_key, const Mission& mission) const;
-  // Refuses (naming the file) anything but the format above, a roster of
-  // another mission, a tag that does not verify with team_key for mission
-  // (another team key, an edited file), a repeated id or public key (also
-  // across the two roles), more observers than a packet has room for.
+  // The operator number whose key is `key`; false when none.
+  bool operatorOf(const PublicKey& key, int* n) const;
+  // The file's text, tagged with team_key for `mission` and signed by the
+  // mission authority's secret key (its public key must be mission.authority;
+  // throws std::invalid_argument otherwise).
+  std::string text(const TeamKey& team_key, const Mission& mission, const RobotKey& authority) const;
+  // Refuses (naming the file) anything but the format above (v1 and v2
+  // rosters saying how to make a v3 one), a roster of another mission, a
+  // tag that does not verify with team_key for mission (another team key,
+  // an edited file), a signature that does not verify under
+  // mission.authority (made without the authority's key), a repeated id or public key (also across the three
+  // roles: a robot or observer key never signs commands), more observers
+  // than a packet has room for.
   static bool parse(const std::string& text, const std::string& where, const TeamKey& team_key,
                     const Mission& mission, Roster* roster, std::string* error);
   static bool load(const std::string& path, const TeamKey& team_key, const Mission& mission,
                    Roster* roster, std::string* error);
   static bool generate(const std::string& path, const Roster& roster, const TeamKey& team_key,
-                       const Mission& mission, std::string* error);
+                       const Mission& mission, const RobotKey& authority, std::string* error);
 };
 
 // What a verifyTeamPacket failure with `reason` means, for messages ("the
@@ -275,9 +301,28 @@ class Authenticator {
   // the packet names (kBadSignature).
   bool verifySender(const std::string& channel, const uint8_t* data, size_t size, int receiver,
                     RejectReason* reason, SenderCheck* how = nullptr) const;
+  // True when verifySender would check the Ed25519 signature although this
+  // process shares a pairwise key with the sender (a roster robot) as
+  // `receiver`: the packet carries no entry for receiver. Honest packets
+  // always carry it, so these are the ones an insider can send to force
+  // ~100 us of work each (TeamLink rate-limits them per sender). Reads only
+  // the robot id and the receiver list; size must be checked.
+  bool lacksExpectedEntry(const uint8_t* data, size_t size, int receiver) const;
   // The signature check of verifySender alone.
   bool verifySignature(const std::string& channel, const uint8_t* data, size_t size,
                        RejectReason* reason) const;
+
+  // The one robot signature, for team packets and for any record a robot
+  // vouches for (its durable log's config, checkpoints and end record):
+  // Ed25519 with robot's own key over the domain, the mission id, the
+  // channel and data[0, signed_bytes), into signature[0, kSignatureBytes).
+  // Throws std::invalid_argument when this process holds no key of robot.
+  void signAs(int robot, const std::string& channel, const uint8_t* data, size_t signed_bytes,
+              uint8_t* signature) const;
+  // Checks such a signature under the roster's key of robot (kNotInRoster
+  // without a roster or an entry, kBadSignature).
+  bool verifySignatureOf(int robot, const std::string& channel, const uint8_t* data, size_t signed_bytes,
+                         const uint8_t* signature, RejectReason* reason) const;
 
  private:
   void mac(const std::string& channel, const uint8_t* data, size_t size, uint8_t* out) const;

@@ -41,12 +41,15 @@ enum class RejectReason {
   kBadCells,        // a cell count the command does not allow, or a cell twice
   kCellOffGrid,     // a command's cell is off the grid (core's kCellOffGrid name)
   kBadConfidence,   // confirm/reject with a confidence outside (0.5, 0.9999]
-  kStaleCommand,    // sent longer ago than operator_max_age, or ahead of the clock
+  kStaleCommand,    // sent longer ago than operator_max_age (by the receiver's clock, corrected)
   kOperatorRelayed, // an operator observation in a teammate's measurement (never shared)
   kNotInRoster,     // the robot id it names has no public key in the mission's roster
   kBadSignature,    // its signature does not verify under that robot's key (another signer, tampered)
   kBadReceiverMac,  // this receiver's entry does not verify under its pairwise key with the robot named
   kBadReceivers,    // receiver MAC entries out of increasing id order, repeated, or naming the sender
+  // Per-source limits (issue 19): what one insider may cost the others.
+  kRequestedHeld,         // a request range the requester's own heartbeat says it holds
+  kSignatureRateLimited,  // no entry for this receiver from a sender that has one, beyond the signature budget
 };
 const char* toString(RejectReason reason);
 

@@ -7,9 +7,11 @@
 // waits for the network, only for a short critical section.
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -30,15 +32,19 @@ struct TeamLinkParams {
   // receiver MAC in each packet, else every sender's signature.
   int robot_id = 0;
   int team_size = 1;
-  // > 0: numbers this robot's heartbeats and requests; later boots must have
-  // larger ones (boot_epoch.hpp: a persisted counter and a random nonce).
+  // > 0: numbers this robot's heartbeats and requests (boot_epoch.hpp: a
+  // persisted counter and a random nonce). Teammates adopt a new epoch when
+  // it is larger or sent after everything they accepted of this robot, so a
+  // lost counter file (epochs start low again) does not lock it out.
   int64_t boot_epoch = 0;
   GridGeometry grid;
   int max_rows = 0;  // [cells] largest field of view; 0 skips the check
   std::string channel_prefix = "UNIK_TEAM";  // channels <prefix>_MEAS, _HEARTBEAT, _REQUEST
   size_t inbound_capacity = 4096;  // peers' measurements waiting for the estimator
   size_t outbound_capacity = 256;  // own measurements waiting to be published
-  size_t reoffer_capacity = 4096;  // re-offers waiting for budget
+  // Re-offers waiting for budget, per requester: requesters are served in
+  // turn (round robin), so one that asks for everything cannot starve others.
+  size_t reoffer_capacity = 4096;
   size_t store_capacity = 200000;  // measurements kept to answer requests
   double heartbeat_period_s = 1.0;
   double request_period_s = 1.0;
@@ -48,17 +54,38 @@ struct TeamLinkParams {
   // [s] a measurement this robot sent this recently is not re-offered again
   // (copies heard from others never suppress: anyone can replay them).
   double reoffer_suppress_s = 0.5;
-  // Epochs tracked per robot; beyond, the least recently active one is evicted.
+  // Epochs tracked per robot; beyond, the least recently active one is
+  // evicted (one only heard of from teammates first). A robot's epochs are
+  // adopted only from its own signed packets; a teammate's heartbeat may
+  // introduce them only while none of that robot is held (a robot this one
+  // never heard), never evicting an adopted one. Also: the epochs of a
+  // robot remembered for replay checks of its heartbeats and requests.
   int max_epochs_per_robot = 64;
   // [s] a source neither advertised nor heard of this long is no longer requested.
   double source_expiry_s = 60.0;
   // Ranges one request asks of one source (fairness across sources).
   int request_ranges_per_source = 8;
   int64_t sequence_window = int64_t{1} << 20;  // accepted: seq < contiguous + window
+  // [checks/s] and [checks] per sender: packets without this robot's entry
+  // from a roster robot it shares a pairwise key with (honest packets carry
+  // it) are checked by their Ed25519 signature (~100 us) at most at this
+  // rate, bursts up to signature_burst; beyond, dropped unverified
+  // (signature_rate_limited), and fetched again by request. A robot only:
+  // an observer requests nothing, so it checks every one.
+  double signature_checks_per_s = 20.0;
+  double signature_burst = 20.0;
   // Operator commands (channel <prefix>_OPERATOR): refused as stale when sent
-  // longer ago than max_age or further ahead of this clock than max_skew [s].
+  // longer ago than max_age [s] by this robot's receive time, corrected by
+  // how far this clock was seen behind the operator's (the smallest
+  // receive-minus-send time of its commands, when negative): a robot whose
+  // clock is behind still accepts fresh commands. A clock seen more than
+  // max_skew [s] behind is reported (LinkStats::clock_warning), not refused.
   double operator_max_age_s = 60.0;
   double operator_max_skew_s = 5.0;
+  // A command whose sequence is more than this past its operator's last
+  // accepted one is refused (out_of_window), not adopted: one command can
+  // never lock the operator out of the rest of the sequence space.
+  int64_t operator_sequence_window = 1024;
   size_t operator_store_capacity = 256;  // accepted commands kept to re-send (oldest dropped)
   // A teammate whose heartbeat shows an older operator_sequence gets at most
   // this many newer commands again per heartbeat, each at most once per
@@ -130,7 +157,17 @@ struct LinkStats {
   uint64_t operator_accepted = 0;    // operator commands accepted (each once)
   uint64_t operator_duplicates = 0;  // further copies of accepted ones (re-sends), dropped
   uint64_t operator_resent = 0;      // commands re-sent to teammates that lacked them
-  int64_t operator_sequence = 0;     // highest operator sequence accepted (heartbeat field)
+  // The sum over the roster's operators of the highest sequence accepted
+  // from each (heartbeat field; with one operator: its highest sequence).
+  int64_t operator_sequence = 0;
+  std::map<int, int64_t> operator_sequences;  // per roster operator: the highest sequence accepted
+  int64_t roster_version = 0;        // the roster version whose operators are trusted now
+  uint64_t roster_updates = 0;       // roster updates adopted (adoptRoster)
+  // [s] how far this robot's clock was seen behind an operator's (the
+  // largest over operators; 0: not behind), and a warning when it is more
+  // than operator_max_skew_s behind or outside the mission window.
+  double clock_behind_operator_s = 0.0;
+  std::string clock_warning;
   Counts operator_rejected;          // operator packets refused, by reason (forgeries included)
   std::string operator_last_rejected;  // the latest refusal: "reason: what was wrong"
   uint64_t duplicates() const;
@@ -171,9 +208,17 @@ class TeamLink {
   // Next teammate measurement for the estimator, in arrival order.
   bool popPeerMeasurement(TeamMeasurement* out);
   // Next accepted operator command (any target robot), in acceptance order:
-  // verified, of this mission, fresh, content checked, each (sender,
-  // sequence) once and in increasing sequence per sender.
+  // tagged with the mission key, signed by its roster operator's key,
+  // fresh, content checked, each (operator, sequence) once and in
+  // increasing sequence per operator, within operator_sequence_window.
   bool popOperatorCommand(OperatorCommand* out);
+  // A roster update of this mission (a higher version, already verified by
+  // Roster::parse): its operators replace the trusted ones (a revoked
+  // operator's commands are refused as not_in_roster from now on, and no
+  // longer re-sent). This build adopts operator changes only: an update
+  // that adds or removes robots or observers is refused (false, *error
+  // names it; restart the bridges with the new roster file).
+  bool adoptRoster(const Roster& update, std::string* error);
 
   // What this robot's next heartbeats say of it (pose, mission state);
   // measurements_own (own sequences held) and operator_sequence (the highest
@@ -207,37 +252,74 @@ class TeamLink {
   struct Stored {
     std::vector<uint8_t> bytes;
     int64_t last_sent_us = 0;  // last sent by this robot (0: never)
-    bool queued = false;       // waiting in reoffers_
+  };
+  // What a teammate's latest heartbeat in its epoch said it holds of a source.
+  struct Announced {
+    int64_t epoch = 0;       // the teammate's boot epoch then
+    int64_t contiguous = 0;  // it holds every sequence below
   };
   struct Source {
     SequenceSet held;
     int64_t known_next = 0;      // sequences below exist (heard of)
     int64_t last_active_us = 0;  // last advertised, received or created
+    // Its robot's own signed packet (a measurement, its heartbeat) named
+    // it; false: only a teammate's heartbeat did (hearsay).
+    bool adopted = false;
     // Ordered: a request's range is answered from what is stored in it.
     std::map<int64_t, Stored> stored;
+    std::map<int, Announced> announced;  // by teammate
   };
+  // Replay state of one robot's heartbeats (or requests).
   struct Counter {
-    int64_t epoch = 0;
-    int64_t counter = -1;
+    int64_t epoch = 0;  // the epoch adopted last
+    // [us since 1970] the newest sender_utime accepted, any epoch
+    int64_t newest_utime = std::numeric_limits<int64_t>::min();
+    // Highest counter accepted per epoch (max_epochs_per_robot remembered;
+    // the epoch adopted longest ago is forgotten first).
+    std::map<int64_t, int64_t> highest;
+    std::deque<int64_t> adopted_order;
   };
   struct Reoffer {
     SourceKey key;
     int64_t seq;
+    bool operator<(const Reoffer& o) const { return key < o.key || (!(o.key < key) && seq < o.seq); }
+  };
+  // One requester's re-offers waiting for budget, in request order.
+  struct PeerReoffers {
+    std::deque<Reoffer> pending;
+    std::set<Reoffer> queued;  // the same, to queue each at most once
+  };
+  // Sender signature budget (a token bucket on the time onPacket is given).
+  struct SignatureBudget {
+    double tokens = 0.0;  // [checks]
+    int64_t last_us = 0;
   };
 
   void countRejected(int robot, RejectReason reason);
   void countRejected(int robot, const std::string& reason);
   // The source, created when new (evicting the robot's least recently
-  // active one when it has max_epochs_per_robot); marked active at now_us.
-  Source* sourceFor(int robot, int64_t epoch, int64_t now_us);
-  void evictLeastRecentlyActive(int robot);
+  // active one when it has max_epochs_per_robot, one not adopted first);
+  // marked active at now_us. adopt: named by its robot's own signed packet.
+  // Without adopt (a teammate's hearsay) null when the robot has an adopted
+  // source (it speaks for itself) or no room is left without evicting one.
+  Source* sourceFor(int robot, int64_t epoch, int64_t now_us, bool adopt = true);
+  // False when every source of the robot is adopted and !adopted_too.
+  bool evictLeastRecentlyActive(int robot, bool adopted_too);
   bool insideMission(int64_t utime) const;
-  bool newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch, int64_t counter);
+  // A heartbeat's (request's) (epoch, counter) not accepted before, in an
+  // epoch of the robot's that is current, or new: numbered higher or sent
+  // after everything accepted from the robot (its own key signed it, so
+  // either shows a later boot). Refuses a replay of an accepted packet and
+  // a packet of an epoch it left, unless sent after everything since.
+  bool newerCounter(std::map<int, Counter>& last, int robot, int64_t epoch, int64_t counter,
+                    int64_t sender_utime);
+  // Spends one signature check of sender's budget at now_us; false when none is left.
+  bool spendSignatureCheck(int sender, int64_t now_us);
   void storePacket(Source& source, int64_t seq, std::vector<uint8_t> bytes, int64_t sent_us);
   // Stateless checks of a packet on `channel`: well formed, this mission's,
   // its tag verifies. Sets *reason to the first that fails.
   bool authenticated(PacketKind kind, const std::string& channel, const uint8_t* data, size_t size,
-                     RejectReason* reason) const;
+                     RejectReason* reason, std::string* detail = nullptr) const;
   // An echo of an own measurement or a copy of one held (its tag verified):
   // counted, and true, without the signature check or decoding.
   bool droppedAsCopy(const uint8_t* data);
@@ -249,6 +331,9 @@ class TeamLink {
                            int64_t sender_utime);
   void handleHeartbeat(const uint8_t* data, size_t size, int64_t now_us);
   void handleRequest(const uint8_t* data, size_t size, int64_t now_us);
+  // Drops the requester's queued re-offers that its heartbeat (of `epoch`)
+  // now says it holds (it asked before it said so).
+  void dropAnnouncedReoffers(int robot, int64_t epoch);
   void handleOperator(const uint8_t* data, size_t size, int64_t now_us);
   // Queues held commands newer than a teammate's operator_sequence (under mutex_).
   void queueOperatorResends(int64_t peer_sequence, int64_t now_us);
@@ -273,7 +358,9 @@ class TeamLink {
   std::map<int, Counter> heartbeat_counters_, request_counters_;
   std::deque<TeamMeasurement> inbound_;
   std::deque<std::vector<uint8_t>> outbound_;
-  std::deque<Reoffer> reoffers_;
+  std::map<int, PeerReoffers> reoffers_;  // by requester
+  int next_reoffer_peer_ = 0;             // the requester served next (round robin)
+  std::map<int, SignatureBudget> signature_budgets_;  // by sender
   struct HeldCommand {
     std::vector<uint8_t> bytes;  // as received (the operator's signature)
     int64_t sender_utime = 0;
@@ -281,7 +368,20 @@ class TeamLink {
   };
   // Accepted operator commands by (sequence, sender): re-sent in sequence order.
   std::map<std::pair<int64_t, int>, HeldCommand> held_commands_;
-  std::map<int, int64_t> operator_last_;  // per sender: the highest sequence accepted
+  std::map<int, int64_t> operator_last_;  // per operator: the highest sequence accepted
+  std::map<int, PublicKey> operators_;     // the trusted operators' keys (the roster's, then updates')
+  // Per operator: the smallest receive-minus-send time [us] of its commands
+  // when negative (this clock behind the operator's), else 0.
+  std::map<int, int64_t> operator_clock_lead_us_;
+  // The heartbeat's operator_sequence and per-operator stats (under mutex_).
+  void updateOperatorSequence();
+  // A command of a listed operator that is fresh (operator_max_age by this
+  // clock, corrected), newer than its operator's last and within
+  // operator_sequence_window of it; else *reason and *detail (under mutex_).
+  bool freshInSequence(const OperatorCommand& command, int64_t now_us, RejectReason* reason,
+                       std::string* detail) const;
+  // LinkStats::clock_warning from this clock at now_us (under mutex_).
+  void updateClockWarning(int64_t now_us);
   std::deque<OperatorCommand> operator_inbound_;
   std::deque<std::vector<uint8_t>> operator_resends_;
   const std::string operator_channel_;
