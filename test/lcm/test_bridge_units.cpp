@@ -264,7 +264,8 @@ TEST_F(JournalTest, ASignedJournalEndsAtShutdownAndARestartTakesItWithoutEnd) {
   ASSERT_TRUE(unik::team::TeamKey::generate(key.string(), &error)) << error;
   unik::team::TeamKey team_key;
   ASSERT_TRUE(unik::team::TeamKey::load(key.string(), &team_key, &error)) << error;
-  const unik::team::Mission mission = unik::team::Mission::fresh(1797000000000000, 3600.0);
+  const unik::team::Mission mission =
+      unik::team::Mission::fresh(1797000000000000, 3600.0, unik::team::testing::testAuthorityKey().publicKey());
   ASSERT_TRUE(unik::team::Mission::generate((dir_ / "mission").string(), mission, &error)) << error;
   EstimatorParams params = estimatorParams(dir_ / "robot_1.lcmlog");
   params.durable_log_key_file = key.string();
