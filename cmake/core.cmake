@@ -7,6 +7,7 @@ set(UNIK_CORE_SOURCES
   src/core/calibrated_occupancy.cpp
   src/core/calibration.cpp
   src/core/covariance_band.cpp
+  src/core/declaration.cpp
   src/core/estimator.cpp
   src/core/exact_posterior.cpp
   src/core/experiment.cpp

@@ -5,11 +5,12 @@ uint8 SENSING=2   # at the action's pose, waiting for its one measurement
 uint8 PAUSED=3    # operator pause (~pause): goal cancelled, robot stopped
 uint8 DONE=4      # budget spent (and back at the start pose if asked)
 uint8 FAILED=5    # gave up, or ~abort: see reason
+uint8 DECLARED=6  # the robot's belief declared the search complete: holds (or drives home) until ~resume
 
 std_msgs/Header header
 int32 robot_id
 uint8 state
-string state_name             # idle, driving, sensing, paused, done, failed
+string state_name             # idle, driving, sensing, paused, done, failed, declared
 string reason                 # why (failure, retry, pause...); may be empty
 bool has_action
 SensingAction action          # the action under way (has_action)

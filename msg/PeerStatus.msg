@@ -14,6 +14,7 @@ bool pose_valid
 float64 x                  # [m] map frame
 float64 y                  # [m]
 float64 yaw                # [rad] from the map's x axis, counter-clockwise
-uint8 mission_state        # heartbeat codes: 0 unknown, 1 idle, 2 driving, 3 sensing, 4 paused, 5 done, 6 failed
-string mission_state_name  # unknown, idle, driving, sensing, paused, done, failed
+uint8 mission_state        # heartbeat codes: 0 unknown, 1 idle, 2 driving, 3 sensing, 4 paused, 5 done, 6 failed, 7 declared
+string mission_state_name  # unknown, idle, driving, sensing, paused, done, failed, declared
 int32 measurements_own     # measurements it says it took itself (-1: not reported)
+float64 probability_done   # P(done) of its own belief (heartbeat version 5), [0, 1]; -1: unknown

@@ -36,6 +36,14 @@ inference:
     em_iterations: 30
     initial_gamma: 1.0e+8
 
+# The stopping rule each robot's estimator applies to its own belief
+# (docs/declaration.md): it declares the search complete once P(done) >= 1 -
+# declare_delta at declare_persist consecutive integrations; the executive
+# then stops (mission state DECLARED) until the operator resumes.
+mission:
+  declare_delta: 0.05          # in (0, 0.5): the share of declarations allowed to be wrong
+  declare_persist: 1           # consecutive integrations meeting it, 1..100000
+
 estimator:
   frame_id: map                # frame of the published belief and heat map
   warn_period: 5.0             # [s] at most one warning per rejection reason per period

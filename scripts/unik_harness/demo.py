@@ -34,14 +34,15 @@ MASTER_START_S = 30.0  # [s] for roscore to answer, about 10x its start under lo
 
 EPILOG = """\
 Writes DIR/summary.json ({"recovered", "measurements", "measurements_per_robot",
-"agents", "targets", "seed", "wall_s"}; --base sim adds "arrivals",
+"agents", "targets", "seed", "wall_s", "stop_at", "declared", "declaring_robot",
+"measurements_at_declaration", "correct_at_declaration"}; --base sim adds "arrivals",
 "goals_aborted", "goals_rejected", "goals_timed_out", "unreachable_cells",
 "unreachable_cells_per_robot", "executives_heard"), DIR/belief.png (final
 belief, robot paths, last fields of view, true targets), DIR/final_state.json
 (the data of the plot), DIR/belief.geojson (cells with posterior mean >= 0.5
 and the robots' paths in WGS84, scripts/belief_geojson.py) and DIR/logs/.
-Exit status: 0 all targets recovered, 1 not recovered (or the run failed),
-2 bad arguments.
+Exit status: 0 all targets recovered (--stop-at declaration: a robot declared
+the search complete and was right), 1 not (or the run failed), 2 bad arguments.
 
 Environment: UNIK_DEMO_ROBOT_CONFIG=FILE runs the robots with another
 config/robot/ file (e.g. nats.yaml); UNIK_DEMO_PORT=N puts the private ROS
@@ -98,6 +99,11 @@ def parser():
     a("--terrain", metavar="A", type=flags.number(0.0, 0.9, hi_open=True, unit=" of metres"),
       help="camera: the rendered ground undulates within +-A m by the seed, A in [0, 0.9) (half the camera "
            "height) (default: 0)")
+    a("--stop-at", choices=("declaration", "recovery"), default="declaration",
+      help="declaration: the run ends when the first robot's own belief declares the search complete "
+           "(P(done) >= 1 - mission/declare_delta, docs/declaration.md), judged right or wrong by the ground "
+           "truth the robots never see; recovery: when the team's belief recovers every target (the simulator's "
+           "view)")
     a("--out", metavar="DIR", type=nonempty("--out needs a folder"),
       help="output folder (default: results/demo-<date>-<time>)")
     a("--bag", action="store_true", help="also record DIR/run.bag (rosbag)")
@@ -321,7 +327,7 @@ def run(args, sup, env, out, port, config, geo_args):
     yolo = f" (YOLO input {args.detector_input})" if args.sensor.name == "camera" else ""
     grid = flags.grid_text(args.grid)
     log(f"launching {args.agents} robots on {grid} cells, {args.targets} targets, seed {args.seed}, budget "
-        f"{args.max_measurements}, sensor {args.sensor.name}{yolo}{far_sight}")
+        f"{args.max_measurements}, sensor {args.sensor.name}{yolo}{far_sight}, stops at the {args.stop_at}")
     if args.base == "sim":
         blocked = ",".join(str(c) for c in args.blocked or [])
         log(f"real-robot path: executive_node + sim_base_node per robot, free-running"
@@ -331,7 +337,8 @@ def run(args, sup, env, out, port, config, geo_args):
     monitor = sup.start("demo_monitor_node", [
         str(lib / "demo_monitor_node"), "__name:=demo_monitor", f"_agents:={args.agents}", f"_targets:={args.targets}",
         f"_seed:={args.seed}", f"_max_measurements:={args.max_measurements}", f"_out_dir:={out}",
-        "_stall_timeout:=60.0", f"_mission_states:={'true' if args.base == 'sim' else 'false'}"], None, env)
+        "_stall_timeout:=60.0", f"_mission_states:={'true' if args.base == 'sim' else 'false'}",
+        f"_stop_at:={args.stop_at}"], None, env)
 
     failed = False
     try:

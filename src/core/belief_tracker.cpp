@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <stdexcept>
 
 #include "unik_search/core/operator_observation.hpp"
 
@@ -32,6 +33,12 @@ BeliefTracker::BeliefTracker(int robot_id, int team_size, const GridGeometry& gr
       ledger_(grid, team_size, largestFov(grid, fov)),
       per_robot_(static_cast<size_t>(team_size), 0) {}
 
+void BeliefTracker::applyDeclarationRule(const DeclarationParams& params) {
+  const std::string error = params.validate();
+  if (!error.empty()) throw std::invalid_argument(error);
+  declaration_.emplace(params);
+}
+
 Admission BeliefTracker::offer(const Measurement& m, uint64_t boot_epoch) {
   Admission admission = ledger_.admit(m, boot_epoch);
   if (admission.verdict != Verdict::kAccepted) return admission;
@@ -39,6 +46,9 @@ Admission BeliefTracker::offer(const Measurement& m, uint64_t boot_epoch) {
   // Counts what robots sensed (the lockstep's and executive's requirements):
   // an operator observation is not one.
   if (!isOperatorObservation(m)) ++per_robot_[static_cast<size_t>(m.agent_id)];
+  if (declaration_ && !declaration_->declared() && declaration_->check(*estimator_)) {
+    measurements_at_declaration_ = integrated();
+  }
   return admission;
 }
 
@@ -51,6 +61,9 @@ BeliefState BeliefTracker::state() const {
   s.variance = estimator_->varianceDiagonal();
   s.support = estimator_->support();
   s.measurements_per_robot = per_robot_;
+  s.probability_done = estimator_->probabilityDone();
+  s.declared = declaration_ && declaration_->declared();
+  s.measurements_at_declaration = measurements_at_declaration_;
   return s;
 }
 

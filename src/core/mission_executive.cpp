@@ -33,6 +33,7 @@ const char* toString(MissionState state) {
     case MissionState::kPaused: return "paused";
     case MissionState::kDone: return "done";
     case MissionState::kFailed: return "failed";
+    case MissionState::kDeclared: return "declared";
   }
   return "?";
 }
@@ -142,7 +143,7 @@ Commands MissionExecutive::sendGoal(double now_s, bool count_attempt) {
   ++counters_.goals_sent;
   goal_out_ = true;
   settling_ = false;
-  state_ = MissionState::kDriving;
+  state_ = declared_ ? MissionState::kDeclared : MissionState::kDriving;  // declared: driving home
   const double d = pose_ ? distance(*pose_, goal_) : 0.0;
   goal_sent_s_ = now_s;
   goal_deadline_s_ = now_s + params_.timeout_margin_s + params_.timeout_factor * d / params_.expected_speed_mps;
@@ -171,6 +172,15 @@ Commands MissionExecutive::onGoalResult(GoalOutcome outcome, const std::string& 
   if (!goal_out_) return Commands{};  // a goal we cancelled ourselves, or a stale one
   goal_out_ = false;
   const std::string text = detail.empty() ? std::string() : " (" + detail + ")";
+  if (returning_home_ && declared_) {
+    returning_home_ = false;
+    reason_ = outcome == GoalOutcome::kSucceeded ? "declared the search complete; back at the start pose, holding"
+                                                 : "declared the search complete; the goal back to the start pose "
+                                                   "failed" + text + ", holding";
+    Commands out;
+    out.state_changed = true;
+    return out;
+  }
   if (returning_home_) {
     returning_home_ = false;
     return toTerminal(MissionState::kDone, outcome == GoalOutcome::kSucceeded
@@ -261,6 +271,7 @@ Commands MissionExecutive::failAction(const std::string& why, bool mark_unreacha
   state_ = MissionState::kIdle;
   idle_since_s_ = now_s;
   out.state_changed = true;
+  if (declare_after_sensing_) return declareAfterSensing(now_s, out);
   return out;
 }
 
@@ -271,6 +282,7 @@ Commands MissionExecutive::finishAction(double now_s) {
   state_ = MissionState::kIdle;
   idle_since_s_ = now_s;
   reason_.clear();
+  if (declare_after_sensing_) return declareAfterSensing(now_s, Commands{});
   if (budgetSpent(now_s)) {
     if (params_.return_home && start_pose_) {
       returning_home_ = true;
@@ -335,7 +347,7 @@ Commands MissionExecutive::onMeasurement(bool ok, const std::string& detail, dou
 Commands MissionExecutive::tick(double now_s) {
   if (!started_ || terminal(state_)) return Commands{};
   if (params_.max_duration_s > 0.0 && now_s - start_s_ >= params_.max_duration_s && !returning_home_ &&
-      state_ != MissionState::kPaused) {
+      state_ != MissionState::kPaused && !declared_) {
     const bool had_goal = goal_out_;
     goal_out_ = false;
     current_.reset();
@@ -353,6 +365,15 @@ Commands MissionExecutive::tick(double now_s) {
   }
   if (returning_home_) {
     if (goal_out_ && now_s > goal_deadline_s_) {
+      if (declared_) {
+        Commands out;
+        out.cancel_goal = true;
+        goal_out_ = false;
+        returning_home_ = false;
+        reason_ = "declared the search complete; the goal back to the start pose timed out, holding";
+        out.state_changed = true;
+        return out;
+      }
       return toTerminal(MissionState::kDone, "budget spent; the goal back to the start pose timed out");
     }
     return Commands{};
@@ -424,6 +445,10 @@ bool MissionExecutive::pause(double now_s, Commands* out, std::string* why) {
     *why = "already paused";
     return false;
   }
+  if (declared_) {
+    *why = "the search is declared complete (resume searches on)";
+    return false;
+  }
   paused_from_ = state_;
   if (goal_out_) {
     out->cancel_goal = true;
@@ -438,6 +463,21 @@ bool MissionExecutive::pause(double now_s, Commands* out, std::string* why) {
 
 bool MissionExecutive::resume(double now_s, Commands* out, std::string* why) {
   *out = Commands{};
+  if (declared_) {
+    // The operator overrides the declaration: search on from here.
+    if (goal_out_) {
+      out->cancel_goal = true;
+      goal_out_ = false;
+    }
+    declared_ = false;
+    declaration_overridden_ = true;
+    returning_home_ = false;
+    state_ = MissionState::kIdle;
+    idle_since_s_ = now_s;
+    reason_ = "the operator resumed the search after its declaration";
+    out->state_changed = true;
+    return true;
+  }
   if (state_ != MissionState::kPaused) {
     *why = std::string("the mission is ") + toString(state_) + ", not paused";
     return false;
@@ -463,6 +503,57 @@ bool MissionExecutive::resume(double now_s, Commands* out, std::string* why) {
     attempts_ = 0;
     *out = sendGoal(now_s, true);
   }
+  return true;
+}
+
+Commands MissionExecutive::declareAfterSensing(double now_s, Commands so_far) {
+  declare_after_sensing_ = false;
+  Commands out;
+  std::string why;
+  declare(now_s, &out, &why);
+  out.cancel_goal = out.cancel_goal || so_far.cancel_goal;
+  out.state_changed = true;
+  return out;
+}
+
+bool MissionExecutive::declare(double now_s, Commands* out, std::string* why) {
+  *out = Commands{};
+  if (!started_) {
+    *why = "the mission has not started";
+    return false;
+  }
+  if (terminal(state_) || declared_) {
+    *why = std::string("the mission is ") + toString(state_);
+    return false;
+  }
+  if (declaration_overridden_) {
+    *why = "the operator resumed the search after an earlier declaration";
+    return false;
+  }
+  if (state_ == MissionState::kSensing) {
+    declare_after_sensing_ = true;  // the requested measurement is on its way: it counts
+    *why = "declares once the requested measurement is in";
+    return false;
+  }
+  if (goal_out_) {
+    out->cancel_goal = true;
+    goal_out_ = false;
+  }
+  settling_ = false;
+  current_.reset();
+  pending_.reset();
+  declared_ = true;
+  reason_ = "declared the search complete: holding";
+  if (params_.return_home && start_pose_) {
+    returning_home_ = true;
+    reason_ = "declared the search complete: returning to the start pose";
+    const bool cancel = out->cancel_goal;
+    *out = sendGoal(now_s, false);
+    out->cancel_goal = cancel;
+    return true;
+  }
+  state_ = MissionState::kDeclared;
+  out->state_changed = true;
   return true;
 }
 

@@ -14,9 +14,7 @@ std::string TeamParams::validate() const {
     return "action durations need 0 < min <= max";
   }
   if (max_measurements < 1) return "max measurements must be >= 1";
-  if (!(declare_delta > 0.0 && declare_delta < 0.5)) return "declare delta must be in (0, 0.5)";
-  if (declare_persist < 1) return "declare persist must be >= 1";
-  return {};
+  return DeclarationParams{declare_delta, declare_persist}.validate();
 }
 
 int TrialTrace::firstRecovery() const {
@@ -32,23 +30,6 @@ int TrialTrace::heldRecovery() const {
   if (t == 0 || !recovered[t - 1]) return -1;
   while (t > 1 && recovered[t - 2]) --t;
   return t;
-}
-
-bool declaresDone(const Estimator& estimator, double declare_delta) {
-  return estimator.probabilityDone() >= 1.0 - declare_delta;  // false for NaN
-}
-
-bool DeclarationRule::check(const Estimator& estimator) {
-  if (declared_) return true;
-  if (!declaresDone(estimator, delta_)) {
-    streak_ = 0;
-    return false;
-  }
-  std::vector<int> support = estimator.support();
-  streak_ = streak_ > 0 && support == streak_support_ ? streak_ + 1 : 1;
-  streak_support_ = std::move(support);
-  declared_ = streak_ >= persist_;
-  return declared_;
 }
 
 std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorModel& sensor_model,

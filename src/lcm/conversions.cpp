@@ -40,6 +40,7 @@ const char* missionStateName(int mission_state) {
     case kMissionStatePaused: return "paused";
     case kMissionStateDone: return "done";
     case kMissionStateFailed: return "failed";
+    case kMissionStateDeclared: return "declared";
   }
   return "invalid";
 }
@@ -50,8 +51,10 @@ void toLcm(const RobotStatus& in, unik_lcm::heartbeat_t* out) {
   out->x = pose ? in.x : 0.0;
   out->y = pose ? in.y : 0.0;
   out->yaw = pose ? in.yaw : 0.0;
-  const bool known = in.mission_state >= kMissionStateUnknown && in.mission_state <= kMissionStateFailed;
+  const bool known = in.mission_state >= kMissionStateUnknown && in.mission_state <= kMissionStateDeclared;
   out->mission_state = static_cast<int8_t>(known ? in.mission_state : kMissionStateUnknown);
+  const bool done_known = in.probability_done >= 0.0 && in.probability_done <= 1.0;  // false for NaN
+  out->probability_done = done_known ? static_cast<float>(in.probability_done) : -1.0f;
   out->measurements_own = static_cast<int32_t>(
       std::clamp<int64_t>(in.measurements_own, 0, std::numeric_limits<int32_t>::max()));
   out->operator_sequence = std::max<int64_t>(in.operator_sequence, 0);
@@ -66,8 +69,12 @@ bool fromLcm(const unik_lcm::heartbeat_t& in, RobotStatus* out, std::string* err
     *error = "a valid pose that is not finite";
     return false;
   }
-  if (in.mission_state < kMissionStateUnknown || in.mission_state > kMissionStateFailed) {
-    *error = "mission_state " + std::to_string(in.mission_state) + " is outside [0, 6]";
+  if (in.mission_state < kMissionStateUnknown || in.mission_state > kMissionStateDeclared) {
+    *error = "mission_state " + std::to_string(in.mission_state) + " is outside [0, 7]";
+    return false;
+  }
+  if (!(in.probability_done == -1.0f || (in.probability_done >= 0.0f && in.probability_done <= 1.0f))) {
+    *error = "probability_done " + std::to_string(in.probability_done) + " is neither -1 nor in [0, 1]";
     return false;
   }
   if (in.measurements_own < 0 || in.operator_sequence < 0) {
@@ -79,6 +86,7 @@ bool fromLcm(const unik_lcm::heartbeat_t& in, RobotStatus* out, std::string* err
   out->y = in.y;
   out->yaw = in.yaw;
   out->mission_state = in.mission_state;
+  out->probability_done = in.probability_done;
   out->measurements_own = in.measurements_own;
   out->operator_sequence = in.operator_sequence;
   return true;

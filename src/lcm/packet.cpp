@@ -119,16 +119,17 @@ const Layout& layoutOf(PacketKind kind) {
   static const Layout heartbeat{
       unik_lcm::heartbeat_t::getHash(),
       {kNoMissionId(2913392742639398467), {-796550959194421765, "version 2 (no pose or mission state)"},
-       kNoReceiverMacs(5025301725106237357, "version 3 (no receiver MACs)")},
+       kNoReceiverMacs(5025301725106237357, "version 3 (no receiver MACs)"),
+       {2697311407652133094, "version 4 (no declaration)"}},
       // 51 bytes up to sender_utime, num_receivers, then pose_valid, x, y,
-      // yaw, mission_state, measurements_own, operator_sequence.
+      // yaw, mission_state, probability_done, measurements_own, operator_sequence.
       {{Step::kFixed, 51, 0, "header"},
        kReceiverCount,
-       {Step::kFixed, 1 + 3 * 8 + 1 + 4 + 8, 0, "status"},
+       {Step::kFixed, 1 + 3 * 8 + 1 + 4 + 4 + 8, 0, "status"},
        {Step::kCount16, 0, unik_lcm::heartbeat_t::MAX_SOURCES, "num_sources"},
        {Step::kArray, 2 + 8 + 4 + 4, 0, "sources"},
        kSignature, kReceiverEntries, kTag},
-      "version 4"};
+      "version 5"};
   static const Layout request{
       unik_lcm::request_t::getHash(),
       {kNoMissionId(4374324068070705063), kNoReceiverMacs(-5091606276058845483, "version 2 (no receiver MACs)")},

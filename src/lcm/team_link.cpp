@@ -934,7 +934,7 @@ std::vector<uint8_t> TeamLink::makeHeartbeat(int64_t now_us) {
   toLcm(status, &msg);
   // More sources than fit: list a rotating window of them. One source fewer
   // per receiver MAC keeps the heartbeat at most as long as 64 sources
-  // without MACs (1341 bytes: one datagram).
+  // without MACs (1345 bytes: one datagram).
   const size_t count = std::min<size_t>(held.size(), maxListed(unik_lcm::heartbeat_t::MAX_SOURCES));
   for (size_t i = 0; i < count; ++i) {
     const auto& [key, source] = *held[(rotation_ + i) % held.size()];

@@ -98,6 +98,9 @@ bool toMessage(const BeliefState& belief, unik_search::Belief* msg) {
   msg->measurements_per_robot = belief.measurements_per_robot;
   msg->measurements_integrated = belief.measurementsIntegrated();
   msg->robots_heard = belief.robotsHeard();
+  msg->probability_done = belief.probability_done;
+  msg->declared = belief.declared;
+  msg->measurements_at_declaration = belief.measurements_at_declaration;
   return true;
 }
 
@@ -146,6 +149,19 @@ bool fromMessage(const unik_search::Belief& msg, BeliefState* belief, std::strin
     return failWith(error, "robots_heard = " + std::to_string(msg.robots_heard) + " but " +
                                std::to_string(out.robotsHeard()) + " robots have measurements");
   }
+  // NaN: the method cannot say; else a probability.
+  if (!std::isnan(msg.probability_done) && !(msg.probability_done >= 0.0 && msg.probability_done <= 1.0)) {
+    return failWith(error, "probability_done = " + std::to_string(msg.probability_done) + " is not in [0, 1]");
+  }
+  if (msg.declared != (msg.measurements_at_declaration > 0) ||
+      msg.measurements_at_declaration > msg.measurements_integrated) {
+    return failWith(error, "declared = " + std::to_string(msg.declared) + " with measurements_at_declaration = " +
+                               std::to_string(msg.measurements_at_declaration) + " of " +
+                               std::to_string(msg.measurements_integrated) + " integrated");
+  }
+  out.probability_done = msg.probability_done;
+  out.declared = msg.declared;
+  out.measurements_at_declaration = msg.measurements_at_declaration;
   *belief = std::move(out);
   return true;
 }

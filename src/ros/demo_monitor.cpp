@@ -34,6 +34,10 @@ MonitorParams loadMonitorParams(ParamReader& reader) {
   reader.getAtLeast("timeout", &p.timeout_s, 0.0);
   reader.getAtLeast("stall_timeout", &p.stall_timeout_s, 0.0);
   reader.get("mission_states", &p.mission_states);
+  reader.get("stop_at", &p.stop_at);
+  if (p.stop_at != "recovery" && p.stop_at != "declaration") {
+    reader.fail("stop_at", "'" + p.stop_at + "' is neither recovery nor declaration");
+  }
   return p;
 }
 
@@ -76,6 +80,10 @@ DemoMonitor::DemoMonitor(ros::NodeHandle& private_nh)
     : params_(load(private_nh)), start_(ros::WallTime::now()), last_progress_(start_) {
   belief_sub_ = nh_.subscribe(params_.belief_topic, 100, &DemoMonitor::onBelief, this);
   truth_sub_ = nh_.subscribe(params_.ground_truth_topic, 1, &DemoMonitor::onGroundTruth, this);
+  for (int j = 0; j < params_.agents; ++j) {
+    robot_belief_subs_.push_back(
+        nh_.subscribe("/robot_" + std::to_string(j) + "/belief", 10, &DemoMonitor::onRobotBelief, this));
+  }
   if (params_.mission_states) {
     for (int j = 0; j < params_.agents; ++j) {
       mission_subs_.push_back(nh_.subscribe("/robot_" + std::to_string(j) + "/mission_state", 10,
@@ -139,9 +147,32 @@ void DemoMonitor::onGroundTruth(const unik_search::GroundTruth::ConstPtr& msg) {
   evaluate();
 }
 
+void DemoMonitor::onRobotBelief(const unik_search::Belief::ConstPtr& msg) {
+  if (finished_ || declaration_ || !msg->declared) return;
+  declaration_ = Declaration{msg->robot_id, msg->measurements_at_declaration,
+                             std::vector<int>(msg->support.begin(), msg->support.end())};
+  std::printf("[demo] robot %d declared the search complete after %u measurements (P(done) %.4f, %zu targets "
+              "reported)\n",
+              msg->robot_id, msg->measurements_at_declaration, msg->probability_done, msg->support.size());
+  std::fflush(stdout);
+  evaluate();
+}
+
+bool DemoMonitor::declarationCorrect() const {
+  return declaration_ && world_ && unik::supportMatches(declaration_->support, world_->targets);
+}
+
 void DemoMonitor::evaluate() {
-  if (finished_ || !belief_ || !world_) return;
-  if (unik::supportMatches(belief_->support, world_->targets)) {  // the method's own rule
+  if (finished_ || !world_) return;
+  if (params_.stop_at == "declaration") {
+    if (declaration_) {
+      finish(declarationCorrect(), "robot " + std::to_string(declaration_->robot) + " declared the search complete (" +
+                                       (declarationCorrect() ? "right" : "wrong") + " by the ground truth)");
+      return;
+    }
+  }
+  if (!belief_) return;
+  if (params_.stop_at == "recovery" && unik::supportMatches(belief_->support, world_->targets)) {  // the method's own rule
     finish(true, "the team's belief recovered every target");
   } else if (belief_->measurementsIntegrated() >= static_cast<uint32_t>(params_.max_measurements)) {
     finish(false, "the budget of " + std::to_string(params_.max_measurements) + " measurements is spent");
@@ -243,8 +274,8 @@ void DemoMonitor::finish(bool recovered, const std::string& why) {
                 seconds, (taken - 1) / std::max(seconds, 1e-9) / params_.agents);
   }
   std::fflush(stdout);
-  exit_code_ = writeOutputs(recovered) ? (recovered ? kMonitorRecovered : kMonitorNotRecovered)
-                                       : kMonitorOutputFailed;
+  const bool success = params_.stop_at == "declaration" ? declarationCorrect() : recovered;
+  exit_code_ = writeOutputs(recovered) ? (success ? kMonitorRecovered : kMonitorNotRecovered) : kMonitorOutputFailed;
   written_ = true;
   ros::shutdown();
 }
@@ -264,7 +295,11 @@ bool DemoMonitor::writeOutputs(bool recovered) const {
     std::ofstream out(summary_path);
     out << "{\"recovered\": " << (recovered ? "true" : "false") << ", \"measurements\": " << measurements
         << ", \"measurements_per_robot\": " << jsonArray(per_robot) << ", \"agents\": " << params_.agents
-        << ", \"targets\": " << params_.targets << ", \"seed\": " << params_.seed << ", \"wall_s\": " << wall;
+        << ", \"targets\": " << params_.targets << ", \"seed\": " << params_.seed << ", \"wall_s\": " << wall
+        << ", \"stop_at\": \"" << params_.stop_at << "\", \"declared\": " << (declaration_ ? "true" : "false")
+        << ", \"declaring_robot\": " << (declaration_ ? declaration_->robot : -1)
+        << ", \"measurements_at_declaration\": " << (declaration_ ? declaration_->measurements : 0)
+        << ", \"correct_at_declaration\": " << (!declaration_ ? "null" : declarationCorrect() ? "true" : "false");
     if (params_.mission_states) {
       // The executives' counts: every measurement comes from an arrival.
       uint32_t arrivals = 0, aborted = 0, rejected = 0, timed_out = 0;

@@ -25,6 +25,9 @@ EstimatorNode::EstimatorNode(ros::NodeHandle& private_nh, JournalOpener open_jou
       open_journal_(std::move(open_journal)),
       diagnostics_(nh_, private_nh_),
       watch_(nh_, params_.no_publisher_warning_s) {
+  // Before the durable log is restored: a respawned estimator declares at
+  // the same measurement as before (the rule is deterministic from them).
+  tracker_.applyDeclarationRule(params_.declaration);
   if (!params_.durable_log.empty()) openJournal();
   belief_pub_ = advertise<unik_search::Belief>(nh_, params_.belief);
   if (params_.publish_heatmap) heatmap_pub_ = advertise<nav_msgs::OccupancyGrid>(nh_, params_.heatmap);
@@ -169,6 +172,12 @@ bool EstimatorNode::onIntegratedLog(unik_search::GetIntegrated::Request& request
 
 void EstimatorNode::publishBelief() {
   const BeliefState state = tracker_.state();
+  if (state.declared && !declaration_logged_) {
+    declaration_logged_ = true;
+    ROS_INFO("declared the search complete after %u integrated measurements: P(done) %.4f >= 1 - %g, %zu targets "
+             "reported", state.measurements_at_declaration, state.probability_done, params_.declaration.delta,
+             state.support.size());
+  }
   unik_search::Belief belief;
   toMessage(state, &belief);
   belief.header.stamp = ros::Time::now();

@@ -29,6 +29,7 @@ uint8_t toMessageState(unik::MissionState s) {
     case unik::MissionState::kPaused: return unik_search::MissionState::PAUSED;
     case unik::MissionState::kDone: return unik_search::MissionState::DONE;
     case unik::MissionState::kFailed: return unik_search::MissionState::FAILED;
+    case unik::MissionState::kDeclared: return unik_search::MissionState::DECLARED;
   }
   return unik_search::MissionState::FAILED;
 }
@@ -72,6 +73,7 @@ ExecutiveNodeParams loadExecutiveParams(ParamReader& reader) {
   p.action = readTopic(reader, "executive/subscribers/action", p.action);
   p.measure_reply = readTopic(reader, "executive/subscribers/measure_reply", p.measure_reply);
   p.operator_commands = readTopic(reader, "executive/subscribers/operator_commands", p.operator_commands);
+  p.belief = readTopic(reader, "executive/subscribers/belief", p.belief);
   p.robot_state = readTopic(reader, "executive/publishers/robot_state", p.robot_state);
   p.mission_state = readTopic(reader, "executive/publishers/mission_state", p.mission_state);
   p.measure_request = readTopic(reader, "executive/publishers/measure_request", p.measure_request);
@@ -97,6 +99,8 @@ ExecutiveNode::ExecutiveNode(ros::NodeHandle& private_nh)
                               &ExecutiveNode::onAction, this, ros::TransportHints().tcpNoDelay());
   reply_sub_ = nh_.subscribe(params_.measure_reply.topic, static_cast<uint32_t>(params_.measure_reply.queue_size),
                              &ExecutiveNode::onReply, this, ros::TransportHints().tcpNoDelay());
+  belief_sub_ = nh_.subscribe(params_.belief.topic, static_cast<uint32_t>(params_.belief.queue_size),
+                              &ExecutiveNode::onBelief, this);
   operator_sub_ = nh_.subscribe(params_.operator_commands.topic,
                                 static_cast<uint32_t>(params_.operator_commands.queue_size),
                                 &ExecutiveNode::onOperatorCommand, this, ros::TransportHints().tcpNoDelay());
@@ -357,6 +361,24 @@ bool ExecutiveNode::operatorCall(const char* what, std_srvs::Trigger::Response& 
   return true;
 }
 
+void ExecutiveNode::onBelief(const unik_search::Belief::ConstPtr& msg) {
+  // The estimator applies the stopping rule (mission/declare_delta); the
+  // executive acts on its verdict once.
+  if (!msg->declared || mission_.declared() || declaration_seen_) return;
+  unik::Commands commands;
+  std::string why;
+  if (mission_.declare(now(), &commands, &why)) {
+    declaration_seen_ = true;
+    ROS_INFO("robot %d: the belief declared the search complete after %u measurements (P(done) %.4f): %s",
+             params_.robot_id, msg->measurements_at_declaration, msg->probability_done, mission_.reason().c_str());
+  } else if (mission_.state() != unik::MissionState::kSensing) {
+    declaration_seen_ = true;  // not started, terminal, or the operator overrode an earlier one
+    ROS_INFO("robot %d: the belief declared the search complete; the mission goes on: %s", params_.robot_id,
+             why.c_str());
+  }
+  apply(commands);
+}
+
 void ExecutiveNode::onOperatorCommand(const unik_search::OperatorCommand::ConstPtr& msg) {
   if (msg->robot_id != unik_search::OperatorCommand::ALL_ROBOTS && msg->robot_id != params_.robot_id) return;
   const char* what = msg->command == unik_search::OperatorCommand::PAUSE    ? "pause"
@@ -378,8 +400,8 @@ void ExecutiveNode::publishStates() {
   state.robot_id = params_.robot_id;
   const unik::MissionState s = mission_.state();
   const bool started = mission_.awaitingDecision() || s != unik::MissionState::kIdle;
-  if (s == unik::MissionState::kDone || s == unik::MissionState::kFailed) {
-    state.state = unik_search::RobotState::DONE;
+  if (s == unik::MissionState::kDone || s == unik::MissionState::kFailed || s == unik::MissionState::kDeclared) {
+    state.state = unik_search::RobotState::DONE;  // the planner decides no more for it
   } else if (s == unik::MissionState::kIdle && started) {
     state.state = unik_search::RobotState::IDLE;
   } else {

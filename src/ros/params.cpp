@@ -352,12 +352,23 @@ void finish(ParamReader& reader, const unik::MethodParams& params, const std::st
 
 }  // namespace
 
+unik::DeclarationParams readDeclaration(ParamReader& reader) {
+  unik::DeclarationParams p;
+  reader.get("mission/declare_delta", &p.delta);
+  reader.getInRange("mission/declare_persist", &p.persist, 1, 100000);
+  if (!(p.delta > 0.0 && p.delta < 0.5)) {
+    reader.fail("mission/declare_delta", "= " + std::to_string(p.delta) + " is outside (0, 0.5)");
+  }
+  return p;
+}
+
 EstimatorParams loadEstimatorParams(ParamReader& reader) {
   EstimatorParams p;
   readRobotInTeam(reader, &p.robot_id, &p.team_size, -1, true);
   p.grid = readGrid(reader);
   p.sensor = readSensor(reader);
   p.inference = readInference(reader, p.grid, p.sensor);
+  p.declaration = readDeclaration(reader);
   reader.get("estimator/frame_id", &p.frame_id);
   reader.get("estimator/warn_period", &p.warn_period_s);
   reader.get("estimator/no_publisher_warning", &p.no_publisher_warning_s);
@@ -510,7 +521,7 @@ void readSimCamera(ParamReader& reader, const std::string& ns, SimCameraParams* 
 }
 
 const std::vector<std::string>& estimatorGroups() {
-  static const std::vector<std::string> groups{"grid", "sensor", "inference", "estimator"};
+  static const std::vector<std::string> groups{"grid", "sensor", "inference", "mission", "estimator"};
   return groups;
 }
 

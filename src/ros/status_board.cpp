@@ -29,6 +29,9 @@ std::string lastHeard(const unik_search::PeerStatus& p) {
 
 std::string loss(double value) { return value < 0.0 ? "?" : format("%.0f %%", 100.0 * value); }
 
+// P(done) [0, 1] with three decimals; "-" unknown (-1, NaN).
+std::string probabilityDone(double value) { return value >= 0.0 ? format("%.3f", value) : "-"; }
+
 }  // namespace
 
 std::string renderStatusBoard(const StatusBoardInput& in) {
@@ -40,8 +43,8 @@ std::string renderStatusBoard(const StatusBoardInput& in) {
     out += format("team of %d, heard by %s, stale after %.0f s, status %.1f s old\n", s.team_size,
                   s.robot_id < 0 ? "the observer" : ("robot " + std::to_string(s.robot_id)).c_str(),
                   s.peer_stale_after, in.status_age_s);
-    out += format("%-6s %-9s %8s %8s %12s %6s %6s %s\n", "robot", "state", "meas", "reported", "last heard",
-                  "loss", "gaps", "link");
+    out += format("%-6s %-9s %8s %8s %7s %12s %6s %6s %s\n", "robot", "state", "meas", "reported", "P(done)",
+                  "last heard", "loss", "gaps", "link");
     for (const unik_search::PeerStatus& p : s.peers) {
       uint32_t held = 0;
       if (in.belief && p.robot_id >= 0 &&
@@ -50,8 +53,9 @@ std::string renderStatusBoard(const StatusBoardInput& in) {
       }
       const std::string reported = p.measurements_own < 0 ? "-" : std::to_string(p.measurements_own);
       const std::string state = p.mission_state_name.empty() ? "unknown" : p.mission_state_name;
-      out += format("%-6d %-9s %8u %8s %12s %6s %6lu %s\n", p.robot_id, state.c_str(), held, reported.c_str(),
-                    lastHeard(p).c_str(), loss(p.link_loss).c_str(), static_cast<unsigned long>(p.gaps),
+      out += format("%-6d %-9s %8u %8s %7s %12s %6s %6lu %s\n", p.robot_id, state.c_str(), held, reported.c_str(),
+                    probabilityDone(p.probability_done).c_str(), lastHeard(p).c_str(), loss(p.link_loss).c_str(),
+                    static_cast<unsigned long>(p.gaps),
                     !p.heard ? "NEVER HEARD" : (p.stale ? "STALE" : "ok"));
     }
   }
@@ -71,6 +75,8 @@ std::string renderStatusBoard(const StatusBoardInput& in) {
     }
     out += format("; expected targets %.1f", expected);
   }
+  out += "; P(done) " + probabilityDone(b.probability_done);
+  if (b.declared) out += format(", declared at %u", b.measurements_at_declaration);
   out += "\n";
   const auto likely = unik::likelyTargets(b.mean, b.support, b.support.size());
   const std::vector<unik::LikelyTarget> targets(

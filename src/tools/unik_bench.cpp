@@ -239,8 +239,8 @@ BENCHMARK(BM_FilterMission)
 // One update and one Thompson decision of each filter method on 16x16 after
 // 30 random measurements (paper sensor, k = 5), in the same run: range(0) 0
 // occupancy, 1 robust, 2 calibrated. The calibrated update is a plain
-// integration between its re-estimations (every 50 measurements; their cost
-// is in BM_FilterMission).
+// integration between its re-estimations (every 50 held measurements: the
+// filter is reset before it holds 50; their cost is in BM_FilterMission).
 const InferenceMethod kFilterMethods[] = {InferenceMethod::kOccupancy, InferenceMethod::kRobust,
                                           InferenceMethod::kCalibrated};
 
@@ -264,7 +264,7 @@ void BM_MethodUpdate(benchmark::State& state) {
   for (auto _ : state) {
     filter->integrate(m);
     benchmark::DoNotOptimize(filter->mean().data());
-    if (++since_reset == 40) {  // below the calibrated method's next re-estimation at 50
+    if (++since_reset == 19) {  // 30 + 19 held: below the calibrated method's first re-estimation at 50
       state.PauseTiming();
       filter = warmMethod(method, s, params, 12);
       since_reset = 0;

@@ -9,10 +9,13 @@
 
 #include "test_helpers.hpp"
 #include "tiny_models.hpp"
+#include "unik_search/core/belief_tracker.hpp"
 #include "unik_search/core/exact_posterior.hpp"
 #include "unik_search/core/occupancy.hpp"
 #include "unik_search/core/operator_observation.hpp"
+#include "unik_search/core/planner.hpp"
 #include "unik_search/core/rng.hpp"
+#include "unik_search/core/sensor.hpp"
 #include "unik_search/core/team_sim.hpp"
 #include "unik_search/core/unik.hpp"
 
@@ -204,6 +207,44 @@ TEST(DeclareRule, PersistenceNeedsConsecutiveChecksWithTheSameReport) {
   TeamParams team;
   team.declare_persist = 0;
   EXPECT_NE(team.validate().find("declare persist"), std::string::npos);
+}
+
+// A robot's tracker applies the rule after each accepted measurement: it
+// declares at the first measurement after which its own belief's P(done) >=
+// 1 - delta (persist 1), stays declared, and says after how many; a tracker
+// without the rule (a planner replica) never declares; bad parameters throw.
+// Checked against the published states themselves, on 8x8 with 2 targets.
+TEST(DeclareRule, ABeliefTrackerDeclaresAtTheFirstMeasurementItsPDoneMeetsTheThreshold) {
+  const GridGeometry grid{8, 8, 15.0};
+  Rng world_rng(31);
+  const World world = World::random(grid, 2, world_rng);
+  const SimulatedSensor sensor(world, SensorModel{});
+  const ActionSet actions(grid, FovParams{});
+  InferenceParams inference;
+  inference.method = InferenceMethod::kOccupancy;
+  inference.params = methodParamsForSensor(SensorModel{});
+  BeliefTracker robot(0, 1, grid, FovParams{}, inference);
+  BeliefTracker replica(0, 1, grid, FovParams{}, inference);
+  const DeclarationParams rule{0.05, 1};
+  robot.applyDeclarationRule(rule);
+  Rng rng(32);
+  int first_met = -1;
+  for (uint64_t t = 0; t < 400; ++t) {
+    const Measurement m = sensor.sense(randomAction(actions, rng), 0, t, rng);
+    ASSERT_EQ(robot.offer(m, 1).verdict, Verdict::kAccepted);
+    replica.offer(m, 1);
+    const BeliefState state = robot.state();
+    if (first_met < 0 && state.probability_done >= 1.0 - rule.delta) first_met = static_cast<int>(t + 1);
+    EXPECT_EQ(state.declared, first_met > 0) << "after " << t + 1;
+    EXPECT_EQ(state.measurements_at_declaration, first_met > 0 ? static_cast<uint32_t>(first_met) : 0u);
+    EXPECT_FALSE(replica.state().declared);
+    EXPECT_EQ(replica.state().probability_done, state.probability_done);
+  }
+  ASSERT_GT(first_met, 0) << "the occupancy filter, matched, is sure of 2 targets on 64 cells within 400";
+  BeliefTracker bad(0, 1, grid, FovParams{}, inference);
+  EXPECT_THROW(bad.applyDeclarationRule({0.5, 1}), std::invalid_argument);
+  EXPECT_THROW(bad.applyDeclarationRule({0.05, 0}), std::invalid_argument);
+  EXPECT_EQ((DeclarationParams{0.0, 1}).validate(), "declare delta must be in (0, 0.5)");
 }
 
 TEST(DeclareDelta, TeamParamsRefuseDeltaOutsideTheOpenInterval) {

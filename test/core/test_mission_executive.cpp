@@ -373,6 +373,102 @@ TEST(MissionExecutive, RejectsBadParametersAndActions) {
 }
 
 // The planners' shared feasibility rule: no action stands in an excluded cell.
+// The belief's declaration (issue 18): while idle the robot holds in
+// kDeclared, takes no more actions, the planner gets no decision to make; a
+// pause is refused, the operator's resume searches on and a later
+// declaration is then refused; abort still ends the mission.
+TEST(MissionExecutive, DeclarationHoldsUntilTheOperatorResumes) {
+  MissionExecutive e(kGrid, testParams());
+  double now = 0.0;
+  std::string why;
+  Commands c;
+  EXPECT_FALSE(e.declare(now, &c, &why));
+  EXPECT_NE(why.find("not started"), std::string::npos) << why;
+  e.start({5.0, 5.0, 0.0}, now);
+  arriveAndSense(e, {kGrid.index(1, 0), Heading::kEast}, &now);
+  ASSERT_EQ(e.state(), MissionState::kIdle);
+  ASSERT_TRUE(e.declare(now, &c, &why)) << why;
+  EXPECT_TRUE(c.state_changed);
+  EXPECT_FALSE(c.send_goal);
+  EXPECT_FALSE(c.cancel_goal);
+  EXPECT_EQ(e.state(), MissionState::kDeclared);
+  EXPECT_STREQ(toString(e.state()), "declared");
+  EXPECT_TRUE(e.declared());
+  EXPECT_FALSE(e.awaitingDecision());
+  EXPECT_FALSE(e.onAction({kGrid.index(2, 2), Heading::kNorth}, now, &why).send_goal);
+  EXPECT_NE(why.find("declared"), std::string::npos) << why;
+  EXPECT_FALSE(e.declare(now, &c, &why));  // once
+  EXPECT_FALSE(e.pause(now, &c, &why));
+  EXPECT_NE(why.find("declared complete"), std::string::npos) << why;
+  now += 100.0;
+  EXPECT_FALSE(e.tick(now).send_goal);  // holds: no decision timeout while declared
+  EXPECT_EQ(e.state(), MissionState::kDeclared);
+  ASSERT_TRUE(e.resume(now, &c, &why)) << why;
+  EXPECT_EQ(e.state(), MissionState::kIdle);
+  EXPECT_TRUE(e.awaitingDecision());
+  EXPECT_FALSE(e.declared());
+  arriveAndSense(e, {kGrid.index(2, 0), Heading::kEast}, &now);
+  EXPECT_EQ(e.counters().measurements, 2u);
+  EXPECT_FALSE(e.declare(now, &c, &why));
+  EXPECT_NE(why.find("operator resumed"), std::string::npos) << why;
+  EXPECT_TRUE(e.abort(now, &c, &why));
+  EXPECT_EQ(e.state(), MissionState::kFailed);
+}
+
+// Declared while driving: the goal is cancelled; with return_home the robot
+// drives to its start pose and, arrived, still holds (declared, not done).
+TEST(MissionExecutive, DeclarationWhileDrivingCancelsAndReturnsHome) {
+  ExecutiveParams params = testParams();
+  params.return_home = true;
+  MissionExecutive e(kGrid, params);
+  double now = 0.0;
+  std::string why;
+  Commands c;
+  e.start({5.0, 5.0, 0.0}, now);
+  ASSERT_TRUE(e.onAction({kGrid.index(3, 3), Heading::kNorth}, now).send_goal);
+  now += 1.0;
+  ASSERT_TRUE(e.declare(now, &c, &why)) << why;
+  EXPECT_TRUE(c.cancel_goal);
+  ASSERT_TRUE(c.send_goal);
+  EXPECT_DOUBLE_EQ(c.send_goal->x_m, 5.0);
+  EXPECT_DOUBLE_EQ(c.send_goal->y_m, 5.0);
+  EXPECT_EQ(e.state(), MissionState::kDeclared);
+  EXPECT_TRUE(e.returningHome());
+  now += 5.0;
+  c = e.onGoalResult(GoalOutcome::kSucceeded, "", now);
+  EXPECT_TRUE(c.state_changed);
+  EXPECT_EQ(e.state(), MissionState::kDeclared);
+  EXPECT_FALSE(e.returningHome());
+  EXPECT_NE(e.reason().find("back at the start pose"), std::string::npos) << e.reason();
+  EXPECT_EQ(e.counters().measurements, 0u);
+}
+
+// Declared while sensing: the requested measurement still counts, then the
+// robot holds.
+TEST(MissionExecutive, DeclarationWhileSensingWaitsForTheMeasurement) {
+  MissionExecutive e(kGrid, testParams());
+  double now = 0.0;
+  std::string why;
+  Commands c;
+  e.start({5.0, 5.0, 0.0}, now);
+  const SensingAction a{kGrid.index(1, 1), Heading::kWest};
+  ASSERT_TRUE(e.onAction(a, now).send_goal);
+  now += 1.0;
+  e.onPose(at(a), now);
+  e.onGoalResult(GoalOutcome::kSucceeded, "", now);
+  now += 0.6;
+  ASSERT_TRUE(e.tick(now).measure);
+  ASSERT_EQ(e.state(), MissionState::kSensing);
+  EXPECT_FALSE(e.declare(now, &c, &why));
+  EXPECT_NE(why.find("once the requested measurement is in"), std::string::npos) << why;
+  EXPECT_EQ(e.state(), MissionState::kSensing);
+  now += 0.1;
+  c = e.onMeasurement(true, "", now);
+  EXPECT_TRUE(c.state_changed);
+  EXPECT_EQ(e.counters().measurements, 1u);
+  EXPECT_EQ(e.state(), MissionState::kDeclared);
+}
+
 TEST(PlannerExclusion, SelectActionAndRandomActionSkipExcludedCells) {
   const GridGeometry grid{3, 3, 10.0};
   const ActionSet actions(grid, FovParams{});

@@ -66,7 +66,7 @@ TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
     hb.sources.resize(static_cast<size_t>(hb.num_sources));
     hb.num_receivers = static_cast<int16_t>(receivers);
     hb.receivers.resize(static_cast<size_t>(receivers));
-    EXPECT_EQ(hb.getEncodedSize(), 189 + 18 * hb.num_sources + 18 * receivers);
+    EXPECT_EQ(hb.getEncodedSize(), 193 + 18 * hb.num_sources + 18 * receivers);
     EXPECT_LE(static_cast<size_t>(hb.getEncodedSize()), kOneFrame) << receivers;
     unik_lcm::request_t rq{};
     rq.num_ranges = static_cast<int16_t>(unik_lcm::request_t::MAX_RANGES - receivers);
@@ -79,7 +79,7 @@ TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
   EXPECT_LE(measurementPacketSize(20, 49), kOneFrame);
   EXPECT_GT(measurementPacketSize(20, 50), kOneFrame);
   // The bounds checkPacket uses: every count at its maximum (the .lcm sizes).
-  EXPECT_EQ(maxPacketSize(PacketKind::kHeartbeat), 189u + 18 * unik_lcm::heartbeat_t::MAX_SOURCES + 18 * kMaxReceivers);
+  EXPECT_EQ(maxPacketSize(PacketKind::kHeartbeat), 193u + 18 * unik_lcm::heartbeat_t::MAX_SOURCES + 18 * kMaxReceivers);
   EXPECT_EQ(maxPacketSize(PacketKind::kRequest), 151u + 18 * unik_lcm::request_t::MAX_RANGES + 18 * kMaxReceivers);
 }
 
@@ -245,7 +245,7 @@ TEST(LcmPacket, RefusesPacketsWithoutReceiverMacsAsOldFormat) {
     EXPECT_NE(detail.find(std::string(c.old_version) + " (no receiver MACs)"), std::string::npos) << detail;
   }
   EXPECT_EQ(unik_lcm::measurement_t::VERSION, 3);
-  EXPECT_EQ(unik_lcm::heartbeat_t::VERSION, 4);
+  EXPECT_EQ(unik_lcm::heartbeat_t::VERSION, 5);  // 5: the declaration (issue 18)
   EXPECT_EQ(unik_lcm::request_t::VERSION, 3);
 }
 
@@ -277,13 +277,26 @@ TEST(LcmPacket, RefusesVersionTwoHeartbeatsAsOldFormat) {
     EXPECT_EQ(checkWithFingerprint(PacketKind::kHeartbeat, v2_fingerprint, 85 + 18 * sources, &detail),
               RejectReason::kOldFormat);
     EXPECT_NE(detail.find("version 2"), std::string::npos) << detail;
-    EXPECT_NE(detail.find("version 4"), std::string::npos) << detail;
+    EXPECT_NE(detail.find("version 5"), std::string::npos) << detail;
   }
-  // The v4 header: 51 bytes as before plus 2 of receiver count, 38 of
+  // The v5 header: 51 bytes as before plus 2 of receiver count, 42 of
   // status, 2 of source count, 64 of the robot's signature, 32 of tag.
   unik_lcm::heartbeat_t hb{};
-  EXPECT_EQ(hb.getEncodedSize(), 189);
-  EXPECT_EQ(minPacketSize(PacketKind::kHeartbeat), 189u);
+  EXPECT_EQ(hb.getEncodedSize(), 193);
+  EXPECT_EQ(minPacketSize(PacketKind::kHeartbeat), 193u);
+}
+
+// Heartbeat version 5 adds the declared mission state and P(done) (issue
+// 18): a version 4 heartbeat (fingerprint printed by the build before the
+// change) is refused as old_format, naming both versions.
+TEST(LcmPacket, RefusesVersionFourHeartbeatsAsOldFormat) {
+  const int64_t v4_fingerprint = 2697311407652133094;
+  ASSERT_NE(v4_fingerprint, unik_lcm::heartbeat_t::getHash());
+  std::string detail;
+  EXPECT_EQ(checkWithFingerprint(PacketKind::kHeartbeat, v4_fingerprint, 189, &detail), RejectReason::kOldFormat);
+  EXPECT_NE(detail.find("version 4 (no declaration)"), std::string::npos) << detail;
+  EXPECT_NE(detail.find("version 5"), std::string::npos) << detail;
+  EXPECT_EQ(unik_lcm::heartbeat_t::VERSION, 5);
 }
 
 TEST(LcmPacket, RejectsBadStringLengthsInConfig) {

@@ -226,7 +226,8 @@ TEST_F(TeamLinkTest, RejectsReplayedHeartbeatsAndRequests) {
 }
 
 // Heartbeat v3: a peer's pose, mission state, operator sequence and its own
-// measurement count (own sequences held) arrive with its heartbeat.
+// measurement count (own sequences held) arrive with its heartbeat; v5: the
+// declared state and its belief's P(done).
 TEST_F(TeamLinkTest, HeartbeatsCarryThePeersStatus) {
   TeamLink peer(testing::linkParams(1, 3), auth);
   std::string error;
@@ -238,7 +239,8 @@ TEST_F(TeamLinkTest, HeartbeatsCarryThePeersStatus) {
   status.x = 2.5;
   status.y = -1.25;
   status.yaw = 0.75;
-  status.mission_state = kMissionStatePaused;
+  status.mission_state = kMissionStateDeclared;
+  status.probability_done = 0.96875;  // a float exactly
   status.measurements_own = 999;  // ignored: the link counts what it holds
   status.operator_sequence = 42;  // ignored too: the link reports the operator commands it accepted
   peer.setOwnStatus(status);
@@ -252,8 +254,9 @@ TEST_F(TeamLinkTest, HeartbeatsCarryThePeersStatus) {
   EXPECT_EQ(got.status.x, 2.5);
   EXPECT_EQ(got.status.y, -1.25);
   EXPECT_EQ(got.status.yaw, 0.75);
-  EXPECT_EQ(got.status.mission_state, kMissionStatePaused);
-  EXPECT_STREQ(missionStateName(got.status.mission_state), "paused");
+  EXPECT_EQ(got.status.mission_state, kMissionStateDeclared);
+  EXPECT_STREQ(missionStateName(got.status.mission_state), "declared");
+  EXPECT_EQ(got.status.probability_done, 0.96875);
   EXPECT_EQ(got.status.measurements_own, 3);
   EXPECT_EQ(got.status.operator_sequence, 0);
   EXPECT_EQ(got.status_utime, 100);
@@ -262,14 +265,17 @@ TEST_F(TeamLinkTest, HeartbeatsCarryThePeersStatus) {
 // A heartbeat whose status fields are out of range is refused, counted
 // bad_status, and changes nothing (not even the peer's last heard time).
 TEST_F(TeamLinkTest, RefusesHeartbeatsWithABadStatus) {
-  std::vector<unik_lcm::heartbeat_t> bad(4, heartbeatOf(1, 5, 0, 1000));
-  bad[0].mission_state = 7;
+  std::vector<unik_lcm::heartbeat_t> bad(7, heartbeatOf(1, 5, 0, 1000));
+  bad[0].mission_state = 8;
   bad[1].pose_valid = 1;
   bad[1].x = std::numeric_limits<double>::quiet_NaN();
   bad[2].pose_valid = 2;
   bad[3].operator_sequence = -1;
+  bad[4].probability_done = 1.5f;
+  bad[5].probability_done = std::numeric_limits<float>::quiet_NaN();
+  bad[6].probability_done = -0.5f;  // only -1 means unknown
   for (const auto& hb : bad) receive(testing::signedPacket(hb, "UNIK_TEAM_HEARTBEAT", auth), "UNIK_TEAM_HEARTBEAT");
-  EXPECT_EQ(peerRejected(1, "bad_status"), 4u);
+  EXPECT_EQ(peerRejected(1, "bad_status"), 7u);
   EXPECT_EQ(link.stats().peers.at(1).heartbeats, 0u);
   EXPECT_FALSE(link.stats().peers.at(1).has_status);
   // The same counter with a good status is still accepted: nothing was consumed.
@@ -1050,7 +1056,7 @@ TEST(TeamLinkPairwise, APacketWithoutThisRobotsEntryIsCheckedByItsSignature) {
 }
 
 // Receiver MACs take the room of heartbeat sources: with 7 teammates' MACs
-// a heartbeat lists at most 64 - 7 sources and stays one datagram (1,341
+// a heartbeat lists at most 64 - 7 sources and stays one datagram (1,345
 // bytes at most), whatever it holds.
 TEST_F(TeamLinkTest, AHeartbeatListsOneSourceFewerPerReceiverMac) {
   for (int epoch = 1; epoch <= 40; ++epoch) {
@@ -1065,7 +1071,7 @@ TEST_F(TeamLinkTest, AHeartbeatListsOneSourceFewerPerReceiverMac) {
   ASSERT_EQ(hb.decode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
   EXPECT_EQ(hb.num_receivers, testing::kTestRosterRobots - 1);
   EXPECT_EQ(hb.num_sources, unik_lcm::heartbeat_t::MAX_SOURCES - (testing::kTestRosterRobots - 1));
-  EXPECT_LE(bytes.size(), 1341u);
+  EXPECT_LE(bytes.size(), 1345u);
 }
 
 // An observer (the ground station) with its key in the roster: robots add a

@@ -190,6 +190,9 @@ BeliefState someBelief() {
   b.variance[7] = 1e300;
   b.support = unik::estimatedSupport(b.mean);
   b.measurements_per_robot = {4, 0, 7, std::numeric_limits<uint32_t>::max() - 11};
+  b.probability_done = 0.953125;
+  b.declared = true;
+  b.measurements_at_declaration = 10;
   return b;
 }
 
@@ -211,6 +214,13 @@ TEST(BeliefConversion, RoundTripsExactly) {
   }
   EXPECT_EQ(back.support, b.support);
   EXPECT_EQ(back.measurements_per_robot, b.measurements_per_robot);
+  EXPECT_EQ(back.probability_done, b.probability_done);
+  EXPECT_TRUE(back.declared);
+  EXPECT_EQ(back.measurements_at_declaration, 10u);
+  // A method that cannot say sends NaN: it passes as NaN.
+  msg.probability_done = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_TRUE(fromMessage(msg, &back, &error)) << error;
+  EXPECT_TRUE(std::isnan(back.probability_done));
 }
 
 TEST(BeliefConversion, RejectsInconsistentMessagesWithAReason) {
@@ -231,6 +241,10 @@ TEST(BeliefConversion, RejectsInconsistentMessagesWithAReason) {
       {"not sorted", [](unik_search::Belief& m) { m.support = {5, 5}; }},
       {"adds up", [](unik_search::Belief& m) { m.measurements_integrated -= 1; }},
       {"robots_heard", [](unik_search::Belief& m) { m.robots_heard = 4; }},
+      {"probability_done", [](unik_search::Belief& m) { m.probability_done = 1.5; }},
+      {"probability_done", [](unik_search::Belief& m) { m.probability_done = -0.1; }},
+      {"declared", [](unik_search::Belief& m) { m.measurements_at_declaration = 0; }},
+      {"declared", [](unik_search::Belief& m) { m.declared = false; }},
   };
   for (const Case& c : cases) {
     unik_search::Belief msg = good;

@@ -166,7 +166,7 @@ TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
   const int port = freePort();
   const fs::path log = out_.string() + ".log";
   const pid_t pid = startDemo({"--agents", "2", "--targets", "2", "--grid", "8x8", "--seed", "7",
-                               "--max-measurements", "400", "--out", out_.string(), "--bag"},
+                               "--max-measurements", "400", "--out", out_.string(), "--bag", "--stop-at", "recovery"},
                               log, port);
   const int rc = waitDemo(pid, 150.0);
   const std::string output = readFile(log);
@@ -179,7 +179,10 @@ TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
   const std::string check = std::string("import json, sys\n") +
                             "s = json.load(open(sys.argv[1]))\n"
                             "assert sorted(s) == sorted(['recovered', 'measurements', 'measurements_per_robot', "
-                            "'agents', 'targets', 'seed', 'wall_s']), sorted(s)\n"
+                            "'agents', 'targets', 'seed', 'wall_s', 'stop_at', 'declared', 'declaring_robot', "
+                            "'measurements_at_declaration', 'correct_at_declaration']), sorted(s)\n"
+                            "assert s['stop_at'] == 'recovery'\n"
+                            "assert s['declared'] is (s['declaring_robot'] >= 0)\n"
                             "assert s['recovered'] is True and s['agents'] == 2 and s['targets'] == 2 and s['seed'] == 7\n"
                             "assert isinstance(s['measurements'], int) and 0 < s['measurements'] <= 400\n"
                             "assert len(s['measurements_per_robot']) == 2\n"
@@ -198,6 +201,36 @@ TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
   EXPECT_EQ(bag.substr(0, 13), "#ROSBAG V2.0\n") << "no rosbag";
   EXPECT_GT(bag.size(), 10000u);
   EXPECT_TRUE(fs::exists(out_ / "final_state.json"));
+  fs::remove(log);
+}
+
+// The default end (issue 18): the run stops when the first robot's own
+// belief declares the search complete (P(done) >= 1 - 0.05), and the
+// summary judges the declaration against the ground truth. Lockstepped, so
+// the same for the seed on any machine.
+TEST_F(Demo, SmallTeamStopsAtTheFirstDeclarationAndJudgesIt) {
+  const int port = freePort();
+  const fs::path log = out_.string() + ".log";
+  const pid_t pid = startDemo({"--agents", "2", "--targets", "2", "--grid", "8x8", "--seed", "7",
+                               "--max-measurements", "400", "--out", out_.string()},
+                              log, port);
+  const int rc = waitDemo(pid, 150.0);
+  const std::string output = readFile(log);
+  EXPECT_EQ(rc, 0) << output;
+  EXPECT_NE(output.find("stops at the declaration"), std::string::npos) << output;
+  EXPECT_NE(output.find("declared the search complete after"), std::string::npos) << output;
+  EXPECT_TRUE(rosProcessesOn(port).empty()) << rosProcessesOn(port).front();
+  const std::string check = std::string("import json, sys\n") +
+                            "s = json.load(open(sys.argv[1]))\n"
+                            "assert s['stop_at'] == 'declaration', s\n"
+                            "assert s['declared'] is True and s['declaring_robot'] in (0, 1), s\n"
+                            "assert s['correct_at_declaration'] is True, s\n"
+                            "assert 0 < s['measurements_at_declaration'] <= 400, s\n";
+  const fs::path script = out_.string() + "_check.py";
+  std::ofstream(script) << check;
+  EXPECT_EQ(std::system(("/usr/bin/python3 " + script.string() + " " + (out_ / "summary.json").string()).c_str()), 0)
+      << readFile(out_ / "summary.json");
+  fs::remove(script);
   fs::remove(log);
 }
 
@@ -246,7 +279,7 @@ TEST_F(Demo, CameraTeamRecoversWithTheDetectorInTheLoop) {
   const int port = freePort();
   const fs::path log = out_.string() + ".log";
   const pid_t pid = startDemo({"--sensor", "camera", "--detector-input", "1280x736", "--seed", "4",
-                               "--max-measurements", "150", "--out", out_.string()},
+                               "--max-measurements", "150", "--out", out_.string(), "--stop-at", "recovery"},
                               log, port);
   const int rc = waitDemo(pid, 300.0);
   const std::string output = readFile(log);

@@ -126,6 +126,7 @@ unik_search::PeerStatus peer(int id, bool heard, double ago, bool stale, double 
   p.link_loss = loss;
   p.mission_state_name = heard ? "driving" : "unknown";
   p.measurements_own = heard ? 9 : -1;
+  p.probability_done = heard ? 0.25 * id : -1.0;  // from its heartbeats (v5); -1 unknown
   p.gaps = 2;
   return p;
 }
@@ -217,6 +218,7 @@ TEST(StatusBoard, ShowsEveryRobotItsStateAndTheTeamsRecoveryEstimate) {
   s.team_size = 3;
   s.peer_stale_after = 5.0;
   s.peers = {peer(0, true, 0.5, false, 0.25), peer(1, true, 12.0, true, -1.0), peer(2, false, 0.0, true, -1.0)};
+  s.peers[0].mission_state_name = "declared";
   in.status = s;
   BeliefState b;
   b.method = "unik";
@@ -226,21 +228,30 @@ TEST(StatusBoard, ShowsEveryRobotItsStateAndTheTeamsRecoveryEstimate) {
   b.mean[7] = 0.6;
   b.support = {5, 7};
   b.measurements_per_robot = {8, 4, 0};
+  b.probability_done = std::numeric_limits<double>::quiet_NaN();  // UnIK's cannot say
   in.belief = b;
   const std::string board = renderStatusBoard(in);
   EXPECT_NE(board.find("team of 3, heard by the observer"), std::string::npos) << board;
-  EXPECT_NE(board.find("0      driving          8        9    0.5 s ago   25 %      2 ok"), std::string::npos)
+  EXPECT_NE(board.find("0      declared         8        9   0.000    0.5 s ago   25 %      2 ok"), std::string::npos)
       << board;
-  EXPECT_NE(board.find("1      driving          4        9   12.0 s ago      ?      2 STALE"), std::string::npos)
-      << board;
-  EXPECT_NE(board.find("2      unknown          0        -        never      ?      2 NEVER HEARD"),
+  EXPECT_NE(board.find("1      driving          4        9   0.250   12.0 s ago      ?      2 STALE"),
             std::string::npos)
       << board;
-  EXPECT_NE(board.find("(unik, 0.0 s old): 12 measurements from 2 robots\n"), std::string::npos) << board;
+  EXPECT_NE(board.find("2      unknown          0        -       -        never      ?      2 NEVER HEARD"),
+            std::string::npos)
+      << board;
+  EXPECT_NE(board.find("(unik, 0.0 s old): 12 measurements from 2 robots; P(done) -\n"), std::string::npos)
+      << board;
   EXPECT_NE(board.find("likely targets: 2  cell 5 (1,1) 0.90, cell 7 (3,1) 0.60"), std::string::npos) << board;
   // The occupancy filter's mean is a probability per cell: the sum is the expected count.
   in.belief->method = "occupancy";
-  EXPECT_NE(renderStatusBoard(in).find("12 measurements from 2 robots; expected targets 1.5\n"), std::string::npos);
+  in.belief->probability_done = 0.9613;
+  in.belief->declared = true;
+  in.belief->measurements_at_declaration = 11;
+  EXPECT_NE(renderStatusBoard(in).find(
+                "12 measurements from 2 robots; expected targets 1.5; P(done) 0.961, declared at 11\n"),
+            std::string::npos)
+      << renderStatusBoard(in);
 }
 
 TEST(StatusBoard, SaysWhatIsMissingBeforeAnythingArrived) {

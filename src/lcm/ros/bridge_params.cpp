@@ -161,6 +161,7 @@ BridgeParams loadBridgeParams(ParamReader& reader) {
   p.team_status = readTopic(reader, "bridge/publishers/team_status", p.team_status);
   p.robot_state = readTopic(reader, "bridge/subscribers/robot_state", p.robot_state);
   p.mission_state = readTopic(reader, "bridge/subscribers/mission_state", p.mission_state);
+  p.belief = readTopic(reader, "bridge/subscribers/belief", p.belief);
   p.operator_commands = readTopic(reader, "bridge/publishers/operator_commands", p.operator_commands);
   p.operator_observations = readTopic(reader, "bridge/publishers/operator_observations", p.operator_observations);
   reader.getInRange("bridge/operator_max_age", &p.operator_max_age_s, 1.0, 86400.0);

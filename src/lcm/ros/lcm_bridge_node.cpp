@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -99,6 +100,8 @@ LcmBridgeNode::LcmBridgeNode(ros::NodeHandle& private_nh)
     mission_state_sub_ = nh_.subscribe(params_.mission_state.topic,
                                        static_cast<uint32_t>(params_.mission_state.queue_size),
                                        &LcmBridgeNode::onMissionState, this);
+    belief_sub_ = nh_.subscribe(params_.belief.topic, static_cast<uint32_t>(params_.belief.queue_size),
+                                &LcmBridgeNode::onBelief, this);
     watch_.watch(own_sub_, "this robot's sensing (world_node or a detector)");
   }
   watch_.watch(integrated_sub_, observer ? "the team's (observer) estimator_node" : "this robot's estimator_node");
@@ -232,8 +235,18 @@ void LcmBridgeNode::onMissionState(const unik_search::MissionState::ConstPtr& ms
   {
     std::lock_guard<std::mutex> lock(status_mutex_);
     // heartbeat_t numbers the executive's states from 1 (0: no executive).
-    status_.mission_state = msg->state <= unik_search::MissionState::FAILED ? msg->state + 1
-                                                                             : unik::team::kMissionStateUnknown;
+    status_.mission_state = msg->state <= unik_search::MissionState::DECLARED ? msg->state + 1
+                                                                               : unik::team::kMissionStateUnknown;
+  }
+  publishStatus();
+}
+
+void LcmBridgeNode::onBelief(const unik_search::Belief::ConstPtr& msg) {
+  if (msg->robot_id != params_.robot_id) return;
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    // NaN (a method that cannot say) goes out as -1, unknown.
+    status_.probability_done = std::isnan(msg->probability_done) ? -1.0 : msg->probability_done;
   }
   publishStatus();
 }
@@ -471,6 +484,7 @@ void LcmBridgeNode::diagnosePeer(int robot, diagnostic_updater::DiagnosticStatus
   status.add("requests", peer.requests);
   if (peer.has_status) {
     status.add("mission state", unik::team::missionStateName(peer.status.mission_state));
+    status.add("P(done)", peer.status.probability_done);
     status.add("measurements own", peer.status.measurements_own);
     status.add("operator sequence", peer.status.operator_sequence);
     if (peer.status.pose_valid) {
@@ -517,6 +531,9 @@ unik_search::TeamStatus LcmBridgeNode::teamStatus() const {
       p.mission_state = static_cast<uint8_t>(peer.status.mission_state);
       p.mission_state_name = unik::team::missionStateName(peer.status.mission_state);
       p.measurements_own = static_cast<int32_t>(std::min<int64_t>(peer.status.measurements_own, INT32_MAX));
+      p.probability_done = peer.status.probability_done;
+    } else {
+      p.probability_done = -1.0;
     }
     msg.peers.push_back(p);
   }

@@ -4,12 +4,14 @@
 // the planner's replica wrap it.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "unik_search/core/action.hpp"
+#include "unik_search/core/declaration.hpp"
 #include "unik_search/core/estimator.hpp"
 #include "unik_search/core/robot_planner.hpp"
 #include "unik_search/core/measurement_ledger.hpp"
@@ -27,6 +29,12 @@ struct BeliefState {
   Eigen::VectorXd variance;
   std::vector<int> support;                      // sorted cell indices
   std::vector<uint32_t> measurements_per_robot;  // per robot id
+  // The stopping rule on this belief (DeclarationRule): P(done) now (NaN: the
+  // method cannot say), whether it declared the search complete, and the
+  // measurements it had integrated when it did (0 before).
+  double probability_done = 0.0;
+  bool declared = false;
+  uint32_t measurements_at_declaration = 0;
   uint32_t measurementsIntegrated() const;
   uint32_t robotsHeard() const;
 };
@@ -37,6 +45,10 @@ class BeliefTracker {
   // field of view of `fov` on `grid`.
   BeliefTracker(int robot_id, int team_size, const GridGeometry& grid,
                 const FovParams& fov, const InferenceParams& inference);
+  // Applies the stopping rule after every accepted measurement from now on
+  // (a robot's estimator does; planner replicas and observers need not).
+  // Throws std::invalid_argument when params are invalid.
+  void applyDeclarationRule(const DeclarationParams& params);
 
   // Validates and de-duplicates; integrates exactly when accepted.
   Admission offer(const Measurement& m, uint64_t boot_epoch);
@@ -64,6 +76,8 @@ class BeliefTracker {
   std::unique_ptr<Estimator> estimator_;
   MeasurementLedger ledger_;
   std::vector<uint32_t> per_robot_;
+  std::optional<DeclarationRule> declaration_;
+  uint32_t measurements_at_declaration_ = 0;
 };
 
 }  // namespace unik

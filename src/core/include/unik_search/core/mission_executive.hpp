@@ -3,7 +3,8 @@
 // move_base, tf and the sensor). It turns the planner's sensing actions into
 // navigation goals, decides when the robot has arrived, asks for exactly one
 // measurement there, and handles failures: retries, cells it marks
-// unreachable, a give-up rule, a budget and operator pause/resume/abort.
+// unreachable, a give-up rule, a budget, the belief's declaration that the
+// search is complete, and operator pause/resume/abort.
 //
 // Time is injected: every call carries now_s [s] of one monotonic clock, so
 // the state machine is tested without a clock, a master or a base. Each call
@@ -25,6 +26,10 @@ enum class MissionState {
   kPaused,   // operator pause: goal cancelled, robot stopped
   kDone,     // budget spent (and back at the start pose when asked)
   kFailed,   // gave up or aborted; reason() says why
+  // The robot's belief declared the search complete (docs/declaration.md):
+  // it holds, or drives back to its start pose (return_home), until the
+  // operator resumes the search. Not terminal.
+  kDeclared,
 };
 const char* toString(MissionState state);
 
@@ -126,6 +131,14 @@ class MissionExecutive {
   bool pause(double now_s, Commands* out, std::string* why);
   bool resume(double now_s, Commands* out, std::string* why);
   bool abort(double now_s, Commands* out, std::string* why);
+  // The robot's belief declared the search complete: cancels the goal and
+  // holds (kDeclared), or drives back to the start pose when return_home;
+  // while sensing, the requested measurement finishes first. resume() then
+  // searches on, and later declarations are ignored (the operator overrode
+  // the rule). False (and *why) when not started, terminal, already declared
+  // or overridden.
+  bool declare(double now_s, Commands* out, std::string* why);
+  bool declared() const { return declared_; }
 
   MissionState state() const { return state_; }
   // Why the mission is in its state (failure, pause, retry, ...); may be empty.
@@ -149,6 +162,9 @@ class MissionExecutive {
   Commands toTerminal(MissionState state, const std::string& why);
   bool budgetSpent(double now_s) const;
   Commands settle(double now_s);
+  // The declaration that came while sensing, now the measurement is in (or
+  // failed); so_far: the commands of that event.
+  Commands declareAfterSensing(double now_s, Commands so_far);
 
   GridGeometry grid_;
   ExecutiveParams params_;
@@ -165,6 +181,9 @@ class MissionExecutive {
   PlanarPose goal_;
   bool goal_out_ = false;
   bool returning_home_ = false;
+  bool declared_ = false;             // kDeclared, or driving home after the declaration
+  bool declare_after_sensing_ = false;  // declared while sensing: applies once the measurement is in
+  bool declaration_overridden_ = false;  // the operator resumed after a declaration
   int attempts_ = 0;             // goals sent for current_
   int consecutive_failures_ = 0;
   double goal_sent_s_ = 0.0;

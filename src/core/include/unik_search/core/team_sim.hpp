@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "unik_search/core/declaration.hpp"
 #include "unik_search/core/search_method.hpp"
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/core/world.hpp"
@@ -59,26 +60,6 @@ struct TrialTrace {
   int declared_at = -1;
   int declaring_agent = -1;
   bool declarationKnown() const { return declared_at > 0 || heldRecoveryKnown(); }
-};
-
-// Whether a belief declares the search done: P(done) >= 1 - delta (NaN, a
-// method that cannot say, never declares).
-bool declaresDone(const Estimator& estimator, double declare_delta);
-
-// One agent's stopping rule over time: declaresDone at `persist`
-// consecutive checks with the same reported set.
-class DeclarationRule {
- public:
-  DeclarationRule(double delta, int persist) : delta_(delta), persist_(persist) {}
-  // Checks the belief after an integration; true once the rule is met (and from then on).
-  bool check(const Estimator& estimator);
-
- private:
-  double delta_;
-  int persist_;
-  int streak_ = 0;
-  bool declared_ = false;
-  std::vector<int> streak_support_;
 };
 
 // Random policy: one stream of actions and observations; every method in

@@ -51,8 +51,10 @@ struct RobotStatus {
   double x = 0.0;           // [m] map frame
   double y = 0.0;           // [m]
   double yaw = 0.0;         // [rad] from the map's x axis, counter-clockwise
-  // heartbeat_t mission_state: kMissionStateUnknown .. kMissionStateFailed.
+  // heartbeat_t mission_state: kMissionStateUnknown .. kMissionStateDeclared.
   int mission_state = 0;
+  // P(done) of the robot's own belief in [0, 1]; -1 unknown (heartbeat version 5).
+  double probability_done = -1.0;
   int64_t measurements_own = 0;   // own sequence numbers issued (held)
   int64_t operator_sequence = 0;  // highest operator command applied (0: none)
 };
@@ -65,14 +67,15 @@ constexpr int kMissionStateSensing = 3;
 constexpr int kMissionStatePaused = 4;
 constexpr int kMissionStateDone = 5;
 constexpr int kMissionStateFailed = 6;
-// "unknown", "idle", ... "failed"; "invalid" outside the range.
+constexpr int kMissionStateDeclared = 7;  // heartbeat version 5
+// "unknown", "idle", ... "failed", "declared"; "invalid" outside the range.
 const char* missionStateName(int mission_state);
 
 // Writes the status fields of a heartbeat (a pose only when valid and
 // finite; counts clamped to the field types).
 void toLcm(const RobotStatus& in, unik_lcm::heartbeat_t* out);
 // Fails with a message on a mission state out of range, a valid pose that is
-// not finite, or a negative count.
+// not finite, a negative count, or a P(done) that is neither -1 nor in [0, 1].
 bool fromLcm(const unik_lcm::heartbeat_t& in, RobotStatus* out, std::string* error);
 
 // What a durable log needs to rebuild a robot's estimator with core

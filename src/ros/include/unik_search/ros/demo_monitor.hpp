@@ -41,13 +41,20 @@ struct MonitorParams {
   // Also follow each robot's executive (/robot_<j>/mission_state; scripts/demo
   // --base sim): summary.json adds arrivals, goals_aborted, unreachable_cells.
   bool mission_states = false;
+  // When the run ends (besides the budget, a stall, the timeout): "recovery",
+  // the team's belief recovers every target (judged by the ground truth), or
+  // "declaration", the first robot whose own belief declares the search
+  // complete (/robot_<j>/belief declared; mission/declare_delta), judged
+  // against the ground truth afterwards.
+  std::string stop_at = "recovery";
 };
 // agents, targets, seed, max_measurements, out_dir, belief_topic,
 // ground_truth_topic, integrated_log, estimator_params, progress_period,
-// timeout, stall_timeout.
+// timeout, stall_timeout, mission_states, stop_at.
 MonitorParams loadMonitorParams(ParamReader& reader);
 
-// Exit status of the monitor: 0 recovered, 1 not recovered, 3 output not written.
+// Exit status of the monitor: 0 recovered (stop_at declaration: declared and
+// right), 1 not, 3 output not written.
 constexpr int kMonitorRecovered = 0;
 constexpr int kMonitorNotRecovered = 1;
 constexpr int kMonitorOutputFailed = 3;
@@ -72,6 +79,7 @@ class DemoMonitor {
   };
 
   void onBelief(const unik_search::Belief::ConstPtr& msg);
+  void onRobotBelief(const unik_search::Belief::ConstPtr& msg);
   void onGroundTruth(const unik_search::GroundTruth::ConstPtr& msg);
   void onMissionState(const unik_search::MissionState::ConstPtr& msg);
   void evaluate();
@@ -102,6 +110,16 @@ class DemoMonitor {
   ros::Subscriber truth_sub_;
   std::vector<ros::Subscriber> mission_subs_;
   std::map<int, unik_search::MissionState::ConstPtr> missions_;  // robot -> latest executive state
+  std::vector<ros::Subscriber> robot_belief_subs_;
+  // The first robot's declaration: who, after how many of its integrated
+  // measurements, and the support it reported then.
+  struct Declaration {
+    int robot = -1;
+    uint32_t measurements = 0;
+    std::vector<int> support;
+  };
+  std::optional<Declaration> declaration_;
+  bool declarationCorrect() const;  // the declared support is the true target set
   ros::WallTimer progress_timer_;
   ros::WallTimer timeout_timer_;
   ros::WallTimer stall_timer_;

@@ -64,6 +64,7 @@ class EstimatorNode {
   JournalOpener open_journal_;
   std::unique_ptr<unik::MeasurementJournal> journal_;  // null: no durable log
   uint64_t reloaded_ = 0;                        // measurements taken from the durable log at start
+  bool declaration_logged_ = false;              // the declaration was logged (once)
   ros::Publisher belief_pub_;
   ros::Publisher heatmap_pub_;
   ros::Publisher integrated_pub_;

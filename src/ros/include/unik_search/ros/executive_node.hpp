@@ -23,6 +23,7 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <unik_search/Belief.h>
 #include <unik_search/MeasureReply.h>
 #include <unik_search/OperatorCommand.h>
 #include <unik_search/SensingAction.h>
@@ -52,6 +53,8 @@ struct ExecutiveNodeParams {
   TopicParams measure_request{"measure_request", 10, false};
   TopicParams measure_reply{"measure_reply", 10, false};
   TopicParams operator_commands{topics::kOperatorCommands, 100, false};
+  // The robot's own belief (estimator_node): its declaration stops the mission.
+  TopicParams belief{topics::kBelief, 10, false};
 };
 // robot_id, team_size, grid/*, executive/*.
 ExecutiveNodeParams loadExecutiveParams(ParamReader& reader);
@@ -73,6 +76,7 @@ class ExecutiveNode {
   void onReply(const unik_search::MeasureReply::ConstPtr& msg);
   // Pause, resume or abort for this robot or all; other commands are the planner's.
   void onOperatorCommand(const unik_search::OperatorCommand::ConstPtr& msg);
+  void onBelief(const unik_search::Belief::ConstPtr& msg);
   void onGoalDone(uint64_t generation, const actionlib::SimpleClientGoalState& state,
                   const move_base_msgs::MoveBaseResultConstPtr& result);
   void handleGoalResult();
@@ -114,6 +118,8 @@ class ExecutiveNode {
   ros::Subscriber action_sub_;
   ros::Subscriber reply_sub_;
   ros::Subscriber operator_sub_;
+  ros::Subscriber belief_sub_;
+  bool declaration_seen_ = false;  // the belief's declaration was acted on (once)
   ros::ServiceServer pause_srv_;
   ros::ServiceServer resume_srv_;
   ros::ServiceServer abort_srv_;

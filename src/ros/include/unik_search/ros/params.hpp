@@ -9,6 +9,7 @@
 
 #include <ros/node_handle.h>
 
+#include "unik_search/core/declaration.hpp"
 #include "unik_search/core/grid.hpp"
 #include "unik_search/core/sensor.hpp"
 #include "unik_search/core/search_method.hpp"
@@ -88,12 +89,17 @@ using unik::InferenceParams;
 // keep_square_root defaults to keepSquareRootByDefault(grid), as in unik_sim.
 InferenceParams readInference(ParamReader& reader, const unik::GridGeometry& grid, const unik::SensorModel& sensor);
 
+// The stopping rule: mission/declare_delta in (0, 0.5) [0.05] and
+// mission/declare_persist in [1, 100000] [1] (docs/declaration.md).
+unik::DeclarationParams readDeclaration(ParamReader& reader);
+
 struct EstimatorParams {
   int robot_id = -1;  // -1: an observer that only listens to the team
   int team_size = 1;
   unik::GridGeometry grid;
   unik::SensorModel sensor;
   InferenceParams inference;
+  unik::DeclarationParams declaration;  // mission/declare_delta, mission/declare_persist
   std::string frame_id = "map";        // frame of the published grid
   double warn_period_s = 5.0;          // [s] at most one warning per rejection reason per period
   double no_publisher_warning_s = 5.0; // [s] after start, warn for inputs without publisher

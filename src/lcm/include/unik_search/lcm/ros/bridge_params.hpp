@@ -66,6 +66,8 @@ struct BridgeParams {
   // executive_node), state from executive_node's mission_state (0 without one).
   TopicParams robot_state{topics::kRobotState, 10, false};
   TopicParams mission_state{"mission_state", 10, false};
+  // Its P(done) (v5) from the robot's own belief (estimator_node).
+  TopicParams belief{topics::kBelief, 10, false};
   // Accepted operator commands (executive_node, planner_node) and the
   // operator observations confirm/reject become (estimator_node).
   TopicParams operator_commands{topics::kOperatorCommands, 100, false};

@@ -29,6 +29,7 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <unik_search/Belief.h>
 #include <unik_search/IntegratedMeasurement.h>
 #include <unik_search/Measurement.h>
 #include <unik_search/TeamStatus.h>
@@ -83,6 +84,7 @@ class LcmBridgeNode {
   // Main queue: what the next heartbeats say of this robot.
   void onRobotState(const unik_search::RobotState::ConstPtr& msg);
   void onMissionState(const unik_search::MissionState::ConstPtr& msg);
+  void onBelief(const unik_search::Belief::ConstPtr& msg);
   void publishStatus();
 
   ros::NodeHandle nh_;
@@ -123,7 +125,7 @@ class LcmBridgeNode {
   ros::Subscriber own_sub_;
   ros::Publisher status_pub_;
   ros::WallTimer status_timer_;
-  ros::Subscriber robot_state_sub_, mission_state_sub_;
+  ros::Subscriber robot_state_sub_, mission_state_sub_, belief_sub_;
   std::mutex status_mutex_;
   unik::team::RobotStatus status_;  // guarded by status_mutex_
   diagnostic_updater::Updater diagnostics_;
