@@ -24,6 +24,13 @@ const char* toString(MeasurementError error) {
   return "unknown_error";
 }
 
+bool hasOcclusion(const Measurement& m) {
+  for (double v : m.visibility) {
+    if (!(v >= 1.0)) return true;
+  }
+  return false;
+}
+
 namespace {
 ValidationResult fail(MeasurementError error, std::string detail) {
   return {error, std::move(detail)};
@@ -52,6 +59,11 @@ ValidationResult validateMeasurement(const Measurement& m, const GridGeometry& g
                 "cells/y/ranges have lengths " + std::to_string(m.cells.size()) + "/" +
                     std::to_string(m.y.size()) + "/" + std::to_string(m.ranges.size()));
   }
+  if (!m.visibility.empty() && m.visibility.size() != m.cells.size()) {
+    return fail(MeasurementError::kLengthMismatch,
+                "visibility has " + std::to_string(m.visibility.size()) + " entries for " +
+                    std::to_string(m.cells.size()) + " rows (none: every row fully seen)");
+  }
   if (max_rows > 0 && static_cast<int>(m.cells.size()) > max_rows) {
     return fail(MeasurementError::kTooManyRows, std::to_string(m.cells.size()) +
                                                     " rows, a field of view holds at most " +
@@ -70,6 +82,14 @@ ValidationResult validateMeasurement(const Measurement& m, const GridGeometry& g
     }
     if (!std::isfinite(m.y[q]) || !std::isfinite(m.ranges[q])) {
       return fail(MeasurementError::kNonFinite, row + ": y or range is not finite");
+    }
+    const double visibility = rowVisibility(m, q);
+    if (!std::isfinite(visibility)) {
+      return fail(MeasurementError::kNonFinite, row + ": visibility is not finite");
+    }
+    if (visibility < 0.0 || visibility > 1.0) {
+      return fail(MeasurementError::kValueOutOfRange,
+                  row + ": visibility = " + std::to_string(visibility) + " is outside [0, 1]");
     }
     if (m.y[q] < 0.0 || m.y[q] > 1.0) {
       return fail(MeasurementError::kValueOutOfRange,

@@ -190,6 +190,24 @@ TEST(MeasurementValidation, NamesEachDefect) {
   m = good;
   m.ranges[0] = 0.0;
   expect(m, MeasurementError::kBadRange);
+  // Visibility: none (every row seen) or one share in [0, 1] per row.
+  m = good;
+  m.visibility = {0.0, 1.0};
+  EXPECT_TRUE(validateMeasurement(m, grid, 2).ok());
+  m.visibility = {0.25, 0.5};
+  EXPECT_TRUE(validateMeasurement(m, grid, 2).ok());
+  m.visibility = {0.5};
+  expect(m, MeasurementError::kLengthMismatch);
+  m.visibility = {0.5, 0.5, 0.5};
+  expect(m, MeasurementError::kLengthMismatch);
+  m.visibility = {0.5, std::nan("")};
+  expect(m, MeasurementError::kNonFinite);
+  m.visibility = {INFINITY, 0.5};
+  expect(m, MeasurementError::kNonFinite);
+  m.visibility = {-0.1, 0.5};
+  expect(m, MeasurementError::kValueOutOfRange);
+  m.visibility = {0.5, 1.1};
+  expect(m, MeasurementError::kValueOutOfRange);
   m = good;
   for (int i = 0; i < 30; ++i) {
     m.cells.push_back(10 + i);
