@@ -184,7 +184,8 @@ CalibratedOccupancyFilter::Estimates CalibratedOccupancyFilter::emStep(const Occ
         // (missed_c + sum_j L(c -> j) lambda~_j): the rows along c's ray
         // compete for its one perceived position (cells independent at
         // their marginals; two targets in one row, rare, counted twice and
-        // capped at 1).
+        // capped at 1). L carries row c's visibility (rowCoupling): a
+        // hidden target is missed, and its row counts as an empty one.
         responsibility.assign(q, 0.0);
         const OccupancyFilter::RowCoupling& k = h.coupling;
         for (size_t cell = 0; cell < q; ++cell) {

@@ -315,16 +315,22 @@ void ExactPosterior::prepare(const Measurement& m, RowData* data) const {
     const ExactLanding& l = landing(c.x - origin.x, c.y - origin.y);
     double missed = l.behind;
     std::vector<std::pair<int, double>>& out = data->outcomes[r];
+    // A target in row r's cell is seen with probability v_r (visibility);
+    // not seen, it lights no row: one more way to be missed.
+    const double visibility = rowVisibility(m, static_cast<size_t>(r));
     for (const ExactLanding::Entry& e : l.entries) {
       const int x = origin.x + e.dx;
       const int y = origin.y + e.dy;
       const auto it = grid_.contains(x, y) ? row_of_cell.find(grid_.index(x, y)) : row_of_cell.end();
       if (it == row_of_cell.end()) {
         missed += e.probability;  // off the grid or outside the field of view
+      } else if (visibility < 1.0) {
+        if (visibility > 0.0) out.push_back({it->second, std::log(visibility * e.probability)});
       } else {
         out.push_back({it->second, std::log(e.probability)});
       }
     }
+    if (visibility < 1.0) missed = visibility * missed + (1.0 - visibility);
     if (missed > 0.0) out.push_back({-1, std::log(missed)});
   }
 }

@@ -39,6 +39,11 @@ uint64_t contentHash(const Measurement& m) {
   f.bytes(m.y.data(), m.y.size() * sizeof(double));
   f.value(m.ranges.size());
   f.bytes(m.ranges.data(), m.ranges.size() * sizeof(double));
+  // Fully seen (no visibility, or every row 1) hashes as before the field existed.
+  if (hasOcclusion(m)) {
+    f.value(m.visibility.size());
+    f.bytes(m.visibility.data(), m.visibility.size() * sizeof(double));
+  }
   return f.h;
 }
 

@@ -38,7 +38,17 @@ void NatsEstimator::integrate(const Measurement& measurement) {
     return;
   }
   for (size_t q = 0; q < measurement.cells.size(); ++q) {
+    const double visibility = rowVisibility(measurement, q);
+    if (!(visibility > 0.0)) continue;  // hidden: adds nothing
     const double variance = params_.detection.variance(measurement.ranges[q]);
+    if (visibility < 1.0) {
+      // Seen v of its cell: y = v beta + n, Var n = sigma^2 + v (1 - v), as
+      // UnIK's rows (docs/sensor_model.md, "Visibility").
+      const double mixed = variance + visibility * (1.0 - visibility);
+      precision_sum_[measurement.cells[q]] += visibility * visibility / mixed;
+      weighted_sum_[measurement.cells[q]] += visibility * measurement.y[q] / mixed;
+      continue;
+    }
     precision_sum_[measurement.cells[q]] += 1.0 / variance;
     weighted_sum_[measurement.cells[q]] += measurement.y[q] / variance;
   }

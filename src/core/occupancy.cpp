@@ -252,12 +252,17 @@ void OccupancyFilter::prepareRows(const Measurement& m) const {
     entry_start_[r] = static_cast<int>(entries_.size());
     const CellCoord c = grid_.coord(m.cells[r]);
     const double p = row_probability_[r];
+    // A target in row r's cell is seen with probability v_r; unseen it lands
+    // nowhere, as a target perceived outside the field of view (missed).
+    // v_r = 1 leaves every landing as it was, bit for bit.
+    const double visibility = rowVisibility(m, static_cast<size_t>(r));
     for (const Landing& l : landing(c.x - origin.x, c.y - origin.y)) {
       if (std::abs(l.dx) > reach || std::abs(l.dy) > reach) continue;
       const int row = local_rows_[slot(l.dx, l.dy)];
-      if (row < 0 || l.probability <= 0.0) continue;
-      entries_.push_back({row, l.probability});
-      empty_product_[row] *= 1.0 - p * l.probability;
+      const double seen = visibility * l.probability;
+      if (row < 0 || seen <= 0.0) continue;
+      entries_.push_back({row, seen});
+      empty_product_[row] *= 1.0 - p * seen;
     }
   }
   entry_start_[q] = static_cast<int>(entries_.size());
@@ -367,11 +372,16 @@ Measurement OccupancyFilter::heldMeasurementAt(size_t index) const {
   m.sequence = held.key.sequence;
   m.agent_id = held.key.agent_id;
   m.action = held.action;
+  bool occluded = false;
   for (int r = 0; r < held.rows; ++r) {
     const HeldRow& row = held_rows_[held.first_row + r];
     m.cells.push_back(row.cell);
     m.y.push_back(row.y);
     m.ranges.push_back(row.range);
+    occluded = occluded || row.visibility < 1.0;
+  }
+  if (occluded) {
+    for (int r = 0; r < held.rows; ++r) m.visibility.push_back(held_rows_[held.first_row + r].visibility);
   }
   return m;
 }
@@ -395,11 +405,13 @@ Measurement& OccupancyFilter::heldMeasurement(const Held& held) {
   m.cells.resize(held.rows);
   m.y.resize(held.rows);
   m.ranges.resize(held.rows);
+  m.visibility.resize(held.rows);
   for (int r = 0; r < held.rows; ++r) {
     const HeldRow& row = held_rows_[held.first_row + r];
     m.cells[r] = row.cell;
     m.y[r] = row.y;
     m.ranges[r] = row.range;
+    m.visibility[r] = row.visibility;
   }
   return m;
 }
@@ -428,7 +440,7 @@ void OccupancyFilter::integrate(const Measurement& measurement) {
   }
   const Held added{key, measurement.action, held_rows_.size(), static_cast<int>(measurement.cells.size())};
   for (size_t r = 0; r < measurement.cells.size(); ++r) {
-    held_rows_.push_back({measurement.cells[r], measurement.y[r], measurement.ranges[r], 0.0});
+    held_rows_.push_back({measurement.cells[r], measurement.y[r], measurement.ranges[r], rowVisibility(measurement, r), 0.0});
   }
   held_.insert(held_.begin() + static_cast<std::ptrdiff_t>(position), added);
   apply(measurement, &held_rows_[added.first_row]);

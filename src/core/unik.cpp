@@ -221,15 +221,61 @@ void UnikFilter::integrate(const Measurement& measurement) {
     ++integrated_;
     return;
   }
-  const std::vector<FovCell> rows = rowGeometry(grid_, measurement);
-  std::vector<double> y = measurement.y;
-  if (params_.binarize_observations) {
-    for (double& v : y) v = v >= params_.detection_threshold ? 1.0 : 0.0;
+  if (hasOcclusion(measurement)) {
+    integrateOccluded(measurement);
+    ++integrated_;
+    return;
   }
+  const std::vector<FovCell> rows = rowGeometry(grid_, measurement);
+  const std::vector<double> y = observations(measurement.y);
   const Eigen::MatrixXd sigma_z = noiseCovariance(rows, y, params_);
   update(measurement.cells, Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<int>(y.size())),
          sigma_z);
   ++integrated_;
+}
+
+std::vector<double> UnikFilter::observations(std::vector<double> y) const {
+  if (params_.binarize_observations) {
+    for (double& v : y) v = v >= params_.detection_threshold ? 1.0 : 0.0;
+  }
+  return y;
+}
+
+void UnikFilter::integrateOccluded(const Measurement& measurement) {
+  // The seen rows only (v > 0): a hidden row says nothing, and a target seen
+  // elsewhere cannot truly be in a hidden cell, so no location field reaches it.
+  Measurement seen;
+  seen.action = measurement.action;
+  std::vector<double> visibility;
+  for (size_t q = 0; q < measurement.cells.size(); ++q) {
+    const double v = rowVisibility(measurement, q);
+    if (!(v > 0.0)) continue;
+    seen.cells.push_back(measurement.cells[q]);
+    seen.y.push_back(measurement.y[q]);
+    seen.ranges.push_back(measurement.ranges[q]);
+    visibility.push_back(v);
+  }
+  if (seen.cells.empty()) return;
+  const std::vector<FovCell> rows = rowGeometry(grid_, seen);
+  const std::vector<double> y = observations(seen.y);
+  // A row seen v of its cell reads as its target's with probability v, as
+  // an empty cell's otherwise: y = v beta + n, Var n = sigma^2 + v (1 - v)
+  // (the mixture's two moments at beta = 1; at beta = 0 the variance is
+  // inflated by v (1 - v)). With the one-hot rows the filter keeps, that is
+  // y / v = beta + n / v: Sigma_z -> V^-1 (Sigma_z + diag(v (1 - v))) V^-1
+  // (docs/sensor_model.md, "Visibility").
+  Eigen::MatrixXd sigma_z = noiseCovariance(rows, y, params_);
+  const int q_count = static_cast<int>(y.size());
+  Eigen::VectorXd scaled_y(q_count);
+  Eigen::VectorXd inverse(q_count);
+  for (int q = 0; q < q_count; ++q) {
+    const double v = visibility[static_cast<size_t>(q)];
+    sigma_z(q, q) += v * (1.0 - v);
+    inverse[q] = 1.0 / v;
+    scaled_y[q] = y[static_cast<size_t>(q)] / v;
+  }
+  sigma_z = (inverse.asDiagonal() * sigma_z * inverse.asDiagonal()).eval();
+  update(seen.cells, scaled_y, sigma_z);
 }
 
 void UnikFilter::update(const std::vector<int>& cells, const Eigen::VectorXd& y,

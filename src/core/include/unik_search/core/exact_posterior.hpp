@@ -88,7 +88,9 @@ class ExactPosterior : public Estimator {
   ExactPosterior(const GridGeometry& grid, const OccupancyParams& model, const ExactPosteriorParams& params);
 
   // Bayes' rule over every hypothesis: log-weight += log p(y | S), summed
-  // over the targets' landing outcomes term by term in log space.
+  // over the targets' landing outcomes term by term in log space. A target
+  // in a row of visibility v is seen with probability v; unseen, it lights
+  // no row (Measurement::visibility; docs/exact_posterior.md).
   void integrate(const Measurement& measurement) override;
   // P(cell occupied | measurements): the sum of the weights of the
   // hypotheses holding it.

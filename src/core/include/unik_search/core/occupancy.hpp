@@ -114,7 +114,11 @@ class OccupancyFilter : public Estimator {
   // odds ratio p(y | beta_c = 1) / p(y | beta_c = 0) with the other cells at
   // their current marginals and the rows' occupancies from them treated as
   // independent (noisy-OR); then the posterior is projected back onto
-  // independent cells. O(Q * landing rows) per measurement.
+  // independent cells. O(Q * landing rows) per measurement. A target in a
+  // row of visibility v (Measurement::visibility) is seen with probability
+  // v: its landings are scaled by v and the rest is missed, so a hidden
+  // row's cell (v = 0) keeps its log-odds exactly and the other rows read
+  // as if it were empty (docs/occupancy.md, "Visibility").
   //
   // The projection makes the result depend on the order, so measurements are
   // integrated in canonical order (canonicallyBefore): one that sorts before
@@ -151,11 +155,12 @@ class OccupancyFilter : public Estimator {
 
   // How the update couples a measurement's rows: each row cell c's current
   // marginal p_c and where a target in it would be perceived, the rows j
-  // with L(c -> j) (radialLanding, FOV rows only; the rest is missed).
+  // with v_c L(c -> j) (radialLanding times row c's visibility, FOV rows
+  // only; the rest is missed).
   struct RowCoupling {
     std::vector<double> cell_probability;  // p_c per row
     std::vector<int> entry_start;          // row c's landings: entries[entry_start[c] .. entry_start[c + 1])
-    std::vector<std::pair<int, double>> entries;  // (row j, L(c -> j))
+    std::vector<std::pair<int, double>> entries;  // (row j, v_c L(c -> j))
   };
   RowCoupling rowCoupling(const Measurement& measurement) const;
   // The measurements integrated, in canonical order (operator observations included).
@@ -199,6 +204,7 @@ class OccupancyFilter : public Estimator {
     int cell = 0;
     double y = 0.0;
     double range = 0.0;
+    double visibility = 1.0;  // Measurement::visibility of the row (1: fully seen)
     double overwritten = 0.0;
   };
   // Adds one measurement's evidence; stores the log-odds it overwrote in rows[r].overwritten.

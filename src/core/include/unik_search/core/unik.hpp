@@ -113,6 +113,11 @@ class UnikFilter : public Estimator {
   void update(const std::vector<int>& cells, const Eigen::VectorXd& y, const Eigen::MatrixXd& sigma_z);
 
  private:
+  // integrate() for a measurement with some row not fully seen: hidden rows
+  // (v = 0) left out, each seen row moment-matched to its visibility mixture.
+  void integrateOccluded(const Measurement& measurement);
+  // The readings the update uses: y, or LU's 1(y >= c_thr).
+  std::vector<double> observations(std::vector<double> y) const;
   GridGeometry grid_;
   UnikParams params_;
   std::string name_;
