@@ -109,6 +109,7 @@ catkin_add_gtest(unik_lcm_tests
   test/lcm/test_packet.cpp
   test/lcm/test_operator_command.cpp
   test/lcm/test_team_link.cpp
+  test/lcm/test_visibility_wire.cpp
   test/test_main.cpp)
 target_link_libraries(unik_lcm_tests unik_lcm)
 add_dependencies(unik_lcm_tests unik_replay unik_operator)

@@ -9,5 +9,7 @@ SensingAction action     # where and how it was sensed
 int32[] cells            # FOV cell indices, one per row
 float64[] y              # detector output per row, in [0, 1]
 float64[] ranges         # [cells] robot-to-cell distance per row
+float64[] visibility     # per row the share of its cell the sensor saw, in [0, 1] (0: hidden behind an occluder);
+                         # empty: every row fully seen. Other lengths, NaN, values outside [0, 1]: refused
 uint8[] signed_packet    # a teammate's measurement as its robot signed it (LCM measurement_t bytes from the
                          # bridge; the estimator's durable log keeps them); empty otherwise

@@ -5,6 +5,7 @@ come back exactly, other channels and operator observations are told
 apart, and a measurement of another version or fingerprint is refused by
 name. (The field tests read the C++ estimators' durable logs with it.)"""
 import os
+import struct
 import sys
 import tempfile
 import unittest
@@ -68,7 +69,24 @@ class LcmLogs(unittest.TestCase):
         old = measurement(0, 77, 0, 12)
         old.version = unik_lcm.measurement_t.VERSION - 1
         self.write([("ROBOT_0_MEAS", 1, old.encode())])
-        with self.assertRaisesRegex(lcm_logs.LogError, r"version 2, this build reads 3"):
+        with self.assertRaisesRegex(lcm_logs.LogError, r"version 3, this build reads 4"):
+            lcm_logs.measurement_keys(self.path)
+
+    def test_visibility_comes_back_and_a_version_3_payload_is_refused_by_name(self):
+        seen = measurement(0, 77, 0, 12)
+        seen.num_visibility, seen.visibility = 3, [1.0, 0.0, 0.1 + 0.2]
+        self.write([("ROBOT_0_MEAS", 1, seen.encode())])
+        [(_, _, back)] = list(lcm_logs.measurements(self.path))
+        self.assertEqual(list(back.visibility), [1.0, 0.0, 0.1 + 0.2])
+        # Version 3's layout: no num_visibility after the ranges, its own
+        # fingerprint (lcm-gen of the type before issue 21).
+        body = measurement(0, 77, 0, 12).encode()
+        rows = 3
+        cut = 8 + 1 + 16 + 2 + 8 + 8 + 8 + 2 + 4 + 1 + 2 + rows * (4 + 8 + 8)
+        v3 = struct.pack(">q", -888930261606929058) + body[8:cut] + body[cut + 2:]
+        self.write([("ROBOT_0_MEAS", 1, v3)])
+        with self.assertRaisesRegex(lcm_logs.LogError, r"event 0 on ROBOT_0_MEAS is not a "
+                                                       r"unik_lcm.measurement_t of this build"):
             lcm_logs.measurement_keys(self.path)
 
     def test_another_fingerprint_or_truncated_payload_is_refused_by_name(self):

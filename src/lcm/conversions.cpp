@@ -96,6 +96,10 @@ bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string*
     *error = "cells/y/ranges have different lengths";
     return false;
   }
+  if (!m.visibility.empty() && m.visibility.size() != rows) {
+    *error = "visibility has " + std::to_string(m.visibility.size()) + " entries for " + std::to_string(rows) + " rows";
+    return false;
+  }
   if (m.agent_id < 0 || m.agent_id > std::numeric_limits<int16_t>::max()) {
     *error = "robot id " + std::to_string(m.agent_id) + " does not fit int16";
     return false;
@@ -115,6 +119,9 @@ bool toLcm(const TeamMeasurement& in, unik_lcm::measurement_t* out, std::string*
   out->cells.assign(m.cells.begin(), m.cells.end());
   out->y = m.y;
   out->ranges = m.ranges;
+  // Every row fully seen travels as no visibility (8 bytes a row saved).
+  out->visibility = hasOcclusion(m) ? m.visibility : std::vector<double>{};
+  out->num_visibility = static_cast<int16_t>(out->visibility.size());
   out->num_receivers = 0;
   out->receivers.clear();
   std::fill(std::begin(out->mission_id), std::end(out->mission_id), 0);
@@ -137,6 +144,10 @@ bool fromLcm(const unik_lcm::measurement_t& in, TeamMeasurement* out, std::strin
     *error = "array lengths differ from num_rows";
     return false;
   }
+  if (in.visibility.size() != static_cast<size_t>(std::max<int16_t>(in.num_visibility, 0))) {
+    *error = "visibility length differs from num_visibility";
+    return false;
+  }
   Measurement& m = out->measurement;
   m.agent_id = in.robot_id;
   m.sequence = static_cast<uint64_t>(in.sequence);
@@ -146,6 +157,9 @@ bool fromLcm(const unik_lcm::measurement_t& in, TeamMeasurement* out, std::strin
   m.cells.assign(in.cells.begin(), in.cells.end());
   m.y = in.y;
   m.ranges = in.ranges;
+  // As sent: a count other than 0 or num_rows, a NaN or a share outside
+  // [0, 1] is left for validateMeasurement to name.
+  m.visibility = in.visibility;
   out->boot_epoch = in.boot_epoch;
   out->sender_utime = in.sender_utime;
   return true;

@@ -72,7 +72,8 @@ struct Step {
   int b = 0;  // kCount16: maximum
   const char* field = "";
   // kCount16 stores its count in this slot, kArray reads it: a count need not
-  // precede its array directly (num_receivers sits in the header).
+  // precede its array directly (num_receivers sits in the header). Slots: 0
+  // a type's rows, 1 num_receivers, 2 a measurement's num_visibility.
   int slot = 0;
 };
 
@@ -105,15 +106,19 @@ const Layout& layoutOf(PacketKind kind) {
   static const Layout measurement{
       unik_lcm::measurement_t::getHash(),
       {kNoMissionId(5912117660151755164),
-       kNoReceiverMacs(2416811579100223506, "version 2 (no receiver MACs)")},
+       kNoReceiverMacs(2416811579100223506, "version 2 (no receiver MACs)"),
+       {-888930261606929058, "version 3 (no visibility)"}},
       // 51 bytes up to sender_utime, num_receivers, action cell and heading.
+      // num_visibility (slot 2) is 0 or num_rows: validateMeasurement says which.
       {{Step::kFixed, 51, 0, "header"},
        kReceiverCount,
        {Step::kFixed, 5, 0, "action"},
        {Step::kCount16, 1, unik_lcm::measurement_t::MAX_ROWS, "num_rows"},
        {Step::kArray, 4 + 8 + 8, 0, "cells/y/ranges"},
+       {Step::kCount16, 0, unik_lcm::measurement_t::MAX_ROWS, "num_visibility", 2},
+       {Step::kArray, 8, 0, "visibility", 2},
        kSignature, kReceiverEntries, kTag},
-      "version 3"};
+      "version 4"};
   static const Layout heartbeat{
       unik_lcm::heartbeat_t::getHash(),
       {kNoMissionId(2913392742639398467), {-796550959194421765, "version 2 (no pose or mission state)"},
@@ -169,7 +174,7 @@ const Layout& layoutOf(PacketKind kind) {
 
 size_t boundSize(PacketKind kind, bool largest) {
   size_t size = 0;
-  std::array<int, 2> counts{};
+  std::array<int, 3> counts{};
   for (const Step& step : layoutOf(kind).steps) {
     switch (step.op) {
       case Step::kFixed: size += static_cast<size_t>(step.a); break;
@@ -241,7 +246,7 @@ bool checkPacket(PacketKind kind, const uint8_t* data, size_t size, RejectReason
   }
   // The first step's bytes include the fingerprint.
   size_t pos = 0;
-  std::array<int, 2> counts{};
+  std::array<int, 3> counts{};
   for (const Step& step : layout.steps) {
     const std::string ends_inside =
         type + " packet of " + std::to_string(size) + " bytes ends inside " + step.field;

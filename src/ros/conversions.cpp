@@ -71,6 +71,7 @@ bool toMessage(const unik::Measurement& measurement, const unik::GridGeometry& g
   msg->cells.assign(measurement.cells.begin(), measurement.cells.end());
   msg->y = measurement.y;
   msg->ranges = measurement.ranges;
+  msg->visibility = measurement.visibility;
   return true;
 }
 
@@ -81,6 +82,7 @@ bool fromMessage(const unik_search::Measurement& msg, unik::Measurement* measure
   measurement->cells.assign(msg.cells.begin(), msg.cells.end());
   measurement->y = msg.y;
   measurement->ranges = msg.ranges;
+  measurement->visibility = msg.visibility;  // as sent: validateMeasurement judges it
   return true;
 }
 

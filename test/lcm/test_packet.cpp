@@ -42,11 +42,14 @@ TEST(LcmPacket, MeasurementSizeFormulaMatchesLcmEncoding) {
       m.receivers.resize(static_cast<size_t>(receivers));
       m.num_receivers = static_cast<int16_t>(receivers);
       EXPECT_EQ(static_cast<size_t>(m.getEncodedSize()), measurementPacketSize(rows, receivers));
+      m.visibility.assign(static_cast<size_t>(rows), 0.5);
+      m.num_visibility = static_cast<int16_t>(rows);
+      EXPECT_EQ(static_cast<size_t>(m.getEncodedSize()), measurementPacketSize(rows, receivers, true));
     }
   }
   EXPECT_EQ(minPacketSize(PacketKind::kMeasurement), measurementPacketSize(1, 0));
   EXPECT_EQ(maxPacketSize(PacketKind::kMeasurement),
-            measurementPacketSize(unik_lcm::measurement_t::MAX_ROWS, kMaxReceivers));
+            measurementPacketSize(unik_lcm::measurement_t::MAX_ROWS, kMaxReceivers, true));
 }
 
 // [bytes] the largest team packet that LCM (udpm, short message: an 8-byte
@@ -58,7 +61,8 @@ constexpr size_t kOneFrame = 1500 - 20 - 8 - 8 - sizeof("UNIK_TEAM_HEARTBEAT");
 // Receiver MACs (18 bytes each) take the room of heartbeat sources and
 // request ranges (18 bytes each; TeamLink lists one fewer per MAC), so those
 // stay one datagram in any team; a measurement does while 20 * rows + 18 *
-// receivers <= 1288 (the paper's 20 rows: a team of up to 50).
+// receivers <= 1286, 28 * rows with visibility (the paper's 20 rows: a team
+// of up to 50, 41 with visibility).
 TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
   for (int receivers : {0, 7, kMaxReceivers}) {
     unik_lcm::heartbeat_t hb{};
@@ -78,6 +82,8 @@ TEST(LcmPacket, EverySignedTypeFitsOneDatagram) {
   }
   EXPECT_LE(measurementPacketSize(20, 49), kOneFrame);
   EXPECT_GT(measurementPacketSize(20, 50), kOneFrame);
+  EXPECT_LE(measurementPacketSize(20, 40, true), kOneFrame);
+  EXPECT_GT(measurementPacketSize(20, 41, true), kOneFrame);
   // The bounds checkPacket uses: every count at its maximum (the .lcm sizes).
   EXPECT_EQ(maxPacketSize(PacketKind::kHeartbeat), 189u + 18 * unik_lcm::heartbeat_t::MAX_SOURCES + 18 * kMaxReceivers);
   EXPECT_EQ(maxPacketSize(PacketKind::kRequest), 151u + 18 * unik_lcm::request_t::MAX_RANGES + 18 * kMaxReceivers);
@@ -244,7 +250,7 @@ TEST(LcmPacket, RefusesPacketsWithoutReceiverMacsAsOldFormat) {
         << toString(c.kind);
     EXPECT_NE(detail.find(std::string(c.old_version) + " (no receiver MACs)"), std::string::npos) << detail;
   }
-  EXPECT_EQ(unik_lcm::measurement_t::VERSION, 3);
+  EXPECT_EQ(unik_lcm::measurement_t::VERSION, 4);  // 4: visibility (test_visibility_wire.cpp)
   EXPECT_EQ(unik_lcm::heartbeat_t::VERSION, 4);
   EXPECT_EQ(unik_lcm::request_t::VERSION, 3);
 }

@@ -41,6 +41,10 @@ void expectSameMeasurement(const unik::Measurement& a, const unik::Measurement& 
   for (size_t i = 0; i < a.ranges.size(); ++i) {
     EXPECT_TRUE(sameBits(a.ranges[i], b.ranges[i])) << "ranges[" << i << "]";
   }
+  ASSERT_EQ(a.visibility.size(), b.visibility.size());
+  for (size_t i = 0; i < a.visibility.size(); ++i) {
+    EXPECT_TRUE(sameBits(a.visibility[i], b.visibility[i])) << "visibility[" << i << "]";
+  }
 }
 
 TEST(GridConversion, RoundTrip) {
@@ -157,6 +161,42 @@ TEST(MeasurementConversion, KeepsMalformedContentForValidationToReject) {
   unik::Measurement again;
   ASSERT_TRUE(fromMessage(msg, &again));
   EXPECT_EQ(unik::validateMeasurement(again, g, 2).error, unik::MeasurementError::kNonFinite);
+}
+
+// Visibility (issue 21): kept bit for bit, none stays none (every row fully
+// seen), and a NaN, a share outside [0, 1] or a wrong length survives the
+// conversion for validateMeasurement to refuse by name.
+TEST(MeasurementConversion, VisibilityRoundTripsAndBadVisibilityIsLeftForValidation) {
+  const unik::GridGeometry g = grid(8, 8);
+  unik::Measurement m;
+  m.agent_id = 1;
+  m.action = {9, unik::Heading::kEast};
+  m.cells = {10, 11, 12};
+  m.y = {0.5, 0.9, 0.1};
+  m.ranges = {1.0, 2.0, 3.0};
+  unik_search::Measurement msg;
+  unik::Measurement back;
+  for (const std::vector<double>& visibility : {std::vector<double>{}, {1.0, 0.0, 0.1 + 0.2}}) {
+    m.visibility = visibility;
+    ASSERT_TRUE(toMessage(m, g, &msg));
+    ASSERT_TRUE(fromMessage(msg, &back));
+    expectSameMeasurement(m, back);
+    EXPECT_TRUE(unik::validateMeasurement(back, g, 2).ok());
+  }
+  const struct {
+    std::vector<double> visibility;
+    unik::MeasurementError error;
+  } bad[] = {{{1.0, std::numeric_limits<double>::quiet_NaN(), 1.0}, unik::MeasurementError::kNonFinite},
+             {{1.0, -0.1, 1.0}, unik::MeasurementError::kValueOutOfRange},
+             {{1.0, 1.1, 1.0}, unik::MeasurementError::kValueOutOfRange},
+             {{1.0, 1.0}, unik::MeasurementError::kLengthMismatch}};
+  for (const auto& c : bad) {
+    m.visibility = c.visibility;
+    ASSERT_TRUE(toMessage(m, g, &msg));
+    ASSERT_TRUE(fromMessage(msg, &back));
+    expectSameMeasurement(m, back);
+    EXPECT_EQ(unik::validateMeasurement(back, g, 2).error, c.error);
+  }
 }
 
 TEST(MeasurementConversion, EmptyMeasurementRoundTrips) {

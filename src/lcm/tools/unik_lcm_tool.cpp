@@ -358,6 +358,7 @@ class Flooder {
     m.cells = {1, 2, 3};
     m.y = {1.0, 1.0, 1.0};  // "targets everywhere": would change any belief
     m.ranges = {1.0, 2.0, 3.0};
+    m.num_visibility = 0;  // every row fully seen
     m.num_receivers = 0;  // an outsider knows no pairwise key
     std::fill(std::begin(m.signature), std::end(m.signature), 0);
     std::fill(std::begin(m.tag), std::end(m.tag), 0);

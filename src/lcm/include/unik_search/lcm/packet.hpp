@@ -102,9 +102,11 @@ struct TeamTrailer {
 bool teamTrailer(const uint8_t* data, size_t size, TeamTrailer* out);
 
 // Encoded size of a measurement with `rows` rows and `receivers` receiver
-// MACs (the roster's robots but its sender) [bytes].
-constexpr size_t measurementPacketSize(int rows, int receivers) {
-  return 156 + 20 * static_cast<size_t>(rows) + kReceiverEntryBytes * static_cast<size_t>(receivers);
+// MACs (the roster's robots but its sender) [bytes]; `visibility`: it
+// carries a visibility per row (8 bytes each; none when every row is fully seen).
+constexpr size_t measurementPacketSize(int rows, int receivers, bool visibility = false) {
+  return 158 + (visibility ? 28 : 20) * static_cast<size_t>(rows) +
+         kReceiverEntryBytes * static_cast<size_t>(receivers);
 }
 
 // True when `data` is a well-formed encoding of `kind`: the size lies in the
