@@ -33,25 +33,31 @@ Measurement withVisibility(Measurement m, std::vector<double> visibility, uint64
   return m;
 }
 
-class EveryMethodVisibility : public ::testing::TestWithParam<InferenceMethod> {};
+// A 4x1 strip (cells 0 1 2 3) under the paper's sensor; the exact posterior
+// holds all 16 configurations (K_max = 4 = M).
+class EveryMethodVisibility : public ::testing::TestWithParam<InferenceMethod> {
+ protected:
+  std::unique_ptr<Estimator> stripEstimator() const {
+    MethodParams params = methodParamsForSensor(SensorModel{});
+    params.exact.max_targets = 4;
+    return makeEstimator(GetParam(), grid, params);
+  }
+  const GridGeometry grid{4, 1, 15.0};
+};
 
-// A 4x1 strip (cells 0 1 2 3), a target in cell 2. From cell 0 looking east
+// A target in cell 2 of the strip. From cell 0 looking east
 // the robot sees cell 1 (a trunk stands there), not cell 2 behind it (v = 0)
 // and a third of cell 3 (v = 0.3); every row reads as an empty cell. Fifty
 // such views leave cell 2's belief (mean and variance) where a fresh
 // estimator holds it, within 1e-12, in every method. From cell 3 looking
 // west the robot sees cell 2 (a detection, 0.95) and cells 1, 0 (empty):
 // three such views and every method reports exactly {2}. The exact
-// posterior holds every one of the 16 configurations (K_max = 4 = M), so
-// its cells are independent a priori and the hidden cell's marginal is its
-// prior exactly, not only up to the truncation of K_max.
+// posterior's cells are independent a priori (no truncation at K_max), so
+// the hidden cell's marginal is its prior exactly.
 TEST_P(EveryMethodVisibility, AHiddenTargetKeepsItsPriorAndIsFoundFromTheViewThatSeesIt) {
   const InferenceMethod method = GetParam();
-  const GridGeometry grid{4, 1, 15.0};
-  MethodParams params = methodParamsForSensor(SensorModel{});
-  params.exact.max_targets = 4;
-  std::unique_ptr<Estimator> belief = makeEstimator(method, grid, params);
-  const std::unique_ptr<Estimator> fresh = makeEstimator(method, grid, params);
+  std::unique_ptr<Estimator> belief = stripEstimator();
+  const std::unique_ptr<Estimator> fresh = stripEstimator();
   const double prior_mean = fresh->mean()[2];
   const double prior_variance = fresh->varianceDiagonal()[2];
 
@@ -77,11 +83,8 @@ TEST_P(EveryMethodVisibility, AHiddenTargetKeepsItsPriorAndIsFoundFromTheViewTha
 // of no visibility at all, bit for bit, in every method.
 TEST_P(EveryMethodVisibility, EveryRowFullySeenIsTheMeasurementWithoutVisibility) {
   const InferenceMethod method = GetParam();
-  const GridGeometry grid{4, 1, 15.0};
-  MethodParams params = methodParamsForSensor(SensorModel{});
-  params.exact.max_targets = 4;
-  std::unique_ptr<Estimator> without = makeEstimator(method, grid, params);
-  std::unique_ptr<Estimator> with = makeEstimator(method, grid, params);
+  std::unique_ptr<Estimator> without = stripEstimator();
+  std::unique_ptr<Estimator> with = stripEstimator();
   const Measurement east = rowsMeasurement(grid, {0, Heading::kEast}, {1, 2, 3}, {0.05, 0.7, 0.2});
   const Measurement west = rowsMeasurement(grid, {3, Heading::kWest}, {2, 1, 0}, {0.95, 0.3, 0.05});
   for (uint64_t s = 0; s < 6; ++s) {
@@ -122,8 +125,7 @@ INSTANTIATE_TEST_SUITE_P(Methods, EveryMethodVisibility, ::testing::ValuesIn(all
 // the enumeration's too.
 struct PartlySeenCase {
   double r_u;
-  double after_first[3];
-  double after_second[3];
+  double after[2][3];  // P(occupied) per cell after m1, then after m2
 };
 
 TEST(PartlySeenRows, ExactPosteriorAndOccupancyMatchBruteForceEnumeration) {
@@ -132,27 +134,23 @@ TEST(PartlySeenRows, ExactPosteriorAndOccupancyMatchBruteForceEnumeration) {
   const Measurement m1 = withVisibility(rowsMeasurement(grid, east, {1, 2}, {0.35, 0.3}), {0.5, 0.25}, 0);
   const Measurement m2 = withVisibility(rowsMeasurement(grid, east, {1, 2}, {0.45, 0.25}), {1.0, 0.6}, 1);
   const PartlySeenCase cases[] = {
-      {0.0, {0.1, 0.107255106977, 0.0847396771309}, {0.1, 0.971571207972, 0.0453410653497}},
-      {0.5, {0.1, 0.100276192654, 0.0902299992941}, {0.1, 0.861598287886, 0.156675287988}},
+      {0.0, {{0.1, 0.107255106977, 0.0847396771309}, {0.1, 0.971571207972, 0.0453410653497}}},
+      {0.5, {{0.1, 0.100276192654, 0.0902299992941}, {0.1, 0.861598287886, 0.156675287988}}},
   };
   for (const PartlySeenCase& c : cases) {
     ExactPosterior exact(grid, tinyModel(c.r_u), exactParams(3, DetectionNoiseShape::kClipped));
     ASSERT_EQ(exact.hypothesisCount(), 8);
     OccupancyFilter occupancy(grid, tinyModel(c.r_u));
-    exact.integrate(m1);
-    occupancy.integrate(m1);
-    for (int cell = 0; cell < 3; ++cell) {
-      EXPECT_NEAR(exact.mean()[cell], c.after_first[cell], 1e-10) << "r_u " << c.r_u << " cell " << cell;
-      if (c.r_u == 0.0) {
-        EXPECT_NEAR(occupancy.mean()[cell], c.after_first[cell], 1e-10) << "cell " << cell;
-      }
-    }
-    exact.integrate(m2);
-    occupancy.integrate(m2);
-    for (int cell = 0; cell < 3; ++cell) {
-      EXPECT_NEAR(exact.mean()[cell], c.after_second[cell], 1e-10) << "r_u " << c.r_u << " cell " << cell;
-      if (c.r_u == 0.0) {
-        EXPECT_NEAR(occupancy.mean()[cell], c.after_second[cell], 1e-10) << "cell " << cell;
+    const Measurement* const sequence[] = {&m1, &m2};
+    for (int step = 0; step < 2; ++step) {
+      exact.integrate(*sequence[step]);
+      occupancy.integrate(*sequence[step]);
+      for (int cell = 0; cell < 3; ++cell) {
+        const double golden = c.after[step][cell];
+        EXPECT_NEAR(exact.mean()[cell], golden, 1e-10) << "r_u " << c.r_u << " step " << step << " cell " << cell;
+        if (c.r_u == 0.0) {
+          EXPECT_NEAR(occupancy.mean()[cell], golden, 1e-10) << "step " << step << " cell " << cell;
+        }
       }
     }
   }
