@@ -22,6 +22,7 @@ catkin_add_gtest(unik_core_tests
   test/core/test_intake.cpp
   test/core/test_sim_base.cpp
   test/core/test_sim_world.cpp
+  test/core/test_visibility.cpp
   test/test_main.cpp)
 target_link_libraries(unik_core_tests unik_core)
 target_compile_definitions(unik_core_tests PRIVATE
@@ -108,6 +109,7 @@ catkin_add_gtest(unik_lcm_tests
   test/lcm/test_packet.cpp
   test/lcm/test_operator_command.cpp
   test/lcm/test_team_link.cpp
+  test/lcm/test_visibility_wire.cpp
   test/test_main.cpp)
 target_link_libraries(unik_lcm_tests unik_lcm)
 add_dependencies(unik_lcm_tests unik_replay unik_operator)
