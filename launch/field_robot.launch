@@ -25,6 +25,8 @@
   <arg name="bridge_stats" default=""/>
   <arg name="config" default="$(find unik_search)/config/robot/default.yaml"/>
   <arg name="sensor" default="$(find unik_search)/config/sensor/paper.yaml"/>
+  <arg name="stop_at_declaration" default="false"
+       doc="executive: hold once the robot's belief declares the search complete (the field test spends its budget)"/>
   <arg name="executive" default="false"
        doc="the real-robot path: executive_node + sim_base_node (move_base, tf, sensing on request) instead of
             the world stub; `measurements` is the executive's budget, `rate` is unused"/>
@@ -68,6 +70,7 @@
     <arg name="expected_speed" value="$(eval float(arg('speed')) * float(arg('time_scale')))"/>
     <arg name="settle_time" value="0.05"/>
     <arg name="max_measurements" value="$(arg measurements)"/>
+    <arg name="stop_at_declaration" value="$(arg stop_at_declaration)"/>
     <arg name="sim_base" value="true"/>
     <arg name="sensor" value="$(arg sensor)"/>
     <arg name="seed" value="$(arg seed)"/>

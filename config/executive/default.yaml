@@ -19,7 +19,8 @@ executive:
   decision_timeout: 60.0          # [s] idle without an action -> mission failed (0: wait forever)
   max_measurements: 0             # this robot's budget (0: unlimited)
   max_duration: 0.0               # [s] mission time budget (0: unlimited)
-  return_home: false              # drive back to the start pose when the budget is spent
+  return_home: false              # drive back to the start pose when the budget is spent (or at the declaration)
+  stop_at_declaration: true       # hold (DECLARED) once the robot's belief declares the search complete (docs/declaration.md)
   rate: 20.0                      # [Hz] tf lookups and timeouts
   tf_timeout: 1.0                 # [s] an older transform counts as missing
   state_period: 1.0               # [s] robot_state and mission_state at least this often

@@ -13,6 +13,7 @@
   <arg name="expected_speed" default="" doc="[m/s] overrides executive/expected_speed"/>
   <arg name="settle_time" default="" doc="[s] overrides executive/settle_time"/>
   <arg name="max_measurements" default="" doc="overrides executive/max_measurements"/>
+  <arg name="stop_at_declaration" default="true" doc="hold (DECLARED) once the robot's belief declares the search complete"/>
   <arg name="sim_base" default="false" doc="also start sim_base_node as this robot's base and sensor"/>
   <arg name="sim_base_config" default="$(find unik_search)/config/executive/sim_base.yaml"/>
   <arg name="sensor" default="$(find unik_search)/config/sensor/paper.yaml" doc="sim base: ground-truth sensor"/>
@@ -42,6 +43,7 @@
              value="$(arg settle_time)"/>
       <param if="$(eval arg('max_measurements') != '')" name="executive/max_measurements"
              value="$(arg max_measurements)"/>
+      <param name="executive/stop_at_declaration" value="$(arg stop_at_declaration)"/>
     </node>
 
     <node if="$(arg sim_base)" pkg="unik_search" type="sim_base_node" name="sim_base" output="$(arg output)"

@@ -63,6 +63,7 @@ ExecutiveNodeParams loadExecutiveParams(ParamReader& reader) {
   reader.getInRange("executive/max_measurements", &m.max_measurements, 0, std::numeric_limits<int>::max());
   reader.getInRange("executive/max_duration", &m.max_duration_s, 0.0, 1e7);
   reader.get("executive/return_home", &m.return_home);
+  reader.get("executive/stop_at_declaration", &p.stop_at_declaration);
   reader.getNonEmpty("executive/move_base_action", &p.move_base_action);
   reader.getNonEmpty("executive/frames/map", &p.map_frame);
   reader.getNonEmpty("executive/frames/base_link", &p.base_frame);
@@ -364,7 +365,7 @@ bool ExecutiveNode::operatorCall(const char* what, std_srvs::Trigger::Response& 
 void ExecutiveNode::onBelief(const unik_search::Belief::ConstPtr& msg) {
   // The estimator applies the stopping rule (mission/declare_delta); the
   // executive acts on its verdict once.
-  if (!msg->declared || mission_.declared() || declaration_seen_) return;
+  if (!params_.stop_at_declaration || !msg->declared || mission_.declared() || declaration_seen_) return;
   unik::Commands commands;
   std::string why;
   if (mission_.declare(now(), &commands, &why)) {

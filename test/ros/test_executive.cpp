@@ -24,6 +24,7 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <unik_search/Belief.h>
 #include <unik_search/MeasureReply.h>
 #include <unik_search/MeasureRequest.h>
 #include <unik_search/Measurement.h>
@@ -439,6 +440,43 @@ std::string runNode(const std::string& command, int* exit_code) {
   const int status = pclose(pipe);
   *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return output;
+}
+
+// Issue 18: robot_3's executive (stop_at_declaration, the default) holds in
+// DECLARED on its belief's first declaration, robot_state DONE; the
+// operator's resume searches on, and a repeated declaration changes nothing.
+// Runs after robot_3's other tests (gtest keeps the file's order).
+TEST(Executive, ADeclaredBeliefStopsTheMissionUntilTheOperatorResumes) {
+  ros::NodeHandle nh;
+  unik_search::MissionState::ConstPtr mission;
+  unik_search::RobotState::ConstPtr robot;
+  ros::Subscriber mission_sub = nh.subscribe<unik_search::MissionState>(
+      "/robot_3/mission_state", 10, [&](const auto& msg) { mission = msg; });
+  ros::Subscriber robot_sub = nh.subscribe<unik_search::RobotState>(
+      "/robot_3/robot_state", 10, [&](const auto& msg) { robot = msg; });
+  ros::Publisher belief_pub = nh.advertise<unik_search::Belief>("/robot_3/belief", 10);
+  ASSERT_TRUE(unik_test::waitForSubscribers(belief_pub, 1, 10.0)) << "executive on /robot_3/belief";
+  ASSERT_TRUE(waitFor([&] { return mission && mission->state != unik_search::MissionState::DECLARED; }, 10.0));
+  unik_search::Belief belief;
+  belief.robot_id = 0;
+  belief.probability_done = 0.97;
+  belief.declared = false;
+  belief_pub.publish(belief);  // not declared: nothing happens
+  EXPECT_FALSE(waitFor([&] { return mission->state == unik_search::MissionState::DECLARED; }, 1.0));
+  belief.declared = true;
+  belief.measurements_at_declaration = 12;
+  belief_pub.publish(belief);
+  ASSERT_TRUE(waitFor([&] { return mission->state == unik_search::MissionState::DECLARED; }, 10.0))
+      << mission->state_name << ": " << mission->reason;
+  EXPECT_EQ(mission->state_name, "declared");
+  ASSERT_TRUE(waitFor([&] { return robot && robot->state == unik_search::RobotState::DONE; }, 5.0));
+  std::string message;
+  EXPECT_FALSE(call("/robot_3/executive/pause", &message));
+  EXPECT_NE(message.find("declared complete"), std::string::npos) << message;
+  ASSERT_TRUE(call("/robot_3/executive/resume", &message)) << message;
+  ASSERT_TRUE(waitFor([&] { return mission->state == unik_search::MissionState::IDLE; }, 10.0)) << mission->state_name;
+  belief_pub.publish(belief);  // the operator overrode the rule
+  EXPECT_FALSE(waitFor([&] { return mission->state == unik_search::MissionState::DECLARED; }, 1.5));
 }
 
 TEST(Executive, ParametersOutOfRangeStopTheNodesNamingTheParameter) {

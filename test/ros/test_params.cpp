@@ -231,7 +231,7 @@ TEST_P(ConfigFile, LoadsAndValidates) {
       const unik::node::TeamViewParams v = unik::node::loadTeamViewParams(view);
       EXPECT_EQ(v.team_size, 2);
       expectAllRead(view, unik::node::teamViewGroups());
-    } else if (!groups.empty() && within({"grid", "sensor", "inference", "estimator", "planner", "bridge"})) {
+    } else if (!groups.empty() && within({"grid", "sensor", "inference", "mission", "estimator", "planner", "bridge"})) {
       unik::node::ParamReader estimator(nh);
       const unik::node::EstimatorParams e = unik::node::loadEstimatorParams(estimator);
       EXPECT_EQ(e.robot_id, 0);

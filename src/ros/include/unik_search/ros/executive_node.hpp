@@ -53,8 +53,11 @@ struct ExecutiveNodeParams {
   TopicParams measure_request{"measure_request", 10, false};
   TopicParams measure_reply{"measure_reply", 10, false};
   TopicParams operator_commands{topics::kOperatorCommands, 100, false};
-  // The robot's own belief (estimator_node): its declaration stops the mission.
+  // The robot's own belief (estimator_node): its declaration stops the
+  // mission (DECLARED) unless stop_at_declaration is false (a run that
+  // spends a fixed budget, as scripts/field_test's).
   TopicParams belief{topics::kBelief, 10, false};
+  bool stop_at_declaration = true;
 };
 // robot_id, team_size, grid/*, executive/*.
 ExecutiveNodeParams loadExecutiveParams(ParamReader& reader);
