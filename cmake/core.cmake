@@ -26,12 +26,14 @@ set(UNIK_CORE_SOURCES
   src/core/rng.cpp
   src/core/robot_planner.cpp
   src/core/search_method.cpp
+  src/core/scenery.cpp
   src/core/sensor.cpp
   src/core/sensor_file.cpp
   src/core/sim_base.cpp
   src/core/sim_world.cpp
   src/core/team_sim.cpp
   src/core/team_view.cpp
+  src/core/terrain.cpp
   src/core/unik.cpp
   src/core/world.cpp)
 

@@ -84,54 +84,6 @@ double valueNoise(double x, double y, uint64_t seed) {
   return (a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty;
 }
 
-constexpr double kScenerySquareM = 20.0;  // [m] squares of the plane that draw their own scenery
-
-int poisson(double mean, Rng* rng) {
-  // Knuth's product of uniforms (means up to ~100 here).
-  const double limit = std::exp(-mean);
-  int k = 0;
-  for (double p = rng->uniform(); p > limit; p *= rng->uniform()) ++k;
-  return k;
-}
-
-double between(Rng* rng, double lo, double hi) { return lo + (hi - lo) * rng->uniform(); }
-
-SceneryObject randomObject(SceneryObject::Kind kind, Rng* rng) {
-  SceneryObject o;
-  o.kind = kind;
-  switch (kind) {
-    case SceneryObject::Kind::kTree: {
-      o.radius_m = between(rng, 0.12, 0.35);
-      o.height_m = between(rng, 1.8, 4.3);
-      o.crown_radius_m = between(rng, 1.2, 3.0);
-      o.crown_height_m = o.crown_radius_m * between(rng, 0.8, 1.4);
-      o.colour = cv::Vec3d(45, 62, 88) * between(rng, 0.7, 1.25);
-      // Greens from bluish-dark to yellowish (BGR).
-      o.crown_colour = cv::Vec3d(between(rng, 28, 55), between(rng, 78, 130), between(rng, 38, 95));
-      break;
-    }
-    case SceneryObject::Kind::kBush:
-      o.radius_m = between(rng, 0.4, 1.2);
-      o.height_m = between(rng, 0.5, 1.3);
-      o.crown_colour = cv::Vec3d(between(rng, 28, 50), between(rng, 70, 115), between(rng, 35, 70));
-      break;
-    case SceneryObject::Kind::kRock: {
-      o.radius_m = between(rng, 0.2, 0.6);
-      o.height_m = between(rng, 0.15, 0.5);
-      const double g = between(rng, 95, 155);
-      o.colour = cv::Vec3d(g, 0.98 * g, 0.94 * g);
-      break;
-    }
-    case SceneryObject::Kind::kPost:
-      o.radius_m = between(rng, 0.05, 0.08);
-      o.height_m = between(rng, 1.0, 1.6);
-      o.colour = cv::Vec3d(70, 95, 115) * between(rng, 0.7, 1.2);
-      break;
-  }
-  o.texture_seed = rng->next();
-  return o;
-}
-
 // Where a map point at height h is seen; z is its planar depth [m].
 struct Projected {
   double z, x;  // [m] forward and to the right of the camera
@@ -205,6 +157,8 @@ void drawEllipsoid(const Projected& c, double hc, double a, double b, const cv::
   }
 }
 
+cv::Vec3d bgr(const Eigen::Vector3d& colour) { return cv::Vec3d(colour.x(), colour.y(), colour.z()); }
+
 // The object stands on the ground at its base: `eye_above_base_m` is the
 // camera's height above that ground. On a slope it reaches down to where the
 // ground is lowest under it, and the ground hides what is below the surface
@@ -214,25 +168,14 @@ void drawObject(const SceneryObject& o, const CameraPose2D& camera, const Camera
   const Projected c = toCamera(o.position_m, camera);
   const double extent = std::max(o.radius_m, o.crown_radius_m);
   if (c.z < 0.5 + extent) return;  // behind or around the camera
-  const double floor_m = 0.0 - o.radius_m * terrain.gradient(o.position_m).norm();  // [m] 0 on flat ground
-  switch (o.kind) {
-    case SceneryObject::Kind::kTree:
-      drawCylinder(c, o.radius_m, floor_m, o.height_m + 0.3 * o.crown_height_m, o.colour, o.texture_seed, k,
-                   eye_above_base_m, frame);
-      drawEllipsoid(c, o.height_m + 0.6 * o.crown_height_m, o.crown_radius_m, o.crown_height_m, o.crown_colour, 0.6,
-                    o.texture_seed, k, eye_above_base_m, floor_m, frame);
-      break;
-    case SceneryObject::Kind::kBush:
-      drawEllipsoid(c, 0.5 * o.height_m, o.radius_m, 0.5 * o.height_m, o.crown_colour, 0.3, o.texture_seed, k,
-                    eye_above_base_m, floor_m, frame);
-      break;
-    case SceneryObject::Kind::kRock:
-      drawEllipsoid(c, 0.0, o.radius_m, o.height_m, o.colour, 0.0, o.texture_seed, k, eye_above_base_m, floor_m,
-                    frame);
-      break;
-    case SceneryObject::Kind::kPost:
-      drawCylinder(c, o.radius_m, floor_m, o.height_m, o.colour, o.texture_seed, k, eye_above_base_m, frame);
-      break;
+  for (const SceneryPart& part : sceneryParts(o, terrain)) {
+    if (part.shape == SceneryPart::Shape::kCylinder) {
+      drawCylinder(c, part.radius_m, part.bottom_m, part.top_m, bgr(part.colour), o.texture_seed, k, eye_above_base_m,
+                   frame);
+    } else {
+      drawEllipsoid(c, part.centre_m, part.radius_m, part.half_height_m, bgr(part.colour), part.leaf_gaps,
+                    o.texture_seed, k, eye_above_base_m, part.floor_m, frame);
+    }
   }
 }
 
@@ -278,16 +221,6 @@ void drawShadows(const std::vector<SceneryObject>& objects, const CameraPose2D& 
 }
 
 }  // namespace
-
-const char* toString(SceneryObject::Kind kind) {
-  switch (kind) {
-    case SceneryObject::Kind::kTree: return "tree";
-    case SceneryObject::Kind::kBush: return "bush";
-    case SceneryObject::Kind::kRock: return "rock";
-    case SceneryObject::Kind::kPost: return "post";
-  }
-  return "?";
-}
 
 std::string SpriteExtractionParams::validate() const {
   if (background_frames < 3) return "background_frames must be >= 3";
@@ -453,7 +386,7 @@ std::string RendererParams::validate() const {
   if (!(camera_height_m > 0.0 && camera_height_m < 100.0)) return "camera_height_m must be in (0, 100) m";
   if (!(person_height_m > 0.0 && person_height_m < 10.0)) return "person_height_m must be in (0, 10) m";
   if (!(haze_distance_m > 0.0) || !std::isfinite(haze_distance_m)) return "haze_distance_m must be > 0";
-  if (!(tree_density_per_ha >= 0.0 && tree_density_per_ha <= 2000.0)) {
+  if (!(tree_density_per_ha >= 0.0 && tree_density_per_ha <= kMaxTreeDensityPerHa)) {
     return "tree_density_per_ha must be in [0, 2000] trees per hectare, got " + std::to_string(tree_density_per_ha);
   }
   if (!(scenery_radius_m > 0.0 && scenery_radius_m <= 1000.0)) return "scenery_radius_m must be in (0, 1000] m";
@@ -519,44 +452,9 @@ RgbdFrame CameraRenderer::renderPeople(const std::vector<PersonPlacement>& peopl
 
 std::vector<SceneryObject> CameraRenderer::scenery(const Eigen::Vector2d& centre_m, double radius_m,
                                                    const std::vector<PersonPlacement>& people) const {
-  std::vector<SceneryObject> objects;
-  const double density = params_.tree_density_per_ha;
-  if (density <= 0.0) return objects;
-  const double square_m = kScenerySquareM;
-  const double trees_per_square = density * square_m * square_m / 1e4;
-  const int64_t x0 = static_cast<int64_t>(std::floor((centre_m.x() - radius_m) / square_m));
-  const int64_t x1 = static_cast<int64_t>(std::floor((centre_m.x() + radius_m) / square_m));
-  const int64_t y0 = static_cast<int64_t>(std::floor((centre_m.y() - radius_m) / square_m));
-  const int64_t y1 = static_cast<int64_t>(std::floor((centre_m.y() + radius_m) / square_m));
-  for (int64_t ix = x0; ix <= x1; ++ix) {
-    for (int64_t iy = y0; iy <= y1; ++iy) {
-      // Each square's objects from its own stream: the same whichever
-      // camera asks.
-      Rng rng(deriveSeed(params_.world_seed, static_cast<uint64_t>(ix), static_cast<uint64_t>(iy), 0x7ee5));
-      const struct {
-        SceneryObject::Kind kind;
-        double mean;
-      } kinds[] = {{SceneryObject::Kind::kTree, trees_per_square},
-                   {SceneryObject::Kind::kBush, trees_per_square},
-                   {SceneryObject::Kind::kRock, 0.5 * trees_per_square},
-                   {SceneryObject::Kind::kPost, 0.1 * trees_per_square}};
-      for (const auto& k : kinds) {
-        const int count = poisson(k.mean, &rng);
-        for (int n = 0; n < count; ++n) {
-          SceneryObject o = randomObject(k.kind, &rng);
-          o.position_m = Eigen::Vector2d((static_cast<double>(ix) + rng.uniform()) * square_m,
-                                         (static_cast<double>(iy) + rng.uniform()) * square_m);
-          if ((o.position_m - centre_m).norm() > radius_m) continue;
-          const double footprint = std::max(o.radius_m, 0.0);
-          const bool on_person = std::any_of(people.begin(), people.end(), [&](const PersonPlacement& p) {
-            return (p.position_m - o.position_m).norm() < footprint + 1.0;
-          });
-          if (!on_person) objects.push_back(o);
-        }
-      }
-    }
-  }
-  return objects;
+  std::vector<Eigen::Vector2d> feet;
+  for (const PersonPlacement& p : people) feet.push_back(p.position_m);
+  return placeScenery(params_.tree_density_per_ha, params_.world_seed, centre_m, radius_m, feet);
 }
 
 RgbdFrame CameraRenderer::renderScene(const std::vector<PersonPlacement>& people,
@@ -671,9 +569,7 @@ RgbdFrame CameraRenderer::renderScene(const std::vector<PersonPlacement>& people
   // Scenery in front of the camera, clear of it (it cannot stand in a tree).
   std::vector<SceneryObject> in_view;
   for (const SceneryObject& o : scenery) {
-    const Eigen::Vector2d d = o.position_m - camera.position_m;
-    if (d.norm() < 3.0 + o.radius_m + o.crown_radius_m) continue;
-    in_view.push_back(o);
+    if (clearOfCamera(o, camera.position_m)) in_view.push_back(o);
   }
   drawShadows(in_view, camera, k, eye_m, terrain_, sun_azimuth, shadow_per_height, &frame);
   for (const SceneryObject& o : in_view) drawObject(o, camera, k, eye_m - terrain_.height(o.position_m), terrain_, &frame);

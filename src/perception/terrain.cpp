@@ -4,49 +4,13 @@
 #include <cmath>
 #include <limits>
 
-#include "unik_search/core/rng.hpp"
-
 namespace unik::perception {
 namespace {
 
-constexpr int kWaveCount = 6;
 constexpr double kRelativeStep = 0.01;  // march step as a share of the depth
 constexpr int kSegmentSamples = 32;     // samples between exact re-evaluations of the sines
 
 }  // namespace
-
-TerrainHeightField::TerrainHeightField(double amplitude_m, uint64_t world_seed) : amplitude_m_(amplitude_m) {
-  if (!(amplitude_m > 0.0)) return;  // flat: no waves, height exactly 0
-  Rng rng(deriveSeed(world_seed, 0x7e55a1));
-  std::vector<double> wavelengths;
-  double sum = 0.0;
-  for (int i = 0; i < kWaveCount; ++i) {
-    // Log-uniform wavelengths; longer waves higher (weight ~ wavelength), so
-    // each wave adds about the same slope.
-    const double wavelength = kMinWavelengthM * std::pow(kMaxWavelengthM / kMinWavelengthM, rng.uniform());
-    const double angle = 2.0 * M_PI * rng.uniform();
-    const double k = 2.0 * M_PI / wavelength;
-    Wave w;
-    w.k = Eigen::Vector2d(k * std::cos(angle), k * std::sin(angle));
-    w.phase = 2.0 * M_PI * rng.uniform();
-    w.weight = wavelength;
-    sum += wavelength;
-    waves_.push_back(w);
-  }
-  for (Wave& w : waves_) w.weight *= amplitude_m / sum;
-}
-
-double TerrainHeightField::height(const Eigen::Vector2d& p_m) const {
-  double h = 0.0;
-  for (const Wave& w : waves_) h += w.weight * std::sin(w.k.dot(p_m) + w.phase);
-  return h;
-}
-
-Eigen::Vector2d TerrainHeightField::gradient(const Eigen::Vector2d& p_m) const {
-  Eigen::Vector2d g = Eigen::Vector2d::Zero();
-  for (const Wave& w : waves_) g += w.weight * std::cos(w.k.dot(p_m) + w.phase) * w.k;
-  return g;
-}
 
 void intersectColumn(const TerrainHeightField& terrain, const Eigen::Vector2d& origin_m, double eye_height_m,
                      const Eigen::Vector2d& direction, const std::vector<double>& drop, std::vector<GroundHit>* hits) {

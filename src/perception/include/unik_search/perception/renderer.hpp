@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "unik_search/core/grid.hpp"
+#include "unik_search/core/scenery.hpp"
 #include "unik_search/perception/camera.hpp"
 #include "unik_search/perception/detector.hpp"
 #include "unik_search/perception/measurement_builder.hpp"
@@ -73,8 +74,8 @@ struct RendererParams {
   int width = 1280;                // [px]
   int height = 720;                // [px]
   double hfov_deg = 90.0;          // [deg] horizontal field of view (AirSim's default)
-  double camera_height_m = 1.8;    // [m] optical centre above the ground
-  double person_height_m = 1.75;   // [m]
+  double camera_height_m = kDefaultMountHeightM;  // [m] optical centre above the ground (1.8)
+  double person_height_m = kPersonHeightM;        // [m] (1.75)
   double haze_distance_m = 600.0;  // [m] distance at which the ground fades 63% into haze
   // [cell sizes] people stand up to this far (along x and y) from their
   // cell's centre, at a fixed place per cell: a real target is anywhere in
@@ -85,8 +86,8 @@ struct RendererParams {
   uint64_t texture_seed = 7;       // grass texture
   // Scenery (0: the bare lawn of the first calibration). Trees, and as many
   // bushes, half as many rocks and a tenth as many posts, placed by
-  // world_seed over the whole plane (Poisson per 20 m square), never within
-  // 1 m of a person or 3 m of the camera. They occlude in colour and depth;
+  // world_seed over the whole plane (unik::placeScenery: Poisson per 20 m
+  // square), never within 1 m of a person or 3 m of the camera. They occlude in colour and depth;
   // each tree casts a shadow on the grass.
   double tree_density_per_ha = 0.0;  // [trees per hectare]
   uint64_t world_seed = 1;           // scenery and lighting
@@ -101,20 +102,9 @@ struct RendererParams {
   std::string validate() const;
 };
 
-// One object of the scenery, standing on the ground at `position_m`.
-struct SceneryObject {
-  enum class Kind { kTree, kBush, kRock, kPost };
-  Kind kind = Kind::kTree;
-  Eigen::Vector2d position_m = Eigen::Vector2d::Zero();  // [m] map frame, centre of the base
-  double radius_m = 0.3;        // [m] trunk, bush, rock or post radius
-  double height_m = 3.0;        // [m] trunk or post height; bush or rock height
-  double crown_radius_m = 0.0;  // [m] tree crown (horizontal semi-axis); 0 otherwise
-  double crown_height_m = 0.0;  // [m] crown vertical semi-axis
-  cv::Vec3d colour{0, 0, 0};    // BGR of the trunk, bush, rock or post
-  cv::Vec3d crown_colour{0, 0, 0};
-  uint64_t texture_seed = 0;    // leaf gaps, bark
-};
-const char* toString(SceneryObject::Kind kind);
+// The scenery is unik_core's (unik_sim's line of sight runs through the same
+// objects); the renderer draws its parts (sceneryParts).
+using unik::SceneryObject;
 
 struct RgbdFrame {
   cv::Mat bgr;      // CV_8UC3

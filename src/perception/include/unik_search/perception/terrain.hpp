@@ -1,47 +1,17 @@
 #pragma once
-// The rendered world's ground: a smooth height field drawn from the world's
-// seed, a sum of long sine waves (wavelengths 20-80 m in seeded directions),
-// so it is the same wherever a camera stands and is never above or below the
-// amplitude.
-#include <cstdint>
+// The rendered world's ground: unik_core's TerrainHeightField (the world
+// unik_sim's line of sight runs over too), and where the renderer's image
+// columns meet it.
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "unik_search/core/terrain_limits.hpp"
+#include "unik_search/core/terrain.hpp"
 
 namespace unik::perception {
 
 using unik::kMaxTerrainAmplitudeM;
-
-class TerrainHeightField {
- public:
-  // amplitude_m >= 0 [m]; 0 is the flat plane z = 0.
-  TerrainHeightField(double amplitude_m, uint64_t world_seed);
-
-  // Ground height [m] at a map point, in [-amplitude, amplitude].
-  double height(const Eigen::Vector2d& p_m) const;
-  // d height / d x and d height / d y at a map point [m/m].
-  Eigen::Vector2d gradient(const Eigen::Vector2d& p_m) const;
-  double amplitude() const { return amplitude_m_; }
-  bool flat() const { return amplitude_m_ == 0.0; }
-
-  // One wave: h += weight * sin(k . p + phase); the weights sum to the
-  // amplitude.
-  struct Wave {
-    Eigen::Vector2d k = Eigen::Vector2d::Zero();  // [rad/m] wave vector
-    double phase = 0.0;                           // [rad]
-    double weight = 0.0;                          // [m]
-  };
-  const std::vector<Wave>& waves() const { return waves_; }
-
-  static constexpr double kMinWavelengthM = 20.0;
-  static constexpr double kMaxWavelengthM = 80.0;
-
- private:
-  double amplitude_m_;
-  std::vector<Wave> waves_;
-};
+using unik::TerrainHeightField;
 
 // Where one image column's rays meet the ground. The column's rays leave the
 // optical centre at height `eye_height_m` [m] (map frame) along
