@@ -22,6 +22,7 @@ catkin_add_gtest(unik_core_tests
   test/core/test_intake.cpp
   test/core/test_sim_base.cpp
   test/core/test_sim_world.cpp
+  test/core/test_scenery.cpp
   test/test_main.cpp)
 target_link_libraries(unik_core_tests unik_core)
 target_compile_definitions(unik_core_tests PRIVATE

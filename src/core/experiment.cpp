@@ -26,6 +26,16 @@ uint64_t worldSeed(uint64_t seed, int targets, int trial) {
   return deriveSeed(seed, 0x776f726c64ULL, static_cast<uint64_t>(targets), static_cast<uint64_t>(trial));
 }
 
+TrialOcclusion trialOcclusion(const ExperimentSetting& setting, const World& world, uint64_t world_seed) {
+  TrialOcclusion occlusion;
+  occlusion.agents = setting.agent_visibility;
+  if (setting.tree_density_per_ha > 0.0 || setting.terrain_amplitude_m > 0.0) {
+    occlusion.occluders = gridOccluders(world.grid, world.targets, setting.tree_density_per_ha,
+                                        setting.terrain_amplitude_m, deriveSeed(world_seed, 0x5ce7e));
+  }
+  return occlusion;
+}
+
 std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, int trial, int every,
                               double location_noise, const std::string& sensor_label) {
   std::vector<CsvRow> rows;
@@ -80,17 +90,19 @@ std::vector<CsvRow> runExperiment(const ExperimentSpec& spec, const ProgressCall
     for (size_t i = next++; i < units.size(); i = next++) {
       const Unit& unit = units[i];
       const ExperimentSetting& setting = spec.settings[unit.setting];
-      Rng world_rng(worldSeed(spec.seed, setting.targets, unit.trial));
+      const uint64_t world_seed = worldSeed(spec.seed, setting.targets, unit.trial);
+      Rng world_rng(world_seed);
       const World world = World::random(setting.grid, setting.targets, world_rng);
+      const TrialOcclusion occlusion = trialOcclusion(setting, world, world_seed);
       // The same stream for every setting sharing a trial: paired comparisons.
       const uint64_t trial_seed = deriveSeed(spec.seed, 0x747269616cULL, static_cast<uint64_t>(unit.trial));
       std::vector<TrialTrace> traces;
       if (unit.method < 0) {
         traces = runRandomPolicyTrial(world, setting.sensor, setting.methods, setting.method_params,
-                                      setting.team, trial_seed);
+                                      setting.team, trial_seed, occlusion);
       } else {
         traces.push_back(runThompsonTrial(world, setting.sensor, setting.methods[unit.method],
-                                          setting.method_params, setting.team, trial_seed));
+                                          setting.method_params, setting.team, trial_seed, occlusion));
       }
       for (const TrialTrace& trace : traces) {
         std::vector<CsvRow> rows = traceRows(trace, setting.team.agents, setting.targets, unit.trial,

@@ -8,12 +8,18 @@ namespace unik {
 
 std::vector<double> perceivedLabels(const World& world, const std::vector<FovCell>& fov,
                                     const SensingAction& action, const LocationNoiseModel& location,
-                                    Rng& rng) {
+                                    Rng& rng, const std::vector<double>* visibility) {
   const GridGeometry& grid = world.grid;
   std::vector<double> xi(fov.size(), 0.0);
   const CellCoord origin = grid.coord(action.cell);
-  for (const FovCell& row : fov) {
+  for (size_t r = 0; r < fov.size(); ++r) {
+    const FovCell& row = fov[r];
     if (!world.isTarget(row.cell)) continue;
+    if (visibility != nullptr) {
+      const double v = (*visibility)[r];
+      if (v <= 0.0) continue;                     // hidden: the camera sees the occluder
+      if (v < 1.0 && !(rng.uniform() < v)) continue;  // the part it sees holds no one
+    }
     const CellCoord target = grid.coord(row.cell);
     const double perceived_range = row.range_cells + location.radial_sigma_cells * rng.normal();
     if (perceived_range <= 0.0) continue;  // perceived behind the camera: missed
@@ -106,16 +112,25 @@ double reportedReading(double xi, double confidence, const SensorModel& model, R
   return y;
 }
 
-SimulatedSensor::SimulatedSensor(const World& world, const SensorModel& model)
-    : world_(world), model_(model) {
+SimulatedSensor::SimulatedSensor(const World& world, const SensorModel& model,
+                                 std::shared_ptr<const Occluders> occluders)
+    : world_(world), model_(model), occluders_(std::move(occluders)) {
   if (const std::string e = model.validate(); !e.empty()) throw std::invalid_argument("sensor model: " + e);
 }
 
 Measurement SimulatedSensor::sense(const SensingAction& action, int agent_id, uint64_t sequence,
                                    Rng& rng) const {
   const std::vector<FovCell> fov = fieldOfView(world_.grid, action, model_.fov);
-  const std::vector<double> xi = perceivedLabels(world_, fov, action, model_.location, rng);
   Measurement m;
+  if (occluders_) {
+    const Eigen::Vector2d camera = world_.grid.cellCenterMeters(action.cell);
+    m.visibility.reserve(fov.size());
+    for (const FovCell& row : fov) {
+      m.visibility.push_back(occluders_->columnVisibility(camera, world_.grid.cellCenterMeters(row.cell)));
+    }
+  }
+  const std::vector<double> xi =
+      perceivedLabels(world_, fov, action, model_.location, rng, occluders_ ? &m.visibility : nullptr);
   m.agent_id = agent_id;
   m.sequence = sequence;
   m.action = action;

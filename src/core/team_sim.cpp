@@ -34,6 +34,32 @@ int TrialTrace::heldRecovery() const {
   return t;
 }
 
+const char* toString(AgentVisibility visibility) {
+  return visibility == AgentVisibility::kExact ? "exact" : "blind";
+}
+
+bool parseAgentVisibility(const std::string& text, AgentVisibility* out) {
+  if (text == "exact") {
+    *out = AgentVisibility::kExact;
+  } else if (text == "blind") {
+    *out = AgentVisibility::kBlind;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+// A measurement as the agents receive it: blind agents are not told what the
+// sensor could not see.
+Measurement toldAgents(Measurement m, const TrialOcclusion& occlusion) {
+  if (occlusion.agents == AgentVisibility::kBlind) m.visibility.clear();
+  return m;
+}
+
+}  // namespace
+
 bool declaresDone(const Estimator& estimator, double declare_delta) {
   return estimator.probabilityDone() >= 1.0 - declare_delta;  // false for NaN
 }
@@ -54,9 +80,9 @@ bool DeclarationRule::check(const Estimator& estimator) {
 std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorModel& sensor_model,
                                              const std::vector<InferenceMethod>& methods,
                                              const MethodParams& params, const TeamParams& team,
-                                             uint64_t seed) {
+                                             uint64_t seed, const TrialOcclusion& occlusion) {
   const ActionSet actions(world.grid, sensor_model.fov);
-  const SimulatedSensor sensor(world, sensor_model);
+  const SimulatedSensor sensor(world, sensor_model, occlusion.occluders);
   Rng rng(seed);
   std::vector<std::unique_ptr<Estimator>> estimators;
   std::vector<TrialTrace> traces(methods.size());
@@ -71,7 +97,7 @@ std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorMod
   std::vector<uint64_t> sequence(team.agents, 0);
   for (int t = 0; t < team.max_measurements; ++t) {
     const int agent = t % team.agents;
-    const Measurement m = sensor.sense(randomAction(actions, rng), agent, sequence[agent]++, rng);
+    const Measurement m = toldAgents(sensor.sense(randomAction(actions, rng), agent, sequence[agent]++, rng), occlusion);
     bool all_recovered = true;
     for (size_t i = 0; i < methods.size(); ++i) {
       estimators[i]->integrate(m);
@@ -117,12 +143,12 @@ struct Agent {
 
 TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
                             InferenceMethod method, const MethodParams& params,
-                            const TeamParams& team, uint64_t seed) {
+                            const TeamParams& team, uint64_t seed, const TrialOcclusion& occlusion) {
   const std::string error = team.validate();
   if (!error.empty()) throw std::invalid_argument(error);
   // The planners predict with the agents' field of view; the sensor senses with the true one.
   const ActionSet actions(world.grid, params.fov);
-  const SimulatedSensor sensor(world, sensor_model);
+  const SimulatedSensor sensor(world, sensor_model, occlusion.occluders);
   // Only the method's own planner: TS-UnIK's band alone is O(M Q^2).
   const std::unique_ptr<Planner> planner = makePlanner(method, Policy::kThompson, actions, params);
   Rng sensor_rng(deriveSeed(seed, 1));
@@ -175,7 +201,7 @@ TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor_model,
       continue;
     }
     Agent& agent = agents[event.agent];
-    Measurement m = sensor.sense(agent.pending, event.agent, agent.sequence++, sensor_rng);
+    Measurement m = toldAgents(sensor.sense(agent.pending, event.agent, agent.sequence++, sensor_rng), occlusion);
     ++taken;
     trace.measurements_per_agent[event.agent]++;
     agent.estimator->integrate(m);

@@ -81,6 +81,16 @@ options (defaults in brackets):
   --occupancy-prior P      occupancy's (and robust's) prior probability per cell [0.02]
   --robust-false-alarm E   robust's clutter share of empty rows in its likelihood [0.1]
   --robust-miss E          robust's miss floor of targets in its likelihood [0.05]
+  --trees D                scenery of D trees per hectare (and as many bushes, half as many rocks,
+                           a tenth as many posts: the renderer's), placed per trial from its world's
+                           seed; trunks, crowns, bushes, rocks and posts hide what is behind them
+                           from the camera (1.8 m up), 0..2000 [0: none]
+  --terrain A              undulating ground of amplitude A metres (the renderer's height field,
+                           wavelengths 20-80 m), per trial from its world's seed; crests hide what
+                           is behind them, 0 <= A < 0.9 (half the camera's height) [0: flat]
+  --agent-visibility MODE  exact|blind: with --trees or --terrain, the filters are told each row's
+                           visibility, or not (every row read as fully seen, as before), on the
+                           same measurements [exact]
   --detection-noise MODE   clipped|truncated: one-sided noise clipped to [0, 1] (the paper's) or
                            drawn from the half-normal truncated to [0, 1] [clipped]
   --sweep-location-noise L comma-separated r_u values; adds a location_noise column
@@ -195,6 +205,9 @@ struct Options {
   DetectionNoiseShape sensor_shape = DetectionNoiseShape::kClipped;
   bool print_sensor = false;
   bool location_model = true;
+  double tree_density_per_ha = 0.0;
+  double terrain_amplitude_m = 0.0;
+  AgentVisibility agent_visibility = AgentVisibility::kExact;
 };
 
 // A file of the package by its path in the source tree ("config/...",
@@ -328,6 +341,18 @@ Options parseArgs(int argc, char** argv) {
       o.overrides[a] = parseReal(a, value(a), 1e-3, 1e3);
     } else if (a == "--false-alarm-rate") {
       o.overrides[a] = parseReal(a, value(a), 0.0, 1.0);
+    } else if (a == "--trees") {
+      o.tree_density_per_ha = parseReal(a, value(a), 0.0, kMaxTreeDensityPerHa);
+    } else if (a == "--terrain") {
+      const std::string v = value(a);
+      o.terrain_amplitude_m = parseReal(a, v, 0.0, kMaxTerrainAmplitudeM);
+      if (!(2.0 * o.terrain_amplitude_m < kDefaultMountHeightM)) {
+        usageError(a + ": " + v + " m is not below half the camera's height (" + std::to_string(kDefaultMountHeightM).substr(0, 3) +
+                   " m): the camera must see over every crest");
+      }
+    } else if (a == "--agent-visibility") {
+      const std::string v = value(a);
+      if (!parseAgentVisibility(v, &o.agent_visibility)) usageError("--agent-visibility: '" + v + "' is not exact or blind");
     } else if (a == "--detection-noise") {
       const std::string v = value(a);
       if (!parseDetectionNoiseShape(v, &o.sensor_shape)) usageError("--detection-noise: '" + v + "' is not clipped or truncated");
@@ -407,9 +432,18 @@ Options parseArgs(int argc, char** argv) {
       }
     }
   }
+  if (o.given.count("--agent-visibility") && !o.given.count("--trees") && !o.given.count("--terrain")) {
+    usageError("--agent-visibility needs --trees or --terrain (in an open field every row is fully seen)");
+  }
+  if (!o.figure.empty() && !o.merge) {
+    for (const char* conflicting : {"--trees", "--terrain", "--agent-visibility"}) {
+      if (o.given.count(conflicting)) usageError(std::string(conflicting) + " cannot be combined with --figure (figures are of the open field)");
+    }
+  }
   if (o.reliability) {
     for (const char* conflicting : {"--figure", "--targets", "--agents", "--policy", "--inference",
-                                    "--sweep-location-noise", "--stop-at-recovery", "--shard"}) {
+                                    "--sweep-location-noise", "--stop-at-recovery", "--shard", "--trees",
+                                    "--terrain", "--agent-visibility"}) {
       if (o.given.count(conflicting)) {
         usageError(std::string(conflicting) + " cannot be combined with --reliability (worlds come from the prior, random actions)");
       }
@@ -458,6 +492,9 @@ ExperimentSetting baseSetting(const Options& o) {
   s.method_params.unik.swap_weighting = o.swap_weighting;
   s.method_params.unik.model_location = o.location_model;
   s.method_params.unik.keep_square_root = keepSquareRootByDefault(o.grid);
+  s.tree_density_per_ha = o.tree_density_per_ha;
+  s.terrain_amplitude_m = o.terrain_amplitude_m;
+  s.agent_visibility = o.agent_visibility;
   return s;
 }
 

@@ -21,6 +21,13 @@ struct ExperimentSetting {
   TeamParams team;
   SensorModel sensor;
   MethodParams method_params;
+  // The world's occluders (unik_sim --trees, --terrain): scenery of this
+  // many trees per hectare and terrain of this amplitude [m], drawn per trial
+  // from its world's seed (gridOccluders); both 0: an open field, the
+  // measurements of before. And what the agents are told of visibility.
+  double tree_density_per_ha = 0.0;
+  double terrain_amplitude_m = 0.0;
+  AgentVisibility agent_visibility = AgentVisibility::kExact;
   double location_noise_label = -1.0;  // >= 0: written as the location_noise column
   std::string sensor_label;            // non-empty: written as the sensor column
 };
@@ -74,6 +81,9 @@ std::vector<CsvRow> traceRows(const TrialTrace& trace, int agents, int targets, 
                               double location_noise, const std::string& sensor_label = {});
 
 uint64_t worldSeed(uint64_t seed, int targets, int trial);
+// The occluders of a setting's trial (none for an open field): the world
+// seed's scenery and terrain, clear of the targets.
+TrialOcclusion trialOcclusion(const ExperimentSetting& setting, const World& world, uint64_t world_seed);
 
 void writeCsv(std::ostream& out, const std::vector<CsvRow>& rows);
 // Parses a CSV written by writeCsv (or by a build before the held_recovery or

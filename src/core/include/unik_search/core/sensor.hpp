@@ -1,10 +1,12 @@
 #pragma once
 // Simulated sensor: applies the ground-truth noise models to a world.
+#include <memory>
 #include <string>
 
 #include "unik_search/core/action.hpp"
 #include "unik_search/core/measurement.hpp"
 #include "unik_search/core/noise.hpp"
+#include "unik_search/core/scenery.hpp"
 #include "unik_search/core/world.hpp"
 
 namespace unik {
@@ -53,10 +55,14 @@ struct SensorModel {
 // Ground-truth observation xi for one action: each target in view is
 // perceived at its true range plus N(0, r_u^2) along the line of sight and
 // lands in the FOV cell containing that point (missed if that point is in no
-// FOV cell); its true cell then reads as background. Returns xi per FOV row.
+// FOV cell); its true cell then reads as background. With `visibility` (one
+// share per FOV row, Measurement::visibility) a target in a row of
+// visibility v is seen with probability v (v = 0: hidden, never seen, and no
+// random number drawn for it; 0 < v < 1: one uniform draw first) and one
+// not seen is perceived nowhere. Returns xi per FOV row.
 std::vector<double> perceivedLabels(const World& world, const std::vector<FovCell>& fov,
                                     const SensingAction& action, const LocationNoiseModel& location,
-                                    Rng& rng);
+                                    Rng& rng, const std::vector<double>* visibility = nullptr);
 
 // Detection noise (eq. 1): y = xi + n, n one-sided Gaussian with variance
 // sigma^2(l) pointing into [0, 1], clipped to [0, 1] (kClipped) or with |n|
@@ -78,14 +84,25 @@ double reportedReading(double xi, double confidence, const SensorModel& model, R
 
 class SimulatedSensor {
  public:
-  SimulatedSensor(const World& world, const SensorModel& model);
+  // `occluders` (gridOccluders): the scenery and terrain that hide parts of
+  // the world; none, an open field where every row is fully seen.
+  SimulatedSensor(const World& world, const SensorModel& model,
+                  std::shared_ptr<const Occluders> occluders = nullptr);
+  // With occluders, each row's visibility is the share of its cell's
+  // person-height column (at the cell's centre) that the camera, at the
+  // action cell's centre, sees (Occluders::columnVisibility), written to
+  // Measurement::visibility; the ground truth hides what is hidden
+  // (perceivedLabels). Without, the measurement of before: no visibility,
+  // the same random numbers.
   Measurement sense(const SensingAction& action, int agent_id, uint64_t sequence, Rng& rng) const;
   const World& world() const { return world_; }
   const SensorModel& model() const { return model_; }
+  const std::shared_ptr<const Occluders>& occluders() const { return occluders_; }
 
  private:
   World world_;
   SensorModel model_;
+  std::shared_ptr<const Occluders> occluders_;
 };
 
 }  // namespace unik

@@ -3,6 +3,7 @@
 // Communication, Section V-B): J agents, each with its own measurement set,
 // posterior and planner; no coordinator, no barrier. Agents finish actions at
 // random times and plan from whatever they have received.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -81,18 +82,33 @@ class DeclarationRule {
   std::vector<int> streak_support_;
 };
 
+// What the agents' filters are told of each row's visibility in a world
+// with occluders (unik_sim --agent-visibility): the sensor's own share
+// (kExact), or nothing, every row read as fully seen (kBlind, the filters of
+// before), on the same measurements.
+enum class AgentVisibility { kExact, kBlind };
+const char* toString(AgentVisibility visibility);
+bool parseAgentVisibility(const std::string& text, AgentVisibility* out);
+
+// The occluders of a trial's world and what the agents are told of them.
+struct TrialOcclusion {
+  std::shared_ptr<const Occluders> occluders;  // none: an open field, every row fully seen
+  AgentVisibility agents = AgentVisibility::kExact;
+};
+
 // Random policy: one stream of actions and observations; every method in
 // `methods` integrates exactly the same measurements (the paper's paired
 // comparison). Agent identities only label measurements.
 std::vector<TrialTrace> runRandomPolicyTrial(const World& world, const SensorModel& sensor,
                                              const std::vector<InferenceMethod>& methods,
                                              const MethodParams& params, const TeamParams& team,
-                                             uint64_t seed);
+                                             uint64_t seed, const TrialOcclusion& occlusion = {});
 
 // Thompson sampling: each agent owns an estimator; one planner of the method
 // (makePlanner: TS-UnIK for kUnik / kLu, NATS-TS for kNats, the occupancy
 // planner for kOccupancy) decides for all of them, each with its own stream.
 TrialTrace runThompsonTrial(const World& world, const SensorModel& sensor, InferenceMethod method,
-                            const MethodParams& params, const TeamParams& team, uint64_t seed);
+                            const MethodParams& params, const TeamParams& team, uint64_t seed,
+                            const TrialOcclusion& occlusion = {});
 
 }  // namespace unik
