@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <vector>
 
@@ -14,6 +15,8 @@
 #include "unik_search/perception/cli_options.hpp"
 #include "unik_search/perception/error.hpp"
 #include "unik_search/core/grid.hpp"
+#include "unik_search/core/rng.hpp"
+#include "unik_search/core/scenery.hpp"
 #include "unik_search/perception/renderer.hpp"
 #include "unik_search/perception/terrain.hpp"
 #include "unik_search/perception/tiling.hpp"
@@ -313,6 +316,60 @@ TEST(Terrain, GroundTwoToFiveCellsAwayIsMostlyWithinTheAmplitudeOfTheCamera) {
     }
     EXPECT_GT(static_cast<double>(within) / points, 0.95) << "seed " << seed;
     EXPECT_LE(largest, 1.0) << "seed " << seed;
+  }
+}
+
+// The renderer's ground truth against unik_core's line of sight on the
+// same world: per person, visible_share (the share of its pixels nothing
+// nearer hides) against Occluders::columnVisibility at its feet, through
+// the scenery the renderer drew and over its terrain, at 50 and 150
+// trees/ha, flat and on 0.5 m terrain, people 1-5 cells (15-75 m) away at
+// bearings -30, 0 and 30 deg. The line of sight samples a person as 5 x 8
+// points and treats foliage as solid, the renderer counts pixels and opens
+// leaf gaps: they agree on average (mean absolute error <= 0.1, issue 21's
+// bar for a row's visibility), not pixel for pixel.
+TEST(Terrain, LineOfSightAgreesWithTheRenderedVisibleShare) {
+  ColumnSampling sampling;
+  sampling.person_width_m = 0.36 * kPersonHeightM;  // the synthetic person's opaque 36 of 100 px across
+  for (const double trees : {50.0, 150.0}) {
+    for (const double amplitude : {0.0, 0.5}) {
+      RendererParams params;
+      params.width = 640;
+      params.height = 360;
+      params.tree_density_per_ha = trees;
+      params.terrain_amplitude_m = amplitude;
+      params.world_seed = 21;
+      const CameraRenderer renderer(params, syntheticPeople());
+      Rng rng(deriveSeed(4, static_cast<uint64_t>(trees), static_cast<uint64_t>(amplitude * 10)));
+      double total_error = 0.0;
+      int people_seen = 0, partly = 0, disagree_on_half = 0;
+      for (int view = 0; view < 12; ++view) {
+        const CameraPose2D camera{{300.0 * rng.uniform(), 300.0 * rng.uniform()}, 2.0 * M_PI * rng.uniform()};
+        std::vector<PersonPlacement> people;
+        for (const double bearing_deg : {-30.0, 0.0, 30.0}) {
+          const double yaw = camera.yaw_rad + bearing_deg * M_PI / 180.0;
+          const double distance = 15.0 + 60.0 * rng.uniform();
+          people.push_back({camera.position_m + distance * Eigen::Vector2d(std::cos(yaw), std::sin(yaw)), 0});
+        }
+        const std::vector<SceneryObject> scenery = renderer.scenery(camera.position_m, params.scenery_radius_m, people);
+        const RgbdFrame frame = renderer.renderScene(people, scenery, camera);
+        const Occluders occluders(renderer.terrain(), scenery, sampling);
+        for (size_t i = 0; i < people.size(); ++i) {
+          const double rendered = frame.visible_share[i];
+          const double line_of_sight = occluders.columnVisibility(camera.position_m, people[i].position_m);
+          total_error += std::abs(rendered - line_of_sight);
+          disagree_on_half += (rendered < 0.5) != (line_of_sight < 0.5);
+          partly += line_of_sight < 1.0;
+          ++people_seen;
+        }
+      }
+      const double mean_error = total_error / people_seen;
+      std::printf("trees %.0f/ha terrain %.1f m: %d people, %d not fully seen by the line of sight, mean |error| "
+                  "%.3f, %d disagree on half visible\n",
+                  trees, amplitude, people_seen, partly, mean_error, disagree_on_half);
+      EXPECT_LE(mean_error, 0.1) << "trees " << trees << " terrain " << amplitude;
+      if (trees >= 150.0) EXPECT_GT(partly, 3) << "a forest hides someone";
+    }
   }
 }
 
