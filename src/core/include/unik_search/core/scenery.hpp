@@ -100,7 +100,9 @@ class Occluders {
 
   // Whether the straight segment between two map points [m] (x, y, height)
   // runs above the ground and through no object; the ground is sampled
-  // every metre (the shortest wavelength is 20 m).
+  // every metre (the shortest wavelength is 20 m). `from_m` is a camera:
+  // objects not clearOfCamera of it are not there (the renderer leaves them
+  // out too).
   bool lineOfSight(const Eigen::Vector3d& from_m, const Eigen::Vector3d& to_m) const;
   // The share in [0, 1] of the person-height column standing on the ground
   // at `foot_m` that a camera at `camera_m` (mount height above its ground)
