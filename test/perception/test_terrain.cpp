@@ -368,7 +368,9 @@ TEST(Terrain, LineOfSightAgreesWithTheRenderedVisibleShare) {
                   "%.3f, %d disagree on half visible\n",
                   trees, amplitude, people_seen, partly, mean_error, disagree_on_half);
       EXPECT_LE(mean_error, 0.1) << "trees " << trees << " terrain " << amplitude;
-      if (trees >= 150.0) EXPECT_GT(partly, 3) << "a forest hides someone";
+      if (trees >= 150.0) {
+        EXPECT_GT(partly, 3) << "a forest hides someone";
+      }
     }
   }
 }
