@@ -32,17 +32,6 @@ unik_search::Measurement message(int robot, uint64_t epoch, uint64_t sequence) {
   return msg;
 }
 
-class JournalTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("unik_bridge_units_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
-
 TEST(TeamConversions, RoundTripKeepsTheTeamIdentityAndTime) {
   unik_search::Measurement msg = message(2, 1797000000123456ULL, 41);
   msg.header.stamp.fromNSec(1797000000987654000ULL);
@@ -132,6 +121,33 @@ void writeRobotKeyAndRoster(const fs::path& team_key_path, const unik::team::Mis
   p->durable_log_roster_file = roster.string();
 }
 
+class JournalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("unik_bridge_units_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  // Robot 1's estimator with a signed durable log in dir_: a fresh team key,
+  // a mission of the test authority, robot 1's key and the roster.
+  void signedJournal(unik::team::TeamKey* team_key, unik::team::Mission* mission, EstimatorParams* params) {
+    std::string error;
+    fs::create_directories(dir_);
+    const fs::path key = dir_ / "team.key";
+    ASSERT_TRUE(unik::team::TeamKey::generate(key.string(), &error)) << error;
+    ASSERT_TRUE(unik::team::TeamKey::load(key.string(), team_key, &error)) << error;
+    *mission = unik::team::Mission::fresh(1797000000000000, 3600.0,
+                                          unik::team::testing::testAuthorityKey().publicKey());
+    ASSERT_TRUE(unik::team::Mission::generate((dir_ / "mission").string(), *mission, &error)) << error;
+    *params = estimatorParams(dir_ / "robot_1.lcmlog");
+    params->durable_log_key_file = key.string();
+    params->durable_log_mission_file = (dir_ / "mission").string();
+    writeRobotKeyAndRoster(key, *mission, params);
+  }
+  fs::path dir_;
+};
+
 TEST(EstimatorConfig, RecordsWhatRebuildsTheEstimator) {
   EstimatorParams p = estimatorParams("x.lcmlog");
   p.inference.method = unik::InferenceMethod::kLu;
@@ -191,18 +207,10 @@ TEST_F(JournalTest, JournalReloadsWhatItAppendedInOrder) {
 // (handed over by the bridge in signed_packet); it cannot sign for them.
 TEST_F(JournalTest, ASignedJournalKeepsTeammatesOriginalSignedPackets) {
   std::string error;
-  fs::create_directories(dir_);
-  const fs::path key = dir_ / "team.key";
-  ASSERT_TRUE(unik::team::TeamKey::generate(key.string(), &error)) << error;
   unik::team::TeamKey team_key;
-  ASSERT_TRUE(unik::team::TeamKey::load(key.string(), &team_key, &error)) << error;
-  const unik::team::Mission mission =
-      unik::team::Mission::fresh(1797000000000000, 3600.0, unik::team::testing::testAuthorityKey().publicKey());
-  ASSERT_TRUE(unik::team::Mission::generate((dir_ / "mission").string(), mission, &error)) << error;
-  EstimatorParams params = estimatorParams(dir_ / "robot_1.lcmlog");
-  params.durable_log_key_file = key.string();
-  params.durable_log_mission_file = (dir_ / "mission").string();
-  writeRobotKeyAndRoster(key, mission, &params);
+  unik::team::Mission mission;
+  EstimatorParams params;
+  ASSERT_NO_FATAL_FAILURE(signedJournal(&team_key, &mission, &params));
   // The teammates, as their own bridges sign.
   const unik::team::Authenticator robot0(team_key, mission, unik::team::testing::testRoster(mission),
                                          {{0, unik::team::testing::testRobotKey(0)}});
@@ -259,18 +267,10 @@ TEST_F(JournalTest, ASignedJournalKeepsTeammatesOriginalSignedPackets) {
 // --allow-truncated).
 TEST_F(JournalTest, ASignedJournalEndsAtShutdownAndARestartTakesItWithoutEnd) {
   std::string error;
-  fs::create_directories(dir_);
-  const fs::path key = dir_ / "team.key";
-  ASSERT_TRUE(unik::team::TeamKey::generate(key.string(), &error)) << error;
   unik::team::TeamKey team_key;
-  ASSERT_TRUE(unik::team::TeamKey::load(key.string(), &team_key, &error)) << error;
-  const unik::team::Mission mission =
-      unik::team::Mission::fresh(1797000000000000, 3600.0, unik::team::testing::testAuthorityKey().publicKey());
-  ASSERT_TRUE(unik::team::Mission::generate((dir_ / "mission").string(), mission, &error)) << error;
-  EstimatorParams params = estimatorParams(dir_ / "robot_1.lcmlog");
-  params.durable_log_key_file = key.string();
-  params.durable_log_mission_file = (dir_ / "mission").string();
-  writeRobotKeyAndRoster(key, mission, &params);
+  unik::team::Mission mission;
+  EstimatorParams params;
+  ASSERT_NO_FATAL_FAILURE(signedJournal(&team_key, &mission, &params));
   const fs::path crashed = dir_ / "crashed.lcmlog";
   const unik::team::testing::Scene scene;
   unik::Rng rng(8);
