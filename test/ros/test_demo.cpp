@@ -234,6 +234,41 @@ TEST_F(Demo, SmallTeamStopsAtTheFirstDeclarationAndJudgesIt) {
   fs::remove(log);
 }
 
+// The README's newcomer command: RViz with the ground station's view on a
+// simulated 3-robot team, on a virtual screen, shot once the search ended.
+// The screenshot's pixels are judged by the ground-station test's own
+// classifier (test/ground_station/test_ground_station.py): the heat map fills
+// the 16x16 grid's square, robots 0 and 1 show in their colours.
+TEST_F(Demo, RvizShowsTheTeamOnAVirtualScreen) {
+  UNIK_REQUIRE_INPUT("/usr/bin/Xvfb", "Xvfb (scripts/setup installs xvfb)");
+  UNIK_REQUIRE_INPUT("/usr/bin/rviz", "RViz (scripts/setup installs rviz)");
+  const int port = freePort();
+  const fs::path log = out_.string() + ".log";
+  const fs::path shot = out_.string() + "_team.png";
+  const pid_t pid = startDemo({"--agents", "3", "--rviz", "--screenshot", shot.string(), "--out", out_.string()},
+                              log, port);
+  const int rc = waitDemo(pid, 240.0);
+  const std::string output = readFile(log);
+  EXPECT_EQ(rc, 0) << output;
+  EXPECT_NE(output.find("wrote " + shot.string()), std::string::npos) << output;
+  EXPECT_TRUE(rosProcessesOn(port).empty()) << rosProcessesOn(port).front();
+  const std::string check =
+      std::string("import sys\n") + "sys.path.insert(0, '" + UNIK_SOURCE_DIR + "/test/ground_station')\n" +
+      "from test_ground_station import classify, read_rgb, GRID_CELLS, VIEW_SCALE\n"
+      "img = read_rgb(sys.argv[1])\n"
+      "assert img.shape == (900, 1400, 3), img.shape\n"
+      "c = classify(img)\n"
+      "side = GRID_CELLS * 15.0 * VIEW_SCALE\n"
+      "assert c['ramp'] > 0.5 * side * side, c\n"
+      "assert c['robot0'] > 100 and c['robot1'] > 100, c\n";
+  const fs::path script = out_.string() + "_check.py";
+  std::ofstream(script) << check;
+  EXPECT_EQ(std::system(("/usr/bin/python3 " + script.string() + " " + shot.string()).c_str()), 0) << output;
+  fs::remove(script);
+  fs::remove(shot);
+  fs::remove(log);
+}
+
 // The real-robot path (executive_node + sim_base_node per robot), free-running:
 // with blocked cells and no random aborts, every unreachable cell is a blocked
 // one, no measurement is taken in one, each measurement comes from an arrival.
