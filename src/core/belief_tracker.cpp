@@ -62,7 +62,7 @@ BeliefState BeliefTracker::state() const {
   s.support = estimator_->support();
   s.measurements_per_robot = per_robot_;
   s.probability_done = estimator_->probabilityDone();
-  s.declared = declaration_ && declaration_->declared();
+  s.declared = declared();
   s.measurements_at_declaration = measurements_at_declaration_;
   return s;
 }

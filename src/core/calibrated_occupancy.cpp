@@ -278,4 +278,9 @@ void CalibratedOccupancyFilter::integrate(const Measurement& measurement) {
   setAgentRowModels(rowModels(checkpoint_estimates_.back()));
 }
 
+const SensorCalibrationState* sensorCalibrationOf(const Estimator& estimator) {
+  const auto* calibrated = dynamic_cast<const CalibratedOccupancyFilter*>(&estimator);
+  return calibrated ? &calibrated->sensorCalibration() : nullptr;
+}
+
 }  // namespace unik

@@ -4,6 +4,7 @@
 #include <unik_search/Belief.h>
 #include <unik_search/IntegratedMeasurement.h>
 
+#include "unik_search/core/calibrated_occupancy.hpp"
 #include "unik_search/ros/conversions.hpp"
 
 namespace unik::node {
@@ -210,6 +211,20 @@ void EstimatorNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("method", std::string(unik::toString(params_.inference.method)));
   // How often measurements arrived out of canonical order (each costs a redo).
   status.add("reintegrated", tracker_.estimator().measurementsReintegrated());
+  // The stopping rule (docs/declaration.md) and, for the calibrated method,
+  // what it has learnt of each robot's sensor.
+  status.add("P(done)", tracker_.estimator().probabilityDone());
+  status.add("declared", tracker_.declared());
+  status.add("declared at", tracker_.measurementsAtDeclaration());
+  if (const unik::SensorCalibrationState* calibration = unik::sensorCalibrationOf(tracker_.estimator())) {
+    status.add("calibration re-estimations", calibration->re_estimations);
+    status.add("calibration measurements used", calibration->measurements_used);
+    for (const unik::AgentSensorEstimate& a : calibration->agents) {
+      const std::string robot = "robot " + std::to_string(a.agent_id);
+      status.add(robot + " sigma^2 coefficient", a.coefficient);
+      status.add(robot + " clutter share", a.false_alarm);
+    }
+  }
   if (journal_) {
     if (journal_->failures() > 0) {
       status.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN, "durable log writes failed");

@@ -70,6 +70,28 @@ AgentSensorEstimate estimateAfter300(const SensorModel& world_sensor, uint64_t s
 // mean 1.03x / 0.92x / 0.81x; at 2x the estimate is biased low (docs/
 // occupancy.md, "Self-calibration": low target readings that look empty)
 // and one world of six ends at 0.70x.
+// What estimator_node reports in /diagnostics: the calibrated method's
+// state through the Estimator it holds (the same object the filter
+// updates), and nothing for the methods that do not calibrate.
+TEST(SelfCalibration, TheStateIsReportedForTheCalibratedMethodOnly) {
+  const GridGeometry grid{8, 8, 15.0};
+  Rng rng(5);
+  const World world = World::random(grid, 2, rng);
+  const std::vector<Measurement> ms = simulate(world, {kPaper}, 60, 6);
+  for (InferenceMethod method : {InferenceMethod::kOccupancy, InferenceMethod::kRobust, InferenceMethod::kUnik}) {
+    EXPECT_EQ(sensorCalibrationOf(*makeEstimator(method, grid, paperParams())), nullptr) << toString(method);
+  }
+  std::unique_ptr<Estimator> calibrated = makeEstimator(InferenceMethod::kCalibrated, grid, paperParams());
+  for (const Measurement& m : ms) calibrated->integrate(m);
+  const SensorCalibrationState* state = sensorCalibrationOf(*calibrated);
+  ASSERT_NE(state, nullptr);
+  EXPECT_EQ(state, &dynamic_cast<const CalibratedOccupancyFilter&>(*calibrated).sensorCalibration());
+  EXPECT_EQ(state->re_estimations, 1);  // 60 measurements: the checkpoint at 50
+  EXPECT_EQ(state->measurements_used, 50);
+  ASSERT_EQ(state->agents.size(), 1u);
+  EXPECT_GT(state->agents[0].coefficient, 0.0);
+}
+
 TEST(SelfCalibration, CoefficientWithin30PercentOfTheTruthAfter300Measurements) {
   for (double factor : {0.5, 1.0, 2.0}) {
     SensorModel world_sensor = kPaper;

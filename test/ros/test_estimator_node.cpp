@@ -211,6 +211,11 @@ TEST_F(EstimatorIntake, IntegratesEachMeasurementOnceAndSurvivesMalformedOnes) {
   EXPECT_EQ(diagnostics_["rejected length_mismatch"], "1");
   EXPECT_EQ(diagnostics_["rejected unknown_robot"], "1");
   EXPECT_EQ(diagnostics_["rejected bad_action"], "1");
+  // The stopping rule's state beside the counts (issue 18).
+  ASSERT_TRUE(diagnostics_.count("P(done)")) << "no P(done) in /diagnostics";
+  EXPECT_NEAR(std::stod(diagnostics_["P(done)"]), belief_->probability_done, 1e-5);
+  EXPECT_EQ(diagnostics_["declared"], belief_->declared ? "True" : "False");
+  EXPECT_EQ(diagnostics_["declared at"], std::to_string(belief_->measurements_at_declaration));
 
   // Warned once per reason (warn_period is 60 s: the second NaN is only counted).
   const std::vector<std::string> reasons{"non_finite", "cell_off_grid", "length_mismatch", "unknown_robot",

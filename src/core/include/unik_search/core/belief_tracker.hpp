@@ -63,6 +63,10 @@ class BeliefTracker {
   const MeasurementLedger& ledger() const { return ledger_; }
   const std::vector<uint32_t>& measurementsPerRobot() const { return per_robot_; }
   uint32_t integrated() const { return static_cast<uint32_t>(ledger_.accepted()); }
+  // The stopping rule's verdict (false without applyDeclarationRule) and the
+  // measurements integrated when it declared (0 before).
+  bool declared() const { return declaration_ && declaration_->declared(); }
+  uint32_t measurementsAtDeclaration() const { return measurements_at_declaration_; }
   // True when, for every robot id r < required.size(), at least required[r]
   // of r's measurements are integrated.
   bool holds(const std::vector<uint32_t>& required) const;

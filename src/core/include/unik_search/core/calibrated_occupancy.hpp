@@ -92,4 +92,9 @@ class CalibratedOccupancyFilter : public OccupancyFilter {
   SensorCalibrationState state_;
 };
 
+// The self-calibration an estimator holds: its state when it is a
+// CalibratedOccupancyFilter (the calibrated method), else null. For reports
+// (estimator_node's /diagnostics), not for dispatch.
+const SensorCalibrationState* sensorCalibrationOf(const Estimator& estimator);
+
 }  // namespace unik
