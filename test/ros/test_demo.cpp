@@ -129,6 +129,15 @@ class Demo : public ::testing::Test {
   void TearDown() override {
     if (!HasFailure()) fs::remove_all(out_);
   }
+  // Runs the Python assertions `check` with `argument` as sys.argv[1]; its
+  // exit status (0: every assertion held; its traceback is in the test log).
+  int runPythonCheck(const std::string& check, const fs::path& argument) const {
+    const fs::path script = out_.string() + "_check.py";
+    std::ofstream(script) << check;
+    const int status = std::system(("/usr/bin/python3 " + script.string() + " " + argument.string()).c_str());
+    fs::remove(script);
+    return status;
+  }
   fs::path out_;
 };
 
@@ -188,11 +197,8 @@ TEST_F(Demo, SmallTeamRecoversWritesItsOutputsAndLeavesNothingBehind) {
                             "assert len(s['measurements_per_robot']) == 2\n"
                             "assert sum(s['measurements_per_robot']) == s['measurements']\n"
                             "assert isinstance(s['wall_s'], float) and s['wall_s'] > 0\n";
-  const fs::path script = out_.string() + "_check.py";
-  std::ofstream(script) << check;
-  EXPECT_EQ(std::system(("/usr/bin/python3 " + script.string() + " " + (out_ / "summary.json").string()).c_str()), 0)
+  EXPECT_EQ(runPythonCheck(check, out_ / "summary.json"), 0)
       << readFile(out_ / "summary.json");
-  fs::remove(script);
 
   const std::string png = readFile(out_ / "belief.png");
   ASSERT_GT(png.size(), 8u) << "no belief.png";
@@ -226,11 +232,8 @@ TEST_F(Demo, SmallTeamStopsAtTheFirstDeclarationAndJudgesIt) {
                             "assert s['declared'] is True and s['declaring_robot'] in (0, 1), s\n"
                             "assert s['correct_at_declaration'] is True, s\n"
                             "assert 0 < s['measurements_at_declaration'] <= 400, s\n";
-  const fs::path script = out_.string() + "_check.py";
-  std::ofstream(script) << check;
-  EXPECT_EQ(std::system(("/usr/bin/python3 " + script.string() + " " + (out_ / "summary.json").string()).c_str()), 0)
+  EXPECT_EQ(runPythonCheck(check, out_ / "summary.json"), 0)
       << readFile(out_ / "summary.json");
-  fs::remove(script);
   fs::remove(log);
 }
 
@@ -261,10 +264,7 @@ TEST_F(Demo, RvizShowsTheTeamOnAVirtualScreen) {
       "side = GRID_CELLS * 15.0 * VIEW_SCALE\n"
       "assert c['ramp'] > 0.5 * side * side, c\n"
       "assert c['robot0'] > 100 and c['robot1'] > 100, c\n";
-  const fs::path script = out_.string() + "_check.py";
-  std::ofstream(script) << check;
-  EXPECT_EQ(std::system(("/usr/bin/python3 " + script.string() + " " + shot.string()).c_str()), 0) << output;
-  fs::remove(script);
+  EXPECT_EQ(runPythonCheck(check, shot), 0) << output;
   fs::remove(shot);
   fs::remove(log);
 }
@@ -296,11 +296,8 @@ TEST_F(Demo, SimBaseTeamRecoversAroundBlockedCells) {
                             "assert len(sensed) == s['measurements'] and not blocked & set(sensed), sensed\n"
                             "cells = [x for x in g['features'] if x['properties']['kind'] == 'cell']\n"
                             "assert cells and all(46 < x['geometry']['coordinates'][0][0][1] < 48 for x in cells)\n";
-  const fs::path script = out_.string() + "_check.py";
-  std::ofstream(script) << check;
-  EXPECT_EQ(std::system(("/usr/bin/python3 " + script.string() + " " + out_.string()).c_str()), 0)
+  EXPECT_EQ(runPythonCheck(check, out_), 0)
       << readFile(out_ / "summary.json");
-  fs::remove(script);
   fs::remove(log);
 }
 
