@@ -164,17 +164,15 @@ bool DemoMonitor::declarationCorrect() const {
 
 void DemoMonitor::evaluate() {
   if (finished_ || !world_) return;
-  if (params_.stop_at == "declaration") {
-    if (declaration_) {
-      finish(declarationCorrect(), "robot " + std::to_string(declaration_->robot) + " declared the search complete (" +
-                                       (declarationCorrect() ? "right" : "wrong") + " by the ground truth)");
-      return;
-    }
-  }
-  if (!belief_) return;
-  if (params_.stop_at == "recovery" && unik::supportMatches(belief_->support, world_->targets)) {  // the method's own rule
+  const bool declaration_ends = params_.stop_at == "declaration";
+  // The team's recovery by the method's own rule (its support).
+  const bool recovered = belief_ && unik::supportMatches(belief_->support, world_->targets);
+  if (declaration_ends && declaration_) {
+    finish(recovered, "robot " + std::to_string(declaration_->robot) + " declared the search complete (" +
+                          (declarationCorrect() ? "right" : "wrong") + " by the ground truth)");
+  } else if (!declaration_ends && recovered) {
     finish(true, "the team's belief recovered every target");
-  } else if (belief_->measurementsIntegrated() >= static_cast<uint32_t>(params_.max_measurements)) {
+  } else if (belief_ && belief_->measurementsIntegrated() >= static_cast<uint32_t>(params_.max_measurements)) {
     finish(false, "the budget of " + std::to_string(params_.max_measurements) + " measurements is spent");
   }
 }
