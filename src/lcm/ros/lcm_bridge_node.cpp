@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <climits>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -245,8 +244,7 @@ void LcmBridgeNode::onBelief(const unik_search::Belief::ConstPtr& msg) {
   if (msg->robot_id != params_.robot_id) return;
   {
     std::lock_guard<std::mutex> lock(status_mutex_);
-    // NaN (a method that cannot say) goes out as -1, unknown.
-    status_.probability_done = std::isnan(msg->probability_done) ? -1.0 : msg->probability_done;
+    status_.probability_done = msg->probability_done;  // NaN (cannot say) goes out as -1 (toLcm)
   }
   publishStatus();
 }

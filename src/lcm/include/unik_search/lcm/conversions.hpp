@@ -53,7 +53,8 @@ struct RobotStatus {
   double yaw = 0.0;         // [rad] from the map's x axis, counter-clockwise
   // heartbeat_t mission_state: kMissionStateUnknown .. kMissionStateDeclared.
   int mission_state = 0;
-  // P(done) of the robot's own belief in [0, 1]; -1 unknown (heartbeat version 5).
+  // P(done) of the robot's own belief in [0, 1]; -1 unknown (heartbeat
+  // version 5). toLcm sends anything else (NaN: a method that cannot say) as -1.
   double probability_done = -1.0;
   int64_t measurements_own = 0;   // own sequence numbers issued (held)
   int64_t operator_sequence = 0;  // highest operator command applied (0: none)
